@@ -1,0 +1,70 @@
+"""One module per command of DESIGN section 9; ``dispatch`` runs the one asked for.
+
+Every command raises ``UserError`` (or a layer's own error type) for bad input; ``dispatch``
+turns those into one line on stderr and exit code 2, never a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+#: command name -> module under app.commands with ``run(args) -> int``
+COMMANDS = {
+    "generate": "generate",
+    "plan": "plan",
+    "train": "train",
+    "test": "test",
+    "screenshot": "screenshot",
+    "experiment": "experiment",
+    "bench": "bench",
+}
+
+
+class UserError(Exception):
+    """Bad input from the user: shown as one line, exit code 2."""
+
+
+def user_error_types() -> tuple[type[BaseException], ...]:
+    """Every exception type that means 'bad input' rather than a bug."""
+    from sim.maze import MazeError
+
+    types: list[type[BaseException]] = [UserError, MazeError]
+    try:
+        from agents.errors import AgentError
+
+        types.append(AgentError)
+    except ImportError:
+        pass
+    return tuple(types)
+
+
+def use_dummy_drivers() -> None:
+    """SDL's dummy video and audio drivers: never open a window or a sound device."""
+    os.environ["SDL_VIDEODRIVER"] = "dummy"
+    os.environ["SDL_AUDIODRIVER"] = "dummy"
+
+
+def dispatch(args: argparse.Namespace) -> int:
+    """Run the command in ``args``; bad input -> one stderr line, exit 2."""
+    if args.no_display:
+        use_dummy_drivers()
+    try:
+        if args.command is None:
+            module = importlib.import_module("app.commands.demo" if args.no_display else "app.commands.gui")
+            return int(module.run(args) or 0)
+        try:
+            module = importlib.import_module(f"app.commands.{COMMANDS[args.command]}")
+        except ModuleNotFoundError as exc:
+            if exc.name and exc.name.startswith("app.commands."):
+                print(f"main.py: the '{args.command}' command is not yet available", file=sys.stderr)
+                return 2
+            raise
+        return int(module.run(args) or 0)
+    except user_error_types() as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130

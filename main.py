@@ -1,0 +1,86 @@
+"""DDQNA Maze Lab: parse the command line and hand over to ``app.commands``.
+
+``python main.py`` opens the app; ``python main.py --no-display`` runs the headless demo job;
+``python main.py COMMAND ...`` runs one command (see ``--help``). Bad input never shows a
+traceback: one line on stderr and exit code 2.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser for every command of DESIGN section 9."""
+    parser = argparse.ArgumentParser(
+        prog="main.py",
+        description="DDQNA Maze Lab: build grid mazes and watch Double DQN with A* guidance learn to cross them.",
+    )
+    parser.add_argument("--no-display", action="store_true", help="use SDL's dummy drivers; without a command, run the demo job")
+    parser.add_argument("--ui-scale", type=float, default=None, choices=(1.0, 1.5, 2.0), help="text and widget scale for projectors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("generate", help="write a random solvable maze")
+    p.add_argument("--rows", type=int, default=10)
+    p.add_argument("--cols", type=int, default=10)
+    p.add_argument("--dynamic", type=int, default=1, help="number of dynamic obstacles")
+    p.add_argument("--density", type=float, default=None, help="wall density (default 0.25)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--placement", choices=("random", "on_path"), default="random")
+    p.add_argument("--name", default=None)
+    p.add_argument("--out", required=True, help="maze file to write (.yaml)")
+
+    p = sub.add_parser("plan", help="print the A* path and its cost")
+    p.add_argument("maze")
+
+    p = sub.add_parser("train", help="train an agent on a maze, with a progress bar")
+    p.add_argument("maze", nargs="?", default=None)
+    p.add_argument("--algo", default="ddqna", help="ddqna, ddqn-star, ddqn, ppo or a2c")
+    p.add_argument("--episodes", type=int, default=None, help="training episodes (default 2000)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=None, help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)")
+    p.add_argument("--config", default=None, help="YAML file of agent settings")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one agent setting")
+    p.add_argument("--obs", choices=("position", "local"), default=None)
+    p.add_argument("--mazes", default=None, help="train on a maze family: a folder or random:RxC:...")
+    p.add_argument("--test-episodes", type=int, default=100, help="test episodes after training (0: none)")
+    p.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    p = sub.add_parser("test", help="run test episodes, write DIR/test.json")
+    p.add_argument("target", help="a run folder, or a planner: astar-static, astar-replan, dstar-lite")
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--maze", default=None, help="maze file (default: the run's own maze)")
+    p.add_argument("--mazes", default=None, help="test on a maze family: a folder or random:RxC:...")
+    p.add_argument("--out", default=None, help="output folder (planners)")
+
+    p = sub.add_parser("screenshot", help="render the maze view headless to a PNG")
+    p.add_argument("maze")
+    p.add_argument("--run", default=None, help="draw this run's test path")
+    p.add_argument("--out", required=True)
+    p.add_argument("--cell", type=int, default=48, help="pixels per cell")
+
+    p = sub.add_parser("experiment", help="a whole study: runs, statistics, report, plots")
+    p.add_argument("config")
+    p.add_argument("--out", required=True)
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--backend", choices=("local", "ray"), default="local")
+    p.add_argument("--ray-address", default=None)
+
+    p = sub.add_parser("bench", help="the performance benchmark, as JSON")
+    p.add_argument("--only", default=None, help="comma-separated: env,guidance,train,study,gui")
+    p.add_argument("--quick", action="store_true", help="shorter timings (for tests)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the process exit code."""
+    args = build_parser().parse_args(argv)
+    from app.commands import dispatch
+
+    return dispatch(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

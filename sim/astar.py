@@ -1,0 +1,151 @@
+"""A* on the static walls (DESIGN section 6) and the per-maze guidance table.
+
+Moves are the eight of ``sim.constants`` with the corner rule: a diagonal is allowed only
+when both orthogonal cells it passes are inside the grid and free. Orthogonal moves cost 1,
+diagonal moves sqrt(2); the heuristic is the octile distance, which is exact on an empty grid
+and so admissible and consistent.
+"""
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+
+from sim.constants import DELTAS, MOVE_COSTS, Cell
+
+SQRT2 = math.sqrt(2.0)
+#: Costs closer than this are the same cost (sums of 1 and sqrt(2) in another order).
+COST_EPS = 1e-9
+
+
+def move_allowed(blocked: np.ndarray, cell: Cell, action: int) -> bool:
+    """True when ``action`` from ``cell`` stays inside the grid, avoids ``blocked`` and obeys the corner rule."""
+    rows, cols = blocked.shape
+    dr, dc = DELTAS[action]
+    r, c = cell[0] + dr, cell[1] + dc
+    if not (0 <= r < rows and 0 <= c < cols) or blocked[r, c]:
+        return False
+    if dr and dc and (blocked[cell[0] + dr, cell[1]] or blocked[cell[0], cell[1] + dc]):
+        return False
+    return True
+
+
+def neighbours(blocked: np.ndarray, cell: Cell) -> list[tuple[int, Cell, float]]:
+    """Every allowed move from ``cell`` as ``(action, next_cell, cost)``, in action order."""
+    out = []
+    for action, (dr, dc) in enumerate(DELTAS):
+        if move_allowed(blocked, cell, action):
+            out.append((action, (cell[0] + dr, cell[1] + dc), MOVE_COSTS[action]))
+    return out
+
+
+def octile(a: Cell, b: Cell) -> float:
+    """Octile distance: the cost of the shortest 8-connected path on an empty grid."""
+    dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
+    return max(dr, dc) + (SQRT2 - 1.0) * min(dr, dc)
+
+
+def path_cost(path: list[Cell]) -> float:
+    """Sum of the move costs along ``path`` (1 per orthogonal, sqrt(2) per diagonal step)."""
+    return sum(SQRT2 if (a[0] != b[0] and a[1] != b[1]) else 1.0 for a, b in zip(path, path[1:]))
+
+
+def astar(walls: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
+    """Shortest path from ``start`` to ``goal`` (both inclusive) on ``walls``, or ``None``.
+
+    Ties in f are broken by lower h, then by insertion order, so the result is deterministic.
+    """
+    walls = np.asarray(walls, dtype=bool)
+    start, goal = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
+    if walls[start] or walls[goal]:
+        return None
+    g_cost = {start: 0.0}
+    parent: dict[Cell, Cell] = {}
+    counter = 0
+    frontier = [(octile(start, goal), octile(start, goal), counter, start)]
+    closed: set[Cell] = set()
+    while frontier:
+        _, _, _, cell = heapq.heappop(frontier)
+        if cell in closed:
+            continue
+        if cell == goal:
+            path = [cell]
+            while cell in parent:
+                cell = parent[cell]
+                path.append(cell)
+            return path[::-1]
+        closed.add(cell)
+        base = g_cost[cell]
+        for _, nxt, cost in neighbours(walls, cell):
+            new_g = base + cost
+            if nxt not in closed and new_g < g_cost.get(nxt, math.inf) - COST_EPS:
+                g_cost[nxt] = new_g
+                parent[nxt] = cell
+                h = octile(nxt, goal)
+                counter += 1
+                heapq.heappush(frontier, (new_g + h, h, counter, nxt))
+    return None
+
+
+class GuidanceTable:
+    """The A* next action and cost-to-goal for every cell, from one Dijkstra run from the goal.
+
+    Moves are symmetric (a diagonal's corner cells are the same in both directions), so the
+    cost-to-goal from the reverse search equals the A* path cost from each cell. Lookups are
+    O(1): the trainer asks for the guidance action at every step.
+    """
+
+    def __init__(self, walls: np.ndarray, goal: Cell):
+        self.walls = np.asarray(walls, dtype=bool)
+        self.goal = (int(goal[0]), int(goal[1]))
+        rows, cols = self.walls.shape
+        self.costs = np.full((rows, cols), np.inf)
+        #: next action per cell, -1 where the goal is unreachable or at the goal itself
+        self.actions = np.full((rows, cols), -1, dtype=np.int8)
+        if self.walls[self.goal]:
+            return
+        self.costs[self.goal] = 0.0
+        frontier = [(0.0, self.goal)]
+        while frontier:
+            cost, cell = heapq.heappop(frontier)
+            if cost > self.costs[cell] + COST_EPS:
+                continue
+            for _, nxt, step in neighbours(self.walls, cell):
+                if cost + step < self.costs[nxt] - COST_EPS:
+                    self.costs[nxt] = cost + step
+                    heapq.heappush(frontier, (cost + step, nxt))
+        for r in range(rows):
+            for c in range(cols):
+                if (r, c) == self.goal or not np.isfinite(self.costs[r, c]):
+                    continue
+                best, best_action = math.inf, -1
+                for action, nxt, step in neighbours(self.walls, (r, c)):
+                    total = step + self.costs[nxt]
+                    if total < best - COST_EPS:  # lowest action index wins ties
+                        best, best_action = total, action
+                self.actions[r, c] = best_action
+        self._action_list = self.actions.tolist()
+
+    def action(self, cell: Cell) -> int | None:
+        """The next A* action from ``cell``, or ``None`` at the goal, on a wall, or when unreachable."""
+        if not hasattr(self, "_action_list"):
+            return None
+        action = self._action_list[cell[0]][cell[1]]
+        return None if action < 0 else action
+
+    def cost(self, cell: Cell) -> float:
+        """Shortest path cost from ``cell`` to the goal (``inf`` when unreachable)."""
+        return float(self.costs[cell[0], cell[1]])
+
+    def path(self, cell: Cell) -> list[Cell] | None:
+        """The path the table's actions trace from ``cell`` to the goal, or ``None``."""
+        cell = (int(cell[0]), int(cell[1]))
+        if not np.isfinite(self.costs[cell]):
+            return None
+        path = [cell]
+        while cell != self.goal:
+            dr, dc = DELTAS[int(self.actions[cell])]
+            cell = (cell[0] + dr, cell[1] + dc)
+            path.append(cell)
+        return path

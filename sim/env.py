@@ -1,0 +1,300 @@
+"""``MazeEnv``: the paper's grid world as a Gymnasium environment (DESIGN sections 3-5).
+
+One ``step`` follows DESIGN section 3 rule by rule; the shaped reward is DESIGN section 4
+(paper Eq. 1). All randomness (obstacle motion) comes from ``self.np_random``. The env does
+not draw: rendering lives in ``app/``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from sim.astar import GuidanceTable
+from sim.constants import DELTAS, N_ACTIONS, Cell
+from sim.maze import Maze, patrol_route
+
+REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
+LOCAL_WINDOW = 5
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Coefficients of the shaped (paper Eq. 1) and standard rewards."""
+
+    collision: float = -100.0
+    """Whole reward of a step that ends in a wall, corner or dynamic collision."""
+    goal: float = 100.0
+    """Whole reward of the step that reaches the goal."""
+    move: float = -5.0
+    """Shaped: every move that does not end the episode."""
+    closer: float = 10.0
+    """Shaped: the move lowers the Euclidean distance to the goal."""
+    near_obstacle: float = -20.0
+    """Shaped: the move lowers the Euclidean distance to the nearest dynamic obstacle."""
+    revisit: float = -20.0
+    """Shaped: times n, entering a cell already visited n times this episode."""
+    standard_step: float = -1.0
+    """Standard: every step that does not end the episode."""
+
+
+_GUIDANCE_CACHE: dict[tuple[bytes, tuple[int, int], Cell], GuidanceTable] = {}
+
+
+def guidance_for(maze: Maze) -> GuidanceTable:
+    """The maze's guidance table, built once per (walls, goal) and cached."""
+    key = (np.packbits(maze.walls).tobytes(), maze.shape, maze.goal)
+    table = _GUIDANCE_CACHE.get(key)
+    if table is None:
+        if len(_GUIDANCE_CACHE) > 4096:
+            _GUIDANCE_CACHE.clear()
+        table = _GUIDANCE_CACHE[key] = GuidanceTable(maze.walls, maze.goal)
+    return table
+
+
+def local_observation_size() -> int:
+    """Length of the ``local`` observation vector."""
+    return 3 + 2 * LOCAL_WINDOW * LOCAL_WINDOW
+
+
+class MazeEnv(gym.Env):
+    """A maze with a start, a goal, static walls and moving obstacles; 8 actions with the corner rule."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        maze: Maze,
+        *,
+        reward: str = "shaped",
+        obs: str = "position",
+        max_steps: int = 1000,
+        corner_rule: str = "collide",
+        reward_config: RewardConfig | None = None,
+    ):
+        if reward not in ("shaped", "standard"):
+            raise ValueError(f"reward must be 'shaped' or 'standard', got {reward!r}")
+        if obs not in ("position", "local"):
+            raise ValueError(f"obs must be 'position' or 'local', got {obs!r}")
+        if corner_rule not in ("collide", "stay"):
+            raise ValueError(f"corner_rule must be 'collide' or 'stay', got {corner_rule!r}")
+        if not isinstance(max_steps, int) or max_steps < 1:
+            raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
+        self.reward_mode = reward
+        self.obs_mode = obs
+        self.max_steps = max_steps
+        self.corner_rule = corner_rule
+        self.rewards = reward_config or RewardConfig()
+        self.action_space = gym.spaces.Discrete(N_ACTIONS)
+        if obs == "position":
+            self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(2,), dtype=np.float32)
+        else:
+            self.observation_space = gym.spaces.Box(-1.0, 1.0, shape=(local_observation_size(),), dtype=np.float32)
+        self.set_maze(maze)
+        self.agent: Cell = self.maze.start
+        self.steps = 0
+        self.done = True
+
+    # ------------------------------------------------------------------ maze
+    def set_maze(self, maze: Maze) -> None:
+        """Switch to another maze (takes effect at the next ``reset``); the observation space is kept."""
+        self.maze = maze
+        self.rows, self.cols = maze.shape
+        self.walls = maze.walls
+        self._walls_list = maze.walls.tolist()
+        self.guidance = guidance_for(maze)
+        self._patrols = [patrol_route(maze.walls, o) if o.motion == "patrol" else None for o in maze.obstacles]
+        self._goal = maze.goal
+        # Padded wall grid so a 5x5 window is one slice (outside the grid counts as wall).
+        pad = LOCAL_WINDOW // 2
+        self._padded_walls = np.pad(maze.walls, pad, constant_values=True).astype(np.float32)
+        self._scale = (max(self.rows - 1, 1), max(self.cols - 1, 1))
+        self._diag = math.hypot(self.rows - 1, self.cols - 1)
+
+    # ------------------------------------------------------------------ API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Start an episode: the agent on the start cell, obstacles on their start cells."""
+        super().reset(seed=seed)
+        if options and "maze" in options:
+            self.set_maze(options["maze"])
+        self.agent = self.maze.start
+        self.obstacle_cells: list[Cell] = [o.cell for o in self.maze.obstacles]
+        self._patrol_index = [0] * len(self.obstacle_cells)
+        self._patrol_dir = [1] * len(self.obstacle_cells)
+        self.visit_counts: dict[Cell, int] = {self.agent: 1}
+        self.steps = 0
+        self.done = False
+        self.last_reason: str | None = None
+        info = {
+            "reason": None,
+            "steps": 0,
+            "visited": 1,
+            "astar_action": self.guidance.action(self.agent),
+            "reward_terms": {},
+        }
+        return self._observe(), info
+
+    def step(self, action):
+        """Apply one action following DESIGN section 3; returns the Gymnasium 5-tuple."""
+        action = int(action)
+        if not 0 <= action < N_ACTIONS:
+            raise ValueError(f"action must be 0..7, got {action}")
+        if self.done:
+            raise RuntimeError("step() called on a finished episode; call reset() first")
+        r, c = self.agent
+        dr, dc = DELTAS[action]
+        tr, tc = r + dr, c + dc
+        self.steps += 1
+        reason: str | None = None
+        stay = False
+        walls = self._walls_list
+        obstacles = self.obstacle_cells
+        # 2. outside the grid or into a wall
+        if not (0 <= tr < self.rows and 0 <= tc < self.cols) or walls[tr][tc]:
+            reason = "wall"
+        # 3. corner rule: both orthogonal cells of a diagonal must be free of walls and obstacles
+        elif dr and dc and (walls[tr][c] or walls[r][tc] or (tr, c) in obstacles or (r, tc) in obstacles):
+            if self.corner_rule == "collide":
+                reason = "corner"
+            else:
+                stay = True
+        # 4. into a dynamic obstacle
+        elif (tr, tc) in obstacles:
+            reason = "dynamic"
+
+        terms: dict[str, float] = {}
+        if reason is None:
+            target = self.agent if stay else (tr, tc)
+            if self.reward_mode == "shaped":
+                terms = self._shaped_terms(target, stay)
+            else:
+                terms = {"step": self.rewards.standard_step}
+            # 5. the agent moves
+            self.agent = target
+            if not stay:
+                self.visit_counts[target] = self.visit_counts.get(target, 0) + 1
+            if target == self._goal:
+                reason = "goal"
+            else:
+                # 6. obstacles move; one entering the agent's cell is a collision
+                if self._move_obstacles():
+                    reason = "dynamic"
+
+        if reason == "goal":
+            terms = {"goal": self.rewards.goal}
+        elif reason is not None:
+            terms = {"collision": self.rewards.collision}
+        reward = float(sum(terms.values()))
+        terminated = reason is not None
+        truncated = False
+        # 7. step limit
+        if not terminated and self.steps >= self.max_steps:
+            truncated = True
+            reason = "max_steps"
+        self.done = terminated or truncated
+        self.last_reason = reason
+        info = {
+            "reason": reason,
+            "steps": self.steps,
+            "visited": len(self.visit_counts),
+            "astar_action": self.guidance.action(self.agent),
+            "reward_terms": terms,
+        }
+        return self._observe(), reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ reward
+    def _shaped_terms(self, target: Cell, stay: bool) -> dict[str, float]:
+        """Paper Eq. 1 for a non-terminal move from ``self.agent`` to ``target``."""
+        cfg = self.rewards
+        terms = {"move": cfg.move}
+        if stay:
+            return terms
+        (r, c), (tr, tc), (gr, gc) = self.agent, target, self._goal
+        if math.hypot(tr - gr, tc - gc) < math.hypot(r - gr, c - gc):
+            terms["closer"] = cfg.closer
+        if self.obstacle_cells:  # obstacles at their positions before they move
+            before = min(math.hypot(r - orow, c - ocol) for orow, ocol in self.obstacle_cells)
+            after = min(math.hypot(tr - orow, tc - ocol) for orow, ocol in self.obstacle_cells)
+            if after < before:
+                terms["near_obstacle"] = cfg.near_obstacle
+        n = self.visit_counts.get(target, 0)
+        if n:
+            terms["revisit"] = cfg.revisit * n
+        return terms
+
+    # ------------------------------------------------------------------ obstacles
+    def _move_obstacles(self) -> bool:
+        """Move every obstacle by its model; True when one enters the agent's cell."""
+        hit = False
+        walls = self._walls_list
+        for i, obstacle in enumerate(self.maze.obstacles):
+            cell = self.obstacle_cells[i]
+            if obstacle.motion == "random_walk":
+                options = []
+                r, c = cell
+                for dr, dc in DELTAS:
+                    nr, nc = r + dr, c + dc
+                    if not (0 <= nr < self.rows and 0 <= nc < self.cols) or walls[nr][nc]:
+                        continue
+                    if (nr, nc) == self._goal or (nr, nc) in self.obstacle_cells:
+                        continue
+                    if dr and dc and (walls[nr][c] or walls[r][nc]):
+                        continue
+                    options.append((nr, nc))
+                if options:
+                    cell = options[int(self.np_random.integers(len(options)))]
+            elif obstacle.motion == "patrol":
+                route = self._patrols[i]
+                if route and len(route) > 1:
+                    j = self._patrol_index[i] + self._patrol_dir[i]
+                    if not 0 <= j < len(route):
+                        self._patrol_dir[i] *= -1
+                        j = self._patrol_index[i] + self._patrol_dir[i]
+                    self._patrol_index[i] = j
+                    cell = route[j]
+            self.obstacle_cells[i] = cell
+            if cell == self.agent:
+                hit = True
+        return hit
+
+    # ------------------------------------------------------------------ observation
+    def _observe(self) -> np.ndarray:
+        r, c = self.agent
+        if self.obs_mode == "position":
+            return np.array([r / self._scale[0], c / self._scale[1]], dtype=np.float32)
+        return self.local_observation()
+
+    def local_observation(self) -> np.ndarray:
+        """Goal direction and distance, then 5x5 egocentric windows of walls and of obstacles."""
+        r, c = self.agent
+        gr, gc = self._goal
+        dist = math.hypot(gr - r, gc - c)
+        half = LOCAL_WINDOW // 2
+        out = np.zeros(local_observation_size(), dtype=np.float32)
+        if dist > 0:
+            out[0] = (gr - r) / dist
+            out[1] = (gc - c) / dist
+        out[2] = min(dist / max(self._diag, 1.0), 1.0)
+        n = LOCAL_WINDOW * LOCAL_WINDOW
+        out[3:3 + n] = self._padded_walls[r:r + LOCAL_WINDOW, c:c + LOCAL_WINDOW].ravel()
+        for orow, ocol in self.obstacle_cells:
+            wr, wc = orow - r + half, ocol - c + half
+            if 0 <= wr < LOCAL_WINDOW and 0 <= wc < LOCAL_WINDOW:
+                out[3 + n + wr * LOCAL_WINDOW + wc] = 1.0
+        return out
+
+    def reward_config_dict(self) -> dict[str, float]:
+        """The reward coefficients as plain data (saved in ``run.yaml``)."""
+        return asdict(self.rewards)
+
+
+def register_env() -> None:
+    """Register ``DDQNAMaze-v0`` with Gymnasium (idempotent)."""
+    if "DDQNAMaze-v0" not in gym.registry:
+        gym.register(id="DDQNAMaze-v0", entry_point="sim.env:MazeEnv")
+
+
+register_env()
