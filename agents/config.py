@@ -1,0 +1,170 @@
+"""Agent settings as one dataclass, loaded from YAML with unknown keys rejected.
+
+``ddqna``, ``ddqn-star`` and ``ddqn`` differ only by these values (DESIGN section 7):
+
+| algo        | reward   | guidance_p |
+|-------------|----------|------------|
+| ddqna       | shaped   | 0.5        |
+| ddqn-star   | shaped   | 0.0        |
+| ddqn        | standard | 0.0        |
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from agents.errors import AgentError
+
+DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
+SB3_ALGOS = ("ppo", "a2c")
+TRAINABLE_ALGOS = DQN_ALGOS + SB3_ALGOS
+#: Replay memory per run is refused above this many transitions (about 1 GB at 53-float obs).
+MAX_REPLAY_SIZE = 2_000_000
+MAX_EPISODES = 1_000_000
+MAX_STEPS_LIMIT = 100_000
+
+
+@dataclass
+class AgentConfig:
+    """Everything that defines a training run besides the maze and the seed."""
+
+    algo: str = "ddqna"
+    """Algorithm name: ddqna, ddqn-star, ddqn, ppo or a2c."""
+    reward: str = "shaped"
+    """Reward of the env: 'shaped' (paper Eq. 1) or 'standard' (-1 a step)."""
+    guidance_p: float = 0.5
+    """Probability of taking the A* action when not exploring (paper Eq. 5 p); 0 = no A*."""
+    obs: str = "position"
+    """Observation: 'position' (the paper's row/col) or 'local' (goal vector and 5x5 windows)."""
+    episodes: int = 2000
+    """Training episodes per maze (paper Table 5)."""
+    max_steps: int = 1000
+    """Step limit of an episode (paper Table 5)."""
+    corner_rule: str = "collide"
+    """What a blocked diagonal does: 'collide' ends the episode, 'stay' keeps the agent in place."""
+    epsilon_start: float = 1.0
+    """Initial exploration rate (paper Table 5)."""
+    epsilon_end: float = 0.01
+    """Lowest exploration rate (paper Table 5)."""
+    epsilon_decay: float = 0.9977
+    """Epsilon is multiplied by this after every episode (paper Table 5, Eq. 3)."""
+    gamma: float = 0.99
+    """Discount factor (paper Table 5)."""
+    target_update_every: int = 10
+    """Copy the online network to the target network every this many gradient steps (paper Table 5)."""
+    hidden: int = 128
+    """Width of the three hidden layers (ours: chosen by measurement, see README)."""
+    dropout: float = 0.1
+    """Dropout between hidden layers during updates; off when acting and for targets."""
+    learning_rate: float = 1e-3
+    """Adam learning rate (ours)."""
+    batch_size: int = 64
+    """Minibatch size of each gradient step (ours)."""
+    replay_size: int = 50_000
+    """Replay buffer capacity in transitions (ours)."""
+    learning_starts: int = 64
+    """Transitions stored before the first gradient step."""
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ``AgentError`` on an impossible or unsafe setting, naming the limit."""
+        if self.algo not in TRAINABLE_ALGOS:
+            raise AgentError(f"unknown algo {self.algo!r}; use one of {', '.join(TRAINABLE_ALGOS)}")
+        if self.reward not in ("shaped", "standard"):
+            raise AgentError(f"reward must be 'shaped' or 'standard', got {self.reward!r}")
+        if self.obs not in ("position", "local"):
+            raise AgentError(f"obs must be 'position' or 'local', got {self.obs!r}")
+        if self.corner_rule not in ("collide", "stay"):
+            raise AgentError(f"corner_rule must be 'collide' or 'stay', got {self.corner_rule!r}")
+        if not 0.0 <= self.guidance_p <= 1.0:
+            raise AgentError(f"guidance_p must be in [0, 1], got {self.guidance_p}")
+        for name, low, high in (
+            ("episodes", 1, MAX_EPISODES),
+            ("max_steps", 1, MAX_STEPS_LIMIT),
+            ("replay_size", 1, MAX_REPLAY_SIZE),
+            ("hidden", 1, 4096),
+            ("batch_size", 1, 65_536),
+            ("target_update_every", 1, 10**9),
+            ("learning_starts", 0, 10**9),
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
+                raise AgentError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+        for name in ("epsilon_start", "epsilon_end", "epsilon_decay", "gamma", "dropout"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+                raise AgentError(f"{name} must be a number in [0, 1], got {value!r}")
+        if not isinstance(self.learning_rate, (int, float)) or not 0 < self.learning_rate < 1:
+            raise AgentError(f"learning_rate must be in (0, 1), got {self.learning_rate!r}")
+
+    @classmethod
+    def for_algo(cls, algo: str, **overrides: Any) -> "AgentConfig":
+        """The defaults of ``algo`` (DESIGN section 7) with ``overrides`` applied."""
+        presets: dict[str, dict[str, Any]] = {
+            "ddqna": {"reward": "shaped", "guidance_p": 0.5},
+            "ddqn-star": {"reward": "shaped", "guidance_p": 0.0},
+            "ddqn": {"reward": "standard", "guidance_p": 0.0},
+            "ppo": {"reward": "standard", "guidance_p": 0.0},
+            "a2c": {"reward": "standard", "guidance_p": 0.0},
+        }
+        if algo not in presets:
+            raise AgentError(f"unknown algo {algo!r}; use one of {', '.join(TRAINABLE_ALGOS)}")
+        return cls.from_dict({"algo": algo, **presets[algo], **overrides})
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "config") -> "AgentConfig":
+        """Build from plain data; unknown keys and wrong types raise ``AgentError``."""
+        if not isinstance(data, dict):
+            raise AgentError(f"{source}: must be a mapping of settings")
+        known = {f.name: f for f in fields(cls)}
+        unknown = [k for k in data if k not in known]
+        if unknown:
+            raise AgentError(f"{source}: unknown setting {unknown[0]!r}; known settings are {', '.join(known)}")
+        clean = {}
+        for key, value in data.items():
+            default = known[key].default
+            if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
+            if type(default) is not type(value):
+                raise AgentError(f"{source}: setting {key!r} must be {type(default).__name__}, got {value!r}")
+            clean[key] = value
+        return cls(**clean)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path, **overrides: Any) -> "AgentConfig":
+        """Load a YAML settings file (``yaml.safe_load``); ``algo`` presets apply first."""
+        try:
+            data = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
+        except (OSError, UnicodeDecodeError) as exc:
+            raise AgentError(f"{path}: cannot be read ({exc})") from None
+        except yaml.YAMLError as exc:
+            raise AgentError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+        if not isinstance(data, dict):
+            raise AgentError(f"{path}: must be a mapping of settings")
+        data = {**data, **overrides}
+        return cls.for_algo(data.pop("algo", "ddqna"), **data)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data, for ``run.yaml``."""
+        return dataclasses.asdict(self)
+
+    def replace(self, **changes: Any) -> "AgentConfig":
+        """A copy with ``changes`` applied (validated)."""
+        return dataclasses.replace(self, **changes)
+
+
+def parse_overrides(pairs: list[str]) -> dict[str, Any]:
+    """``["lr=0.001", "hidden=64"]`` -> typed values (YAML scalars)."""
+    out = {}
+    for pair in pairs:
+        if "=" not in pair:
+            raise AgentError(f"--set {pair!r}: use KEY=VALUE, e.g. --set hidden=64")
+        key, value = pair.split("=", 1)
+        out[key.strip()] = yaml.safe_load(value)
+    return out

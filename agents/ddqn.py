@@ -1,0 +1,143 @@
+"""Double DQN learners for K runs, updated together (DESIGN section 7, paper Eq. 4).
+
+The target, for each run and each sampled transition::
+
+    y = r + gamma * (1 - terminated) * Q_target(s', argmax_a Q_online(s', a))
+
+Truncation (``max_steps``) is not ``terminated``, so it keeps the bootstrap. The loss is the
+MSE between ``Q_online(s, a)`` and ``y``; each run's loss is its own minibatch mean, and the
+K losses are summed before ``backward`` so every run gets exactly the gradient it would get
+alone. Adam is element-wise, so one Adam over the stacked tensors is K independent Adams.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+from agents.config import AgentConfig
+from agents.errors import AgentError
+from agents.network import dropout_masks, init_run_params, layer_sizes, q_forward, stack_params
+from agents.replay import ReplaySample
+
+#: Settings that must be equal for runs that share one stacked update.
+SHARED_SETTINGS = ("hidden", "dropout", "learning_rate", "gamma", "batch_size", "target_update_every", "learning_starts", "replay_size", "obs")
+
+
+def check_stackable(configs: list[AgentConfig]) -> None:
+    """Raise ``AgentError`` unless the configs can share one stacked network update."""
+    first = configs[0]
+    for cfg in configs[1:]:
+        for name in SHARED_SETTINGS:
+            if getattr(cfg, name) != getattr(first, name):
+                raise AgentError(f"runs batched together must share {name!r}: {getattr(first, name)!r} vs {getattr(cfg, name)!r}")
+
+
+class StackedDoubleDQN:
+    """Online and target Q networks plus Adam for K runs, as ``(K, ...)`` tensors."""
+
+    def __init__(self, obs_dim: int, config: AgentConfig, seeds: list[int]):
+        self.obs_dim = obs_dim
+        #: dropout masks come from here, seeded by the runs, so training is deterministic
+        self.dropout_rng = np.random.default_rng([int(s) for s in seeds] + [3])
+        self.config = config
+        stacked = stack_params([init_run_params(obs_dim, config.hidden, seed) for seed in seeds])
+        self.params = [p.requires_grad_() for p in stacked]
+        self.target = [p.detach().clone() for p in self.params]
+        self.optimizer = torch.optim.Adam(self.params, lr=config.learning_rate, fused=True)
+        self.updates = 0
+
+    @property
+    def n_runs(self) -> int:
+        """Number of runs currently stacked."""
+        return int(self.params[0].shape[0])
+
+    @torch.no_grad()
+    def q_values(self, obs: np.ndarray) -> np.ndarray:
+        """Q values (dropout off) for ``obs`` shaped ``(K, B, obs_dim)`` -> ``(K, B, 8)``."""
+        return q_forward(self.params, torch.from_numpy(np.ascontiguousarray(obs, dtype=np.float32))).numpy()
+
+    def update(self, batch: ReplaySample) -> np.ndarray:
+        """One Double DQN gradient step for every stacked run; returns each run's loss."""
+        cfg = self.config
+        obs = torch.from_numpy(batch.obs)
+        next_obs = torch.from_numpy(batch.next_obs)
+        actions = torch.from_numpy(batch.actions).unsqueeze(2)
+        rewards = torch.from_numpy(batch.rewards)
+        terminated = torch.from_numpy(batch.terminated)
+        masks = dropout_masks(self.dropout_rng, (self.n_runs, obs.shape[1], cfg.hidden), cfg.dropout, 3)
+        q_taken = q_forward(self.params, obs, masks).gather(2, actions).squeeze(2)
+        with torch.no_grad():
+            best_next = q_forward(self.params, next_obs).argmax(2, keepdim=True)  # online picks
+            q_next = q_forward(self.target, next_obs).gather(2, best_next).squeeze(2)  # target rates
+            y = rewards + cfg.gamma * (1.0 - terminated) * q_next
+        per_run_loss = (q_taken - y).pow(2).mean(1)
+        self.optimizer.zero_grad(set_to_none=True)
+        per_run_loss.sum().backward()
+        self.optimizer.step()
+        self.updates += 1
+        if self.updates % cfg.target_update_every == 0:
+            with torch.no_grad():
+                for tgt, src in zip(self.target, self.params):
+                    tgt.copy_(src)
+        return per_run_loss.detach().numpy()
+
+    def keep(self, runs: list[int]) -> None:
+        """Keep only the runs at these stack indices (finished runs stop costing work)."""
+        index = torch.tensor(runs, dtype=torch.long)
+        with torch.no_grad():
+            for i, p in enumerate(self.params):
+                state = self.optimizer.state.get(p)
+                p.data = p.data[index].clone()
+                self.target[i] = self.target[i][index].clone()
+                if state:
+                    for key in ("exp_avg", "exp_avg_sq"):
+                        state[key] = state[key][index].clone()
+
+    def run_weights(self, k: int) -> dict[str, torch.Tensor]:
+        """Run ``k``'s online network as a plain tensor dict (what ``model.pt`` holds)."""
+        out: dict[str, torch.Tensor] = {}
+        with torch.no_grad():
+            for layer in range(len(self.params) // 2):
+                out[f"layers.{layer}.weight"] = self.params[2 * layer][k].detach().clone()
+                out[f"layers.{layer}.bias"] = self.params[2 * layer + 1][k].detach().clone()
+        return out
+
+    # ------------------------------------------------------------------ checkpoints
+    def state_dict(self) -> dict[str, Any]:
+        """Weights, target weights and optimizer state (tensors and plain data only)."""
+        return {
+            "params": [p.detach().clone() for p in self.params],
+            "target": [t.clone() for t in self.target],
+            "optimizer": self.optimizer.state_dict(),
+            "updates": self.updates,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore from ``state_dict`` output."""
+        with torch.no_grad():
+            for p, saved in zip(self.params, state["params"]):
+                p.data = saved.clone()
+        self.target = [t.clone() for t in state["target"]]
+        self.optimizer = torch.optim.Adam(self.params, lr=self.config.learning_rate, fused=True)
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.updates = int(state["updates"])
+
+
+def greedy_q_network(weights: dict[str, torch.Tensor]) -> list[torch.Tensor]:
+    """Rebuild a K=1 parameter list from a ``model.pt`` tensor dict (raises on a bad shape)."""
+    params = []
+    layer = 0
+    while f"layers.{layer}.weight" in weights:
+        w, b = weights[f"layers.{layer}.weight"], weights[f"layers.{layer}.bias"]
+        if w.ndim != 2 or b.ndim != 2 or b.shape != (1, w.shape[1]):
+            raise AgentError(f"model.pt: layer {layer} has shapes {tuple(w.shape)} / {tuple(b.shape)}; the file is damaged")
+        params += [w.unsqueeze(0).float(), b.unsqueeze(0).float()]
+        layer += 1
+    if layer != len(layer_sizes(1, 1)):
+        raise AgentError(f"model.pt: expected 4 linear layers, found {layer}")
+    for i in range(1, layer):
+        if params[2 * i].shape[1] != params[2 * i - 2].shape[2]:
+            raise AgentError(f"model.pt: layer {i} does not connect to layer {i - 1}; the file is damaged")
+    return params

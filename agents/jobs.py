@@ -1,0 +1,109 @@
+"""Train-then-test jobs shared by the ``train`` command, the demo and the experiment runner.
+
+``run_jobs`` takes run specs, packs the DQN-family ones into one stacked ``Trainer`` (they
+must share network settings: see ``agents.ddqn.SHARED_SETTINGS``), trains the SB3 baselines
+one by one, writes every run folder and then tests each run, writing ``test.json``.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from agents.config import DQN_ALGOS, AgentConfig
+from agents.evaluate import evaluate, write_test_json
+from agents.runs import write_run
+from agents.trainer import Trainer
+from sim.maze import Maze
+
+
+@dataclass
+class RunSpec:
+    """One run to train and test: maze, settings, seed and where to write it."""
+
+    maze: Maze
+    config: AgentConfig
+    seed: int
+    out_dir: Path
+    test_episodes: int = 100
+    """Test episodes after training (0 skips the test); tested with seed ``seed``."""
+
+
+ProgressFn = Callable[[int, dict[str, Any]], None]
+"""``progress(spec_index, episode_record)`` after every training episode."""
+
+
+def test_run(spec: RunSpec, policy, train_stats: dict[str, Any] | None = None) -> dict[str, Any] | None:
+    """Run the spec's test episodes with ``policy`` and write ``test.json``; returns the summary."""
+    if spec.test_episodes <= 0:
+        return None
+    result = evaluate(
+        policy, spec.maze, episodes=spec.test_episodes, seed=spec.seed, algo=spec.config.algo,
+        reward=spec.config.reward, obs=spec.config.obs, max_steps=spec.config.max_steps,
+        corner_rule=spec.config.corner_rule,
+    )
+    write_test_json(spec.out_dir, result.summary, result.episodes)
+    return result.summary
+
+
+def train_dqn_batch(specs: list[RunSpec], progress: ProgressFn | None = None) -> list[dict[str, Any] | None]:
+    """Train K DQN-family runs in one stacked trainer, write their folders, test them."""
+    trainer = Trainer([s.maze for s in specs], [s.config for s in specs], [s.seed for s in specs])
+    start = time.perf_counter()
+    finished_at: dict[int, float] = {}
+    while not trainer.finished:
+        for result in trainer.step():
+            if result.episode_done and progress is not None:
+                progress(result.run, result.record)
+            if result.run_finished:
+                finished_at[result.run] = time.perf_counter() - start
+    summaries = []
+    for k, spec in enumerate(specs):
+        state = trainer.runs[k]
+        wall = finished_at.get(k, time.perf_counter() - start)
+        stats = {
+            "env_steps": state.env_steps, "updates": state.updates, "wall_seconds": wall,
+            "steps_per_second": state.env_steps / wall if wall > 0 else 0.0, "batched_runs": len(specs),
+        }
+        weights = trainer.weights(k)
+        write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history, train_stats=stats)
+        from agents.policy import QPolicy
+
+        summaries.append(test_run(spec, QPolicy(weights)))
+    return summaries
+
+
+def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int = 0) -> dict[str, Any] | None:
+    """Train one PPO / A2C run, write its folder, test it."""
+    from agents.baselines import Sb3Policy, policy_state, train_sb3
+
+    cfg = spec.config
+    result = train_sb3(
+        cfg.algo, spec.maze, episodes=cfg.episodes, seed=spec.seed, max_steps=cfg.max_steps, obs=cfg.obs,
+        corner_rule=cfg.corner_rule, progress=(lambda rec: progress(index, rec)) if progress else None,
+    )
+    history = [{**rec, "epsilon": None, "loss_mean": None, "astar_share": 0.0} for rec in result.episodes]
+    for i, rec in enumerate(history):
+        rec["episode"] = i
+    stats = {
+        "env_steps": result.env_steps, "updates": result.updates, "wall_seconds": result.wall_seconds,
+        "steps_per_second": result.env_steps / result.wall_seconds if result.wall_seconds > 0 else 0.0,
+        "n_envs": result.n_envs,
+    }
+    write_run(spec.out_dir, maze=spec.maze, config=cfg, seed=spec.seed, weights=policy_state(result.model), history=history, train_stats=stats)
+    return test_run(spec, Sb3Policy(result.model))
+
+
+def run_jobs(specs: list[RunSpec], progress: ProgressFn | None = None) -> list[dict[str, Any] | None]:
+    """Train and test every spec; DQN-family specs share one stacked trainer."""
+    dqn = [i for i, s in enumerate(specs) if s.config.algo in DQN_ALGOS]
+    out: list[dict[str, Any] | None] = [None] * len(specs)
+    if dqn:
+        batch_progress = (lambda k, rec: progress(dqn[k], rec)) if progress else None
+        for i, summary in zip(dqn, train_dqn_batch([specs[i] for i in dqn], batch_progress)):
+            out[i] = summary
+    for i, spec in enumerate(specs):
+        if spec.config.algo not in DQN_ALGOS:
+            out[i] = train_sb3_run(spec, progress, i)
+    return out

@@ -1,0 +1,76 @@
+"""The Q network of paper Section 3.5, stacked over K independent runs.
+
+Four linear layers with LeakyReLU and dropout between them, 8 outputs. The weights of K runs
+live in one tensor per layer, shaped ``(K, fan_in, fan_out)``, so one ``torch.baddbmm`` per
+layer evaluates all K networks at once: for networks this small the cost of a call is
+overhead, not arithmetic, and batching the runs amortises it (issue 6). With K = 1 this is an
+ordinary MLP. Each run's initial weights come from its own seed, so they do not depend on K.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+N_LAYERS = 4
+LEAKY_SLOPE = 0.01
+
+
+def layer_sizes(obs_dim: int, hidden: int, n_actions: int = 8) -> list[tuple[int, int]]:
+    """(fan_in, fan_out) of the four layers."""
+    return [(obs_dim, hidden), (hidden, hidden), (hidden, hidden), (hidden, n_actions)]
+
+
+def init_run_params(obs_dim: int, hidden: int, seed: int, n_actions: int = 8) -> list[torch.Tensor]:
+    """One run's weights and biases, initialised like ``nn.Linear`` from ``seed``.
+
+    Returns ``[W1, b1, W2, b2, ...]`` with ``W`` shaped ``(fan_in, fan_out)`` and ``b`` ``(1, fan_out)``.
+    """
+    gen = torch.Generator().manual_seed(int(seed) % (2**63))
+    params = []
+    for fan_in, fan_out in layer_sizes(obs_dim, hidden, n_actions):
+        bound = 1.0 / math.sqrt(fan_in)  # nn.Linear's kaiming_uniform(a=sqrt(5)) bound
+        params.append((torch.rand(fan_in, fan_out, generator=gen) * 2 - 1) * bound)
+        params.append((torch.rand(1, fan_out, generator=gen) * 2 - 1) * bound)
+    return params
+
+
+def stack_params(per_run: list[list[torch.Tensor]]) -> list[torch.Tensor]:
+    """K runs' parameter lists -> one list of ``(K, ...)`` tensors."""
+    return [torch.stack([run[i] for run in per_run]) for i in range(len(per_run[0]))]
+
+
+def dropout_masks(rng: np.random.Generator, shape: tuple[int, ...], p: float, count: int) -> list[torch.Tensor]:
+    """``count`` inverted-dropout masks (0 or 1/(1-p)) from random bytes.
+
+    Drawing one byte per unit from numpy is several times cheaper than torch's Bernoulli
+    sampler at these sizes, and it keeps the masks on the runs' own seeded generator. The
+    drop probability is rounded to a multiple of 1/256 (0.1 -> 26/256 = 0.1016).
+    """
+    threshold = int(round(p * 256))
+    if threshold <= 0:
+        return []
+    size = int(np.prod(shape))
+    raw = np.frombuffer(rng.bytes(size * count), dtype=np.uint8).reshape(count, *shape)
+    scale = np.float32(256.0 / (256 - threshold))
+    masks = (raw >= threshold).astype(np.float32) * scale
+    return list(torch.from_numpy(masks).unbind(0))
+
+
+def q_forward(params: list[torch.Tensor], x: torch.Tensor, masks: list[torch.Tensor] | None = None) -> torch.Tensor:
+    """Q values for ``x`` shaped ``(K, B, obs_dim)`` -> ``(K, B, n_actions)``.
+
+    ``masks`` (from ``dropout_masks``, one per hidden layer) apply dropout during gradient
+    updates; acting and target evaluation pass none, so dropout is off there.
+    """
+    h = x
+    last = len(params) // 2 - 1
+    for layer in range(len(params) // 2):
+        h = torch.baddbmm(params[2 * layer + 1], h, params[2 * layer])
+        if layer < last:
+            h = F.leaky_relu(h, LEAKY_SLOPE)
+            if masks:
+                h = h * masks[layer]
+    return h

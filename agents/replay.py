@@ -1,0 +1,80 @@
+"""A preallocated ring-buffer replay memory for K runs at once (numpy, like SB3's buffers).
+
+Every run stores one transition per trainer step (the runs move in lockstep), so all K rings
+share one write position and one size. ``sample`` draws each run's minibatch from its own
+generator and returns ``(K, B, ...)`` arrays.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class ReplaySample(NamedTuple):
+    """A minibatch for K runs: each field shaped ``(K, B, ...)``."""
+
+    obs: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    next_obs: np.ndarray
+    terminated: np.ndarray
+
+
+class StackedReplayBuffer:
+    """Replay memory for K runs with capacity ``capacity`` transitions each."""
+
+    def __init__(self, n_runs: int, capacity: int, obs_dim: int):
+        self.n_runs = n_runs
+        self.capacity = capacity
+        self.obs = np.zeros((n_runs, capacity, obs_dim), dtype=np.float32)
+        self.next_obs = np.zeros((n_runs, capacity, obs_dim), dtype=np.float32)
+        self.actions = np.zeros((n_runs, capacity), dtype=np.int64)
+        self.rewards = np.zeros((n_runs, capacity), dtype=np.float32)
+        #: 1.0 only for true terminal states; truncation (max_steps) keeps the bootstrap
+        self.terminated = np.zeros((n_runs, capacity), dtype=np.float32)
+        self.position = 0
+        self.size = 0
+
+    def add(self, obs: np.ndarray, actions: np.ndarray, rewards: np.ndarray, next_obs: np.ndarray, terminated: np.ndarray) -> None:
+        """Store one transition for every run (arrays shaped ``(K, ...)``)."""
+        i = self.position
+        self.obs[:, i] = obs
+        self.actions[:, i] = actions
+        self.rewards[:, i] = rewards
+        self.next_obs[:, i] = next_obs
+        self.terminated[:, i] = terminated
+        self.position = (i + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def sample(self, rngs: list[np.random.Generator], batch_size: int) -> ReplaySample:
+        """One minibatch per run, uniformly from its stored transitions, each from its own rng."""
+        idx = np.stack([rng.integers(self.size, size=batch_size) for rng in rngs])
+        rows = np.arange(self.n_runs)[:, None]
+        return ReplaySample(
+            self.obs[rows, idx], self.actions[rows, idx], self.rewards[rows, idx],
+            self.next_obs[rows, idx], self.terminated[rows, idx],
+        )
+
+    def keep(self, runs: list[int]) -> None:
+        """Drop every run not in ``runs`` (indices into the current stack)."""
+        for name in ("obs", "next_obs", "actions", "rewards", "terminated"):
+            setattr(self, name, getattr(self, name)[runs])
+        self.n_runs = len(runs)
+
+    def state_dict(self) -> dict[str, np.ndarray | int]:
+        """Contents for a checkpoint (only the filled part)."""
+        n = self.size
+        return {
+            "obs": self.obs[:, :n], "next_obs": self.next_obs[:, :n], "actions": self.actions[:, :n],
+            "rewards": self.rewards[:, :n], "terminated": self.terminated[:, :n],
+            "position": self.position, "size": self.size,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore from ``state_dict`` output."""
+        n = int(state["size"])
+        for name in ("obs", "next_obs", "actions", "rewards", "terminated"):
+            getattr(self, name)[:, :n] = np.asarray(state[name])
+        self.size = n
+        self.position = int(state["position"])

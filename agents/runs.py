@@ -1,0 +1,255 @@
+"""Run folders (DESIGN section 8): ``run.yaml``, ``model.pt``, ``metrics.csv``, ``train.json``,
+``test.json`` and ``plots/learning.png``. Every file is written atomically.
+
+``model.pt`` holds a flat dict of tensors and is only ever read with
+``torch.load(..., weights_only=True)``: a run folder someone hands you cannot run code.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import platform
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+
+from agents.config import DQN_ALGOS, AgentConfig
+from agents.errors import AgentError
+from sim.env import local_observation_size
+from sim.fileio import atomic_write_text, atomic_write_with
+from sim.maze import Maze, MazeError
+
+RUN_FORMAT = "ddqna-run/1"
+RUNS_ROOT = Path("saves/runs")
+METRICS_COLUMNS = ("episode", "steps", "reward", "reason", "visited_pct", "epsilon", "loss_mean", "astar_share", "seconds")
+
+
+def run_name(maze_name: str, algo: str, seed: int) -> str:
+    """``maze__algo__seed__time``, as CleanRL names runs."""
+    return f"{maze_name}__{algo}__{seed}__{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of the packages that decide a run's numbers."""
+    import gymnasium
+    import stable_baselines3
+
+    return {
+        "python": platform.python_version(), "torch": str(torch.__version__), "numpy": str(np.__version__),
+        "gymnasium": str(gymnasium.__version__), "stable_baselines3": str(stable_baselines3.__version__),
+    }
+
+
+def obs_dim_for(obs: str) -> int:
+    """Observation length of an observation mode."""
+    return 2 if obs == "position" else local_observation_size()
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, (np.floating,)):
+        return float(value)
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def write_json(path: Path, data: Any) -> None:
+    """Atomic JSON file (NaN written as null)."""
+    def clean(v: Any) -> Any:
+        if isinstance(v, float) and not math.isfinite(v):
+            return None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [clean(x) for x in v]
+        return v
+
+    atomic_write_text(path, json.dumps(clean(data), indent=2, default=_json_default) + "\n")
+
+
+def metrics_csv_text(history: list[dict[str, Any]]) -> str:
+    """The metrics rows as CSV text (empty cell for a missing loss)."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(METRICS_COLUMNS)
+    for row in history:
+        writer.writerow(["" if row.get(c) is None else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c]) for c in METRICS_COLUMNS])
+    return out.getvalue()
+
+
+def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
+    """Write a flat tensor dict with ``torch.save``, atomically."""
+    clean = {k: v.detach().cpu().contiguous() for k, v in weights.items()}
+    atomic_write_with(path, lambda tmp: torch.save(clean, tmp))
+
+
+def load_weights(path: Path) -> dict[str, torch.Tensor]:
+    """Read a tensor dict with ``weights_only=True``; anything else raises ``AgentError``."""
+    if not path.is_file():
+        raise AgentError(f"{path}: missing; the run folder has no trained weights")
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many types for damaged or unsafe files
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise AgentError(f"{path}: not a tensors-only weights file ({first[:160]}); refusing to load it") from None
+    if not isinstance(data, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()):
+        raise AgentError(f"{path}: must hold a flat dict of tensors")
+    return data
+
+
+def plot_learning(path: Path, history: list[dict[str, Any]], title: str) -> None:
+    """``plots/learning.png``: goal rate and reward per episode with moving averages."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    episodes = np.array([h["episode"] for h in history]) + 1
+    goals = np.array([h["reason"] == "goal" for h in history], dtype=float)
+    rewards = np.array([h["reward"] for h in history], dtype=float)
+    window = max(1, min(100, len(history)))
+
+    def moving(values: np.ndarray) -> np.ndarray:
+        csum = np.cumsum(np.insert(values, 0, 0.0))
+        out = np.empty_like(values)
+        for i in range(len(values)):
+            lo = max(0, i + 1 - window)
+            out[i] = (csum[i + 1] - csum[lo]) / (i + 1 - lo)
+        return out
+
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    ax1.plot(episodes, 100 * moving(goals), color="tab:green")
+    ax1.set_ylabel(f"goal rate, last {window} (%)")
+    ax1.set_ylim(-2, 102)
+    ax1.set_title(title)
+    ax2.plot(episodes, rewards, color="tab:blue", alpha=0.25, linewidth=0.6, label="episode")
+    ax2.plot(episodes, moving(rewards), color="tab:blue", label=f"mean of last {window}")
+    ax2.set_ylabel("reward")
+    ax2.set_xlabel("episode")
+    ax2.legend(loc="lower right")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=90))
+    plt.close(fig)
+
+
+def write_run(
+    run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, weights: dict[str, torch.Tensor],
+    history: list[dict[str, Any]], train_stats: dict[str, Any], plot: bool = True,
+) -> None:
+    """Write everything of a trained run except ``test.json``."""
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    meta = {
+        "format": RUN_FORMAT,
+        "algo": config.algo,
+        "seed": int(seed),
+        "config": config.to_dict(),
+        "maze": maze.to_dict(),
+        "versions": package_versions(),
+        "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
+    }
+    atomic_write_text(run_dir / "run.yaml", yaml.safe_dump(meta, sort_keys=False))
+    save_weights(run_dir / "model.pt", weights)
+    atomic_write_text(run_dir / "metrics.csv", metrics_csv_text(history))
+    goals = sum(h["reason"] == "goal" for h in history)
+    summary = {
+        "algo": config.algo, "maze": maze.name, "seed": int(seed), "episodes": len(history),
+        "goal_rate": goals / len(history) if history else 0.0,
+        "steps_mean": float(np.mean([h["steps"] for h in history])) if history else 0.0,
+        "reward_mean": float(np.mean([h["reward"] for h in history])) if history else 0.0,
+        "visited_pct_mean": float(np.mean([h["visited_pct"] for h in history])) if history else 0.0,
+        **train_stats,
+    }
+    write_json(run_dir / "train.json", summary)
+    if plot and history:
+        plot_learning(run_dir / "plots" / "learning.png", history, f"{config.algo} on {maze.name} (seed {seed})")
+
+
+@dataclass
+class LoadedRun:
+    """A run folder read back: its settings, maze and weights (validated against each other)."""
+
+    path: Path
+    algo: str
+    seed: int
+    config: AgentConfig
+    maze: Maze
+    weights: dict[str, torch.Tensor]
+
+    def policy(self, maze: Maze | None = None):
+        """The run's test-time policy (greedy Q, or the SB3 deterministic policy) for ``maze``."""
+        maze = maze or self.maze
+        check_network_fits(self, maze)
+        if self.algo in DQN_ALGOS:
+            from agents.policy import QPolicy
+
+            return QPolicy(self.weights)
+        from agents.baselines import load_sb3_policy
+
+        return load_sb3_policy(self.algo, maze, self.path / "model.pt")
+
+
+def check_network_fits(run: LoadedRun, maze: Maze) -> None:
+    """Raise ``AgentError`` when the run's network cannot drive ``maze`` with its observation."""
+    if run.config.obs == "position" and maze.shape != run.maze.shape:
+        raise AgentError(
+            f"{run.path}: the run was trained on a {run.maze.rows}x{run.maze.cols} maze with position observations; "
+            f"it cannot drive a {maze.rows}x{maze.cols} maze (train a run on this maze, or use --obs local)"
+        )
+    if run.algo in DQN_ALGOS:
+        first = run.weights.get("layers.0.weight")
+        expected = obs_dim_for(run.config.obs)
+        if first is None or first.ndim != 2 or first.shape[0] != expected:
+            got = None if first is None else tuple(first.shape)
+            raise AgentError(f"{run.path}/model.pt: the network takes {got[0] if got else '?'} inputs but '{run.config.obs}' observations have {expected}; the run folder is inconsistent")
+        last = run.weights.get("layers.3.weight")
+        if last is None or last.ndim != 2 or last.shape[1] != 8:
+            raise AgentError(f"{run.path}/model.pt: the network does not output 8 action values")
+
+
+def load_run(run_dir: str | Path) -> LoadedRun:
+    """Read and check a run folder; every problem raises ``AgentError`` with one clear line."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise AgentError(f"{run_dir}: no such run folder")
+    meta_path = run_dir / "run.yaml"
+    if not meta_path.is_file():
+        raise AgentError(f"{meta_path}: missing; {run_dir} is not a run folder")
+    try:
+        raw = meta_path.read_bytes()
+        if len(raw) > 4 << 20:
+            raise AgentError(f"{meta_path}: larger than 4 MiB; not a run.yaml")
+        meta = yaml.safe_load(raw.decode("utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise AgentError(f"{meta_path}: not valid YAML ({str(exc).splitlines()[0][:120]})") from None
+    except RecursionError:
+        raise AgentError(f"{meta_path}: nested too deeply") from None
+    if not isinstance(meta, dict):
+        raise AgentError(f"{meta_path}: must be a mapping")
+    if meta.get("format") != RUN_FORMAT:
+        raise AgentError(f"{meta_path}: format is {meta.get('format')!r}; this program reads {RUN_FORMAT!r} runs")
+    for key in ("algo", "seed", "config", "maze"):
+        if key not in meta:
+            raise AgentError(f"{meta_path}: field {key!r} is missing")
+    config = AgentConfig.from_dict(meta["config"], source=f"{meta_path}: config")
+    if config.algo != meta["algo"]:
+        raise AgentError(f"{meta_path}: algo {meta['algo']!r} does not match config algo {config.algo!r}")
+    try:
+        maze = Maze.from_dict(meta["maze"], source=f"{meta_path}: maze")
+    except MazeError as exc:
+        raise AgentError(str(exc)) from None
+    seed = meta["seed"]
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise AgentError(f"{meta_path}: seed must be an integer")
+    weights = load_weights(run_dir / "model.pt")
+    run = LoadedRun(run_dir, config.algo, seed, config, maze, weights)
+    check_network_fits(run, maze)
+    return run

@@ -1,0 +1,275 @@
+"""The one training loop: ``Trainer.step()`` advances K runs by one env step each.
+
+Each run has its own maze, seed, network slice, replay ring, epsilon and episode counter.
+A step (DESIGN section 7, paper Eq. 5) for every active run:
+
+1. choose the action: with probability epsilon a random one (``random``); otherwise, with
+   probability ``guidance_p``, the A* action from the guidance table (``astar``); otherwise
+   ``argmax Q`` (``network``) — one stacked forward serves every run that needs it;
+2. step the run's env and store the transition;
+3. one stacked Double DQN update (at most one gradient step per run);
+4. at an episode's end: record its metrics row, decay epsilon, reset the env; a run that has
+   done all its episodes leaves the stack and stops costing work.
+
+K = 1 (the GUI, ``train``) is the same code path as K = 8 (the experiment runner).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+
+from agents.config import DQN_ALGOS, AgentConfig
+from agents.ddqn import StackedDoubleDQN, check_stackable
+from agents.errors import AgentError
+from agents.replay import StackedReplayBuffer
+from sim.constants import N_ACTIONS, Cell
+from sim.env import MazeEnv
+from sim.maze import Maze
+
+SOURCES = ("random", "astar", "network")
+METRICS_COLUMNS = ("episode", "steps", "reward", "reason", "visited_pct", "epsilon", "loss_mean", "astar_share", "seconds")
+
+
+@dataclass
+class StepResult:
+    """What one run did in one ``Trainer.step()``."""
+
+    run: int
+    """Index of the run in the trainer (stable; not the stack slot)."""
+    episode: int
+    """0-based index of the episode this step belongs to."""
+    step: int
+    """Steps taken in this episode so far, this one included."""
+    cell_before: Cell
+    action: int
+    source: str
+    """Where the action came from: 'random', 'astar' or 'network'."""
+    reward: float
+    reward_terms: dict[str, float]
+    reason: str | None
+    """End reason when the episode ended with this step (goal, wall, corner, dynamic, max_steps)."""
+    episode_done: bool
+    cell_after: Cell
+    epsilon: float
+    loss: float | None
+    """This run's loss of the gradient step taken with this env step, if any."""
+    astar_action: int | None
+    record: dict[str, Any] | None = None
+    """The metrics.csv row of the finished episode, when ``episode_done``."""
+    run_finished: bool = False
+    """True when this was the run's last episode."""
+
+
+@dataclass
+class RunState:
+    """Book-keeping of one run inside the trainer."""
+
+    maze: Maze
+    config: AgentConfig
+    seed: int
+    env: MazeEnv
+    rng: np.random.Generator
+    replay_rng: np.random.Generator
+    guidance_p: float
+    epsilon: float
+    obs: np.ndarray
+    episode: int = 0
+    finished: bool = False
+    history: list[dict[str, Any]] = field(default_factory=list)
+    path: list[Cell] = field(default_factory=list)
+    ep_reward: float = 0.0
+    ep_losses: list[float] = field(default_factory=list)
+    ep_sources: dict[str, int] = field(default_factory=lambda: {s: 0 for s in SOURCES})
+    ep_started: float = 0.0
+    env_steps: int = 0
+    updates: int = 0
+    final_weights: dict[str, torch.Tensor] | None = None
+
+
+def make_env(maze: Maze, config: AgentConfig) -> MazeEnv:
+    """The env a config trains and tests on."""
+    return MazeEnv(maze, reward=config.reward, obs=config.obs, max_steps=config.max_steps, corner_rule=config.corner_rule)
+
+
+class Trainer:
+    """K Double-DQN-family runs stepped in lockstep with one stacked forward and update."""
+
+    def __init__(self, mazes: list[Maze], configs: list[AgentConfig], seeds: list[int]):
+        if not (len(mazes) == len(configs) == len(seeds)) or not mazes:
+            raise AgentError("a trainer needs as many mazes, configs and seeds, and at least one run")
+        for cfg in configs:
+            if cfg.algo not in DQN_ALGOS:
+                raise AgentError(f"the DQN trainer runs {', '.join(DQN_ALGOS)}, not {cfg.algo!r}")
+        check_stackable(configs)
+        self.config = configs[0]
+        self.runs: list[RunState] = []
+        for maze, cfg, seed in zip(mazes, configs, seeds):
+            env = make_env(maze, cfg)
+            obs, _ = env.reset(seed=int(seed))
+            self.runs.append(RunState(
+                maze=maze, config=cfg, seed=int(seed), env=env,
+                rng=np.random.default_rng([int(seed), 1]), replay_rng=np.random.default_rng([int(seed), 2]),
+                guidance_p=cfg.guidance_p, epsilon=cfg.epsilon_start, obs=obs,
+                path=[env.agent], ep_started=time.perf_counter(),
+            ))
+        obs_dim = int(self.runs[0].obs.shape[0])
+        self.obs_dim = obs_dim
+        self.learner = StackedDoubleDQN(obs_dim, self.config, [r.seed for r in self.runs])
+        self.replay = StackedReplayBuffer(len(self.runs), self.config.replay_size, obs_dim)
+        #: stack slot -> run index, for the runs still training
+        self.active: list[int] = list(range(len(self.runs)))
+        self.total_steps = 0
+
+    @classmethod
+    def single(cls, maze: Maze, config: AgentConfig, seed: int) -> "Trainer":
+        """A trainer with one run (the GUI's and the ``train`` command's case)."""
+        return cls([maze], [config], [seed])
+
+    @property
+    def finished(self) -> bool:
+        """True when every run has done all its episodes."""
+        return not self.active
+
+    def set_guidance_p(self, run: int, p: float) -> None:
+        """Change a run's A* probability; it applies from the next step."""
+        if not 0.0 <= p <= 1.0:
+            raise AgentError(f"guidance p must be in [0, 1], got {p}")
+        self.runs[run].guidance_p = float(p)
+
+    def q_values(self, run: int, obs: np.ndarray) -> np.ndarray:
+        """Run ``run``'s Q values (dropout off) for a batch of observations ``(B, obs_dim)``."""
+        if run in self.active:
+            slot = self.active.index(run)
+            with torch.no_grad():
+                from agents.network import q_forward
+
+                params = [p[slot:slot + 1] for p in self.learner.params]
+                return q_forward(params, torch.from_numpy(np.asarray(obs, np.float32))[None])[0].numpy()
+        weights = self.weights(run)
+        from agents.policy import QPolicy
+
+        return QPolicy(weights).q_values(obs)
+
+    def weights(self, run: int) -> dict[str, torch.Tensor]:
+        """The run's current (or final) online network as a tensor dict."""
+        state = self.runs[run]
+        if state.final_weights is not None:
+            return state.final_weights
+        return self.learner.run_weights(self.active.index(run))
+
+    # ------------------------------------------------------------------ the loop
+    def _choose(self, state: RunState) -> tuple[int | None, str]:
+        """Paper Eq. 5: random with prob. eps, else A* with prob. p, else the network (None here)."""
+        if state.rng.random() < state.epsilon:
+            return int(state.rng.integers(N_ACTIONS)), "random"
+        if state.guidance_p > 0.0 and state.rng.random() < state.guidance_p:
+            action = state.env.guidance.action(state.env.agent)
+            if action is not None:
+                return action, "astar"
+        return None, "network"
+
+    def step(self) -> list[StepResult]:
+        """One env step for every active run and at most one gradient update per run."""
+        if not self.active:
+            return []
+        runs = [self.runs[i] for i in self.active]
+        choices = [self._choose(state) for state in runs]
+        obs = np.stack([state.obs for state in runs])
+        if any(action is None for action, _ in choices):
+            greedy = self.learner.q_values(obs[:, None, :])[:, 0, :].argmax(1)
+            choices = [(int(greedy[slot]) if a is None else a, src) for slot, (a, src) in enumerate(choices)]
+
+        n = len(runs)
+        actions = np.empty(n, dtype=np.int64)
+        rewards = np.empty(n, dtype=np.float32)
+        terminated = np.zeros(n, dtype=np.float32)
+        next_obs = np.empty_like(obs)
+        outcomes = []
+        for slot, (state, (action, source)) in enumerate(zip(runs, choices)):
+            cell_before = state.env.agent
+            ob, reward, term, trunc, info = state.env.step(action)
+            actions[slot], rewards[slot], terminated[slot], next_obs[slot] = action, reward, float(term), ob
+            outcomes.append((cell_before, action, source, reward, term, trunc, info))
+        self.replay.add(obs, actions, rewards, next_obs, terminated)
+
+        losses = None
+        if self.replay.size >= max(self.config.learning_starts, 1):
+            batch = self.replay.sample([state.replay_rng for state in runs], self.config.batch_size)
+            losses = self.learner.update(batch)
+        self.total_steps += 1
+
+        results = []
+        finished_slots = []
+        for slot, (state, (cell_before, action, source, reward, term, trunc, info)) in enumerate(zip(runs, outcomes)):
+            run_index = self.active[slot]
+            state.env_steps += 1
+            state.ep_reward += reward
+            state.ep_sources[source] += 1
+            loss = None
+            if losses is not None:
+                loss = float(losses[slot])
+                state.ep_losses.append(loss)
+                state.updates += 1
+            state.path.append(state.env.agent)
+            done = term or trunc
+            result = StepResult(
+                run=run_index, episode=state.episode, step=info["steps"], cell_before=cell_before, action=action,
+                source=source, reward=reward, reward_terms=info["reward_terms"], reason=info["reason"],
+                episode_done=done, cell_after=state.env.agent, epsilon=state.epsilon, loss=loss,
+                astar_action=info["astar_action"],
+            )
+            if done:
+                result.record = self._end_episode(state, info)
+                if state.finished:
+                    result.run_finished = True
+                    state.final_weights = self.learner.run_weights(slot)
+                    finished_slots.append(slot)
+            else:
+                state.obs = next_obs[slot]
+            results.append(result)
+        if finished_slots:
+            keep = [slot for slot in range(n) if slot not in finished_slots]
+            self.active = [self.active[slot] for slot in keep]
+            if keep:
+                self.learner.keep(keep)
+                self.replay.keep(keep)
+        return results
+
+    def _end_episode(self, state: RunState, info: dict[str, Any]) -> dict[str, Any]:
+        """Record the finished episode, decay epsilon (paper Eq. 3), reset the env."""
+        now = time.perf_counter()
+        steps = info["steps"]
+        record = {
+            "episode": state.episode,
+            "steps": steps,
+            "reward": state.ep_reward,
+            "reason": info["reason"],
+            "visited_pct": 100.0 * info["visited"] / (state.maze.rows * state.maze.cols),
+            "epsilon": state.epsilon,
+            "loss_mean": float(np.mean(state.ep_losses)) if state.ep_losses else None,
+            "astar_share": state.ep_sources["astar"] / steps,
+            "seconds": now - state.ep_started,
+        }
+        state.history.append(record)
+        state.episode += 1
+        state.epsilon = max(state.config.epsilon_end, state.epsilon * state.config.epsilon_decay)
+        state.ep_reward, state.ep_losses = 0.0, []
+        state.ep_sources = {s: 0 for s in SOURCES}
+        state.ep_started = now
+        if state.episode >= state.config.episodes:
+            state.finished = True
+        else:
+            state.obs, _ = state.env.reset()
+            state.path = [state.env.agent]
+        return record
+
+    def run_to_end(self, on_episode=None) -> None:
+        """Step until every run is finished; ``on_episode(result)`` after each episode."""
+        while self.active:
+            for result in self.step():
+                if result.episode_done and on_episode is not None:
+                    on_episode(result)

@@ -1,0 +1,64 @@
+"""Helpers shared by the commands: loading mazes and building configs from arguments."""
+from __future__ import annotations
+
+from collections import deque
+from pathlib import Path
+from typing import Any
+
+from agents.config import AgentConfig, parse_overrides
+from agents.runs import RUNS_ROOT, run_name
+from app.commands import UserError
+from sim.maze import Maze
+
+
+def config_from_args(args) -> AgentConfig:
+    """The run's AgentConfig: algo preset, then ``--config`` file, then ``--set`` and flags."""
+    overrides: dict[str, Any] = parse_overrides(args.set)
+    if args.episodes is not None:
+        overrides["episodes"] = args.episodes
+    if getattr(args, "obs", None):
+        overrides["obs"] = args.obs
+    if args.config:
+        return AgentConfig.from_yaml(args.config, algo=args.algo, **overrides)
+    return AgentConfig.for_algo(args.algo, **overrides)
+
+
+def default_run_dir(maze: Maze, algo: str, seed: int) -> Path:
+    """``saves/runs/<maze>__<algo>__<seed>__<time>``."""
+    return RUNS_ROOT / run_name(maze.name, algo, seed)
+
+
+def require(value, message: str):
+    """Raise ``UserError(message)`` when ``value`` is missing."""
+    if value in (None, ""):
+        raise UserError(message)
+    return value
+
+
+class EpisodeProgress:
+    """tqdm bar over episodes with goal rate over the last 100, epsilon and steps/s."""
+
+    def __init__(self, total: int, desc: str, disable: bool = False):
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=total, desc=desc, unit="ep", disable=disable, dynamic_ncols=True)
+        self.last = deque(maxlen=100)
+        self.steps = 0
+
+    def __call__(self, _index: int, record: dict[str, Any]) -> None:
+        """Advance by one finished episode."""
+        self.last.append(record["reason"] == "goal")
+        self.steps += record["steps"]
+        elapsed = self.bar.format_dict.get("elapsed") or 1e-9
+        eps = record.get("epsilon")
+        self.bar.set_postfix_str(
+            f"goal100={100 * sum(self.last) / len(self.last):.0f}% "
+            + (f"eps={eps:.3f} " if eps is not None else "")
+            + f"steps/s={self.steps / elapsed:.0f}",
+            refresh=False,
+        )
+        self.bar.update(1)
+
+    def close(self) -> None:
+        """Finish the bar."""
+        self.bar.close()
