@@ -45,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mazes", default=None, help="train on a maze family: a folder or random:RxC:...")
     p.add_argument("--test-episodes", type=int, default=100, help="test episodes after training (0: none)")
     p.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint")
+    p.add_argument("--checkpoint-every", type=int, default=100, metavar="K", help="checkpoint every K episodes (and on Ctrl+C)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("test", help="run test episodes, write DIR/test.json")

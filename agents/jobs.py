@@ -47,17 +47,53 @@ def test_run(spec: RunSpec, policy, train_stats: dict[str, Any] | None = None) -
     return result.summary
 
 
-def train_dqn_batch(specs: list[RunSpec], progress: ProgressFn | None = None) -> list[dict[str, Any] | None]:
-    """Train K DQN-family runs in one stacked trainer, write their folders, test them."""
+def write_run_header(spec: RunSpec) -> None:
+    """Write ``run.yaml`` before training starts, so ``train --resume DIR`` knows the run."""
+    from agents.runs import write_run_yaml
+
+    write_run_yaml(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed)
+
+
+def train_dqn_batch(
+    specs: list[RunSpec], progress: ProgressFn | None = None, *, checkpoint_dir: Path | None = None,
+    checkpoint_every: int = 100, resume: bool = False,
+) -> list[dict[str, Any] | None]:
+    """Train K DQN-family runs in one stacked trainer, write their folders, test them.
+
+    With ``checkpoint_dir``, a checkpoint is written every ``checkpoint_every`` episodes (of
+    any run) and on Ctrl+C; ``resume`` continues from the checkpoint there.
+    """
+    from agents.checkpoint import load_checkpoint, save_checkpoint
+    from agents.runs import metrics_csv_text
+    from sim.fileio import atomic_write_text
+
     trainer = Trainer([s.maze for s in specs], [s.config for s in specs], [s.seed for s in specs])
+    if resume:
+        if checkpoint_dir is None:
+            raise ValueError("resume needs a checkpoint_dir")
+        load_checkpoint(trainer, checkpoint_dir)
     start = time.perf_counter()
     finished_at: dict[int, float] = {}
-    while not trainer.finished:
-        for result in trainer.step():
-            if result.episode_done and progress is not None:
-                progress(result.run, result.record)
-            if result.run_finished:
-                finished_at[result.run] = time.perf_counter() - start
+
+    def checkpoint() -> None:
+        save_checkpoint(trainer, checkpoint_dir)
+        if len(specs) == 1:  # keep the finished episodes on disk as we go
+            atomic_write_text(specs[0].out_dir / "metrics.csv", metrics_csv_text(trainer.runs[0].history))
+
+    try:
+        while not trainer.finished:
+            for result in trainer.step():
+                if result.episode_done:
+                    if progress is not None:
+                        progress(result.run, result.record)
+                    if checkpoint_dir is not None and (result.episode + 1) % checkpoint_every == 0 and not trainer.finished:
+                        checkpoint()
+                if result.run_finished:
+                    finished_at[result.run] = time.perf_counter() - start
+    except KeyboardInterrupt:
+        if checkpoint_dir is not None:
+            checkpoint()
+        raise
     summaries = []
     for k, spec in enumerate(specs):
         state = trainer.runs[k]
@@ -65,6 +101,7 @@ def train_dqn_batch(specs: list[RunSpec], progress: ProgressFn | None = None) ->
         stats = {
             "env_steps": state.env_steps, "updates": state.updates, "wall_seconds": wall,
             "steps_per_second": state.env_steps / wall if wall > 0 else 0.0, "batched_runs": len(specs),
+            "resumed": resume,
         }
         weights = trainer.weights(k)
         write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history, train_stats=stats)

@@ -140,11 +140,8 @@ def plot_learning(path: Path, history: list[dict[str, Any]], title: str) -> None
     plt.close(fig)
 
 
-def write_run(
-    run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, weights: dict[str, torch.Tensor],
-    history: list[dict[str, Any]], train_stats: dict[str, Any], plot: bool = True,
-) -> None:
-    """Write everything of a trained run except ``test.json``."""
+def write_run_yaml(run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int) -> None:
+    """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -157,6 +154,52 @@ def write_run(
         "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
     atomic_write_text(run_dir / "run.yaml", yaml.safe_dump(meta, sort_keys=False))
+
+
+def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
+    """Read and check ``run.yaml``: (config, maze, seed); problems raise ``AgentError``."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise AgentError(f"{run_dir}: no such run folder")
+    meta_path = run_dir / "run.yaml"
+    if not meta_path.is_file():
+        raise AgentError(f"{meta_path}: missing; {run_dir} is not a run folder")
+    try:
+        raw = meta_path.read_bytes()
+        if len(raw) > 4 << 20:
+            raise AgentError(f"{meta_path}: larger than 4 MiB; not a run.yaml")
+        meta = yaml.safe_load(raw.decode("utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise AgentError(f"{meta_path}: not valid YAML ({str(exc).splitlines()[0][:120]})") from None
+    except RecursionError:
+        raise AgentError(f"{meta_path}: nested too deeply") from None
+    if not isinstance(meta, dict):
+        raise AgentError(f"{meta_path}: must be a mapping")
+    if meta.get("format") != RUN_FORMAT:
+        raise AgentError(f"{meta_path}: format is {meta.get('format')!r}; this program reads {RUN_FORMAT!r} runs")
+    for key in ("algo", "seed", "config", "maze"):
+        if key not in meta:
+            raise AgentError(f"{meta_path}: field {key!r} is missing")
+    config = AgentConfig.from_dict(meta["config"], source=f"{meta_path}: config")
+    if config.algo != meta["algo"]:
+        raise AgentError(f"{meta_path}: algo {meta['algo']!r} does not match config algo {config.algo!r}")
+    try:
+        maze = Maze.from_dict(meta["maze"], source=f"{meta_path}: maze")
+    except MazeError as exc:
+        raise AgentError(str(exc)) from None
+    seed = meta["seed"]
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise AgentError(f"{meta_path}: seed must be an integer")
+    return config, maze, seed
+
+
+def write_run(
+    run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, weights: dict[str, torch.Tensor],
+    history: list[dict[str, Any]], train_stats: dict[str, Any], plot: bool = True,
+) -> None:
+    """Write everything of a trained run except ``test.json``."""
+    write_run_yaml(run_dir, maze=maze, config=config, seed=seed)
+    run_dir = Path(run_dir)
     save_weights(run_dir / "model.pt", weights)
     atomic_write_text(run_dir / "metrics.csv", metrics_csv_text(history))
     goals = sum(h["reason"] == "goal" for h in history)
@@ -218,37 +261,7 @@ def check_network_fits(run: LoadedRun, maze: Maze) -> None:
 def load_run(run_dir: str | Path) -> LoadedRun:
     """Read and check a run folder; every problem raises ``AgentError`` with one clear line."""
     run_dir = Path(run_dir)
-    if not run_dir.is_dir():
-        raise AgentError(f"{run_dir}: no such run folder")
-    meta_path = run_dir / "run.yaml"
-    if not meta_path.is_file():
-        raise AgentError(f"{meta_path}: missing; {run_dir} is not a run folder")
-    try:
-        raw = meta_path.read_bytes()
-        if len(raw) > 4 << 20:
-            raise AgentError(f"{meta_path}: larger than 4 MiB; not a run.yaml")
-        meta = yaml.safe_load(raw.decode("utf-8"))
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise AgentError(f"{meta_path}: not valid YAML ({str(exc).splitlines()[0][:120]})") from None
-    except RecursionError:
-        raise AgentError(f"{meta_path}: nested too deeply") from None
-    if not isinstance(meta, dict):
-        raise AgentError(f"{meta_path}: must be a mapping")
-    if meta.get("format") != RUN_FORMAT:
-        raise AgentError(f"{meta_path}: format is {meta.get('format')!r}; this program reads {RUN_FORMAT!r} runs")
-    for key in ("algo", "seed", "config", "maze"):
-        if key not in meta:
-            raise AgentError(f"{meta_path}: field {key!r} is missing")
-    config = AgentConfig.from_dict(meta["config"], source=f"{meta_path}: config")
-    if config.algo != meta["algo"]:
-        raise AgentError(f"{meta_path}: algo {meta['algo']!r} does not match config algo {config.algo!r}")
-    try:
-        maze = Maze.from_dict(meta["maze"], source=f"{meta_path}: maze")
-    except MazeError as exc:
-        raise AgentError(str(exc)) from None
-    seed = meta["seed"]
-    if not isinstance(seed, int) or isinstance(seed, bool):
-        raise AgentError(f"{meta_path}: seed must be an integer")
+    config, maze, seed = read_run_yaml(run_dir)
     weights = load_weights(run_dir / "model.pt")
     run = LoadedRun(run_dir, config.algo, seed, config, maze, weights)
     check_network_fits(run, maze)

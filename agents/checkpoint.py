@@ -1,0 +1,123 @@
+"""Checkpoints of a DQN-family ``Trainer``: everything needed to continue bit for bit.
+
+One file, ``checkpoint/checkpoint.pt``, written atomically, holds the stacked weights, target
+weights, Adam state and replay contents as tensors, plus a JSON string with the rest: each
+run's epsilon, episode counter, metrics rows, the episode in progress, the env's state and
+every random generator's state. It is read with ``torch.load(..., weights_only=True)`` like
+every other weights file, so a checkpoint cannot run code either.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from agents.errors import AgentError
+from agents.trainer import Trainer
+from sim.fileio import atomic_write_with
+
+CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
+CHECKPOINT_NAME = "checkpoint.pt"
+
+
+def _env_state(env) -> dict[str, Any]:
+    """The mutable part of a ``MazeEnv`` (position, obstacles, visits, counters, rng)."""
+    return {
+        "agent": list(env.agent),
+        "obstacle_cells": [list(c) for c in env.obstacle_cells],
+        "patrol_index": list(env._patrol_index),
+        "patrol_dir": list(env._patrol_dir),
+        "visit_counts": [[r, c, n] for (r, c), n in env.visit_counts.items()],
+        "steps": env.steps,
+        "done": env.done,
+        "rng": env.np_random.bit_generator.state,
+    }
+
+
+def _set_env_state(env, state: dict[str, Any]) -> None:
+    env.agent = tuple(state["agent"])
+    env.obstacle_cells = [tuple(c) for c in state["obstacle_cells"]]
+    env._patrol_index = list(state["patrol_index"])
+    env._patrol_dir = list(state["patrol_dir"])
+    env.visit_counts = {(r, c): n for r, c, n in state["visit_counts"]}
+    env.steps = state["steps"]
+    env.done = state["done"]
+    env.np_random.bit_generator.state = state["rng"]
+
+
+def trainer_state(trainer: Trainer) -> dict[str, Any]:
+    """The trainer as tensors plus one JSON string (see module docstring)."""
+    runs = []
+    for state in trainer.runs:
+        runs.append({
+            "seed": state.seed, "episode": state.episode, "epsilon": state.epsilon, "finished": state.finished,
+            "guidance_p": state.guidance_p, "history": state.history, "path": [list(c) for c in state.path],
+            "ep_reward": state.ep_reward, "ep_losses": state.ep_losses, "ep_sources": state.ep_sources,
+            "env_steps": state.env_steps, "updates": state.updates, "obs": state.obs.tolist(),
+            "rng": state.rng.bit_generator.state, "replay_rng": state.replay_rng.bit_generator.state,
+            "env": _env_state(state.env),
+        })
+    meta = {
+        "format": CHECKPOINT_FORMAT, "active": trainer.active, "total_steps": trainer.total_steps,
+        "dropout_rng": trainer.learner.dropout_rng.bit_generator.state, "runs": runs,
+    }
+    replay = trainer.replay.state_dict()
+    tensors: dict[str, Any] = {
+        "meta": json.dumps(meta),
+        "learner": trainer.learner.state_dict(),
+        "replay": {k: (torch.from_numpy(np.ascontiguousarray(v)) if isinstance(v, np.ndarray) else v) for k, v in replay.items()},
+        "final_weights": {str(i): s.final_weights for i, s in enumerate(trainer.runs) if s.final_weights is not None},
+    }
+    return tensors
+
+
+def save_checkpoint(trainer: Trainer, folder: Path) -> Path:
+    """Write ``folder/checkpoint.pt`` atomically; returns its path."""
+    path = Path(folder) / CHECKPOINT_NAME
+    state = trainer_state(trainer)
+    atomic_write_with(path, lambda tmp: torch.save(state, tmp))
+    return path
+
+
+def load_checkpoint(trainer: Trainer, folder: Path) -> None:
+    """Restore ``trainer`` (built with the same mazes, configs and seeds) from ``folder``."""
+    path = Path(folder) / CHECKPOINT_NAME
+    if not path.is_file():
+        raise AgentError(f"{path}: missing; this run has no checkpoint to resume from")
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+        meta = json.loads(data["meta"])
+    except Exception as exc:
+        raise AgentError(f"{path}: damaged or not a checkpoint ({str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__})") from None
+    if meta.get("format") != CHECKPOINT_FORMAT or len(meta.get("runs", [])) != len(trainer.runs):
+        raise AgentError(f"{path}: not a checkpoint of this run (format or run count differs)")
+    active = [int(i) for i in meta["active"]]
+    if active != list(range(len(trainer.runs))):
+        # Finished runs left the stack: shrink the fresh trainer the same way before loading.
+        if active:
+            trainer.learner.keep(active)
+            trainer.replay.keep(active)
+        trainer.active = active
+    if active:
+        trainer.learner.load_state_dict(data["learner"])
+        replay = {k: (v.numpy() if isinstance(v, torch.Tensor) else v) for k, v in data["replay"].items()}
+        trainer.replay.load_state_dict(replay)
+    trainer.learner.dropout_rng.bit_generator.state = meta["dropout_rng"]
+    trainer.total_steps = int(meta["total_steps"])
+    for i, (state, saved) in enumerate(zip(trainer.runs, meta["runs"])):
+        if saved["seed"] != state.seed:
+            raise AgentError(f"{path}: the checkpoint's seed {saved['seed']} is not the run's seed {state.seed}")
+        state.episode, state.epsilon, state.finished = saved["episode"], saved["epsilon"], saved["finished"]
+        state.guidance_p, state.history = saved["guidance_p"], saved["history"]
+        state.path = [tuple(c) for c in saved["path"]]
+        state.ep_reward, state.ep_losses, state.ep_sources = saved["ep_reward"], saved["ep_losses"], saved["ep_sources"]
+        state.env_steps, state.updates = saved["env_steps"], saved["updates"]
+        state.obs = np.asarray(saved["obs"], dtype=np.float32)
+        state.rng.bit_generator.state = saved["rng"]
+        state.replay_rng.bit_generator.state = saved["replay_rng"]
+        _set_env_state(state.env, saved["env"])
+        final = data["final_weights"].get(str(i))
+        state.final_weights = final

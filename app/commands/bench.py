@@ -1,0 +1,39 @@
+"""``bench [--only env,guidance,train,study,gui]``: the performance benchmark as one JSON object."""
+from __future__ import annotations
+
+import json
+
+from app.commands import UserError
+
+SECTIONS = ("env", "guidance", "train", "study", "gui")
+
+
+def run(args) -> int:
+    """Run the chosen benchmark sections and print their figures as JSON."""
+    import torch
+
+    from agents import bench
+
+    torch.set_num_threads(1)
+    chosen = SECTIONS if not args.only else tuple(s.strip() for s in args.only.split(",") if s.strip())
+    unknown = [s for s in chosen if s not in SECTIONS]
+    if unknown:
+        raise UserError(f"--only: unknown section {unknown[0]!r}; choose from {', '.join(SECTIONS)}")
+    quick = args.quick
+    out: dict = {}
+    for section in chosen:
+        if section == "env":
+            out["env"] = bench.bench_env(0.5 if quick else 3.0)
+        elif section == "guidance":
+            out["guidance"] = bench.bench_guidance(0.3 if quick else 2.0)
+        elif section == "train":
+            out["train"] = bench.bench_train(300 if quick else 3000)
+        elif section == "study":
+            out["study"] = bench.bench_study(100 if quick else 1500)
+        elif section == "gui":
+            from app.bench_gui import bench_gui
+
+            out["gui"] = bench_gui(60 if quick else 600)
+    out["machine"] = bench.machine()
+    print(json.dumps(out, indent=2))
+    return 0

@@ -1,0 +1,47 @@
+"""The headless demo job (``python main.py --no-display``, or ``make run`` without a display):
+generate the default maze, train DDQNA, test it, write the run and a screenshot, print the
+test summary.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from agents.config import AgentConfig
+from agents.jobs import RunSpec, run_jobs
+from agents.runs import RUNS_ROOT, run_name
+from app.commands.common import EpisodeProgress
+from app.commands.test import print_summary
+from sim.generate import DEFAULT_DENSITY, generate_maze
+
+DEMO_EPISODES = 600
+DEMO_SEED = 0
+
+
+def run(args) -> int:
+    """Run the demo job and print where its files are."""
+    import torch
+
+    torch.set_num_threads(1)
+    maze = generate_maze(10, 10, density=DEFAULT_DENSITY, n_dynamic=1, seed=DEMO_SEED, name="demo-10x10")
+    config = AgentConfig.for_algo("ddqna", episodes=DEMO_EPISODES)
+    out = RUNS_ROOT / run_name(maze.name, config.algo, DEMO_SEED)
+    print(f"demo: training DDQNA on a generated {maze.rows}x{maze.cols} maze for {DEMO_EPISODES} episodes -> {out}")
+    maze.save(out / "maze.yaml")
+    progress = EpisodeProgress(config.episodes, "ddqna demo")
+    try:
+        summary = run_jobs([RunSpec(maze=maze, config=config, seed=DEMO_SEED, out_dir=out, test_episodes=100)], progress)[0]
+    finally:
+        progress.close()
+    try:
+        from app.commands.screenshot import render_maze_png
+
+        shot = out / "plots" / "maze.png"
+        render_maze_png(maze, shot, run_dir=out)
+        print(f"screenshot: {shot}")
+    except ImportError as exc:  # the renderer is optional for the demo
+        print(f"(no screenshot: {exc})", file=sys.stderr)
+    if summary:
+        print_summary(summary)
+    print(f"run folder: {out}")
+    return 0
