@@ -94,7 +94,13 @@ class MazeEnv(gym.Env):
         else:
             self.observation_space = gym.spaces.Box(-1.0, 1.0, shape=(local_observation_size(),), dtype=np.float32)
         self.set_maze(maze)
+        # The episode state exists before the first reset (a view may draw a fresh env).
         self.agent: Cell = self.maze.start
+        self.obstacle_cells: list[Cell] = [o.cell for o in self.maze.obstacles]
+        self._patrol_index = [0] * len(self.obstacle_cells)
+        self._patrol_dir = [1] * len(self.obstacle_cells)
+        self.visit_counts: dict[Cell, int] = {self.agent: 1}
+        self.last_reason: str | None = None
         self.steps = 0
         self.done = True
 
@@ -121,13 +127,13 @@ class MazeEnv(gym.Env):
         if options and "maze" in options:
             self.set_maze(options["maze"])
         self.agent = self.maze.start
-        self.obstacle_cells: list[Cell] = [o.cell for o in self.maze.obstacles]
+        self.obstacle_cells = [o.cell for o in self.maze.obstacles]
         self._patrol_index = [0] * len(self.obstacle_cells)
         self._patrol_dir = [1] * len(self.obstacle_cells)
-        self.visit_counts: dict[Cell, int] = {self.agent: 1}
+        self.visit_counts = {self.agent: 1}
         self.steps = 0
         self.done = False
-        self.last_reason: str | None = None
+        self.last_reason = None
         info = {
             "reason": None,
             "steps": 0,

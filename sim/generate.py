@@ -12,7 +12,7 @@ import numpy as np
 
 from sim.astar import astar
 from sim.constants import MAX_SIZE, MIN_SIZE, Cell
-from sim.maze import DynamicObstacle, Maze
+from sim.maze import MOTIONS, DynamicObstacle, Maze
 
 #: Wall density of the shipped mazes. 0.25 looks like the paper's Figures 2 and 7 and leaves
 #: shortest paths with a few turns; above ~0.3 most draws with the corner rule are unsolvable.
@@ -71,6 +71,9 @@ def generate_maze(
         raise ValueError(f"n_dynamic must be >= 0, got {n_dynamic}")
     if placement not in PLACEMENTS:
         raise ValueError(f"placement must be one of {PLACEMENTS}, got {placement!r}")
+    if motion not in MOTIONS or motion == "patrol":
+        # a patrol needs waypoints, which the generator does not draw: the maze could not be saved and loaded
+        raise ValueError(f"motion must be 'random_walk' or 'static', got {motion!r}")
     rng = np.random.default_rng(seed)
     min_distance = MIN_START_GOAL_FRACTION * math.hypot(rows - 1, cols - 1)
     for _ in range(MAX_ATTEMPTS):

@@ -50,6 +50,11 @@ class DynamicObstacle:
     motion: str = "random_walk"
     waypoints: tuple[Cell, ...] = ()
 
+    def __post_init__(self) -> None:
+        # Plain int tuples whatever was passed (lists, numpy ints), so equality and hashing hold.
+        object.__setattr__(self, "cell", (int(self.cell[0]), int(self.cell[1])))
+        object.__setattr__(self, "waypoints", tuple((int(w[0]), int(w[1])) for w in self.waypoints))
+
 
 @dataclass(eq=False)
 class Maze:
@@ -155,11 +160,19 @@ class Maze:
             data = yaml.safe_load(text)
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-            where = f"line {mark.line + 1}" if mark is not None else "somewhere"
-            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+            if mark is not None:
+                where = f"line {mark.line + 1}"
+            elif isinstance(getattr(exc, "position", None), int):  # yaml.reader.ReaderError
+                where = f"line {text.count(chr(10), 0, exc.position) + 1}"
+            else:
+                where = "somewhere"
+            problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or str(exc).splitlines()[0]
+            if isinstance(getattr(exc, "character", None), int):
+                problem = f"character {exc.character:#06x}: {problem}"
             raise MazeError(f"{source}: {where}: not valid YAML ({problem}); check quotes, colons and indentation") from None
         except RecursionError:
             raise MazeError(f"{source}: the YAML is nested too deeply to be a maze file") from None
+        _reject_duplicate_keys(node, source)
         return _maze_from_data(data, source, default_name, grid_lines=_grid_line_numbers(node))
 
     @classmethod
@@ -173,7 +186,11 @@ class Maze:
                 raise MazeError(f"{source}: is a folder, not a maze file")
             if size > MAX_MAZE_FILE_BYTES:
                 raise MazeError(f"{source}: the file is {size} bytes; maze files are at most {MAX_MAZE_FILE_BYTES} bytes (1 MiB)")
-            raw = path.read_bytes()
+            # Read at most one byte past the limit: a device or a growing file cannot flood memory.
+            with path.open("rb") as handle:
+                raw = handle.read(MAX_MAZE_FILE_BYTES + 1)
+            if len(raw) > MAX_MAZE_FILE_BYTES:
+                raise MazeError(f"{source}: the file is more than {MAX_MAZE_FILE_BYTES} bytes; maze files are at most 1 MiB")
         except FileNotFoundError:
             raise MazeError(f"{source}: no such file; check the path") from None
         except PermissionError:
@@ -185,8 +202,30 @@ class Maze:
         try:
             text = raw.decode("utf-8")
         except UnicodeDecodeError as exc:
-            raise MazeError(f"{source}: byte {exc.start} is not UTF-8; save the maze file as UTF-8 text") from None
+            line = raw.count(b"\n", 0, exc.start) + 1
+            raise MazeError(f"{source}: line {line}: byte {exc.start} is not UTF-8; save the maze file as UTF-8 text") from None
         return cls.from_text(text, source=source, default_name=path.stem)
+
+
+def _reject_duplicate_keys(node: Any, source: str) -> None:
+    """YAML silently keeps the last of two equal keys; a maze file must not say a thing twice."""
+    seen_nodes: set[int] = set()
+    stack = [node]
+    while stack:
+        current = stack.pop()
+        if current is None or id(current) in seen_nodes:
+            continue
+        seen_nodes.add(id(current))
+        if isinstance(current, yaml.MappingNode):
+            keys: set[tuple[str, str]] = set()
+            for key, value in current.value:
+                if isinstance(key, yaml.ScalarNode):
+                    if (key.tag, key.value) in keys:
+                        raise MazeError(f"{source}: line {key.start_mark.line + 1}: key {key.value!r} appears twice; keep one")
+                    keys.add((key.tag, key.value))
+                stack.append(value)
+        elif isinstance(current, yaml.SequenceNode):
+            stack.extend(current.value)
 
 
 def _grid_line_numbers(node: Any) -> list[int] | None:
@@ -240,24 +279,31 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
         raise MazeError(f"{source}: field 'grid' is missing; give the maze as rows of . # S G O")
     if isinstance(grid, str):
         grid = grid.splitlines()
-    if not isinstance(grid, list) or not all(isinstance(row, str) for row in grid):
-        raise MazeError(f"{source}: field 'grid' must be a list of text rows like \"S..#\"")
-    grid = [row.strip() for row in grid]
-
     def line_of(i: int) -> str:
         if grid_lines is not None and i < len(grid_lines):
             return f"line {grid_lines[i]} (grid row {i})"
         return f"grid row {i}"
 
+    if not isinstance(grid, list):
+        raise MazeError(f"{source}: field 'grid' must be a list of text rows like \"S..#\"")
+    for r, row in enumerate(grid):
+        if not isinstance(row, str):
+            raise MazeError(f"{source}: {line_of(r)}: must be a quoted text row like \"S..#\", got {row!r}")
+    grid = [row.strip() for row in grid]
+
     rows = len(grid)
     cols = len(grid[0]) if grid else 0
-    if not (MIN_SIZE <= rows <= MAX_SIZE) or not (MIN_SIZE <= cols <= MAX_SIZE):
-        raise MazeError(f"{source}: field 'grid': the grid is {rows}x{cols}; rows and cols must each be between {MIN_SIZE} and {MAX_SIZE}")
-    walls = np.zeros((rows, cols), dtype=bool)
-    starts, goals, obstacle_cells = [], [], []
+    size_error = f"{source}: field 'grid': the grid is {rows}x{cols}; rows and cols must each be between {MIN_SIZE} and {MAX_SIZE}"
+    if not MIN_SIZE <= rows <= MAX_SIZE:
+        raise MazeError(size_error)
     for r, row in enumerate(grid):
         if len(row) != cols:
             raise MazeError(f"{source}: {line_of(r)}: has {len(row)} cells but row 0 has {cols}; every row must be the same length")
+    if not MIN_SIZE <= cols <= MAX_SIZE:
+        raise MazeError(size_error)
+    walls = np.zeros((rows, cols), dtype=bool)
+    starts, goals, obstacle_cells = [], [], []
+    for r, row in enumerate(grid):
         for c, ch in enumerate(row):
             if ch not in GRID_CHARS:
                 raise MazeError(f"{source}: {line_of(r)}: unknown character {ch!r} at column {c}; use . free, # wall, S start, G goal, O obstacle")
@@ -280,6 +326,7 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
     overrides = data.get("dynamic_obstacles") or []
     if not isinstance(overrides, list):
         raise MazeError(f"{source}: field 'dynamic_obstacles' must be a list of {{cell, motion, waypoints}}")
+    overridden: dict[Cell, int] = {}
     for i, entry in enumerate(overrides):
         where = f"{source}: dynamic_obstacles[{i}]"
         if not isinstance(entry, dict):
@@ -294,6 +341,9 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
             raise MazeError(f"{where}.cell: [{cell[0]}, {cell[1]}] is a wall; an obstacle must start on an O cell")
         if cell not in motions:
             raise MazeError(f"{where}.cell: [{cell[0]}, {cell[1]}] has no O in the grid; put an O there or fix the cell")
+        if cell in overridden:
+            raise MazeError(f"{where}.cell: [{cell[0]}, {cell[1]}] is already described by dynamic_obstacles[{overridden[cell]}]; keep one entry per obstacle")
+        overridden[cell] = i
         motion = entry.get("motion", "random_walk")
         if motion not in MOTIONS:
             raise MazeError(f"{where}.motion: unknown motion {motion!r}; use one of {', '.join(MOTIONS)}")
@@ -347,8 +397,12 @@ def _validate_maze(maze: Maze, source: str) -> None:
             raise MazeError(f"{where}: two obstacles share this cell")
         seen.add(obstacle.cell)
         for j, w in enumerate(obstacle.waypoints):
+            if not (0 <= w[0] < rows and 0 <= w[1] < cols):
+                raise MazeError(f"{where}: waypoint {j} {list(w)} is outside the grid")
             if maze.walls[w]:
                 raise MazeError(f"{where}: waypoint {j} {list(w)} is on a wall")
+        if obstacle.motion == "patrol" and not obstacle.waypoints:
+            raise MazeError(f"{where}: a patrol needs at least one waypoint")
         if obstacle.motion == "patrol" and patrol_route(maze.walls, obstacle) is None:
             raise MazeError(f"{where}: its waypoints cannot be reached from each other; move them")
     if astar(maze.walls, maze.start, maze.goal) is None:
