@@ -10,15 +10,23 @@ import argparse
 import sys
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str):
+        """Print ``main.py COMMAND: error: ...`` alone and exit 2 (no usage block)."""
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser for every command of DESIGN section 9."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="main.py",
         description="DDQNA Maze Lab: build grid mazes and watch Double DQN with A* guidance learn to cross them.",
     )
     parser.add_argument("--no-display", action="store_true", help="use SDL's dummy drivers; without a command, run the demo job")
     parser.add_argument("--ui-scale", type=float, default=None, choices=(1.0, 1.5, 2.0), help="text and widget scale for projectors")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
 
     p = sub.add_parser("generate", help="write a random solvable maze")
     p.add_argument("--rows", type=int, default=10)

@@ -1,0 +1,61 @@
+"""AgentConfig: algo presets, YAML loading, unknown keys and limits rejected."""
+from __future__ import annotations
+
+import dataclasses
+import inspect
+
+import pytest
+
+from agents.config import AgentConfig, parse_overrides
+from agents.errors import AgentError
+
+
+def test_algos_differ_only_by_reward_and_guidance():
+    a, s, d = (AgentConfig.for_algo(n).to_dict() for n in ("ddqna", "ddqn-star", "ddqn"))
+    assert (a["reward"], a["guidance_p"]) == ("shaped", 0.5)
+    assert (s["reward"], s["guidance_p"]) == ("shaped", 0.0)
+    assert (d["reward"], d["guidance_p"]) == ("standard", 0.0)
+    differing = {k for k in a if not (a[k] == s[k] == d[k])}
+    assert differing == {"algo", "reward", "guidance_p"}
+
+
+def test_paper_table5_defaults():
+    cfg = AgentConfig()
+    assert (cfg.episodes, cfg.max_steps, cfg.epsilon_start, cfg.epsilon_end, cfg.epsilon_decay, cfg.gamma, cfg.target_update_every) == (
+        2000, 1000, 1.0, 0.01, 0.9977, 0.99, 10)
+
+
+def test_every_field_has_a_docstring():
+    source = inspect.getsource(AgentConfig)
+    for f in dataclasses.fields(AgentConfig):
+        line = next(i for i, text in enumerate(source.splitlines()) if text.strip().startswith(f"{f.name}:"))
+        assert source.splitlines()[line + 1].strip().startswith('"""'), f.name
+
+
+def test_yaml_unknown_key_rejected(tmp_path):
+    path = tmp_path / "cfg.yaml"
+    path.write_text("algo: ddqna\nhidden: 32\nlearning_rat: 0.1\n")
+    with pytest.raises(AgentError, match="unknown setting 'learning_rat'"):
+        AgentConfig.from_yaml(path)
+
+
+def test_yaml_loads_and_overrides(tmp_path):
+    path = tmp_path / "cfg.yaml"
+    path.write_text("algo: ddqn\nhidden: 32\n")
+    cfg = AgentConfig.from_yaml(path, episodes=5)
+    assert (cfg.algo, cfg.reward, cfg.hidden, cfg.episodes) == ("ddqn", "standard", 32, 5)
+
+
+@pytest.mark.parametrize("change, fragment", [
+    ({"replay_size": 10**9}, "replay_size"), ({"episodes": 0}, "episodes"), ({"guidance_p": 1.5}, "guidance_p"),
+    ({"hidden": "wide"}, "hidden"), ({"reward": "nice"}, "reward"), ({"max_steps": 10**7}, "max_steps"),
+])
+def test_bad_values_rejected_with_the_limit(change, fragment):
+    with pytest.raises(AgentError, match=fragment):
+        AgentConfig.for_algo("ddqna", **change)
+
+
+def test_parse_overrides():
+    assert parse_overrides(["hidden=32", "learning_rate=0.01", "obs=local"]) == {"hidden": 32, "learning_rate": 0.01, "obs": "local"}
+    with pytest.raises(AgentError):
+        parse_overrides(["hidden"])

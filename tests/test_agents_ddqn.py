@@ -1,0 +1,106 @@
+"""The stacked Q network, the replay buffer and the Double DQN update."""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from agents.config import AgentConfig
+from agents.ddqn import StackedDoubleDQN
+from agents.network import dropout_masks, init_run_params, q_forward, stack_params
+from agents.replay import ReplaySample, StackedReplayBuffer
+
+
+def test_stacked_forward_equals_each_run_alone():
+    per_run = [init_run_params(2, 16, seed) for seed in range(3)]
+    x = torch.rand(3, 5, 2)
+    stacked = q_forward(stack_params(per_run), x)
+    for k in range(3):
+        alone = q_forward(stack_params([per_run[k]]), x[k:k + 1])
+        assert torch.allclose(stacked[k], alone[0], atol=1e-6)
+
+
+def test_init_depends_on_seed_only():
+    a, b, c = init_run_params(2, 8, 5), init_run_params(2, 8, 5), init_run_params(2, 8, 6)
+    assert all(torch.equal(x, y) for x, y in zip(a, b))
+    assert not torch.equal(a[0], c[0])
+
+
+def test_dropout_masks_rate_and_scale():
+    masks = dropout_masks(np.random.default_rng(0), (4, 64, 128), 0.1, 3)
+    values = torch.cat([m.flatten() for m in masks])
+    kept = (values > 0).float().mean().item()
+    assert abs(kept - (1 - 26 / 256)) < 0.01
+    assert torch.allclose(values[values > 0], torch.tensor(256 / 230))
+    assert dropout_masks(np.random.default_rng(0), (2, 2), 0.0, 3) == []
+
+
+def test_replay_ring_wraps_and_samples_per_run():
+    buf = StackedReplayBuffer(2, 4, 1)
+    for i in range(6):
+        buf.add(np.full((2, 1), i), np.array([i, i]), np.array([i, -i]), np.full((2, 1), i + 1), np.array([0, 1]))
+    assert buf.size == 4 and buf.position == 2
+    assert sorted(buf.obs[0, :, 0].tolist()) == [2, 3, 4, 5]
+    sample = buf.sample([np.random.default_rng(1), np.random.default_rng(2)], 8)
+    assert sample.obs.shape == (2, 8, 1)
+    assert np.all(sample.rewards[1] == -sample.obs[1, :, 0])
+    buf.keep([1])
+    assert buf.obs.shape == (1, 4, 1)
+
+
+def _manual_target(learner, batch, gamma):
+    """Double DQN target written out per transition (DESIGN section 7)."""
+    out = np.zeros_like(batch.rewards)
+    online = learner.q_values(batch.next_obs)
+    with torch.no_grad():
+        target = q_forward(learner.target, torch.from_numpy(batch.next_obs)).numpy()
+    for k in range(batch.rewards.shape[0]):
+        for i in range(batch.rewards.shape[1]):
+            a_star = int(np.argmax(online[k, i]))
+            out[k, i] = batch.rewards[k, i] + gamma * (1 - batch.terminated[k, i]) * target[k, i, a_star]
+    return out
+
+
+def test_double_dqn_loss_matches_the_written_out_target():
+    cfg = AgentConfig.for_algo("ddqna", hidden=8, dropout=0.0, batch_size=6)
+    learner = StackedDoubleDQN(2, cfg, [0, 1])
+    with torch.no_grad():  # make the target network differ from the online one
+        for t in learner.target:
+            t.add_(0.3)
+    rng = np.random.default_rng(0)
+    batch = ReplaySample(
+        rng.random((2, 6, 2), dtype=np.float32), rng.integers(8, size=(2, 6)), rng.normal(size=(2, 6)).astype(np.float32),
+        rng.random((2, 6, 2), dtype=np.float32), np.array([[1, 0, 0, 1, 0, 0], [0, 0, 0, 0, 0, 1]], dtype=np.float32),
+    )
+    y = _manual_target(learner, batch, cfg.gamma)
+    q = learner.q_values(batch.obs)
+    expected = np.array([np.mean((q[k, np.arange(6), batch.actions[k]] - y[k]) ** 2) for k in range(2)])
+    losses = learner.update(batch)
+    assert np.allclose(losses, expected, rtol=1e-5)
+
+
+def test_terminated_zeroes_bootstrap_but_truncation_does_not():
+    cfg = AgentConfig.for_algo("ddqna", hidden=8, dropout=0.0, batch_size=1, gamma=0.5)
+    learner = StackedDoubleDQN(2, cfg, [0])
+    obs = np.zeros((1, 1, 2), np.float32)
+    nxt = np.ones((1, 1, 2), np.float32)
+    for terminated in (1.0, 0.0):
+        batch = ReplaySample(obs, np.zeros((1, 1), np.int64), np.ones((1, 1), np.float32), nxt, np.full((1, 1), terminated, np.float32))
+        y = _manual_target(learner, batch, cfg.gamma)[0, 0]
+        if terminated:
+            assert y == 1.0
+        else:
+            assert y != 1.0
+
+
+def test_target_copied_every_n_updates():
+    cfg = AgentConfig.for_algo("ddqna", hidden=8, batch_size=4, target_update_every=3)
+    learner = StackedDoubleDQN(2, cfg, [0])
+    rng = np.random.default_rng(0)
+    batch = ReplaySample(rng.random((1, 4, 2), dtype=np.float32), rng.integers(8, size=(1, 4)), np.ones((1, 4), np.float32),
+                         rng.random((1, 4, 2), dtype=np.float32), np.zeros((1, 4), np.float32))
+    before = learner.target[0].clone()
+    learner.update(batch)
+    learner.update(batch)
+    assert torch.equal(learner.target[0], before)
+    learner.update(batch)
+    assert torch.equal(learner.target[0], learner.params[0].detach())

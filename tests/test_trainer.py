@@ -1,0 +1,109 @@
+"""Trainer.step(): action sources against paper Eq. 5, epsilon per episode, K runs in lockstep."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from agents.config import AgentConfig
+from agents.trainer import SOURCES, Trainer
+from sim.maze import Maze
+
+from conftest import ROOT
+
+ENV01 = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
+
+
+def _source_counts(algo: str, steps: int, **overrides) -> dict[str, int]:
+    cfg = AgentConfig.for_algo(algo, episodes=10**6, learning_starts=10**9, **overrides)  # no updates: sources only
+    trainer = Trainer.single(Maze.load(ENV01), cfg, seed=3)
+    counts = {s: 0 for s in SOURCES}
+    for _ in range(steps):
+        for result in trainer.step():
+            counts[result.source] += 1
+    return counts
+
+
+@pytest.mark.parametrize("eps, p", [(0.3, 0.5), (0.1, 0.75), (0.6, 0.25)])
+def test_source_frequencies_follow_eq5(eps, p):
+    n = 3000
+    counts = _source_counts("ddqna", n, epsilon_start=eps, epsilon_decay=1.0, guidance_p=p)
+    expected = {"random": eps, "astar": (1 - eps) * p, "network": (1 - eps) * (1 - p)}
+    for source, prob in expected.items():
+        sd = math.sqrt(n * prob * (1 - prob))
+        assert abs(counts[source] - n * prob) < 4.5 * sd, (source, counts, expected)
+
+
+@pytest.mark.parametrize("algo", ["ddqn", "ddqn-star"])
+def test_unguided_algorithms_never_take_astar(algo):
+    counts = _source_counts(algo, 1500, epsilon_start=0.2, epsilon_decay=1.0)
+    assert counts["astar"] == 0
+    assert counts["random"] > 0 and counts["network"] > 0
+
+
+def test_epsilon_decays_once_per_episode():
+    cfg = AgentConfig.for_algo("ddqna", episodes=30, hidden=16, batch_size=8, learning_starts=8)
+    trainer = Trainer.single(Maze.load(ENV01), cfg, seed=0)
+    trainer.run_to_end()
+    history = trainer.runs[0].history
+    assert len(history) == 30 and trainer.finished
+    for i, row in enumerate(history):
+        assert row["epsilon"] == pytest.approx(max(0.01, 0.9977 ** i))
+        assert row["episode"] == i
+
+
+def test_step_reports_what_happened():
+    cfg = AgentConfig.for_algo("ddqna", episodes=5, hidden=16, batch_size=8, learning_starts=8)
+    trainer = Trainer.single(Maze.load(ENV01), cfg, seed=1)
+    seen_end = False
+    while not trainer.finished:
+        (result,) = trainer.step()
+        assert result.source in SOURCES and 0 <= result.action < 8
+        assert result.reward == pytest.approx(sum(result.reward_terms.values()))
+        if result.episode_done:
+            seen_end = True
+            assert result.reason in ("goal", "wall", "corner", "dynamic", "max_steps")
+            assert result.record["steps"] == result.step
+        else:
+            assert result.reason is None
+    assert seen_end and trainer.step() == []
+
+
+def test_batched_runs_match_separate_runs_without_dropout():
+    """With dropout off, K runs stacked follow exactly the trajectories they follow alone."""
+    mazes = [Maze.load(ROOT / "saves" / "mazes" / "paper" / f"env-0{i}.yaml") for i in (1, 2, 4)]
+    cfg = AgentConfig.for_algo("ddqna", episodes=40, hidden=16, batch_size=8, learning_starts=8, dropout=0.0)
+    stacked = Trainer(mazes, [cfg] * 3, [5, 6, 7])
+    stacked.run_to_end()
+    for k, (maze, seed) in enumerate(zip(mazes, [5, 6, 7])):
+        alone = Trainer.single(maze, cfg, seed)
+        alone.run_to_end()
+        a = [(h["steps"], h["reason"], h["reward"]) for h in alone.runs[0].history]
+        b = [(h["steps"], h["reason"], h["reward"]) for h in stacked.runs[k].history]
+        assert a == b
+        la = [h["loss_mean"] for h in alone.runs[0].history if h["loss_mean"] is not None]
+        lb = [h["loss_mean"] for h in stacked.runs[k].history if h["loss_mean"] is not None]
+        assert np.allclose(la, lb, rtol=1e-4)
+
+
+def test_finished_runs_leave_the_stack():
+    maze = Maze.load(ENV01)
+    short = AgentConfig.for_algo("ddqna", episodes=3, hidden=16, batch_size=8, learning_starts=8)
+    long = short.replace(episodes=20)
+    trainer = Trainer([maze, maze], [short, long], [0, 1])
+    while trainer.runs[0].episode < 3:
+        trainer.step()
+    assert trainer.active == [1] and trainer.learner.n_runs == 1
+    trainer.run_to_end()
+    assert len(trainer.runs[0].history) == 3 and len(trainer.runs[1].history) == 20
+    assert trainer.weights(0)["layers.0.weight"].shape == (2, 16)
+
+
+def test_guidance_p_change_applies_next_step():
+    cfg = AgentConfig.for_algo("ddqna", episodes=10**6, learning_starts=10**9, epsilon_start=0.0, epsilon_end=0.0, epsilon_decay=1.0)
+    trainer = Trainer.single(Maze.load(ENV01), cfg, seed=0)
+    trainer.set_guidance_p(0, 1.0)
+    assert all(trainer.step()[0].source == "astar" for _ in range(50))
+    trainer.set_guidance_p(0, 0.0)
+    assert all(trainer.step()[0].source == "network" for _ in range(50))
