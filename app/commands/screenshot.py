@@ -1,0 +1,73 @@
+"""``screenshot MAZE [--run DIR] --out F.png [--cell PX]``: the maze view alone, rendered headless.
+
+The image is exactly ``cols * PX`` by ``rows * PX`` pixels. With ``--run`` the run's first
+test episode is drawn (from ``test_episodes.json`` when it was recorded on this maze,
+otherwise one greedy test episode is run) against the static shortest path, as the paper's
+Figures 5-6.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from app.commands import UserError
+from sim.maze import Maze
+
+MAX_IMAGE_SIDE = 16384
+
+
+def run_path(run_dir: str, maze: Maze) -> list[tuple[int, int]]:
+    """The agent's path in the run's first test episode on ``maze``."""
+    from agents.evaluate import evaluate, read_test_episodes
+    from agents.runs import load_run
+
+    run = load_run(run_dir)
+    if run.maze == maze or (run.maze.grid_rows() == maze.grid_rows() and run.maze.obstacles == maze.obstacles):
+        try:
+            episodes = read_test_episodes(run_dir)
+            if episodes and episodes[0].get("path"):
+                return [tuple(cell) for cell in episodes[0]["path"]]
+        except (OSError, ValueError):
+            pass  # no recorded test episodes: run one below
+    policy = run.policy(maze)
+    cfg = run.config
+    result = evaluate(policy, maze, episodes=1, seed=run.seed, algo=run.algo, reward=cfg.reward, obs=cfg.obs,
+                      max_steps=cfg.max_steps, corner_rule=cfg.corner_rule)
+    return [tuple(cell) for cell in result.episodes[0]["path"]]
+
+
+def run(args) -> int:
+    """Render the maze (and a run's test path) to ``args.out``."""
+    if args.cell < 2 or args.cell > 512:
+        raise UserError(f"--cell {args.cell}: use between 2 and 512 pixels per cell")
+    out = Path(args.out)
+    if out.suffix.lower() != ".png":
+        raise UserError(f"--out {args.out}: the screenshot is a PNG; give a file name ending in .png")
+    maze = Maze.load(args.maze)
+    if max(maze.rows, maze.cols) * args.cell > MAX_IMAGE_SIDE:
+        raise UserError(f"--cell {args.cell}: the image would be larger than {MAX_IMAGE_SIDE} pixels; use a smaller --cell")
+    path = shortest = None
+    if args.run:
+        from sim.astar import astar
+
+        path = run_path(args.run, maze)
+        shortest = astar(maze.walls, maze.start, maze.goal)
+    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    import pygame
+
+    from app.render import render_maze_image
+
+    surface = render_maze_image(maze, args.cell, path=path, shortest=shortest)
+    if out.parent and not out.parent.exists():
+        out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp.png")
+    try:
+        pygame.image.save(surface, str(tmp))
+        os.replace(tmp, out)
+    except (OSError, pygame.error) as exc:
+        tmp.unlink(missing_ok=True)
+        raise UserError(f"--out {args.out}: cannot write the image ({exc})") from None
+    print(f"wrote {out} ({surface.get_width()}x{surface.get_height()})")
+    return 0

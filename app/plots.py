@@ -1,0 +1,101 @@
+"""``PlotPanel``: a small live line chart drawn with pygame, re-rendered at most every ``refresh`` s.
+
+Drawing straight with pygame (no matplotlib) keeps a refresh under a millisecond, so the
+plots never stall a frame; between refreshes the cached surface is blitted. Long series are
+reduced to one mean per pixel column.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pygame
+
+from app.widgets import PANEL_BORDER, TEXT, TEXT_DIM, TextCache
+
+
+def column_means(values: np.ndarray, columns: int) -> np.ndarray:
+    """``values`` reduced to at most ``columns`` points (the mean of each bucket)."""
+    n = len(values)
+    if n <= columns:
+        return values
+    edges = np.linspace(0, n, columns + 1).astype(int)
+    sums = np.add.reduceat(values, edges[:-1])
+    return sums / np.maximum(np.diff(edges), 1)
+
+
+def moving_mean(values: np.ndarray, window: int) -> np.ndarray:
+    """Mean of the last ``window`` values at each index."""
+    if len(values) == 0:
+        return values
+    csum = np.cumsum(np.insert(values.astype(float), 0, 0.0))
+    idx = np.arange(1, len(values) + 1)
+    lo = np.maximum(idx - window, 0)
+    return (csum[idx] - csum[lo]) / (idx - lo)
+
+
+class PlotPanel:
+    """One live chart: a title, the latest value, a raw series and an optional smoothed line."""
+
+    def __init__(self, title: str, colour, refresh: float = 0.5, y_range: tuple[float, float] | None = None,
+                 fmt: str = "{:.0f}", smooth: int = 0):
+        self.title = title
+        self.colour = colour
+        self.refresh = refresh
+        self.y_range = y_range
+        self.fmt = fmt
+        self.smooth = smooth
+        self._surface: pygame.Surface | None = None
+        self._key: tuple | None = None
+        self._drawn_at = -1e9
+        self.renders = 0
+
+    def draw(self, surface: pygame.Surface, rect: pygame.Rect, values, text: TextCache, font_px: int, now: float | None = None) -> None:
+        """Blit the chart into ``rect``; re-render when the data changed and ``refresh`` s passed."""
+        now = time.perf_counter() if now is None else now
+        n = len(values)
+        key = (rect.size, font_px)
+        stale = self._surface is None or key != self._key
+        if not stale and n != self._n and now - self._drawn_at >= self.refresh:
+            stale = True
+        if stale:
+            self._surface = self._render(rect.size, np.asarray(values, dtype=float), text, font_px)
+            self._key, self._n, self._drawn_at = key, n, now
+            self.renders += 1
+        surface.blit(self._surface, rect.topleft)
+
+    def _render(self, size, values: np.ndarray, text: TextCache, font_px: int) -> pygame.Surface:
+        w, h = size
+        surf = pygame.Surface((w, h))
+        surf.fill((22, 25, 33))
+        pygame.draw.rect(surf, PANEL_BORDER, (0, 0, w, h), 1)
+        title = text.render(self.title, font_px, TEXT_DIM)
+        surf.blit(title, (6, 3))
+        if len(values):
+            latest = values[-1] if not self.smooth else moving_mean(values, self.smooth)[-1]
+            value = text.render(self.fmt.format(latest), font_px, TEXT, bold=True)
+            surf.blit(value, (w - value.get_width() - 6, 3))
+        top = title.get_height() + 6
+        plot = pygame.Rect(6, top, w - 12, h - top - 6)
+        if plot.width < 4 or plot.height < 4 or len(values) < 2:
+            return surf
+        lo, hi = self.y_range if self.y_range else (float(values.min()), float(values.max()))
+        if hi <= lo:
+            hi = lo + 1.0
+        if lo < 0 < hi:
+            zero_y = plot.bottom - (0 - lo) / (hi - lo) * plot.height
+            pygame.draw.line(surf, (60, 66, 82), (plot.left, zero_y), (plot.right, zero_y), 1)
+
+        def points(series: np.ndarray):
+            series = column_means(series, plot.width)
+            xs = plot.left + np.linspace(0, plot.width - 1, len(series))
+            ys = plot.bottom - 1 - (np.clip(series, lo, hi) - lo) / (hi - lo) * (plot.height - 1)
+            return list(zip(xs.tolist(), ys.tolist()))
+
+        if self.smooth:
+            faint = tuple(int(c * 0.45) for c in self.colour)
+            pygame.draw.lines(surf, faint, False, points(values), 1)
+            pygame.draw.lines(surf, self.colour, False, points(moving_mean(values, self.smooth)), 2)
+        else:
+            pygame.draw.lines(surf, self.colour, False, points(values), 2)
+        return surf

@@ -1,0 +1,241 @@
+"""``MazeRenderer``: draws a maze and its overlays on a surface. It reads state and never changes it.
+
+Colours follow the paper's figures: walls blue, start green, goal red, dynamic obstacles
+yellow, the agent a white cross, the agent's path purple, the shortest path red. The static
+layer (free cells, walls, start, goal) is built from cached tiles once per (maze, cell size)
+and blitted every frame; overlays (paths, obstacles, agent, arrows, Q heatmap) go on top.
+"""
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+import pygame
+
+from sim.constants import DELTAS, Cell
+
+FREE = (26, 29, 38)
+GRID = (48, 53, 68)
+WALL = (40, 92, 226)
+WALL_EDGE = (72, 124, 250)
+START = (40, 200, 70)
+GOAL = (228, 36, 36)
+OBSTACLE = (255, 212, 0)
+AGENT = (255, 255, 255)
+AGENT_OUTLINE = (0, 0, 0)
+TRAIL = (178, 90, 255)
+SHORTEST = (255, 48, 48)
+ASTAR_PATH = (255, 120, 120)
+WAYPOINT = (255, 240, 140)
+SELECTED = (255, 255, 255)
+#: Colour of an action by where it came from (Trainer.step() StepResult.source).
+SOURCE_COLOURS = {"random": (255, 150, 30), "astar": (255, 70, 140), "network": (50, 215, 255)}
+#: Q heatmap ramp: low -> high value.
+HEAT_STOPS = ((36, 28, 58), (28, 100, 140), (70, 226, 184))
+
+
+@dataclass(frozen=True)
+class Viewport:
+    """Where a rows x cols grid sits on screen: top-left pixel and cell size in pixels."""
+
+    x: int
+    y: int
+    cell: int
+    rows: int
+    cols: int
+
+    @classmethod
+    def fit(cls, rect: pygame.Rect, rows: int, cols: int, max_cell: int = 96) -> "Viewport":
+        """The largest square cells that fit ``rect``, centred in it."""
+        cell = max(2, min(rect.width // cols, rect.height // rows, max_cell))
+        x = rect.x + (rect.width - cell * cols) // 2
+        y = rect.y + (rect.height - cell * rows) // 2
+        return cls(x, y, cell, rows, cols)
+
+    @property
+    def rect(self) -> pygame.Rect:
+        """The grid's pixel rect."""
+        return pygame.Rect(self.x, self.y, self.cell * self.cols, self.cell * self.rows)
+
+    def cell_rect(self, cell: Cell) -> pygame.Rect:
+        """Pixel rect of ``cell``."""
+        return pygame.Rect(self.x + cell[1] * self.cell, self.y + cell[0] * self.cell, self.cell, self.cell)
+
+    def centre(self, cell: Cell) -> tuple[int, int]:
+        """Pixel centre of ``cell``."""
+        return (self.x + cell[1] * self.cell + self.cell // 2, self.y + cell[0] * self.cell + self.cell // 2)
+
+    def cell_at(self, pos) -> Cell | None:
+        """The cell under pixel ``pos``, or ``None`` outside the grid."""
+        c = (int(pos[0]) - self.x) // self.cell
+        r = (int(pos[1]) - self.y) // self.cell
+        if 0 <= r < self.rows and 0 <= c < self.cols:
+            return (int(r), int(c))
+        return None
+
+
+def heat_colour(t: float) -> tuple[int, int, int]:
+    """The heatmap colour of ``t`` in [0, 1]."""
+    t = min(max(float(t), 0.0), 1.0) * (len(HEAT_STOPS) - 1)
+    i = min(int(t), len(HEAT_STOPS) - 2)
+    f = t - i
+    a, b = HEAT_STOPS[i], HEAT_STOPS[i + 1]
+    return tuple(int(a[k] + (b[k] - a[k]) * f) for k in range(3))
+
+
+class MazeRenderer:
+    """Draws mazes and overlays; caches tiles and the static layer per cell size."""
+
+    def __init__(self, base_cache_size: int = 8):
+        self._tiles: dict[tuple[str, int], pygame.Surface] = {}
+        self._bases: OrderedDict[tuple, pygame.Surface] = OrderedDict()
+        self._base_cache_size = base_cache_size
+
+    # ------------------------------------------------------------------ static layer
+    def tile(self, kind: str, px: int) -> pygame.Surface:
+        """A cached ``px`` x ``px`` tile: 'free', 'wall', 'start' or 'goal'."""
+        key = (kind, px)
+        tile = self._tiles.get(key)
+        if tile is not None:
+            return tile
+        tile = pygame.Surface((px, px))
+        colour = {"free": FREE, "wall": WALL, "start": START, "goal": GOAL}[kind]
+        tile.fill(colour)
+        if px >= 10:
+            if kind == "wall":
+                edge = max(1, px // 16)
+                pygame.draw.rect(tile, WALL_EDGE, (0, 0, px, px), width=edge)
+            else:
+                pygame.draw.rect(tile, GRID, (0, 0, px, px), width=1)
+        self._tiles[key] = tile
+        return tile
+
+    def base(self, walls: np.ndarray, start: Cell | None, goal: Cell | None, px: int) -> pygame.Surface:
+        """The static layer (free cells, walls, start, goal) of a grid at ``px`` per cell, cached."""
+        walls = np.asarray(walls, dtype=bool)
+        key = (walls.tobytes(), walls.shape, start, goal, px)
+        surf = self._bases.get(key)
+        if surf is not None:
+            self._bases.move_to_end(key)
+            return surf
+        rows, cols = walls.shape
+        surf = pygame.Surface((cols * px, rows * px))
+        free, wall = self.tile("free", px), self.tile("wall", px)
+        for r in range(rows):
+            for c in range(cols):
+                surf.blit(wall if walls[r, c] else free, (c * px, r * px))
+        if start is not None:
+            surf.blit(self.tile("start", px), (start[1] * px, start[0] * px))
+        if goal is not None:
+            surf.blit(self.tile("goal", px), (goal[1] * px, goal[0] * px))
+        self._bases[key] = surf
+        if len(self._bases) > self._base_cache_size:
+            self._bases.popitem(last=False)
+        return surf
+
+    def draw_maze(self, surface: pygame.Surface, vp: Viewport, walls: np.ndarray, start: Cell | None, goal: Cell | None) -> None:
+        """Blit the static layer at the viewport."""
+        surface.blit(self.base(walls, start, goal, vp.cell), (vp.x, vp.y))
+
+    # ------------------------------------------------------------------ overlays
+    def heatmap_surface(self, px: int, values: np.ndarray, greedy: np.ndarray | None, mask: np.ndarray) -> pygame.Surface:
+        """A grid-sized transparent surface: cell colour by ``values`` and greedy-action arrows where ``mask``."""
+        rows, cols = values.shape
+        surf = pygame.Surface((cols * px, rows * px), pygame.SRCALPHA)
+        picked = values[mask]
+        if picked.size == 0:
+            return surf
+        lo, hi = float(picked.min()), float(picked.max())
+        span = hi - lo if hi > lo else 1.0
+        inset = 1 if px >= 10 else 0
+        for r, c in zip(*np.nonzero(mask)):
+            t = (float(values[r, c]) - lo) / span
+            pygame.draw.rect(surf, (*heat_colour(t), 235), (c * px + inset, r * px + inset, px - 2 * inset, px - 2 * inset))
+            if greedy is not None and px >= 12:
+                self._arrow(surf, (c * px + px // 2, r * px + px // 2), int(greedy[r, c]), px * 0.36, (235, 240, 250), max(1, px // 18))
+        return surf
+
+    @staticmethod
+    def _arrow(surface: pygame.Surface, centre, action: int, length: float, colour, width: int, from_centre: bool = False) -> None:
+        """An arrow of ``length`` pixels for ``action``: centred on ``centre`` or starting there."""
+        dr, dc = DELTAS[action]
+        norm = math.hypot(dr, dc)
+        ux, uy = dc / norm, dr / norm
+        cx, cy = centre
+        if from_centre:
+            x0, y0, x1, y1 = cx, cy, cx + ux * length, cy + uy * length
+        else:
+            x0, y0, x1, y1 = cx - ux * length, cy - uy * length, cx + ux * length, cy + uy * length
+        pygame.draw.line(surface, colour, (x0, y0), (x1, y1), width)
+        head = max(3.0, length * 0.55 if not from_centre else length * 0.38)
+        px_, py_ = -uy, ux
+        left = (x1 - ux * head + px_ * head * 0.6, y1 - uy * head + py_ * head * 0.6)
+        right = (x1 - ux * head - px_ * head * 0.6, y1 - uy * head - py_ * head * 0.6)
+        pygame.draw.polygon(surface, colour, [(x1, y1), left, right])
+
+    def draw_arrow(self, surface: pygame.Surface, vp: Viewport, cell: Cell, action: int, colour, scale: float = 0.95) -> None:
+        """The arrow of ``action`` leaving ``cell`` (the last action), with a dark outline."""
+        length = vp.cell * scale
+        width = max(2, vp.cell // 7)
+        self._arrow(surface, vp.centre(cell), action, length, AGENT_OUTLINE, width + 4, from_centre=True)
+        self._arrow(surface, vp.centre(cell), action, length, colour, width, from_centre=True)
+
+    def draw_path(self, surface: pygame.Surface, vp: Viewport, cells, colour, width: int | None = None, dots: bool = True) -> None:
+        """A polyline through the centres of ``cells``."""
+        points = []
+        for cell in cells:
+            point = vp.centre((int(cell[0]), int(cell[1])))
+            if not points or points[-1] != point:
+                points.append(point)
+        if not points:
+            return
+        width = width or max(2, vp.cell // 6)
+        if len(points) > 1:
+            pygame.draw.lines(surface, colour, False, points, width)
+        if dots and width > 2 and len(points) <= 400:
+            radius = max(1, width // 2)
+            for point in points:
+                pygame.draw.circle(surface, colour, point, radius)
+
+    def draw_obstacles(self, surface: pygame.Surface, vp: Viewport, cells, colour=OBSTACLE) -> None:
+        """Dynamic obstacles: yellow rounded squares."""
+        inset = max(1, vp.cell // 8)
+        for cell in cells:
+            rect = vp.cell_rect((int(cell[0]), int(cell[1]))).inflate(-2 * inset, -2 * inset)
+            pygame.draw.rect(surface, colour, rect, border_radius=max(0, vp.cell // 6))
+
+    def draw_agent(self, surface: pygame.Surface, vp: Viewport, cell: Cell) -> None:
+        """The agent: a white cross with a black outline (visible on every cell colour)."""
+        cx, cy = vp.centre(cell)
+        half = max(3, int(vp.cell * 0.34))
+        width = max(2, vp.cell // 7)
+        for colour, w in ((AGENT_OUTLINE, width + 4), (AGENT, width)):
+            pygame.draw.line(surface, colour, (cx - half, cy - half), (cx + half, cy + half), w)
+            pygame.draw.line(surface, colour, (cx - half, cy + half), (cx + half, cy - half), w)
+
+    def draw_ring(self, surface: pygame.Surface, vp: Viewport, cell: Cell, colour, width: int | None = None) -> None:
+        """A circle outline on ``cell`` (waypoints, selection)."""
+        pygame.draw.circle(surface, colour, vp.centre(cell), max(3, int(vp.cell * 0.3)), width or max(2, vp.cell // 12))
+
+    def draw_outline(self, surface: pygame.Surface, vp: Viewport, cell: Cell, colour, width: int | None = None) -> None:
+        """A rectangle outline around ``cell`` (the hovered cell, the selected obstacle)."""
+        pygame.draw.rect(surface, colour, vp.cell_rect(cell), width or max(2, vp.cell // 14))
+
+
+def render_maze_image(maze, px: int, *, path=None, obstacle_cells=None, shortest=None, renderer: MazeRenderer | None = None) -> pygame.Surface:
+    """The maze view alone, exactly ``cols * px`` by ``rows * px`` (the ``screenshot`` command)."""
+    renderer = renderer or MazeRenderer()
+    surf = pygame.Surface((maze.cols * px, maze.rows * px))
+    vp = Viewport(0, 0, px, maze.rows, maze.cols)
+    renderer.draw_maze(surf, vp, maze.walls, maze.start, maze.goal)
+    if shortest:
+        renderer.draw_path(surf, vp, shortest, SHORTEST, max(2, px // 8))
+    if path:
+        renderer.draw_path(surf, vp, path, TRAIL, max(2, px // 6))
+    cells = obstacle_cells if obstacle_cells is not None else [o.cell for o in maze.obstacles]
+    renderer.draw_obstacles(surf, vp, cells)
+    if path:
+        renderer.draw_agent(surf, vp, tuple(path[-1]))
+    return surf

@@ -1,0 +1,89 @@
+"""``Scene``: what every screen of the app implements.
+
+A scene creates its widgets in ``build()`` (called on enter, on resize and on a UI-scale
+change) and kills them on exit; its state (maze, trainer, replay) lives on across rebuilds.
+It never polls events itself: ``Game`` hands it each event after the UI manager has seen it.
+"""
+from __future__ import annotations
+
+import pygame
+from pygame_gui.core import ObjectID
+from pygame_gui.elements import UIButton
+
+from app.widgets import text_width
+
+
+class Scene:
+    """Base class of the menu, editor, train and replay scenes."""
+
+    name = "scene"
+    """Short name used in screenshot file names."""
+    title = "scene"
+    """What the help overlay calls the scene."""
+
+    def __init__(self, game):
+        self.game = game
+        self._widgets: list = []
+        self.active = False
+
+    # ------------------------------------------------------------------ life cycle
+    def enter(self) -> None:
+        """The scene became the top one: build its widgets."""
+        self.active = True
+        self.build()
+
+    def exit(self) -> None:
+        """The scene is covered or removed: kill its widgets."""
+        self.active = False
+        self.kill_widgets()
+
+    def close(self) -> None:
+        """The scene is removed for good: release what it holds."""
+
+    def rebuild(self) -> None:
+        """Lay the widgets out again (window resized, UI scale changed)."""
+        if self.active:
+            self.kill_widgets()
+            self.build()
+
+    def build(self) -> None:
+        """Create the scene's widgets for the current window size and UI scale."""
+
+    def kill_widgets(self) -> None:
+        """Kill every widget this scene created."""
+        for widget in self._widgets:
+            widget.kill()
+        self._widgets.clear()
+
+    def add(self, widget):
+        """Track ``widget`` so it is killed with the scene's widgets."""
+        self._widgets.append(widget)
+        return widget
+
+    def button(self, rect, text: str, command, tooltip: str | None = None, primary: bool = False) -> UIButton:
+        """A pygame-gui button with a ``command=`` callback."""
+        object_id = ObjectID(class_id="@scene_button", object_id="#primary" if primary else None)
+        return self.add(UIButton(pygame.Rect(rect), text, self.game.manager, command=command,
+                                 tool_tip_text=tooltip, object_id=object_id))
+
+    def button_width(self, text: str) -> int:
+        """A button width that fits ``text`` at the current UI scale."""
+        return text_width(self.game.text, text, self.game.px(16), self.game.px(14))
+
+    # ------------------------------------------------------------------ per frame
+    def back(self) -> None:
+        """Esc: go back to the previous scene."""
+        self.game.pop()
+
+    def handle_event(self, event: pygame.event.Event, consumed: bool) -> None:
+        """One event the UI manager has seen (``consumed`` when a widget used it)."""
+
+    def update(self, dt: float) -> None:
+        """Advance the scene by ``dt`` seconds."""
+
+    def draw(self, surface: pygame.Surface) -> None:
+        """Draw everything that is not a widget."""
+
+    def help_lines(self) -> list[tuple[str, str]]:
+        """(key, what it does) for the help overlay."""
+        return []

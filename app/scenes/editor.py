@@ -1,0 +1,454 @@
+"""``EditorScene``: build a maze by hand or generate one, check it, save it, train on it.
+
+Left-drag paints with the current tool (walls by default), right-drag erases. The Obstacle
+tool places a dynamic obstacle with the chosen motion (or selects an existing one, whose
+motion the menu then changes); the Waypoint tool adds patrol waypoints to the selected
+obstacle. Validation runs after every change; an invalid maze cannot be trained, and the
+panel says why.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pygame
+import pygame_gui
+from pygame_gui.elements import UIDropDownMenu, UITextEntryLine
+
+from app.editing import EditorModel
+from app.render import SELECTED, SHORTEST, WAYPOINT, Viewport
+from app.scenes.base import Scene
+from app.widgets import (
+    ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, draw_panel, project_root, wrap_text,
+)
+from sim.constants import Cell
+from sim.generate import DEFAULT_DENSITY, generate_maze
+from sim.maze import MOTIONS, Maze, MazeError
+
+TOOLS = ("wall", "erase", "start", "goal", "obstacle", "waypoint")
+TOOL_LABELS = {"wall": "Wall", "erase": "Erase", "start": "Start", "goal": "Goal", "obstacle": "Obstacle", "waypoint": "Waypoint"}
+TOOL_KEYS = {pygame.K_1: "wall", pygame.K_2: "erase", pygame.K_3: "start", pygame.K_4: "goal", pygame.K_5: "obstacle", pygame.K_6: "waypoint"}
+MOTION_LABELS = {"random_walk": "random walk", "patrol": "patrol", "static": "static"}
+GENERATE_FIELDS = (("rows", "Rows", "12"), ("cols", "Cols", "12"), ("density", "Density", f"{DEFAULT_DENSITY:g}"),
+                   ("obstacles", "Obstacles", "1"), ("seed", "Seed", "0"))
+
+
+def bresenham(a: Cell, b: Cell) -> list[Cell]:
+    """Cells on the line from ``a`` to ``b`` inclusive (so a fast drag leaves no gaps)."""
+    (r0, c0), (r1, c1) = a, b
+    dr, dc = abs(r1 - r0), abs(c1 - c0)
+    sr, sc = (1 if r1 > r0 else -1), (1 if c1 > c0 else -1)
+    err = dc - dr
+    cells = []
+    while True:
+        cells.append((r0, c0))
+        if (r0, c0) == (r1, c1):
+            return cells
+        e2 = 2 * err
+        if e2 > -dr:
+            err -= dr
+            c0 += sc
+        if e2 < dc:
+            err += dc
+            r0 += sr
+
+
+class EditorScene(Scene):
+    """The maze editor."""
+
+    name = "editor"
+    title = "editor"
+
+    def __init__(self, game, maze: Maze | None = None, path: str | Path | None = None):
+        super().__init__(game)
+        self.model = EditorModel(maze)
+        self.path = Path(path) if path else None
+        self.tool = "wall"
+        self.motion = "random_walk"
+        self.selected: Cell | None = None
+        self.show_path = True
+        self.stroke: int | None = None  # mouse button of the stroke in progress
+        self.last_cell: Cell | None = None
+        self.hover: Cell | None = None
+        self.entries: dict[str, UITextEntryLine] = {}
+        self.form_values = {key: value for key, _, value in GENERATE_FIELDS}
+        if maze is not None:
+            self.form_values.update(rows=str(maze.rows), cols=str(maze.cols), obstacles=str(len(maze.obstacles)))
+        self.status_problem: str | None = None
+        self.status_path: list[Cell] | None = None
+        self._revalidate()
+
+    # ------------------------------------------------------------------ layout
+    def build(self) -> None:
+        g = self.game
+        w, h = g.size
+        pad = g.px(8)
+        bh = g.px(36)
+        flow = FlowLayout(pygame.Rect(pad, pad, w - 2 * pad, h), bh, g.px(6))
+        self.tool_buttons = {}
+        for tool in TOOLS:
+            label = TOOL_LABELS[tool]
+            self.tool_buttons[tool] = self.button(flow.next(self.button_width(label)), label, lambda t=tool: self.set_tool(t),
+                                                  tooltip=f"key {TOOLS.index(tool) + 1}")
+        motion_w = self.button_width("random walk") + g.px(30)
+        self.motion_menu = self.add(UIDropDownMenu([MOTION_LABELS[m] for m in MOTIONS], MOTION_LABELS[self.motion],
+                                                   flow.next(motion_w), g.manager))
+        for label, command, tip in (("Undo", self.undo, "Ctrl+Z"), ("Redo", self.redo, "Ctrl+Y"), ("Validate", self.validate, "V"),
+                                    ("Open…", self.open_dialog, "Ctrl+O"), ("Save…", self.save_dialog, "Ctrl+S")):
+            self.button(flow.next(self.button_width(label)), label, command, tooltip=tip)
+        self.train_button = self.button(flow.next(self.button_width("Train")), "Train", self.train, tooltip="T", primary=True)
+        top = flow.bottom + pad
+        panel_w = min(g.px(330), int(w * 0.42))
+        self.panel_rect = pygame.Rect(w - panel_w - pad, top, panel_w, h - top - pad)
+        self.maze_rect = pygame.Rect(pad, top, self.panel_rect.x - 2 * pad, h - top - pad)
+        # generate form
+        x = self.panel_rect.x + g.px(12)
+        y = self.panel_rect.y + g.px(12) + g.px(30)
+        entry_w = g.px(110)
+        self.form_rows = []
+        self.entries = {}
+        for key, label, _ in GENERATE_FIELDS:
+            rect = pygame.Rect(self.panel_rect.right - g.px(12) - entry_w, y, entry_w, g.px(34))
+            entry = self.add(UITextEntryLine(rect, g.manager, initial_text=self.form_values[key]))
+            self.entries[key] = entry
+            self.form_rows.append((label, (x, rect.centery)))
+            y += g.px(40)
+        half = (self.panel_rect.width - g.px(36)) // 2
+        self.button((x, y, half, bh), "Generate", self.generate, tooltip="G")
+        self.button((x + half + g.px(12), y, half, bh), "Blank", self.blank_from_form)
+        self.info_top = y + bh + g.px(14)
+        self.update_tool_buttons()
+
+    def update_tool_buttons(self) -> None:
+        """Show the current tool as pressed."""
+        for tool, button in getattr(self, "tool_buttons", {}).items():
+            if tool == self.tool:
+                button.select()
+            else:
+                button.unselect()
+
+    @property
+    def viewport(self) -> Viewport:
+        """Where the grid is drawn (fits the maze area)."""
+        return Viewport.fit(self.maze_rect, self.model.rows, self.model.cols)
+
+    # ------------------------------------------------------------------ actions
+    def set_tool(self, tool: str) -> None:
+        """Choose the left-button tool."""
+        self.tool = tool
+        self.update_tool_buttons()
+
+    def _changed(self) -> None:
+        self._revalidate()
+
+    def _revalidate(self) -> None:
+        self.status_problem = self.model.problem()
+        self.status_path = None if self.status_problem else self.model.shortest_path()
+
+    def undo(self) -> None:
+        """Ctrl+Z."""
+        if self.model.undo():
+            self._after_restore()
+        else:
+            self.game.notify("nothing to undo")
+
+    def redo(self) -> None:
+        """Ctrl+Y."""
+        if self.model.redo():
+            self._after_restore()
+        else:
+            self.game.notify("nothing to redo")
+
+    def _after_restore(self) -> None:
+        if self.selected not in self.model.obstacles:
+            self.selected = None
+        self._revalidate()
+
+    def validate(self) -> None:
+        """Check the maze: draw its A* path, or say why there is none."""
+        self._revalidate()
+        self.show_path = True
+        if self.status_problem:
+            self.game.notify(f"invalid: {self.status_problem}", seconds=8, error=True)
+        else:
+            self.game.notify(f"valid: the shortest path has {len(self.status_path) - 1} steps")
+
+    def _read_form(self) -> dict:
+        values = {key: entry.get_text().strip() for key, entry in self.entries.items()}
+        self.form_values.update(values)
+        try:
+            out = {"rows": int(values["rows"]), "cols": int(values["cols"]), "density": float(values["density"]),
+                   "obstacles": int(values["obstacles"]), "seed": int(values["seed"])}
+        except ValueError:
+            raise MazeError("the generate fields need whole numbers (rows, cols, obstacles, seed) and a density like 0.25") from None
+        return out
+
+    def generate(self) -> None:
+        """Generate a random solvable maze from the form's settings (undoable)."""
+        try:
+            form = self._read_form()
+            maze = generate_maze(form["rows"], form["cols"], density=form["density"], n_dynamic=form["obstacles"], seed=form["seed"])
+        except (MazeError, ValueError) as exc:
+            self.game.notify(f"cannot generate: {exc}", seconds=8, error=True)
+            return
+        self.model.load(maze)
+        self.selected = None
+        self.path = None
+        self._revalidate()
+        self.game.notify(f"generated {maze.name}")
+
+    def blank_from_form(self) -> None:
+        """An empty grid of the form's rows and cols (undoable)."""
+        try:
+            form = self._read_form()
+            self.model.blank(form["rows"], form["cols"])
+        except MazeError as exc:
+            self.game.notify(f"cannot make a blank maze: {exc}", seconds=8, error=True)
+            return
+        self.selected = None
+        self.path = None
+        self._revalidate()
+
+    def open_dialog(self) -> None:
+        """Pick a maze file with pygame-gui's file dialog."""
+        initial = self.path or project_root() / "saves" / "mazes"
+        self.game.open_file_dialog("Open a maze (.yaml)", self.open_path, initial=initial, suffixes={".yaml", ".yml"})
+
+    def open_path(self, path: Path) -> None:
+        """Load ``path`` into the editor (undoable); errors are shown, not raised."""
+        try:
+            maze = Maze.load(path)
+        except MazeError as exc:
+            self.game.notify(str(exc), seconds=10, error=True)
+            return
+        self.model.load(maze)
+        self.path = Path(path)
+        self.selected = None
+        self._revalidate()
+        self.game.notify(f"opened {path}")
+
+    def save_dialog(self) -> None:
+        """Choose where to save the maze with pygame-gui's file dialog."""
+        if self.status_problem:
+            self.game.notify(f"cannot save an invalid maze: {self.status_problem}", seconds=8, error=True)
+            return
+        initial = self.path or project_root() / "saves" / "mazes" / f"{self.model.name}.yaml"
+        self.game.open_file_dialog("Save the maze as (.yaml)", self.save_path, initial=initial, existing_only=False)
+
+    def save_path(self, path: Path) -> None:
+        """Write the maze to ``path`` (``.yaml`` added when missing)."""
+        path = Path(path)
+        if path.suffix.lower() not in (".yaml", ".yml"):
+            path = path.with_name(path.name + ".yaml")
+        problem = self.model.problem()
+        if problem:
+            self.game.notify(f"cannot save an invalid maze: {problem}", seconds=8, error=True)
+            return
+        self.model.name = path.stem
+        try:
+            self.model.to_maze().save(path)
+        except OSError as exc:
+            self.game.notify(f"cannot write {path}: {exc.strerror or exc}", seconds=8, error=True)
+            return
+        self.path = path
+        self.game.notify(f"saved {path}")
+
+    def train(self) -> None:
+        """Open the train scene on this maze; an invalid maze is refused with the reason."""
+        problem = self.model.problem()
+        if problem:
+            self.game.notify(f"cannot train: {problem}", seconds=10, error=True)
+            return
+        from app.scenes.train import TrainScene
+
+        self.game.push(TrainScene(self.game, self.model.to_maze()))
+
+    # ------------------------------------------------------------------ mouse
+    def apply_tool(self, cell: Cell, button: int) -> bool:
+        """Apply the tool of ``button`` (1 left, 3 right) to ``cell``; True if the maze changed."""
+        m = self.model
+        if button == 3:
+            if cell == self.selected:
+                self.selected = None
+            return m.erase(cell)
+        tool = self.tool
+        if tool == "wall":
+            return m.paint_wall(cell)
+        if tool == "erase":
+            return m.erase(cell)
+        if tool == "start":
+            return m.set_start(cell)
+        if tool == "goal":
+            return m.set_goal(cell)
+        if tool == "obstacle":
+            if cell in m.obstacles:
+                self.selected = cell
+                self._show_motion(m.obstacles[cell][0])
+                return False
+            if m.place_obstacle(cell, self.motion):
+                self.selected = cell
+                return True
+            return False
+        if tool == "waypoint":
+            if self.selected is None:
+                self.game.notify("select an obstacle first (Obstacle tool, click it), then click its waypoints", error=True)
+                return False
+            changed = m.add_waypoint(self.selected, cell)
+            if changed:
+                self._show_motion("patrol")
+            return changed
+        return False
+
+    def _show_motion(self, motion: str) -> None:
+        self.motion = motion
+        if self.active:
+            self.motion_menu.kill()
+            rect = self.motion_menu.relative_rect
+            self._widgets.remove(self.motion_menu)
+            self.motion_menu = self.add(UIDropDownMenu([MOTION_LABELS[m] for m in MOTIONS], MOTION_LABELS[motion], rect, self.game.manager))
+
+    def _stroke_to(self, cell: Cell) -> None:
+        cells = [cell] if self.last_cell is None else bresenham(self.last_cell, cell)
+        painting = self.stroke == 3 or self.tool in ("wall", "erase")
+        changed = False
+        for c in (cells if painting else [cell]):
+            changed |= self.apply_tool(c, self.stroke)
+        self.last_cell = cell
+        if changed:
+            self._changed()
+
+    def handle_event(self, event, consumed: bool) -> None:
+        """Mouse painting and the editor's keys."""
+        if event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED and event.ui_element is self.motion_menu:
+            motion = {v: k for k, v in MOTION_LABELS.items()}.get(event.text, "random_walk")
+            self.motion = motion
+            if self.selected is not None:
+                self.model.begin()
+                self.model.set_motion(self.selected, motion)
+                self.model.end()
+                self._changed()
+            return
+        if event.type == pygame.MOUSEMOTION:
+            self.hover = self.viewport.cell_at(event.pos) if self.maze_rect.collidepoint(event.pos) else None
+            if self.stroke is not None and self.hover is not None and (self.stroke == 3 or self.tool in ("wall", "erase")):
+                self._stroke_to(self.hover)
+        elif event.type == pygame.MOUSEBUTTONDOWN and event.button in (1, 3) and not consumed:
+            if self.stroke is None and self.maze_rect.collidepoint(event.pos):
+                cell = self.viewport.cell_at(event.pos)
+                if cell is not None:
+                    self.stroke = event.button
+                    self.last_cell = None
+                    self.model.begin()
+                    self._stroke_to(cell)
+        elif event.type == pygame.MOUSEBUTTONUP and event.button == self.stroke:
+            self.stroke = None
+            self.last_cell = None
+            self.model.end()
+        elif event.type == pygame.KEYDOWN:
+            self._key(event)
+
+    def _key(self, event) -> None:
+        ctrl = event.mod & (pygame.KMOD_CTRL | pygame.KMOD_META)
+        key = event.key
+        if ctrl and key == pygame.K_z:
+            self.redo() if event.mod & pygame.KMOD_SHIFT else self.undo()
+        elif ctrl and key == pygame.K_y:
+            self.redo()
+        elif ctrl and key == pygame.K_s:
+            self.save_dialog()
+        elif ctrl and key == pygame.K_o:
+            self.open_dialog()
+        elif ctrl:
+            return
+        elif key in TOOL_KEYS:
+            self.set_tool(TOOL_KEYS[key])
+        elif key == pygame.K_v:
+            self.validate()
+        elif key == pygame.K_g:
+            self.generate()
+        elif key == pygame.K_t:
+            self.train()
+        elif key == pygame.K_p:
+            self.show_path = not self.show_path
+        elif key == pygame.K_c and self.selected is not None:
+            self.model.begin()
+            self.model.clear_waypoints(self.selected)
+            self.model.end()
+            self._changed()
+
+    # ------------------------------------------------------------------ drawing
+    def draw(self, surface: pygame.Surface) -> None:
+        """The grid, obstacles, patrol routes, the A* path and the side panel."""
+        g, m, r = self.game, self.model, self.game.renderer
+        vp = self.viewport
+        r.draw_maze(surface, vp, m.walls, m.start, m.goal)
+        if self.show_path and self.status_path:
+            r.draw_path(surface, vp, self.status_path, SHORTEST)
+        for cell, (motion, waypoints) in m.obstacles.items():
+            if waypoints:
+                r.draw_path(surface, vp, [cell, *waypoints], WAYPOINT, max(1, vp.cell // 12), dots=False)
+                for w in waypoints:
+                    r.draw_ring(surface, vp, w, WAYPOINT)
+        r.draw_obstacles(surface, vp, list(m.obstacles))
+        for cell, (motion, _) in m.obstacles.items():
+            if vp.cell >= 20:
+                letter = {"random_walk": "R", "patrol": "P", "static": "S"}[motion]
+                g.text.draw(surface, letter, vp.centre(cell), max(10, vp.cell // 2), (40, 34, 0), bold=True, anchor="center")
+        if self.selected is not None:
+            r.draw_outline(surface, vp, self.selected, SELECTED)
+        if self.hover is not None:
+            r.draw_outline(surface, vp, self.hover, ACCENT, 2)
+        self._draw_panel(surface)
+
+    def _draw_panel(self, surface: pygame.Surface) -> None:
+        g, m = self.game, self.model
+        rect = self.panel_rect
+        draw_panel(surface, rect)
+        x = rect.x + g.px(12)
+        g.text.draw(surface, "Generate", (x, rect.y + g.px(10)), g.px(SIZE_HEAD), ACCENT, bold=True)
+        for label, (lx, cy) in self.form_rows:
+            g.text.draw(surface, label, (lx, cy), g.px(SIZE_BODY), TEXT, anchor="midleft")
+        y = self.info_top
+        width = rect.width - g.px(24)
+        body, small = g.px(SIZE_BODY), g.px(SIZE_SMALL)
+        line = int(body * 1.45)
+        g.text.draw(surface, f"{m.name}", (x, y), g.px(SIZE_HEAD), TEXT, bold=True)
+        y += int(g.px(SIZE_HEAD) * 1.5)
+        g.text.draw(surface, f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles", (x, y), body, TEXT_DIM)
+        y += line
+        g.text.draw(surface, f"tool: {TOOL_LABELS[self.tool]}   new obstacles: {MOTION_LABELS[self.motion]}", (x, y), small, TEXT_DIM)
+        y += line
+        if self.selected is not None and self.selected in m.obstacles:
+            motion, waypoints = m.obstacles[self.selected]
+            g.text.draw(surface, f"selected obstacle {list(self.selected)}: {MOTION_LABELS[motion]}, {len(waypoints)} waypoints", (x, y), small, TEXT)
+            y += line
+        if self.hover is not None:
+            g.text.draw(surface, f"cell {list(self.hover)}", (x, y), small, TEXT_DIM)
+        y += line
+        if self.status_problem:
+            g.text.draw(surface, "Cannot be trained:", (x, y), body, BAD, bold=True)
+            y += line
+            for text in wrap_text(g.text, self.status_problem, small, width)[:8]:
+                g.text.draw(surface, text, (x, y), small, BAD)
+                y += int(small * 1.4)
+        else:
+            steps = len(self.status_path) - 1 if self.status_path else 0
+            g.text.draw(surface, f"Valid: shortest path {steps} steps", (x, y), body, GOOD, bold=True)
+        y = rect.bottom - g.px(12) - 3 * int(small * 1.4)
+        for text in ("left-drag: paint with the tool", "right-drag: erase", "F1: all keys"):
+            g.text.draw(surface, text, (x, y), small, TEXT_DIM)
+            y += int(small * 1.4)
+
+    def help_lines(self) -> list[tuple[str, str]]:
+        """Editor keys."""
+        return [
+            ("left-drag", "paint with the tool (walls by default)"),
+            ("right-drag", "erase walls, obstacles, waypoints"),
+            ("1 … 6", "tool: wall, erase, start, goal, obstacle, waypoint"),
+            ("Ctrl+Z / Ctrl+Y", "undo / redo"),
+            ("V", "validate: draw the A* path or say why there is none"),
+            ("P", "show / hide the A* path"),
+            ("G", "generate with the panel's settings"),
+            ("C", "clear the selected obstacle's waypoints"),
+            ("Ctrl+O / Ctrl+S", "open / save a maze file"),
+            ("T", "train on this maze"),
+        ]

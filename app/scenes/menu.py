@@ -1,0 +1,165 @@
+"""``MenuScene``: the first screen. New, blank or saved mazes, the paper's environments, runs, settings."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pygame
+import pygame_gui
+from pygame_gui.elements import UIDropDownMenu
+
+from agents.errors import AgentError
+from app.scenes.base import Scene
+from app.widgets import ACCENT, SIZE_BODY, SIZE_TITLE, TEXT, TEXT_DIM, project_root
+from sim.generate import generate_maze
+from sim.maze import Maze, MazeError
+
+SCALE_LABELS = {1.0: "UI scale 1x", 1.5: "UI scale 1.5x", 2.0: "UI scale 2x"}
+
+
+def paper_dir() -> Path:
+    """``saves/mazes/paper``."""
+    return project_root() / "saves" / "mazes" / "paper"
+
+
+def paper_mazes() -> list[str]:
+    """Names of the paper's environments (env-01 … env-11-k3)."""
+    return sorted(p.stem for p in paper_dir().glob("*.yaml"))
+
+
+class MenuScene(Scene):
+    """The main menu."""
+
+    name = "menu"
+    title = "menu"
+
+    def __init__(self, game):
+        super().__init__(game)
+        names = paper_mazes()
+        self.paper_choice = "env-01" if "env-01" in names else (names[0] if names else "")
+
+    def build(self) -> None:
+        g = self.game
+        w, h = g.size
+        bw, bh, gap = min(g.px(440), w - 40), g.px(46), g.px(10)
+        x = (w - bw) // 2
+        y = max(g.px(150), int(h * 0.2))
+        self.buttons_top = y
+
+        def row(text, command, tip=None, primary=False):
+            nonlocal y
+            button = self.button((x, y, bw, bh), text, command, tooltip=tip, primary=primary)
+            y += bh + gap
+            return button
+
+        self.new_button = row("New random maze", self.new_random, "a random solvable 12 x 12 maze with one obstacle", primary=True)
+        row("Blank maze", self.new_blank, "an empty 12 x 12 grid")
+        row("Open maze…", self.open_maze, "a .yaml maze file")
+        names = paper_mazes()
+        if names:
+            menu_w = bw - self.button_width("Open") - gap
+            self.paper_menu = self.add(UIDropDownMenu(names, self.paper_choice, pygame.Rect(x, y, menu_w, bh), g.manager))
+            self.button((x + menu_w + gap, y, bw - menu_w - gap, bh), "Open", self.open_paper, "open this paper environment")
+            self.paper_label_y = y - int(g.px(SIZE_BODY) * 0.2)
+            y += bh + gap
+        else:
+            self.paper_menu = None
+        row("Open run…", self.open_run, "a run folder under saves/runs")
+        half = (bw - gap) // 2
+        self.scale_menu = self.add(UIDropDownMenu(list(SCALE_LABELS.values()), SCALE_LABELS[g.ui_scale], pygame.Rect(x, y, half, bh), g.manager))
+        self.button((x + half + gap, y, bw - half - gap, bh), "Full screen", g.toggle_fullscreen, "F11")
+        y += bh + gap
+        row("Quit", g.quit)
+        self.bottom = y
+
+    # ------------------------------------------------------------------ actions
+    def new_random(self) -> None:
+        """A random solvable maze in the editor."""
+        seed = self.game.rng.randrange(1_000_000)
+        maze = generate_maze(12, 12, n_dynamic=1, seed=seed)
+        self._edit(maze)
+
+    def new_blank(self) -> None:
+        """An empty grid in the editor."""
+        self._edit(None)
+
+    def _edit(self, maze: Maze | None, path: Path | None = None) -> None:
+        from app.scenes.editor import EditorScene
+
+        self.game.push(EditorScene(self.game, maze, path))
+
+    def open_maze(self) -> None:
+        """Pick a maze file."""
+        self.game.open_file_dialog("Open a maze (.yaml)", self.open_maze_path, initial=project_root() / "saves" / "mazes",
+                                   suffixes={".yaml", ".yml"})
+
+    def open_maze_path(self, path: Path) -> None:
+        """Load ``path`` into the editor; a bad file is reported, not raised."""
+        try:
+            maze = Maze.load(path)
+        except MazeError as exc:
+            self.game.notify(str(exc), seconds=10, error=True)
+            return
+        self._edit(maze, path)
+
+    def open_paper(self, name: str | None = None) -> None:
+        """Open a paper environment (env-01 … env-11-k3) in the editor."""
+        name = name or self.paper_choice
+        self.open_maze_path(paper_dir() / f"{name}.yaml")
+
+    def open_run(self) -> None:
+        """Pick a run folder."""
+        runs = project_root() / "saves" / "runs"
+        self.game.open_file_dialog("Open a run folder", self.open_run_path, initial=runs if runs.is_dir() else project_root(),
+                                   directories=True)
+
+    def open_run_path(self, path: Path) -> None:
+        """Open the run folder ``path`` (or the folder of a file in it) in the replay scene."""
+        path = Path(path)
+        if path.is_file():
+            path = path.parent
+        from app.scenes.replay import ReplayScene
+
+        try:
+            scene = ReplayScene(self.game, path)
+        except (AgentError, MazeError) as exc:
+            self.game.notify(str(exc), seconds=10, error=True)
+            return
+        self.game.push(scene)
+
+    def back(self) -> None:
+        """Esc on the menu does nothing (Quit closes the app)."""
+
+    def handle_event(self, event, consumed: bool) -> None:
+        """Drop-down choices and shortcut keys."""
+        if event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED:
+            if event.ui_element is self.paper_menu:
+                self.paper_choice = event.text
+            elif event.ui_element is self.scale_menu:
+                scale = {v: k for k, v in SCALE_LABELS.items()}.get(event.text)
+                if scale:
+                    self.game.set_ui_scale(scale)
+        elif event.type == pygame.KEYDOWN:
+            if event.key == pygame.K_n:
+                self.new_random()
+            elif event.key == pygame.K_b:
+                self.new_blank()
+            elif event.key == pygame.K_o:
+                self.open_maze()
+
+    def draw(self, surface: pygame.Surface) -> None:
+        """Title and subtitle."""
+        g = self.game
+        w, _ = g.size
+        top = self.buttons_top
+        g.text.draw(surface, "DDQNA Maze Lab", (w // 2, top - g.px(70)), g.px(SIZE_TITLE), ACCENT, bold=True, anchor="midbottom")
+        g.text.draw(surface, "Build mazes with moving obstacles and watch Double DQN, guided by A*, learn to cross them",
+                    (w // 2, top - g.px(30)), g.px(SIZE_BODY), TEXT_DIM, anchor="midbottom")
+        if self.paper_menu is not None:
+            g.text.draw(surface, "paper environment:", (self.paper_menu.relative_rect.x - g.px(10), self.paper_menu.relative_rect.centery),
+                        g.px(SIZE_BODY), TEXT, anchor="midright")
+        g.text.draw(surface, "F1 help  ·  F2 UI scale  ·  F11 full screen  ·  F12 screenshot  ·  Esc back",
+                    (w // 2, self.bottom + g.px(12)), g.px(SIZE_BODY), TEXT_DIM, anchor="midtop")
+
+    def help_lines(self) -> list[tuple[str, str]]:
+        """Menu keys."""
+        return [("N", "new random maze"), ("B", "blank maze"), ("O", "open a maze file")]

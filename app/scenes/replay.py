@@ -1,0 +1,318 @@
+"""``ReplayScene``: test a saved run and replay its episodes against the shortest path.
+
+Test episodes run through ``agents.evaluate.evaluate`` (argmax Q, epsilon 0, no A*) on a
+worker thread so the window stays live; the results table lists every episode, and the
+chosen one plays back with play / pause / step and a scrub bar: the agent's path in purple
+against the static shortest path in red, as the paper's Figures 5-6.
+"""
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+import pygame
+import pygame_gui
+from pygame_gui.elements import UIHorizontalSlider, UISelectionList, UITextEntryLine
+
+from agents.evaluate import evaluate, read_test_episodes
+from agents.runs import load_run
+from app.render import OBSTACLE, SHORTEST, TRAIL, Viewport
+from app.scenes.base import Scene
+from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, draw_panel
+from sim.astar import astar
+
+MAX_TEST_EPISODES = 1000
+PLAY_SPEEDS = (2, 5, 10, 20, 40)
+
+
+class ReplayScene(Scene):
+    """Replay of a run's test episodes."""
+
+    name = "replay"
+    title = "replay view"
+
+    def __init__(self, game, run_dir: str | Path):
+        super().__init__(game)
+        self.run_dir = Path(run_dir)
+        self.run = load_run(self.run_dir)  # AgentError with a clear line for a bad folder
+        self.maze = self.run.maze
+        self.shortest = astar(self.maze.walls, self.maze.start, self.maze.goal) or []
+        self.summary: dict | None = None
+        self.episodes: list[dict] = []
+        self.selected = 0
+        self.t = 0
+        self.playing = False
+        self.play_speed = 2
+        self.accumulator = 0.0
+        self.n_episodes = "20"
+        self.test_seed = str(self.run.seed)
+        self._thread: threading.Thread | None = None
+        self._result = None
+        self._error: str | None = None
+        try:
+            recorded = read_test_episodes(self.run_dir)
+            if recorded and all(e.get("path") for e in recorded):
+                self.episodes = recorded
+                self.summary = {"source": "test_episodes.json"}
+        except (OSError, ValueError):
+            pass
+        if self.episodes:
+            self._summarise()
+
+    # ------------------------------------------------------------------ testing
+    @property
+    def testing(self) -> bool:
+        """True while test episodes run."""
+        return self._thread is not None
+
+    def run_tests(self) -> None:
+        """Run N test episodes (epsilon 0, no A*) on a worker thread."""
+        if self.testing:
+            return
+        try:
+            n = int(self.entries["episodes"].get_text()) if self.active else int(self.n_episodes)
+            seed = int(self.entries["seed"].get_text()) if self.active else int(self.test_seed)
+        except ValueError:
+            self.game.notify("episodes and seed must be whole numbers", error=True)
+            return
+        if not 1 <= n <= MAX_TEST_EPISODES:
+            self.game.notify(f"episodes must be between 1 and {MAX_TEST_EPISODES}", error=True)
+            return
+        self.n_episodes, self.test_seed = str(n), str(seed)
+        policy = self.run.policy(self.maze)
+        cfg = self.run.config
+
+        def work():
+            try:
+                self._result = evaluate(policy, self.maze, episodes=n, seed=seed, algo=self.run.algo, reward=cfg.reward,
+                                        obs=cfg.obs, max_steps=cfg.max_steps, corner_rule=cfg.corner_rule)
+            except Exception as exc:  # shown in the window; the thread must not die silently
+                self._error = f"{type(exc).__name__}: {exc}"
+
+        self._result = self._error = None
+        self._thread = threading.Thread(target=work, name="replay-tests", daemon=True)
+        self._thread.start()
+
+    def wait_for_tests(self, timeout: float = 60.0) -> None:
+        """Block until the test thread is done (tests, the benchmark)."""
+        if self._thread is not None:
+            self._thread.join(timeout)
+        self._collect()
+
+    def _collect(self) -> None:
+        if self._thread is None or self._thread.is_alive():
+            return
+        self._thread = None
+        if self._error:
+            self.game.notify(f"testing failed: {self._error}", seconds=10, error=True)
+            return
+        self.episodes = self._result.episodes
+        self.summary = self._result.summary
+        self._summarise()
+        self.selected, self.t = 0, 0
+        self.rebuild()
+        self.select(0)
+
+    def _summarise(self) -> None:
+        goals = sum(e["reason"] == "goal" for e in self.episodes)
+        self.goal_rate = goals / len(self.episodes) if self.episodes else 0.0
+
+    def select(self, index: int) -> None:
+        """Pick episode ``index`` for replay (from its first step)."""
+        if not self.episodes:
+            return
+        self.selected = int(min(max(index, 0), len(self.episodes) - 1))
+        self.t = 0
+        self.accumulator = 0.0
+        self.playing = True
+        self._sync_slider()
+
+    @property
+    def episode(self) -> dict | None:
+        """The episode being replayed."""
+        return self.episodes[self.selected] if self.episodes else None
+
+    @property
+    def length(self) -> int:
+        """Number of positions in the replayed episode (steps + 1)."""
+        return len(self.episode["path"]) if self.episode else 0
+
+    def seek(self, t: int) -> None:
+        """Jump to position ``t`` of the episode."""
+        self.t = int(min(max(t, 0), max(self.length - 1, 0)))
+        self._sync_slider()
+
+    def _sync_slider(self) -> None:
+        if self.active and getattr(self, "scrub", None) is not None and self.length > 1:
+            if int(self.scrub.get_current_value()) != self.t:
+                self.scrub.set_current_value(self.t)
+
+    def play_pause(self) -> None:
+        """Space."""
+        if self.episode is None:
+            return
+        if self.t >= self.length - 1:
+            self.seek(0)
+        self.playing = not self.playing
+
+    # ------------------------------------------------------------------ widgets
+    def build(self) -> None:
+        g = self.game
+        w, h = g.size
+        pad = g.px(8)
+        bh = g.px(36)
+        flow = FlowLayout(pygame.Rect(pad, pad, w - 2 * pad, h), bh, g.px(6))
+        self.entries = {}
+        self.label_pos = {}
+        for key, label, value in (("episodes", "episodes", self.n_episodes), ("seed", "seed", self.test_seed)):
+            lw = g.text.font(g.px(SIZE_BODY)).size(label)[0] + g.px(8)
+            self.label_pos[label] = (flow.x, flow.y + bh // 2)
+            flow.x += lw
+            self.entries[key] = self.add(UITextEntryLine(flow.next(g.px(90)), g.manager, initial_text=value))
+        self.test_button = self.button(flow.next(self.button_width("Run tests")), "Run tests", self.run_tests, primary=True)
+        self.play_button = self.button(flow.next(self.button_width("Pause")), "Pause" if self.playing else "Play", self.play_pause, tooltip="Space")
+        self.button(flow.next(self.button_width("< Step")), "< Step", lambda: self._step(-1), tooltip="Left")
+        self.button(flow.next(self.button_width("Step >")), "Step >", lambda: self._step(1), tooltip="Right")
+        self.button(flow.next(self.button_width("Speed")), "Speed", self.cycle_speed, tooltip="+ / −")
+        top = flow.bottom + pad
+        panel_w = min(g.px(400), int(w * 0.42))
+        self.panel_rect = pygame.Rect(w - panel_w - pad, top, panel_w, h - top - pad)
+        self.maze_rect = pygame.Rect(pad, top, self.panel_rect.x - 2 * pad, h - top - 2 * pad - bh)
+        scrub_rect = pygame.Rect(pad, self.maze_rect.bottom + pad, self.maze_rect.width, bh)
+        self.scrub = self.add(UIHorizontalSlider(scrub_rect, self.t, (0, max(self.length - 1, 1)), g.manager, click_increment=1))
+        if self.length <= 1:
+            self.scrub.disable()
+        list_top = self.panel_rect.y + g.px(12) + 5 * int(g.px(SIZE_BODY) * 1.45) + g.px(SIZE_HEAD)
+        list_rect = pygame.Rect(self.panel_rect.x + g.px(10), list_top, self.panel_rect.width - g.px(20), self.panel_rect.bottom - list_top - g.px(10))
+        items = [self._row(i, e) for i, e in enumerate(self.episodes)]
+        default = items[self.selected] if items else None
+        self.table = self.add(UISelectionList(list_rect, items, g.manager, default_selection=default))
+        if self.testing:
+            self.test_button.disable()
+
+    @staticmethod
+    def _row(i: int, e: dict) -> str:
+        return f"#{i + 1:<3}  {e['reason']:<9} {e['steps']:>4} steps  reward {e['reward']:+.0f}"
+
+    def _step(self, delta: int) -> None:
+        self.playing = False
+        self.seek(self.t + delta)
+
+    def cycle_speed(self) -> None:
+        """Next playback speed."""
+        self.play_speed = (self.play_speed + 1) % len(PLAY_SPEEDS)
+
+    def handle_event(self, event, consumed: bool) -> None:
+        """Table selection, scrubbing and the replay keys."""
+        if event.type == pygame_gui.UI_SELECTION_LIST_NEW_SELECTION and event.ui_element is self.table:
+            items = [self._row(i, e) for i, e in enumerate(self.episodes)]
+            if event.text in items:
+                self.select(items.index(event.text))
+        elif event.type == pygame_gui.UI_HORIZONTAL_SLIDER_MOVED and event.ui_element is self.scrub:
+            self.playing = False
+            self.t = int(min(max(round(event.value), 0), max(self.length - 1, 0)))
+        elif event.type == pygame.KEYDOWN:
+            key = event.key
+            if key == pygame.K_SPACE:
+                self.play_pause()
+            elif key == pygame.K_RIGHT:
+                self._step(1)
+            elif key == pygame.K_LEFT:
+                self._step(-1)
+            elif key == pygame.K_HOME:
+                self._step(-10**9)
+            elif key == pygame.K_END:
+                self._step(10**9)
+            elif key == pygame.K_DOWN:
+                self.select(self.selected + 1)
+            elif key == pygame.K_UP:
+                self.select(self.selected - 1)
+            elif key in (pygame.K_PLUS, pygame.K_EQUALS, pygame.K_KP_PLUS):
+                self.play_speed = min(self.play_speed + 1, len(PLAY_SPEEDS) - 1)
+            elif key in (pygame.K_MINUS, pygame.K_KP_MINUS):
+                self.play_speed = max(self.play_speed - 1, 0)
+            elif key == pygame.K_r:
+                self.run_tests()
+
+    def update(self, dt: float) -> None:
+        """Collect finished tests; advance the playback with a fixed-step accumulator."""
+        self._collect()
+        if self.playing and self.episode is not None:
+            interval = 1.0 / PLAY_SPEEDS[self.play_speed]
+            self.accumulator += dt
+            while self.accumulator >= interval:
+                self.accumulator -= interval
+                if self.t >= self.length - 1:
+                    self.playing = False
+                    break
+                self.t += 1
+            self._sync_slider()
+
+    # ------------------------------------------------------------------ drawing
+    def draw(self, surface: pygame.Surface) -> None:
+        """The maze, the shortest path, the agent's path so far, obstacles and agent at step t."""
+        g, r = self.game, self.game.renderer
+        self.play_button.set_text("Pause" if self.playing else "Play")
+        vp = Viewport.fit(self.maze_rect, self.maze.rows, self.maze.cols)
+        r.draw_maze(surface, vp, self.maze.walls, self.maze.start, self.maze.goal)
+        r.draw_path(surface, vp, self.shortest, SHORTEST, max(2, vp.cell // 8))
+        ep = self.episode
+        if ep is not None:
+            path = ep["path"]
+            r.draw_path(surface, vp, path[: self.t + 1], TRAIL, max(2, vp.cell // 6))
+            obstacles = [trail[min(self.t, len(trail) - 1)] for trail in ep.get("obstacle_paths") or []]
+            for trail in ep.get("obstacle_paths") or []:
+                r.draw_path(surface, vp, trail[: self.t + 1], (120, 104, 20), max(1, vp.cell // 14), dots=False)
+            r.draw_obstacles(surface, vp, obstacles or [o.cell for o in self.maze.obstacles], OBSTACLE)
+            r.draw_agent(surface, vp, tuple(path[self.t]))
+        else:
+            r.draw_obstacles(surface, vp, [o.cell for o in self.maze.obstacles])
+            r.draw_agent(surface, vp, self.maze.start)
+        for label, pos in self.label_pos.items():
+            g.text.draw(surface, label, pos, g.px(SIZE_BODY), TEXT, anchor="midleft")
+        self._draw_panel(surface)
+
+    def _draw_panel(self, surface: pygame.Surface) -> None:
+        g = self.game
+        rect = self.panel_rect
+        draw_panel(surface, rect)
+        x, y = rect.x + g.px(12), rect.y + g.px(8)
+        head, body = g.px(SIZE_HEAD), g.px(SIZE_BODY)
+        line = int(body * 1.45)
+        g.text.draw(surface, f"{self.run.algo} on {self.maze.name}", (x, y), head, ACCENT, bold=True)
+        y += int(head * 1.45)
+        g.text.draw(surface, self.run_dir.name[:48], (x, y), g.px(SIZE_SMALL), TEXT_DIM)
+        y += line
+        if self.testing:
+            g.text.draw(surface, "running test episodes…", (x, y), body, ACCENT)
+        elif self.episodes:
+            s = self.summary or {}
+            ratio = s.get("path_ratio_mean")
+            colour = GOOD if self.goal_rate >= 0.5 else BAD
+            g.text.draw(surface, f"goal rate {100 * self.goal_rate:.0f}% of {len(self.episodes)}", (x, y), body, colour, bold=True)
+            if ratio is not None:
+                g.text.draw(surface, f"path ratio {ratio:.2f}", (rect.right - g.px(12), y), body, TEXT, anchor="topright")
+        else:
+            g.text.draw(surface, "no test episodes yet: Run tests", (x, y), body, TEXT_DIM)
+        y += line
+        ep = self.episode
+        if ep is not None:
+            g.text.draw(surface, f"episode {self.selected + 1}: {ep['reason']}, step {self.t} / {self.length - 1}", (x, y), body, TEXT)
+        y += line
+        steps = len(self.shortest) - 1 if self.shortest else 0
+        pygame.draw.line(surface, TRAIL, (x, y + body // 2), (x + g.px(24), y + body // 2), g.px(4))
+        r1 = g.text.draw(surface, "agent", (x + g.px(30), y), g.px(SIZE_SMALL), TEXT)
+        pygame.draw.line(surface, SHORTEST, (r1.right + g.px(14), y + body // 2), (r1.right + g.px(38), y + body // 2), g.px(4))
+        g.text.draw(surface, f"shortest ({steps} steps)", (r1.right + g.px(44), y), g.px(SIZE_SMALL), TEXT)
+        g.text.draw(surface, f"{PLAY_SPEEDS[self.play_speed]} steps/s", (rect.right - g.px(12), y), g.px(SIZE_SMALL), TEXT_DIM, anchor="topright")
+
+    def help_lines(self) -> list[tuple[str, str]]:
+        """Replay keys."""
+        return [
+            ("R", "run the test episodes (ε = 0, no A*)"),
+            ("Space", "play / pause the replay"),
+            ("Left / Right", "one step back / forward"),
+            ("Home / End", "first / last step"),
+            ("Up / Down", "previous / next episode"),
+            ("+ / −", "faster / slower playback"),
+        ]
