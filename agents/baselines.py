@@ -1,0 +1,270 @@
+"""The ``ppo`` and ``a2c`` baselines: stable-baselines3 on ``MazeEnv`` (DESIGN section 7).
+
+Both use SB3's default hyperparameters and ``MlpPolicy`` on the ``standard`` reward with the
+``position`` observation (the paper's setup), on SB3 vectorised envs (``DummyVecEnv``), and
+stop after a number of training *episodes* (not timesteps) so they get the same budget as
+the DDQN runs. They are tested with the deterministic policy through
+:func:`agents.evaluate.evaluate` (wrap the model in :class:`Sb3Policy`).
+
+Weights are saved as the policy's ``state_dict`` tensors only and loaded with
+``torch.load(..., weights_only=True)``: a weights file can never run code when it is read.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+import torch
+from stable_baselines3 import A2C, PPO
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from agents.evaluate import visited_pct
+from sim.env import MazeEnv
+from sim.fileio import atomic_write_with
+from sim.maze import Maze
+
+ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "a2c": A2C}
+
+#: n_envs used when ``train_sb3`` is not told, chosen by measurement on env-01 (one torch
+#: thread, DummyVecEnv, ``measure_sb3_throughput``). Env steps/s for n_envs 1 / 4 / 8:
+#: PPO 1881 / 2997 / 3358, A2C 1553 / 5590 / 10337. A2C takes the fastest, 8. PPO takes 1:
+#: its default rollout is n_steps=2048 per env, and 2000 paper-maze training episodes are
+#: only ~2.6k-6k env steps (early episodes end in a wall after 1-3 steps), so with 4 or 8
+#: envs the first 8192/16384-step rollout never fills and PPO makes zero gradient updates;
+#: with 1 env it makes 10-30. A 2000-episode run takes seconds either way.
+DEFAULT_N_ENVS: dict[str, int] = {"ppo": 1, "a2c": 8}
+
+
+class BaselineError(ValueError):
+    """A baseline cannot be built or loaded (unknown algorithm, bad weights file...)."""
+
+
+@dataclass
+class Sb3Result:
+    """What one SB3 training run produced."""
+
+    algo: str
+    model: BaseAlgorithm
+    seed: int
+    n_envs: int
+    #: one dict per training episode: episode, steps, reward, reason, visited_pct, seconds
+    episodes: list[dict[str, Any]] = field(default_factory=list)
+    env_steps: int = 0
+    updates: int = 0
+    wall_seconds: float = 0.0
+
+    @property
+    def steps_per_second(self) -> float:
+        """Env steps per wall-clock second over the whole run."""
+        return self.env_steps / self.wall_seconds if self.wall_seconds > 0 else 0.0
+
+
+class EpisodeLimitCallback(BaseCallback):
+    """Stops SB3 training once ``episodes`` training episodes have ended, recording each one.
+
+    Episode ends are counted from the vectorised env's ``dones`` after every vector step, in
+    env-index order. Training stops at the first vector step where the count reaches
+    ``episodes``; exactly ``episodes`` records are kept. With ``n_envs > 1``, up to
+    ``n_envs - 1`` other envs may finish an episode on that same final vector step: those
+    surplus episodes are neither recorded nor counted. The partial rollout collected when
+    the limit is hit is not trained on (SB3 ends ``learn`` when a callback returns False).
+    """
+
+    def __init__(self, episodes: int, maze: Maze, progress: Callable[[dict[str, Any]], None] | None = None):
+        super().__init__(verbose=0)
+        self.limit = int(episodes)
+        self.maze = maze
+        self.progress = progress
+        self.records: list[dict[str, Any]] = []
+        self._returns: np.ndarray | None = None
+        self._starts: list[float] = []
+
+    def _on_training_start(self) -> None:
+        n = self.training_env.num_envs
+        self._returns = np.zeros(n, dtype=np.float64)
+        self._starts = [time.perf_counter()] * n
+
+    def _on_step(self) -> bool:
+        rewards = self.locals["rewards"]
+        dones = self.locals["dones"]
+        infos = self.locals["infos"]
+        self._returns += rewards
+        for i in np.flatnonzero(dones):
+            now = time.perf_counter()
+            if len(self.records) < self.limit:
+                info = infos[i]
+                record = {
+                    "episode": len(self.records) + 1,
+                    "steps": int(info["steps"]),
+                    "reward": float(self._returns[i]),
+                    "reason": info["reason"],
+                    "visited_pct": visited_pct(int(info["visited"]), self.maze),
+                    "seconds": now - self._starts[i],
+                }
+                self.records.append(record)
+                if self.progress is not None:
+                    self.progress(record)
+            self._returns[i] = 0.0
+            self._starts[i] = now
+        return len(self.records) < self.limit
+
+
+@contextlib.contextmanager
+def torch_threads(n: int | None):
+    """Run the block with ``torch.set_num_threads(n)`` and restore the old count after.
+
+    SB3's networks are tiny, so intra-op threads only add synchronisation: measured on this
+    2-core machine under load, PPO with 2 threads was 16x slower than with 1 (38 s vs 2.4 s
+    for the same 2074 env steps and 10 updates). ``None`` leaves the setting alone.
+    """
+    if n is None:
+        yield
+        return
+    old = torch.get_num_threads()
+    torch.set_num_threads(int(n))
+    try:
+        yield
+    finally:
+        torch.set_num_threads(old)
+
+
+def _check_algo(algo: str) -> type[BaseAlgorithm]:
+    try:
+        return ALGOS[algo]
+    except KeyError:
+        raise BaselineError(f"unknown baseline {algo!r}; choose one of {', '.join(ALGOS)}") from None
+
+
+def make_vec_env(maze: Maze, n_envs: int, *, max_steps: int = 1000, obs: str = "position", corner_rule: str = "collide") -> DummyVecEnv:
+    """``n_envs`` copies of ``MazeEnv`` with the standard reward, in one ``DummyVecEnv``."""
+    def make() -> MazeEnv:
+        return MazeEnv(maze, reward="standard", obs=obs, max_steps=max_steps, corner_rule=corner_rule)
+
+    return DummyVecEnv([make for _ in range(n_envs)])
+
+
+def make_model(algo: str, env: DummyVecEnv, seed: int) -> BaseAlgorithm:
+    """An SB3 ``algo`` model with default hyperparameters and ``MlpPolicy`` on CPU."""
+    cls = _check_algo(algo)
+    return cls("MlpPolicy", env, seed=int(seed), device="cpu", verbose=0)
+
+
+def train_sb3(
+    algo: str,
+    maze: Maze,
+    *,
+    episodes: int,
+    seed: int,
+    max_steps: int = 1000,
+    n_envs: int | None = None,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+    obs: str = "position",
+    corner_rule: str = "collide",
+    threads: int | None = 1,
+) -> Sb3Result:
+    """Train ``ppo`` or ``a2c`` on ``maze`` for exactly ``episodes`` recorded training episodes.
+
+    Deterministic for a given ``seed`` and ``n_envs`` (SB3 seeds Python, NumPy, torch and
+    env ``i`` with ``seed + i``). ``progress(record)`` is called after every recorded
+    episode. See :class:`EpisodeLimitCallback` for how the episode count is enforced.
+    ``threads`` is the torch thread count while training (see :func:`torch_threads`).
+    """
+    _check_algo(algo)
+    if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
+        raise BaselineError(f"episodes must be a positive integer, got {episodes!r}")
+    n_envs = int(n_envs or DEFAULT_N_ENVS[algo])
+    if n_envs < 1:
+        raise BaselineError(f"n_envs must be at least 1, got {n_envs}")
+    env = make_vec_env(maze, n_envs, max_steps=max_steps, obs=obs, corner_rule=corner_rule)
+    model = make_model(algo, env, seed)
+    callback = EpisodeLimitCallback(episodes, maze, progress)
+    # Every episode ends within max_steps, so this budget is never the limit; the callback is.
+    budget = episodes * max_steps + n_envs * getattr(model, "n_steps", 1) * 2
+    with torch_threads(threads):
+        start = time.perf_counter()
+        model.learn(total_timesteps=budget, callback=callback, progress_bar=False)
+        wall = time.perf_counter() - start
+    return Sb3Result(
+        algo=algo,
+        model=model,
+        seed=int(seed),
+        n_envs=n_envs,
+        episodes=callback.records,
+        env_steps=int(model.num_timesteps),
+        updates=int(getattr(model, "_n_updates", 0)),
+        wall_seconds=wall,
+    )
+
+
+class Sb3Policy:
+    """An SB3 model as a test :class:`agents.evaluate.Policy`: the deterministic action."""
+
+    def __init__(self, model: BaseAlgorithm):
+        self.model = model
+        self.model.policy.set_training_mode(False)
+
+    def reset(self, env: MazeEnv) -> None:
+        """Nothing to reset: the policy is memoryless."""
+
+    def act(self, obs: np.ndarray, env: MazeEnv) -> int:
+        """The policy's most likely action for ``obs``."""
+        with torch.no_grad():
+            tensor = torch.as_tensor(np.asarray(obs, dtype=np.float32)[None])
+            action = self.model.policy._predict(tensor, deterministic=True)
+        return int(action.reshape(-1)[0])
+
+
+def policy_state(model: BaseAlgorithm) -> dict[str, torch.Tensor]:
+    """The policy's parameters and buffers as a plain ``{name: tensor}`` dict (CPU copies)."""
+    return {name: tensor.detach().cpu().clone() for name, tensor in model.policy.state_dict().items()}
+
+
+def save_sb3_weights(model: BaseAlgorithm, path: str | os.PathLike) -> None:
+    """Save only the policy's tensors to ``path`` with ``torch.save``, atomically."""
+    state = policy_state(model)
+    atomic_write_with(path, lambda tmp: torch.save(state, tmp))
+
+
+def load_sb3_policy(
+    algo: str,
+    maze: Maze,
+    path: str | os.PathLike,
+    *,
+    max_steps: int = 1000,
+    obs: str = "position",
+) -> Sb3Policy:
+    """Rebuild an ``algo`` model for ``maze`` and load ``path`` with ``weights_only=True``.
+
+    Raises :class:`BaselineError` (one line naming the file) when the file cannot be read,
+    holds anything but tensors, or does not fit the network.
+    """
+    model = make_model(algo, make_vec_env(maze, 1, max_steps=max_steps, obs=obs), seed=0)
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except FileNotFoundError:
+        raise BaselineError(f"{path}: no such weights file") from None
+    except Exception as exc:  # UnpicklingError, RuntimeError, EOFError... all mean "not a safe tensor file"
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise BaselineError(f"{path}: not a tensors-only weights file ({first})") from None
+    if not isinstance(state, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in state.items()):
+        raise BaselineError(f"{path}: must hold a dict of named tensors")
+    expected = model.policy.state_dict()
+    if set(state) != set(expected) or any(state[k].shape != expected[k].shape for k in expected):
+        raise BaselineError(f"{path}: the weights do not fit the {algo} network for {maze.rows}x{maze.cols} maze {maze.name!r} ({obs} observation)")
+    model.policy.load_state_dict(state)
+    return Sb3Policy(model)
+
+
+def measure_sb3_throughput(algo: str, maze: Maze, n_envs: int, *, timesteps: int, seed: int = 0, threads: int | None = 1) -> float:
+    """Env steps per second of ``algo`` training with ``n_envs`` envs over ``timesteps`` steps."""
+    model = make_model(algo, make_vec_env(maze, n_envs), seed)
+    with torch_threads(threads):
+        start = time.perf_counter()
+        model.learn(total_timesteps=timesteps, progress_bar=False)
+        return model.num_timesteps / (time.perf_counter() - start)

@@ -1,0 +1,219 @@
+"""The one test-episode evaluator (DESIGN section 8, ``test.json``).
+
+Every algorithm is tested through :func:`evaluate`: the DDQN family, the stable-baselines3
+baselines and the classical planners all implement :class:`Policy` and are run for a number
+of episodes on one maze with a fixed seed. The result carries the ``test.json`` summary and
+one record per episode (with the agent's and the obstacles' paths, so the GUI can replay an
+episode).
+
+Seeding: the env is reset with ``seed=seed`` for the first episode and without a seed after
+that, so the whole sequence of episodes (obstacle motion included) is a deterministic
+function of ``seed`` for a deterministic policy.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from sim.astar import astar
+from sim.env import REASONS, MazeEnv, RewardConfig
+from sim.fileio import atomic_write_text
+from sim.maze import Maze
+
+#: Keys of ``test.json``, in the order they are written (DESIGN section 8).
+SUMMARY_KEYS = (
+    "algo",
+    "maze",
+    "episodes",
+    "seed",
+    "goal_rate",
+    "end_reasons",
+    "steps_mean",
+    "steps_sd",
+    "visited_pct_mean",
+    "reward_mean",
+    "seconds_mean",
+    "shortest_path_steps",
+    "path_ratio_mean",
+)
+#: Keys of one per-episode record (``test_episodes.json``).
+EPISODE_KEYS = ("episode", "steps", "reward", "reason", "visited_pct", "seconds", "path", "obstacle_paths")
+TEST_EPISODES_FORMAT = "ddqna-test-episodes/1"
+
+
+@runtime_checkable
+class Policy(Protocol):
+    """What :func:`evaluate` drives: anything that picks an action from an observation."""
+
+    def reset(self, env: MazeEnv) -> None:
+        """Called after ``env.reset()`` at the start of every test episode."""
+
+    def act(self, obs: np.ndarray, env: MazeEnv) -> int:
+        """The action (0..7) to take from observation ``obs``; ``env`` may be inspected, not stepped."""
+
+
+@dataclass
+class EvaluationResult:
+    """The ``test.json`` summary and the per-episode records of one evaluation."""
+
+    summary: dict[str, Any]
+    episodes: list[dict[str, Any]] = field(default_factory=list)
+
+
+def visited_pct(visited: int, maze: Maze) -> float:
+    """Distinct cells visited as a percentage of all the maze's cells (walls included)."""
+    return 100.0 * visited / (maze.rows * maze.cols)
+
+
+def shortest_path_steps(maze: Maze) -> int | None:
+    """Moves on the static A* path from start to goal (``None`` when the goal is unreachable).
+
+    Every shortest path has the same number of moves: its cost is a + b*sqrt(2) with integer
+    orthogonal count a and diagonal count b, and sqrt(2) is irrational.
+    """
+    path = astar(maze.walls, maze.start, maze.goal)
+    return None if path is None else len(path) - 1
+
+
+def evaluate(
+    policy: Policy,
+    maze: Maze,
+    *,
+    episodes: int,
+    seed: int,
+    algo: str,
+    reward: str = "shaped",
+    obs: str = "position",
+    max_steps: int = 1000,
+    corner_rule: str = "collide",
+    record_paths: bool = True,
+    reward_config: RewardConfig | None = None,
+) -> EvaluationResult:
+    """Run ``episodes`` test episodes of ``policy`` on ``maze`` and summarise them.
+
+    ``reward`` is the env reward mode whose episode returns make ``reward_mean`` (use the
+    algorithm's training reward). ``steps_sd`` is the sample standard deviation (0.0 for a
+    single episode). ``path_ratio_mean`` averages steps / ``shortest_path_steps`` over the
+    goal-reaching episodes and is ``None`` when no episode reached the goal. With
+    ``record_paths=False`` the per-episode ``path`` and ``obstacle_paths`` are ``None``.
+    ``reward_config`` passes a run's reward coefficients to the env (default: DESIGN's).
+    """
+    if not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
+    env = MazeEnv(maze, reward=reward, obs=obs, max_steps=max_steps, corner_rule=corner_rule, reward_config=reward_config)
+    records: list[dict[str, Any]] = []
+    for index in range(episodes):
+        observation, info = env.reset(seed=int(seed) if index == 0 else None)
+        start_time = time.perf_counter()
+        policy.reset(env)
+        path = [list(env.agent)] if record_paths else None
+        obstacle_paths = [[list(cell)] for cell in env.obstacle_cells] if record_paths else None
+        total = 0.0
+        while True:
+            action = int(policy.act(observation, env))
+            observation, step_reward, terminated, truncated, info = env.step(action)
+            total += step_reward
+            if record_paths:
+                path.append(list(env.agent))
+                for trail, cell in zip(obstacle_paths, env.obstacle_cells):
+                    trail.append(list(cell))
+            if terminated or truncated:
+                break
+        seconds = time.perf_counter() - start_time
+        records.append(
+            {
+                "episode": index + 1,
+                "steps": int(info["steps"]),
+                "reward": float(total),
+                "reason": info["reason"],
+                "visited_pct": visited_pct(int(info["visited"]), maze),
+                "seconds": seconds,
+                "path": path,
+                "obstacle_paths": obstacle_paths,
+            }
+        )
+    summary = summarise(records, maze, algo=algo, seed=seed)
+    return EvaluationResult(summary=summary, episodes=records)
+
+
+def summarise(records: list[dict[str, Any]], maze: Maze, *, algo: str, seed: int) -> dict[str, Any]:
+    """The ``test.json`` summary of per-episode records (keys exactly :data:`SUMMARY_KEYS`)."""
+    n = len(records)
+    steps = np.array([r["steps"] for r in records], dtype=float)
+    reasons = {reason: 0 for reason in REASONS}
+    for record in records:
+        reasons[record["reason"]] = reasons.get(record["reason"], 0) + 1
+    shortest = shortest_path_steps(maze)
+    goal_steps = [r["steps"] for r in records if r["reason"] == "goal"]
+    if goal_steps and shortest:
+        path_ratio = float(np.mean([s / shortest for s in goal_steps]))
+    else:
+        path_ratio = None
+    summary = {
+        "algo": algo,
+        "maze": maze.name,
+        "episodes": n,
+        "seed": int(seed),
+        "goal_rate": reasons["goal"] / n if n else 0.0,
+        "end_reasons": reasons,
+        "steps_mean": float(steps.mean()) if n else 0.0,
+        "steps_sd": float(steps.std(ddof=1)) if n > 1 else 0.0,
+        "visited_pct_mean": float(np.mean([r["visited_pct"] for r in records])) if n else 0.0,
+        "reward_mean": float(np.mean([r["reward"] for r in records])) if n else 0.0,
+        "seconds_mean": float(np.mean([r["seconds"] for r in records])) if n else 0.0,
+        "shortest_path_steps": shortest,
+        "path_ratio_mean": path_ratio,
+    }
+    assert tuple(summary) == SUMMARY_KEYS
+    return summary
+
+
+def _json_safe(value: Any) -> Any:
+    """Plain JSON data: numpy scalars to Python, non-finite floats to ``None``."""
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_test_json(run_dir: str | os.PathLike, summary: dict[str, Any], episodes: list[dict[str, Any]] | None = None) -> Path:
+    """Write ``run_dir/test.json`` (the summary) and ``run_dir/test_episodes.json``, atomically.
+
+    ``test_episodes.json`` is ``{"format": "ddqna-test-episodes/1", "algo", "maze", "seed",
+    "episodes": [...]}`` with the per-episode records (paths included) for the GUI's replay.
+    It is skipped when ``episodes`` is ``None``. Returns the path of ``test.json``.
+    """
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    test_path = run_dir / "test.json"
+    if episodes is not None:
+        payload = {
+            "format": TEST_EPISODES_FORMAT,
+            "algo": summary.get("algo"),
+            "maze": summary.get("maze"),
+            "seed": summary.get("seed"),
+            "episodes": episodes,
+        }
+        atomic_write_text(run_dir / "test_episodes.json", json.dumps(_json_safe(payload), separators=(",", ":")) + "\n")
+    atomic_write_text(test_path, json.dumps(_json_safe(summary), indent=2) + "\n")
+    return test_path
+
+
+def read_test_episodes(run_dir: str | os.PathLike) -> list[dict[str, Any]]:
+    """The per-episode records of ``run_dir/test_episodes.json`` (for the replay scene)."""
+    data = json.loads((Path(run_dir) / "test_episodes.json").read_text(encoding="utf-8"))
+    if not isinstance(data, dict) or data.get("format") != TEST_EPISODES_FORMAT or not isinstance(data.get("episodes"), list):
+        raise ValueError(f"{run_dir}/test_episodes.json: not a {TEST_EPISODES_FORMAT} file")
+    return data["episodes"]
