@@ -24,6 +24,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
+from agents.errors import AgentError
 from agents.evaluate import visited_pct
 from sim.env import MazeEnv
 from sim.fileio import atomic_write_with
@@ -41,7 +42,7 @@ ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "a2c": A2C}
 DEFAULT_N_ENVS: dict[str, int] = {"ppo": 1, "a2c": 8}
 
 
-class BaselineError(ValueError):
+class BaselineError(AgentError):
     """A baseline cannot be built or loaded (unknown algorithm, bad weights file...)."""
 
 

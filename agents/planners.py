@@ -29,6 +29,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from agents.errors import AgentError
 from agents.evaluate import evaluate, write_test_json
 from sim.astar import COST_EPS, GuidanceTable, astar, move_allowed, neighbours, octile
 from sim.constants import DELTAS, MOVE_COSTS, Cell
@@ -36,7 +37,7 @@ from sim.env import MazeEnv
 from sim.maze import Maze, patrol_route
 
 
-class PlannerError(ValueError):
+class PlannerError(AgentError):
     """An unknown planner name or an unusable planner request."""
 
 

@@ -7,6 +7,8 @@
 from __future__ import annotations
 
 import csv
+import pickle
+import warnings
 import io
 import json
 import math
@@ -95,10 +97,13 @@ def load_weights(path: Path) -> dict[str, torch.Tensor]:
     if not path.is_file():
         raise AgentError(f"{path}: missing; the run folder has no trained weights")
     try:
-        data = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises many types for damaged or unsafe files
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise AgentError(f"{path}: not a tensors-only weights file ({first[:160]}); refusing to load it") from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # torch warns about pickle protocols before refusing
+            data = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError:
+        raise AgentError(f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)") from None
+    except Exception as exc:  # torch raises many types for damaged files
+        raise AgentError(f"{path}: damaged or truncated, not a weights file ({type(exc).__name__}); retrain or restore it") from None
     if not isinstance(data, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()):
         raise AgentError(f"{path}: must hold a flat dict of tensors")
     return data
