@@ -69,6 +69,9 @@ class Game:
         self.dialog: UIFileDialog | None = None
         self._dialog_callback: Callable[[Path], None] | None = None
         self.last_screenshot: Path | None = None
+        #: Where file dialogs start and Ctrl+S writes runs (tests point these at a temporary folder).
+        self.mazes_dir = project_root() / "saves" / "mazes"
+        self.runs_dir = project_root() / "saves" / "runs"
 
     # ------------------------------------------------------------------ helpers
     def _preload_fonts(self) -> None:
@@ -166,6 +169,11 @@ class Game:
             allow_existing_files_only=existing_only, allow_picking_directories=directories,
             allowed_suffixes=suffixes, always_on_top=True,
         )
+        # The dialog's delete button would let a stray click remove a file; this app never deletes.
+        delete = self.dialog.delete_button
+        delete.disable()
+        delete.enable = lambda: None
+        delete.hide()
         self._dialog_callback = callback
         return self.dialog
 

@@ -63,7 +63,8 @@ class Scene:
     def button(self, rect, text: str, command, tooltip: str | None = None, primary: bool = False) -> UIButton:
         """A pygame-gui button with a ``command=`` callback."""
         object_id = ObjectID(class_id="@scene_button", object_id="#primary" if primary else None)
-        return self.add(UIButton(pygame.Rect(rect), text, self.game.manager, command=command,
+        # pygame-gui passes the click data to a one-parameter callable; ours take none.
+        return self.add(UIButton(pygame.Rect(rect), text, self.game.manager, command=lambda: command(),
                                  tool_tip_text=tooltip, object_id=object_id))
 
     def button_width(self, text: str) -> int:

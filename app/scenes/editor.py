@@ -18,7 +18,7 @@ from app.editing import EditorModel
 from app.render import SELECTED, SHORTEST, WAYPOINT, Viewport
 from app.scenes.base import Scene
 from app.widgets import (
-    ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, draw_panel, project_root, wrap_text,
+    ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, draw_panel, wrap_text,
 )
 from sim.constants import Cell
 from sim.generate import DEFAULT_DENSITY, generate_maze
@@ -210,7 +210,7 @@ class EditorScene(Scene):
 
     def open_dialog(self) -> None:
         """Pick a maze file with pygame-gui's file dialog."""
-        initial = self.path or project_root() / "saves" / "mazes"
+        initial = self.path or self.game.mazes_dir
         self.game.open_file_dialog("Open a maze (.yaml)", self.open_path, initial=initial, suffixes={".yaml", ".yml"})
 
     def open_path(self, path: Path) -> None:
@@ -231,7 +231,7 @@ class EditorScene(Scene):
         if self.status_problem:
             self.game.notify(f"cannot save an invalid maze: {self.status_problem}", seconds=8, error=True)
             return
-        initial = self.path or project_root() / "saves" / "mazes" / f"{self.model.name}.yaml"
+        initial = self.path or self.game.mazes_dir / f"{self.model.name}.yaml"
         self.game.open_file_dialog("Save the maze as (.yaml)", self.save_path, initial=initial, existing_only=False)
 
     def save_path(self, path: Path) -> None:

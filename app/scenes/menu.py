@@ -89,7 +89,7 @@ class MenuScene(Scene):
 
     def open_maze(self) -> None:
         """Pick a maze file."""
-        self.game.open_file_dialog("Open a maze (.yaml)", self.open_maze_path, initial=project_root() / "saves" / "mazes",
+        self.game.open_file_dialog("Open a maze (.yaml)", self.open_maze_path, initial=self.game.mazes_dir,
                                    suffixes={".yaml", ".yml"})
 
     def open_maze_path(self, path: Path) -> None:
@@ -108,7 +108,7 @@ class MenuScene(Scene):
 
     def open_run(self) -> None:
         """Pick a run folder."""
-        runs = project_root() / "saves" / "runs"
+        runs = self.game.runs_dir
         self.game.open_file_dialog("Open a run folder", self.open_run_path, initial=runs if runs.is_dir() else project_root(),
                                    directories=True)
 

@@ -64,7 +64,7 @@ class TrainScene(Scene):
         self.maze = maze
         self.seed = int(seed)
         self.episodes = episodes
-        self.runs_dir = Path(runs_dir) if runs_dir else runs_root()
+        self.runs_dir = Path(runs_dir) if runs_dir else Path(getattr(game, "runs_dir", runs_root()))
         self.playing = False
         self.to_episode_end = False
         self.speed_index = 3
