@@ -56,12 +56,12 @@ class AgentConfig:
     """Discount factor (paper Table 5)."""
     target_update_every: int = 10
     """Copy the online network to the target network every this many gradient steps (paper Table 5)."""
-    hidden: int = 128
+    hidden: int = 64
     """Width of the three hidden layers (ours: chosen by measurement, see README)."""
     dropout: float = 0.1
     """Dropout between hidden layers during updates; off when acting and for targets."""
-    learning_rate: float = 1e-3
-    """Adam learning rate (ours)."""
+    learning_rate: float = 3e-3
+    """Adam learning rate (ours: chosen by measurement, see README)."""
     batch_size: int = 64
     """Minibatch size of each gradient step (ours)."""
     replay_size: int = 50_000

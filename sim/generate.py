@@ -14,9 +14,11 @@ from sim.astar import astar
 from sim.constants import MAX_SIZE, MIN_SIZE, Cell
 from sim.maze import MOTIONS, DynamicObstacle, Maze
 
-#: Wall density of the shipped mazes. 0.25 looks like the paper's Figures 2 and 7 and leaves
-#: shortest paths with a few turns; above ~0.3 most draws with the corner rule are unsolvable.
-DEFAULT_DENSITY = 0.25
+#: Wall density of the shipped mazes, chosen by measurement (README, "Wall density"): at 0.25
+#: the start is often boxed in (two or fewer safe moves), early exploration dies within one or
+#: two steps and the agents' training goal rates stay far below the paper's Table 6; at 0.20
+#: DDQNA's training goal rates land in the paper's 50-80 % range.
+DEFAULT_DENSITY = 0.2
 #: Start and goal are at least this fraction of the grid diagonal apart (Euclidean).
 MIN_START_GOAL_FRACTION = 0.6
 MAX_ATTEMPTS = 10_000

@@ -4,7 +4,7 @@ test summary.
 """
 from __future__ import annotations
 
-import sys
+import argparse
 from pathlib import Path
 
 from agents.config import AgentConfig
@@ -14,7 +14,7 @@ from app.commands.common import EpisodeProgress
 from app.commands.test import print_summary
 from sim.generate import DEFAULT_DENSITY, generate_maze
 
-DEMO_EPISODES = 600
+DEMO_EPISODES = 2000
 DEMO_SEED = 0
 
 
@@ -33,14 +33,11 @@ def run(args) -> int:
         summary = run_jobs([RunSpec(maze=maze, config=config, seed=DEMO_SEED, out_dir=out, test_episodes=100)], progress)[0]
     finally:
         progress.close()
-    try:
-        from app.commands.screenshot import render_maze_png
+    from app.commands import screenshot
 
-        shot = out / "plots" / "maze.png"
-        render_maze_png(maze, shot, run_dir=out)
-        print(f"screenshot: {shot}")
-    except ImportError as exc:  # the renderer is optional for the demo
-        print(f"(no screenshot: {exc})", file=sys.stderr)
+    shot = out / "plots" / "maze.png"
+    screenshot.run(argparse.Namespace(maze=str(out / "maze.yaml"), run=str(out), out=str(shot), cell=48))
+    print(f"screenshot: {shot}")
     if summary:
         print_summary(summary)
     print(f"run folder: {out}")
