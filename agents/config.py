@@ -62,8 +62,8 @@ class AgentConfig:
     """Dropout between hidden layers during updates; off when acting and for targets."""
     learning_rate: float = 3e-3
     """Adam learning rate (ours: chosen by measurement, see README)."""
-    batch_size: int = 64
-    """Minibatch size of each gradient step (ours)."""
+    batch_size: int = 32
+    """Minibatch size of each gradient step (ours: SB3 DQN's default; see README)."""
     replay_size: int = 50_000
     """Replay buffer capacity in transitions (ours)."""
     learning_starts: int = 64
