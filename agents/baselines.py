@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import os
 import time
+from pathlib import Path
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -246,15 +247,12 @@ def load_sb3_policy(
     holds anything but tensors, or does not fit the network.
     """
     model = make_model(algo, make_vec_env(maze, 1, max_steps=max_steps, obs=obs), seed=0)
+    from agents.runs import load_weights  # the one tensors-only loader
+
     try:
-        state = torch.load(path, map_location="cpu", weights_only=True)
-    except FileNotFoundError:
-        raise BaselineError(f"{path}: no such weights file") from None
-    except Exception as exc:  # UnpicklingError, RuntimeError, EOFError... all mean "not a safe tensor file"
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise BaselineError(f"{path}: not a tensors-only weights file ({first})") from None
-    if not isinstance(state, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in state.items()):
-        raise BaselineError(f"{path}: must hold a dict of named tensors")
+        state = load_weights(Path(path))
+    except AgentError as exc:
+        raise BaselineError(str(exc)) from None
     expected = model.policy.state_dict()
     if set(state) != set(expected) or any(state[k].shape != expected[k].shape for k in expected):
         raise BaselineError(f"{path}: the weights do not fit the {algo} network for {maze.rows}x{maze.cols} maze {maze.name!r} ({obs} observation)")

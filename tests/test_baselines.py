@@ -162,7 +162,7 @@ def test_load_refuses_pickled_code_and_wrong_shapes(tmp_path, maze):
         load_sb3_policy("ppo", maze, evil)
     assert not marker.exists()
 
-    with pytest.raises(BaselineError, match="no such"):
+    with pytest.raises(BaselineError, match="missing"):
         load_sb3_policy("ppo", maze, tmp_path / "missing.pt")
 
     a2c = train_sb3("a2c", maze, episodes=3, seed=0, n_envs=1)
