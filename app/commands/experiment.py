@@ -1,0 +1,156 @@
+"""``experiment CONFIG --out DIR [--workers N] [--backend local|ray] [--ray-address ADDR]``.
+
+Runs a whole study (``agents.experiment``): every unfinished run, on worker processes or Ray;
+then writes ``DIR/results.csv`` (``agents.stats``), the figures in ``DIR/plots/`` and
+``DIR/report.md`` (``agents.report``). The path figures (the paper's Figures 5–6: one test
+path per maze, for each algorithm) are drawn with the app's ``MazeRenderer`` headless (SDL's
+dummy video driver) and laid out with matplotlib; without pygame they fall back to a
+matplotlib drawing.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from app.commands import UserError
+
+#: pixels per cell of a path figure panel
+PANEL_CELL_PX = 24
+
+
+def _renderer_panels(panels: list[dict[str, Any]]):
+    """Each panel drawn by the app's renderer, as an RGB array; None when pygame is missing."""
+    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    try:
+        import pygame
+
+        from app.render import MazeRenderer, render_maze_image
+    except ImportError:
+        return None
+    renderer = MazeRenderer()
+    images = []
+    for panel in panels:
+        maze, episode = panel["maze"], panel.get("episode") or {}
+        path = [tuple(c) for c in episode.get("path") or []] or None
+        surface = render_maze_image(maze, PANEL_CELL_PX, path=path, shortest=panel.get("shortest"), renderer=renderer)
+        images.append(pygame.surfarray.array3d(surface).swapaxes(0, 1).copy())
+    return images
+
+
+def draw_path_figure(out: Path, title: str, panels: list[dict[str, Any]]) -> Path:
+    """One figure: a panel per maze with the test path, drawn by the renderer when possible."""
+    from agents.report import _plt, _save, plot_path_panels
+
+    images = _renderer_panels(panels)
+    if images is None:
+        return plot_path_panels(out, title, panels)
+    import math
+
+    plt = _plt()
+    cols = min(4, len(images))
+    rows = math.ceil(len(images) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.5 * rows), squeeze=False)
+    for ax in axes.flat:
+        ax.axis("off")
+    for ax, image, panel in zip(axes.flat, images, panels):
+        ax.imshow(image, interpolation="nearest")
+        ax.set_title(panel["label"], fontsize=9)
+    fig.suptitle(title, fontsize=10)
+    fig.text(0.5, 0.005, "agent path purple · static A* shortest path red · start green · goal red · walls blue · dynamic obstacle yellow (start)",
+             ha="center", va="bottom", fontsize=7 if cols < 3 else 8)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    _save(fig, out)
+    return out
+
+
+def path_figures(study_dir: Path, runs, cells) -> list[Path]:
+    """``plots/paths-<cell>.png`` for every cell label: one test episode per maze from the
+    cell's first seed (its first goal-reaching episode, else its first)."""
+    import json
+
+    from agents.report import display, pick_path_episode
+    from sim.astar import astar
+
+    by_name = {r.name: r for r in runs}
+    written = []
+    for label in dict.fromkeys(c.cell for c in cells):
+        panels = []
+        for cell in (c for c in cells if c.cell == label):
+            record = min(cell.runs, key=lambda r: r.seed)
+            run = by_name[record.name]
+            try:
+                data = json.loads((record.path / "test_episodes.json").read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                continue
+            episode = pick_path_episode(data.get("episodes", []))
+            if episode is None:
+                continue
+            shortest = astar(run.maze.walls, run.maze.start, run.maze.goal)
+            outcome = episode.get("reason", "?")
+            panels.append({
+                "maze": run.maze, "episode": episode, "shortest": shortest,
+                "label": f"{cell.maze} (seed {record.seed}): {outcome}, {episode.get('steps')} steps"
+                + (f" / A* {len(shortest) - 1}" if shortest else ""),
+            })
+        if panels:
+            safe = label.replace(" ", "_").replace("=", "")
+            written.append(draw_path_figure(study_dir / "plots" / f"paths-{safe}.png", f"{display(label)}: a test episode per maze (like the paper's Figures 5–6)", panels))
+    return written
+
+
+def run(args) -> int:
+    """Run the study, then write results.csv, the plots and report.md."""
+    from agents import report as rep
+    from agents import stats
+    from agents.experiment import load_study, run_study
+
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers {args.workers}: use 1 or more")
+    if args.ray_address and args.backend != "ray":
+        raise UserError("--ray-address needs --backend ray")
+    study = load_study(args.config)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {args.out}: exists and is not a folder")
+    outcome = run_study(study, out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,
+                        progress=not getattr(args, "quiet", False))
+
+    started = time.perf_counter()
+    records, missing = stats.load_records(outcome.runs)
+    stats.write_results_csv(out / "results.csv", records)
+    cells = stats.build_cells(records)
+    t_stats = time.perf_counter() - started
+    figures: list[Path] = []
+    if records:
+        figures += rep.plot_learning_curves(out / "plots", cells)
+        figures.append(rep.plot_goal_bars(out / "plots", cells))
+        t_plots = time.perf_counter() - started - t_stats
+        figures += path_figures(out, outcome.runs, cells)
+    else:
+        t_plots = 0.0
+    t_paths = time.perf_counter() - started - t_stats - t_plots
+    import json
+
+    study_json = json.loads(outcome.study_json.read_text(encoding="utf-8"))
+    extra = {"statistics": t_stats, "plots": t_plots, "path figures": t_paths}
+    text = rep.build_report(
+        title=study.name, description=study.description, config_path=str(args.config), tables=study.tables, records=records,
+        cells=cells, study_json=study_json, missing=missing, figures=rep.relative_figures(out, figures), extra_times=extra,
+        seeds=len(study.seeds), episodes=study.episodes, test_episodes=study.test_episodes, settings=study.settings,
+    )
+    rep.write_report(out / "report.md", text)
+    study_json["report_seconds"] = time.perf_counter() - started
+    from agents.runs import write_json
+
+    write_json(outcome.study_json, study_json)
+    print(f"{study.name}: {outcome.done} runs done, {outcome.skipped} skipped, wall {rep.duration(outcome.wall_seconds)}; "
+          f"wrote {out / 'report.md'}, {out / 'results.csv'} and {len(figures)} figures in {out / 'plots'}")
+    if outcome.failures:
+        print(f"{len(outcome.failures)} jobs failed (tracebacks above); re-run the same command to retry them", file=sys.stderr)
+        return 1
+    return 0

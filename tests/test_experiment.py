@@ -1,0 +1,484 @@
+"""The study runner: config errors, grid expansion, packing, resume after a kill, results.csv,
+report.md and the statistics (against values computed by hand)."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents import stats
+from agents.config import AgentConfig
+from agents.errors import AgentError
+from agents.experiment import (
+    PlannedRun, expand, load_study, pack, run_folder_name, run_is_finished, time_split,
+)
+from conftest import ROOT
+
+SMOKE = ROOT / "assets" / "experiments" / "smoke.yaml"
+SHIPPED = ["paper", "ablation-p", "scalability", "reward-shaping", "smoke"]
+MAZE = "saves/mazes/paper/env-01.yaml"
+
+
+def write_config(tmp_path: Path, text: str, name: str = "study.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def cli(*args: str, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "main.py", *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout, **kwargs)
+
+
+def metrics_without_seconds(path: Path) -> list[list[str]]:
+    with path.open(encoding="utf-8", newline="") as handle:
+        rows = list(csv.reader(handle))
+    col = rows[0].index("seconds")
+    return [row[:col] + row[col + 1:] for row in rows]
+
+
+def summary_fields(path: Path) -> dict:
+    data = json.loads(path.read_text(encoding="utf-8"))
+    return {k: data[k] for k in ("goal_rate", "steps_mean", "steps_sd", "end_reasons", "reward_mean", "visited_pct_mean")}
+
+
+def mtimes(folder: Path) -> dict[str, int]:
+    return {str(p.relative_to(folder)): p.stat().st_mtime_ns for p in folder.rglob("*") if p.is_file()}
+
+
+# ---------------------------------------------------------------------------- config
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_studies_load(name):
+    study = load_study(ROOT / "assets" / "experiments" / f"{name}.yaml")
+    assert study.seeds == [0, 1, 2] or name == "smoke"
+    runs = expand(study, "/tmp/unused")
+    assert len({r.name for r in runs}) == len(runs)
+
+
+def test_shipped_study_sizes():
+    paper = expand(load_study(ROOT / "assets/experiments/paper.yaml"), "/x")
+    assert len(paper) == 8 * 5 * 3 and {r.config.episodes for r in paper} == {2000} and {r.test_episodes for r in paper} == {100}
+    ablation = expand(load_study(ROOT / "assets/experiments/ablation-p.yaml"), "/x")
+    assert sorted({r.config.guidance_p for r in ablation}) == [0.25, 0.5, 0.75] and len(ablation) == 72
+    scal = expand(load_study(ROOT / "assets/experiments/scalability.yaml"), "/x")
+    assert {len(r.maze.obstacles) for r in scal} == {1, 2, 3} and {r.algo for r in scal} == {"ddqna"} and len(scal) == 27
+    shaping = expand(load_study(ROOT / "assets/experiments/reward-shaping.yaml"), "/x")
+    assert {r.algo for r in shaping} == {"ddqn", "ddqn-star"}
+    smoke = load_study(SMOKE)
+    assert len(smoke.mazes) == 2 and len(smoke.algos) == 2 and len(smoke.seeds) == 2
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("mazes: [{m}]\nalgos: [ddqna]\nbogus: 1\n", "unknown key 'bogus'"),
+        ("mazes: [{m}]\nalgos: [dqn]\n", "unknown algorithm 'dqn'"),
+        ("mazes: [{m}]\nalgos: [ddqna]\nsettings: {{hiden: 64}}\n", "unknown setting 'hiden'"),
+        ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: 0.5}}\n", "non-empty list"),
+        ("mazes: [{m}]\nalgos: [ddqn]\ngrid: {{p: [0.25, 0.5]}}\n", "applies to ddqna only"),
+        ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: [0.5, 0.5]}}\n", "lists a value twice"),
+        ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: [1.5]}}\n", "guidance_p must be in [0, 1]"),
+        ("algos: [ddqna]\n", "'mazes' is missing"),
+        ("mazes: [nowhere/none.yaml]\nalgos: [ddqna]\n", "matches no file"),
+        ("mazes: [{m}]\nalgos: [ddqna]\nseeds: -1\n", "seed count must be in"),
+        ("mazes: [{m}]\nalgos: [ddqna]\nseeds: [1, 1]\n", "lists a seed twice"),
+        ("mazes: [{m}]\nalgos: [ddqna]\ntest_episodes: 0\n", "test_episodes: must be an integer in [1"),
+        ("mazes: [{m}]\nalgos: [ddqna]\ntables: [table99]\n", "tables"),
+        ("mazes: [{m}]\nalgos: [{{algo: ddqna, grd: {{}}}}]\n", "unknown key 'grd'"),
+        ("mazes: [{m}]\nalgos: [ddqna]\nsettings: {{reward: standard}}\n", "fixed by the algorithm"),
+        ("mazes: [{m}]\nalgos: [ddqna]\nsettings: {{hidden: 0}}\n", "hidden must be an integer"),
+        ("mazes: [{m}]\nalgos: [ddqna]\nformat: other/1\n", "this program reads"),
+        ("mazes: [{m}\n", "not valid YAML"),
+        ("- just\n- a list\n", "must be a mapping"),
+    ],
+)
+def test_config_errors_name_the_problem(tmp_path, text, fragment):
+    path = write_config(tmp_path, text.format(m=MAZE))
+    with pytest.raises(AgentError) as info:
+        load_study(path)
+    message = str(info.value)
+    assert fragment in message
+    assert str(path) in message
+
+
+def test_duplicate_maze_names_are_refused(tmp_path):
+    shutil.copy(ROOT / MAZE, tmp_path / "copy.yaml")
+    path = write_config(tmp_path, f"mazes: [{MAZE}, copy.yaml]\nalgos: [ddqna]\n")
+    with pytest.raises(AgentError, match="both named 'env-01'"):
+        load_study(path)
+
+
+def test_cli_bad_config_is_one_line_exit_2(tmp_path):
+    path = write_config(tmp_path, f"mazes: [{MAZE}]\nalgos: [ddqna]\nepisodez: 3\n")
+    result = cli("experiment", str(path), "--out", str(tmp_path / "out"))
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert result.stderr.strip().count("\n") == 0 and "unknown key 'episodez'" in result.stderr
+    result = cli("experiment", str(SMOKE), "--out", str(tmp_path / "out"), "--ray-address", "127.0.0.1:1")
+    assert result.returncode == 2 and "--ray-address needs --backend ray" in result.stderr
+
+
+# ---------------------------------------------------------------------------- expansion and packing
+
+
+def test_grid_expansion_names_and_settings(tmp_path):
+    path = write_config(tmp_path, f"""
+mazes: [{MAZE}, "saves/mazes/paper/env-0[23].yaml"]
+algos:
+  - algo: ddqna
+    grid: {{p: [0.25, 0.75]}}
+  - ppo
+seeds: [3, 5]
+episodes: 7
+test_episodes: 4
+settings: {{max_steps: 50}}
+""")
+    study = load_study(path)
+    assert [m.name for _, m in study.mazes] == ["env-01", "env-02", "env-03"]
+    runs = expand(study, tmp_path / "out")
+    assert len(runs) == 3 * (2 + 1) * 2
+    first = runs[:6]
+    assert [r.name for r in first] == [
+        "env-01__ddqna__p=0.25__s3", "env-01__ddqna__p=0.25__s5", "env-01__ddqna__p=0.75__s3",
+        "env-01__ddqna__p=0.75__s5", "env-01__ppo__s3", "env-01__ppo__s5",
+    ]
+    assert first[0].config.guidance_p == 0.25 and first[2].config.guidance_p == 0.75
+    assert all(r.config.episodes == 7 and r.config.max_steps == 50 and r.test_episodes == 4 for r in runs)
+    assert first[0].cell == "ddqna p=0.25" and first[4].cell == "ppo"
+    assert first[0].out_dir == tmp_path / "out" / "runs" / "env-01__ddqna__p=0.25__s3"
+    assert runs[0].config == AgentConfig.for_algo("ddqna", guidance_p=0.25, episodes=7, max_steps=50)
+    assert run_folder_name("env 1", "ddqna", {}, 0) == "env_1__ddqna__s0"
+
+
+def _runs(tmp_path, text: str) -> list[PlannedRun]:
+    return expand(load_study(write_config(tmp_path, text)), tmp_path / "out")
+
+
+def test_packing_batches_stackable_runs(tmp_path):
+    mazes = ", ".join(f"saves/mazes/paper/env-0{i}.yaml" for i in range(1, 8))
+    runs = _runs(tmp_path, f"mazes: [{mazes}]\nalgos: [ddqna, ddqn, ppo, {{algo: ddqn-star, settings: {{hidden: 64}}}}]\nseeds: 3\n")
+    jobs = pack(runs, 8)
+    # every run exactly once
+    assert sorted(r.name for j in jobs for r in j.runs) == sorted(r.name for r in runs)
+    dqn = [j for j in jobs if j.kind == "dqn"]
+    assert all(len(j.algos) == 1 for j in dqn)
+    sizes = {a: sorted(len(j.runs) for j in dqn if j.algos == [a]) for a in ("ddqna", "ddqn", "ddqn-star")}
+    assert sizes == {"ddqna": [7, 7, 7], "ddqn": [7, 7, 7], "ddqn-star": [7, 7, 7]}  # 21 runs -> 3 balanced batches
+    assert all(len(j.runs) == 1 for j in jobs if j.kind == "sb3") and sum(j.kind == "sb3" for j in jobs) == 21
+    # the longest jobs (standard-reward DDQN) start first, SB3 last
+    assert jobs[0].algos == ["ddqn"] and jobs[-1].kind == "sb3"
+    assert [j.index for j in jobs] == list(range(len(jobs)))
+    # a batch shares the stacked trainer's settings
+    from agents.ddqn import check_stackable
+
+    for job in dqn:
+        check_stackable([r.config for r in job.runs])
+    assert [len(j.runs) for j in pack(runs[:3], 8)] == [3]
+    assert all(len(j.runs) == 1 for j in pack(runs, 1))
+
+
+def test_packing_does_not_depend_on_workers_or_order_of_finished_runs(tmp_path):
+    runs = _runs(tmp_path, f"mazes: [{MAZE}]\nalgos: [{{algo: ddqna, grid: {{p: [0.25, 0.5, 0.75]}}}}]\nseeds: 4\n")
+    a = [[r.name for r in j.runs] for j in pack(runs, 8)]
+    b = [[r.name for r in j.runs] for j in pack(list(runs), 8)]
+    assert a == b and [len(x) for x in a] == [6, 6]
+
+
+def test_time_split_shares():
+    records = [
+        {"algos": ["ddqna"], "runs": ["a", "b"], "written": ["a", "b"], "seconds": 30.0, "train_seconds": 20.0, "import_seconds": 2.0},
+        {"algos": ["ppo"], "runs": ["c"], "written": ["c"], "seconds": 10.0, "train_seconds": 5.0, "import_seconds": 2.0},
+    ]
+    split = time_split(records)
+    assert list(split) == ["ddqna", "ppo"]
+    assert split["ddqna"]["share"] == pytest.approx(0.75) and split["ppo"]["runs"] == 1
+    assert split["ddqna"]["test_and_files_seconds"] == pytest.approx(8.0)
+
+
+# ---------------------------------------------------------------------------- the smoke study
+
+
+@pytest.fixture(scope="module")
+def smoke_dir(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("smoke") / "study"
+    started = time.perf_counter()
+    result = cli("experiment", str(SMOKE), "--out", str(out), "--workers", "2")
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert time.perf_counter() - started < 120
+    return out
+
+
+@pytest.mark.slow
+def test_smoke_writes_every_run_and_the_study_files(smoke_dir):
+    runs = expand(load_study(SMOKE), smoke_dir)
+    assert len(runs) == 8
+    for run in runs:
+        assert run_is_finished(run), run.name
+        for name in ("run.yaml", "model.pt", "metrics.csv", "train.json", "test.json", "test_episodes.json", "plots/learning.png"):
+            assert (run.out_dir / name).is_file(), (run.name, name)
+    for name in ("results.csv", "report.md", "study.json", "plots/goal-rates.png", "plots/learning-env-01.png",
+                 "plots/learning-env-02.png", "plots/paths-ddqna.png", "plots/paths-ppo.png"):
+        assert (smoke_dir / name).is_file(), name
+    study = json.loads((smoke_dir / "study.json").read_text())
+    assert study["complete"] and study["runs_total"] == 8 and study["batches"] == 1 and study["sb3_jobs"] == 4
+    assert set(study["per_algo"]) == {"ddqna", "ppo"}
+    assert sum(e["share"] for e in study["per_algo"].values()) == pytest.approx(1.0)
+    assert study["wall_seconds"] > 0 and study["sessions"][0]["runs_done"] == 8
+
+
+@pytest.mark.slow
+def test_results_csv_has_one_row_per_run_with_every_metric(smoke_dir):
+    with (smoke_dir / "results.csv").open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 8 and len({r["run"] for r in rows}) == 8
+    columns = set(rows[0])
+    for key in ("maze", "algo", "seed", "train_goal_rate", "train_steps_mean", "train_env_steps", "train_wall_seconds",
+                "train_seconds_mean", "train_goal_rate_last100", "test_goal_rate", "test_steps_mean", "test_steps_sd",
+                "test_visited_pct_mean", "test_reward_mean", "test_seconds_mean", "test_path_ratio_mean", "test_end_goal", "test_end_wall"):
+        assert key in columns, key
+    for row in rows:
+        test = json.loads((smoke_dir / "runs" / row["run"] / "test.json").read_text())
+        assert float(row["test_goal_rate"]) == pytest.approx(test["goal_rate"])
+        assert float(row["test_steps_mean"]) == pytest.approx(test["steps_mean"], rel=1e-5)
+        assert int(row["test_end_wall"]) == test["end_reasons"]["wall"]
+        assert sum(int(row[f"train_end_{r}"]) for r in ("goal", "wall", "corner", "dynamic", "max_steps")) == 40
+
+
+@pytest.mark.slow
+def test_report_reads_like_the_paper_tables(smoke_dir):
+    text = (smoke_dir / "report.md").read_text()
+    for heading in ("# Study `smoke`", "Table 7-like", "Table 6-like", "Wilson 95 %", "Significance: DDQNA against each algorithm",
+                    "Time: where it went", "## Figures", "Method notes"):
+        assert heading in text, heading
+    assert "| Maze | Metric | DDQNA | PPO |" in text
+    # the paper's numbers beside ours: Table 7, env-01, DDQNA reached goal 84 %, PPO 64 %
+    test_table = text.split("Table 7-like")[1].split("Table 6-like")[0]
+    env01_goal = [line for line in test_table.splitlines() if "Reached goal" in line][0]
+    assert "(84)" in env01_goal and "(64)" in env01_goal
+    train_table = text.split("Table 6-like")[1].split("Over all mazes")[0]
+    assert "(55.17)" in train_table
+    assert "![goal-rates](plots/goal-rates.png)" in text and "![paths-ddqna](plots/paths-ddqna.png)" in text
+    assert not re.search(r"\bnan\b", text, re.I)
+
+
+@pytest.mark.slow
+def test_rerun_redoes_only_the_run_whose_test_json_was_deleted(smoke_dir, tmp_path):
+    out = tmp_path / "study"
+    shutil.copytree(smoke_dir, out)
+    victim = "env-01__ddqna__s1"  # in the stacked batch: the batch is retrained, only it is written
+    sb3_victim = "env-02__ppo__s0"
+    before = {p.name: mtimes(p) for p in (out / "runs").iterdir()}
+    (out / "runs" / victim / "test.json").unlink()
+    (out / "runs" / sb3_victim / "test.json").write_text("{not json")
+    result = cli("experiment", str(SMOKE), "--out", str(out), "--workers", "1")
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "6 already finished; 2 to do" in result.stderr
+    after = {p.name: mtimes(p) for p in (out / "runs").iterdir()}
+    for name, files in before.items():
+        if name in (victim, sb3_victim):
+            assert all(after[name][f] != files[f] for f in ("metrics.csv", "model.pt", "train.json")), name
+        else:
+            assert after[name] == files, f"{name} was rewritten"
+    # the redone runs have exactly the numbers of the first time (same batch, same seeds)
+    for name in (victim, sb3_victim):
+        assert metrics_without_seconds(out / "runs" / name / "metrics.csv") == metrics_without_seconds(smoke_dir / "runs" / name / "metrics.csv")
+        assert summary_fields(out / "runs" / name / "test.json") == summary_fields(smoke_dir / "runs" / name / "test.json")
+    assert len(json.loads((out / "study.json").read_text())["sessions"]) == 2
+    # nothing left to do: a third run skips everything
+    result = cli("experiment", str(SMOKE), "--out", str(out), "--workers", "1")
+    assert result.returncode == 0 and "8 already finished; 0 to do" in result.stderr
+
+
+@pytest.mark.slow
+def test_killed_study_resumes_without_redoing_finished_runs(smoke_dir, tmp_path):
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "main.py", "experiment", str(SMOKE), "--out", str(out), "--workers", "1"],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and proc.poll() is None:
+            if len(list(out.glob("runs/*/test.json"))) >= 1:
+                break
+            time.sleep(0.02)
+        assert proc.poll() is None, "the study finished before it could be killed"
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)  # our own process group only
+        proc.wait(timeout=30)
+    finished = sorted(p.parent.name for p in out.glob("runs/*/test.json"))
+    assert 1 <= len(finished) < 8
+    before = {name: mtimes(out / "runs" / name) for name in finished}
+    result = cli("experiment", str(SMOKE), "--out", str(out), "--workers", "2")
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert f"{len(finished)} already finished" in result.stderr
+    for name, files in before.items():
+        assert mtimes(out / "runs" / name) == files, f"{name} was redone"
+    # and the resumed study has the numbers of the uninterrupted one
+    for run in expand(load_study(SMOKE), out):
+        assert run_is_finished(run)
+        assert summary_fields(run.out_dir / "test.json") == summary_fields(smoke_dir / "runs" / run.name / "test.json"), run.name
+        assert metrics_without_seconds(run.out_dir / "metrics.csv") == metrics_without_seconds(smoke_dir / "runs" / run.name / "metrics.csv")
+
+
+def test_run_is_finished_checks_settings(tmp_path):
+    runs = _runs(tmp_path, f"mazes: [{MAZE}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 3\ntest_episodes: 2\nsettings: {{max_steps: 20}}\n")
+    from agents.experiment import execute_job, job_payload, write_run_files
+
+    job = pack(runs)[0]
+    result = execute_job(job_payload(job))
+    run = runs[0]
+    write_run_files(run.out_dir, result["runs"][run.name])
+    assert run_is_finished(run)
+    changed = PlannedRun(run.name, run.maze, run.maze_path, run.algo, run.params, run.seed, run.config.replace(hidden=32), run.test_episodes, run.out_dir)
+    assert not run_is_finished(changed)  # the config changed: redo it
+    more_tests = PlannedRun(run.name, run.maze, run.maze_path, run.algo, run.params, run.seed, run.config, 5, run.out_dir)
+    assert not run_is_finished(more_tests)
+    data = json.loads((run.out_dir / "test.json").read_text())
+    del data["goal_rate"]
+    (run.out_dir / "test.json").write_text(json.dumps(data))
+    assert not run_is_finished(run)
+
+
+# ---------------------------------------------------------------------------- statistics
+
+
+def test_welch_against_hand_computation():
+    from scipy.stats import t as t_dist
+
+    a, b = [1.0, 2.0, 3.0, 4.0], [2.0, 4.0, 6.0, 8.0, 10.0]
+    va, vb = 5 / 3, 10.0  # sample variances
+    se2 = va / 4 + vb / 5
+    t = (2.5 - 6.0) / math.sqrt(se2)
+    df = se2**2 / ((va / 4) ** 2 / 3 + (vb / 5) ** 2 / 4)
+    assert t == pytest.approx(-2.25144, abs=1e-5) and df == pytest.approx(5.52079, abs=1e-5)
+    res = stats.welch_t(a, b)
+    assert res.statistic == pytest.approx(t) and res.dof == pytest.approx(df)
+    assert res.p == pytest.approx(2 * t_dist.sf(abs(t), df))
+    assert stats.welch_t([3, 3, 3], [3, 3]).p == 1.0
+    assert stats.welch_t([3, 3, 3], [4, 4]).p == 0.0
+    assert math.isnan(stats.welch_t([1], [1, 2]).p)
+
+
+def test_chi_square_against_hand_computation():
+    from scipy.stats import chi2
+
+    table = np.array([[10, 20, 30], [20, 20, 10]], dtype=float)
+    expected = table.sum(1, keepdims=True) * table.sum(0, keepdims=True) / table.sum()
+    statistic = ((table - expected) ** 2 / expected).sum()
+    res = stats.chi_square(table)
+    assert res.statistic == pytest.approx(statistic) and res.dof == 2
+    assert res.p == pytest.approx(chi2.sf(statistic, 2))
+    # 2x2 with Yates' continuity correction: sum (|O - E| - 0.5)^2 / E
+    obs = np.array([[12, 8], [5, 15]], dtype=float)
+    exp = obs.sum(1, keepdims=True) * obs.sum(0, keepdims=True) / obs.sum()
+    yates = ((np.abs(obs - exp) - 0.5) ** 2 / exp).sum()
+    res = stats.goal_chi_square(12, 20, 5, 20)
+    assert res.statistic == pytest.approx(yates) and res.p == pytest.approx(chi2.sf(yates, 1))
+    # every episode in one outcome in both groups: nothing to test
+    assert stats.goal_chi_square(0, 100, 0, 100).p == 1.0
+    assert stats.chi_square([[0, 100, 0], [0, 100, 0]]).p == 1.0
+
+
+def test_wilson_against_hand_computation():
+    k, n, z = 8, 10, 1.959963984540054
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    lo, hi = stats.wilson(k, n)
+    assert lo == pytest.approx(centre - half, abs=1e-9) and hi == pytest.approx(centre + half, abs=1e-9)
+    # the paper's Table 11: 96 of 100 -> [90.2, 98.4]
+    lo, hi = stats.wilson(96, 100)
+    assert (round(100 * lo, 1), round(100 * hi, 1)) == (90.2, 98.4)
+    assert round(100 * stats.proportion_sd(96, 100), 2) == 1.96  # the paper prints 96.00 ± 1.96
+    assert all(math.isnan(v) for v in stats.wilson(0, 0))
+
+
+def test_mean_sd_and_interval():
+    from scipy.stats import t as t_dist
+
+    mean, sd = stats.mean_sd([1, 2, 3, 4])
+    assert mean == 2.5 and sd == pytest.approx(math.sqrt(5 / 3))
+    lo, hi = stats.mean_ci([1, 2, 3, 4])
+    half = t_dist.ppf(0.975, 3) * math.sqrt(5 / 3) / 2
+    assert (lo, hi) == (pytest.approx(2.5 - half), pytest.approx(2.5 + half))
+    assert math.isnan(stats.mean_sd([7])[1]) and stats.mean_sd([7])[0] == 7
+    assert np.allclose(stats.moving_average(np.array([1, 0, 1, 1]), 2), [1, 0.5, 0.5, 1])
+
+
+# ---------------------------------------------------------------------------- the report on synthetic cells
+
+
+def fake_record(tmp_path, maze, algo, seed, goals, *, params=None, obstacles=1, episodes=20, steps=10.0):
+    rng = np.random.default_rng(seed + len(maze) + len(algo))
+    eps = []
+    for i in range(episodes):
+        reason = "goal" if i < goals else ("max_steps" if algo == "ddqn" and i % 2 else "wall")
+        eps.append({"episode": i + 1, "steps": int(steps + rng.integers(0, 5)), "reward": float(rng.normal(-50, 10)), "reason": reason,
+                    "visited_pct": float(rng.uniform(2, 10)), "seconds": float(rng.uniform(0.001, 0.002))})
+    reasons = {r: sum(e["reason"] == r for e in eps) for r in ("goal", "wall", "corner", "dynamic", "max_steps")}
+    test = {"algo": algo, "maze": maze, "episodes": episodes, "seed": seed, "goal_rate": goals / episodes, "end_reasons": reasons,
+            "steps_mean": float(np.mean([e["steps"] for e in eps])), "steps_sd": 1.0, "visited_pct_mean": float(np.mean([e["visited_pct"] for e in eps])),
+            "reward_mean": float(np.mean([e["reward"] for e in eps])), "seconds_mean": 0.0015, "shortest_path_steps": 8, "path_ratio_mean": 1.2}
+    history = [{"episode": i, "steps": 5, "reward": -10.0, "reason": "goal" if rng.random() < i / 60 else "wall", "visited_pct": 3.0,
+                "epsilon": 0.5, "loss_mean": 1.0, "astar_share": 0.1, "seconds": 0.01} for i in range(60)]
+    params = params or {}
+    cell = " ".join([algo] + [f"p={v:g}" for v in params.values()])
+    folder = tmp_path / f"{maze}__{cell}__{seed}".replace(" ", "_")
+    folder.mkdir(parents=True, exist_ok=True)
+    return stats.RunRecord(name=folder.name, path=folder, maze=maze, family=stats.family_of(maze), obstacles=obstacles, algo=algo, cell=cell,
+                           params=params, seed=seed, train={"env_steps": 300, "wall_seconds": 1.0}, test=test, history=history,
+                           episodes=eps, config={"guidance_p": params.get("guidance_p", 0.5)}, shape=(12, 12))
+
+
+def test_report_sections_on_synthetic_cells(tmp_path):
+    from agents import report
+
+    records = []
+    for maze in ("env-01", "env-02"):
+        for algo, goals in (("ddqn", 0), ("ddqn-star", 8), ("ddqna", 16)):
+            for seed in range(3):
+                records.append(fake_record(tmp_path, maze, algo, seed, goals + seed))
+        for p, goals in ((0.25, 10), (0.75, 4)):
+            for seed in range(3):
+                records.append(fake_record(tmp_path, maze, "ddqna", seed, goals, params={"guidance_p": p}))
+    for k in (1, 2, 3):
+        for seed in range(3):
+            records.append(fake_record(tmp_path, f"env-09-k{k}", "ddqna", seed, 18 - 4 * k, obstacles=k))
+    cells = stats.build_cells(records)
+    study_json = {"sessions": [{"backend": "local", "workers": 2, "wall_seconds": 75.0}], "wall_seconds": 75.0, "batches": 3, "sb3_jobs": 0,
+                  "stack": 8, "per_algo": time_split([{"algos": ["ddqna"], "runs": ["x"], "written": ["x"], "seconds": 50.0,
+                                                       "train_seconds": 40.0, "import_seconds": 2.0}])}
+    text = report.build_report(title="synthetic", description="d", config_path="x.yaml", tables=list(("algorithms", "ablation-p", "scalability", "reward-shaping")),
+                               records=records, cells=cells, study_json=study_json, missing=["env-03__ddqna__s0"], figures=[],
+                               seeds=3, episodes=60, test_episodes=20)
+    assert "**Incomplete:** 1 runs" in text
+    assert "Table 2-like" in text and "p = 0.25" in text and "(92)" in text  # Table 2, env-02, p = 0.5 (the plain ddqna cell)
+    assert "Table 3-like" in text and "Highest mean test goal rate over mazes: p = 0.5" in text
+    assert "Table 11-like" in text and "96.0 [90.2, 98.4]" in text and "env-09 (12×12)" in text
+    assert "Table 12-like" in text and "0.2941" in text
+    assert "Table 13-like" in text and "Max steps (100)" in text and "Hit obstacle (100)" in text
+    assert "Tables 9–10-like" in text and "(-8287.95)" in text
+    assert "DDQNA's test goal rate is above DDQN*'s on 2 of 2 mazes" in text
+    assert "1 min 15 s" in text
+    assert not re.search(r"\bnan\b", text, re.I)
+    # the plots draw from the same cells
+    paths = report.plot_learning_curves(tmp_path / "plots", cells)
+    assert {p.name for p in paths} >= {"learning-env-01.png", "learning-env-09-k3.png"}
+    assert report.plot_goal_bars(tmp_path / "plots", cells).stat().st_size > 1000
+    from sim.maze import Maze
+
+    maze = Maze.load(ROOT / MAZE)
+    panel = {"maze": maze, "episode": {"path": [list(maze.start), list(maze.goal)], "obstacle_paths": []}, "shortest": [maze.start, maze.goal], "label": "x"}
+    assert report.plot_path_panels(tmp_path / "plots" / "paths.png", "t", [panel, panel]).stat().st_size > 1000

@@ -1,0 +1,59 @@
+"""The ray backend: the smoke study on a local Ray instance gives the local backend's numbers."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from agents.experiment import expand, load_study, run_is_finished
+from conftest import ROOT
+
+SMOKE = ROOT / "assets" / "experiments" / "smoke.yaml"
+
+pytest.importorskip("ray")
+
+
+def run_smoke(out: Path, *extra: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    return subprocess.run([sys.executable, "main.py", "experiment", str(SMOKE), "--out", str(out), "--workers", "2", *extra],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
+
+
+def metrics_without_seconds(path: Path) -> list[list[str]]:
+    with path.open(encoding="utf-8", newline="") as handle:
+        rows = list(csv.reader(handle))
+    col = rows[0].index("seconds")
+    return [row[:col] + row[col + 1:] for row in rows]
+
+
+@pytest.mark.slow
+def test_ray_backend_matches_local_backend(tmp_path):
+    local, ray_out = tmp_path / "local", tmp_path / "ray"
+    result = run_smoke(local, "--backend", "local")
+    assert result.returncode == 0, result.stderr[-3000:]
+    result = run_smoke(ray_out, "--backend", "ray")
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "on ray with 2 workers" in result.stderr
+    runs = expand(load_study(SMOKE), ray_out)
+    assert len(runs) == 8
+    for run in runs:
+        assert run_is_finished(run), run.name
+        ours = json.loads((ray_out / "runs" / run.name / "test.json").read_text())
+        theirs = json.loads((local / "runs" / run.name / "test.json").read_text())
+        for key in ("goal_rate", "steps_mean", "steps_sd", "end_reasons", "reward_mean", "visited_pct_mean"):
+            assert ours[key] == theirs[key], (run.name, key)
+        assert metrics_without_seconds(ray_out / "runs" / run.name / "metrics.csv") == metrics_without_seconds(local / "runs" / run.name / "metrics.csv"), run.name
+    study = json.loads((ray_out / "study.json").read_text())
+    assert study["complete"] and study["sessions"][-1]["backend"] == "ray"
+    assert (ray_out / "report.md").is_file() and (ray_out / "results.csv").is_file()
+
+
+def test_unreachable_ray_address_is_a_one_line_error(tmp_path):
+    result = run_smoke(tmp_path / "x", "--backend", "ray", "--ray-address", "127.0.0.1:1")
+    assert result.returncode == 2, result.stderr[-2000:]
+    assert "Traceback" not in result.stderr and "cannot start Ray at 127.0.0.1:1" in result.stderr
