@@ -173,5 +173,5 @@ def test_load_refuses_pickled_code_and_wrong_shapes(tmp_path, maze):
     with pytest.raises(BaselineError, match="do not fit"):
         load_sb3_policy("a2c", maze, tmp_path / "bad_shape.pt")
     torch.save([torch.zeros(2)], tmp_path / "list.pt")
-    with pytest.raises(BaselineError, match="dict of named tensors"):
+    with pytest.raises(BaselineError, match="dict of tensors"):
         load_sb3_policy("a2c", maze, tmp_path / "list.pt")
