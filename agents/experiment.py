@@ -502,11 +502,35 @@ def job_payload(job: Job) -> dict[str, Any]:
     }
 
 
-def execute_job(payload: dict[str, Any]) -> dict[str, Any]:
+class _EpisodeReporter:
+    """Training progress of a job for the driver's bar: ``(job, {run: episodes done})`` put
+    on ``queue`` at most every ``interval`` seconds (never changes what is trained)."""
+
+    def __init__(self, queue: Any, job: int, names: list[str], interval: float = 1.0):
+        self.queue, self.job, self.names, self.interval = queue, job, names, interval
+        self.done = [0] * len(names)
+        self.last = time.perf_counter()
+
+    def __call__(self, index: int, _record: dict[str, Any]) -> None:
+        self.done[index] += 1
+        now = time.perf_counter()
+        if now - self.last >= self.interval:
+            self.last = now
+            self.flush()
+
+    def flush(self) -> None:
+        try:
+            self.queue.put((self.job, dict(zip(self.names, self.done))))
+        except Exception:  # the bar is decoration: a closed queue must not fail the job
+            pass
+
+
+def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str, Any]:
     """Train and test one job in a scratch folder; return every run folder's files as bytes.
 
     Runs in a worker process or a Ray task; uses one torch thread (the networks are tiny and
-    the workers already use every core).
+    the workers already use every core). With ``progress_queue`` (anything with ``put``),
+    training progress is reported to the driver about once a second.
     """
     started = time.perf_counter()
     import torch
@@ -529,7 +553,8 @@ def execute_job(payload: dict[str, Any]) -> dict[str, Any]:
             maze = Maze.from_dict(item["maze"], source=f"job {payload['job']}: maze")
             config = AgentConfig.from_dict(item["config"], source=f"job {payload['job']}: config")
             specs.append(RunSpec(maze=maze, config=config, seed=int(item["seed"]), out_dir=scratch / item["name"], test_episodes=int(item["test_episodes"])))
-        summaries = run_jobs(specs)
+        reporter = _EpisodeReporter(progress_queue, payload["job"], [item["name"] for item in payload["runs"]]) if progress_queue is not None else None
+        summaries = run_jobs(specs, reporter)
         runs: dict[str, dict[str, bytes]] = {}
         train_seconds: dict[str, float] = {}
         for spec, item in zip(specs, payload["runs"]):
@@ -569,6 +594,33 @@ def write_run_files(folder: Path, files: dict[str, bytes]) -> None:
 
 ResultFn = Callable[[dict[str, Any]], None]
 ErrorFn = Callable[[int, str], None]
+ProgressSink = Callable[[int, dict[str, int]], None]
+"""``progress(job, {run name: training episodes done})``."""
+
+
+class _CallQueue:
+    """A ``put`` that calls the driver's progress sink directly (jobs run in this process)."""
+
+    def __init__(self, sink: ProgressSink):
+        self.sink = sink
+
+    def put(self, item: tuple[int, dict[str, int]]) -> None:
+        self.sink(*item)
+
+
+def _drain(queue: Any, sink: ProgressSink | None) -> None:
+    if queue is None or sink is None:
+        return
+    import queue as queue_module
+
+    while True:
+        try:
+            item = queue.get_nowait()
+        except (queue_module.Empty, EOFError, OSError, BrokenPipeError):
+            return
+        except Exception:  # ray.util.queue.Empty and friends
+            return
+        sink(*item)
 
 
 def default_workers() -> int:
@@ -576,12 +628,13 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn, on_error: ErrorFn) -> None:
+def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn, on_error: ErrorFn,
+              on_progress: ProgressSink | None = None) -> None:
     """Run the jobs in ``workers`` spawned processes (in this process when ``workers`` is 1)."""
     if workers <= 1:
         for payload in payloads:
             try:
-                result = execute_job(payload)
+                result = execute_job(payload, _CallQueue(on_progress) if on_progress else None)
             except Exception:  # a bug in one job must not cost the rest of the study
                 on_error(payload["job"], traceback.format_exc())
                 continue
@@ -591,12 +644,15 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn,
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     context = multiprocessing.get_context("spawn")
+    manager = context.Manager() if on_progress else None
+    queue = manager.Queue() if manager else None
     pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=context)
     try:
-        futures = {pool.submit(execute_job, payload): payload["job"] for payload in payloads}
+        futures = {pool.submit(execute_job, payload, queue): payload["job"] for payload in payloads}
         pending = set(futures)
         while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            _drain(queue, on_progress)
             for future in done:
                 try:
                     result = future.result()
@@ -609,6 +665,9 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn,
         for process in list(getattr(pool, "_processes", {}).values()):
             process.terminate()  # our own workers only
         raise
+    finally:
+        if manager is not None:
+            manager.shutdown()
     # the workers take a few seconds to exit; let them while the driver writes the report
     # (the interpreter still joins them before it exits)
     pool.shutdown(wait=False)
@@ -639,7 +698,8 @@ def check_ray_address(address: str, timeout: float = 5.0) -> None:
         raise AgentError(f"cannot start Ray at {address}: nothing answers there ({exc.strerror or exc}); is the head node running (ray start --head)?") from None
 
 
-def run_ray(payloads: list[dict[str, Any]], workers: int, address: str | None, on_result: ResultFn, on_error: ErrorFn) -> None:
+def run_ray(payloads: list[dict[str, Any]], workers: int, address: str | None, on_result: ResultFn, on_error: ErrorFn,
+            on_progress: ProgressSink | None = None) -> None:
     """Submit the jobs as Ray tasks to ``address``, or to a local Ray with ``workers`` CPUs."""
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     try:
@@ -660,11 +720,17 @@ def run_ray(payloads: list[dict[str, Any]], workers: int, address: str | None, o
             raise AgentError(f"cannot start Ray {where}: {str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__}") from None
     refs: dict[Any, int] = {}
     try:
+        queue = None
+        if on_progress is not None:
+            from ray.util.queue import Queue
+
+            queue = Queue(actor_options={"num_cpus": 0})
         task = ray.remote(num_cpus=1, max_retries=1)(execute_job)
-        refs = {task.remote(payload): payload["job"] for payload in payloads}
+        refs = {task.remote(payload, queue): payload["job"] for payload in payloads}
         pending = list(refs)
         while pending:
-            done, pending = ray.wait(pending, num_returns=1)
+            done, pending = ray.wait(pending, num_returns=1, timeout=0.5)
+            _drain(queue, on_progress)
             for ref in done:
                 try:
                     result = ray.get(ref)
@@ -787,8 +853,26 @@ def run_study(
     if progress and pending_runs:
         from tqdm import tqdm
 
-        bar = tqdm(total=pending_runs, desc=study.name, unit="run", dynamic_ncols=True, file=sys.stderr)
+        bar = tqdm(total=pending_runs, desc=study.name, unit="run", dynamic_ncols=True, file=sys.stderr,
+                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total_fmt} runs [{elapsed}<{remaining}{postfix}]")
     save(False)
+    #: fraction of its training episodes each unfinished run has done (the bar counts it)
+    partial: dict[str, float] = {}
+    episodes_of = {r.name: r.config.episodes for r in runs}
+
+    def on_progress(_job: int, done: dict[str, int]) -> None:
+        if bar is None:
+            return
+        delta = 0.0
+        for name, count in done.items():
+            if name in finished:
+                continue
+            # training is most of a run; the last 5 % is its test and files
+            fraction = min(0.95, 0.95 * count / max(1, episodes_of[name]))
+            delta += fraction - partial.get(name, 0.0)
+            partial[name] = fraction
+        if delta > 0:
+            bar.update(delta)
 
     def on_result(result: dict[str, Any]) -> None:
         job = by_index[result["job"]]
@@ -809,7 +893,7 @@ def run_study(
         })
         save(False)
         if bar is not None:
-            bar.update(len(written))
+            bar.update(sum(1.0 - partial.pop(name, 0.0) for name in written))
             bar.set_postfix_str(f"jobs {session['jobs_done']}/{len(todo)}", refresh=True)
 
     def on_error(index: int, text: str) -> None:
@@ -822,9 +906,9 @@ def run_study(
     try:
         if payloads:
             if backend == "local":
-                run_local(payloads, workers, on_result, on_error)
+                run_local(payloads, workers, on_result, on_error, on_progress if bar is not None else None)
             else:
-                run_ray(payloads, workers, ray_address, on_result, on_error)
+                run_ray(payloads, workers, ray_address, on_result, on_error, on_progress if bar is not None else None)
     finally:
         if bar is not None:
             bar.close()

@@ -13,6 +13,7 @@ from typing import Any, Callable
 
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.evaluate import evaluate, write_test_json
+from agents.policy import QPolicy
 from agents.runs import write_run
 from agents.trainer import Trainer
 from sim.maze import Maze
@@ -105,8 +106,6 @@ def train_dqn_batch(
         }
         weights = trainer.weights(k)
         write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history, train_stats=stats)
-        from agents.policy import QPolicy
-
         summaries.append(test_run(spec, QPolicy(weights)))
     return summaries
 

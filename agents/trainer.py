@@ -25,13 +25,14 @@ import torch
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.ddqn import StackedDoubleDQN, check_stackable
 from agents.errors import AgentError
+from agents.network import q_forward
+from agents.policy import QPolicy
 from agents.replay import StackedReplayBuffer
 from sim.constants import N_ACTIONS, Cell
 from sim.env import MazeEnv
 from sim.maze import Maze
 
 SOURCES = ("random", "astar", "network")
-METRICS_COLUMNS = ("episode", "steps", "reward", "reason", "visited_pct", "epsilon", "loss_mean", "astar_share", "seconds")
 
 
 @dataclass
@@ -145,14 +146,9 @@ class Trainer:
         if run in self.active:
             slot = self.active.index(run)
             with torch.no_grad():
-                from agents.network import q_forward
-
                 params = [p[slot:slot + 1] for p in self.learner.params]
                 return q_forward(params, torch.from_numpy(np.asarray(obs, np.float32))[None])[0].numpy()
-        weights = self.weights(run)
-        from agents.policy import QPolicy
-
-        return QPolicy(weights).q_values(obs)
+        return QPolicy(self.weights(run)).q_values(obs)
 
     def weights(self, run: int) -> dict[str, torch.Tensor]:
         """The run's current (or final) online network as a tensor dict."""
