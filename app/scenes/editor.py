@@ -415,12 +415,15 @@ class EditorScene(Scene):
         y += int(g.px(SIZE_HEAD) * 1.5)
         g.text.draw(surface, f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles", (x, y), body, TEXT_DIM)
         y += line
-        g.text.draw(surface, f"tool: {TOOL_LABELS[self.tool]}   new obstacles: {MOTION_LABELS[self.motion]}", (x, y), small, TEXT_DIM)
-        y += line
+        for text in wrap_text(g.text, f"tool: {TOOL_LABELS[self.tool]}   new obstacles: {MOTION_LABELS[self.motion]}", small, width):
+            g.text.draw(surface, text, (x, y), small, TEXT_DIM)
+            y += int(small * 1.4)
         if self.selected is not None and self.selected in m.obstacles:
             motion, waypoints = m.obstacles[self.selected]
-            g.text.draw(surface, f"selected obstacle {list(self.selected)}: {MOTION_LABELS[motion]}, {len(waypoints)} waypoints", (x, y), small, TEXT)
-            y += line
+            info = f"selected obstacle {list(self.selected)}: {MOTION_LABELS[motion]}, {len(waypoints)} waypoints"
+            for text in wrap_text(g.text, info, small, width):
+                g.text.draw(surface, text, (x, y), small, TEXT)
+                y += int(small * 1.4)
         if self.hover is not None:
             g.text.draw(surface, f"cell {list(self.hover)}", (x, y), small, TEXT_DIM)
         y += line

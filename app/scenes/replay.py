@@ -109,15 +109,13 @@ class ReplayScene(Scene):
         self.episodes = self._result.episodes
         self.summary = self._result.summary
         self._summarise()
-        self.selected, self.t = 0, 0
-        self.rebuild()
         self.select(0)
 
     def _summarise(self) -> None:
         goals = sum(e["reason"] == "goal" for e in self.episodes)
         self.goal_rate = goals / len(self.episodes) if self.episodes else 0.0
 
-    def select(self, index: int) -> None:
+    def select(self, index: int, from_table: bool = False) -> None:
         """Pick episode ``index`` for replay (from its first step)."""
         if not self.episodes:
             return
@@ -125,7 +123,19 @@ class ReplayScene(Scene):
         self.t = 0
         self.accumulator = 0.0
         self.playing = True
+        if not from_table:
+            self.rebuild()  # the table highlights the new row; the scrub bar gets the new length
+        elif self.active:
+            self._rebuild_scrub()
         self._sync_slider()
+
+    def _rebuild_scrub(self) -> None:
+        rect = self.scrub.relative_rect
+        self._widgets.remove(self.scrub)
+        self.scrub.kill()
+        self.scrub = self.add(UIHorizontalSlider(rect, 0, (0, max(self.length - 1, 1)), self.game.manager, click_increment=1))
+        if self.length <= 1:
+            self.scrub.disable()
 
     @property
     def episode(self) -> dict | None:
@@ -207,7 +217,7 @@ class ReplayScene(Scene):
         if event.type == pygame_gui.UI_SELECTION_LIST_NEW_SELECTION and event.ui_element is self.table:
             items = [self._row(i, e) for i, e in enumerate(self.episodes)]
             if event.text in items:
-                self.select(items.index(event.text))
+                self.select(items.index(event.text), from_table=True)
         elif event.type == pygame_gui.UI_HORIZONTAL_SLIDER_MOVED and event.ui_element is self.scrub:
             self.playing = False
             self.t = int(min(max(round(event.value), 0), max(self.length - 1, 0)))
