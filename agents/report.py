@@ -350,9 +350,11 @@ def _episode_stats(cell: Cell, key: str, digits: int) -> str:
 
 def _scalability_tables(study: Study) -> list[str]:
     out: list[str] = []
-    algos = list(dict.fromkeys(c.cell for c in study.cells))
+    # the mazes of an obstacle series (env-09-k1, -k2, ...); every maze when there is none
+    series = [c for c in study.cells if c.family != c.maze] or list(study.cells)
+    algos = list(dict.fromkeys(c.cell for c in series))
     for label in algos:
-        cells = [c for c in study.cells if c.cell == label]
+        cells = [c for c in series if c.cell == label]
         families = list(dict.fromkeys(c.family for c in cells))
         out.append(f"### Table 11-like: {display(label)} across maze sizes and obstacle counts\n")
         out.append(
@@ -402,7 +404,10 @@ def _scalability_tables(study: Study) -> list[str]:
         if rows:
             lo_k = min(c.obstacles for c in cells)
             hi_k = max(c.obstacles for c in cells)
-            out.append(table(["Maze", "Metric", f"{lo_k} obstacle(s)", f"{hi_k} obstacles", "p", f"paper {lo_k}", f"paper {hi_k}", "paper p"], rows,
+            def n_obstacles(k: int) -> str:
+                return f"{k} obstacle{'s' if k != 1 else ''}"
+
+            out.append(table(["Maze", "Metric", n_obstacles(lo_k), n_obstacles(hi_k), "p", f"paper {lo_k}", f"paper {hi_k}", "paper p"], rows,
                              ["l", "l"] + ["r"] * 6) + "\n")
         else:
             out.append("*Needs at least two obstacle counts of one maze family.*\n")
