@@ -59,6 +59,8 @@ def trainer_state(trainer: Trainer) -> dict[str, Any]:
             "env_steps": state.env_steps, "updates": state.updates, "obs": state.obs.tolist(),
             "rng": state.rng.bit_generator.state, "replay_rng": state.replay_rng.bit_generator.state,
             "env": _env_state(state.env),
+            "maze_index": state.maze_index,
+            "family_rng": state.family_rng.bit_generator.state if state.family_rng is not None else None,
         })
     meta = {
         "format": CHECKPOINT_FORMAT, "active": trainer.active, "total_steps": trainer.total_steps,
@@ -118,6 +120,11 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
         state.obs = np.asarray(saved["obs"], dtype=np.float32)
         state.rng.bit_generator.state = saved["rng"]
         state.replay_rng.bit_generator.state = saved["replay_rng"]
+        if state.family:
+            state.maze_index = saved["maze_index"]
+            state.maze = state.family[state.maze_index]
+            state.env.set_maze(state.maze)
+            state.family_rng.bit_generator.state = saved["family_rng"]
         _set_env_state(state.env, saved["env"])
         final = data["final_weights"].get(str(i))
         state.final_weights = final

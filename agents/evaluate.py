@@ -217,3 +217,31 @@ def read_test_episodes(run_dir: str | os.PathLike) -> list[dict[str, Any]]:
     if not isinstance(data, dict) or data.get("format") != TEST_EPISODES_FORMAT or not isinstance(data.get("episodes"), list):
         raise ValueError(f"{run_dir}/test_episodes.json: not a {TEST_EPISODES_FORMAT} file")
     return data["episodes"]
+
+
+def evaluate_family(
+    policy_for, mazes: list[Maze], *, episodes: int, seed: int, algo: str, family: str, **env_kwargs: Any,
+) -> dict[str, Any]:
+    """Test on every maze of a family (issue 8): ``episodes`` per maze, seeds ``seed + i``.
+
+    ``policy_for(maze)`` returns the policy for one maze (the same trained network for all of
+    them, or a planner built for that maze). The result has the ``test.json`` keys over all
+    episodes (``maze`` is the family spec, ``shortest_path_steps`` None) plus ``per_maze``:
+    each maze's goal rate, mean steps and path ratio; ``path_ratio_mean`` is steps ÷ that
+    maze's A* steps, averaged over every goal-reaching episode.
+    """
+    records: list[dict[str, Any]] = []
+    per_maze = []
+    ratios: list[float] = []
+    for i, maze in enumerate(mazes):
+        result = evaluate(policy_for(maze), maze, episodes=episodes, seed=int(seed) + i, algo=algo, record_paths=False, **env_kwargs)
+        records.extend(result.episodes)
+        shortest = shortest_path_steps(maze)
+        ratios.extend(r["steps"] / shortest for r in result.episodes if r["reason"] == "goal" and shortest)
+        s = result.summary
+        per_maze.append({"maze": maze.name, "goal_rate": s["goal_rate"], "steps_mean": s["steps_mean"],
+                         "shortest_path_steps": s["shortest_path_steps"], "path_ratio_mean": s["path_ratio_mean"]})
+    summary = summarise(records, mazes[0], algo=algo, seed=seed)
+    summary.update(maze=family, shortest_path_steps=None, path_ratio_mean=float(np.mean(ratios)) if ratios else None)
+    summary["per_maze"] = per_maze
+    return summary

@@ -29,6 +29,10 @@ class RunSpec:
     out_dir: Path
     test_episodes: int = 100
     """Test episodes after training (0 skips the test); tested with seed ``seed``."""
+    family: list[Maze] | None = None
+    """Multi-maze training (issue 8): every episode draws its maze from here."""
+    family_spec: str | None = None
+    """The spec the family came from (saved in ``run.yaml``)."""
 
 
 ProgressFn = Callable[[int, dict[str, Any]], None]
@@ -52,7 +56,7 @@ def write_run_header(spec: RunSpec) -> None:
     """Write ``run.yaml`` before training starts, so ``train --resume DIR`` knows the run."""
     from agents.runs import write_run_yaml
 
-    write_run_yaml(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed)
+    write_run_yaml(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, family=spec.family_spec)
 
 
 def train_dqn_batch(
@@ -68,7 +72,7 @@ def train_dqn_batch(
     from agents.runs import metrics_csv_text
     from sim.fileio import atomic_write_text
 
-    trainer = Trainer([s.maze for s in specs], [s.config for s in specs], [s.seed for s in specs])
+    trainer = Trainer([s.maze for s in specs], [s.config for s in specs], [s.seed for s in specs], families=[s.family for s in specs])
     if resume:
         if checkpoint_dir is None:
             raise ValueError("resume needs a checkpoint_dir")
@@ -105,7 +109,8 @@ def train_dqn_batch(
             "resumed": resume,
         }
         weights = trainer.weights(k)
-        write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history, train_stats=stats)
+        write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
+                  train_stats=stats, family=spec.family_spec)
         summaries.append(test_run(spec, QPolicy(weights)))
     return summaries
 

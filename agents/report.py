@@ -369,7 +369,7 @@ def _scalability_tables(study: Study) -> list[str]:
                 size = f"{family} ({cell.runs[0].shape[0]}×{cell.runs[0].shape[1]})"
                 rows.append([size, str(cell.obstacles), "ours", _episode_stats(cell, "visited_pct", 2), _episode_stats(cell, "steps", 2),
                              _episode_stats(cell, "seconds", 4), f"{num(100 * k / n if n else math.nan, 1)} {interval(lo, hi, 1, 100)}"])
-                theirs = paper.TABLE11.get(cell.maze) if " " not in label else None
+                theirs = paper.TABLE11.get(cell.maze) if label == "ddqna" else None  # the paper's Table 11 is DDQNA's
                 if theirs:
                     rows.append(["", "", "paper", *(f"{m:.2f} ± {s:.2f} [{a:.2f}, {b:.2f}]" for m, s, a, b in (theirs["visited"], theirs["steps"], theirs["seconds"])),
                                  f"{theirs['goal'][0]:.1f} [{theirs['goal'][1]:.1f}, {theirs['goal'][2]:.1f}]"])
@@ -386,7 +386,7 @@ def _scalability_tables(study: Study) -> list[str]:
             if len(fam) < 2:
                 continue
             lo_c, hi_c = fam[0], fam[-1]
-            theirs = paper.TABLE12.get(family) if (lo_c.obstacles, hi_c.obstacles) == (1, 3) and " " not in label else None
+            theirs = paper.TABLE12.get(family) if (lo_c.obstacles, hi_c.obstacles) == (1, 3) and label == "ddqna" else None
             for key, metric, digits in (("visited_pct", "visited", 2), ("steps", "steps", 2), ("seconds", "seconds", 4)):
                 a, b = lo_c.pooled(key), hi_c.pooled(key)
                 p = welch_t(a, b).p

@@ -80,9 +80,10 @@ def metrics_csv_text(history: list[dict[str, Any]]) -> str:
     """The metrics rows as CSV text (empty cell for a missing loss)."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(METRICS_COLUMNS)
+    columns = METRICS_COLUMNS + (("maze",) if history and "maze" in history[0] else ())  # multi-maze runs
+    writer.writerow(columns)
     for row in history:
-        writer.writerow(["" if row.get(c) is None else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c]) for c in METRICS_COLUMNS])
+        writer.writerow(["" if row.get(c) is None else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c]) for c in columns])
     return out.getvalue()
 
 
@@ -145,8 +146,9 @@ def plot_learning(path: Path, history: list[dict[str, Any]], title: str) -> None
     plt.close(fig)
 
 
-def write_run_yaml(run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int) -> None:
-    """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions."""
+def write_run_yaml(run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, family: str | None = None) -> None:
+    """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions
+    (and the maze family spec of a multi-maze run; ``maze`` is then its first maze)."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -158,6 +160,8 @@ def write_run_yaml(run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int)
         "versions": package_versions(),
         "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
+    if family:
+        meta["family"] = family
     atomic_write_text(run_dir / "run.yaml", yaml.safe_dump(meta, sort_keys=False))
 
 
@@ -198,12 +202,21 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
     return config, maze, seed
 
 
+def read_run_family(run_dir: Path) -> str | None:
+    """The maze family spec of a multi-maze run (``None`` for a one-maze run)."""
+    meta = yaml.safe_load((Path(run_dir) / "run.yaml").read_text(encoding="utf-8"))
+    family = meta.get("family") if isinstance(meta, dict) else None
+    if family is not None and not isinstance(family, str):
+        raise AgentError(f"{run_dir}/run.yaml: field 'family' must be a maze family spec")
+    return family
+
+
 def write_run(
     run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, weights: dict[str, torch.Tensor],
-    history: list[dict[str, Any]], train_stats: dict[str, Any], plot: bool = True,
+    history: list[dict[str, Any]], train_stats: dict[str, Any], plot: bool = True, family: str | None = None,
 ) -> None:
     """Write everything of a trained run except ``test.json``."""
-    write_run_yaml(run_dir, maze=maze, config=config, seed=seed)
+    write_run_yaml(run_dir, maze=maze, config=config, seed=seed, family=family)
     run_dir = Path(run_dir)
     save_weights(run_dir / "model.pt", weights)
     atomic_write_text(run_dir / "metrics.csv", metrics_csv_text(history))

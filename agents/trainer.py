@@ -89,6 +89,11 @@ class RunState:
     env_steps: int = 0
     updates: int = 0
     final_weights: dict[str, torch.Tensor] | None = None
+    family: list[Maze] | None = None
+    """Multi-maze training: every episode draws its maze from here (``local`` observations)."""
+    family_rng: np.random.Generator | None = None
+    maze_index: int = 0
+    """Index of the current maze in ``family``."""
 
 
 def make_env(maze: Maze, config: AgentConfig) -> MazeEnv:
@@ -99,8 +104,14 @@ def make_env(maze: Maze, config: AgentConfig) -> MazeEnv:
 class Trainer:
     """K Double-DQN-family runs stepped in lockstep with one stacked forward and update."""
 
-    def __init__(self, mazes: list[Maze], configs: list[AgentConfig], seeds: list[int]):
-        if not (len(mazes) == len(configs) == len(seeds)) or not mazes:
+    def __init__(
+        self, mazes: list[Maze], configs: list[AgentConfig], seeds: list[int],
+        families: list[list[Maze] | None] | None = None,
+    ):
+        """``families[k]``, when given, makes run k draw a maze from it every episode (its
+        ``mazes[k]`` is then only the first episode's maze)."""
+        families = families or [None] * len(mazes)
+        if not (len(mazes) == len(configs) == len(seeds) == len(families)) or not mazes:
             raise AgentError("a trainer needs as many mazes, configs and seeds, and at least one run")
         for cfg in configs:
             if cfg.algo not in DQN_ALGOS:
@@ -108,7 +119,9 @@ class Trainer:
         check_stackable(configs)
         self.config = configs[0]
         self.runs: list[RunState] = []
-        for maze, cfg, seed in zip(mazes, configs, seeds):
+        for maze, cfg, seed, family in zip(mazes, configs, seeds, families):
+            if family is not None and cfg.obs != "local":
+                raise AgentError("training on a maze family needs obs 'local': position observations tie a policy to one maze")
             env = make_env(maze, cfg)
             obs, _ = env.reset(seed=int(seed))
             self.runs.append(RunState(
@@ -116,6 +129,7 @@ class Trainer:
                 rng=np.random.default_rng([int(seed), 1]), replay_rng=np.random.default_rng([int(seed), 2]),
                 guidance_p=cfg.guidance_p, epsilon=cfg.epsilon_start, obs=obs,
                 path=[env.agent], ep_started=time.perf_counter(),
+                family=family, family_rng=np.random.default_rng([int(seed), 4]) if family else None,
             ))
         obs_dim = int(self.runs[0].obs.shape[0])
         self.obs_dim = obs_dim
@@ -241,6 +255,7 @@ class Trainer:
         steps = info["steps"]
         record = {
             "episode": state.episode,
+            **({"maze": state.maze.name} if state.family else {}),
             "steps": steps,
             "reward": state.ep_reward,
             "reason": info["reason"],
@@ -259,7 +274,12 @@ class Trainer:
         if state.episode >= state.config.episodes:
             state.finished = True
         else:
-            state.obs, _ = state.env.reset()
+            if state.family:
+                state.maze_index = int(state.family_rng.integers(len(state.family)))
+                state.maze = state.family[state.maze_index]
+                state.obs, _ = state.env.reset(options={"maze": state.maze})
+            else:
+                state.obs, _ = state.env.reset()
             state.path = [state.env.agent]
         return record
 

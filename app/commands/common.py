@@ -23,9 +23,9 @@ def config_from_args(args) -> AgentConfig:
     return AgentConfig.for_algo(args.algo, **overrides)
 
 
-def default_run_dir(maze: Maze, algo: str, seed: int) -> Path:
+def default_run_dir(maze_name: str, algo: str, seed: int) -> Path:
     """``saves/runs/<maze>__<algo>__<seed>__<time>``."""
-    return RUNS_ROOT / run_name(maze.name, algo, seed)
+    return RUNS_ROOT / run_name(maze_name, algo, seed)
 
 
 def require(value, message: str):

@@ -3,9 +3,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from agents.evaluate import evaluate, write_test_json
+from agents.evaluate import evaluate, evaluate_family, write_test_json
 from agents.runs import load_run
 from app.commands import UserError
+from sim.families import parse_family
 from sim.maze import Maze
 
 PLANNER_NAMES = ("astar-static", "astar-replan", "dstar-lite")
@@ -25,15 +26,21 @@ def run(args) -> int:
     """Test a run folder or a planner; write test.json and print the summary."""
     if args.episodes < 1:
         raise UserError("--episodes must be at least 1")
-    if args.mazes:
-        raise UserError("--mazes (testing on a maze family) is not yet available")
     if args.target in PLANNER_NAMES:
         from agents.planners import run_planner_test
 
-        if not args.maze:
-            raise UserError(f"test {args.target} needs --maze MAZE")
         if not args.out:
             raise UserError(f"test {args.target} needs --out DIR")
+        if args.mazes:
+            from agents.planners import make_planner
+
+            summary = evaluate_family(lambda m: make_planner(args.target, m), parse_family(args.mazes), episodes=args.episodes,
+                                      seed=args.seed, algo=args.target, family=args.mazes, reward="standard")
+            write_test_json(args.out, summary)
+            print_summary(summary)
+            return 0
+        if not args.maze:
+            raise UserError(f"test {args.target} needs --maze MAZE (or --mazes SPEC)")
         summary = run_planner_test(args.target, args.maze, args.episodes, args.seed, args.out)
         print_summary(summary)
         print(f"wrote {Path(args.out) / 'test.json'}")
@@ -42,14 +49,23 @@ def run(args) -> int:
     if not run_dir.exists() and not any(sep in args.target for sep in "/\\"):
         raise UserError(f"{args.target}: neither a run folder nor a planner ({', '.join(PLANNER_NAMES)})")
     loaded = load_run(run_dir)
+    cfg = loaded.config
+    out = Path(args.out) if args.out else run_dir
+    if args.mazes:
+        if cfg.obs != "local":
+            raise UserError(f"{run_dir}: a '{cfg.obs}' observation run cannot be tested on other mazes; train with --obs local")
+        summary = evaluate_family(loaded.policy, parse_family(args.mazes), episodes=args.episodes, seed=args.seed, algo=cfg.algo,
+                                  family=args.mazes, reward=cfg.reward, obs=cfg.obs, max_steps=cfg.max_steps, corner_rule=cfg.corner_rule)
+        write_test_json(out, summary)
+        print_summary(summary)
+        print(f"wrote {out / 'test.json'}")
+        return 0
     maze = Maze.load(args.maze) if args.maze else loaded.maze
     policy = loaded.policy(maze)
-    cfg = loaded.config
     result = evaluate(
         policy, maze, episodes=args.episodes, seed=args.seed, algo=cfg.algo, reward=cfg.reward,
         obs=cfg.obs, max_steps=cfg.max_steps, corner_rule=cfg.corner_rule,
     )
-    out = Path(args.out) if args.out else run_dir
     write_test_json(out, result.summary, result.episodes)
     print_summary(result.summary)
     print(f"wrote {out / 'test.json'}")

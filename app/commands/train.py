@@ -7,9 +7,10 @@ from pathlib import Path
 
 from agents.config import DQN_ALGOS
 from agents.jobs import RunSpec, run_jobs, train_dqn_batch, write_run_header
-from agents.runs import read_run_yaml
+from agents.runs import read_run_family, read_run_yaml
 from app.commands import UserError
 from app.commands.common import EpisodeProgress, config_from_args, default_run_dir
+from sim.families import parse_family
 from sim.maze import Maze
 
 
@@ -42,8 +43,6 @@ def run(args) -> int:
     import torch
 
     torch.set_num_threads(1)  # tiny networks: threads cost more than they give
-    if args.mazes:
-        raise UserError("--mazes (training on a maze family) is not yet available")
     if args.test_episodes < 0:
         raise UserError("--test-episodes must be 0 or more")
     if args.checkpoint_every < 1:
@@ -51,20 +50,36 @@ def run(args) -> int:
     if args.resume:
         out = Path(args.resume)
         config, maze, seed = read_run_yaml(out)
+        family_spec = read_run_family(out)
         if (out / "train.json").exists() and (out / "model.pt").exists():
             raise UserError(f"{out}: this run has already finished; nothing to resume")
         if config.algo not in DQN_ALGOS:
             raise UserError(f"{out}: resuming is supported for {', '.join(DQN_ALGOS)}, not {config.algo}")
-        spec = RunSpec(maze=maze, config=config, seed=seed, out_dir=out, test_episodes=args.test_episodes)
+        family = parse_family(family_spec) if family_spec else None
+        spec = RunSpec(maze=maze, config=config, seed=seed, out_dir=out, test_episodes=0 if family else args.test_episodes,
+                       family=family, family_spec=family_spec)
     else:
-        if not args.maze:
-            raise UserError("train needs a maze file: python main.py train MAZE --algo ddqna")
-        maze = Maze.load(args.maze)
+        family = None
+        if args.mazes:
+            if args.maze:
+                raise UserError("give either a maze file or --mazes SPEC, not both")
+            family = parse_family(args.mazes)
+            if args.obs is None:
+                args.obs = "local"  # a family needs the maze-independent observation
+        elif not args.maze:
+            raise UserError("train needs a maze file (python main.py train MAZE --algo ddqna) or --mazes SPEC")
+        maze = family[0] if family else Maze.load(args.maze)
         config = config_from_args(args)
-        out = Path(args.out) if args.out else default_run_dir(maze, config.algo, args.seed)
+        if family and config.algo not in DQN_ALGOS:
+            raise UserError(f"--mazes trains {', '.join(DQN_ALGOS)}, not {config.algo}")
+        if family and config.obs != "local":
+            raise UserError("--mazes needs --obs local: position observations tie a policy to one maze")
+        out = Path(args.out) if args.out else default_run_dir("family" if family else maze.name, config.algo, args.seed)
         if (out / "run.yaml").exists():
             raise UserError(f"{out}: already holds a run; choose another --out, or continue it with --resume {out}")
-        spec = RunSpec(maze=maze, config=config, seed=args.seed, out_dir=out, test_episodes=args.test_episodes)
+        # A family run tests on its own mazes only if asked: generalisation is `test --mazes`.
+        spec = RunSpec(maze=maze, config=config, seed=args.seed, out_dir=out, test_episodes=0 if family else args.test_episodes,
+                       family=family, family_spec=args.mazes)
         write_run_header(spec)
     progress = EpisodeProgress(spec.config.episodes, f"{spec.config.algo} {spec.maze.name}", disable=args.quiet)
     try:

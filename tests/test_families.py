@@ -1,0 +1,67 @@
+"""Maze families (issue 8): spec parsing, multi-maze training, family tests."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from agents.config import AgentConfig
+from agents.errors import AgentError
+from agents.trainer import Trainer
+from sim.families import parse_family
+from sim.maze import MazeError
+
+from test_cli_agents import assert_one_line_error, main_py
+
+
+def test_random_spec_is_deterministic_and_disjoint_by_seed():
+    a = parse_family("random:10x10:density=0.2:dynamic=1:count=5:seed=0")
+    b = parse_family("random:10x10:count=5:seed=0")
+    c = parse_family("random:10x10:count=5:seed=5")
+    assert a == b and len(a) == 5
+    assert not {m.name for m in a} & {m.name for m in c}
+    assert all(m.shape == (10, 10) and len(m.obstacles) == 1 for m in a)
+
+
+def test_folder_spec(tmp_path):
+    for m in parse_family("random:8x9:count=3:seed=1"):
+        m.save(tmp_path / f"{m.name}.yaml")
+    mazes = parse_family(str(tmp_path))
+    assert [m.shape for m in mazes] == [(8, 9)] * 3
+
+
+@pytest.mark.parametrize("spec, fragment", [
+    ("random:10:count=3", "ROWSxCOLS"), ("random:10x10:colour=red", "unknown"), ("random:10x10:count=x", "count"),
+    ("random:10x10:count=0", "count"), ("random:100x100", "between"), ("/no/such/folder", "neither"),
+])
+def test_bad_specs(spec, fragment):
+    with pytest.raises(MazeError, match=fragment):
+        parse_family(spec)
+
+
+def test_each_episode_draws_a_maze_from_the_family():
+    family = parse_family("random:10x10:count=20:seed=0")
+    cfg = AgentConfig.for_algo("ddqna", obs="local", episodes=40, hidden=16, batch_size=8, learning_starts=8)
+    trainer = Trainer([family[0]], [cfg], [0], families=[family])
+    trainer.run_to_end()
+    names = [h["maze"] for h in trainer.runs[0].history]
+    assert len(set(names)) > 10 and set(names) <= {m.name for m in family}
+    with pytest.raises(AgentError, match="local"):
+        Trainer([family[0]], [cfg.replace(obs="position")], [0], families=[family])
+
+
+def test_train_and_test_on_a_family(tmp_path):
+    out = tmp_path / "fam"
+    proc = main_py("train", "--mazes", "random:10x10:count=30:seed=0", "--episodes", "30", "--out", str(out), "--quiet",
+                   "--set", "hidden=16", "--set", "batch_size=8", "--set", "learning_starts=8")
+    assert proc.returncode == 0, proc.stderr
+    proc = main_py("test", str(out), "--mazes", "random:10x10:count=4:seed=100000", "--episodes", "2")
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "test.json").read_text())
+    assert summary["episodes"] == 8 and len(summary["per_maze"]) == 4
+    assert {m["maze"] for m in summary["per_maze"]} == {f"random-10x10-s{100000 + i}" for i in range(4)}
+    proc = main_py("test", "astar-static", "--mazes", "random:10x10:count=4:seed=100000", "--episodes", "2", "--out", str(tmp_path / "p"))
+    assert proc.returncode == 0, proc.stderr
+    planner = json.loads((tmp_path / "p" / "test.json").read_text())
+    assert planner["path_ratio_mean"] in (None, 1.0)
+    assert_one_line_error(main_py("train", "--mazes", "random:10x10:count=3", "--obs", "position"), "--obs local")
