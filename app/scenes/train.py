@@ -34,6 +34,9 @@ from sim.maze import Maze
 SPEEDS = (1, 2, 5, 10, 30, 60, 120, 300, 1000, None)
 #: Share of a 60 Hz frame spent stepping at the fastest speed.
 STEP_BUDGET_S = 0.6 / 60.0
+#: When drawing a frame takes longer than usual (a slow or busy machine), stepping still gets
+#: 60 % of the frame (1.5 x the rest of it), up to this many seconds.
+MAX_STEP_BUDGET_S = 0.020
 #: Seconds between Q heatmap recomputations.
 Q_REFRESH_S = 0.25
 TERM_LABELS = (
@@ -78,6 +81,8 @@ class TrainScene(Scene):
             "steps": PlotPanel("steps per episode", (255, 170, 60), smooth=20),
         }
         self.saved_dir: Path | None = None
+        self._update_end: float | None = None
+        self._other_s = 0.0
         self.restart(algo)
 
     # ------------------------------------------------------------------ training
@@ -140,14 +145,18 @@ class TrainScene(Scene):
     def update(self, dt: float) -> None:
         """Step the trainer for this frame: accumulator at a set speed, time budget at full speed."""
         now = time.perf_counter()
+        if self._update_end is not None:  # the rest of the last frame: drawing, UI, events
+            other = min(now - self._update_end, 0.1)
+            self._other_s = 0.8 * self._other_s + 0.2 * other
+        budget = min(max(STEP_BUDGET_S, 1.5 * self._other_s), MAX_STEP_BUDGET_S)
         if self.to_episode_end or (self.playing and self.speed is None):
-            deadline = now + STEP_BUDGET_S
+            deadline = now + budget
             while self.step_once() and (self.to_episode_end or self.playing) and time.perf_counter() < deadline:
                 pass
         elif self.playing:
             interval = 1.0 / self.speed
             self.accumulator += dt
-            deadline = now + STEP_BUDGET_S
+            deadline = now + budget
             while self.accumulator >= interval and time.perf_counter() < deadline:
                 self.accumulator -= interval
                 if not self.step_once():
@@ -162,6 +171,7 @@ class TrainScene(Scene):
         if self.show_q and now - self._q_at >= Q_REFRESH_S:
             self.compute_q()
             self._q_at = now
+        self._update_end = time.perf_counter()
 
     def compute_q(self) -> None:
         """Q values of every free cell (one batched forward) and the greedy action of each."""
@@ -362,16 +372,20 @@ class TrainScene(Scene):
         g, r, env = self.game, self.game.renderer, self.run.env
         self.play_button.set_text("Pause" if (self.playing or self.to_episode_end) else "Play")
         vp = self.viewport
-        r.draw_maze(surface, vp, self.maze.walls, self.maze.start, self.maze.goal)
         if self.show_q and self.q_grid is not None:
             key = (vp.cell, id(self.q_grid))
             if self._heat is None or self._heat_key != key:
+                # static layer + heatmap flattened into one opaque surface: one cheap blit a frame
                 values, greedy = self.q_grid
                 mask = ~self.maze.walls.copy()
                 mask[self.maze.start] = mask[self.maze.goal] = False
-                self._heat = r.heatmap_surface(vp.cell, values, greedy, mask)
+                heat = r.base(self.maze.walls, self.maze.start, self.maze.goal, vp.cell).copy()
+                heat.blit(r.heatmap_surface(vp.cell, values, greedy, mask), (0, 0))
+                self._heat = heat.convert() if pygame.display.get_surface() is not None else heat
                 self._heat_key = key
             surface.blit(self._heat, (vp.x, vp.y))
+        else:
+            r.draw_maze(surface, vp, self.maze.walls, self.maze.start, self.maze.goal)
         if self.show_astar:
             path = env.guidance.path(env.agent)
             if path and len(path) > 1:
