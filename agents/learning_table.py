@@ -1,0 +1,88 @@
+"""The README's learning table (issue 3): per maze, test goal rate, mean steps, path ratio and
+training wall time of every algorithm in a study folder, beside the A* planners tested on the
+same mazes with the same test seeds.
+
+``python -m agents.learning_table STUDY_DIR [--out FILE.md]``
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from agents.evaluate import evaluate
+from agents.planners import make_planner
+from sim.fileio import atomic_write_text
+from sim.maze import Maze
+
+ALGO_ORDER = ("ddqna", "ddqn-star", "ddqn", "ppo", "a2c")
+PLANNERS = ("astar-static", "astar-replan")
+
+
+def _fmt(values: list, pattern: str = "{:.1f}") -> str:
+    values = [v for v in values if v is not None]
+    if not values:
+        return "–"
+    if len(values) == 1:
+        return pattern.format(values[0])
+    return f"{pattern.format(float(np.mean(values)))} ± {pattern.format(float(np.std(values, ddof=1)))}"
+
+
+def learning_table(study: Path) -> str:
+    """Markdown: one block of rows per maze, one column group per algorithm (mean ± sd over seeds)."""
+    cells: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    mazes: dict[str, Maze] = {}
+    for run in sorted((study / "runs").glob("*/test.json")):
+        test = json.loads(run.read_text())
+        train = json.loads((run.parent / "train.json").read_text())
+        cells[(test["maze"], test["algo"])].append({**test, "train_seconds": train["wall_seconds"]})
+        if test["maze"] not in mazes:
+            from agents.runs import read_run_yaml
+
+            mazes[test["maze"]] = read_run_yaml(run.parent)[1]
+    algos = [a for a in ALGO_ORDER if any(k[1] == a for k in cells)]
+    for name, maze in mazes.items():  # planners on the same mazes and test seeds
+        seeds = sorted({t["seed"] for a in algos for t in cells[(name, a)]})
+        episodes = next(t["episodes"] for a in algos for t in cells[(name, a)])
+        for planner in PLANNERS:
+            for seed in seeds:
+                s = evaluate(make_planner(planner, maze), maze, episodes=episodes, seed=seed, algo=planner, reward="standard", record_paths=False).summary
+                cells[(name, planner)].append({**s, "train_seconds": None})
+    columns = algos + list(PLANNERS)
+    lines = ["| maze | metric | " + " | ".join(columns) + " |", "|---|---|" + "---:|" * len(columns)]
+    means = defaultdict(list)
+    for name in sorted(mazes):
+        rows = [
+            ("goal %", lambda t: 100 * t["goal_rate"], "{:.0f}"),
+            ("steps", lambda t: t["steps_mean"], "{:.1f}"),
+            ("path ratio", lambda t: t["path_ratio_mean"], "{:.2f}"),
+            ("train s", lambda t: t["train_seconds"], "{:.0f}"),
+        ]
+        for i, (label, get, pattern) in enumerate(rows):
+            entries = [_fmt([get(t) for t in cells[(name, c)]], pattern) for c in columns]
+            lines.append(f"| {name if i == 0 else ''} | {label} | " + " | ".join(entries) + " |")
+        for c in columns:
+            means[c].append(float(np.mean([t["goal_rate"] for t in cells[(name, c)]])))
+    lines.append("| **mean** | goal % | " + " | ".join(f"**{100 * np.mean(means[c]):.1f}**" for c in columns) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print (and optionally write) the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("study")
+    parser.add_argument("--out", default=None)
+    args = parser.parse_args(argv)
+    table = learning_table(Path(args.study))
+    print(table)
+    if args.out:
+        atomic_write_text(args.out, table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
