@@ -8,6 +8,7 @@ benchmark). Scene changes asked for inside a frame (a button's ``command=`` runs
 """
 from __future__ import annotations
 
+import html
 import os
 import random
 import time
@@ -20,8 +21,10 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame  # noqa: E402
 import pygame_gui  # noqa: E402
 from pygame_gui.elements import UITextEntryLine  # noqa: E402
-from pygame_gui.windows import UIFileDialog  # noqa: E402
+from pygame_gui.elements import UIWindow  # noqa: E402
+from pygame_gui.windows import UIConfirmationDialog, UIFileDialog, UIMessageWindow  # noqa: E402
 
+from app.autosave import Autosaver  # noqa: E402
 from app.render import MazeRenderer  # noqa: E402
 from app.widgets import (  # noqa: E402
     ACCENT, BAD, BG, PANEL_BORDER, SIZE_BODY, SIZE_HEAD, TEXT, TEXT_DIM, TextCache, build_theme, project_root, theme_fonts,
@@ -44,7 +47,8 @@ class Game:
     """The application: window, UI manager, scene stack, loop."""
 
     def __init__(self, size: tuple[int, int] = (1280, 800), ui_scale: float = 1.0, seed: int | None = None,
-                 screenshot_dir: str | os.PathLike | None = None):
+                 screenshot_dir: str | os.PathLike | None = None, autosave_dir: str | os.PathLike | None = None):
+        """``autosave_dir`` turns autosave on (the app passes ``saves/autosave``; tests a temporary folder)."""
         pygame.display.init()
         pygame.font.init()
         self.windowed_size = tuple(size)
@@ -72,6 +76,12 @@ class Game:
         #: Where file dialogs start and Ctrl+S writes runs (tests point these at a temporary folder).
         self.mazes_dir = project_root() / "saves" / "mazes"
         self.runs_dir = project_root() / "saves" / "runs"
+        #: Autosave of the editor's maze and the training in progress (``None``: off).
+        self.autosave: Autosaver | None = Autosaver(autosave_dir) if autosave_dir else None
+        #: The open message or confirmation window (modal), and the ones waiting behind it.
+        self.modal: UIWindow | None = None
+        self._modal_actions: tuple[Callable[[], None] | None, Callable[[], None] | None] = (None, None)
+        self._modal_queue: list[tuple[Callable[[], UIWindow], Callable[[], None] | None, Callable[[], None] | None]] = []
 
     # ------------------------------------------------------------------ helpers
     def _preload_fonts(self) -> None:
@@ -134,6 +144,7 @@ class Game:
             return
         self.close_dialog()
         top = self.scenes.pop()
+        self.autosave_scenes([top])
         top.exit()
         top.close()
         self.scene.enter()
@@ -142,6 +153,7 @@ class Game:
         self.close_dialog()
         if self.scenes:
             top = self.scenes.pop()
+            self.autosave_scenes([top])
             top.exit()
             top.close()
         self.scenes.append(scene)
@@ -183,6 +195,71 @@ class Game:
             self.dialog.kill()
         self.dialog = None
         self._dialog_callback = None
+
+    def _modal_rect(self, height: int) -> pygame.Rect:
+        w, h = self.size
+        rect = pygame.Rect(0, 0, max(300, min(w - 40, self.px(620))), max(220, min(h - 40, self.px(height))))
+        rect.center = (w // 2, h // 2)
+        return rect
+
+    def show_message(self, text: str, title: str = "Problem", error: bool = True) -> None:
+        """A message window (modal; Dismiss or Esc closes it), also on the message line."""
+        self.notify(text, seconds=10, error=error)
+
+        def make() -> UIWindow:
+            window = UIMessageWindow(self._modal_rect(240), html.escape(text), self.manager, window_title=title, always_on_top=True)
+            window.set_blocking(True)
+            return window
+
+        self._queue_modal(make, None, None)
+
+    def confirm(self, text: str, on_yes: Callable[[], None], on_no: Callable[[], None] | None = None, *,
+                title: str = "Confirm", action: str = "OK") -> None:
+        """A yes / no window (modal): ``on_yes()`` for the action button, ``on_no()`` for Cancel, the close box or Esc."""
+        def make() -> UIWindow:
+            return UIConfirmationDialog(self._modal_rect(240), html.escape(text), self.manager, window_title=title,
+                                        action_short_name=action, blocking=True, always_on_top=True)
+
+        self._queue_modal(make, on_yes, on_no)
+
+    def _queue_modal(self, make, on_yes, on_no) -> None:
+        self._modal_queue.append((make, on_yes, on_no))
+        self._show_next_modal()
+
+    def _show_next_modal(self) -> None:
+        if self.modal is None and self._modal_queue:
+            make, on_yes, on_no = self._modal_queue.pop(0)
+            self.modal = make()
+            self._modal_actions = (on_yes, on_no)
+
+    def _modal_done(self, confirmed: bool) -> None:
+        on_yes, on_no = self._modal_actions
+        self.modal, self._modal_actions = None, (None, None)
+        action = on_yes if confirmed else on_no
+        if action is not None:
+            action()
+        self._show_next_modal()
+
+    # ------------------------------------------------------------------ autosave
+    def autosave_scenes(self, scenes=None) -> list[Path]:
+        """Let every scene (or ``scenes``) with an ``autosave`` method write its autosave now."""
+        if self.autosave is None:
+            return []
+        written = []
+        for scene in list(self.scenes if scenes is None else scenes):
+            save = getattr(scene, "autosave", None)
+            if save is None:
+                continue
+            try:
+                path = save(self.autosave)
+            except Exception as exc:  # a full disk, a read-only folder, a torch error: say so, keep the session
+                self.notify(f"autosave failed: {getattr(exc, 'strerror', None) or exc}", seconds=8, error=True)
+                continue
+            if path is not None:
+                written.append(path)
+        if scenes is None:
+            self.autosave.mark()
+        return written
 
     # ------------------------------------------------------------------ window
     def set_ui_scale(self, scale: float) -> None:
@@ -267,6 +344,14 @@ class Game:
         if event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element is self.dialog:
             self.dialog, self._dialog_callback = None, None
             return
+        if self.modal is not None and event.type in (pygame_gui.UI_CONFIRMATION_DIALOG_CONFIRMED, pygame_gui.UI_WINDOW_CLOSE) \
+                and event.ui_element is self.modal:
+            # Confirm posts CONFIRMED, then its kill() posts CLOSE; by then self.modal is the next window.
+            self._modal_done(event.type == pygame_gui.UI_CONFIRMATION_DIALOG_CONFIRMED)
+            return
+        if self.modal is not None and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.MOUSEMOTION,
+                                                     pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
+            return  # message and confirmation windows are modal
         if self.dialog is not None and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.MOUSEMOTION,
                                                       pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
             return  # the file dialog is modal
@@ -288,6 +373,8 @@ class Game:
         elif key == pygame.K_ESCAPE:
             if self.dialog is not None:
                 self.close_dialog()
+            elif self.modal is not None:
+                self.modal.kill()  # posts UI_WINDOW_CLOSE: the "no" answer
             elif self.help_visible:
                 self.help_visible = False
             elif self.typing():
@@ -312,6 +399,8 @@ class Game:
                 return
         if self.scene is not None:
             self.scene.update(dt)
+        if self.autosave is not None and self.autosave.due():
+            self.autosave_scenes()
         self.manager.update(dt)
         self.apply_pending()
         if self._toast[1] > 0:
@@ -389,8 +478,9 @@ class Game:
             self.tick(dt)
 
     def shutdown(self) -> None:
-        """Close every scene and pygame."""
+        """Autosave, close every scene and pygame."""
         self.close_dialog()
+        self.autosave_scenes()
         while self.scenes:
             scene = self.scenes.pop()
             scene.exit()

@@ -47,8 +47,9 @@ def run(args) -> int:
     torch.set_num_threads(1)  # tiny networks: threads cost more than they give, and keep frames smooth
     from app.game import Game
     from app.scenes.menu import MenuScene
+    from app.widgets import project_root
 
-    game = Game(ui_scale=args.ui_scale or 1.0)
+    game = Game(ui_scale=args.ui_scale or 1.0, autosave_dir=project_root() / "saves" / "autosave")
     game.push(MenuScene(game))
     game.run()
     return 0

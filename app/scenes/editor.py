@@ -75,6 +75,8 @@ class EditorScene(Scene):
             self.form_values.update(rows=str(maze.rows), cols=str(maze.cols), obstacles=str(len(maze.obstacles)))
         self.status_problem: str | None = None
         self.status_path: list[Cell] | None = None
+        # The maze the last autosave wrote; a maze opened from a file, or a blank one, is not worth one until edited.
+        self._autosaved: Maze | None = self.model.to_maze() if (maze is None or path is not None) else None
         self._revalidate()
 
     # ------------------------------------------------------------------ layout
@@ -261,6 +263,21 @@ class EditorScene(Scene):
         from app.scenes.train import TrainScene
 
         self.game.push(TrainScene(self.game, self.model.to_maze()))
+
+    def autosave(self, saver) -> Path | None:
+        """Write the maze to ``saver``'s folder if it changed since the last autosave.
+
+        An invalid maze (say, a walled-in goal half-way through an edit) could not be loaded
+        back, so it keeps the last valid autosave.
+        """
+        if self.model.problem():
+            return None
+        maze = self.model.to_maze()
+        if maze == self._autosaved:
+            return None
+        path = saver.save_maze(maze)
+        self._autosaved = maze
+        return path
 
     # ------------------------------------------------------------------ mouse
     def apply_tool(self, cell: Cell, button: int) -> bool:

@@ -1,6 +1,12 @@
-"""``MenuScene``: the first screen. New, blank or saved mazes, the paper's environments, runs, settings."""
+"""``MenuScene``: the first screen. New, blank or saved mazes, the paper's environments, runs, settings.
+
+When the app starts with autosaves in ``saves/autosave/`` the menu offers, one dialog each, to
+restore the maze into the editor and to continue the training in the train scene; declining
+leaves the files (the next autosave overwrites them). A damaged autosave is reported, not raised.
+"""
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import pygame
@@ -8,12 +14,21 @@ import pygame_gui
 from pygame_gui.elements import UIDropDownMenu
 
 from agents.errors import AgentError
+from app.autosave import AutosaveError
 from app.scenes.base import Scene
 from app.widgets import ACCENT, SIZE_BODY, SIZE_TITLE, TEXT, TEXT_DIM, project_root
 from sim.generate import generate_maze
 from sim.maze import Maze, MazeError
 
 SCALE_LABELS = {1.0: "UI scale 1x", 1.5: "UI scale 1.5x", 2.0: "UI scale 2x"}
+
+
+def _saved_when(path: Path) -> str:
+    """'autosaved 2024-05-01 14:03' from the file's time."""
+    try:
+        return "autosaved " + time.strftime("%Y-%m-%d %H:%M", time.localtime(path.stat().st_mtime))
+    except OSError:
+        return "autosaved"
 
 
 def paper_dir() -> Path:
@@ -36,6 +51,11 @@ class MenuScene(Scene):
         super().__init__(game)
         names = paper_mazes()
         self.paper_choice = "env-01" if "env-01" in names else (names[0] if names else "")
+
+    def enter(self) -> None:
+        """Build the widgets; the first time in an app with autosave, offer to restore."""
+        super().enter()
+        self.offer_restore()
 
     def build(self) -> None:
         g = self.game
@@ -70,6 +90,43 @@ class MenuScene(Scene):
         y += bh + gap
         row("Quit", g.quit)
         self.bottom = y
+
+    # ------------------------------------------------------------------ autosave
+    def offer_restore(self) -> None:
+        """Once per start: a dialog for each autosave (maze, training); damaged ones get a message."""
+        g, saver = self.game, self.game.autosave
+        if saver is None or saver.offered:
+            return
+        saver.offered = True
+        if saver.has_maze():
+            try:
+                maze = saver.load_maze()
+            except AutosaveError as exc:
+                g.show_message(f"The autosaved maze cannot be restored: {exc}. The file is left as it is.", title="Damaged autosave")
+            else:
+                g.confirm(f"Restore the maze you were editing: {maze.name}, {maze.rows} x {maze.cols} ({_saved_when(saver.maze_path)})?",
+                          lambda: self._edit(maze), title="Restore the maze", action="Restore")
+        folder = saver.training_folder()
+        if folder is not None:
+            try:
+                restored = saver.load_training()
+            except AutosaveError as exc:
+                g.show_message(f"The autosaved training cannot be restored: {exc}. The files are left as they are.",
+                               title="Damaged autosave")
+            else:
+                g.confirm(f"Continue the training in progress: {restored.describe()} ({_saved_when(folder / 'run.yaml')})?",
+                          lambda: self._continue_training(restored), title="Restore the training", action="Continue")
+
+    def _continue_training(self, restored) -> None:
+        from app.scenes.train import TrainScene
+
+        try:
+            scene = TrainScene.resume(self.game, restored)
+        except (AgentError, MazeError) as exc:
+            self.game.show_message(f"The autosaved training cannot be restored: {exc}", title="Damaged autosave")
+            return
+        self.game.push(scene)
+        self.game.notify(f"training restored: {restored.describe()}")
 
     # ------------------------------------------------------------------ actions
     def new_random(self) -> None:
@@ -122,7 +179,7 @@ class MenuScene(Scene):
         try:
             scene = ReplayScene(self.game, path)
         except (AgentError, MazeError) as exc:
-            self.game.notify(str(exc), seconds=10, error=True)
+            self.game.show_message(str(exc), title="Cannot open the run")
             return
         self.game.push(scene)
 

@@ -28,7 +28,7 @@ from app.widgets import (
     ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, draw_panel, project_root,
 )
 from sim.constants import Action
-from sim.maze import Maze
+from sim.maze import Maze, MazeError
 
 #: Speed settings in env steps per second; ``None`` is "as fast as the frame budget allows".
 SPEEDS = (1, 2, 5, 10, 30, 60, 120, 300, 1000, None)
@@ -58,13 +58,18 @@ class TrainScene(Scene):
     title = "train view"
 
     def __init__(self, game, maze: Maze, algo: str = "ddqna", seed: int = 0, episodes: int | None = None,
-                 runs_dir: str | Path | None = None):
+                 runs_dir: str | Path | None = None, *, config: AgentConfig | None = None, trainer: Trainer | None = None,
+                 family: list[Maze] | None = None, family_spec: str | None = None):
+        """``config`` and ``trainer`` continue a training (a restored autosave); ``family`` (parsed
+        from ``family_spec``) trains on a new maze of it every episode, ``maze`` being the first."""
         super().__init__(game)
         import torch
 
         torch.set_num_threads(1)  # tiny networks: one thread is fastest and leaves the frame loop a core
         maze.validate(source=maze.name)
-        self.maze = maze
+        self.base_maze = maze
+        self.family = family
+        self.family_spec = family_spec if family else None
         self.seed = int(seed)
         self.episodes = episodes
         self.runs_dir = Path(runs_dir) if runs_dir else Path(getattr(game, "runs_dir", runs_root()))
@@ -83,21 +88,41 @@ class TrainScene(Scene):
         self.saved_dir: Path | None = None
         self._update_end: float | None = None
         self._other_s = 0.0
-        self.restart(algo)
+        self._autosaved_key: tuple[int, int] | None = None
+        self.restart(config.algo if config else algo, config=config, trainer=trainer)
+
+    @classmethod
+    def resume(cls, game, restored) -> "TrainScene":
+        """The train scene of a restored autosave (``app.autosave.RestoredTraining``), paused."""
+        scene = cls(game, restored.maze, seed=restored.seed, config=restored.config, trainer=restored.trainer,
+                    family=restored.family, family_spec=restored.family_spec)
+        scene.train_seconds = restored.train_seconds
+        return scene
 
     # ------------------------------------------------------------------ training
-    def restart(self, algo: str) -> None:
-        """A fresh trainer for ``algo`` (the settings of ``AgentConfig.for_algo``)."""
-        overrides = {"episodes": self.episodes} if self.episodes else {}
-        self.config = AgentConfig.for_algo(algo, **overrides)
-        self.algo = algo
-        self.trainer = Trainer.single(self.maze, self.config, self.seed)
+    def restart(self, algo: str, config: AgentConfig | None = None, trainer: Trainer | None = None) -> None:
+        """A fresh trainer for ``algo`` (the settings of ``AgentConfig.for_algo``), or ``trainer`` to continue."""
+        if config is None:
+            overrides: dict = {"episodes": self.episodes} if self.episodes else {}
+            if self.family:
+                overrides["obs"] = "local"  # a family needs the maze-independent observation
+            config = AgentConfig.for_algo(algo, **overrides)
+        self.config = config
+        self.algo = config.algo
+        if trainer is None:
+            if self.family:
+                trainer = Trainer([self.family[0]], [config], [self.seed], families=[self.family])
+            else:
+                trainer = Trainer.single(self.base_maze, config, self.seed)
+        self.trainer = trainer
         self.last = None
         self.last_record = None
         self.rewards: list[float] = []
         self.steps: list[int] = []
         self.goal_rate: list[float] = []
         self._recent_goals: deque[bool] = deque(maxlen=100)
+        for record in self.run.history:  # a continued training shows its past episodes
+            self._record(record)
         self.train_seconds = 0.0
         self._rate_window: deque[tuple[float, int]] = deque()
         self.steps_per_second = 0.0
@@ -112,6 +137,11 @@ class TrainScene(Scene):
     def run(self):
         """The trainer's only run."""
         return self.trainer.runs[0]
+
+    @property
+    def maze(self) -> Maze:
+        """The maze on screen: the env's, which a family run changes every episode."""
+        return self.run.env.maze
 
     @property
     def speed(self) -> int | None:
@@ -131,16 +161,19 @@ class TrainScene(Scene):
         result = results[0]
         self.last = result
         if result.episode_done:
-            record = result.record
-            self.last_record = record
-            self.rewards.append(float(record["reward"]))
-            self.steps.append(int(record["steps"]))
-            self._recent_goals.append(record["reason"] == "goal")
-            self.goal_rate.append(100.0 * sum(self._recent_goals) / len(self._recent_goals))
+            self._record(result.record)
             if self.to_episode_end:
                 self.to_episode_end = False
                 self.playing = False
         return True
+
+    def _record(self, record: dict) -> None:
+        """Add a finished episode's metrics row to the plots."""
+        self.last_record = record
+        self.rewards.append(float(record["reward"]))
+        self.steps.append(int(record["steps"]))
+        self._recent_goals.append(record["reason"] == "goal")
+        self.goal_rate.append(100.0 * sum(self._recent_goals) / len(self._recent_goals))
 
     def update(self, dt: float) -> None:
         """Step the trainer for this frame: accumulator at a set speed, time budget at full speed."""
@@ -186,6 +219,8 @@ class TrainScene(Scene):
             scratch = getattr(self, "_scratch_env", None)
             if scratch is None:
                 scratch = self._scratch_env = MazeEnv(maze, reward=self.config.reward, obs="local", max_steps=self.config.max_steps)
+            elif scratch.maze is not maze:
+                scratch.set_maze(maze)
             scratch.obstacle_cells = list(env.obstacle_cells)
             rows = []
             for r, c in free:
@@ -198,6 +233,7 @@ class TrainScene(Scene):
         values[free[:, 0], free[:, 1]] = q.max(1)
         greedy[free[:, 0], free[:, 1]] = q.argmax(1)
         self.q_grid = (values, greedy)
+        self._q_maze = maze
         self._heat = None
 
     def toggle(self, what: str) -> None:
@@ -246,29 +282,55 @@ class TrainScene(Scene):
         self.rebuild()
         self.game.notify(f"training restarted with {algo}")
 
+    def _train_stats(self) -> dict:
+        state, wall = self.run, self.train_seconds
+        return {"env_steps": state.env_steps, "updates": state.updates, "wall_seconds": wall,
+                "steps_per_second": state.env_steps / wall if wall > 0 else 0.0}
+
     def save_run(self) -> Path | None:
         """Ctrl+S: write the run folder like the ``train`` command (``agents.runs.write_run``)."""
         from agents.runs import run_name, write_run
 
         state = self.run
-        wall = self.train_seconds
-        stats = {"env_steps": state.env_steps, "updates": state.updates, "wall_seconds": wall,
-                 "steps_per_second": state.env_steps / wall if wall > 0 else 0.0}
-        out = self.runs_dir / run_name(self.maze.name, self.algo, self.seed)
+        label = "family" if self.family else self.base_maze.name
+        out = self.runs_dir / run_name(label, self.algo, self.seed)
         n = 1
         while out.exists():
             n += 1
-            out = self.runs_dir / f"{run_name(self.maze.name, self.algo, self.seed)}-{n}"
+            out = self.runs_dir / f"{run_name(label, self.algo, self.seed)}-{n}"
         config = self.config.replace(guidance_p=state.guidance_p) if state.guidance_p != self.config.guidance_p else self.config
         try:
-            write_run(out, maze=self.maze, config=config, seed=self.seed, weights=self.trainer.weights(0),
-                      history=list(state.history), train_stats=stats)
+            write_run(out, maze=self.base_maze, config=config, seed=self.seed, weights=self.trainer.weights(0),
+                      history=list(state.history), train_stats=self._train_stats(), family=self.family_spec)
         except (OSError, AgentError) as exc:
             self.game.notify(f"cannot save the run: {exc}", seconds=8, error=True)
             return None
         self.saved_dir = out
         self.game.notify(f"run saved to {out} ({len(state.history)} episodes)")
         return out
+
+    def autosave(self, saver) -> Path | None:
+        """Write the training to ``saver``'s folder (a run folder and a checkpoint) if it moved on.
+
+        ``run.yaml`` gets the config the trainer was built with; the checkpoint carries the
+        live A* probability, so a restore rebuilds the same trainer and continues exactly.
+        """
+        from agents.checkpoint import save_checkpoint
+        from agents.runs import write_run
+
+        state = self.run
+        key = (id(self.trainer), state.env_steps)
+        if state.env_steps == 0 or key == self._autosaved_key:
+            return None
+
+        def write(folder: Path) -> None:
+            write_run(folder, maze=self.base_maze, config=self.config, seed=self.seed, weights=self.trainer.weights(0),
+                      history=list(state.history), train_stats=self._train_stats(), plot=False, family=self.family_spec)
+            save_checkpoint(self.trainer, folder / "checkpoint")
+
+        path = saver.save_training(write)
+        self._autosaved_key = key
+        return path
 
     def open_replay(self) -> None:
         """Open the last saved run (saving first when needed) in the replay scene."""
@@ -277,7 +339,12 @@ class TrainScene(Scene):
             return
         from app.scenes.replay import ReplayScene
 
-        self.game.push(ReplayScene(self.game, out))
+        try:
+            scene = ReplayScene(self.game, out)
+        except (AgentError, MazeError) as exc:
+            self.game.show_message(str(exc), title="Cannot open the run")
+            return
+        self.game.push(scene)
 
     # ------------------------------------------------------------------ widgets
     def build(self) -> None:
@@ -372,8 +439,8 @@ class TrainScene(Scene):
         g, r, env = self.game, self.game.renderer, self.run.env
         self.play_button.set_text("Pause" if (self.playing or self.to_episode_end) else "Play")
         vp = self.viewport
-        if self.show_q and self.q_grid is not None:
-            key = (vp.cell, id(self.q_grid))
+        if self.show_q and self.q_grid is not None and getattr(self, "_q_maze", None) is self.maze:
+            key = (vp.cell, id(self.q_grid), id(self.maze))
             if self._heat is None or self._heat_key != key:
                 # static layer + heatmap flattened into one opaque surface: one cheap blit a frame
                 values, greedy = self.q_grid

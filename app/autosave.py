@@ -1,0 +1,162 @@
+"""Autosave (issue 7): the maze being edited and the training in progress, every minute and on exit.
+
+``saves/autosave/maze.yaml`` is the editor's maze (``Maze.save``); ``saves/autosave/train/`` is
+a run folder (``agents.runs.write_run``) with ``checkpoint/`` (``agents.checkpoint``), so a
+restored training continues exactly where it stopped. Each file is written atomically, and
+the training folder as a whole is swapped in by renames (written to ``train.partial/``, the
+old one moved to ``train.old/``, then removed), so a crash mid-save never pairs one save's
+``run.yaml`` with another's checkpoint. ``Autosaver`` only keeps the time and the folder;
+each scene with an ``autosave(saver)`` method decides what it writes.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from agents.errors import AgentError
+from sim.maze import Maze, MazeError
+
+#: Seconds between autosaves (tests shrink it, or drive ``Autosaver.clock``).
+AUTOSAVE_INTERVAL_S = 60.0
+MAZE_FILE = "maze.yaml"
+TRAIN_DIR = "train"
+
+
+class AutosaveError(Exception):
+    """An autosave that cannot be restored (damaged, or from another version); one clear line."""
+
+
+@dataclass
+class RestoredTraining:
+    """A training autosave read back: a trainer rebuilt and loaded from its checkpoint."""
+
+    folder: Path
+    maze: Maze
+    config: object
+    seed: int
+    family_spec: str | None
+    family: list[Maze] | None
+    trainer: object
+    train_seconds: float
+
+    def describe(self) -> str:
+        """One line for the restore dialog."""
+        state = self.trainer.runs[0]
+        where = f"the maze family {self.family_spec}" if self.family_spec else self.maze.name
+        return (f"{self.config.algo} on {where}: episode {state.episode} of {self.config.episodes}, "
+                f"ε {state.epsilon:.3f}, {state.env_steps} steps")
+
+
+class Autosaver:
+    """When to autosave and where; ``clock`` is seconds (``time.monotonic`` unless a test fakes it)."""
+
+    def __init__(self, folder: str | Path, interval: float = AUTOSAVE_INTERVAL_S, clock: Callable[[], float] = time.monotonic):
+        self.folder = Path(folder)
+        self.interval = float(interval)
+        self.clock = clock
+        self.last = clock()
+        self.offered = False
+        """True once the app has offered to restore this folder (once per start)."""
+        self.saves = 0
+
+    @property
+    def maze_path(self) -> Path:
+        """``maze.yaml``: the editor's maze."""
+        return self.folder / MAZE_FILE
+
+    @property
+    def train_dir(self) -> Path:
+        """``train/``: the training run folder with its checkpoint."""
+        return self.folder / TRAIN_DIR
+
+    def due(self) -> bool:
+        """True when ``interval`` seconds have passed since the last autosave."""
+        return self.clock() - self.last >= self.interval
+
+    def mark(self) -> None:
+        """Start the next interval now."""
+        self.last = self.clock()
+        self.saves += 1
+
+    # ------------------------------------------------------------------ writing
+    def save_maze(self, maze: Maze) -> Path:
+        """Write the editor's maze (atomically, by ``Maze.save``)."""
+        maze.save(self.maze_path)
+        return self.maze_path
+
+    def save_training(self, write: Callable[[Path], None]) -> Path:
+        """``write(folder)`` fills a fresh folder, which then replaces ``train/`` by renames."""
+        partial = self.folder / f"{TRAIN_DIR}.partial"
+        old = self.folder / f"{TRAIN_DIR}.old"
+        if partial.exists():
+            shutil.rmtree(partial)  # a save that died half-way; ours, never the user's files
+        partial.mkdir(parents=True)
+        write(partial)
+        if self.train_dir.exists():
+            if old.exists():
+                shutil.rmtree(old)
+            self.train_dir.rename(old)
+        partial.rename(self.train_dir)
+        if old.exists():
+            shutil.rmtree(old)
+        return self.train_dir
+
+    # ------------------------------------------------------------------ reading
+    def training_folder(self) -> Path | None:
+        """The training autosave to offer (``train.old/`` when a save died between its renames)."""
+        for folder in (self.train_dir, self.folder / f"{TRAIN_DIR}.old"):
+            if folder.is_dir():
+                return folder
+        return None
+
+    def has_maze(self) -> bool:
+        """True when a maze autosave exists."""
+        return self.maze_path.exists()
+
+    def load_maze(self) -> Maze:
+        """The autosaved maze; ``AutosaveError`` when it cannot be read."""
+        try:
+            return Maze.load(self.maze_path)
+        except MazeError as exc:
+            raise AutosaveError(str(exc)) from None
+
+    def load_training(self) -> RestoredTraining:
+        """Rebuild the autosaved trainer and load its checkpoint; ``AutosaveError`` when it cannot."""
+        folder = self.training_folder()
+        if folder is None:
+            raise AutosaveError(f"{self.train_dir}: no training autosave")
+        from agents.checkpoint import load_checkpoint
+        from agents.runs import read_run_family, read_run_yaml
+        from agents.trainer import Trainer
+        from sim.families import parse_family
+
+        try:
+            config, maze, seed = read_run_yaml(folder)
+            spec = read_run_family(folder)
+            family = parse_family(spec) if spec else None
+            if family:
+                trainer = Trainer([family[0]], [config], [seed], families=[family])
+            else:
+                trainer = Trainer.single(maze, config, seed)
+            shapes = [tuple(p.shape) for p in trainer.learner.params]
+            load_checkpoint(trainer, folder / "checkpoint")
+            if [tuple(p.shape) for p in trainer.learner.params] != shapes:
+                # load_checkpoint takes the saved tensors as they are; a network of another size
+                # would train on, silently unlike its run.yaml.
+                raise AutosaveError(f"{folder}: damaged; the checkpoint's network does not fit its run.yaml (hidden, observation)")
+        except AutosaveError:
+            raise
+        except (AgentError, MazeError) as exc:
+            raise AutosaveError(str(exc)) from None
+        except Exception as exc:  # torch and numpy raise many types for a checkpoint that does not fit the run
+            raise AutosaveError(f"{folder}: damaged; the checkpoint does not fit its run.yaml ({type(exc).__name__}: {exc})"[:400]) from None
+        seconds = 0.0
+        try:
+            seconds = float(json.loads((folder / "train.json").read_text(encoding="utf-8")).get("wall_seconds", 0.0))
+        except (OSError, ValueError, TypeError, AttributeError):
+            pass  # only the shown training time; not worth refusing the restore for
+        return RestoredTraining(folder, maze, config, seed, spec, family, trainer, seconds)
