@@ -207,7 +207,7 @@ class Game:
         self.notify(text, seconds=10, error=error)
 
         def make() -> UIWindow:
-            window = UIMessageWindow(self._modal_rect(240), html.escape(text), self.manager, window_title=title, always_on_top=True)
+            window = UIMessageWindow(self._modal_rect(240), html.escape(text, quote=False), self.manager, window_title=title, always_on_top=True)
             window.set_blocking(True)
             return window
 
@@ -217,7 +217,7 @@ class Game:
                 title: str = "Confirm", action: str = "OK") -> None:
         """A yes / no window (modal): ``on_yes()`` for the action button, ``on_no()`` for Cancel, the close box or Esc."""
         def make() -> UIWindow:
-            return UIConfirmationDialog(self._modal_rect(240), html.escape(text), self.manager, window_title=title,
+            return UIConfirmationDialog(self._modal_rect(240), html.escape(text, quote=False), self.manager, window_title=title,
                                         action_short_name=action, blocking=True, always_on_top=True)
 
         self._queue_modal(make, on_yes, on_no)

@@ -14,6 +14,7 @@ import pygame
 import pygame_gui
 from pygame_gui.elements import UIHorizontalSlider, UISelectionList, UITextEntryLine
 
+from agents.errors import AgentError
 from agents.evaluate import evaluate, read_test_episodes
 from agents.runs import load_run
 from app.render import OBSTACLE, SHORTEST, TRAIL, Viewport
@@ -79,7 +80,11 @@ class ReplayScene(Scene):
             self.game.notify(f"episodes must be between 1 and {MAX_TEST_EPISODES}", error=True)
             return
         self.n_episodes, self.test_seed = str(n), str(seed)
-        policy = self.run.policy(self.maze)
+        try:
+            policy = self.run.policy(self.maze)
+        except AgentError as exc:  # the network does not fit this maze (size, observation)
+            self.game.show_message(str(exc), title="Cannot test this run")
+            return
         cfg = self.run.config
 
         def work():
@@ -104,7 +109,7 @@ class ReplayScene(Scene):
             return
         self._thread = None
         if self._error:
-            self.game.notify(f"testing failed: {self._error}", seconds=10, error=True)
+            self.game.show_message(f"testing failed: {self._error}", title="Testing failed")
             return
         self.episodes = self._result.episodes
         self.summary = self._result.summary

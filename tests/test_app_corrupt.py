@@ -1,0 +1,87 @@
+"""Corrupt runs in the app (issue 7 item 4): a dialog with the problem, never a crash.
+
+Each run folder is opened the way a user does it, with the menu's "Open run…" file dialog;
+the app must stay on the menu and show a message window naming the problem.
+"""
+from __future__ import annotations
+
+import shutil
+
+import pytest
+
+from test_app_scenes import PAPER, button_with_text, click, game, open_scene, pick_in_dialog, press, pygame  # noqa: F401
+
+from sim.maze import Maze  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def good_run(tmp_path_factory):
+    """A valid (untrained) ddqna run folder on env-01."""
+    import torch
+
+    from agents.config import AgentConfig
+    from agents.runs import write_run
+    from agents.trainer import Trainer
+
+    torch.set_num_threads(1)
+    maze = Maze.load(PAPER / "env-01.yaml")
+    config = AgentConfig.for_algo("ddqna", episodes=5)
+    trainer = Trainer.single(maze, config, 0)
+    out = tmp_path_factory.mktemp("runs") / "good"
+    write_run(out, maze=maze, config=config, seed=0, weights=trainer.weights(0), history=[],
+              train_stats={"env_steps": 0, "updates": 0, "wall_seconds": 0.0, "steps_per_second": 0.0}, plot=False)
+    return out
+
+
+def damaged_copy(good_run, tmp_path, damage: str):
+    run = tmp_path / f"run-{damage}"
+    shutil.copytree(good_run, run)
+    if damage == "truncated model.pt":
+        (run / "model.pt").write_bytes((good_run / "model.pt").read_bytes()[:300])
+    elif damage == "wrong format version":
+        (run / "run.yaml").write_text((good_run / "run.yaml").read_text().replace("ddqna-run/1", "ddqna-run/9"))
+    elif damage == "missing model.pt":
+        (run / "model.pt").unlink()
+    elif damage == "missing run.yaml":
+        (run / "run.yaml").unlink()
+    elif damage == "network for other observations":
+        (run / "run.yaml").write_text((good_run / "run.yaml").read_text().replace("obs: position", "obs: local"))
+    return run
+
+
+@pytest.mark.parametrize("damage, expected", [
+    ("truncated model.pt", "model.pt: damaged or truncated"),
+    ("wrong format version", "format is 'ddqna-run/9'"),
+    ("missing model.pt", "model.pt: missing"),
+    ("missing run.yaml", "run.yaml: missing"),
+    ("network for other observations", "inputs"),
+])
+def test_corrupt_run_opens_a_dialog_not_a_crash(game, good_run, tmp_path, damage, expected):
+    from app.scenes.menu import MenuScene
+    from pygame_gui.windows import UIMessageWindow
+
+    run = damaged_copy(good_run, tmp_path, damage)
+    menu = open_scene(game, MenuScene(game))
+    click(game, button_with_text(menu, "Open run…"))
+    pick_in_dialog(game, run)
+    game.run_frames(2)
+    assert game.scene is menu and game.running
+    assert isinstance(game.modal, UIMessageWindow)
+    assert expected in game.modal.text_block.html_text and expected in game.message
+    # the window is modal: a key for the menu does nothing until it is dismissed
+    press(game, pygame.K_b, frames=2)
+    assert game.scene is menu
+    click(game, game.modal.dismiss_button, frames=3)
+    assert game.modal is None
+    press(game, pygame.K_b, frames=3)
+    assert game.scene.name == "editor"
+
+
+def test_the_good_run_opens(game, good_run):
+    from app.scenes.menu import MenuScene
+    from app.scenes.replay import ReplayScene
+
+    menu = open_scene(game, MenuScene(game))
+    menu.open_run_path(good_run)
+    game.run_frames(2)
+    assert isinstance(game.scene, ReplayScene) and game.modal is None
