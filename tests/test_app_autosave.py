@@ -221,7 +221,7 @@ def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
     checkpoint = train / "checkpoint" / "checkpoint.pt"
     expect = {
         "maze-garbage": "not valid YAML", "maze-invalid": "no goal", "checkpoint-truncated": "checkpoint.pt: damaged",
-        "checkpoint-missing": "no checkpoint", "run-format": "format", "checkpoint-other-run": "does not fit",
+        "checkpoint-missing": "no checkpoint", "run-format": "format", "checkpoint-other-run": "hidden",
         "run-yaml-garbage": "run.yaml",
     }[damage]
     if damage == "maze-garbage":

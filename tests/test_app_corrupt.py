@@ -85,3 +85,28 @@ def test_the_good_run_opens(game, good_run):
     menu.open_run_path(good_run)
     game.run_frames(2)
     assert isinstance(game.scene, ReplayScene) and game.modal is None
+
+
+def test_run_for_another_maze_size_gives_a_dialog(game, good_run):
+    """A position-observation run cannot drive a maze of another size: the editor's "Test run…"
+    and the replay's "Editor maze" say so in a dialog and stay where they are."""
+    from app.scenes.editor import EditorScene
+    from app.scenes.replay import ReplayScene
+    from pygame_gui.windows import UIMessageWindow
+    from sim.generate import generate_maze
+
+    trained = Maze.load(PAPER / "env-01.yaml")
+    other = generate_maze(trained.rows - 1, trained.cols + 2, n_dynamic=1, seed=4, name="other-size")
+    editor = open_scene(game, EditorScene(game, other))
+    click(game, button_with_text(editor, "Test run…"))
+    pick_in_dialog(game, good_run)
+    game.run_frames(2)
+    size = f"{trained.rows}x{trained.cols}"
+    assert game.scene is editor and isinstance(game.modal, UIMessageWindow)
+    assert size in game.modal.text_block.html_text and f"{other.rows}x{other.cols}" in game.modal.text_block.html_text
+    press(game, pygame.K_ESCAPE, frames=2)
+    assert game.modal is None
+    replay = open_scene(game, ReplayScene(game, good_run))
+    press(game, pygame.K_m, frames=2)
+    assert isinstance(game.modal, UIMessageWindow) and size in game.modal.text_block.html_text
+    assert replay.on_own_maze and game.scene is replay

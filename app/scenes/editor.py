@@ -98,6 +98,8 @@ class EditorScene(Scene):
                                     ("Open…", self.open_dialog, "Ctrl+O"), ("Save…", self.save_dialog, "Ctrl+S")):
             self.button(flow.next(self.button_width(label)), label, command, tooltip=tip)
         self.train_button = self.button(flow.next(self.button_width("Train")), "Train", self.train, tooltip="T", primary=True)
+        self.button(flow.next(self.button_width("Test run…")), "Test run…", self.test_run_dialog,
+                    tooltip="test a saved run (a local-observation agent) on this maze")
         top = flow.bottom + pad
         panel_w = min(g.px(330), int(w * 0.42))
         self.panel_rect = pygame.Rect(w - panel_w - pad, top, panel_w, h - top - pad)
@@ -278,6 +280,34 @@ class EditorScene(Scene):
         path = saver.save_maze(maze)
         self._autosaved = maze
         return path
+
+    def test_run_dialog(self) -> None:
+        """Pick a run folder to test on this maze."""
+        if self.status_problem:
+            self.game.notify(f"cannot test on an invalid maze: {self.status_problem}", seconds=8, error=True)
+            return
+        runs = self.game.runs_dir
+        self.game.open_file_dialog("Test a run on this maze: pick its folder", self.test_run_path,
+                                   initial=runs if runs.is_dir() else None, directories=True)
+
+    def test_run_path(self, path: Path) -> None:
+        """Open the run folder ``path`` in the replay scene, testing on this maze; problems get a dialog."""
+        from agents.errors import AgentError
+        from app.scenes.replay import ReplayScene
+
+        path = Path(path)
+        if path.is_file():
+            path = path.parent
+        problem = self.model.problem()
+        if problem:
+            self.game.notify(f"cannot test on an invalid maze: {problem}", seconds=8, error=True)
+            return
+        try:
+            scene = ReplayScene(self.game, path, maze=self.model.to_maze())
+        except (AgentError, MazeError) as exc:
+            self.game.show_message(str(exc), title="Cannot test this run here")
+            return
+        self.game.push(scene)
 
     # ------------------------------------------------------------------ mouse
     def apply_tool(self, cell: Cell, button: int) -> bool:

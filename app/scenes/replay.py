@@ -4,6 +4,10 @@ Test episodes run through ``agents.evaluate.evaluate`` (argmax Q, epsilon 0, no 
 worker thread so the window stays live; the results table lists every episode, and the
 chosen one plays back with play / pause / step and a scrub bar: the agent's path in purple
 against the static shortest path in red, as the paper's Figures 5-6.
+
+The tests run on the run's own maze, or on the maze in the editor (the editor's "Test run…",
+or the "Editor maze" button when an editor is open below): a ``local``-observation agent can
+be tried on a maze it never saw; a network that cannot drive that maze is refused in a dialog.
 """
 from __future__ import annotations
 
@@ -12,15 +16,17 @@ from pathlib import Path
 
 import pygame
 import pygame_gui
+import yaml
 from pygame_gui.elements import UIHorizontalSlider, UISelectionList, UITextEntryLine
 
 from agents.errors import AgentError
 from agents.evaluate import evaluate, read_test_episodes
-from agents.runs import load_run
+from agents.runs import load_run, read_run_family
 from app.render import OBSTACLE, SHORTEST, TRAIL, Viewport
 from app.scenes.base import Scene
 from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, draw_panel
 from sim.astar import astar
+from sim.maze import Maze
 
 MAX_TEST_EPISODES = 1000
 PLAY_SPEEDS = (2, 5, 10, 20, 40)
@@ -32,11 +38,19 @@ class ReplayScene(Scene):
     name = "replay"
     title = "replay view"
 
-    def __init__(self, game, run_dir: str | Path):
+    def __init__(self, game, run_dir: str | Path, maze: Maze | None = None):
+        """``maze``: test on this maze instead of the run's (``AgentError`` when the network cannot drive it)."""
         super().__init__(game)
         self.run_dir = Path(run_dir)
         self.run = load_run(self.run_dir)  # AgentError with a clear line for a bad folder
+        try:
+            self.family_spec = read_run_family(self.run_dir)  # a multi-maze run (issue 8)
+        except (AgentError, OSError, ValueError, yaml.YAMLError):
+            self.family_spec = None
         self.maze = self.run.maze
+        if maze is not None and maze != self.run.maze:
+            self.run.policy(maze)  # AgentError: trained on another size with position observations, ...
+            self.maze = maze
         self.shortest = astar(self.maze.walls, self.maze.start, self.maze.goal) or []
         self.summary: dict | None = None
         self.episodes: list[dict] = []
@@ -51,7 +65,7 @@ class ReplayScene(Scene):
         self._result = None
         self._error: str | None = None
         try:
-            recorded = read_test_episodes(self.run_dir)
+            recorded = read_test_episodes(self.run_dir) if self.maze is self.run.maze else []
             if recorded and all(e.get("path") for e in recorded):
                 self.episodes = recorded
                 self.summary = {"source": "test_episodes.json"}
@@ -59,6 +73,53 @@ class ReplayScene(Scene):
             pass
         if self.episodes:
             self._summarise()
+
+    # ------------------------------------------------------------------ which maze
+    def editor_maze(self) -> Maze | None:
+        """The valid maze of the editor open below this scene, if any."""
+        from app.scenes.editor import EditorScene
+
+        for scene in reversed(self.game.scenes):
+            if isinstance(scene, EditorScene):
+                return None if scene.model.problem() else scene.model.to_maze()
+        return None
+
+    @property
+    def on_own_maze(self) -> bool:
+        """True while the tests run on the run's own maze."""
+        return self.maze is self.run.maze
+
+    def set_maze(self, maze: Maze | None) -> bool:
+        """Test on ``maze`` (``None``: the run's own); a network that cannot drive it is shown in a dialog."""
+        if self.testing:
+            self.game.notify("wait for the test episodes to finish", error=True)
+            return False
+        if maze is None or maze == self.run.maze:
+            maze = self.run.maze
+        else:
+            try:
+                self.run.policy(maze)
+            except AgentError as exc:
+                self.game.show_message(str(exc), title="Cannot test this run on that maze")
+                return False
+        self.maze = maze
+        self.shortest = astar(maze.walls, maze.start, maze.goal) or []
+        self.episodes, self.summary = [], None
+        self.selected, self.t, self.playing = 0, 0, False
+        self.rebuild()
+        self.game.notify(f"testing on {maze.name}" + ("" if self.on_own_maze else f" (the run was trained on {self.run.maze.name})"))
+        return True
+
+    def toggle_maze(self) -> None:
+        """The maze button: the editor's maze, or back to the run's own."""
+        if not self.on_own_maze:
+            self.set_maze(None)
+            return
+        maze = self.editor_maze()
+        if maze is None:
+            self.game.notify("no valid maze in the editor: open or build one there, then use its Test run…", error=True)
+            return
+        self.set_maze(maze)
 
     # ------------------------------------------------------------------ testing
     @property
@@ -189,6 +250,11 @@ class ReplayScene(Scene):
         self.button(flow.next(self.button_width("< Step")), "< Step", lambda: self._step(-1), tooltip="Left")
         self.button(flow.next(self.button_width("Step >")), "Step >", lambda: self._step(1), tooltip="Right")
         self.button(flow.next(self.button_width("Speed")), "Speed", self.cycle_speed, tooltip="+ / −")
+        label = "Run's maze" if not self.on_own_maze else "Editor maze"
+        self.maze_button = self.button(flow.next(self.button_width("Editor maze")), label, self.toggle_maze,
+                                       tooltip="test on the run's own maze" if not self.on_own_maze else "test on the maze in the editor (M)")
+        if self.on_own_maze and self.editor_maze() is None:
+            self.maze_button.disable()
         top = flow.bottom + pad
         panel_w = min(g.px(400), int(w * 0.42))
         self.panel_rect = pygame.Rect(w - panel_w - pad, top, panel_w, h - top - pad)
@@ -248,6 +314,8 @@ class ReplayScene(Scene):
                 self.play_speed = max(self.play_speed - 1, 0)
             elif key == pygame.K_r:
                 self.run_tests()
+            elif key == pygame.K_m:
+                self.toggle_maze()
 
     def update(self, dt: float) -> None:
         """Collect finished tests; advance the playback with a fixed-step accumulator."""
@@ -296,7 +364,12 @@ class ReplayScene(Scene):
         line = int(body * 1.45)
         g.text.draw(surface, f"{self.run.algo} on {self.maze.name}", (x, y), head, ACCENT, bold=True)
         y += int(head * 1.45)
-        g.text.draw(surface, self.run_dir.name[:48], (x, y), g.px(SIZE_SMALL), TEXT_DIM)
+        trained = f"the family {self.family_spec}" if self.family_spec else self.run.maze.name
+        sub = self.run_dir.name if self.on_own_maze else f"on the editor's maze; trained on {trained}"
+        font, room = g.text.font(g.px(SIZE_SMALL)), rect.width - g.px(24)
+        while len(sub) > 4 and font.size(sub)[0] > room:
+            sub = sub[:-2] + "…" if sub.endswith("…") else sub[:-1] + "…"
+        g.text.draw(surface, sub, (x, y), g.px(SIZE_SMALL), TEXT_DIM if self.on_own_maze else ACCENT)
         y += line
         if self.testing:
             g.text.draw(surface, "running test episodes…", (x, y), body, ACCENT)
@@ -330,4 +403,5 @@ class ReplayScene(Scene):
             ("Home / End", "first / last step"),
             ("Up / Down", "previous / next episode"),
             ("+ / −", "faster / slower playback"),
+            ("M", "test on the editor's maze / the run's own"),
         ]

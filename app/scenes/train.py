@@ -6,6 +6,10 @@ owes (1 step/s up); at the fastest speed the scene steps until ~60 % of a 60 Hz 
 used. Overlays: the agent's trail, the A* path from the agent's cell (A), a Q heatmap with
 greedy arrows (Q, recomputed a few times a second, not every frame), the last action in the
 colour of its source, and the last step's reward broken into the terms of paper Eq. 1.
+
+With a maze family (issue 8: a spec like ``random:10x10:count=200:seed=0`` or a folder of maze
+files, ``sim.families.parse_family``) the agent sees ``local`` observations and every episode
+draws a new maze; the view follows the env's current maze.
 """
 from __future__ import annotations
 
@@ -16,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pygame
 import pygame_gui
-from pygame_gui.elements import UIDropDownMenu, UIHorizontalSlider
+from pygame_gui.elements import UIDropDownMenu, UIHorizontalSlider, UITextEntryLine
 
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.errors import AgentError
@@ -44,6 +48,31 @@ TERM_LABELS = (
     ("revisit", "revisit"), ("step", "step (standard)"), ("goal", "goal reached"), ("collision", "collision"),
 )
 SOURCE_LABELS = {"random": "random", "astar": "A*", "network": "network"}
+#: The family spec the entry starts with.
+DEFAULT_FAMILY = "random:10x10:count=200:seed=0"
+#: Most mazes the app generates or loads for a family (they are built before training starts;
+#: the ``train --mazes`` command takes up to ``sim.families.MAX_FAMILY_SIZE``).
+MAX_APP_FAMILY = 5000
+
+
+def load_family(spec: str) -> tuple[list[Maze], str]:
+    """The mazes of ``spec`` and the spec to store (a folder made absolute); ``MazeError`` when bad or too big."""
+    from sim.families import parse_family
+
+    spec = spec.strip()
+    if not spec:
+        raise MazeError(f"give a maze family: a folder of maze files or a spec like {DEFAULT_FAMILY}")
+    if spec.startswith("random:"):
+        counts = [part.partition("=")[2] for part in spec.split(":")[2:] if part.startswith("count=")]
+        if counts and counts[-1].isdigit() and int(counts[-1]) > MAX_APP_FAMILY:
+            raise MazeError(f"{spec}: the app trains on at most {MAX_APP_FAMILY} mazes; use the train command with --mazes for more")
+    else:
+        folder = Path(spec).expanduser()
+        if folder.is_dir():
+            if sum(1 for _ in zip(range(MAX_APP_FAMILY + 1), folder.glob("*.yaml"))) > MAX_APP_FAMILY:
+                raise MazeError(f"{spec}: the app trains on at most {MAX_APP_FAMILY} mazes; use the train command with --mazes for more")
+            spec = str(folder.resolve())
+    return parse_family(spec), spec
 
 
 def runs_root() -> Path:
@@ -86,6 +115,7 @@ class TrainScene(Scene):
             "steps": PlotPanel("steps per episode", (255, 170, 60), smooth=20),
         }
         self.saved_dir: Path | None = None
+        self.family_text = family_spec or DEFAULT_FAMILY
         self._update_end: float | None = None
         self._other_s = 0.0
         self._autosaved_key: tuple[int, int] | None = None
@@ -142,6 +172,40 @@ class TrainScene(Scene):
     def maze(self) -> Maze:
         """The maze on screen: the env's, which a family run changes every episode."""
         return self.run.env.maze
+
+    @property
+    def first_maze(self) -> Maze:
+        """The run's maze in ``run.yaml``: the one maze, or the family's first."""
+        return self.family[0] if self.family else self.base_maze
+
+    def use_family(self, spec: str | None) -> bool:
+        """Restart training on the maze family ``spec`` (``None``: on the one maze again); a bad spec is shown, not raised."""
+        if spec is not None:
+            try:
+                family, spec = load_family(spec)
+            except MazeError as exc:
+                self.game.show_message(str(exc), title="Cannot use this maze family")
+                return False
+            self.family, self.family_spec, self.family_text = family, spec, spec
+        else:
+            self.family = self.family_spec = None
+        playing = self.playing
+        self.restart(self.algo)
+        self.playing = playing
+        self.rebuild()
+        if self.family:
+            self.game.notify(f"training {self.algo} on {len(self.family)} mazes (local observations), a new one each episode")
+        else:
+            self.game.notify(f"training {self.algo} on {self.base_maze.name} again")
+        return True
+
+    def toggle_family(self) -> None:
+        """The family button: train on the entry's family, or back on the one maze."""
+        if self.family:
+            self.use_family(None)
+        else:
+            text = self.family_entry.get_text() if self.active else self.family_text
+            self.use_family(text)
 
     @property
     def speed(self) -> int | None:
@@ -292,7 +356,7 @@ class TrainScene(Scene):
         from agents.runs import run_name, write_run
 
         state = self.run
-        label = "family" if self.family else self.base_maze.name
+        label = "family" if self.family else self.first_maze.name
         out = self.runs_dir / run_name(label, self.algo, self.seed)
         n = 1
         while out.exists():
@@ -300,7 +364,7 @@ class TrainScene(Scene):
             out = self.runs_dir / f"{run_name(label, self.algo, self.seed)}-{n}"
         config = self.config.replace(guidance_p=state.guidance_p) if state.guidance_p != self.config.guidance_p else self.config
         try:
-            write_run(out, maze=self.base_maze, config=config, seed=self.seed, weights=self.trainer.weights(0),
+            write_run(out, maze=self.first_maze, config=config, seed=self.seed, weights=self.trainer.weights(0),
                       history=list(state.history), train_stats=self._train_stats(), family=self.family_spec)
         except (OSError, AgentError) as exc:
             self.game.notify(f"cannot save the run: {exc}", seconds=8, error=True)
@@ -324,7 +388,7 @@ class TrainScene(Scene):
             return None
 
         def write(folder: Path) -> None:
-            write_run(folder, maze=self.base_maze, config=self.config, seed=self.seed, weights=self.trainer.weights(0),
+            write_run(folder, maze=self.first_maze, config=self.config, seed=self.seed, weights=self.trainer.weights(0),
                       history=list(state.history), train_stats=self._train_stats(), plot=False, family=self.family_spec)
             save_checkpoint(self.trainer, folder / "checkpoint")
 
@@ -374,6 +438,18 @@ class TrainScene(Scene):
         self.p_slider = self.add(UIHorizontalSlider(flow.next(g.px(220)), self.run.guidance_p, (0.0, 1.0), g.manager, click_increment=0.05))
         if self.algo != "ddqna":
             self.p_slider.disable()
+        flow.x += g.px(12)
+        family_label_w = g.text.font(g.px(SIZE_BODY)).size("mazes")[0] + g.px(8)
+        row = flow.next(family_label_w + g.px(300))
+        self.family_label_pos = (row.x, row.centery)
+        self.family_entry = self.add(UITextEntryLine(pygame.Rect(row.x + family_label_w, row.y, row.width - family_label_w, row.height),
+                                                     g.manager, initial_text=self.family_text, placeholder_text=DEFAULT_FAMILY))
+        if self.family:
+            self.family_entry.disable()
+        label = "One maze" if self.family else "Train on family"
+        self.family_button = self.button(flow.next(self.button_width(label)), label, self.toggle_family,
+                                         tooltip="back to the maze from the editor" if self.family else
+                                         "a new maze from the family every episode (local observations)")
         top = flow.bottom + pad
         panel_w = min(g.px(400), int(w * 0.45))
         self.panel_rect = pygame.Rect(w - panel_w - pad, top, panel_w, h - top - pad)
@@ -402,6 +478,10 @@ class TrainScene(Scene):
         """Widgets' events and the train keys."""
         if event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED and event.ui_element is self.algo_menu:
             self.choose_algo(event.text)
+        elif event.type == pygame_gui.UI_TEXT_ENTRY_CHANGED and event.ui_element is self.family_entry:
+            self.family_text = event.text
+        elif event.type == pygame_gui.UI_TEXT_ENTRY_FINISHED and event.ui_element is self.family_entry and not self.family:
+            self.use_family(event.text)
         elif event.type == pygame_gui.UI_HORIZONTAL_SLIDER_MOVED:
             if event.ui_element is self.speed_slider:
                 self.set_speed(int(round(event.value)))
@@ -473,6 +553,7 @@ class TrainScene(Scene):
         g.text.draw(surface, f"speed {speed}", self.speed_label_pos, g.px(SIZE_BODY), TEXT, anchor="midleft")
         p_colour = TEXT if self.algo == "ddqna" else TEXT_DIM
         g.text.draw(surface, f"p {self.run.guidance_p:.2f}", self.p_label_pos, g.px(SIZE_BODY), p_colour, anchor="midleft")
+        g.text.draw(surface, "mazes", self.family_label_pos, g.px(SIZE_BODY), TEXT, anchor="midleft")
 
     def _draw_panel(self, surface: pygame.Surface) -> None:
         g = self.game
@@ -485,6 +566,10 @@ class TrainScene(Scene):
         state = self.run
         g.text.draw(surface, f"{self.algo} on {self.maze.name}", (x, y), head, ACCENT, bold=True)
         y += int(head * 1.45)
+        if self.family:
+            text = f"maze {state.maze_index + 1} of a family of {len(self.family)}, a new one each episode"
+            g.text.draw(surface, text, (x, y), small, TEXT_DIM)
+            y += int(small * 1.45)
         finished = "  (finished)" if self.trainer.finished else ""
         g.text.draw(surface, f"episode {state.episode + (0 if self.trainer.finished else 1)} / {self.config.episodes}{finished}", (x, y), body, TEXT, bold=True)
         g.text.draw(surface, f"step {state.env.steps}", (rect.right - g.px(12), y), body, TEXT, anchor="topright")
@@ -562,4 +647,5 @@ class TrainScene(Scene):
             ("T", "the agent's trail this episode"),
             ("R", "restart training"),
             ("Ctrl+S", "save the run (like the train command)"),
+            ("mazes + Enter", "train on a maze family: a new maze each episode (local observations)"),
         ]
