@@ -440,7 +440,7 @@ class TrainScene(Scene):
             self.p_slider.disable()
         flow.x += g.px(12)
         family_label_w = g.text.font(g.px(SIZE_BODY)).size("mazes")[0] + g.px(8)
-        row = flow.next(family_label_w + g.px(300))
+        row = flow.next(family_label_w + min(g.px(300), max(g.px(160), w // 4)))
         self.family_label_pos = (row.x, row.centery)
         self.family_entry = self.add(UITextEntryLine(pygame.Rect(row.x + family_label_w, row.y, row.width - family_label_w, row.height),
                                                      g.manager, initial_text=self.family_text, placeholder_text=DEFAULT_FAMILY))
