@@ -64,7 +64,7 @@ def trainer_state(trainer: Trainer) -> dict[str, Any]:
         })
     meta = {
         "format": CHECKPOINT_FORMAT, "active": trainer.active, "total_steps": trainer.total_steps,
-        "dropout_rng": trainer.learner.dropout_rng.bit_generator.state, "runs": runs,
+        "dropout_rngs": [rng.bit_generator.state for rng in trainer.learner.dropout_rngs], "runs": runs,
     }
     replay = trainer.replay.state_dict()
     tensors: dict[str, Any] = {
@@ -94,6 +94,17 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
         meta = json.loads(data["meta"])
     except Exception as exc:
         raise AgentError(f"{path}: damaged or not a checkpoint ({str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__})") from None
+    try:  # issue 7: a checkpoint of another run (or with damaged contents) was a traceback
+        _restore(trainer, path, data, meta)
+    except AgentError:
+        raise
+    except Exception as exc:
+        detail = str(exc).splitlines()[0][:120] if str(exc) else ""
+        raise AgentError(f"{path}: does not fit this run or is damaged ({type(exc).__name__}{': ' + detail if detail else ''}); delete the checkpoint folder to train from scratch") from None
+
+
+def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
+    """Load a read checkpoint into ``trainer``; ``load_checkpoint`` turns any failure into ``AgentError``."""
     if meta.get("format") != CHECKPOINT_FORMAT or len(meta.get("runs", [])) != len(trainer.runs):
         raise AgentError(f"{path}: not a checkpoint of this run (format or run count differs)")
     active = [int(i) for i in meta["active"]]
@@ -104,10 +115,15 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
             trainer.replay.keep(active)
         trainer.active = active
     if active:
+        # issue 7: load_state_dict does not compare shapes, so another run's checkpoint failed later, mid-training
+        fresh, saved = trainer.learner.state_dict(), data["learner"]
+        if [tuple(t.shape) for t in saved["params"] + saved["target"]] != [tuple(t.shape) for t in fresh["params"] + fresh["target"]]:
+            raise AgentError(f"{path}: its network shapes differ from this run's settings (hidden, obs); not a checkpoint of this run")
         trainer.learner.load_state_dict(data["learner"])
         replay = {k: (v.numpy() if isinstance(v, torch.Tensor) else v) for k, v in data["replay"].items()}
         trainer.replay.load_state_dict(replay)
-    trainer.learner.dropout_rng.bit_generator.state = meta["dropout_rng"]
+    for rng, state in zip(trainer.learner.dropout_rngs, meta["dropout_rngs"]):
+        rng.bit_generator.state = state
     trainer.total_steps = int(meta["total_steps"])
     for i, (state, saved) in enumerate(zip(trainer.runs, meta["runs"])):
         if saved["seed"] != state.seed:

@@ -39,8 +39,8 @@ class StackedDoubleDQN:
 
     def __init__(self, obs_dim: int, config: AgentConfig, seeds: list[int]):
         self.obs_dim = obs_dim
-        #: dropout masks come from here, seeded by the runs, so training is deterministic
-        self.dropout_rng = np.random.default_rng([int(s) for s in seeds] + [3])
+        #: one dropout generator per run, so a run's training does not depend on its stack-mates
+        self.dropout_rngs = [np.random.default_rng([int(s), 3]) for s in seeds]
         self.config = config
         stacked = stack_params([init_run_params(obs_dim, config.hidden, seed) for seed in seeds])
         self.params = [p.requires_grad_() for p in stacked]
@@ -66,7 +66,7 @@ class StackedDoubleDQN:
         actions = torch.from_numpy(batch.actions).unsqueeze(2)
         rewards = torch.from_numpy(batch.rewards)
         terminated = torch.from_numpy(batch.terminated)
-        masks = dropout_masks(self.dropout_rng, (self.n_runs, obs.shape[1], cfg.hidden), cfg.dropout, 3)
+        masks = dropout_masks(self.dropout_rngs, (obs.shape[1], cfg.hidden), cfg.dropout, 3)
         q_taken = q_forward(self.params, obs, masks).gather(2, actions).squeeze(2)
         with torch.no_grad():
             best_next = q_forward(self.params, next_obs).argmax(2, keepdim=True)  # online picks
@@ -86,6 +86,7 @@ class StackedDoubleDQN:
     def keep(self, runs: list[int]) -> None:
         """Keep only the runs at these stack indices (finished runs stop costing work)."""
         index = torch.tensor(runs, dtype=torch.long)
+        self.dropout_rngs = [self.dropout_rngs[i] for i in runs]
         with torch.no_grad():
             for i, p in enumerate(self.params):
                 state = self.optimizer.state.get(p)

@@ -42,18 +42,20 @@ def stack_params(per_run: list[list[torch.Tensor]]) -> list[torch.Tensor]:
     return [torch.stack([run[i] for run in per_run]) for i in range(len(per_run[0]))]
 
 
-def dropout_masks(rng: np.random.Generator, shape: tuple[int, ...], p: float, count: int) -> list[torch.Tensor]:
-    """``count`` inverted-dropout masks (0 or 1/(1-p)) from random bytes.
+def dropout_masks(rngs: list[np.random.Generator], shape: tuple[int, ...], p: float, count: int) -> list[torch.Tensor]:
+    """``count`` inverted-dropout masks (0 or 1/(1-p)) shaped ``(K, *shape)``, run k's slice
+    drawn from ``rngs[k]``.
 
     Drawing one byte per unit from numpy is several times cheaper than torch's Bernoulli
-    sampler at these sizes, and it keeps the masks on the runs' own seeded generator. The
-    drop probability is rounded to a multiple of 1/256 (0.1 -> 26/256 = 0.1016).
+    sampler at these sizes. Each run draws from its own generator, so a run's masks (and so
+    its whole training) do not depend on which runs share its stack. The drop probability is
+    rounded to a multiple of 1/256 (0.1 -> 26/256 = 0.1016).
     """
     threshold = int(round(p * 256))
     if threshold <= 0:
         return []
-    size = int(np.prod(shape))
-    raw = np.frombuffer(rng.bytes(size * count), dtype=np.uint8).reshape(count, *shape)
+    size = int(np.prod(shape)) * count
+    raw = np.stack([np.frombuffer(rng.bytes(size), dtype=np.uint8).reshape(count, *shape) for rng in rngs], axis=1)
     scale = np.float32(256.0 / (256 - threshold))
     masks = (raw >= threshold).astype(np.float32) * scale
     return list(torch.from_numpy(masks).unbind(0))

@@ -26,12 +26,17 @@ def test_init_depends_on_seed_only():
 
 
 def test_dropout_masks_rate_and_scale():
-    masks = dropout_masks(np.random.default_rng(0), (4, 64, 128), 0.1, 3)
+    masks = dropout_masks([np.random.default_rng(i) for i in range(4)], (64, 128), 0.1, 3)
+    assert masks[0].shape == (4, 64, 128)
     values = torch.cat([m.flatten() for m in masks])
     kept = (values > 0).float().mean().item()
     assert abs(kept - (1 - 26 / 256)) < 0.01
     assert torch.allclose(values[values > 0], torch.tensor(256 / 230))
-    assert dropout_masks(np.random.default_rng(0), (2, 2), 0.0, 3) == []
+    assert dropout_masks([np.random.default_rng(0)], (2, 2), 0.0, 3) == []
+    # run k's masks depend only on its own generator
+    alone = dropout_masks([np.random.default_rng(7)], (5, 6), 0.1, 3)
+    stacked = dropout_masks([np.random.default_rng(1), np.random.default_rng(7)], (5, 6), 0.1, 3)
+    assert all(torch.equal(a[0], b[1]) for a, b in zip(alone, stacked))
 
 
 def test_replay_ring_wraps_and_samples_per_run():

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+import torch
 
 from agents.config import AgentConfig
 from agents.trainer import SOURCES, Trainer
@@ -70,21 +71,20 @@ def test_step_reports_what_happened():
     assert seen_end and trainer.step() == []
 
 
-def test_batched_runs_match_separate_runs_without_dropout():
-    """With dropout off, K runs stacked follow exactly the trajectories they follow alone."""
+def test_batched_runs_match_separate_runs_exactly():
+    """K runs stacked follow exactly the trajectories, and end with exactly the weights, they get alone."""
     mazes = [Maze.load(ROOT / "saves" / "mazes" / "paper" / f"env-0{i}.yaml") for i in (1, 2, 4)]
-    cfg = AgentConfig.for_algo("ddqna", episodes=40, hidden=16, batch_size=8, learning_starts=8, dropout=0.0)
-    stacked = Trainer(mazes, [cfg] * 3, [5, 6, 7])
+    configs = [AgentConfig.for_algo(algo, episodes=n, hidden=16, batch_size=8, learning_starts=8)
+               for algo, n in (("ddqna", 60), ("ddqn-star", 40), ("ddqna", 50))]
+    stacked = Trainer(mazes, configs, [5, 6, 7])
     stacked.run_to_end()
-    for k, (maze, seed) in enumerate(zip(mazes, [5, 6, 7])):
+    for k, (maze, cfg, seed) in enumerate(zip(mazes, configs, [5, 6, 7])):
         alone = Trainer.single(maze, cfg, seed)
         alone.run_to_end()
-        a = [(h["steps"], h["reason"], h["reward"]) for h in alone.runs[0].history]
-        b = [(h["steps"], h["reason"], h["reward"]) for h in stacked.runs[k].history]
-        assert a == b
-        la = [h["loss_mean"] for h in alone.runs[0].history if h["loss_mean"] is not None]
-        lb = [h["loss_mean"] for h in stacked.runs[k].history if h["loss_mean"] is not None]
-        assert np.allclose(la, lb, rtol=1e-4)
+        strip = lambda rows: [{key: v for key, v in row.items() if key != "seconds"} for row in rows]  # noqa: E731
+        assert strip(alone.runs[0].history) == strip(stacked.runs[k].history)
+        a, b = alone.weights(0), stacked.weights(k)
+        assert all(torch.equal(a[name], b[name]) for name in a)
 
 
 def test_finished_runs_leave_the_stack():
