@@ -18,6 +18,17 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
+def seed_arg(text: str) -> int:
+    """``--seed``: a non-negative integer (issue 7: gymnasium raised a traceback for -1)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid seed {text!r}: use a non-negative integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"invalid seed {value}: use a non-negative integer")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser for every command of DESIGN section 9."""
     parser = OneLineParser(
@@ -33,7 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cols", type=int, default=10)
     p.add_argument("--dynamic", type=int, default=1, help="number of dynamic obstacles")
     p.add_argument("--density", type=float, default=None, help="wall density (default 0.25)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed_arg, default=0)
     p.add_argument("--placement", choices=("random", "on_path"), default="random")
     p.add_argument("--name", default=None)
     p.add_argument("--out", required=True, help="maze file to write (.yaml)")
@@ -45,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("maze", nargs="?", default=None)
     p.add_argument("--algo", default="ddqna", help="ddqna, ddqn-star, ddqn, ppo or a2c")
     p.add_argument("--episodes", type=int, default=None, help="training episodes (default 2000)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed_arg, default=0)
     p.add_argument("--out", default=None, help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)")
     p.add_argument("--config", default=None, help="YAML file of agent settings")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one agent setting")
@@ -59,7 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("test", help="run test episodes, write DIR/test.json")
     p.add_argument("target", help="a run folder, or a planner: astar-static, astar-replan, dstar-lite")
     p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed_arg, default=0)
     p.add_argument("--maze", default=None, help="maze file (default: the run's own maze)")
     p.add_argument("--mazes", default=None, help="test on a maze family: a folder or random:RxC:...")
     p.add_argument("--out", default=None, help="output folder (planners)")

@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from agents.errors import AgentError
+from sim.yamlsafe import safe_load
 
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
 SB3_ALGOS = ("ppo", "a2c")
@@ -140,12 +141,14 @@ class AgentConfig:
     def from_yaml(cls, path: str | Path, **overrides: Any) -> "AgentConfig":
         """Load a YAML settings file (``yaml.safe_load``); ``algo`` presets apply first."""
         try:
-            data = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
+            data = safe_load(Path(path).read_text(encoding="utf-8")) or {}  # issue 7: alias bombs are YAML errors
         except (OSError, UnicodeDecodeError) as exc:
             raise AgentError(f"{path}: cannot be read ({exc})") from None
         except yaml.YAMLError as exc:
             raise AgentError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-        if not isinstance(data, dict):
+        except RecursionError:  # issue 7: was a traceback
+            raise AgentError(f"{path}: nested too deeply") from None
+        if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):  # issue 7: `1: 2` was a TypeError
             raise AgentError(f"{path}: must be a mapping of settings")
         data = {**data, **overrides}
         return cls.for_algo(data.pop("algo", "ddqna"), **data)
@@ -166,5 +169,8 @@ def parse_overrides(pairs: list[str]) -> dict[str, Any]:
         if "=" not in pair:
             raise AgentError(f"--set {pair!r}: use KEY=VALUE, e.g. --set hidden=64")
         key, value = pair.split("=", 1)
-        out[key.strip()] = yaml.safe_load(value)
+        try:
+            out[key.strip()] = safe_load(value)
+        except yaml.YAMLError as exc:  # issue 7: `--set hidden=[` was a traceback
+            raise AgentError(f"--set {pair!r}: the value is not valid YAML ({str(exc).splitlines()[0]}); quote text values") from None
     return out

@@ -46,6 +46,23 @@ SUMMARY_KEYS = (
 #: Keys of one per-episode record (``test_episodes.json``).
 EPISODE_KEYS = ("episode", "steps", "reward", "reason", "visited_pct", "seconds", "path", "obstacle_paths")
 TEST_EPISODES_FORMAT = "ddqna-test-episodes/1"
+#: Resource bounds of one evaluation (issue 7): episodes, and episodes x max_steps when paths
+#: are recorded (about 160 bytes a step are kept for test_episodes.json: 5M steps ~ 1 GB).
+MAX_TEST_EPISODES = 1_000_000
+MAX_TEST_STEPS = 5_000_000
+
+
+def check_test_size(episodes: int, max_steps: int, record_paths: bool = True) -> None:
+    """Raise ``AgentError`` naming the limit when a test of ``episodes`` episodes would not fit in memory."""
+    from agents.errors import AgentError
+
+    if episodes > MAX_TEST_EPISODES:
+        raise AgentError(f"{episodes} test episodes: the limit is {MAX_TEST_EPISODES}")
+    if record_paths and episodes * max_steps > MAX_TEST_STEPS:
+        raise AgentError(
+            f"{episodes} test episodes of up to max_steps {max_steps} steps are {episodes * max_steps} steps; "
+            f"the limit is {MAX_TEST_STEPS} (every step's cells are kept for test_episodes.json): test fewer episodes"
+        )
 
 
 @runtime_checkable
@@ -107,6 +124,7 @@ def evaluate(
     """
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
+    check_test_size(episodes, max_steps, record_paths)  # issue 7: refuse up front, before memory runs out
     env = MazeEnv(maze, reward=reward, obs=obs, max_steps=max_steps, corner_rule=corner_rule, reward_config=reward_config)
     records: list[dict[str, Any]] = []
     for index in range(episodes):

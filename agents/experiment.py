@@ -65,6 +65,7 @@ from agents.errors import AgentError
 from agents.evaluate import SUMMARY_KEYS
 from sim.fileio import atomic_write_bytes
 from sim.maze import Maze, MazeError
+from sim.yamlsafe import safe_load
 
 EXPERIMENT_FORMAT = "ddqna-experiment/1"
 STUDY_FORMAT = "ddqna-study/1"
@@ -208,6 +209,8 @@ def _grid(path: Path, where: str, data: Any) -> dict[str, list[Any]]:
             raise _fail(path, where, "episodes cannot be a grid parameter; write one study per budget")
         if not isinstance(values, list) or not values:
             raise _fail(path, where, f"{key!r} must be a non-empty list of values, got {values!r}")
+        if not all(v is None or isinstance(v, (str, int, float)) for v in values):  # issue 7: {0: 1, '': 2} was a TypeError below
+            raise _fail(path, where, f"{key!r} values must be numbers, text or true/false, got {values!r}")
         if len({json.dumps(v, sort_keys=True, default=str) for v in values}) != len(values):
             raise _fail(path, where, f"{key!r} lists a value twice")
         out[name] = list(values)
@@ -228,7 +231,7 @@ def _resolve_mazes(path: Path, data: Any) -> list[tuple[Path, Maze]]:
             pattern = entry if os.path.isabs(entry) else str(base / entry)
             if glob.has_magic(entry):
                 matches = [Path(p) for p in sorted(glob.glob(pattern))]
-            elif Path(pattern).is_file():
+            elif os.path.isfile(pattern):  # issue 7: Path.is_file raised OSError for a too-long name
                 matches = [Path(pattern)]
             if matches:
                 break
@@ -298,13 +301,13 @@ def _int(path: Path, key: str, value: Any, default: int, low: int, high: int) ->
 def load_study(path: str | os.PathLike) -> Study:
     """Read and validate an experiment config; every problem raises ``AgentError`` naming it."""
     path = Path(path)
-    if not path.is_file():
+    if not os.path.isfile(path):  # issue 7: Path.is_file raised OSError for a too-long name
         raise AgentError(f"{path}: no such experiment config")
     try:
         raw = path.read_bytes()
         if len(raw) > 1 << 20:
             raise AgentError(f"{path}: larger than 1 MiB; not an experiment config")
-        data = yaml.safe_load(raw.decode("utf-8"))
+        data = safe_load(raw.decode("utf-8"))  # issue 7: alias bombs and 5000-digit ints are YAML errors
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from agents.config import DQN_ALGOS, AgentConfig
-from agents.evaluate import evaluate, write_test_json
+from agents.evaluate import check_test_size, evaluate, write_test_json
 from agents.policy import QPolicy
 from agents.runs import write_run
 from agents.trainer import Trainer
@@ -33,6 +33,10 @@ class RunSpec:
     """Multi-maze training (issue 8): every episode draws its maze from here."""
     family_spec: str | None = None
     """The spec the family came from (saved in ``run.yaml``)."""
+
+    def __post_init__(self) -> None:
+        if self.test_episodes > 0:  # issue 7: refuse an oversized test before training, not after
+            check_test_size(self.test_episodes, self.config.max_steps)
 
 
 ProgressFn = Callable[[int, dict[str, Any]], None]

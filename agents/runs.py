@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import csv
+import os
 import pickle
 import warnings
 import io
@@ -27,6 +28,7 @@ from agents.errors import AgentError
 from sim.env import local_observation_size
 from sim.fileio import atomic_write_text, atomic_write_with
 from sim.maze import Maze, MazeError
+from sim.yamlsafe import safe_load
 
 RUN_FORMAT = "ddqna-run/1"
 RUNS_ROOT = Path("saves/runs")
@@ -95,6 +97,8 @@ def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
 
 def load_weights(path: Path) -> dict[str, torch.Tensor]:
     """Read a tensor dict with ``weights_only=True``; anything else raises ``AgentError``."""
+    if path.is_dir():  # issue 7: say what is wrong rather than "missing"
+        raise AgentError(f"{path}: is a folder, not a weights file")
     if not path.is_file():
         raise AgentError(f"{path}: missing; the run folder has no trained weights")
     try:
@@ -168,16 +172,16 @@ def write_run_yaml(run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int,
 def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
     """Read and check ``run.yaml``: (config, maze, seed); problems raise ``AgentError``."""
     run_dir = Path(run_dir)
-    if not run_dir.is_dir():
+    if not os.path.isdir(run_dir):  # issue 7: Path.is_dir raised OSError for a too-long name
         raise AgentError(f"{run_dir}: no such run folder")
     meta_path = run_dir / "run.yaml"
-    if not meta_path.is_file():
+    if not os.path.isfile(meta_path):
         raise AgentError(f"{meta_path}: missing; {run_dir} is not a run folder")
     try:
         raw = meta_path.read_bytes()
         if len(raw) > 4 << 20:
             raise AgentError(f"{meta_path}: larger than 4 MiB; not a run.yaml")
-        meta = yaml.safe_load(raw.decode("utf-8"))
+        meta = safe_load(raw.decode("utf-8"))  # alias bombs, 5000-digit ints: YAML errors too (issue 7)
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise AgentError(f"{meta_path}: not valid YAML ({str(exc).splitlines()[0][:120]})") from None
     except RecursionError:
@@ -197,14 +201,14 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
     except MazeError as exc:
         raise AgentError(str(exc)) from None
     seed = meta["seed"]
-    if not isinstance(seed, int) or isinstance(seed, bool):
-        raise AgentError(f"{meta_path}: seed must be an integer")
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:  # gymnasium refuses negative seeds (issue 7)
+        raise AgentError(f"{meta_path}: seed must be a non-negative integer")
     return config, maze, seed
 
 
 def read_run_family(run_dir: Path) -> str | None:
     """The maze family spec of a multi-maze run (``None`` for a one-maze run)."""
-    meta = yaml.safe_load((Path(run_dir) / "run.yaml").read_text(encoding="utf-8"))
+    meta = safe_load((Path(run_dir) / "run.yaml").read_text(encoding="utf-8"))
     family = meta.get("family") if isinstance(meta, dict) else None
     if family is not None and not isinstance(family, str):
         raise AgentError(f"{run_dir}/run.yaml: field 'family' must be a maze family spec")
@@ -266,6 +270,11 @@ def check_network_fits(run: LoadedRun, maze: Maze) -> None:
             f"it cannot drive a {maze.rows}x{maze.cols} maze (train a run on this maze, or use --obs local)"
         )
     if run.algo in DQN_ALGOS:
+        # issue 7: a model.pt with a missing, extra or non-float tensor is damaged (it was a KeyError or a warning later)
+        expected_keys = {f"layers.{i}.{part}" for i in range(4) for part in ("weight", "bias")}
+        odd = sorted(expected_keys ^ set(run.weights)) + sorted(k for k in expected_keys & set(run.weights) if not run.weights[k].is_floating_point())
+        if odd:
+            raise AgentError(f"{run.path}/model.pt: tensor {odd[0]!r} is missing, unexpected or not floating point; the file is damaged")
         first = run.weights.get("layers.0.weight")
         expected = obs_dim_for(run.config.obs)
         if first is None or first.ndim != 2 or first.shape[0] != expected:

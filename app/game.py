@@ -25,6 +25,7 @@ from pygame_gui.elements import UIWindow  # noqa: E402
 from pygame_gui.windows import UIConfirmationDialog, UIFileDialog, UIMessageWindow  # noqa: E402
 
 from app.autosave import Autosaver  # noqa: E402
+from sim.fileio import atomic_write_with  # noqa: E402
 from app.render import MazeRenderer  # noqa: E402
 from app.widgets import (  # noqa: E402
     ACCENT, BAD, BG, PANEL_BORDER, SIZE_BODY, SIZE_HEAD, TEXT, TEXT_DIM, TextCache, build_theme, project_root, theme_fonts,
@@ -314,7 +315,7 @@ class Game:
         while path.exists():
             n += 1
             path = self.screenshot_dir / f"{name}-{stamp}-{n}.png"
-        pygame.image.save(self.screen, str(path))
+        atomic_write_with(path, lambda tmp: pygame.image.save(self.screen, tmp), suffix=".tmp.png")  # issue 7: atomic
         self.last_screenshot = path
         self.notify(f"screenshot saved: {path}")
         return path

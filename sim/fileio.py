@@ -11,18 +11,36 @@ from pathlib import Path
 from typing import Callable
 
 
-def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None]) -> None:
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+#: Read once, at import: ``os.umask`` can only be read by setting it.
+_UMASK = _umask()
+
+
+def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None], *, suffix: str = ".tmp") -> None:
     """Call ``write(tmp_path)`` to produce the file, then rename it over ``path``.
 
     ``write`` receives a temporary path in the destination folder (so the rename is atomic
-    on one file system). On any exception the temporary file is removed and ``path`` is
-    untouched.
+    on one file system) whose name ends with ``suffix`` (for writers that choose the format
+    by the name, e.g. ``pygame.image.save`` wants ``.png``). On any exception the temporary
+    file is removed and ``path`` is untouched. The file gets the permissions of the file it
+    replaces, or the usual ones (0666 minus the umask) for a new file.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
     os.close(fd)
     try:
+        # mkstemp creates 0600 files: without this every saved maze or run was private (issue 7)
+        try:
+            mode = path.stat().st_mode & 0o7777
+        except OSError:
+            mode = 0o666 & ~_UMASK
+        os.chmod(tmp, mode)
         write(tmp)
         with open(tmp, "rb+") as handle:
             os.fsync(handle.fileno())

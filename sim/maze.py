@@ -30,6 +30,7 @@ import yaml
 from sim.astar import astar
 from sim.constants import MAX_MAZE_FILE_BYTES, MAX_SIZE, MIN_SIZE, Cell
 from sim.fileio import atomic_write_text
+from sim.yamlsafe import safe_load
 
 FORMAT = "ddqna-maze/1"
 MOTIONS = ("random_walk", "patrol", "static")
@@ -157,7 +158,7 @@ class Maze:
             raise MazeError(f"{source}: the file is empty; a maze file needs at least `format: {FORMAT}` and a `grid:`")
         try:
             node = yaml.compose(text, Loader=yaml.SafeLoader)
-            data = yaml.safe_load(text)
+            data = safe_load(text)  # refuses alias bombs and unbuildable scalars as YAML errors (issue 7)
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
             if mark is not None:

@@ -11,6 +11,7 @@ import os
 from pathlib import Path
 
 from app.commands import UserError
+from sim.fileio import atomic_write_with
 from sim.maze import Maze
 
 MAX_IMAGE_SIDE = 16384
@@ -62,12 +63,9 @@ def run(args) -> int:
     surface = render_maze_image(maze, args.cell, path=path, shortest=shortest)
     if out.parent and not out.parent.exists():
         out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp.png")
-    try:
-        pygame.image.save(surface, str(tmp))
-        os.replace(tmp, out)
+    try:  # the one atomic writer (issue 7); a .png temporary name, as pygame picks the format by it
+        atomic_write_with(out, lambda tmp: pygame.image.save(surface, tmp), suffix=".tmp.png")
     except (OSError, pygame.error) as exc:
-        tmp.unlink(missing_ok=True)
         raise UserError(f"--out {args.out}: cannot write the image ({exc})") from None
     print(f"wrote {out} ({surface.get_width()}x{surface.get_height()})")
     return 0

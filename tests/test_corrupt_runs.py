@@ -1,0 +1,139 @@
+"""Corrupt run folders from the command line (issue 7 item 4).
+
+``tests/test_cli_agents.py`` already covers a truncated ``model.pt``, a missing ``model.pt``,
+a wrong ``run.yaml`` format version, a missing folder, a run for another maze size, an
+observation mismatch and unpickling payloads. These add the rest: damaged or odd
+``run.yaml`` and ``model.pt`` files for ``test DIR``, and damaged checkpoints for
+``train --resume DIR``. Each must give one clear stderr line and exit 2, never a traceback.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Callable
+
+import pytest
+import torch
+
+from conftest import ROOT
+from test_cli_agents import SMALL, assert_one_line_error, main_py
+
+ENV01 = str(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml")
+
+
+@pytest.fixture(scope="module")
+def trained_run(tmp_path_factory) -> Path:
+    """A tiny DDQNA run on env-01 with a checkpoint at episode 10."""
+    out = tmp_path_factory.mktemp("runs") / "r"
+    proc = main_py("train", ENV01, "--algo", "ddqna", "--episodes", "20", "--seed", "1", "--out", str(out),
+                   "--test-episodes", "0", "--quiet", "--checkpoint-every", "10", *SMALL)
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
+def _half(path: Path) -> None:
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+
+
+def _into_folder(path: Path) -> None:
+    path.unlink()
+    path.mkdir()
+    (path / "inside").write_text("x")
+
+
+def _edit_weights(change: Callable[[dict], object]) -> Callable[[Path], None]:
+    def edit(folder: Path) -> None:
+        weights = torch.load(folder / "model.pt", weights_only=True)
+        result = change(weights)
+        torch.save(weights if result is None else result, folder / "model.pt")
+
+    return edit
+
+
+def _edit_text(name: str, old: str, new: str) -> Callable[[Path], None]:
+    def edit(folder: Path) -> None:
+        text = (folder / name).read_text()
+        assert old in text, old
+        (folder / name).write_text(text.replace(old, new, 1))
+
+    return edit
+
+
+#: name -> (how to damage the run folder, fragment of the one-line error)
+TEST_CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
+    "run.yaml truncated": (lambda f: _half(f / "run.yaml"), "run.yaml"),
+    "run.yaml empty": (lambda f: (f / "run.yaml").write_bytes(b""), "run.yaml"),
+    "run.yaml is a folder": (lambda f: _into_folder(f / "run.yaml"), "run.yaml"),
+    "run.yaml not UTF-8": (lambda f: (f / "run.yaml").write_bytes((f / "run.yaml").read_bytes().replace(b"env-01", b"env-\xe901")), "run.yaml"),
+    "run.yaml negative seed": (_edit_text("run.yaml", "\nseed: 1\n", "\nseed: -1\n"), "seed must be a non-negative integer"),
+    "run.yaml maze unsolvable": (_edit_text("run.yaml", "  - '#.........'", "  - '##########'"), "cannot be reached"),
+    "model.pt empty": (lambda f: (f / "model.pt").write_bytes(b""), "model.pt"),
+    "model.pt is a folder": (lambda f: _into_folder(f / "model.pt"), "is a folder"),
+    "model.pt a tensor missing": (_edit_weights(lambda w: w.__delitem__("layers.2.bias")), "'layers.2.bias' is missing"),
+    "model.pt an extra tensor": (_edit_weights(lambda w: w.update({"layers.4.weight": torch.zeros(8, 8)})), "layers.4.weight"),
+    "model.pt a layer reshaped": (_edit_weights(lambda w: w.update({"layers.1.weight": torch.zeros(16, 5)})), "damaged"),
+    "model.pt integer tensors": (_edit_weights(lambda w: w.update({"layers.0.weight": w["layers.0.weight"].long()})), "not floating point"),
+    "model.pt a list": (_edit_weights(lambda w: [1, 2]), "flat dict of tensors"),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(TEST_CORRUPTIONS))
+def test_test_command_refuses_a_corrupt_run(trained_run, tmp_path, name):
+    damage, fragment = TEST_CORRUPTIONS[name]
+    folder = tmp_path / "run"
+    shutil.copytree(trained_run, folder)
+    damage(folder)
+    assert_one_line_error(main_py("test", str(folder), "--episodes", "1"), fragment)
+
+
+def _unfinished(trained_run: Path, tmp_path: Path) -> Path:
+    """A copy of the run as if it had been killed after its checkpoint at episode 10."""
+    folder = tmp_path / "run"
+    shutil.copytree(trained_run, folder)
+    (folder / "train.json").unlink()
+    (folder / "model.pt").unlink()
+    return folder
+
+
+def _edit_checkpoint(change: Callable[[dict, dict], None]) -> Callable[[Path], None]:
+    def edit(folder: Path) -> None:
+        path = folder / "checkpoint" / "checkpoint.pt"
+        data = torch.load(path, weights_only=True)
+        meta = json.loads(data["meta"])
+        change(data, meta)
+        data["meta"] = json.dumps(meta)
+        torch.save(data, path)
+
+    return edit
+
+
+RESUME_CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
+    "checkpoint.pt truncated": (lambda f: _half(f / "checkpoint" / "checkpoint.pt"), "damaged or not a checkpoint"),
+    "checkpoint.pt empty": (lambda f: (f / "checkpoint" / "checkpoint.pt").write_bytes(b""), "damaged or not a checkpoint"),
+    "checkpoint.pt is a folder": (lambda f: _into_folder(f / "checkpoint" / "checkpoint.pt"), "checkpoint.pt"),
+    "no checkpoint": (lambda f: shutil.rmtree(f / "checkpoint"), "no checkpoint to resume from"),
+    "checkpoint of a wider network": (_edit_text("run.yaml", "  hidden: 16", "  hidden: 32"), "network shapes differ"),
+    "checkpoint contents damaged": (_edit_checkpoint(lambda d, m: m["runs"][0].pop("epsilon")), "does not fit this run or is damaged"),
+    "checkpoint of another seed": (_edit_text("run.yaml", "\nseed: 1\n", "\nseed: 2\n"), "seed"),
+    "run.yaml truncated": (lambda f: _half(f / "run.yaml"), "run.yaml"),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(RESUME_CORRUPTIONS))
+def test_resume_refuses_a_damaged_checkpoint(trained_run, tmp_path, name):
+    damage, fragment = RESUME_CORRUPTIONS[name]
+    folder = _unfinished(trained_run, tmp_path)
+    damage(folder)
+    assert_one_line_error(main_py("train", "--resume", str(folder), "--quiet", "--test-episodes", "0"), fragment)
+    assert not (folder / "model.pt").exists()
+
+
+def test_resume_of_an_intact_checkpoint_still_works(trained_run, tmp_path):
+    folder = _unfinished(trained_run, tmp_path)
+    proc = main_py("train", "--resume", str(folder), "--quiet", "--test-episodes", "0")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((folder / "train.json").read_text())["episodes"] == 20
