@@ -116,13 +116,6 @@ def bench_train(steps: int = 3000) -> dict:
     cfg = _dqn_config()
     maze = paper_maze("env-01")
     trainer = Trainer.single(maze, cfg, seed=0)
-    for _ in range(cfg.learning_starts + 50):
-        trainer.step()
-    start = time.perf_counter()
-    for _ in range(steps):
-        trainer.step()
-    ours = steps / (time.perf_counter() - start)
-
     env = MazeEnv(maze, reward="shaped")
     model = DQN(
         "MlpPolicy", env, learning_rate=cfg.learning_rate, buffer_size=cfg.replay_size, learning_starts=cfg.learning_starts,
@@ -131,15 +124,31 @@ def bench_train(steps: int = 3000) -> dict:
         policy_kwargs={"net_arch": [cfg.hidden] * 3, "activation_fn": torch.nn.LeakyReLU},
         seed=0, device="cpu", verbose=0,
     )
+    for _ in range(cfg.learning_starts + 50):
+        trainer.step()
     model.learn(total_timesteps=cfg.learning_starts + 50)
-    start = time.perf_counter()
-    model.learn(total_timesteps=steps, reset_num_timesteps=False)
-    sb3 = steps / (time.perf_counter() - start)
+    # Alternate blocks of both, so a change in the machine's load hits both alike.
+    rounds = 6
+    block = max(1, steps // rounds)
+    t_ours = t_sb3 = 0.0
+    for _ in range(rounds):
+        start = time.perf_counter()
+        for _ in range(block):
+            trainer.step()
+        t_ours += time.perf_counter() - start
+        start = time.perf_counter()
+        model.learn(total_timesteps=block, reset_num_timesteps=False)
+        t_sb3 += time.perf_counter() - start
+    ours, sb3 = rounds * block / t_ours, rounds * block / t_sb3
     return {"ours_steps_per_second": ours, "sb3_dqn_steps_per_second": sb3, "ratio": ours / sb3, "hidden": cfg.hidden, "batch_size": cfg.batch_size}
 
 
-def bench_study(steps: int = 1500, k: int = 8) -> dict:
-    """Run-updates/s of K separate single-run trainers vs one stacked K-run trainer (DDQNA, env-01)."""
+def bench_study(steps: int = 1500, k: int = 8, rounds: int = 10) -> dict:
+    """Run-updates/s of K separate single-run trainers vs one stacked K-run trainer (DDQNA, env-01).
+
+    The two are timed in alternating blocks (``rounds`` of ``steps / rounds`` steps each), so a
+    change in the machine's load during the measurement hits both alike.
+    """
     from agents.trainer import Trainer
 
     cfg = _dqn_config()
@@ -151,15 +160,19 @@ def bench_study(steps: int = 1500, k: int = 8) -> dict:
         stacked.step()
         for t in singles:
             t.step()
-
-    start = time.perf_counter()
-    for _ in range(steps):
-        for t in singles:
-            t.step()
-    k1 = steps * k / (time.perf_counter() - start)
-    start = time.perf_counter()
-    for _ in range(steps):
-        stacked.step()
-    k8 = steps * k / (time.perf_counter() - start)
+    block = max(1, steps // rounds)
+    t_single = t_stacked = 0.0
+    for _ in range(rounds):
+        start = time.perf_counter()
+        for _ in range(block):
+            for t in singles:
+                t.step()
+        t_single += time.perf_counter() - start
+        start = time.perf_counter()
+        for _ in range(block):
+            stacked.step()
+        t_stacked += time.perf_counter() - start
+    k1 = rounds * block * k / t_single
+    k8 = rounds * block * k / t_stacked
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return {"k": k, "k1_run_updates_per_second": k1, "k8_run_updates_per_second": k8, "speedup": k8 / k1, "peak_rss_mb": peak_mb}
