@@ -8,7 +8,9 @@ with an exception that is not a YAML error, or hang it:
   whatever walks the data next (``repr`` in an error message, ``json.dumps``) hangs, runs
   out of memory or raises ``ValueError``;
 - a scalar that YAML resolves to an int or a date but Python cannot build (an integer of
-  more than 4300 digits, ``2024-13-45``) raises a plain ``ValueError``.
+  more than 4300 digits, ``2024-13-45``) raises a plain ``ValueError``; an explicit tag on
+  a value that does not fit it (``!!int`` with nothing after it, ``!!bool maybe``,
+  ``!!timestamp x``) raises ``IndexError``, ``KeyError`` or ``AttributeError`` inside PyYAML.
 
 :func:`safe_load` refuses both with a ``yaml.YAMLError`` (a ``MarkedYAMLError`` carrying the
 line), so each loader's existing "not valid YAML" handling reports them.
@@ -35,15 +37,18 @@ def _guarded(tag: str):
     def construct(loader: yaml.SafeLoader, node: Node) -> Any:
         try:
             return base(loader, node)
-        except ValueError as exc:  # int('1' * 5000), date(2024, 13, 45)
+        except yaml.YAMLError:
+            raise
+        except Exception as exc:  # int('1' * 5000), date(2024, 13, 45), '!!int' alone, '!!bool maybe'
             text = str(node.value)
             shown = text if len(text) <= 40 else text[:37] + "..."
-            raise ConstructorError(None, None, f"{shown!r} is not a usable {tag.rsplit(':', 1)[-1]} ({str(exc)[:80]})", node.start_mark) from None
+            detail = f" ({str(exc)[:80]})" if isinstance(exc, ValueError) else ""  # PyYAML's own slips say nothing useful
+            raise ConstructorError(None, None, f"{shown!r} is not a usable {tag.rsplit(':', 1)[-1]}{detail}", node.start_mark) from None
 
     return construct
 
 
-for _tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float", "tag:yaml.org,2002:timestamp"):
+for _tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float", "tag:yaml.org,2002:bool", "tag:yaml.org,2002:timestamp"):
     _Loader.add_constructor(_tag, _guarded(_tag))
 
 

@@ -95,7 +95,7 @@ def loads_or_refuses(load: Callable[[], Any], error: type[Exception]) -> Any:
 
 #: Snippets a mutation inserts: YAML syntax, tags, anchors, odd numbers, control bytes.
 TOKENS = [
-    b"&a ", b"*a", b"&a [*a, *a]", b"!!python/object/apply:os.system ['true']", b"!!binary ", b"!!int ", b"!!float ",
+    b"&a ", b"*a", b"&a [*a, *a]", b"!!python/object/apply:os.system ['true']", b"!!binary ", b"!!int ", b"!!float ", b"!!bool ", b"!!timestamp ", b"!!null ", b"!!str ", b"!!seq ", b"!!map ",
     b"[", b"]", b"{", b"}", b": ", b"- ", b"? ", b"<<: ", b"\t", b"\r", b"\"", b"'", b"#", b"|", b">", b"%YAML 1.1\n",
     b"---\n", b"...\n", b"~", b"null", b"true", b".nan", b".inf", b"-.inf", b"1e400", b"-1", b"0", b"65", b"2000000",
     b"99999999999999999999", b"1" * 4400, b"0x" + b"f" * 40, b"2024-13-45", b"12:30:61", b"\xff\xfe", b"\xc3", b"\x00",
@@ -449,6 +449,10 @@ NASTY_MAZES = {
     "impossible date": MAZE_HEAD + "name: 2024-13-45\n",
     "deep nesting": MAZE_HEAD + "name: " + "[" * 5000 + "]" * 5000 + "\n",
     "python tag": MAZE_HEAD + "name: !!python/object/apply:os.system ['true']\n",
+    "empty !!int": MAZE_HEAD + "seed: !!int\n",
+    "empty !!float": MAZE_HEAD + "seed: !!float\n",
+    "!!bool maybe": MAZE_HEAD + "name: !!bool maybe\n",
+    "!!timestamp x": MAZE_HEAD + "name: !!timestamp x\n",
 }
 
 
