@@ -231,9 +231,21 @@ def write_test_json(run_dir: str | os.PathLike, summary: dict[str, Any], episode
 
 def read_test_episodes(run_dir: str | os.PathLike) -> list[dict[str, Any]]:
     """The per-episode records of ``run_dir/test_episodes.json`` (for the replay scene)."""
-    data = json.loads((Path(run_dir) / "test_episodes.json").read_text(encoding="utf-8"))
+    try:
+        data = json.loads((Path(run_dir) / "test_episodes.json").read_text(encoding="utf-8"))
+    except RecursionError:  # issue 7: a deeply nested file was a traceback in screenshot --run
+        raise ValueError(f"{run_dir}/test_episodes.json: nested too deeply") from None
     if not isinstance(data, dict) or data.get("format") != TEST_EPISODES_FORMAT or not isinstance(data.get("episodes"), list):
         raise ValueError(f"{run_dir}/test_episodes.json: not a {TEST_EPISODES_FORMAT} file")
+    # issue 7: callers index episodes and cells; a record of another shape was an AttributeError / TypeError
+    def is_path(p: Any) -> bool:
+        return isinstance(p, list) and all(isinstance(c, list) and len(c) == 2 and all(type(v) is int for v in c) for c in p)
+
+    for i, episode in enumerate(data["episodes"]):
+        if not isinstance(episode, dict) or not (episode.get("path") is None or is_path(episode["path"])) or not (
+            episode.get("obstacle_paths") is None or (isinstance(episode["obstacle_paths"], list) and all(map(is_path, episode["obstacle_paths"])))
+        ):
+            raise ValueError(f"{run_dir}/test_episodes.json: episode {i} is not a test record with [row, col] paths")
     return data["episodes"]
 
 

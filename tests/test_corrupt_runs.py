@@ -137,3 +137,14 @@ def test_resume_of_an_intact_checkpoint_still_works(trained_run, tmp_path):
     proc = main_py("train", "--resume", str(folder), "--quiet", "--test-episodes", "0")
     assert proc.returncode == 0, proc.stderr
     assert json.loads((folder / "train.json").read_text())["episodes"] == 20
+
+
+@pytest.mark.slow
+def test_screenshot_with_a_damaged_test_episodes_json(trained_run, tmp_path):
+    """A broken test_episodes.json is not used: one greedy episode is run instead, no traceback."""
+    folder = tmp_path / "run"
+    shutil.copytree(trained_run, folder)
+    (folder / "test_episodes.json").write_text('{"format": "ddqna-test-episodes/1", "episodes": [1, [2]]}')
+    proc = main_py("--no-display", "screenshot", ENV01, "--run", str(folder), "--out", str(tmp_path / "s.png"), "--cell", "8")
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    assert (tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"

@@ -396,6 +396,27 @@ def test_load_checkpoint_mutated(run_copy, ops):
     loads_or_refuses(lambda: load_checkpoint(trainer, folder / "checkpoint"), AgentError)
 
 
+@FUZZ_SLOWER
+@given(ops=mutation_ops(6), doc=st.none() | YAML_VALUES)
+def test_read_test_episodes_mutated(run_copy, ops, doc):
+    """``test_episodes.json`` (the replay scene, ``screenshot --run``): its records or ValueError."""
+    import json
+
+    from agents.evaluate import read_test_episodes
+
+    folder = run_copy()
+    path = folder / "test_episodes.json"
+    if doc is None:
+        path.write_bytes(mutate(path.read_bytes(), ops))
+    else:
+        data = json.loads(path.read_text())
+        data["episodes"][0] = doc
+        path.write_text(json.dumps(data, default=str))
+    episodes = loads_or_refuses(lambda: read_test_episodes(folder), ValueError)
+    for episode in episodes or []:  # what the callers do with a record
+        [tuple(cell) for cell in episode.get("path") or []]
+
+
 # ---------------------------------------------------------------------------- study loader
 
 
