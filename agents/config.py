@@ -26,6 +26,7 @@ TRAINABLE_ALGOS = DQN_ALGOS + SB3_ALGOS
 #: Replay memory per run is refused above this many transitions (about 1 GB at 53-float obs).
 MAX_REPLAY_SIZE = 2_000_000
 MAX_EPISODES = 1_000_000
+MAX_CONFIG_BYTES = 1 << 20
 MAX_STEPS_LIMIT = 100_000
 
 
@@ -141,7 +142,11 @@ class AgentConfig:
     def from_yaml(cls, path: str | Path, **overrides: Any) -> "AgentConfig":
         """Load a YAML settings file (``yaml.safe_load``); ``algo`` presets apply first."""
         try:
-            data = safe_load(Path(path).read_text(encoding="utf-8")) or {}  # issue 7: alias bombs are YAML errors
+            with open(path, "rb") as handle:  # a device or a huge file cannot flood memory
+                raw = handle.read(MAX_CONFIG_BYTES + 1)
+            if len(raw) > MAX_CONFIG_BYTES:
+                raise AgentError(f"{path}: larger than {MAX_CONFIG_BYTES} bytes; not a settings file")
+            data = safe_load(raw.decode("utf-8")) or {}  # issue 7: alias bombs are YAML errors
         except (OSError, UnicodeDecodeError) as exc:
             raise AgentError(f"{path}: cannot be read ({exc})") from None
         except yaml.YAMLError as exc:

@@ -20,6 +20,7 @@ field, and what to change.
 from __future__ import annotations
 
 import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -182,9 +183,12 @@ class Maze:
         path = Path(path)
         source = str(path)
         try:
-            size = path.stat().st_size
+            info = path.stat()
+            size = info.st_size
             if path.is_dir():
                 raise MazeError(f"{source}: is a folder, not a maze file")
+            if stat.S_ISFIFO(info.st_mode) or stat.S_ISSOCK(info.st_mode):  # opening a pipe would block
+                raise MazeError(f"{source}: is a pipe or socket, not a maze file")
             if size > MAX_MAZE_FILE_BYTES:
                 raise MazeError(f"{source}: the file is {size} bytes; maze files are at most {MAX_MAZE_FILE_BYTES} bytes (1 MiB)")
             # Read at most one byte past the limit: a device or a growing file cannot flood memory.

@@ -139,3 +139,25 @@ def test_test_refuses_oversized_test(tmp_path):
     proc = main_py("test", "astar-static", "--maze", ENV01, "--episodes", "6000", "--out", str(tmp_path / "p"))
     assert_one_line_error(proc, str(MAX_TEST_STEPS))
     assert not (tmp_path / "p").exists()
+
+
+def test_a_pipe_is_not_opened_as_a_maze(tmp_path):
+    """Opening a FIFO would block forever; the loader refuses it first."""
+    import os
+
+    from sim.maze import Maze, MazeError
+
+    fifo = tmp_path / "maze.yaml"
+    os.mkfifo(fifo)
+    with pytest.raises(MazeError, match="pipe"):
+        Maze.load(fifo)
+
+
+def test_config_file_size_is_bounded(tmp_path):
+    from agents.config import MAX_CONFIG_BYTES, AgentConfig
+    from agents.errors import AgentError
+
+    big = tmp_path / "big.yaml"
+    big.write_text("#" * (MAX_CONFIG_BYTES + 10))
+    with pytest.raises(AgentError, match="larger than"):
+        AgentConfig.from_yaml(big)

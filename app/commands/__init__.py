@@ -65,6 +65,9 @@ def dispatch(args: argparse.Namespace) -> int:
     except user_error_types() as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a path the file system refuses (too long, unreadable, disk full...)
+        print(f"error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
