@@ -23,7 +23,7 @@ from sim.yamlsafe import safe_load
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
 SB3_ALGOS = ("ppo", "a2c")
 TRAINABLE_ALGOS = DQN_ALGOS + SB3_ALGOS
-#: Replay memory per run is refused above this many transitions (about 1 GB at 53-float obs).
+#: Replay memory per run is refused above this many transitions (about 1.3 GB at 78-float local obs).
 MAX_REPLAY_SIZE = 2_000_000
 MAX_EPISODES = 1_000_000
 MAX_CONFIG_BYTES = 1 << 20

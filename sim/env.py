@@ -19,6 +19,8 @@ from sim.maze import Maze, patrol_route
 
 REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
 LOCAL_WINDOW = 5
+#: visit counts in the local observation are divided by this and capped at 1
+VISIT_CAP = 3
 
 
 @dataclass(frozen=True)
@@ -57,7 +59,7 @@ def guidance_for(maze: Maze) -> GuidanceTable:
 
 def local_observation_size() -> int:
     """Length of the ``local`` observation vector."""
-    return 3 + 2 * LOCAL_WINDOW * LOCAL_WINDOW
+    return 3 + 3 * LOCAL_WINDOW * LOCAL_WINDOW
 
 
 class MazeEnv(gym.Env):
@@ -274,7 +276,8 @@ class MazeEnv(gym.Env):
         return self.local_observation()
 
     def local_observation(self) -> np.ndarray:
-        """Goal direction and distance, then 5x5 egocentric windows of walls and of obstacles."""
+        """Goal direction and distance, then 5x5 egocentric windows of walls, of obstacles and of
+        this episode's visits (count / 3, capped at 1: the revisit penalty made observable)."""
         r, c = self.agent
         gr, gc = self._goal
         dist = math.hypot(gr - r, gc - c)
@@ -290,6 +293,13 @@ class MazeEnv(gym.Env):
             wr, wc = orow - r + half, ocol - c + half
             if 0 <= wr < LOCAL_WINDOW and 0 <= wc < LOCAL_WINDOW:
                 out[3 + n + wr * LOCAL_WINDOW + wc] = 1.0
+        visits = self.visit_counts
+        base = 3 + 2 * n
+        for wr in range(LOCAL_WINDOW):
+            for wc in range(LOCAL_WINDOW):
+                count = visits.get((r + wr - half, c + wc - half))
+                if count:
+                    out[base + wr * LOCAL_WINDOW + wc] = min(count, VISIT_CAP) / VISIT_CAP
         return out
 
     def reward_config_dict(self) -> dict[str, float]:

@@ -567,3 +567,21 @@ def test_reset_with_seed_repeats_within_one_env():
     first = _trajectory(env, 7, actions)
     _trajectory(env, 8, actions)
     assert _trajectory(env, 7, actions) == first
+
+
+def test_local_observation_visits_window(make_maze):
+    """The third 5x5 window holds this episode's visit counts / 3 (capped at 1)."""
+    env = MazeEnv(make_maze(["S.....", "......", "......", "......", ".....G"]), obs="local")
+    n = LOCAL_WINDOW * LOCAL_WINDOW
+    obs, _ = env.reset(seed=0)
+    visits = obs[3 + 2 * n:].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
+    assert visits[2, 2] == pytest.approx(1 / 3) and visits.sum() == pytest.approx(1 / 3)
+    env.step(E)
+    obs, *_ = env.step(W)  # back on the start: visited twice; (0,1) once, now at (+0, +1)
+    visits = obs[3 + 2 * n:].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
+    assert visits[2, 2] == pytest.approx(2 / 3) and visits[2, 3] == pytest.approx(1 / 3)
+    for _ in range(3):
+        env.step(E)
+        obs, *_ = env.step(W)
+    visits = obs[3 + 2 * n:].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
+    assert visits[2, 2] == 1.0  # capped

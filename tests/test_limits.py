@@ -74,9 +74,10 @@ def test_agent_config_limits(name, limit):
 
 
 def test_replay_limit_is_about_a_gigabyte():
-    """The replay bound is what its comment says: 2M transitions of 53-float local observations ~ 1 GB."""
-    obs_floats = 53
-    per_transition = 2 * obs_floats * 4 + 8 + 4 + 4  # obs, next_obs, action, reward, terminated
+    """The replay bound is what its comment says: 2M transitions of local observations ~ 1.3 GB."""
+    from sim.env import local_observation_size
+
+    per_transition = 2 * local_observation_size() * 4 + 8 + 4 + 4  # obs, next_obs, action, reward, terminated
     assert 0.5e9 < MAX_REPLAY_SIZE * per_transition < 1.5e9
 
 
