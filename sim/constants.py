@@ -4,8 +4,6 @@ from __future__ import annotations
 import math
 from enum import IntEnum
 
-import numpy as np
-
 
 class Action(IntEnum):
     """The eight moves, clockwise from north (DESIGN section 2)."""
@@ -24,7 +22,6 @@ class Action(IntEnum):
 DELTAS: tuple[tuple[int, int], ...] = (
     (-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1),
 )
-DELTA_ARRAY = np.array(DELTAS, dtype=np.int64)
 #: Cost of each move: 1 orthogonal, sqrt(2) diagonal.
 MOVE_COSTS: tuple[float, ...] = tuple(math.sqrt(2.0) if dr and dc else 1.0 for dr, dc in DELTAS)
 N_ACTIONS = 8
@@ -34,8 +31,3 @@ MAX_SIZE = 64
 MAX_MAZE_FILE_BYTES = 1 << 20
 
 Cell = tuple[int, int]
-
-
-def is_diagonal(action: int) -> bool:
-    """True for NE, SE, SW, NW."""
-    return action % 2 == 1

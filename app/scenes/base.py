@@ -10,7 +10,7 @@ import pygame
 from pygame_gui.core import ObjectID
 from pygame_gui.elements import UIButton
 
-from app.widgets import text_width
+from app.widgets import FlowLayout, text_width
 
 
 class Scene:
@@ -66,6 +66,13 @@ class Scene:
         # pygame-gui passes the click data to a one-parameter callable; ours take none.
         return self.add(UIButton(pygame.Rect(rect), text, self.game.manager, command=lambda: command(),
                                  tool_tip_text=tooltip, object_id=object_id))
+
+    def toolbar(self) -> tuple[FlowLayout, int, int]:
+        """The flow layout of the scene's top toolbar, with its padding and button height in px
+        (one place for the toolbar metrics, scaled with the UI)."""
+        g = self.game
+        pad, button_h = g.px(8), g.px(36)
+        return FlowLayout(pygame.Rect(pad, pad, g.size[0] - 2 * pad, g.size[1]), button_h, g.px(6)), pad, button_h
 
     def button_width(self, text: str) -> int:
         """A button width that fits ``text`` at the current UI scale."""

@@ -18,7 +18,7 @@ from app.editing import EditorModel
 from app.render import SELECTED, SHORTEST, WAYPOINT, Viewport
 from app.scenes.base import Scene
 from app.widgets import (
-    ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, draw_panel, wrap_text,
+    ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, draw_panel, wrap_text,
 )
 from sim.constants import Cell
 from sim.generate import DEFAULT_DENSITY, generate_maze
@@ -83,9 +83,7 @@ class EditorScene(Scene):
     def build(self) -> None:
         g = self.game
         w, h = g.size
-        pad = g.px(8)
-        bh = g.px(36)
-        flow = FlowLayout(pygame.Rect(pad, pad, w - 2 * pad, h), bh, g.px(6))
+        flow, pad, bh = self.toolbar()
         self.tool_buttons = {}
         for tool in TOOLS:
             label = TOOL_LABELS[tool]

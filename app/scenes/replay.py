@@ -24,7 +24,7 @@ from agents.evaluate import evaluate, read_test_episodes
 from agents.runs import load_run, read_run_family
 from app.render import OBSTACLE, SHORTEST, TRAIL, Viewport
 from app.scenes.base import Scene
-from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, draw_panel
+from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, draw_panel
 from sim.astar import astar
 from sim.maze import Maze
 
@@ -235,9 +235,7 @@ class ReplayScene(Scene):
     def build(self) -> None:
         g = self.game
         w, h = g.size
-        pad = g.px(8)
-        bh = g.px(36)
-        flow = FlowLayout(pygame.Rect(pad, pad, w - 2 * pad, h), bh, g.px(6))
+        flow, pad, bh = self.toolbar()
         self.entries = {}
         self.label_pos = {}
         for key, label, value in (("episodes", "episodes", self.n_episodes), ("seed", "seed", self.test_seed)):

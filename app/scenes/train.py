@@ -29,7 +29,7 @@ from app.plots import PlotPanel
 from app.render import ASTAR_PATH, SOURCE_COLOURS, TRAIL, Viewport
 from app.scenes.base import Scene
 from app.widgets import (
-    ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, draw_panel, project_root,
+    ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, draw_panel, project_root,
 )
 from sim.constants import Action
 from sim.maze import Maze, MazeError
@@ -414,9 +414,7 @@ class TrainScene(Scene):
     def build(self) -> None:
         g = self.game
         w, h = g.size
-        pad = g.px(8)
-        bh = g.px(36)
-        flow = FlowLayout(pygame.Rect(pad, pad, w - 2 * pad, h), bh, g.px(6))
+        flow, pad, bh = self.toolbar()
         self.algo_menu = self.add(UIDropDownMenu(list(DQN_ALGOS), self.algo, flow.next(self.button_width("ddqn-star") + g.px(30)), g.manager))
         self.play_button = self.button(flow.next(self.button_width("Pause")), "Pause" if self.playing else "Play", self.play_pause, tooltip="Space")
         self.button(flow.next(self.button_width("Step")), "Step", self.single_step, tooltip="N")
