@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from agents.errors import AgentError
+from sim.env import LOCAL_WINDOW, check_local_view
 from sim.yamlsafe import safe_load
 
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
@@ -70,6 +71,11 @@ class AgentConfig:
     """Replay buffer capacity in transitions (ours)."""
     learning_starts: int = 64
     """Transitions stored before the first gradient step."""
+    local_view: int = LOCAL_WINDOW
+    """Side of the ``local`` observation's egocentric windows (odd, 3..21; beyond the paper)."""
+    shield: bool = False
+    """``local`` only: argmax Q runs over the moves the observation shows to be free (no wall,
+    no obstacle, corner rule kept), in acting, in testing and in the Double DQN target."""
 
     def __post_init__(self) -> None:
         self.validate()
@@ -102,6 +108,16 @@ class AgentConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise AgentError(f"{name} must be a number in [0, 1], got {value!r}")
+        try:
+            check_local_view(self.local_view)
+        except ValueError as exc:
+            raise AgentError(str(exc)) from None
+        if not isinstance(self.shield, bool):
+            raise AgentError(f"shield must be true or false, got {self.shield!r}")
+        if self.shield and self.obs != "local":
+            raise AgentError("shield needs obs 'local': a position observation does not show the walls")
+        if self.algo in SB3_ALGOS and (self.shield or self.local_view != LOCAL_WINDOW):
+            raise AgentError(f"shield and local_view are settings of the DDQN family; {self.algo} uses the default local observation")
         if not isinstance(self.learning_rate, (int, float)) or not 0 < self.learning_rate < 1:
             raise AgentError(f"learning_rate must be in (0, 1), got {self.learning_rate!r}")
 
@@ -157,6 +173,10 @@ class AgentConfig:
             raise AgentError(f"{path}: must be a mapping of settings")
         data = {**data, **overrides}
         return cls.for_algo(data.pop("algo", "ddqna"), **data)
+
+    def env_options(self) -> dict[str, Any]:
+        """The ``MazeEnv`` keyword arguments this config trains and tests with (reward aside)."""
+        return {"obs": self.obs, "max_steps": self.max_steps, "corner_rule": self.corner_rule, "local_view": self.local_view}
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data, for ``run.yaml``."""

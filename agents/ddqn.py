@@ -11,18 +11,22 @@ alone. Adam is element-wise, so one Adam over the stacked tensors is K independe
 """
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 import torch
+from torch.optim.adam import adam as functional_adam
 
 from agents.config import AgentConfig
 from agents.errors import AgentError
 from agents.network import dropout_masks, init_run_params, layer_sizes, q_forward, stack_params
 from agents.replay import ReplaySample
+from sim.env import blocked_moves
 
 #: Settings that must be equal for runs that share one stacked update.
-SHARED_SETTINGS = ("hidden", "dropout", "learning_rate", "gamma", "batch_size", "target_update_every", "learning_starts", "replay_size", "obs")
+SHARED_SETTINGS = ("hidden", "dropout", "learning_rate", "gamma", "batch_size", "target_update_every", "learning_starts", "replay_size",
+                   "obs", "local_view", "shield")
 
 
 def check_stackable(configs: list[AgentConfig]) -> None:
@@ -69,19 +73,43 @@ class StackedDoubleDQN:
         masks = dropout_masks(self.dropout_rngs, (obs.shape[1], cfg.hidden), cfg.dropout, 3)
         q_taken = q_forward(self.params, obs, masks).gather(2, actions).squeeze(2)
         with torch.no_grad():
-            best_next = q_forward(self.params, next_obs).argmax(2, keepdim=True)  # online picks
+            q_online_next = q_forward(self.params, next_obs)
+            if cfg.shield:  # the shielded agent never picks a move it sees collide: neither does its target
+                blocked = torch.from_numpy(blocked_moves(batch.next_obs, cfg.local_view))
+                q_online_next = q_online_next.masked_fill(blocked & ~blocked.all(2, keepdim=True), -math.inf)
+            best_next = q_online_next.argmax(2, keepdim=True)  # online picks
             q_next = q_forward(self.target, next_obs).gather(2, best_next).squeeze(2)  # target rates
             y = rewards + cfg.gamma * (1.0 - terminated) * q_next
         per_run_loss = (q_taken - y).pow(2).mean(1)
-        self.optimizer.zero_grad(set_to_none=True)
-        per_run_loss.sum().backward()
-        self.optimizer.step()
+        self._adam_step(torch.autograd.grad(per_run_loss.sum(), self.params))
         self.updates += 1
         if self.updates % cfg.target_update_every == 0:
             with torch.no_grad():
                 for tgt, src in zip(self.target, self.params):
                     tgt.copy_(src)
         return per_run_loss.detach().numpy()
+
+    def _adam_step(self, grads: tuple[torch.Tensor, ...]) -> None:
+        """Apply ``grads`` with the fused Adam of ``self.optimizer``, called as torch's
+        functional ``adam``: the same arithmetic on the same state as ``optimizer.step()``
+        (tested bit for bit), without ``Optimizer.step``'s per-call hooks, profiler records,
+        state initialisation checks and ``zero_grad``, which at these network sizes cost
+        about a fifth of a whole K = 1 update (issue 3's throughput)."""
+        state = self.optimizer.state
+        if any(not state.get(p) for p in self.params):  # first step: let Adam create its state
+            for p, g in zip(self.params, grads):
+                p.grad = g
+            self.optimizer.step()
+            for p in self.params:
+                p.grad = None
+            return
+        group = self.optimizer.param_groups[0]
+        per_param = [state[p] for p in self.params]
+        functional_adam(
+            self.params, list(grads), [s["exp_avg"] for s in per_param], [s["exp_avg_sq"] for s in per_param], [],
+            [s["step"] for s in per_param], fused=True, amsgrad=False, beta1=group["betas"][0], beta2=group["betas"][1],
+            lr=group["lr"], weight_decay=group["weight_decay"], eps=group["eps"], maximize=False,
+        )
 
     def keep(self, runs: list[int]) -> None:
         """Keep only the runs at these stack indices (finished runs stop costing work)."""

@@ -23,7 +23,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from sim.astar import astar
-from sim.env import REASONS, MazeEnv, RewardConfig
+from sim.env import LOCAL_WINDOW, REASONS, MazeEnv, RewardConfig
 from sim.fileio import atomic_write_text
 from sim.maze import Maze
 
@@ -112,6 +112,7 @@ def evaluate(
     corner_rule: str = "collide",
     record_paths: bool = True,
     reward_config: RewardConfig | None = None,
+    local_view: int = LOCAL_WINDOW,
 ) -> EvaluationResult:
     """Run ``episodes`` test episodes of ``policy`` on ``maze`` and summarise them.
 
@@ -125,7 +126,8 @@ def evaluate(
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
     check_test_size(episodes, max_steps, record_paths)  # issue 7: refuse up front, before memory runs out
-    env = MazeEnv(maze, reward=reward, obs=obs, max_steps=max_steps, corner_rule=corner_rule, reward_config=reward_config)
+    env = MazeEnv(maze, reward=reward, obs=obs, max_steps=max_steps, corner_rule=corner_rule, reward_config=reward_config,
+                  local_view=local_view)
     records: list[dict[str, Any]] = []
     for index in range(episodes):
         observation, info = env.reset(seed=int(seed) if index == 0 else None)

@@ -49,8 +49,7 @@ def test_run(spec: RunSpec, policy, train_stats: dict[str, Any] | None = None) -
         return None
     result = evaluate(
         policy, spec.maze, episodes=spec.test_episodes, seed=spec.seed, algo=spec.config.algo,
-        reward=spec.config.reward, obs=spec.config.obs, max_steps=spec.config.max_steps,
-        corner_rule=spec.config.corner_rule,
+        reward=spec.config.reward, **spec.config.env_options(),
     )
     write_test_json(spec.out_dir, result.summary, result.episodes)
     return result.summary
@@ -115,7 +114,7 @@ def train_dqn_batch(
         weights = trainer.weights(k)
         write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
                   train_stats=stats, family=spec.family_spec)
-        summaries.append(test_run(spec, QPolicy(weights)))
+        summaries.append(test_run(spec, QPolicy.for_config(weights, spec.config)))
     return summaries
 
 

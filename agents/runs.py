@@ -25,7 +25,7 @@ import yaml
 
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.errors import AgentError
-from sim.env import local_observation_size
+from sim.env import LOCAL_WINDOW, local_observation_size
 from sim.fileio import atomic_write_text, atomic_write_with
 from sim.maze import Maze, MazeError
 from sim.yamlsafe import safe_load
@@ -51,9 +51,9 @@ def package_versions() -> dict[str, str]:
     }
 
 
-def obs_dim_for(obs: str) -> int:
-    """Observation length of an observation mode."""
-    return 2 if obs == "position" else local_observation_size()
+def obs_dim_for(obs: str, local_view: int = LOCAL_WINDOW) -> int:
+    """Observation length of an observation mode (``local_view``: the local windows' side)."""
+    return 2 if obs == "position" else local_observation_size(local_view)
 
 
 def _json_default(value: Any) -> Any:
@@ -256,7 +256,7 @@ class LoadedRun:
         if self.algo in DQN_ALGOS:
             from agents.policy import QPolicy
 
-            return QPolicy(self.weights)
+            return QPolicy.for_config(self.weights, self.config)
         from agents.baselines import load_sb3_policy
 
         return load_sb3_policy(self.algo, maze, self.path / "model.pt")
@@ -276,7 +276,7 @@ def check_network_fits(run: LoadedRun, maze: Maze) -> None:
         if odd:
             raise AgentError(f"{run.path}/model.pt: tensor {odd[0]!r} is missing, unexpected or not floating point; the file is damaged")
         first = run.weights.get("layers.0.weight")
-        expected = obs_dim_for(run.config.obs)
+        expected = obs_dim_for(run.config.obs, run.config.local_view)
         if first is None or first.ndim != 2 or first.shape[0] != expected:
             got = None if first is None else tuple(first.shape)
             raise AgentError(f"{run.path}/model.pt: the network takes {got[0] if got else '?'} inputs but '{run.config.obs}' observations have {expected}; the run folder is inconsistent")

@@ -26,10 +26,10 @@ from agents.config import DQN_ALGOS, AgentConfig
 from agents.ddqn import StackedDoubleDQN, check_stackable
 from agents.errors import AgentError
 from agents.network import q_forward
-from agents.policy import QPolicy
+from agents.policy import QPolicy, shielded
 from agents.replay import StackedReplayBuffer
 from sim.constants import N_ACTIONS, Cell
-from sim.env import MazeEnv
+from sim.env import MazeEnv, blocked_moves
 from sim.maze import Maze
 
 SOURCES = ("random", "astar", "network")
@@ -98,7 +98,7 @@ class RunState:
 
 def make_env(maze: Maze, config: AgentConfig) -> MazeEnv:
     """The env a config trains and tests on."""
-    return MazeEnv(maze, reward=config.reward, obs=config.obs, max_steps=config.max_steps, corner_rule=config.corner_rule)
+    return MazeEnv(maze, reward=config.reward, **config.env_options())
 
 
 class Trainer:
@@ -190,7 +190,10 @@ class Trainer:
         choices = [self._choose(state) for state in runs]
         obs = np.stack([state.obs for state in runs])
         if any(action is None for action, _ in choices):
-            greedy = self.learner.q_values(obs[:, None, :])[:, 0, :].argmax(1)
+            q = self.learner.q_values(obs[:, None, :])[:, 0, :]
+            if self.config.shield:
+                q = shielded(q, blocked_moves(obs, self.config.local_view))
+            greedy = q.argmax(1)
             choices = [(int(greedy[slot]) if a is None else a, src) for slot, (a, src) in enumerate(choices)]
 
         n = len(runs)

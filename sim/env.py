@@ -18,7 +18,10 @@ from sim.constants import DELTAS, N_ACTIONS, Cell
 from sim.maze import Maze, patrol_route
 
 REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
+#: default side of the local observation's egocentric windows (DESIGN section 5: at least 5x5)
 LOCAL_WINDOW = 5
+#: the largest window side accepted (a 21x21 window sees all of a 11x11 maze from any cell)
+MAX_LOCAL_WINDOW = 21
 #: visit counts in the local observation are divided by this and capped at 1
 VISIT_CAP = 3
 
@@ -57,9 +60,42 @@ def guidance_for(maze: Maze) -> GuidanceTable:
     return table
 
 
-def local_observation_size() -> int:
-    """Length of the ``local`` observation vector."""
-    return 3 + 3 * LOCAL_WINDOW * LOCAL_WINDOW
+def local_observation_size(view: int = LOCAL_WINDOW) -> int:
+    """Length of the ``local`` observation vector with ``view`` x ``view`` windows."""
+    return 3 + 3 * view * view
+
+
+def check_local_view(view: Any) -> int:
+    """``view`` as a window side, or ``ValueError``: an odd integer in [3, MAX_LOCAL_WINDOW]."""
+    if not isinstance(view, int) or isinstance(view, bool) or view % 2 == 0 or not 3 <= view <= MAX_LOCAL_WINDOW:
+        raise ValueError(f"local_view must be an odd integer in [3, {MAX_LOCAL_WINDOW}], got {view!r}")
+    return view
+
+
+def blocked_moves(obs: np.ndarray, view: int = LOCAL_WINDOW) -> np.ndarray:
+    """Which of the 8 moves a ``local`` observation shows to collide at once: the target cell
+    is a wall, outside the grid or an obstacle, or a diagonal breaks the corner rule.
+
+    ``obs`` is ``(..., local_observation_size(view))``; the result is a ``(..., 8)`` bool
+    array. It reads only what the agent sees (the shielded agent's action mask, issue 8).
+    """
+    n = view * view
+    occupied = (obs[..., 3:3 + n] > 0.5) | (obs[..., 3 + n:3 + 2 * n] > 0.5)
+    return occupied[..., _move_cells(view)].any(-1)
+
+
+def _move_cells(view: int) -> np.ndarray:
+    """``(8, 3)`` window indices a move needs free: its target and, for a diagonal, both
+    orthogonal cells (an orthogonal move repeats its target)."""
+    half = view // 2
+    cells = []
+    for dr, dc in DELTAS:
+        target = (half + dr) * view + half + dc
+        if dr and dc:
+            cells.append((target, (half + dr) * view + half, half * view + half + dc))
+        else:
+            cells.append((target, target, target))
+    return np.array(cells)
 
 
 class MazeEnv(gym.Env):
@@ -76,6 +112,7 @@ class MazeEnv(gym.Env):
         max_steps: int = 1000,
         corner_rule: str = "collide",
         reward_config: RewardConfig | None = None,
+        local_view: int = LOCAL_WINDOW,
     ):
         if reward not in ("shaped", "standard"):
             raise ValueError(f"reward must be 'shaped' or 'standard', got {reward!r}")
@@ -85,6 +122,7 @@ class MazeEnv(gym.Env):
             raise ValueError(f"corner_rule must be 'collide' or 'stay', got {corner_rule!r}")
         if not isinstance(max_steps, int) or max_steps < 1:
             raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
+        self.local_view = check_local_view(local_view)
         self.reward_mode = reward
         self.obs_mode = obs
         self.max_steps = max_steps
@@ -94,7 +132,7 @@ class MazeEnv(gym.Env):
         if obs == "position":
             self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(2,), dtype=np.float32)
         else:
-            self.observation_space = gym.spaces.Box(-1.0, 1.0, shape=(local_observation_size(),), dtype=np.float32)
+            self.observation_space = gym.spaces.Box(-1.0, 1.0, shape=(local_observation_size(self.local_view),), dtype=np.float32)
         self.set_maze(maze)
         # The episode state exists before the first reset (a view may draw a fresh env).
         self.agent: Cell = self.maze.start
@@ -116,8 +154,8 @@ class MazeEnv(gym.Env):
         self.guidance = guidance_for(maze)
         self._patrols = [patrol_route(maze.walls, o) if o.motion == "patrol" else None for o in maze.obstacles]
         self._goal = maze.goal
-        # Padded wall grid so a 5x5 window is one slice (outside the grid counts as wall).
-        pad = LOCAL_WINDOW // 2
+        # Padded wall grid so a window is one slice (outside the grid counts as wall).
+        pad = self.local_view // 2
         self._padded_walls = np.pad(maze.walls, pad, constant_values=True).astype(np.float32)
         self._scale = (max(self.rows - 1, 1), max(self.cols - 1, 1))
         self._diag = math.hypot(self.rows - 1, self.cols - 1)
@@ -276,30 +314,31 @@ class MazeEnv(gym.Env):
         return self.local_observation()
 
     def local_observation(self) -> np.ndarray:
-        """Goal direction and distance, then 5x5 egocentric windows of walls, of obstacles and of
-        this episode's visits (count / 3, capped at 1: the revisit penalty made observable)."""
+        """Goal direction and distance, then ``local_view`` x ``local_view`` (default 5x5)
+        egocentric windows of walls, of obstacles and of this episode's visits (count / 3,
+        capped at 1: the revisit penalty made observable)."""
         r, c = self.agent
         gr, gc = self._goal
         dist = math.hypot(gr - r, gc - c)
-        half = LOCAL_WINDOW // 2
-        out = np.zeros(local_observation_size(), dtype=np.float32)
+        view = self.local_view
+        half = view // 2
+        out = np.zeros(local_observation_size(view), dtype=np.float32)
         if dist > 0:
             out[0] = (gr - r) / dist
             out[1] = (gc - c) / dist
         out[2] = min(dist / max(self._diag, 1.0), 1.0)
-        n = LOCAL_WINDOW * LOCAL_WINDOW
-        out[3:3 + n] = self._padded_walls[r:r + LOCAL_WINDOW, c:c + LOCAL_WINDOW].ravel()
+        n = view * view
+        out[3:3 + n] = self._padded_walls[r:r + view, c:c + view].ravel()
         for orow, ocol in self.obstacle_cells:
             wr, wc = orow - r + half, ocol - c + half
-            if 0 <= wr < LOCAL_WINDOW and 0 <= wc < LOCAL_WINDOW:
-                out[3 + n + wr * LOCAL_WINDOW + wc] = 1.0
-        visits = self.visit_counts
+            if 0 <= wr < view and 0 <= wc < view:
+                out[3 + n + wr * view + wc] = 1.0
         base = 3 + 2 * n
-        for wr in range(LOCAL_WINDOW):
-            for wc in range(LOCAL_WINDOW):
-                count = visits.get((r + wr - half, c + wc - half))
-                if count:
-                    out[base + wr * LOCAL_WINDOW + wc] = min(count, VISIT_CAP) / VISIT_CAP
+        # Loop over this episode's visited cells (a few dozen), not over the window's cells.
+        for (vrow, vcol), count in self.visit_counts.items():
+            wr, wc = vrow - r + half, vcol - c + half
+            if 0 <= wr < view and 0 <= wc < view:
+                out[base + wr * view + wc] = min(count, VISIT_CAP) / VISIT_CAP
         return out
 
     def reward_config_dict(self) -> dict[str, float]:

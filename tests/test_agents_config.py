@@ -59,3 +59,20 @@ def test_parse_overrides():
     assert parse_overrides(["hidden=32", "learning_rate=0.01", "obs=local"]) == {"hidden": 32, "learning_rate": 0.01, "obs": "local"}
     with pytest.raises(AgentError):
         parse_overrides(["hidden"])
+
+
+@pytest.mark.parametrize("change, fragment", [
+    ({"obs": "local", "local_view": 4}, "local_view"), ({"obs": "local", "local_view": 23}, "local_view"),
+    ({"shield": True}, "shield needs obs 'local'"), ({"obs": "local", "shield": "yes"}, "shield"),
+])
+def test_local_view_and_shield_validated(change, fragment):
+    with pytest.raises(AgentError, match=fragment):
+        AgentConfig.for_algo("ddqna", **change)
+
+
+def test_sb3_baselines_refuse_ddqn_only_settings():
+    with pytest.raises(AgentError, match="DDQN family"):
+        AgentConfig.for_algo("ppo", obs="local", shield=True)
+    with pytest.raises(AgentError, match="DDQN family"):
+        AgentConfig.for_algo("a2c", obs="local", local_view=7)
+    assert AgentConfig.for_algo("ddqna", obs="local", local_view=7, shield=True).env_options()["local_view"] == 7

@@ -109,3 +109,64 @@ def test_target_copied_every_n_updates():
     assert torch.equal(learner.target[0], before)
     learner.update(batch)
     assert torch.equal(learner.target[0], learner.params[0].detach())
+
+
+def test_adam_step_equals_torch_optimizer_step_bit_for_bit():
+    """The functional fused Adam call gives exactly what ``torch.optim.Adam.step`` gives."""
+    cfg = AgentConfig.for_algo("ddqna", hidden=16, batch_size=8)
+    ours = StackedDoubleDQN(3, cfg, [0, 1])
+    reference = StackedDoubleDQN(3, cfg, [0, 1])
+
+    def optimizer_step(self, grads):
+        for p, g in zip(self.params, grads):
+            p.grad = g
+        self.optimizer.step()
+        self.optimizer.zero_grad(set_to_none=True)
+
+    rng = np.random.default_rng(5)
+    for _ in range(25):
+        batch = ReplaySample(
+            rng.random((2, 8, 3), dtype=np.float32), rng.integers(8, size=(2, 8)), rng.normal(size=(2, 8)).astype(np.float32) * 50,
+            rng.random((2, 8, 3), dtype=np.float32), (rng.random((2, 8)) < 0.2).astype(np.float32),
+        )
+        ours.update(batch)
+        grads = None
+
+        def capture(self, g):  # the reference learner applies the same gradients through Optimizer.step
+            nonlocal grads
+            grads = g
+            optimizer_step(self, g)
+
+        reference._adam_step = capture.__get__(reference)
+        reference.update(batch)
+        assert grads is not None
+    for a, b in zip(ours.params, reference.params):
+        assert torch.equal(a, b)
+    steps = [ours.optimizer.state[p]["step"].item() for p in ours.params]
+    assert steps == [25.0] * len(ours.params)  # the optimizer state advanced (checkpoints save it)
+
+
+def test_shielded_target_never_bootstraps_from_a_blocked_move():
+    """With ``shield``, the online argmax in the Double DQN target skips the moves the next
+    observation shows to collide; unshielded, it may pick them."""
+    from sim.env import blocked_moves, local_observation_size
+
+    dim = local_observation_size()
+    cfg = AgentConfig.for_algo("ddqna", hidden=8, dropout=0.0, batch_size=4, obs="local", shield=True)
+    learner = StackedDoubleDQN(dim, cfg, [0])
+    rng = np.random.default_rng(1)
+    next_obs = np.zeros((1, 4, dim), np.float32)
+    next_obs[:, :, 3:3 + 25] = (rng.random((1, 4, 25)) < 0.4)  # random wall windows
+    next_obs[:, :, 3 + 12] = 0.0  # the agent's own cell is free
+    obs = rng.random((1, 4, dim), dtype=np.float32)
+    batch = ReplaySample(obs, np.zeros((1, 4), np.int64), np.zeros((1, 4), np.float32), next_obs, np.zeros((1, 4), np.float32))
+    blocked = blocked_moves(next_obs[0])
+    with torch.no_grad():
+        online = q_forward(learner.params, torch.from_numpy(next_obs)).numpy()[0]
+        target = q_forward(learner.target, torch.from_numpy(next_obs)).numpy()[0]
+    free_best = [int(np.argmax(np.where(blocked[i] & ~blocked[i].all(), -np.inf, online[i]))) for i in range(4)]
+    expected_y = cfg.gamma * target[np.arange(4), free_best]
+    q_taken = learner.q_values(obs)[0, :, 0]
+    loss = learner.update(batch)[0]
+    assert np.isclose(loss, np.mean((q_taken - expected_y) ** 2), rtol=1e-5)
+    assert any(blocked[i, int(np.argmax(online[i]))] for i in range(4))  # the shield changed a pick

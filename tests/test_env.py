@@ -585,3 +585,61 @@ def test_local_observation_visits_window(make_maze):
         obs, *_ = env.step(W)
     visits = obs[3 + 2 * n:].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
     assert visits[2, 2] == 1.0  # capped
+
+
+@pytest.mark.parametrize("view", [3, 5, 9])
+def test_blocked_moves_match_the_collision_rules(view):
+    """``blocked_moves`` (what the shield reads from a local observation) flags exactly the
+    moves that end in a wall, corner or obstacle collision before the obstacles move."""
+    import copy
+
+    from sim.env import blocked_moves
+
+    rng = np.random.default_rng(view)
+    checked = 0
+    for seed in range(12):
+        maze = generate_maze(8, 8, n_dynamic=2, seed=seed)
+        env = MazeEnv(maze, obs="local", local_view=view)
+        obs, _ = env.reset(seed=seed)
+        for _ in range(30):
+            flags = blocked_moves(obs, view)
+            for action in range(8):
+                probe = copy.deepcopy(env)
+                r, c = probe.agent
+                dr, dc = DELTAS[action]
+                _, _, _, _, info = probe.step(action)
+                immediate = info["reason"] in ("wall", "corner") or (info["reason"] == "dynamic" and (r + dr, c + dc) in env.obstacle_cells)
+                assert flags[action] == immediate, (seed, env.agent, action, info["reason"])
+                checked += 1
+            free = np.flatnonzero(~flags)
+            if free.size == 0:
+                break
+            obs, _, terminated, truncated, _ = env.step(int(rng.choice(free)))
+            if terminated or truncated:
+                obs, _ = env.reset()
+    assert checked > 1000
+
+
+def test_local_view_sets_the_window_size(make_maze):
+    maze = make_maze(["S.#...", "..O...", "#.....", "......", ".....G"], motion="static")
+    env = MazeEnv(maze, obs="local", local_view=9)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (local_observation_size(9),) == (3 + 3 * 81,) and env.observation_space.contains(obs)
+    walls = obs[3:3 + 81].reshape(9, 9)
+    # rows above and columns left of the grid are walls; (0,2) is a wall 2 cells east; (2,0) 2 south
+    assert walls[:4].all() and walls[:, :4].all() and walls[4, 6] == 1 and walls[6, 4] == 1 and walls[4, 4] == 0
+    # the 5x5 centre of a 9x9 window is the default 5x5 window
+    small = MazeEnv(maze, obs="local").reset(seed=0)[0]
+    assert walls[2:7, 2:7].ravel().tolist() == small[3:28].tolist()
+    for bad in (4, 1, 23, "5", True):
+        with pytest.raises(ValueError, match="local_view"):
+            MazeEnv(maze, obs="local", local_view=bad)
+
+
+def test_env_checker_with_a_wide_local_view():
+    from gymnasium.utils.env_checker import check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=".*alternative render modes.*")
+        check_env(MazeEnv(generate_maze(10, 10, n_dynamic=2, seed=3), obs="local", local_view=11))

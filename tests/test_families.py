@@ -65,3 +65,31 @@ def test_train_and_test_on_a_family(tmp_path):
     planner = json.loads((tmp_path / "p" / "test.json").read_text())
     assert planner["path_ratio_mean"] in (None, 1.0)
     assert_one_line_error(main_py("train", "--mazes", "random:10x10:count=3", "--obs", "position"), "--obs local")
+
+
+def test_shielded_wide_view_agent_trains_tests_and_never_hits_a_visible_wall(tmp_path):
+    """``--set local_view=7 --set shield=true``: the run records both, its network takes the
+    wider observation, and its greedy test never ends in a wall or corner collision on mazes
+    without a way to be boxed in (walls only)."""
+    import yaml
+
+    out = tmp_path / "shielded"
+    proc = main_py("train", "--mazes", "random:10x10:count=20:seed=0", "--episodes", "20", "--out", str(out), "--quiet",
+                   "--set", "hidden=16", "--set", "batch_size=8", "--set", "learning_starts=8",
+                   "--set", "local_view=7", "--set", "shield=true")
+    assert proc.returncode == 0, proc.stderr
+    config = yaml.safe_load((out / "run.yaml").read_text())["config"]
+    assert config["local_view"] == 7 and config["shield"] is True
+    proc = main_py("test", str(out), "--mazes", "random:10x10:dynamic=0:count=6:seed=100000", "--episodes", "3")
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "test.json").read_text())
+    assert summary["episodes"] == 18
+    assert summary["end_reasons"]["wall"] == 0 and summary["end_reasons"]["corner"] == 0, summary["end_reasons"]
+    # the same network unshielded does hit walls: the shield, not luck, kept it safe
+    run_yaml = yaml.safe_load((out / "run.yaml").read_text())
+    run_yaml["config"]["shield"] = False
+    (out / "run.yaml").write_text(yaml.safe_dump(run_yaml))
+    proc = main_py("test", str(out), "--mazes", "random:10x10:dynamic=0:count=6:seed=100000", "--episodes", "3")
+    assert proc.returncode == 0, proc.stderr
+    unshielded = json.loads((out / "test.json").read_text())["end_reasons"]
+    assert unshielded["wall"] + unshielded["corner"] > 0, unshielded

@@ -107,3 +107,23 @@ def test_guidance_p_change_applies_next_step():
     assert all(trainer.step()[0].source == "astar" for _ in range(50))
     trainer.set_guidance_p(0, 0.0)
     assert all(trainer.step()[0].source == "network" for _ in range(50))
+
+
+def test_shielded_network_actions_never_collide_with_what_they_see():
+    """With ``shield``, a network action never ends in a wall or corner collision (an
+    untrained network, no exploration, no A*, no updates); unshielded, the same runs do."""
+    def endings(shield: bool) -> dict[str, int]:
+        cfg = AgentConfig.for_algo("ddqn-star", obs="local", shield=shield, epsilon_start=0.0, epsilon_end=0.0,
+                                   episodes=10**6, learning_starts=10**9, max_steps=50)
+        trainer = Trainer.single(Maze.load(ENV01), cfg, seed=4)
+        counts: dict[str, int] = {}
+        for _ in range(3000):
+            for result in trainer.step():
+                assert result.source == "network"
+                if result.episode_done:
+                    counts[result.reason] = counts.get(result.reason, 0) + 1
+        return counts
+
+    shielded, plain = endings(True), endings(False)
+    assert shielded.get("wall", 0) == 0 and shielded.get("corner", 0) == 0 and sum(shielded.values()) > 0, shielded
+    assert plain.get("wall", 0) + plain.get("corner", 0) > 0, plain

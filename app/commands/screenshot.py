@@ -32,8 +32,7 @@ def run_path(run_dir: str, maze: Maze) -> list[tuple[int, int]]:
             pass  # no recorded test episodes: run one below
     policy = run.policy(maze)
     cfg = run.config
-    result = evaluate(policy, maze, episodes=1, seed=run.seed, algo=run.algo, reward=cfg.reward, obs=cfg.obs,
-                      max_steps=cfg.max_steps, corner_rule=cfg.corner_rule)
+    result = evaluate(policy, maze, episodes=1, seed=run.seed, algo=run.algo, reward=cfg.reward, **cfg.env_options())
     return [tuple(cell) for cell in result.episodes[0]["path"]]
 
 

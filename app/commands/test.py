@@ -55,7 +55,7 @@ def run(args) -> int:
         if cfg.obs != "local":
             raise UserError(f"{run_dir}: a '{cfg.obs}' observation run cannot be tested on other mazes; train with --obs local")
         summary = evaluate_family(loaded.policy, parse_family(args.mazes), episodes=args.episodes, seed=args.seed, algo=cfg.algo,
-                                  family=args.mazes, reward=cfg.reward, obs=cfg.obs, max_steps=cfg.max_steps, corner_rule=cfg.corner_rule)
+                                  family=args.mazes, reward=cfg.reward, **cfg.env_options())
         write_test_json(out, summary)
         print_summary(summary)
         print(f"wrote {out / 'test.json'}")
@@ -63,8 +63,7 @@ def run(args) -> int:
     maze = Maze.load(args.maze) if args.maze else loaded.maze
     policy = loaded.policy(maze)
     result = evaluate(
-        policy, maze, episodes=args.episodes, seed=args.seed, algo=cfg.algo, reward=cfg.reward,
-        obs=cfg.obs, max_steps=cfg.max_steps, corner_rule=cfg.corner_rule,
+        policy, maze, episodes=args.episodes, seed=args.seed, algo=cfg.algo, reward=cfg.reward, **cfg.env_options(),
     )
     write_test_json(out, result.summary, result.episodes)
     print_summary(result.summary)

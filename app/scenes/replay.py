@@ -151,7 +151,7 @@ class ReplayScene(Scene):
         def work():
             try:
                 self._result = evaluate(policy, self.maze, episodes=n, seed=seed, algo=self.run.algo, reward=cfg.reward,
-                                        obs=cfg.obs, max_steps=cfg.max_steps, corner_rule=cfg.corner_rule)
+                                        **cfg.env_options())
             except Exception as exc:  # shown in the window; the thread must not die silently
                 self._error = f"{type(exc).__name__}: {exc}"
 

@@ -282,7 +282,7 @@ class TrainScene(Scene):
 
             scratch = getattr(self, "_scratch_env", None)
             if scratch is None:
-                scratch = self._scratch_env = MazeEnv(maze, reward=self.config.reward, obs="local", max_steps=self.config.max_steps)
+                scratch = self._scratch_env = MazeEnv(maze, reward=self.config.reward, **self.config.env_options())
             elif scratch.maze is not maze:
                 scratch.set_maze(maze)
             scratch.obstacle_cells = list(env.obstacle_cells)
