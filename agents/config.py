@@ -18,7 +18,7 @@ from typing import Any
 import yaml
 
 from agents.errors import AgentError
-from sim.env import LOCAL_WINDOW, check_local_view
+from sim.env import LOCAL_WINDOW, RewardConfig, check_local_view
 from sim.yamlsafe import safe_load
 
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
@@ -73,6 +73,9 @@ class AgentConfig:
     """Transitions stored before the first gradient step."""
     local_view: int = LOCAL_WINDOW
     """Side of the ``local`` observation's egocentric windows (odd, 3..21; beyond the paper)."""
+    progress_reward: bool = False
+    """Shaped reward only: pay ``closer`` x the distance gained instead of a fixed +10 per
+    closer move (potential-based shaping; beyond the paper, see ``RewardConfig.closer_potential``)."""
     shield: bool = False
     """``local`` only: argmax Q runs over the moves the observation shows to be free (no wall,
     no obstacle, corner rule kept), in acting, in testing and in the Double DQN target."""
@@ -116,8 +119,12 @@ class AgentConfig:
             raise AgentError(f"shield must be true or false, got {self.shield!r}")
         if self.shield and self.obs != "local":
             raise AgentError("shield needs obs 'local': a position observation does not show the walls")
-        if self.algo in SB3_ALGOS and (self.shield or self.local_view != LOCAL_WINDOW):
-            raise AgentError(f"shield and local_view are settings of the DDQN family; {self.algo} uses the default local observation")
+        if self.algo in SB3_ALGOS and (self.shield or self.local_view != LOCAL_WINDOW or self.progress_reward):
+            raise AgentError(f"shield, local_view and progress_reward are settings of the DDQN family; {self.algo} uses the defaults")
+        if not isinstance(self.progress_reward, bool):
+            raise AgentError(f"progress_reward must be true or false, got {self.progress_reward!r}")
+        if self.progress_reward and self.reward != "shaped":
+            raise AgentError("progress_reward changes the shaped reward; this run uses the standard reward")
         if not isinstance(self.learning_rate, (int, float)) or not 0 < self.learning_rate < 1:
             raise AgentError(f"learning_rate must be in (0, 1), got {self.learning_rate!r}")
 
@@ -176,7 +183,10 @@ class AgentConfig:
 
     def env_options(self) -> dict[str, Any]:
         """The ``MazeEnv`` keyword arguments this config trains and tests with (reward aside)."""
-        return {"obs": self.obs, "max_steps": self.max_steps, "corner_rule": self.corner_rule, "local_view": self.local_view}
+        return {
+            "obs": self.obs, "max_steps": self.max_steps, "corner_rule": self.corner_rule, "local_view": self.local_view,
+            "reward_config": RewardConfig(closer_potential=self.progress_reward),
+        }
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data, for ``run.yaml``."""

@@ -44,6 +44,12 @@ class RewardConfig:
     """Shaped: times n, entering a cell already visited n times this episode."""
     standard_step: float = -1.0
     """Standard: every step that does not end the episode."""
+    closer_potential: bool = False
+    """Shaped, beyond the paper: the ``closer`` term becomes ``closer`` x the Euclidean
+    distance gained (negative when the move goes away): potential-based shaping (Ng, Harada
+    and Russell 1999), under which a path's closer terms sum to the same total whatever its
+    length, so the step penalty makes the shortest path the best one. The paper's fixed +10
+    a closer move pays a staircase of many short closer moves more than a straight diagonal."""
 
 
 _GUIDANCE_CACHE: dict[tuple[bytes, tuple[int, int], Cell], GuidanceTable] = {}
@@ -259,7 +265,10 @@ class MazeEnv(gym.Env):
         if stay:
             return terms
         (r, c), (tr, tc), (gr, gc) = self.agent, target, self._goal
-        if math.hypot(tr - gr, tc - gc) < math.hypot(r - gr, c - gc):
+        before, after = math.hypot(r - gr, c - gc), math.hypot(tr - gr, tc - gc)
+        if cfg.closer_potential:
+            terms["closer"] = cfg.closer * (before - after)
+        elif after < before:
             terms["closer"] = cfg.closer
         if self.obstacle_cells:  # obstacles at their positions before they move
             before = min(math.hypot(r - orow, c - ocol) for orow, ocol in self.obstacle_cells)

@@ -76,3 +76,13 @@ def test_sb3_baselines_refuse_ddqn_only_settings():
     with pytest.raises(AgentError, match="DDQN family"):
         AgentConfig.for_algo("a2c", obs="local", local_view=7)
     assert AgentConfig.for_algo("ddqna", obs="local", local_view=7, shield=True).env_options()["local_view"] == 7
+
+
+def test_progress_reward_reaches_the_env_and_needs_the_shaped_reward():
+    cfg = AgentConfig.for_algo("ddqna", obs="local", progress_reward=True)
+    assert cfg.env_options()["reward_config"].closer_potential is True
+    assert AgentConfig.for_algo("ddqna").env_options()["reward_config"].closer_potential is False
+    with pytest.raises(AgentError, match="standard reward"):
+        AgentConfig.for_algo("ddqn", progress_reward=True)
+    with pytest.raises(AgentError, match="DDQN family"):
+        AgentConfig.for_algo("ppo", progress_reward=True)

@@ -643,3 +643,25 @@ def test_env_checker_with_a_wide_local_view():
         warnings.simplefilter("error")
         warnings.filterwarnings("ignore", message=".*alternative render modes.*")
         check_env(MazeEnv(generate_maze(10, 10, n_dynamic=2, seed=3), obs="local", local_view=11))
+
+
+def test_progress_reward_pays_the_distance_gained(make_maze):
+    """``closer_potential``: the closer term is 10 x the distance gained, negative when the
+    move goes away, so every path's closer terms add up to 10 x (start distance - end
+    distance); with the fixed +10 a staircase earns more than the diagonal it replaces."""
+    maze = make_maze(["S....", ".....", ".....", ".....", "....G"])
+    potential = RewardConfig(closer_potential=True)
+    diagonal, staircase = [SE] * 4, [E, S] * 4
+    start = math.hypot(4, 4)
+
+    def closer_total(actions, cfg):
+        return sum(info["reward_terms"].get("closer", 0.0) for _, _, _, info in run(MazeEnv(maze, reward_config=cfg), actions)[:-1])
+
+    # the last move reaches the goal (its reward is +100 alone), so compare up to the cell before
+    before_goal = math.hypot(1, 1), math.hypot(0, 1)
+    assert closer_total(diagonal, potential) == pytest.approx(10 * (start - before_goal[0]))
+    assert closer_total(staircase, potential) == pytest.approx(10 * (start - before_goal[1]))
+    assert closer_total(staircase, RewardConfig()) > closer_total(diagonal, RewardConfig())  # the paper's rewards the detour
+    (r, _, _, info), = run(MazeEnv(make_maze(["G....", ".....", "..S.."]), reward_config=potential), [E])
+    away = math.hypot(2, 2) - math.hypot(2, 3)
+    assert info["reward_terms"]["closer"] == pytest.approx(10 * away) and r == pytest.approx(-5 + 10 * away)
