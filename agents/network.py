@@ -9,6 +9,7 @@ ordinary MLP. Each run's initial weights come from its own seed, so they do not 
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import torch
@@ -54,11 +55,24 @@ def dropout_masks(rngs: list[np.random.Generator], shape: tuple[int, ...], p: fl
     threshold = int(round(p * 256))
     if threshold <= 0:
         return []
-    size = int(np.prod(shape)) * count
-    raw = np.stack([np.frombuffer(rng.bytes(size), dtype=np.uint8).reshape(count, *shape) for rng in rngs], axis=1)
+    per_mask = math.prod(shape)
+    size = per_mask * count
+    raw = np.empty((count, len(rngs), per_mask), dtype=np.uint8)
+    for k, rng in enumerate(rngs):
+        raw[:, k, :] = _random_bytes(rng, size).reshape(count, per_mask)
+    raw = raw.reshape(count, len(rngs), *shape)
     scale = np.float32(256.0 / (256 - threshold))
     masks = (raw >= threshold).astype(np.float32) * scale
     return list(torch.from_numpy(masks).unbind(0))
+
+
+def _random_bytes(rng: np.random.Generator, size: int) -> np.ndarray:
+    """``rng.bytes(size)`` as a uint8 array. For a multiple of 8 bytes these are the raw 64-bit
+    outputs of the bit generator, little-endian (tested equal to ``rng.bytes``), taken without
+    ``Generator.integers``' Python-level overhead, which is a per-run cost of every update."""
+    if size % 8 == 0 and sys.byteorder == "little":
+        return rng.bit_generator.random_raw(size // 8).view(np.uint8)
+    return np.frombuffer(rng.bytes(size), dtype=np.uint8)
 
 
 def q_forward(params: list[torch.Tensor], x: torch.Tensor, masks: list[torch.Tensor] | None = None) -> torch.Tensor:

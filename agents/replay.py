@@ -49,7 +49,10 @@ class StackedReplayBuffer:
 
     def sample(self, rngs: list[np.random.Generator], batch_size: int) -> ReplaySample:
         """One minibatch per run, uniformly from its stored transitions, each from its own rng."""
-        idx = np.stack([rng.integers(self.size, size=batch_size) for rng in rngs])
+        idx = np.empty((len(rngs), batch_size), dtype=np.int64)
+        shape = (batch_size,)  # a tuple: Generator.integers takes twice as long for an int size (same draws)
+        for k, rng in enumerate(rngs):
+            idx[k] = rng.integers(self.size, size=shape)
         rows = np.arange(self.n_runs)[:, None]
         return ReplaySample(
             self.obs[rows, idx], self.actions[rows, idx], self.rewards[rows, idx],

@@ -193,8 +193,8 @@ class Trainer:
             q = self.learner.q_values(obs[:, None, :])[:, 0, :]
             if self.config.shield:
                 q = shielded(q, blocked_moves(obs, self.config.local_view))
-            greedy = q.argmax(1)
-            choices = [(int(greedy[slot]) if a is None else a, src) for slot, (a, src) in enumerate(choices)]
+            greedy = q.argmax(1).tolist()
+            choices = [(greedy[slot] if a is None else a, src) for slot, (a, src) in enumerate(choices)]
 
         n = len(runs)
         actions = np.empty(n, dtype=np.int64)
@@ -212,7 +212,7 @@ class Trainer:
         losses = None
         if self.replay.size >= max(self.config.learning_starts, 1):
             batch = self.replay.sample([state.replay_rng for state in runs], self.config.batch_size)
-            losses = self.learner.update(batch)
+            losses = self.learner.update(batch).tolist()
         self.total_steps += 1
 
         results = []
@@ -224,7 +224,7 @@ class Trainer:
             state.ep_sources[source] += 1
             loss = None
             if losses is not None:
-                loss = float(losses[slot])
+                loss = losses[slot]
                 state.ep_losses.append(loss)
                 state.updates += 1
             state.path.append(state.env.agent)

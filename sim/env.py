@@ -160,6 +160,8 @@ class MazeEnv(gym.Env):
         self.guidance = guidance_for(maze)
         self._patrols = [patrol_route(maze.walls, o) if o.motion == "patrol" else None for o in maze.obstacles]
         self._goal = maze.goal
+        #: cell -> the random-walk moves the static rules allow from it, filled as cells are reached
+        self._walk_moves: dict[Cell, list[Cell]] = {}
         # Padded wall grid so a window is one slice (outside the grid counts as wall).
         pad = self.local_view // 2
         self._padded_walls = np.pad(maze.walls, pad, constant_values=True).astype(np.float32)
@@ -265,15 +267,17 @@ class MazeEnv(gym.Env):
         if stay:
             return terms
         (r, c), (tr, tc), (gr, gc) = self.agent, target, self._goal
-        before, after = math.hypot(r - gr, c - gc), math.hypot(tr - gr, tc - gc)
+        goal_before, goal_after = math.hypot(r - gr, c - gc), math.hypot(tr - gr, tc - gc)
         if cfg.closer_potential:
-            terms["closer"] = cfg.closer * (before - after)
-        elif after < before:
+            terms["closer"] = cfg.closer * (goal_before - goal_after)
+        elif goal_after < goal_before:
             terms["closer"] = cfg.closer
         if self.obstacle_cells:  # obstacles at their positions before they move
-            before = min(math.hypot(r - orow, c - ocol) for orow, ocol in self.obstacle_cells)
-            after = min(math.hypot(tr - orow, tc - ocol) for orow, ocol in self.obstacle_cells)
-            if after < before:
+            nearest_before = nearest_after = math.inf  # a plain loop: this runs on every training step
+            for orow, ocol in self.obstacle_cells:
+                nearest_before = min(nearest_before, math.hypot(r - orow, c - ocol))
+                nearest_after = min(nearest_after, math.hypot(tr - orow, tc - ocol))
+            if nearest_after < nearest_before:
                 terms["near_obstacle"] = cfg.near_obstacle
         n = self.visit_counts.get(target, 0)
         if n:
@@ -284,21 +288,14 @@ class MazeEnv(gym.Env):
     def _move_obstacles(self) -> bool:
         """Move every obstacle by its model; True when one enters the agent's cell."""
         hit = False
-        walls = self._walls_list
         for i, obstacle in enumerate(self.maze.obstacles):
             cell = self.obstacle_cells[i]
             if obstacle.motion == "random_walk":
-                options = []
-                r, c = cell
-                for dr, dc in DELTAS:
-                    nr, nc = r + dr, c + dc
-                    if not (0 <= nr < self.rows and 0 <= nc < self.cols) or walls[nr][nc]:
-                        continue
-                    if (nr, nc) == self._goal or (nr, nc) in self.obstacle_cells:
-                        continue
-                    if dr and dc and (walls[nr][c] or walls[r][nc]):
-                        continue
-                    options.append((nr, nc))
+                options = self._walk_moves.get(cell)
+                if options is None:
+                    options = self._walk_moves[cell] = self._static_walk_moves(cell)
+                if len(self.obstacle_cells) > 1:  # a neighbour is never the obstacle's own cell
+                    options = [o for o in options if o not in self.obstacle_cells]
                 if options:
                     cell = options[int(self.np_random.integers(len(options)))]
             elif obstacle.motion == "patrol":
@@ -314,6 +311,21 @@ class MazeEnv(gym.Env):
             if cell == self.agent:
                 hit = True
         return hit
+
+    def _static_walk_moves(self, cell: Cell) -> list[Cell]:
+        """The neighbours a random-walk obstacle on ``cell`` may enter by the static rules
+        (inside the grid, not a wall, not the goal, corner rule), in action order."""
+        walls = self._walls_list
+        r, c = cell
+        options = []
+        for dr, dc in DELTAS:
+            nr, nc = r + dr, c + dc
+            if not (0 <= nr < self.rows and 0 <= nc < self.cols) or walls[nr][nc] or (nr, nc) == self._goal:
+                continue
+            if dr and dc and (walls[nr][c] or walls[r][nc]):
+                continue
+            options.append((nr, nc))
+        return options
 
     # ------------------------------------------------------------------ observation
     def _observe(self) -> np.ndarray:

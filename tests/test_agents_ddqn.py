@@ -170,3 +170,17 @@ def test_shielded_target_never_bootstraps_from_a_blocked_move():
     loss = learner.update(batch)[0]
     assert np.isclose(loss, np.mean((q_taken - expected_y) ** 2), rtol=1e-5)
     assert any(blocked[i, int(np.argmax(online[i]))] for i in range(4))  # the shield changed a pick
+
+
+def test_dropout_masks_are_the_generators_bytes():
+    """The masks are exactly ``rng.bytes`` thresholded (the fast raw-draw path included), so
+    a run's dropout stream is fixed by its seed; sizes that are not a multiple of 8 too."""
+    for shape in ((32, 64), (5, 3)):
+        rngs = [np.random.default_rng([s, 3]) for s in range(3)]
+        reference = [np.random.default_rng([s, 3]) for s in range(3)]
+        for _ in range(3):
+            masks = dropout_masks(rngs, shape, 0.1, 3)
+            size = int(np.prod(shape)) * 3
+            raw = np.stack([np.frombuffer(r.bytes(size), dtype=np.uint8).reshape(3, *shape) for r in reference], axis=1)
+            expected = (raw >= 26).astype(np.float32) * np.float32(256 / 230)
+            assert all(torch.equal(m, torch.from_numpy(e)) for m, e in zip(masks, expected))
