@@ -26,7 +26,7 @@ from agents.experiment import (
 from conftest import ROOT
 
 SMOKE = ROOT / "assets" / "experiments" / "smoke.yaml"
-SHIPPED = ["paper", "ablation-p", "scalability", "reward-shaping", "smoke"]
+SHIPPED = ["paper", "ablation-p", "scalability", "reward-shaping", "smoke", "budget-6000", "replay-size"]
 MAZE = "saves/mazes/paper/env-01.yaml"
 
 
