@@ -4,7 +4,8 @@ The target, for each run and each sampled transition::
 
     y = r + gamma * (1 - terminated) * Q_target(s', argmax_a Q_online(s', a))
 
-Truncation (``max_steps``) is not ``terminated``, so it keeps the bootstrap. The loss is the
+Truncation (``max_steps``) is not ``terminated``, so it keeps the bootstrap. A shielded run
+(``AgentConfig.shield``) takes that argmax over the moves ``s'`` shows to be free. The loss is the
 MSE between ``Q_online(s, a)`` and ``y``; each run's loss is its own minibatch mean, and the
 K losses are summed before ``backward`` so every run gets exactly the gradient it would get
 alone. Adam is element-wise, so one Adam over the stacked tensors is K independent Adams.

@@ -5,7 +5,8 @@ A step (DESIGN section 7, paper Eq. 5) for every active run:
 
 1. choose the action: with probability epsilon a random one (``random``); otherwise, with
    probability ``guidance_p``, the A* action from the guidance table (``astar``); otherwise
-   ``argmax Q`` (``network``) — one stacked forward serves every run that needs it;
+   ``argmax Q`` (``network``; over the visibly free moves for a shielded run) — one stacked
+   forward serves every run that needs it;
 2. step the run's env and store the transition;
 3. one stacked Double DQN update (at most one gradient step per run);
 4. at an episode's end: record its metrics row, decay epsilon, reset the env; a run that has
