@@ -76,6 +76,9 @@ class AgentConfig:
     progress_reward: bool = False
     """Shaped reward only: pay ``closer`` x the distance gained instead of a fixed +10 per
     closer move (potential-based shaping; beyond the paper, see ``RewardConfig.closer_potential``)."""
+    obstacle_penalty: float = -20.0
+    """Shaped reward only: the term for a move that lowers the distance to the nearest obstacle
+    (paper Eq. 1: -20). 0 leaves obstacle avoidance to the collision penalty alone."""
     shield: bool = False
     """``local`` only: argmax Q runs over the moves the observation shows to be free (no wall,
     no obstacle, corner rule kept), in acting, in testing and in the Double DQN target."""
@@ -119,12 +122,16 @@ class AgentConfig:
             raise AgentError(f"shield must be true or false, got {self.shield!r}")
         if self.shield and self.obs != "local":
             raise AgentError("shield needs obs 'local': a position observation does not show the walls")
-        if self.algo in SB3_ALGOS and (self.shield or self.local_view != LOCAL_WINDOW or self.progress_reward):
-            raise AgentError(f"shield, local_view and progress_reward are settings of the DDQN family; {self.algo} uses the defaults")
+        if self.algo in SB3_ALGOS and (self.shield or self.local_view != LOCAL_WINDOW or self.progress_reward or self.obstacle_penalty != -20.0):
+            raise AgentError(f"shield, local_view, progress_reward and obstacle_penalty are settings of the DDQN family; {self.algo} uses the defaults")
         if not isinstance(self.progress_reward, bool):
             raise AgentError(f"progress_reward must be true or false, got {self.progress_reward!r}")
         if self.progress_reward and self.reward != "shaped":
             raise AgentError("progress_reward changes the shaped reward; this run uses the standard reward")
+        if not isinstance(self.obstacle_penalty, (int, float)) or not -1000.0 <= self.obstacle_penalty <= 0.0:
+            raise AgentError(f"obstacle_penalty must be a number in [-1000, 0], got {self.obstacle_penalty!r}")
+        if self.obstacle_penalty != -20.0 and self.reward != "shaped":
+            raise AgentError("obstacle_penalty is a term of the shaped reward; this run uses the standard reward")
         if not isinstance(self.learning_rate, (int, float)) or not 0 < self.learning_rate < 1:
             raise AgentError(f"learning_rate must be in (0, 1), got {self.learning_rate!r}")
 
@@ -185,7 +192,7 @@ class AgentConfig:
         """The ``MazeEnv`` keyword arguments this config trains and tests with (reward aside)."""
         return {
             "obs": self.obs, "max_steps": self.max_steps, "corner_rule": self.corner_rule, "local_view": self.local_view,
-            "reward_config": RewardConfig(closer_potential=self.progress_reward),
+            "reward_config": RewardConfig(closer_potential=self.progress_reward, near_obstacle=float(self.obstacle_penalty)),
         }
 
     def to_dict(self) -> dict[str, Any]:

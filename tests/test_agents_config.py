@@ -86,3 +86,17 @@ def test_progress_reward_reaches_the_env_and_needs_the_shaped_reward():
         AgentConfig.for_algo("ddqn", progress_reward=True)
     with pytest.raises(AgentError, match="DDQN family"):
         AgentConfig.for_algo("ppo", progress_reward=True)
+
+
+def test_obstacle_penalty_reaches_the_env():
+    from sim.env import MazeEnv
+    from sim.generate import generate_maze
+
+    cfg = AgentConfig.for_algo("ddqna", obs="local", obstacle_penalty=0.0)
+    env = MazeEnv(generate_maze(8, 8, seed=1), reward=cfg.reward, **cfg.env_options())
+    assert env.rewards.near_obstacle == 0.0 and AgentConfig.for_algo("ddqna").env_options()["reward_config"].near_obstacle == -20.0
+    for bad, fragment in ((5.0, "obstacle_penalty"), ("no", "obstacle_penalty")):
+        with pytest.raises(AgentError, match=fragment):
+            AgentConfig.for_algo("ddqna", obstacle_penalty=bad)
+    with pytest.raises(AgentError, match="standard reward"):
+        AgentConfig.for_algo("ddqn", obstacle_penalty=0.0)
