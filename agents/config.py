@@ -18,7 +18,7 @@ from typing import Any
 import yaml
 
 from agents.errors import AgentError
-from sim.env import LOCAL_WINDOW, RewardConfig, check_local_view
+from sim.env import LOCAL_WINDOW, RewardConfig, check_local_view, local_observation_size
 from sim.yamlsafe import safe_load
 
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
@@ -26,6 +26,8 @@ SB3_ALGOS = ("ppo", "a2c")
 TRAINABLE_ALGOS = DQN_ALGOS + SB3_ALGOS
 #: Replay memory per run is refused above this many transitions (about 1.3 GB at 78-float local obs).
 MAX_REPLAY_SIZE = 2_000_000
+#: ... and above this many bytes, whatever the observation size (a 21x21 local view is 1326 floats).
+MAX_REPLAY_BYTES = 1_500_000_000
 MAX_EPISODES = 1_000_000
 MAX_CONFIG_BYTES = 1 << 20
 MAX_STEPS_LIMIT = 100_000
@@ -81,7 +83,8 @@ class AgentConfig:
     (paper Eq. 1: -20). 0 leaves obstacle avoidance to the collision penalty alone."""
     shield: bool = False
     """``local`` only: argmax Q runs over the moves the observation shows to be free (no wall,
-    no obstacle, corner rule kept), in acting, in testing and in the Double DQN target."""
+    no obstacle, corner rule kept; a corner-blocked diagonal is never taken, under
+    ``corner_rule: stay`` too), in acting, in testing and in the Double DQN target."""
 
     def __post_init__(self) -> None:
         self.validate()
@@ -118,6 +121,14 @@ class AgentConfig:
             check_local_view(self.local_view)
         except ValueError as exc:
             raise AgentError(str(exc)) from None
+        if self.local_view != LOCAL_WINDOW and self.obs != "local":
+            raise AgentError("local_view sets the local observation's windows; this run uses obs 'position'")
+        replay_bytes = self.replay_size * replay_bytes_per_transition(self)
+        if replay_bytes > MAX_REPLAY_BYTES:
+            raise AgentError(
+                f"replay_size {self.replay_size} at this observation ({replay_bytes_per_transition(self)} bytes a transition) "
+                f"is {replay_bytes / 1e9:.1f} GB; the limit is {MAX_REPLAY_BYTES / 1e9:.1f} GB a run"
+            )
         if not isinstance(self.shield, bool):
             raise AgentError(f"shield must be true or false, got {self.shield!r}")
         if self.shield and self.obs != "local":
@@ -202,6 +213,12 @@ class AgentConfig:
     def replace(self, **changes: Any) -> "AgentConfig":
         """A copy with ``changes`` applied (validated)."""
         return dataclasses.replace(self, **changes)
+
+
+def replay_bytes_per_transition(config: AgentConfig) -> int:
+    """Bytes one replay transition takes: obs and next obs (float32), action, reward, terminated."""
+    obs_dim = 2 if config.obs == "position" else local_observation_size(config.local_view)
+    return 2 * obs_dim * 4 + 8 + 4 + 4
 
 
 def parse_overrides(pairs: list[str]) -> dict[str, Any]:

@@ -50,7 +50,7 @@ class StackedDoubleDQN:
         stacked = stack_params([init_run_params(obs_dim, config.hidden, seed) for seed in seeds])
         self.params = [p.requires_grad_() for p in stacked]
         self.target = [p.detach().clone() for p in self.params]
-        self.optimizer = torch.optim.Adam(self.params, lr=config.learning_rate, fused=True)
+        self.optimizer = self._make_optimizer()
         self.updates = 0
 
     @property
@@ -89,6 +89,15 @@ class StackedDoubleDQN:
                 for tgt, src in zip(self.target, self.params):
                     tgt.copy_(src)
         return per_run_loss.detach().numpy()
+
+    def _make_optimizer(self) -> torch.optim.Adam:
+        """The fused Adam whose state ``_adam_step`` drives; the options that call assumes are checked."""
+        optimizer = torch.optim.Adam(self.params, lr=self.config.learning_rate, fused=True)
+        group = optimizer.param_groups[0]
+        assumed = {"amsgrad": False, "maximize": False, "capturable": False, "differentiable": False, "fused": True}
+        if any(group.get(key) != value for key, value in assumed.items()) or group.get("decoupled_weight_decay", False):
+            raise AgentError("_adam_step assumes a plain fused Adam; update it with the optimizer's options")
+        return optimizer
 
     def _adam_step(self, grads: tuple[torch.Tensor, ...]) -> None:
         """Apply ``grads`` with the fused Adam of ``self.optimizer``, called as torch's
@@ -150,7 +159,7 @@ class StackedDoubleDQN:
             for p, saved in zip(self.params, state["params"]):
                 p.data = saved.clone()
         self.target = [t.clone() for t in state["target"]]
-        self.optimizer = torch.optim.Adam(self.params, lr=self.config.learning_rate, fused=True)
+        self.optimizer = self._make_optimizer()
         self.optimizer.load_state_dict(state["optimizer"])
         self.updates = int(state["updates"])
 

@@ -47,8 +47,8 @@ class RewardConfig:
     closer_potential: bool = False
     """Shaped, beyond the paper: the ``closer`` term becomes ``closer`` x the Euclidean
     distance gained (negative when the move goes away): potential-based shaping (Ng, Harada
-    and Russell 1999), under which a path's closer terms sum to the same total whatever its
-    length, so the step penalty makes the shortest path the best one. The paper's fixed +10
+    and Russell 1999) without the discount, under which a path's closer terms sum, undiscounted,
+    to the same total whatever its length, so the step penalty makes the shortest path the best one. The paper's fixed +10
     a closer move pays a staircase of many short closer moves more than a straight diagonal."""
 
 
@@ -83,7 +83,9 @@ def blocked_moves(obs: np.ndarray, view: int = LOCAL_WINDOW) -> np.ndarray:
     is a wall, outside the grid or an obstacle, or a diagonal breaks the corner rule.
 
     ``obs`` is ``(..., local_observation_size(view))``; the result is a ``(..., 8)`` bool
-    array. It reads only what the agent sees (the shielded agent's action mask, issue 8).
+    array. It reads only what the agent sees (the shielded agent's action mask, issue 8). A
+    diagonal the corner rule blocks is flagged under ``corner_rule: stay`` too (there it would
+    leave the agent in place): the shield never takes it.
     """
     n = view * view
     occupied = (obs[..., 3:3 + n] > 0.5) | (obs[..., 3 + n:3 + 2 * n] > 0.5)

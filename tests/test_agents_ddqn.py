@@ -184,3 +184,40 @@ def test_dropout_masks_are_the_generators_bytes():
             raw = np.stack([np.frombuffer(r.bytes(size), dtype=np.uint8).reshape(3, *shape) for r in reference], axis=1)
             expected = (raw >= 26).astype(np.float32) * np.float32(256 / 230)
             assert all(torch.equal(m, torch.from_numpy(e)) for m, e in zip(masks, expected))
+
+
+def test_adam_step_matches_optimizer_step_across_keep_and_checkpoint():
+    """Dropping runs from the stack and restoring from a checkpoint keep the functional Adam on
+    the optimizer's state: the weights equal those of a learner that uses ``optimizer.step()``.
+    (No dropout: the trainer's checkpoint, not the learner's state dict, carries the mask generators.)"""
+    cfg = AgentConfig.for_algo("ddqna", hidden=8, batch_size=4, dropout=0.0)
+
+    def optimizer_step(self, grads):
+        for p, g in zip(self.params, grads):
+            p.grad = g
+        self.optimizer.step()
+        self.optimizer.zero_grad(set_to_none=True)
+
+    def batches(k, n, seed):
+        rng = np.random.default_rng(seed)
+        return [ReplaySample(rng.random((k, 4, 2), dtype=np.float32), rng.integers(8, size=(k, 4)),
+                             rng.normal(size=(k, 4)).astype(np.float32) * 30, rng.random((k, 4, 2), dtype=np.float32),
+                             np.zeros((k, 4), np.float32)) for _ in range(n)]
+
+    ours, reference = StackedDoubleDQN(2, cfg, [0, 1, 2]), StackedDoubleDQN(2, cfg, [0, 1, 2])
+    reference._adam_step = optimizer_step.__get__(reference)
+    for batch in batches(3, 5, 0):
+        ours.update(batch)
+        reference.update(batch)
+    ours.keep([0, 2])
+    reference.keep([0, 2])
+    for batch in batches(2, 5, 1):
+        ours.update(batch)
+        reference.update(batch)
+    restored = StackedDoubleDQN(2, cfg, [0, 2])
+    restored.load_state_dict(ours.state_dict())
+    for batch in batches(2, 5, 2):
+        restored.update(batch)
+        reference.update(batch)
+    for a, b in zip(restored.params, reference.params):
+        assert torch.equal(a, b)

@@ -162,3 +162,16 @@ def test_config_file_size_is_bounded(tmp_path):
     big.write_text("#" * (MAX_CONFIG_BYTES + 10))
     with pytest.raises(AgentError, match="larger than"):
         AgentConfig.from_yaml(big)
+
+
+def test_replay_memory_bound_follows_the_observation_size():
+    """A wide local view makes each transition larger: the replay is bounded in bytes too."""
+    from agents.config import MAX_REPLAY_BYTES, replay_bytes_per_transition
+
+    wide = AgentConfig.for_algo("ddqna", obs="local", local_view=21)
+    assert wide.replay_size * replay_bytes_per_transition(wide) < MAX_REPLAY_BYTES  # the default size fits
+    with pytest.raises(AgentError, match="GB"):
+        AgentConfig.for_algo("ddqna", obs="local", local_view=21, replay_size=MAX_REPLAY_SIZE)
+    AgentConfig.for_algo("ddqna", obs="local", replay_size=MAX_REPLAY_SIZE)  # 78 floats: within both bounds
+    with pytest.raises(AgentError, match="obs 'position'"):
+        AgentConfig.for_algo("ddqna", local_view=7)

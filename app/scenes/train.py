@@ -292,6 +292,11 @@ class TrainScene(Scene):
                 rows.append(scratch.local_observation())
             obs = np.stack(rows)
         q = self.trainer.q_values(0, obs)
+        if self.config.shield:  # show the move the shielded agent would take, not a masked one
+            from agents.policy import shielded
+            from sim.env import blocked_moves
+
+            q = shielded(q, blocked_moves(obs, self.config.local_view))
         values = np.full(maze.shape, np.nan)
         greedy = np.zeros(maze.shape, dtype=np.int64)
         values[free[:, 0], free[:, 1]] = q.max(1)
