@@ -111,17 +111,19 @@ def test_target_copied_every_n_updates():
     assert torch.equal(learner.target[0], learner.params[0].detach())
 
 
+def optimizer_step(self, grads):
+    """A learner's ``_adam_step`` through ``torch.optim.Adam.step``: the reference for the functional call."""
+    for p, g in zip(self.params, grads):
+        p.grad = g
+    self.optimizer.step()
+    self.optimizer.zero_grad(set_to_none=True)
+
+
 def test_adam_step_equals_torch_optimizer_step_bit_for_bit():
     """The functional fused Adam call gives exactly what ``torch.optim.Adam.step`` gives."""
     cfg = AgentConfig.for_algo("ddqna", hidden=16, batch_size=8)
     ours = StackedDoubleDQN(3, cfg, [0, 1])
     reference = StackedDoubleDQN(3, cfg, [0, 1])
-
-    def optimizer_step(self, grads):
-        for p, g in zip(self.params, grads):
-            p.grad = g
-        self.optimizer.step()
-        self.optimizer.zero_grad(set_to_none=True)
 
     rng = np.random.default_rng(5)
     for _ in range(25):
@@ -191,12 +193,6 @@ def test_adam_step_matches_optimizer_step_across_keep_and_checkpoint():
     the optimizer's state: the weights equal those of a learner that uses ``optimizer.step()``.
     (No dropout: the trainer's checkpoint, not the learner's state dict, carries the mask generators.)"""
     cfg = AgentConfig.for_algo("ddqna", hidden=8, batch_size=4, dropout=0.0)
-
-    def optimizer_step(self, grads):
-        for p, g in zip(self.params, grads):
-            p.grad = g
-        self.optimizer.step()
-        self.optimizer.zero_grad(set_to_none=True)
 
     def batches(k, n, seed):
         rng = np.random.default_rng(seed)
