@@ -43,6 +43,9 @@ class AgentConfig:
     """Reward of the env: 'shaped' (paper Eq. 1) or 'standard' (-1 a step)."""
     guidance_p: float = 0.5
     """Probability of taking the A* action when not exploring (paper Eq. 5 p); 0 = no A*."""
+    guidance_decay: float = 1.0
+    """p is multiplied by this after every episode (1.0: the paper's constant p; beyond the
+    paper, < 1 hands the agent its own mistakes as training goes on)."""
     obs: str = "position"
     """Observation: 'position' (the paper's row/col) or 'local' (goal vector and 5x5 windows)."""
     episodes: int = 2000
@@ -113,7 +116,7 @@ class AgentConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
                 raise AgentError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
-        for name in ("epsilon_start", "epsilon_end", "epsilon_decay", "gamma", "dropout"):
+        for name in ("epsilon_start", "epsilon_end", "epsilon_decay", "gamma", "dropout", "guidance_decay"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise AgentError(f"{name} must be a number in [0, 1], got {value!r}")

@@ -272,6 +272,7 @@ class Trainer:
         state.history.append(record)
         state.episode += 1
         state.epsilon = max(state.config.epsilon_end, state.epsilon * state.config.epsilon_decay)
+        state.guidance_p *= state.config.guidance_decay
         state.ep_reward, state.ep_losses = 0.0, []
         state.ep_sources = {s: 0 for s in SOURCES}
         state.ep_started = now

@@ -127,3 +127,16 @@ def test_shielded_network_actions_never_collide_with_what_they_see():
     shielded, plain = endings(True), endings(False)
     assert shielded.get("wall", 0) == 0 and shielded.get("corner", 0) == 0 and sum(shielded.values()) > 0, shielded
     assert plain.get("wall", 0) + plain.get("corner", 0) > 0, plain
+
+
+def test_guidance_decays_once_per_episode_when_asked():
+    cfg = AgentConfig.for_algo("ddqna", episodes=50, guidance_decay=0.9, learning_starts=10**9)
+    trainer = Trainer.single(Maze.load(ENV01), cfg, seed=2)
+    episodes = 0
+    while episodes < 5:
+        episodes += sum(r.episode_done for r in trainer.step())
+    assert trainer.runs[0].guidance_p == pytest.approx(0.5 * 0.9 ** 5)
+    constant = Trainer.single(Maze.load(ENV01), AgentConfig.for_algo("ddqna", episodes=50, learning_starts=10**9), seed=2)
+    for _ in range(100):
+        constant.step()
+    assert constant.runs[0].guidance_p == 0.5  # the paper's p stays put
