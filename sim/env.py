@@ -6,6 +6,7 @@ not draw: rendering lives in ``app/``.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -92,9 +93,10 @@ def blocked_moves(obs: np.ndarray, view: int = LOCAL_WINDOW) -> np.ndarray:
     return occupied[..., _move_cells(view)].any(-1)
 
 
+@functools.lru_cache(maxsize=None)
 def _move_cells(view: int) -> np.ndarray:
     """``(8, 3)`` window indices a move needs free: its target and, for a diagonal, both
-    orthogonal cells (an orthogonal move repeats its target)."""
+    orthogonal cells (an orthogonal move repeats its target). Cached: one table per view."""
     half = view // 2
     cells = []
     for dr, dc in DELTAS:
@@ -103,7 +105,9 @@ def _move_cells(view: int) -> np.ndarray:
             cells.append((target, (half + dr) * view + half, half * view + half + dc))
         else:
             cells.append((target, target, target))
-    return np.array(cells)
+    table = np.array(cells)
+    table.flags.writeable = False  # shared by every caller
+    return table
 
 
 class MazeEnv(gym.Env):

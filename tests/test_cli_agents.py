@@ -36,13 +36,17 @@ def assert_one_line_error(proc: subprocess.CompletedProcess, fragment: str) -> N
     assert "Traceback" not in proc.stderr
 
 
+def train_tiny_run(out: Path, *extra: str) -> Path:
+    """Train a 20-episode DDQNA run on env-01 (seed 1, small network) into ``out``."""
+    proc = main_py("train", ENV01, "--algo", "ddqna", "--episodes", "20", "--seed", "1", "--out", str(out), "--quiet", *SMALL, *extra)
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
 @pytest.fixture(scope="module")
 def trained_run(tmp_path_factory) -> Path:
     """A tiny trained DDQNA run on env-01."""
-    out = tmp_path_factory.mktemp("runs") / "r"
-    proc = main_py("train", ENV01, "--algo", "ddqna", "--episodes", "20", "--seed", "1", "--out", str(out), "--test-episodes", "5", "--quiet", *SMALL)
-    assert proc.returncode == 0, proc.stderr
-    return out
+    return train_tiny_run(tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "5")
 
 
 def test_train_writes_a_complete_run(trained_run):

@@ -17,7 +17,7 @@ import pytest
 import torch
 
 from conftest import ROOT
-from test_cli_agents import SMALL, assert_one_line_error, main_py
+from test_cli_agents import assert_one_line_error, main_py, train_tiny_run
 
 ENV01 = str(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml")
 
@@ -25,11 +25,7 @@ ENV01 = str(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml")
 @pytest.fixture(scope="module")
 def trained_run(tmp_path_factory) -> Path:
     """A tiny DDQNA run on env-01 with a checkpoint at episode 10."""
-    out = tmp_path_factory.mktemp("runs") / "r"
-    proc = main_py("train", ENV01, "--algo", "ddqna", "--episodes", "20", "--seed", "1", "--out", str(out),
-                   "--test-episodes", "0", "--quiet", "--checkpoint-every", "10", *SMALL)
-    assert proc.returncode == 0, proc.stderr
-    return out
+    return train_tiny_run(tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "0", "--checkpoint-every", "10")
 
 
 def _half(path: Path) -> None:

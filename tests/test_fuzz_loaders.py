@@ -28,7 +28,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT
-from test_cli_agents import SMALL, assert_one_line_error, main_py
+from test_cli_agents import assert_one_line_error, main_py, train_tiny_run
 
 from agents.checkpoint import load_checkpoint
 from agents.config import AgentConfig
@@ -241,10 +241,7 @@ def work(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def trained_run(tmp_path_factory) -> Path:
     """A tiny trained DDQNA run on env-01, with a checkpoint (``--checkpoint-every 10``)."""
-    out = tmp_path_factory.mktemp("runs") / "r"
-    proc = main_py("train", ENV01, "--algo", "ddqna", "--episodes", "20", "--seed", "1", "--out", str(out),
-                   "--test-episodes", "2", "--quiet", "--checkpoint-every", "10", *SMALL)
-    assert proc.returncode == 0, proc.stderr
+    out = train_tiny_run(tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "2", "--checkpoint-every", "10")
     assert (out / "checkpoint" / "checkpoint.pt").is_file()
     return out
 

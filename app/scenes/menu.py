@@ -174,14 +174,9 @@ class MenuScene(Scene):
         path = Path(path)
         if path.is_file():
             path = path.parent
-        from app.scenes.replay import ReplayScene
+        from app.scenes.replay import open_replay
 
-        try:
-            scene = ReplayScene(self.game, path)
-        except (AgentError, MazeError) as exc:
-            self.game.show_message(str(exc), title="Cannot open the run")
-            return
-        self.game.push(scene)
+        open_replay(self.game, path)
 
     def back(self) -> None:
         """Esc on the menu does nothing (Quit closes the app)."""

@@ -26,7 +26,7 @@ from app.render import OBSTACLE, SHORTEST, TRAIL, Viewport
 from app.scenes.base import Scene
 from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, draw_panel
 from sim.astar import astar
-from sim.maze import Maze
+from sim.maze import Maze, MazeError
 
 MAX_TEST_EPISODES = 1000
 PLAY_SPEEDS = (2, 5, 10, 20, 40)
@@ -403,3 +403,13 @@ class ReplayScene(Scene):
             ("+ / −", "faster / slower playback"),
             ("M", "test on the editor's maze / the run's own"),
         ]
+
+
+def open_replay(game, run_dir: Path) -> None:
+    """Push a replay scene for the run in ``run_dir``, or show why it cannot be opened."""
+    try:
+        scene = ReplayScene(game, run_dir)
+    except (AgentError, MazeError) as exc:
+        game.show_message(str(exc), title="Cannot open the run")
+        return
+    game.push(scene)

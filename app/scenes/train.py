@@ -406,14 +406,9 @@ class TrainScene(Scene):
         out = self.saved_dir or self.save_run()
         if out is None:
             return
-        from app.scenes.replay import ReplayScene
+        from app.scenes.replay import open_replay
 
-        try:
-            scene = ReplayScene(self.game, out)
-        except (AgentError, MazeError) as exc:
-            self.game.show_message(str(exc), title="Cannot open the run")
-            return
-        self.game.push(scene)
+        open_replay(self.game, out)
 
     # ------------------------------------------------------------------ widgets
     def build(self) -> None:
