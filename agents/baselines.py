@@ -143,10 +143,10 @@ def _check_algo(algo: str) -> type[BaseAlgorithm]:
         raise BaselineError(f"unknown baseline {algo!r}; choose one of {', '.join(ALGOS)}") from None
 
 
-def make_vec_env(maze: Maze, n_envs: int, *, max_steps: int = 1000, obs: str = "position", corner_rule: str = "collide") -> DummyVecEnv:
+def make_vec_env(maze: Maze, n_envs: int, *, max_steps: int = 1000, obs: str = "position", blocked_move: str = "stay") -> DummyVecEnv:
     """``n_envs`` copies of ``MazeEnv`` with the standard reward, in one ``DummyVecEnv``."""
     def make() -> MazeEnv:
-        return MazeEnv(maze, reward="standard", obs=obs, max_steps=max_steps, corner_rule=corner_rule)
+        return MazeEnv(maze, reward="standard", obs=obs, max_steps=max_steps, blocked_move=blocked_move)
 
     return DummyVecEnv([make for _ in range(n_envs)])
 
@@ -167,7 +167,7 @@ def train_sb3(
     n_envs: int | None = None,
     progress: Callable[[dict[str, Any]], None] | None = None,
     obs: str = "position",
-    corner_rule: str = "collide",
+    blocked_move: str = "stay",
     threads: int | None = 1,
 ) -> Sb3Result:
     """Train ``ppo`` or ``a2c`` on ``maze`` for exactly ``episodes`` recorded training episodes.
@@ -183,7 +183,7 @@ def train_sb3(
     n_envs = int(n_envs or DEFAULT_N_ENVS[algo])
     if n_envs < 1:
         raise BaselineError(f"n_envs must be at least 1, got {n_envs}")
-    env = make_vec_env(maze, n_envs, max_steps=max_steps, obs=obs, corner_rule=corner_rule)
+    env = make_vec_env(maze, n_envs, max_steps=max_steps, obs=obs, blocked_move=blocked_move)
     model = make_model(algo, env, seed)
     callback = EpisodeLimitCallback(episodes, maze, progress)
     # Every episode ends within max_steps, so this budget is never the limit; the callback is.
@@ -205,21 +205,31 @@ def train_sb3(
 
 
 class Sb3Policy:
-    """An SB3 model as a test :class:`agents.evaluate.Policy`: the deterministic action."""
+    """An SB3 model as a test :class:`agents.evaluate.Policy`.
 
-    def __init__(self, model: BaseAlgorithm):
+    ``deterministic`` (DESIGN section 7): the most likely action. Otherwise an action sampled
+    from the policy's distribution, as SB3's own ``model.predict(obs)`` does by default
+    (``deterministic=False``), but drawn from a generator seeded with ``seed`` so a test is
+    repeatable.
+    """
+
+    def __init__(self, model: BaseAlgorithm, *, deterministic: bool = True, seed: int = 0):
         self.model = model
         self.model.policy.set_training_mode(False)
+        self.deterministic = deterministic
+        self.rng = np.random.default_rng([int(seed), 5])
 
     def reset(self, env: MazeEnv) -> None:
-        """Nothing to reset: the policy is memoryless."""
+        """Nothing to reset: the policy is memoryless (the sampling generator runs on)."""
 
     def act(self, obs: np.ndarray, env: MazeEnv) -> int:
-        """The policy's most likely action for ``obs``."""
+        """The policy's action for ``obs``: its mode, or a sample."""
         with torch.no_grad():
             tensor = torch.as_tensor(np.asarray(obs, dtype=np.float32)[None])
-            action = self.model.policy._predict(tensor, deterministic=True)
-        return int(action.reshape(-1)[0])
+            probs = self.model.policy.get_distribution(tensor).distribution.probs[0].numpy().astype(np.float64)
+        if self.deterministic:
+            return int(probs.argmax())
+        return int(self.rng.choice(len(probs), p=probs / probs.sum()))
 
 
 def policy_state(model: BaseAlgorithm) -> dict[str, torch.Tensor]:

@@ -23,31 +23,6 @@ CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
 CHECKPOINT_NAME = "checkpoint.pt"
 
 
-def _env_state(env) -> dict[str, Any]:
-    """The mutable part of a ``MazeEnv`` (position, obstacles, visits, counters, rng)."""
-    return {
-        "agent": list(env.agent),
-        "obstacle_cells": [list(c) for c in env.obstacle_cells],
-        "patrol_index": list(env._patrol_index),
-        "patrol_dir": list(env._patrol_dir),
-        "visit_counts": [[r, c, n] for (r, c), n in env.visit_counts.items()],
-        "steps": env.steps,
-        "done": env.done,
-        "rng": env.np_random.bit_generator.state,
-    }
-
-
-def _set_env_state(env, state: dict[str, Any]) -> None:
-    env.agent = tuple(state["agent"])
-    env.obstacle_cells = [tuple(c) for c in state["obstacle_cells"]]
-    env._patrol_index = list(state["patrol_index"])
-    env._patrol_dir = list(state["patrol_dir"])
-    env.visit_counts = {(r, c): n for r, c, n in state["visit_counts"]}
-    env.steps = state["steps"]
-    env.done = state["done"]
-    env.np_random.bit_generator.state = state["rng"]
-
-
 def trainer_state(trainer: Trainer) -> dict[str, Any]:
     """The trainer as tensors plus one JSON string (see module docstring)."""
     runs = []
@@ -58,7 +33,7 @@ def trainer_state(trainer: Trainer) -> dict[str, Any]:
             "ep_reward": state.ep_reward, "ep_losses": state.ep_losses, "ep_sources": state.ep_sources,
             "env_steps": state.env_steps, "updates": state.updates, "obs": state.obs.tolist(),
             "rng": state.rng.bit_generator.state, "replay_rng": state.replay_rng.bit_generator.state,
-            "env": _env_state(state.env),
+            "env": state.env.get_state(),
             "maze_index": state.maze_index,
             "family_rng": state.family_rng.bit_generator.state if state.family_rng is not None else None,
         })
@@ -141,6 +116,6 @@ def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
             state.maze = state.family[state.maze_index]
             state.env.set_maze(state.maze)
             state.family_rng.bit_generator.state = saved["family_rng"]
-        _set_env_state(state.env, saved["env"])
+        state.env.set_state(saved["env"])
         final = data["final_weights"].get(str(i))
         state.final_weights = final

@@ -18,7 +18,7 @@ from typing import Any
 import yaml
 
 from agents.errors import AgentError
-from sim.env import LOCAL_WINDOW, RewardConfig, check_local_view, local_observation_size
+from sim.env import BLOCKED_MOVES, LOCAL_WINDOW, RewardConfig, check_local_view, observation_size
 from sim.yamlsafe import safe_load
 
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
@@ -52,8 +52,9 @@ class AgentConfig:
     """Training episodes per maze (paper Table 5)."""
     max_steps: int = 1000
     """Step limit of an episode (paper Table 5)."""
-    corner_rule: str = "collide"
-    """What a blocked diagonal does: 'collide' ends the episode, 'stay' keeps the agent in place."""
+    blocked_move: str = "stay"
+    """What a blocked move (grid edge, wall, corner rule) does: 'stay' keeps the agent in
+    place and the episode goes on (the paper's tables), 'collide' ends it (DESIGN section 3)."""
     epsilon_start: float = 1.0
     """Initial exploration rate (paper Table 5)."""
     epsilon_end: float = 0.01
@@ -80,14 +81,15 @@ class AgentConfig:
     """Side of the ``local`` observation's egocentric windows (odd, 3..21; beyond the paper)."""
     progress_reward: bool = False
     """Shaped reward only: pay ``closer`` x the distance gained instead of a fixed +10 per
-    closer move (potential-based shaping; beyond the paper, see ``RewardConfig.closer_potential``)."""
+    closer move (potential-based shaping; beyond the paper, see ``RewardConfig.progress_reward``)."""
     obstacle_penalty: float = -20.0
     """Shaped reward only: the term for a move that lowers the distance to the nearest obstacle
     (paper Eq. 1: -20). 0 leaves obstacle avoidance to the collision penalty alone."""
-    shield: bool = False
-    """``local`` only: argmax Q runs over the moves the observation shows to be free (no wall,
-    no obstacle, corner rule kept; a corner-blocked diagonal is never taken, under
-    ``corner_rule: stay`` too), in acting, in testing and in the Double DQN target."""
+    action_mask: bool = False
+    """Beyond the paper: argmax Q runs only over the moves the static maze allows from the
+    agent's cell (the env's ``info["action_mask"]``: grid edge, walls, corner rule against
+    walls), in acting, in testing and in the online argmax of the Double DQN target. Random
+    and A* actions are unchanged. Works with both observations."""
 
     def __post_init__(self) -> None:
         self.validate()
@@ -100,8 +102,8 @@ class AgentConfig:
             raise AgentError(f"reward must be 'shaped' or 'standard', got {self.reward!r}")
         if self.obs not in ("position", "local"):
             raise AgentError(f"obs must be 'position' or 'local', got {self.obs!r}")
-        if self.corner_rule not in ("collide", "stay"):
-            raise AgentError(f"corner_rule must be 'collide' or 'stay', got {self.corner_rule!r}")
+        if self.blocked_move not in BLOCKED_MOVES:
+            raise AgentError(f"blocked_move must be 'stay' or 'collide', got {self.blocked_move!r}")
         if not 0.0 <= self.guidance_p <= 1.0:
             raise AgentError(f"guidance_p must be in [0, 1], got {self.guidance_p}")
         for name, low, high in (
@@ -132,12 +134,10 @@ class AgentConfig:
                 f"replay_size {self.replay_size} at this observation ({replay_bytes_per_transition(self)} bytes a transition) "
                 f"is {replay_bytes / 1e9:.1f} GB; the limit is {MAX_REPLAY_BYTES / 1e9:.1f} GB a run"
             )
-        if not isinstance(self.shield, bool):
-            raise AgentError(f"shield must be true or false, got {self.shield!r}")
-        if self.shield and self.obs != "local":
-            raise AgentError("shield needs obs 'local': a position observation does not show the walls")
-        if self.algo in SB3_ALGOS and (self.shield or self.local_view != LOCAL_WINDOW or self.progress_reward or self.obstacle_penalty != -20.0):
-            raise AgentError(f"shield, local_view, progress_reward and obstacle_penalty are settings of the DDQN family; {self.algo} uses the defaults")
+        if not isinstance(self.action_mask, bool):
+            raise AgentError(f"action_mask must be true or false, got {self.action_mask!r}")
+        if self.algo in SB3_ALGOS and (self.action_mask or self.local_view != LOCAL_WINDOW or self.progress_reward or self.obstacle_penalty != -20.0):
+            raise AgentError(f"action_mask, local_view, progress_reward and obstacle_penalty are settings of the DDQN family; {self.algo} uses the defaults")
         if not isinstance(self.progress_reward, bool):
             raise AgentError(f"progress_reward must be true or false, got {self.progress_reward!r}")
         if self.progress_reward and self.reward != "shaped":
@@ -168,6 +168,7 @@ class AgentConfig:
         """Build from plain data; unknown keys and wrong types raise ``AgentError``."""
         if not isinstance(data, dict):
             raise AgentError(f"{source}: must be a mapping of settings")
+        data = upgrade_settings(data)
         known = {f.name: f for f in fields(cls)}
         unknown = [k for k in data if k not in known]
         if unknown:
@@ -205,8 +206,8 @@ class AgentConfig:
     def env_options(self) -> dict[str, Any]:
         """The ``MazeEnv`` keyword arguments this config trains and tests with (reward aside)."""
         return {
-            "obs": self.obs, "max_steps": self.max_steps, "corner_rule": self.corner_rule, "local_view": self.local_view,
-            "reward_config": RewardConfig(closer_potential=self.progress_reward, near_obstacle=float(self.obstacle_penalty)),
+            "obs": self.obs, "max_steps": self.max_steps, "blocked_move": self.blocked_move, "local_view": self.local_view,
+            "reward_config": RewardConfig(progress_reward=self.progress_reward, obstacle_penalty=float(self.obstacle_penalty)),
         }
 
     def to_dict(self) -> dict[str, Any]:
@@ -218,10 +219,28 @@ class AgentConfig:
         return dataclasses.replace(self, **changes)
 
 
+def upgrade_settings(data: dict[str, Any]) -> dict[str, Any]:
+    """Settings saved by older versions, in today's names.
+
+    ``corner_rule`` (what a corner-blocked diagonal did; walls always ended the episode) is now
+    ``blocked_move`` for every blocked move: ``collide`` is exactly the old behaviour, the old
+    ``stay`` becomes ``stay`` for walls and the grid edge too. ``shield`` (the local agent's
+    argmax over the visibly free moves) is now ``action_mask``, from the static maze.
+    """
+    data = dict(data)
+    if "corner_rule" in data:
+        old = data.pop("corner_rule")
+        data.setdefault("blocked_move", old)
+    if "shield" in data:
+        old = data.pop("shield")
+        data.setdefault("action_mask", old)
+    return data
+
+
 def replay_bytes_per_transition(config: AgentConfig) -> int:
-    """Bytes one replay transition takes: obs and next obs (float32), action, reward, terminated."""
-    obs_dim = 2 if config.obs == "position" else local_observation_size(config.local_view)
-    return 2 * obs_dim * 4 + 8 + 4 + 4
+    """Bytes one replay transition takes: obs and next obs (float32), action, reward,
+    terminated, and the next cell's action mask (8 bytes)."""
+    return 2 * observation_size(config.obs, config.local_view) * 4 + 8 + 4 + 4 + 8
 
 
 def parse_overrides(pairs: list[str]) -> dict[str, Any]:

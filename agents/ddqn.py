@@ -4,8 +4,8 @@ The target, for each run and each sampled transition::
 
     y = r + gamma * (1 - terminated) * Q_target(s', argmax_a Q_online(s', a))
 
-Truncation (``max_steps``) is not ``terminated``, so it keeps the bootstrap. A shielded run
-(``AgentConfig.shield``) takes that argmax over the moves ``s'`` shows to be free. The loss is the
+Truncation (``max_steps``) is not ``terminated``, so it keeps the bootstrap. A masked run
+(``AgentConfig.action_mask``) takes that argmax over the moves the static maze allows from ``s'``. The loss is the
 MSE between ``Q_online(s, a)`` and ``y``; each run's loss is its own minibatch mean, and the
 K losses are summed before ``backward`` so every run gets exactly the gradient it would get
 alone. Adam is element-wise, so one Adam over the stacked tensors is K independent Adams.
@@ -23,11 +23,10 @@ from agents.config import AgentConfig
 from agents.errors import AgentError
 from agents.network import dropout_masks, init_run_params, layer_sizes, q_forward, stack_params
 from agents.replay import ReplaySample
-from sim.env import blocked_moves
 
 #: Settings that must be equal for runs that share one stacked update.
 SHARED_SETTINGS = ("hidden", "dropout", "learning_rate", "gamma", "batch_size", "target_update_every", "learning_starts", "replay_size",
-                   "obs", "local_view", "shield")
+                   "obs", "local_view", "action_mask")
 
 
 def check_stackable(configs: list[AgentConfig]) -> None:
@@ -75,8 +74,8 @@ class StackedDoubleDQN:
         q_taken = q_forward(self.params, obs, masks).gather(2, actions).squeeze(2)
         with torch.no_grad():
             q_online_next = q_forward(self.params, next_obs)
-            if cfg.shield:  # the shielded agent never picks a move it sees collide: neither does its target
-                blocked = torch.from_numpy(blocked_moves(batch.next_obs, cfg.local_view))
+            if cfg.action_mask:  # the masked agent never picks a blocked move: neither does its target
+                blocked = torch.from_numpy(batch.next_mask == 0)
                 q_online_next = q_online_next.masked_fill(blocked & ~blocked.all(2, keepdim=True), -math.inf)
             best_next = q_online_next.argmax(2, keepdim=True)  # online picks
             q_next = q_forward(self.target, next_obs).gather(2, best_next).squeeze(2)  # target rates

@@ -109,7 +109,7 @@ def evaluate(
     reward: str = "shaped",
     obs: str = "position",
     max_steps: int = 1000,
-    corner_rule: str = "collide",
+    blocked_move: str = "stay",
     record_paths: bool = True,
     reward_config: RewardConfig | None = None,
     local_view: int = LOCAL_WINDOW,
@@ -126,7 +126,7 @@ def evaluate(
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
     check_test_size(episodes, max_steps, record_paths)  # issue 7: refuse up front, before memory runs out
-    env = MazeEnv(maze, reward=reward, obs=obs, max_steps=max_steps, corner_rule=corner_rule, reward_config=reward_config,
+    env = MazeEnv(maze, reward=reward, obs=obs, max_steps=max_steps, blocked_move=blocked_move, reward_config=reward_config,
                   local_view=local_view)
     records: list[dict[str, Any]] = []
     for index in range(episodes):

@@ -14,7 +14,10 @@ from typing import Any, Callable
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.evaluate import check_test_size, evaluate, write_test_json
 from agents.policy import QPolicy
-from agents.runs import write_run
+from agents.runs import write_json, write_run
+
+#: The SB3 baselines' test with sampled actions (SB3's ``predict`` default), beside ``test.json``.
+SAMPLED_TEST_NAME = "test_sampled.json"
 from agents.trainer import Trainer
 from sim.maze import Maze
 
@@ -43,16 +46,23 @@ ProgressFn = Callable[[int, dict[str, Any]], None]
 """``progress(spec_index, episode_record)`` after every training episode."""
 
 
-def test_run(spec: RunSpec, policy, train_stats: dict[str, Any] | None = None) -> dict[str, Any] | None:
-    """Run the spec's test episodes with ``policy`` and write ``test.json``; returns the summary."""
+def test_run(spec: RunSpec, policy, sampled_policy=None) -> dict[str, Any] | None:
+    """Run the spec's test episodes with ``policy`` and write ``test.json``; returns the summary.
+
+    ``sampled_policy`` (the SB3 baselines): the same test with sampled actions, written to
+    ``test_sampled.json`` first and returned inside the summary as ``sampled``.
+    """
     if spec.test_episodes <= 0:
         return None
-    result = evaluate(
-        policy, spec.maze, episodes=spec.test_episodes, seed=spec.seed, algo=spec.config.algo,
-        reward=spec.config.reward, **spec.config.env_options(),
-    )
+    options = {"episodes": spec.test_episodes, "seed": spec.seed, "algo": spec.config.algo,
+               "reward": spec.config.reward, **spec.config.env_options()}
+    sampled = None
+    if sampled_policy is not None:
+        sampled = evaluate(sampled_policy, spec.maze, record_paths=False, **options).summary
+        write_json(spec.out_dir / SAMPLED_TEST_NAME, sampled)
+    result = evaluate(policy, spec.maze, **options)
     write_test_json(spec.out_dir, result.summary, result.episodes)
-    return result.summary
+    return result.summary if sampled is None else {**result.summary, "sampled": sampled}
 
 
 def write_run_header(spec: RunSpec) -> None:
@@ -125,7 +135,7 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
     cfg = spec.config
     result = train_sb3(
         cfg.algo, spec.maze, episodes=cfg.episodes, seed=spec.seed, max_steps=cfg.max_steps, obs=cfg.obs,
-        corner_rule=cfg.corner_rule, progress=(lambda rec: progress(index, rec)) if progress else None,
+        blocked_move=cfg.blocked_move, progress=(lambda rec: progress(index, rec)) if progress else None,
     )
     history = [{**rec, "epsilon": None, "loss_mean": None, "astar_share": 0.0} for rec in result.episodes]
     for i, rec in enumerate(history):
@@ -136,7 +146,7 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
         "n_envs": result.n_envs,
     }
     write_run(spec.out_dir, maze=spec.maze, config=cfg, seed=spec.seed, weights=policy_state(result.model), history=history, train_stats=stats)
-    return test_run(spec, Sb3Policy(result.model))
+    return test_run(spec, Sb3Policy(result.model), Sb3Policy(result.model, deterministic=False, seed=spec.seed))
 
 
 def run_jobs(specs: list[RunSpec], progress: ProgressFn | None = None) -> list[dict[str, Any] | None]:

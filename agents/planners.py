@@ -50,24 +50,16 @@ def obstacle_next_cells(env: MazeEnv) -> set[Cell]:
     next to the obstacle's current cell along its route. ``static``: none. Obstacles' current
     cells are not included unless another obstacle could move there.
     """
-    walls = env.walls
-    rows, cols = walls.shape
     goal = env.maze.goal
     out: set[Cell] = set()
-    for obstacle, (r, c) in zip(env.maze.obstacles, env.obstacle_cells):
+    for obstacle, current in zip(env.maze.obstacles, env.obstacle_cells):
         if obstacle.motion == "random_walk":
-            for dr, dc in DELTAS:
-                nr, nc = r + dr, c + dc
-                if not (0 <= nr < rows and 0 <= nc < cols) or walls[nr, nc] or (nr, nc) == goal:
-                    continue
-                if dr and dc and (walls[nr, c] or walls[r, nc]):
-                    continue
-                out.add((nr, nc))
+            out.update(env.random_walk_moves(current))
         elif obstacle.motion == "patrol":
             route = _patrol_route_cached(env, obstacle)
             if route:
                 for j, cell in enumerate(route):
-                    if cell == (r, c):
+                    if cell == current:
                         for k in (j - 1, j + 1):
                             if 0 <= k < len(route):
                                 out.add(route[k])
@@ -431,7 +423,7 @@ def run_planner_test(
     out_dir: str | os.PathLike,
     *,
     max_steps: int = 1000,
-    corner_rule: str = "collide",
+    blocked_move: str = "stay",
     reward: str = PLANNER_REWARD,
 ) -> dict[str, Any]:
     """Load the maze, test planner ``name`` on it, write ``out_dir/test.json`` and return the summary.
@@ -454,7 +446,7 @@ def run_planner_test(
         algo=name,
         reward=reward,
         max_steps=max_steps,
-        corner_rule=corner_rule,
+        blocked_move=blocked_move,
     )
     write_test_json(out_dir, result.summary, result.episodes)
     return result.summary

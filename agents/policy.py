@@ -6,26 +6,26 @@ import torch
 
 from agents.ddqn import greedy_q_network
 from agents.network import q_forward
-from sim.env import blocked_moves
+from sim.moves import masked_argmax
 
 
 class QPolicy:
     """Greedy policy of a saved network (a ``model.pt`` tensor dict).
 
-    ``shield_view``, when set, is the local window side of a shielded run: argmax Q then
-    skips the moves the observation shows to collide (all eight blocked: plain argmax).
+    ``use_mask``: argmax Q runs only over the moves the static maze allows from the env's
+    agent cell (``AgentConfig.action_mask``; a boxed-in cell falls back to plain argmax).
     """
 
-    def __init__(self, weights: dict[str, torch.Tensor], shield_view: int | None = None):
+    def __init__(self, weights: dict[str, torch.Tensor], use_mask: bool = False):
         self.params = greedy_q_network(weights)
         self.obs_dim = int(self.params[0].shape[1])
         self.n_actions = int(self.params[-1].shape[2])
-        self.shield_view = shield_view
+        self.use_mask = use_mask
 
     @classmethod
     def for_config(cls, weights: dict[str, torch.Tensor], config) -> "QPolicy":
         """The test-time policy of a run trained with ``config`` (an ``AgentConfig``)."""
-        return cls(weights, shield_view=config.local_view if config.shield else None)
+        return cls(weights, use_mask=config.action_mask)
 
     def reset(self, env) -> None:
         """Nothing to reset: the policy is stateless."""
@@ -37,15 +37,10 @@ class QPolicy:
         return q_forward(self.params, x)[0].numpy()
 
     def act(self, obs: np.ndarray, env=None) -> int:
-        """argmax Q for one observation (over the free moves, when shielded)."""
+        """argmax Q for one observation (over the allowed moves of ``env``'s agent cell, when masked)."""
         q = self.q_values(obs[None])[0]
-        if self.shield_view is not None:
-            q = shielded(q, blocked_moves(obs, self.shield_view))
+        if self.use_mask:
+            if env is None:
+                raise ValueError("a masked policy needs the env to read the action mask from")
+            return int(masked_argmax(q, env.action_mask()))
         return int(q.argmax())
-
-
-def shielded(q: np.ndarray, blocked: np.ndarray) -> np.ndarray:
-    """``q`` with blocked moves set to -inf, row by row; a row with every move blocked is kept
-    as it is (the agent is boxed in: any move collides)."""
-    keep_all = blocked.all(-1, keepdims=True)
-    return np.where(blocked & ~keep_all, -np.inf, q)

@@ -10,6 +10,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sim.constants import N_ACTIONS
+
+#: The stored arrays, one ``(K, capacity, ...)`` array each.
+REPLAY_FIELDS = ("obs", "next_obs", "actions", "rewards", "terminated", "next_mask")
+
 
 class ReplaySample(NamedTuple):
     """A minibatch for K runs: each field shaped ``(K, B, ...)``."""
@@ -19,6 +24,8 @@ class ReplaySample(NamedTuple):
     rewards: np.ndarray
     next_obs: np.ndarray
     terminated: np.ndarray
+    next_mask: np.ndarray
+    """int8 ``(K, B, 8)``: the moves the static maze allows from the next state's cell."""
 
 
 class StackedReplayBuffer:
@@ -33,17 +40,22 @@ class StackedReplayBuffer:
         self.rewards = np.zeros((n_runs, capacity), dtype=np.float32)
         #: 1.0 only for true terminal states; truncation (max_steps) keeps the bootstrap
         self.terminated = np.zeros((n_runs, capacity), dtype=np.float32)
+        self.next_mask = np.ones((n_runs, capacity, N_ACTIONS), dtype=np.int8)
         self.position = 0
         self.size = 0
 
-    def add(self, obs: np.ndarray, actions: np.ndarray, rewards: np.ndarray, next_obs: np.ndarray, terminated: np.ndarray) -> None:
-        """Store one transition for every run (arrays shaped ``(K, ...)``)."""
+    def add(
+        self, obs: np.ndarray, actions: np.ndarray, rewards: np.ndarray, next_obs: np.ndarray, terminated: np.ndarray,
+        next_mask: np.ndarray | None = None,
+    ) -> None:
+        """Store one transition for every run (arrays shaped ``(K, ...)``; no ``next_mask``: all moves allowed)."""
         i = self.position
         self.obs[:, i] = obs
         self.actions[:, i] = actions
         self.rewards[:, i] = rewards
         self.next_obs[:, i] = next_obs
         self.terminated[:, i] = terminated
+        self.next_mask[:, i] = 1 if next_mask is None else next_mask
         self.position = (i + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
@@ -56,12 +68,12 @@ class StackedReplayBuffer:
         rows = np.arange(self.n_runs)[:, None]
         return ReplaySample(
             self.obs[rows, idx], self.actions[rows, idx], self.rewards[rows, idx],
-            self.next_obs[rows, idx], self.terminated[rows, idx],
+            self.next_obs[rows, idx], self.terminated[rows, idx], self.next_mask[rows, idx],
         )
 
     def keep(self, runs: list[int]) -> None:
         """Drop every run not in ``runs`` (indices into the current stack)."""
-        for name in ("obs", "next_obs", "actions", "rewards", "terminated"):
+        for name in REPLAY_FIELDS:
             setattr(self, name, getattr(self, name)[runs])
         self.n_runs = len(runs)
 
@@ -70,14 +82,15 @@ class StackedReplayBuffer:
         n = self.size
         return {
             "obs": self.obs[:, :n], "next_obs": self.next_obs[:, :n], "actions": self.actions[:, :n],
-            "rewards": self.rewards[:, :n], "terminated": self.terminated[:, :n],
+            "rewards": self.rewards[:, :n], "terminated": self.terminated[:, :n], "next_mask": self.next_mask[:, :n],
             "position": self.position, "size": self.size,
         }
 
     def load_state_dict(self, state: dict) -> None:
         """Restore from ``state_dict`` output."""
         n = int(state["size"])
-        for name in ("obs", "next_obs", "actions", "rewards", "terminated"):
-            getattr(self, name)[:, :n] = np.asarray(state[name])
+        for name in REPLAY_FIELDS:
+            if name in state:  # checkpoints from before the action mask have no next_mask: all allowed
+                getattr(self, name)[:, :n] = np.asarray(state[name])
         self.size = n
         self.position = int(state["position"])

@@ -156,6 +156,8 @@ class RunRecord:
     """The run's AgentConfig as plain data."""
     shape: tuple[int, int] = (0, 0)
     """The maze's (rows, cols)."""
+    sampled: dict[str, Any] | None = None
+    """SB3 baselines: the test summary with sampled actions (``test_sampled.json``)."""
 
     @property
     def train_goal_rate(self) -> float:
@@ -200,11 +202,13 @@ def load_record(run) -> RunRecord:
     train = json.loads((folder / "train.json").read_text(encoding="utf-8"))
     episodes_data = json.loads((folder / "test_episodes.json").read_text(encoding="utf-8"))
     episodes = [{k: v for k, v in e.items() if k not in ("path", "obstacle_paths")} for e in episodes_data.get("episodes", [])]
+    sampled_path = folder / "test_sampled.json"
+    sampled = json.loads(sampled_path.read_text(encoding="utf-8")) if sampled_path.is_file() else None
     return RunRecord(
         name=run.name, path=folder, maze=run.maze.name, family=family_of(run.maze.name), obstacles=len(run.maze.obstacles),
         algo=run.algo, cell=run.cell, params=dict(run.params), seed=run.seed, train=train, test=test,
         history=read_metrics(folder / "metrics.csv"), episodes=episodes, config=run.config.to_dict(),
-        shape=(run.maze.rows, run.maze.cols),
+        shape=(run.maze.rows, run.maze.cols), sampled=sampled if isinstance(sampled, dict) else None,
     )
 
 
@@ -257,6 +261,9 @@ def result_row(record: RunRecord) -> dict[str, Any]:
                 row[f"test_{key}_{sub}"] = v
         elif not isinstance(value, list):
             row[f"test_{key}"] = value
+    if record.sampled is not None:
+        for key in ("goal_rate", "steps_mean", "visited_pct_mean", "reward_mean", "path_ratio_mean"):
+            row[f"sampled_{key}"] = record.sampled.get(key)
     return row
 
 

@@ -5,7 +5,7 @@ A step (DESIGN section 7, paper Eq. 5) for every active run:
 
 1. choose the action: with probability epsilon a random one (``random``); otherwise, with
    probability ``guidance_p``, the A* action from the guidance table (``astar``); otherwise
-   ``argmax Q`` (``network``; over the visibly free moves for a shielded run) — one stacked
+   ``argmax Q`` (``network``; over the moves the maze allows for a masked run) — one stacked
    forward serves every run that needs it;
 2. step the run's env and store the transition;
 3. one stacked Double DQN update (at most one gradient step per run);
@@ -27,10 +27,11 @@ from agents.config import DQN_ALGOS, AgentConfig
 from agents.ddqn import StackedDoubleDQN, check_stackable
 from agents.errors import AgentError
 from agents.network import q_forward
-from agents.policy import QPolicy, shielded
+from agents.policy import QPolicy
 from agents.replay import StackedReplayBuffer
 from sim.constants import N_ACTIONS, Cell
-from sim.env import MazeEnv, blocked_moves
+from sim.env import MazeEnv
+from sim.moves import masked_argmax
 from sim.maze import Maze
 
 SOURCES = ("random", "astar", "network")
@@ -54,6 +55,8 @@ class StepResult:
     reward_terms: dict[str, float]
     reason: str | None
     """End reason when the episode ended with this step (goal, wall, corner, dynamic, max_steps)."""
+    blocked: bool
+    """The move was blocked (edge, wall, corner rule): under ``stay`` the agent did not move."""
     episode_done: bool
     cell_after: Cell
     epsilon: float
@@ -192,9 +195,8 @@ class Trainer:
         obs = np.stack([state.obs for state in runs])
         if any(action is None for action, _ in choices):
             q = self.learner.q_values(obs[:, None, :])[:, 0, :]
-            if self.config.shield:
-                q = shielded(q, blocked_moves(obs, self.config.local_view))
-            greedy = q.argmax(1).tolist()
+            masks = np.stack([state.env.action_mask() for state in runs]) if self.config.action_mask else None
+            greedy = masked_argmax(q, masks).tolist()
             choices = [(greedy[slot] if a is None else a, src) for slot, (a, src) in enumerate(choices)]
 
         n = len(runs)
@@ -202,13 +204,16 @@ class Trainer:
         rewards = np.empty(n, dtype=np.float32)
         terminated = np.zeros(n, dtype=np.float32)
         next_obs = np.empty_like(obs)
+        next_masks = np.empty((n, N_ACTIONS), dtype=np.int8) if self.config.action_mask else None
         outcomes = []
         for slot, (state, (action, source)) in enumerate(zip(runs, choices)):
             cell_before = state.env.agent
             ob, reward, term, trunc, info = state.env.step(action)
             actions[slot], rewards[slot], terminated[slot], next_obs[slot] = action, reward, float(term), ob
+            if next_masks is not None:
+                next_masks[slot] = info["action_mask"]
             outcomes.append((cell_before, action, source, reward, term, trunc, info))
-        self.replay.add(obs, actions, rewards, next_obs, terminated)
+        self.replay.add(obs, actions, rewards, next_obs, terminated, next_masks)
 
         losses = None
         if self.replay.size >= max(self.config.learning_starts, 1):
@@ -232,7 +237,7 @@ class Trainer:
             done = term or trunc
             result = StepResult(
                 run=run_index, episode=state.episode, step=info["steps"], cell_before=cell_before, action=action,
-                source=source, reward=reward, reward_terms=info["reward_terms"], reason=info["reason"],
+                source=source, reward=reward, reward_terms=info["reward_terms"], reason=info["reason"], blocked=info["blocked"],
                 episode_done=done, cell_after=state.env.agent, epsilon=state.epsilon, loss=loss,
                 astar_action=info["astar_action"],
             )

@@ -13,31 +13,23 @@ import math
 import numpy as np
 
 from sim.constants import DELTAS, MOVE_COSTS, Cell
+from sim.moves import FREE, classify_move, static_moves
 
 SQRT2 = math.sqrt(2.0)
 #: Costs closer than this are the same cost (sums of 1 and sqrt(2) in another order).
 COST_EPS = 1e-9
 
 
-def move_allowed(blocked: np.ndarray, cell: Cell, action: int) -> bool:
-    """True when ``action`` from ``cell`` stays inside the grid, avoids ``blocked`` and obeys the corner rule."""
-    rows, cols = blocked.shape
-    dr, dc = DELTAS[action]
-    r, c = cell[0] + dr, cell[1] + dc
-    if not (0 <= r < rows and 0 <= c < cols) or blocked[r, c]:
-        return False
-    if dr and dc and (blocked[cell[0] + dr, cell[1]] or blocked[cell[0], cell[1] + dc]):
-        return False
-    return True
+def move_allowed(blocked, cell: Cell, action: int) -> bool:
+    """True when ``action`` from ``cell`` is a free move on ``blocked`` (``sim.moves``' rule)."""
+    return classify_move(blocked, cell, action) == FREE
 
 
-def neighbours(blocked: np.ndarray, cell: Cell) -> list[tuple[int, Cell, float]]:
-    """Every allowed move from ``cell`` as ``(action, next_cell, cost)``, in action order."""
-    out = []
-    for action, (dr, dc) in enumerate(DELTAS):
-        if move_allowed(blocked, cell, action):
-            out.append((action, (cell[0] + dr, cell[1] + dc), MOVE_COSTS[action]))
-    return out
+def neighbours(blocked, cell: Cell) -> list[tuple[int, Cell, float]]:
+    """Every allowed move from ``cell`` as ``(action, next_cell, cost)``, in action order.
+
+    ``blocked`` is a bool grid; pass it as a nested list (``array.tolist()``) in hot loops."""
+    return [(action, target, MOVE_COSTS[action]) for action, target in static_moves(blocked, cell)]
 
 
 def octile(a: Cell, b: Cell) -> float:
@@ -60,6 +52,7 @@ def astar(walls: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
     start, goal = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
     if walls[start] or walls[goal]:
         return None
+    walls_list = walls.tolist()
     g_cost = {start: 0.0}
     parent: dict[Cell, Cell] = {}
     counter = 0
@@ -77,7 +70,7 @@ def astar(walls: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
             return path[::-1]
         closed.add(cell)
         base = g_cost[cell]
-        for _, nxt, cost in neighbours(walls, cell):
+        for _, nxt, cost in neighbours(walls_list, cell):
             new_g = base + cost
             if nxt not in closed and new_g < g_cost.get(nxt, math.inf) - COST_EPS:
                 g_cost[nxt] = new_g
@@ -105,13 +98,14 @@ class GuidanceTable:
         self.actions = np.full((rows, cols), -1, dtype=np.int8)
         if self.walls[self.goal]:
             return
+        walls_list = self.walls.tolist()
         self.costs[self.goal] = 0.0
         frontier = [(0.0, self.goal)]
         while frontier:
             cost, cell = heapq.heappop(frontier)
             if cost > self.costs[cell] + COST_EPS:
                 continue
-            for _, nxt, step in neighbours(self.walls, cell):
+            for _, nxt, step in neighbours(walls_list, cell):
                 if cost + step < self.costs[nxt] - COST_EPS:
                     self.costs[nxt] = cost + step
                     heapq.heappush(frontier, (cost + step, nxt))
@@ -120,7 +114,7 @@ class GuidanceTable:
                 if (r, c) == self.goal or not np.isfinite(self.costs[r, c]):
                     continue
                 best, best_action = math.inf, -1
-                for action, nxt, step in neighbours(self.walls, (r, c)):
+                for action, nxt, step in neighbours(walls_list, (r, c)):
                     total = step + self.costs[nxt]
                     if total < best - COST_EPS:  # lowest action index wins ties
                         best, best_action = total, action

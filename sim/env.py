@@ -1,113 +1,55 @@
 """``MazeEnv``: the paper's grid world as a Gymnasium environment (DESIGN sections 3-5).
 
-One ``step`` follows DESIGN section 3 rule by rule; the shaped reward is DESIGN section 4
-(paper Eq. 1). All randomness (obstacle motion) comes from ``self.np_random``. The env does
-not draw: rendering lives in ``app/``.
+One ``step`` follows DESIGN section 3 rule by rule. The move rule lives in ``sim.moves``, the
+rewards in ``sim.rewards`` and the observations in ``sim.observations``; this module keeps
+the episode's state and the order of the rules. All randomness (obstacle motion) comes from
+``self.np_random``. The env does not draw: rendering lives in ``app/``.
 """
 from __future__ import annotations
 
-import functools
-import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from sim.astar import GuidanceTable
-from sim.constants import DELTAS, N_ACTIONS, Cell
+from sim.constants import N_ACTIONS, Cell
 from sim.maze import Maze, patrol_route
+from sim.moves import BLOCKED, CORNER, FREE, OBSTACLE, action_mask_table, classify_move, move_target
+from sim.observations import (
+    LOCAL_WINDOW, MAX_LOCAL_WINDOW, VISIT_CAP, check_local_view, local_observation, local_observation_size,
+    observation_size, padded_walls, position_observation,
+)
+from sim.rewards import RewardConfig, final_terms, step_terms
+
+__all__ = [
+    "BLOCKED_MOVES", "LOCAL_WINDOW", "MAX_LOCAL_WINDOW", "REASONS", "VISIT_CAP", "MazeEnv", "RewardConfig",
+    "check_local_view", "guidance_for", "local_observation_size", "observation_size", "register_env",
+]
 
 REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
-#: default side of the local observation's egocentric windows (DESIGN section 5: at least 5x5)
-LOCAL_WINDOW = 5
-#: the largest window side accepted (a 21x21 window sees all of a 11x11 maze from any cell)
-MAX_LOCAL_WINDOW = 21
-#: visit counts in the local observation are divided by this and capped at 1
-VISIT_CAP = 3
+#: What a blocked move (edge, wall, corner rule) does: ``stay`` keeps the agent in place (the
+#: paper's tables, the default), ``collide`` ends the episode (the paper's sentence).
+BLOCKED_MOVES = ("stay", "collide")
+
+_MAZE_CACHE: dict[tuple[bytes, tuple[int, int], Cell], tuple[GuidanceTable, np.ndarray]] = {}
 
 
-@dataclass(frozen=True)
-class RewardConfig:
-    """Coefficients of the shaped (paper Eq. 1) and standard rewards."""
-
-    collision: float = -100.0
-    """Whole reward of a step that ends in a wall, corner or dynamic collision."""
-    goal: float = 100.0
-    """Whole reward of the step that reaches the goal."""
-    move: float = -5.0
-    """Shaped: every move that does not end the episode."""
-    closer: float = 10.0
-    """Shaped: the move lowers the Euclidean distance to the goal."""
-    near_obstacle: float = -20.0
-    """Shaped: the move lowers the Euclidean distance to the nearest dynamic obstacle."""
-    revisit: float = -20.0
-    """Shaped: times n, entering a cell already visited n times this episode."""
-    standard_step: float = -1.0
-    """Standard: every step that does not end the episode."""
-    closer_potential: bool = False
-    """Shaped, beyond the paper: the ``closer`` term becomes ``closer`` x the Euclidean
-    distance gained (negative when the move goes away): potential-based shaping (Ng, Harada
-    and Russell 1999) without the discount, under which a path's closer terms sum, undiscounted,
-    to the same total whatever its length, so the step penalty makes the shortest path the best one. The paper's fixed +10
-    a closer move pays a staircase of many short closer moves more than a straight diagonal."""
-
-
-_GUIDANCE_CACHE: dict[tuple[bytes, tuple[int, int], Cell], GuidanceTable] = {}
+def _static_tables(maze: Maze) -> tuple[GuidanceTable, np.ndarray]:
+    """The maze's guidance table and action-mask table, built once per (walls, goal) and cached."""
+    key = (np.packbits(maze.walls).tobytes(), maze.shape, maze.goal)
+    tables = _MAZE_CACHE.get(key)
+    if tables is None:
+        if len(_MAZE_CACHE) > 4096:
+            _MAZE_CACHE.clear()
+        tables = _MAZE_CACHE[key] = (GuidanceTable(maze.walls, maze.goal), action_mask_table(maze.walls))
+    return tables
 
 
 def guidance_for(maze: Maze) -> GuidanceTable:
-    """The maze's guidance table, built once per (walls, goal) and cached."""
-    key = (np.packbits(maze.walls).tobytes(), maze.shape, maze.goal)
-    table = _GUIDANCE_CACHE.get(key)
-    if table is None:
-        if len(_GUIDANCE_CACHE) > 4096:
-            _GUIDANCE_CACHE.clear()
-        table = _GUIDANCE_CACHE[key] = GuidanceTable(maze.walls, maze.goal)
-    return table
-
-
-def local_observation_size(view: int = LOCAL_WINDOW) -> int:
-    """Length of the ``local`` observation vector with ``view`` x ``view`` windows."""
-    return 3 + 3 * view * view
-
-
-def check_local_view(view: Any) -> int:
-    """``view`` as a window side, or ``ValueError``: an odd integer in [3, MAX_LOCAL_WINDOW]."""
-    if not isinstance(view, int) or isinstance(view, bool) or view % 2 == 0 or not 3 <= view <= MAX_LOCAL_WINDOW:
-        raise ValueError(f"local_view must be an odd integer in [3, {MAX_LOCAL_WINDOW}], got {view!r}")
-    return view
-
-
-def blocked_moves(obs: np.ndarray, view: int = LOCAL_WINDOW) -> np.ndarray:
-    """Which of the 8 moves a ``local`` observation shows to collide at once: the target cell
-    is a wall, outside the grid or an obstacle, or a diagonal breaks the corner rule.
-
-    ``obs`` is ``(..., local_observation_size(view))``; the result is a ``(..., 8)`` bool
-    array. It reads only what the agent sees (the shielded agent's action mask, issue 8). A
-    diagonal the corner rule blocks is flagged under ``corner_rule: stay`` too (there it would
-    leave the agent in place): the shield never takes it.
-    """
-    n = view * view
-    occupied = (obs[..., 3:3 + n] > 0.5) | (obs[..., 3 + n:3 + 2 * n] > 0.5)
-    return occupied[..., _move_cells(view)].any(-1)
-
-
-@functools.lru_cache(maxsize=None)
-def _move_cells(view: int) -> np.ndarray:
-    """``(8, 3)`` window indices a move needs free: its target and, for a diagonal, both
-    orthogonal cells (an orthogonal move repeats its target). Cached: one table per view."""
-    half = view // 2
-    cells = []
-    for dr, dc in DELTAS:
-        target = (half + dr) * view + half + dc
-        if dr and dc:
-            cells.append((target, (half + dr) * view + half, half * view + half + dc))
-        else:
-            cells.append((target, target, target))
-    table = np.array(cells)
-    table.flags.writeable = False  # shared by every caller
-    return table
+    """The maze's guidance table (A* next action from every cell), cached per (walls, goal)."""
+    return _static_tables(maze)[0]
 
 
 class MazeEnv(gym.Env):
@@ -122,7 +64,7 @@ class MazeEnv(gym.Env):
         reward: str = "shaped",
         obs: str = "position",
         max_steps: int = 1000,
-        corner_rule: str = "collide",
+        blocked_move: str = "stay",
         reward_config: RewardConfig | None = None,
         local_view: int = LOCAL_WINDOW,
     ):
@@ -130,15 +72,15 @@ class MazeEnv(gym.Env):
             raise ValueError(f"reward must be 'shaped' or 'standard', got {reward!r}")
         if obs not in ("position", "local"):
             raise ValueError(f"obs must be 'position' or 'local', got {obs!r}")
-        if corner_rule not in ("collide", "stay"):
-            raise ValueError(f"corner_rule must be 'collide' or 'stay', got {corner_rule!r}")
+        if blocked_move not in BLOCKED_MOVES:
+            raise ValueError(f"blocked_move must be 'stay' or 'collide', got {blocked_move!r}")
         if not isinstance(max_steps, int) or max_steps < 1:
             raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
         self.local_view = check_local_view(local_view)
         self.reward_mode = reward
         self.obs_mode = obs
         self.max_steps = max_steps
-        self.corner_rule = corner_rule
+        self.blocked_move = blocked_move
         self.rewards = reward_config or RewardConfig()
         self.action_space = gym.spaces.Discrete(N_ACTIONS)
         if obs == "position":
@@ -147,13 +89,7 @@ class MazeEnv(gym.Env):
             self.observation_space = gym.spaces.Box(-1.0, 1.0, shape=(local_observation_size(self.local_view),), dtype=np.float32)
         self.set_maze(maze)
         # The episode state exists before the first reset (a view may draw a fresh env).
-        self.agent: Cell = self.maze.start
-        self.obstacle_cells: list[Cell] = [o.cell for o in self.maze.obstacles]
-        self._patrol_index = [0] * len(self.obstacle_cells)
-        self._patrol_dir = [1] * len(self.obstacle_cells)
-        self.visit_counts: dict[Cell, int] = {self.agent: 1}
-        self.last_reason: str | None = None
-        self.steps = 0
+        self._start_episode()
         self.done = True
 
     # ------------------------------------------------------------------ maze
@@ -163,16 +99,22 @@ class MazeEnv(gym.Env):
         self.rows, self.cols = maze.shape
         self.walls = maze.walls
         self._walls_list = maze.walls.tolist()
-        self.guidance = guidance_for(maze)
+        self.guidance, self._mask_table = _static_tables(maze)
         self._patrols = [patrol_route(maze.walls, o) if o.motion == "patrol" else None for o in maze.obstacles]
         self._goal = maze.goal
         #: cell -> the random-walk moves the static rules allow from it, filled as cells are reached
         self._walk_moves: dict[Cell, list[Cell]] = {}
-        # Padded wall grid so a window is one slice (outside the grid counts as wall).
-        pad = self.local_view // 2
-        self._padded_walls = np.pad(maze.walls, pad, constant_values=True).astype(np.float32)
-        self._scale = (max(self.rows - 1, 1), max(self.cols - 1, 1))
-        self._diag = math.hypot(self.rows - 1, self.cols - 1)
+        self._padded_walls = padded_walls(maze.walls, self.local_view)
+
+    def _start_episode(self) -> None:
+        self.agent: Cell = self.maze.start
+        self.obstacle_cells: list[Cell] = [o.cell for o in self.maze.obstacles]
+        self._patrol_index = [0] * len(self.obstacle_cells)
+        self._patrol_dir = [1] * len(self.obstacle_cells)
+        self.visit_counts: dict[Cell, int] = {self.agent: 1}
+        self.steps = 0
+        self.done = False
+        self.last_reason: str | None = None
 
     # ------------------------------------------------------------------ API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -180,20 +122,10 @@ class MazeEnv(gym.Env):
         super().reset(seed=seed)
         if options and "maze" in options:
             self.set_maze(options["maze"])
-        self.agent = self.maze.start
-        self.obstacle_cells = [o.cell for o in self.maze.obstacles]
-        self._patrol_index = [0] * len(self.obstacle_cells)
-        self._patrol_dir = [1] * len(self.obstacle_cells)
-        self.visit_counts = {self.agent: 1}
-        self.steps = 0
-        self.done = False
-        self.last_reason = None
+        self._start_episode()
         info = {
-            "reason": None,
-            "steps": 0,
-            "visited": 1,
-            "astar_action": self.guidance.action(self.agent),
-            "reward_terms": {},
+            "reason": None, "blocked": False, "steps": 0, "visited": 1,
+            "astar_action": self.guidance.action(self.agent), "reward_terms": {}, "action_mask": self.action_mask(),
         }
         return self._observe(), info
 
@@ -204,91 +136,54 @@ class MazeEnv(gym.Env):
             raise ValueError(f"action must be 0..7, got {action}")
         if self.done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        r, c = self.agent
-        dr, dc = DELTAS[action]
-        tr, tc = r + dr, c + dc
         self.steps += 1
+        before = self.agent
+        # 1. where the move goes
+        outcome = classify_move(self._walls_list, before, action, self.obstacle_cells)
+        target = move_target(before, action)
         reason: str | None = None
-        stay = False
-        walls = self._walls_list
-        obstacles = self.obstacle_cells
-        # 2. outside the grid or into a wall
-        if not (0 <= tr < self.rows and 0 <= tc < self.cols) or walls[tr][tc]:
-            reason = "wall"
-        # 3. corner rule: both orthogonal cells of a diagonal must be free of walls and obstacles
-        elif dr and dc and (walls[tr][c] or walls[r][tc] or (tr, c) in obstacles or (r, tc) in obstacles):
-            if self.corner_rule == "collide":
-                reason = "corner"
-            else:
-                stay = True
-        # 4. into a dynamic obstacle
-        elif (tr, tc) in obstacles:
+        blocked = outcome in BLOCKED
+        # 2. a blocked move keeps the agent in place, or ends the episode under ``collide``
+        if blocked:
+            if self.blocked_move == "collide":
+                reason = CORNER if outcome == CORNER else "wall"
+            target = before
+        # 3. into a dynamic obstacle
+        elif outcome == OBSTACLE:
             reason = "dynamic"
 
-        terms: dict[str, float] = {}
         if reason is None:
-            target = self.agent if stay else (tr, tc)
-            if self.reward_mode == "shaped":
-                terms = self._shaped_terms(target, stay)
-            else:
-                terms = {"step": self.rewards.standard_step}
-            # 5. the agent moves
+            terms = step_terms(self.rewards, self.reward_mode, before, target, self._goal, self.visit_counts, self.obstacle_cells)
+            # 4. the agent is on its target (its own cell after a blocked move: one more visit)
             self.agent = target
-            if not stay:
-                self.visit_counts[target] = self.visit_counts.get(target, 0) + 1
+            self.visit_counts[target] = self.visit_counts.get(target, 0) + 1
             if target == self._goal:
                 reason = "goal"
-            else:
-                # 6. obstacles move; one entering the agent's cell is a collision
-                if self._move_obstacles():
-                    reason = "dynamic"
-
-        if reason == "goal":
-            terms = {"goal": self.rewards.goal}
-        elif reason is not None:
-            terms = {"collision": self.rewards.collision}
+            # 5. obstacles move; one entering the agent's cell is a collision
+            elif self._move_obstacles():
+                reason = "dynamic"
+        if reason is not None:
+            terms = final_terms(self.rewards, reason)
         reward = float(sum(terms.values()))
         terminated = reason is not None
         truncated = False
-        # 7. step limit
+        # 6. step limit
         if not terminated and self.steps >= self.max_steps:
             truncated = True
             reason = "max_steps"
         self.done = terminated or truncated
         self.last_reason = reason
         info = {
-            "reason": reason,
-            "steps": self.steps,
-            "visited": len(self.visit_counts),
-            "astar_action": self.guidance.action(self.agent),
-            "reward_terms": terms,
+            "reason": reason, "blocked": blocked, "steps": self.steps, "visited": len(self.visit_counts),
+            "astar_action": self.guidance.action(self.agent), "reward_terms": terms, "action_mask": self.action_mask(),
         }
         return self._observe(), reward, terminated, truncated, info
 
-    # ------------------------------------------------------------------ reward
-    def _shaped_terms(self, target: Cell, stay: bool) -> dict[str, float]:
-        """Paper Eq. 1 for a non-terminal move from ``self.agent`` to ``target``."""
-        cfg = self.rewards
-        terms = {"move": cfg.move}
-        if stay:
-            return terms
-        (r, c), (tr, tc), (gr, gc) = self.agent, target, self._goal
-        goal_before, goal_after = math.hypot(r - gr, c - gc), math.hypot(tr - gr, tc - gc)
-        if cfg.closer_potential:
-            terms["closer"] = cfg.closer * (goal_before - goal_after)
-        elif goal_after < goal_before:
-            terms["closer"] = cfg.closer
-        if self.obstacle_cells:  # obstacles at their positions before they move
-            nearest_before = nearest_after = math.inf  # a plain loop: this runs on every training step
-            for orow, ocol in self.obstacle_cells:
-                nearest_before = min(nearest_before, math.hypot(r - orow, c - ocol))
-                nearest_after = min(nearest_after, math.hypot(tr - orow, tc - ocol))
-            if nearest_after < nearest_before:
-                terms["near_obstacle"] = cfg.near_obstacle
-        n = self.visit_counts.get(target, 0)
-        if n:
-            terms["revisit"] = cfg.revisit * n
-        return terms
+    def action_mask(self, cell: Cell | None = None) -> np.ndarray:
+        """int8 of length 8: 1 where the static maze allows the move from ``cell`` (default: the
+        agent's) — grid edge, walls and the corner rule against walls (Gymnasium's convention)."""
+        r, c = self.agent if cell is None else cell
+        return self._mask_table[r, c].copy()  # a fresh array per call (Gymnasium: infos share no data)
 
     # ------------------------------------------------------------------ obstacles
     def _move_obstacles(self) -> bool:
@@ -299,7 +194,7 @@ class MazeEnv(gym.Env):
             if obstacle.motion == "random_walk":
                 options = self._walk_moves.get(cell)
                 if options is None:
-                    options = self._walk_moves[cell] = self._static_walk_moves(cell)
+                    options = self._walk_moves[cell] = self.random_walk_moves(cell)
                 if len(self.obstacle_cells) > 1:  # a neighbour is never the obstacle's own cell
                     options = [o for o in options if o not in self.obstacle_cells]
                 if options:
@@ -318,59 +213,64 @@ class MazeEnv(gym.Env):
                 hit = True
         return hit
 
-    def _static_walk_moves(self, cell: Cell) -> list[Cell]:
+    def random_walk_moves(self, cell: Cell) -> list[Cell]:
         """The neighbours a random-walk obstacle on ``cell`` may enter by the static rules
-        (inside the grid, not a wall, not the goal, corner rule), in action order."""
-        walls = self._walls_list
-        r, c = cell
-        options = []
-        for dr, dc in DELTAS:
-            nr, nc = r + dr, c + dc
-            if not (0 <= nr < self.rows and 0 <= nc < self.cols) or walls[nr][nc] or (nr, nc) == self._goal:
-                continue
-            if dr and dc and (walls[nr][c] or walls[r][nc]):
-                continue
-            options.append((nr, nc))
-        return options
+        (the move rule against walls, and never the goal), in action order."""
+        out = []
+        for action in range(N_ACTIONS):
+            if classify_move(self._walls_list, cell, action) == FREE:
+                target = move_target(cell, action)
+                if target != self._goal:
+                    out.append(target)
+        return out
 
     # ------------------------------------------------------------------ observation
     def _observe(self) -> np.ndarray:
-        r, c = self.agent
+        return self.observation_at(self.agent)
+
+    def observation_at(self, cell: Cell) -> np.ndarray:
+        """The observation the agent would get on ``cell`` now (obstacles and visits as they
+        are): the env's own observation when ``cell`` is the agent's, the Q map's elsewhere."""
         if self.obs_mode == "position":
-            return np.array([r / self._scale[0], c / self._scale[1]], dtype=np.float32)
-        return self.local_observation()
+            return position_observation(cell, (self.rows, self.cols))
+        return local_observation(
+            cell, self._goal, (self.rows, self.cols), self._padded_walls, self.local_view, self.obstacle_cells, self.visit_counts,
+        )
 
     def local_observation(self) -> np.ndarray:
-        """Goal direction and distance, then ``local_view`` x ``local_view`` (default 5x5)
-        egocentric windows of walls, of obstacles and of this episode's visits (count / 3,
-        capped at 1: the revisit penalty made observable)."""
-        r, c = self.agent
-        gr, gc = self._goal
-        dist = math.hypot(gr - r, gc - c)
-        view = self.local_view
-        half = view // 2
-        out = np.zeros(local_observation_size(view), dtype=np.float32)
-        if dist > 0:
-            out[0] = (gr - r) / dist
-            out[1] = (gc - c) / dist
-        out[2] = min(dist / max(self._diag, 1.0), 1.0)
-        n = view * view
-        out[3:3 + n] = self._padded_walls[r:r + view, c:c + view].ravel()
-        for orow, ocol in self.obstacle_cells:
-            wr, wc = orow - r + half, ocol - c + half
-            if 0 <= wr < view and 0 <= wc < view:
-                out[3 + n + wr * view + wc] = 1.0
-        base = 3 + 2 * n
-        # Loop over this episode's visited cells (a few dozen), not over the window's cells.
-        for (vrow, vcol), count in self.visit_counts.items():
-            wr, wc = vrow - r + half, vcol - c + half
-            if 0 <= wr < view and 0 <= wc < view:
-                out[base + wr * view + wc] = min(count, VISIT_CAP) / VISIT_CAP
-        return out
+        """The ``local`` observation at the agent's cell (whatever the env's own ``obs``)."""
+        return local_observation(
+            self.agent, self._goal, (self.rows, self.cols), self._padded_walls, self.local_view, self.obstacle_cells, self.visit_counts,
+        )
 
     def reward_config_dict(self) -> dict[str, float]:
         """The reward coefficients as plain data (saved in ``run.yaml``)."""
         return asdict(self.rewards)
+
+    # ------------------------------------------------------------------ checkpoints
+    def get_state(self) -> dict[str, Any]:
+        """The episode's mutable state as plain data (agent, obstacles, visits, counters, rng)."""
+        return {
+            "agent": list(self.agent),
+            "obstacle_cells": [list(c) for c in self.obstacle_cells],
+            "patrol_index": list(self._patrol_index),
+            "patrol_dir": list(self._patrol_dir),
+            "visit_counts": [[r, c, n] for (r, c), n in self.visit_counts.items()],
+            "steps": self.steps,
+            "done": self.done,
+            "rng": self.np_random.bit_generator.state,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore ``get_state`` output (the caller validates it against the maze first)."""
+        self.agent = (int(state["agent"][0]), int(state["agent"][1]))
+        self.obstacle_cells = [(int(r), int(c)) for r, c in state["obstacle_cells"]]
+        self._patrol_index = [int(i) for i in state["patrol_index"]]
+        self._patrol_dir = [int(d) for d in state["patrol_dir"]]
+        self.visit_counts = {(int(r), int(c)): int(n) for r, c, n in state["visit_counts"]}
+        self.steps = int(state["steps"])
+        self.done = bool(state["done"])
+        self.np_random.bit_generator.state = state["rng"]
 
 
 def register_env() -> None:

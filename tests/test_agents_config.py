@@ -63,25 +63,34 @@ def test_parse_overrides():
 
 @pytest.mark.parametrize("change, fragment", [
     ({"obs": "local", "local_view": 4}, "local_view"), ({"obs": "local", "local_view": 23}, "local_view"),
-    ({"shield": True}, "shield needs obs 'local'"), ({"obs": "local", "shield": "yes"}, "shield"),
+    ({"action_mask": "yes"}, "action_mask"), ({"blocked_move": "slide"}, "blocked_move"),
 ])
-def test_local_view_and_shield_validated(change, fragment):
+def test_local_view_action_mask_and_blocked_move_validated(change, fragment):
     with pytest.raises(AgentError, match=fragment):
         AgentConfig.for_algo("ddqna", **change)
 
 
 def test_sb3_baselines_refuse_ddqn_only_settings():
     with pytest.raises(AgentError, match="DDQN family"):
-        AgentConfig.for_algo("ppo", obs="local", shield=True)
+        AgentConfig.for_algo("ppo", action_mask=True)
     with pytest.raises(AgentError, match="DDQN family"):
         AgentConfig.for_algo("a2c", obs="local", local_view=7)
-    assert AgentConfig.for_algo("ddqna", obs="local", local_view=7, shield=True).env_options()["local_view"] == 7
+    assert AgentConfig.for_algo("ddqna", obs="local", local_view=7, action_mask=True).env_options()["local_view"] == 7
+
+
+def test_old_settings_names_load():
+    """A ``run.yaml`` written before ``blocked_move`` and ``action_mask`` still loads: ``corner_rule``
+    becomes ``blocked_move`` (``collide`` is exactly the old behaviour) and ``shield`` ``action_mask``."""
+    old = AgentConfig.from_dict({"algo": "ddqna", "corner_rule": "collide", "obs": "local", "shield": True})
+    assert old.blocked_move == "collide" and old.action_mask is True
+    assert AgentConfig.from_dict({"algo": "ddqna"}).blocked_move == "stay"
+    assert AgentConfig.for_algo("ddqna").env_options()["blocked_move"] == "stay"
 
 
 def test_progress_reward_reaches_the_env_and_needs_the_shaped_reward():
     cfg = AgentConfig.for_algo("ddqna", obs="local", progress_reward=True)
-    assert cfg.env_options()["reward_config"].closer_potential is True
-    assert AgentConfig.for_algo("ddqna").env_options()["reward_config"].closer_potential is False
+    assert cfg.env_options()["reward_config"].progress_reward is True
+    assert AgentConfig.for_algo("ddqna").env_options()["reward_config"].progress_reward is False
     with pytest.raises(AgentError, match="standard reward"):
         AgentConfig.for_algo("ddqn", progress_reward=True)
     with pytest.raises(AgentError, match="DDQN family"):
@@ -94,7 +103,7 @@ def test_obstacle_penalty_reaches_the_env():
 
     cfg = AgentConfig.for_algo("ddqna", obs="local", obstacle_penalty=0.0)
     env = MazeEnv(generate_maze(8, 8, seed=1), reward=cfg.reward, **cfg.env_options())
-    assert env.rewards.near_obstacle == 0.0 and AgentConfig.for_algo("ddqna").env_options()["reward_config"].near_obstacle == -20.0
+    assert env.rewards.obstacle_penalty == 0.0 and AgentConfig.for_algo("ddqna").env_options()["reward_config"].obstacle_penalty == -20.0
     for bad, fragment in ((5.0, "obstacle_penalty"), ("no", "obstacle_penalty")):
         with pytest.raises(AgentError, match=fragment):
             AgentConfig.for_algo("ddqna", obstacle_penalty=bad)

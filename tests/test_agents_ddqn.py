@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch
 
 from agents.config import AgentConfig
@@ -148,21 +149,22 @@ def test_adam_step_equals_torch_optimizer_step_bit_for_bit():
     assert steps == [25.0] * len(ours.params)  # the optimizer state advanced (checkpoints save it)
 
 
-def test_shielded_target_never_bootstraps_from_a_blocked_move():
-    """With ``shield``, the online argmax in the Double DQN target skips the moves the next
-    observation shows to collide; unshielded, it may pick them."""
-    from sim.env import blocked_moves, local_observation_size
+@pytest.mark.parametrize("obs_kind", ["position", "local"])
+def test_masked_target_never_bootstraps_from_a_blocked_move(obs_kind):
+    """With ``action_mask``, the online argmax in the Double DQN target skips the moves the
+    stored next-state mask forbids; unmasked, it may pick them."""
+    from sim.env import observation_size
 
-    dim = local_observation_size()
-    cfg = AgentConfig.for_algo("ddqna", hidden=8, dropout=0.0, batch_size=4, obs="local", shield=True)
+    dim = observation_size(obs_kind)
+    cfg = AgentConfig.for_algo("ddqna", hidden=8, dropout=0.0, batch_size=4, obs=obs_kind, action_mask=True)
     learner = StackedDoubleDQN(dim, cfg, [0])
     rng = np.random.default_rng(1)
-    next_obs = np.zeros((1, 4, dim), np.float32)
-    next_obs[:, :, 3:3 + 25] = (rng.random((1, 4, 25)) < 0.4)  # random wall windows
-    next_obs[:, :, 3 + 12] = 0.0  # the agent's own cell is free
+    next_obs = rng.random((1, 4, dim), dtype=np.float32)
     obs = rng.random((1, 4, dim), dtype=np.float32)
-    batch = ReplaySample(obs, np.zeros((1, 4), np.int64), np.zeros((1, 4), np.float32), next_obs, np.zeros((1, 4), np.float32))
-    blocked = blocked_moves(next_obs[0])
+    next_mask = (rng.random((1, 4, 8)) < 0.5).astype(np.int8)
+    next_mask[0, 0] = 0  # a boxed-in cell: plain argmax
+    batch = ReplaySample(obs, np.zeros((1, 4), np.int64), np.zeros((1, 4), np.float32), next_obs, np.zeros((1, 4), np.float32), next_mask)
+    blocked = next_mask[0] == 0
     with torch.no_grad():
         online = q_forward(learner.params, torch.from_numpy(next_obs)).numpy()[0]
         target = q_forward(learner.target, torch.from_numpy(next_obs)).numpy()[0]

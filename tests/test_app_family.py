@@ -176,7 +176,7 @@ def test_replay_tests_a_local_agent_on_the_editor_maze(game, local_run):
     assert all(tuple(e["path"][0]) == unseen.start for e in replay.episodes)
     run = load_run(local_run)
     direct = evaluate(run.policy(unseen), unseen, episodes=4, seed=3, algo="ddqna", reward=run.config.reward, obs="local",
-                      max_steps=run.config.max_steps, corner_rule=run.config.corner_rule)
+                      max_steps=run.config.max_steps, blocked_move=run.config.blocked_move)
     assert [e["path"] for e in direct.episodes] == [e["path"] for e in replay.episodes]
     # M: back to the run's own maze (the family's first), and to the editor's again
     press(game, pygame.K_m, frames=2)

@@ -15,7 +15,7 @@ from sim.generate import generate_maze
 from sim.maze import Maze
 
 N, NE, E, SE, S, SW, W, NW = (int(a) for a in Action)
-INFO_KEYS = {"reason", "steps", "visited", "astar_action", "reward_terms"}
+INFO_KEYS = {"reason", "blocked", "steps", "visited", "astar_action", "reward_terms", "action_mask"}
 
 WORKED = ["S...", ".#..", "...O", "...G"]
 
@@ -56,52 +56,82 @@ def test_worked_example_standard(worked):
 
 @pytest.mark.parametrize("reward", ["shaped", "standard"])
 def test_worked_example_corner_collision(worked, reward):
-    env = MazeEnv(worked, reward=reward)
+    env = MazeEnv(worked, reward=reward, blocked_move="collide")
     _, (r, terminated, truncated, info) = run(env, [E, SE])
-    assert r == -100 and terminated and not truncated
+    assert r == -100 and terminated and not truncated and info["blocked"]
     assert info["reason"] == "corner" and info["reward_terms"] == {"collision": -100}
     assert env.agent == (0, 1), "a collision does not move the agent"
 
 
+def test_worked_example_blocked_moves_stay(worked):
+    """DESIGN section 4 under ``stay`` (the default): a corner-blocked SE from (0,1) costs -25,
+    a second one -45 (revisit n = 1, then 2); N from the start (outside the grid) costs -25."""
+    env = MazeEnv(worked)
+    steps = run(env, [E, SE, SE])
+    assert [r for r, *_ in steps] == [-15, -25, -45]
+    assert [info["blocked"] for *_, info in steps] == [False, True, True]
+    assert steps[1][3]["reward_terms"] == {"move": -5, "revisit": -20}
+    assert steps[2][3]["reward_terms"] == {"move": -5, "revisit": -40}
+    assert not any(t or tr for _, t, tr, _ in steps) and env.agent == (0, 1)
+    assert env.visit_counts[(0, 1)] == 3 and steps[-1][3]["visited"] == 2, "a blocked move visits its own cell again"
+    ((r, terminated, _, info),) = run(MazeEnv(worked), [N])
+    assert (r, terminated, info["blocked"], info["reason"]) == (-25, False, True, None)
+    standard = run(MazeEnv(worked, reward="standard"), [E, SE, SE, N])
+    assert [r for r, *_ in standard] == [-1, -1, -1, -1]
+
+
 def test_custom_reward_config(worked):
-    cfg = RewardConfig(collision=-7, goal=9, move=-1, closer=2, near_obstacle=-3, revisit=-4, standard_step=-0.5)
+    cfg = RewardConfig(collision=-7, goal=9, move=-1, closer=2, obstacle_penalty=-3, revisit=-4, standard_step=-0.5)
     steps = run(MazeEnv(worked, reward_config=cfg), [E, W, S, S, SE, E, E])
     assert [r for r, *_ in steps] == [-2, -5, -2, -2, -2, -2, 9]
-    assert run(MazeEnv(worked, reward_config=cfg), [N])[0][0] == -7
+    assert run(MazeEnv(worked, reward_config=cfg, blocked_move="collide"), [N])[0][0] == -7
+    assert run(MazeEnv(worked, reward_config=cfg), [N])[0][0] == -5, "stay: move -1, revisit -4"
     assert [r for r, *_ in run(MazeEnv(worked, reward="standard", reward_config=cfg), [E, E])] == [-0.5, -0.5]
     assert MazeEnv(worked, reward_config=cfg).reward_config_dict()["revisit"] == -4
 
 
-# ---------------------------------------------------------------------------- rule 1-2: walls
+# ---------------------------------------------------------------------------- rule 1-2: blocked moves
 @pytest.mark.parametrize("reward", ["shaped", "standard"])
 @pytest.mark.parametrize("action", [N, NE, W, SW, NW])
 def test_leaving_the_grid_is_a_wall_collision(worked, reward, action):
-    env = MazeEnv(worked, reward=reward)
+    env = MazeEnv(worked, reward=reward, blocked_move="collide")
     ((r, terminated, truncated, info),) = run(env, [action])
     assert (r, terminated, truncated, info["reason"]) == (-100, True, False, "wall")
     assert info["reward_terms"] == {"collision": -100} and env.agent == (0, 0)
 
 
+@pytest.mark.parametrize("action", [N, NE, W, SW, NW])
+def test_leaving_the_grid_stays(worked, action):
+    env = MazeEnv(worked)
+    ((r, terminated, truncated, info),) = run(env, [action])
+    assert (r, terminated, truncated, info["reason"], info["blocked"]) == (-25, False, False, None, True)
+    assert env.agent == (0, 0) and info["steps"] == 1
+
+
 def test_entering_a_wall(make_maze):
-    env = MazeEnv(make_maze(["S#..", "....", "...G"]))
+    env = MazeEnv(make_maze(["S#..", "....", "...G"]), blocked_move="collide")
     ((r, terminated, _, info),) = run(env, [E])
     assert (r, terminated, info["reason"], env.agent) == (-100, True, "wall", (0, 0))
     # a diagonal into a wall is a wall collision (rule 2 before rule 3), even with a blocked corner
-    ((_, _, _, info),) = run(MazeEnv(make_maze(["S#..", ".#..", "...G"])), [SE])
+    ((_, _, _, info),) = run(MazeEnv(make_maze(["S#..", ".#..", "...G"]), blocked_move="collide"), [SE])
     assert info["reason"] == "wall"
+    ((r, terminated, _, info),) = run(MazeEnv(make_maze(["S#..", "....", "...G"])), [E])
+    assert (r, terminated, info["blocked"], env.agent) == (-25, False, True, (0, 0))
 
 
 def test_bottom_and_right_edges(make_maze):
-    env = MazeEnv(make_maze(["G..", "...", "..S"]))
+    maze = make_maze(["G..", "...", "..S"])
     for action in (E, SE, S, SW, NE):
-        ((_, _, _, info),) = run(env, [action])
+        ((_, _, _, info),) = run(MazeEnv(maze, blocked_move="collide"), [action])
         assert info["reason"] == "wall", Action(action).name
+        ((_, _, _, info),) = run(MazeEnv(maze), [action])
+        assert info["blocked"] and info["reason"] is None, Action(action).name
 
 
 # ---------------------------------------------------------------------------- rule 3: corners
 def test_corner_rule_walls_either_side(make_maze):
     # from (1,1): NE passes (0,1) [wall] and (1,2) [free]; SW passes (2,1) [free] and (1,0) [wall]
-    env = MazeEnv(make_maze([".#.", "#S.", "..G"]))
+    env = MazeEnv(make_maze([".#.", "#S.", "..G"]), blocked_move="collide")
     for action in (NE, SW, NW):
         ((r, _, _, info),) = run(env, [action])
         assert info["reason"] in ("corner", "wall") and r == -100
@@ -114,31 +144,47 @@ def test_corner_rule_walls_either_side(make_maze):
 
 def test_corner_rule_dynamic_obstacles(make_maze):
     # an obstacle on either orthogonal cell of a diagonal blocks it, as a wall does
-    env = MazeEnv(make_maze(["SO..", "....", "...G"], motion="static"))
+    env = MazeEnv(make_maze(["SO..", "....", "...G"], motion="static"), blocked_move="collide")
     ((r, terminated, _, info),) = run(env, [SE])
     assert (r, terminated, info["reason"], env.agent) == (-100, True, "corner", (0, 0))
-    env = MazeEnv(make_maze(["S...", "O...", "...G"], motion="static"))
+    env = MazeEnv(make_maze(["S...", "O...", "...G"], motion="static"), blocked_move="collide")
     assert run(env, [SE])[0][3]["reason"] == "corner"
+    env = MazeEnv(make_maze(["S...", "O...", "...G"], motion="static"))
+    ((_, terminated, _, info),) = run(env, [SE])
+    assert info["blocked"] and not terminated and env.agent == (0, 0)
 
 
-@pytest.mark.parametrize("reward, penalty, terms", [("shaped", -5, {"move": -5}), ("standard", -1, {"step": -1})])
+@pytest.mark.parametrize("reward, penalty, terms", [("shaped", -25, {"move": -5, "revisit": -20}), ("standard", -1, {"step": -1})])
 def test_corner_rule_stay(worked, reward, penalty, terms):
-    env = MazeEnv(worked, reward=reward, corner_rule="stay")
+    env = MazeEnv(worked, reward=reward)
     steps = run(env, [E, SE])
     r, terminated, truncated, info = steps[1]
     assert (r, terminated, truncated, info["reason"]) == (penalty, False, False, None)
     assert info["reward_terms"] == terms and info["steps"] == 2
-    assert env.agent == (0, 1) and env.visit_counts[(0, 1)] == 1, "staying is not a revisit"
-    # walls are still walls under `stay`
-    assert run(MazeEnv(worked, corner_rule="stay"), [N])[0][3]["reason"] == "wall"
+    assert env.agent == (0, 1) and env.visit_counts[(0, 1)] == 2, "staying is one more visit"
 
 
 def test_corner_rule_stay_lets_obstacles_move(make_maze):
     # patrol (1,2) -> (2,2) and back; from (0,0) SE is blocked by the wall at (1,0)
     maze = make_maze(["S...", "#.O.", "....", "...G"], obstacles=[{"cell": [1, 2], "motion": "patrol", "waypoints": [[2, 2]]}])
-    env = MazeEnv(maze, corner_rule="stay")
+    env = MazeEnv(maze)
     ((_, terminated, _, info),) = run(env, [SE])
     assert not terminated and env.agent == (0, 0) and env.obstacle_cells == [(2, 2)]
+
+
+def test_action_mask_is_the_static_move_rule(worked):
+    """``info["action_mask"]`` (reset and step): 1 exactly where the static maze lets the move go."""
+    env = MazeEnv(worked)
+    _, info = env.reset(seed=0)
+    assert info["action_mask"].dtype == np.int8 and info["action_mask"].tolist() == [0, 0, 1, 0, 1, 0, 0, 0]
+    *_, info = env.step(E)  # (0,1): SE blocked by the wall at (1,1), S into the wall
+    assert info["action_mask"].tolist() == [0, 0, 1, 0, 0, 0, 1, 0]
+    for action in range(8):
+        probe = MazeEnv(worked)
+        probe.reset(seed=0)
+        probe.step(E)
+        *_, step_info = probe.step(action)
+        assert step_info["blocked"] == (info["action_mask"][action] == 0), Action(action).name
 
 
 # ---------------------------------------------------------------------------- rule 4: into an obstacle
@@ -293,8 +339,10 @@ def test_max_steps_truncates(worked):
 def test_goal_or_collision_on_the_last_step_is_not_truncation(worked):
     steps = run(MazeEnv(worked, max_steps=7), [E, W, S, S, SE, E, E])
     assert steps[-1][1:3] == (True, False) and steps[-1][3]["reason"] == "goal"
-    steps = run(MazeEnv(worked, max_steps=2), [E, N])
+    steps = run(MazeEnv(worked, max_steps=2, blocked_move="collide"), [E, N])
     assert steps[-1][1:3] == (True, False) and steps[-1][3]["reason"] == "wall"
+    steps = run(MazeEnv(worked, max_steps=2), [E, N])
+    assert steps[-1][1:3] == (False, True) and steps[-1][3]["reason"] == "max_steps", "a blocked last step truncates"
 
 
 def test_default_max_steps_is_1000(worked):
@@ -365,7 +413,7 @@ def test_revisit_penalty_grows_with_visits(make_maze):
 
 def test_collision_and_goal_are_the_whole_reward(make_maze):
     # E is closer to the goal and a revisit would apply too, but the collision is all that counts
-    env = MazeEnv(make_maze(["S.#G", "....", "...."]))
+    env = MazeEnv(make_maze(["S.#G", "....", "...."]), blocked_move="collide")
     ((r, _, _, info),) = run(env, [E, W, E, E])[-1:]
     assert r == -100 and info["reward_terms"] == {"collision": -100}
     env = MazeEnv(make_maze(["SG..", "....", "...."]))
@@ -422,7 +470,7 @@ def test_state_exists_before_reset(worked):
 
 
 def test_constructor_rejects_bad_options(worked):
-    for kwargs in ({"reward": "sparse"}, {"obs": "pixels"}, {"corner_rule": "slide"}, {"max_steps": 0}, {"max_steps": 2.5}):
+    for kwargs in ({"reward": "sparse"}, {"obs": "pixels"}, {"blocked_move": "slide"}, {"max_steps": 0}, {"max_steps": 2.5}):
         with pytest.raises(ValueError):
             MazeEnv(worked, **kwargs)
     env = MazeEnv(worked)
@@ -436,7 +484,7 @@ def test_reset_can_switch_maze(worked, make_maze):
     other = make_maze(["G.....", "......", ".....S"])
     obs, _ = env.reset(seed=0, options={"maze": other})
     assert env.maze is other and env.agent == (2, 5) and env.observation_space.contains(obs)
-    assert run(env, [E])[0][3]["reason"] == "wall"  # the episode runs on the new maze
+    assert run(env, [E])[0][3]["blocked"]  # the episode runs on the new maze: (2,5) is on its edge
 
 
 # ---------------------------------------------------------------------------- observations
@@ -587,36 +635,27 @@ def test_local_observation_visits_window(make_maze):
     assert visits[2, 2] == 1.0  # capped
 
 
-@pytest.mark.parametrize("view", [3, 5, 9])
-def test_blocked_moves_match_the_collision_rules(view):
-    """``blocked_moves`` (what the shield reads from a local observation) flags exactly the
-    moves that end in a wall, corner or obstacle collision before the obstacles move."""
+@pytest.mark.parametrize("obs", ["position", "local"])
+def test_action_mask_matches_the_move_rule_on_random_mazes(obs):
+    """``info["action_mask"]`` flags exactly the moves that are blocked by the static maze
+    (edge, wall, corner rule against walls): each is tried on a copy of the env."""
     import copy
 
-    from sim.env import blocked_moves
-
-    rng = np.random.default_rng(view)
+    rng = np.random.default_rng(7)
     checked = 0
-    for seed in range(12):
-        maze = generate_maze(8, 8, n_dynamic=2, seed=seed)
-        env = MazeEnv(maze, obs="local", local_view=view)
-        obs, _ = env.reset(seed=seed)
+    for seed in range(10):
+        maze = generate_maze(8, 8, n_dynamic=0, seed=seed)
+        env = MazeEnv(maze, obs=obs)
+        _, info = env.reset(seed=seed)
         for _ in range(30):
-            flags = blocked_moves(obs, view)
+            mask = info["action_mask"]
             for action in range(8):
-                probe = copy.deepcopy(env)
-                r, c = probe.agent
-                dr, dc = DELTAS[action]
-                _, _, _, _, info = probe.step(action)
-                immediate = info["reason"] in ("wall", "corner") or (info["reason"] == "dynamic" and (r + dr, c + dc) in env.obstacle_cells)
-                assert flags[action] == immediate, (seed, env.agent, action, info["reason"])
+                _, _, _, _, probe = copy.deepcopy(env).step(action)
+                assert probe["blocked"] == (mask[action] == 0), (seed, env.agent, action)
                 checked += 1
-            free = np.flatnonzero(~flags)
-            if free.size == 0:
-                break
-            obs, _, terminated, truncated, _ = env.step(int(rng.choice(free)))
+            _, _, terminated, truncated, info = env.step(int(rng.choice(np.flatnonzero(mask))))
             if terminated or truncated:
-                obs, _ = env.reset()
+                _, info = env.reset()
     assert checked > 1000
 
 
@@ -646,11 +685,11 @@ def test_env_checker_with_a_wide_local_view():
 
 
 def test_progress_reward_pays_the_distance_gained(make_maze):
-    """``closer_potential``: the closer term is 10 x the distance gained, negative when the
+    """``progress_reward``: the closer term is 10 x the distance gained, negative when the
     move goes away, so every path's closer terms add up to 10 x (start distance - end
     distance); with the fixed +10 a staircase earns more than the diagonal it replaces."""
     maze = make_maze(["S....", ".....", ".....", ".....", "....G"])
-    potential = RewardConfig(closer_potential=True)
+    potential = RewardConfig(progress_reward=True)
     diagonal, staircase = [SE] * 4, [E, S] * 4
     start = math.hypot(4, 4)
 

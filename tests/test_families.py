@@ -68,7 +68,7 @@ def test_train_and_test_on_a_family(tmp_path):
 
 
 def test_shielded_wide_view_agent_trains_tests_and_never_hits_a_visible_wall(tmp_path):
-    """``--set local_view=7 --set shield=true --set progress_reward=true``: the run records them, its network takes the
+    """``--set local_view=7 --set action_mask=true --set progress_reward=true``: the run records them, its network takes the
     wider observation, and its greedy test never ends in a wall or corner collision on mazes
     without a way to be boxed in (walls only)."""
     import yaml
@@ -76,10 +76,11 @@ def test_shielded_wide_view_agent_trains_tests_and_never_hits_a_visible_wall(tmp
     out = tmp_path / "shielded"
     proc = main_py("train", "--mazes", "random:10x10:count=20:seed=0", "--episodes", "20", "--out", str(out), "--quiet",
                    "--set", "hidden=16", "--set", "batch_size=8", "--set", "learning_starts=8",
-                   "--set", "local_view=7", "--set", "shield=true", "--set", "progress_reward=true")
+                   "--set", "local_view=7", "--set", "action_mask=true", "--set", "progress_reward=true",
+                   "--set", "blocked_move=collide")
     assert proc.returncode == 0, proc.stderr
     config = yaml.safe_load((out / "run.yaml").read_text())["config"]
-    assert config["local_view"] == 7 and config["shield"] is True and config["progress_reward"] is True
+    assert config["local_view"] == 7 and config["action_mask"] is True and config["progress_reward"] is True
     proc = main_py("test", str(out), "--mazes", "random:10x10:dynamic=0:count=6:seed=100000", "--episodes", "3")
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((out / "test.json").read_text())
@@ -87,7 +88,7 @@ def test_shielded_wide_view_agent_trains_tests_and_never_hits_a_visible_wall(tmp
     assert summary["end_reasons"]["wall"] == 0 and summary["end_reasons"]["corner"] == 0, summary["end_reasons"]
     # the same network unshielded does hit walls: the shield, not luck, kept it safe
     run_yaml = yaml.safe_load((out / "run.yaml").read_text())
-    run_yaml["config"]["shield"] = False
+    run_yaml["config"]["action_mask"] = False
     (out / "run.yaml").write_text(yaml.safe_dump(run_yaml))
     proc = main_py("test", str(out), "--mazes", "random:10x10:dynamic=0:count=6:seed=100000", "--episodes", "3")
     assert proc.returncode == 0, proc.stderr

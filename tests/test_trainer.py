@@ -44,7 +44,7 @@ def test_unguided_algorithms_never_take_astar(algo):
 
 
 def test_epsilon_decays_once_per_episode():
-    cfg = AgentConfig.for_algo("ddqna", episodes=30, hidden=16, batch_size=8, learning_starts=8)
+    cfg = AgentConfig.for_algo("ddqna", episodes=30, hidden=16, batch_size=8, learning_starts=8, max_steps=80)
     trainer = Trainer.single(Maze.load(ENV01), cfg, seed=0)
     trainer.run_to_end()
     history = trainer.runs[0].history
@@ -55,7 +55,7 @@ def test_epsilon_decays_once_per_episode():
 
 
 def test_step_reports_what_happened():
-    cfg = AgentConfig.for_algo("ddqna", episodes=5, hidden=16, batch_size=8, learning_starts=8)
+    cfg = AgentConfig.for_algo("ddqna", episodes=5, hidden=16, batch_size=8, learning_starts=8, max_steps=80)
     trainer = Trainer.single(Maze.load(ENV01), cfg, seed=1)
     seen_end = False
     while not trainer.finished:
@@ -74,7 +74,7 @@ def test_step_reports_what_happened():
 def test_batched_runs_match_separate_runs_exactly():
     """K runs stacked follow exactly the trajectories, and end with exactly the weights, they get alone."""
     mazes = [Maze.load(ROOT / "saves" / "mazes" / "paper" / f"env-0{i}.yaml") for i in (1, 2, 4)]
-    configs = [AgentConfig.for_algo(algo, episodes=n, hidden=16, batch_size=8, learning_starts=8)
+    configs = [AgentConfig.for_algo(algo, episodes=n, hidden=16, batch_size=8, learning_starts=8, max_steps=80)
                for algo, n in (("ddqna", 60), ("ddqn-star", 40), ("ddqna", 50))]
     stacked = Trainer(mazes, configs, [5, 6, 7])
     stacked.run_to_end()
@@ -89,7 +89,7 @@ def test_batched_runs_match_separate_runs_exactly():
 
 def test_finished_runs_leave_the_stack():
     maze = Maze.load(ENV01)
-    short = AgentConfig.for_algo("ddqna", episodes=3, hidden=16, batch_size=8, learning_starts=8)
+    short = AgentConfig.for_algo("ddqna", episodes=3, hidden=16, batch_size=8, learning_starts=8, max_steps=80)
     long = short.replace(episodes=20)
     trainer = Trainer([maze, maze], [short, long], [0, 1])
     while trainer.runs[0].episode < 3:
@@ -109,11 +109,12 @@ def test_guidance_p_change_applies_next_step():
     assert all(trainer.step()[0].source == "network" for _ in range(50))
 
 
-def test_shielded_network_actions_never_collide_with_what_they_see():
-    """With ``shield``, a network action never ends in a wall or corner collision (an
-    untrained network, no exploration, no A*, no updates); unshielded, the same runs do."""
+@pytest.mark.parametrize("obs_kind", ["position", "local"])
+def test_masked_network_actions_are_never_blocked(obs_kind):
+    """With ``action_mask``, a network action never ends in a wall or corner collision (an
+    untrained network, no exploration, no A*, no updates); unmasked, the same runs do."""
     def endings(shield: bool) -> dict[str, int]:
-        cfg = AgentConfig.for_algo("ddqn-star", obs="local", shield=shield, epsilon_start=0.0, epsilon_end=0.0,
+        cfg = AgentConfig.for_algo("ddqn-star", obs=obs_kind, action_mask=shield, blocked_move="collide", epsilon_start=0.0, epsilon_end=0.0,
                                    episodes=10**6, learning_starts=10**9, max_steps=50)
         trainer = Trainer.single(Maze.load(ENV01), cfg, seed=4)
         counts: dict[str, int] = {}
@@ -130,13 +131,13 @@ def test_shielded_network_actions_never_collide_with_what_they_see():
 
 
 def test_guidance_decays_once_per_episode_when_asked():
-    cfg = AgentConfig.for_algo("ddqna", episodes=50, guidance_decay=0.9, learning_starts=10**9)
+    cfg = AgentConfig.for_algo("ddqna", episodes=50, guidance_decay=0.9, learning_starts=10**9, max_steps=80)
     trainer = Trainer.single(Maze.load(ENV01), cfg, seed=2)
     episodes = 0
     while episodes < 5:
         episodes += sum(r.episode_done for r in trainer.step())
     assert trainer.runs[0].guidance_p == pytest.approx(0.5 * 0.9 ** 5)
-    constant = Trainer.single(Maze.load(ENV01), AgentConfig.for_algo("ddqna", episodes=50, learning_starts=10**9), seed=2)
+    constant = Trainer.single(Maze.load(ENV01), AgentConfig.for_algo("ddqna", episodes=50, learning_starts=10**9, max_steps=80), seed=2)
     for _ in range(100):
         constant.step()
     assert constant.runs[0].guidance_p == 0.5  # the paper's p stays put

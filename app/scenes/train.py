@@ -274,29 +274,12 @@ class TrainScene(Scene):
         """Q values of every free cell (one batched forward) and the greedy action of each."""
         maze, env = self.maze, self.run.env
         free = np.argwhere(~maze.walls)
-        if self.config.obs == "position":
-            scale = np.array([max(maze.rows - 1, 1), max(maze.cols - 1, 1)], dtype=np.float32)
-            obs = free.astype(np.float32) / scale
-        else:
-            from sim.env import MazeEnv
-
-            scratch = getattr(self, "_scratch_env", None)
-            if scratch is None:
-                scratch = self._scratch_env = MazeEnv(maze, reward=self.config.reward, **self.config.env_options())
-            elif scratch.maze is not maze:
-                scratch.set_maze(maze)
-            scratch.obstacle_cells = list(env.obstacle_cells)
-            rows = []
-            for r, c in free:
-                scratch.agent = (int(r), int(c))
-                rows.append(scratch.local_observation())
-            obs = np.stack(rows)
+        cells = [(int(r), int(c)) for r, c in free]
+        obs = np.stack([env.observation_at(cell) for cell in cells])
         q = self.trainer.q_values(0, obs)
-        if self.config.shield:  # show the move the shielded agent would take, not a masked one
-            from agents.policy import shielded
-            from sim.env import blocked_moves
-
-            q = shielded(q, blocked_moves(obs, self.config.local_view))
+        if self.config.action_mask:  # show the move the masked agent would take, not a blocked one
+            masks = np.stack([env.action_mask(cell) for cell in cells])
+            q = np.where(masks.astype(bool) | ~masks.astype(bool).any(1, keepdims=True), q, -np.inf)
         values = np.full(maze.shape, np.nan)
         greedy = np.zeros(maze.shape, dtype=np.int64)
         values[free[:, 0], free[:, 1]] = q.max(1)

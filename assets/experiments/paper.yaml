@@ -1,6 +1,7 @@
 # Tables 6 and 7 of the paper: A2C, PPO, DDQN, DDQN* and DDQNA on environments 1-8, 2000
-# training episodes and 100 test episodes per run (paper Table 5), 3 seeds per cell (the
-# paper reports one run per cell; we report mean +- sd over seeds).
+# training episodes and 100 test episodes per run (paper Table 5), blocked moves keep the agent
+# in place (blocked_move: stay, the default), 3 seeds per cell (the paper reports one run per
+# cell; we report mean +- sd over seeds).
 format: ddqna-experiment/1
 name: paper
 description: Tables 6 and 7 — A2C, PPO, DDQN, DDQN* and DDQNA on environments 1–8.
@@ -13,7 +14,8 @@ mazes:
   - saves/mazes/paper/env-06.yaml
   - saves/mazes/paper/env-07.yaml
   - saves/mazes/paper/env-08.yaml
-algos: [a2c, ppo, ddqn, ddqn-star, ddqna]
+# the last entry is DDQNA with action_mask (beyond the paper): argmax Q over the allowed moves only
+algos: [a2c, ppo, ddqn, ddqn-star, ddqna, {algo: ddqna, grid: {action_mask: [true]}}]
 seeds: 3
 episodes: 2000
 test_episodes: 100

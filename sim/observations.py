@@ -1,0 +1,84 @@
+"""Observations of DESIGN section 5: ``position`` (the paper's) and ``local`` (beyond the paper).
+
+They are pure functions of the maze and the episode's state at a cell, so the env, the Q map
+of the GUI (the observation the agent *would* see on any cell) and the tests build them the
+same way.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from sim.constants import Cell
+
+#: default side of the local observation's egocentric windows (DESIGN section 5: at least 5x5)
+LOCAL_WINDOW = 5
+#: the largest window side accepted (a 21x21 window sees all of a 11x11 maze from any cell)
+MAX_LOCAL_WINDOW = 21
+#: visit counts in the local observation are divided by this and capped at 1
+VISIT_CAP = 3
+OBSERVATIONS = ("position", "local")
+
+
+def local_observation_size(view: int = LOCAL_WINDOW) -> int:
+    """Length of the ``local`` observation vector with ``view`` x ``view`` windows."""
+    return 3 + 3 * view * view
+
+
+def observation_size(obs: str, view: int = LOCAL_WINDOW) -> int:
+    """Length of an observation vector of kind ``obs`` (``position`` or ``local``)."""
+    return 2 if obs == "position" else local_observation_size(view)
+
+
+def check_local_view(view: Any) -> int:
+    """``view`` as a window side, or ``ValueError``: an odd integer in [3, MAX_LOCAL_WINDOW]."""
+    if not isinstance(view, int) or isinstance(view, bool) or view % 2 == 0 or not 3 <= view <= MAX_LOCAL_WINDOW:
+        raise ValueError(f"local_view must be an odd integer in [3, {MAX_LOCAL_WINDOW}], got {view!r}")
+    return view
+
+
+def position_observation(cell: Cell, shape: tuple[int, int]) -> np.ndarray:
+    """``[row / (rows - 1), col / (cols - 1)]`` as float32 (the paper's observation)."""
+    rows, cols = shape
+    return np.array([cell[0] / max(rows - 1, 1), cell[1] / max(cols - 1, 1)], dtype=np.float32)
+
+
+def padded_walls(walls: np.ndarray, view: int) -> np.ndarray:
+    """The wall grid padded by ``view // 2`` wall cells (outside the grid counts as wall), float32,
+    so that a local window is one slice."""
+    return np.pad(np.asarray(walls, dtype=bool), view // 2, constant_values=True).astype(np.float32)
+
+
+def local_observation(
+    cell: Cell, goal: Cell, shape: tuple[int, int], padded: np.ndarray, view: int,
+    obstacles: Sequence[Cell], visits: Mapping[Cell, int],
+) -> np.ndarray:
+    """Goal direction and distance, then ``view`` x ``view`` egocentric windows of walls, of
+    obstacles and of this episode's visits (count / 3, capped at 1: the revisit penalty made
+    observable). ``padded`` is :func:`padded_walls` of the maze for this ``view``."""
+    r, c = cell
+    gr, gc = goal
+    rows, cols = shape
+    dist = math.hypot(gr - r, gc - c)
+    half = view // 2
+    out = np.zeros(local_observation_size(view), dtype=np.float32)
+    if dist > 0:
+        out[0] = (gr - r) / dist
+        out[1] = (gc - c) / dist
+    out[2] = min(dist / max(math.hypot(rows - 1, cols - 1), 1.0), 1.0)
+    n = view * view
+    out[3:3 + n] = padded[r:r + view, c:c + view].ravel()
+    for orow, ocol in obstacles:
+        wr, wc = orow - r + half, ocol - c + half
+        if 0 <= wr < view and 0 <= wc < view:
+            out[3 + n + wr * view + wc] = 1.0
+    base = 3 + 2 * n
+    # Loop over this episode's visited cells (a few dozen), not over the window's cells.
+    for (vrow, vcol), count in visits.items():
+        wr, wc = vrow - r + half, vcol - c + half
+        if 0 <= wr < view and 0 <= wc < view:
+            out[base + wr * view + wc] = min(count, VISIT_CAP) / VISIT_CAP
+    return out
