@@ -33,14 +33,14 @@ from sim.maze import Maze
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "a2c": A2C}
 
-#: n_envs used when ``train_sb3`` is not told, chosen by measurement on env-01 (one torch
-#: thread, DummyVecEnv, ``measure_sb3_throughput``). Env steps/s for n_envs 1 / 4 / 8:
-#: PPO 1881 / 2997 / 3358, A2C 1553 / 5590 / 10337. A2C takes the fastest, 8. PPO takes 1:
-#: its default rollout is n_steps=2048 per env, and 2000 paper-maze training episodes are
-#: only ~2.6k-6k env steps (early episodes end in a wall after 1-3 steps), so with 4 or 8
-#: envs the first 8192/16384-step rollout never fills and PPO makes zero gradient updates;
-#: with 1 env it makes 10-30. A 2000-episode run takes seconds either way.
-DEFAULT_N_ENVS: dict[str, int] = {"ppo": 1, "a2c": 8}
+#: n_envs used when ``train_sb3`` is not told. A2C: 8 (SB3's defaults otherwise), the
+#: fastest measured. PPO: 8 envs of ``n_steps`` 256 each, so that a rollout is still SB3's
+#: default 2048 transitions and a run makes as many PPO updates as with one env, while the
+#: policy's forward pass serves 8 envs at once (about 1.9x the env steps per CPU second on
+#: env-01; see README "Design notes" for the effect on results).
+DEFAULT_N_ENVS: dict[str, int] = {"ppo": 8, "a2c": 8}
+#: SB3's default rollout length of one PPO update, in transitions over all envs.
+PPO_ROLLOUT = 2048
 
 
 class BaselineError(AgentError):
@@ -152,9 +152,11 @@ def make_vec_env(maze: Maze, n_envs: int, *, max_steps: int = 1000, obs: str = "
 
 
 def make_model(algo: str, env: DummyVecEnv, seed: int) -> BaseAlgorithm:
-    """An SB3 ``algo`` model with default hyperparameters and ``MlpPolicy`` on CPU."""
+    """An SB3 ``algo`` model with default hyperparameters and ``MlpPolicy`` on CPU; PPO's
+    ``n_steps`` is cut so that one rollout over all envs stays SB3's default 2048 transitions."""
     cls = _check_algo(algo)
-    return cls("MlpPolicy", env, seed=int(seed), device="cpu", verbose=0)
+    extra = {"n_steps": max(1, PPO_ROLLOUT // env.num_envs)} if algo == "ppo" else {}
+    return cls("MlpPolicy", env, seed=int(seed), device="cpu", verbose=0, **extra)
 
 
 def train_sb3(

@@ -22,6 +22,8 @@ from sim.env import BLOCKED_MOVES, LOCAL_WINDOW, RewardConfig, check_local_view,
 from sim.yamlsafe import safe_load
 
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
+#: The algorithm when neither a flag nor a settings file names one.
+DEFAULT_ALGO = "ddqna"
 SB3_ALGOS = ("ppo", "a2c")
 TRAINABLE_ALGOS = DQN_ALGOS + SB3_ALGOS
 #: Replay memory per run is refused above this many transitions (about 1.3 GB at 78-float local obs).
@@ -201,7 +203,7 @@ class AgentConfig:
         if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):  # issue 7: `1: 2` was a TypeError
             raise AgentError(f"{path}: must be a mapping of settings")
         data = {**data, **overrides}
-        return cls.for_algo(data.pop("algo", "ddqna"), **data)
+        return cls.for_algo(data.pop("algo", DEFAULT_ALGO), **data)
 
     def env_options(self) -> dict[str, Any]:
         """The ``MazeEnv`` keyword arguments this config trains and tests with (reward aside)."""

@@ -124,6 +124,11 @@ class Study:
     stack: int
     sha256: str = ""
 
+    @property
+    def algo_names(self) -> list[str]:
+        """The study's algorithm names, each once, in config order."""
+        return list(dict.fromkeys(entry.algo for entry in self.algos))
+
     def expand(self, out_dir: str | os.PathLike) -> list["PlannedRun"]:
         """Every (maze, algorithm, params, seed) of the study as a run under ``out_dir/runs/``."""
         return expand(self, out_dir)
@@ -799,8 +804,12 @@ def time_split(job_records: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
 def run_study(
     study: Study, out_dir: str | os.PathLike, *, workers: int | None = None, backend: str = "local",
     ray_address: str | None = None, progress: bool = True, log: Callable[[str], None] | None = None,
+    only_algos: set[str] | None = None,
 ) -> StudyOutcome:
-    """Run every unfinished run of ``study`` into ``out_dir``; record ``study.json``."""
+    """Run every unfinished run of ``study`` into ``out_dir``; record ``study.json``.
+
+    ``only_algos``: train only the jobs of these algorithms now (an empty set trains nothing,
+    for a report of what has finished); the others wait for a later call."""
     if backend not in ("local", "ray"):
         raise AgentError(f"unknown backend {backend!r}; use local or ray")
     if workers is not None and (not isinstance(workers, int) or workers < 1):
@@ -815,6 +824,8 @@ def run_study(
     jobs = pack(runs, study.stack)
     finished = {r.name for r in runs if run_is_finished(r)}
     todo = [job for job in jobs if any(r.name not in finished for r in job.runs)]
+    if only_algos is not None:
+        todo = [job for job in todo if set(job.algos) <= only_algos]
     pending_runs = sum(1 for job in todo for r in job.runs if r.name not in finished)
     by_index = {job.index: job for job in jobs}
 

@@ -5,34 +5,31 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-from agents.config import AgentConfig, parse_overrides
+from agents.config import DEFAULT_ALGO, AgentConfig, parse_overrides
 from agents.runs import RUNS_ROOT, run_name
 from app.commands import UserError
 from sim.maze import Maze
 
 
 def config_from_args(args) -> AgentConfig:
-    """The run's AgentConfig: algo preset, then ``--config`` file, then ``--set`` and flags."""
+    """The run's AgentConfig: the algorithm's preset, then the ``--config`` file, then ``--set``
+    and the flags. An explicit flag wins over the file, and the file over the defaults: a
+    file that says ``algo: ddqn`` trains DDQN unless ``--algo`` says otherwise."""
     overrides: dict[str, Any] = parse_overrides(args.set)
     if args.episodes is not None:
         overrides["episodes"] = args.episodes
     if getattr(args, "obs", None):
         overrides["obs"] = args.obs
+    if args.algo is not None:
+        overrides["algo"] = args.algo
     if args.config:
-        return AgentConfig.from_yaml(args.config, algo=args.algo, **overrides)
-    return AgentConfig.for_algo(args.algo, **overrides)
+        return AgentConfig.from_yaml(args.config, **overrides)
+    return AgentConfig.for_algo(overrides.pop("algo", DEFAULT_ALGO), **overrides)
 
 
 def default_run_dir(maze_name: str, algo: str, seed: int) -> Path:
     """``saves/runs/<maze>__<algo>__<seed>__<time>``."""
     return RUNS_ROOT / run_name(maze_name, algo, seed)
-
-
-def require(value, message: str):
-    """Raise ``UserError(message)`` when ``value`` is missing."""
-    if value in (None, ""):
-        raise UserError(message)
-    return value
 
 
 class EpisodeProgress:

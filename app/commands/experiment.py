@@ -117,8 +117,16 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {args.out}: exists and is not a folder")
+    only = None
+    if getattr(args, "report_only", False):
+        only = set()
+    elif getattr(args, "only", None):
+        only = {name.strip() for name in args.only.split(",") if name.strip()}
+        unknown = sorted(only - set(study.algo_names))
+        if unknown:
+            raise UserError(f"--only {args.only}: {', '.join(unknown)} is not an algorithm of this study ({', '.join(study.algo_names)})")
     outcome = run_study(study, out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,
-                        progress=not getattr(args, "quiet", False))
+                        progress=not getattr(args, "quiet", False), only_algos=only)
 
     started = time.perf_counter()
     records, missing = stats.load_records(outcome.runs)

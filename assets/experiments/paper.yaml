@@ -20,3 +20,6 @@ seeds: 3
 episodes: 2000
 test_episodes: 100
 tables: [algorithms, reward-shaping]
+# 24 runs share one stacked update: a run trains bit for bit as alone, and 24 cost about 1.7x
+# the CPU of 8 per stacked step while doing 3x the work
+stack: 24

@@ -1,0 +1,90 @@
+"""The paper's Table 6 beside ours under both ``blocked_move`` rules: the evidence for the rule.
+
+Training episodes show what a blocked move does far better than test goal rates: if a wall
+ended the episode, a wandering agent's training episodes would be a few steps long and visit
+a few cells; if it keeps the agent in place they run to tens or hundreds of steps, as the
+paper's do. This module reads the "Table 6-like" section of two study reports written by
+``agents.report`` (one per rule) and prints training goal rate, steps and visited % per
+algorithm and maze, with the paper's values, plus how far each rule is from the paper.
+"""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+from agents import paper_numbers as paper
+
+#: report row label -> the paper's metric key
+_METRICS = {"Reached goal (%)": "goal", "Average steps": "steps", "Visited cells (%)": "visited"}
+_ALGO_COLUMNS = {"A2C": "a2c", "PPO": "ppo", "DDQN": "ddqn", "DDQN*": "ddqn-star", "DDQNA": "ddqna"}
+_NUMBER = re.compile(r"^\s*(-?[\d.]+|nan)")
+
+
+def read_table6(report_md: str) -> dict[tuple[str, str, str], float]:
+    """``{(maze, algo, metric): our mean}`` from a report's "Table 6-like" section."""
+    start = report_md.find("### Table 6-like")
+    if start < 0:
+        raise ValueError("the report has no 'Table 6-like' section")
+    lines = report_md[start:].splitlines()
+    header: list[str] = []
+    out: dict[tuple[str, str, str], float] = {}
+    maze = ""
+    for line in lines[1:]:
+        if line.startswith("### "):
+            break
+        if not line.startswith("|"):
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if cells[:2] == ["Maze", "Metric"]:
+            header = cells
+            continue
+        if not header or set(cells[0]) <= {":", "-", " "} and cells[0]:
+            continue
+        maze = cells[0] or maze
+        metric = _METRICS.get(cells[1])
+        if metric is None:
+            continue
+        for name, value in zip(header[2:], cells[2:]):
+            algo = _ALGO_COLUMNS.get(name)
+            match = _NUMBER.match(value)
+            if algo and match:
+                out[(maze, algo, metric)] = float(match.group(1))
+    return out
+
+
+def _fmt(value: float | None, digits: int) -> str:
+    return "–" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
+
+
+def comparison_markdown(stay_report: Path, collide_report: Path) -> str:
+    """The Table 6 comparison (paper | stay | collide) as markdown."""
+    stay = read_table6(stay_report.read_text(encoding="utf-8"))
+    collide = read_table6(collide_report.read_text(encoding="utf-8"))
+    mazes = sorted({m for m, _, _ in stay} | {m for m, _, _ in collide})
+    algos = [a for a in _ALGO_COLUMNS.values() if any(k[1] == a for k in stay) or any(k[1] == a for k in collide)]
+    rows = []
+    gaps: dict[str, dict[str, list[float]]] = {"stay": {}, "collide": {}}
+    for maze in mazes:
+        for algo in algos:
+            row = [maze, algo]
+            for metric, digits in (("goal", 1), ("steps", 1), ("visited", 1)):
+                theirs = paper.lookup(paper.TABLE6, maze, algo, metric)
+                ours = {rule: table.get((maze, algo, metric)) for rule, table in (("stay", stay), ("collide", collide))}
+                row += [_fmt(theirs, digits), _fmt(ours["stay"], digits), _fmt(ours["collide"], digits)]
+                for rule, value in ours.items():
+                    if theirs is not None and value is not None and math.isfinite(value):
+                        gaps[rule].setdefault(metric, []).append(abs(value - float(theirs)))
+            rows.append(row)
+    header = ["maze", "algo", "goal % paper", "stay", "collide", "steps paper", "stay", "collide",
+              "visited % paper", "stay", "collide"]
+    lines = [
+        "| " + " | ".join(header) + " |",
+        "|" + "|".join([":---"] * 2 + ["---:"] * (len(header) - 2)) + "|",
+        *("| " + " | ".join(r) + " |" for r in rows),
+    ]
+    summary = ["| rule | mean abs. gap to the paper: goal % | steps | visited % |", "|---|---:|---:|---:|"]
+    for rule in ("stay", "collide"):
+        means = [sum(v) / len(v) if v else math.nan for v in (gaps[rule].get(m, []) for m in ("goal", "steps", "visited"))]
+        summary.append(f"| {rule} | {_fmt(means[0], 1)} | {_fmt(means[1], 1)} | {_fmt(means[2], 1)} |")
+    return "\n".join(lines) + "\n\n" + "\n".join(summary) + "\n"
