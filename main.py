@@ -19,7 +19,7 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 def seed_arg(text: str) -> int:
-    """``--seed``: a non-negative integer (issue 7: gymnasium raised a traceback for -1)."""
+    """``--seed``: a non-negative integer (gymnasium refuses negative seeds)."""
     try:
         value = int(text)
     except ValueError:

@@ -69,7 +69,7 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
         meta = json.loads(data["meta"])
     except Exception as exc:
         raise AgentError(f"{path}: damaged or not a checkpoint ({str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__})") from None
-    try:  # issue 7: a checkpoint of another run (or with damaged contents) was a traceback
+    try:  # a checkpoint of another run (or with damaged contents) was a traceback
         _restore(trainer, path, data, meta)
     except AgentError:
         raise
@@ -90,7 +90,7 @@ def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
             trainer.replay.keep(active)
         trainer.active = active
     if active:
-        # issue 7: load_state_dict does not compare shapes, so another run's checkpoint failed later, mid-training
+        # load_state_dict does not compare shapes, so another run's checkpoint failed later, mid-training
         fresh, saved = trainer.learner.state_dict(), data["learner"]
         if [tuple(t.shape) for t in saved["params"] + saved["target"]] != [tuple(t.shape) for t in fresh["params"] + fresh["target"]]:
             raise AgentError(f"{path}: its network shapes differ from this run's settings (hidden, obs); not a checkpoint of this run")

@@ -193,14 +193,14 @@ class AgentConfig:
                 raw = handle.read(MAX_CONFIG_BYTES + 1)
             if len(raw) > MAX_CONFIG_BYTES:
                 raise AgentError(f"{path}: larger than {MAX_CONFIG_BYTES} bytes; not a settings file")
-            data = safe_load(raw.decode("utf-8")) or {}  # issue 7: alias bombs are YAML errors
+            data = safe_load(raw.decode("utf-8")) or {}  # alias bombs are YAML errors
         except (OSError, UnicodeDecodeError) as exc:
             raise AgentError(f"{path}: cannot be read ({exc})") from None
         except yaml.YAMLError as exc:
             raise AgentError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-        except RecursionError:  # issue 7: was a traceback
+        except RecursionError:  # was a traceback
             raise AgentError(f"{path}: nested too deeply") from None
-        if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):  # issue 7: `1: 2` was a TypeError
+        if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):  # `1: 2` was a TypeError
             raise AgentError(f"{path}: must be a mapping of settings")
         data = {**data, **overrides}
         return cls.for_algo(data.pop("algo", DEFAULT_ALGO), **data)
@@ -254,6 +254,6 @@ def parse_overrides(pairs: list[str]) -> dict[str, Any]:
         key, value = pair.split("=", 1)
         try:
             out[key.strip()] = safe_load(value)
-        except yaml.YAMLError as exc:  # issue 7: `--set hidden=[` was a traceback
+        except yaml.YAMLError as exc:  # `--set hidden=[` was a traceback
             raise AgentError(f"--set {pair!r}: the value is not valid YAML ({str(exc).splitlines()[0]}); quote text values") from None
     return out

@@ -103,7 +103,7 @@ class StackedDoubleDQN:
         functional ``adam``: the same arithmetic on the same state as ``optimizer.step()``
         (tested bit for bit), without ``Optimizer.step``'s per-call hooks, profiler records,
         state initialisation checks and ``zero_grad``, which at these network sizes cost
-        about a fifth of a whole K = 1 update (issue 3's throughput)."""
+        about a fifth of a whole K = 1 update."""
         state = self.optimizer.state
         if any(not state.get(p) for p in self.params):  # first step: let Adam create its state
             for p, g in zip(self.params, grads):

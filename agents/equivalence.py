@@ -1,4 +1,4 @@
-"""Issue 6's equivalence check: do stacked (K = 8) runs learn what runs trained alone learn?
+"""The equivalence check: do stacked (K = 8) runs learn what runs trained alone learn?
 
 ``python -m agents.equivalence STACKED_STUDY ALONE_STUDY [--out FILE.md]`` pairs the DQN-family
 runs of two study folders by name (``<maze>__<algo>__s<seed>``) and, for each pair, checks that
@@ -11,15 +11,9 @@ import json
 import sys
 from pathlib import Path
 
-from scipy.stats import binomtest
+from agents.stats import wilson
 
 from sim.fileio import atomic_write_text
-
-
-def wilson(successes: int, n: int) -> tuple[float, float]:
-    """Wilson score 95 % interval of a proportion."""
-    ci = binomtest(successes, n).proportion_ci(confidence_level=0.95, method="wilson")
-    return float(ci.low), float(ci.high)
 
 
 def _tests(study: Path) -> dict[str, dict]:

@@ -46,7 +46,7 @@ SUMMARY_KEYS = (
 #: Keys of one per-episode record (``test_episodes.json``).
 EPISODE_KEYS = ("episode", "steps", "reward", "reason", "visited_pct", "seconds", "path", "obstacle_paths")
 TEST_EPISODES_FORMAT = "ddqna-test-episodes/1"
-#: Resource bounds of one evaluation (issue 7): episodes, and episodes x max_steps when paths
+#: Resource bounds of one evaluation: episodes, and episodes x max_steps when paths
 #: are recorded (about 160 bytes a step are kept for test_episodes.json: 5M steps ~ 1 GB).
 MAX_TEST_EPISODES = 1_000_000
 MAX_TEST_STEPS = 5_000_000
@@ -125,7 +125,7 @@ def evaluate(
     """
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
-    check_test_size(episodes, max_steps, record_paths)  # issue 7: refuse up front, before memory runs out
+    check_test_size(episodes, max_steps, record_paths)  # refuse up front, before memory runs out
     env = MazeEnv(maze, reward=reward, obs=obs, max_steps=max_steps, blocked_move=blocked_move, reward_config=reward_config,
                   local_view=local_view)
     records: list[dict[str, Any]] = []
@@ -235,11 +235,11 @@ def read_test_episodes(run_dir: str | os.PathLike) -> list[dict[str, Any]]:
     """The per-episode records of ``run_dir/test_episodes.json`` (for the replay scene)."""
     try:
         data = json.loads((Path(run_dir) / "test_episodes.json").read_text(encoding="utf-8"))
-    except RecursionError:  # issue 7: a deeply nested file was a traceback in screenshot --run
+    except RecursionError:  # a deeply nested file was a traceback in screenshot --run
         raise ValueError(f"{run_dir}/test_episodes.json: nested too deeply") from None
     if not isinstance(data, dict) or data.get("format") != TEST_EPISODES_FORMAT or not isinstance(data.get("episodes"), list):
         raise ValueError(f"{run_dir}/test_episodes.json: not a {TEST_EPISODES_FORMAT} file")
-    # issue 7: callers index episodes and cells; a record of another shape was an AttributeError / TypeError
+    # callers index episodes and cells; a record of another shape was an AttributeError / TypeError
     def is_path(p: Any) -> bool:
         return isinstance(p, list) and all(isinstance(c, list) and len(c) == 2 and all(type(v) is int for v in c) for c in p)
 
@@ -254,7 +254,7 @@ def read_test_episodes(run_dir: str | os.PathLike) -> list[dict[str, Any]]:
 def evaluate_family(
     policy_for, mazes: list[Maze], *, episodes: int, seed: int, algo: str, family: str, **env_kwargs: Any,
 ) -> dict[str, Any]:
-    """Test on every maze of a family (issue 8): ``episodes`` per maze, seeds ``seed + i``.
+    """Test on every maze of a family: ``episodes`` per maze, seeds ``seed + i``.
 
     ``policy_for(maze)`` returns the policy for one maze (the same trained network for all of
     them, or a planner built for that maze). The result has the ``test.json`` keys over all

@@ -77,7 +77,7 @@ KNOWN_KEYS = (
 )
 ALGO_KEYS = ("algo", "grid", "settings")
 DEFAULT_SEEDS = 3
-#: K = 8 is the stacked trainer's throughput sweet spot on this machine (issue 6).
+#: K = 8 is the stacked trainer's throughput sweet spot on this machine.
 DEFAULT_STACK = 8
 MAX_STACK = 64
 MAX_RUNS = 100_000
@@ -154,11 +154,6 @@ class PlannedRun:
         """The cell's label without the maze: ``ddqna`` or ``ddqna p=0.25``."""
         return " ".join([self.algo] + [f"{PARAM_TAGS.get(k, k)}={format_value(v)}" for k, v in self.params.items()])
 
-    @property
-    def cell_key(self) -> tuple[str, str]:
-        """(maze, cell): the seeds of one cell share it."""
-        return (self.maze.name, self.cell)
-
 
 def format_value(value: Any) -> str:
     """A grid value as it appears in names and tables: 0.25, 0.5, 64, true."""
@@ -214,7 +209,7 @@ def _grid(path: Path, where: str, data: Any) -> dict[str, list[Any]]:
             raise _fail(path, where, "episodes cannot be a grid parameter; write one study per budget")
         if not isinstance(values, list) or not values:
             raise _fail(path, where, f"{key!r} must be a non-empty list of values, got {values!r}")
-        if not all(v is None or isinstance(v, (str, int, float)) for v in values):  # issue 7: {0: 1, '': 2} was a TypeError below
+        if not all(v is None or isinstance(v, (str, int, float)) for v in values):  # {0: 1, '': 2} was a TypeError below
             raise _fail(path, where, f"{key!r} values must be numbers, text or true/false, got {values!r}")
         if len({json.dumps(v, sort_keys=True, default=str) for v in values}) != len(values):
             raise _fail(path, where, f"{key!r} lists a value twice")
@@ -236,7 +231,7 @@ def _resolve_mazes(path: Path, data: Any) -> list[tuple[Path, Maze]]:
             pattern = entry if os.path.isabs(entry) else str(base / entry)
             if glob.has_magic(entry):
                 matches = [Path(p) for p in sorted(glob.glob(pattern))]
-            elif os.path.isfile(pattern):  # issue 7: Path.is_file raised OSError for a too-long name
+            elif os.path.isfile(pattern):  # Path.is_file raised OSError for a too-long name
                 matches = [Path(pattern)]
             if matches:
                 break
@@ -306,13 +301,13 @@ def _int(path: Path, key: str, value: Any, default: int, low: int, high: int) ->
 def load_study(path: str | os.PathLike) -> Study:
     """Read and validate an experiment config; every problem raises ``AgentError`` naming it."""
     path = Path(path)
-    if not os.path.isfile(path):  # issue 7: Path.is_file raised OSError for a too-long name
+    if not os.path.isfile(path):  # Path.is_file raised OSError for a too-long name
         raise AgentError(f"{path}: no such experiment config")
     try:
         raw = path.read_bytes()
         if len(raw) > 1 << 20:
             raise AgentError(f"{path}: larger than 1 MiB; not an experiment config")
-        data = safe_load(raw.decode("utf-8"))  # issue 7: alias bombs and 5000-digit ints are YAML errors
+        data = safe_load(raw.decode("utf-8"))  # alias bombs and 5000-digit ints are YAML errors
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]

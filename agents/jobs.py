@@ -33,12 +33,12 @@ class RunSpec:
     test_episodes: int = 100
     """Test episodes after training (0 skips the test); tested with seed ``seed``."""
     family: list[Maze] | None = None
-    """Multi-maze training (issue 8): every episode draws its maze from here."""
+    """Multi-maze training: every episode draws its maze from here."""
     family_spec: str | None = None
     """The spec the family came from (saved in ``run.yaml``)."""
 
     def __post_init__(self) -> None:
-        if self.test_episodes > 0:  # issue 7: refuse an oversized test before training, not after
+        if self.test_episodes > 0:  # refuse an oversized test before training, not after
             check_test_size(self.test_episodes, self.config.max_steps)
 
 
@@ -46,7 +46,7 @@ ProgressFn = Callable[[int, dict[str, Any]], None]
 """``progress(spec_index, episode_record)`` after every training episode."""
 
 
-def test_run(spec: RunSpec, policy, sampled_policy=None) -> dict[str, Any] | None:
+def test_trained_run(spec: RunSpec, policy, sampled_policy=None) -> dict[str, Any] | None:
     """Run the spec's test episodes with ``policy`` and write ``test.json``; returns the summary.
 
     ``sampled_policy`` (the SB3 baselines): the same test with sampled actions, written to
@@ -124,7 +124,7 @@ def train_dqn_batch(
         weights = trainer.weights(k)
         write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
                   train_stats=stats, family=spec.family_spec)
-        summaries.append(test_run(spec, QPolicy.for_config(weights, spec.config)))
+        summaries.append(test_trained_run(spec, QPolicy.for_config(weights, spec.config)))
     return summaries
 
 
@@ -146,7 +146,7 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
         "n_envs": result.n_envs,
     }
     write_run(spec.out_dir, maze=spec.maze, config=cfg, seed=spec.seed, weights=policy_state(result.model), history=history, train_stats=stats)
-    return test_run(spec, Sb3Policy(result.model), Sb3Policy(result.model, deterministic=False, seed=spec.seed))
+    return test_trained_run(spec, Sb3Policy(result.model), Sb3Policy(result.model, deterministic=False, seed=spec.seed))
 
 
 def run_jobs(specs: list[RunSpec], progress: ProgressFn | None = None) -> list[dict[str, Any] | None]:

@@ -1,4 +1,4 @@
-"""The README's learning table (issue 3): per maze, test goal rate, mean steps, path ratio and
+"""The README's learning table: per maze, test goal rate, mean steps, path ratio and
 training wall time of every algorithm in a study folder, beside the A* planners tested on the
 same mazes with the same test seeds.
 

@@ -3,7 +3,7 @@
 Four linear layers with LeakyReLU and dropout between them, 8 outputs. The weights of K runs
 live in one tensor per layer, shaped ``(K, fan_in, fan_out)``, so one ``torch.baddbmm`` per
 layer evaluates all K networks at once: for networks this small the cost of a call is
-overhead, not arithmetic, and batching the runs amortises it (issue 6). With K = 1 this is an
+overhead, not arithmetic, and batching the runs amortises it. With K = 1 this is an
 ordinary MLP. Each run's initial weights come from its own seed, so they do not depend on K.
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Classical planners as test-only policies (DESIGN section 7, issue 8 item 3).
+"""Classical planners as test-only policies (DESIGN section 7).
 
 - ``astar-static`` follows the static A* guidance table (walls only) and is blind to the
   dynamic obstacles: the reference for "what the maze costs when nothing moves".

@@ -97,7 +97,7 @@ def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
 
 def load_weights(path: Path) -> dict[str, torch.Tensor]:
     """Read a tensor dict with ``weights_only=True``; anything else raises ``AgentError``."""
-    if path.is_dir():  # issue 7: say what is wrong rather than "missing"
+    if path.is_dir():  # say what is wrong rather than "missing"
         raise AgentError(f"{path}: is a folder, not a weights file")
     if not path.is_file():
         raise AgentError(f"{path}: missing; the run folder has no trained weights")
@@ -121,26 +121,20 @@ def plot_learning(path: Path, history: list[dict[str, Any]], title: str) -> None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from agents.stats import moving_average
+
     episodes = np.array([h["episode"] for h in history]) + 1
     goals = np.array([h["reason"] == "goal" for h in history], dtype=float)
     rewards = np.array([h["reward"] for h in history], dtype=float)
     window = max(1, min(100, len(history)))
 
-    def moving(values: np.ndarray) -> np.ndarray:
-        csum = np.cumsum(np.insert(values, 0, 0.0))
-        out = np.empty_like(values)
-        for i in range(len(values)):
-            lo = max(0, i + 1 - window)
-            out[i] = (csum[i + 1] - csum[lo]) / (i + 1 - lo)
-        return out
-
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    ax1.plot(episodes, 100 * moving(goals), color="tab:green")
+    ax1.plot(episodes, 100 * moving_average(goals, window), color="tab:green")
     ax1.set_ylabel(f"goal rate, last {window} (%)")
     ax1.set_ylim(-2, 102)
     ax1.set_title(title)
     ax2.plot(episodes, rewards, color="tab:blue", alpha=0.25, linewidth=0.6, label="episode")
-    ax2.plot(episodes, moving(rewards), color="tab:blue", label=f"mean of last {window}")
+    ax2.plot(episodes, moving_average(rewards, window), color="tab:blue", label=f"mean of last {window}")
     ax2.set_ylabel("reward")
     ax2.set_xlabel("episode")
     ax2.legend(loc="lower right")
@@ -172,7 +166,7 @@ def write_run_yaml(run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int,
 def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
     """Read and check ``run.yaml``: (config, maze, seed); problems raise ``AgentError``."""
     run_dir = Path(run_dir)
-    if not os.path.isdir(run_dir):  # issue 7: Path.is_dir raised OSError for a too-long name
+    if not os.path.isdir(run_dir):  # Path.is_dir raised OSError for a too-long name
         raise AgentError(f"{run_dir}: no such run folder")
     meta_path = run_dir / "run.yaml"
     if not os.path.isfile(meta_path):
@@ -181,7 +175,7 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
         raw = meta_path.read_bytes()
         if len(raw) > 4 << 20:
             raise AgentError(f"{meta_path}: larger than 4 MiB; not a run.yaml")
-        meta = safe_load(raw.decode("utf-8"))  # alias bombs, 5000-digit ints: YAML errors too (issue 7)
+        meta = safe_load(raw.decode("utf-8"))  # alias bombs, 5000-digit ints: YAML errors too
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise AgentError(f"{meta_path}: not valid YAML ({str(exc).splitlines()[0][:120]})") from None
     except RecursionError:
@@ -201,7 +195,7 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
     except MazeError as exc:
         raise AgentError(str(exc)) from None
     seed = meta["seed"]
-    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:  # gymnasium refuses negative seeds (issue 7)
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:  # gymnasium refuses negative seeds
         raise AgentError(f"{meta_path}: seed must be a non-negative integer")
     return config, maze, seed
 
@@ -270,7 +264,7 @@ def check_network_fits(run: LoadedRun, maze: Maze) -> None:
             f"it cannot drive a {maze.rows}x{maze.cols} maze (train a run on this maze, or use --obs local)"
         )
     if run.algo in DQN_ALGOS:
-        # issue 7: a model.pt with a missing, extra or non-float tensor is damaged (it was a KeyError or a warning later)
+        # a model.pt with a missing, extra or non-float tensor is damaged (it was a KeyError or a warning later)
         expected_keys = {f"layers.{i}.{part}" for i in range(4) for part in ("weight", "bias")}
         odd = sorted(expected_keys ^ set(run.weights)) + sorted(k for k in expected_keys & set(run.weights) if not run.weights[k].is_floating_point())
         if odd:

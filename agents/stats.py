@@ -46,7 +46,7 @@ _FAMILY = re.compile(r"-k\d+$")
 
 
 @dataclass(frozen=True)
-class TestResult:
+class Significance:
     """A test statistic and its two-sided p-value."""
 
     statistic: float
@@ -75,23 +75,23 @@ def mean_ci(values: Iterable[float], confidence: float = 0.95) -> tuple[float, f
     return mean - half, mean + half
 
 
-def welch_t(a: Sequence[float], b: Sequence[float]) -> TestResult:
+def welch_t(a: Sequence[float], b: Sequence[float]) -> Significance:
     """Welch's unequal-variance t-test, two-sided (``ttest_ind(equal_var=False)``)."""
     from scipy import stats
 
     x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if x.size < 2 or y.size < 2:
-        return TestResult(math.nan, math.nan)
+        return Significance(math.nan, math.nan)
     if np.ptp(x) == 0 and np.ptp(y) == 0:
         same = bool(x[0] == y[0])
-        return TestResult(0.0 if same else math.copysign(math.inf, x[0] - y[0]), 1.0 if same else 0.0)
+        return Significance(0.0 if same else math.copysign(math.inf, x[0] - y[0]), 1.0 if same else 0.0)
     with warnings.catch_warnings():  # near-constant samples: scipy warns, the p-value stands
         warnings.simplefilter("ignore", RuntimeWarning)
         res = stats.ttest_ind(x, y, equal_var=False)
-    return TestResult(float(res.statistic), float(res.pvalue), float(getattr(res, "df", math.nan)))
+    return Significance(float(res.statistic), float(res.pvalue), float(getattr(res, "df", math.nan)))
 
 
-def chi_square(table: Sequence[Sequence[float]]) -> TestResult:
+def chi_square(table: Sequence[Sequence[float]]) -> Significance:
     """Chi-square test of independence on a contingency table (rows: groups, cols: outcomes).
 
     All-zero rows and columns are dropped; fewer than two of either left -> p = 1.
@@ -101,12 +101,12 @@ def chi_square(table: Sequence[Sequence[float]]) -> TestResult:
     arr = np.asarray(table, dtype=float)
     arr = arr[arr.sum(1) > 0][:, arr.sum(0) > 0] if arr.size else arr
     if arr.ndim != 2 or arr.shape[0] < 2 or arr.shape[1] < 2:
-        return TestResult(0.0, 1.0, 0.0)
+        return Significance(0.0, 1.0, 0.0)
     res = stats.chi2_contingency(arr)
-    return TestResult(float(res.statistic), float(res.pvalue), float(res.dof))
+    return Significance(float(res.statistic), float(res.pvalue), float(res.dof))
 
 
-def goal_chi_square(goals_a: int, n_a: int, goals_b: int, n_b: int) -> TestResult:
+def goal_chi_square(goals_a: int, n_a: int, goals_b: int, n_b: int) -> Significance:
     """Chi-square on the 2×2 table goal / not goal of two groups."""
     return chi_square([[goals_a, n_a - goals_a], [goals_b, n_b - goals_b]])
 
@@ -317,12 +317,6 @@ class Cell:
         """Mean ± sd over seeds of a test.json value (e.g. goal_rate, steps_mean)."""
         return self.over_seeds(lambda r: r.test.get(key))
 
-    def train_mean_sd(self, key: str) -> tuple[float, float]:
-        """Mean ± sd over seeds of a training metric: ``goal_rate`` or a metrics.csv column mean."""
-        if key == "goal_rate":
-            return self.over_seeds(lambda r: r.train_goal_rate)
-        return self.over_seeds(lambda r: r.train_mean(key))
-
     def pooled(self, key: str) -> np.ndarray:
         """Every seed's per-episode test values of ``key``, concatenated."""
         arrays = [r.test_values(key) for r in self.runs]
@@ -341,10 +335,6 @@ class Cell:
         reasons = self.reasons()
         return reasons.get("goal", 0), sum(reasons.values())
 
-    def goal_wilson(self) -> tuple[float, float]:
-        """Wilson 95 % interval of the pooled test goal rate."""
-        return wilson(*self.goals())
-
     def curve(self, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Training goal rate (moving average over ``window`` episodes) against episode:
         (episode numbers, mean over seeds, sd over seeds); runs are cut to the shortest."""
@@ -358,8 +348,11 @@ class Cell:
 
 
 def moving_average(values: np.ndarray, window: int) -> np.ndarray:
-    """Mean of the last ``window`` values at every index (fewer at the start)."""
+    """Mean of the last ``window`` values at every index (fewer at the start); the one
+    smoothing of every learning curve (report figures, run plots, the app's live plots)."""
     values = np.asarray(values, dtype=float)
+    if len(values) == 0:
+        return values
     csum = np.cumsum(np.insert(values, 0, 0.0))
     idx = np.arange(1, len(values) + 1)
     lo = np.maximum(0, idx - window)
@@ -377,7 +370,7 @@ def build_cells(records: list[RunRecord]) -> list[Cell]:
     return list(cells.values())
 
 
-def compare_cells(a: Cell, b: Cell) -> dict[str, TestResult]:
+def compare_cells(a: Cell, b: Cell) -> dict[str, Significance]:
     """a against b on pooled test episodes: Welch per continuous metric, chi-square on goal
     vs not goal (``goal``) and on the full end-reason distribution (``reasons``), and Welch
     on the per-seed goal rates (``goal_seeds``)."""

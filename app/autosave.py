@@ -1,4 +1,4 @@
-"""Autosave (issue 7): the maze being edited and the training in progress, every minute and on exit.
+"""Autosave: the maze being edited and the training in progress, every minute and on exit.
 
 ``saves/autosave/maze.yaml`` is the editor's maze (``Maze.save``); ``saves/autosave/train/`` is
 a run folder (``agents.runs.write_run``) with ``checkpoint/`` (``agents.checkpoint``), so a

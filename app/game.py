@@ -315,7 +315,7 @@ class Game:
         while path.exists():
             n += 1
             path = self.screenshot_dir / f"{name}-{stamp}-{n}.png"
-        atomic_write_with(path, lambda tmp: pygame.image.save(self.screen, tmp), suffix=".tmp.png")  # issue 7: atomic
+        atomic_write_with(path, lambda tmp: pygame.image.save(self.screen, tmp), suffix=".tmp.png")
         self.last_screenshot = path
         self.notify(f"screenshot saved: {path}")
         return path

@@ -9,6 +9,8 @@ from __future__ import annotations
 import time
 
 import numpy as np
+
+from agents.stats import moving_average
 import pygame
 
 from app.widgets import PANEL_BORDER, TEXT, TEXT_DIM, TextCache
@@ -22,16 +24,6 @@ def column_means(values: np.ndarray, columns: int) -> np.ndarray:
     edges = np.linspace(0, n, columns + 1).astype(int)
     sums = np.add.reduceat(values, edges[:-1])
     return sums / np.maximum(np.diff(edges), 1)
-
-
-def moving_mean(values: np.ndarray, window: int) -> np.ndarray:
-    """Mean of the last ``window`` values at each index."""
-    if len(values) == 0:
-        return values
-    csum = np.cumsum(np.insert(values.astype(float), 0, 0.0))
-    idx = np.arange(1, len(values) + 1)
-    lo = np.maximum(idx - window, 0)
-    return (csum[idx] - csum[lo]) / (idx - lo)
 
 
 class PlotPanel:
@@ -72,7 +64,7 @@ class PlotPanel:
         title = text.render(self.title, font_px, TEXT_DIM)
         surf.blit(title, (6, 3))
         if len(values):
-            latest = values[-1] if not self.smooth else moving_mean(values, self.smooth)[-1]
+            latest = values[-1] if not self.smooth else moving_average(values, self.smooth)[-1]
             value = text.render(self.fmt.format(latest), font_px, TEXT, bold=True)
             surf.blit(value, (w - value.get_width() - 6, 3))
         top = title.get_height() + 6
@@ -95,7 +87,7 @@ class PlotPanel:
         if self.smooth:
             faint = tuple(int(c * 0.45) for c in self.colour)
             pygame.draw.lines(surf, faint, False, points(values), 1)
-            pygame.draw.lines(surf, self.colour, False, points(moving_mean(values, self.smooth)), 2)
+            pygame.draw.lines(surf, self.colour, False, points(moving_average(values, self.smooth)), 2)
         else:
             pygame.draw.lines(surf, self.colour, False, points(values), 2)
         return surf

@@ -1,4 +1,4 @@
-"""Maze families for multi-maze training and generalisation tests (issue 8).
+"""Maze families for multi-maze training and generalisation tests.
 
 A family spec is either a folder of maze files, or
 ``random:ROWSxCOLS:density=D:dynamic=K:count=N:seed=S`` — N generated mazes with seeds

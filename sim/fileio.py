@@ -35,7 +35,7 @@ def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None], *, 
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
     os.close(fd)
     try:
-        # mkstemp creates 0600 files: without this every saved maze or run was private (issue 7)
+        # mkstemp creates 0600 files: without this every saved maze or run was private
         try:
             mode = path.stat().st_mode & 0o7777
         except OSError:

@@ -159,7 +159,7 @@ class Maze:
             raise MazeError(f"{source}: the file is empty; a maze file needs at least `format: {FORMAT}` and a `grid:`")
         try:
             node = yaml.compose(text, Loader=yaml.SafeLoader)
-            data = safe_load(text)  # refuses alias bombs and unbuildable scalars as YAML errors (issue 7)
+            data = safe_load(text)  # refuses alias bombs and unbuildable scalars as YAML errors
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
             if mark is not None:

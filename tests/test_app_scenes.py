@@ -389,7 +389,7 @@ def test_open_run_errors_are_shown(game, tmp_path):
 
 
 def test_plot_panel_refreshes_within_two_seconds():
-    from app.plots import PlotPanel, column_means, moving_mean
+    from app.plots import PlotPanel, column_means, moving_average
     from app.widgets import TextCache
 
     surface = pygame.Surface((300, 120))
@@ -403,5 +403,5 @@ def test_plot_panel_refreshes_within_two_seconds():
     assert panel.renders == 2
     panel.draw(surface, rect, [1.0, 2.0, 3.0], text, 14, now=5.0)
     assert panel.renders == 2  # no new data, no redraw
-    assert list(moving_mean(np.array([0.0, 2.0, 4.0, 6.0]), 2)) == [0.0, 1.0, 3.0, 5.0]
+    assert list(moving_average(np.array([0.0, 2.0, 4.0, 6.0]), 2)) == [0.0, 1.0, 3.0, 5.0]
     assert list(column_means(np.arange(10.0), 5)) == [0.5, 2.5, 4.5, 6.5, 8.5]

@@ -62,7 +62,7 @@ def run(args) -> int:
     surface = render_maze_image(maze, args.cell, path=path, shortest=shortest)
     if out.parent and not out.parent.exists():
         out.parent.mkdir(parents=True, exist_ok=True)
-    try:  # the one atomic writer (issue 7); a .png temporary name, as pygame picks the format by it
+    try:  # the one atomic writer; a .png temporary name, as pygame picks the format by it
         atomic_write_with(out, lambda tmp: pygame.image.save(surface, tmp), suffix=".tmp.png")
     except (OSError, pygame.error) as exc:
         raise UserError(f"--out {args.out}: cannot write the image ({exc})") from None

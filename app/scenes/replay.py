@@ -44,7 +44,7 @@ class ReplayScene(Scene):
         self.run_dir = Path(run_dir)
         self.run = load_run(self.run_dir)  # AgentError with a clear line for a bad folder
         try:
-            self.family_spec = read_run_family(self.run_dir)  # a multi-maze run (issue 8)
+            self.family_spec = read_run_family(self.run_dir)  # a multi-maze run
         except (AgentError, OSError, ValueError, yaml.YAMLError):
             self.family_spec = None
         self.maze = self.run.maze

@@ -7,7 +7,7 @@ used. Overlays: the agent's trail, the A* path from the agent's cell (A), a Q he
 greedy arrows (Q, recomputed a few times a second, not every frame), the last action in the
 colour of its source, and the last step's reward broken into the terms of paper Eq. 1.
 
-With a maze family (issue 8: a spec like ``random:10x10:count=200:seed=0`` or a folder of maze
+With a maze family (a spec like ``random:10x10:count=200:seed=0`` or a folder of maze
 files, ``sim.families.parse_family``) the agent sees ``local`` observations and every episode
 draws a new maze; the view follows the env's current maze.
 """
