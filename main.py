@@ -60,7 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)")
     p.add_argument("--config", default=None, help="YAML file of agent settings")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one agent setting")
-    p.add_argument("--obs", choices=("position", "local"), default=None, help="observation: position (the paper's) or local (default: position; local with --mazes)")
+    p.add_argument("--obs", choices=("position", "local", "onehot"), default=None, help="observation: position (the paper's), local, or onehot (default: position; local with --mazes)")
     p.add_argument("--mazes", default=None, help="train on a maze family: a folder or random:RxC:...")
     p.add_argument("--test-episodes", type=int, default=100, help="test episodes after training (0: none)")
     p.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint")

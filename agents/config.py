@@ -49,7 +49,9 @@ class AgentConfig:
     """p is multiplied by this after every episode (1.0: the paper's constant p; beyond the
     paper, < 1 hands the agent its own mistakes as training goes on)."""
     obs: str = "position"
-    """Observation: 'position' (the paper's row/col) or 'local' (goal vector and 5x5 windows)."""
+    """Observation: 'position' (the paper's row/col), 'local' (goal vector and 5x5 windows) or,
+    beyond the paper, 'onehot' (the agent's cell as a one-hot vector: no Q carried over
+    between neighbouring cells; a policy is tied to one maze, like 'position')."""
     episodes: int = 2000
     """Training episodes per maze (paper Table 5)."""
     max_steps: int = 1000
@@ -102,8 +104,8 @@ class AgentConfig:
             raise AgentError(f"unknown algo {self.algo!r}; use one of {', '.join(TRAINABLE_ALGOS)}")
         if self.reward not in ("shaped", "standard"):
             raise AgentError(f"reward must be 'shaped' or 'standard', got {self.reward!r}")
-        if self.obs not in ("position", "local"):
-            raise AgentError(f"obs must be 'position' or 'local', got {self.obs!r}")
+        if self.obs not in ("position", "local", "onehot"):
+            raise AgentError(f"obs must be 'position', 'local' or 'onehot', got {self.obs!r}")
         if self.blocked_move not in BLOCKED_MOVES:
             raise AgentError(f"blocked_move must be 'stay' or 'collide', got {self.blocked_move!r}")
         if not 0.0 <= self.guidance_p <= 1.0:

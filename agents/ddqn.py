@@ -74,7 +74,7 @@ class StackedDoubleDQN:
         q_taken = q_forward(self.params, obs, masks).gather(2, actions).squeeze(2)
         with torch.no_grad():
             q_online_next = q_forward(self.params, next_obs)
-            if cfg.action_mask:  # the masked agent never picks a blocked move: neither does its target
+            if cfg.action_mask and batch.next_mask is not None:  # the masked agent never picks a blocked move: neither does its target
                 blocked = torch.from_numpy(batch.next_mask == 0)
                 q_online_next = q_online_next.masked_fill(blocked & ~blocked.all(2, keepdim=True), -math.inf)
             best_next = q_online_next.argmax(2, keepdim=True)  # online picks

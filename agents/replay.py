@@ -24,8 +24,8 @@ class ReplaySample(NamedTuple):
     rewards: np.ndarray
     next_obs: np.ndarray
     terminated: np.ndarray
-    next_mask: np.ndarray
-    """int8 ``(K, B, 8)``: the moves the static maze allows from the next state's cell."""
+    next_mask: np.ndarray | None = None
+    """int8 ``(K, B, 8)``: the moves the static maze allows from the next state's cell (None: all)."""
 
 
 class StackedReplayBuffer:

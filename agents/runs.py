@@ -25,7 +25,7 @@ import yaml
 
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.errors import AgentError
-from sim.env import LOCAL_WINDOW, local_observation_size
+from sim.env import observation_size
 from sim.fileio import atomic_write_text, atomic_write_with
 from sim.maze import Maze, MazeError
 from sim.yamlsafe import safe_load
@@ -49,11 +49,6 @@ def package_versions() -> dict[str, str]:
         "python": platform.python_version(), "torch": str(torch.__version__), "numpy": str(np.__version__),
         "gymnasium": str(gymnasium.__version__), "stable_baselines3": str(stable_baselines3.__version__),
     }
-
-
-def obs_dim_for(obs: str, local_view: int = LOCAL_WINDOW) -> int:
-    """Observation length of an observation mode (``local_view``: the local windows' side)."""
-    return 2 if obs == "position" else local_observation_size(local_view)
 
 
 def _json_default(value: Any) -> Any:
@@ -258,7 +253,7 @@ class LoadedRun:
 
 def check_network_fits(run: LoadedRun, maze: Maze) -> None:
     """Raise ``AgentError`` when the run's network cannot drive ``maze`` with its observation."""
-    if run.config.obs == "position" and maze.shape != run.maze.shape:
+    if run.config.obs in ("position", "onehot") and maze.shape != run.maze.shape:
         raise AgentError(
             f"{run.path}: the run was trained on a {run.maze.rows}x{run.maze.cols} maze with position observations; "
             f"it cannot drive a {maze.rows}x{maze.cols} maze (train a run on this maze, or use --obs local)"
@@ -270,7 +265,7 @@ def check_network_fits(run: LoadedRun, maze: Maze) -> None:
         if odd:
             raise AgentError(f"{run.path}/model.pt: tensor {odd[0]!r} is missing, unexpected or not floating point; the file is damaged")
         first = run.weights.get("layers.0.weight")
-        expected = obs_dim_for(run.config.obs, run.config.local_view)
+        expected = observation_size(run.config.obs, run.config.local_view, run.maze.shape)
         if first is None or first.ndim != 2 or first.shape[0] != expected:
             got = None if first is None else tuple(first.shape)
             raise AgentError(f"{run.path}/model.pt: the network takes {got[0] if got else '?'} inputs but '{run.config.obs}' observations have {expected}; the run folder is inconsistent")

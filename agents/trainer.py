@@ -31,6 +31,7 @@ from agents.policy import QPolicy
 from agents.replay import StackedReplayBuffer
 from sim.constants import N_ACTIONS, Cell
 from sim.env import MazeEnv
+from sim.observations import MAX_ONEHOT_CELLS
 from sim.moves import masked_argmax
 from sim.maze import Maze
 
@@ -125,7 +126,9 @@ class Trainer:
         self.runs: list[RunState] = []
         for maze, cfg, seed, family in zip(mazes, configs, seeds, families):
             if family is not None and cfg.obs != "local":
-                raise AgentError("training on a maze family needs obs 'local': position observations tie a policy to one maze")
+                raise AgentError(f"training on a maze family needs obs 'local': {cfg.obs} observations tie a policy to one maze")
+            if cfg.obs == "onehot" and maze.rows * maze.cols > MAX_ONEHOT_CELLS:
+                raise AgentError(f"obs 'onehot' takes mazes of at most {MAX_ONEHOT_CELLS} cells; this one has {maze.rows * maze.cols}")
             env = make_env(maze, cfg)
             obs, _ = env.reset(seed=int(seed))
             self.runs.append(RunState(

@@ -19,7 +19,7 @@ from sim.maze import Maze, patrol_route
 from sim.moves import BLOCKED, CORNER, FREE, OBSTACLE, action_mask_table, classify_move, move_target
 from sim.observations import (
     LOCAL_WINDOW, MAX_LOCAL_WINDOW, VISIT_CAP, check_local_view, local_observation, local_observation_size,
-    observation_size, padded_walls, position_observation,
+    observation_size, padded_walls, position_observation, OBSERVATIONS, onehot_observation,
 )
 from sim.rewards import RewardConfig, final_terms, step_terms
 
@@ -70,8 +70,8 @@ class MazeEnv(gym.Env):
     ):
         if reward not in ("shaped", "standard"):
             raise ValueError(f"reward must be 'shaped' or 'standard', got {reward!r}")
-        if obs not in ("position", "local"):
-            raise ValueError(f"obs must be 'position' or 'local', got {obs!r}")
+        if obs not in OBSERVATIONS:
+            raise ValueError(f"obs must be one of {', '.join(OBSERVATIONS)}, got {obs!r}")
         if blocked_move not in BLOCKED_MOVES:
             raise ValueError(f"blocked_move must be 'stay' or 'collide', got {blocked_move!r}")
         if not isinstance(max_steps, int) or max_steps < 1:
@@ -85,6 +85,8 @@ class MazeEnv(gym.Env):
         self.action_space = gym.spaces.Discrete(N_ACTIONS)
         if obs == "position":
             self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(2,), dtype=np.float32)
+        elif obs == "onehot":
+            self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(maze.rows * maze.cols,), dtype=np.float32)
         else:
             self.observation_space = gym.spaces.Box(-1.0, 1.0, shape=(local_observation_size(self.local_view),), dtype=np.float32)
         self.set_maze(maze)
@@ -233,6 +235,8 @@ class MazeEnv(gym.Env):
         are): the env's own observation when ``cell`` is the agent's, the Q map's elsewhere."""
         if self.obs_mode == "position":
             return position_observation(cell, (self.rows, self.cols))
+        if self.obs_mode == "onehot":
+            return onehot_observation(cell, (self.rows, self.cols))
         return local_observation(
             cell, self._goal, (self.rows, self.cols), self._padded_walls, self.local_view, self.obstacle_cells, self.visit_counts,
         )

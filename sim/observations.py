@@ -20,7 +20,9 @@ LOCAL_WINDOW = 5
 MAX_LOCAL_WINDOW = 21
 #: visit counts in the local observation are divided by this and capped at 1
 VISIT_CAP = 3
-OBSERVATIONS = ("position", "local")
+OBSERVATIONS = ("position", "local", "onehot")
+#: a one-hot observation of a maze larger than this many cells is refused (config check bound)
+MAX_ONEHOT_CELLS = 1024
 
 
 def local_observation_size(view: int = LOCAL_WINDOW) -> int:
@@ -28,8 +30,11 @@ def local_observation_size(view: int = LOCAL_WINDOW) -> int:
     return 3 + 3 * view * view
 
 
-def observation_size(obs: str, view: int = LOCAL_WINDOW) -> int:
-    """Length of an observation vector of kind ``obs`` (``position`` or ``local``)."""
+def observation_size(obs: str, view: int = LOCAL_WINDOW, shape: tuple[int, int] | None = None) -> int:
+    """Length of an observation vector of kind ``obs``; ``onehot`` needs the maze ``shape``
+    (without it: the bound ``MAX_ONEHOT_CELLS``, for size checks made before a maze is known)."""
+    if obs == "onehot":
+        return shape[0] * shape[1] if shape else MAX_ONEHOT_CELLS
     return 2 if obs == "position" else local_observation_size(view)
 
 
@@ -44,6 +49,17 @@ def position_observation(cell: Cell, shape: tuple[int, int]) -> np.ndarray:
     """``[row / (rows - 1), col / (cols - 1)]`` as float32 (the paper's observation)."""
     rows, cols = shape
     return np.array([cell[0] / max(rows - 1, 1), cell[1] / max(cols - 1, 1)], dtype=np.float32)
+
+
+def onehot_observation(cell: Cell, shape: tuple[int, int]) -> np.ndarray:
+    """Beyond the paper: a float32 vector of rows x cols zeros with a 1 at the agent's cell
+    (row-major). Same information as ``position``, but neighbouring cells share no input, so the
+    Q network does not carry one cell's values over to its neighbour (docs/results/blocked-move-diagnosis.md: a blocked
+    move next to a wall inherits the neighbour's high Q and is repeated)."""
+    rows, cols = shape
+    out = np.zeros(rows * cols, dtype=np.float32)
+    out[cell[0] * cols + cell[1]] = 1.0
+    return out
 
 
 def padded_walls(walls: np.ndarray, view: int) -> np.ndarray:

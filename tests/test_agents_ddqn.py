@@ -84,6 +84,29 @@ def test_double_dqn_loss_matches_the_written_out_target():
     assert np.allclose(losses, expected, rtol=1e-5)
 
 
+def test_a_truncated_step_is_stored_and_learned_as_not_terminated():
+    """A ``max_steps`` step goes into the replay with ``terminated = 0``, and ``learner.update``
+    on it bootstraps: its loss is the one of the target that keeps ``gamma * Q_target``."""
+    from agents.trainer import Trainer
+    from sim.maze import Maze
+
+    from conftest import ROOT
+
+    cfg = AgentConfig.for_algo("ddqna", hidden=8, batch_size=4, learning_starts=10**9, max_steps=3, episodes=2, dropout=0.0)
+    trainer = Trainer.single(Maze.load(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"), cfg, seed=0)
+    results = [trainer.step()[0] for _ in range(3)]
+    assert results[-1].reason == "max_steps" and trainer.replay.terminated[0, 2] == 0.0
+    i = np.array([[2, 2, 2, 2]])
+    batch = ReplaySample(trainer.replay.obs[:, i[0]], trainer.replay.actions[:, i[0]], trainer.replay.rewards[:, i[0]],
+                         trainer.replay.next_obs[:, i[0]], trainer.replay.terminated[:, i[0]])
+    learner = trainer.learner
+    y = _manual_target(learner, batch, cfg.gamma)
+    q_taken = learner.q_values(batch.obs)[0, np.arange(4), batch.actions[0]]
+    assert not np.allclose(y, batch.rewards), "the bootstrap term is kept"
+    loss = learner.update(batch)[0]
+    assert np.isclose(loss, np.mean((q_taken - y[0]) ** 2), rtol=1e-5)
+
+
 def test_terminated_zeroes_bootstrap_but_truncation_does_not():
     cfg = AgentConfig.for_algo("ddqna", hidden=8, dropout=0.0, batch_size=1, gamma=0.5)
     learner = StackedDoubleDQN(2, cfg, [0])

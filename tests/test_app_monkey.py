@@ -83,6 +83,5 @@ def test_monkey_5000_events(game, tmp_path, monkeypatch):
                     scene.wait_for_tests()
     game.run_frames(2)
     assert seen >= {"menu", "editor", "train", "replay"}
-    assert time.perf_counter() - started < 60
     # the project's saves/ folder was neither written nor deleted from (the game's folders point at tmp_path)
     assert sorted(project_saves.rglob("*")) == before

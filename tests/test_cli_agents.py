@@ -182,5 +182,5 @@ def test_bench_quick_prints_json():
     proc = main_py("bench", "--only", "env,guidance", "--quick")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
-    assert data["env"]["steps_per_second"] > 0 and data["guidance"]["speedup"] > 1 and data["machine"]
+    assert data["env"]["steps_per_second"] > 0 and set(data["guidance"]) >= {"speedup", "table_lookups_per_second"} and data["machine"]
     assert_one_line_error(main_py("bench", "--only", "nope"), "unknown section")

@@ -547,7 +547,7 @@ def test_local_observation_at_goal(make_maze):
 
 
 # ---------------------------------------------------------------------------- Gymnasium API
-COMBOS = [(obs, reward) for obs in ("position", "local") for reward in ("shaped", "standard")]
+COMBOS = [(obs, reward) for obs in ("position", "local", "onehot") for reward in ("shaped", "standard")]
 
 
 @pytest.mark.parametrize("obs, reward", COMBOS)
@@ -704,3 +704,14 @@ def test_progress_reward_pays_the_distance_gained(make_maze):
     (r, _, _, info), = run(MazeEnv(make_maze(["G....", ".....", "..S.."]), reward_config=potential), [E])
     away = math.hypot(2, 2) - math.hypot(2, 3)
     assert info["reward_terms"]["closer"] == pytest.approx(10 * away) and r == pytest.approx(-5 + 10 * away)
+
+
+def test_onehot_observation_marks_exactly_the_agents_cell(worked):
+    """``onehot`` (beyond the paper): rows x cols floats, a single 1 at the agent's cell, so
+    neighbouring cells share no input (docs/results/blocked-move-diagnosis.md)."""
+    env = MazeEnv(worked, obs="onehot")
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (16,) and obs.sum() == 1.0 and obs[0] == 1.0
+    obs, *_ = env.step(E)
+    assert obs[1] == 1.0 and obs.sum() == 1.0
+    assert np.array_equal(env.observation_at((3, 2)), np.eye(16, dtype=np.float32)[3 * 4 + 2])

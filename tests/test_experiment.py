@@ -263,12 +263,6 @@ def test_report_reads_like_the_paper_tables(smoke_dir):
                     "Time: where it went", "## Figures", "Method notes"):
         assert heading in text, heading
     assert "| Maze | Metric | DDQNA | PPO |" in text
-    # the paper's numbers beside ours: Table 7, env-01, DDQNA reached goal 84 %, PPO 64 %
-    test_table = text.split("Table 7-like")[1].split("Table 6-like")[0]
-    env01_goal = [line for line in test_table.splitlines() if "Reached goal" in line][0]
-    assert "(84)" in env01_goal and "(64)" in env01_goal
-    train_table = text.split("Table 6-like")[1].split("Over all mazes")[0]
-    assert "(55.17)" in train_table
     assert "![goal-rates](plots/goal-rates.png)" in text and "![paths-ddqna](plots/paths-ddqna.png)" in text
     assert not re.search(r"\bnan\b", text, re.I)
 

@@ -138,8 +138,8 @@ def _blind_follower_survives(maze: Maze, seed: int) -> bool:
             return info["reason"] == "goal"
 
 
-def test_on_path_halves_a_blind_shortest_path_follower():
-    """Issue 2: with ``on_path`` a blind agent following the shortest path survives about half the time.
+def test_on_path_lowers_a_blind_shortest_path_followers_survival_to_about_0_38():
+    """With ``on_path`` a blind agent following the shortest path survives 0.38 of the time on 10x10.
 
     Measured with one random-walk obstacle, 1000 mazes x 5 episodes per size: 0.38 on 10x10,
     0.41 on 12x12, 0.45 on 15x15, 0.48 on 18x18 (+-0.014); the misses are ~5:1 running into the
@@ -151,7 +151,7 @@ def test_on_path_halves_a_blind_shortest_path_follower():
     random = [generate_maze(10, 10, n_dynamic=1, seed=s) for s in range(300)]
     random_rate = np.mean([_blind_follower_survives(m, 1000 * i + e) for i, m in enumerate(random) for e in range(3)])
     print(f"blind shortest-path follower survives: on_path {rate:.3f}, random {random_rate:.3f}")
-    assert 0.35 <= rate <= 0.6, rate
+    assert 0.30 <= rate <= 0.46, rate  # 0.38 +- 3 sd of a 900-episode sample
     assert random_rate > rate + 0.2
 
 

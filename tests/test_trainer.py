@@ -71,6 +71,7 @@ def test_step_reports_what_happened():
     assert seen_end and trainer.step() == []
 
 
+@pytest.mark.slow
 def test_batched_runs_match_separate_runs_exactly():
     """K runs stacked follow exactly the trajectories, and end with exactly the weights, they get alone."""
     mazes = [Maze.load(ROOT / "saves" / "mazes" / "paper" / f"env-0{i}.yaml") for i in (1, 2, 4)]
