@@ -39,15 +39,20 @@ def learning_table(study: Path) -> str:
     for run in sorted((study / "runs").glob("*/test.json")):
         test = json.loads(run.read_text())
         train = json.loads((run.parent / "train.json").read_text())
-        cells[(test["maze"], test["algo"])].append({**test, "train_seconds": train["wall_seconds"]})
+        sampled_path = run.parent / "test_sampled.json"
+        sampled = json.loads(sampled_path.read_text()) if sampled_path.is_file() else {}
+        # the cell is the folder name without maze and seed: "ddqna", "ddqna action_mask=true", ...
+        label = " ".join(run.parent.name.split("__")[1:-1]) or test["algo"]
+        cells[(test["maze"], label)].append({**test, "train_seconds": train["wall_seconds"], "sampled_goal_rate": sampled.get("goal_rate")})
         if test["maze"] not in mazes:
             from agents.runs import read_run_yaml
 
             mazes[test["maze"]] = read_run_yaml(run.parent)[1]
-    algos = [a for a in ALGO_ORDER if any(k[1] == a for k in cells)]
+    labels = {k[1] for k in cells}
+    algos = [a for a in ALGO_ORDER if a in labels] + sorted(labels - set(ALGO_ORDER))
     for name, maze in mazes.items():  # planners on the same mazes and test seeds
-        seeds = sorted({t["seed"] for a in algos for t in cells[(name, a)]})
-        episodes = next(t["episodes"] for a in algos for t in cells[(name, a)])
+        seeds = sorted({t["seed"] for a in algos for t in cells.get((name, a), [])})
+        episodes = next(t["episodes"] for a in algos for t in cells.get((name, a), []))
         for planner in PLANNERS:
             for seed in seeds:
                 s = evaluate(make_planner(planner, maze), maze, episodes=episodes, seed=seed, algo=planner, reward="standard", record_paths=False).summary
@@ -60,14 +65,22 @@ def learning_table(study: Path) -> str:
             ("goal %", lambda t: 100 * t["goal_rate"], "{:.0f}"),
             ("steps", lambda t: t["steps_mean"], "{:.1f}"),
             ("path ratio", lambda t: t["path_ratio_mean"], "{:.2f}"),
+            ("goal % sampled", lambda t: None if t.get("sampled_goal_rate") is None else 100 * t["sampled_goal_rate"], "{:.0f}"),
             ("train s", lambda t: t["train_seconds"], "{:.0f}"),
         ]
         for i, (label, get, pattern) in enumerate(rows):
             entries = [_fmt([get(t) for t in cells[(name, c)]], pattern) for c in columns]
             lines.append(f"| {name if i == 0 else ''} | {label} | " + " | ".join(entries) + " |")
         for c in columns:
-            means[c].append(float(np.mean([t["goal_rate"] for t in cells[(name, c)]])))
+            if cells[(name, c)]:
+                means[c].append(float(np.mean([t["goal_rate"] for t in cells[(name, c)]])))
     lines.append("| **mean** | goal % | " + " | ".join(f"**{100 * np.mean(means[c]):.1f}**" for c in columns) + " |")
+    sampled_means = []
+    for c in columns:
+        values = [t["sampled_goal_rate"] for name in mazes for t in cells[(name, c)] if t.get("sampled_goal_rate") is not None]
+        sampled_means.append(f"**{100 * np.mean(values):.1f}**" if values else "–")
+    if any(m != "–" for m in sampled_means):
+        lines.append("| **mean** | goal % sampled | " + " | ".join(sampled_means) + " |")
     return "\n".join(lines) + "\n"
 
 

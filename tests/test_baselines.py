@@ -43,7 +43,7 @@ def standard_return(record, max_steps=1000):
 
 @pytest.mark.parametrize("algo", ["ppo", "a2c"])
 def test_records_exact_count_and_standard_reward(maze, algo):
-    result = train_sb3(algo, maze, episodes=20, seed=3, n_envs=4)
+    result = train_sb3(algo, maze, episodes=20, seed=3, n_envs=4, max_steps=60)
     assert len(result.episodes) == 20
     assert [r["episode"] for r in result.episodes] == list(range(1, 21))
     for record in result.episodes:
@@ -81,7 +81,7 @@ def test_callback_stops_at_exact_count_with_simultaneous_ends(maze):
 @pytest.mark.parametrize("algo", ["ppo", "a2c"])
 @pytest.mark.parametrize("n_envs,episodes", [(1, 7), (8, 13)])
 def test_training_stops_at_requested_episode_count(maze, algo, n_envs, episodes):
-    result = train_sb3(algo, maze, episodes=episodes, seed=0, n_envs=n_envs)
+    result = train_sb3(algo, maze, episodes=episodes, seed=0, n_envs=n_envs, max_steps=60)
     assert len(result.episodes) == episodes
     # the run stopped on the vector step that completed the last recorded episode:
     # at most n_envs - 1 other episodes ended unrecorded, and none after
@@ -114,7 +114,7 @@ def test_max_steps_truncates_training_episodes(maze):
 
 def test_progress_called_per_episode(maze):
     seen = []
-    train_sb3("ppo", maze, episodes=5, seed=0, n_envs=2, progress=seen.append)
+    train_sb3("ppo", maze, episodes=5, seed=0, n_envs=2, max_steps=60, progress=seen.append)
     assert [r["episode"] for r in seen] == [1, 2, 3, 4, 5]
 
 
@@ -127,7 +127,7 @@ def test_unknown_algo_and_bad_counts(maze):
 
 @pytest.mark.parametrize("algo", ["ppo", "a2c"])
 def test_weights_are_tensors_only_and_reload_to_the_same_policy(tmp_path, maze, algo):
-    result = train_sb3(algo, maze, episodes=20, seed=5, n_envs=2)
+    result = train_sb3(algo, maze, episodes=20, seed=5, n_envs=2, max_steps=60)
     path = tmp_path / "model.pt"
     save_sb3_weights(result.model, path)
     raw = torch.load(path, weights_only=True)
@@ -140,8 +140,8 @@ def test_weights_are_tensors_only_and_reload_to_the_same_policy(tmp_path, maze, 
     for obs in cells:
         expected, _ = result.model.predict(obs, deterministic=True)
         assert original.act(obs, None) == int(expected) == loaded.act(obs, None)
-    a = evaluate(original, maze, episodes=5, seed=0, algo=algo, reward="standard")
-    b = evaluate(loaded, maze, episodes=5, seed=0, algo=algo, reward="standard")
+    a = evaluate(original, maze, episodes=5, seed=0, algo=algo, reward="standard", max_steps=60)
+    b = evaluate(loaded, maze, episodes=5, seed=0, algo=algo, reward="standard", max_steps=60)
     assert no_seconds(a.episodes) == no_seconds(b.episodes)
 
 
@@ -165,7 +165,7 @@ def test_load_refuses_pickled_code_and_wrong_shapes(tmp_path, maze):
     with pytest.raises(BaselineError, match="missing"):
         load_sb3_policy("ppo", maze, tmp_path / "missing.pt")
 
-    a2c = train_sb3("a2c", maze, episodes=3, seed=0, n_envs=1)
+    a2c = train_sb3("a2c", maze, episodes=3, seed=0, n_envs=1, max_steps=60)
     save_sb3_weights(a2c.model, tmp_path / "a2c.pt")
     state = torch.load(tmp_path / "a2c.pt", weights_only=True)
     state[next(iter(state))] = torch.zeros(3, 3)

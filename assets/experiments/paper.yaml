@@ -14,7 +14,7 @@ mazes:
   - saves/mazes/paper/env-06.yaml
   - saves/mazes/paper/env-07.yaml
   - saves/mazes/paper/env-08.yaml
-# the last entry is DDQNA with action_mask (beyond the paper): argmax Q over the allowed moves only
+# the last entry is beyond the paper: DDQNA with action_mask (argmax Q over the allowed moves only)
 algos: [a2c, ppo, ddqn, ddqn-star, ddqna, {algo: ddqna, grid: {action_mask: [true]}}]
 seeds: 3
 episodes: 2000
