@@ -95,11 +95,25 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the process exit code."""
-    args = build_parser().parse_args(argv)
-    from app.commands import dispatch
+    """Entry point; returns the process exit code (130 after Ctrl+C or SIGTERM, one line)."""
+    import signal
 
-    return dispatch(args)
+    from agents.interrupts import EXIT_INTERRUPTED, SIGNALS, install_handlers
+
+    previous = {signum: signal.getsignal(signum) for signum in SIGNALS}
+    install_handlers()  # first, so a Ctrl+C during the imports below is one line too
+    try:
+        args = build_parser().parse_args(argv)
+        from app.commands import dispatch
+
+        return dispatch(args)
+    except KeyboardInterrupt as exc:
+        print(str(exc) or "interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    finally:
+        for signum, handler in previous.items():  # main() may be called in-process (tests)
+            if handler is not None:
+                signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

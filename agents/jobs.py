@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from agents import interrupts
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.evaluate import check_test_size, evaluate, write_test_json
 from agents.policy import QPolicy
@@ -88,8 +89,20 @@ def train_dqn_batch(
         if len(specs) == 1:  # keep the finished episodes on disk as we go
             atomic_write_text(specs[0].out_dir / "metrics.csv", metrics_csv_text(trainer.runs[0].history))
 
-    try:
+    # Ctrl+C and SIGTERM only set a flag in here: a step always completes, so a checkpoint
+    # never holds an env or a replay one step ahead of the trainer's counters.
+    with interrupts.deferred():
         while not trainer.finished:
+            if interrupts.requested():
+                name = interrupts.take()
+                if checkpoint_dir is None:
+                    raise interrupts.Interrupted(f"interrupted ({name})")
+                checkpoint()
+                done = min(s.episode for s in trainer.runs)
+                raise interrupts.Interrupted(
+                    f"interrupted ({name}) after episode {done}; checkpoint saved. "
+                    f"Continue with: python main.py train --resume {specs[0].out_dir}" if len(specs) == 1 else
+                    f"interrupted ({name}); checkpoint saved in {checkpoint_dir}")
             for result in trainer.step():
                 if result.episode_done:
                     if progress is not None:
@@ -98,10 +111,6 @@ def train_dqn_batch(
                         checkpoint()
                 if result.run_finished:
                     finished_at[result.run] = time.perf_counter() - start
-    except KeyboardInterrupt:
-        if checkpoint_dir is not None:
-            checkpoint()
-        raise
     summaries = []
     for k, spec in enumerate(specs):
         state = trainer.runs[k]

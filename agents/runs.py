@@ -26,7 +26,7 @@ import yaml
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.errors import AgentError
 from sim.env import LOCAL_WINDOW, local_observation_size
-from sim.fileio import atomic_write_text, atomic_write_with
+from sim.fileio import atomic_write_stream, atomic_write_text
 from sim.maze import Maze, MazeError
 from sim.yamlsafe import safe_load
 
@@ -92,7 +92,7 @@ def metrics_csv_text(history: list[dict[str, Any]]) -> str:
 def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
     """Write a flat tensor dict with ``torch.save``, atomically."""
     clean = {k: v.detach().cpu().contiguous() for k, v in weights.items()}
-    atomic_write_with(path, lambda tmp: torch.save(clean, tmp))
+    atomic_write_stream(path, lambda handle: torch.save(clean, handle))
 
 
 def load_weights(path: Path) -> dict[str, torch.Tensor]:
@@ -146,7 +146,7 @@ def plot_learning(path: Path, history: list[dict[str, Any]], title: str) -> None
     ax2.legend(loc="lower right")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=90))
+    atomic_write_stream(path, lambda handle: fig.savefig(handle, format="png", dpi=90))
     plt.close(fig)
 
 
@@ -233,9 +233,11 @@ def write_run(
         "visited_pct_mean": float(np.mean([h["visited_pct"] for h in history])) if history else 0.0,
         **train_stats,
     }
-    write_json(run_dir / "train.json", summary)
     if plot and history:
         plot_learning(run_dir / "plots" / "learning.png", history, f"{config.algo} on {maze.name} (seed {seed})")
+    # train.json last: with it (and model.pt) the run counts as trained, so a run stopped
+    # while its files were being written is trained again on --resume, never half-kept
+    write_json(run_dir / "train.json", summary)
 
 
 @dataclass

@@ -10,6 +10,8 @@ import importlib
 import os
 import sys
 
+from agents.interrupts import EXIT_INTERRUPTED
+
 #: command name -> module under app.commands with ``run(args) -> int``
 COMMANDS = {
     "generate": "generate",
@@ -68,6 +70,6 @@ def dispatch(args: argparse.Namespace) -> int:
     except OSError as exc:  # a path the file system refuses (too long, unreadable, disk full...)
         print(f"error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # Interrupted carries its own line (what was saved, how to go on)
+        print(str(exc) or "interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED

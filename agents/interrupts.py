@@ -1,0 +1,97 @@
+"""Ctrl+C and SIGTERM, honoured only where the program's state is whole.
+
+Two pieces:
+
+- :func:`install_handlers` (the command line calls it first thing): SIGINT and SIGTERM raise
+  :class:`Interrupted`, which the commands turn into one line on stderr and exit code 130.
+  Every file is written atomically, so an exception anywhere outside training loses nothing.
+- :func:`deferred` (the training loop runs inside it): there a signal only sets a flag. The
+  loop checks :func:`requested` between two ``Trainer.step()`` calls, so a checkpoint never
+  records an env or a replay one step ahead of the trainer's counters.
+
+Only the main thread can install signal handlers; elsewhere both are no-ops and Python's
+default behaviour stays. A handler set to ``SIG_IGN`` (the experiment's worker processes)
+is left alone.
+"""
+from __future__ import annotations
+
+import signal
+import threading
+from contextlib import contextmanager
+from typing import Iterator
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+#: the exit code of an interrupted command (SIGTERM too: one code for "stopped, resumable")
+EXIT_INTERRUPTED = 130
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl+C or SIGTERM; ``str(exc)`` is the one line to show."""
+
+    def __init__(self, message: str = "interrupted"):
+        super().__init__(message)
+        self.message = message
+
+    def __str__(self) -> str:
+        return self.message
+
+
+_pending: list[int] = []
+
+
+def _raise(signum: int, _frame) -> None:
+    raise Interrupted(f"interrupted ({signal.Signals(signum).name})")
+
+
+def _remember(signum: int, _frame) -> None:
+    _pending.append(signum)
+
+
+def _in_main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+def install_handlers() -> None:
+    """Make SIGINT and SIGTERM raise :class:`Interrupted` (main thread only)."""
+    if not _in_main_thread():
+        return
+    for signum in SIGNALS:
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            signal.signal(signum, _raise)
+
+
+@contextmanager
+def deferred() -> Iterator[None]:
+    """Inside, SIGINT and SIGTERM only set a flag (see :func:`requested`); the previous
+    handlers come back on exit, and a request nobody acted on is raised then, never lost."""
+    if not _in_main_thread():
+        yield
+        return
+    previous = {}
+    for signum in SIGNALS:
+        handler = signal.getsignal(signum)
+        if handler is not signal.SIG_IGN:
+            previous[signum] = handler
+            signal.signal(signum, _remember)
+    _pending.clear()
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+    if _pending:
+        signum = _pending[-1]
+        _pending.clear()
+        raise Interrupted(f"interrupted ({signal.Signals(signum).name})")
+
+
+def requested() -> bool:
+    """True once SIGINT or SIGTERM arrived inside :func:`deferred`."""
+    return bool(_pending)
+
+
+def take() -> str:
+    """Consume the request; returns the signal's name (``SIGINT``), for the message."""
+    name = signal.Signals(_pending[-1]).name if _pending else "SIGINT"
+    _pending.clear()
+    return name
