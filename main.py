@@ -70,7 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("test", help="run test episodes, write DIR/test.json")
     p.add_argument("target", help="a run folder, or a planner: astar-static, astar-replan, dstar-lite")
     p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--seed", type=seed_arg, default=0)
+    p.add_argument("--seed", type=seed_arg, default=None, help="test seed (default: the run's own seed; 0 for planners)")
     p.add_argument("--maze", default=None, help="maze file (default: the run's own maze)")
     p.add_argument("--mazes", default=None, help="test on a maze family: a folder or random:RxC:...")
     p.add_argument("--out", default=None, help="output folder (planners)")
@@ -87,6 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--backend", choices=("local", "ray"), default="local")
     p.add_argument("--ray-address", default=None)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("bench", help="the performance benchmark, as JSON")
     p.add_argument("--only", default=None, help="comma-separated: env,guidance,train,study,gui")

@@ -63,7 +63,7 @@ from agents.config import DQN_ALGOS, SB3_ALGOS, TRAINABLE_ALGOS, AgentConfig
 from agents.ddqn import SHARED_SETTINGS
 from agents.errors import AgentError
 from agents.evaluate import SUMMARY_KEYS
-from sim.fileio import atomic_write_bytes
+from sim.fileio import atomic_write_bytes, read_input_bytes
 from sim.maze import Maze, MazeError
 from sim.yamlsafe import safe_load
 
@@ -301,10 +301,13 @@ def _int(path: Path, key: str, value: Any, default: int, low: int, high: int) ->
 def load_study(path: str | os.PathLike) -> Study:
     """Read and validate an experiment config; every problem raises ``AgentError`` naming it."""
     path = Path(path)
-    if not os.path.isfile(path):  # issue 7: Path.is_file raised OSError for a too-long name
-        raise AgentError(f"{path}: no such experiment config")
     try:
-        raw = path.read_bytes()
+        raw = read_input_bytes(path, 1 << 20)  # regular files only: a pipe would hang the loader
+    except FileNotFoundError:
+        raise AgentError(f"{path}: no such experiment config") from None
+    except OSError as exc:
+        raise AgentError(f"{path}: {exc.strerror}; not an experiment config") from None
+    try:
         if len(raw) > 1 << 20:
             raise AgentError(f"{path}: larger than 1 MiB; not an experiment config")
         data = safe_load(raw.decode("utf-8"))  # issue 7: alias bombs and 5000-digit ints are YAML errors
@@ -477,8 +480,8 @@ def run_is_finished(run: PlannedRun) -> bool:
     """True when the run's folder holds a valid ``test.json`` for exactly this run's settings."""
     folder = run.out_dir
     try:
-        test = json.loads((folder / "test.json").read_text(encoding="utf-8"))
-        meta = yaml.safe_load((folder / "run.yaml").read_text(encoding="utf-8"))
+        test = json.loads(read_input_bytes(folder / "test.json", 64 << 20))
+        meta = yaml.safe_load(read_input_bytes(folder / "run.yaml", 4 << 20).decode("utf-8"))
     except (OSError, ValueError, yaml.YAMLError, UnicodeDecodeError):
         return False
     if not isinstance(test, dict) or not all(k in test for k in SUMMARY_KEYS):
@@ -626,6 +629,14 @@ def _drain(queue: Any, sink: ProgressSink | None) -> None:
         sink(*item)
 
 
+def ignore_sigint() -> None:
+    """Worker and manager processes ignore Ctrl+C: the terminal sends it to the whole process
+    group, and the driver alone decides (it stops the workers and says so in one line)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def default_workers() -> int:
     """All cores."""
     return max(1, os.cpu_count() or 1)
@@ -646,10 +657,15 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn,
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
+    from multiprocessing.managers import SyncManager
+
     context = multiprocessing.get_context("spawn")
-    manager = context.Manager() if on_progress else None
+    manager = None
+    if on_progress:
+        manager = SyncManager(ctx=context)
+        manager.start(ignore_sigint)
     queue = manager.Queue() if manager else None
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=context)
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=context, initializer=ignore_sigint)
     try:
         futures = {pool.submit(execute_job, payload, queue): payload["job"] for payload in payloads}
         pending = set(futures)
@@ -664,9 +680,13 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn,
                     continue
                 on_result(result)
     except BaseException:
+        # shutdown() sets _processes to None, so take the list first (it was an AttributeError)
+        workers_started = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
-        for process in list(getattr(pool, "_processes", {}).values()):
+        for process in workers_started:
             process.terminate()  # our own workers only
+        for process in workers_started:
+            process.join(timeout=5)
         raise
     finally:
         if manager is not None:
@@ -771,7 +791,7 @@ class StudyOutcome:
 
 def _read_study_json(path: Path) -> dict[str, Any]:
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(read_input_bytes(path, 64 << 20))
         return data if isinstance(data, dict) and data.get("format") == STUDY_FORMAT else {}
     except (OSError, ValueError):
         return {}
@@ -813,6 +833,10 @@ def run_study(
     (out_dir / "runs").mkdir(parents=True, exist_ok=True)
     runs = study.expand(out_dir)
     jobs = pack(runs, study.stack)
+    from agents.memory import check_training_memory
+
+    for job in jobs:  # refuse settings that cannot fit before any job starts
+        check_training_memory([r.config for r in job.runs], where=f"{study.path}: job {job.index} ({job.runs[0].name} ...)")
     finished = {r.name for r in runs if run_is_finished(r)}
     todo = [job for job in jobs if any(r.name not in finished for r in job.runs)]
     pending_runs = sum(1 for job in todo for r in job.runs if r.name not in finished)

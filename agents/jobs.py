@@ -118,7 +118,7 @@ def train_dqn_batch(
         stats = {
             "env_steps": state.env_steps, "updates": state.updates, "wall_seconds": wall,
             "steps_per_second": state.env_steps / wall if wall > 0 else 0.0, "batched_runs": len(specs),
-            "resumed": resume,
+            "resumed": resume, "test_episodes": spec.test_episodes,
         }
         weights = trainer.weights(k)
         write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
@@ -142,7 +142,7 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
     stats = {
         "env_steps": result.env_steps, "updates": result.updates, "wall_seconds": result.wall_seconds,
         "steps_per_second": result.env_steps / result.wall_seconds if result.wall_seconds > 0 else 0.0,
-        "n_envs": result.n_envs,
+        "n_envs": result.n_envs, "test_episodes": spec.test_episodes,
     }
     write_run(spec.out_dir, maze=spec.maze, config=cfg, seed=spec.seed, weights=policy_state(result.model), history=history, train_stats=stats)
     return test_run(spec, Sb3Policy(result.model))

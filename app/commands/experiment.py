@@ -15,6 +15,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from agents.interrupts import Interrupted
+from agents.lock import FolderLock
 from app.commands import UserError
 
 #: pixels per cell of a path figure panel
@@ -105,9 +107,7 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
 
 def run(args) -> int:
     """Run the study, then write results.csv, the plots and report.md."""
-    from agents import report as rep
-    from agents import stats
-    from agents.experiment import load_study, run_study
+    from agents.experiment import load_study
 
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers {args.workers}: use 1 or more")
@@ -117,8 +117,22 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {args.out}: exists and is not a folder")
-    outcome = run_study(study, out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,
-                        progress=not getattr(args, "quiet", False))
+    with FolderLock(out, depth=3):  # one study process per folder; leftover temporary files go
+        return _run_locked(args, study, out)
+
+
+def _run_locked(args, study, out: Path) -> int:
+    """The study, its statistics, plots and report, with ``out`` locked."""
+    from agents import report as rep
+    from agents import stats
+    from agents.experiment import run_study
+
+    try:
+        outcome = run_study(study, out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,
+                            progress=not getattr(args, "quiet", False))
+    except Interrupted as exc:
+        # every run folder written so far is complete (test.json last); a re-run skips them
+        raise Interrupted(f"{exc}: finished runs are kept in {out / 'runs'}; run the same command to continue") from None
 
     started = time.perf_counter()
     records, missing = stats.load_records(outcome.runs)

@@ -2,16 +2,20 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
+from agents.checkpoint import CHECKPOINT_NAME
 from agents.config import DQN_ALGOS
-from agents.jobs import RunSpec, run_jobs, train_dqn_batch, write_run_header
+from agents.interrupts import Interrupted
+from agents.jobs import RunSpec, run_jobs, test_run, train_dqn_batch, write_run_header
+from agents.lock import FolderLock
+from agents.memory import check_training_memory
 from agents.runs import read_run_family, read_run_yaml
 from app.commands import UserError
 from app.commands.common import EpisodeProgress, config_from_args, default_run_dir
 from sim.families import parse_family
 from sim.maze import Maze
+from sim.names import printable
 
 
 def _print_result(out: Path, summary) -> None:
@@ -33,9 +37,50 @@ def _train(spec: RunSpec, progress: EpisodeProgress, resume: bool, every: int):
     try:
         return train_dqn_batch([spec], progress, checkpoint_dir=spec.out_dir / "checkpoint", checkpoint_every=every, resume=resume)[0]
     except KeyboardInterrupt:
-        progress.close()
-        print(f"interrupted; checkpoint saved. Continue with: python main.py train --resume {spec.out_dir}", file=sys.stderr)
+        progress.close()  # the bar's last line first, then the one line of the interrupt
         raise
+
+
+def _resume_spec(out: Path, test_episodes: int) -> RunSpec:
+    """The spec of the run in ``out`` as its ``run.yaml`` describes it."""
+    config, maze, seed = read_run_yaml(out)
+    family_spec = read_run_family(out)
+    if config.algo not in DQN_ALGOS:
+        raise UserError(f"{out}: resuming is supported for {', '.join(DQN_ALGOS)}, not {config.algo}")
+    family = parse_family(family_spec) if family_spec else None
+    return RunSpec(maze=maze, config=config, seed=seed, out_dir=out, test_episodes=0 if family else test_episodes,
+                   family=family, family_spec=family_spec)
+
+
+def _has_test(out: Path) -> bool:
+    """True when ``out/test.json`` is a readable test summary."""
+    from agents.evaluate import SUMMARY_KEYS
+    from sim.fileio import read_input_bytes
+
+    try:
+        data = json.loads(read_input_bytes(out / "test.json"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(data, dict) and all(key in data for key in SUMMARY_KEYS)
+
+
+def _finish_test(out: Path, spec: RunSpec) -> int:
+    """A run trained but stopped during its test: run the test now, as many episodes as
+    ``train.json`` says were asked for, with the run's seed."""
+    from agents.runs import load_run
+    from sim.fileio import read_input_bytes
+
+    try:
+        asked = json.loads(read_input_bytes(out / "train.json")).get("test_episodes", 0)
+    except (OSError, ValueError, AttributeError):
+        asked = 0
+    if not isinstance(asked, int) or asked <= 0 or _has_test(out):
+        raise UserError(f"{out}: this run has already finished; nothing to resume")
+    spec.test_episodes = asked
+    loaded = load_run(out)
+    summary = test_run(spec, loaded.policy(spec.maze))
+    _print_result(out, summary)
+    return 0
 
 
 def run(args) -> int:
@@ -47,17 +92,10 @@ def run(args) -> int:
         raise UserError("--test-episodes must be 0 or more")
     if args.checkpoint_every < 1:
         raise UserError("--checkpoint-every must be at least 1")
+    resume = False
     if args.resume:
         out = Path(args.resume)
-        config, maze, seed = read_run_yaml(out)
-        family_spec = read_run_family(out)
-        if (out / "train.json").exists() and (out / "model.pt").exists():
-            raise UserError(f"{out}: this run has already finished; nothing to resume")
-        if config.algo not in DQN_ALGOS:
-            raise UserError(f"{out}: resuming is supported for {', '.join(DQN_ALGOS)}, not {config.algo}")
-        family = parse_family(family_spec) if family_spec else None
-        spec = RunSpec(maze=maze, config=config, seed=seed, out_dir=out, test_episodes=0 if family else args.test_episodes,
-                       family=family, family_spec=family_spec)
+        read_run_yaml(out)  # a folder that is not a run is refused before it is locked (and a .lock left in it)
     else:
         family = None
         if args.mazes:
@@ -74,17 +112,33 @@ def run(args) -> int:
             raise UserError(f"--mazes trains {', '.join(DQN_ALGOS)}, not {config.algo}")
         if family and config.obs != "local":
             raise UserError("--mazes needs --obs local: position observations tie a policy to one maze")
+        check_training_memory([config])
         out = Path(args.out) if args.out else default_run_dir("family" if family else maze.name, config.algo, args.seed)
-        if (out / "run.yaml").exists():
-            raise UserError(f"{out}: already holds a run; choose another --out, or continue it with --resume {out}")
         # A family run tests on its own mazes only if asked: generalisation is `test --mazes`.
         spec = RunSpec(maze=maze, config=config, seed=args.seed, out_dir=out, test_episodes=0 if family else args.test_episodes,
                        family=family, family_spec=args.mazes)
-        write_run_header(spec)
-    progress = EpisodeProgress(spec.config.episodes, f"{spec.config.algo} {spec.maze.name}", disable=args.quiet)
-    try:
-        summary = _train(spec, progress, bool(args.resume), args.checkpoint_every)
-    finally:
-        progress.close()
-    _print_result(out, summary)
+    with FolderLock(out):  # before looking inside: a second process on this folder is refused here
+        if args.resume:
+            spec = _resume_spec(out, args.test_episodes)
+            check_training_memory([spec.config])
+            if (out / "train.json").is_file() and (out / "model.pt").is_file():
+                return _finish_test(out, spec)
+            resume = (out / "checkpoint" / CHECKPOINT_NAME).exists()
+            if not resume:  # stopped before its first checkpoint: start over, as its run.yaml says
+                print(f"{out}: no checkpoint yet; training again from episode 0 with its run.yaml")
+        else:
+            if (out / "run.yaml").exists():
+                raise UserError(f"{out}: already holds a run; choose another --out, or continue it with --resume {out}")
+            write_run_header(spec)
+        progress = EpisodeProgress(spec.config.episodes, f"{spec.config.algo} {printable(spec.maze.name)}", disable=args.quiet)
+        try:
+            summary = _train(spec, progress, resume, args.checkpoint_every)
+        except Interrupted as exc:
+            if "--resume" in str(exc):
+                raise
+            # stopped while writing or testing: whatever is on disk is whole, and --resume finishes it
+            raise Interrupted(f"{exc}; continue with: python main.py train --resume {out}") from None
+        finally:
+            progress.close()
+        _print_result(out, summary)
     return 0

@@ -1,0 +1,93 @@
+"""Ctrl+C in ``experiment``: with 1 or 2 workers, one line, exit 130, the finished runs kept,
+no traceback from the driver or a worker, nothing swallowed; the same command then finishes
+the study with the results of an uninterrupted one."""
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT
+
+STUDY = """format: ddqna-experiment/1
+name: ctrlc
+mazes: [{maze}]
+algos: [ddqna, ddqn]
+seeds: 2
+episodes: 15
+test_episodes: 5
+stack: 1
+settings: {{max_steps: 50}}
+"""
+#: results.csv columns that are wall-clock times
+TIME_COLUMNS = ("second",)
+
+
+def write_study(folder: Path) -> Path:
+    """A 4-job study (2 DDQNA, 2 DDQN runs, one per job) on env-01 that takes some seconds."""
+    path = folder / "ctrlc.yaml"
+    path.write_text(STUDY.format(maze=ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"))
+    return path
+
+
+def experiment(config: Path, out: Path, workers: int) -> subprocess.Popen:
+    """``main.py experiment`` in its own process group, as a terminal runs it."""
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
+    return subprocess.Popen([sys.executable, str(ROOT / "main.py"), "experiment", str(config), "--out", str(out), "--workers", str(workers), "--quiet"],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def results(out: Path) -> list[dict[str, str]]:
+    """results.csv rows without the timing columns."""
+    with open(out / "results.csv", newline="") as handle:
+        return [{k: v for k, v in row.items() if not any(t in k for t in TIME_COLUMNS)} for row in csv.DictReader(handle)]
+
+
+def finished_runs(out: Path) -> set[str]:
+    """Run folders with a test.json (written last)."""
+    return {p.parent.name for p in (out / "runs").glob("*/test.json")}
+
+
+@pytest.fixture(scope="module")
+def straight(tmp_path_factory) -> tuple[Path, Path]:
+    """The study run without interruption: (config, out)."""
+    folder = tmp_path_factory.mktemp("ctrlc")
+    config = write_study(folder)
+    proc = experiment(config, folder / "straight", 1)  # packing, hence every number, is the same with any --workers
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    return config, folder / "straight"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("workers", [1, 2])
+def test_ctrl_c_in_a_study_is_one_line_and_the_rerun_matches(straight, tmp_path, workers):
+    config, reference = straight
+    out = tmp_path / "study"
+    proc = experiment(config, out, workers)
+    deadline = time.time() + 240
+    while not finished_runs(out) and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    assert proc.poll() is None, "the study ended before Ctrl+C"
+    os.killpg(proc.pid, signal.SIGINT)  # the terminal's Ctrl+C: the driver and every worker
+    sent = time.time()
+    before = finished_runs(out)
+    _, err = proc.communicate(timeout=60)
+    assert time.time() - sent < 30, "Ctrl+C did not stop the study promptly"
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "Error" not in err, err
+    lines = [line for line in err.splitlines() if line.strip() and not line.startswith("ctrlc: ")]  # the start line
+    assert len(lines) == 1 and lines[0].startswith("interrupted (SIGINT)") and "run the same command" in lines[0], err
+    kept = finished_runs(out)
+    assert before <= kept and len(kept) < 4
+    rerun = experiment(config, out, 1)  # spawning workers costs seconds; the numbers do not depend on them
+    _, err = rerun.communicate(timeout=300)
+    assert rerun.returncode == 0, err
+    assert f"{len(kept)} already finished" in err
+    assert results(out) == results(reference)
