@@ -15,9 +15,10 @@ from typing import Any
 import numpy as np
 import torch
 
+from agents.checkpoint_check import validate_checkpoint
 from agents.errors import AgentError
 from agents.trainer import Trainer
-from sim.fileio import atomic_write_with
+from sim.fileio import atomic_write_stream, open_input
 
 CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
 CHECKPOINT_NAME = "checkpoint.pt"
@@ -80,17 +81,22 @@ def save_checkpoint(trainer: Trainer, folder: Path) -> Path:
     """Write ``folder/checkpoint.pt`` atomically; returns its path."""
     path = Path(folder) / CHECKPOINT_NAME
     state = trainer_state(trainer)
-    atomic_write_with(path, lambda tmp: torch.save(state, tmp))
+    atomic_write_stream(path, lambda handle: torch.save(state, handle))
     return path
 
 
 def load_checkpoint(trainer: Trainer, folder: Path) -> None:
     """Restore ``trainer`` (built with the same mazes, configs and seeds) from ``folder``."""
     path = Path(folder) / CHECKPOINT_NAME
-    if not path.is_file():
-        raise AgentError(f"{path}: missing; this run has no checkpoint to resume from")
     try:
-        data = torch.load(path, map_location="cpu", weights_only=True)
+        handle = open_input(path)
+    except FileNotFoundError:
+        raise AgentError(f"{path}: missing; this run has no checkpoint to resume from") from None
+    except OSError as exc:
+        raise AgentError(f"{path}: {exc.strerror}, not a checkpoint; delete it to train from scratch") from None
+    try:
+        with handle:
+            data = torch.load(handle, map_location="cpu", weights_only=True)
         meta = json.loads(data["meta"])
     except Exception as exc:
         raise AgentError(f"{path}: damaged or not a checkpoint ({str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__})") from None
@@ -105,8 +111,9 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
 
 def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
     """Load a read checkpoint into ``trainer``; ``load_checkpoint`` turns any failure into ``AgentError``."""
-    if meta.get("format") != CHECKPOINT_FORMAT or len(meta.get("runs", [])) != len(trainer.runs):
+    if not isinstance(meta, dict) or meta.get("format") != CHECKPOINT_FORMAT or len(meta.get("runs", [])) != len(trainer.runs):
         raise AgentError(f"{path}: not a checkpoint of this run (format or run count differs)")
+    validate_checkpoint(trainer, path, data, meta)  # before anything of the trainer changes
     active = [int(i) for i in meta["active"]]
     if active != list(range(len(trainer.runs))):
         # Finished runs left the stack: shrink the fresh trainer the same way before loading.

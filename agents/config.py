@@ -19,6 +19,7 @@ import yaml
 
 from agents.errors import AgentError
 from sim.env import LOCAL_WINDOW, RewardConfig, check_local_view, local_observation_size
+from sim.fileio import read_input_bytes
 from sim.yamlsafe import safe_load
 
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
@@ -186,12 +187,13 @@ class AgentConfig:
     def from_yaml(cls, path: str | Path, **overrides: Any) -> "AgentConfig":
         """Load a YAML settings file (``yaml.safe_load``); ``algo`` presets apply first."""
         try:
-            with open(path, "rb") as handle:  # a device or a huge file cannot flood memory
-                raw = handle.read(MAX_CONFIG_BYTES + 1)
+            raw = read_input_bytes(path, MAX_CONFIG_BYTES)  # regular files only: a pipe hung here
             if len(raw) > MAX_CONFIG_BYTES:
                 raise AgentError(f"{path}: larger than {MAX_CONFIG_BYTES} bytes; not a settings file")
             data = safe_load(raw.decode("utf-8")) or {}  # issue 7: alias bombs are YAML errors
-        except (OSError, UnicodeDecodeError) as exc:
+        except OSError as exc:
+            raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+        except UnicodeDecodeError as exc:
             raise AgentError(f"{path}: cannot be read ({exc})") from None
         except yaml.YAMLError as exc:
             raise AgentError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None

@@ -24,7 +24,7 @@ import numpy as np
 
 from sim.astar import astar
 from sim.env import LOCAL_WINDOW, REASONS, MazeEnv, RewardConfig
-from sim.fileio import atomic_write_text
+from sim.fileio import atomic_write_text, read_input_bytes
 from sim.maze import Maze
 
 #: Keys of ``test.json``, in the order they are written (DESIGN section 8).
@@ -234,7 +234,7 @@ def write_test_json(run_dir: str | os.PathLike, summary: dict[str, Any], episode
 def read_test_episodes(run_dir: str | os.PathLike) -> list[dict[str, Any]]:
     """The per-episode records of ``run_dir/test_episodes.json`` (for the replay scene)."""
     try:
-        data = json.loads((Path(run_dir) / "test_episodes.json").read_text(encoding="utf-8"))
+        data = json.loads(read_input_bytes(Path(run_dir) / "test_episodes.json"))
     except RecursionError:  # issue 7: a deeply nested file was a traceback in screenshot --run
         raise ValueError(f"{run_dir}/test_episodes.json: nested too deeply") from None
     if not isinstance(data, dict) or data.get("format") != TEST_EPISODES_FORMAT or not isinstance(data.get("episodes"), list):

@@ -32,7 +32,7 @@ from agents.stats import (
     COLLISIONS, Cell, RunRecord, chi_square, compare_cells, goal_chi_square, mean_ci, mean_sd, proportion_sd,
     welch_t, wilson,
 )
-from sim.fileio import atomic_write_text, atomic_write_with
+from sim.fileio import atomic_write_stream, atomic_write_text
 
 DISPLAY = {"a2c": "A2C", "ppo": "PPO", "ddqn": "DDQN", "ddqn-star": "DDQN*", "ddqna": "DDQNA"}
 ALPHA = 0.05
@@ -569,7 +569,7 @@ def _plt():
 def _save(fig, path: Path) -> None:
     plt = _plt()
     path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
+    atomic_write_stream(path, lambda handle: fig.savefig(handle, format="png", dpi=100))
     plt.close(fig)
 
 

@@ -26,8 +26,9 @@ import yaml
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.errors import AgentError
 from sim.env import LOCAL_WINDOW, local_observation_size
-from sim.fileio import atomic_write_stream, atomic_write_text
+from sim.fileio import atomic_write_stream, atomic_write_text, open_input, read_input_bytes
 from sim.maze import Maze, MazeError
+from sim.names import safe_component
 from sim.yamlsafe import safe_load
 
 RUN_FORMAT = "ddqna-run/1"
@@ -36,8 +37,9 @@ METRICS_COLUMNS = ("episode", "steps", "reward", "reason", "visited_pct", "epsil
 
 
 def run_name(maze_name: str, algo: str, seed: int) -> str:
-    """``maze__algo__seed__time``, as CleanRL names runs."""
-    return f"{maze_name}__{algo}__{seed}__{time.strftime('%Y%m%d-%H%M%S')}"
+    """``maze__algo__seed__time``, as CleanRL names runs: one safe path component whatever the
+    maze file calls itself (``../../x`` or ``a/b`` stay inside ``saves/runs``)."""
+    return f"{safe_component(maze_name)}__{safe_component(algo, 'algo')}__{int(seed)}__{time.strftime('%Y%m%d-%H%M%S')}"
 
 
 def package_versions() -> dict[str, str]:
@@ -97,20 +99,25 @@ def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
 
 def load_weights(path: Path) -> dict[str, torch.Tensor]:
     """Read a tensor dict with ``weights_only=True``; anything else raises ``AgentError``."""
-    if path.is_dir():  # issue 7: say what is wrong rather than "missing"
-        raise AgentError(f"{path}: is a folder, not a weights file")
-    if not path.is_file():
-        raise AgentError(f"{path}: missing; the run folder has no trained weights")
+    try:  # a pipe or /dev/zero is said to be one, not "missing", and never read
+        handle = open_input(path)
+    except FileNotFoundError:
+        raise AgentError(f"{path}: missing; the run folder has no trained weights") from None
+    except OSError as exc:
+        raise AgentError(f"{path}: {exc.strerror}, not a weights file") from None
     try:
-        with warnings.catch_warnings():
+        with handle, warnings.catch_warnings():
             warnings.simplefilter("ignore")  # torch warns about pickle protocols before refusing
-            data = torch.load(path, map_location="cpu", weights_only=True)
+            data = torch.load(handle, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError:
         raise AgentError(f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)") from None
     except Exception as exc:  # torch raises many types for damaged files
         raise AgentError(f"{path}: damaged or truncated, not a weights file ({type(exc).__name__}); retrain or restore it") from None
     if not isinstance(data, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()):
         raise AgentError(f"{path}: must hold a flat dict of tensors")
+    for name, tensor in data.items():  # NaN or infinite weights were tested without a word
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            raise AgentError(f"{path}: tensor {name!r} holds NaN or infinite values; the weights are damaged (retrain or restore them)")
     return data
 
 
@@ -175,10 +182,13 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
     if not os.path.isdir(run_dir):  # issue 7: Path.is_dir raised OSError for a too-long name
         raise AgentError(f"{run_dir}: no such run folder")
     meta_path = run_dir / "run.yaml"
-    if not os.path.isfile(meta_path):
-        raise AgentError(f"{meta_path}: missing; {run_dir} is not a run folder")
     try:
-        raw = meta_path.read_bytes()
+        raw = read_input_bytes(meta_path, 4 << 20)
+    except FileNotFoundError:
+        raise AgentError(f"{meta_path}: missing; {run_dir} is not a run folder") from None
+    except OSError as exc:
+        raise AgentError(f"{meta_path}: {exc.strerror}; {run_dir} is not a usable run folder") from None
+    try:
         if len(raw) > 4 << 20:
             raise AgentError(f"{meta_path}: larger than 4 MiB; not a run.yaml")
         meta = safe_load(raw.decode("utf-8"))  # alias bombs, 5000-digit ints: YAML errors too (issue 7)
@@ -208,7 +218,7 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
 
 def read_run_family(run_dir: Path) -> str | None:
     """The maze family spec of a multi-maze run (``None`` for a one-maze run)."""
-    meta = safe_load((Path(run_dir) / "run.yaml").read_text(encoding="utf-8"))
+    meta = safe_load(read_input_bytes(Path(run_dir) / "run.yaml", 4 << 20).decode("utf-8"))
     family = meta.get("family") if isinstance(meta, dict) else None
     if family is not None and not isinstance(family, str):
         raise AgentError(f"{run_dir}/run.yaml: field 'family' must be a maze family spec")

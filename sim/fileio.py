@@ -1,14 +1,26 @@
 """Atomic file writes: write to a temporary name in the same folder, fsync, then rename.
 
 Every writer in the project goes through these helpers, so a crash never leaves a
-half-written file: a reader sees either the old file or the new one.
+half-written file: a reader sees either the old file or the new one. A write that fails (a
+full disk, a read-only file system, no permission) raises ``OSError`` whose ``filename`` is
+the destination, leaves the old file as it was and removes the temporary file.
+
+Inputs are opened with :func:`open_input`, which refuses anything but a regular file (a
+pipe would block the reader forever, ``/dev/zero`` would never end) with an ``OSError``
+that says what the path is.
 """
 from __future__ import annotations
 
+import errno
 import os
+import re
+import stat
 import tempfile
 from pathlib import Path
-from typing import Callable
+from typing import BinaryIO, Callable
+
+#: Temporary names ``atomic_write_with`` makes: ``.<name>.<8 random characters><suffix>``.
+TEMP_NAME = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp(\.[A-Za-z0-9]+)?$")
 
 
 def _umask() -> int:
@@ -31,8 +43,11 @@ def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None], *, 
     replaces, or the usual ones (0666 minus the umask) for a new file.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    except OSError as exc:
+        raise _naming(exc, path)
     os.close(fd)
     try:
         # mkstemp creates 0600 files: without this every saved maze or run was private (issue 7)
@@ -45,24 +60,106 @@ def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None], *, 
         with open(tmp, "rb+") as handle:
             os.fsync(handle.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
-        except FileNotFoundError:
+        except OSError:
             pass
+        if isinstance(exc, OSError):
+            _naming(exc, path)
         raise
+
+
+def _naming(exc: OSError, path: Path) -> OSError:
+    """The same error, naming the destination instead of a temporary name or nothing (a
+    failed ``write`` names no file)."""
+    exc.filename, exc.filename2 = str(path), None
+    return exc
+
+
+def atomic_write_stream(path: str | os.PathLike, write: Callable[[BinaryIO], None], *, suffix: str = ".tmp") -> None:
+    """Like :func:`atomic_write_with`, but ``write`` gets an open binary file: every write
+    goes through Python, so a full disk is an ``OSError`` here (``torch.save`` given a file
+    name turns it into a ``RuntimeError`` of its own)."""
+
+    def to_file(tmp: str) -> None:
+        with open(tmp, "wb") as handle:
+            write(handle)
+
+    atomic_write_with(path, to_file, suffix=suffix)
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
-
-    def write(tmp: str) -> None:
-        with open(tmp, "wb") as handle:
-            handle.write(data)
-
-    atomic_write_with(path, write)
+    atomic_write_stream(path, lambda handle: handle.write(data))
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """Write UTF-8 ``text`` to ``path`` atomically."""
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def remove_stale_temps(folder: str | os.PathLike, depth: int = 2) -> list[Path]:
+    """Delete the temporary files a killed writer left in ``folder`` and its subfolders (down
+    to ``depth`` levels); returns what was removed. Call it only while holding the folder's
+    lock, so no live writer's temporary file is touched."""
+    removed: list[Path] = []
+    folder = Path(folder)
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        try:
+            if entry.is_dir(follow_symlinks=False):
+                if depth > 0:
+                    removed += remove_stale_temps(entry.path, depth - 1)
+            elif entry.is_file(follow_symlinks=False) and TEMP_NAME.match(entry.name):
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+        except OSError:
+            continue
+    return removed
+
+
+def regular_file_problem(mode: int) -> str | None:
+    """Why a file of this ``st_mode`` cannot be read as an input, or ``None`` for a regular file."""
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "is a folder, not a file"
+    if stat.S_ISFIFO(mode):
+        return "is a pipe, not a file"
+    if stat.S_ISSOCK(mode):
+        return "is a socket, not a file"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "is a device, not a file"
+    return "is not a regular file"
+
+
+def open_input(path: str | os.PathLike) -> BinaryIO:
+    """Open ``path`` for reading in binary mode, refusing anything but a regular file.
+
+    Opened non-blocking, so a pipe without a writer cannot hang us, and checked on the open
+    descriptor (no gap between the check and the read). Missing files raise
+    ``FileNotFoundError``; the rest an ``OSError`` (``EINVAL``) whose text says what the
+    path is.
+    """
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    try:
+        problem = regular_file_problem(os.fstat(fd).st_mode)
+        if problem is not None:
+            raise OSError(errno.EINVAL, problem, str(path))
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+
+
+def read_input_bytes(path: str | os.PathLike, limit: int | None = None) -> bytes:
+    """The bytes of the regular file ``path`` (see :func:`open_input`); with ``limit``, at
+    most ``limit + 1`` bytes are read, so the caller can tell a file that is too large."""
+    with open_input(path) as handle:
+        return handle.read() if limit is None else handle.read(limit + 1)

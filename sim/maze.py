@@ -38,6 +38,8 @@ MOTIONS = ("random_walk", "patrol", "static")
 GRID_CHARS = {".": "free", "#": "wall", "S": "start", "G": "goal", "O": "dynamic obstacle"}
 TOP_LEVEL_KEYS = ("format", "name", "seed", "grid", "dynamic_obstacles")
 OBSTACLE_KEYS = ("cell", "motion", "waypoints")
+#: A patrol visits at most this many waypoints (a 64x64 maze has 4096 cells).
+MAX_WAYPOINTS = 4096
 
 
 class MazeError(ValueError):
@@ -355,6 +357,8 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
         raw_waypoints = entry.get("waypoints") or []
         if not isinstance(raw_waypoints, list):
             raise MazeError(f"{where}.waypoints: must be a list of [row, col] cells")
+        if len(raw_waypoints) > MAX_WAYPOINTS:  # each waypoint costs an A* search when the route is built
+            raise MazeError(f"{where}.waypoints: {len(raw_waypoints)} waypoints; a patrol has at most {MAX_WAYPOINTS}")
         waypoints = tuple(_parse_cell(w, rows, cols, f"{where}.waypoints[{j}]") for j, w in enumerate(raw_waypoints))
         if motion == "patrol" and not waypoints:
             raise MazeError(f"{where}.waypoints: a patrol needs at least one waypoint")

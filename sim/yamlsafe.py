@@ -62,6 +62,7 @@ def expansion_problem(root: Node | None, limit: int = MAX_YAML_VALUES) -> Constr
         return None
     sizes: dict[int, int] = {}
     open_nodes: set[int] = set()
+    aliased = False  # a node reached twice: the document uses an alias
     stack: list[tuple[Node, bool]] = [(root, False)]
     while stack:
         node, finished = stack.pop()
@@ -73,9 +74,12 @@ def expansion_problem(root: Node | None, limit: int = MAX_YAML_VALUES) -> Constr
             open_nodes.discard(key)
             sizes[key] = 1 + sum(sizes.get(id(c), 1) for c in children)
             if sizes[key] > limit:
+                if not aliased:  # plainly long (a 40,000-entry list): say so, not "aliases"
+                    return ConstructorError(None, None, f"holds more than {limit} values; no maze, run or settings file needs that many", node.start_mark)
                 return ConstructorError(None, None, f"its anchors and aliases (&name, *name) expand to more than {limit} values; write the values out", node.start_mark)
             continue
         if key in sizes:
+            aliased = True
             continue
         if key in open_nodes:
             return ConstructorError(None, None, "an alias (*name) refers to a value that contains it; write the values out", node.start_mark)

@@ -219,10 +219,17 @@ WRITER_CALLS = {
     ("os", "replace"), ("os", "rename"), ("os", "link"), ("shutil", "move"), ("shutil", "copy"), ("shutil", "copyfile"),
     ("shutil", "copy2"), ("tempfile", "mkstemp"), ("tempfile", "NamedTemporaryFile"),
 }
+#: The helpers that hand a writer a temporary path (or an open temporary file).
+ATOMIC_WRITERS = ("atomic_write_with", "atomic_write_stream")
 #: Known exceptions, with the reason they are safe.
 ALLOWED = {
     # Swaps whole folders whose files were each written by the helper (write_run, save_checkpoint).
     ("app/autosave.py", "rename"),
+    # The folder lock's own file: it holds only the holder's PID and is never read as data.
+    ("agents/lock.py", "open"),
+    # Encodes the PNG into memory (pygame truncates files silently on a full disk); the bytes
+    # are then written with atomic_write_bytes.
+    ("app/commands/screenshot.py", "save"),
 }
 
 
@@ -280,7 +287,7 @@ def audit_source(source: str, filename: str = "<src>") -> list[str]:
             parents[child] = node
     handed: set[str] = set()  # names of functions passed to atomic_write_with
     for node in ast.walk(tree):
-        if isinstance(node, ast.Call) and _dotted(node.func)[1] == "atomic_write_with":
+        if isinstance(node, ast.Call) and _dotted(node.func)[1] in ATOMIC_WRITERS:
             for arg in node.args[1:2] + [k.value for k in node.keywords if k.arg == "write"]:
                 if isinstance(arg, ast.Name):
                     handed.add(arg.id)
@@ -290,7 +297,7 @@ def audit_source(source: str, filename: str = "<src>") -> list[str]:
         while node is not None:
             parent = parents.get(node)
             function = None
-            if isinstance(node, ast.Lambda) and isinstance(parent, ast.Call) and _dotted(parent.func)[1] == "atomic_write_with":
+            if isinstance(node, ast.Lambda) and isinstance(parent, ast.Call) and _dotted(parent.func)[1] in ATOMIC_WRITERS:
                 function = node
             elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name in handed:
                 function = node
@@ -330,6 +337,7 @@ def test_audit_finds_planted_writers():
     good = [
         'open(p).read()', 'open(p, "rb")', 'path.open(encoding="utf-8")', "atomic_write_text(p, t)",
         "atomic_write_with(p, lambda tmp: torch.save(w, tmp))",
+        "atomic_write_stream(p, lambda handle: torch.save(w, handle))",
         'atomic_write_with(p, lambda tmp: fig.savefig(tmp, format="png"))',
         "def f():\n    def write(tmp):\n        with open(tmp, 'wb') as h:\n            h.write(b)\n    atomic_write_with(p, write)",
         'text.replace("a", "b")', "torch.load(p, weights_only=True)",

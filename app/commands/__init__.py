@@ -68,7 +68,8 @@ def dispatch(args: argparse.Namespace) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # a path the file system refuses (too long, unreadable, disk full...)
-        print(f"error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:  # Interrupted carries its own line (what was saved, how to go on)
         print(str(exc) or "interrupted", file=sys.stderr)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from sim.astar import astar, path_cost
 from sim.maze import Maze
+from sim.names import printable
 
 
 def run(args) -> int:
@@ -14,7 +15,7 @@ def run(args) -> int:
     grid = [list(row) for row in rows]
     for cell in path[1:-1]:
         grid[cell[0]][cell[1]] = "*"
-    print(f"maze {maze.name}: {maze.rows}x{maze.cols}, start {list(maze.start)}, goal {list(maze.goal)}")
+    print(f"maze {printable(maze.name)}: {maze.rows}x{maze.cols}, start {list(maze.start)}, goal {list(maze.goal)}")
     print("path: " + " -> ".join(f"({r},{c})" for r, c in path))
     print(f"steps: {len(path) - 1}")
     print(f"cost: {path_cost(path):.4f}")

@@ -7,12 +7,14 @@ Figures 5-6.
 """
 from __future__ import annotations
 
+import io
 import os
 from pathlib import Path
 
 from app.commands import UserError
-from sim.fileio import atomic_write_with
+from sim.fileio import atomic_write_bytes
 from sim.maze import Maze
+from sim.names import printable
 
 MAX_IMAGE_SIDE = 16384
 
@@ -60,11 +62,16 @@ def run(args) -> int:
     from app.render import render_maze_image
 
     surface = render_maze_image(maze, args.cell, path=path, shortest=shortest)
-    if out.parent and not out.parent.exists():
-        out.parent.mkdir(parents=True, exist_ok=True)
-    try:  # the one atomic writer (issue 7); a .png temporary name, as pygame picks the format by it
-        atomic_write_with(out, lambda tmp: pygame.image.save(surface, tmp), suffix=".tmp.png")
-    except (OSError, pygame.error) as exc:
-        raise UserError(f"--out {args.out}: cannot write the image ({exc})") from None
-    print(f"wrote {out} ({surface.get_width()}x{surface.get_height()})")
+    # Encoded in memory first: pygame writing a file on a full disk reports success and
+    # leaves it truncated. Written as bytes, a short write is an OSError naming the file.
+    buffer = io.BytesIO()
+    try:
+        pygame.image.save(surface, buffer, "png")
+    except pygame.error as exc:
+        raise UserError(f"--out {args.out}: cannot encode the image ({exc})") from None
+    try:
+        atomic_write_bytes(out, buffer.getvalue())
+    except OSError as exc:
+        raise UserError(f"{exc.filename or out}: cannot write the image ({exc.strerror or exc}); the old file, if any, is unchanged") from None
+    print(f"wrote {printable(str(out))} ({surface.get_width()}x{surface.get_height()})")
     return 0

@@ -3,11 +3,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from agents.evaluate import evaluate, evaluate_family, write_test_json
+from agents.evaluate import check_test_size, evaluate, evaluate_family, write_test_json
+from agents.lock import FolderLock
 from agents.runs import load_run
 from app.commands import UserError
 from sim.families import parse_family
 from sim.maze import Maze
+from sim.names import printable
 
 PLANNER_NAMES = ("astar-static", "astar-replan", "dstar-lite")
 
@@ -17,7 +19,7 @@ def print_summary(summary: dict) -> None:
     ratio = summary["path_ratio_mean"]
     reasons = ", ".join(f"{k} {v}" for k, v in summary["end_reasons"].items() if v)
     print(
-        f"{summary['algo']} on {summary['maze']}: goal rate {100 * summary['goal_rate']:.1f}% over {summary['episodes']} episodes, "
+        f"{printable(summary['algo'])} on {printable(summary['maze'])}: goal rate {100 * summary['goal_rate']:.1f}% over {summary['episodes']} episodes, "
         f"steps {summary['steps_mean']:.1f} +- {summary['steps_sd']:.1f}, path ratio {'-' if ratio is None else f'{ratio:.2f}'} ({reasons})"
     )
 
@@ -27,34 +29,53 @@ def run(args) -> int:
     if args.episodes < 1:
         raise UserError("--episodes must be at least 1")
     if args.target in PLANNER_NAMES:
-        from agents.planners import run_planner_test
-
         if not args.out:
             raise UserError(f"test {args.target} needs --out DIR")
-        if args.mazes:
-            from agents.planners import make_planner
-
-            summary = evaluate_family(lambda m: make_planner(args.target, m), parse_family(args.mazes), episodes=args.episodes,
-                                      seed=args.seed, algo=args.target, family=args.mazes, reward="standard")
-            write_test_json(args.out, summary)
-            print_summary(summary)
-            return 0
-        if not args.maze:
-            raise UserError(f"test {args.target} needs --maze MAZE (or --mazes SPEC)")
-        summary = run_planner_test(args.target, args.maze, args.episodes, args.seed, args.out)
-        print_summary(summary)
-        print(f"wrote {Path(args.out) / 'test.json'}")
-        return 0
+        if args.maze and not args.mazes:  # bad input is refused before the lock makes --out
+            Maze.load(args.maze)
+            check_test_size(args.episodes, 1000)
+        with FolderLock(args.out, clean_temps=False):
+            return _test_planner(args, 0 if args.seed is None else args.seed)
     run_dir = Path(args.target)
     if not run_dir.exists() and not any(sep in args.target for sep in "/\\"):
         raise UserError(f"{args.target}: neither a run folder nor a planner ({', '.join(PLANNER_NAMES)})")
     loaded = load_run(run_dir)
-    cfg = loaded.config
     out = Path(args.out) if args.out else run_dir
+    if not args.mazes:
+        check_test_size(args.episodes, loaded.config.max_steps)
+    with FolderLock(out, clean_temps=False):  # a run being trained (or tested) by another process is refused
+        # the run's own seed unless told otherwise: the seed its training-time test used
+        return _test_run(args, loaded, out, loaded.seed if args.seed is None else args.seed)
+
+
+def _test_planner(args, seed: int) -> int:
+    """``test PLANNER --maze M`` or ``--mazes SPEC``, into ``args.out``."""
+    from agents.planners import run_planner_test
+
+    if args.mazes:
+        from agents.planners import make_planner
+
+        summary = evaluate_family(lambda m: make_planner(args.target, m), parse_family(args.mazes), episodes=args.episodes,
+                                  seed=seed, algo=args.target, family=args.mazes, reward="standard")
+        write_test_json(args.out, summary)
+        print_summary(summary)
+        return 0
+    if not args.maze:
+        raise UserError(f"test {args.target} needs --maze MAZE (or --mazes SPEC)")
+    summary = run_planner_test(args.target, args.maze, args.episodes, seed, args.out)
+    print_summary(summary)
+    print(f"wrote {Path(args.out) / 'test.json'}")
+    return 0
+
+
+def _test_run(args, loaded, out: Path, seed: int) -> int:
+    """``test DIR``: the run's policy on its maze (or ``--maze`` / ``--mazes``), into ``out``."""
+    run_dir = loaded.path
+    cfg = loaded.config
     if args.mazes:
         if cfg.obs != "local":
             raise UserError(f"{run_dir}: a '{cfg.obs}' observation run cannot be tested on other mazes; train with --obs local")
-        summary = evaluate_family(loaded.policy, parse_family(args.mazes), episodes=args.episodes, seed=args.seed, algo=cfg.algo,
+        summary = evaluate_family(loaded.policy, parse_family(args.mazes), episodes=args.episodes, seed=seed, algo=cfg.algo,
                                   family=args.mazes, reward=cfg.reward, **cfg.env_options())
         write_test_json(out, summary)
         print_summary(summary)
@@ -63,7 +84,7 @@ def run(args) -> int:
     maze = Maze.load(args.maze) if args.maze else loaded.maze
     policy = loaded.policy(maze)
     result = evaluate(
-        policy, maze, episodes=args.episodes, seed=args.seed, algo=cfg.algo, reward=cfg.reward, **cfg.env_options(),
+        policy, maze, episodes=args.episodes, seed=seed, algo=cfg.algo, reward=cfg.reward, **cfg.env_options(),
     )
     write_test_json(out, result.summary, result.episodes)
     print_summary(result.summary)

@@ -1,0 +1,152 @@
+"""Checks a read checkpoint against its run (``run.yaml``'s settings and maze) before use.
+
+``agents.checkpoint.load_checkpoint`` calls :func:`validate_checkpoint` before it changes
+the trainer. A damaged or edited checkpoint is refused with one line naming the field,
+instead of being trained on (``episode: -5`` gave duplicate metrics rows, NaN weights were
+trained and tested) or failing later with a traceback (an agent off a smaller maze, an
+``epsilon`` that is text, an observation of the wrong length).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from agents.errors import AgentError
+
+SOURCES = ("random", "astar", "network")
+
+
+class _Bad(AgentError):
+    """One problem with one field."""
+
+
+def _fail(path: Path, where: str, problem: str) -> _Bad:
+    return _Bad(f"{path}: {where}: {problem}; the checkpoint is damaged or not of this run "
+                "(delete the checkpoint folder to train from scratch)")
+
+
+def _int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _cell(value: Any, rows: int, cols: int) -> bool:
+    return isinstance(value, list) and len(value) == 2 and all(_int(v) for v in value) and 0 <= value[0] < rows and 0 <= value[1] < cols
+
+
+def _tensors(value: Any) -> list[torch.Tensor]:
+    """Every tensor inside nested dicts and lists."""
+    if isinstance(value, torch.Tensor):
+        return [value]
+    if isinstance(value, dict):
+        return [t for v in value.values() for t in _tensors(v)]
+    if isinstance(value, (list, tuple)):
+        return [t for v in value for t in _tensors(v)]
+    return []
+
+
+def _finite(path: Path, where: str, value: Any) -> None:
+    for tensor in _tensors(value):
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            raise _fail(path, where, "holds NaN or infinite values")
+
+
+def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
+    """Raise ``AgentError`` unless the checkpoint fits ``trainer`` (built from ``run.yaml``)."""
+    if not isinstance(data, dict) or not isinstance(meta, dict):
+        raise _fail(path, "contents", "not a checkpoint's mapping")
+    runs = meta.get("runs")
+    if not isinstance(runs, list) or len(runs) != len(trainer.runs) or not all(isinstance(r, dict) for r in runs):
+        raise _fail(path, "runs", f"must list {len(trainer.runs)} run(s)")
+    active = meta.get("active")
+    if not isinstance(active, list) or not all(_int(i) for i in active) or active != sorted(set(active)) or any(not 0 <= i < len(runs) for i in active):
+        raise _fail(path, "active", "must list the unfinished runs' indices in order")
+    if not _int(meta.get("total_steps")) or meta["total_steps"] < 0:
+        raise _fail(path, "total_steps", "must be a non-negative integer")
+    for key in ("learner", "replay", "final_weights"):
+        if not isinstance(data.get(key), dict):
+            raise _fail(path, key, "is missing")
+    _finite(path, "the network weights, target or Adam state", data["learner"])
+    _finite(path, "the replay memory", data["replay"])
+    _finite(path, "a finished run's weights", data["final_weights"])
+    for i, (state, saved) in enumerate(zip(trainer.runs, runs)):
+        _check_run(path, f"run {i}", state, saved, i in active, trainer.obs_dim)
+
+
+def _check_run(path: Path, where: str, state, saved: dict[str, Any], is_active: bool, obs_dim: int) -> None:
+    cfg = state.config
+    episode = saved.get("episode")
+    if not _int(episode) or not 0 <= episode <= cfg.episodes:
+        raise _fail(path, f"{where} episode", f"{episode!r} is outside 0..{cfg.episodes} (the run's episodes in run.yaml)")
+    if saved.get("finished") is not (episode >= cfg.episodes) or saved["finished"] is is_active:
+        raise _fail(path, f"{where} finished", f"does not agree with episode {episode} of {cfg.episodes}")
+    history = saved.get("history")
+    if not isinstance(history, list) or len(history) != episode:
+        raise _fail(path, f"{where} history", f"must be a list of {episode} episode rows")
+    for j, row in enumerate(history):
+        if not isinstance(row, dict) or row.get("episode") != j or not isinstance(row.get("reason"), str) or not _int(row.get("steps")):
+            raise _fail(path, f"{where} history[{j}]", f"is not the metrics row of episode {j}")
+    for key, low, high in (("epsilon", 0.0, 1.0), ("guidance_p", 0.0, 1.0)):
+        value = saved.get(key)
+        if not _number(value) or not low <= value <= high:
+            raise _fail(path, f"{where} {key}", f"must be a number in [{low:g}, {high:g}], got {value!r}")
+    for key in ("env_steps", "updates"):
+        if not _int(saved.get(key)) or saved[key] < 0:
+            raise _fail(path, f"{where} {key}", "must be a non-negative integer")
+    if not _number(saved.get("ep_reward")):
+        raise _fail(path, f"{where} ep_reward", "must be a finite number")
+    losses = saved.get("ep_losses")
+    if not isinstance(losses, list) or not all(_number(v) for v in losses):
+        raise _fail(path, f"{where} ep_losses", "must be a list of finite numbers")
+    sources = saved.get("ep_sources")
+    if not isinstance(sources, dict) or set(sources) != set(SOURCES) or not all(_int(v) and v >= 0 for v in sources.values()):
+        raise _fail(path, f"{where} ep_sources", f"must count {', '.join(SOURCES)}")
+    obs = saved.get("obs")
+    if not isinstance(obs, list) or len(obs) != obs_dim or not all(_number(v) for v in obs):
+        raise _fail(path, f"{where} obs", f"must be {obs_dim} finite numbers (this run's observation)")
+    maze = state.maze
+    if state.family:
+        index = saved.get("maze_index")
+        if not _int(index) or not 0 <= index < len(state.family):
+            raise _fail(path, f"{where} maze_index", f"must be in 0..{len(state.family) - 1}")
+        maze = state.family[index]
+    _check_env(path, f"{where} env", saved.get("env"), maze, cfg.max_steps, is_active)
+    rows, cols = maze.rows, maze.cols
+    trail = saved.get("path")
+    if not isinstance(trail, list) or not all(_cell(c, rows, cols) for c in trail):
+        raise _fail(path, f"{where} path", f"must be cells inside the {rows}x{cols} maze")
+
+
+def _check_env(path: Path, where: str, env: Any, maze, max_steps: int, is_active: bool) -> None:
+    if not isinstance(env, dict):
+        raise _fail(path, where, "is missing")
+    rows, cols = maze.rows, maze.cols
+    agent = env.get("agent")
+    if not _cell(agent, rows, cols):
+        raise _fail(path, f"{where} agent", f"{agent!r} is not a cell of the {rows}x{cols} maze")
+    if maze.walls[agent[0], agent[1]]:
+        raise _fail(path, f"{where} agent", f"{agent!r} is a wall of the maze")
+    cells = env.get("obstacle_cells")
+    if not isinstance(cells, list) or len(cells) != len(maze.obstacles) or not all(_cell(c, rows, cols) and not maze.walls[c[0], c[1]] for c in cells):
+        raise _fail(path, f"{where} obstacle_cells", f"must be {len(maze.obstacles)} free cell(s) of the maze")
+    for key in ("patrol_index", "patrol_dir"):
+        values = env.get(key)
+        if not isinstance(values, list) or len(values) != len(maze.obstacles) or not all(_int(v) for v in values):
+            raise _fail(path, f"{where} {key}", f"must be {len(maze.obstacles)} integer(s)")
+    visits = env.get("visit_counts")
+    if not isinstance(visits, list) or not all(isinstance(v, list) and len(v) == 3 and _cell(v[:2], rows, cols) and _int(v[2]) and v[2] >= 0 for v in visits):
+        raise _fail(path, f"{where} visit_counts", "must be [row, col, count] entries inside the maze")
+    steps = env.get("steps")
+    if not _int(steps) or not 0 <= steps <= max_steps:
+        raise _fail(path, f"{where} steps", f"must be an integer in 0..{max_steps}")
+    if not isinstance(env.get("done"), bool) or (is_active and env["done"]):
+        # an unfinished run's episode in progress cannot have ended: step() would refuse it
+        raise _fail(path, f"{where} done", "an unfinished run's episode in progress has ended")
+    if not isinstance(env.get("rng"), dict):
+        raise _fail(path, f"{where} rng", "is not a generator state")

@@ -1,0 +1,84 @@
+"""One writer per output folder: an exclusive OS lock on ``DIR/.lock`` while a command writes DIR.
+
+``train``, ``test`` and ``experiment`` take the lock on the folder they write before they
+look at what is in it, so two processes started together on one ``--out`` cannot both
+decide the folder is free: the second is refused with one line naming the holder's PID.
+The lock is ``fcntl.flock`` (Linux and macOS): the kernel drops it when the holder exits,
+even after SIGKILL, so a stale ``.lock`` file never blocks anyone. The file stays in the
+folder; only the lock on it matters.
+"""
+from __future__ import annotations
+
+import fcntl
+import os
+import time
+from pathlib import Path
+
+from agents.errors import AgentError
+from sim.fileio import remove_stale_temps
+
+LOCK_NAME = ".lock"
+
+
+class FolderLock:
+    """``with FolderLock(dir):`` holds the folder's lock (non-blocking: refused when taken)."""
+
+    def __init__(self, folder: str | os.PathLike, clean_temps: bool = True, depth: int = 2):
+        """``clean_temps``: once locked, delete the temporary files killed writers left in the
+        folder and ``depth`` levels of subfolders."""
+        self.folder = Path(folder)
+        self.clean_temps = clean_temps
+        self.depth = depth
+        self._fd: int | None = None
+        self.removed: list[Path] = []
+
+    def acquire(self) -> "FolderLock":
+        """Take the lock or raise ``AgentError`` naming the process that holds it."""
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            fd = os.open(self.folder / LOCK_NAME, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        except OSError as exc:
+            raise OSError(exc.errno, exc.strerror, str(self.folder / LOCK_NAME)) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _holder(fd)
+            os.close(fd)
+            raise AgentError(
+                f"{self.folder}: in use by process {holder} (a train, test or experiment is writing it); "
+                "wait for it to finish, or stop it, then try again"
+            ) from None
+        except OSError as exc:
+            os.close(fd)
+            raise OSError(exc.errno, exc.strerror, str(self.folder / LOCK_NAME)) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._fd = fd
+        if self.clean_temps:
+            self.removed = remove_stale_temps(self.folder, self.depth)
+        return self
+
+    def release(self) -> None:
+        """Drop the lock (the kernel does it anyway when the process ends)."""
+        if self._fd is not None:
+            try:
+                fcntl.flock(self._fd, fcntl.LOCK_UN)
+            finally:
+                os.close(self._fd)
+                self._fd = None
+
+    def __enter__(self) -> "FolderLock":
+        return self.acquire()
+
+    def __exit__(self, *_exc) -> None:
+        self.release()
+
+
+def _holder(fd: int) -> str:
+    """The PID the holder wrote; it writes it just after locking, so wait a moment for it."""
+    for _ in range(20):
+        text = os.pread(fd, 32, 0).decode("ascii", "replace").strip()
+        if text.isdigit():
+            return text
+        time.sleep(0.01)
+    return "unknown"
