@@ -121,10 +121,28 @@ def train_dqn_batch(
             "resumed": resume, "test_episodes": spec.test_episodes,
         }
         weights = trainer.weights(k)
-        write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
-                  train_stats=stats, family=spec.family_spec)
+        try:
+            write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
+                      train_stats=stats, family=spec.family_spec)
+        except OSError as exc:
+            if checkpoint_dir is None:
+                raise
+            raise _keep_trained_state(exc, save_checkpoint, trainer, checkpoint_dir, spec.out_dir) from None
         summaries.append(test_run(spec, QPolicy.for_config(weights, spec.config)))
     return summaries
+
+
+def _keep_trained_state(exc: OSError, save_checkpoint, trainer: Trainer, checkpoint_dir: Path, out_dir: Path) -> OSError:
+    """A run folder that could not be written after training (a full disk): checkpoint the
+    finished trainer if there is room, so ``--resume`` writes the files without training
+    again; the error names the file that failed and says what to do."""
+    try:
+        save_checkpoint(trainer, checkpoint_dir)
+        kept = f"the trained state is saved in {checkpoint_dir}"
+    except OSError:
+        kept = "the last checkpoint (if any) is kept"
+    hint = f"{exc.strerror or exc}; {kept}: make room, then run python main.py train --resume {out_dir}"
+    return OSError(exc.errno, hint, exc.filename)
 
 
 def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int = 0) -> dict[str, Any] | None:

@@ -51,9 +51,12 @@ class FolderLock:
         except OSError as exc:
             os.close(fd)
             raise OSError(exc.errno, exc.strerror, str(self.folder / LOCK_NAME)) from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         self._fd = fd
+        try:  # the PID is only for the message of a process that is refused
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        except OSError:
+            pass  # a full disk: the lock holds all the same; the next command will say why it fails
         if self.clean_temps:
             self.removed = remove_stale_temps(self.folder, self.depth)
         return self
