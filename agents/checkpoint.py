@@ -18,7 +18,7 @@ import torch
 from agents.checkpoint_check import validate_checkpoint
 from agents.errors import AgentError
 from agents.trainer import Trainer
-from sim.fileio import atomic_write_stream, open_input
+from sim.fileio import NotAFileError, atomic_write_stream, open_input
 
 CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
 CHECKPOINT_NAME = "checkpoint.pt"
@@ -92,8 +92,10 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
         handle = open_input(path)
     except FileNotFoundError:
         raise AgentError(f"{path}: missing; this run has no checkpoint to resume from") from None
+    except NotAFileError as exc:
+        raise AgentError(f"{path}: is {exc.kind}, not a checkpoint; delete it to train from scratch") from None
     except OSError as exc:
-        raise AgentError(f"{path}: {exc.strerror}, not a checkpoint; delete it to train from scratch") from None
+        raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     try:
         with handle:
             data = torch.load(handle, map_location="cpu", weights_only=True)

@@ -26,7 +26,7 @@ import yaml
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.errors import AgentError
 from sim.env import LOCAL_WINDOW, local_observation_size
-from sim.fileio import atomic_write_stream, atomic_write_text, open_input, read_input_bytes
+from sim.fileio import NotAFileError, atomic_write_stream, atomic_write_text, open_input, read_input_bytes
 from sim.maze import Maze, MazeError
 from sim.names import safe_component
 from sim.yamlsafe import safe_load
@@ -103,8 +103,10 @@ def load_weights(path: Path) -> dict[str, torch.Tensor]:
         handle = open_input(path)
     except FileNotFoundError:
         raise AgentError(f"{path}: missing; the run folder has no trained weights") from None
+    except NotAFileError as exc:
+        raise AgentError(f"{path}: is {exc.kind}, not a weights file") from None
     except OSError as exc:
-        raise AgentError(f"{path}: {exc.strerror}, not a weights file") from None
+        raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     try:
         with handle, warnings.catch_warnings():
             warnings.simplefilter("ignore")  # torch warns about pickle protocols before refusing

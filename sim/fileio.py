@@ -122,19 +122,27 @@ def remove_stale_temps(folder: str | os.PathLike, depth: int = 2) -> list[Path]:
     return removed
 
 
+class NotAFileError(OSError):
+    """An input path that is not a regular file; ``kind`` says what it is ("a pipe")."""
+
+    def __init__(self, kind: str, path: str):
+        super().__init__(errno.EINVAL, f"is {kind}, not a file", path)
+        self.kind = kind
+
+
 def regular_file_problem(mode: int) -> str | None:
-    """Why a file of this ``st_mode`` cannot be read as an input, or ``None`` for a regular file."""
+    """What a file of this ``st_mode`` is when it is not a regular file ("a pipe"), else ``None``."""
     if stat.S_ISREG(mode):
         return None
     if stat.S_ISDIR(mode):
-        return "is a folder, not a file"
+        return "a folder"
     if stat.S_ISFIFO(mode):
-        return "is a pipe, not a file"
+        return "a pipe"
     if stat.S_ISSOCK(mode):
-        return "is a socket, not a file"
+        return "a socket"
     if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
-        return "is a device, not a file"
-    return "is not a regular file"
+        return "a device"
+    return "not a regular file"
 
 
 def open_input(path: str | os.PathLike) -> BinaryIO:
@@ -142,14 +150,13 @@ def open_input(path: str | os.PathLike) -> BinaryIO:
 
     Opened non-blocking, so a pipe without a writer cannot hang us, and checked on the open
     descriptor (no gap between the check and the read). Missing files raise
-    ``FileNotFoundError``; the rest an ``OSError`` (``EINVAL``) whose text says what the
-    path is.
+    ``FileNotFoundError``; anything else that is not a regular file :class:`NotAFileError`.
     """
     fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
     try:
         problem = regular_file_problem(os.fstat(fd).st_mode)
         if problem is not None:
-            raise OSError(errno.EINVAL, problem, str(path))
+            raise NotAFileError(problem, str(path))
         if hasattr(os, "set_blocking"):
             os.set_blocking(fd, True)
         return os.fdopen(fd, "rb")
