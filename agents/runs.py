@@ -28,7 +28,7 @@ from agents.errors import AgentError
 from sim.env import LOCAL_WINDOW, local_observation_size
 from sim.fileio import NotAFileError, atomic_write_stream, atomic_write_text, open_input, read_input_bytes
 from sim.maze import Maze, MazeError
-from sim.names import safe_component
+from sim.names import printable, safe_component
 from sim.yamlsafe import safe_load
 
 RUN_FORMAT = "ddqna-run/1"
@@ -246,7 +246,7 @@ def write_run(
         **train_stats,
     }
     if plot and history:
-        plot_learning(run_dir / "plots" / "learning.png", history, f"{config.algo} on {maze.name} (seed {seed})")
+        plot_learning(run_dir / "plots" / "learning.png", history, f"{config.algo} on {printable(maze.name)} (seed {seed})")
     # train.json last: with it (and model.pt) the run counts as trained, so a run stopped
     # while its files were being written is trained again on --resume, never half-kept
     write_json(run_dir / "train.json", summary)

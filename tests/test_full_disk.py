@@ -15,7 +15,8 @@ from pathlib import Path
 import pytest
 
 from conftest import ROOT
-from test_cli_agents import ENV01, SMALL, main_py
+from inprocess import run_main as main_py  # the real entry point, without a subprocess's imports
+from test_cli_agents import ENV01, SMALL
 from test_interrupts import one_line, same_run
 
 TRAIN = ["--algo", "ddqna", "--episodes", "20", "--seed", "1", "--quiet", "--test-episodes", "5", *SMALL]
@@ -77,7 +78,6 @@ def test_train_on_a_full_disk_then_resume_loses_nothing(small_disk, tmp_path, le
     assert same_run(out, straight) and (out / "test.json").is_file()
 
 
-@pytest.mark.slow
 def test_screenshot_on_a_full_or_read_only_disk_keeps_the_old_png(small_disk):
     shot = small_disk / "shot.png"
     assert main_py("--no-display", "screenshot", ENV01, "--out", str(shot), "--cell", "8").returncode == 0
@@ -91,7 +91,6 @@ def test_screenshot_on_a_full_or_read_only_disk_keeps_the_old_png(small_disk):
     assert shot.read_bytes() == good
 
 
-@pytest.mark.slow
 def test_test_and_experiment_on_a_full_disk(small_disk, tmp_path):
     run = small_disk / "run"
     assert main_py("train", ENV01, "--out", str(run), *TRAIN).returncode == 0
@@ -102,4 +101,5 @@ def test_test_and_experiment_on_a_full_disk(small_disk, tmp_path):
     study = tmp_path / "study.yaml"
     study.write_text(f"mazes: [{ENV01}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 5\ntest_episodes: 2\n")
     assert_names_a_file(main_py("experiment", str(study), "--out", str(small_disk / "study"), "--workers", "1", "--quiet"), small_disk)
+    assert not (small_disk / "study" / "study.json").exists()
     assert not temporaries(small_disk)

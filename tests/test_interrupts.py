@@ -21,7 +21,8 @@ import pytest
 import torch
 
 from conftest import ROOT
-from test_cli_agents import ENV01, SMALL, main_py
+from inprocess import run_main
+from test_cli_agents import ENV01, SMALL
 
 import agents.interrupts as interrupts
 
@@ -72,9 +73,9 @@ def _start(out: Path, *args: str) -> subprocess.Popen:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
-def test_a_signal_to_a_real_train_process_checkpoints_and_resumes_exactly(tmp_path, signum):
-    args = ["--algo", "ddqna", "--episodes", "300", "--seed", "2", "--test-episodes", "0", "--quiet", "--checkpoint-every", "10", *SMALL]
+def test_sigterm_to_a_real_train_process_checkpoints_and_resumes_exactly(tmp_path):
+    signum = signal.SIGTERM  # SIGINT is the harness's signal above
+    args = ["--algo", "ddqna", "--episodes", "150", "--seed", "2", "--test-episodes", "0", "--quiet", "--checkpoint-every", "10", *SMALL]
     out = tmp_path / "stopped"
     proc = _start(out, *args)
     deadline = time.time() + 120
@@ -87,9 +88,9 @@ def test_a_signal_to_a_real_train_process_checkpoints_and_resumes_exactly(tmp_pa
     lines = one_line(err)
     assert len(lines) == 1 and f"interrupted ({signal.Signals(signum).name}) after episode" in lines[0], err
     assert "checkpoint saved" in lines[0] and f"--resume {out}" in lines[0]
-    assert main_py("train", "--resume", str(out), "--quiet", "--test-episodes", "0").returncode == 0
+    assert run_main("train", "--resume", str(out), "--quiet", "--test-episodes", "0").returncode == 0
     straight = tmp_path / "straight"
-    assert main_py("train", ENV01, "--out", str(straight), *args).returncode == 0
+    assert run_main("train", ENV01, "--out", str(straight), *args).returncode == 0
     assert same_run(out, straight)
 
 

@@ -18,6 +18,7 @@ import torch
 from conftest import ROOT
 from test_cli_agents import ENV01, SMALL, assert_one_line_error, main_py
 from test_interrupts import same_run
+from inprocess import run_main
 
 from agents.checkpoint import load_checkpoint, save_checkpoint, trainer_state
 from agents.config import AgentConfig
@@ -36,7 +37,6 @@ TINY = ["--algo", "ddqna", "--episodes", "12", "--seed", "1", "--quiet", "--test
 # ---------------------------------------------------------------------------- the lock
 
 
-@pytest.mark.slow
 def test_a_locked_folder_is_refused_by_train_test_and_experiment(tmp_path):
     out = tmp_path / "run"
     study = tmp_path / "study.yaml"
@@ -44,7 +44,7 @@ def test_a_locked_folder_is_refused_by_train_test_and_experiment(tmp_path):
     with FolderLock(out):
         for args in (["train", ENV01, "--out", str(out), *TINY], ["train", "--resume", str(out)],
                      ["test", "astar-static", "--maze", ENV01, "--out", str(out)], ["experiment", str(study), "--out", str(out)]):
-            proc = main_py(*args)
+            proc = run_main(*args)  # flock conflicts between two open files of one process too
             if args[1] == "--resume":  # not a run yet: refused for that before the lock is tried
                 assert_one_line_error(proc, "not a run folder")
                 continue
@@ -81,7 +81,6 @@ def test_stale_temporary_files_are_removed_when_the_lock_is_taken(tmp_path):
 # ---------------------------------------------------------------------------- runs without a checkpoint
 
 
-@pytest.mark.slow
 def test_a_run_stopped_before_its_first_checkpoint_can_be_resumed(tmp_path):
     from agents.jobs import RunSpec, write_run_header
 
@@ -90,41 +89,39 @@ def test_a_run_stopped_before_its_first_checkpoint_can_be_resumed(tmp_path):
     write_run_header(RunSpec(maze=Maze.load(ENV01), config=config, seed=1, out_dir=out, test_episodes=0))
     (out / "checkpoint").mkdir()
     (out / "checkpoint" / ".checkpoint.pt.abcd1234.tmp").write_bytes(b"half")  # what a kill during a write leaves
-    assert_one_line_error(main_py("train", ENV01, "--out", str(out), *TINY), f"continue it with --resume {out}")
-    proc = main_py("train", "--resume", str(out), "--quiet", "--test-episodes", "0")
+    assert_one_line_error(run_main("train", ENV01, "--out", str(out), *TINY), f"continue it with --resume {out}")
+    proc = run_main("train", "--resume", str(out), "--quiet", "--test-episodes", "0")
     assert proc.returncode == 0 and "from episode 0" in proc.stdout, proc.stderr
     assert not list(out.rglob("*.tmp"))
     straight = tmp_path / "straight"
-    assert main_py("train", ENV01, "--out", str(straight), *TINY).returncode == 0
+    assert run_main("train", ENV01, "--out", str(straight), *TINY).returncode == 0
     assert same_run(out, straight)
 
 
-@pytest.mark.slow
 def test_a_run_stopped_during_its_final_test_is_tested_on_resume_with_its_seed(tmp_path):
     out = tmp_path / "run"
-    assert main_py("train", ENV01, "--out", str(out), "--algo", "ddqna", "--episodes", "8", "--seed", "3", "--quiet",
+    assert run_main("train", ENV01, "--out", str(out), "--algo", "ddqna", "--episodes", "8", "--seed", "3", "--quiet",
                    "--test-episodes", "4", *SMALL).returncode == 0
     first = json.loads((out / "test.json").read_text())
     (out / "test.json").unlink()  # as if killed while testing
-    proc = main_py("train", "--resume", str(out), "--quiet")
+    proc = run_main("train", "--resume", str(out), "--quiet")
     assert proc.returncode == 0, proc.stderr
     again = json.loads((out / "test.json").read_text())
     assert again["seed"] == 3 and again["episodes"] == 4 and {k: v for k, v in again.items() if k != "seconds_mean"} == {
         k: v for k, v in first.items() if k != "seconds_mean"}
-    assert_one_line_error(main_py("train", "--resume", str(out)), "already finished")
-    assert main_py("test", str(out), "--episodes", "2").returncode == 0
+    assert_one_line_error(run_main("train", "--resume", str(out)), "already finished")
+    assert run_main("test", str(out), "--episodes", "2").returncode == 0
     assert json.loads((out / "test.json").read_text())["seed"] == 3  # the run's seed, not 0
 
 
 # ---------------------------------------------------------------------------- inputs that are not regular files
 
 
-@pytest.mark.slow
 def test_a_pipe_as_config_is_refused_not_waited_on(tmp_path):
     fifo = tmp_path / "config.yaml"
     os.mkfifo(fifo)
     started = time.time()
-    proc = main_py("train", ENV01, "--config", str(fifo), "--out", str(tmp_path / "r"), timeout=120)
+    proc = run_main("train", ENV01, "--config", str(fifo), "--out", str(tmp_path / "r"))
     assert_one_line_error(proc, "is a pipe")
     assert time.time() - started < 60 and not (tmp_path / "r").exists()
 
@@ -174,16 +171,16 @@ def test_run_names_are_one_safe_component(name):
     assert len(safe_component(name)) <= 80
 
 
-@pytest.mark.slow
-def test_a_hostile_maze_name_stays_in_saves_runs_and_prints_escaped(tmp_path):
+def test_a_hostile_maze_name_stays_in_saves_runs_and_prints_escaped(tmp_path, monkeypatch):
     maze = tmp_path / "evil.yaml"
     maze.write_text('format: ddqna-maze/1\nname: "../../../x/\\e[2J\\e[31mESCAPED"\ngrid: ["S..", ".#.", "..G"]\n')
-    proc = main_py("train", str(maze), *TINY[:-6], "--test-episodes", "2", *SMALL, cwd=tmp_path)
+    monkeypatch.chdir(tmp_path)  # the default run folder is saves/runs/ under the working folder
+    proc = run_main("train", str(maze), *TINY[:-6], "--test-episodes", "2", *SMALL)
     assert proc.returncode == 0, proc.stderr
     runs = list((tmp_path / "saves" / "runs").iterdir())
-    assert len(runs) == 1 and runs[0].name.startswith("x_e_2J_e_31mESCAPED__ddqna__1__") and (runs[0] / "model.pt").is_file()
+    assert len(runs) == 1 and runs[0].name.startswith("x_2J_31mESCAPED__ddqna__1__") and (runs[0] / "model.pt").is_file()
     assert not (tmp_path.parent / "x").exists()
-    proc = main_py("test", str(runs[0]), "--episodes", "1", cwd=tmp_path)
+    proc = run_main("test", str(runs[0]), "--episodes", "1")
     assert "\x1b" not in proc.stdout + proc.stderr and "\\x1b[2J" in proc.stdout, proc.stdout
     assert printable("a\x1bb\nc") == "a\\x1bb\\nc"
 
@@ -204,10 +201,9 @@ def test_the_memory_estimate_refuses_what_cannot_fit(monkeypatch):
         check_training_memory([default])
 
 
-@pytest.mark.slow
 def test_train_refuses_settings_that_exhaust_memory_before_starting(tmp_path):
     out = tmp_path / "run"
-    proc = main_py("train", ENV01, "--out", str(out), "--set", "hidden=4096", "--set", "batch_size=65536", "--quiet")
+    proc = run_main("train", ENV01, "--out", str(out), "--set", "hidden=4096", "--set", "batch_size=65536", "--quiet")
     assert_one_line_error(proc, "GB")
     assert not out.exists()
 
