@@ -21,7 +21,7 @@ import os
 
 from agents.config import DQN_ALGOS, AgentConfig, replay_bytes_per_transition
 from agents.errors import AgentError
-from sim.env import local_observation_size
+from sim.env import observation_size
 
 FLOAT_BYTES = 4
 #: floats a gradient step keeps per hidden unit per sample (see the module docstring)
@@ -31,7 +31,7 @@ LIMIT_VARIABLE = "DDQNA_MAX_TRAIN_BYTES"
 
 def obs_size(config: AgentConfig) -> int:
     """Observation length of the config's observation mode."""
-    return 2 if config.obs == "position" else local_observation_size(config.local_view)
+    return observation_size(config.obs, config.local_view)
 
 
 def training_bytes(config: AgentConfig) -> dict[str, int]:
