@@ -646,13 +646,18 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn,
               on_progress: ProgressSink | None = None) -> None:
     """Run the jobs in ``workers`` spawned processes (in this process when ``workers`` is 1)."""
     if workers <= 1:
+        from agents import interrupts
+
+        interrupts.forget_signals()
         for payload in payloads:
             try:
                 result = execute_job(payload, _CallQueue(on_progress) if on_progress else None)
             except Exception:  # a bug in one job must not cost the rest of the study
+                interrupts.raise_if_signalled()  # ... but a Ctrl+C some library wrapped is not a bug
                 on_error(payload["job"], traceback.format_exc())
                 continue
-            on_result(result)
+            on_result(result)  # a finished job is kept even when a Ctrl+C came at its very end
+            interrupts.raise_if_signalled()
         return
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait

@@ -37,10 +37,28 @@ class Interrupted(KeyboardInterrupt):
 
 
 _pending: list[int] = []
+#: signals that raised Interrupted, kept in case a library turned the exception into another
+#: (an exception raised inside a callback from C++ comes back as a RuntimeError)
+_raised: list[int] = []
 
 
 def _raise(signum: int, _frame) -> None:
+    _raised.append(signum)
     raise Interrupted(f"interrupted ({signal.Signals(signum).name})")
+
+
+def raise_if_signalled() -> None:
+    """Raise :class:`Interrupted` if a signal was raised since the last call and something
+    caught it as an ordinary error; for loops that catch ``Exception`` to go on."""
+    if _raised:
+        signum = _raised[-1]
+        _raised.clear()
+        raise Interrupted(f"interrupted ({signal.Signals(signum).name})")
+
+
+def forget_signals() -> None:
+    """Start a fresh watch for :func:`raise_if_signalled`."""
+    _raised.clear()
 
 
 def _remember(signum: int, _frame) -> None:
