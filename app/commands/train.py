@@ -136,6 +136,8 @@ def run(args) -> int:
         except Interrupted as exc:
             if "--resume" in str(exc):
                 raise
+            if not (out / "run.yaml").is_file():
+                raise Interrupted(f"{exc}; nothing was trained yet: run the same command again") from None
             # stopped while writing or testing: whatever is on disk is whole, and --resume finishes it
             raise Interrupted(f"{exc}; continue with: python main.py train --resume {out}") from None
         finally:
