@@ -182,6 +182,8 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
     """Read and check ``run.yaml``: (config, maze, seed); problems raise ``AgentError``."""
     run_dir = Path(run_dir)
     if not os.path.isdir(run_dir):  # issue 7: Path.is_dir raised OSError for a too-long name
+        if os.path.lexists(run_dir):
+            raise AgentError(f"{run_dir}: is a file, not a run folder")
         raise AgentError(f"{run_dir}: no such run folder")
     meta_path = run_dir / "run.yaml"
     try:

@@ -158,6 +158,8 @@ def test_inputs_of_the_other_loaders_must_be_regular_files(tmp_path):
     os.mkfifo(run / "run.yaml")
     with pytest.raises(AgentError, match="is a pipe"):
         read_run_yaml(run)
+    with pytest.raises(AgentError, match="is a file, not a run folder"):
+        read_run_yaml(fifo)
 
 
 # ---------------------------------------------------------------------------- names
