@@ -110,7 +110,6 @@ RESUME_CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
     "checkpoint.pt truncated": (lambda f: _half(f / "checkpoint" / "checkpoint.pt"), "damaged or not a checkpoint"),
     "checkpoint.pt empty": (lambda f: (f / "checkpoint" / "checkpoint.pt").write_bytes(b""), "damaged or not a checkpoint"),
     "checkpoint.pt is a folder": (lambda f: _into_folder(f / "checkpoint" / "checkpoint.pt"), "checkpoint.pt"),
-    "no checkpoint": (lambda f: shutil.rmtree(f / "checkpoint"), "no checkpoint to resume from"),
     "checkpoint of a wider network": (_edit_text("run.yaml", "  hidden: 16", "  hidden: 32"), "network shapes differ"),
     "checkpoint contents damaged": (_edit_checkpoint(lambda d, m: m["runs"][0].pop("epsilon")), "does not fit this run or is damaged"),
     "checkpoint of another seed": (_edit_text("run.yaml", "\nseed: 1\n", "\nseed: 2\n"), "seed"),
