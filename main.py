@@ -70,7 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("test", help="run test episodes, write DIR/test.json")
     p.add_argument("target", help="a run folder, or a planner: astar-static, astar-replan, dstar-lite")
     p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--seed", type=seed_arg, default=0)
+    p.add_argument("--seed", type=seed_arg, default=None, help="test seed (default: the run's own seed; 0 for planners)")
     p.add_argument("--maze", default=None, help="maze file (default: the run's own maze)")
     p.add_argument("--mazes", default=None, help="test on a maze family: a folder or random:RxC:...")
     p.add_argument("--out", default=None, help="output folder (planners)")
@@ -90,6 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--only", default=None, metavar="ALGOS",
                    help="comma-separated algorithms to train now (e.g. ddqna,ppo); the report covers every finished run")
     p.add_argument("--report-only", action="store_true", help="train nothing: write the report from the runs that have finished")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("bench", help="the performance benchmark, as JSON")
     p.add_argument("--only", default=None, help="comma-separated: env,guidance,train,study,gui")
@@ -98,11 +99,25 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the process exit code."""
-    args = build_parser().parse_args(argv)
-    from app.commands import dispatch
+    """Entry point; returns the process exit code (130 after Ctrl+C or SIGTERM, one line)."""
+    import signal
 
-    return dispatch(args)
+    from agents.interrupts import EXIT_INTERRUPTED, SIGNALS, install_handlers
+
+    previous = {signum: signal.getsignal(signum) for signum in SIGNALS}
+    install_handlers()  # first, so a Ctrl+C during the imports below is one line too
+    try:
+        args = build_parser().parse_args(argv)
+        from app.commands import dispatch
+
+        return dispatch(args)
+    except KeyboardInterrupt as exc:
+        print(str(exc) or "interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    finally:
+        for signum, handler in previous.items():  # main() may be called in-process (tests)
+            if handler is not None:
+                signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from agents import interrupts
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.evaluate import check_test_size, evaluate, write_test_json
 from agents.policy import QPolicy
@@ -98,8 +99,20 @@ def train_dqn_batch(
         if len(specs) == 1:  # keep the finished episodes on disk as we go
             atomic_write_text(specs[0].out_dir / "metrics.csv", metrics_csv_text(trainer.runs[0].history))
 
-    try:
+    # Ctrl+C and SIGTERM only set a flag in here: a step always completes, so a checkpoint
+    # never holds an env or a replay one step ahead of the trainer's counters.
+    with interrupts.deferred():
         while not trainer.finished:
+            if interrupts.requested():
+                name = interrupts.take()
+                if checkpoint_dir is None:
+                    raise interrupts.Interrupted(f"interrupted ({name})")
+                checkpoint()
+                done = min(s.episode for s in trainer.runs)
+                raise interrupts.Interrupted(
+                    f"interrupted ({name}) after episode {done}; checkpoint saved. "
+                    f"Continue with: python main.py train --resume {specs[0].out_dir}" if len(specs) == 1 else
+                    f"interrupted ({name}); checkpoint saved in {checkpoint_dir}")
             for result in trainer.step():
                 if result.episode_done:
                     if progress is not None:
@@ -108,10 +121,6 @@ def train_dqn_batch(
                         checkpoint()
                 if result.run_finished:
                     finished_at[result.run] = time.perf_counter() - start
-    except KeyboardInterrupt:
-        if checkpoint_dir is not None:
-            checkpoint()
-        raise
     summaries = []
     for k, spec in enumerate(specs):
         state = trainer.runs[k]
@@ -119,13 +128,31 @@ def train_dqn_batch(
         stats = {
             "env_steps": state.env_steps, "updates": state.updates, "wall_seconds": wall,
             "steps_per_second": state.env_steps / wall if wall > 0 else 0.0, "batched_runs": len(specs),
-            "resumed": resume,
+            "resumed": resume, "test_episodes": spec.test_episodes,
         }
         weights = trainer.weights(k)
-        write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
-                  train_stats=stats, family=spec.family_spec)
+        try:
+            write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
+                      train_stats=stats, family=spec.family_spec)
+        except OSError as exc:
+            if checkpoint_dir is None:
+                raise
+            raise _keep_trained_state(exc, save_checkpoint, trainer, checkpoint_dir, spec.out_dir) from None
         summaries.append(test_trained_run(spec, QPolicy.for_config(weights, spec.config)))
     return summaries
+
+
+def _keep_trained_state(exc: OSError, save_checkpoint, trainer: Trainer, checkpoint_dir: Path, out_dir: Path) -> OSError:
+    """A run folder that could not be written after training (a full disk): checkpoint the
+    finished trainer if there is room, so ``--resume`` writes the files without training
+    again; the error names the file that failed and says what to do."""
+    try:
+        save_checkpoint(trainer, checkpoint_dir)
+        kept = f"the trained state is saved in {checkpoint_dir}"
+    except OSError:
+        kept = "the last checkpoint (if any) is kept"
+    hint = f"{exc.strerror or exc}; {kept}: make room, then run python main.py train --resume {out_dir}"
+    return OSError(exc.errno, hint, exc.filename)
 
 
 def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int = 0) -> dict[str, Any] | None:
@@ -143,7 +170,7 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
     stats = {
         "env_steps": result.env_steps, "updates": result.updates, "wall_seconds": result.wall_seconds,
         "steps_per_second": result.env_steps / result.wall_seconds if result.wall_seconds > 0 else 0.0,
-        "n_envs": result.n_envs,
+        "n_envs": result.n_envs, "test_episodes": spec.test_episodes,
     }
     write_run(spec.out_dir, maze=spec.maze, config=cfg, seed=spec.seed, weights=policy_state(result.model), history=history, train_stats=stats)
     return test_trained_run(spec, Sb3Policy(result.model), Sb3Policy(result.model, deterministic=False, seed=spec.seed))
