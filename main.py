@@ -65,6 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--test-episodes", type=int, default=100, help="test episodes after training (0: none)")
     p.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint")
     p.add_argument("--checkpoint-every", type=int, default=100, metavar="K", help="checkpoint every K episodes (and on Ctrl+C)")
+    p.add_argument("--eval-every", type=int, default=50, metavar="K",
+                   help="every K episodes, greedy test episodes (no A*, epsilon 0) to eval.csv (0: off)")
+    p.add_argument("--eval-episodes", type=int, default=10, metavar="N", help="test episodes of each periodic evaluation")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("test", help="run test episodes, write DIR/test.json")

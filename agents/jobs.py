@@ -13,6 +13,7 @@ from typing import Any, Callable
 
 from agents.config import DQN_ALGOS, AgentConfig
 from agents.evaluate import check_test_size, evaluate, write_test_json
+from agents.periodic_eval import PeriodicEvaluator, read_eval_csv, write_eval_csv
 from agents.policy import QPolicy
 from agents.runs import write_run
 from agents.trainer import Trainer
@@ -33,6 +34,10 @@ class RunSpec:
     """Multi-maze training (issue 8): every episode draws its maze from here."""
     family_spec: str | None = None
     """The spec the family came from (saved in ``run.yaml``)."""
+    eval_every: int = 0
+    """Greedy test episodes every this many training episodes, to ``eval.csv`` (0: none)."""
+    eval_episodes: int = 10
+    """Test episodes of each periodic evaluation."""
 
     def __post_init__(self) -> None:
         if self.test_episodes > 0:  # issue 7: refuse an oversized test before training, not after
@@ -82,11 +87,18 @@ def train_dqn_batch(
         load_checkpoint(trainer, checkpoint_dir)
     start = time.perf_counter()
     finished_at: dict[int, float] = {}
+    evaluators = {k: PeriodicEvaluator(s.maze, s.config, s.seed, every=s.eval_every, episodes=s.eval_episodes, family=s.family)
+                  for k, s in enumerate(specs) if s.eval_every > 0}
+    if resume:
+        for k, evaluator in evaluators.items():
+            evaluator.rows = read_eval_csv(specs[k].out_dir)
 
     def checkpoint() -> None:
         save_checkpoint(trainer, checkpoint_dir)
         if len(specs) == 1:  # keep the finished episodes on disk as we go
             atomic_write_text(specs[0].out_dir / "metrics.csv", metrics_csv_text(trainer.runs[0].history))
+            if 0 in evaluators:
+                write_eval_csv(specs[0].out_dir, evaluators[0].rows)
 
     try:
         while not trainer.finished:
@@ -94,6 +106,9 @@ def train_dqn_batch(
                 if result.episode_done:
                     if progress is not None:
                         progress(result.run, result.record)
+                    evaluator = evaluators.get(result.run)
+                    if evaluator is not None and evaluator.due(result.episode + 1):
+                        evaluator.run(trainer.weights(result.run), result.episode + 1)
                     if checkpoint_dir is not None and (result.episode + 1) % checkpoint_every == 0 and not trainer.finished:
                         checkpoint()
                 if result.run_finished:
@@ -113,7 +128,7 @@ def train_dqn_batch(
         }
         weights = trainer.weights(k)
         write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
-                  train_stats=stats, family=spec.family_spec)
+                  train_stats=stats, family=spec.family_spec, evaluation=evaluators[k].rows if k in evaluators else None)
         summaries.append(test_run(spec, QPolicy.for_config(weights, spec.config)))
     return summaries
 

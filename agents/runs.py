@@ -114,8 +114,9 @@ def load_weights(path: Path) -> dict[str, torch.Tensor]:
     return data
 
 
-def plot_learning(path: Path, history: list[dict[str, Any]], title: str) -> None:
-    """``plots/learning.png``: goal rate and reward per episode with moving averages."""
+def plot_learning(path: Path, history: list[dict[str, Any]], title: str, evaluation: list[dict[str, Any]] | None = None) -> None:
+    """``plots/learning.png``: goal rate and reward per episode with moving averages, and the
+    periodic test goal rate (``eval.csv`` rows) beside the training one."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -135,8 +136,12 @@ def plot_learning(path: Path, history: list[dict[str, Any]], title: str) -> None
         return out
 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    ax1.plot(episodes, 100 * moving(goals), color="tab:green")
-    ax1.set_ylabel(f"goal rate, last {window} (%)")
+    ax1.plot(episodes, 100 * moving(goals), color="tab:green", label=f"training (with A* and ε), mean of last {window}")
+    if evaluation:
+        ax1.plot([row["episode"] for row in evaluation], [100 * row["goal_rate"] for row in evaluation], color="tab:red",
+                 marker="o", markersize=3, label=f"test (the network alone), {evaluation[-1]['test_episodes']} episodes")
+    ax1.legend(loc="upper left", fontsize="small")
+    ax1.set_ylabel("goal rate (%)")
     ax1.set_ylim(-2, 102)
     ax1.set_title(title)
     ax2.plot(episodes, rewards, color="tab:blue", alpha=0.25, linewidth=0.6, label="episode")
@@ -218,8 +223,9 @@ def read_run_family(run_dir: Path) -> str | None:
 def write_run(
     run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, weights: dict[str, torch.Tensor],
     history: list[dict[str, Any]], train_stats: dict[str, Any], plot: bool = True, family: str | None = None,
+    evaluation: list[dict[str, Any]] | None = None,
 ) -> None:
-    """Write everything of a trained run except ``test.json``."""
+    """Write everything of a trained run except ``test.json`` (``evaluation``: the periodic test rows, ``eval.csv``)."""
     write_run_yaml(run_dir, maze=maze, config=config, seed=seed, family=family)
     run_dir = Path(run_dir)
     save_weights(run_dir / "model.pt", weights)
@@ -234,8 +240,12 @@ def write_run(
         **train_stats,
     }
     write_json(run_dir / "train.json", summary)
+    if evaluation:
+        from agents.periodic_eval import write_eval_csv
+
+        write_eval_csv(run_dir, evaluation)
     if plot and history:
-        plot_learning(run_dir / "plots" / "learning.png", history, f"{config.algo} on {maze.name} (seed {seed})")
+        plot_learning(run_dir / "plots" / "learning.png", history, f"{config.algo} on {maze.name} (seed {seed})", evaluation)
 
 
 @dataclass

@@ -47,6 +47,8 @@ def run(args) -> int:
         raise UserError("--test-episodes must be 0 or more")
     if args.checkpoint_every < 1:
         raise UserError("--checkpoint-every must be at least 1")
+    if args.eval_every < 0 or not 1 <= args.eval_episodes <= 1000:
+        raise UserError("--eval-every must be 0 (off) or more, --eval-episodes between 1 and 1000")
     if args.resume:
         out = Path(args.resume)
         config, maze, seed = read_run_yaml(out)
@@ -57,7 +59,7 @@ def run(args) -> int:
             raise UserError(f"{out}: resuming is supported for {', '.join(DQN_ALGOS)}, not {config.algo}")
         family = parse_family(family_spec) if family_spec else None
         spec = RunSpec(maze=maze, config=config, seed=seed, out_dir=out, test_episodes=0 if family else args.test_episodes,
-                       family=family, family_spec=family_spec)
+                       family=family, family_spec=family_spec, eval_every=args.eval_every, eval_episodes=args.eval_episodes)
     else:
         family = None
         if args.mazes:
@@ -79,7 +81,7 @@ def run(args) -> int:
             raise UserError(f"{out}: already holds a run; choose another --out, or continue it with --resume {out}")
         # A family run tests on its own mazes only if asked: generalisation is `test --mazes`.
         spec = RunSpec(maze=maze, config=config, seed=args.seed, out_dir=out, test_episodes=0 if family else args.test_episodes,
-                       family=family, family_spec=args.mazes)
+                       family=family, family_spec=args.mazes, eval_every=args.eval_every, eval_episodes=args.eval_episodes)
         write_run_header(spec)
     progress = EpisodeProgress(spec.config.episodes, f"{spec.config.algo} {spec.maze.name}", disable=args.quiet)
     try:
