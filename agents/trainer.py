@@ -156,6 +156,27 @@ class Trainer:
             raise AgentError(f"guidance p must be in [0, 1], got {p}")
         self.runs[run].guidance_p = float(p)
 
+    def extend(self, run: int, episodes: int) -> None:
+        """Give run ``run`` ``episodes`` more episodes; a finished run of a one-run trainer trains on
+        (its network and replay slices are still in the stack: only runs of a larger stack leave it)."""
+        state = self.runs[run]
+        if episodes < 1:
+            raise AgentError(f"extend by at least one episode, got {episodes}")
+        if state.finished and len(self.runs) != 1:
+            raise AgentError("only a one-run trainer can train on after its run finished")
+        state.config = state.config.replace(episodes=state.config.episodes + int(episodes))
+        if state.finished:
+            state.finished, state.final_weights = False, None
+            self.active = [run]
+            if state.family:  # the draw the episode's end skipped because the run was done
+                state.maze_index = int(state.family_rng.integers(len(state.family)))
+                state.maze = state.family[state.maze_index]
+                state.obs, _ = state.env.reset(options={"maze": state.maze})
+            else:
+                state.obs, _ = state.env.reset()
+            state.path = [state.env.agent]
+            state.ep_started = time.perf_counter()
+
     def q_values(self, run: int, obs: np.ndarray) -> np.ndarray:
         """Run ``run``'s Q values (dropout off) for a batch of observations ``(B, obs_dim)``."""
         if run in self.active:

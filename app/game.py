@@ -8,7 +8,7 @@ benchmark). Scene changes asked for inside a frame (a button's ``command=`` runs
 """
 from __future__ import annotations
 
-import html
+import importlib
 import os
 import random
 import time
@@ -22,9 +22,10 @@ import pygame  # noqa: E402
 import pygame_gui  # noqa: E402
 from pygame_gui.elements import UITextEntryLine  # noqa: E402
 from pygame_gui.elements import UIWindow  # noqa: E402
-from pygame_gui.windows import UIConfirmationDialog, UIFileDialog, UIMessageWindow  # noqa: E402
+from pygame_gui.windows import UIFileDialog  # noqa: E402
 
 from app.autosave import Autosaver  # noqa: E402
+from app.dialogs import Choice, ChoiceDialog  # noqa: E402
 from sim.fileio import atomic_write_with  # noqa: E402
 from app.render import MazeRenderer  # noqa: E402
 from app.widgets import (  # noqa: E402
@@ -35,6 +36,17 @@ FPS = 60
 #: Longest frame the simulation accepts; a stall (dragging the window, a breakpoint) is not replayed.
 MAX_DT = 0.1
 UI_SCALES = (1.0, 1.5, 2.0)
+#: The smallest window each UI scale lays out in (the window is held at least this big): a
+#: projector at 2x needs 1280 x 720, a laptop at 1x 800 x 560.
+MIN_WINDOW = {1.0: (800, 560), 1.5: (1024, 640), 2.0: (1280, 720)}
+#: Where each scene lives; scenes ask for one another by name (``Game.open_scene``), so no
+#: scene module imports another.
+SCENES = {
+    "menu": ("app.scenes.menu", "MenuScene"),
+    "editor": ("app.scenes.editor", "EditorScene"),
+    "train": ("app.scenes.train", "TrainScene"),
+    "replay": ("app.scenes.replay", "ReplayScene"),
+}
 GLOBAL_KEYS = (
     ("F1", "show / hide this help"),
     ("Esc", "back to the previous screen (closes a dialog first)"),
@@ -42,6 +54,21 @@ GLOBAL_KEYS = (
     ("F11", "full screen on / off"),
     ("F12", "screenshot to saves/screenshots/"),
 )
+
+
+class KeptTraining:
+    """A training kept after its scene closed, as ``request_quit`` asks about it."""
+
+    def __init__(self, game, controller):
+        self.game, self.controller = game, controller
+
+    def unsaved_work(self) -> str:
+        """The sentence the quit question starts with."""
+        return f"The training ({self.controller.describe()}) is not saved."
+
+    def save_run(self):
+        """Write it to the game's runs folder; None (and a message) when that fails."""
+        return self.game.save_training(self.controller)
 
 
 class Game:
@@ -52,11 +79,12 @@ class Game:
         """``autosave_dir`` turns autosave on (the app passes ``saves/autosave``; tests a temporary folder)."""
         pygame.display.init()
         pygame.font.init()
-        self.windowed_size = tuple(size)
+        self.ui_scale = float(ui_scale) if ui_scale in UI_SCALES else 1.0
+        self.windowed_size = self._at_least_minimum(size)
         self.fullscreen = False
         self.screen = pygame.display.set_mode(self.windowed_size, pygame.RESIZABLE)
         pygame.display.set_caption("DDQNA Maze Lab")
-        self.ui_scale = float(ui_scale) if ui_scale in UI_SCALES else 1.0
+        self._hold_minimum_size()
         self.manager = pygame_gui.UIManager(self.screen.get_size(), build_theme(self.ui_scale), enable_live_theme_updates=False)
         self._preloaded: set[tuple] = set()
         self._preload_fonts()
@@ -79,10 +107,13 @@ class Game:
         self.runs_dir = project_root() / "saves" / "runs"
         #: Autosave of the editor's maze and the training in progress (``None``: off).
         self.autosave: Autosaver | None = Autosaver(autosave_dir) if autosave_dir else None
-        #: The open message or confirmation window (modal), and the ones waiting behind it.
-        self.modal: UIWindow | None = None
-        self._modal_actions: tuple[Callable[[], None] | None, Callable[[], None] | None] = (None, None)
-        self._modal_queue: list[tuple[Callable[[], UIWindow], Callable[[], None] | None, Callable[[], None] | None]] = []
+        #: The open message or question window (modal), and the ones waiting behind it.
+        self.modal: ChoiceDialog | None = None
+        self._modal_queue: list[Callable[[], ChoiceDialog]] = []
+        #: The training of a train scene left with Back: the editor's Train offers to continue it.
+        self.kept_training = None
+        #: Extra windows a scene opens (settings, generate form): closed on a scene change or resize.
+        self.windows: list[UIWindow] = []
 
     # ------------------------------------------------------------------ helpers
     def _preload_fonts(self) -> None:
@@ -92,6 +123,29 @@ class Game:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # "already loaded" reminders are harmless
                 self.manager.preload_fonts(fonts)
+
+    def _at_least_minimum(self, size) -> tuple[int, int]:
+        mw, mh = MIN_WINDOW[self.ui_scale]
+        return (max(mw, int(size[0])), max(mh, int(size[1])))
+
+    def _hold_minimum_size(self) -> None:
+        """Tell the window manager the smallest size this UI scale lays out in."""
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)  # the display module's window is the one we want
+                pygame.Window.from_display_module().minimum_size = MIN_WINDOW[self.ui_scale]
+        except (pygame.error, AttributeError):  # the dummy driver, an old pygame: resized() still clamps
+            pass
+
+    @property
+    def status_height(self) -> int:
+        """Height of the message line at the bottom of the window; scenes lay out above it."""
+        return self.text.font(self.px(SIZE_BODY)).get_linesize() + self.px(10)
+
+    @property
+    def content_bottom(self) -> int:
+        """The y a scene's layout ends at (the message line is below it)."""
+        return self.size[1] - self.status_height
 
     def px(self, value: float) -> int:
         """``value`` pixels at 1x, scaled by the UI scale."""
@@ -132,6 +186,56 @@ class Game:
     def replace(self, scene) -> None:
         """Swap the top scene for ``scene``."""
         self._pending.append(lambda: self._replace(scene))
+
+    def make_scene(self, name: str, **kwargs):
+        """A new scene of kind ``name`` (``SCENES``) built with ``kwargs``; its errors propagate."""
+        module, cls = SCENES[name]
+        return getattr(importlib.import_module(module), cls)(self, **kwargs)
+
+    def open_scene(self, name: str, *, replace: bool = False, **kwargs):
+        """Build scene ``name`` and push it (or swap it for the top one); returns it."""
+        scene = self.make_scene(name, **kwargs)
+        (self.replace if replace else self.push)(scene)
+        return scene
+
+    def try_open_scene(self, name: str, problem_title: str, **kwargs):
+        """``open_scene``, but a run or maze that cannot be opened is shown in a message (returns None)."""
+        from agents.errors import AgentError
+        from sim.maze import MazeError
+
+        try:
+            return self.open_scene(name, **kwargs)
+        except (AgentError, MazeError) as exc:
+            self.show_message(str(exc), title=problem_title)
+            return None
+
+    def find_scene(self, name: str):
+        """The topmost open scene called ``name``, or ``None``."""
+        for scene in reversed(self.scenes):
+            if scene.name == name:
+                return scene
+        return None
+
+    def open_window(self, window: UIWindow) -> UIWindow:
+        """Track a scene's extra window (closed with Esc, on a resize and on a scene change)."""
+        self.close_windows()
+        self.windows.append(window)
+        return window
+
+    def _press_form(self, window, button) -> None:
+        if window not in self.windows:
+            return
+        values = window.values()
+        self.windows.remove(window)
+        window.kill()
+        if window.actions[button](values) is False:  # a bad value: the form opens again as it was
+            self.open_window(window.reopen(values))
+
+    def close_windows(self) -> None:
+        """Close the scene's extra windows (settings, forms)."""
+        for window in self.windows:
+            window.kill()
+        self.windows.clear()
 
     def _push(self, scene) -> None:
         self.close_dialog()
@@ -191,55 +295,87 @@ class Game:
         return self.dialog
 
     def close_dialog(self) -> None:
-        """Close the open file dialog, if any."""
+        """Close the open file dialog and the scene's extra windows, if any."""
+        self.close_windows()
         if self.dialog is not None:
             self.dialog.kill()
         self.dialog = None
         self._dialog_callback = None
 
-    def _modal_rect(self, height: int) -> pygame.Rect:
-        w, h = self.size
-        rect = pygame.Rect(0, 0, max(300, min(w - 40, self.px(620))), max(220, min(h - 40, self.px(height))))
-        rect.center = (w // 2, h // 2)
-        return rect
-
     def show_message(self, text: str, title: str = "Problem", error: bool = True) -> None:
-        """A message window (modal; Dismiss or Esc closes it), also on the message line."""
-        self.notify(text, seconds=10, error=error)
-
-        def make() -> UIWindow:
-            window = UIMessageWindow(self._modal_rect(240), html.escape(text, quote=False), self.manager, window_title=title, always_on_top=True)
-            window.set_blocking(True)
-            return window
-
-        self._queue_modal(make, None, None)
+        """A message window (modal; Dismiss or Esc closes it)."""
+        self._queue_modal(lambda: ChoiceDialog(self, text, [("Dismiss", None)], title))
 
     def confirm(self, text: str, on_yes: Callable[[], None], on_no: Callable[[], None] | None = None, *,
                 title: str = "Confirm", action: str = "OK") -> None:
         """A yes / no window (modal): ``on_yes()`` for the action button, ``on_no()`` for Cancel, the close box or Esc."""
-        def make() -> UIWindow:
-            return UIConfirmationDialog(self._modal_rect(240), html.escape(text, quote=False), self.manager, window_title=title,
-                                        action_short_name=action, blocking=True, always_on_top=True)
+        self._queue_modal(lambda: ChoiceDialog(self, text, [(action, on_yes), ("Cancel", on_no)], title, primary=0))
 
-        self._queue_modal(make, on_yes, on_no)
+    def ask(self, text: str, choices: list[Choice], title: str = "Question", primary: int | None = 0) -> None:
+        """A window with one button per (label, action); the last choice is what Esc and the close box answer."""
+        self._queue_modal(lambda: ChoiceDialog(self, text, choices, title, primary=primary))
 
-    def _queue_modal(self, make, on_yes, on_no) -> None:
-        self._modal_queue.append((make, on_yes, on_no))
+    def _queue_modal(self, make: Callable[[], ChoiceDialog]) -> None:
+        self._modal_queue.append(make)
         self._show_next_modal()
 
     def _show_next_modal(self) -> None:
         if self.modal is None and self._modal_queue:
-            make, on_yes, on_no = self._modal_queue.pop(0)
-            self.modal = make()
-            self._modal_actions = (on_yes, on_no)
+            self.modal = self._modal_queue.pop(0)()
 
-    def _modal_done(self, confirmed: bool) -> None:
-        on_yes, on_no = self._modal_actions
-        self.modal, self._modal_actions = None, (None, None)
-        action = on_yes if confirmed else on_no
+    def _modal_done(self, action: Callable[[], None] | None) -> None:
+        self.modal = None
         if action is not None:
             action()
         self._show_next_modal()
+
+    def _rebuild_modal(self) -> None:
+        """Lay the open modal out again (new window size or UI scale): same text, same choices."""
+        modal = self.modal
+        if modal is None:
+            return
+        text, title = modal.message, modal.window_display_title
+        choices = [(b.text, modal.choices[b]) for b in modal.buttons]
+        primary = next((i for i, b in enumerate(modal.buttons) if "#primary" in b.object_ids), None)
+        modal.kill()
+        self.modal = ChoiceDialog(self, text, choices, title, primary=primary)
+
+    # ------------------------------------------------------------------ quitting
+    def unsaved_scenes(self) -> list:
+        """Open scenes holding work that is not on disk (a training never saved)."""
+        scenes = [scene for scene in self.scenes if getattr(scene, "unsaved_work", lambda: None)()]
+        kept = self.kept_training
+        if kept is not None and kept.unsaved() and not any(getattr(s, "controller", None) is kept for s in self.scenes):
+            scenes.insert(0, KeptTraining(self, kept))
+        return scenes
+
+    def save_training(self, controller):
+        """Write a ``TrainController``'s run to ``runs_dir``; None (and a message) when that fails."""
+        from agents.errors import AgentError
+
+        try:
+            out = controller.save_run(self.runs_dir)
+        except (OSError, AgentError) as exc:
+            self.notify(f"cannot save the run: {exc}", seconds=8, error=True)
+            return None
+        self.notify(f"run saved to {out}")
+        return out
+
+    def request_quit(self) -> None:
+        """Quit, but first ask about an unsaved training (Save / Discard / Cancel)."""
+        unsaved = self.unsaved_scenes()
+        if not unsaved:
+            self.quit()
+            return
+        scene = unsaved[-1]
+
+        def save_then_quit() -> None:
+            if scene.save_run() is not None:
+                self.quit()
+
+        self.ask(f"{scene.unsaved_work()} Save it as a run before quitting?",
+                 [("Save and quit", save_then_quit), ("Quit without saving", self.quit), ("Cancel", None)],
+                 title="Unsaved training")
 
     # ------------------------------------------------------------------ autosave
     def autosave_scenes(self, scenes=None) -> list[Path]:
@@ -272,8 +408,14 @@ class Game:
         self.manager.get_theme().load_theme(build_theme(self.ui_scale))
         self._preload_fonts()
         self.manager.rebuild_all_from_changed_theme_data()
+        size = self._at_least_minimum(self.size)
+        if size != self.size and not self.fullscreen:
+            self.screen = pygame.display.set_mode(size, pygame.RESIZABLE)
+            self.manager.set_window_resolution(size)
+        self._hold_minimum_size()
         if self.scene is not None:
             self.scene.rebuild()
+        self._rebuild_modal()
         self.notify(f"UI scale {self.ui_scale:g}x")
 
     def cycle_ui_scale(self) -> None:
@@ -297,13 +439,14 @@ class Game:
 
     def resized(self, size: tuple[int, int]) -> None:
         """The window changed size: tell the UI manager and lay the scene out again."""
-        size = (max(320, int(size[0])), max(240, int(size[1])))
+        size = self._at_least_minimum(size)
         if self.screen.get_size() != size and not self.fullscreen:
             self.screen = pygame.display.set_mode(size, pygame.RESIZABLE)
         self.manager.set_window_resolution(self.size)
         self.close_dialog()
         if self.scene is not None:
             self.scene.rebuild()
+        self._rebuild_modal()
 
     def screenshot(self) -> Path:
         """Save the window to ``saves/screenshots/<scene>-<time>.png``."""
@@ -324,7 +467,7 @@ class Game:
     def handle_event(self, event: pygame.event.Event) -> None:
         """Global keys, then the UI manager, then the scene."""
         if event.type == pygame.QUIT:
-            self.quit()
+            self.request_quit()
             return
         if event.type == pygame.VIDEORESIZE:
             if not self.fullscreen:
@@ -345,10 +488,24 @@ class Game:
         if event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element is self.dialog:
             self.dialog, self._dialog_callback = None, None
             return
-        if self.modal is not None and event.type in (pygame_gui.UI_CONFIRMATION_DIALOG_CONFIRMED, pygame_gui.UI_WINDOW_CLOSE) \
-                and event.ui_element is self.modal:
-            # Confirm posts CONFIRMED, then its kill() posts CLOSE; by then self.modal is the next window.
-            self._modal_done(event.type == pygame_gui.UI_CONFIRMATION_DIALOG_CONFIRMED)
+        if self.modal is not None and event.type == pygame_gui.UI_BUTTON_PRESSED and event.ui_element in self.modal.choices:
+            # kill() posts UI_WINDOW_CLOSE for this window; by then self.modal is the next one, so it is ignored.
+            action = self.modal.choices[event.ui_element]
+            self.modal.kill()
+            self._modal_done(action)
+            return
+        if self.modal is not None and event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element is self.modal:
+            self._modal_done(self.modal.cancel_action)  # Esc or the close box: the last choice
+            return
+        if event.type == pygame_gui.UI_BUTTON_PRESSED:
+            for window in list(self.windows):
+                if event.ui_element in getattr(window, "actions", ()):
+                    # The action runs after this frame's UI update: a question it asks is then made
+                    # after the form is gone, or pygame-gui's window stack leaves it unclickable.
+                    self._pending.append(lambda w=window, b=event.ui_element: self._press_form(w, b))
+                    return
+        if event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element in self.windows:
+            self.windows.remove(event.ui_element)
             return
         if self.modal is not None and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.MOUSEMOTION,
                                                      pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
@@ -356,6 +513,8 @@ class Game:
         if self.dialog is not None and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.MOUSEMOTION,
                                                       pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
             return  # the file dialog is modal
+        if self.windows and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
+            return  # so are the settings and generate forms
         if event.type == pygame.KEYDOWN and self.typing():
             return
         if self.scene is not None:
@@ -376,6 +535,8 @@ class Game:
                 self.close_dialog()
             elif self.modal is not None:
                 self.modal.kill()  # posts UI_WINDOW_CLOSE: the "no" answer
+            elif self.windows:
+                self.windows.pop().kill()
             elif self.help_visible:
                 self.help_visible = False
             elif self.typing():
@@ -428,12 +589,14 @@ class Game:
         size = self.px(SIZE_BODY)
         surf = self.text.render(text, size, BAD if error else TEXT)
         w, h = self.size
-        rect = surf.get_rect(midbottom=(w // 2, h - self.px(10)))
-        if rect.width > w - 20:
-            rect.left = 10
-        back = rect.inflate(self.px(24), self.px(12))
-        pygame.draw.rect(self.screen, (10, 12, 16), back, border_radius=6)
-        pygame.draw.rect(self.screen, BAD if error else ACCENT, back, width=2, border_radius=6)
+        if surf.get_width() > w - self.px(24):  # a long message is shortened, never drawn off the window
+            while len(text) > 4 and self.text.font(size).size(text + "…")[0] > w - self.px(24):
+                text = text[:-1]
+            surf = self.text.render(text + "…", size, BAD if error else TEXT)
+        rect = surf.get_rect(center=(w // 2, h - self.status_height // 2))
+        back = pygame.Rect(0, h - self.status_height, w, self.status_height)
+        pygame.draw.rect(self.screen, (10, 12, 16), back)
+        pygame.draw.line(self.screen, BAD if error else ACCENT, back.topleft, back.topright, 2)
         self.screen.blit(surf, rect)
 
     def _draw_help(self) -> None:

@@ -1,7 +1,8 @@
 """``MazeRenderer``: draws a maze and its overlays on a surface. It reads state and never changes it.
 
 Colours follow the paper's figures: walls blue, start green, goal red, dynamic obstacles
-yellow, the agent a white cross, the agent's path purple, the shortest path red. The static
+yellow, the agent a white disc (a token, not a cross: a cross reads as "crashed"), the agent's
+path purple, the shortest path red; start and goal carry their file letters S and G. The static
 layer (free cells, walls, start, goal) is built from cached tiles once per (maze, cell size)
 and blitted every frame; overlays (paths, obstacles, agent, arrows, Q heatmap) go on top.
 """
@@ -23,7 +24,7 @@ WALL_EDGE = (72, 124, 250)
 START = (40, 200, 70)
 GOAL = (228, 36, 36)
 OBSTACLE = (255, 212, 0)
-AGENT = (255, 255, 255)
+AGENT = (245, 248, 255)
 AGENT_OUTLINE = (0, 0, 0)
 TRAIL = (178, 90, 255)
 SHORTEST = (255, 48, 48)
@@ -32,6 +33,10 @@ WAYPOINT = (255, 240, 140)
 SELECTED = (255, 255, 255)
 #: Colour of an action by where it came from (Trainer.step() StepResult.source).
 SOURCE_COLOURS = {"random": (255, 150, 30), "astar": (255, 70, 140), "network": (50, 215, 255)}
+#: The cell colours a class needs explained (the panels' legend).
+LEGEND = (("start", START), ("goal", GOAL), ("wall", WALL), ("moving obstacle", OBSTACLE), ("agent", AGENT))
+#: Letters drawn on obstacles in the editor by motion; none is a letter of the maze file format (.#SGO).
+MOTION_LETTERS = {"random_walk": "R", "patrol": "P", "static": "F"}
 #: Q heatmap ramp: low -> high value.
 HEAT_STOPS = ((36, 28, 58), (28, 100, 140), (70, 226, 184))
 
@@ -92,6 +97,7 @@ class MazeRenderer:
         self._tiles: dict[tuple[str, int], pygame.Surface] = {}
         self._bases: OrderedDict[tuple, pygame.Surface] = OrderedDict()
         self._base_cache_size = base_cache_size
+        self._text = None
 
     # ------------------------------------------------------------------ static layer
     def tile(self, kind: str, px: int) -> pygame.Surface:
@@ -109,6 +115,15 @@ class MazeRenderer:
                 pygame.draw.rect(tile, WALL_EDGE, (0, 0, px, px), width=edge)
             else:
                 pygame.draw.rect(tile, GRID, (0, 0, px, px), width=1)
+        if kind in ("start", "goal") and px >= 16:
+            from app.widgets import TextCache
+
+            if self._text is None:
+                if not pygame.font.get_init():  # the headless screenshot command draws without the app
+                    pygame.font.init()
+                self._text = TextCache(capacity=16)
+            letter = self._text.render("S" if kind == "start" else "G", max(8, int(px * 0.5)), (255, 255, 255), bold=True)
+            tile.blit(letter, letter.get_rect(center=(px // 2, px // 2)))
         self._tiles[key] = tile
         return tile
 
@@ -207,13 +222,12 @@ class MazeRenderer:
             pygame.draw.rect(surface, colour, rect, border_radius=max(0, vp.cell // 6))
 
     def draw_agent(self, surface: pygame.Surface, vp: Viewport, cell: Cell) -> None:
-        """The agent: a white cross with a black outline (visible on every cell colour)."""
+        """The agent: a white disc with a black ring and a dark centre (a token, visible on every cell colour)."""
         cx, cy = vp.centre(cell)
-        half = max(3, int(vp.cell * 0.34))
-        width = max(2, vp.cell // 7)
-        for colour, w in ((AGENT_OUTLINE, width + 4), (AGENT, width)):
-            pygame.draw.line(surface, colour, (cx - half, cy - half), (cx + half, cy + half), w)
-            pygame.draw.line(surface, colour, (cx - half, cy + half), (cx + half, cy - half), w)
+        radius = max(3, int(vp.cell * 0.32))
+        pygame.draw.circle(surface, AGENT_OUTLINE, (cx, cy), radius + max(2, vp.cell // 14))
+        pygame.draw.circle(surface, AGENT, (cx, cy), radius)
+        pygame.draw.circle(surface, (40, 60, 120), (cx, cy), max(1, radius // 3))
 
     def draw_ring(self, surface: pygame.Surface, vp: Viewport, cell: Cell, colour, width: int | None = None) -> None:
         """A circle outline on ``cell`` (waypoints, selection)."""
@@ -239,3 +253,21 @@ def render_maze_image(maze, px: int, *, path=None, obstacle_cells=None, shortest
     if path:
         renderer.draw_agent(surf, vp, tuple(path[-1]))
     return surf
+
+
+def patrol_cells(walls: np.ndarray, cell: Cell, waypoints) -> list[Cell]:
+    """The cells a patrol really walks (the shortest path through its waypoints, as the env
+    moves it), or the straight start-waypoint list when a leg has no path (an edit in progress)."""
+    from sim.maze import DynamicObstacle, patrol_route
+
+    route = patrol_route(np.asarray(walls, dtype=bool), DynamicObstacle(tuple(cell), "patrol", [tuple(w) for w in waypoints]))
+    return route if route is not None else [tuple(cell), *[tuple(w) for w in waypoints]]
+
+
+def draw_colour_bar(surface: pygame.Surface, rect: pygame.Rect, steps: int = 48) -> None:
+    """The Q heatmap's ramp, low on the left, high on the right."""
+    for i in range(steps):
+        x0 = rect.x + rect.width * i // steps
+        x1 = rect.x + rect.width * (i + 1) // steps
+        pygame.draw.rect(surface, heat_colour(i / (steps - 1)), (x0, rect.y, max(1, x1 - x0), rect.height))
+    pygame.draw.rect(surface, GRID, rect, 1)

@@ -11,6 +11,7 @@ from importlib import resources
 from pathlib import Path
 
 import pygame
+from pygame_gui.elements import UIDropDownMenu
 
 #: The colour palette (projector-friendly: saturated colours on a dark background).
 BG = (18, 20, 26)
@@ -41,6 +42,8 @@ class TextCache:
         self.capacity = capacity
         self._fonts: dict[tuple[int, bool], pygame.font.Font] = {}
         self._surfaces: OrderedDict[tuple, pygame.Surface] = OrderedDict()
+        #: When a list, every ``draw`` appends (text, rect) to it: the layout test reads what a frame drew.
+        self.record: list[tuple[str, pygame.Rect]] | None = None
 
     def font(self, size: int, bold: bool = False) -> pygame.font.Font:
         """The Noto Sans font (the one pygame-gui uses) at ``size`` pixels."""
@@ -68,6 +71,8 @@ class TextCache:
         surf = self.render(text, size, colour, bold)
         rect = surf.get_rect(**{anchor: (int(pos[0]), int(pos[1]))})
         surface.blit(surf, rect)
+        if self.record is not None:
+            self.record.append((text, rect))
         return rect
 
 
@@ -87,13 +92,14 @@ def build_theme(scale: float) -> dict:
         "font": {"name": "noto_sans", "size": size},
         "misc": {"border_width": "1", "shadow_width": "0", "shape": "rounded_rectangle", "shape_corner_radius": "4"},
     }
+    item_height = {"list_item_height": str(int(round(26 * scale)))}  # rows tall enough for the scaled font
     return {
         "defaults": base,
         "button": {"font": {"name": "noto_sans", "size": size}},
         "label": {"font": {"name": "noto_sans", "size": size}, "colours": {"dark_bg": "#00000000"}},
         "text_entry_line": {"font": {"name": "noto_sans", "size": size}},
-        "selection_list": {"font": {"name": "noto_sans", "size": size}},
-        "drop_down_menu": {"font": {"name": "noto_sans", "size": size}},
+        "selection_list": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
+        "drop_down_menu": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
         "window": {"font": {"name": "noto_sans", "size": size}},
         "#toggle_on": {"colours": {"normal_bg": "#2f6fdf", "hovered_bg": "#4a86f0", "normal_border": "#8fb4ff"}},
         "#primary": {"colours": {"normal_bg": "#1f8a4c", "hovered_bg": "#27a85d", "normal_border": "#5ee08f"}},
@@ -127,6 +133,19 @@ class FlowLayout:
         out = pygame.Rect(self.x, self.y, width, self.height)
         self.x += width + self.gap
         return out
+
+    def group(self, widths: list[int], gap: int | None = None) -> list[pygame.Rect]:
+        """Rects for widgets that stay on one row (a label and its slider): wraps before them if needed."""
+        gap = self.gap if gap is None else gap
+        total = sum(widths) + gap * (len(widths) - 1)
+        if self.x > self.rect.x and self.x + total > self.rect.right:
+            self.newline()
+        rects = []
+        for width in widths:
+            rects.append(pygame.Rect(self.x, self.y, min(width, self.rect.right - self.x), self.height))
+            self.x += width + gap
+        self.x += self.gap - gap
+        return rects
 
     def newline(self) -> None:
         """Start a new row."""
@@ -170,3 +189,30 @@ def wrap_text(cache: TextCache, text: str, size: int, width: int, bold: bool = F
                 line = word
         lines.append(line)
     return lines
+
+
+class WideDropDown(UIDropDownMenu):
+    """A drop-down whose open list is as wide as its button (pygame-gui leaves out the arrow's width)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        expanded = self.menu_states["expanded"]
+        original_start = expanded.start
+
+        def start(should_rebuild: bool = True) -> None:
+            original_start(should_rebuild)
+            options = expanded.options_selection_list
+            if options is not None:
+                options.set_dimensions((self.relative_rect.width, options.relative_rect.height))
+
+        expanded.start = start
+
+
+def fit_text(cache: TextCache, text: str, size: int, width: int, bold: bool = False) -> str:
+    """``text``, shortened with an ellipsis to at most ``width`` pixels (names in a narrow panel)."""
+    font = cache.font(size, bold)
+    if font.size(text)[0] <= width:
+        return text
+    while len(text) > 1 and font.size(text + "…")[0] > width:
+        text = text[:-1]
+    return text + "…"

@@ -119,7 +119,7 @@ def test_training_is_restored_and_continues_exactly(games, clock, tmp_path):
     from app.autosave import AUTOSAVE_INTERVAL_S
     from app.scenes.menu import MenuScene
     from app.scenes.train import TrainScene
-    from pygame_gui.windows import UIConfirmationDialog
+    from app.dialogs import ChoiceDialog
 
     game = games()
     open_scene(game, MenuScene(game))
@@ -143,7 +143,7 @@ def test_training_is_restored_and_continues_exactly(games, clock, tmp_path):
 
     game = games()  # ...and so must the restored one, after a new start
     menu = open_scene(game, MenuScene(game))
-    assert isinstance(game.modal, UIConfirmationDialog)
+    assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 2
     assert "ddqna on env-01" in game.modal.confirmation_text.html_text
     click(game, game.modal.confirm_button, frames=4)
     restored = game.scene
@@ -213,7 +213,7 @@ def _make_train_autosave(games, clock):
                                     "run-format", "checkpoint-other-run", "run-yaml-garbage"])
 def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
     from app.scenes.menu import MenuScene
-    from pygame_gui.windows import UIConfirmationDialog, UIMessageWindow
+    from app.dialogs import ChoiceDialog
 
     folder = tmp_path / "autosave"
     _make_train_autosave(games, clock)
@@ -243,11 +243,11 @@ def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
     game = games()
     menu = open_scene(game, MenuScene(game))
     assert game.scene is menu
-    assert isinstance(game.modal, UIMessageWindow), damage
-    assert expect in game.modal.text_block.html_text and "cannot be restored" in game.message
+    assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 1, damage
+    assert expect in game.modal.text_block.html_text and "cannot be restored" in game.modal.message
     press(game, pygame.K_ESCAPE, frames=3)  # dismiss; a healthy autosave is still offered
     if damage.startswith("maze"):
-        assert isinstance(game.modal, UIConfirmationDialog)
+        assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 2
         click(game, game.modal.confirm_button, frames=4)
         assert game.scene.name == "train"
     else:

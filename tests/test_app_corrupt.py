@@ -58,7 +58,7 @@ def damaged_copy(good_run, tmp_path, damage: str):
 ])
 def test_corrupt_run_opens_a_dialog_not_a_crash(game, good_run, tmp_path, damage, expected):
     from app.scenes.menu import MenuScene
-    from pygame_gui.windows import UIMessageWindow
+    from app.dialogs import ChoiceDialog
 
     run = damaged_copy(good_run, tmp_path, damage)
     menu = open_scene(game, MenuScene(game))
@@ -66,8 +66,8 @@ def test_corrupt_run_opens_a_dialog_not_a_crash(game, good_run, tmp_path, damage
     pick_in_dialog(game, run)
     game.run_frames(2)
     assert game.scene is menu and game.running
-    assert isinstance(game.modal, UIMessageWindow)
-    assert expected in game.modal.text_block.html_text and expected in game.message
+    assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 1
+    assert expected in game.modal.text_block.html_text and game.message == ""  # said once
     # the window is modal: a key for the menu does nothing until it is dismissed
     press(game, pygame.K_b, frames=2)
     assert game.scene is menu
@@ -92,7 +92,7 @@ def test_run_for_another_maze_size_gives_a_dialog(game, good_run):
     and the replay's "Editor maze" say so in a dialog and stay where they are."""
     from app.scenes.editor import EditorScene
     from app.scenes.replay import ReplayScene
-    from pygame_gui.windows import UIMessageWindow
+    from app.dialogs import ChoiceDialog
     from sim.generate import generate_maze
 
     trained = Maze.load(PAPER / "env-01.yaml")
@@ -102,11 +102,11 @@ def test_run_for_another_maze_size_gives_a_dialog(game, good_run):
     pick_in_dialog(game, good_run)
     game.run_frames(2)
     size = f"{trained.rows}x{trained.cols}"
-    assert game.scene is editor and isinstance(game.modal, UIMessageWindow)
+    assert game.scene is editor and isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 1
     assert size in game.modal.text_block.html_text and f"{other.rows}x{other.cols}" in game.modal.text_block.html_text
     press(game, pygame.K_ESCAPE, frames=2)
     assert game.modal is None
     replay = open_scene(game, ReplayScene(game, good_run))
     press(game, pygame.K_m, frames=2)
-    assert isinstance(game.modal, UIMessageWindow) and size in game.modal.text_block.html_text
+    assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 1 and size in game.modal.text_block.html_text
     assert replay.on_own_maze and game.scene is replay

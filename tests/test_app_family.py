@@ -39,13 +39,20 @@ def record_draws(game):
     return drawn
 
 
+def family_from_settings(game, train, spec: str, button: str = "Train on the family") -> None:
+    """Open the train scene's settings, type ``spec`` as the maze family and press ``button``."""
+    click(game, button_with_text(train, "Settings…"), frames=2)
+    form = game.windows[-1]
+    form.inputs["family"].set_text(spec)
+    click(game, form.button(button), frames=3)
+
+
 def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
     from app.scenes.train import TrainScene
 
     train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-09-k1.yaml")))
     assert train.config.obs == "position" and train.run.family is None
-    train.family_entry.set_text(str(two_sizes))
-    click(game, button_with_text(train, "Train on family"), frames=3)
+    family_from_settings(game, train, str(two_sizes))
     state = train.run
     assert train.config.obs == "local" and len(state.family) == 2 and train.family_spec == str(two_sizes.resolve())
     assert state.env_steps == 0 and train.maze is state.env.maze and train.maze.name == "env-01"
@@ -69,7 +76,7 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
         train._q_at = -1e9  # recompute now, not after Q_REFRESH_S
         game.run_frames(1)
         values, _ = train.q_grid
-        assert values.shape == state.env.maze.shape and train._heat_key[2] == id(state.env.maze)
+        assert values.shape == state.env.maze.shape and train.panel._heat_key[2] == id(state.env.maze)
         shapes.add(values.shape)
     assert len(shapes) == 2
     assert {h["maze"] for h in state.history} == {"env-01", "small"}
@@ -78,27 +85,31 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
     from agents.runs import load_run, read_run_family
 
     assert read_run_family(out) == str(two_sizes.resolve()) and load_run(out).config.obs == "local"
-    click(game, button_with_text(train, "One maze"), frames=3)
+    click(game, button_with_text(train, "Settings…"), frames=2)
+    click(game, game.windows[-1].button("Train on one maze"), frames=3)
     assert train.run.family is None and train.config.obs == "position" and train.maze.name == "env-09-k1"
 
 
 def test_family_spec_by_enter_and_bad_specs(game):
     from app.scenes.train import MAX_APP_FAMILY, TrainScene
-    from pygame_gui.windows import UIMessageWindow
+    from app.dialogs import ChoiceDialog
 
     train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-01.yaml")))
-    entry = train.family_entry
     for spec, expected in (("nowhere/at/all", "neither a folder"), ("random:10by10", "ROWSxCOLS"),
                            (f"random:10x10:count={MAX_APP_FAMILY + 1}", "at most")):
-        entry.set_text(spec)
-        click(game, button_with_text(train, "Train on family"), frames=3)
-        assert isinstance(game.modal, UIMessageWindow) and expected in game.modal.text_block.html_text
+        family_from_settings(game, train, spec)
+        assert isinstance(game.modal, ChoiceDialog) and expected in game.modal.text_block.html_text
         assert train.run.family is None and game.scene is train
         press(game, pygame.K_ESCAPE, frames=2)
         assert game.modal is None
-    click(game, train.family_entry, frames=2)
-    entry.set_text("random:8x8:count=5:seed=3")
-    press(game, pygame.K_RETURN, frames=3)
+    # a trained run is not thrown away without a question: Cancel keeps it, Discard switches
+    press(game, pygame.K_n)
+    family_from_settings(game, train, "random:8x8:count=5:seed=3")
+    assert game.modal is not None and train.run.family is None
+    click(game, game.modal.button_labelled("Cancel"), frames=2)
+    assert train.run.family is None and train.run.env_steps == 1
+    family_from_settings(game, train, "random:8x8:count=5:seed=3")
+    click(game, game.modal.button_labelled("Discard run"), frames=3)
     assert len(train.run.family) == 5 and train.family_spec == "random:8x8:count=5:seed=3"
     assert train.maze.shape == (8, 8)
 

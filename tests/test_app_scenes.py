@@ -342,9 +342,11 @@ def test_train_overlays_speed_p_and_algo(game):
     # the p slider's right arrow adds 0.05, applied from the next step
     click(game, train.p_slider.right_button, frames=4)
     assert train.run.guidance_p == pytest.approx(0.55)
-    # another algorithm restarts with its preset; p is fixed for it
+    # another algorithm restarts with its preset (after asking: the run is not saved); p is fixed for it
     train.choose_algo("ddqn")
     game.run_frames(2)
+    assert game.modal is not None and train.algo == "ddqna"
+    click(game, game.modal.button_labelled("Discard run"), frames=3)
     assert train.config.reward == "standard" and train.run.guidance_p == 0.0 and not train.p_slider.is_enabled
     press(game, pygame.K_n)
     assert train.run.env_steps == 1 and set(train.last.reward_terms) <= {"step", "goal", "collision"}
@@ -383,7 +385,10 @@ def test_open_run_errors_are_shown(game, tmp_path):
 
     menu = open_scene(game, MenuScene(game))
     menu.open_run_path(tmp_path)
-    assert "run.yaml" in game.message and game.scene is menu
+    game.run_frames(1)
+    # said once, in the window (not again on the message line)
+    assert "run.yaml" in game.modal.message and game.message == "" and game.scene is menu
+    press(game, pygame.K_ESCAPE, frames=2)
     menu.open_maze_path(tmp_path / "missing.yaml")
     assert "no such file" in game.message
 

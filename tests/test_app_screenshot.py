@@ -19,7 +19,8 @@ def run_main(*args, env=None):
 
 
 def pixel(image, cell, px):
-    return tuple(image.get_at((cell[1] * px + px // 2, cell[0] * px + px // 2)))[:3]
+    """The colour a quarter of the way into ``cell`` (clear of the S / G letter and of the grid line)."""
+    return tuple(image.get_at((cell[1] * px + px // 4, cell[0] * px + px // 4)))[:3]
 
 
 def test_screenshot_size_and_colours(tmp_path):

@@ -140,3 +140,21 @@ def test_guidance_decays_once_per_episode_when_asked():
     for _ in range(100):
         constant.step()
     assert constant.runs[0].guidance_p == 0.5  # the paper's p stays put
+
+
+def test_extending_a_finished_run_equals_training_longer():
+    """"Train N more episodes" in the GUI: 6 episodes then 4 more give the same run as 10 at once."""
+    small = {"hidden": 16, "batch_size": 8, "learning_starts": 16}
+    maze = Maze.load(ENV01)
+    whole = Trainer.single(maze, AgentConfig.for_algo("ddqna", episodes=10, **small), seed=5)
+    whole.run_to_end()
+    parts = Trainer.single(maze, AgentConfig.for_algo("ddqna", episodes=6, **small), seed=5)
+    parts.run_to_end()
+    assert parts.finished
+    parts.extend(0, 4)
+    assert not parts.finished and parts.runs[0].config.episodes == 10
+    parts.run_to_end()
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "seconds"} for r in rows]  # noqa: E731
+    assert strip(parts.runs[0].history) == strip(whole.runs[0].history)
+    for key, value in whole.weights(0).items():
+        assert torch.equal(parts.weights(0)[key], value), key

@@ -67,12 +67,34 @@ class Scene:
         return self.add(UIButton(pygame.Rect(rect), text, self.game.manager, command=lambda: command(),
                                  tool_tip_text=tooltip, object_id=object_id))
 
-    def toolbar(self) -> tuple[FlowLayout, int, int]:
+    def toolbar(self, back: bool = True) -> tuple[FlowLayout, int, int]:
         """The flow layout of the scene's top toolbar, with its padding and button height in px
-        (one place for the toolbar metrics, scaled with the UI)."""
+        (one place for the toolbar metrics, scaled with the UI); starts with a Back button."""
         g = self.game
-        pad, button_h = g.px(8), g.px(36)
-        return FlowLayout(pygame.Rect(pad, pad, g.size[0] - 2 * pad, g.size[1]), button_h, g.px(6)), pad, button_h
+        pad, button_h = g.px(8), self.button_height
+        flow = FlowLayout(pygame.Rect(pad, pad, g.size[0] - 2 * pad, g.size[1]), button_h, g.px(6))
+        if back:
+            self.back_button = self.button(flow.next(self.button_width("Back")), "Back", self.back, tooltip="Esc")
+        return flow, pad, button_h
+
+    @property
+    def button_height(self) -> int:
+        """A button tall enough for the theme font at the current UI scale."""
+        g = self.game
+        return g.text.font(g.px(16)).get_linesize() + g.px(10)
+
+    def split_main(self, top: int, panel_pref: int, panel_min: int = 260, bottom_reserve: int = 0) -> tuple[pygame.Rect, pygame.Rect]:
+        """(maze rect, panel rect) below ``top``: the maze gets a square as tall as the space
+        left, the side panel what remains (between ``panel_min`` and ``panel_pref`` at 1x)."""
+        g = self.game
+        w = g.size[0]
+        pad = g.px(8)
+        bottom = g.content_bottom - pad
+        height = bottom - top
+        panel_w = max(min(g.px(panel_pref), w - 3 * pad - (height - bottom_reserve)), min(g.px(panel_min), int(w * 0.45)))
+        panel = pygame.Rect(w - panel_w - pad, top, panel_w, height)
+        maze = pygame.Rect(pad, top, panel.x - 2 * pad, height - bottom_reserve)
+        return maze, panel
 
     def button_width(self, text: str) -> int:
         """A button width that fits ``text`` at the current UI scale."""

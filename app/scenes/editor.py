@@ -260,9 +260,30 @@ class EditorScene(Scene):
         if problem:
             self.game.notify(f"cannot train: {problem}", seconds=10, error=True)
             return
-        from app.scenes.train import TrainScene
+        g, maze = self.game, self.model.to_maze()
+        kept = g.kept_training  # the training left with Back, if any
+        same = kept is not None and not kept.family and kept.base_maze == maze
 
-        self.game.push(TrainScene(self.game, self.model.to_maze()))
+        def start_new() -> None:
+            g.kept_training = None
+            g.open_scene("train", maze=maze)
+
+        def save_then_new() -> None:
+            if g.save_training(kept) is not None:
+                start_new()
+
+        if kept is None or (not same and not kept.unsaved()):
+            start_new()
+            return
+        choices = [("Continue it", lambda: g.open_scene("train", controller=kept))] if same else []
+        if kept.unsaved():
+            choices += [("Save it, start new", save_then_new), ("Discard it, start new", start_new)]
+        else:
+            choices += [("Start a new run", start_new)]
+        where = "on this maze" if same else "on another maze"
+        saved = "It is not saved." if kept.unsaved() else "It is saved."
+        g.ask(f"There is a training {where}: {kept.describe()}. {saved}", choices + [("Cancel", None)],
+              title="Train again")
 
     def autosave(self, saver) -> Path | None:
         """Write the maze to ``saver``'s folder if it changed since the last autosave.
@@ -290,9 +311,6 @@ class EditorScene(Scene):
 
     def test_run_path(self, path: Path) -> None:
         """Open the run folder ``path`` in the replay scene, testing on this maze; problems get a dialog."""
-        from agents.errors import AgentError
-        from app.scenes.replay import ReplayScene
-
         path = Path(path)
         if path.is_file():
             path = path.parent
@@ -300,12 +318,7 @@ class EditorScene(Scene):
         if problem:
             self.game.notify(f"cannot test on an invalid maze: {problem}", seconds=8, error=True)
             return
-        try:
-            scene = ReplayScene(self.game, path, maze=self.model.to_maze())
-        except (AgentError, MazeError) as exc:
-            self.game.show_message(str(exc), title="Cannot test this run here")
-            return
-        self.game.push(scene)
+        self.game.try_open_scene("replay", "Cannot test this run here", run_dir=path, maze=self.model.to_maze())
 
     # ------------------------------------------------------------------ mouse
     def apply_tool(self, cell: Cell, button: int) -> bool:

@@ -13,7 +13,6 @@ import pygame
 import pygame_gui
 from pygame_gui.elements import UIDropDownMenu
 
-from agents.errors import AgentError
 from app.autosave import AutosaveError
 from app.scenes.base import Scene
 from app.widgets import ACCENT, SIZE_BODY, SIZE_TITLE, TEXT, TEXT_DIM, project_root
@@ -88,7 +87,7 @@ class MenuScene(Scene):
         self.scale_menu = self.add(UIDropDownMenu(list(SCALE_LABELS.values()), SCALE_LABELS[g.ui_scale], pygame.Rect(x, y, half, bh), g.manager))
         self.button((x + half + gap, y, bw - half - gap, bh), "Full screen", g.toggle_fullscreen, "F11")
         y += bh + gap
-        row("Quit", g.quit)
+        row("Quit", g.request_quit)
         self.bottom = y
 
     # ------------------------------------------------------------------ autosave
@@ -118,15 +117,8 @@ class MenuScene(Scene):
                           lambda: self._continue_training(restored), title="Restore the training", action="Continue")
 
     def _continue_training(self, restored) -> None:
-        from app.scenes.train import TrainScene
-
-        try:
-            scene = TrainScene.resume(self.game, restored)
-        except (AgentError, MazeError) as exc:
-            self.game.show_message(f"The autosaved training cannot be restored: {exc}", title="Damaged autosave")
-            return
-        self.game.push(scene)
-        self.game.notify(f"training restored: {restored.describe()}")
+        if self.game.try_open_scene("train", "Damaged autosave", restored=restored) is not None:
+            self.game.notify(f"training restored: {restored.describe()}")
 
     # ------------------------------------------------------------------ actions
     def new_random(self) -> None:
@@ -140,9 +132,7 @@ class MenuScene(Scene):
         self._edit(None)
 
     def _edit(self, maze: Maze | None, path: Path | None = None) -> None:
-        from app.scenes.editor import EditorScene
-
-        self.game.push(EditorScene(self.game, maze, path))
+        self.game.open_scene("editor", maze=maze, path=path)
 
     def open_maze(self) -> None:
         """Pick a maze file."""
@@ -174,9 +164,7 @@ class MenuScene(Scene):
         path = Path(path)
         if path.is_file():
             path = path.parent
-        from app.scenes.replay import open_replay
-
-        open_replay(self.game, path)
+        self.game.try_open_scene("replay", "Cannot open the run", run_dir=path)
 
     def back(self) -> None:
         """Esc on the menu does nothing (Quit closes the app)."""

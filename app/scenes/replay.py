@@ -77,12 +77,10 @@ class ReplayScene(Scene):
     # ------------------------------------------------------------------ which maze
     def editor_maze(self) -> Maze | None:
         """The valid maze of the editor open below this scene, if any."""
-        from app.scenes.editor import EditorScene
-
-        for scene in reversed(self.game.scenes):
-            if isinstance(scene, EditorScene):
-                return None if scene.model.problem() else scene.model.to_maze()
-        return None
+        scene = self.game.find_scene("editor")
+        if scene is None or scene.model.problem():
+            return None
+        return scene.model.to_maze()
 
     @property
     def on_own_maze(self) -> bool:
@@ -404,12 +402,3 @@ class ReplayScene(Scene):
             ("M", "test on the editor's maze / the run's own"),
         ]
 
-
-def open_replay(game, run_dir: Path) -> None:
-    """Push a replay scene for the run in ``run_dir``, or show why it cannot be opened."""
-    try:
-        scene = ReplayScene(game, run_dir)
-    except (AgentError, MazeError) as exc:
-        game.show_message(str(exc), title="Cannot open the run")
-        return
-    game.push(scene)

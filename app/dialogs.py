@@ -1,0 +1,115 @@
+"""``ChoiceDialog``: the one modal window of the app, sized from its measured text.
+
+pygame-gui's message and confirmation windows have fixed button sizes, which clip their
+labels at 1.5x and 2x; this window measures its text and buttons at the current UI scale,
+so it fits at every scale, and takes any number of choices (Save / Discard / Cancel).
+"""
+from __future__ import annotations
+
+import html
+from typing import Callable
+
+import pygame
+from pygame_gui.elements import UIButton, UITextBox, UIWindow
+
+from app.widgets import TextCache, wrap_text
+
+#: Base (1x) sizes of the dialog's parts.
+DIALOG_WIDTH = 560
+BUTTON_HEIGHT = 34
+PAD = 12
+#: Height of pygame-gui's window title bar at 1x (its theme default, 28 px, scaled with the font).
+TITLE_BAR = 30
+
+Choice = tuple[str, "Callable[[], None] | None"]
+
+
+class ChoiceDialog(UIWindow):
+    """A blocking window with a message and one button per choice (the last one is the Esc answer)."""
+
+    def __init__(self, game, text: str, choices: list[Choice], title: str, *, primary: int | None = None):
+        """``choices`` are (label, action) pairs left to right; ``primary`` is the highlighted one."""
+        px, w, h = game.px, *game.size
+        font_px, pad = px(16), px(PAD)
+        text_cache: TextCache = game.text
+        font = text_cache.font(font_px)
+        button_h = px(BUTTON_HEIGHT)
+        labels = [label for label, _ in choices]
+        button_ws = [font.size(label)[0] + 2 * px(16) for label in labels]
+        buttons_w = sum(button_ws) + pad * (len(button_ws) - 1)
+        width = min(w - 2 * pad, max(px(DIALOG_WIDTH), buttons_w + 2 * pad + px(8)))
+        inside_w = width - px(8)  # the window's border
+        rows = self._button_rows(button_ws, inside_w - 2 * pad, pad)
+        inner = inside_w - 2 * pad - px(20)  # the text box's own padding and a scroll bar's room
+        lines = wrap_text(text_cache, text, font_px, inner)
+        line_h = font.get_linesize()
+        text_h = len(lines) * line_h + px(20)
+        buttons_h = len(rows) * (button_h + pad)
+        height = min(px(TITLE_BAR) + pad + text_h + pad + buttons_h + px(8), h - 2 * pad)
+        rect = pygame.Rect(0, 0, width, height)
+        rect.center = (w // 2, h // 2)
+        super().__init__(rect, game.manager, window_display_title=title, always_on_top=True, resizable=False)
+        self.set_blocking(True)
+        self.message = text
+        inside_w = self.get_container().get_rect().width
+        inside_h = self.get_container().get_rect().height
+        box_h = max(line_h + px(8), inside_h - buttons_h - 2 * pad)
+        escaped = html.escape(text, quote=False).replace("\n", "<br>")
+        self.text_block = UITextBox(escaped, pygame.Rect(pad, pad, inside_w - 2 * pad, box_h), game.manager, container=self)
+        self.choices: dict[UIButton, Callable[[], None] | None] = {}
+        self.buttons: list[UIButton] = []
+        y = inside_h - buttons_h
+        index = 0
+        for row in rows:  # each row right-aligned, the last choice (Cancel) bottom right
+            x = inside_w - pad - (sum(button_ws[i] for i in row) + pad * (len(row) - 1))
+            for i in row:
+                label, action = choices[i]
+                object_id = "#primary" if i == primary else None
+                button = UIButton(pygame.Rect(x, y, button_ws[i], button_h), label, game.manager, container=self, object_id=object_id)
+                self.choices[button] = action
+                self.buttons.append(button)
+                x += button_ws[i] + pad
+                index += 1
+            y += button_h + pad
+        self.cancel_action = choices[-1][1]
+
+    @staticmethod
+    def _button_rows(widths: list[int], room: int, gap: int) -> list[list[int]]:
+        """Indices of the buttons on each row: as many as fit side by side, in order."""
+        rows: list[list[int]] = [[]]
+        used = 0
+        for i, width in enumerate(widths):
+            if rows[-1] and used + gap + width > room:
+                rows.append([])
+                used = 0
+            used += width + (gap if rows[-1] else 0)
+            rows[-1].append(i)
+        return rows
+
+    # pygame-gui's dialogs name their parts like this; the tests and older callers use the names.
+    @property
+    def confirmation_text(self) -> UITextBox:
+        """The message (as ``UIConfirmationDialog`` calls it)."""
+        return self.text_block
+
+    @property
+    def confirm_button(self) -> UIButton:
+        """The first button (the action of a yes / no question)."""
+        return self.buttons[0]
+
+    @property
+    def cancel_button(self) -> UIButton:
+        """The last button (the answer Esc and the close box give)."""
+        return self.buttons[-1]
+
+    @property
+    def dismiss_button(self) -> UIButton:
+        """The only button of a message."""
+        return self.buttons[-1]
+
+    def button_labelled(self, label: str) -> UIButton:
+        """The button showing ``label``."""
+        for button in self.buttons:
+            if button.text == label:
+                return button
+        raise LookupError(f"no button {label!r} in this dialog: {[b.text for b in self.buttons]}")

@@ -1,0 +1,305 @@
+"""``TrainController``: the state of a training in the app, without pygame.
+
+It owns the ``Trainer`` (the same ``Trainer.step()`` as the ``train`` command), the stepping
+budget and speed, the series the panel plots, the periodic greedy evaluation
+(``agents.periodic_eval``), whether the run is saved, and writing the run folder. The scene
+only turns events into calls and draws what this holds, so everything here is tested
+without a window.
+"""
+from __future__ import annotations
+
+import time
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+
+from agents.config import AgentConfig
+from agents.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
+from agents.runs import run_name, write_run
+from agents.trainer import SOURCES, StepResult, Trainer
+from sim.constants import Cell
+from sim.maze import Maze
+
+#: Speed settings in env steps per second; ``None`` is "as fast as the frame budget allows".
+SPEEDS = (1, 2, 5, 10, 30, 60, 120, 300, 1000, None)
+#: Share of a 60 Hz frame spent stepping at the fastest speed.
+STEP_BUDGET_S = 0.6 / 60.0
+#: When drawing a frame takes longer than usual (a slow or busy machine), stepping still gets
+#: 60 % of the frame (1.5 x the rest of it), up to this many seconds.
+MAX_STEP_BUDGET_S = 0.020
+#: Episodes the training goal rate and the reward mean are taken over (panel and plot headers alike).
+WINDOW = 100
+#: Greedy evaluation steps taken per call while the evaluation runs beside training.
+EVAL_SLICE = 25
+
+
+def observation_at(env, cell: Cell) -> np.ndarray:
+    """The observation the agent would get on ``cell`` now (``MazeEnv.observation_at`` where
+    the env has it; else the same arithmetic on the env's own fields, restored afterwards)."""
+    if hasattr(env, "observation_at"):
+        return env.observation_at(cell)
+    if env.obs_mode == "position":
+        scale = np.array([max(env.maze.rows - 1, 1), max(env.maze.cols - 1, 1)], dtype=np.float32)
+        return np.asarray(cell, dtype=np.float32) / scale
+    agent = env.agent
+    try:
+        env.agent = cell
+        return env.local_observation()
+    finally:
+        env.agent = agent
+
+
+class TrainController:
+    """One live training: trainer, speed, plotted series, evaluation, saving."""
+
+    def __init__(self, maze: Maze, algo: str = "ddqna", seed: int = 0, *, config: AgentConfig | None = None,
+                 trainer: Trainer | None = None, family: list[Maze] | None = None, family_spec: str | None = None,
+                 eval_every: int = EVAL_EVERY, eval_episodes: int = EVAL_EPISODES):
+        """``config`` and ``trainer`` continue a training (a restored autosave); ``family`` trains on a
+        new maze of it every episode, ``maze`` being the first; ``eval_every`` 0 turns evaluation off."""
+        maze.validate(source=maze.name)
+        self.base_maze = maze
+        self.family = family
+        self.family_spec = family_spec if family else None
+        self.seed = int(seed)
+        self.eval_every = int(eval_every)
+        self.eval_episodes = int(eval_episodes)
+        self.playing = False
+        self.to_episode_end = False
+        self.speed_index = 3
+        self.accumulator = 0.0
+        self.train_seconds = 0.0
+        self.saved_dir: Path | None = None
+        self._saved_steps = 0
+        self._other_s = 0.0
+        self._update_end: float | None = None
+        self.restart(config.algo if config else algo, config=config, trainer=trainer)
+
+    # ------------------------------------------------------------------ the run
+    def restart(self, algo: str | None = None, config: AgentConfig | None = None, trainer: Trainer | None = None) -> None:
+        """A fresh trainer with ``config`` (or ``algo``'s defaults), or ``trainer`` to continue."""
+        if config is None:
+            overrides = {"obs": "local"} if self.family else {}  # a family needs the maze-independent observation
+            config = AgentConfig.for_algo(algo or self.algo, **overrides)
+        self.config = config
+        self.algo = config.algo
+        if trainer is None:
+            if self.family:
+                trainer = Trainer([self.family[0]], [config], [self.seed], families=[self.family])
+            else:
+                trainer = Trainer.single(self.base_maze, config, self.seed)
+        self.trainer = trainer
+        self.last: StepResult | None = None
+        self.last_record: dict | None = None
+        self.rewards: list[float] = []
+        self.steps: list[int] = []
+        self.goal_rate: list[float] = []
+        self._recent_goals: deque[bool] = deque(maxlen=WINDOW)
+        self._recent_rewards: deque[float] = deque(maxlen=WINDOW)
+        #: Actions by source over the whole run (the trainer's own counters restart every episode).
+        self.sources_total = {s: 0 for s in SOURCES}
+        for record in self.run.history:  # a continued training shows its past episodes
+            self._record(record)
+            steps = int(record["steps"])
+            self.sources_total["astar"] += round(float(record.get("astar_share") or 0.0) * steps)
+        self.evaluator = (PeriodicEvaluator(self.first_maze, config, self.seed, every=self.eval_every,
+                                            episodes=self.eval_episodes, family=self.family)
+                          if self.eval_every > 0 else None)
+        self.saved_dir = None
+        self._saved_steps = 0
+        self.accumulator = 0.0
+        self.to_episode_end = False
+        self.q_grid = None
+
+    @property
+    def run(self):
+        """The trainer's only run."""
+        return self.trainer.runs[0]
+
+    @property
+    def maze(self) -> Maze:
+        """The maze on screen: the env's, which a family run changes every episode."""
+        return self.run.env.maze
+
+    @property
+    def first_maze(self) -> Maze:
+        """The run's maze in ``run.yaml``: the one maze, or the family's first."""
+        return self.family[0] if self.family else self.base_maze
+
+    @property
+    def finished(self) -> bool:
+        """True when the run has done all its episodes."""
+        return self.trainer.finished
+
+    @property
+    def episodes_done(self) -> int:
+        """Finished training episodes."""
+        return self.run.episode
+
+    @property
+    def eval_rows(self) -> list[dict]:
+        """The periodic evaluations so far (``eval.csv`` rows)."""
+        return self.evaluator.rows if self.evaluator else []
+
+    def unsaved(self) -> bool:
+        """True when the run has trained since it was last saved (or was never saved)."""
+        return self.run.env_steps > 0 and self.run.env_steps != self._saved_steps
+
+    def describe(self) -> str:
+        """'ddqna on env-01, 340 episodes' for questions and messages."""
+        where = f"a family of {len(self.family)} mazes" if self.family else self.first_maze.name
+        return f"{self.algo} on {where}, {self.episodes_done} episodes"
+
+    def extend(self, episodes: int) -> None:
+        """Train ``episodes`` more (a finished run trains on, same network, replay and ε)."""
+        self.trainer.extend(0, episodes)
+        self.config = self.run.config
+
+    # ------------------------------------------------------------------ stepping
+    @property
+    def speed(self) -> int | None:
+        """Steps per second (``None``: as fast as possible)."""
+        return SPEEDS[self.speed_index]
+
+    def set_speed(self, index: int) -> None:
+        """Choose a speed from ``SPEEDS``."""
+        self.speed_index = int(min(max(index, 0), len(SPEEDS) - 1))
+        self.accumulator = 0.0
+
+    def set_p(self, p: float) -> None:
+        """The A* probability p, from the next step on."""
+        self.trainer.set_guidance_p(0, round(float(min(max(p, 0.0), 1.0)), 2))
+
+    def play_pause(self) -> bool:
+        """Space: play or pause; False (and paused) when the run has finished."""
+        self.to_episode_end = False
+        self.playing = not self.playing and not self.finished
+        return not self.finished
+
+    def single_step(self) -> bool:
+        """N: one step, paused; False when the run has finished."""
+        self.playing = self.to_episode_end = False
+        return self.step_once()
+
+    def finish_episode(self) -> bool:
+        """E: run to the end of this episode, then pause; False when the run has finished."""
+        if self.finished:
+            return False
+        self.playing = False
+        self.to_episode_end = True
+        return True
+
+    def step_once(self) -> bool:
+        """One ``Trainer.step()``; False when training has finished."""
+        if self.finished:
+            self.playing = self.to_episode_end = False
+            return False
+        start = time.perf_counter()
+        results = self.trainer.step()
+        self.train_seconds += time.perf_counter() - start
+        if not results:
+            return False
+        result = results[0]
+        self.last = result
+        self.sources_total[result.source] += 1
+        if result.episode_done:
+            self._record(result.record)
+            if self.evaluator is not None and self.evaluator.due(self.episodes_done) and not self.evaluator.running:
+                self.evaluator.start(self.trainer.weights(0), self.episodes_done)
+            if self.to_episode_end:
+                self.to_episode_end = False
+                self.playing = False
+        if self.finished:
+            self.playing = False
+        return True
+
+    def _record(self, record: dict) -> None:
+        self.last_record = record
+        self.rewards.append(float(record["reward"]))
+        self.steps.append(int(record["steps"]))
+        self._recent_goals.append(record["reason"] == "goal")
+        self._recent_rewards.append(float(record["reward"]))
+        self.goal_rate.append(100.0 * sum(self._recent_goals) / len(self._recent_goals))
+
+    @property
+    def reward_mean(self) -> float | None:
+        """Mean reward of the last ``WINDOW`` episodes (what the panel and the plot header show)."""
+        return float(np.mean(self._recent_rewards)) if self._recent_rewards else None
+
+    def update(self, dt: float, now: float | None = None) -> None:
+        """Step for one frame: an accumulator at a set speed, a time budget at full speed; then
+        advance a pending evaluation within what is left of the budget."""
+        now = time.perf_counter() if now is None else now
+        if self._update_end is not None:  # the rest of the last frame: drawing, UI, events
+            self._other_s = 0.8 * self._other_s + 0.2 * min(now - self._update_end, 0.1)
+        budget = min(max(STEP_BUDGET_S, 1.5 * self._other_s), MAX_STEP_BUDGET_S)
+        deadline = now + budget
+        if self.to_episode_end or (self.playing and self.speed is None):
+            while self.step_once() and (self.to_episode_end or self.playing) and time.perf_counter() < deadline:
+                pass
+        elif self.playing:
+            interval = 1.0 / self.speed
+            self.accumulator += dt
+            while self.accumulator >= interval and time.perf_counter() < deadline:
+                self.accumulator -= interval
+                if not self.step_once():
+                    break
+            self.accumulator = min(self.accumulator, interval)  # a backlog the budget could not pay is dropped
+        evaluator = self.evaluator
+        while evaluator is not None and evaluator.running:
+            evaluator.advance(EVAL_SLICE)
+            if time.perf_counter() >= deadline + budget / 2:
+                break
+        self._update_end = time.perf_counter()
+
+    def finish_evaluation(self) -> None:
+        """Run a pending evaluation to its end (tests; before saving)."""
+        while self.evaluator is not None and self.evaluator.running:
+            self.evaluator.advance(10_000)
+
+    # ------------------------------------------------------------------ Q values
+    def q_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(max Q per cell, greedy action per cell, all eight Q values per cell); NaN on walls."""
+        maze, env = self.maze, self.run.env
+        free = np.argwhere(~maze.walls)
+        obs = np.stack([observation_at(env, (int(r), int(c))) for r, c in free])
+        q = self.trainer.q_values(0, obs)
+        if getattr(self.config, "shield", False):  # show the move the shielded agent would take
+            from agents.policy import shielded
+            from sim.env import blocked_moves
+
+            q = shielded(q, blocked_moves(obs, self.config.local_view))
+        values = np.full(maze.shape, np.nan)
+        greedy = np.zeros(maze.shape, dtype=np.int64)
+        every = np.full((*maze.shape, q.shape[1]), np.nan)
+        values[free[:, 0], free[:, 1]] = q.max(1)  # a shielded row keeps at least one finite value
+        greedy[free[:, 0], free[:, 1]] = q.argmax(1)
+        every[free[:, 0], free[:, 1]] = q
+        self.q_grid = (values, greedy, every)
+        self.q_maze = maze
+        return self.q_grid
+
+    # ------------------------------------------------------------------ saving
+    def train_stats(self) -> dict:
+        """``train.json``'s timing figures."""
+        state, wall = self.run, self.train_seconds
+        return {"env_steps": state.env_steps, "updates": state.updates, "wall_seconds": wall,
+                "steps_per_second": state.env_steps / wall if wall > 0 else 0.0}
+
+    def save_run(self, runs_dir: Path) -> Path:
+        """Write the run folder like the ``train`` command (``OSError``/``AgentError`` propagate)."""
+        state = self.run
+        label = "family" if self.family else self.first_maze.name
+        out = Path(runs_dir) / run_name(label, self.algo, self.seed)
+        n = 1
+        while out.exists():
+            n += 1
+            out = Path(runs_dir) / f"{run_name(label, self.algo, self.seed)}-{n}"
+        config = self.config.replace(guidance_p=state.guidance_p) if state.guidance_p != self.config.guidance_p else self.config
+        write_run(out, maze=self.first_maze, config=config, seed=self.seed, weights=self.trainer.weights(0),
+                  history=list(state.history), train_stats=self.train_stats(), family=self.family_spec,
+                  evaluation=list(self.eval_rows) or None)
+        self.saved_dir = out
+        self._saved_steps = state.env_steps
+        return out

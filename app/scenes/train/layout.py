@@ -1,0 +1,45 @@
+"""The train scene's widgets, placed from measured text: a toolbar that wraps, then the maze
+and the side panel (``Scene.split_main``)."""
+from __future__ import annotations
+
+from pygame_gui.elements import UIHorizontalSlider
+
+from agents.config import DQN_ALGOS
+from app.scenes.train.controller import SPEEDS
+from app.widgets import SIZE_BODY, WideDropDown
+
+#: The widest the speed label gets.
+SPEED_LABEL_SAMPLE = "speed 1000/s"
+
+
+def build_train_widgets(scene) -> None:
+    """Create every widget of ``scene`` (a ``TrainScene``) for the window size and UI scale."""
+    g = scene.game
+    flow, pad, bh = scene.toolbar()
+    menu_w = max(g.text.font(g.px(16)).size(a)[0] for a in DQN_ALGOS) + g.px(56)
+    scene.algo_menu = scene.add(WideDropDown(list(DQN_ALGOS), scene.algo, flow.next(menu_w), g.manager))
+    play_w = max(scene.button_width(label) for label in ("Play", "Pause", f"Train {scene.more_episodes} more"))
+    scene.play_button = scene.button(flow.next(play_w), "Play", scene.play_pause, tooltip="Space")
+    scene.button(flow.next(scene.button_width("Step")), "Step", scene.single_step, tooltip="N")
+    scene.button(flow.next(scene.button_width("End episode")), "End episode", scene.finish_episode, tooltip="E")
+    scene.toggle_buttons = {}
+    for what, label, key in (("astar", "A* path", "A"), ("q", "Q map", "Q"), ("trail", "Trail", "T")):
+        scene.toggle_buttons[what] = scene.button(flow.next(scene.button_width(label)), label, lambda x=what: scene.toggle(x), tooltip=key)
+    scene.button(flow.next(scene.button_width("Restart")), "Restart", scene.choose_algo_restart, tooltip="R (asks first)")
+    scene.button(flow.next(scene.button_width("Save run")), "Save run", scene.save_run, tooltip="Ctrl+S", primary=True)
+    scene.button(flow.next(scene.button_width("Replay")), "Replay", scene.open_replay, tooltip="save and test the run")
+    scene.button(flow.next(scene.button_width("Settings…")), "Settings…", scene.open_settings,
+                 tooltip="episodes, ε decay, p, γ, learning rate, tests, maze family")
+    font = g.text.font(g.px(SIZE_BODY))
+    slider_w = g.px(170)
+    speed_label, scene.speed_slider_rect = flow.group([font.size(SPEED_LABEL_SAMPLE)[0] + g.px(6), slider_w])
+    scene.speed_label_rect = speed_label
+    scene.speed_slider = scene.add(UIHorizontalSlider(scene.speed_slider_rect, scene.controller.speed_index, (0, len(SPEEDS) - 1),
+                                                      g.manager, click_increment=1))
+    p_label, p_rect = flow.group([font.size("p 0.00")[0] + g.px(6), slider_w])
+    scene.p_label_rect = p_label
+    scene.p_slider = scene.add(UIHorizontalSlider(p_rect, scene.run.guidance_p, (0.0, 1.0), g.manager, click_increment=0.05))
+    if scene.algo != "ddqna":
+        scene.p_slider.disable()
+    top = flow.bottom + pad
+    scene.maze_rect, scene.panel_rect = scene.split_main(top, 430, 280)

@@ -1,0 +1,227 @@
+"""``TrainPanel``: everything the train scene draws besides its widgets.
+
+The maze with its overlays (Q heatmap, A* path, trail, the last action in the colour of its
+source), and the side panel: the run's state, the training and the test goal rate named
+apart, the reward of the last step broken into the terms of paper Eq. 1, a colour legend,
+the Q map's colour bar and the hovered cell's eight Q values, and the live plots. Every
+number the plots' headers show is the one the panel shows (the same window, the same value).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pygame
+
+from app.panel import TextPanel
+from app.plots import PlotPanel
+from app.render import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, draw_colour_bar
+from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, fit_text
+from sim.constants import Action
+
+TERM_LABELS = (
+    ("move", "move"), ("closer", "closer to goal"), ("near_obstacle", "nearer an obstacle"),
+    ("revisit", "revisit"), ("blocked", "blocked move"), ("step", "step (standard)"), ("goal", "goal reached"),
+    ("collision", "collision"),
+)
+SOURCE_LABELS = {"random": "random", "astar": "A*", "network": "network"}
+TEST_COLOUR = (255, 90, 90)
+TRAIN_COLOUR = (90, 220, 120)
+
+
+def _fmt(value) -> str:
+    return "–" if value is None else f"{value:+.0f}"
+
+
+class TrainPanel:
+    """Draws the train scene's maze view and side panel from its controller."""
+
+    def __init__(self, scene):
+        self.scene = scene
+        self.text = TextPanel(scene.game.text, scene.game.px(12))
+        self.plots = {
+            "goal": PlotPanel("goal rate %", TRAIN_COLOUR, y_range=(0, 100)),
+            "reward": PlotPanel("episode reward", (120, 170, 255), smooth=100),
+            "steps": PlotPanel("steps per episode", (255, 170, 60), smooth=100),
+        }
+        self._heat = None
+        self._heat_key = None
+
+    def q_changed(self) -> None:
+        """A new Q map: the heatmap surface is rebuilt at the next draw."""
+        self._heat = None
+
+    # ------------------------------------------------------------------ maze
+    def draw(self, surface: pygame.Surface) -> None:
+        """The maze view, the slider labels and the side panel."""
+        self._draw_maze(surface)
+        self._draw_labels(surface)
+        self._draw_side(surface)
+
+    def _draw_maze(self, surface: pygame.Surface) -> None:
+        scene, c = self.scene, self.scene.controller
+        r, env, maze = scene.game.renderer, c.run.env, c.maze
+        vp = scene.viewport
+        grid = c.q_grid
+        if scene.show_q and grid is not None and getattr(c, "q_maze", None) is maze:
+            key = (vp.cell, id(grid), id(maze))
+            if self._heat is None or self._heat_key != key:
+                values, greedy, _ = grid
+                mask = ~maze.walls.copy()
+                mask[maze.start] = mask[maze.goal] = False
+                heat = r.base(maze.walls, maze.start, maze.goal, vp.cell).copy()
+                heat.blit(r.heatmap_surface(vp.cell, values, greedy, mask), (0, 0))
+                self._heat = heat.convert() if pygame.display.get_surface() is not None else heat
+                self._heat_key = key
+            surface.blit(self._heat, (vp.x, vp.y))
+        else:
+            r.draw_maze(surface, vp, maze.walls, maze.start, maze.goal)
+        if scene.show_astar:
+            path = env.guidance.path(env.agent)
+            if path and len(path) > 1:
+                r.draw_path(surface, vp, path, ASTAR_PATH, max(2, vp.cell // 9), dots=False)
+        if scene.show_trail:
+            r.draw_path(surface, vp, c.run.path, TRAIL, max(2, vp.cell // 7))
+        r.draw_obstacles(surface, vp, env.obstacle_cells)
+        if c.last is not None and not c.last.episode_done:
+            r.draw_arrow(surface, vp, c.last.cell_before, c.last.action, SOURCE_COLOURS[c.last.source])
+        r.draw_agent(surface, vp, env.agent)
+        cell = scene.q_pinned or scene.hover
+        if cell is not None and scene.show_q and vp.cell_at(vp.centre(cell)) == cell:
+            r.draw_outline(surface, vp, cell, ACCENT, 2)
+
+    def _draw_labels(self, surface: pygame.Surface) -> None:
+        scene, g = self.scene, self.scene.game
+        c = scene.controller
+        speed = "max" if c.speed is None else f"{c.speed}/s"
+        size = g.px(SIZE_BODY)
+        g.text.draw(surface, f"speed {speed}", scene.speed_label_rect.midleft, size, TEXT, anchor="midleft")
+        colour = TEXT if scene.algo == "ddqna" else TEXT_DIM
+        g.text.draw(surface, f"p {c.run.guidance_p:.2f}", scene.p_label_rect.midleft, size, colour, anchor="midleft")
+
+    # ------------------------------------------------------------------ side panel
+    def _plot_area(self, rect: pygame.Rect) -> tuple[pygame.Rect, int]:
+        """(the text part of the panel, how many plots) — the plots keep at least 40 % of it."""
+        g = self.scene.game
+        header = g.text.font(g.px(SIZE_SMALL)).get_linesize()
+        one = header + g.px(56)
+        share = int(rect.height * 0.42)
+        count = 3 if share >= 3 * (one + g.px(6)) else 2 if share >= 2 * (one + g.px(6)) else 1
+        plots_h = min(share, count * (header + g.px(120)))
+        text_rect = pygame.Rect(rect.x, rect.y, rect.width, rect.height - plots_h - g.px(4))
+        return text_rect, count
+
+    def _draw_side(self, surface: pygame.Surface) -> None:
+        scene, g = self.scene, self.scene.game
+        rect = scene.panel_rect
+        text_rect, count = self._plot_area(rect)
+        self.text.begin(text_rect)
+        self._fill(text_rect)
+        self.text.draw(surface)
+        self._draw_plots(surface, pygame.Rect(rect.x, text_rect.bottom + g.px(4), rect.width, rect.bottom - text_rect.bottom - g.px(4)), count)
+
+    def _fill(self, rect: pygame.Rect) -> None:
+        scene, g, c = self.scene, self.scene.game, self.scene.controller
+        t = self.text
+        head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
+        state = c.run
+        width = rect.width - 2 * t.pad
+        t.add(fit_text(g.text, f"{c.algo} on {c.maze.name}", head, width, bold=True), head, ACCENT, bold=True)
+        if c.family:
+            t.add(f"maze {state.maze_index + 1} of a family of {len(c.family)}, a new one each episode", small, TEXT_DIM)
+        episode = state.episode + (0 if c.finished else 1)
+        t.add(f"episode {episode} / {c.config.episodes}", body, TEXT, bold=True, right=f"step {state.env.steps}")
+        if c.finished:
+            t.add(f"Training finished. Train {scene.more_episodes} more, or Save run.", body, ACCENT, bold=True)
+        t.add(f"ε {state.epsilon:.3f}", body, right=f"{c.run.env_steps:,} steps in all")
+        t.add("Goal rate, mean of the last 100 episodes", small, TEXT_DIM)
+        rate = f"{c.goal_rate[-1]:.0f} %" if c.goal_rate else "–"
+        t.add("training (with A* and ε)", body, TRAIN_COLOUR, right=rate, right_colour=TRAIN_COLOUR, indent=g.px(8))
+        rows = c.eval_rows
+        if rows:
+            last = rows[-1]
+            t.add("test (the network alone)", body, TEST_COLOUR, indent=g.px(8), right=f"{100 * last['goal_rate']:.0f} %",
+                  right_colour=TEST_COLOUR)
+            t.add(f"{last['test_episodes']} greedy episodes after episode {last['episode']}", small, TEXT_DIM, indent=g.px(8))
+        elif c.evaluator is not None:
+            t.add("test (the network alone)", body, TEST_COLOUR, indent=g.px(8), right="–", right_colour=TEST_COLOUR)
+            t.add(f"first after episode {c.eval_every} ({c.eval_episodes} greedy episodes)", small, TEXT_DIM, indent=g.px(8))
+        mean = c.reward_mean
+        t.add("reward, mean of the last 100", body, right="–" if mean is None else f"{mean:+.0f}")
+        if c.last_record is not None:
+            rec = c.last_record
+            t.add(f"last episode: {rec['reason']}, {rec['steps']} steps, reward {rec['reward']:+.0f}", small,
+                  GOOD if rec["reason"] == "goal" else BAD, gap_after=g.px(4))
+        last = c.last
+        if last is not None:
+            t.add(f"last action {Action(last.action).name} by {SOURCE_LABELS[last.source]}", body, SOURCE_COLOURS[last.source], bold=True)
+        else:
+            t.add("press Space to train, N for one step", body, TEXT_DIM)
+        t.add("actions so far, by source", small, TEXT_DIM)
+        t.add_swatches([(SOURCE_COLOURS[s], f"{SOURCE_LABELS[s]} {c.sources_total[s]:,}") for s in SOURCE_LABELS], small, gap_after=g.px(4))
+        self._reward_terms(body, small)
+        t.add("Colours", small, TEXT_DIM)
+        t.add_swatches([(colour, label) for label, colour in LEGEND] + [(TRAIL, "agent's path"), (ASTAR_PATH, "A* path")], small,
+                       gap_after=g.px(4))
+        if scene.show_q:
+            self._q_legend(body, small)
+
+    def _reward_terms(self, body: int, small: int) -> None:
+        c, t, g = self.scene.controller, self.text, self.scene.game
+        last = c.last
+        t.add("reward of the last step", body, TEXT, bold=True, right="" if last is None else f"{last.reward:+.0f}", right_colour=ACCENT)
+        terms = last.reward_terms if last is not None else {}
+        rewards = c.run.env.rewards
+        for key, label in TERM_LABELS:
+            if key not in ("move", "closer", "near_obstacle", "revisit") and key not in terms:
+                continue
+            value = terms.get(key)
+            if key == "revisit" and value is not None and getattr(rewards, "revisit", 0):
+                label = f"revisit (−20 × {round(value / rewards.revisit)})"
+            if key == "collision" and last is not None and last.reason:
+                label = f"collision ({last.reason})"
+            colour = TEXT if value is not None else (110, 116, 132)
+            t.add(label, small, colour, right=_fmt(value), right_colour=colour, indent=g.px(10))
+
+    def _q_legend(self, body: int, small: int) -> None:
+        scene, c, t, g = self.scene, self.scene.controller, self.text, self.scene.game
+        grid = c.q_grid
+        if grid is None:
+            t.add("Q map: computing…", small, TEXT_DIM)
+            return
+        values, _, every = grid
+        finite = values[np.isfinite(values)]
+        lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 0.0)
+        t.add("Q map: best value per cell", small, TEXT_DIM, right=f"{lo:.0f} … {hi:.0f}", right_colour=TEXT)
+        t.add_block(g.px(14), draw_colour_bar, gap_after=g.px(4))
+        cell = scene.q_pinned or scene.hover
+        if cell is None or not (0 <= cell[0] < values.shape[0] and 0 <= cell[1] < values.shape[1]) or not np.isfinite(values[cell]):
+            t.add("point at a cell (click to keep it) for its eight Q values", small, TEXT_DIM)
+            return
+        q = every[cell]
+        best = int(np.nanargmax(q))
+        t.add(f"cell {list(cell)}: greedy move {Action(best).name}", small, ACCENT, bold=True)
+        names = [a.name for a in Action]
+        for row in range(0, 8, 4):
+            t.add("   ".join(f"{names[i]} {q[i]:+.1f}" for i in range(row, row + 4)), small, TEXT, indent=g.px(8))
+
+    def _draw_plots(self, surface: pygame.Surface, area: pygame.Rect, count: int) -> None:
+        g, c = self.scene.game, self.scene.controller
+        small = g.px(SIZE_SMALL)
+        gap = g.px(6)
+        h = (area.height - gap * (count - 1)) // count
+        now = time.perf_counter()
+        rate = f"{c.goal_rate[-1]:.0f}" if c.goal_rate else "–"
+        test = f"{100 * c.eval_rows[-1]['goal_rate']:.0f}" if c.eval_rows else "–"
+        mean = c.reward_mean
+        steps_mean = float(np.mean(c.steps[-100:])) if c.steps else None
+        specs = [
+            ("goal", c.goal_rate, "goal rate %, last 100", f"training {rate} · test {test}",
+             [(r["episode"], 100 * r["goal_rate"]) for r in c.eval_rows]),
+            ("reward", c.rewards, "reward", "mean of last 100: " + ("–" if mean is None else f"{mean:+.0f}"), None),
+            ("steps", c.steps, "steps", "mean of last 100: " + ("–" if steps_mean is None else f"{steps_mean:.0f}"), None),
+        ][:count]
+        for i, (key, series, title, value, points) in enumerate(specs):
+            rect = pygame.Rect(area.x, area.y + i * (h + gap), area.width, h)
+            self.plots[key].draw(surface, rect, series, g.text, small, now, title=title, value=value, points=points,
+                                 points_colour=TEST_COLOUR)
