@@ -180,6 +180,17 @@ class EditorModel:
         self.obstacles[cell] = (motion, ())
         return True
 
+    def move_obstacle(self, cell: Cell, target: Cell) -> bool:
+        """Move the obstacle on ``cell`` (motion and waypoints kept) to a free ``target``; True if moved."""
+        if cell not in self.obstacles or not self.free(target):
+            return False
+        self.obstacles[target] = self.obstacles.pop(cell)
+        return True
+
+    def free(self, cell: Cell) -> bool:
+        """True for a cell inside the grid with no wall, start, goal or obstacle (where a drag may drop)."""
+        return self.inside(cell) and not self.walls[cell] and cell not in (self.start, self.goal) and cell not in self.obstacles
+
     def set_motion(self, cell: Cell, motion: str) -> bool:
         """Change the motion model of the obstacle on ``cell``."""
         if cell not in self.obstacles or motion not in MOTIONS or self.obstacles[cell][0] == motion:

@@ -41,7 +41,7 @@ class FormWindow(UIWindow):
         pad, gap = px(10), px(8)
         row_h = font.get_linesize() + px(12)
         label_w = max(font.size(f.label)[0] for f in fields) + px(14)
-        entry_w = max(px(entry_width), *(font.size(c)[0] + px(44) for f in fields for c in (f.choices or ())))
+        entry_w = max([px(entry_width)] + [font.size(c)[0] + px(44) for f in fields for c in (f.choices or ())])
         cell_w = label_w + entry_w + pad
         note_h = font.get_linesize() + gap if note else 0
         button_ws = [font.size(label)[0] + px(32) for label, _ in buttons]

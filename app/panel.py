@@ -47,6 +47,8 @@ class TextPanel:
         #: Lines hidden above and below after the last draw (a test and the "more" marker read them).
         self.hidden_above = 0
         self.hidden_below = 0
+        #: Text size of the "more above / below" markers (0: the last line's size).
+        self.marker_size = 0
 
     def begin(self, rect: pygame.Rect) -> None:
         """Start a new frame's lines for ``rect``."""
@@ -113,7 +115,7 @@ class TextPanel:
             draw_panel(surface, self.rect)
         x0, y = self.rect.x + self.pad, self.rect.y + self.pad
         bottom = self.rect.bottom - self.pad
-        marker_size = self.lines[0].size if self.lines and self.lines[0].size else 14
+        marker_size = self.marker_size or (self.lines[-1].size if self.lines and self.lines[-1].size else 14)
         marker_h = self.text.font(marker_size).get_linesize()
         total = len(self.lines)
         fits_all = self.content_height() <= self.rect.height
@@ -123,7 +125,7 @@ class TextPanel:
         index = start
         limit = bottom if fits_all else bottom - marker_h
         if start > 0:
-            self.text.draw(surface, f"▲ {start} more above (scroll)", (x0, y), marker_size, TEXT_DIM)
+            self.text.draw(surface, f"{start} more lines above: scroll up", (x0, y), marker_size, TEXT_DIM)
             y += marker_h
         while index < total:
             line = self.lines[index]
@@ -135,7 +137,7 @@ class TextPanel:
             index += 1
         self.hidden_below = total - index
         if self.hidden_below:
-            self.text.draw(surface, f"▼ {self.hidden_below} more below (scroll)", (x0, bottom - marker_h), marker_size, TEXT_DIM)
+            self.text.draw(surface, f"{self.hidden_below} more lines below: scroll down", (x0, bottom - marker_h), marker_size, TEXT_DIM)
         return y
 
     def _draw_line(self, surface: pygame.Surface, line: Line, x: int, y: int) -> None:

@@ -229,6 +229,15 @@ class MazeRenderer:
         pygame.draw.circle(surface, AGENT, (cx, cy), radius)
         pygame.draw.circle(surface, (40, 60, 120), (cx, cy), max(1, radius // 3))
 
+    def draw_letter(self, surface: pygame.Surface, vp: Viewport, cell: Cell, letter: str, colour) -> None:
+        """A bold letter centred on ``cell`` (the motion of an obstacle in the editor)."""
+        from app.widgets import TextCache
+
+        if self._text is None:
+            self._text = TextCache(capacity=16)
+        surf = self._text.render(letter, max(8, vp.cell // 2), colour, bold=True)
+        surface.blit(surf, surf.get_rect(center=vp.centre(cell)))
+
     def draw_ring(self, surface: pygame.Surface, vp: Viewport, cell: Cell, colour, width: int | None = None) -> None:
         """A circle outline on ``cell`` (waypoints, selection)."""
         pygame.draw.circle(surface, colour, vp.centre(cell), max(3, int(vp.cell * 0.3)), width or max(2, vp.cell // 12))

@@ -123,8 +123,28 @@ def test_paint_erase_undo_redo(game):
     press(game, pygame.K_y, pygame.KMOD_CTRL)
     assert model.walls.sum() == 6
     # walls never cover the start or goal
-    drag(game, [centre(scene, (0, 0)), centre(scene, (0, 1))])
-    assert not model.walls[0, 0] and model.walls[0, 1]
+    drag(game, [centre(scene, (0, 2)), centre(scene, (0, 0))])
+    assert not model.walls[0, 0] and model.walls[0, 1] and model.start == (0, 0)
+
+
+def test_drag_start_goal_and_obstacles(game):
+    scene = editor(game)
+    model = scene.model
+    start, goal = model.start, model.goal
+    model.paint_wall((5, 6))
+    drag(game, [centre(scene, start), centre(scene, (4, 4)), centre(scene, (5, 5))])
+    assert model.start == (5, 5) and not model.walls.sum() == 0
+    drag(game, [centre(scene, (5, 5)), centre(scene, (5, 6))])  # onto a wall: it stays (the wall is kept)
+    assert model.start == (5, 5) and model.walls[5, 6]
+    drag(game, [centre(scene, goal), centre(scene, (2, 2))])
+    assert model.goal == (2, 2)
+    model.place_obstacle((7, 7), "patrol")
+    model.add_waypoint((7, 7), (7, 9))
+    drag(game, [centre(scene, (7, 7)), centre(scene, (8, 7))])
+    assert (8, 7) in model.obstacles and (7, 7) not in model.obstacles
+    assert model.obstacles[(8, 7)] == ("patrol", ((7, 9),)) and scene.selected == (8, 7)
+    press(game, pygame.K_z, pygame.KMOD_CTRL)  # one drag, one undo step
+    assert (7, 7) in model.obstacles and model.goal == (2, 2)
 
 
 def test_place_start_goal_obstacles_waypoints(game):
@@ -185,17 +205,24 @@ def test_validate_and_invalid_maze_cannot_be_trained(game):
 
 def test_generate_from_the_form(game):
     scene = editor(game)
+    click(game, button_with_text(scene, "Generate…"))
+    form = game.windows[-1]
     for key, value in (("rows", "9"), ("cols", "14"), ("density", "0.2"), ("obstacles", "2"), ("seed", "7")):
-        scene.entries[key].set_text(value)
-    click(game, button_with_text(scene, "Generate"))
+        form.inputs[key].set_text(value)
+    click(game, form.button("Generate"), frames=3)
     expected = generate_maze(9, 14, density=0.2, n_dynamic=2, seed=7)
-    assert scene.model.to_maze() == expected
+    assert scene.model.to_maze() == expected and not game.windows
     assert scene.status_problem is None
+    # the form shows the seed of the maze on screen (its name ends -s7)
+    click(game, button_with_text(scene, "Generate…"))
+    assert expected.name.endswith("-s7") and game.windows[-1].inputs["seed"].get_text() == "7"
+    press(game, pygame.K_ESCAPE)
     press(game, pygame.K_z, pygame.KMOD_CTRL)
     assert scene.model.rows == 12 and not scene.model.walls.any()
-    scene.entries["rows"].set_text("x")
-    click(game, button_with_text(scene, "Generate"))
-    assert "whole numbers" in game.message
+    click(game, button_with_text(scene, "Generate…"))
+    game.windows[-1].inputs["rows"].set_text("x")
+    click(game, game.windows[-1].button("Generate"), frames=3)
+    assert "whole numbers" in game.message and game.windows  # the form stays open to be corrected
 
 
 def pick_in_dialog(game, path):

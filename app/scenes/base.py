@@ -98,7 +98,7 @@ class Scene:
 
     def button_width(self, text: str) -> int:
         """A button width that fits ``text`` at the current UI scale."""
-        return text_width(self.game.text, text, self.game.px(16), self.game.px(14))
+        return text_width(self.game.text, text, self.game.px(16), self.game.px(11))
 
     # ------------------------------------------------------------------ per frame
     def back(self) -> None:

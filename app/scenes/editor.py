@@ -12,14 +12,13 @@ from pathlib import Path
 
 import pygame
 import pygame_gui
-from pygame_gui.elements import UIDropDownMenu, UITextEntryLine
 
 from app.editing import EditorModel
-from app.render import SELECTED, SHORTEST, WAYPOINT, Viewport
+from app.forms import Field, FormWindow
+from app.panel import TextPanel
+from app.render import LEGEND, MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
 from app.scenes.base import Scene
-from app.widgets import (
-    ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, draw_panel, wrap_text,
-)
+from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, WideDropDown, draw_panel, fit_text
 from sim.constants import Cell
 from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import MOTIONS, Maze, MazeError
@@ -69,10 +68,13 @@ class EditorScene(Scene):
         self.stroke: int | None = None  # mouse button of the stroke in progress
         self.last_cell: Cell | None = None
         self.hover: Cell | None = None
-        self.entries: dict[str, UITextEntryLine] = {}
+        self.drag: str | Cell | None = None  # 'start', 'goal' or an obstacle's cell while one is dragged
+        self.panel = TextPanel(game.text, game.px(12))
         self.form_values = {key: value for key, _, value in GENERATE_FIELDS}
         if maze is not None:
             self.form_values.update(rows=str(maze.rows), cols=str(maze.cols), obstacles=str(len(maze.obstacles)))
+            if maze.seed is not None:
+                self.form_values["seed"] = str(maze.seed)
         self.status_problem: str | None = None
         self.status_path: list[Cell] | None = None
         # The maze the last autosave wrote; a maze opened from a file, or a blank one, is not worth one until edited.
@@ -82,43 +84,48 @@ class EditorScene(Scene):
     # ------------------------------------------------------------------ layout
     def build(self) -> None:
         g = self.game
-        w, h = g.size
         flow, pad, bh = self.toolbar()
-        self.tool_buttons = {}
-        for tool in TOOLS:
-            label = TOOL_LABELS[tool]
-            self.tool_buttons[tool] = self.button(flow.next(self.button_width(label)), label, lambda t=tool: self.set_tool(t),
-                                                  tooltip=f"key {TOOLS.index(tool) + 1}")
-        motion_w = self.button_width("random walk") + g.px(30)
-        self.motion_menu = self.add(UIDropDownMenu([MOTION_LABELS[m] for m in MOTIONS], MOTION_LABELS[self.motion],
-                                                   flow.next(motion_w), g.manager))
         for label, command, tip in (("Undo", self.undo, "Ctrl+Z"), ("Redo", self.redo, "Ctrl+Y"), ("Validate", self.validate, "V"),
+                                    ("Generate…", self.open_generate, "G: a random maze, or a blank grid"),
                                     ("Open…", self.open_dialog, "Ctrl+O"), ("Save…", self.save_dialog, "Ctrl+S")):
             self.button(flow.next(self.button_width(label)), label, command, tooltip=tip)
         self.train_button = self.button(flow.next(self.button_width("Train")), "Train", self.train, tooltip="T", primary=True)
         self.button(flow.next(self.button_width("Test run…")), "Test run…", self.test_run_dialog,
                     tooltip="test a saved run (a local-observation agent) on this maze")
         top = flow.bottom + pad
-        panel_w = min(g.px(330), int(w * 0.42))
-        self.panel_rect = pygame.Rect(w - panel_w - pad, top, panel_w, h - top - pad)
-        self.maze_rect = pygame.Rect(pad, top, self.panel_rect.x - 2 * pad, h - top - pad)
-        # generate form
-        x = self.panel_rect.x + g.px(12)
-        y = self.panel_rect.y + g.px(12) + g.px(30)
-        entry_w = g.px(110)
-        self.form_rows = []
-        self.entries = {}
-        for key, label, _ in GENERATE_FIELDS:
-            rect = pygame.Rect(self.panel_rect.right - g.px(12) - entry_w, y, entry_w, g.px(34))
-            entry = self.add(UITextEntryLine(rect, g.manager, initial_text=self.form_values[key]))
-            self.entries[key] = entry
-            self.form_rows.append((label, (x, rect.centery)))
-            y += g.px(40)
-        half = (self.panel_rect.width - g.px(36)) // 2
-        self.button((x, y, half, bh), "Generate", self.generate, tooltip="G")
-        self.button((x + half + g.px(12), y, half, bh), "Blank", self.blank_from_form)
-        self.info_top = y + bh + g.px(14)
+        self.maze_rect, self.panel_rect = self.split_main(top, 340, 260)
+        # the tool palette heads the side panel, so the toolbar keeps to two rows at 2x
+        inner = self.panel_rect.inflate(-2 * g.px(10), 0)
+        palette = FlowLayout(pygame.Rect(inner.x, inner.y + g.px(10), inner.width, inner.height), bh, g.px(6))
+        self.tool_buttons = {}
+        for tool in TOOLS:
+            label = TOOL_LABELS[tool]
+            self.tool_buttons[tool] = self.button(palette.next(self.button_width(label)), label, lambda t=tool: self.set_tool(t),
+                                                  tooltip=f"key {TOOLS.index(tool) + 1}")
+        motion_w = max(g.text.font(g.px(16)).size(label)[0] for label in MOTION_LABELS.values()) + g.px(56)
+        self.motion_menu = self.add(WideDropDown([MOTION_LABELS[m] for m in MOTIONS], MOTION_LABELS[self.motion],
+                                                 palette.next(motion_w), g.manager))
+        self.panel_text_top = palette.bottom + g.px(4)
         self.update_tool_buttons()
+
+    def open_generate(self) -> None:
+        """The Generate window: rows, cols, density, obstacles, seed; Generate or a blank grid."""
+        if self.model.seed is not None:
+            self.form_values["seed"] = str(self.model.seed)  # the seed of the maze on screen (its name ends -s<seed>)
+        fields = [Field(key, label, self.form_values[key]) for key, label, _ in GENERATE_FIELDS]
+        self.game.open_window(FormWindow(self.game, "Generate a maze", fields,
+                                         [("Generate", self.generate_from), ("Blank grid", self.blank_from), ("Cancel", lambda v: None)],
+                                         entry_width=110))
+
+    def generate_from(self, values: dict[str, str]):
+        """Generate with the form's ``values``; a bad value keeps the window open."""
+        self.form_values.update({k: v.strip() for k, v in values.items()})
+        return None if self.generate() else False
+
+    def blank_from(self, values: dict[str, str]):
+        """A blank grid of the form's rows and cols; a bad value keeps the window open."""
+        self.form_values.update({k: v.strip() for k, v in values.items()})
+        return None if self.blank_from_form() else False
 
     def update_tool_buttons(self) -> None:
         """Show the current tool as pressed."""
@@ -175,8 +182,7 @@ class EditorScene(Scene):
             self.game.notify(f"valid: the shortest path has {len(self.status_path) - 1} steps")
 
     def _read_form(self) -> dict:
-        values = {key: entry.get_text().strip() for key, entry in self.entries.items()}
-        self.form_values.update(values)
+        values = self.form_values
         try:
             out = {"rows": int(values["rows"]), "cols": int(values["cols"]), "density": float(values["density"]),
                    "obstacles": int(values["obstacles"]), "seed": int(values["seed"])}
@@ -184,31 +190,33 @@ class EditorScene(Scene):
             raise MazeError("the generate fields need whole numbers (rows, cols, obstacles, seed) and a density like 0.25") from None
         return out
 
-    def generate(self) -> None:
-        """Generate a random solvable maze from the form's settings (undoable)."""
+    def generate(self) -> bool:
+        """Generate a random solvable maze from the form's settings (undoable); False when they are bad."""
         try:
             form = self._read_form()
             maze = generate_maze(form["rows"], form["cols"], density=form["density"], n_dynamic=form["obstacles"], seed=form["seed"])
         except (MazeError, ValueError) as exc:
             self.game.notify(f"cannot generate: {exc}", seconds=8, error=True)
-            return
+            return False
         self.model.load(maze)
         self.selected = None
         self.path = None
         self._revalidate()
         self.game.notify(f"generated {maze.name}")
+        return True
 
-    def blank_from_form(self) -> None:
-        """An empty grid of the form's rows and cols (undoable)."""
+    def blank_from_form(self) -> bool:
+        """An empty grid of the form's rows and cols (undoable); False when they are bad."""
         try:
             form = self._read_form()
             self.model.blank(form["rows"], form["cols"])
         except MazeError as exc:
             self.game.notify(f"cannot make a blank maze: {exc}", seconds=8, error=True)
-            return
+            return False
         self.selected = None
         self.path = None
         self._revalidate()
+        return True
 
     def open_dialog(self) -> None:
         """Pick a maze file with pygame-gui's file dialog."""
@@ -356,13 +364,44 @@ class EditorScene(Scene):
             return changed
         return False
 
+    def _start_drag(self, cell: Cell) -> bool:
+        """A left press on the start, the goal or an obstacle picks it up (not with Erase or Waypoint)."""
+        m = self.model
+        if self.tool in ("erase", "waypoint"):
+            return False
+        if cell == m.start:
+            self.drag = "start"
+        elif cell == m.goal:
+            self.drag = "goal"
+        elif cell in m.obstacles:
+            self.drag = cell
+            self.selected = cell
+            self._show_motion(m.obstacles[cell][0])
+        else:
+            return False
+        m.begin()  # the whole drag is one undo step
+        return True
+
+    def _drag_to(self, cell: Cell) -> None:
+        """Move what is dragged onto ``cell`` when it is free (walls are never erased by a drag)."""
+        m = self.model
+        if not m.free(cell):
+            return
+        if self.drag == "start":
+            m.set_start(cell)
+        elif self.drag == "goal":
+            m.set_goal(cell)
+        elif m.move_obstacle(self.drag, cell):
+            self.drag = self.selected = cell
+        self._changed()
+
     def _show_motion(self, motion: str) -> None:
         self.motion = motion
         if self.active:
             self.motion_menu.kill()
             rect = self.motion_menu.relative_rect
             self._widgets.remove(self.motion_menu)
-            self.motion_menu = self.add(UIDropDownMenu([MOTION_LABELS[m] for m in MOTIONS], MOTION_LABELS[motion], rect, self.game.manager))
+            self.motion_menu = self.add(WideDropDown([MOTION_LABELS[m] for m in MOTIONS], MOTION_LABELS[motion], rect, self.game.manager))
 
     def _stroke_to(self, cell: Cell) -> None:
         cells = [cell] if self.last_cell is None else bresenham(self.last_cell, cell)
@@ -387,20 +426,30 @@ class EditorScene(Scene):
             return
         if event.type == pygame.MOUSEMOTION:
             self.hover = self.viewport.cell_at(event.pos) if self.maze_rect.collidepoint(event.pos) else None
-            if self.stroke is not None and self.hover is not None and (self.stroke == 3 or self.tool in ("wall", "erase")):
+            if self.drag is not None and self.hover is not None:
+                self._drag_to(self.hover)
+            elif self.stroke is not None and self.hover is not None and (self.stroke == 3 or self.tool in ("wall", "erase")):
                 self._stroke_to(self.hover)
         elif event.type == pygame.MOUSEBUTTONDOWN and event.button in (1, 3) and not consumed:
-            if self.stroke is None and self.maze_rect.collidepoint(event.pos):
+            if self.stroke is None and self.drag is None and self.maze_rect.collidepoint(event.pos):
                 cell = self.viewport.cell_at(event.pos)
+                if cell is not None and event.button == 1 and self._start_drag(cell):
+                    return
                 if cell is not None:
                     self.stroke = event.button
                     self.last_cell = None
                     self.model.begin()
                     self._stroke_to(cell)
+        elif event.type == pygame.MOUSEBUTTONUP and self.drag is not None and event.button == 1:
+            self.drag = None
+            self.model.end()
+            self._changed()
         elif event.type == pygame.MOUSEBUTTONUP and event.button == self.stroke:
             self.stroke = None
             self.last_cell = None
             self.model.end()
+        elif event.type == pygame.MOUSEWHEEL:
+            self.panel.on_wheel(pygame.mouse.get_pos(), event.y)
         elif event.type == pygame.KEYDOWN:
             self._key(event)
 
@@ -422,7 +471,7 @@ class EditorScene(Scene):
         elif key == pygame.K_v:
             self.validate()
         elif key == pygame.K_g:
-            self.generate()
+            self.open_generate()
         elif key == pygame.K_t:
             self.train()
         elif key == pygame.K_p:
@@ -435,7 +484,7 @@ class EditorScene(Scene):
 
     # ------------------------------------------------------------------ drawing
     def draw(self, surface: pygame.Surface) -> None:
-        """The grid, obstacles, patrol routes, the A* path and the side panel."""
+        """The grid, obstacles, patrol routes (the cells they really walk), the A* path and the side panel."""
         g, m, r = self.game, self.model, self.game.renderer
         vp = self.viewport
         r.draw_maze(surface, vp, m.walls, m.start, m.goal)
@@ -443,14 +492,13 @@ class EditorScene(Scene):
             r.draw_path(surface, vp, self.status_path, SHORTEST)
         for cell, (motion, waypoints) in m.obstacles.items():
             if waypoints:
-                r.draw_path(surface, vp, [cell, *waypoints], WAYPOINT, max(1, vp.cell // 12), dots=False)
+                r.draw_path(surface, vp, patrol_cells(m.walls, cell, waypoints), WAYPOINT, max(1, vp.cell // 12), dots=False)
                 for w in waypoints:
                     r.draw_ring(surface, vp, w, WAYPOINT)
         r.draw_obstacles(surface, vp, list(m.obstacles))
         for cell, (motion, _) in m.obstacles.items():
             if vp.cell >= 20:
-                letter = {"random_walk": "R", "patrol": "P", "static": "S"}[motion]
-                g.text.draw(surface, letter, vp.centre(cell), max(10, vp.cell // 2), (40, 34, 0), bold=True, anchor="center")
+                r.draw_letter(surface, vp, cell, MOTION_LETTERS[motion], (40, 34, 0))
         if self.selected is not None:
             r.draw_outline(surface, vp, self.selected, SELECTED)
         if self.hover is not None:
@@ -458,57 +506,42 @@ class EditorScene(Scene):
         self._draw_panel(surface)
 
     def _draw_panel(self, surface: pygame.Surface) -> None:
-        g, m = self.game, self.model
-        rect = self.panel_rect
-        draw_panel(surface, rect)
-        x = rect.x + g.px(12)
-        g.text.draw(surface, "Generate", (x, rect.y + g.px(10)), g.px(SIZE_HEAD), ACCENT, bold=True)
-        for label, (lx, cy) in self.form_rows:
-            g.text.draw(surface, label, (lx, cy), g.px(SIZE_BODY), TEXT, anchor="midleft")
-        y = self.info_top
-        width = rect.width - g.px(24)
-        body, small = g.px(SIZE_BODY), g.px(SIZE_SMALL)
-        line = int(body * 1.45)
-        g.text.draw(surface, f"{m.name}", (x, y), g.px(SIZE_HEAD), TEXT, bold=True)
-        y += int(g.px(SIZE_HEAD) * 1.5)
-        g.text.draw(surface, f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles", (x, y), body, TEXT_DIM)
-        y += line
-        for text in wrap_text(g.text, f"tool: {TOOL_LABELS[self.tool]}   new obstacles: {MOTION_LABELS[self.motion]}", small, width):
-            g.text.draw(surface, text, (x, y), small, TEXT_DIM)
-            y += int(small * 1.4)
-        if self.selected is not None and self.selected in m.obstacles:
-            motion, waypoints = m.obstacles[self.selected]
-            info = f"selected obstacle {list(self.selected)}: {MOTION_LABELS[motion]}, {len(waypoints)} waypoints"
-            for text in wrap_text(g.text, info, small, width):
-                g.text.draw(surface, text, (x, y), small, TEXT)
-                y += int(small * 1.4)
-        if self.hover is not None:
-            g.text.draw(surface, f"cell {list(self.hover)}", (x, y), small, TEXT_DIM)
-        y += line
+        g, m, t = self.game, self.model, self.panel
+        head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
+        draw_panel(surface, self.panel_rect)
+        t.begin(pygame.Rect(self.panel_rect.x, self.panel_text_top, self.panel_rect.width, self.panel_rect.bottom - self.panel_text_top))
+        t.marker_size = small
+        t.add(fit_text(g.text, m.name, head, self.panel_rect.width - 2 * t.pad, bold=True), head, ACCENT, bold=True)
+        t.add(f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles", body, TEXT_DIM)
         if self.status_problem:
-            g.text.draw(surface, "Cannot be trained:", (x, y), body, BAD, bold=True)
-            y += line
-            for text in wrap_text(g.text, self.status_problem, small, width)[:8]:
-                g.text.draw(surface, text, (x, y), small, BAD)
-                y += int(small * 1.4)
+            t.add("Cannot be trained:", body, BAD, bold=True)
+            t.add(self.status_problem, small, BAD, gap_after=g.px(6))
         else:
             steps = len(self.status_path) - 1 if self.status_path else 0
-            g.text.draw(surface, f"Valid: shortest path {steps} steps", (x, y), body, GOOD, bold=True)
-        y = rect.bottom - g.px(12) - 3 * int(small * 1.4)
-        for text in ("left-drag: paint with the tool", "right-drag: erase", "F1: all keys"):
-            g.text.draw(surface, text, (x, y), small, TEXT_DIM)
-            y += int(small * 1.4)
+            t.add(f"Valid: shortest path {steps} steps", body, GOOD, bold=True, gap_after=g.px(6))
+        t.add(f"tool: {TOOL_LABELS[self.tool]}", small, TEXT, right=f"new obstacles: {MOTION_LABELS[self.motion]}", right_colour=TEXT)
+        if self.selected is not None and self.selected in m.obstacles:
+            motion, waypoints = m.obstacles[self.selected]
+            t.add(f"selected obstacle {list(self.selected)}: {MOTION_LABELS[motion]}, {len(waypoints)} waypoints", small, TEXT)
+        t.add(f"cell {list(self.hover)}" if self.hover is not None else "point at a cell", small, TEXT_DIM, gap_after=g.px(6))
+        t.add("Colours", small, TEXT_DIM)
+        t.add_swatches([(colour, label) for label, colour in LEGEND] + [(SHORTEST, "A* path"), (WAYPOINT, "patrol route")], small)
+        t.add("letters on obstacles: R random walk, P patrol, F fixed", small, TEXT_DIM, gap_after=g.px(6))
+        for text in ("left-drag: paint with the tool; drag S, G or an obstacle to move it", "right-drag: erase",
+                     "Generate…: a random maze or a blank grid", "F1: all keys"):
+            t.add(text, small, TEXT_DIM)
+        t.draw(surface, background=False)
 
     def help_lines(self) -> list[tuple[str, str]]:
         """Editor keys."""
         return [
-            ("left-drag", "paint with the tool (walls by default)"),
+            ("left-drag", "paint with the tool (walls by default); on S, G or an obstacle: move it"),
             ("right-drag", "erase walls, obstacles, waypoints"),
             ("1 … 6", "tool: wall, erase, start, goal, obstacle, waypoint"),
             ("Ctrl+Z / Ctrl+Y", "undo / redo"),
             ("V", "validate: draw the A* path or say why there is none"),
             ("P", "show / hide the A* path"),
-            ("G", "generate with the panel's settings"),
+            ("G", "the Generate window (a random maze or a blank grid)"),
             ("C", "clear the selected obstacle's waypoints"),
             ("Ctrl+O / Ctrl+S", "open / save a maze file"),
             ("T", "train on this maze"),

@@ -2,11 +2,12 @@
 and the side panel (``Scene.split_main``)."""
 from __future__ import annotations
 
+import pygame
 from pygame_gui.elements import UIHorizontalSlider
 
 from agents.config import DQN_ALGOS
 from app.scenes.train.controller import SPEEDS
-from app.widgets import SIZE_BODY, WideDropDown
+from app.widgets import SIZE_BODY, FlowLayout, WideDropDown
 
 #: The widest the speed label gets.
 SPEED_LABEL_SAMPLE = "speed 1000/s"
@@ -30,16 +31,18 @@ def build_train_widgets(scene) -> None:
     scene.button(flow.next(scene.button_width("Replay")), "Replay", scene.open_replay, tooltip="save and test the run")
     scene.button(flow.next(scene.button_width("Settings…")), "Settings…", scene.open_settings,
                  tooltip="episodes, ε decay, p, γ, learning rate, tests, maze family")
+    top = flow.bottom + pad
+    scene.maze_rect, scene.panel_rect = scene.split_main(top, 430, 280)
+    # the speed and p sliders head the side panel, so the toolbar keeps to two rows at 2x
     font = g.text.font(g.px(SIZE_BODY))
-    slider_w = g.px(170)
-    speed_label, scene.speed_slider_rect = flow.group([font.size(SPEED_LABEL_SAMPLE)[0] + g.px(6), slider_w])
-    scene.speed_label_rect = speed_label
-    scene.speed_slider = scene.add(UIHorizontalSlider(scene.speed_slider_rect, scene.controller.speed_index, (0, len(SPEEDS) - 1),
+    inner = scene.panel_rect.inflate(-2 * g.px(8), 0)
+    sliders = FlowLayout(pygame.Rect(inner.x, inner.y + g.px(8), inner.width, inner.height), bh, g.px(6))
+    slider_w = max(g.px(120), min(g.px(200), inner.width - font.size(SPEED_LABEL_SAMPLE)[0] - g.px(12)))
+    scene.speed_label_rect, speed_rect = sliders.group([font.size(SPEED_LABEL_SAMPLE)[0] + g.px(6), slider_w])
+    scene.speed_slider = scene.add(UIHorizontalSlider(speed_rect, scene.controller.speed_index, (0, len(SPEEDS) - 1),
                                                       g.manager, click_increment=1))
-    p_label, p_rect = flow.group([font.size("p 0.00")[0] + g.px(6), slider_w])
-    scene.p_label_rect = p_label
+    scene.p_label_rect, p_rect = sliders.group([font.size("p 0.00")[0] + g.px(6), slider_w])
     scene.p_slider = scene.add(UIHorizontalSlider(p_rect, scene.run.guidance_p, (0.0, 1.0), g.manager, click_increment=0.05))
     if scene.algo != "ddqna":
         scene.p_slider.disable()
-    top = flow.bottom + pad
-    scene.maze_rect, scene.panel_rect = scene.split_main(top, 430, 280)
+    scene.panel_text_top = sliders.bottom + g.px(4)

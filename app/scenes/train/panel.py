@@ -16,7 +16,7 @@ import pygame
 from app.panel import TextPanel
 from app.plots import PlotPanel
 from app.render import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, draw_colour_bar
-from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, fit_text
+from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, draw_panel, fit_text
 from sim.constants import Action
 
 TERM_LABELS = (
@@ -55,8 +55,8 @@ class TrainPanel:
     def draw(self, surface: pygame.Surface) -> None:
         """The maze view, the slider labels and the side panel."""
         self._draw_maze(surface)
-        self._draw_labels(surface)
         self._draw_side(surface)
+        self._draw_labels(surface)
 
     def _draw_maze(self, surface: pygame.Surface) -> None:
         scene, c = self.scene, self.scene.controller
@@ -100,25 +100,25 @@ class TrainPanel:
         g.text.draw(surface, f"p {c.run.guidance_p:.2f}", scene.p_label_rect.midleft, size, colour, anchor="midleft")
 
     # ------------------------------------------------------------------ side panel
-    def _plot_area(self, rect: pygame.Rect) -> tuple[pygame.Rect, int]:
-        """(the text part of the panel, how many plots) — the plots keep at least 40 % of it."""
-        g = self.scene.game
-        header = g.text.font(g.px(SIZE_SMALL)).get_linesize()
-        one = header + g.px(56)
-        share = int(rect.height * 0.42)
-        count = 3 if share >= 3 * (one + g.px(6)) else 2 if share >= 2 * (one + g.px(6)) else 1
-        plots_h = min(share, count * (header + g.px(120)))
-        text_rect = pygame.Rect(rect.x, rect.y, rect.width, rect.height - plots_h - g.px(4))
-        return text_rect, count
-
     def _draw_side(self, surface: pygame.Surface) -> None:
+        """The panel: sliders (widgets) on top, then the text lines, then as many plots as fit."""
         scene, g = self.scene, self.scene.game
         rect = scene.panel_rect
-        text_rect, count = self._plot_area(rect)
-        self.text.begin(text_rect)
-        self._fill(text_rect)
-        self.text.draw(surface)
-        self._draw_plots(surface, pygame.Rect(rect.x, text_rect.bottom + g.px(4), rect.width, rect.bottom - text_rect.bottom - g.px(4)), count)
+        draw_panel(surface, rect)
+        body = pygame.Rect(rect.x, scene.panel_text_top, rect.width, rect.bottom - scene.panel_text_top)
+        self.text.begin(body)
+        self.text.marker_size = g.px(SIZE_SMALL)
+        self._fill(body)
+        gap = g.px(6)
+        one = g.text.font(g.px(SIZE_SMALL)).get_linesize() + g.px(50)  # the smallest readable plot
+        need = self.text.content_height()
+        count = next((n for n in (3, 2) if need + n * (one + gap) <= body.height), 2 if body.height >= 4 * (one + gap) else 1)
+        plots_h = max(count * (one + gap), body.height - need)
+        plots_h = min(plots_h, count * (one + g.px(110) + gap))
+        self.text.rect = pygame.Rect(body.x, body.y, body.width, body.height - plots_h)
+        self.text.draw(surface, background=False)
+        area = pygame.Rect(rect.x + g.px(10), self.text.rect.bottom, rect.width - g.px(20), plots_h - g.px(8))
+        self._draw_plots(surface, area, count)
 
     def _fill(self, rect: pygame.Rect) -> None:
         scene, g, c = self.scene, self.scene.game, self.scene.controller
@@ -133,8 +133,10 @@ class TrainPanel:
         t.add(f"episode {episode} / {c.config.episodes}", body, TEXT, bold=True, right=f"step {state.env.steps}")
         if c.finished:
             t.add(f"Training finished. Train {scene.more_episodes} more, or Save run.", body, ACCENT, bold=True)
-        t.add(f"ε {state.epsilon:.3f}", body, right=f"{c.run.env_steps:,} steps in all")
-        t.add("Goal rate, mean of the last 100 episodes", small, TEXT_DIM)
+        t.add(f"ε {state.epsilon:.3f}", body, right=f"{c.run.env_steps:,} steps in all", gap_after=g.px(4))
+        if scene.show_q:
+            self._q_legend(body, small)
+        t.add("goal rate, mean of the last 100 episodes", small, TEXT_DIM)
         rate = f"{c.goal_rate[-1]:.0f} %" if c.goal_rate else "–"
         t.add("training (with A* and ε)", body, TRAIN_COLOUR, right=rate, right_colour=TRAIN_COLOUR, indent=g.px(8))
         rows = c.eval_rows
@@ -142,7 +144,8 @@ class TrainPanel:
             last = rows[-1]
             t.add("test (the network alone)", body, TEST_COLOUR, indent=g.px(8), right=f"{100 * last['goal_rate']:.0f} %",
                   right_colour=TEST_COLOUR)
-            t.add(f"{last['test_episodes']} greedy episodes after episode {last['episode']}", small, TEXT_DIM, indent=g.px(8))
+            t.add(f"{last['test_episodes']} greedy episodes after episode {last['episode']}, every {c.eval_every}", small,
+                  TEXT_DIM, indent=g.px(8))
         elif c.evaluator is not None:
             t.add("test (the network alone)", body, TEST_COLOUR, indent=g.px(8), right="–", right_colour=TEST_COLOUR)
             t.add(f"first after episode {c.eval_every} ({c.eval_episodes} greedy episodes)", small, TEXT_DIM, indent=g.px(8))
@@ -157,14 +160,10 @@ class TrainPanel:
             t.add(f"last action {Action(last.action).name} by {SOURCE_LABELS[last.source]}", body, SOURCE_COLOURS[last.source], bold=True)
         else:
             t.add("press Space to train, N for one step", body, TEXT_DIM)
-        t.add("actions so far, by source", small, TEXT_DIM)
         t.add_swatches([(SOURCE_COLOURS[s], f"{SOURCE_LABELS[s]} {c.sources_total[s]:,}") for s in SOURCE_LABELS], small, gap_after=g.px(4))
         self._reward_terms(body, small)
-        t.add("Colours", small, TEXT_DIM)
         t.add_swatches([(colour, label) for label, colour in LEGEND] + [(TRAIL, "agent's path"), (ASTAR_PATH, "A* path")], small,
                        gap_after=g.px(4))
-        if scene.show_q:
-            self._q_legend(body, small)
 
     def _reward_terms(self, body: int, small: int) -> None:
         c, t, g = self.scene.controller, self.text, self.scene.game
