@@ -24,6 +24,11 @@ TITLE_BAR = 30
 Choice = tuple[str, "Callable[[], None] | None"]
 
 
+def app_wording(message: str) -> str:
+    """An agents error as the app says it (the command-line flag it suggests has a GUI equivalent)."""
+    return message.replace("or use --obs local", "or train with local observations on a maze family (train view, Settings…)")
+
+
 class ChoiceDialog(UIWindow):
     """A blocking window with a message and one button per choice (the last one is the Esc answer)."""
 

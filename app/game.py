@@ -25,7 +25,7 @@ from pygame_gui.elements import UIWindow  # noqa: E402
 from pygame_gui.windows import UIFileDialog  # noqa: E402
 
 from app.autosave import Autosaver  # noqa: E402
-from app.dialogs import Choice, ChoiceDialog  # noqa: E402
+from app.dialogs import Choice, ChoiceDialog, app_wording  # noqa: E402
 from sim.fileio import atomic_write_with  # noqa: E402
 from app.render import MazeRenderer  # noqa: E402
 from app.widgets import (  # noqa: E402
@@ -206,7 +206,7 @@ class Game:
         try:
             return self.open_scene(name, **kwargs)
         except (AgentError, MazeError) as exc:
-            self.show_message(str(exc), title=problem_title)
+            self.show_message(app_wording(str(exc)), title=problem_title)
             return None
 
     def find_scene(self, name: str):

@@ -20,15 +20,22 @@ import yaml
 from pygame_gui.elements import UIHorizontalSlider, UISelectionList, UITextEntryLine
 
 from agents.errors import AgentError
-from agents.evaluate import evaluate, read_test_episodes
+from agents.evaluate import evaluate, read_test_episodes, write_test_json
 from agents.runs import load_run, read_run_family
 from app.render import OBSTACLE, SHORTEST, TRAIL, Viewport
 from app.scenes.base import Scene
-from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, draw_panel
+from app.dialogs import app_wording
+from app.panel import TextPanel
+from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, draw_panel, fit_text
+from app.widgets import TEXT_DIM
 from sim.astar import astar
 from sim.maze import Maze, MazeError
 
 MAX_TEST_EPISODES = 1000
+#: The maze switch says what it does: which maze the next tests run on.
+MAZE_BUTTON_EDITOR = "Test on the editor's maze"
+MAZE_BUTTON_OWN = "Test on the run's maze"
+
 PLAY_SPEEDS = (2, 5, 10, 20, 40)
 
 
@@ -64,15 +71,27 @@ class ReplayScene(Scene):
         self._thread: threading.Thread | None = None
         self._result = None
         self._error: str | None = None
+        self.panel = TextPanel(game.text, game.px(12))
+        self.saved_note = "from test.json in the run folder"
         try:
             recorded = read_test_episodes(self.run_dir) if self.maze is self.run.maze else []
             if recorded and all(e.get("path") for e in recorded):
                 self.episodes = recorded
-                self.summary = {"source": "test_episodes.json"}
+                self.summary = {"source": "test_episodes.json", **self._read_summary()}
         except (OSError, ValueError):
             pass
         if self.episodes:
             self._summarise()
+
+    def _read_summary(self) -> dict:
+        """The run's ``test.json`` ({} when missing or unreadable)."""
+        import json
+
+        try:
+            data = json.loads((self.run_dir / "test.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError, RecursionError):
+            return {}
+        return data if isinstance(data, dict) else {}
 
     # ------------------------------------------------------------------ which maze
     def editor_maze(self) -> Maze | None:
@@ -98,7 +117,7 @@ class ReplayScene(Scene):
             try:
                 self.run.policy(maze)
             except AgentError as exc:
-                self.game.show_message(str(exc), title="Cannot test this run on that maze")
+                self.game.show_message(app_wording(str(exc)), title="Cannot test this run on that maze")
                 return False
         self.maze = maze
         self.shortest = astar(maze.walls, maze.start, maze.goal) or []
@@ -115,7 +134,7 @@ class ReplayScene(Scene):
             return
         maze = self.editor_maze()
         if maze is None:
-            self.game.notify("no valid maze in the editor: open or build one there, then use its Test run…", error=True)
+            self.game.notify("no valid maze in the editor: build or open one there, then use its Test run…", error=True)
             return
         self.set_maze(maze)
 
@@ -142,7 +161,7 @@ class ReplayScene(Scene):
         try:
             policy = self.run.policy(self.maze)
         except AgentError as exc:  # the network does not fit this maze (size, observation)
-            self.game.show_message(str(exc), title="Cannot test this run")
+            self.game.show_message(app_wording(str(exc)), title="Cannot test this run")
             return
         cfg = self.run.config
 
@@ -173,7 +192,24 @@ class ReplayScene(Scene):
         self.episodes = self._result.episodes
         self.summary = self._result.summary
         self._summarise()
+        self._save_results()
         self.select(0)
+
+    def _save_results(self) -> None:
+        """Keep the tests: ``test.json`` and ``test_episodes.json`` in the run folder (atomic writes).
+
+        Tests on another maze (the editor's) are not the run's own results and are not written."""
+        if not self.on_own_maze:
+            self.saved_note = "on another maze: not saved in the run folder"
+            return
+        try:
+            write_test_json(self.run_dir, self.summary, self.episodes)
+        except OSError as exc:
+            self.saved_note = "not saved"
+            self.game.notify(f"cannot save the test results: {exc.strerror or exc}", seconds=8, error=True)
+            return
+        self.saved_note = "saved to test.json and test_episodes.json"
+        self.game.notify(f"test results saved in {self.run_dir}")
 
     def _summarise(self) -> None:
         goals = sum(e["reason"] == "goal" for e in self.episodes)
@@ -232,35 +268,37 @@ class ReplayScene(Scene):
     # ------------------------------------------------------------------ widgets
     def build(self) -> None:
         g = self.game
-        w, h = g.size
         flow, pad, bh = self.toolbar()
         self.entries = {}
         self.label_pos = {}
+        font = g.text.font(g.px(SIZE_BODY))
         for key, label, value in (("episodes", "episodes", self.n_episodes), ("seed", "seed", self.test_seed)):
-            lw = g.text.font(g.px(SIZE_BODY)).size(label)[0] + g.px(8)
-            self.label_pos[label] = (flow.x, flow.y + bh // 2)
-            flow.x += lw
-            self.entries[key] = self.add(UITextEntryLine(flow.next(g.px(90)), g.manager, initial_text=value))
-        self.test_button = self.button(flow.next(self.button_width("Run tests")), "Run tests", self.run_tests, primary=True)
+            label_rect, entry_rect = flow.group([font.size(label)[0] + g.px(4), g.px(90)])
+            self.label_pos[label] = label_rect.midleft
+            self.entries[key] = self.add(UITextEntryLine(entry_rect, g.manager, initial_text=value))
+        self.test_button = self.button(flow.next(self.button_width("Run tests")), "Run tests", self.run_tests, primary=True,
+                                       tooltip="R: test episodes, ε = 0, no A*; saved as test.json")
         self.play_button = self.button(flow.next(self.button_width("Pause")), "Pause" if self.playing else "Play", self.play_pause, tooltip="Space")
         self.button(flow.next(self.button_width("< Step")), "< Step", lambda: self._step(-1), tooltip="Left")
         self.button(flow.next(self.button_width("Step >")), "Step >", lambda: self._step(1), tooltip="Right")
         self.button(flow.next(self.button_width("Speed")), "Speed", self.cycle_speed, tooltip="+ / −")
-        label = "Run's maze" if not self.on_own_maze else "Editor maze"
-        self.maze_button = self.button(flow.next(self.button_width("Editor maze")), label, self.toggle_maze,
-                                       tooltip="test on the run's own maze" if not self.on_own_maze else "test on the maze in the editor (M)")
+        label = MAZE_BUTTON_OWN if not self.on_own_maze else MAZE_BUTTON_EDITOR
+        width = max(self.button_width(MAZE_BUTTON_OWN), self.button_width(MAZE_BUTTON_EDITOR))
+        self.maze_button = self.button(flow.next(width), label, self.toggle_maze,
+                                       tooltip="test on the run's own maze" if not self.on_own_maze else "test on the maze open in the editor (M)")
         if self.on_own_maze and self.editor_maze() is None:
             self.maze_button.disable()
         top = flow.bottom + pad
-        panel_w = min(g.px(400), int(w * 0.42))
-        self.panel_rect = pygame.Rect(w - panel_w - pad, top, panel_w, h - top - pad)
-        self.maze_rect = pygame.Rect(pad, top, self.panel_rect.x - 2 * pad, h - top - 2 * pad - bh)
+        self.maze_rect, self.panel_rect = self.split_main(top, 420, 280, bottom_reserve=bh + pad)
         scrub_rect = pygame.Rect(pad, self.maze_rect.bottom + pad, self.maze_rect.width, bh)
         self.scrub = self.add(UIHorizontalSlider(scrub_rect, self.t, (0, max(self.length - 1, 1)), g.manager, click_increment=1))
         if self.length <= 1:
             self.scrub.disable()
-        list_top = self.panel_rect.y + g.px(12) + 5 * int(g.px(SIZE_BODY) * 1.45) + g.px(SIZE_HEAD)
+        self.panel.begin(self.panel_rect)
+        self._fill_panel()
+        list_top = self.panel_rect.y + min(self.panel.content_height(), self.panel_rect.height // 2)
         list_rect = pygame.Rect(self.panel_rect.x + g.px(10), list_top, self.panel_rect.width - g.px(20), self.panel_rect.bottom - list_top - g.px(10))
+        self.panel_text_rect = pygame.Rect(self.panel_rect.x, self.panel_rect.y, self.panel_rect.width, list_top - self.panel_rect.y)
         items = [self._row(i, e) for i, e in enumerate(self.episodes)]
         default = items[self.selected] if items else None
         self.table = self.add(UISelectionList(list_rect, items, g.manager, default_selection=default))
@@ -352,43 +390,36 @@ class ReplayScene(Scene):
         self._draw_panel(surface)
 
     def _draw_panel(self, surface: pygame.Surface) -> None:
-        g = self.game
-        rect = self.panel_rect
-        draw_panel(surface, rect)
-        x, y = rect.x + g.px(12), rect.y + g.px(8)
-        head, body = g.px(SIZE_HEAD), g.px(SIZE_BODY)
-        line = int(body * 1.45)
-        g.text.draw(surface, f"{self.run.algo} on {self.maze.name}", (x, y), head, ACCENT, bold=True)
-        y += int(head * 1.45)
+        draw_panel(surface, self.panel_rect)
+        self.panel.begin(self.panel_text_rect)
+        self._fill_panel()
+        self.panel.draw(surface, background=False)
+
+    def _fill_panel(self) -> None:
+        g, t = self.game, self.panel
+        head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
+        t.marker_size = small
+        width = self.panel_rect.width - 2 * t.pad
+        t.add(fit_text(g.text, f"{self.run.algo} on {self.maze.name}", head, width, bold=True), head, ACCENT, bold=True)
         trained = f"the family {self.family_spec}" if self.family_spec else self.run.maze.name
         sub = self.run_dir.name if self.on_own_maze else f"on the editor's maze; trained on {trained}"
-        font, room = g.text.font(g.px(SIZE_SMALL)), rect.width - g.px(24)
-        while len(sub) > 4 and font.size(sub)[0] > room:
-            sub = sub[:-2] + "…" if sub.endswith("…") else sub[:-1] + "…"
-        g.text.draw(surface, sub, (x, y), g.px(SIZE_SMALL), TEXT_DIM if self.on_own_maze else ACCENT)
-        y += line
+        t.add(fit_text(g.text, sub, small, width), small, TEXT_DIM if self.on_own_maze else ACCENT)
         if self.testing:
-            g.text.draw(surface, "running test episodes…", (x, y), body, ACCENT)
+            t.add("running test episodes…", body, ACCENT)
         elif self.episodes:
             s = self.summary or {}
             ratio = s.get("path_ratio_mean")
             colour = GOOD if self.goal_rate >= 0.5 else BAD
-            g.text.draw(surface, f"goal rate {100 * self.goal_rate:.0f}% of {len(self.episodes)}", (x, y), body, colour, bold=True)
-            if ratio is not None:
-                g.text.draw(surface, f"path ratio {ratio:.2f}", (rect.right - g.px(12), y), body, TEXT, anchor="topright")
+            t.add(f"test goal rate {100 * self.goal_rate:.0f} % of {len(self.episodes)}", body, colour, bold=True,
+                  right="" if ratio is None else f"path ratio {ratio:.2f}")
+            t.add(self.saved_note, small, TEXT_DIM)
         else:
-            g.text.draw(surface, "no test episodes yet: Run tests", (x, y), body, TEXT_DIM)
-        y += line
+            t.add("no test episodes yet: Run tests", body, TEXT_DIM)
         ep = self.episode
-        if ep is not None:
-            g.text.draw(surface, f"episode {self.selected + 1}: {ep['reason']}, step {self.t} / {self.length - 1}", (x, y), body, TEXT)
-        y += line
+        t.add(f"episode {self.selected + 1}: {ep['reason']}, step {self.t} / {self.length - 1}" if ep else "", body, TEXT)
         steps = len(self.shortest) - 1 if self.shortest else 0
-        pygame.draw.line(surface, TRAIL, (x, y + body // 2), (x + g.px(24), y + body // 2), g.px(4))
-        r1 = g.text.draw(surface, "agent", (x + g.px(30), y), g.px(SIZE_SMALL), TEXT)
-        pygame.draw.line(surface, SHORTEST, (r1.right + g.px(14), y + body // 2), (r1.right + g.px(38), y + body // 2), g.px(4))
-        g.text.draw(surface, f"shortest ({steps} steps)", (r1.right + g.px(44), y), g.px(SIZE_SMALL), TEXT)
-        g.text.draw(surface, f"{PLAY_SPEEDS[self.play_speed]} steps/s", (rect.right - g.px(12), y), g.px(SIZE_SMALL), TEXT_DIM, anchor="topright")
+        t.add_swatches([(TRAIL, "agent"), (SHORTEST, f"shortest ({steps} steps)"), (OBSTACLE, "obstacle")], small)
+        t.add(f"playback {PLAY_SPEEDS[self.play_speed]} steps/s", small, TEXT_DIM)
 
     def help_lines(self) -> list[tuple[str, str]]:
         """Replay keys."""

@@ -205,7 +205,8 @@ class TrainController:
         self.sources_total[result.source] += 1
         if result.episode_done:
             self._record(result.record)
-            if self.evaluator is not None and self.evaluator.due(self.episodes_done) and not self.evaluator.running:
+            if self.evaluator is not None and self.evaluator.due(self.episodes_done):
+                self.finish_evaluation()  # the previous one, if the frames have not finished it yet
                 self.evaluator.start(self.trainer.weights(0), self.episodes_done)
             if self.to_episode_end:
                 self.to_episode_end = False
