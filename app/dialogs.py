@@ -34,7 +34,7 @@ class ChoiceDialog(UIWindow):
 
     def __init__(self, game, text: str, choices: list[Choice], title: str, *, primary: int | None = None):
         """``choices`` are (label, action) pairs left to right; ``primary`` is the highlighted one."""
-        px, w, h = game.px, *game.size
+        px, w, h = game.px, game.size[0], game.content_bottom  # windows stay above the message line
         font_px, pad = px(16), px(PAD)
         text_cache: TextCache = game.text
         font = text_cache.font(font_px)
@@ -118,3 +118,39 @@ class ChoiceDialog(UIWindow):
             if button.text == label:
                 return button
         raise LookupError(f"no button {label!r} in this dialog: {[b.text for b in self.buttons]}")
+
+
+def fit_file_dialog(dialog, game) -> None:
+    """Size pygame-gui's file dialog to the UI scale: its icon buttons, path line and OK / Cancel
+    come at fixed 1x sizes that clip their text at 1.5x and 2x."""
+    from pygame_gui.core.utility import translate
+
+    px = game.px
+    font = game.text.font(px(16))
+    side = font.get_linesize() + px(8)
+    gap, pad = px(4), px(10)
+    cw, ch = dialog.get_container().get_size()
+    x = pad
+    for name in ("home_button", "delete_button", "parent_directory_button", "refresh_button"):
+        button = getattr(dialog, name)
+        button.set_dimensions((side, side))
+        button.set_relative_position((x, pad))
+        if button.visible:
+            x += side + gap
+    dialog.file_path_text_line.set_dimensions((cw - 2 * pad, side))
+    dialog.file_path_text_line.set_relative_position((pad, pad + side + gap))
+    list_top = pad + 2 * (side + gap)
+    dialog.file_selection_list.set_relative_position((pad, list_top))
+    dialog.file_selection_list.set_dimensions((cw - 2 * pad, ch - list_top - side - 2 * pad))
+    # OK and Cancel again, at the scaled size, bottom right (the dialog compares events to these attributes)
+    right = cw - pad
+    for name, key in (("cancel_button", "pygame-gui.Cancel"), ("ok_button", "pygame-gui.OK")):
+        old = getattr(dialog, name)
+        width = font.size(translate(key))[0] + 2 * px(14)
+        button = UIButton(pygame.Rect(right - width, ch - side - pad, width, side), key, game.manager, container=dialog,
+                          object_id=old.object_ids[-1] if old.object_ids else None)
+        if not old.is_enabled:
+            button.disable()
+        old.kill()
+        setattr(dialog, name, button)
+        right -= width + pad

@@ -33,48 +33,45 @@ class FormWindow(UIWindow):
     """Fields in a grid of (label, input) columns, and a row of buttons under them."""
 
     def __init__(self, game, title: str, fields: list[Field], buttons: list[tuple[str, Callable[[dict[str, str]], None]]],
-                 *, entry_width: int = 150, note: str = ""):
+                 *, entry_width: int = 150):
         """``buttons``: (label, action(values)) pairs; the window closes after an action that returns
-        anything but ``False``. ``note``: one line of text above the buttons."""
-        px, (w, h) = game.px, game.size
+        anything but ``False`` (a refused value reopens it as it was)."""
+        px, (w, h) = game.px, (game.size[0], game.content_bottom)  # windows stay above the message line
         font = game.text.font(px(16))
-        pad, gap = px(10), px(8)
-        row_h = font.get_linesize() + px(12)
-        label_w = max(font.size(f.label)[0] for f in fields) + px(14)
+        pad, gap = px(10), px(6)
+        row_h = font.get_linesize() + px(8)
         entry_w = max([px(entry_width)] + [font.size(c)[0] + px(44) for f in fields for c in (f.choices or ())])
-        cell_w = label_w + entry_w + pad
-        note_h = font.get_linesize() + gap if note else 0
+        label_ws = [font.size(f.label)[0] + px(14) for f in fields]
         button_ws = [font.size(label)[0] + px(32) for label, _ in buttons]
-        chrome = px(TITLE_BAR) + 2 * pad + row_h + gap + note_h + px(8)
-        max_rows = max(1, (h - 2 * pad - chrome) // (row_h + gap))
-        columns = max(1, math.ceil(len(fields) / max_rows))
-        rows = math.ceil(len(fields) / columns)
-        inner_w = max(columns * cell_w - pad, sum(button_ws) + gap * (len(buttons) - 1), font.size(note)[0] if note else 0)
+        chrome_h = px(TITLE_BAR) + 3 * pad + row_h + px(8)
+        room_w, room_h = w - 2 * pad - px(6) - 2 * pad, h - 2 * pad - chrome_h
+        layout = self._choose_layout(label_ws, entry_w, row_h, gap, pad, room_w, room_h)
+        stacked, columns, rows, col_ws = layout
+        field_h = (2 * row_h if stacked else row_h) + gap
+        inner_w = max(sum(col_ws) + pad * (columns - 1), sum(button_ws) + gap * (len(buttons) - 1))
         width = min(w - 2 * pad, inner_w + 2 * pad + px(6))
-        height = min(h - 2 * pad, chrome + rows * (row_h + gap))
+        height = min(h - 2 * pad, chrome_h + rows * field_h)
         rect = pygame.Rect(0, 0, width, height)
         rect.center = (w // 2, h // 2)
         super().__init__(rect, game.manager, window_display_title=title, always_on_top=True, resizable=False)
-        self._args = (game, title, fields, buttons, entry_width, note)
+        self._args = (game, title, fields, buttons, entry_width)
         self.inputs: dict[str, UITextEntryLine | WideDropDown] = {}
         self.labels: list[UILabel] = []
         for i, f in enumerate(fields):
             col, row = divmod(i, rows)
-            x, y = pad + col * cell_w, pad + row * (row_h + gap)
+            x, y = pad + sum(col_ws[:col]) + pad * col, pad + row * field_h
+            label_w = col_ws[col] if stacked else col_ws[col] - entry_w
             label = UILabel(pygame.Rect(x, y, label_w, row_h), f.label, game.manager, container=self)
             label.text_horiz_alignment = "left"
             label.rebuild()
             self.labels.append(label)
-            irect = pygame.Rect(x + label_w, y, entry_w, row_h)
+            irect = pygame.Rect(x, y + row_h, entry_w, row_h) if stacked else pygame.Rect(x + label_w, y, entry_w, row_h)
             if f.choices:
                 widget = WideDropDown(list(f.choices), f.value, irect, game.manager, container=self)
             else:
                 widget = UITextEntryLine(irect, game.manager, container=self, initial_text=f.value)
             self.inputs[f.key] = widget
         inside_h = self.get_container().get_rect().height
-        if note:
-            self.note_label = UILabel(pygame.Rect(pad, inside_h - row_h - pad - note_h, inner_w, font.get_linesize()), note,
-                                      game.manager, container=self)
         self.actions: dict[UIButton, Callable[[dict[str, str]], None]] = {}
         x = pad
         for (label, action), bw in zip(buttons, button_ws):
@@ -82,6 +79,27 @@ class FormWindow(UIWindow):
                               object_id="#primary" if not self.actions else None)
             self.actions[button] = action
             x += bw + gap
+
+    @staticmethod
+    def _choose_layout(label_ws: list[int], entry_w: int, row_h: int, gap: int, pad: int, room_w: int, room_h: int):
+        """(stacked, columns, rows, column widths): labels beside their inputs in as few columns as
+        fit, else labels above them; the first arrangement that fits the window wins."""
+        n = len(label_ws)
+        fallback = None
+        for stacked in (False, True):
+            field_h = (2 * row_h if stacked else row_h) + gap
+            for columns in range(1, 5):
+                rows = math.ceil(n / columns)
+                col_ws = []
+                for col in range(columns):
+                    labels = label_ws[col * rows:(col + 1) * rows] or [0]
+                    col_ws.append(max(max(labels), entry_w) if stacked else max(labels) + entry_w)
+                width = sum(col_ws) + pad * (columns - 1)
+                if width <= room_w and rows * field_h <= room_h:
+                    return stacked, columns, rows, col_ws
+                if width <= room_w:
+                    fallback = (stacked, columns, rows, col_ws)
+        return fallback or (True, 1, n, [max(max(label_ws), entry_w)])
 
     def button(self, label: str) -> UIButton:
         """The form's button showing ``label``."""
@@ -99,6 +117,6 @@ class FormWindow(UIWindow):
 
     def reopen(self, values: dict[str, str]) -> "FormWindow":
         """A new window like this one, showing ``values`` (after an action refused them)."""
-        game, title, fields, buttons, entry_width, note = self._args
+        game, title, fields, buttons, entry_width = self._args
         fields = [Field(f.key, f.label, values.get(f.key, f.value), f.choices) for f in fields]
-        return FormWindow(game, title, fields, buttons, entry_width=entry_width, note=note)
+        return FormWindow(game, title, fields, buttons, entry_width=entry_width)

@@ -25,7 +25,7 @@ from pygame_gui.elements import UIWindow  # noqa: E402
 from pygame_gui.windows import UIFileDialog  # noqa: E402
 
 from app.autosave import Autosaver  # noqa: E402
-from app.dialogs import Choice, ChoiceDialog, app_wording  # noqa: E402
+from app.dialogs import Choice, ChoiceDialog, app_wording, fit_file_dialog  # noqa: E402
 from sim.fileio import atomic_write_with  # noqa: E402
 from app.render import MazeRenderer  # noqa: E402
 from app.widgets import (  # noqa: E402
@@ -278,9 +278,14 @@ class Game:
                          directories: bool = False, existing_only: bool = True, suffixes: set[str] | None = None) -> UIFileDialog:
         """pygame-gui's file dialog; ``callback(path)`` when the user picks a path."""
         self.close_dialog()
-        w, h = self.size
-        rect = pygame.Rect(0, 0, max(300, min(int(w * 0.7), self.px(760))), max(320, min(int(h * 0.8), self.px(560))))
+        w, h = self.size[0], self.content_bottom
+        rect = pygame.Rect(0, 0, min(w - self.px(20), max(int(w * 0.6), self.px(760))), min(h - self.px(20), max(int(h * 0.7), self.px(520))))
         rect.center = (w // 2, h // 2)
+        if directories:
+            suffixes = {"/"}  # no file name ends in "/": a folder picker lists folders only
+        # pygame-gui adds its title bar to the height asked for: ask for the rest
+        title_bar = self.manager.get_theme().get_misc_data("title_bar_height", ["window"]) or "28"
+        rect = pygame.Rect(rect.x, rect.y + int(title_bar) // 2, rect.width, rect.height - int(title_bar))
         self.dialog = UIFileDialog(
             rect, self.manager, window_title=title, initial_file_path=str(initial) if initial else None,
             allow_existing_files_only=existing_only, allow_picking_directories=directories,
@@ -291,6 +296,7 @@ class Game:
         delete.disable()
         delete.enable = lambda: None
         delete.hide()
+        fit_file_dialog(self.dialog, self)
         self._dialog_callback = callback
         return self.dialog
 

@@ -100,7 +100,7 @@ def build_theme(scale: float) -> dict:
         "text_entry_line": {"font": {"name": "noto_sans", "size": size}},
         "selection_list": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
         "drop_down_menu": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
-        "window": {"font": {"name": "noto_sans", "size": size}},
+        "window": {"font": {"name": "noto_sans", "size": size}, "misc": {"title_bar_height": str(int(round(30 * scale)))}},
         "#toggle_on": {"colours": {"normal_bg": "#2f6fdf", "hovered_bg": "#4a86f0", "normal_border": "#8fb4ff"}},
         "#primary": {"colours": {"normal_bg": "#1f8a4c", "hovered_bg": "#27a85d", "normal_border": "#5ee08f"}},
     }

@@ -108,11 +108,13 @@ def test_settings_show_defaults_and_train_applies_them(game):
     click(game, button_with_text(train, "Settings…"), frames=2)
     form = game.windows[-1]
     labels = [label.text for label in form.labels]
-    assert "ε decay per episode (default 0.9977)" in labels and "episodes (default 2000)" in labels
+    assert "ε decay (default 0.9977)" in labels and "episodes (default 2000)" in labels
     assert any(label.startswith("discount γ (default 0.99)") for label in labels)
     assert any(label.startswith("learning rate") for label in labels)
     form.inputs["episodes"].set_text("7")
     form.inputs["gamma"].set_text("0.9")
+    click(game, form.button("Tests and mazes…"), frames=3)  # the second page keeps the first one's values
+    form = game.windows[-1]
     form.inputs["eval_every"].set_text("3")
     click(game, form.button("Train with these settings"), frames=3)
     assert train.config.episodes == 7 and train.config.gamma == 0.9 and train.controller.eval_every == 3

@@ -42,6 +42,7 @@ def record_draws(game):
 def family_from_settings(game, train, spec: str, button: str = "Train on the family") -> None:
     """Open the train scene's settings, type ``spec`` as the maze family and press ``button``."""
     click(game, button_with_text(train, "Settings…"), frames=2)
+    click(game, game.windows[-1].button("Tests and mazes…"), frames=3)
     form = game.windows[-1]
     form.inputs["family"].set_text(spec)
     click(game, form.button(button), frames=3)
@@ -86,6 +87,7 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
 
     assert read_run_family(out) == str(two_sizes.resolve()) and load_run(out).config.obs == "local"
     click(game, button_with_text(train, "Settings…"), frames=2)
+    click(game, game.windows[-1].button("Tests and mazes…"), frames=3)
     click(game, game.windows[-1].button("Train on one maze"), frames=3)
     assert train.run.family is None and train.config.obs == "position" and train.maze.name == "env-09-k1"
 

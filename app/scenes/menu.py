@@ -11,15 +11,16 @@ from pathlib import Path
 
 import pygame
 import pygame_gui
-from pygame_gui.elements import UIDropDownMenu
 
 from app.autosave import AutosaveError
 from app.scenes.base import Scene
-from app.widgets import ACCENT, SIZE_BODY, SIZE_TITLE, TEXT, TEXT_DIM, project_root
+from app.widgets import ACCENT, SIZE_BODY, SIZE_TITLE, TEXT, TEXT_DIM, WideDropDown, project_root, wrap_text
 from sim.generate import generate_maze
 from sim.maze import Maze, MazeError
 
 SCALE_LABELS = {1.0: "UI scale 1x", 1.5: "UI scale 1.5x", 2.0: "UI scale 2x"}
+SUBTITLE = "Build mazes with moving obstacles and watch Double DQN, guided by A*, learn to cross them"
+FOOTER = "F1 help  ·  F2 UI scale  ·  F11 full screen  ·  F12 screenshot  ·  Esc back"
 
 
 def _saved_when(path: Path) -> str:
@@ -57,38 +58,62 @@ class MenuScene(Scene):
         self.offer_restore()
 
     def build(self) -> None:
+        """Title, subtitle and one column of buttons (two when the window is too low for one), all measured."""
         g = self.game
-        w, h = g.size
-        bw, bh, gap = min(g.px(440), w - 40), g.px(46), g.px(10)
-        x = (w - bw) // 2
-        y = max(g.px(150), int(h * 0.2))
-        self.buttons_top = y
-
-        def row(text, command, tip=None, primary=False):
-            nonlocal y
-            button = self.button((x, y, bw, bh), text, command, tooltip=tip, primary=primary)
-            y += bh + gap
-            return button
-
-        self.new_button = row("New random maze", self.new_random, "a random solvable 12 x 12 maze with one obstacle", primary=True)
-        row("Blank maze", self.new_blank, "an empty 12 x 12 grid")
-        row("Open maze…", self.open_maze, "a .yaml maze file")
+        w = g.size[0]
+        pad, gap = g.px(16), g.px(10)
+        bh = max(self.button_height, g.px(40))
+        body = g.px(SIZE_BODY)
+        line = g.text.font(body).get_linesize()
+        self.title_h = g.text.font(g.px(SIZE_TITLE), True).get_linesize()
+        self.subtitle = wrap_text(g.text, SUBTITLE, body, w - 2 * pad)
+        self.footer = wrap_text(g.text, FOOTER, body, w - 2 * pad)
         names = paper_mazes()
-        if names:
-            menu_w = bw - self.button_width("Open") - gap
-            self.paper_menu = self.add(UIDropDownMenu(names, self.paper_choice, pygame.Rect(x, y, menu_w, bh), g.manager))
-            self.button((x + menu_w + gap, y, bw - menu_w - gap, bh), "Open", self.open_paper, "open this paper environment")
-            self.paper_label_y = y - int(g.px(SIZE_BODY) * 0.2)
+        rows = [("New random maze", self.new_random, "a random solvable 12 x 12 maze with one obstacle", True),
+                ("Blank maze", self.new_blank, "an empty 12 x 12 grid", False),
+                ("Open maze…", self.open_maze, "a .yaml maze file", False)]
+        rows += [("paper", None, None, False)] if names else []
+        rows += [("Open run…", self.open_run, "a run folder under saves/runs", False), ("scale", None, None, False),
+                 ("Quit", g.request_quit, None, False)]
+        heights = [(bh + line if name == "paper" else bh) + gap for name, *_ in rows]
+        top = pad + self.title_h + len(self.subtitle) * line + gap
+        room = g.content_bottom - top - len(self.footer) * line - pad
+        for columns in (1, 2, 3):  # as few columns as fit the height
+            per_column = -(-len(rows) // columns)
+            if max(sum(heights[i:i + per_column]) for i in range(0, len(rows), per_column)) <= room:
+                break
+        else:  # still too low (2x in the smallest window): the subtitle gives way to the buttons
+            top -= len(self.subtitle) * line
+            self.subtitle = []
+        bw = min(g.px(440), (w - 2 * pad - (columns - 1) * gap) // columns)
+        left = (w - (columns * bw + (columns - 1) * gap)) // 2
+        self.buttons_top = top
+        self.paper_menu = None
+        self.paper_label_pos = None
+        bottom = top
+        for i, (name, command, tip, primary) in enumerate(rows):
+            col, index = divmod(i, per_column)
+            if index == 0:
+                y = top
+            x = left + col * (bw + gap)
+            if name == "paper":
+                self.paper_label_pos = (x, y)
+                y += line
+                menu_w = bw - self.button_width("Open") - gap
+                self.paper_menu = self.add(WideDropDown(names, self.paper_choice, pygame.Rect(x, y, menu_w, bh), g.manager))
+                self.button((x + menu_w + gap, y, bw - menu_w - gap, bh), "Open", self.open_paper, "open this paper environment")
+            elif name == "scale":
+                half = (bw - gap) // 2
+                self.scale_menu = self.add(WideDropDown(list(SCALE_LABELS.values()), SCALE_LABELS[g.ui_scale],
+                                                        pygame.Rect(x, y, half, bh), g.manager))
+                self.button((x + half + gap, y, bw - half - gap, bh), "Full screen", g.toggle_fullscreen, "F11")
+            else:
+                button = self.button((x, y, bw, bh), name, command, tooltip=tip, primary=primary)
+                if primary:
+                    self.new_button = button
             y += bh + gap
-        else:
-            self.paper_menu = None
-        row("Open run…", self.open_run, "a run folder under saves/runs")
-        half = (bw - gap) // 2
-        self.scale_menu = self.add(UIDropDownMenu(list(SCALE_LABELS.values()), SCALE_LABELS[g.ui_scale], pygame.Rect(x, y, half, bh), g.manager))
-        self.button((x + half + gap, y, bw - half - gap, bh), "Full screen", g.toggle_fullscreen, "F11")
-        y += bh + gap
-        row("Quit", g.request_quit)
-        self.bottom = y
+            bottom = max(bottom, y)
+        self.bottom = bottom
 
     # ------------------------------------------------------------------ autosave
     def offer_restore(self) -> None:
@@ -187,18 +212,23 @@ class MenuScene(Scene):
                 self.open_maze()
 
     def draw(self, surface: pygame.Surface) -> None:
-        """Title and subtitle."""
+        """Title, subtitle, the paper label and the keys line, where ``build`` measured room for them."""
         g = self.game
-        w, _ = g.size
-        top = self.buttons_top
-        g.text.draw(surface, "DDQNA Maze Lab", (w // 2, top - g.px(70)), g.px(SIZE_TITLE), ACCENT, bold=True, anchor="midbottom")
-        g.text.draw(surface, "Build mazes with moving obstacles and watch Double DQN, guided by A*, learn to cross them",
-                    (w // 2, top - g.px(30)), g.px(SIZE_BODY), TEXT_DIM, anchor="midbottom")
-        if self.paper_menu is not None:
-            g.text.draw(surface, "paper environment:", (self.paper_menu.relative_rect.x - g.px(10), self.paper_menu.relative_rect.centery),
-                        g.px(SIZE_BODY), TEXT, anchor="midright")
-        g.text.draw(surface, "F1 help  ·  F2 UI scale  ·  F11 full screen  ·  F12 screenshot  ·  Esc back",
-                    (w // 2, self.bottom + g.px(12)), g.px(SIZE_BODY), TEXT_DIM, anchor="midtop")
+        w = g.size[0]
+        body = g.px(SIZE_BODY)
+        line = g.text.font(body).get_linesize()
+        y = g.px(16)
+        g.text.draw(surface, "DDQNA Maze Lab", (w // 2, y), g.px(SIZE_TITLE), ACCENT, bold=True, anchor="midtop")
+        y += self.title_h
+        for text in self.subtitle:
+            g.text.draw(surface, text, (w // 2, y), body, TEXT_DIM, anchor="midtop")
+            y += line
+        if self.paper_label_pos is not None:
+            g.text.draw(surface, "paper environment", self.paper_label_pos, body, TEXT)
+        y = self.bottom
+        for text in self.footer:
+            g.text.draw(surface, text, (w // 2, y), body, TEXT_DIM, anchor="midtop")
+            y += line
 
     def help_lines(self) -> list[tuple[str, str]]:
         """Menu keys."""

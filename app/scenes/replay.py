@@ -305,6 +305,11 @@ class ReplayScene(Scene):
         if self.testing:
             self.test_button.disable()
 
+    @property
+    def viewport(self) -> Viewport:
+        """Where the grid is drawn."""
+        return Viewport.fit(self.maze_rect, self.maze.rows, self.maze.cols)
+
     @staticmethod
     def _row(i: int, e: dict) -> str:
         return f"#{i + 1:<3}  {e['reason']:<9} {e['steps']:>4} steps  reward {e['reward']:+.0f}"
@@ -370,7 +375,7 @@ class ReplayScene(Scene):
         """The maze, the shortest path, the agent's path so far, obstacles and agent at step t."""
         g, r = self.game, self.game.renderer
         self.play_button.set_text("Pause" if self.playing else "Play")
-        vp = Viewport.fit(self.maze_rect, self.maze.rows, self.maze.cols)
+        vp = self.viewport
         r.draw_maze(surface, vp, self.maze.walls, self.maze.start, self.maze.goal)
         r.draw_path(surface, vp, self.shortest, SHORTEST, max(2, vp.cell // 8))
         ep = self.episode

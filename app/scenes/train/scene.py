@@ -28,10 +28,12 @@ from sim.maze import Maze, MazeError
 MORE_EPISODES = 500
 #: The settings a teacher changes, in the order the settings window shows them: (key, label).
 TEACHER_SETTINGS = (
-    ("episodes", "episodes"), ("epsilon_decay", "ε decay per episode"), ("guidance_p", "A* probability p"),
+    ("episodes", "episodes"), ("epsilon_decay", "ε decay"), ("guidance_p", "A* p"),
     ("gamma", "discount γ"), ("learning_rate", "learning rate"), ("blocked_move", "blocked move"),
     ("action_mask", "action mask"), ("corner_rule", "blocked diagonal"), ("shield", "shield"),
 )
+#: The settings window's first page (the learning itself); the move rules go on the second.
+FIRST_PAGE = ("episodes", "epsilon_decay", "guidance_p", "gamma", "learning_rate")
 CHOICES = {"blocked_move": ("stay", "collide"), "corner_rule": ("collide", "stay"),
            "action_mask": ("false", "true"), "shield": ("false", "true")}
 
@@ -80,6 +82,8 @@ class TrainScene(Scene):
         self.runs_dir = Path(runs_dir) if runs_dir else Path(getattr(game, "runs_dir", runs_root()))
         self.show_astar, self.show_q, self.show_trail = True, False, True
         self.more_episodes = MORE_EPISODES
+        #: What the settings pages hold while the teacher moves between them.
+        self.settings_draft: dict[str, str] = {}
         self.family_text = controller.family_spec or DEFAULT_FAMILY
         self.panel = TrainPanel(self)
         self.q_pinned = None
@@ -251,25 +255,41 @@ class TrainScene(Scene):
         """Train on the family in the settings, or back on the one maze."""
         self.use_family(None if self.family else self.family_text)
 
-    def open_settings(self) -> None:
-        """The settings window: the fields a teacher changes, with their defaults; Train applies them."""
+    def open_settings(self, page: str = "agent") -> None:
+        """The settings window, two pages: the agent's settings with their defaults, and the tests and
+        mazes; "Train with these settings" applies both pages."""
         defaults = AgentConfig.for_algo(self.algo)
-        fields = []
-        for key, label in teacher_settings():
-            value, default = getattr(self.config, key), getattr(defaults, key)
-            text = str(value).lower() if isinstance(value, bool) else f"{value:g}" if isinstance(value, float) else str(value)
-            shown = str(default).lower() if isinstance(default, bool) else f"{default:g}" if isinstance(default, float) else str(default)
-            fields.append(Field(key, f"{label} (default {shown})", text, CHOICES.get(key)))
         c = self.controller
-        fields += [Field("eval_every", f"test every K episodes (default 50; 0 off)", str(c.eval_every)),
-                   Field("eval_episodes", "test episodes (default 10)", str(c.eval_episodes)),
-                   Field("more", f"'Train N more' adds (default {MORE_EPISODES})", str(self.more_episodes)),
-                   Field("family", "maze family", self.family_text)]
-        family_label = "Train on one maze" if self.family else "Train on the family"
-        self.game.open_window(FormWindow(
-            self.game, "Training settings", fields,
-            [("Train with these settings", self.apply_settings), (family_label, self._family_from_form), ("Cancel", lambda v: None)],
-            note="Train starts a new run (you are asked first when this one is not saved)."))
+
+        def shown(value) -> str:
+            return str(value).lower() if isinstance(value, bool) else f"{value:g}" if isinstance(value, float) else str(value)
+
+        values = {key: shown(getattr(self.config, key)) for key, _ in teacher_settings()}
+        values.update(eval_every=str(c.eval_every), eval_episodes=str(c.eval_episodes), more=str(self.more_episodes),
+                      family=self.family_text)
+        values.update(self.settings_draft)
+        settings = [(key, label) for key, label in teacher_settings() if (key in FIRST_PAGE) == (page == "agent")]
+        fields = [Field(key, f"{label} (default {shown(getattr(defaults, key))})", values[key], CHOICES.get(key))
+                  for key, label in settings]
+        if page == "agent":
+            other = ("Tests and mazes…", lambda v: self._switch_page(v, "tests"))
+        else:
+            fields += [Field("eval_every", "test every K (default 50; 0 off)", values["eval_every"]),
+                       Field("eval_episodes", "test episodes (default 10)", values["eval_episodes"]),
+                       Field("more", f"Train N more (default {MORE_EPISODES})", values["more"]),
+                       Field("family", "maze family", values["family"])]
+            family_label = "Train on one maze" if self.family else "Train on the family"
+            other = (family_label, self._family_from_form)
+        title = "Training settings" if page == "agent" else "Moves, tests and mazes"
+        self.game.open_window(FormWindow(self.game, title, fields, [("Train with these settings", self.apply_settings), other,
+                                                                     ("Cancel", self._drop_draft)], entry_width=120))
+
+    def _switch_page(self, values: dict[str, str], page: str) -> None:
+        self.settings_draft.update(values)
+        self.open_settings(page)
+
+    def _drop_draft(self, values: dict[str, str]) -> None:
+        self.settings_draft = {}
 
     def _family_from_form(self, values: dict[str, str]) -> None:
         self.family_text = values.get("family", self.family_text).strip() or DEFAULT_FAMILY
@@ -296,6 +316,10 @@ class TrainScene(Scene):
 
     def apply_settings(self, values: dict[str, str]):
         """Train: check the settings, then (after asking) a new run with them; a bad value keeps the window open."""
+        c = self.controller
+        values = {key: str(getattr(self.config, key)).lower() if isinstance(getattr(self.config, key), bool) else str(getattr(self.config, key))
+                  for key, _ in teacher_settings()} | {"eval_every": str(c.eval_every), "eval_episodes": str(c.eval_episodes),
+                                                     "more": str(self.more_episodes), "family": self.family_text} | self.settings_draft | values
         try:
             config, every, episodes, more = self.settings_from(values)
         except (AgentError, ValueError) as exc:
@@ -303,6 +327,7 @@ class TrainScene(Scene):
             return False
         self.family_text = values.get("family", self.family_text).strip() or self.family_text
         self.more_episodes = more
+        self.settings_draft = {}
 
         def apply() -> None:
             self.controller.eval_every, self.controller.eval_episodes = every, episodes
