@@ -232,3 +232,23 @@ class EditorModel:
     def shortest_path(self) -> list[Cell] | None:
         """The static A* path from start to goal, or ``None``."""
         return astar(self.walls, self.start, self.goal)
+
+
+def bresenham(a: Cell, b: Cell) -> list[Cell]:
+    """Cells on the line from ``a`` to ``b`` inclusive (so a fast drag leaves no gaps)."""
+    (r0, c0), (r1, c1) = a, b
+    dr, dc = abs(r1 - r0), abs(c1 - c0)
+    sr, sc = (1 if r1 > r0 else -1), (1 if c1 > c0 else -1)
+    err = dc - dr
+    cells = []
+    while True:
+        cells.append((r0, c0))
+        if (r0, c0) == (r1, c1):
+            return cells
+        e2 = 2 * err
+        if e2 > -dr:
+            err -= dr
+            c0 += sc
+        if e2 < dc:
+            err += dc
+            r0 += sr

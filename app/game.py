@@ -25,12 +25,12 @@ from pygame_gui.elements import UIWindow  # noqa: E402
 from pygame_gui.windows import UIFileDialog  # noqa: E402
 
 from app.autosave import Autosaver  # noqa: E402
-from app.dialogs import Choice, ChoiceDialog, app_wording, fit_file_dialog  # noqa: E402
+from app.dialogs import ChoiceDialog, app_wording, fit_file_dialog  # noqa: E402
+from app.modals import ModalHost  # noqa: E402
 from sim.fileio import atomic_write_with  # noqa: E402
+from app.overlays import draw_help, draw_message_line  # noqa: E402
 from app.render import MazeRenderer  # noqa: E402
-from app.widgets import (  # noqa: E402
-    ACCENT, BAD, BG, PANEL_BORDER, SIZE_BODY, SIZE_HEAD, TEXT, TEXT_DIM, TextCache, build_theme, project_root, theme_fonts,
-)
+from app.widgets import BG, SIZE_BODY, TextCache, build_theme, project_root, theme_fonts  # noqa: E402
 
 FPS = 60
 #: Longest frame the simulation accepts; a stall (dragging the window, a breakpoint) is not replayed.
@@ -56,22 +56,7 @@ GLOBAL_KEYS = (
 )
 
 
-class KeptTraining:
-    """A training kept after its scene closed, as ``request_quit`` asks about it."""
-
-    def __init__(self, game, controller):
-        self.game, self.controller = game, controller
-
-    def unsaved_work(self) -> str:
-        """The sentence the quit question starts with."""
-        return f"The training ({self.controller.describe()}) is not saved."
-
-    def save_run(self):
-        """Write it to the game's runs folder; None (and a message) when that fails."""
-        return self.game.save_training(self.controller)
-
-
-class Game:
+class Game(ModalHost):
     """The application: window, UI manager, scene stack, loop."""
 
     def __init__(self, size: tuple[int, int] = (1280, 800), ui_scale: float = 1.0, seed: int | None = None,
@@ -308,81 +293,6 @@ class Game:
         self.dialog = None
         self._dialog_callback = None
 
-    def show_message(self, text: str, title: str = "Problem", error: bool = True) -> None:
-        """A message window (modal; Dismiss or Esc closes it)."""
-        self._queue_modal(lambda: ChoiceDialog(self, text, [("Dismiss", None)], title))
-
-    def confirm(self, text: str, on_yes: Callable[[], None], on_no: Callable[[], None] | None = None, *,
-                title: str = "Confirm", action: str = "OK") -> None:
-        """A yes / no window (modal): ``on_yes()`` for the action button, ``on_no()`` for Cancel, the close box or Esc."""
-        self._queue_modal(lambda: ChoiceDialog(self, text, [(action, on_yes), ("Cancel", on_no)], title, primary=0))
-
-    def ask(self, text: str, choices: list[Choice], title: str = "Question", primary: int | None = 0) -> None:
-        """A window with one button per (label, action); the last choice is what Esc and the close box answer."""
-        self._queue_modal(lambda: ChoiceDialog(self, text, choices, title, primary=primary))
-
-    def _queue_modal(self, make: Callable[[], ChoiceDialog]) -> None:
-        self._modal_queue.append(make)
-        self._show_next_modal()
-
-    def _show_next_modal(self) -> None:
-        if self.modal is None and self._modal_queue:
-            self.modal = self._modal_queue.pop(0)()
-
-    def _modal_done(self, action: Callable[[], None] | None) -> None:
-        self.modal = None
-        if action is not None:
-            action()
-        self._show_next_modal()
-
-    def _rebuild_modal(self) -> None:
-        """Lay the open modal out again (new window size or UI scale): same text, same choices."""
-        modal = self.modal
-        if modal is None:
-            return
-        text, title = modal.message, modal.window_display_title
-        choices = [(b.text, modal.choices[b]) for b in modal.buttons]
-        primary = next((i for i, b in enumerate(modal.buttons) if "#primary" in b.object_ids), None)
-        modal.kill()
-        self.modal = ChoiceDialog(self, text, choices, title, primary=primary)
-
-    # ------------------------------------------------------------------ quitting
-    def unsaved_scenes(self) -> list:
-        """Open scenes holding work that is not on disk (a training never saved)."""
-        scenes = [scene for scene in self.scenes if getattr(scene, "unsaved_work", lambda: None)()]
-        kept = self.kept_training
-        if kept is not None and kept.unsaved() and not any(getattr(s, "controller", None) is kept for s in self.scenes):
-            scenes.insert(0, KeptTraining(self, kept))
-        return scenes
-
-    def save_training(self, controller):
-        """Write a ``TrainController``'s run to ``runs_dir``; None (and a message) when that fails."""
-        from agents.errors import AgentError
-
-        try:
-            out = controller.save_run(self.runs_dir)
-        except (OSError, AgentError) as exc:
-            self.notify(f"cannot save the run: {exc}", seconds=8, error=True)
-            return None
-        self.notify(f"run saved to {out}")
-        return out
-
-    def request_quit(self) -> None:
-        """Quit, but first ask about an unsaved training (Save / Discard / Cancel)."""
-        unsaved = self.unsaved_scenes()
-        if not unsaved:
-            self.quit()
-            return
-        scene = unsaved[-1]
-
-        def save_then_quit() -> None:
-            if scene.save_run() is not None:
-                self.quit()
-
-        self.ask(f"{scene.unsaved_work()} Save it as a run before quitting?",
-                 [("Save and quit", save_then_quit), ("Quit without saving", self.quit), ("Cancel", None)],
-                 title="Unsaved training")
-
     # ------------------------------------------------------------------ autosave
     def autosave_scenes(self, scenes=None) -> list[Path]:
         """Let every scene (or ``scenes``) with an ``autosave`` method write its autosave now."""
@@ -586,50 +496,9 @@ class Game:
             self.scene.draw(self.screen)
         self.manager.draw_ui(self.screen)
         if self._toast[1] > 0 and self._toast[0]:
-            self._draw_toast()
+            draw_message_line(self, *self._toast[::2])
         if self.help_visible:
-            self._draw_help()
-
-    def _draw_toast(self) -> None:
-        text, _, error = self._toast
-        size = self.px(SIZE_BODY)
-        surf = self.text.render(text, size, BAD if error else TEXT)
-        w, h = self.size
-        if surf.get_width() > w - self.px(24):  # a long message is shortened, never drawn off the window
-            while len(text) > 4 and self.text.font(size).size(text + "…")[0] > w - self.px(24):
-                text = text[:-1]
-            surf = self.text.render(text + "…", size, BAD if error else TEXT)
-        rect = surf.get_rect(center=(w // 2, h - self.status_height // 2))
-        back = pygame.Rect(0, h - self.status_height, w, self.status_height)
-        pygame.draw.rect(self.screen, (10, 12, 16), back)
-        pygame.draw.line(self.screen, BAD if error else ACCENT, back.topleft, back.topright, 2)
-        self.screen.blit(surf, rect)
-
-    def _draw_help(self) -> None:
-        w, h = self.size
-        shade = pygame.Surface((w, h), pygame.SRCALPHA)
-        shade.fill((0, 0, 0, 200))
-        self.screen.blit(shade, (0, 0))
-        lines = [("", "Keys everywhere")] + list(GLOBAL_KEYS)
-        if self.scene is not None:
-            lines += [("", f"Keys in the {self.scene.title}")] + list(self.scene.help_lines())
-        size = self.px(SIZE_BODY)
-        line_h = int(size * 1.55)
-        key_w = max(self.text.font(size, True).size(k)[0] for k, _ in lines) + self.px(24)
-        text_w = max(self.text.font(size).size(t)[0] for _, t in lines)
-        box = pygame.Rect(0, 0, min(w - 20, key_w + text_w + self.px(60)), min(h - 20, line_h * (len(lines) + 2) + self.px(20)))
-        box.center = (w // 2, h // 2)
-        pygame.draw.rect(self.screen, (26, 30, 40), box, border_radius=10)
-        pygame.draw.rect(self.screen, PANEL_BORDER, box, width=2, border_radius=10)
-        x, y = box.x + self.px(30), box.y + self.px(20)
-        for key, text in lines:
-            if not key:
-                self.text.draw(self.screen, text, (x, y), self.px(SIZE_HEAD), ACCENT, bold=True)
-            else:
-                self.text.draw(self.screen, key, (x, y), size, TEXT, bold=True)
-                self.text.draw(self.screen, text, (x + key_w, y), size, TEXT_DIM)
-            y += line_h
-        self.text.draw(self.screen, "press any key to close", (box.centerx, box.bottom - self.px(12)), self.px(15), TEXT_DIM, anchor="midbottom")
+            draw_help(self)
 
     def run(self) -> None:
         """The real loop at up to 60 frames per second, until the window closes."""

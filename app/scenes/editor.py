@@ -13,7 +13,7 @@ from pathlib import Path
 import pygame
 import pygame_gui
 
-from app.editing import EditorModel
+from app.editing import EditorModel, bresenham
 from app.forms import Field, FormWindow
 from app.panel import TextPanel
 from app.render import LEGEND, MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
@@ -29,26 +29,6 @@ TOOL_KEYS = {pygame.K_1: "wall", pygame.K_2: "erase", pygame.K_3: "start", pygam
 MOTION_LABELS = {"random_walk": "random walk", "patrol": "patrol", "static": "static"}
 GENERATE_FIELDS = (("rows", "Rows", "12"), ("cols", "Cols", "12"), ("density", "Density", f"{DEFAULT_DENSITY:g}"),
                    ("obstacles", "Obstacles", "1"), ("seed", "Seed", "0"))
-
-
-def bresenham(a: Cell, b: Cell) -> list[Cell]:
-    """Cells on the line from ``a`` to ``b`` inclusive (so a fast drag leaves no gaps)."""
-    (r0, c0), (r1, c1) = a, b
-    dr, dc = abs(r1 - r0), abs(c1 - c0)
-    sr, sc = (1 if r1 > r0 else -1), (1 if c1 > c0 else -1)
-    err = dc - dr
-    cells = []
-    while True:
-        cells.append((r0, c0))
-        if (r0, c0) == (r1, c1):
-            return cells
-        e2 = 2 * err
-        if e2 > -dr:
-            err -= dr
-            c0 += sc
-        if e2 < dc:
-            err += dc
-            r0 += sr
 
 
 class EditorScene(Scene):

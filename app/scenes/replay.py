@@ -29,7 +29,7 @@ from app.panel import TextPanel
 from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, draw_panel, fit_text
 from app.widgets import TEXT_DIM
 from sim.astar import astar
-from sim.maze import Maze, MazeError
+from sim.maze import Maze
 
 MAX_TEST_EPISODES = 1000
 #: The maze switch says what it does: which maze the next tests run on.
