@@ -98,6 +98,8 @@ def build_theme(scale: float) -> dict:
         "button": {"font": {"name": "noto_sans", "size": size}},
         "label": {"font": {"name": "noto_sans", "size": size}, "colours": {"dark_bg": "#00000000"}},
         "text_entry_line": {"font": {"name": "noto_sans", "size": size}},
+        "text_box": {"font": {"name": "noto_sans", "size": size}},
+        "tool_tip": {"font": {"name": "noto_sans", "size": size}},
         "selection_list": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
         "drop_down_menu": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
         "window": {"font": {"name": "noto_sans", "size": size}, "misc": {"title_bar_height": str(int(round(30 * scale)))}},

@@ -38,9 +38,9 @@ def build_train_widgets(scene) -> None:
     inner = scene.panel_rect.inflate(-2 * g.px(8), 0)
     sliders = FlowLayout(pygame.Rect(inner.x, inner.y + g.px(8), inner.width, inner.height), bh, g.px(6))
     labels_w = font.size(SPEED_LABEL_SAMPLE)[0] + font.size("p 0.00")[0] + g.px(12)
-    # both sliders on one row when they can be at least 90 px (1x) wide; else one row each
+    # both sliders on one row when they can be at least 70 px (1x) wide; else one row each
     slider_w = min(g.px(200), (inner.width - labels_w - 3 * g.px(6)) // 2)
-    if slider_w < g.px(90):
+    if slider_w < g.px(70):
         slider_w = max(g.px(90), min(g.px(200), inner.width - font.size(SPEED_LABEL_SAMPLE)[0] - g.px(12)))
     scene.speed_label_rect, speed_rect = sliders.group([font.size(SPEED_LABEL_SAMPLE)[0] + g.px(6), slider_w])
     scene.speed_slider = scene.add(UIHorizontalSlider(speed_rect, scene.controller.speed_index, (0, len(SPEEDS) - 1),
