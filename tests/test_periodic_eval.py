@@ -4,6 +4,7 @@ from __future__ import annotations
 import csv
 
 import numpy as np
+import pytest
 import torch
 
 from agents.config import AgentConfig
@@ -80,3 +81,13 @@ def test_train_dqn_batch_writes_eval_csv(tmp_path):
     with open(tmp_path / "run" / "eval.csv") as handle:
         assert list(next(csv.reader(handle))) == ["episode", "test_episodes", "goal_rate", "reward_mean", "steps_mean", "collisions"]
     assert (tmp_path / "run" / "eval.csv").read_text() == eval_csv_text(rows)
+
+
+@pytest.mark.slow
+def test_the_train_command_writes_eval_csv_and_plots_it(tmp_path):
+    from test_cli_agents import train_tiny_run
+
+    out = train_tiny_run(tmp_path / "r", "--test-episodes", "2", "--eval-every", "10", "--eval-episodes", "3")
+    rows = read_eval_csv(out)
+    assert [r["episode"] for r in rows] == [10, 20] and all(r["test_episodes"] == 3 for r in rows)
+    assert (out / "plots" / "learning.png").is_file()

@@ -38,6 +38,22 @@ CHOICES = {"blocked_move": ("stay", "collide"), "corner_rule": ("collide", "stay
            "action_mask": ("false", "true"), "shield": ("false", "true")}
 
 
+#: Training on a family: the README's measured recipe for unseen mazes (91 % on 100 new mazes).
+#: 2000 episodes, the one-maze default, leave a family agent near 9 %.
+FAMILY_SETTINGS = {"obs": "local", "episodes": 30_000, "hidden": 128, "local_view": 9, "progress_reward": True,
+                   "guidance_decay": 0.999885}
+
+
+def family_config(algo: str) -> AgentConfig:
+    """``algo``'s settings for a maze family (the move mask on, under whichever name this version has)."""
+    known = set(AgentConfig.__dataclass_fields__)
+    extra = {"action_mask": True} if "action_mask" in known else {"shield": True}
+    settings = {k: v for k, v in {**FAMILY_SETTINGS, **extra}.items() if k in known}
+    if AgentConfig.for_algo(algo).reward != "shaped":
+        settings.pop("progress_reward", None)  # a term of the shaped reward only
+    return AgentConfig.for_algo(algo, **settings)
+
+
 def runs_root() -> Path:
     """Where Ctrl+S writes runs: ``saves/runs`` of the project."""
     return project_root() / "saves" / "runs"
@@ -243,7 +259,9 @@ class TrainScene(Scene):
 
             def switch() -> None:
                 c.family, c.family_spec, self.family_text = family, spec, spec
-                self.restart(config=AgentConfig.for_algo(self.algo, obs="local"))
+                self.restart(config=family_config(self.algo))
+                self.game.notify(f"{c.config.episodes} episodes on {len(family)} mazes (local view {c.config.local_view}): "
+                                 "the README's recipe for unseen mazes", seconds=8)
         else:
             def switch() -> None:
                 c.family = c.family_spec = None
