@@ -211,3 +211,22 @@ def test_every_scene_has_a_back_button(game, scene_name, tmp_path):
     below = game.scenes[-2]
     click(game, button_with_text(scene, "Back"), frames=3)
     assert game.scene is below
+
+
+def test_the_run_picker_lists_folders_only(game):
+    from app.scenes.menu import MenuScene
+
+    (game.runs_dir / "a-run").mkdir()
+    (game.runs_dir / "notes.txt").write_text("not a run")
+    menu = open_scene(game, MenuScene(game))
+    click(game, button_with_text(menu, "Open run…"), frames=2)
+    names = [item if isinstance(item, str) else item[0] for item in game.dialog.current_file_list]
+    assert "a-run" in names and "notes.txt" not in names
+
+
+def test_errors_use_the_apps_words():
+    from app.dialogs import app_wording
+
+    text = app_wording("x: the run was trained on a 10x10 maze with position observations; it cannot drive a 12x12 maze "
+                       "(train a run on this maze, or use --obs local)")
+    assert "--obs" not in text and "Settings…" in text
