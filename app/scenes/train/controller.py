@@ -18,7 +18,6 @@ from agents.config import AgentConfig
 from agents.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
 from agents.runs import run_name, write_run
 from agents.trainer import SOURCES, StepResult, Trainer
-from sim.constants import Cell
 from sim.maze import Maze
 
 #: Speed settings in env steps per second; ``None`` is "as fast as the frame budget allows".
@@ -32,22 +31,6 @@ MAX_STEP_BUDGET_S = 0.020
 WINDOW = 100
 #: Greedy evaluation steps taken per call while the evaluation runs beside training.
 EVAL_SLICE = 25
-
-
-def observation_at(env, cell: Cell) -> np.ndarray:
-    """The observation the agent would get on ``cell`` now (``MazeEnv.observation_at`` where
-    the env has it; else the same arithmetic on the env's own fields, restored afterwards)."""
-    if hasattr(env, "observation_at"):
-        return env.observation_at(cell)
-    if env.obs_mode == "position":
-        scale = np.array([max(env.maze.rows - 1, 1), max(env.maze.cols - 1, 1)], dtype=np.float32)
-        return np.asarray(cell, dtype=np.float32) / scale
-    agent = env.agent
-    try:
-        env.agent = cell
-        return env.local_observation()
-    finally:
-        env.agent = agent
 
 
 class TrainController:
@@ -264,17 +247,15 @@ class TrainController:
         """(max Q per cell, greedy action per cell, all eight Q values per cell); NaN on walls."""
         maze, env = self.maze, self.run.env
         free = np.argwhere(~maze.walls)
-        obs = np.stack([observation_at(env, (int(r), int(c))) for r, c in free])
+        obs = np.stack([env.observation_at((int(r), int(c))) for r, c in free])
         q = self.trainer.q_values(0, obs)
-        if getattr(self.config, "shield", False):  # show the move the shielded agent would take
-            from agents.policy import shielded
-            from sim.env import blocked_moves
-
-            q = shielded(q, blocked_moves(obs, self.config.local_view))
+        if getattr(self.config, "action_mask", False):  # show the move the masked agent would take, not a blocked one
+            masks = np.stack([env.action_mask((int(r), int(c))) for r, c in free]).astype(bool)
+            q = np.where(masks | ~masks.any(1, keepdims=True), q, -np.inf)
         values = np.full(maze.shape, np.nan)
         greedy = np.zeros(maze.shape, dtype=np.int64)
         every = np.full((*maze.shape, q.shape[1]), np.nan)
-        values[free[:, 0], free[:, 1]] = q.max(1)  # a shielded row keeps at least one finite value
+        values[free[:, 0], free[:, 1]] = q.max(1)  # a masked row keeps at least one finite value
         greedy[free[:, 0], free[:, 1]] = q.argmax(1)
         every[free[:, 0], free[:, 1]] = q
         self.q_grid = (values, greedy, every)

@@ -30,12 +30,11 @@ MORE_EPISODES = 500
 TEACHER_SETTINGS = (
     ("episodes", "episodes"), ("epsilon_decay", "ε decay"), ("guidance_p", "A* p"),
     ("gamma", "discount γ"), ("learning_rate", "learning rate"), ("blocked_move", "blocked move"),
-    ("action_mask", "action mask"), ("corner_rule", "blocked diagonal"), ("shield", "shield"),
+    ("action_mask", "action mask"),
 )
 #: The settings window's first page (the learning itself); the move rules go on the second.
 FIRST_PAGE = ("episodes", "epsilon_decay", "guidance_p", "gamma", "learning_rate")
-CHOICES = {"blocked_move": ("stay", "collide"), "corner_rule": ("collide", "stay"),
-           "action_mask": ("false", "true"), "shield": ("false", "true")}
+CHOICES = {"blocked_move": ("stay", "collide"), "action_mask": ("false", "true")}
 
 
 #: Training on a family: the README's measured recipe for unseen mazes (91 % on 100 new mazes).
@@ -45,10 +44,8 @@ FAMILY_SETTINGS = {"obs": "local", "episodes": 30_000, "hidden": 128, "local_vie
 
 
 def family_config(algo: str) -> AgentConfig:
-    """``algo``'s settings for a maze family (the move mask on, under whichever name this version has)."""
-    known = set(AgentConfig.__dataclass_fields__)
-    extra = {"action_mask": True} if "action_mask" in known else {"shield": True}
-    settings = {k: v for k, v in {**FAMILY_SETTINGS, **extra}.items() if k in known}
+    """``algo``'s settings for a maze family (the move mask on)."""
+    settings = dict(FAMILY_SETTINGS, action_mask=True)
     if AgentConfig.for_algo(algo).reward != "shaped":
         settings.pop("progress_reward", None)  # a term of the shaped reward only
     return AgentConfig.for_algo(algo, **settings)
@@ -60,14 +57,8 @@ def runs_root() -> Path:
 
 
 def teacher_settings() -> list[tuple[str, str]]:
-    """The ``TEACHER_SETTINGS`` this version of ``AgentConfig`` has (``blocked_move`` replaced ``corner_rule``)."""
-    known = set(AgentConfig.__dataclass_fields__)
-    keys = [(k, label) for k, label in TEACHER_SETTINGS if k in known]
-    if "blocked_move" in known:
-        keys = [(k, label) for k, label in keys if k != "corner_rule"]
-    if "action_mask" in known:
-        keys = [(k, label) for k, label in keys if k != "shield"]
-    return keys
+    """The ``TEACHER_SETTINGS`` (key, label) pairs."""
+    return list(TEACHER_SETTINGS)
 
 
 class TrainScene(Scene):
