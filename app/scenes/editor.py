@@ -63,6 +63,7 @@ class EditorScene(Scene):
 
     # ------------------------------------------------------------------ layout
     def build(self) -> None:
+        """Toolbar, then the maze and the side panel headed by the tool palette, for the window size and UI scale."""
         g = self.game
         flow, pad, bh = self.toolbar()
         for label, command, tip in (("Undo", self.undo, "Ctrl+Z"), ("Redo", self.redo, "Ctrl+Y"), ("Validate", self.validate, "V"),

@@ -267,6 +267,7 @@ class ReplayScene(Scene):
 
     # ------------------------------------------------------------------ widgets
     def build(self) -> None:
+        """Toolbar (test settings, playback, the maze switch), maze, scrub bar and the panel with its episode table."""
         g = self.game
         flow, pad, bh = self.toolbar()
         self.entries = {}

@@ -373,6 +373,7 @@ class TrainScene(Scene):
 
     # ------------------------------------------------------------------ widgets
     def build(self) -> None:
+        """Toolbar, sliders and side panel for the window size and UI scale (``layout.build_train_widgets``)."""
         from app.scenes.train.layout import build_train_widgets
 
         build_train_widgets(self)
