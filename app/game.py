@@ -8,7 +8,7 @@ benchmark). Scene changes asked for inside a frame (a button's ``command=`` runs
 """
 from __future__ import annotations
 
-import html
+import importlib
 import os
 import random
 import time
@@ -22,19 +22,31 @@ import pygame  # noqa: E402
 import pygame_gui  # noqa: E402
 from pygame_gui.elements import UITextEntryLine  # noqa: E402
 from pygame_gui.elements import UIWindow  # noqa: E402
-from pygame_gui.windows import UIConfirmationDialog, UIFileDialog, UIMessageWindow  # noqa: E402
+from pygame_gui.windows import UIFileDialog  # noqa: E402
 
 from app.autosave import Autosaver  # noqa: E402
+from app.dialogs import ChoiceDialog, app_wording, fit_file_dialog  # noqa: E402
+from app.modals import ModalHost  # noqa: E402
 from sim.fileio import atomic_write_with  # noqa: E402
+from app.overlays import draw_help, draw_message_line  # noqa: E402
 from app.render import MazeRenderer  # noqa: E402
-from app.widgets import (  # noqa: E402
-    ACCENT, BAD, BG, PANEL_BORDER, SIZE_BODY, SIZE_HEAD, TEXT, TEXT_DIM, TextCache, build_theme, project_root, theme_fonts,
-)
+from app.widgets import BG, SIZE_BODY, TextCache, build_theme, project_root, theme_fonts  # noqa: E402
 
 FPS = 60
 #: Longest frame the simulation accepts; a stall (dragging the window, a breakpoint) is not replayed.
 MAX_DT = 0.1
 UI_SCALES = (1.0, 1.5, 2.0)
+#: The smallest window each UI scale lays out in (the window is held at least this big): a
+#: projector at 2x needs 1280 x 720, a laptop at 1x 800 x 560.
+MIN_WINDOW = {1.0: (800, 560), 1.5: (1024, 640), 2.0: (1280, 720)}
+#: Where each scene lives; scenes ask for one another by name (``Game.open_scene``), so no
+#: scene module imports another.
+SCENES = {
+    "menu": ("app.scenes.menu", "MenuScene"),
+    "editor": ("app.scenes.editor", "EditorScene"),
+    "train": ("app.scenes.train", "TrainScene"),
+    "replay": ("app.scenes.replay", "ReplayScene"),
+}
 GLOBAL_KEYS = (
     ("F1", "show / hide this help"),
     ("Esc", "back to the previous screen (closes a dialog first)"),
@@ -44,7 +56,7 @@ GLOBAL_KEYS = (
 )
 
 
-class Game:
+class Game(ModalHost):
     """The application: window, UI manager, scene stack, loop."""
 
     def __init__(self, size: tuple[int, int] = (1280, 800), ui_scale: float = 1.0, seed: int | None = None,
@@ -52,11 +64,12 @@ class Game:
         """``autosave_dir`` turns autosave on (the app passes ``saves/autosave``; tests a temporary folder)."""
         pygame.display.init()
         pygame.font.init()
-        self.windowed_size = tuple(size)
+        self.ui_scale = float(ui_scale) if ui_scale in UI_SCALES else 1.0
+        self.windowed_size = self._at_least_minimum(size)
         self.fullscreen = False
         self.screen = pygame.display.set_mode(self.windowed_size, pygame.RESIZABLE)
         pygame.display.set_caption("DDQNA Maze Lab")
-        self.ui_scale = float(ui_scale) if ui_scale in UI_SCALES else 1.0
+        self._hold_minimum_size()
         self.manager = pygame_gui.UIManager(self.screen.get_size(), build_theme(self.ui_scale), enable_live_theme_updates=False)
         self._preloaded: set[tuple] = set()
         self._preload_fonts()
@@ -79,10 +92,13 @@ class Game:
         self.runs_dir = project_root() / "saves" / "runs"
         #: Autosave of the editor's maze and the training in progress (``None``: off).
         self.autosave: Autosaver | None = Autosaver(autosave_dir) if autosave_dir else None
-        #: The open message or confirmation window (modal), and the ones waiting behind it.
-        self.modal: UIWindow | None = None
-        self._modal_actions: tuple[Callable[[], None] | None, Callable[[], None] | None] = (None, None)
-        self._modal_queue: list[tuple[Callable[[], UIWindow], Callable[[], None] | None, Callable[[], None] | None]] = []
+        #: The open message or question window (modal), and the ones waiting behind it.
+        self.modal: ChoiceDialog | None = None
+        self._modal_queue: list[Callable[[], ChoiceDialog]] = []
+        #: The training of a train scene left with Back: the editor's Train offers to continue it.
+        self.kept_training = None
+        #: Extra windows a scene opens (settings, generate form): closed on a scene change or resize.
+        self.windows: list[UIWindow] = []
 
     # ------------------------------------------------------------------ helpers
     def _preload_fonts(self) -> None:
@@ -92,6 +108,29 @@ class Game:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # "already loaded" reminders are harmless
                 self.manager.preload_fonts(fonts)
+
+    def _at_least_minimum(self, size) -> tuple[int, int]:
+        mw, mh = MIN_WINDOW[self.ui_scale]
+        return (max(mw, int(size[0])), max(mh, int(size[1])))
+
+    def _hold_minimum_size(self) -> None:
+        """Tell the window manager the smallest size this UI scale lays out in."""
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)  # the display module's window is the one we want
+                pygame.Window.from_display_module().minimum_size = MIN_WINDOW[self.ui_scale]
+        except (pygame.error, AttributeError):  # the dummy driver, an old pygame: resized() still clamps
+            pass
+
+    @property
+    def status_height(self) -> int:
+        """Height of the message line at the bottom of the window; scenes lay out above it."""
+        return self.text.font(self.px(SIZE_BODY)).get_linesize() + self.px(10)
+
+    @property
+    def content_bottom(self) -> int:
+        """The y a scene's layout ends at (the message line is below it)."""
+        return self.size[1] - self.status_height
 
     def px(self, value: float) -> int:
         """``value`` pixels at 1x, scaled by the UI scale."""
@@ -132,6 +171,56 @@ class Game:
     def replace(self, scene) -> None:
         """Swap the top scene for ``scene``."""
         self._pending.append(lambda: self._replace(scene))
+
+    def make_scene(self, name: str, **kwargs):
+        """A new scene of kind ``name`` (``SCENES``) built with ``kwargs``; its errors propagate."""
+        module, cls = SCENES[name]
+        return getattr(importlib.import_module(module), cls)(self, **kwargs)
+
+    def open_scene(self, name: str, *, replace: bool = False, **kwargs):
+        """Build scene ``name`` and push it (or swap it for the top one); returns it."""
+        scene = self.make_scene(name, **kwargs)
+        (self.replace if replace else self.push)(scene)
+        return scene
+
+    def try_open_scene(self, name: str, problem_title: str, **kwargs):
+        """``open_scene``, but a run or maze that cannot be opened is shown in a message (returns None)."""
+        from agents.errors import AgentError
+        from sim.maze import MazeError
+
+        try:
+            return self.open_scene(name, **kwargs)
+        except (AgentError, MazeError) as exc:
+            self.show_message(app_wording(str(exc)), title=problem_title)
+            return None
+
+    def find_scene(self, name: str):
+        """The topmost open scene called ``name``, or ``None``."""
+        for scene in reversed(self.scenes):
+            if scene.name == name:
+                return scene
+        return None
+
+    def open_window(self, window: UIWindow) -> UIWindow:
+        """Track a scene's extra window (closed with Esc, on a resize and on a scene change)."""
+        self.close_windows()
+        self.windows.append(window)
+        return window
+
+    def _press_form(self, window, button) -> None:
+        if window not in self.windows:
+            return
+        values = window.values()
+        self.windows.remove(window)
+        window.kill()
+        if window.actions[button](values) is False:  # a bad value: the form opens again as it was
+            self.open_window(window.reopen(values))
+
+    def close_windows(self) -> None:
+        """Close the scene's extra windows (settings, forms)."""
+        for window in self.windows:
+            window.kill()
+        self.windows.clear()
 
     def _push(self, scene) -> None:
         self.close_dialog()
@@ -174,9 +263,14 @@ class Game:
                          directories: bool = False, existing_only: bool = True, suffixes: set[str] | None = None) -> UIFileDialog:
         """pygame-gui's file dialog; ``callback(path)`` when the user picks a path."""
         self.close_dialog()
-        w, h = self.size
-        rect = pygame.Rect(0, 0, max(300, min(int(w * 0.7), self.px(760))), max(320, min(int(h * 0.8), self.px(560))))
+        w, h = self.size[0], self.content_bottom
+        rect = pygame.Rect(0, 0, min(w - self.px(20), max(int(w * 0.6), self.px(760))), min(h - self.px(20), max(int(h * 0.7), self.px(520))))
         rect.center = (w // 2, h // 2)
+        if directories:
+            suffixes = {"/"}  # no file name ends in "/": a folder picker lists folders only
+        # pygame-gui adds its title bar to the height asked for: ask for the rest
+        title_bar = self.manager.get_theme().get_misc_data("title_bar_height", ["window"]) or "28"
+        rect = pygame.Rect(rect.x, rect.y + int(title_bar) // 2, rect.width, rect.height - int(title_bar))
         self.dialog = UIFileDialog(
             rect, self.manager, window_title=title, initial_file_path=str(initial) if initial else None,
             allow_existing_files_only=existing_only, allow_picking_directories=directories,
@@ -187,59 +281,17 @@ class Game:
         delete.disable()
         delete.enable = lambda: None
         delete.hide()
+        fit_file_dialog(self.dialog, self)
         self._dialog_callback = callback
         return self.dialog
 
     def close_dialog(self) -> None:
-        """Close the open file dialog, if any."""
+        """Close the open file dialog and the scene's extra windows, if any."""
+        self.close_windows()
         if self.dialog is not None:
             self.dialog.kill()
         self.dialog = None
         self._dialog_callback = None
-
-    def _modal_rect(self, height: int) -> pygame.Rect:
-        w, h = self.size
-        rect = pygame.Rect(0, 0, max(300, min(w - 40, self.px(620))), max(220, min(h - 40, self.px(height))))
-        rect.center = (w // 2, h // 2)
-        return rect
-
-    def show_message(self, text: str, title: str = "Problem", error: bool = True) -> None:
-        """A message window (modal; Dismiss or Esc closes it), also on the message line."""
-        self.notify(text, seconds=10, error=error)
-
-        def make() -> UIWindow:
-            window = UIMessageWindow(self._modal_rect(240), html.escape(text, quote=False), self.manager, window_title=title, always_on_top=True)
-            window.set_blocking(True)
-            return window
-
-        self._queue_modal(make, None, None)
-
-    def confirm(self, text: str, on_yes: Callable[[], None], on_no: Callable[[], None] | None = None, *,
-                title: str = "Confirm", action: str = "OK") -> None:
-        """A yes / no window (modal): ``on_yes()`` for the action button, ``on_no()`` for Cancel, the close box or Esc."""
-        def make() -> UIWindow:
-            return UIConfirmationDialog(self._modal_rect(240), html.escape(text, quote=False), self.manager, window_title=title,
-                                        action_short_name=action, blocking=True, always_on_top=True)
-
-        self._queue_modal(make, on_yes, on_no)
-
-    def _queue_modal(self, make, on_yes, on_no) -> None:
-        self._modal_queue.append((make, on_yes, on_no))
-        self._show_next_modal()
-
-    def _show_next_modal(self) -> None:
-        if self.modal is None and self._modal_queue:
-            make, on_yes, on_no = self._modal_queue.pop(0)
-            self.modal = make()
-            self._modal_actions = (on_yes, on_no)
-
-    def _modal_done(self, confirmed: bool) -> None:
-        on_yes, on_no = self._modal_actions
-        self.modal, self._modal_actions = None, (None, None)
-        action = on_yes if confirmed else on_no
-        if action is not None:
-            action()
-        self._show_next_modal()
 
     # ------------------------------------------------------------------ autosave
     def autosave_scenes(self, scenes=None) -> list[Path]:
@@ -272,8 +324,14 @@ class Game:
         self.manager.get_theme().load_theme(build_theme(self.ui_scale))
         self._preload_fonts()
         self.manager.rebuild_all_from_changed_theme_data()
+        size = self._at_least_minimum(self.size)
+        if size != self.size and not self.fullscreen:
+            self.screen = pygame.display.set_mode(size, pygame.RESIZABLE)
+            self.manager.set_window_resolution(size)
+        self._hold_minimum_size()
         if self.scene is not None:
             self.scene.rebuild()
+        self._rebuild_modal()
         self.notify(f"UI scale {self.ui_scale:g}x")
 
     def cycle_ui_scale(self) -> None:
@@ -297,13 +355,14 @@ class Game:
 
     def resized(self, size: tuple[int, int]) -> None:
         """The window changed size: tell the UI manager and lay the scene out again."""
-        size = (max(320, int(size[0])), max(240, int(size[1])))
+        size = self._at_least_minimum(size)
         if self.screen.get_size() != size and not self.fullscreen:
             self.screen = pygame.display.set_mode(size, pygame.RESIZABLE)
         self.manager.set_window_resolution(self.size)
         self.close_dialog()
         if self.scene is not None:
             self.scene.rebuild()
+        self._rebuild_modal()
 
     def screenshot(self) -> Path:
         """Save the window to ``saves/screenshots/<scene>-<time>.png``."""
@@ -324,7 +383,7 @@ class Game:
     def handle_event(self, event: pygame.event.Event) -> None:
         """Global keys, then the UI manager, then the scene."""
         if event.type == pygame.QUIT:
-            self.quit()
+            self.request_quit()
             return
         if event.type == pygame.VIDEORESIZE:
             if not self.fullscreen:
@@ -345,10 +404,24 @@ class Game:
         if event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element is self.dialog:
             self.dialog, self._dialog_callback = None, None
             return
-        if self.modal is not None and event.type in (pygame_gui.UI_CONFIRMATION_DIALOG_CONFIRMED, pygame_gui.UI_WINDOW_CLOSE) \
-                and event.ui_element is self.modal:
-            # Confirm posts CONFIRMED, then its kill() posts CLOSE; by then self.modal is the next window.
-            self._modal_done(event.type == pygame_gui.UI_CONFIRMATION_DIALOG_CONFIRMED)
+        if self.modal is not None and event.type == pygame_gui.UI_BUTTON_PRESSED and event.ui_element in self.modal.choices:
+            # kill() posts UI_WINDOW_CLOSE for this window; by then self.modal is the next one, so it is ignored.
+            action = self.modal.choices[event.ui_element]
+            self.modal.kill()
+            self._modal_done(action)
+            return
+        if self.modal is not None and event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element is self.modal:
+            self._modal_done(self.modal.cancel_action)  # Esc or the close box: the last choice
+            return
+        if event.type == pygame_gui.UI_BUTTON_PRESSED:
+            for window in list(self.windows):
+                if event.ui_element in getattr(window, "actions", ()):
+                    # The action runs after this frame's UI update: a question it asks is then made
+                    # after the form is gone, or pygame-gui's window stack leaves it unclickable.
+                    self._pending.append(lambda w=window, b=event.ui_element: self._press_form(w, b))
+                    return
+        if event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element in self.windows:
+            self.windows.remove(event.ui_element)
             return
         if self.modal is not None and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.MOUSEMOTION,
                                                      pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
@@ -356,6 +429,8 @@ class Game:
         if self.dialog is not None and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.MOUSEMOTION,
                                                       pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
             return  # the file dialog is modal
+        if self.windows and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
+            return  # so are the settings and generate forms
         if event.type == pygame.KEYDOWN and self.typing():
             return
         if self.scene is not None:
@@ -376,6 +451,8 @@ class Game:
                 self.close_dialog()
             elif self.modal is not None:
                 self.modal.kill()  # posts UI_WINDOW_CLOSE: the "no" answer
+            elif self.windows:
+                self.windows.pop().kill()
             elif self.help_visible:
                 self.help_visible = False
             elif self.typing():
@@ -419,48 +496,9 @@ class Game:
             self.scene.draw(self.screen)
         self.manager.draw_ui(self.screen)
         if self._toast[1] > 0 and self._toast[0]:
-            self._draw_toast()
+            draw_message_line(self, *self._toast[::2])
         if self.help_visible:
-            self._draw_help()
-
-    def _draw_toast(self) -> None:
-        text, _, error = self._toast
-        size = self.px(SIZE_BODY)
-        surf = self.text.render(text, size, BAD if error else TEXT)
-        w, h = self.size
-        rect = surf.get_rect(midbottom=(w // 2, h - self.px(10)))
-        if rect.width > w - 20:
-            rect.left = 10
-        back = rect.inflate(self.px(24), self.px(12))
-        pygame.draw.rect(self.screen, (10, 12, 16), back, border_radius=6)
-        pygame.draw.rect(self.screen, BAD if error else ACCENT, back, width=2, border_radius=6)
-        self.screen.blit(surf, rect)
-
-    def _draw_help(self) -> None:
-        w, h = self.size
-        shade = pygame.Surface((w, h), pygame.SRCALPHA)
-        shade.fill((0, 0, 0, 200))
-        self.screen.blit(shade, (0, 0))
-        lines = [("", "Keys everywhere")] + list(GLOBAL_KEYS)
-        if self.scene is not None:
-            lines += [("", f"Keys in the {self.scene.title}")] + list(self.scene.help_lines())
-        size = self.px(SIZE_BODY)
-        line_h = int(size * 1.55)
-        key_w = max(self.text.font(size, True).size(k)[0] for k, _ in lines) + self.px(24)
-        text_w = max(self.text.font(size).size(t)[0] for _, t in lines)
-        box = pygame.Rect(0, 0, min(w - 20, key_w + text_w + self.px(60)), min(h - 20, line_h * (len(lines) + 2) + self.px(20)))
-        box.center = (w // 2, h // 2)
-        pygame.draw.rect(self.screen, (26, 30, 40), box, border_radius=10)
-        pygame.draw.rect(self.screen, PANEL_BORDER, box, width=2, border_radius=10)
-        x, y = box.x + self.px(30), box.y + self.px(20)
-        for key, text in lines:
-            if not key:
-                self.text.draw(self.screen, text, (x, y), self.px(SIZE_HEAD), ACCENT, bold=True)
-            else:
-                self.text.draw(self.screen, key, (x, y), size, TEXT, bold=True)
-                self.text.draw(self.screen, text, (x + key_w, y), size, TEXT_DIM)
-            y += line_h
-        self.text.draw(self.screen, "press any key to close", (box.centerx, box.bottom - self.px(12)), self.px(15), TEXT_DIM, anchor="midbottom")
+            draw_help(self)
 
     def run(self) -> None:
         """The real loop at up to 60 frames per second, until the window closes."""

@@ -41,7 +41,7 @@ def _train(spec: RunSpec, progress: EpisodeProgress, resume: bool, every: int):
         raise
 
 
-def _resume_spec(out: Path, test_episodes: int) -> RunSpec:
+def _resume_spec(out: Path, test_episodes: int, eval_every: int = 0, eval_episodes: int = 10) -> RunSpec:
     """The spec of the run in ``out`` as its ``run.yaml`` describes it."""
     config, maze, seed = read_run_yaml(out)
     family_spec = read_run_family(out)
@@ -49,7 +49,7 @@ def _resume_spec(out: Path, test_episodes: int) -> RunSpec:
         raise UserError(f"{out}: resuming is supported for {', '.join(DQN_ALGOS)}, not {config.algo}")
     family = parse_family(family_spec) if family_spec else None
     return RunSpec(maze=maze, config=config, seed=seed, out_dir=out, test_episodes=0 if family else test_episodes,
-                   family=family, family_spec=family_spec)
+                   family=family, family_spec=family_spec, eval_every=eval_every, eval_episodes=eval_episodes)
 
 
 def _has_test(out: Path) -> bool:
@@ -92,6 +92,8 @@ def run(args) -> int:
         raise UserError("--test-episodes must be 0 or more")
     if args.checkpoint_every < 1:
         raise UserError("--checkpoint-every must be at least 1")
+    if args.eval_every < 0 or not 1 <= args.eval_episodes <= 1000:
+        raise UserError("--eval-every must be 0 (off) or more, --eval-episodes between 1 and 1000")
     resume = False
     if args.resume:
         out = Path(args.resume)
@@ -116,10 +118,10 @@ def run(args) -> int:
         out = Path(args.out) if args.out else default_run_dir("family" if family else maze.name, config.algo, args.seed)
         # A family run tests on its own mazes only if asked: generalisation is `test --mazes`.
         spec = RunSpec(maze=maze, config=config, seed=args.seed, out_dir=out, test_episodes=0 if family else args.test_episodes,
-                       family=family, family_spec=args.mazes)
+                       family=family, family_spec=args.mazes, eval_every=args.eval_every, eval_episodes=args.eval_episodes)
     with FolderLock(out):  # before looking inside: a second process on this folder is refused here
         if args.resume:
-            spec = _resume_spec(out, args.test_episodes)
+            spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes)
             check_training_memory([spec.config])
             if (out / "train.json").is_file() and (out / "model.pt").is_file():
                 return _finish_test(out, spec)
