@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the process exit code (130 after Ctrl+C or SIGTERM, one line)."""
     import signal
 
-    from agents.interrupts import EXIT_INTERRUPTED, SIGNALS, install_handlers
+    from agents.runs.interrupts import EXIT_INTERRUPTED, SIGNALS, install_handlers
 
     previous = {signum: signal.getsignal(signum) for signum in SIGNALS}
     install_handlers()  # first, so a Ctrl+C during the imports below is one line too

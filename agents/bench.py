@@ -97,7 +97,7 @@ def bench_guidance(seconds: float = 1.0) -> dict:
 
 
 def _dqn_config(**overrides):
-    from agents.config import AgentConfig
+    from agents.learning.config import AgentConfig
 
     return AgentConfig.for_algo("ddqna", episodes=1_000_000, **overrides)
 
@@ -111,7 +111,7 @@ def bench_train(steps: int = 3000) -> dict:
     import torch
     from stable_baselines3 import DQN
 
-    from agents.trainer import Trainer
+    from agents.learning.trainer import Trainer
 
     cfg = _dqn_config()
     maze = paper_maze("env-01")
@@ -149,7 +149,7 @@ def bench_study(steps: int = 1500, k: int = 8, rounds: int = 10) -> dict:
     The two are timed in alternating blocks (``rounds`` of ``steps / rounds`` steps each), so a
     change in the machine's load during the measurement hits both alike.
     """
-    from agents.trainer import Trainer
+    from agents.learning.trainer import Trainer
 
     cfg = _dqn_config()
     maze = paper_maze("env-01")

@@ -1,7 +1,7 @@
 """Autosave: the maze being edited and the training in progress, every minute and on exit.
 
 ``saves/autosave/maze.yaml`` is the editor's maze (``Maze.save``); ``saves/autosave/train/`` is
-a run folder (``agents.runs.write_run``) with ``checkpoint/`` (``agents.checkpoint``), so a
+a run folder (``agents.runs.folder.write_run``) with ``checkpoint/`` (``agents.learning.checkpoint``), so a
 restored training continues exactly where it stopped. Each file is written atomically, and
 the training folder as a whole is swapped in by renames (written to ``train.partial/``, the
 old one moved to ``train.old/``, then removed), so a crash mid-save never pairs one save's
@@ -129,9 +129,9 @@ class Autosaver:
         folder = self.training_folder()
         if folder is None:
             raise AutosaveError(f"{self.train_dir}: no training autosave")
-        from agents.checkpoint import load_checkpoint
-        from agents.runs import read_run_family, read_run_yaml
-        from agents.trainer import Trainer
+        from agents.learning.checkpoint import load_checkpoint
+        from agents.learning.trainer import Trainer
+        from agents.runs.folder import read_run_family, read_run_yaml
         from sim.families import parse_family
 
         try:

@@ -18,7 +18,7 @@ WARMUP_STEPS = 200
 
 def headless_steps_per_second(maze, config, seed: int, seconds: float) -> float:
     """Steps per second of the bare trainer loop after a warm-up (as the ``train`` command runs it)."""
-    from agents.trainer import Trainer
+    from agents.learning.trainer import Trainer
 
     trainer = Trainer.single(maze, config, seed)
     for _ in range(WARMUP_STEPS):

@@ -20,17 +20,19 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import pygame  # noqa: E402
 import pygame_gui  # noqa: E402
-from pygame_gui.elements import UITextEntryLine  # noqa: E402
-from pygame_gui.elements import UIWindow  # noqa: E402
+from pygame_gui.elements import (
+    UITextEntryLine,  # noqa: E402
+    UIWindow,  # noqa: E402
+)
 from pygame_gui.windows import UIFileDialog  # noqa: E402
 
 from app.autosave import Autosaver  # noqa: E402
 from app.dialogs import ChoiceDialog, app_wording, fit_file_dialog  # noqa: E402
 from app.modals import ModalHost  # noqa: E402
-from sim.fileio import atomic_write_with  # noqa: E402
 from app.overlays import draw_help, draw_message_line  # noqa: E402
 from app.render import MazeRenderer  # noqa: E402
 from app.widgets import BG, SIZE_BODY, TextCache, build_theme, project_root, theme_fonts  # noqa: E402
+from sim.fileio import atomic_write_with  # noqa: E402
 
 FPS = 60
 #: Longest frame the simulation accepts; a stall (dragging the window, a breakpoint) is not replayed.

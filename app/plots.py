@@ -10,10 +10,9 @@ from __future__ import annotations
 import time
 
 import numpy as np
-
-from agents.stats import moving_average
 import pygame
 
+from agents.study.stats import moving_average
 from app.widgets import PANEL_BORDER, TEXT, TEXT_DIM, TextCache, fit_text
 
 

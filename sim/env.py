@@ -18,8 +18,17 @@ from sim.constants import N_ACTIONS, Cell
 from sim.maze import Maze, patrol_route
 from sim.moves import BLOCKED, CORNER, FREE, OBSTACLE, action_mask_table, classify_move, move_target
 from sim.observations import (
-    LOCAL_WINDOW, MAX_LOCAL_WINDOW, VISIT_CAP, check_local_view, local_observation, local_observation_size,
-    observation_size, padded_walls, position_observation, OBSERVATIONS, onehot_observation,
+    LOCAL_WINDOW,
+    MAX_LOCAL_WINDOW,
+    OBSERVATIONS,
+    VISIT_CAP,
+    check_local_view,
+    local_observation,
+    local_observation_size,
+    observation_size,
+    onehot_observation,
+    padded_walls,
+    position_observation,
 )
 from sim.rewards import RewardConfig, final_terms, step_terms
 

@@ -47,7 +47,7 @@ def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None], *, 
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
     except OSError as exc:
-        raise _naming(exc, path)
+        raise _naming(exc, path) from None
     os.close(fd)
     try:
         # mkstemp creates 0600 files: without this every saved maze or run was private

@@ -6,8 +6,8 @@ import inspect
 
 import pytest
 
-from agents.config import AgentConfig, parse_overrides
 from agents.errors import AgentError
+from agents.learning.config import AgentConfig, parse_overrides
 
 
 def test_algos_differ_only_by_reward_and_guidance():

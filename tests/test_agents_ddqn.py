@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 import torch
 
-from agents.config import AgentConfig
-from agents.ddqn import StackedDoubleDQN
-from agents.network import dropout_masks, init_run_params, q_forward, stack_params
-from agents.replay import ReplaySample, StackedReplayBuffer
+from agents.learning.config import AgentConfig
+from agents.learning.ddqn import StackedDoubleDQN
+from agents.learning.network import dropout_masks, init_run_params, q_forward, stack_params
+from agents.learning.replay import ReplaySample, StackedReplayBuffer
 
 
 def test_stacked_forward_equals_each_run_alone():
@@ -87,7 +87,7 @@ def test_double_dqn_loss_matches_the_written_out_target():
 def test_a_truncated_step_is_stored_and_learned_as_not_terminated():
     """A ``max_steps`` step goes into the replay with ``terminated = 0``, and ``learner.update``
     on it bootstraps: its loss is the one of the target that keeps ``gamma * Q_target``."""
-    from agents.trainer import Trainer
+    from agents.learning.trainer import Trainer
     from sim.maze import Maze
 
     from conftest import ROOT

@@ -9,7 +9,6 @@ import shutil
 
 import numpy as np
 import pytest
-
 from test_app_scenes import PAPER, centre, click, drag, open_scene, press, pygame  # noqa: F401  (helpers)
 
 from sim.maze import Maze  # noqa: E402
@@ -117,9 +116,9 @@ def test_editor_maze_is_autosaved_after_the_interval(games, clock, tmp_path):
 
 def test_training_is_restored_and_continues_exactly(games, clock, tmp_path):
     from app.autosave import AUTOSAVE_INTERVAL_S
+    from app.dialogs import ChoiceDialog
     from app.scenes.menu import MenuScene
     from app.scenes.train import TrainScene
-    from app.dialogs import ChoiceDialog
 
     game = games()
     open_scene(game, MenuScene(game))
@@ -212,8 +211,8 @@ def _make_train_autosave(games, clock):
 @pytest.mark.parametrize("damage", ["maze-garbage", "maze-invalid", "checkpoint-truncated", "checkpoint-missing",
                                     "run-format", "checkpoint-other-run", "run-yaml-garbage"])
 def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
-    from app.scenes.menu import MenuScene
     from app.dialogs import ChoiceDialog
+    from app.scenes.menu import MenuScene
 
     folder = tmp_path / "autosave"
     _make_train_autosave(games, clock)

@@ -6,10 +6,9 @@ import json
 
 import numpy as np
 import pytest
-
 from test_app_scenes import PAPER, button_with_text, click, game, open_scene, post, press, pygame  # noqa: F401
 
-from agents.config import AgentConfig
+from agents.learning.config import AgentConfig
 from sim.maze import Maze
 
 SMALL = {"hidden": 16, "batch_size": 8, "learning_starts": 16}

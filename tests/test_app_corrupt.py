@@ -8,7 +8,6 @@ from __future__ import annotations
 import shutil
 
 import pytest
-
 from test_app_scenes import PAPER, button_with_text, click, game, open_scene, pick_in_dialog, press, pygame  # noqa: F401
 
 from sim.maze import Maze  # noqa: E402
@@ -19,9 +18,9 @@ def good_run(tmp_path_factory):
     """A valid (untrained) ddqna run folder on env-01."""
     import torch
 
-    from agents.config import AgentConfig
-    from agents.runs import write_run
-    from agents.trainer import Trainer
+    from agents.learning.config import AgentConfig
+    from agents.learning.trainer import Trainer
+    from agents.runs.folder import write_run
 
     torch.set_num_threads(1)
     maze = Maze.load(PAPER / "env-01.yaml")
@@ -57,8 +56,8 @@ def damaged_copy(good_run, tmp_path, damage: str):
     ("network for other observations", "inputs"),
 ])
 def test_corrupt_run_opens_a_dialog_not_a_crash(game, good_run, tmp_path, damage, expected):
-    from app.scenes.menu import MenuScene
     from app.dialogs import ChoiceDialog
+    from app.scenes.menu import MenuScene
 
     run = damaged_copy(good_run, tmp_path, damage)
     menu = open_scene(game, MenuScene(game))
@@ -90,9 +89,9 @@ def test_the_good_run_opens(game, good_run):
 def test_run_for_another_maze_size_gives_a_dialog(game, good_run):
     """A position-observation run cannot drive a maze of another size: the editor's "Test run…"
     and the replay's "Editor maze" say so in a dialog and stay where they are."""
+    from app.dialogs import ChoiceDialog
     from app.scenes.editor import EditorScene
     from app.scenes.replay import ReplayScene
-    from app.dialogs import ChoiceDialog
     from sim.generate import generate_maze
 
     trained = Maze.load(PAPER / "env-01.yaml")

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from test_app_scenes import PAPER, button_with_text, click, game, open_scene, pick_in_dialog, press, pygame  # noqa: F401
 
 from sim.generate import generate_maze  # noqa: E402
@@ -83,7 +82,7 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
     assert {h["maze"] for h in state.history} == {"env-01", "small"}
     # save: a family run (run.yaml names the spec), then back to the one maze
     out = train.save_run()
-    from agents.runs import load_run, read_run_family
+    from agents.runs.folder import load_run, read_run_family
 
     assert read_run_family(out) == str(two_sizes.resolve()) and load_run(out).config.obs == "local"
     click(game, button_with_text(train, "Settings…"), frames=2)
@@ -93,8 +92,8 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
 
 
 def test_family_spec_by_enter_and_bad_specs(game):
-    from app.scenes.train import MAX_APP_FAMILY, TrainScene
     from app.dialogs import ChoiceDialog
+    from app.scenes.train import MAX_APP_FAMILY, TrainScene
 
     train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-01.yaml")))
     for spec, expected in (("nowhere/at/all", "neither a folder"), ("random:10by10", "ROWSxCOLS"),
@@ -151,9 +150,9 @@ def local_run(tmp_path):
     """An (untrained) local-observation run of a maze family."""
     import torch
 
-    from agents.config import AgentConfig
-    from agents.runs import write_run
-    from agents.trainer import Trainer
+    from agents.learning.config import AgentConfig
+    from agents.learning.trainer import Trainer
+    from agents.runs.folder import write_run
     from sim.families import parse_family
 
     torch.set_num_threads(1)
@@ -168,8 +167,8 @@ def local_run(tmp_path):
 
 
 def test_replay_tests_a_local_agent_on_the_editor_maze(game, local_run):
-    from agents.evaluate import evaluate
-    from agents.runs import load_run
+    from agents.runs.evaluate import evaluate
+    from agents.runs.folder import load_run
     from app.scenes.editor import EditorScene
     from app.scenes.replay import ReplayScene
 

@@ -12,7 +12,7 @@ import pygame  # noqa: E402
 import pytest  # noqa: E402
 from pygame_gui.elements import UIButton, UIHorizontalSlider, UILabel, UISelectionList, UITextEntryLine  # noqa: E402
 
-from agents.config import AgentConfig  # noqa: E402
+from agents.learning.config import AgentConfig  # noqa: E402
 from sim.generate import generate_maze  # noqa: E402
 
 SCALES = (1.0, 1.5, 2.0)

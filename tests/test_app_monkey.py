@@ -3,10 +3,8 @@ from __future__ import annotations
 
 import random
 import shutil
-import time
 
 import pytest
-
 from test_app_scenes import PAPER, game, post, pygame  # noqa: F401  (fixture and helpers)
 
 KEYS = [
@@ -47,7 +45,6 @@ def test_monkey_5000_events(game, tmp_path, monkeypatch):
     rng = random.Random(1234)
     w, h = game.size
     seen = set()
-    started = time.perf_counter()
     held = None
     for i in range(5000):
         if i % 500 == 0:

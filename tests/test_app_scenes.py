@@ -64,7 +64,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from agents.runs import load_run  # noqa: E402
+from agents.runs.folder import load_run  # noqa: E402
 from sim.generate import generate_maze  # noqa: E402
 from sim.maze import Maze  # noqa: E402
 

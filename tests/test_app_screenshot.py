@@ -54,9 +54,9 @@ def test_screenshot_size_and_colours(tmp_path):
 def test_screenshot_with_a_run_and_bad_input(tmp_path):
     import torch
 
-    from agents.config import AgentConfig
-    from agents.runs import write_run
-    from agents.trainer import Trainer
+    from agents.learning.config import AgentConfig
+    from agents.learning.trainer import Trainer
+    from agents.runs.folder import write_run
     from sim.maze import Maze
 
     torch.set_num_threads(1)
@@ -103,7 +103,7 @@ def test_no_display_falls_back_to_the_demo(monkeypatch, capsys):
 
 
 def test_layers_app_commands_does_not_import_pygame():
-    code = "import sys, app.commands, sim.env, agents.trainer, agents.runs; assert 'pygame' not in sys.modules, 'pygame imported'"
+    code = "import sys, app.commands, sim.env, agents.learning.trainer, agents.runs.folder; assert 'pygame' not in sys.modules, 'pygame imported'"
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
 

@@ -21,10 +21,10 @@ from pathlib import Path
 import pytest
 import torch
 
-from conftest import ROOT
-
 import sim.fileio
 from sim.fileio import atomic_write_bytes, atomic_write_text, atomic_write_with
+
+from conftest import ROOT
 
 OLD = b"old contents\n" * 100
 
@@ -49,11 +49,11 @@ def no_rename(monkeypatch):
 
 def _writers(tmp_path: Path):
     """(name, target file, write()) for the helper and for real writers of the project."""
-    from agents.config import AgentConfig
-    from agents.evaluate import write_test_json
-    from agents.runs import save_weights, write_json, write_run_yaml
-    from agents.stats import write_results_csv
-    from agents.report import write_report
+    from agents.learning.config import AgentConfig
+    from agents.runs.evaluate import write_test_json
+    from agents.runs.folder import save_weights, write_json, write_run_yaml
+    from agents.study.report import write_report
+    from agents.study.stats import write_results_csv
     from sim.maze import Maze
 
     maze = Maze.from_text('format: ddqna-maze/1\nname: m\ngrid: ["S..", ".#.", "..G"]\n')
@@ -226,7 +226,7 @@ ALLOWED = {
     # Swaps whole folders whose files were each written by the helper (write_run, save_checkpoint).
     ("app/autosave.py", "rename"),
     # The folder lock's own file: it holds only the holder's PID and is never read as data.
-    ("agents/lock.py", "open"),
+    ("agents/runs/lock.py", "open"),
     # Encodes the PNG into memory (pygame truncates files silently on a full disk); the bytes
     # are then written with atomic_write_bytes.
     ("app/commands/screenshot.py", "save"),

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import torch
 
-from agents.baselines import (
+from agents.baselines.sb3 import (
     BaselineError,
     EpisodeLimitCallback,
     Sb3Policy,
@@ -16,7 +16,7 @@ from agents.baselines import (
     save_sb3_weights,
     train_sb3,
 )
-from agents.evaluate import evaluate
+from agents.runs.evaluate import evaluate
 from sim.maze import Maze
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -8,11 +8,11 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from test_maze import BAD_FILES
 
 from sim.astar import astar, path_cost
 from sim.generate import generate_maze
 from sim.maze import Maze
-from test_maze import BAD_FILES
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "saves" / "mazes" / "paper"

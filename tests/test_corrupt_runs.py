@@ -15,9 +15,9 @@ from typing import Callable
 
 import pytest
 import torch
+from test_cli_agents import assert_one_line_error, main_py, train_tiny_run
 
 from conftest import ROOT
-from test_cli_agents import assert_one_line_error, main_py, train_tiny_run
 
 ENV01 = str(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml")
 

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from agents.evaluate import (
+from agents.runs.evaluate import (
     EPISODE_KEYS,
     SUMMARY_KEYS,
     Policy,

@@ -17,12 +17,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from agents import stats
-from agents.config import AgentConfig
 from agents.errors import AgentError
-from agents.experiment import (
-    PlannedRun, expand, load_study, pack, run_folder_name, run_is_finished, time_split,
+from agents.learning.config import AgentConfig
+from agents.study import stats
+from agents.study.experiment import (
+    PlannedRun,
+    expand,
+    load_study,
+    pack,
+    run_folder_name,
+    run_is_finished,
+    time_split,
 )
+
 from conftest import ROOT
 
 SMOKE = ROOT / "assets" / "experiments" / "smoke.yaml"
@@ -181,7 +188,7 @@ def test_packing_batches_stackable_runs(tmp_path):
     assert jobs[0].algos == ["ddqn"] and jobs[-1].kind == "sb3"
     assert [j.index for j in jobs] == list(range(len(jobs)))
     # a batch shares the stacked trainer's settings
-    from agents.ddqn import check_stackable
+    from agents.learning.ddqn import check_stackable
 
     for job in dqn:
         check_stackable([r.config for r in job.runs])
@@ -328,7 +335,7 @@ def test_killed_study_resumes_without_redoing_finished_runs(smoke_dir, tmp_path)
 
 def test_run_is_finished_checks_settings(tmp_path):
     runs = _runs(tmp_path, f"mazes: [{MAZE}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 3\ntest_episodes: 2\nsettings: {{max_steps: 20}}\n")
-    from agents.experiment import execute_job, job_payload, write_run_files
+    from agents.study.experiment import execute_job, job_payload, write_run_files
 
     job = pack(runs)[0]
     result = execute_job(job_payload(job))
@@ -437,7 +444,7 @@ def fake_record(tmp_path, maze, algo, seed, goals, *, params=None, obstacles=1, 
 
 
 def test_report_sections_on_synthetic_cells(tmp_path):
-    from agents import report
+    from agents.study import report
 
     records = []
     for maze in ("env-01", "env-02"):

@@ -96,8 +96,8 @@ def test_ctrl_c_in_a_study_is_one_line_and_the_rerun_matches(straight, tmp_path,
 def test_a_ctrl_c_that_a_library_turned_into_an_error_still_stops_a_one_worker_study(monkeypatch):
     """The swallowed Ctrl+C: a KeyboardInterrupt raised inside a callback from C++ comes back
     as a RuntimeError, which the one-worker loop took for a failed job and went on."""
-    import agents.experiment as experiment_module
-    from agents import interrupts
+    import agents.study.experiment as experiment_module
+    from agents.runs import interrupts
 
     calls = []
 

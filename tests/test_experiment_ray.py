@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from agents.experiment import expand, load_study, run_is_finished
+from agents.study.experiment import expand, load_study, run_is_finished
+
 from conftest import ROOT
 
 SMOKE = ROOT / "assets" / "experiments" / "smoke.yaml"

@@ -4,14 +4,13 @@ from __future__ import annotations
 import json
 
 import pytest
+from test_cli_agents import assert_one_line_error, main_py
 
-from agents.config import AgentConfig
 from agents.errors import AgentError
-from agents.trainer import Trainer
+from agents.learning.config import AgentConfig
+from agents.learning.trainer import Trainer
 from sim.families import parse_family
 from sim.maze import MazeError
-
-from test_cli_agents import assert_one_line_error, main_py
 
 
 def test_random_spec_is_deterministic_and_disjoint_by_seed():

@@ -13,8 +13,6 @@ import subprocess
 from pathlib import Path
 
 import pytest
-
-from conftest import ROOT
 from inprocess import run_main as main_py  # the real entry point, without a subprocess's imports
 from test_cli_agents import ENV01, SMALL
 from test_interrupts import one_line, same_run

@@ -26,17 +26,17 @@ import torch
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from conftest import ROOT
 from test_cli_agents import assert_one_line_error, main_py, train_tiny_run
 
-from agents.checkpoint import load_checkpoint
-from agents.config import AgentConfig
 from agents.errors import AgentError
-from agents.experiment import load_study
-from agents.runs import load_run, read_run_yaml
-from agents.trainer import Trainer
+from agents.learning.checkpoint import load_checkpoint
+from agents.learning.config import AgentConfig
+from agents.learning.trainer import Trainer
+from agents.runs.folder import load_run, read_run_yaml
+from agents.study.experiment import load_study
 from sim.maze import FORMAT, MOTIONS, Maze, MazeError
+
+from conftest import ROOT
 
 PAPER = ROOT / "saves" / "mazes" / "paper"
 MAZE_FILES = sorted(PAPER.glob("*.yaml"))
@@ -399,7 +399,7 @@ def test_read_test_episodes_mutated(run_copy, ops, doc):
     """``test_episodes.json`` (the replay scene, ``screenshot --run``): its records or ValueError."""
     import json
 
-    from agents.evaluate import read_test_episodes
+    from agents.runs.evaluate import read_test_episodes
 
     folder = run_copy()
     path = folder / "test_episodes.json"
@@ -584,7 +584,7 @@ def test_test_command_given_alias_bomb_run_yaml(trained_run, tmp_path):
 
 def test_config_loaders_refuse_odd_yaml(work):
     """``--config FILE`` and ``--set KEY=VALUE`` go through YAML too."""
-    from agents.config import parse_overrides
+    from agents.learning.config import parse_overrides
 
     for value in ("[", "{a: ", "&s [*s]", "1" * 5000, "2024-13-45", BOMB):
         result = loads_or_refuses(lambda: parse_overrides([f"hidden={value}"]), AgentError)

@@ -19,12 +19,12 @@ from pathlib import Path
 
 import pytest
 import torch
-
-from conftest import ROOT
 from inprocess import run_main
 from test_cli_agents import ENV01, SMALL
 
-import agents.interrupts as interrupts
+import agents.runs.interrupts as interrupts
+
+from conftest import ROOT
 
 
 def metrics_rows(run: Path) -> list[dict[str, str]]:
@@ -116,10 +116,10 @@ def test_deferred_turns_a_signal_into_a_request_and_never_loses_it():
 def test_a_signal_inside_training_finishes_the_step(tmp_path, monkeypatch):
     """The fault itself: before, the signal's KeyboardInterrupt left the env one step ahead of
     the trainer's counters. Here SIGINT arrives from inside an env step."""
-    from agents.checkpoint import load_checkpoint
-    from agents.config import AgentConfig
-    from agents.jobs import RunSpec, train_dqn_batch
-    from agents.trainer import Trainer
+    from agents.learning.checkpoint import load_checkpoint
+    from agents.learning.config import AgentConfig
+    from agents.learning.trainer import Trainer
+    from agents.runs.jobs import RunSpec, train_dqn_batch
     from sim.env import MazeEnv
     from sim.maze import Maze
 

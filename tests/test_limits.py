@@ -7,19 +7,17 @@ same limits hold in-process (``AgentConfig``, ``Maze``, ``check_test_size``).
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
-
-from conftest import ROOT
 from test_cli_agents import assert_one_line_error, main_py
 
-from agents.config import MAX_EPISODES, MAX_REPLAY_SIZE, MAX_STEPS_LIMIT, AgentConfig
 from agents.errors import AgentError
-from agents.evaluate import MAX_TEST_EPISODES, MAX_TEST_STEPS, check_test_size
+from agents.learning.config import MAX_EPISODES, MAX_REPLAY_SIZE, MAX_STEPS_LIMIT, AgentConfig
+from agents.runs.evaluate import MAX_TEST_EPISODES, MAX_TEST_STEPS, check_test_size
 from sim.constants import MAX_MAZE_FILE_BYTES, MAX_SIZE, MIN_SIZE
 from sim.maze import Maze, MazeError
+
+from conftest import ROOT
 
 ENV01 = str(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml")
 
@@ -155,8 +153,8 @@ def test_a_pipe_is_not_opened_as_a_maze(tmp_path):
 
 
 def test_config_file_size_is_bounded(tmp_path):
-    from agents.config import MAX_CONFIG_BYTES, AgentConfig
     from agents.errors import AgentError
+    from agents.learning.config import MAX_CONFIG_BYTES, AgentConfig
 
     big = tmp_path / "big.yaml"
     big.write_text("#" * (MAX_CONFIG_BYTES + 10))
@@ -166,7 +164,7 @@ def test_config_file_size_is_bounded(tmp_path):
 
 def test_replay_memory_bound_follows_the_observation_size():
     """A wide local view makes each transition larger: the replay is bounded in bytes too."""
-    from agents.config import MAX_REPLAY_BYTES, replay_bytes_per_transition
+    from agents.learning.config import MAX_REPLAY_BYTES, replay_bytes_per_transition
 
     wide = AgentConfig.for_algo("ddqna", obs="local", local_view=21)
     assert wide.replay_size * replay_bytes_per_transition(wide) < MAX_REPLAY_BYTES  # the default size fits

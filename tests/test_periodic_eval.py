@@ -1,4 +1,4 @@
-"""agents.periodic_eval: greedy test episodes during training, without touching training's draws."""
+"""agents.learning.periodic_eval: greedy test episodes during training, without touching training's draws."""
 from __future__ import annotations
 
 import csv
@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 import torch
 
-from agents.config import AgentConfig
-from agents.evaluate import evaluate
-from agents.jobs import RunSpec, train_dqn_batch
-from agents.periodic_eval import PeriodicEvaluator, eval_csv_text, read_eval_csv
-from agents.policy import QPolicy
-from agents.trainer import Trainer
+from agents.learning.config import AgentConfig
+from agents.learning.periodic_eval import PeriodicEvaluator, eval_csv_text, read_eval_csv
+from agents.learning.policy import QPolicy
+from agents.learning.trainer import Trainer
+from agents.runs.evaluate import evaluate
+from agents.runs.jobs import RunSpec, train_dqn_batch
 from sim.maze import Maze
 
 from conftest import ROOT
@@ -48,7 +48,7 @@ def test_training_is_bit_identical_with_evaluation_on_or_off():
 
 
 def test_an_evaluation_is_the_greedy_policy_on_its_own_seed():
-    """The row matches agents.evaluate's test of the same weights with the evaluator's seed (argmax Q, no A*)."""
+    """The row matches agents.runs.evaluate's test of the same weights with the evaluator's seed (argmax Q, no A*)."""
     cfg = AgentConfig.for_algo("ddqna", episodes=6, **SMALL)
     maze = Maze.load(ENV01)
     trainer = Trainer.single(maze, cfg, seed=2)

@@ -10,8 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from agents.evaluate import SUMMARY_KEYS, evaluate
-from agents.planners import (
+from agents.baselines.planners import (
     PLANNERS,
     AStarReplanPolicy,
     AStarStaticPolicy,
@@ -23,6 +22,7 @@ from agents.planners import (
     obstacle_next_cells,
     run_planner_test,
 )
+from agents.runs.evaluate import SUMMARY_KEYS, evaluate
 from sim.astar import astar, path_cost
 from sim.env import MazeEnv
 from sim.generate import generate_maze
@@ -289,7 +289,7 @@ def test_run_planner_test_errors(tmp_path):
 
 def test_agents_modules_never_import_pygame():
     code = (
-        "import sys; import agents.evaluate, agents.planners, agents.baselines; "
+        "import sys; import agents.runs.evaluate, agents.baselines.planners, agents.baselines.sb3; "
         "assert 'pygame' not in sys.modules, 'pygame imported'"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)

@@ -14,22 +14,22 @@ from pathlib import Path
 
 import pytest
 import torch
-
-from conftest import ROOT
-from test_cli_agents import ENV01, SMALL, assert_one_line_error, main_py
-from test_interrupts import same_run
 from inprocess import run_main
+from test_cli_agents import ENV01, SMALL, assert_one_line_error
+from test_interrupts import same_run
 
-from agents.checkpoint import load_checkpoint, save_checkpoint, trainer_state
-from agents.config import AgentConfig
 from agents.errors import AgentError
-from agents.lock import FolderLock
-from agents.memory import check_training_memory, training_bytes
-from agents.runs import load_weights, run_name
-from agents.trainer import Trainer
+from agents.learning.checkpoint import load_checkpoint, save_checkpoint, trainer_state
+from agents.learning.config import AgentConfig
+from agents.learning.memory import check_training_memory, training_bytes
+from agents.learning.trainer import Trainer
+from agents.runs.folder import load_weights, run_name
+from agents.runs.lock import FolderLock
 from sim.fileio import remove_stale_temps
 from sim.maze import Maze, MazeError
 from sim.names import printable, safe_component
+
+from conftest import ROOT
 
 TINY = ["--algo", "ddqna", "--episodes", "12", "--seed", "1", "--quiet", "--test-episodes", "0", *SMALL]
 
@@ -82,7 +82,7 @@ def test_stale_temporary_files_are_removed_when_the_lock_is_taken(tmp_path):
 
 
 def test_a_run_stopped_before_its_first_checkpoint_can_be_resumed(tmp_path):
-    from agents.jobs import RunSpec, write_run_header
+    from agents.runs.jobs import RunSpec, write_run_header
 
     out = tmp_path / "run"
     config = AgentConfig.for_algo("ddqna", episodes=12, hidden=16, batch_size=16, learning_starts=16)
@@ -144,8 +144,8 @@ def test_weights_that_are_a_pipe_a_device_or_nan_are_named_for_what_they_are(tmp
 
 
 def test_inputs_of_the_other_loaders_must_be_regular_files(tmp_path):
-    from agents.experiment import load_study
-    from agents.runs import read_run_yaml
+    from agents.runs.folder import read_run_yaml
+    from agents.study.experiment import load_study
 
     fifo = tmp_path / "x.yaml"
     os.mkfifo(fifo)

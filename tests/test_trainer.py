@@ -3,12 +3,11 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 import torch
 
-from agents.config import AgentConfig
-from agents.trainer import SOURCES, Trainer
+from agents.learning.config import AgentConfig
+from agents.learning.trainer import SOURCES, Trainer
 from sim.maze import Maze
 
 from conftest import ROOT

@@ -10,7 +10,7 @@ import importlib
 import os
 import sys
 
-from agents.interrupts import EXIT_INTERRUPTED
+from agents.runs.interrupts import EXIT_INTERRUPTED
 
 #: command name -> module under app.commands with ``run(args) -> int``
 COMMANDS = {

@@ -5,10 +5,8 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-from agents.config import DEFAULT_ALGO, AgentConfig, parse_overrides
-from agents.runs import RUNS_ROOT, run_name
-from app.commands import UserError
-from sim.maze import Maze
+from agents.learning.config import DEFAULT_ALGO, AgentConfig, parse_overrides
+from agents.runs.folder import RUNS_ROOT, run_name
 
 
 def config_from_args(args) -> AgentConfig:

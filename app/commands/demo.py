@@ -5,11 +5,10 @@ test summary.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from agents.config import AgentConfig
-from agents.jobs import RunSpec, run_jobs
-from agents.runs import RUNS_ROOT, run_name
+from agents.learning.config import AgentConfig
+from agents.runs.folder import RUNS_ROOT, run_name
+from agents.runs.jobs import RunSpec, run_jobs
 from app.commands.common import EpisodeProgress
 from app.commands.test import print_summary
 from sim.generate import DEFAULT_DENSITY, generate_maze

@@ -1,8 +1,8 @@
 """``experiment CONFIG --out DIR [--workers N] [--backend local|ray] [--ray-address ADDR]``.
 
-Runs a whole study (``agents.experiment``): every unfinished run, on worker processes or Ray;
-then writes ``DIR/results.csv`` (``agents.stats``), the figures in ``DIR/plots/`` and
-``DIR/report.md`` (``agents.report``). The path figures (the paper's Figures 5–6: one test
+Runs a whole study (``agents.study.experiment``): every unfinished run, on worker processes or Ray;
+then writes ``DIR/results.csv`` (``agents.study.stats``), the figures in ``DIR/plots/`` and
+``DIR/report.md`` (``agents.study.report``). The path figures (the paper's Figures 5–6: one test
 path per maze, for each algorithm) are drawn with the app's ``MazeRenderer`` headless (SDL's
 dummy video driver) and laid out with matplotlib; without pygame they fall back to a
 matplotlib drawing.
@@ -15,8 +15,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from agents.interrupts import Interrupted
-from agents.lock import FolderLock
+from agents.runs.interrupts import Interrupted
+from agents.runs.lock import FolderLock
 from app.commands import UserError
 
 #: pixels per cell of a path figure panel
@@ -46,7 +46,7 @@ def _renderer_panels(panels: list[dict[str, Any]]):
 
 def draw_path_figure(out: Path, title: str, panels: list[dict[str, Any]]) -> Path:
     """One figure: a panel per maze with the test path, drawn by the renderer when possible."""
-    from agents.report import _plt, _save, plot_path_panels
+    from agents.study.report import _plt, _save, plot_path_panels
 
     images = _renderer_panels(panels)
     if images is None:
@@ -75,7 +75,7 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
     cell's first seed (its first goal-reaching episode, else its first)."""
     import json
 
-    from agents.report import display, pick_path_episode
+    from agents.study.report import display, pick_path_episode
     from sim.astar import astar
 
     by_name = {r.name: r for r in runs}
@@ -107,7 +107,7 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
 
 def run(args) -> int:
     """Run the study, then write results.csv, the plots and report.md."""
-    from agents.experiment import load_study
+    from agents.study.experiment import load_study
 
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers {args.workers}: use 1 or more")
@@ -123,9 +123,9 @@ def run(args) -> int:
 
 def _run_locked(args, study, out: Path) -> int:
     """The study, its statistics, plots and report, with ``out`` locked."""
-    from agents import report as rep
-    from agents import stats
-    from agents.experiment import run_study
+    from agents.study import report as rep
+    from agents.study import stats
+    from agents.study.experiment import run_study
 
     only = None
     if getattr(args, "report_only", False):
@@ -167,7 +167,7 @@ def _run_locked(args, study, out: Path) -> int:
     )
     rep.write_report(out / "report.md", text)
     study_json["report_seconds"] = time.perf_counter() - started
-    from agents.runs import write_json
+    from agents.runs.folder import write_json
 
     write_json(outcome.study_json, study_json)
     print(f"{study.name}: {outcome.done} runs done, {outcome.skipped} skipped, wall {rep.duration(outcome.wall_seconds)}; "

@@ -21,8 +21,8 @@ MAX_IMAGE_SIDE = 16384
 
 def run_path(run_dir: str, maze: Maze) -> list[tuple[int, int]]:
     """The agent's path in the run's first test episode on ``maze``."""
-    from agents.evaluate import evaluate, read_test_episodes
-    from agents.runs import load_run
+    from agents.runs.evaluate import evaluate, read_test_episodes
+    from agents.runs.folder import load_run
 
     run = load_run(run_dir)
     if run.maze == maze or (run.maze.grid_rows() == maze.grid_rows() and run.maze.obstacles == maze.obstacles):

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from agents.evaluate import check_test_size, evaluate, evaluate_family, write_test_json
-from agents.lock import FolderLock
-from agents.runs import load_run
+from agents.runs.evaluate import check_test_size, evaluate, evaluate_family, write_test_json
+from agents.runs.folder import load_run
+from agents.runs.lock import FolderLock
 from app.commands import UserError
 from sim.families import parse_family
 from sim.maze import Maze
@@ -50,10 +50,10 @@ def run(args) -> int:
 
 def _test_planner(args, seed: int) -> int:
     """``test PLANNER --maze M`` or ``--mazes SPEC``, into ``args.out``."""
-    from agents.planners import run_planner_test
+    from agents.baselines.planners import run_planner_test
 
     if args.mazes:
-        from agents.planners import make_planner
+        from agents.baselines.planners import make_planner
 
         summary = evaluate_family(lambda m: make_planner(args.target, m), parse_family(args.mazes), episodes=args.episodes,
                                   seed=seed, algo=args.target, family=args.mazes, reward="standard")

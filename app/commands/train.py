@@ -4,13 +4,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from agents.checkpoint import CHECKPOINT_NAME
-from agents.config import DQN_ALGOS
-from agents.interrupts import Interrupted
-from agents.jobs import RunSpec, run_jobs, test_trained_run, train_dqn_batch, write_run_header
-from agents.lock import FolderLock
-from agents.memory import check_training_memory
-from agents.runs import read_run_family, read_run_yaml
+from agents.learning.checkpoint import CHECKPOINT_NAME
+from agents.learning.config import DQN_ALGOS
+from agents.learning.memory import check_training_memory
+from agents.runs.folder import read_run_family, read_run_yaml
+from agents.runs.interrupts import Interrupted
+from agents.runs.jobs import RunSpec, run_jobs, test_trained_run, train_dqn_batch, write_run_header
+from agents.runs.lock import FolderLock
 from app.commands import UserError
 from app.commands.common import EpisodeProgress, config_from_args, default_run_dir
 from sim.families import parse_family
@@ -54,7 +54,7 @@ def _resume_spec(out: Path, test_episodes: int, eval_every: int = 0, eval_episod
 
 def _has_test(out: Path) -> bool:
     """True when ``out/test.json`` is a readable test summary."""
-    from agents.evaluate import SUMMARY_KEYS
+    from agents.runs.evaluate import SUMMARY_KEYS
     from sim.fileio import read_input_bytes
 
     try:
@@ -67,7 +67,7 @@ def _has_test(out: Path) -> bool:
 def _finish_test(out: Path, spec: RunSpec) -> int:
     """A run trained but stopped during its test: run the test now, as many episodes as
     ``train.json`` says were asked for, with the run's seed."""
-    from agents.runs import load_run
+    from agents.runs.folder import load_run
     from sim.fileio import read_input_bytes
 
     try:

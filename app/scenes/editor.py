@@ -18,7 +18,20 @@ from app.forms import Field, FormWindow
 from app.panel import TextPanel
 from app.render import LEGEND, MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
 from app.scenes.base import Scene
-from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, FlowLayout, WideDropDown, draw_panel, fit_text
+from app.widgets import (
+    ACCENT,
+    BAD,
+    GOOD,
+    SIZE_BODY,
+    SIZE_HEAD,
+    SIZE_SMALL,
+    TEXT,
+    TEXT_DIM,
+    FlowLayout,
+    WideDropDown,
+    draw_panel,
+    fit_text,
+)
 from sim.constants import Cell
 from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import MOTIONS, Maze, MazeError
@@ -466,12 +479,12 @@ class EditorScene(Scene):
     # ------------------------------------------------------------------ drawing
     def draw(self, surface: pygame.Surface) -> None:
         """The grid, obstacles, patrol routes (the cells they really walk), the A* path and the side panel."""
-        g, m, r = self.game, self.model, self.game.renderer
+        m, r = self.model, self.game.renderer
         vp = self.viewport
         r.draw_maze(surface, vp, m.walls, m.start, m.goal)
         if self.show_path and self.status_path:
             r.draw_path(surface, vp, self.status_path, SHORTEST)
-        for cell, (motion, waypoints) in m.obstacles.items():
+        for cell, (_motion, waypoints) in m.obstacles.items():
             if waypoints:
                 r.draw_path(surface, vp, patrol_cells(m.walls, cell, waypoints), WAYPOINT, max(1, vp.cell // 12), dots=False)
                 for w in waypoints:

@@ -20,14 +20,24 @@ import yaml
 from pygame_gui.elements import UIHorizontalSlider, UISelectionList, UITextEntryLine
 
 from agents.errors import AgentError
-from agents.evaluate import evaluate, read_test_episodes, write_test_json
-from agents.runs import load_run, read_run_family
-from app.render import OBSTACLE, SHORTEST, TRAIL, Viewport
-from app.scenes.base import Scene
+from agents.runs.evaluate import evaluate, read_test_episodes, write_test_json
+from agents.runs.folder import load_run, read_run_family
 from app.dialogs import app_wording
 from app.panel import TextPanel
-from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, draw_panel, fit_text
-from app.widgets import TEXT_DIM
+from app.render import OBSTACLE, SHORTEST, TRAIL, Viewport
+from app.scenes.base import Scene
+from app.widgets import (
+    ACCENT,
+    BAD,
+    GOOD,
+    SIZE_BODY,
+    SIZE_HEAD,
+    SIZE_SMALL,
+    TEXT,
+    TEXT_DIM,
+    draw_panel,
+    fit_text,
+)
 from sim.astar import astar
 from sim.maze import Maze
 

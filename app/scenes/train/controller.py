@@ -2,7 +2,7 @@
 
 It owns the ``Trainer`` (the same ``Trainer.step()`` as the ``train`` command), the stepping
 budget and speed, the series the panel plots, the periodic greedy evaluation
-(``agents.periodic_eval``), whether the run is saved, and writing the run folder. The scene
+(``agents.learning.periodic_eval``), whether the run is saved, and writing the run folder. The scene
 only turns events into calls and draws what this holds, so everything here is tested
 without a window.
 """
@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.config import AgentConfig
-from agents.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
-from agents.runs import run_name, write_run
-from agents.trainer import SOURCES, StepResult, Trainer
+from agents.learning.config import AgentConfig
+from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
+from agents.learning.trainer import SOURCES, StepResult, Trainer
+from agents.runs.folder import run_name, write_run
 from sim.maze import Maze
 
 #: Speed settings in env steps per second; ``None`` is "as fast as the frame budget allows".

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pygame
 from pygame_gui.elements import UIHorizontalSlider
 
-from agents.config import DQN_ALGOS
+from agents.learning.config import DQN_ALGOS
 from app.scenes.train.controller import SPEEDS
 from app.widgets import SIZE_BODY, FlowLayout, WideDropDown
 

@@ -16,7 +16,18 @@ import pygame
 from app.panel import TextPanel
 from app.plots import PlotPanel
 from app.render import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, draw_colour_bar
-from app.widgets import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM, draw_panel, fit_text
+from app.widgets import (
+    ACCENT,
+    BAD,
+    GOOD,
+    SIZE_BODY,
+    SIZE_HEAD,
+    SIZE_SMALL,
+    TEXT,
+    TEXT_DIM,
+    draw_panel,
+    fit_text,
+)
 from sim.constants import Action
 
 TERM_LABELS = (

@@ -13,8 +13,8 @@ from pathlib import Path
 import pygame
 import pygame_gui
 
-from agents.config import DQN_ALGOS, AgentConfig
 from agents.errors import AgentError
+from agents.learning.config import DQN_ALGOS, AgentConfig
 from app.forms import Field, FormWindow
 from app.render import Viewport
 from app.scenes.base import Scene
@@ -348,8 +348,8 @@ class TrainScene(Scene):
     # ------------------------------------------------------------------ saving and life cycle
     def autosave(self, saver) -> Path | None:
         """Write the training to ``saver``'s folder (a run folder and a checkpoint) if it moved on."""
-        from agents.checkpoint import save_checkpoint
-        from agents.runs import write_run
+        from agents.learning.checkpoint import save_checkpoint
+        from agents.runs.folder import write_run
 
         c, state = self.controller, self.run
         key = (id(c.trainer), state.env_steps)

@@ -4,8 +4,8 @@ with the step's StepResult, and recomputes the self-loop reward from the episode
 import numpy as np, torch
 torch.set_num_threads(1)
 from sim.maze import Maze
-from agents.config import AgentConfig
-from agents.trainer import Trainer
+from agents.learning.config import AgentConfig
+from agents.learning.trainer import Trainer
 maze = Maze.load("saves/mazes/paper/env-07.yaml")
 cfg = AgentConfig.for_algo("ddqna", learning_starts=10**9, episodes=30, epsilon_decay=1.0)
 t = Trainer.single(maze, cfg, seed=0)

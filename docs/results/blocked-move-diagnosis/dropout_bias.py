@@ -1,11 +1,11 @@
 """Is the +50 Bellman residual of the self-loop a dropout artefact? Training fits the dropout-ON
 output (mean over masks) to y, acting uses the dropout-OFF output. For the final networks of a tag,
 compare, at the loop cell and its neighbours, Q without dropout with the mean of Q over 20000
-dropout masks (p = 26/256, inverted scaling, as agents.network.dropout_masks)."""
+dropout masks (p = 26/256, inverted scaling, as agents.learning.network.dropout_masks)."""
 import sys, numpy as np, torch
 torch.set_num_threads(1)
-from agents.ddqn import greedy_q_network
-from agents.network import q_forward
+from agents.learning.ddqn import greedy_q_network
+from agents.learning.network import q_forward
 NAMES = "N NE E SE S SW W NW".split()
 tag = sys.argv[1]
 cases = [("env-07_s0", (6, 9)), ("env-03_s0", (3, 7)), ("env-04_s1", (3, 6)), ("env-01_s0", None), ("env-06_s0", None)]

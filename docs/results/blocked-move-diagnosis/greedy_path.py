@@ -1,8 +1,8 @@
 """Greedy path of a saved network on the static maze (no obstacles), from the start; stops on a repeat."""
 import sys, numpy as np, torch
 torch.set_num_threads(1)
-from agents.ddqn import greedy_q_network
-from agents.network import q_forward
+from agents.learning.ddqn import greedy_q_network
+from agents.learning.network import q_forward
 from sim.maze import Maze
 from sim.env import MazeEnv
 from sim.moves import classify_move, move_target, BLOCKED

@@ -10,11 +10,11 @@ import json, sys, time
 import numpy as np, torch
 torch.set_num_threads(1)
 from sim.maze import Maze
-from agents.config import AgentConfig
-from agents.trainer import Trainer
-from agents.evaluate import evaluate
-from agents.policy import QPolicy
-from agents.replay import ReplaySample
+from agents.learning.config import AgentConfig
+from agents.learning.trainer import Trainer
+from agents.runs.evaluate import evaluate
+from agents.learning.policy import QPolicy
+from agents.learning.replay import ReplaySample
 
 tag, overrides, cases = sys.argv[1], json.loads(sys.argv[2]), sys.argv[3:]
 extra = overrides.pop("_extra", {})
@@ -81,7 +81,7 @@ t.replay.sample = sample
 cells = np.array([(r, c) for r in range(R) for c in range(C)])
 obs_all = np.stack([_senv.position_observation(tuple(x), (R, C)) for x in cells]).astype(np.float32)
 snaps = {k: [] for k in range(K)}
-from agents.network import q_forward
+from agents.learning.network import q_forward
 
 def snapshot(run):
     slot = t.active.index(run)

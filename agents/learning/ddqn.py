@@ -19,10 +19,10 @@ import numpy as np
 import torch
 from torch.optim.adam import adam as functional_adam
 
-from agents.config import AgentConfig
 from agents.errors import AgentError
-from agents.network import dropout_masks, init_run_params, layer_sizes, q_forward, stack_params
-from agents.replay import ReplaySample
+from agents.learning.config import AgentConfig
+from agents.learning.network import dropout_masks, init_run_params, layer_sizes, q_forward, stack_params
+from agents.learning.replay import ReplaySample
 
 #: Settings that must be equal for runs that share one stacked update.
 SHARED_SETTINGS = ("hidden", "dropout", "learning_rate", "gamma", "batch_size", "target_update_every", "learning_starts", "replay_size",

@@ -6,7 +6,7 @@ commands add up the parts and refuse a run above a bound:
 
 - network: the online and the target network, Adam's two moments and the gradients, five
   copies of the parameters (float32);
-- replay: ``replay_size`` transitions of ``agents.config.replay_bytes_per_transition`` bytes;
+- replay: ``replay_size`` transitions of ``agents.learning.config.replay_bytes_per_transition`` bytes;
 - batch: one gradient step's activations, an upper estimate of 32 floats per hidden unit per
   sample (pre- and post-activation, dropout mask and their gradients for three hidden layers;
   the online and the target network's forward on the next observations) plus the batch's
@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import os
 
-from agents.config import DQN_ALGOS, AgentConfig, replay_bytes_per_transition
 from agents.errors import AgentError
+from agents.learning.config import DQN_ALGOS, AgentConfig, replay_bytes_per_transition
 from sim.env import observation_size
 
 FLOAT_BYTES = 4

@@ -1,6 +1,6 @@
 """Checks a read checkpoint against its run (``run.yaml``'s settings and maze) before use.
 
-``agents.checkpoint.load_checkpoint`` calls :func:`validate_checkpoint` before it changes
+``agents.learning.checkpoint.load_checkpoint`` calls :func:`validate_checkpoint` before it changes
 the trainer. A damaged or edited checkpoint is refused with one line naming the field,
 instead of being trained on (``episode: -5`` gave duplicate metrics rows, NaN weights were
 trained and tested) or failing later with a traceback (an agent off a smaller maze, an

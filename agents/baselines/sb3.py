@@ -14,8 +14,8 @@ from __future__ import annotations
 import contextlib
 import os
 import time
-from pathlib import Path
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
@@ -26,7 +26,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from agents.errors import AgentError
-from agents.evaluate import visited_pct
+from agents.runs.evaluate import visited_pct
 from sim.env import MazeEnv
 from sim.fileio import atomic_write_stream
 from sim.maze import Maze
@@ -207,7 +207,7 @@ def train_sb3(
 
 
 class Sb3Policy:
-    """An SB3 model as a test :class:`agents.evaluate.Policy`.
+    """An SB3 model as a test :class:`agents.runs.evaluate.Policy`.
 
     ``deterministic`` (DESIGN section 7): the most likely action. Otherwise an action sampled
     from the policy's distribution, as SB3's own ``model.predict(obs)`` does by default
@@ -259,7 +259,7 @@ def load_sb3_policy(
     holds anything but tensors, or does not fit the network.
     """
     model = make_model(algo, make_vec_env(maze, 1, max_steps=max_steps, obs=obs), seed=0)
-    from agents.runs import load_weights  # the one tensors-only loader
+    from agents.runs.folder import load_weights  # the one tensors-only loader
 
     try:
         state = load_weights(Path(path))

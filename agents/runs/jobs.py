@@ -1,7 +1,7 @@
 """Train-then-test jobs shared by the ``train`` command, the demo and the experiment runner.
 
 ``run_jobs`` takes run specs, packs the DQN-family ones into one stacked ``Trainer`` (they
-must share network settings: see ``agents.ddqn.SHARED_SETTINGS``), trains the SB3 baselines
+must share network settings: see ``agents.learning.ddqn.SHARED_SETTINGS``), trains the SB3 baselines
 one by one, writes every run folder and then tests each run, writing ``test.json``.
 """
 from __future__ import annotations
@@ -11,17 +11,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from agents import interrupts
-from agents.config import DQN_ALGOS, AgentConfig
-from agents.evaluate import check_test_size, evaluate, write_test_json
-from agents.periodic_eval import PeriodicEvaluator, read_eval_csv, write_eval_csv
-from agents.policy import QPolicy
-from agents.runs import write_json, write_run
+from agents.learning.config import DQN_ALGOS, AgentConfig
+from agents.learning.periodic_eval import PeriodicEvaluator, read_eval_csv, write_eval_csv
+from agents.learning.policy import QPolicy
+from agents.learning.trainer import Trainer
+from agents.runs import interrupts
+from agents.runs.evaluate import check_test_size, evaluate, write_test_json
+from agents.runs.folder import write_json, write_run
+from sim.maze import Maze
 
 #: The SB3 baselines' test with sampled actions (SB3's ``predict`` default), beside ``test.json``.
 SAMPLED_TEST_NAME = "test_sampled.json"
-from agents.trainer import Trainer
-from sim.maze import Maze
 
 
 @dataclass
@@ -73,7 +73,7 @@ def test_trained_run(spec: RunSpec, policy, sampled_policy=None) -> dict[str, An
 
 def write_run_header(spec: RunSpec) -> None:
     """Write ``run.yaml`` before training starts, so ``train --resume DIR`` knows the run."""
-    from agents.runs import write_run_yaml
+    from agents.runs.folder import write_run_yaml
 
     write_run_yaml(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, family=spec.family_spec)
 
@@ -87,8 +87,8 @@ def train_dqn_batch(
     With ``checkpoint_dir``, a checkpoint is written every ``checkpoint_every`` episodes (of
     any run) and on Ctrl+C; ``resume`` continues from the checkpoint there.
     """
-    from agents.checkpoint import load_checkpoint, save_checkpoint
-    from agents.runs import metrics_csv_text
+    from agents.learning.checkpoint import load_checkpoint, save_checkpoint
+    from agents.runs.folder import metrics_csv_text
     from sim.fileio import atomic_write_text
 
     trainer = Trainer([s.maze for s in specs], [s.config for s in specs], [s.seed for s in specs], families=[s.family for s in specs])
@@ -172,7 +172,7 @@ def _keep_trained_state(exc: OSError, save_checkpoint, trainer: Trainer, checkpo
 
 def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int = 0) -> dict[str, Any] | None:
     """Train one PPO / A2C run, write its folder, test it."""
-    from agents.baselines import Sb3Policy, policy_state, train_sb3
+    from agents.baselines.sb3 import Sb3Policy, policy_state, train_sb3
 
     cfg = spec.config
     result = train_sb3(

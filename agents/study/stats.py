@@ -196,7 +196,7 @@ def read_metrics(path: Path) -> list[dict[str, Any]]:
 
 
 def load_record(run) -> RunRecord:
-    """Read a finished run of a study (``agents.experiment.PlannedRun``)."""
+    """Read a finished run of a study (``agents.study.experiment.PlannedRun``)."""
     folder = Path(run.out_dir)
     test = json.loads((folder / "test.json").read_text(encoding="utf-8"))
     train = json.loads((folder / "train.json").read_text(encoding="utf-8"))

@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 import torch
 
-from agents.checkpoint_check import validate_checkpoint
 from agents.errors import AgentError
-from agents.trainer import Trainer
+from agents.learning.checkpoint_check import validate_checkpoint
+from agents.learning.trainer import Trainer
 from sim.fileio import NotAFileError, atomic_write_stream, open_input
 
 CHECKPOINT_FORMAT = "ddqna-checkpoint/1"

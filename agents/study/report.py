@@ -27,10 +27,19 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
-from agents import paper_numbers as paper
-from agents.stats import (
-    COLLISIONS, Cell, RunRecord, chi_square, compare_cells, goal_chi_square, mean_ci, mean_sd, proportion_sd,
-    welch_t, wilson,
+from agents.study import paper_numbers as paper
+from agents.study.stats import (
+    COLLISIONS,
+    Cell,
+    RunRecord,
+    chi_square,
+    compare_cells,
+    goal_chi_square,
+    mean_ci,
+    mean_sd,
+    proportion_sd,
+    welch_t,
+    wilson,
 )
 from sim.fileio import atomic_write_stream, atomic_write_text
 
@@ -158,7 +167,7 @@ def _algorithm_tables(study: Study) -> list[str]:
             + (" *Ratio* is DDQNA over DDQN* the paper's way (visited and goal: DDQNA / DDQN*; steps and time: DDQN* / DDQNA)." if has_ratio else "")
             + "\n"
         )
-        header = ["Maze", "Metric"] + [display(l) for l in labels] + (["Ratio"] if has_ratio else [])
+        header = ["Maze", "Metric"] + [display(label_) for label_ in labels] + (["Ratio"] if has_ratio else [])
         rows = []
         for maze in study.mazes:
             for key, label, test_get, train_get, digits in METRIC_ROWS:
@@ -183,23 +192,23 @@ def _algorithm_tables(study: Study) -> list[str]:
 def _across_mazes(study: Study) -> list[str]:
     """Mean and sd over mazes of the test goal rate; who leads on how many mazes."""
     out = ["### Over all mazes\n"]
-    best: dict[str, int] = {l: 0 for l in study.labels}
+    best: dict[str, int] = {label_: 0 for label_ in study.labels}
     for maze in study.mazes:
-        means = {l: _cell_value(study.get(maze, l), METRIC_ROWS[3][2])[0] for l in study.labels}
+        means = {label_: _cell_value(study.get(maze, label_), METRIC_ROWS[3][2])[0] for label_ in study.labels}
         top = max((m for m in means.values() if _finite(m)), default=math.nan)
-        for l, m in means.items():
+        for label_, m in means.items():
             if _finite(m) and math.isclose(m, top):
-                best[l] += 1
+                best[label_] += 1
     rows = []
-    for l in study.labels:
-        per_maze = [_cell_value(study.get(m, l), METRIC_ROWS[3][2])[0] for m in study.mazes]
+    for label_ in study.labels:
+        per_maze = [_cell_value(study.get(m, label_), METRIC_ROWS[3][2])[0] for m in study.mazes]
         per_maze = [v for v in per_maze if _finite(v)]
         mean, sd = mean_sd(per_maze)
-        paper_goals = [paper.lookup(paper.TABLE7, m, l, "goal") for m in study.mazes]
+        paper_goals = [paper.lookup(paper.TABLE7, m, label_, "goal") for m in study.mazes]
         paper_goals = [g for g in paper_goals if g is not None]
-        theirs_mean = float(np.mean(paper_goals)) if len(paper_goals) == len(study.mazes) and " " not in l else None
-        theirs_sd = paper.TEST_GOAL_SD_ACROSS_ENVS.get(l) if theirs_mean is not None and len(study.mazes) == 8 else None
-        rows.append([display(l), with_paper(num(mean, 1), theirs_mean, 1), with_paper(num(sd, 1), theirs_sd, 1), f"{best[l]} of {len(study.mazes)}"])
+        theirs_mean = float(np.mean(paper_goals)) if len(paper_goals) == len(study.mazes) and " " not in label_ else None
+        theirs_sd = paper.TEST_GOAL_SD_ACROSS_ENVS.get(label_) if theirs_mean is not None and len(study.mazes) == 8 else None
+        rows.append([display(label_), with_paper(num(mean, 1), theirs_mean, 1), with_paper(num(sd, 1), theirs_sd, 1), f"{best[label_]} of {len(study.mazes)}"])
     out.append(
         "Test goal rate (%) over mazes: the mean and the sd across mazes of each maze's mean over seeds "
         "(paper in parentheses; its sd is the population sd of Section 4.2). *Best on* counts the mazes "
@@ -215,8 +224,8 @@ def _wilson_table(study: Study) -> list[str]:
     rows = []
     for maze in study.mazes:
         row = [maze]
-        for l in study.labels:
-            cell = study.get(maze, l)
+        for label_ in study.labels:
+            cell = study.get(maze, label_)
             if cell is None:
                 row.append(DASH)
                 continue
@@ -224,12 +233,12 @@ def _wilson_table(study: Study) -> list[str]:
             lo, hi = wilson(k, n)
             row.append(f"{100 * k / n:.1f} {interval(lo, hi, 1, 100)}" if n else DASH)
         rows.append(row)
-    out.append(table(["Maze"] + [display(l) for l in study.labels], rows) + "\n")
+    out.append(table(["Maze"] + [display(label_) for label_ in study.labels], rows) + "\n")
     return out
 
 
 def _reference_tests(study: Study, reference: str) -> list[str]:
-    others = [l for l in study.labels if l != reference]
+    others = [label_ for label_ in study.labels if label_ != reference]
     if reference not in study.labels or not others:
         return []
     out = [f"### Significance: {display(reference)} against each algorithm\n",
@@ -243,16 +252,16 @@ def _reference_tests(study: Study, reference: str) -> list[str]:
         ref = study.get(maze, reference)
         if ref is None:
             continue
-        for l in others:
-            other = study.get(maze, l)
+        for label_ in others:
+            other = study.get(maze, label_)
             if other is None:
                 continue
             tests = compare_cells(ref, other)
             (ka, na), (kb, nb) = ref.goals(), other.goals()
             ra, rb = (100 * ka / na if na else math.nan), (100 * kb / nb if nb else math.nan)
-            rows.append([maze, display(l), f"{num(ra, 1)} vs {num(rb, 1)}", pval(tests["goal"].p), pval(tests["goal_seeds"].p),
+            rows.append([maze, display(label_), f"{num(ra, 1)} vs {num(rb, 1)}", pval(tests["goal"].p), pval(tests["goal_seeds"].p),
                          pval(tests["steps"].p), pval(tests["visited_pct"].p), pval(tests["seconds"].p)])
-            if l == "ddqn-star" and reference == "ddqna":
+            if label_ == "ddqn-star" and reference == "ddqna":
                 wins += ra > rb
                 sig += ra > rb and tests["goal"].p < ALPHA
     out.append(table(["Maze", "Against", "Goal %", "χ² goal", "Seeds", "Steps", "Visited", "Time"], rows, ["l", "l"] + ["r"] * 6) + "\n")
@@ -284,12 +293,12 @@ def _reward_tables(study: Study) -> list[str]:
 def _ablation_tables(study: Study) -> list[str]:
     # DDQNA cells by p: a grid value, or the default p = 0.5 of a plain ddqna cell
     by_p: dict[float, str] = {}
-    for l in study.labels:
-        cell = next(c for c in study.cells if c.cell == l)
+    for label_ in study.labels:
+        cell = next(c for c in study.cells if c.cell == label_)
         if cell.algo != "ddqna" or set(cell.params) - {"guidance_p"}:
             continue
         p = float(cell.params.get("guidance_p", cell.runs[0].config.get("guidance_p", 0.5)))
-        by_p.setdefault(p, l)
+        by_p.setdefault(p, label_)
     if len(by_p) < 2:
         return ["*The ablation tables need DDQNA cells with at least two values of p.*\n"]
     ps = sorted(by_p)
@@ -576,7 +585,7 @@ def _save(fig, path: Path) -> None:
 def _colors(labels: list[str]) -> dict[str, Any]:
     plt = _plt()
     cmap = plt.get_cmap("tab10")
-    return {l: cmap(i % 10) for i, l in enumerate(labels)}
+    return {label_: cmap(i % 10) for i, label_ in enumerate(labels)}
 
 
 def plot_learning_curves(plots_dir: Path, cells: list[Cell]) -> list[Path]:

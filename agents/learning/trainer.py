@@ -23,17 +23,17 @@ from typing import Any
 import numpy as np
 import torch
 
-from agents.config import DQN_ALGOS, AgentConfig
-from agents.ddqn import StackedDoubleDQN, check_stackable
 from agents.errors import AgentError
-from agents.network import q_forward
-from agents.policy import QPolicy
-from agents.replay import StackedReplayBuffer
+from agents.learning.config import DQN_ALGOS, AgentConfig
+from agents.learning.ddqn import StackedDoubleDQN, check_stackable
+from agents.learning.network import q_forward
+from agents.learning.policy import QPolicy
+from agents.learning.replay import StackedReplayBuffer
 from sim.constants import N_ACTIONS, Cell
 from sim.env import MazeEnv
-from sim.observations import MAX_ONEHOT_CELLS
-from sim.moves import masked_argmax
 from sim.maze import Maze
+from sim.moves import masked_argmax
+from sim.observations import MAX_ONEHOT_CELLS
 
 SOURCES = ("random", "astar", "network")
 

@@ -19,7 +19,7 @@ Maze paths are resolved against the config's folder first, then the project root
 folder is ``<maze>__<algo>[__p=0.25]__s<seed>`` (only grid parameters appear in the name).
 
 **Packing.** The DQN-family runs that may share one stacked update (same algorithm and the
-same ``agents.ddqn.SHARED_SETTINGS``) are cut, in grid order, into the fewest batches of at
+same ``agents.learning.ddqn.SHARED_SETTINGS``) are cut, in grid order, into the fewest batches of at
 most ``stack`` runs, with sizes as equal as possible; ``ppo`` / ``a2c`` runs are one job
 each. Packing depends only on the config, never on the backend or the worker count, and a
 stacked run's numbers depend on its batch (the dropout stream is seeded by the whole batch),
@@ -59,10 +59,10 @@ from typing import Any, Callable
 
 import yaml
 
-from agents.config import DQN_ALGOS, SB3_ALGOS, TRAINABLE_ALGOS, AgentConfig
-from agents.ddqn import SHARED_SETTINGS
 from agents.errors import AgentError
-from agents.evaluate import SUMMARY_KEYS
+from agents.learning.config import DQN_ALGOS, SB3_ALGOS, TRAINABLE_ALGOS, AgentConfig
+from agents.learning.ddqn import SHARED_SETTINGS
+from agents.runs.evaluate import SUMMARY_KEYS
 from sim.fileio import atomic_write_bytes, read_input_bytes
 from sim.maze import Maze, MazeError
 from sim.yamlsafe import safe_load
@@ -541,7 +541,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     started = time.perf_counter()
     import torch
 
-    from agents.jobs import RunSpec, run_jobs
+    from agents.runs.jobs import RunSpec, run_jobs
 
     torch.set_num_threads(1)
     import matplotlib
@@ -550,7 +550,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     import matplotlib.pyplot  # noqa: F401  (the run plots need it; time it as start-up)
 
     if payload["kind"] == "sb3":
-        import agents.baselines  # noqa: F401
+        import agents.baselines.sb3  # noqa: F401
     import_seconds = time.perf_counter() - started  # only the first job of a worker pays it
     scratch = Path(tempfile.mkdtemp(prefix="ddqna-job-"))
     try:
@@ -646,7 +646,7 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn,
               on_progress: ProgressSink | None = None) -> None:
     """Run the jobs in ``workers`` spawned processes (in this process when ``workers`` is 1)."""
     if workers <= 1:
-        from agents import interrupts
+        from agents.runs import interrupts
 
         interrupts.forget_signals()
         for payload in payloads:
@@ -661,7 +661,6 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn,
         return
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-
     from multiprocessing.managers import SyncManager
 
     context = multiprocessing.get_context("spawn")
@@ -842,7 +841,7 @@ def run_study(
     (out_dir / "runs").mkdir(parents=True, exist_ok=True)
     runs = study.expand(out_dir)
     jobs = pack(runs, study.stack)
-    from agents.memory import check_training_memory
+    from agents.learning.memory import check_training_memory
 
     for job in jobs:  # refuse settings that cannot fit before any job starts
         check_training_memory([r.config for r in job.runs], where=f"{study.path}: job {job.index} ({job.runs[0].name} ...)")
@@ -875,7 +874,7 @@ def run_study(
             "wall_seconds": sum(s["wall_seconds"] for s in sessions),
             "per_algo": time_split(job_records), "sessions": sessions, "jobs": job_records,
         }
-        from agents.runs import write_json
+        from agents.runs.folder import write_json
 
         write_json(study_path, data)
 

@@ -30,7 +30,7 @@ from typing import Any, Callable
 import numpy as np
 
 from agents.errors import AgentError
-from agents.evaluate import evaluate, write_test_json
+from agents.runs.evaluate import evaluate, write_test_json
 from sim.astar import COST_EPS, GuidanceTable, astar, move_allowed, neighbours, octile
 from sim.constants import DELTAS, MOVE_COSTS, Cell
 from sim.env import MazeEnv

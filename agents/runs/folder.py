@@ -7,14 +7,14 @@
 from __future__ import annotations
 
 import csv
-import os
-import pickle
-import warnings
 import io
 import json
 import math
+import os
+import pickle
 import platform
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,8 +23,8 @@ import numpy as np
 import torch
 import yaml
 
-from agents.config import DQN_ALGOS, AgentConfig
 from agents.errors import AgentError
+from agents.learning.config import DQN_ALGOS, AgentConfig
 from sim.env import observation_size
 from sim.fileio import NotAFileError, atomic_write_stream, atomic_write_text, open_input, read_input_bytes
 from sim.maze import Maze, MazeError
@@ -126,7 +126,7 @@ def plot_learning(path: Path, history: list[dict[str, Any]], title: str, evaluat
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from agents.stats import moving_average
+    from agents.study.stats import moving_average
 
     episodes = np.array([h["episode"] for h in history]) + 1
     goals = np.array([h["reason"] == "goal" for h in history], dtype=float)
@@ -243,7 +243,7 @@ def write_run(
         **train_stats,
     }
     if evaluation:
-        from agents.periodic_eval import write_eval_csv
+        from agents.learning.periodic_eval import write_eval_csv
 
         write_eval_csv(run_dir, evaluation)
     if plot and history:
@@ -269,10 +269,10 @@ class LoadedRun:
         maze = maze or self.maze
         check_network_fits(self, maze)
         if self.algo in DQN_ALGOS:
-            from agents.policy import QPolicy
+            from agents.learning.policy import QPolicy
 
             return QPolicy.for_config(self.weights, self.config)
-        from agents.baselines import load_sb3_policy
+        from agents.baselines.sb3 import load_sb3_policy
 
         return load_sb3_policy(self.algo, maze, self.path / "model.pt")
 

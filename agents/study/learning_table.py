@@ -2,7 +2,7 @@
 training wall time of every algorithm in a study folder, beside the A* planners tested on the
 same mazes with the same test seeds.
 
-``python -m agents.learning_table STUDY_DIR [--out FILE.md]``
+``python -m agents.study.learning_table STUDY_DIR [--out FILE.md]``
 """
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.evaluate import evaluate
-from agents.planners import make_planner
+from agents.baselines.planners import make_planner
+from agents.runs.evaluate import evaluate
 from sim.fileio import atomic_write_text
 from sim.maze import Maze
 
@@ -45,7 +45,7 @@ def learning_table(study: Path) -> str:
         label = " ".join(run.parent.name.split("__")[1:-1]) or test["algo"]
         cells[(test["maze"], label)].append({**test, "train_seconds": train["wall_seconds"], "sampled_goal_rate": sampled.get("goal_rate")})
         if test["maze"] not in mazes:
-            from agents.runs import read_run_yaml
+            from agents.runs.folder import read_run_yaml
 
             mazes[test["maze"]] = read_run_yaml(run.parent)[1]
     labels = {k[1] for k in cells}

@@ -4,7 +4,7 @@ Training episodes show what a blocked move does far better than test goal rates:
 ended the episode, a wandering agent's training episodes would be a few steps long and visit
 a few cells; if it keeps the agent in place they run to tens or hundreds of steps, as the
 paper's do. This module reads the "Table 6-like" section of two study reports written by
-``agents.report`` (one per rule) and prints training goal rate, steps and visited % per
+``agents.study.report`` (one per rule) and prints training goal rate, steps and visited % per
 algorithm and maze, with the paper's values, plus how far each rule is from the paper.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ import math
 import re
 from pathlib import Path
 
-from agents import paper_numbers as paper
+from agents.study import paper_numbers as paper
 
 #: report row label -> the paper's metric key
 _METRICS = {"Reached goal (%)": "goal", "Average steps": "steps", "Visited cells (%)": "visited"}

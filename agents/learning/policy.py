@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from agents.ddqn import greedy_q_network
-from agents.network import q_forward
+from agents.learning.ddqn import greedy_q_network
+from agents.learning.network import q_forward
 from sim.moves import masked_argmax
 
 

@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from agents.config import AgentConfig
-from agents.policy import QPolicy
+from agents.learning.config import AgentConfig
+from agents.learning.policy import QPolicy
 from sim.maze import Maze
 
 #: Defaults: every 50 training episodes, 10 test episodes.
@@ -52,7 +52,7 @@ class PeriodicEvaluator:
     def __init__(self, maze: Maze, config: AgentConfig, seed: int, *, every: int = EVAL_EVERY,
                  episodes: int = EVAL_EPISODES, family: list[Maze] | None = None):
         """``family``: test episode i runs on ``family[i % len(family)]`` (a multi-maze run)."""
-        from agents.trainer import make_env
+        from agents.learning.trainer import make_env
 
         if every < 1 or episodes < 1:
             raise ValueError("evaluation needs every >= 1 and episodes >= 1")

@@ -1,6 +1,6 @@
 """The equivalence check: do stacked (K = 8) runs learn what runs trained alone learn?
 
-``python -m agents.equivalence STACKED_STUDY ALONE_STUDY [--out FILE.md]`` pairs the DQN-family
+``python -m agents.study.equivalence STACKED_STUDY ALONE_STUDY [--out FILE.md]`` pairs the DQN-family
 runs of two study folders by name (``<maze>__<algo>__s<seed>``) and, for each pair, checks that
 each test goal rate lies inside the other's Wilson 95 % interval (``scipy.stats.binomtest``).
 """
@@ -11,8 +11,7 @@ import json
 import sys
 from pathlib import Path
 
-from agents.stats import wilson
-
+from agents.study.stats import wilson
 from sim.fileio import atomic_write_text
 
 

@@ -1,0 +1,1 @@
+"""What DDQNA is compared with: stable-baselines3 PPO / A2C and the classical planners."""

@@ -1,0 +1,1 @@
+"""One run on disk: its folder, its test episodes, and the train-then-test jobs."""

@@ -1,0 +1,1 @@
+"""Whole studies: config, plan, backends, statistics, tables, figures and the report."""
