@@ -69,7 +69,7 @@ from sim.yamlsafe import safe_load
 
 EXPERIMENT_FORMAT = "ddqna-experiment/1"
 STUDY_FORMAT = "ddqna-study/1"
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]  # the project folder (agents/study/ is two below it)
 TABLES = ("algorithms", "ablation-p", "scalability", "reward-shaping")
 KNOWN_KEYS = (
     "format", "name", "description", "mazes", "algos", "seeds", "episodes", "test_episodes",
