@@ -72,8 +72,9 @@ def comparison_markdown(stay_report: Path, collide_report: Path) -> str:
                 theirs = paper.lookup(paper.TABLE6, maze, algo, metric)
                 ours = {rule: table.get((maze, algo, metric)) for rule, table in (("stay", stay), ("collide", collide))}
                 row += [_fmt(theirs, digits), _fmt(ours["stay"], digits), _fmt(ours["collide"], digits)]
-                for rule, value in ours.items():
-                    if theirs is not None and value is not None and math.isfinite(value):
+                # the gap counts only where the paper and both rules have a value: the same cells for each rule
+                if theirs is not None and all(v is not None and math.isfinite(v) for v in ours.values()):
+                    for rule, value in ours.items():
                         gaps[rule].setdefault(metric, []).append(abs(value - float(theirs)))
             rows.append(row)
     header = ["maze", "algo", "goal % paper", "stay", "collide", "steps paper", "stay", "collide",
@@ -83,8 +84,8 @@ def comparison_markdown(stay_report: Path, collide_report: Path) -> str:
         "|" + "|".join([":---"] * 2 + ["---:"] * (len(header) - 2)) + "|",
         *("| " + " | ".join(r) + " |" for r in rows),
     ]
-    summary = ["| rule | mean abs. gap to the paper: goal % | steps | visited % |", "|---|---:|---:|---:|"]
+    summary = ["| rule | mean abs. gap to the paper: goal % | steps | visited % | cells |", "|---|---:|---:|---:|---:|"]
     for rule in ("stay", "collide"):
         means = [sum(v) / len(v) if v else math.nan for v in (gaps[rule].get(m, []) for m in ("goal", "steps", "visited"))]
-        summary.append(f"| {rule} | {_fmt(means[0], 1)} | {_fmt(means[1], 1)} | {_fmt(means[2], 1)} |")
+        summary.append(f"| {rule} | {_fmt(means[0], 1)} | {_fmt(means[1], 1)} | {_fmt(means[2], 1)} | {len(gaps[rule].get('goal', []))} |")
     return "\n".join(lines) + "\n\n" + "\n".join(summary) + "\n"
