@@ -68,6 +68,8 @@ def learning_table(study: Path) -> str:
             ("goal % sampled", lambda t: None if t.get("sampled_goal_rate") is None else 100 * t["sampled_goal_rate"], "{:.0f}"),
             ("train s", lambda t: t["train_seconds"], "{:.0f}"),
         ]
+        has_sampled = any(t.get("sampled_goal_rate") is not None for c in columns for t in cells[(name, c)])
+        rows = [row for row in rows if has_sampled or row[0] != "goal % sampled"]
         for i, (label, get, pattern) in enumerate(rows):
             entries = [_fmt([get(t) for t in cells[(name, c)]], pattern) for c in columns]
             lines.append(f"| {name if i == 0 else ''} | {label} | " + " | ".join(entries) + " |")
