@@ -76,7 +76,7 @@ def test_shipped_studies_load(name):
 
 def test_shipped_study_sizes():
     paper = expand(load_study(ROOT / "assets/experiments/paper.yaml"), "/x")
-    assert len(paper) == 8 * 6 * 3 and sum(r.config.action_mask for r in paper) == 24 and {r.config.episodes for r in paper} == {2000} and {r.test_episodes for r in paper} == {100}
+    assert len(paper) == 8 * 7 * 3 and sum(r.config.action_mask for r in paper) == 24 and {r.config.episodes for r in paper} == {2000} and {r.test_episodes for r in paper} == {100}
     ablation = expand(load_study(ROOT / "assets/experiments/ablation-p.yaml"), "/x")
     assert sorted({r.config.guidance_p for r in ablation}) == [0.25, 0.5, 0.75] and len(ablation) == 72
     scal = expand(load_study(ROOT / "assets/experiments/scalability.yaml"), "/x")

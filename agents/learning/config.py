@@ -243,10 +243,11 @@ def upgrade_settings(data: dict[str, Any]) -> dict[str, Any]:
     return data
 
 
-def replay_bytes_per_transition(config: AgentConfig) -> int:
+def replay_bytes_per_transition(config: AgentConfig, shape: tuple[int, int] | None = None) -> int:
     """Bytes one replay transition takes: obs and next obs (float32), action, reward,
-    terminated, and the next cell's action mask (8 bytes)."""
-    return 2 * observation_size(config.obs, config.local_view) * 4 + 8 + 4 + 4 + 8
+    terminated, and the next cell's action mask (8 bytes); ``onehot`` needs the maze ``shape``
+    (without it, its upper bound)."""
+    return 2 * observation_size(config.obs, config.local_view, shape) * 4 + 8 + 4 + 4 + 8
 
 
 def parse_overrides(pairs: list[str]) -> dict[str, Any]:

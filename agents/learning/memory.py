@@ -29,18 +29,20 @@ BATCH_FLOATS_PER_UNIT = 32
 LIMIT_VARIABLE = "DDQNA_MAX_TRAIN_BYTES"
 
 
-def obs_size(config: AgentConfig) -> int:
-    """Observation length of the config's observation mode."""
-    return observation_size(config.obs, config.local_view)
+def obs_size(config: AgentConfig, shape: tuple[int, int] | None = None) -> int:
+    """Observation length of the config's observation mode (``onehot`` needs the maze ``shape``;
+    without it, its upper bound)."""
+    return observation_size(config.obs, config.local_view, shape)
 
 
-def training_bytes(config: AgentConfig) -> dict[str, int]:
-    """The estimate for one run, by part (``network``, ``replay``, ``batch``) and ``total``."""
-    obs, hidden = obs_size(config), config.hidden
+def training_bytes(config: AgentConfig, shape: tuple[int, int] | None = None) -> dict[str, int]:
+    """The estimate for one run on a maze of ``shape``, by part (``network``, ``replay``,
+    ``batch``) and ``total``."""
+    obs, hidden = obs_size(config, shape), config.hidden
     params = obs * hidden + hidden + 2 * (hidden * hidden + hidden) + hidden * 8 + 8
     parts = {
         "network": 5 * params * FLOAT_BYTES,
-        "replay": config.replay_size * replay_bytes_per_transition(config),
+        "replay": config.replay_size * replay_bytes_per_transition(config, shape),
         "batch": config.batch_size * (BATCH_FLOATS_PER_UNIT * hidden + 4 * obs + 32) * FLOAT_BYTES,
     }
     parts["total"] = sum(parts.values())
@@ -68,15 +70,19 @@ def _gb(value: int) -> str:
     return f"{value / 1e9:.2f} GB"
 
 
-def check_training_memory(configs: list[AgentConfig], where: str = "") -> int:
+def check_training_memory(
+    configs: list[AgentConfig], where: str = "", shapes: list[tuple[int, int]] | None = None,
+) -> int:
     """Raise ``AgentError`` with the figures when training ``configs`` together (one stacked
-    trainer) would need more than :func:`memory_bound`; returns the estimate in bytes."""
-    dqn = [c for c in configs if c.algo in DQN_ALGOS]
+    trainer; run k on a maze of ``shapes[k]``) would need more than :func:`memory_bound`;
+    returns the estimate in bytes."""
+    shapes = shapes or [None] * len(configs)
+    dqn = [(c, shape) for c, shape in zip(configs, shapes) if c.algo in DQN_ALGOS]
     if not dqn:
         return 0
     parts = {"network": 0, "replay": 0, "batch": 0, "total": 0}
-    for config in dqn:
-        for key, value in training_bytes(config).items():
+    for config, shape in dqn:
+        for key, value in training_bytes(config, shape).items():
             parts[key] += value
     bound = memory_bound()
     if parts["total"] > bound:

@@ -844,7 +844,8 @@ def run_study(
     from agents.learning.memory import check_training_memory
 
     for job in jobs:  # refuse settings that cannot fit before any job starts
-        check_training_memory([r.config for r in job.runs], where=f"{study.path}: job {job.index} ({job.runs[0].name} ...)")
+        check_training_memory([r.config for r in job.runs], where=f"{study.path}: job {job.index} ({job.runs[0].name} ...)",
+                              shapes=[r.maze.shape for r in job.runs])
     finished = {r.name for r in runs if run_is_finished(r)}
     todo = [job for job in jobs if any(r.name not in finished for r in job.runs)]
     if only_algos is not None:

@@ -114,7 +114,7 @@ def run(args) -> int:
             raise UserError(f"--mazes trains {', '.join(DQN_ALGOS)}, not {config.algo}")
         if family and config.obs != "local":
             raise UserError("--mazes needs --obs local: position observations tie a policy to one maze")
-        check_training_memory([config])
+        check_training_memory([config], shapes=[maze.shape])
         out = Path(args.out) if args.out else default_run_dir("family" if family else maze.name, config.algo, args.seed)
         # A family run tests on its own mazes only if asked: generalisation is `test --mazes`.
         spec = RunSpec(maze=maze, config=config, seed=args.seed, out_dir=out, test_episodes=0 if family else args.test_episodes,
@@ -122,7 +122,7 @@ def run(args) -> int:
     with FolderLock(out):  # before looking inside: a second process on this folder is refused here
         if args.resume:
             spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes)
-            check_training_memory([spec.config])
+            check_training_memory([spec.config], shapes=[spec.maze.shape])
             if (out / "train.json").is_file() and (out / "model.pt").is_file():
                 return _finish_test(out, spec)
             resume = (out / "checkpoint" / CHECKPOINT_NAME).exists()

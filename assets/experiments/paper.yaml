@@ -14,8 +14,9 @@ mazes:
   - saves/mazes/paper/env-06.yaml
   - saves/mazes/paper/env-07.yaml
   - saves/mazes/paper/env-08.yaml
-# the last entry is beyond the paper: DDQNA with action_mask (argmax Q over the allowed moves only)
-algos: [a2c, ppo, ddqn, ddqn-star, ddqna, {algo: ddqna, grid: {action_mask: [true]}}]
+# the last two entries are beyond the paper: DDQNA with action_mask (argmax Q over the allowed
+# moves only) and DDQNA with the onehot observation (docs/results/blocked-move-diagnosis.md)
+algos: [a2c, ppo, ddqn, ddqn-star, ddqna, {algo: ddqna, grid: {action_mask: [true]}}, {algo: ddqna, grid: {obs: [onehot]}}]
 seeds: 3
 episodes: 2000
 test_episodes: 100
