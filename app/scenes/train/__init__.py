@@ -1,12 +1,22 @@
 """The train scene as a package: ``TrainController`` (the run, no pygame), ``TrainScene``
 (widgets and events) and ``TrainPanel`` (drawing). The names of the old ``app.scenes.train``
-module are importable from here."""
-from app.scenes.train.controller import MAX_STEP_BUDGET_S, SPEEDS, STEP_BUDGET_S, TrainController
-from app.scenes.train.family import DEFAULT_FAMILY, MAX_APP_FAMILY, load_family
-from app.scenes.train.panel import SOURCE_LABELS, TERM_LABELS, TrainPanel
-from app.scenes.train.scene import TrainScene, runs_root
+module are importable from here; they load on first use, so importing the controller alone
+(``app.scenes.train.controller``) never imports pygame."""
+from __future__ import annotations
 
-__all__ = [
-    "DEFAULT_FAMILY", "MAX_APP_FAMILY", "MAX_STEP_BUDGET_S", "SOURCE_LABELS", "SPEEDS", "STEP_BUDGET_S", "TERM_LABELS",
-    "TrainController", "TrainPanel", "TrainScene", "load_family", "runs_root",
-]
+import importlib
+
+_WHERE = {
+    "MAX_STEP_BUDGET_S": "controller", "SPEEDS": "controller", "STEP_BUDGET_S": "controller", "TrainController": "controller",
+    "DEFAULT_FAMILY": "family", "MAX_APP_FAMILY": "family", "load_family": "family",
+    "SOURCE_LABELS": "panel", "TERM_LABELS": "panel", "TrainPanel": "panel",
+    "TrainScene": "scene", "runs_root": "scene",
+}
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    """``from app.scenes.train import TrainScene`` and the other names, loaded from their module."""
+    if name not in _WHERE:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)

@@ -1,0 +1,83 @@
+"""``TrainController``: the train scene's run without pygame (stepping, speed, evaluation, saving)."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from agents.config import AgentConfig
+from sim.maze import Maze
+
+from conftest import ROOT
+
+ENV01 = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
+SMALL = {"hidden": 16, "batch_size": 8, "learning_starts": 16}
+
+
+def controller(episodes: int = 2000, **kwargs):
+    """A controller on env-01 with a small network."""
+    from app.scenes.train.controller import TrainController
+
+    return TrainController(Maze.load(ENV01), config=AgentConfig.for_algo("ddqna", episodes=episodes, **SMALL), **kwargs)
+
+
+def test_the_controller_needs_no_pygame():
+    code = "import sys; import app.scenes.train.controller; assert 'pygame' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True)
+
+
+def test_a_set_speed_steps_by_simulated_time():
+    from app.scenes.train.controller import SPEEDS
+
+    c = controller()
+    c.set_speed(SPEEDS.index(10))
+    c.playing = True
+    for _ in range(60):  # one simulated second at 60 frames a second
+        c.update(1 / 60)
+    assert 9 <= c.run.env_steps <= 11
+
+
+def test_saving_and_unsaved_work(tmp_path):
+    c = controller()
+    assert not c.unsaved()  # nothing trained, nothing to lose
+    c.single_step()
+    assert c.unsaved()
+    out = c.save_run(tmp_path)
+    assert (out / "model.pt").is_file() and not c.unsaved()
+    c.single_step()
+    assert c.unsaved()
+
+
+def test_finished_runs_refuse_steps_then_train_more():
+    c = controller(episodes=2)
+    while c.step_once():
+        pass
+    assert c.finished and not c.single_step() and not c.finish_episode() and not c.play_pause()
+    c.extend(3)
+    assert not c.finished and c.config.episodes == 5 and c.single_step()
+
+
+def test_evaluation_rows_and_the_counters(tmp_path):
+    c = controller(episodes=6, eval_every=3, eval_episodes=2)
+    while c.step_once():
+        pass
+    c.finish_evaluation()
+    assert [r["episode"] for r in c.eval_rows] == [3, 6]
+    assert sum(c.sources_total.values()) == c.run.env_steps
+    out = c.save_run(tmp_path)
+    assert (out / "eval.csv").read_text().count("\n") == 3  # header and two rows
+
+
+@pytest.mark.parametrize("obs", ["position", "local"])
+def test_the_q_table_covers_every_free_cell(obs):
+    import numpy as np
+
+    from app.scenes.train.controller import TrainController
+
+    c = TrainController(Maze.load(ENV01), config=AgentConfig.for_algo("ddqna", obs=obs, action_mask=True, **SMALL))
+    values, greedy, every = c.q_table()
+    walls = c.maze.walls
+    assert np.isnan(values[walls]).all() and np.isfinite(values[~walls]).all() and every.shape == (*walls.shape, 8)
+    mask = c.run.env.action_mask(c.maze.start).astype(bool)
+    assert mask[greedy[c.maze.start]]  # a masked agent's greedy move is an allowed one
