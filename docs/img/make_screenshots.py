@@ -2,7 +2,7 @@
 
     .venv/bin/python docs/img/make_screenshots.py
 
-Trains DDQNA on env-01 for a few hundred episodes with a greedy test every 25, so the train
+Trains DDQNA on env-01 (2000 episodes, walls ending an episode) with a greedy test every 25, so the train
 view shows the training and the test goal rate apart; then the editor, the replay of the
 saved run's test episodes, and the train view at 2x on a 1280 x 800 window.
 """
@@ -27,6 +27,8 @@ from sim.maze import Maze  # noqa: E402
 
 OUT = Path(__file__).resolve().parent
 EPISODES = 2000
+#: Walls end an episode here (``blocked_move: collide``), so 2000 episodes train in minutes.
+BLOCKED_MOVE = "collide"
 
 
 def shoot(game: Game, name: str, frames: int = 3) -> None:
@@ -49,7 +51,7 @@ def main() -> None:
     game.run_frames(2)
     editor.hover = (3, 4)
     shoot(game, "editor")
-    train = game.open_scene("train", maze=maze, config=AgentConfig.for_algo("ddqna", episodes=EPISODES))
+    train = game.open_scene("train", maze=maze, config=AgentConfig.for_algo("ddqna", episodes=EPISODES, blocked_move=BLOCKED_MOVE))
     game.run_frames(2)
     c = train.controller
     c.eval_every = 25

@@ -24,6 +24,8 @@ from app.scenes.train.panel import TrainPanel
 from app.widgets import project_root
 from sim.maze import Maze, MazeError
 
+#: Seconds (of frame time) between Q map recomputations.
+Q_REFRESH_S = 0.25
 #: Episodes "Train N more" adds by default.
 MORE_EPISODES = 500
 #: The settings a teacher changes, in the order the settings window shows them: (key, label).
@@ -428,13 +430,12 @@ class TrainScene(Scene):
     # ------------------------------------------------------------------ per frame
     def update(self, dt: float) -> None:
         """Step the controller; refresh the Q map a few times a second when it is shown."""
-        import time
-
         self.controller.update(dt)
-        now = time.perf_counter()
-        if self.show_q and now - self._q_at >= 0.25:
+        # the frame's dt, not the wall clock: a slow frame does not make every frame recompute
+        self._q_age = getattr(self, "_q_age", 0.0) + dt
+        if self.show_q and (self._q_age >= Q_REFRESH_S or self._q_at < 0):
             self.compute_q()
-            self._q_at = now
+            self._q_at, self._q_age = 0.0, 0.0
 
     def compute_q(self) -> None:
         """The Q map now (tests)."""
