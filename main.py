@@ -4,6 +4,7 @@
 ``python main.py COMMAND ...`` runs one command (see ``--help``). Bad input never shows a
 traceback: one line on stderr and exit code 2.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -35,8 +36,18 @@ def build_parser() -> argparse.ArgumentParser:
         prog="main.py",
         description="DDQNA Maze Lab: build grid mazes and watch Double DQN with A* guidance learn to cross them.",
     )
-    parser.add_argument("--no-display", action="store_true", help="use SDL's dummy drivers; without a command, run the demo job")
-    parser.add_argument("--ui-scale", type=float, default=None, choices=(1.0, 1.5, 2.0), help="text and widget scale for projectors")
+    parser.add_argument(
+        "--no-display",
+        action="store_true",
+        help="use SDL's dummy drivers; without a command, run the demo job",
+    )
+    parser.add_argument(
+        "--ui-scale",
+        type=float,
+        default=None,
+        choices=(1.0, 1.5, 2.0),
+        help="text and widget scale for projectors",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
 
     p = sub.add_parser("generate", help="write a random solvable maze")
@@ -54,26 +65,61 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("train", help="train an agent on a maze, with a progress bar")
     p.add_argument("maze", nargs="?", default=None, help="the maze file to train on (or give --mazes SPEC)")
-    p.add_argument("--algo", default=None, help="ddqna, ddqn-star, ddqn, ppo or a2c (default: the --config file's, else ddqna)")
+    p.add_argument(
+        "--algo",
+        default=None,
+        help="ddqna, ddqn-star, ddqn, ppo or a2c (default: the --config file's, else ddqna)",
+    )
     p.add_argument("--episodes", type=int, default=None, help="training episodes (default 2000)")
-    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the network, exploration, replay and obstacles (default 0)")
-    p.add_argument("--out", default=None, help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)")
+    p.add_argument(
+        "--seed",
+        type=seed_arg,
+        default=0,
+        help="seed of the network, exploration, replay and obstacles (default 0)",
+    )
+    p.add_argument(
+        "--out", default=None, help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)"
+    )
     p.add_argument("--config", default=None, help="YAML file of agent settings")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one agent setting")
-    p.add_argument("--obs", choices=("position", "local", "onehot"), default=None, help="observation: position (the paper's), local, or onehot (default: position; local with --mazes)")
+    p.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override one agent setting"
+    )
+    p.add_argument(
+        "--obs",
+        choices=("position", "local", "onehot"),
+        default=None,
+        help="observation: position (the paper's), local, or onehot (default: position; local with --mazes)",
+    )
     p.add_argument("--mazes", default=None, help="train on a maze family: a folder or random:RxC:...")
     p.add_argument("--test-episodes", type=int, default=100, help="test episodes after training (0: none)")
-    p.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint")
-    p.add_argument("--checkpoint-every", type=int, default=100, metavar="K", help="checkpoint every K episodes (and on Ctrl+C)")
-    p.add_argument("--eval-every", type=int, default=50, metavar="K",
-                   help="every K episodes, greedy test episodes (no A*, epsilon 0) to eval.csv (0: off)")
-    p.add_argument("--eval-episodes", type=int, default=10, metavar="N", help="test episodes of each periodic evaluation")
+    p.add_argument(
+        "--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint"
+    )
+    p.add_argument(
+        "--checkpoint-every",
+        type=int,
+        default=100,
+        metavar="K",
+        help="checkpoint every K episodes (and on Ctrl+C)",
+    )
+    p.add_argument(
+        "--eval-every",
+        type=int,
+        default=50,
+        metavar="K",
+        help="every K episodes, greedy test episodes (no A*, epsilon 0) to eval.csv (0: off)",
+    )
+    p.add_argument(
+        "--eval-episodes", type=int, default=10, metavar="N", help="test episodes of each periodic evaluation"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("test", help="run test episodes, write DIR/test.json")
     p.add_argument("target", help="a run folder, or a planner: astar-static, astar-replan, dstar-lite")
     p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--seed", type=seed_arg, default=None, help="test seed (default: the run's own seed; 0 for planners)")
+    p.add_argument(
+        "--seed", type=seed_arg, default=None, help="test seed (default: the run's own seed; 0 for planners)"
+    )
     p.add_argument("--maze", default=None, help="maze file (default: the run's own maze)")
     p.add_argument("--mazes", default=None, help="test on a maze family: a folder or random:RxC:...")
     p.add_argument("--out", default=None, help="output folder (planners)")
@@ -85,14 +131,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cell", type=int, default=48, help="pixels per cell")
 
     p = sub.add_parser("experiment", help="a whole study: runs, statistics, report, plots")
-    p.add_argument("config", help="the study's YAML file (format ddqna-experiment/1), e.g. assets/experiments/paper.yaml")
-    p.add_argument("--out", required=True, help="the study folder: runs/, results.csv, report.md, plots/ (resumed if it exists)")
+    p.add_argument(
+        "config", help="the study's YAML file (format ddqna-experiment/1), e.g. assets/experiments/paper.yaml"
+    )
+    p.add_argument(
+        "--out",
+        required=True,
+        help="the study folder: runs/, results.csv, report.md, plots/ (resumed if it exists)",
+    )
     p.add_argument("--workers", type=int, default=None, help="parallel jobs (default: all cores)")
-    p.add_argument("--backend", choices=("local", "ray"), default="local", help="where jobs run: local processes or a Ray cluster")
-    p.add_argument("--ray-address", default=None, help="address of a running Ray cluster (with --backend ray)")
-    p.add_argument("--only", default=None, metavar="ALGOS",
-                   help="comma-separated algorithms to train now (e.g. ddqna,ppo); the report covers every finished run")
-    p.add_argument("--report-only", action="store_true", help="train nothing: write the report from the runs that have finished")
+    p.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="where jobs run: local processes or a Ray cluster",
+    )
+    p.add_argument(
+        "--ray-address", default=None, help="address of a running Ray cluster (with --backend ray)"
+    )
+    p.add_argument(
+        "--only",
+        default=None,
+        metavar="ALGOS",
+        help="comma-separated algorithms to train now (e.g. ddqna,ppo); the report covers every finished run",
+    )
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="train nothing: write the report from the runs that have finished",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("bench", help="the performance benchmark, as JSON")

@@ -1,6 +1,7 @@
 """Benchmarks behind ``python main.py bench``: each reports a ratio against a baseline timed
 in the same process, so the figures compare like with like on whatever machine runs them.
 """
+
 from __future__ import annotations
 
 import os
@@ -93,7 +94,11 @@ def bench_guidance(seconds: float = 1.0) -> dict:
     n_table, t_table = _timed(seconds, lookups)
     n_astar, t_astar = _timed(seconds, searches)
     table_rate, astar_rate = n_table / t_table, n_astar / t_astar
-    return {"table_lookups_per_second": table_rate, "astar_calls_per_second": astar_rate, "speedup": table_rate / astar_rate}
+    return {
+        "table_lookups_per_second": table_rate,
+        "astar_calls_per_second": astar_rate,
+        "speedup": table_rate / astar_rate,
+    }
 
 
 def _dqn_config(**overrides):
@@ -118,11 +123,21 @@ def bench_train(steps: int = 3000) -> dict:
     trainer = Trainer.single(maze, cfg, seed=0)
     env = MazeEnv(maze, reward="shaped")
     model = DQN(
-        "MlpPolicy", env, learning_rate=cfg.learning_rate, buffer_size=cfg.replay_size, learning_starts=cfg.learning_starts,
-        batch_size=cfg.batch_size, gamma=cfg.gamma, train_freq=1, gradient_steps=1,
-        target_update_interval=cfg.target_update_every, exploration_fraction=0.5,
+        "MlpPolicy",
+        env,
+        learning_rate=cfg.learning_rate,
+        buffer_size=cfg.replay_size,
+        learning_starts=cfg.learning_starts,
+        batch_size=cfg.batch_size,
+        gamma=cfg.gamma,
+        train_freq=1,
+        gradient_steps=1,
+        target_update_interval=cfg.target_update_every,
+        exploration_fraction=0.5,
         policy_kwargs={"net_arch": [cfg.hidden] * 3, "activation_fn": torch.nn.LeakyReLU},
-        seed=0, device="cpu", verbose=0,
+        seed=0,
+        device="cpu",
+        verbose=0,
     )
     for _ in range(cfg.learning_starts + 50):
         trainer.step()
@@ -140,7 +155,13 @@ def bench_train(steps: int = 3000) -> dict:
         model.learn(total_timesteps=block, reset_num_timesteps=False)
         t_sb3 += time.perf_counter() - start
     ours, sb3 = rounds * block / t_ours, rounds * block / t_sb3
-    return {"ours_steps_per_second": ours, "sb3_dqn_steps_per_second": sb3, "ratio": ours / sb3, "hidden": cfg.hidden, "batch_size": cfg.batch_size}
+    return {
+        "ours_steps_per_second": ours,
+        "sb3_dqn_steps_per_second": sb3,
+        "ratio": ours / sb3,
+        "hidden": cfg.hidden,
+        "batch_size": cfg.batch_size,
+    }
 
 
 def bench_study(steps: int = 1500, k: int = 8, rounds: int = 10) -> dict:
@@ -175,4 +196,10 @@ def bench_study(steps: int = 1500, k: int = 8, rounds: int = 10) -> dict:
     k1 = rounds * block * k / t_single
     k8 = rounds * block * k / t_stacked
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    return {"k": k, "k1_run_updates_per_second": k1, "k8_run_updates_per_second": k8, "speedup": k8 / k1, "peak_rss_mb": peak_mb}
+    return {
+        "k": k,
+        "k1_run_updates_per_second": k1,
+        "k8_run_updates_per_second": k8,
+        "speedup": k8 / k1,
+        "peak_rss_mb": peak_mb,
+    }

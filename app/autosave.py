@@ -8,6 +8,7 @@ old one moved to ``train.old/``, then removed), so a crash mid-save never pairs 
 ``run.yaml`` with another's checkpoint. ``Autosaver`` only keeps the time and the folder;
 each scene with an ``autosave(saver)`` method decides what it writes.
 """
+
 from __future__ import annotations
 
 import json
@@ -47,14 +48,21 @@ class RestoredTraining:
         """One line for the restore dialog."""
         state = self.trainer.runs[0]
         where = f"the maze family {self.family_spec}" if self.family_spec else self.maze.name
-        return (f"{self.config.algo} on {where}: episode {state.episode} of {self.config.episodes}, "
-                f"ε {state.epsilon:.3f}, {state.env_steps} steps")
+        return (
+            f"{self.config.algo} on {where}: episode {state.episode} of {self.config.episodes}, "
+            f"ε {state.epsilon:.3f}, {state.env_steps} steps"
+        )
 
 
 class Autosaver:
     """When to autosave and where; ``clock`` is seconds (``time.monotonic`` unless a test fakes it)."""
 
-    def __init__(self, folder: str | Path, interval: float = AUTOSAVE_INTERVAL_S, clock: Callable[[], float] = time.monotonic):
+    def __init__(
+        self,
+        folder: str | Path,
+        interval: float = AUTOSAVE_INTERVAL_S,
+        clock: Callable[[], float] = time.monotonic,
+    ):
         self.folder = Path(folder)
         self.interval = float(interval)
         self.clock = clock
@@ -147,16 +155,26 @@ class Autosaver:
             if [tuple(p.shape) for p in trainer.learner.params] != shapes:
                 # load_checkpoint takes the saved tensors as they are; a network of another size
                 # would train on, silently unlike its run.yaml.
-                raise AutosaveError(f"{folder}: damaged; the checkpoint's network does not fit its run.yaml (hidden, observation)")
+                raise AutosaveError(
+                    f"{folder}: damaged; the checkpoint's network does not fit its run.yaml (hidden, observation)"
+                )
         except AutosaveError:
             raise
         except (AgentError, MazeError) as exc:
             raise AutosaveError(str(exc)) from None
-        except Exception as exc:  # torch and numpy raise many types for a checkpoint that does not fit the run
-            raise AutosaveError(f"{folder}: damaged; the checkpoint does not fit its run.yaml ({type(exc).__name__}: {exc})"[:400]) from None
+        except (
+            Exception
+        ) as exc:  # torch and numpy raise many types for a checkpoint that does not fit the run
+            raise AutosaveError(
+                f"{folder}: damaged; the checkpoint does not fit its run.yaml ({type(exc).__name__}: {exc})"[
+                    :400
+                ]
+            ) from None
         seconds = 0.0
         try:
-            seconds = float(json.loads((folder / "train.json").read_text(encoding="utf-8")).get("wall_seconds", 0.0))
+            seconds = float(
+                json.loads((folder / "train.json").read_text(encoding="utf-8")).get("wall_seconds", 0.0)
+            )
         except (OSError, ValueError, TypeError, AttributeError):
             pass  # only the shown training time; not worth refusing the restore for
         return RestoredTraining(folder, maze, config, seed, spec, family, trainer, seconds)

@@ -5,6 +5,7 @@ every overlay on (A* path, Q heatmap, trail) at the fastest speed, and times eac
 In the same call it times the bare ``Trainer.step()`` loop on the same maze and settings, so
 ``train_steps_per_second`` can be compared with ``headless_steps_per_second`` (target >= 50 %).
 """
+
 from __future__ import annotations
 
 import os

@@ -4,6 +4,7 @@ pygame-gui's message and confirmation windows have fixed button sizes, which cli
 labels at 1.5x and 2x; this window measures its text and buttons at the current UI scale,
 so it fits at every scale, and takes any number of choices (Save / Discard / Cancel).
 """
+
 from __future__ import annotations
 
 import html
@@ -26,7 +27,9 @@ Choice = tuple[str, "Callable[[], None] | None"]
 
 def app_wording(message: str) -> str:
     """An agents error as the app says it (the command-line flag it suggests has a GUI equivalent)."""
-    return message.replace("or use --obs local", "or train with local observations on a maze family (train view, Settings…)")
+    return message.replace(
+        "or use --obs local", "or train with local observations on a maze family (train view, Settings…)"
+    )
 
 
 class ChoiceDialog(UIWindow):
@@ -60,7 +63,9 @@ class ChoiceDialog(UIWindow):
         inside_h = self.get_container().get_rect().height
         box_h = max(line_h + px(8), inside_h - buttons_h - 2 * pad)
         escaped = html.escape(text, quote=False).replace("\n", "<br>")
-        self.text_block = UITextBox(escaped, pygame.Rect(pad, pad, inside_w - 2 * pad, box_h), game.manager, container=self)
+        self.text_block = UITextBox(
+            escaped, pygame.Rect(pad, pad, inside_w - 2 * pad, box_h), game.manager, container=self
+        )
         self.choices: dict[UIButton, Callable[[], None] | None] = {}
         self.buttons: list[UIButton] = []
         y = inside_h - buttons_h
@@ -70,7 +75,13 @@ class ChoiceDialog(UIWindow):
             for i in row:
                 label, action = choices[i]
                 object_id = "#primary" if i == primary else None
-                button = UIButton(pygame.Rect(x, y, button_ws[i], button_h), label, game.manager, container=self, object_id=object_id)
+                button = UIButton(
+                    pygame.Rect(x, y, button_ws[i], button_h),
+                    label,
+                    game.manager,
+                    container=self,
+                    object_id=object_id,
+                )
                 self.choices[button] = action
                 self.buttons.append(button)
                 x += button_ws[i] + pad
@@ -147,8 +158,13 @@ def fit_file_dialog(dialog, game) -> None:
     for name, key in (("cancel_button", "pygame-gui.Cancel"), ("ok_button", "pygame-gui.OK")):
         old = getattr(dialog, name)
         width = font.size(translate(key))[0] + 2 * px(14)
-        button = UIButton(pygame.Rect(right - width, ch - side - pad, width, side), key, game.manager, container=dialog,
-                          object_id=old.object_ids[-1] if old.object_ids else None)
+        button = UIButton(
+            pygame.Rect(right - width, ch - side - pad, width, side),
+            key,
+            game.manager,
+            container=dialog,
+            object_id=old.object_ids[-1] if old.object_ids else None,
+        )
         if not old.is_enabled:
             button.disable()
         old.kill()

@@ -4,6 +4,7 @@ The model always has a start and a goal (a blank maze puts them in opposite corn
 be invalid while being edited (a patrol without waypoints, a walled-in goal): ``to_maze()``
 builds it and ``problem()`` says why it cannot be used, in ``Maze.validate``'s words.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -44,7 +45,9 @@ class EditorModel:
     # ------------------------------------------------------------------ whole-maze changes
     def _set_blank(self, rows: int, cols: int) -> None:
         if not (MIN_SIZE <= rows <= MAX_SIZE and MIN_SIZE <= cols <= MAX_SIZE):
-            raise MazeError(f"rows and cols must each be between {MIN_SIZE} and {MAX_SIZE}, got {rows}x{cols}")
+            raise MazeError(
+                f"rows and cols must each be between {MIN_SIZE} and {MAX_SIZE}, got {rows}x{cols}"
+            )
         self.walls = np.zeros((rows, cols), dtype=bool)
         self.start: Cell = (0, 0)
         self.goal: Cell = (rows - 1, cols - 1)
@@ -84,7 +87,9 @@ class EditorModel:
     def snapshot(self) -> Snapshot:
         """The current state."""
         obstacles = tuple(sorted((cell, m, w) for cell, (m, w) in self.obstacles.items()))
-        return Snapshot(self.walls.tobytes(), self.walls.shape, self.start, self.goal, obstacles, self.name, self.seed)
+        return Snapshot(
+            self.walls.tobytes(), self.walls.shape, self.start, self.goal, obstacles, self.name, self.seed
+        )
 
     def restore(self, snap: Snapshot) -> None:
         """Set the state to ``snap``."""
@@ -130,7 +135,12 @@ class EditorModel:
 
     def paint_wall(self, cell: Cell) -> bool:
         """Make ``cell`` a wall (not on the start, goal or an obstacle); True if it changed."""
-        if not self.inside(cell) or self.walls[cell] or cell in (self.start, self.goal) or cell in self.obstacles:
+        if (
+            not self.inside(cell)
+            or self.walls[cell]
+            or cell in (self.start, self.goal)
+            or cell in self.obstacles
+        ):
             return False
         self.walls[cell] = True
         return True
@@ -189,7 +199,12 @@ class EditorModel:
 
     def free(self, cell: Cell) -> bool:
         """True for a cell inside the grid with no wall, start, goal or obstacle (where a drag may drop)."""
-        return self.inside(cell) and not self.walls[cell] and cell not in (self.start, self.goal) and cell not in self.obstacles
+        return (
+            self.inside(cell)
+            and not self.walls[cell]
+            and cell not in (self.start, self.goal)
+            and cell not in self.obstacles
+        )
 
     def set_motion(self, cell: Cell, motion: str) -> bool:
         """Change the motion model of the obstacle on ``cell``."""
@@ -218,7 +233,9 @@ class EditorModel:
     # ------------------------------------------------------------------ the maze
     def to_maze(self) -> Maze:
         """The edited maze (not validated)."""
-        obstacles = [DynamicObstacle(cell, motion, waypoints) for cell, (motion, waypoints) in self.obstacles.items()]
+        obstacles = [
+            DynamicObstacle(cell, motion, waypoints) for cell, (motion, waypoints) in self.obstacles.items()
+        ]
         return Maze(self.walls.copy(), self.start, self.goal, obstacles, name=self.name, seed=self.seed)
 
     def problem(self) -> str | None:

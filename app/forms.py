@@ -4,6 +4,7 @@ Used for the train scene's settings and the editor's Generate form. Labels are m
 the current UI scale; the fields are placed in as many columns as the window's height needs,
 and the window is never larger than the app's window.
 """
+
 from __future__ import annotations
 
 import math
@@ -32,15 +33,24 @@ class Field:
 class FormWindow(UIWindow):
     """Fields in a grid of (label, input) columns, and a row of buttons under them."""
 
-    def __init__(self, game, title: str, fields: list[Field], buttons: list[tuple[str, Callable[[dict[str, str]], None]]],
-                 *, entry_width: int = 150):
+    def __init__(
+        self,
+        game,
+        title: str,
+        fields: list[Field],
+        buttons: list[tuple[str, Callable[[dict[str, str]], None]]],
+        *,
+        entry_width: int = 150,
+    ):
         """``buttons``: (label, action(values)) pairs; the window closes after an action that returns
         anything but ``False`` (a refused value reopens it as it was)."""
         px, (w, h) = game.px, (game.size[0], game.content_bottom)  # windows stay above the message line
         font = game.text.font(px(16))
         pad, gap = px(10), px(6)
         row_h = font.get_linesize() + px(8)
-        entry_w = max([px(entry_width)] + [font.size(c)[0] + px(44) for f in fields for c in (f.choices or ())])
+        entry_w = max(
+            [px(entry_width)] + [font.size(c)[0] + px(44) for f in fields for c in (f.choices or ())]
+        )
         label_ws = [font.size(f.label)[0] + px(14) for f in fields]
         button_ws = [font.size(label)[0] + px(32) for label, _ in buttons]
         chrome_h = px(TITLE_BAR) + 3 * pad + row_h + px(8)
@@ -65,7 +75,11 @@ class FormWindow(UIWindow):
             label.text_horiz_alignment = "left"
             label.rebuild()
             self.labels.append(label)
-            irect = pygame.Rect(x, y + row_h, entry_w, row_h) if stacked else pygame.Rect(x + label_w, y, entry_w, row_h)
+            irect = (
+                pygame.Rect(x, y + row_h, entry_w, row_h)
+                if stacked
+                else pygame.Rect(x + label_w, y, entry_w, row_h)
+            )
             if f.choices:
                 widget = WideDropDown(list(f.choices), f.value, irect, game.manager, container=self)
             else:
@@ -75,13 +89,20 @@ class FormWindow(UIWindow):
         self.actions: dict[UIButton, Callable[[dict[str, str]], None]] = {}
         x = pad
         for (label, action), bw in zip(buttons, button_ws):
-            button = UIButton(pygame.Rect(x, inside_h - row_h - pad, bw, row_h), label, game.manager, container=self,
-                              object_id="#primary" if not self.actions else None)
+            button = UIButton(
+                pygame.Rect(x, inside_h - row_h - pad, bw, row_h),
+                label,
+                game.manager,
+                container=self,
+                object_id="#primary" if not self.actions else None,
+            )
             self.actions[button] = action
             x += bw + gap
 
     @staticmethod
-    def _choose_layout(label_ws: list[int], entry_w: int, row_h: int, gap: int, pad: int, room_w: int, room_h: int):
+    def _choose_layout(
+        label_ws: list[int], entry_w: int, row_h: int, gap: int, pad: int, room_w: int, room_h: int
+    ):
         """(stacked, columns, rows, column widths): labels beside their inputs in as few columns as
         fit, else labels above them; the first arrangement that fits the window wins."""
         n = len(label_ws)
@@ -92,7 +113,7 @@ class FormWindow(UIWindow):
                 rows = math.ceil(n / columns)
                 col_ws = []
                 for col in range(columns):
-                    labels = label_ws[col * rows:(col + 1) * rows] or [0]
+                    labels = label_ws[col * rows : (col + 1) * rows] or [0]
                     col_ws.append(max(max(labels), entry_w) if stacked else max(labels) + entry_w)
                 width = sum(col_ws) + pad * (columns - 1)
                 if width <= room_w and rows * field_h <= room_h:

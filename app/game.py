@@ -6,6 +6,7 @@ clock; ``run_frames(n)`` runs n frames with a fixed ``dt`` and no clock (tests, 
 benchmark). Scene changes asked for inside a frame (a button's ``command=`` runs inside
 ``UIManager.update``) are applied after it, so no widget is killed while it is being updated.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -61,8 +62,14 @@ GLOBAL_KEYS = (
 class Game(ModalHost):
     """The application: window, UI manager, scene stack, loop."""
 
-    def __init__(self, size: tuple[int, int] = (1280, 800), ui_scale: float = 1.0, seed: int | None = None,
-                 screenshot_dir: str | os.PathLike | None = None, autosave_dir: str | os.PathLike | None = None):
+    def __init__(
+        self,
+        size: tuple[int, int] = (1280, 800),
+        ui_scale: float = 1.0,
+        seed: int | None = None,
+        screenshot_dir: str | os.PathLike | None = None,
+        autosave_dir: str | os.PathLike | None = None,
+    ):
         """``autosave_dir`` turns autosave on (the app passes ``saves/autosave``; tests a temporary folder)."""
         pygame.display.init()
         pygame.font.init()
@@ -72,7 +79,9 @@ class Game(ModalHost):
         self.screen = pygame.display.set_mode(self.windowed_size, pygame.RESIZABLE)
         pygame.display.set_caption("DDQNA Maze Lab")
         self._hold_minimum_size()
-        self.manager = pygame_gui.UIManager(self.screen.get_size(), build_theme(self.ui_scale), enable_live_theme_updates=False)
+        self.manager = pygame_gui.UIManager(
+            self.screen.get_size(), build_theme(self.ui_scale), enable_live_theme_updates=False
+        )
         self._preloaded: set[tuple] = set()
         self._preload_fonts()
         self.text = TextCache()
@@ -85,7 +94,9 @@ class Game(ModalHost):
         self._toast: tuple[str, float, bool] = ("", 0.0, False)
         self.frame = 0
         self.clock = pygame.time.Clock()
-        self.screenshot_dir = Path(screenshot_dir) if screenshot_dir else project_root() / "saves" / "screenshots"
+        self.screenshot_dir = (
+            Path(screenshot_dir) if screenshot_dir else project_root() / "saves" / "screenshots"
+        )
         self.dialog: UIFileDialog | None = None
         self._dialog_callback: Callable[[Path], None] | None = None
         self.last_screenshot: Path | None = None
@@ -104,7 +115,9 @@ class Game(ModalHost):
 
     # ------------------------------------------------------------------ helpers
     def _preload_fonts(self) -> None:
-        fonts = [f for f in theme_fonts(self.ui_scale) if (f["point_size"], f["style"]) not in self._preloaded]
+        fonts = [
+            f for f in theme_fonts(self.ui_scale) if (f["point_size"], f["style"]) not in self._preloaded
+        ]
         self._preloaded.update((f["point_size"], f["style"]) for f in fonts)
         if fonts:
             with warnings.catch_warnings():
@@ -119,7 +132,9 @@ class Game(ModalHost):
         """Tell the window manager the smallest size this UI scale lays out in."""
         try:
             with warnings.catch_warnings():
-                warnings.simplefilter("ignore", DeprecationWarning)  # the display module's window is the one we want
+                warnings.simplefilter(
+                    "ignore", DeprecationWarning
+                )  # the display module's window is the one we want
                 pygame.Window.from_display_module().minimum_size = MIN_WINDOW[self.ui_scale]
         except (pygame.error, AttributeError):  # the dummy driver, an old pygame: resized() still clamps
             pass
@@ -261,12 +276,25 @@ class Game(ModalHost):
         self.running = False
 
     # ------------------------------------------------------------------ dialogs
-    def open_file_dialog(self, title: str, callback: Callable[[Path], None], *, initial: str | os.PathLike | None = None,
-                         directories: bool = False, existing_only: bool = True, suffixes: set[str] | None = None) -> UIFileDialog:
+    def open_file_dialog(
+        self,
+        title: str,
+        callback: Callable[[Path], None],
+        *,
+        initial: str | os.PathLike | None = None,
+        directories: bool = False,
+        existing_only: bool = True,
+        suffixes: set[str] | None = None,
+    ) -> UIFileDialog:
         """pygame-gui's file dialog; ``callback(path)`` when the user picks a path."""
         self.close_dialog()
         w, h = self.size[0], self.content_bottom
-        rect = pygame.Rect(0, 0, min(w - self.px(20), max(int(w * 0.6), self.px(760))), min(h - self.px(20), max(int(h * 0.7), self.px(520))))
+        rect = pygame.Rect(
+            0,
+            0,
+            min(w - self.px(20), max(int(w * 0.6), self.px(760))),
+            min(h - self.px(20), max(int(h * 0.7), self.px(520))),
+        )
         rect.center = (w // 2, h // 2)
         if directories:
             suffixes = {"/"}  # no file name ends in "/": a folder picker lists folders only
@@ -274,9 +302,14 @@ class Game(ModalHost):
         title_bar = self.manager.get_theme().get_misc_data("title_bar_height", ["window"]) or "28"
         rect = pygame.Rect(rect.x, rect.y + int(title_bar) // 2, rect.width, rect.height - int(title_bar))
         self.dialog = UIFileDialog(
-            rect, self.manager, window_title=title, initial_file_path=str(initial) if initial else None,
-            allow_existing_files_only=existing_only, allow_picking_directories=directories,
-            allowed_suffixes=suffixes, always_on_top=True,
+            rect,
+            self.manager,
+            window_title=title,
+            initial_file_path=str(initial) if initial else None,
+            allow_existing_files_only=existing_only,
+            allow_picking_directories=directories,
+            allowed_suffixes=suffixes,
+            always_on_top=True,
         )
         # The dialog's delete button would let a stray click remove a file; this app never deletes.
         delete = self.dialog.delete_button
@@ -307,8 +340,12 @@ class Game(ModalHost):
                 continue
             try:
                 path = save(self.autosave)
-            except Exception as exc:  # a full disk, a read-only folder, a torch error: say so, keep the session
-                self.notify(f"autosave failed: {getattr(exc, 'strerror', None) or exc}", seconds=8, error=True)
+            except (
+                Exception
+            ) as exc:  # a full disk, a read-only folder, a torch error: say so, keep the session
+                self.notify(
+                    f"autosave failed: {getattr(exc, 'strerror', None) or exc}", seconds=8, error=True
+                )
                 continue
             if path is not None:
                 written.append(path)
@@ -406,13 +443,21 @@ class Game(ModalHost):
         if event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element is self.dialog:
             self.dialog, self._dialog_callback = None, None
             return
-        if self.modal is not None and event.type == pygame_gui.UI_BUTTON_PRESSED and event.ui_element in self.modal.choices:
+        if (
+            self.modal is not None
+            and event.type == pygame_gui.UI_BUTTON_PRESSED
+            and event.ui_element in self.modal.choices
+        ):
             # kill() posts UI_WINDOW_CLOSE for this window; by then self.modal is the next one, so it is ignored.
             action = self.modal.choices[event.ui_element]
             self.modal.kill()
             self._modal_done(action)
             return
-        if self.modal is not None and event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element is self.modal:
+        if (
+            self.modal is not None
+            and event.type == pygame_gui.UI_WINDOW_CLOSE
+            and event.ui_element is self.modal
+        ):
             self._modal_done(self.modal.cancel_action)  # Esc or the close box: the last choice
             return
         if event.type == pygame_gui.UI_BUTTON_PRESSED:
@@ -425,13 +470,31 @@ class Game(ModalHost):
         if event.type == pygame_gui.UI_WINDOW_CLOSE and event.ui_element in self.windows:
             self.windows.remove(event.ui_element)
             return
-        if self.modal is not None and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.MOUSEMOTION,
-                                                     pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
+        if self.modal is not None and event.type in (
+            pygame.MOUSEBUTTONDOWN,
+            pygame.MOUSEBUTTONUP,
+            pygame.MOUSEMOTION,
+            pygame.KEYDOWN,
+            pygame.KEYUP,
+            pygame.MOUSEWHEEL,
+        ):
             return  # message and confirmation windows are modal
-        if self.dialog is not None and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.MOUSEMOTION,
-                                                      pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
+        if self.dialog is not None and event.type in (
+            pygame.MOUSEBUTTONDOWN,
+            pygame.MOUSEBUTTONUP,
+            pygame.MOUSEMOTION,
+            pygame.KEYDOWN,
+            pygame.KEYUP,
+            pygame.MOUSEWHEEL,
+        ):
             return  # the file dialog is modal
-        if self.windows and event.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEBUTTONUP, pygame.KEYDOWN, pygame.KEYUP, pygame.MOUSEWHEEL):
+        if self.windows and event.type in (
+            pygame.MOUSEBUTTONDOWN,
+            pygame.MOUSEBUTTONUP,
+            pygame.KEYDOWN,
+            pygame.KEYUP,
+            pygame.MOUSEWHEEL,
+        ):
             return  # so are the settings and generate forms
         if event.type == pygame.KEYDOWN and self.typing():
             return

@@ -3,6 +3,7 @@
 Messages and questions queue; each opens when the one before is answered. Esc and the close
 box give a question's last answer (Cancel). Quitting asks first when a training is unsaved.
 """
+
 from __future__ import annotations
 
 from typing import Callable
@@ -32,10 +33,19 @@ class ModalHost:
         """A message window (modal; Dismiss or Esc closes it)."""
         self._queue_modal(lambda: ChoiceDialog(self, text, [("Dismiss", None)], title))
 
-    def confirm(self, text: str, on_yes: Callable[[], None], on_no: Callable[[], None] | None = None, *,
-                title: str = "Confirm", action: str = "OK") -> None:
+    def confirm(
+        self,
+        text: str,
+        on_yes: Callable[[], None],
+        on_no: Callable[[], None] | None = None,
+        *,
+        title: str = "Confirm",
+        action: str = "OK",
+    ) -> None:
         """A yes / no window (modal): ``on_yes()`` for the action button, ``on_no()`` for Cancel, the close box or Esc."""
-        self._queue_modal(lambda: ChoiceDialog(self, text, [(action, on_yes), ("Cancel", on_no)], title, primary=0))
+        self._queue_modal(
+            lambda: ChoiceDialog(self, text, [(action, on_yes), ("Cancel", on_no)], title, primary=0)
+        )
 
     def ask(self, text: str, choices: list[Choice], title: str = "Question", primary: int | None = 0) -> None:
         """A window with one button per (label, action); the last choice is what Esc and the close box answer."""
@@ -71,7 +81,11 @@ class ModalHost:
         """Open scenes holding work that is not on disk (a training never saved)."""
         scenes = [scene for scene in self.scenes if getattr(scene, "unsaved_work", lambda: None)()]
         kept = self.kept_training
-        if kept is not None and kept.unsaved() and not any(getattr(s, "controller", None) is kept for s in self.scenes):
+        if (
+            kept is not None
+            and kept.unsaved()
+            and not any(getattr(s, "controller", None) is kept for s in self.scenes)
+        ):
             scenes.insert(0, KeptTraining(self, kept))
         return scenes
 
@@ -99,6 +113,8 @@ class ModalHost:
             if scene.save_run() is not None:
                 self.quit()
 
-        self.ask(f"{scene.unsaved_work()} Save it as a run before quitting?",
-                 [("Save and quit", save_then_quit), ("Quit without saving", self.quit), ("Cancel", None)],
-                 title="Unsaved training")
+        self.ask(
+            f"{scene.unsaved_work()} Save it as a run before quitting?",
+            [("Save and quit", save_then_quit), ("Quit without saving", self.quit), ("Cancel", None)],
+            title="Unsaved training",
+        )

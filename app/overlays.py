@@ -1,4 +1,5 @@
 """What the game draws over every scene: the message line and the help overlay."""
+
 from __future__ import annotations
 
 import pygame
@@ -37,7 +38,9 @@ def draw_help(game) -> None:
     line_h = int(size * 1.55)
     key_w = max(game.text.font(size, True).size(k)[0] for k, _ in lines) + game.px(24)
     text_w = max(game.text.font(size).size(t)[0] for _, t in lines)
-    box = pygame.Rect(0, 0, min(w - 20, key_w + text_w + game.px(60)), min(h - 20, line_h * (len(lines) + 2) + game.px(20)))
+    box = pygame.Rect(
+        0, 0, min(w - 20, key_w + text_w + game.px(60)), min(h - 20, line_h * (len(lines) + 2) + game.px(20))
+    )
     box.center = (w // 2, h // 2)
     pygame.draw.rect(game.screen, (26, 30, 40), box, border_radius=10)
     pygame.draw.rect(game.screen, PANEL_BORDER, box, width=2, border_radius=10)
@@ -49,4 +52,11 @@ def draw_help(game) -> None:
             game.text.draw(game.screen, key, (x, y), size, TEXT, bold=True)
             game.text.draw(game.screen, text, (x + key_w, y), size, TEXT_DIM)
         y += line_h
-    game.text.draw(game.screen, "press any key to close", (box.centerx, box.bottom - game.px(12)), game.px(15), TEXT_DIM, anchor="midbottom")
+    game.text.draw(
+        game.screen,
+        "press any key to close",
+        (box.centerx, box.bottom - game.px(12)),
+        game.px(15),
+        TEXT_DIM,
+        anchor="midbottom",
+    )

@@ -6,6 +6,7 @@ what is too wide and, when the lines are taller than the panel, shows as many wh
 fit from a scroll offset the mouse wheel moves, with a "more" marker. No line is ever cut
 by the panel's edge and no two lines overlap, at any scale and window size.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -55,8 +56,17 @@ class TextPanel:
         self.rect = pygame.Rect(rect)
         self.lines = []
 
-    def add(self, text: str, size: int, colour=TEXT, bold: bool = False, right: str = "", right_colour=TEXT,
-            indent: int = 0, gap_after: int = 0) -> None:
+    def add(
+        self,
+        text: str,
+        size: int,
+        colour=TEXT,
+        bold: bool = False,
+        right: str = "",
+        right_colour=TEXT,
+        indent: int = 0,
+        gap_after: int = 0,
+    ) -> None:
         """A text line (wrapped when wider than the panel; ``right`` moves to its own line when it does not fit)."""
         width = self.rect.width - 2 * self.pad - indent
         font = self.text.font(size, bold)
@@ -66,12 +76,33 @@ class TextPanel:
             parts = wrap_text(self.text, text, size, width, bold)
             for part in parts:
                 self.lines.append(Line(part, size, colour, bold, indent=indent))
-            self.lines.append(Line("", size, colour, bold, right=right, right_colour=right_colour, indent=indent, gap_after=gap_after))
+            self.lines.append(
+                Line(
+                    "",
+                    size,
+                    colour,
+                    bold,
+                    right=right,
+                    right_colour=right_colour,
+                    indent=indent,
+                    gap_after=gap_after,
+                )
+            )
             return
         for i, part in enumerate(parts):
             last = i == len(parts) - 1
-            self.lines.append(Line(part, size, colour, bold, right=right if i == 0 else "", right_colour=right_colour,
-                                   indent=indent, gap_after=gap_after if last else 0))
+            self.lines.append(
+                Line(
+                    part,
+                    size,
+                    colour,
+                    bold,
+                    right=right if i == 0 else "",
+                    right_colour=right_colour,
+                    indent=indent,
+                    gap_after=gap_after if last else 0,
+                )
+            )
 
     def add_swatches(self, items: list[tuple[tuple, str]], size: int, gap_after: int = 0) -> None:
         """Colour squares with labels, wrapped over as many rows as the width needs (a legend)."""
@@ -88,7 +119,9 @@ class TextPanel:
         if row:
             self.lines.append(Line("", size, swatches=row, gap_after=gap_after))
 
-    def add_block(self, height: int, draw: Callable[[pygame.Surface, pygame.Rect], None], gap_after: int = 0) -> None:
+    def add_block(
+        self, height: int, draw: Callable[[pygame.Surface, pygame.Rect], None], gap_after: int = 0
+    ) -> None:
         """A row of ``height`` pixels the caller draws (``draw(surface, rect)``)."""
         self.lines.append(Line("", 0, draw=draw, height=height, gap_after=gap_after))
 
@@ -137,7 +170,13 @@ class TextPanel:
             index += 1
         self.hidden_below = total - index
         if self.hidden_below:
-            self.text.draw(surface, f"{self.hidden_below} more lines below: scroll down", (x0, bottom - marker_h), marker_size, TEXT_DIM)
+            self.text.draw(
+                surface,
+                f"{self.hidden_below} more lines below: scroll down",
+                (x0, bottom - marker_h),
+                marker_size,
+                TEXT_DIM,
+            )
         return y
 
     def _draw_line(self, surface: pygame.Surface, line: Line, x: int, y: int) -> None:
@@ -157,4 +196,12 @@ class TextPanel:
         if line.text:
             self.text.draw(surface, line.text, (x + line.indent, y), line.size, line.colour, bold=line.bold)
         if line.right:
-            self.text.draw(surface, line.right, (right_edge, y), line.size, line.right_colour, bold=line.bold, anchor="topright")
+            self.text.draw(
+                surface,
+                line.right,
+                (right_edge, y),
+                line.size,
+                line.right_colour,
+                bold=line.bold,
+                anchor="topright",
+            )

@@ -5,6 +5,7 @@ plots never stall a frame; between refreshes the cached chart is blitted. The he
 and value) is drawn every frame from what the caller passes, so it always shows the same
 number as the panel beside it. Long series are reduced to one mean per pixel column.
 """
+
 from __future__ import annotations
 
 import time
@@ -29,8 +30,15 @@ def column_means(values: np.ndarray, columns: int) -> np.ndarray:
 class PlotPanel:
     """One live chart: a title, the latest value, a raw series and an optional smoothed line."""
 
-    def __init__(self, title: str, colour, refresh: float = 0.5, y_range: tuple[float, float] | None = None,
-                 fmt: str = "{:.0f}", smooth: int = 0):
+    def __init__(
+        self,
+        title: str,
+        colour,
+        refresh: float = 0.5,
+        y_range: tuple[float, float] | None = None,
+        fmt: str = "{:.0f}",
+        smooth: int = 0,
+    ):
         self.title = title
         self.colour = colour
         self.refresh = refresh
@@ -42,8 +50,20 @@ class PlotPanel:
         self._drawn_at = -1e9
         self.renders = 0
 
-    def draw(self, surface: pygame.Surface, rect: pygame.Rect, values, text: TextCache, font_px: int, now: float | None = None,
-             *, title: str | None = None, value: str | None = None, points=None, points_colour=(255, 90, 90)) -> None:
+    def draw(
+        self,
+        surface: pygame.Surface,
+        rect: pygame.Rect,
+        values,
+        text: TextCache,
+        font_px: int,
+        now: float | None = None,
+        *,
+        title: str | None = None,
+        value: str | None = None,
+        points=None,
+        points_colour=(255, 90, 90),
+    ) -> None:
         """Blit the chart into ``rect``; the chart is re-rendered when the data changed and ``refresh`` s
         passed, the header every frame. ``points``: (x, y) pairs (episode, value) drawn as dots on top."""
         now = time.perf_counter() if now is None else now
@@ -63,10 +83,22 @@ class PlotPanel:
             surface.blit(self._surface, body.topleft)
         title = self.title if title is None else title
         if value is None:
-            value = self.fmt.format(moving_average(np.asarray(values, float), self.smooth)[-1] if self.smooth else values[-1]) if n else ""
+            value = (
+                self.fmt.format(
+                    moving_average(np.asarray(values, float), self.smooth)[-1] if self.smooth else values[-1]
+                )
+                if n
+                else ""
+            )
         value_w = text.font(font_px, True).size(value)[0] if value else 0
         room = rect.width - value_w - 12
-        text.draw(surface, fit_text(text, title, font_px, room) if room > 20 else "", (rect.x + 2, rect.y), font_px, TEXT_DIM)
+        text.draw(
+            surface,
+            fit_text(text, title, font_px, room) if room > 20 else "",
+            (rect.x + 2, rect.y),
+            font_px,
+            TEXT_DIM,
+        )
         if value:
             text.draw(surface, value, (rect.right - 2, rect.y), font_px, TEXT, bold=True, anchor="topright")
 
@@ -98,8 +130,13 @@ class PlotPanel:
         else:
             pygame.draw.lines(surf, self.colour, False, points(values), 2)
         if dots:  # x is the episode count after which the point was measured
-            xy = [(plot.left + (min(x, len(values)) - 1) / max(len(values) - 1, 1) * (plot.width - 1),
-                   plot.bottom - 1 - (min(max(y, lo), hi) - lo) / (hi - lo) * (plot.height - 1)) for x, y in dots]
+            xy = [
+                (
+                    plot.left + (min(x, len(values)) - 1) / max(len(values) - 1, 1) * (plot.width - 1),
+                    plot.bottom - 1 - (min(max(y, lo), hi) - lo) / (hi - lo) * (plot.height - 1),
+                )
+                for x, y in dots
+            ]
             if len(xy) > 1:
                 pygame.draw.lines(surf, points_colour, False, xy, 2)
             for x, y in xy:

@@ -6,6 +6,7 @@ path purple, the shortest path red; start and goal carry their file letters S an
 layer (free cells, walls, start, goal) is built from cached tiles once per (maze, cell size)
 and blitted every frame; overlays (paths, obstacles, agent, arrows, Q heatmap) go on top.
 """
+
 from __future__ import annotations
 
 import math
@@ -122,7 +123,9 @@ class MazeRenderer:
                 if not pygame.font.get_init():  # the headless screenshot command draws without the app
                     pygame.font.init()
                 self._text = TextCache(capacity=16)
-            letter = self._text.render("S" if kind == "start" else "G", max(8, int(px * 0.5)), (255, 255, 255), bold=True)
+            letter = self._text.render(
+                "S" if kind == "start" else "G", max(8, int(px * 0.5)), (255, 255, 255), bold=True
+            )
             tile.blit(letter, letter.get_rect(center=(px // 2, px // 2)))
         self._tiles[key] = tile
         return tile
@@ -150,12 +153,16 @@ class MazeRenderer:
             self._bases.popitem(last=False)
         return surf
 
-    def draw_maze(self, surface: pygame.Surface, vp: Viewport, walls: np.ndarray, start: Cell | None, goal: Cell | None) -> None:
+    def draw_maze(
+        self, surface: pygame.Surface, vp: Viewport, walls: np.ndarray, start: Cell | None, goal: Cell | None
+    ) -> None:
         """Blit the static layer at the viewport."""
         surface.blit(self.base(walls, start, goal, vp.cell), (vp.x, vp.y))
 
     # ------------------------------------------------------------------ overlays
-    def heatmap_surface(self, px: int, values: np.ndarray, greedy: np.ndarray | None, mask: np.ndarray) -> pygame.Surface:
+    def heatmap_surface(
+        self, px: int, values: np.ndarray, greedy: np.ndarray | None, mask: np.ndarray
+    ) -> pygame.Surface:
         """A grid-sized transparent surface: cell colour by ``values`` and greedy-action arrows where ``mask``."""
         rows, cols = values.shape
         surf = pygame.Surface((cols * px, rows * px), pygame.SRCALPHA)
@@ -167,13 +174,30 @@ class MazeRenderer:
         inset = 1 if px >= 10 else 0
         for r, c in zip(*np.nonzero(mask)):
             t = (float(values[r, c]) - lo) / span
-            pygame.draw.rect(surf, (*heat_colour(t), 235), (c * px + inset, r * px + inset, px - 2 * inset, px - 2 * inset))
+            pygame.draw.rect(
+                surf, (*heat_colour(t), 235), (c * px + inset, r * px + inset, px - 2 * inset, px - 2 * inset)
+            )
             if greedy is not None and px >= 12:
-                self._arrow(surf, (c * px + px // 2, r * px + px // 2), int(greedy[r, c]), px * 0.36, (235, 240, 250), max(1, px // 18))
+                self._arrow(
+                    surf,
+                    (c * px + px // 2, r * px + px // 2),
+                    int(greedy[r, c]),
+                    px * 0.36,
+                    (235, 240, 250),
+                    max(1, px // 18),
+                )
         return surf
 
     @staticmethod
-    def _arrow(surface: pygame.Surface, centre, action: int, length: float, colour, width: int, from_centre: bool = False) -> None:
+    def _arrow(
+        surface: pygame.Surface,
+        centre,
+        action: int,
+        length: float,
+        colour,
+        width: int,
+        from_centre: bool = False,
+    ) -> None:
         """An arrow of ``length`` pixels for ``action``: centred on ``centre`` or starting there."""
         dr, dc = DELTAS[action]
         norm = math.hypot(dr, dc)
@@ -190,14 +214,24 @@ class MazeRenderer:
         right = (x1 - ux * head - px_ * head * 0.6, y1 - uy * head - py_ * head * 0.6)
         pygame.draw.polygon(surface, colour, [(x1, y1), left, right])
 
-    def draw_arrow(self, surface: pygame.Surface, vp: Viewport, cell: Cell, action: int, colour, scale: float = 0.95) -> None:
+    def draw_arrow(
+        self, surface: pygame.Surface, vp: Viewport, cell: Cell, action: int, colour, scale: float = 0.95
+    ) -> None:
         """The arrow of ``action`` leaving ``cell`` (the last action), with a dark outline."""
         length = vp.cell * scale
         width = max(2, vp.cell // 7)
         self._arrow(surface, vp.centre(cell), action, length, AGENT_OUTLINE, width + 4, from_centre=True)
         self._arrow(surface, vp.centre(cell), action, length, colour, width, from_centre=True)
 
-    def draw_path(self, surface: pygame.Surface, vp: Viewport, cells, colour, width: int | None = None, dots: bool = True) -> None:
+    def draw_path(
+        self,
+        surface: pygame.Surface,
+        vp: Viewport,
+        cells,
+        colour,
+        width: int | None = None,
+        dots: bool = True,
+    ) -> None:
         """A polyline through the centres of ``cells``."""
         points = []
         for cell in cells:
@@ -238,16 +272,24 @@ class MazeRenderer:
         surf = self._text.render(letter, max(8, vp.cell // 2), colour, bold=True)
         surface.blit(surf, surf.get_rect(center=vp.centre(cell)))
 
-    def draw_ring(self, surface: pygame.Surface, vp: Viewport, cell: Cell, colour, width: int | None = None) -> None:
+    def draw_ring(
+        self, surface: pygame.Surface, vp: Viewport, cell: Cell, colour, width: int | None = None
+    ) -> None:
         """A circle outline on ``cell`` (waypoints, selection)."""
-        pygame.draw.circle(surface, colour, vp.centre(cell), max(3, int(vp.cell * 0.3)), width or max(2, vp.cell // 12))
+        pygame.draw.circle(
+            surface, colour, vp.centre(cell), max(3, int(vp.cell * 0.3)), width or max(2, vp.cell // 12)
+        )
 
-    def draw_outline(self, surface: pygame.Surface, vp: Viewport, cell: Cell, colour, width: int | None = None) -> None:
+    def draw_outline(
+        self, surface: pygame.Surface, vp: Viewport, cell: Cell, colour, width: int | None = None
+    ) -> None:
         """A rectangle outline around ``cell`` (the hovered cell, the selected obstacle)."""
         pygame.draw.rect(surface, colour, vp.cell_rect(cell), width or max(2, vp.cell // 14))
 
 
-def render_maze_image(maze, px: int, *, path=None, obstacle_cells=None, shortest=None, renderer: MazeRenderer | None = None) -> pygame.Surface:
+def render_maze_image(
+    maze, px: int, *, path=None, obstacle_cells=None, shortest=None, renderer: MazeRenderer | None = None
+) -> pygame.Surface:
     """The maze view alone, exactly ``cols * px`` by ``rows * px`` (the ``screenshot`` command)."""
     renderer = renderer or MazeRenderer()
     surf = pygame.Surface((maze.cols * px, maze.rows * px))
@@ -269,7 +311,9 @@ def patrol_cells(walls: np.ndarray, cell: Cell, waypoints) -> list[Cell]:
     moves it), or the straight start-waypoint list when a leg has no path (an edit in progress)."""
     from sim.maze import DynamicObstacle, patrol_route
 
-    route = patrol_route(np.asarray(walls, dtype=bool), DynamicObstacle(tuple(cell), "patrol", [tuple(w) for w in waypoints]))
+    route = patrol_route(
+        np.asarray(walls, dtype=bool), DynamicObstacle(tuple(cell), "patrol", [tuple(w) for w in waypoints])
+    )
     return route if route is not None else [tuple(cell), *[tuple(w) for w in waypoints]]
 
 

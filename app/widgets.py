@@ -4,6 +4,7 @@ Text the scenes draw themselves (HUD, panels, help) goes through :class:`TextCac
 frame re-renders only the strings that changed. Sizes are given at 1x and multiplied by the
 UI scale (1x, 1.5x, 2x) so a projector shows readable text.
 """
+
 from __future__ import annotations
 
 from collections import OrderedDict
@@ -66,7 +67,16 @@ class TextCache:
             self._surfaces.move_to_end(key)
         return surf
 
-    def draw(self, surface: pygame.Surface, text: str, pos, size: int, colour=TEXT, bold: bool = False, anchor: str = "topleft") -> pygame.Rect:
+    def draw(
+        self,
+        surface: pygame.Surface,
+        text: str,
+        pos,
+        size: int,
+        colour=TEXT,
+        bold: bool = False,
+        anchor: str = "topleft",
+    ) -> pygame.Rect:
         """Blit ``text`` with its ``anchor`` (a pygame.Rect attribute name) at ``pos``; returns its rect."""
         surf = self.render(text, size, colour, bold)
         rect = surf.get_rect(**{anchor: (int(pos[0]), int(pos[1]))})
@@ -81,16 +91,33 @@ def build_theme(scale: float) -> dict:
     size = str(int(round(16 * scale)))
     base = {
         "colours": {
-            "normal_bg": "#323a4c", "hovered_bg": "#46516a", "disabled_bg": "#23262e",
-            "selected_bg": "#2f6fdf", "active_bg": "#2f6fdf", "dark_bg": "#1b1f29",
-            "normal_text": "#f0f2f6", "hovered_text": "#ffffff", "disabled_text": "#7c8292",
-            "selected_text": "#ffffff", "active_text": "#ffffff",
-            "normal_border": "#5a647c", "hovered_border": "#9aa6c2", "disabled_border": "#333844",
-            "selected_border": "#8fb4ff", "active_border": "#8fb4ff",
-            "text_cursor": "#ffffff", "filled_bar": "#2f6fdf", "unfilled_bar": "#46516a",
+            "normal_bg": "#323a4c",
+            "hovered_bg": "#46516a",
+            "disabled_bg": "#23262e",
+            "selected_bg": "#2f6fdf",
+            "active_bg": "#2f6fdf",
+            "dark_bg": "#1b1f29",
+            "normal_text": "#f0f2f6",
+            "hovered_text": "#ffffff",
+            "disabled_text": "#7c8292",
+            "selected_text": "#ffffff",
+            "active_text": "#ffffff",
+            "normal_border": "#5a647c",
+            "hovered_border": "#9aa6c2",
+            "disabled_border": "#333844",
+            "selected_border": "#8fb4ff",
+            "active_border": "#8fb4ff",
+            "text_cursor": "#ffffff",
+            "filled_bar": "#2f6fdf",
+            "unfilled_bar": "#46516a",
         },
         "font": {"name": "noto_sans", "size": size},
-        "misc": {"border_width": "1", "shadow_width": "0", "shape": "rounded_rectangle", "shape_corner_radius": "4"},
+        "misc": {
+            "border_width": "1",
+            "shadow_width": "0",
+            "shape": "rounded_rectangle",
+            "shape_corner_radius": "4",
+        },
     }
     item_height = {"list_item_height": str(int(round(26 * scale)))}  # rows tall enough for the scaled font
     return {
@@ -102,9 +129,16 @@ def build_theme(scale: float) -> dict:
         "tool_tip": {"font": {"name": "noto_sans", "size": size}},
         "selection_list": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
         "drop_down_menu": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
-        "window": {"font": {"name": "noto_sans", "size": size}, "misc": {"title_bar_height": str(int(round(30 * scale)))}},
-        "#toggle_on": {"colours": {"normal_bg": "#2f6fdf", "hovered_bg": "#4a86f0", "normal_border": "#8fb4ff"}},
-        "#primary": {"colours": {"normal_bg": "#1f8a4c", "hovered_bg": "#27a85d", "normal_border": "#5ee08f"}},
+        "window": {
+            "font": {"name": "noto_sans", "size": size},
+            "misc": {"title_bar_height": str(int(round(30 * scale)))},
+        },
+        "#toggle_on": {
+            "colours": {"normal_bg": "#2f6fdf", "hovered_bg": "#4a86f0", "normal_border": "#8fb4ff"}
+        },
+        "#primary": {
+            "colours": {"normal_bg": "#1f8a4c", "hovered_bg": "#27a85d", "normal_border": "#5ee08f"}
+        },
     }
 
 

@@ -5,6 +5,7 @@ when both orthogonal cells it passes are inside the grid and free. Orthogonal mo
 diagonal moves sqrt(2); the heuristic is the octile distance, which is exact on an empty grid
 and so admissible and consistent.
 """
+
 from __future__ import annotations
 
 import heapq

@@ -1,4 +1,5 @@
 """Actions, their grid deltas, and the limits every layer shares."""
+
 from __future__ import annotations
 
 import math
@@ -20,7 +21,14 @@ class Action(IntEnum):
 
 #: (d_row, d_col) of each action, indexed by ``Action``.
 DELTAS: tuple[tuple[int, int], ...] = (
-    (-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1),
+    (-1, 0),
+    (-1, 1),
+    (0, 1),
+    (1, 1),
+    (1, 0),
+    (1, -1),
+    (0, -1),
+    (-1, -1),
 )
 #: Cost of each move: 1 orthogonal, sqrt(2) diagonal.
 MOVE_COSTS: tuple[float, ...] = tuple(math.sqrt(2.0) if dr and dc else 1.0 for dr, dc in DELTAS)

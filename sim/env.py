@@ -5,6 +5,7 @@ rewards in ``sim.rewards`` and the observations in ``sim.observations``; this mo
 the episode's state and the order of the rules. All randomness (obstacle motion) comes from
 ``self.np_random``. The env does not draw: rendering lives in ``app/``.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict
@@ -33,8 +34,18 @@ from sim.observations import (
 from sim.rewards import RewardConfig, final_terms, step_terms
 
 __all__ = [
-    "BLOCKED_MOVES", "LOCAL_WINDOW", "MAX_LOCAL_WINDOW", "REASONS", "VISIT_CAP", "MazeEnv", "RewardConfig",
-    "check_local_view", "guidance_for", "local_observation_size", "observation_size", "register_env",
+    "BLOCKED_MOVES",
+    "LOCAL_WINDOW",
+    "MAX_LOCAL_WINDOW",
+    "REASONS",
+    "VISIT_CAP",
+    "MazeEnv",
+    "RewardConfig",
+    "check_local_view",
+    "guidance_for",
+    "local_observation_size",
+    "observation_size",
+    "register_env",
 ]
 
 REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
@@ -95,9 +106,13 @@ class MazeEnv(gym.Env):
         if obs == "position":
             self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(2,), dtype=np.float32)
         elif obs == "onehot":
-            self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(maze.rows * maze.cols,), dtype=np.float32)
+            self.observation_space = gym.spaces.Box(
+                0.0, 1.0, shape=(maze.rows * maze.cols,), dtype=np.float32
+            )
         else:
-            self.observation_space = gym.spaces.Box(-1.0, 1.0, shape=(local_observation_size(self.local_view),), dtype=np.float32)
+            self.observation_space = gym.spaces.Box(
+                -1.0, 1.0, shape=(local_observation_size(self.local_view),), dtype=np.float32
+            )
         self.set_maze(maze)
         # The episode state exists before the first reset (a view may draw a fresh env).
         self._start_episode()
@@ -111,7 +126,9 @@ class MazeEnv(gym.Env):
         self.walls = maze.walls
         self._walls_list = maze.walls.tolist()
         self.guidance, self._mask_table = _static_tables(maze)
-        self._patrols = [patrol_route(maze.walls, o) if o.motion == "patrol" else None for o in maze.obstacles]
+        self._patrols = [
+            patrol_route(maze.walls, o) if o.motion == "patrol" else None for o in maze.obstacles
+        ]
         self._goal = maze.goal
         #: cell -> the random-walk moves the static rules allow from it, filled as cells are reached
         self._walk_moves: dict[Cell, list[Cell]] = {}
@@ -135,8 +152,13 @@ class MazeEnv(gym.Env):
             self.set_maze(options["maze"])
         self._start_episode()
         info = {
-            "reason": None, "blocked": False, "steps": 0, "visited": 1,
-            "astar_action": self.guidance.action(self.agent), "reward_terms": {}, "action_mask": self.action_mask(),
+            "reason": None,
+            "blocked": False,
+            "steps": 0,
+            "visited": 1,
+            "astar_action": self.guidance.action(self.agent),
+            "reward_terms": {},
+            "action_mask": self.action_mask(),
         }
         return self._observe(), info
 
@@ -164,7 +186,15 @@ class MazeEnv(gym.Env):
             reason = "dynamic"
 
         if reason is None:
-            terms = step_terms(self.rewards, self.reward_mode, before, target, self._goal, self.visit_counts, self.obstacle_cells)
+            terms = step_terms(
+                self.rewards,
+                self.reward_mode,
+                before,
+                target,
+                self._goal,
+                self.visit_counts,
+                self.obstacle_cells,
+            )
             # 4. the agent is on its target (its own cell after a blocked move: one more visit)
             self.agent = target
             self.visit_counts[target] = self.visit_counts.get(target, 0) + 1
@@ -185,8 +215,13 @@ class MazeEnv(gym.Env):
         self.done = terminated or truncated
         self.last_reason = reason
         info = {
-            "reason": reason, "blocked": blocked, "steps": self.steps, "visited": len(self.visit_counts),
-            "astar_action": self.guidance.action(self.agent), "reward_terms": terms, "action_mask": self.action_mask(),
+            "reason": reason,
+            "blocked": blocked,
+            "steps": self.steps,
+            "visited": len(self.visit_counts),
+            "astar_action": self.guidance.action(self.agent),
+            "reward_terms": terms,
+            "action_mask": self.action_mask(),
         }
         return self._observe(), reward, terminated, truncated, info
 
@@ -247,13 +282,25 @@ class MazeEnv(gym.Env):
         if self.obs_mode == "onehot":
             return onehot_observation(cell, (self.rows, self.cols))
         return local_observation(
-            cell, self._goal, (self.rows, self.cols), self._padded_walls, self.local_view, self.obstacle_cells, self.visit_counts,
+            cell,
+            self._goal,
+            (self.rows, self.cols),
+            self._padded_walls,
+            self.local_view,
+            self.obstacle_cells,
+            self.visit_counts,
         )
 
     def local_observation(self) -> np.ndarray:
         """The ``local`` observation at the agent's cell (whatever the env's own ``obs``)."""
         return local_observation(
-            self.agent, self._goal, (self.rows, self.cols), self._padded_walls, self.local_view, self.obstacle_cells, self.visit_counts,
+            self.agent,
+            self._goal,
+            (self.rows, self.cols),
+            self._padded_walls,
+            self.local_view,
+            self.obstacle_cells,
+            self.visit_counts,
         )
 
     def reward_config_dict(self) -> dict[str, float]:

@@ -4,6 +4,7 @@ A family spec is either a folder of maze files, or
 ``random:ROWSxCOLS:density=D:dynamic=K:count=N:seed=S`` — N generated mazes with seeds
 S, S+1, ..., S+N-1 (so two specs with disjoint seed ranges never share a maze).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -21,7 +22,9 @@ def parse_family(spec: str) -> list[Maze]:
         return _random_family(spec)
     folder = Path(spec)
     if not folder.is_dir():
-        raise MazeError(f"--mazes {spec}: neither a folder of maze files nor random:ROWSxCOLS:density=D:dynamic=K:count=N:seed=S")
+        raise MazeError(
+            f"--mazes {spec}: neither a folder of maze files nor random:ROWSxCOLS:density=D:dynamic=K:count=N:seed=S"
+        )
     files = sorted(folder.glob("*.yaml"))
     if not files:
         raise MazeError(f"--mazes {spec}: the folder holds no .yaml maze files")
@@ -37,7 +40,13 @@ def _random_family(spec: str) -> list[Maze]:
         rows, cols = (int(v) for v in parts[1].lower().split("x"))
     except (IndexError, ValueError):
         raise MazeError(f"--mazes {spec}: the size must be ROWSxCOLS; {usage}") from None
-    values: dict[str, object] = {"density": DEFAULT_DENSITY, "dynamic": 1, "count": 100, "seed": 0, "placement": "random"}
+    values: dict[str, object] = {
+        "density": DEFAULT_DENSITY,
+        "dynamic": 1,
+        "count": 100,
+        "seed": 0,
+        "placement": "random",
+    }
     for part in parts[2:]:
         key, _, raw = part.partition("=")
         if key not in RANDOM_KEYS or not raw:
@@ -45,15 +54,24 @@ def _random_family(spec: str) -> list[Maze]:
         try:
             values[key] = RANDOM_KEYS[key](raw)
         except ValueError:
-            raise MazeError(f"--mazes {spec}: {key} must be a {RANDOM_KEYS[key].__name__}, got {raw!r}") from None
+            raise MazeError(
+                f"--mazes {spec}: {key} must be a {RANDOM_KEYS[key].__name__}, got {raw!r}"
+            ) from None
     count = int(values["count"])
     if not 1 <= count <= MAX_FAMILY_SIZE:
         raise MazeError(f"--mazes {spec}: count must be between 1 and {MAX_FAMILY_SIZE}")
     seed = int(values["seed"])
     try:
         return [
-            generate_maze(rows, cols, density=float(values["density"]), n_dynamic=int(values["dynamic"]), seed=seed + i,
-                          placement=str(values["placement"]), name=f"random-{rows}x{cols}-s{seed + i}")
+            generate_maze(
+                rows,
+                cols,
+                density=float(values["density"]),
+                n_dynamic=int(values["dynamic"]),
+                seed=seed + i,
+                placement=str(values["placement"]),
+                name=f"random-{rows}x{cols}-s{seed + i}",
+            )
             for i in range(count)
         ]
     except ValueError as exc:

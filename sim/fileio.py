@@ -9,6 +9,7 @@ Inputs are opened with :func:`open_input`, which refuses anything but a regular 
 pipe would block the reader forever, ``/dev/zero`` would never end) with an ``OSError``
 that says what the path is.
 """
+
 from __future__ import annotations
 
 import errno
@@ -77,7 +78,9 @@ def _naming(exc: OSError, path: Path) -> OSError:
     return exc
 
 
-def atomic_write_stream(path: str | os.PathLike, write: Callable[[BinaryIO], None], *, suffix: str = ".tmp") -> None:
+def atomic_write_stream(
+    path: str | os.PathLike, write: Callable[[BinaryIO], None], *, suffix: str = ".tmp"
+) -> None:
     """Like :func:`atomic_write_with`, but ``write`` gets an open binary file: every write
     goes through Python, so a full disk is an ``OSError`` here (``torch.save`` given a file
     name turns it into a ``RuntimeError`` of its own)."""

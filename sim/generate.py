@@ -4,6 +4,7 @@ Like Gymnasium's FrozenLake generator, ``generate_maze`` draws a grid and retrie
 maze meets every rule (solvable, start and goal far apart, room for the obstacles), so the
 same seed always gives the same maze.
 """
+
 from __future__ import annotations
 
 import math
@@ -26,11 +27,17 @@ PLACEMENTS = ("random", "on_path")
 
 
 def _draw_obstacles(
-    rng: np.random.Generator, walls: np.ndarray, start: Cell, goal: Cell, path: list[Cell], n: int, placement: str
+    rng: np.random.Generator,
+    walls: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    path: list[Cell],
+    n: int,
+    placement: str,
 ) -> list[Cell] | None:
     if placement == "on_path":
         third = len(path) // 3
-        middle = [cell for cell in path[third: len(path) - third] if cell not in (start, goal)]
+        middle = [cell for cell in path[third : len(path) - third] if cell not in (start, goal)]
         candidates = middle
     else:
         rows, cols = walls.shape
@@ -96,7 +103,9 @@ def generate_maze(
             continue
         obstacles = [DynamicObstacle(cell, motion) for cell in cells]
         return Maze(walls, start, goal, obstacles, name=name or f"random-{rows}x{cols}-s{seed}", seed=seed)
-    raise ValueError(f"no solvable {rows}x{cols} maze at density {density} in {MAX_ATTEMPTS} attempts; lower the density")
+    raise ValueError(
+        f"no solvable {rows}x{cols} maze at density {density} in {MAX_ATTEMPTS} attempts; lower the density"
+    )
 
 
 def paper_suite(seed: int = 2024, density: float = DEFAULT_DENSITY) -> list[Maze]:
@@ -115,5 +124,14 @@ def paper_suite(seed: int = 2024, density: float = DEFAULT_DENSITY) -> list[Maze
         maze_seed = int(rng.integers(2**31))
         full = generate_maze(size, size, density=density, n_dynamic=3, seed=maze_seed)
         for k in (1, 2, 3):
-            mazes.append(Maze(full.walls, full.start, full.goal, full.obstacles[:k], name=f"env-{i:02d}-k{k}", seed=maze_seed))
+            mazes.append(
+                Maze(
+                    full.walls,
+                    full.start,
+                    full.goal,
+                    full.obstacles[:k],
+                    name=f"env-{i:02d}-k{k}",
+                    seed=maze_seed,
+                )
+            )
     return mazes

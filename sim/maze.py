@@ -17,6 +17,7 @@ A file looks like::
 Every problem with a file raises ``MazeError`` whose message names the file, the line or
 field, and what to change.
 """
+
 from __future__ import annotations
 
 import os
@@ -124,7 +125,11 @@ class Maze:
             data["seed"] = int(self.seed)
         data["grid"] = self.grid_rows()
         overrides = [
-            {"cell": list(o.cell), "motion": o.motion, **({"waypoints": [list(w) for w in o.waypoints]} if o.waypoints else {})}
+            {
+                "cell": list(o.cell),
+                "motion": o.motion,
+                **({"waypoints": [list(w) for w in o.waypoints]} if o.waypoints else {}),
+            }
             for o in self.obstacles
             if o.motion != "random_walk" or o.waypoints
         ]
@@ -158,7 +163,9 @@ class Maze:
         """Parse and validate a YAML maze document."""
         text = text.lstrip("\ufeff").replace("\r\n", "\n").replace("\r", "\n")
         if not text.strip():
-            raise MazeError(f"{source}: the file is empty; a maze file needs at least `format: {FORMAT}` and a `grid:`")
+            raise MazeError(
+                f"{source}: the file is empty; a maze file needs at least `format: {FORMAT}` and a `grid:`"
+            )
         try:
             node = yaml.compose(text, Loader=yaml.SafeLoader)
             data = safe_load(text)  # refuses alias bombs and unbuildable scalars as YAML errors
@@ -170,10 +177,14 @@ class Maze:
                 where = f"line {text.count(chr(10), 0, exc.position) + 1}"
             else:
                 where = "somewhere"
-            problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or str(exc).splitlines()[0]
+            problem = (
+                getattr(exc, "problem", None) or getattr(exc, "reason", None) or str(exc).splitlines()[0]
+            )
             if isinstance(getattr(exc, "character", None), int):
                 problem = f"character {exc.character:#06x}: {problem}"
-            raise MazeError(f"{source}: {where}: not valid YAML ({problem}); check quotes, colons and indentation") from None
+            raise MazeError(
+                f"{source}: {where}: not valid YAML ({problem}); check quotes, colons and indentation"
+            ) from None
         except RecursionError:
             raise MazeError(f"{source}: the YAML is nested too deeply to be a maze file") from None
         _reject_duplicate_keys(node, source)
@@ -192,12 +203,16 @@ class Maze:
             if stat.S_ISFIFO(info.st_mode) or stat.S_ISSOCK(info.st_mode):  # opening a pipe would block
                 raise MazeError(f"{source}: is a pipe or socket, not a maze file")
             if size > MAX_MAZE_FILE_BYTES:
-                raise MazeError(f"{source}: the file is {size} bytes; maze files are at most {MAX_MAZE_FILE_BYTES} bytes (1 MiB)")
+                raise MazeError(
+                    f"{source}: the file is {size} bytes; maze files are at most {MAX_MAZE_FILE_BYTES} bytes (1 MiB)"
+                )
             # Read at most one byte past the limit: a device or a growing file cannot flood memory.
             with path.open("rb") as handle:
                 raw = handle.read(MAX_MAZE_FILE_BYTES + 1)
             if len(raw) > MAX_MAZE_FILE_BYTES:
-                raise MazeError(f"{source}: the file is more than {MAX_MAZE_FILE_BYTES} bytes; maze files are at most 1 MiB")
+                raise MazeError(
+                    f"{source}: the file is more than {MAX_MAZE_FILE_BYTES} bytes; maze files are at most 1 MiB"
+                )
         except FileNotFoundError:
             raise MazeError(f"{source}: no such file; check the path") from None
         except PermissionError:
@@ -210,7 +225,9 @@ class Maze:
             text = raw.decode("utf-8")
         except UnicodeDecodeError as exc:
             line = raw.count(b"\n", 0, exc.start) + 1
-            raise MazeError(f"{source}: line {line}: byte {exc.start} is not UTF-8; save the maze file as UTF-8 text") from None
+            raise MazeError(
+                f"{source}: line {line}: byte {exc.start} is not UTF-8; save the maze file as UTF-8 text"
+            ) from None
         return cls.from_text(text, source=source, default_name=path.stem)
 
 
@@ -228,7 +245,9 @@ def _reject_duplicate_keys(node: Any, source: str) -> None:
             for key, value in current.value:
                 if isinstance(key, yaml.ScalarNode):
                     if (key.tag, key.value) in keys:
-                        raise MazeError(f"{source}: line {key.start_mark.line + 1}: key {key.value!r} appears twice; keep one")
+                        raise MazeError(
+                            f"{source}: line {key.start_mark.line + 1}: key {key.value!r} appears twice; keep one"
+                        )
                     keys.add((key.tag, key.value))
                 stack.append(value)
         elif isinstance(current, yaml.SequenceNode):
@@ -266,7 +285,9 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
     if data is None:
         raise MazeError(f"{source}: the file is empty; a maze file needs `format: {FORMAT}` and a `grid:`")
     if not isinstance(data, dict):
-        raise MazeError(f"{source}: the top level must be a mapping with `format:` and `grid:`, not a {type(data).__name__}")
+        raise MazeError(
+            f"{source}: the top level must be a mapping with `format:` and `grid:`, not a {type(data).__name__}"
+        )
     unknown = [k for k in data if k not in TOP_LEVEL_KEYS]
     if unknown:
         raise MazeError(f"{source}: unknown key {unknown[0]!r}; allowed keys are {', '.join(TOP_LEVEL_KEYS)}")
@@ -286,6 +307,7 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
         raise MazeError(f"{source}: field 'grid' is missing; give the maze as rows of . # S G O")
     if isinstance(grid, str):
         grid = grid.splitlines()
+
     def line_of(i: int) -> str:
         if grid_lines is not None and i < len(grid_lines):
             return f"line {grid_lines[i]} (grid row {i})"
@@ -295,7 +317,7 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
         raise MazeError(f"{source}: field 'grid' must be a list of text rows like \"S..#\"")
     for r, row in enumerate(grid):
         if not isinstance(row, str):
-            raise MazeError(f"{source}: {line_of(r)}: must be a quoted text row like \"S..#\", got {row!r}")
+            raise MazeError(f'{source}: {line_of(r)}: must be a quoted text row like "S..#", got {row!r}')
     grid = [row.strip() for row in grid]
 
     rows = len(grid)
@@ -305,7 +327,9 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
         raise MazeError(size_error)
     for r, row in enumerate(grid):
         if len(row) != cols:
-            raise MazeError(f"{source}: {line_of(r)}: has {len(row)} cells but row 0 has {cols}; every row must be the same length")
+            raise MazeError(
+                f"{source}: {line_of(r)}: has {len(row)} cells but row 0 has {cols}; every row must be the same length"
+            )
     if not MIN_SIZE <= cols <= MAX_SIZE:
         raise MazeError(size_error)
     walls = np.zeros((rows, cols), dtype=bool)
@@ -313,7 +337,9 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
     for r, row in enumerate(grid):
         for c, ch in enumerate(row):
             if ch not in GRID_CHARS:
-                raise MazeError(f"{source}: {line_of(r)}: unknown character {ch!r} at column {c}; use . free, # wall, S start, G goal, O obstacle")
+                raise MazeError(
+                    f"{source}: {line_of(r)}: unknown character {ch!r} at column {c}; use . free, # wall, S start, G goal, O obstacle"
+                )
             if ch == "#":
                 walls[r, c] = True
             elif ch == "S":
@@ -327,7 +353,9 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
             raise MazeError(f"{source}: field 'grid': there is no {label}; mark exactly one cell with {char}")
         if len(found) > 1:
             cells = ", ".join(f"[{r}, {c}]" for r, c in found)
-            raise MazeError(f"{source}: field 'grid': {len(found)} {label}s at {cells}; keep exactly one {char}")
+            raise MazeError(
+                f"{source}: field 'grid': {len(found)} {label}s at {cells}; keep exactly one {char}"
+            )
 
     motions: dict[Cell, DynamicObstacle] = {c: DynamicObstacle(c) for c in obstacle_cells}
     overrides = data.get("dynamic_obstacles") or []
@@ -345,11 +373,17 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
             raise MazeError(f"{where}: field 'cell' is missing; give the obstacle's start as [row, col]")
         cell = _parse_cell(entry["cell"], rows, cols, f"{where}.cell")
         if walls[cell]:
-            raise MazeError(f"{where}.cell: [{cell[0]}, {cell[1]}] is a wall; an obstacle must start on an O cell")
+            raise MazeError(
+                f"{where}.cell: [{cell[0]}, {cell[1]}] is a wall; an obstacle must start on an O cell"
+            )
         if cell not in motions:
-            raise MazeError(f"{where}.cell: [{cell[0]}, {cell[1]}] has no O in the grid; put an O there or fix the cell")
+            raise MazeError(
+                f"{where}.cell: [{cell[0]}, {cell[1]}] has no O in the grid; put an O there or fix the cell"
+            )
         if cell in overridden:
-            raise MazeError(f"{where}.cell: [{cell[0]}, {cell[1]}] is already described by dynamic_obstacles[{overridden[cell]}]; keep one entry per obstacle")
+            raise MazeError(
+                f"{where}.cell: [{cell[0]}, {cell[1]}] is already described by dynamic_obstacles[{overridden[cell]}]; keep one entry per obstacle"
+            )
         overridden[cell] = i
         motion = entry.get("motion", "random_walk")
         if motion not in MOTIONS:
@@ -358,8 +392,12 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
         if not isinstance(raw_waypoints, list):
             raise MazeError(f"{where}.waypoints: must be a list of [row, col] cells")
         if len(raw_waypoints) > MAX_WAYPOINTS:  # each waypoint costs an A* search when the route is built
-            raise MazeError(f"{where}.waypoints: {len(raw_waypoints)} waypoints; a patrol has at most {MAX_WAYPOINTS}")
-        waypoints = tuple(_parse_cell(w, rows, cols, f"{where}.waypoints[{j}]") for j, w in enumerate(raw_waypoints))
+            raise MazeError(
+                f"{where}.waypoints: {len(raw_waypoints)} waypoints; a patrol has at most {MAX_WAYPOINTS}"
+            )
+        waypoints = tuple(
+            _parse_cell(w, rows, cols, f"{where}.waypoints[{j}]") for j, w in enumerate(raw_waypoints)
+        )
         if motion == "patrol" and not waypoints:
             raise MazeError(f"{where}.waypoints: a patrol needs at least one waypoint")
         motions[cell] = DynamicObstacle(cell, motion, waypoints)
@@ -383,7 +421,9 @@ def patrol_route(maze_walls: np.ndarray, obstacle: DynamicObstacle) -> list[Cell
 def _validate_maze(maze: Maze, source: str) -> None:
     rows, cols = maze.shape
     if not (MIN_SIZE <= rows <= MAX_SIZE and MIN_SIZE <= cols <= MAX_SIZE):
-        raise MazeError(f"{source}: the grid is {rows}x{cols}; rows and cols must each be between {MIN_SIZE} and {MAX_SIZE}")
+        raise MazeError(
+            f"{source}: the grid is {rows}x{cols}; rows and cols must each be between {MIN_SIZE} and {MAX_SIZE}"
+        )
     for label, cell in (("start", maze.start), ("goal", maze.goal)):
         if not (0 <= cell[0] < rows and 0 <= cell[1] < cols):
             raise MazeError(f"{source}: the {label} {list(cell)} is outside the grid")
@@ -415,4 +455,6 @@ def _validate_maze(maze: Maze, source: str) -> None:
         if obstacle.motion == "patrol" and patrol_route(maze.walls, obstacle) is None:
             raise MazeError(f"{where}: its waypoints cannot be reached from each other; move them")
     if astar(maze.walls, maze.start, maze.goal) is None:
-        raise MazeError(f"{source}: the goal {list(maze.goal)} cannot be reached from the start {list(maze.start)}; open a path through the walls")
+        raise MazeError(
+            f"{source}: the goal {list(maze.goal)} cannot be reached from the start {list(maze.start)}; open a path through the walls"
+        )

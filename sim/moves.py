@@ -8,6 +8,7 @@ is ``obstacle``. Everything else is ``free``.
 The env, A*, the guidance table, the planners, the obstacles' random walk and the action
 mask all ask :func:`classify_move`; none of them spells the rule out again.
 """
+
 from __future__ import annotations
 
 from collections.abc import Container
@@ -84,4 +85,3 @@ def masked_argmax(q: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
     allowed = np.asarray(mask, dtype=bool)
     allowed = allowed | ~allowed.any(-1, keepdims=True)
     return np.where(allowed, q, -np.inf).argmax(-1)
-

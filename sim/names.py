@@ -4,6 +4,7 @@ A maze's ``name`` comes from a YAML file someone handed over. It names the defau
 folder and appears in every summary line, so ``../../x`` must not leave ``saves/runs``,
 ``a/b`` must not make nested folders, and an escape sequence must not reach the terminal.
 """
+
 from __future__ import annotations
 
 import re

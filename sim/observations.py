@@ -4,6 +4,7 @@ They are pure functions of the maze and the episode's state at a cell, so the en
 of the GUI (the observation the agent *would* see on any cell) and the tests build them the
 same way.
 """
+
 from __future__ import annotations
 
 import math
@@ -40,7 +41,12 @@ def observation_size(obs: str, view: int = LOCAL_WINDOW, shape: tuple[int, int] 
 
 def check_local_view(view: Any) -> int:
     """``view`` as a window side, or ``ValueError``: an odd integer in [3, MAX_LOCAL_WINDOW]."""
-    if not isinstance(view, int) or isinstance(view, bool) or view % 2 == 0 or not 3 <= view <= MAX_LOCAL_WINDOW:
+    if (
+        not isinstance(view, int)
+        or isinstance(view, bool)
+        or view % 2 == 0
+        or not 3 <= view <= MAX_LOCAL_WINDOW
+    ):
         raise ValueError(f"local_view must be an odd integer in [3, {MAX_LOCAL_WINDOW}], got {view!r}")
     return view
 
@@ -69,8 +75,13 @@ def padded_walls(walls: np.ndarray, view: int) -> np.ndarray:
 
 
 def local_observation(
-    cell: Cell, goal: Cell, shape: tuple[int, int], padded: np.ndarray, view: int,
-    obstacles: Sequence[Cell], visits: Mapping[Cell, int],
+    cell: Cell,
+    goal: Cell,
+    shape: tuple[int, int],
+    padded: np.ndarray,
+    view: int,
+    obstacles: Sequence[Cell],
+    visits: Mapping[Cell, int],
 ) -> np.ndarray:
     """Goal direction and distance, then ``view`` x ``view`` egocentric windows of walls, of
     obstacles and of this episode's visits (count / 3, capped at 1: the revisit penalty made
@@ -86,7 +97,7 @@ def local_observation(
         out[1] = (gc - c) / dist
     out[2] = min(dist / max(math.hypot(rows - 1, cols - 1), 1.0), 1.0)
     n = view * view
-    out[3:3 + n] = padded[r:r + view, c:c + view].ravel()
+    out[3 : 3 + n] = padded[r : r + view, c : c + view].ravel()
     for orow, ocol in obstacles:
         wr, wc = orow - r + half, ocol - c + half
         if 0 <= wr < view and 0 <= wc < view:

@@ -5,6 +5,7 @@ after a blocked move under ``blocked_move: stay``), how often it had visited tha
 episode, and the dynamic obstacles' cells before they move — and return the reward's terms
 by name, so the GUI can explain every reward. The step's reward is the sum of its terms.
 """
+
 from __future__ import annotations
 
 import math
@@ -54,7 +55,12 @@ def nearest_distance(cell: Cell, others: Sequence[Cell]) -> float:
 
 
 def shaped_terms(
-    cfg: RewardConfig, before: Cell, after: Cell, goal: Cell, prior_visits: int, obstacles: Sequence[Cell],
+    cfg: RewardConfig,
+    before: Cell,
+    after: Cell,
+    goal: Cell,
+    prior_visits: int,
+    obstacles: Sequence[Cell],
 ) -> dict[str, float]:
     """Paper Eq. 1 for a step that does not end the episode.
 
@@ -87,8 +93,13 @@ def final_terms(cfg: RewardConfig, reason: str) -> dict[str, float]:
 
 
 def step_terms(
-    cfg: RewardConfig, mode: str, before: Cell, after: Cell, goal: Cell,
-    visits: Mapping[Cell, int], obstacles: Sequence[Cell],
+    cfg: RewardConfig,
+    mode: str,
+    before: Cell,
+    after: Cell,
+    goal: Cell,
+    visits: Mapping[Cell, int],
+    obstacles: Sequence[Cell],
 ) -> dict[str, float]:
     """The terms of a step that does not end the episode under reward ``mode``
     (``shaped`` or ``standard``); ``visits`` are this episode's counts before the step."""

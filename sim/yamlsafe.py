@@ -15,6 +15,7 @@ with an exception that is not a YAML error, or hang it:
 :func:`safe_load` refuses both with a ``yaml.YAMLError`` (a ``MarkedYAMLError`` carrying the
 line), so each loader's existing "not valid YAML" handling reports them.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -42,13 +43,22 @@ def _guarded(tag: str):
         except Exception as exc:  # int('1' * 5000), date(2024, 13, 45), '!!int' alone, '!!bool maybe'
             text = str(node.value)
             shown = text if len(text) <= 40 else text[:37] + "..."
-            detail = f" ({str(exc)[:80]})" if isinstance(exc, ValueError) else ""  # PyYAML's own slips say nothing useful
-            raise ConstructorError(None, None, f"{shown!r} is not a usable {tag.rsplit(':', 1)[-1]}{detail}", node.start_mark) from None
+            detail = (
+                f" ({str(exc)[:80]})" if isinstance(exc, ValueError) else ""
+            )  # PyYAML's own slips say nothing useful
+            raise ConstructorError(
+                None, None, f"{shown!r} is not a usable {tag.rsplit(':', 1)[-1]}{detail}", node.start_mark
+            ) from None
 
     return construct
 
 
-for _tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float", "tag:yaml.org,2002:bool", "tag:yaml.org,2002:timestamp"):
+for _tag in (
+    "tag:yaml.org,2002:int",
+    "tag:yaml.org,2002:float",
+    "tag:yaml.org,2002:bool",
+    "tag:yaml.org,2002:timestamp",
+):
     _Loader.add_constructor(_tag, _guarded(_tag))
 
 
@@ -69,20 +79,37 @@ def expansion_problem(root: Node | None, limit: int = MAX_YAML_VALUES) -> Constr
         if not isinstance(node, (MappingNode, SequenceNode)):
             continue
         key = id(node)
-        children = [c for pair in node.value for c in pair] if isinstance(node, MappingNode) else list(node.value)
+        children = (
+            [c for pair in node.value for c in pair] if isinstance(node, MappingNode) else list(node.value)
+        )
         if finished:
             open_nodes.discard(key)
             sizes[key] = 1 + sum(sizes.get(id(c), 1) for c in children)
             if sizes[key] > limit:
                 if not aliased:  # plainly long (a 40,000-entry list): say so, not "aliases"
-                    return ConstructorError(None, None, f"holds more than {limit} values; no maze, run or settings file needs that many", node.start_mark)
-                return ConstructorError(None, None, f"its anchors and aliases (&name, *name) expand to more than {limit} values; write the values out", node.start_mark)
+                    return ConstructorError(
+                        None,
+                        None,
+                        f"holds more than {limit} values; no maze, run or settings file needs that many",
+                        node.start_mark,
+                    )
+                return ConstructorError(
+                    None,
+                    None,
+                    f"its anchors and aliases (&name, *name) expand to more than {limit} values; write the values out",
+                    node.start_mark,
+                )
             continue
         if key in sizes:
             aliased = True
             continue
         if key in open_nodes:
-            return ConstructorError(None, None, "an alias (*name) refers to a value that contains it; write the values out", node.start_mark)
+            return ConstructorError(
+                None,
+                None,
+                "an alias (*name) refers to a value that contains it; write the values out",
+                node.start_mark,
+            )
         open_nodes.add(key)
         stack.append((node, True))
         stack.extend((c, False) for c in children if isinstance(c, (MappingNode, SequenceNode)))

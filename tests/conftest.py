@@ -1,4 +1,5 @@
 """Shared test helpers: the project root and a builder for small hand-made mazes."""
+
 from __future__ import annotations
 
 import sys

@@ -3,6 +3,7 @@
 Importing torch and the project costs a subprocess seconds on a busy 2-core machine; tests
 that only need the command's exit code, output and files call the real entry point here.
 """
+
 from __future__ import annotations
 
 import contextlib

@@ -9,6 +9,7 @@ training is); an interrupted trial is
 then resumed with ``train --resume``. Prints one JSON object: per trial the delay, both exit
 codes and both stderr texts. The caller compares every trial's files with the straight run.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -29,8 +30,25 @@ sys.path.insert(0, str(ROOT))
 import main as entry  # noqa: E402
 
 ENV01 = str(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml")
-TRAIN_ARGS = ["--algo", "ddqna", "--episodes", "30", "--seed", "3", "--test-episodes", "0", "--quiet",
-              "--checkpoint-every", "10", "--set", "hidden=16", "--set", "batch_size=16", "--set", "learning_starts=16"]
+TRAIN_ARGS = [
+    "--algo",
+    "ddqna",
+    "--episodes",
+    "30",
+    "--seed",
+    "3",
+    "--test-episodes",
+    "0",
+    "--quiet",
+    "--checkpoint-every",
+    "10",
+    "--set",
+    "hidden=16",
+    "--set",
+    "batch_size=16",
+    "--set",
+    "learning_starts=16",
+]
 
 
 def run(argv: list[str]) -> tuple[int | str, str]:
@@ -86,7 +104,16 @@ def main() -> int:
             second = run(["train", "--resume", str(out), "--quiet", "--test-episodes", "0"])
         else:  # stopped before the run existed: there is nothing to resume, so start it again
             second = run(["train", ENV01, "--out", str(out), *TRAIN_ARGS])
-        report["trials"].append({"out": str(out), "delay": delay, "rc1": first[0], "err1": first[1], "rc2": second[0], "err2": second[1]})
+        report["trials"].append(
+            {
+                "out": str(out),
+                "delay": delay,
+                "rc1": first[0],
+                "err1": first[1],
+                "rc2": second[0],
+                "err2": second[1],
+            }
+        )
     report["late_signals"] = len(late)
     print(json.dumps(report))
     return 0

@@ -1,4 +1,5 @@
 """AgentConfig: algo presets, YAML loading, unknown keys and limits rejected."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -21,8 +22,15 @@ def test_algos_differ_only_by_reward_and_guidance():
 
 def test_paper_table5_defaults():
     cfg = AgentConfig()
-    assert (cfg.episodes, cfg.max_steps, cfg.epsilon_start, cfg.epsilon_end, cfg.epsilon_decay, cfg.gamma, cfg.target_update_every) == (
-        2000, 1000, 1.0, 0.01, 0.9977, 0.99, 10)
+    assert (
+        cfg.episodes,
+        cfg.max_steps,
+        cfg.epsilon_start,
+        cfg.epsilon_end,
+        cfg.epsilon_decay,
+        cfg.gamma,
+        cfg.target_update_every,
+    ) == (2000, 1000, 1.0, 0.01, 0.9977, 0.99, 10)
 
 
 def test_every_field_has_a_docstring():
@@ -46,25 +54,41 @@ def test_yaml_loads_and_overrides(tmp_path):
     assert (cfg.algo, cfg.reward, cfg.hidden, cfg.episodes) == ("ddqn", "standard", 32, 5)
 
 
-@pytest.mark.parametrize("change, fragment", [
-    ({"replay_size": 10**9}, "replay_size"), ({"episodes": 0}, "episodes"), ({"guidance_p": 1.5}, "guidance_p"),
-    ({"hidden": "wide"}, "hidden"), ({"reward": "nice"}, "reward"), ({"max_steps": 10**7}, "max_steps"),
-])
+@pytest.mark.parametrize(
+    "change, fragment",
+    [
+        ({"replay_size": 10**9}, "replay_size"),
+        ({"episodes": 0}, "episodes"),
+        ({"guidance_p": 1.5}, "guidance_p"),
+        ({"hidden": "wide"}, "hidden"),
+        ({"reward": "nice"}, "reward"),
+        ({"max_steps": 10**7}, "max_steps"),
+    ],
+)
 def test_bad_values_rejected_with_the_limit(change, fragment):
     with pytest.raises(AgentError, match=fragment):
         AgentConfig.for_algo("ddqna", **change)
 
 
 def test_parse_overrides():
-    assert parse_overrides(["hidden=32", "learning_rate=0.01", "obs=local"]) == {"hidden": 32, "learning_rate": 0.01, "obs": "local"}
+    assert parse_overrides(["hidden=32", "learning_rate=0.01", "obs=local"]) == {
+        "hidden": 32,
+        "learning_rate": 0.01,
+        "obs": "local",
+    }
     with pytest.raises(AgentError):
         parse_overrides(["hidden"])
 
 
-@pytest.mark.parametrize("change, fragment", [
-    ({"obs": "local", "local_view": 4}, "local_view"), ({"obs": "local", "local_view": 23}, "local_view"),
-    ({"action_mask": "yes"}, "action_mask"), ({"blocked_move": "slide"}, "blocked_move"),
-])
+@pytest.mark.parametrize(
+    "change, fragment",
+    [
+        ({"obs": "local", "local_view": 4}, "local_view"),
+        ({"obs": "local", "local_view": 23}, "local_view"),
+        ({"action_mask": "yes"}, "action_mask"),
+        ({"blocked_move": "slide"}, "blocked_move"),
+    ],
+)
 def test_local_view_action_mask_and_blocked_move_validated(change, fragment):
     with pytest.raises(AgentError, match=fragment):
         AgentConfig.for_algo("ddqna", **change)
@@ -75,7 +99,10 @@ def test_sb3_baselines_refuse_ddqn_only_settings():
         AgentConfig.for_algo("ppo", action_mask=True)
     with pytest.raises(AgentError, match="DDQN family"):
         AgentConfig.for_algo("a2c", obs="local", local_view=7)
-    assert AgentConfig.for_algo("ddqna", obs="local", local_view=7, action_mask=True).env_options()["local_view"] == 7
+    assert (
+        AgentConfig.for_algo("ddqna", obs="local", local_view=7, action_mask=True).env_options()["local_view"]
+        == 7
+    )
 
 
 def test_old_settings_names_load():
@@ -103,7 +130,10 @@ def test_obstacle_penalty_reaches_the_env():
 
     cfg = AgentConfig.for_algo("ddqna", obs="local", obstacle_penalty=0.0)
     env = MazeEnv(generate_maze(8, 8, seed=1), reward=cfg.reward, **cfg.env_options())
-    assert env.rewards.obstacle_penalty == 0.0 and AgentConfig.for_algo("ddqna").env_options()["reward_config"].obstacle_penalty == -20.0
+    assert (
+        env.rewards.obstacle_penalty == 0.0
+        and AgentConfig.for_algo("ddqna").env_options()["reward_config"].obstacle_penalty == -20.0
+    )
     for bad, fragment in ((5.0, "obstacle_penalty"), ("no", "obstacle_penalty")):
         with pytest.raises(AgentError, match=fragment):
             AgentConfig.for_algo("ddqna", obstacle_penalty=bad)

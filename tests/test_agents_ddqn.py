@@ -1,4 +1,5 @@
 """The stacked Q network, the replay buffer and the Double DQN update."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,7 +17,7 @@ def test_stacked_forward_equals_each_run_alone():
     x = torch.rand(3, 5, 2)
     stacked = q_forward(stack_params(per_run), x)
     for k in range(3):
-        alone = q_forward(stack_params([per_run[k]]), x[k:k + 1])
+        alone = q_forward(stack_params([per_run[k]]), x[k : k + 1])
         assert torch.allclose(stacked[k], alone[0], atol=1e-6)
 
 
@@ -43,7 +44,9 @@ def test_dropout_masks_rate_and_scale():
 def test_replay_ring_wraps_and_samples_per_run():
     buf = StackedReplayBuffer(2, 4, 1)
     for i in range(6):
-        buf.add(np.full((2, 1), i), np.array([i, i]), np.array([i, -i]), np.full((2, 1), i + 1), np.array([0, 1]))
+        buf.add(
+            np.full((2, 1), i), np.array([i, i]), np.array([i, -i]), np.full((2, 1), i + 1), np.array([0, 1])
+        )
     assert buf.size == 4 and buf.position == 2
     assert sorted(buf.obs[0, :, 0].tolist()) == [2, 3, 4, 5]
     sample = buf.sample([np.random.default_rng(1), np.random.default_rng(2)], 8)
@@ -74,8 +77,11 @@ def test_double_dqn_loss_matches_the_written_out_target():
             t.add_(0.3)
     rng = np.random.default_rng(0)
     batch = ReplaySample(
-        rng.random((2, 6, 2), dtype=np.float32), rng.integers(8, size=(2, 6)), rng.normal(size=(2, 6)).astype(np.float32),
-        rng.random((2, 6, 2), dtype=np.float32), np.array([[1, 0, 0, 1, 0, 0], [0, 0, 0, 0, 0, 1]], dtype=np.float32),
+        rng.random((2, 6, 2), dtype=np.float32),
+        rng.integers(8, size=(2, 6)),
+        rng.normal(size=(2, 6)).astype(np.float32),
+        rng.random((2, 6, 2), dtype=np.float32),
+        np.array([[1, 0, 0, 1, 0, 0], [0, 0, 0, 0, 0, 1]], dtype=np.float32),
     )
     y = _manual_target(learner, batch, cfg.gamma)
     q = learner.q_values(batch.obs)
@@ -92,13 +98,20 @@ def test_a_truncated_step_is_stored_and_learned_as_not_terminated():
 
     from conftest import ROOT
 
-    cfg = AgentConfig.for_algo("ddqna", hidden=8, batch_size=4, learning_starts=10**9, max_steps=3, episodes=2, dropout=0.0)
+    cfg = AgentConfig.for_algo(
+        "ddqna", hidden=8, batch_size=4, learning_starts=10**9, max_steps=3, episodes=2, dropout=0.0
+    )
     trainer = Trainer.single(Maze.load(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"), cfg, seed=0)
     results = [trainer.step()[0] for _ in range(3)]
     assert results[-1].reason == "max_steps" and trainer.replay.terminated[0, 2] == 0.0
     i = np.array([[2, 2, 2, 2]])
-    batch = ReplaySample(trainer.replay.obs[:, i[0]], trainer.replay.actions[:, i[0]], trainer.replay.rewards[:, i[0]],
-                         trainer.replay.next_obs[:, i[0]], trainer.replay.terminated[:, i[0]])
+    batch = ReplaySample(
+        trainer.replay.obs[:, i[0]],
+        trainer.replay.actions[:, i[0]],
+        trainer.replay.rewards[:, i[0]],
+        trainer.replay.next_obs[:, i[0]],
+        trainer.replay.terminated[:, i[0]],
+    )
     learner = trainer.learner
     y = _manual_target(learner, batch, cfg.gamma)
     q_taken = learner.q_values(batch.obs)[0, np.arange(4), batch.actions[0]]
@@ -113,7 +126,13 @@ def test_terminated_zeroes_bootstrap_but_truncation_does_not():
     obs = np.zeros((1, 1, 2), np.float32)
     nxt = np.ones((1, 1, 2), np.float32)
     for terminated in (1.0, 0.0):
-        batch = ReplaySample(obs, np.zeros((1, 1), np.int64), np.ones((1, 1), np.float32), nxt, np.full((1, 1), terminated, np.float32))
+        batch = ReplaySample(
+            obs,
+            np.zeros((1, 1), np.int64),
+            np.ones((1, 1), np.float32),
+            nxt,
+            np.full((1, 1), terminated, np.float32),
+        )
         y = _manual_target(learner, batch, cfg.gamma)[0, 0]
         if terminated:
             assert y == 1.0
@@ -125,8 +144,13 @@ def test_target_copied_every_n_updates():
     cfg = AgentConfig.for_algo("ddqna", hidden=8, batch_size=4, target_update_every=3)
     learner = StackedDoubleDQN(2, cfg, [0])
     rng = np.random.default_rng(0)
-    batch = ReplaySample(rng.random((1, 4, 2), dtype=np.float32), rng.integers(8, size=(1, 4)), np.ones((1, 4), np.float32),
-                         rng.random((1, 4, 2), dtype=np.float32), np.zeros((1, 4), np.float32))
+    batch = ReplaySample(
+        rng.random((1, 4, 2), dtype=np.float32),
+        rng.integers(8, size=(1, 4)),
+        np.ones((1, 4), np.float32),
+        rng.random((1, 4, 2), dtype=np.float32),
+        np.zeros((1, 4), np.float32),
+    )
     before = learner.target[0].clone()
     learner.update(batch)
     learner.update(batch)
@@ -152,8 +176,11 @@ def test_adam_step_equals_torch_optimizer_step_bit_for_bit():
     rng = np.random.default_rng(5)
     for _ in range(25):
         batch = ReplaySample(
-            rng.random((2, 8, 3), dtype=np.float32), rng.integers(8, size=(2, 8)), rng.normal(size=(2, 8)).astype(np.float32) * 50,
-            rng.random((2, 8, 3), dtype=np.float32), (rng.random((2, 8)) < 0.2).astype(np.float32),
+            rng.random((2, 8, 3), dtype=np.float32),
+            rng.integers(8, size=(2, 8)),
+            rng.normal(size=(2, 8)).astype(np.float32) * 50,
+            rng.random((2, 8, 3), dtype=np.float32),
+            (rng.random((2, 8)) < 0.2).astype(np.float32),
         )
         ours.update(batch)
         grads = None
@@ -186,12 +213,21 @@ def test_masked_target_never_bootstraps_from_a_blocked_move(obs_kind):
     obs = rng.random((1, 4, dim), dtype=np.float32)
     next_mask = (rng.random((1, 4, 8)) < 0.5).astype(np.int8)
     next_mask[0, 0] = 0  # a boxed-in cell: plain argmax
-    batch = ReplaySample(obs, np.zeros((1, 4), np.int64), np.zeros((1, 4), np.float32), next_obs, np.zeros((1, 4), np.float32), next_mask)
+    batch = ReplaySample(
+        obs,
+        np.zeros((1, 4), np.int64),
+        np.zeros((1, 4), np.float32),
+        next_obs,
+        np.zeros((1, 4), np.float32),
+        next_mask,
+    )
     blocked = next_mask[0] == 0
     with torch.no_grad():
         online = q_forward(learner.params, torch.from_numpy(next_obs)).numpy()[0]
         target = q_forward(learner.target, torch.from_numpy(next_obs)).numpy()[0]
-    free_best = [int(np.argmax(np.where(blocked[i] & ~blocked[i].all(), -np.inf, online[i]))) for i in range(4)]
+    free_best = [
+        int(np.argmax(np.where(blocked[i] & ~blocked[i].all(), -np.inf, online[i]))) for i in range(4)
+    ]
     expected_y = cfg.gamma * target[np.arange(4), free_best]
     q_taken = learner.q_values(obs)[0, :, 0]
     loss = learner.update(batch)[0]
@@ -208,7 +244,9 @@ def test_dropout_masks_are_the_generators_bytes():
         for _ in range(3):
             masks = dropout_masks(rngs, shape, 0.1, 3)
             size = int(np.prod(shape)) * 3
-            raw = np.stack([np.frombuffer(r.bytes(size), dtype=np.uint8).reshape(3, *shape) for r in reference], axis=1)
+            raw = np.stack(
+                [np.frombuffer(r.bytes(size), dtype=np.uint8).reshape(3, *shape) for r in reference], axis=1
+            )
             expected = (raw >= 26).astype(np.float32) * np.float32(256 / 230)
             assert all(torch.equal(m, torch.from_numpy(e)) for m, e in zip(masks, expected))
 
@@ -221,9 +259,16 @@ def test_adam_step_matches_optimizer_step_across_keep_and_checkpoint():
 
     def batches(k, n, seed):
         rng = np.random.default_rng(seed)
-        return [ReplaySample(rng.random((k, 4, 2), dtype=np.float32), rng.integers(8, size=(k, 4)),
-                             rng.normal(size=(k, 4)).astype(np.float32) * 30, rng.random((k, 4, 2), dtype=np.float32),
-                             np.zeros((k, 4), np.float32)) for _ in range(n)]
+        return [
+            ReplaySample(
+                rng.random((k, 4, 2), dtype=np.float32),
+                rng.integers(8, size=(k, 4)),
+                rng.normal(size=(k, 4)).astype(np.float32) * 30,
+                rng.random((k, 4, 2), dtype=np.float32),
+                np.zeros((k, 4), np.float32),
+            )
+            for _ in range(n)
+        ]
 
     ours, reference = StackedDoubleDQN(2, cfg, [0, 1, 2]), StackedDoubleDQN(2, cfg, [0, 1, 2])
     reference._adam_step = optimizer_step.__get__(reference)

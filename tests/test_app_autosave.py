@@ -3,6 +3,7 @@
 Driven through the real loop like ``test_app_scenes``; the autosave clock is faked, so the
 60 s interval passes in one frame.
 """
+
 from __future__ import annotations
 
 import shutil
@@ -87,8 +88,14 @@ def test_editor_maze_is_autosaved_after_the_interval(games, clock, tmp_path):
     clock.now += AUTOSAVE_INTERVAL_S + 1
     game.run_frames(1)
     assert not target.exists()  # opened from a file and not edited: nothing to keep
-    free = [(r, c) for r in range(2, scene.model.rows) for c in range(scene.model.cols)
-            if not scene.model.walls[r, c] and (r, c) not in scene.model.obstacles and (r, c) not in (scene.model.start, scene.model.goal)]
+    free = [
+        (r, c)
+        for r in range(2, scene.model.rows)
+        for c in range(scene.model.cols)
+        if not scene.model.walls[r, c]
+        and (r, c) not in scene.model.obstacles
+        and (r, c) not in (scene.model.start, scene.model.goal)
+    ]
     drag(game, [centre(scene, free[0]), centre(scene, free[0])])
     assert scene.model.walls[free[0]] and scene.status_problem is None
     clock.now += AUTOSAVE_INTERVAL_S - 1
@@ -132,8 +139,15 @@ def test_training_is_restored_and_continues_exactly(games, clock, tmp_path):
     clock.now += AUTOSAVE_INTERVAL_S + 1
     game.run_frames(1)
     folder = tmp_path / "autosave" / "train"
-    assert (folder / "run.yaml").is_file() and (folder / "model.pt").is_file() and (folder / "checkpoint" / "checkpoint.pt").is_file()
-    assert not (tmp_path / "autosave" / "train.partial").exists() and not (tmp_path / "autosave" / "train.old").exists()
+    assert (
+        (folder / "run.yaml").is_file()
+        and (folder / "model.pt").is_file()
+        and (folder / "checkpoint" / "checkpoint.pt").is_file()
+    )
+    assert (
+        not (tmp_path / "autosave" / "train.partial").exists()
+        and not (tmp_path / "autosave" / "train.old").exists()
+    )
     for _ in range(37):  # the exit autosave must hold these too (mid-episode)
         train.step_once()
     episode, epsilon, steps, history = state.episode, state.epsilon, state.env_steps, list(state.history)
@@ -186,7 +200,9 @@ def test_both_offers_accept_and_decline(games, clock, tmp_path):
     assert "Continue the training" in game.modal.confirmation_text.html_text
     press(game, pygame.K_ESCAPE, frames=3)
     assert game.modal is None and game.scene is menu
-    assert (tmp_path / "autosave" / "maze.yaml").is_file() and (tmp_path / "autosave" / "train" / "run.yaml").is_file()
+    assert (tmp_path / "autosave" / "maze.yaml").is_file() and (
+        tmp_path / "autosave" / "train" / "run.yaml"
+    ).is_file()
     shut(game)
     # accept both: menu -> editor with the maze -> train with the training
     game = games()
@@ -208,8 +224,18 @@ def _make_train_autosave(games, clock):
     shut(game)
 
 
-@pytest.mark.parametrize("damage", ["maze-garbage", "maze-invalid", "checkpoint-truncated", "checkpoint-missing",
-                                    "run-format", "checkpoint-other-run", "run-yaml-garbage"])
+@pytest.mark.parametrize(
+    "damage",
+    [
+        "maze-garbage",
+        "maze-invalid",
+        "checkpoint-truncated",
+        "checkpoint-missing",
+        "run-format",
+        "checkpoint-other-run",
+        "run-yaml-garbage",
+    ],
+)
 def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
     from app.dialogs import ChoiceDialog
     from app.scenes.menu import MenuScene
@@ -219,8 +245,12 @@ def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
     train = folder / "train"
     checkpoint = train / "checkpoint" / "checkpoint.pt"
     expect = {
-        "maze-garbage": "not valid YAML", "maze-invalid": "no goal", "checkpoint-truncated": "checkpoint.pt: damaged",
-        "checkpoint-missing": "no checkpoint", "run-format": "format", "checkpoint-other-run": "hidden",
+        "maze-garbage": "not valid YAML",
+        "maze-invalid": "no goal",
+        "checkpoint-truncated": "checkpoint.pt: damaged",
+        "checkpoint-missing": "no checkpoint",
+        "run-format": "format",
+        "checkpoint-other-run": "hidden",
         "run-yaml-garbage": "run.yaml",
     }[damage]
     if damage == "maze-garbage":
@@ -232,7 +262,9 @@ def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
     elif damage == "checkpoint-missing":
         checkpoint.unlink()
     elif damage == "run-format":
-        (train / "run.yaml").write_text((train / "run.yaml").read_text().replace("ddqna-run/1", "ddqna-run/7"))
+        (train / "run.yaml").write_text(
+            (train / "run.yaml").read_text().replace("ddqna-run/1", "ddqna-run/7")
+        )
     elif damage == "checkpoint-other-run":  # same seed and format, another network width
         (train / "run.yaml").write_text((train / "run.yaml").read_text().replace("hidden: 64", "hidden: 16"))
     elif damage == "run-yaml-garbage":

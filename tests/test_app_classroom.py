@@ -1,5 +1,6 @@
 """The app as a class uses it, by posted events: nothing lost without a question, results kept,
 an honest learning curve, markers and controls that say what they are."""
+
 from __future__ import annotations
 
 import json
@@ -37,7 +38,11 @@ def test_restart_asks_and_cancel_keeps_the_run(game):
         press(game, pygame.K_n)
     trainer = train.trainer
     press(game, pygame.K_r, frames=2)
-    assert game.modal is not None and [b.text for b in game.modal.buttons] == ["Save run", "Discard run", "Cancel"]
+    assert game.modal is not None and [b.text for b in game.modal.buttons] == [
+        "Save run",
+        "Discard run",
+        "Cancel",
+    ]
     click(game, game.modal.button_labelled("Cancel"), frames=2)
     assert train.trainer is trainer and train.run.env_steps == 5
     press(game, pygame.K_r, frames=2)
@@ -80,7 +85,12 @@ def test_train_again_from_the_editor_offers_to_continue(game):
     click(game, game.modal.button_labelled("Continue it"), frames=3)
     assert game.scene.controller is controller and game.scene.run.env_steps == 4
     click(game, button_with_text(game.scene, "Back"), frames=3)
-    free = next((r, c) for r in range(10) for c in range(10) if editor.model.free((r, c)) and editor.model.paint_wall((r, c)))
+    free = next(
+        (r, c)
+        for r in range(10)
+        for c in range(10)
+        if editor.model.free((r, c)) and editor.model.paint_wall((r, c))
+    )
     assert editor.model.walls[free]  # another maze: continuing is not offered, losing the run is asked
     editor._revalidate()
     click(game, button_with_text(editor, "Train"), frames=3)
@@ -99,7 +109,9 @@ def test_finished_run_says_so_and_trains_more(game):
     assert any("Training finished" in t for t in texts)
     assert train.play_button.text == f"Train {train.more_episodes} more"
     click(game, train.play_button, frames=2)
-    assert not train.controller.finished and train.config.episodes == 2 + train.more_episodes and train.playing
+    assert (
+        not train.controller.finished and train.config.episodes == 2 + train.more_episodes and train.playing
+    )
 
 
 def test_settings_show_defaults_and_train_applies_them(game):
@@ -226,6 +238,8 @@ def test_the_run_picker_lists_folders_only(game):
 def test_errors_use_the_apps_words():
     from app.dialogs import app_wording
 
-    text = app_wording("x: the run was trained on a 10x10 maze with position observations; it cannot drive a 12x12 maze "
-                       "(train a run on this maze, or use --obs local)")
+    text = app_wording(
+        "x: the run was trained on a 10x10 maze with position observations; it cannot drive a 12x12 maze "
+        "(train a run on this maze, or use --obs local)"
+    )
     assert "--obs" not in text and "Settings…" in text

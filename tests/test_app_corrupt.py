@@ -3,6 +3,7 @@
 Each run folder is opened the way a user does it, with the menu's "Open run…" file dialog;
 the app must stay on the menu and show a message window naming the problem.
 """
+
 from __future__ import annotations
 
 import shutil
@@ -27,8 +28,16 @@ def good_run(tmp_path_factory):
     config = AgentConfig.for_algo("ddqna", episodes=5)
     trainer = Trainer.single(maze, config, 0)
     out = tmp_path_factory.mktemp("runs") / "good"
-    write_run(out, maze=maze, config=config, seed=0, weights=trainer.weights(0), history=[],
-              train_stats={"env_steps": 0, "updates": 0, "wall_seconds": 0.0, "steps_per_second": 0.0}, plot=False)
+    write_run(
+        out,
+        maze=maze,
+        config=config,
+        seed=0,
+        weights=trainer.weights(0),
+        history=[],
+        train_stats={"env_steps": 0, "updates": 0, "wall_seconds": 0.0, "steps_per_second": 0.0},
+        plot=False,
+    )
     return out
 
 
@@ -38,23 +47,30 @@ def damaged_copy(good_run, tmp_path, damage: str):
     if damage == "truncated model.pt":
         (run / "model.pt").write_bytes((good_run / "model.pt").read_bytes()[:300])
     elif damage == "wrong format version":
-        (run / "run.yaml").write_text((good_run / "run.yaml").read_text().replace("ddqna-run/1", "ddqna-run/9"))
+        (run / "run.yaml").write_text(
+            (good_run / "run.yaml").read_text().replace("ddqna-run/1", "ddqna-run/9")
+        )
     elif damage == "missing model.pt":
         (run / "model.pt").unlink()
     elif damage == "missing run.yaml":
         (run / "run.yaml").unlink()
     elif damage == "network for other observations":
-        (run / "run.yaml").write_text((good_run / "run.yaml").read_text().replace("obs: position", "obs: local"))
+        (run / "run.yaml").write_text(
+            (good_run / "run.yaml").read_text().replace("obs: position", "obs: local")
+        )
     return run
 
 
-@pytest.mark.parametrize("damage, expected", [
-    ("truncated model.pt", "model.pt: damaged or truncated"),
-    ("wrong format version", "format is 'ddqna-run/9'"),
-    ("missing model.pt", "model.pt: missing"),
-    ("missing run.yaml", "run.yaml: missing"),
-    ("network for other observations", "inputs"),
-])
+@pytest.mark.parametrize(
+    "damage, expected",
+    [
+        ("truncated model.pt", "model.pt: damaged or truncated"),
+        ("wrong format version", "format is 'ddqna-run/9'"),
+        ("missing model.pt", "model.pt: missing"),
+        ("missing run.yaml", "run.yaml: missing"),
+        ("network for other observations", "inputs"),
+    ],
+)
 def test_corrupt_run_opens_a_dialog_not_a_crash(game, good_run, tmp_path, damage, expected):
     from app.dialogs import ChoiceDialog
     from app.scenes.menu import MenuScene
@@ -102,10 +118,17 @@ def test_run_for_another_maze_size_gives_a_dialog(game, good_run):
     game.run_frames(2)
     size = f"{trained.rows}x{trained.cols}"
     assert game.scene is editor and isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 1
-    assert size in game.modal.text_block.html_text and f"{other.rows}x{other.cols}" in game.modal.text_block.html_text
+    assert (
+        size in game.modal.text_block.html_text
+        and f"{other.rows}x{other.cols}" in game.modal.text_block.html_text
+    )
     press(game, pygame.K_ESCAPE, frames=2)
     assert game.modal is None
     replay = open_scene(game, ReplayScene(game, good_run))
     press(game, pygame.K_m, frames=2)
-    assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 1 and size in game.modal.text_block.html_text
+    assert (
+        isinstance(game.modal, ChoiceDialog)
+        and len(game.modal.buttons) == 1
+        and size in game.modal.text_block.html_text
+    )
     assert replay.on_own_maze and game.scene is replay

@@ -1,4 +1,5 @@
 """Maze families in the app (issue 8 item 5): train on a new maze each episode, test a local agent on the editor's maze."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -54,7 +55,11 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
     assert train.config.obs == "position" and train.run.family is None
     family_from_settings(game, train, str(two_sizes))
     state = train.run
-    assert train.config.obs == "local" and len(state.family) == 2 and train.family_spec == str(two_sizes.resolve())
+    assert (
+        train.config.obs == "local"
+        and len(state.family) == 2
+        and train.family_spec == str(two_sizes.resolve())
+    )
     assert state.env_steps == 0 and train.maze is state.env.maze and train.maze.name == "env-01"
     drawn = record_draws(game)
     seen = set()
@@ -96,8 +101,11 @@ def test_family_spec_by_enter_and_bad_specs(game):
     from app.scenes.train import MAX_APP_FAMILY, TrainScene
 
     train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-01.yaml")))
-    for spec, expected in (("nowhere/at/all", "neither a folder"), ("random:10by10", "ROWSxCOLS"),
-                           (f"random:10x10:count={MAX_APP_FAMILY + 1}", "at most")):
+    for spec, expected in (
+        ("nowhere/at/all", "neither a folder"),
+        ("random:10by10", "ROWSxCOLS"),
+        (f"random:10x10:count={MAX_APP_FAMILY + 1}", "at most"),
+    ):
         family_from_settings(game, train, spec)
         assert isinstance(game.modal, ChoiceDialog) and expected in game.modal.text_block.html_text
         assert train.run.family is None and game.scene is train
@@ -140,7 +148,9 @@ def test_family_training_autosaves_and_restores(tmp_path):
         restored = game.scene
         assert restored.family_spec == "random:8x8:count=4:seed=11" and restored.run.maze_index == index
         assert restored.maze is restored.run.family[index]
-        assert [(r.action, r.cell_after, r.source) for _ in range(40) for r in restored.trainer.step()] == expected
+        assert [
+            (r.action, r.cell_after, r.source) for _ in range(40) for r in restored.trainer.step()
+        ] == expected
     finally:
         game.shutdown()
 
@@ -161,8 +171,17 @@ def local_run(tmp_path):
     config = AgentConfig.for_algo("ddqna", obs="local", episodes=5)
     trainer = Trainer([family[0]], [config], [0], families=[family])
     out = tmp_path / "runs" / "local"
-    write_run(out, maze=family[0], config=config, seed=0, weights=trainer.weights(0), history=[],
-              train_stats={"env_steps": 0, "updates": 0, "wall_seconds": 0.0, "steps_per_second": 0.0}, plot=False, family=spec)
+    write_run(
+        out,
+        maze=family[0],
+        config=config,
+        seed=0,
+        weights=trainer.weights(0),
+        history=[],
+        train_stats={"env_steps": 0, "updates": 0, "wall_seconds": 0.0, "steps_per_second": 0.0},
+        plot=False,
+        family=spec,
+    )
     return out
 
 
@@ -187,8 +206,17 @@ def test_replay_tests_a_local_agent_on_the_editor_maze(game, local_run):
     assert len(replay.episodes) == 4 and replay.summary["maze"] == "unseen"
     assert all(tuple(e["path"][0]) == unseen.start for e in replay.episodes)
     run = load_run(local_run)
-    direct = evaluate(run.policy(unseen), unseen, episodes=4, seed=3, algo="ddqna", reward=run.config.reward, obs="local",
-                      max_steps=run.config.max_steps, blocked_move=run.config.blocked_move)
+    direct = evaluate(
+        run.policy(unseen),
+        unseen,
+        episodes=4,
+        seed=3,
+        algo="ddqna",
+        reward=run.config.reward,
+        obs="local",
+        max_steps=run.config.max_steps,
+        blocked_move=run.config.blocked_move,
+    )
     assert [e["path"] for e in direct.episodes] == [e["path"] for e in replay.episodes]
     # M: back to the run's own maze (the family's first), and to the editor's again
     press(game, pygame.K_m, frames=2)

@@ -1,6 +1,7 @@
 """Layout at every scale: every scene, modal and the file dialog, at 1x, 1.5x and 2x, in windows
 from the minimum size to 1920x1080. Checked from the widgets' own rects and the rendered
 text sizes: nothing overlaps, everything is inside the window, no label is clipped."""
+
 from __future__ import annotations
 
 import os
@@ -55,7 +56,9 @@ def check_element(game, element, bounds: pygame.Rect, where: str, problems: list
     if isinstance(element, UITextEntryLine) and font.get_linesize() > rect.height:
         problems.append(f"{where}: entry {rect} shorter than its text")
     if isinstance(element, UISelectionList) and element.list_item_height < font.get_linesize():
-        problems.append(f"{where}: list rows of {element.list_item_height} px clip {font.get_linesize()} px text")
+        problems.append(
+            f"{where}: list rows of {element.list_item_height} px clip {font.get_linesize()} px text"
+        )
 
 
 def check_scene(game, where: str) -> list[str]:
@@ -69,7 +72,7 @@ def check_scene(game, where: str) -> list[str]:
         if widget.rect.bottom > game.content_bottom:
             problems.append(f"{where}: {text_of(widget)!r} {widget.rect} on the message line")
     for i, a in enumerate(widgets):
-        for b in widgets[i + 1:]:
+        for b in widgets[i + 1 :]:
             if a.rect.colliderect(b.rect):
                 problems.append(f"{where}: {text_of(a)!r} {a.rect} overlaps {text_of(b)!r} {b.rect}")
     texts = [(t, r) for t, r in game.text.record if t.strip() and r.width > 0]
@@ -80,7 +83,7 @@ def check_scene(game, where: str) -> list[str]:
             if rect.colliderect(widget.rect):
                 problems.append(f"{where}: text {text!r} {rect} under {text_of(widget)!r} {widget.rect}")
     for i, (ta, ra) in enumerate(texts):
-        for tb, rb in texts[i + 1:]:
+        for tb, rb in texts[i + 1 :]:
             if ra.colliderect(rb):
                 problems.append(f"{where}: text {ta!r} {ra} overlaps {tb!r} {rb}")
     panel = getattr(scene, "panel_rect", None)
@@ -88,7 +91,11 @@ def check_scene(game, where: str) -> list[str]:
         if not window.contains(panel) or panel.bottom > game.content_bottom:
             problems.append(f"{where}: panel {panel} outside the window or over the message line")
         maze = scene.maze_rect
-        if maze.colliderect(panel) or any(maze.colliderect(w.rect) for w in widgets) or maze.bottom > game.content_bottom:
+        if (
+            maze.colliderect(panel)
+            or any(maze.colliderect(w.rect) for w in widgets)
+            or maze.bottom > game.content_bottom
+        ):
             problems.append(f"{where}: maze area {maze} overlaps the panel, a widget or the message line")
         if not maze.contains(scene.viewport.rect):
             problems.append(f"{where}: the grid {scene.viewport.rect} leaves its area {maze}")
@@ -108,9 +115,14 @@ def check_window(game, window, where: str) -> list[str]:
     parts = [e for e in window.get_container().elements if e.visible]
     for part in parts:
         check_element(game, part, inside, where, problems)
-    solid = [p for p in parts if isinstance(p, (UIButton, UITextEntryLine, UILabel, UIHorizontalSlider)) or hasattr(p, "selected_option")]
+    solid = [
+        p
+        for p in parts
+        if isinstance(p, (UIButton, UITextEntryLine, UILabel, UIHorizontalSlider))
+        or hasattr(p, "selected_option")
+    ]
     for i, a in enumerate(solid):
-        for b in solid[i + 1:]:
+        for b in solid[i + 1 :]:
             if a.rect.colliderect(b.rect):
                 problems.append(f"{where}: {text_of(a)!r} {a.rect} overlaps {text_of(b)!r} {b.rect}")
     return problems
@@ -156,15 +168,30 @@ def modals(game):
     train = game.find_scene("train")
     editor = game.find_scene("editor")
     return [
-        ("question", lambda: game.ask("The training (ddqna on random-12x12-s277704, 2000 episodes) is not saved. Restart starts a "
-                                      "new run from episode 1: save this one first, or discard it?",
-                                      [("Save run", None), ("Discard run", None), ("Cancel", None)])),
-        ("message", lambda: game.show_message("saves/runs/x: the run was trained on a 10x10 maze with position observations; "
-                                              "it cannot drive a 12x12 maze", title="Cannot test this run")),
+        (
+            "question",
+            lambda: game.ask(
+                "The training (ddqna on random-12x12-s277704, 2000 episodes) is not saved. Restart starts a "
+                "new run from episode 1: save this one first, or discard it?",
+                [("Save run", None), ("Discard run", None), ("Cancel", None)],
+            ),
+        ),
+        (
+            "message",
+            lambda: game.show_message(
+                "saves/runs/x: the run was trained on a 10x10 maze with position observations; "
+                "it cannot drive a 12x12 maze",
+                title="Cannot test this run",
+            ),
+        ),
         ("settings", train.open_settings if train else None),
         ("generate", editor.open_generate if editor else None),
-        ("file dialog", lambda: game.open_file_dialog("Open a maze (.yaml)", lambda p: None, initial=game.mazes_dir,
-                                                      suffixes={".yaml", ".yml"})),
+        (
+            "file dialog",
+            lambda: game.open_file_dialog(
+                "Open a maze (.yaml)", lambda p: None, initial=game.mazes_dir, suffixes={".yaml", ".yml"}
+            ),
+        ),
     ]
 
 
@@ -195,10 +222,14 @@ def test_every_scene_and_window_fits_at_every_scale_and_size(tmp_path):
                     if name in ("editor", "train") and scale == 2.0 and size == (1280, 800):
                         height = game.scene.viewport.rect.height
                         if height < 0.6 * size[1]:
-                            problems.append(f"{where}: the maze is {height} px high, under 60 % of the window")
+                            problems.append(
+                                f"{where}: the maze is {height} px high, under 60 % of the window"
+                            )
                     if name == "menu" or name in ("editor", "train"):
                         for label, open_it in modals(game):
-                            if open_it is None or (name != "menu" and label in ("question", "message", "file dialog")):
+                            if open_it is None or (
+                                name != "menu" and label in ("question", "message", "file dialog")
+                            ):
                                 continue
                             open_it()
                             game.run_frames(1)
@@ -236,7 +267,9 @@ def test_an_open_drop_down_is_as_wide_as_its_button():
 
     game = Game(size=(1280, 800), autosave_dir=None)
     try:
-        menu = WideDropDown(["ddqna", "ddqn-star", "ddqn"], "ddqna", pygame.Rect(100, 100, 180, 36), game.manager)
+        menu = WideDropDown(
+            ["ddqna", "ddqn-star", "ddqn"], "ddqna", pygame.Rect(100, 100, 180, 36), game.manager
+        )
         game.run_frames(1)
         menu.menu_states["expanded"].start()
         menu.current_state = menu.menu_states["expanded"]
@@ -254,7 +287,9 @@ def test_messages_sit_below_the_layout():
     try:
         scene = game.open_scene("editor")
         game.run_frames(2)
-        assert scene.maze_rect.bottom <= game.content_bottom and scene.panel_rect.bottom <= game.content_bottom
+        assert (
+            scene.maze_rect.bottom <= game.content_bottom and scene.panel_rect.bottom <= game.content_bottom
+        )
         assert game.content_bottom == game.size[1] - game.status_height
     finally:
         game.shutdown()

@@ -1,4 +1,5 @@
 """Monkey test: 5,000 seeded random mouse and key events across every scene, no exception."""
+
 from __future__ import annotations
 
 import random
@@ -8,11 +9,44 @@ import pytest
 from test_app_scenes import PAPER, game, post, pygame  # noqa: F401  (fixture and helpers)
 
 KEYS = [
-    pygame.K_SPACE, pygame.K_n, pygame.K_e, pygame.K_a, pygame.K_q, pygame.K_t, pygame.K_r, pygame.K_v, pygame.K_g,
-    pygame.K_p, pygame.K_c, pygame.K_o, pygame.K_b, pygame.K_1, pygame.K_2, pygame.K_3, pygame.K_4, pygame.K_5,
-    pygame.K_6, pygame.K_LEFT, pygame.K_RIGHT, pygame.K_UP, pygame.K_DOWN, pygame.K_HOME, pygame.K_END,
-    pygame.K_PLUS, pygame.K_MINUS, pygame.K_ESCAPE, pygame.K_F1, pygame.K_F2, pygame.K_z, pygame.K_y, pygame.K_s,
-    pygame.K_RETURN, pygame.K_BACKSPACE, pygame.K_0, pygame.K_9, pygame.K_PERIOD,
+    pygame.K_SPACE,
+    pygame.K_n,
+    pygame.K_e,
+    pygame.K_a,
+    pygame.K_q,
+    pygame.K_t,
+    pygame.K_r,
+    pygame.K_v,
+    pygame.K_g,
+    pygame.K_p,
+    pygame.K_c,
+    pygame.K_o,
+    pygame.K_b,
+    pygame.K_1,
+    pygame.K_2,
+    pygame.K_3,
+    pygame.K_4,
+    pygame.K_5,
+    pygame.K_6,
+    pygame.K_LEFT,
+    pygame.K_RIGHT,
+    pygame.K_UP,
+    pygame.K_DOWN,
+    pygame.K_HOME,
+    pygame.K_END,
+    pygame.K_PLUS,
+    pygame.K_MINUS,
+    pygame.K_ESCAPE,
+    pygame.K_F1,
+    pygame.K_F2,
+    pygame.K_z,
+    pygame.K_y,
+    pygame.K_s,
+    pygame.K_RETURN,
+    pygame.K_BACKSPACE,
+    pygame.K_0,
+    pygame.K_9,
+    pygame.K_PERIOD,
 ]
 MODS = [0, 0, 0, pygame.KMOD_CTRL, pygame.KMOD_SHIFT]
 
@@ -57,7 +91,9 @@ def test_monkey_5000_events(game, tmp_path, monkeypatch):
         pos = (rng.randrange(w), rng.randrange(h))
         if kind < 0.35:
             buttons = (held == 1, False, held == 3)
-            post(pygame.MOUSEMOTION, pos=pos, rel=(rng.randint(-30, 30), rng.randint(-30, 30)), buttons=buttons)
+            post(
+                pygame.MOUSEMOTION, pos=pos, rel=(rng.randint(-30, 30), rng.randint(-30, 30)), buttons=buttons
+            )
         elif kind < 0.55:
             held = rng.choice((1, 1, 3))
             post(pygame.MOUSEBUTTONDOWN, pos=pos, button=held)
@@ -65,7 +101,14 @@ def test_monkey_5000_events(game, tmp_path, monkeypatch):
             post(pygame.MOUSEBUTTONUP, pos=pos, button=held or 1)
             held = None
         elif kind < 0.78:
-            post(pygame.MOUSEWHEEL, x=0, y=rng.choice((-1, 1)), flipped=False, precise_x=0.0, precise_y=float(rng.choice((-1, 1))))
+            post(
+                pygame.MOUSEWHEEL,
+                x=0,
+                y=rng.choice((-1, 1)),
+                flipped=False,
+                precise_x=0.0,
+                precise_y=float(rng.choice((-1, 1))),
+            )
         else:
             key = rng.choice(KEYS)
             mod = rng.choice(MODS)

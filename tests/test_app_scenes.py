@@ -1,4 +1,5 @@
 """The app scenes driven by posted pygame events through the real loop (SDL dummy driver)."""
+
 from __future__ import annotations
 
 import os
@@ -55,7 +56,9 @@ def button_with_text(scene, text: str):
     for widget in scene._widgets:
         if isinstance(widget, UIButton) and widget.text == text:
             return widget
-    raise LookupError(f"no button {text!r} in {scene.name}: {[getattr(w, 'text', None) for w in scene._widgets]}")
+    raise LookupError(
+        f"no button {text!r} in {scene.name}: {[getattr(w, 'text', None) for w in scene._widgets]}"
+    )
 
 
 import json  # noqa: E402
@@ -182,7 +185,9 @@ def test_place_start_goal_obstacles_waypoints(game):
 def test_validate_and_invalid_maze_cannot_be_trained(game):
     scene = editor(game)
     click(game, button_with_text(scene, "Validate"))
-    assert scene.status_problem is None and scene.status_path[0] == (0, 0) and scene.status_path[-1] == (11, 11)
+    assert (
+        scene.status_problem is None and scene.status_path[0] == (0, 0) and scene.status_path[-1] == (11, 11)
+    )
     assert "valid" in game.message
     # wall in the goal at (11, 11)
     drag(game, [centre(scene, (10, 10)), centre(scene, (10, 11))])
@@ -245,7 +250,11 @@ def test_save_and_open_through_the_file_dialog(game, tmp_path):
     pick_in_dialog(game, target)
     assert target.is_file()
     loaded = Maze.load(target)
-    assert np.array_equal(loaded.walls, saved.walls) and loaded.obstacles == saved.obstacles and loaded.name == "mine"
+    assert (
+        np.array_equal(loaded.walls, saved.walls)
+        and loaded.obstacles == saved.obstacles
+        and loaded.name == "mine"
+    )
     # change the maze, then open the file again
     scene.model.blank(6, 6)
     scene._revalidate()

@@ -1,4 +1,5 @@
 """The ``screenshot`` command, the bare app's fallback without a display, the GUI benchmark, the layers."""
+
 from __future__ import annotations
 
 import os
@@ -14,8 +15,14 @@ MAZE = ROOT / "saves" / "mazes" / "paper" / "env-11-k3.yaml"
 
 
 def run_main(*args, env=None):
-    return subprocess.run([sys.executable, str(ROOT / "main.py"), *args], cwd=ROOT, capture_output=True, text=True,
-                          env=env, timeout=120)
+    return subprocess.run(
+        [sys.executable, str(ROOT / "main.py"), *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
 
 
 def pixel(image, cell, px):
@@ -41,8 +48,14 @@ def test_screenshot_size_and_colours(tmp_path):
     assert pixel(image, maze.goal, 20) == render.GOAL
     assert pixel(image, wall, 20) == render.WALL
     assert pixel(image, maze.obstacles[0].cell, 20) == render.OBSTACLE
-    free = next((r, c) for r in range(maze.rows) for c in range(maze.cols)
-                if not maze.walls[r, c] and (r, c) not in (maze.start, maze.goal) and (r, c) not in [o.cell for o in maze.obstacles])
+    free = next(
+        (r, c)
+        for r in range(maze.rows)
+        for c in range(maze.cols)
+        if not maze.walls[r, c]
+        and (r, c) not in (maze.start, maze.goal)
+        and (r, c) not in [o.cell for o in maze.obstacles]
+    )
     assert pixel(image, free, 20) == render.FREE
     # the paper's colour scheme, as the issue asks: blue walls, green start, red goal, yellow obstacles
     r, g, b = render.WALL
@@ -65,10 +78,20 @@ def test_screenshot_with_a_run_and_bad_input(tmp_path):
     while not trainer.finished:
         trainer.step()
     run_dir = tmp_path / "run"
-    write_run(run_dir, maze=maze, config=trainer.config, seed=0, weights=trainer.weights(0), history=trainer.runs[0].history,
-              train_stats={"env_steps": 1, "updates": 1, "wall_seconds": 1.0, "steps_per_second": 1.0}, plot=False)
+    write_run(
+        run_dir,
+        maze=maze,
+        config=trainer.config,
+        seed=0,
+        weights=trainer.weights(0),
+        history=trainer.runs[0].history,
+        train_stats={"env_steps": 1, "updates": 1, "wall_seconds": 1.0, "steps_per_second": 1.0},
+        plot=False,
+    )
     out = tmp_path / "run.png"
-    result = run_main("--no-display", "screenshot", str(MAZE), "--run", str(run_dir), "--out", str(out), "--cell", "16")
+    result = run_main(
+        "--no-display", "screenshot", str(MAZE), "--run", str(run_dir), "--out", str(out), "--cell", "16"
+    )
     assert result.returncode == 0, result.stderr
     import pygame
 
@@ -79,7 +102,9 @@ def test_screenshot_with_a_run_and_bad_input(tmp_path):
         (["--out", str(out), "--run", str(tmp_path)], "run.yaml"),
     ):
         result = run_main("--no-display", "screenshot", str(MAZE), *args)
-        assert result.returncode == 2 and words in result.stderr and len(result.stderr.strip().splitlines()) == 1
+        assert (
+            result.returncode == 2 and words in result.stderr and len(result.stderr.strip().splitlines()) == 1
+        )
     result = run_main("--no-display", "screenshot", str(tmp_path / "missing.yaml"), "--out", str(out))
     assert result.returncode == 2 and "no such file" in result.stderr
 
@@ -104,7 +129,9 @@ def test_no_display_falls_back_to_the_demo(monkeypatch, capsys):
 
 def test_layers_app_commands_does_not_import_pygame():
     code = "import sys, app.commands, sim.env, agents.learning.trainer, agents.runs.folder; assert 'pygame' not in sys.modules, 'pygame imported'"
-    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
     assert result.returncode == 0, result.stderr
 
 
@@ -113,5 +140,10 @@ def test_bench_gui_reports_its_figures():
     from app.bench_gui import bench_gui
 
     figures = bench_gui(frames=60)
-    assert set(figures) == {"frame_ms_p50", "frame_ms_p95", "train_steps_per_second", "headless_steps_per_second"}
+    assert set(figures) == {
+        "frame_ms_p50",
+        "frame_ms_p95",
+        "train_steps_per_second",
+        "headless_steps_per_second",
+    }
     assert all(v > 0 for v in figures.values())

@@ -1,4 +1,5 @@
 """``TrainController``: the train scene's run without pygame (stepping, speed, evaluation, saving)."""
+
 from __future__ import annotations
 
 import subprocess
@@ -19,7 +20,9 @@ def controller(episodes: int = 2000, **kwargs):
     """A controller on env-01 with a small network."""
     from app.scenes.train.controller import TrainController
 
-    return TrainController(Maze.load(ENV01), config=AgentConfig.for_algo("ddqna", episodes=episodes, **SMALL), **kwargs)
+    return TrainController(
+        Maze.load(ENV01), config=AgentConfig.for_algo("ddqna", episodes=episodes, **SMALL), **kwargs
+    )
 
 
 def test_the_controller_needs_no_pygame():
@@ -75,9 +78,15 @@ def test_the_q_table_covers_every_free_cell(obs):
 
     from app.scenes.train.controller import TrainController
 
-    c = TrainController(Maze.load(ENV01), config=AgentConfig.for_algo("ddqna", obs=obs, action_mask=True, **SMALL))
+    c = TrainController(
+        Maze.load(ENV01), config=AgentConfig.for_algo("ddqna", obs=obs, action_mask=True, **SMALL)
+    )
     values, greedy, every = c.q_table()
     walls = c.maze.walls
-    assert np.isnan(values[walls]).all() and np.isfinite(values[~walls]).all() and every.shape == (*walls.shape, 8)
+    assert (
+        np.isnan(values[walls]).all()
+        and np.isfinite(values[~walls]).all()
+        and every.shape == (*walls.shape, 8)
+    )
     mask = c.run.env.action_mask(c.maze.start).astype(bool)
     assert mask[greedy[c.maze.start]]  # a masked agent's greedy move is an allowed one

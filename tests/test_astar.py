@@ -1,4 +1,5 @@
 """sim.astar: A* and the guidance table, checked against a brute-force shortest path."""
+
 from __future__ import annotations
 
 import math
@@ -142,7 +143,16 @@ def test_move_allowed_is_the_corner_rule(walls):
 
 
 def test_actions_and_costs_are_the_design_table():
-    assert [DELTAS[a] for a in Action] == [(-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1)]
+    assert [DELTAS[a] for a in Action] == [
+        (-1, 0),
+        (-1, 1),
+        (0, 1),
+        (1, 1),
+        (1, 0),
+        (1, -1),
+        (0, -1),
+        (-1, -1),
+    ]
     assert [a.name for a in Action] == ["N", "NE", "E", "SE", "S", "SW", "W", "NW"]
     assert MOVE_COSTS == tuple(SQRT2 if a % 2 else 1.0 for a in range(8))
 

@@ -7,6 +7,7 @@ writing — and check that the old file is intact and (when the process survives
 temporary file is left behind. An audit then reads the source of ``sim/``, ``agents/`` and
 ``app/`` and fails when any file writer bypasses the helper.
 """
+
 from __future__ import annotations
 
 import ast
@@ -60,12 +61,28 @@ def _writers(tmp_path: Path):
     return [
         ("atomic_write_text", tmp_path / "a.txt", lambda p: atomic_write_text(p, "new text")),
         ("atomic_write_bytes", tmp_path / "b.bin", lambda p: atomic_write_bytes(p, b"\x00new")),
-        ("atomic_write_with + torch.save", tmp_path / "w.pt", lambda p: atomic_write_with(p, lambda tmp: torch.save({"x": torch.ones(3)}, tmp))),
+        (
+            "atomic_write_with + torch.save",
+            tmp_path / "w.pt",
+            lambda p: atomic_write_with(p, lambda tmp: torch.save({"x": torch.ones(3)}, tmp)),
+        ),
         ("Maze.save", tmp_path / "maze.yaml", lambda p: maze.save(p)),
-        ("save_weights (model.pt)", tmp_path / "model.pt", lambda p: save_weights(p, {"w": torch.zeros(2, 2)})),
+        (
+            "save_weights (model.pt)",
+            tmp_path / "model.pt",
+            lambda p: save_weights(p, {"w": torch.zeros(2, 2)}),
+        ),
         ("write_json (train.json)", tmp_path / "train.json", lambda p: write_json(p, {"episodes": 3})),
-        ("write_run_yaml (run.yaml)", tmp_path / "run.yaml", lambda p: write_run_yaml(p.parent, maze=maze, config=AgentConfig(), seed=0)),
-        ("write_test_json (test.json)", tmp_path / "test.json", lambda p: write_test_json(p.parent, {"algo": "x", "goal_rate": 1.0})),
+        (
+            "write_run_yaml (run.yaml)",
+            tmp_path / "run.yaml",
+            lambda p: write_run_yaml(p.parent, maze=maze, config=AgentConfig(), seed=0),
+        ),
+        (
+            "write_test_json (test.json)",
+            tmp_path / "test.json",
+            lambda p: write_test_json(p.parent, {"algo": "x", "goal_rate": 1.0}),
+        ),
         ("write_results_csv (results.csv)", tmp_path / "results.csv", lambda p: write_results_csv(p, [])),
         ("write_report (report.md)", tmp_path / "report.md", lambda p: write_report(p, "# new report\n")),
     ]
@@ -128,8 +145,11 @@ def test_sigkill_between_write_and_rename(tmp_path):
     """A real process killed after the write and before the rename: the old file is intact."""
     target = tmp_path / "metrics.csv"
     target.write_bytes(OLD)
-    proc = subprocess.Popen([sys.executable, "-c", _PAUSED_WRITER.format(root=str(ROOT), target=str(target))],
-                            stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _PAUSED_WRITER.format(root=str(ROOT), target=str(target))],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         line = proc.stdout.readline()
         assert line.startswith("READY "), line
@@ -167,15 +187,20 @@ def test_sigkill_at_random_moments_never_leaves_a_partial_file(tmp_path):
     target = tmp_path / "model.pt"
     target.write_bytes(b"A" * 3_000_000)
     for delay in (0.05, 0.13, 0.21, 0.34, 0.55):
-        proc = subprocess.Popen([sys.executable, "-c", _LOOPING_WRITER.format(root=str(ROOT), target=str(target))],
-                                stdout=subprocess.PIPE, text=True)
+        proc = subprocess.Popen(
+            [sys.executable, "-c", _LOOPING_WRITER.format(root=str(ROOT), target=str(target))],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
         assert proc.stdout.readline().strip() == "go"
         time.sleep(delay)
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=30)
         proc.stdout.close()
         data = target.read_bytes()
-        assert data in (b"A" * 3_000_000, b"B" * 3_000_000), f"partial file after SIGKILL at {delay} s ({len(data)} bytes)"
+        assert data in (b"A" * 3_000_000, b"B" * 3_000_000), (
+            f"partial file after SIGKILL at {delay} s ({len(data)} bytes)"
+        )
 
 
 def test_permissions_are_those_of_an_ordinary_write(tmp_path):
@@ -212,12 +237,29 @@ def test_suffix_lets_pygame_choose_png(tmp_path):
 
 #: Writer calls by name: (module or object, attribute). ``None`` matches any object.
 WRITER_CALLS = {
-    ("torch", "save"), ("np", "save"), ("np", "savez"), ("np", "savez_compressed"), ("np", "savetxt"),
-    ("numpy", "save"), ("numpy", "savez"), ("numpy", "savetxt"), ("pickle", "dump"),
-    (None, "write_text"), (None, "write_bytes"), (None, "savefig"), (None, "to_csv"),
+    ("torch", "save"),
+    ("np", "save"),
+    ("np", "savez"),
+    ("np", "savez_compressed"),
+    ("np", "savetxt"),
+    ("numpy", "save"),
+    ("numpy", "savez"),
+    ("numpy", "savetxt"),
+    ("pickle", "dump"),
+    (None, "write_text"),
+    (None, "write_bytes"),
+    (None, "savefig"),
+    (None, "to_csv"),
     ("image", "save"),  # pygame.image.save
-    ("os", "replace"), ("os", "rename"), ("os", "link"), ("shutil", "move"), ("shutil", "copy"), ("shutil", "copyfile"),
-    ("shutil", "copy2"), ("tempfile", "mkstemp"), ("tempfile", "NamedTemporaryFile"),
+    ("os", "replace"),
+    ("os", "rename"),
+    ("os", "link"),
+    ("shutil", "move"),
+    ("shutil", "copy"),
+    ("shutil", "copyfile"),
+    ("shutil", "copy2"),
+    ("tempfile", "mkstemp"),
+    ("tempfile", "NamedTemporaryFile"),
 }
 #: The helpers that hand a writer a temporary path (or an open temporary file).
 ATOMIC_WRITERS = ("atomic_write_with", "atomic_write_stream")
@@ -237,7 +279,9 @@ def _dotted(node: ast.AST) -> tuple[str | None, str | None]:
     """``torch.save`` -> ('torch', 'save'); ``pygame.image.save`` -> ('image', 'save'); ``open`` -> (None, 'open')."""
     if isinstance(node, ast.Attribute):
         base = node.value
-        owner = base.attr if isinstance(base, ast.Attribute) else base.id if isinstance(base, ast.Name) else None
+        owner = (
+            base.attr if isinstance(base, ast.Attribute) else base.id if isinstance(base, ast.Name) else None
+        )
         return owner, node.attr
     if isinstance(node, ast.Name):
         return None, node.id
@@ -246,7 +290,9 @@ def _dotted(node: ast.AST) -> tuple[str | None, str | None]:
 
 def _open_mode(call: ast.Call, owner: str | None) -> str | None:
     """The mode of an ``open`` call (``'r'`` by default), or ``'?'`` when it is not a literal."""
-    positional = 1 if owner in (None, "io", "os") else 0  # open(file, mode) / io.open / os.fdopen; Path.open(mode)
+    positional = (
+        1 if owner in (None, "io", "os") else 0
+    )  # open(file, mode) / io.open / os.fdopen; Path.open(mode)
     mode: ast.AST | None = call.args[positional] if len(call.args) > positional else None
     for keyword in call.keywords:
         if keyword.arg == "mode":
@@ -268,7 +314,13 @@ def _is_writer(call: ast.Call) -> str | None:
         return f"{owner + '.' if owner else ''}{name}(...)"
     if isinstance(call.func, ast.Attribute) and name == "rename":
         return ".rename(...)"
-    if isinstance(call.func, ast.Attribute) and name == "replace" and owner != "dataclasses" and len(call.args) == 1 and not call.keywords:
+    if (
+        isinstance(call.func, ast.Attribute)
+        and name == "replace"
+        and owner != "dataclasses"
+        and len(call.args) == 1
+        and not call.keywords
+    ):
         return ".replace(...)"  # Path.replace(target); str.replace takes two arguments
     return None
 
@@ -297,7 +349,11 @@ def audit_source(source: str, filename: str = "<src>") -> list[str]:
         while node is not None:
             parent = parents.get(node)
             function = None
-            if isinstance(node, ast.Lambda) and isinstance(parent, ast.Call) and _dotted(parent.func)[1] in ATOMIC_WRITERS:
+            if (
+                isinstance(node, ast.Lambda)
+                and isinstance(parent, ast.Call)
+                and _dotted(parent.func)[1] in ATOMIC_WRITERS
+            ):
                 function = node
             elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name in handed:
                 function = node
@@ -327,20 +383,35 @@ def _source_files() -> list[Path]:
 def test_audit_finds_planted_writers():
     """The audit itself: it flags direct writes and accepts the helper's idioms."""
     bad = [
-        'open(p, "w").write("x")', 'open(p, mode="wb")', 'path.open("a")', 'Path(p).write_text("x")', "p.write_bytes(b)",
-        "torch.save(w, p)", "np.save(p, a)", 'fig.savefig("x.png")', "pygame.image.save(s, p)", "os.replace(a, b)",
-        "tmp.rename(out)", "tempfile.mkstemp()", "shutil.copy(a, b)", "open(p, m)",
+        'open(p, "w").write("x")',
+        'open(p, mode="wb")',
+        'path.open("a")',
+        'Path(p).write_text("x")',
+        "p.write_bytes(b)",
+        "torch.save(w, p)",
+        "np.save(p, a)",
+        'fig.savefig("x.png")',
+        "pygame.image.save(s, p)",
+        "os.replace(a, b)",
+        "tmp.rename(out)",
+        "tempfile.mkstemp()",
+        "shutil.copy(a, b)",
+        "open(p, m)",
         "atomic_write_with(p, lambda tmp: torch.save(w, other))",  # writes beside the temporary path
     ]
     for line in bad:
         assert audit_source(line), line
     good = [
-        'open(p).read()', 'open(p, "rb")', 'path.open(encoding="utf-8")', "atomic_write_text(p, t)",
+        "open(p).read()",
+        'open(p, "rb")',
+        'path.open(encoding="utf-8")',
+        "atomic_write_text(p, t)",
         "atomic_write_with(p, lambda tmp: torch.save(w, tmp))",
         "atomic_write_stream(p, lambda handle: torch.save(w, handle))",
         'atomic_write_with(p, lambda tmp: fig.savefig(tmp, format="png"))',
         "def f():\n    def write(tmp):\n        with open(tmp, 'wb') as h:\n            h.write(b)\n    atomic_write_with(p, write)",
-        'text.replace("a", "b")', "torch.load(p, weights_only=True)",
+        'text.replace("a", "b")',
+        "torch.load(p, weights_only=True)",
     ]
     for line in good:
         assert not audit_source(line), line
@@ -350,5 +421,7 @@ def test_every_writer_goes_through_sim_fileio():
     problems = []
     for path in _source_files():
         problems += audit_source(path.read_text(encoding="utf-8"), path.relative_to(ROOT).as_posix())
-    assert not problems, "write through sim.fileio (atomic_write_text / _bytes / _with):\n" + "\n".join(problems)
+    assert not problems, "write through sim.fileio (atomic_write_text / _bytes / _with):\n" + "\n".join(
+        problems
+    )
     assert len(_source_files()) > 30  # the audit did read the tree

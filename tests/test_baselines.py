@@ -1,4 +1,5 @@
 """PPO / A2C baselines: the episode-count stop, determinism, tensors-only weights, testing."""
+
 from __future__ import annotations
 
 import pickle
@@ -103,7 +104,10 @@ def test_same_seed_same_training(maze, algo, episodes, n_envs):
     for (ka, ta), (kb, tb) in zip(a.model.policy.state_dict().items(), b.model.policy.state_dict().items()):
         assert ka == kb and torch.equal(ta, tb)
     c = train_sb3(algo, maze, episodes=episodes, seed=12, n_envs=n_envs, max_steps=30)
-    assert not all(torch.equal(x, y) for x, y in zip(a.model.policy.state_dict().values(), c.model.policy.state_dict().values()))
+    assert not all(
+        torch.equal(x, y)
+        for x, y in zip(a.model.policy.state_dict().values(), c.model.policy.state_dict().values())
+    )
 
 
 def test_max_steps_truncates_training_episodes(maze):

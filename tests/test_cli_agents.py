@@ -1,4 +1,5 @@
 """The train / test / bench commands and the demo job, run as subprocesses; unsafe and broken run folders."""
+
 from __future__ import annotations
 
 import csv
@@ -24,7 +25,14 @@ SMALL = ["--set", "hidden=16", "--set", "batch_size=16", "--set", "learning_star
 def main_py(*args: str, cwd: Path = ROOT, timeout: float = 300) -> subprocess.CompletedProcess:
     """Run ``python main.py ARGS`` and capture its output."""
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
-    return subprocess.run([sys.executable, str(ROOT / "main.py"), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
+    return subprocess.run(
+        [sys.executable, str(ROOT / "main.py"), *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=env,
+    )
 
 
 def assert_one_line_error(proc: subprocess.CompletedProcess, fragment: str) -> None:
@@ -38,7 +46,21 @@ def assert_one_line_error(proc: subprocess.CompletedProcess, fragment: str) -> N
 
 def train_tiny_run(out: Path, *extra: str) -> Path:
     """Train a 20-episode DDQNA run on env-01 (seed 1, small network) into ``out``."""
-    proc = main_py("train", ENV01, "--algo", "ddqna", "--episodes", "20", "--seed", "1", "--out", str(out), "--quiet", *SMALL, *extra)
+    proc = main_py(
+        "train",
+        ENV01,
+        "--algo",
+        "ddqna",
+        "--episodes",
+        "20",
+        "--seed",
+        "1",
+        "--out",
+        str(out),
+        "--quiet",
+        *SMALL,
+        *extra,
+    )
     assert proc.returncode == 0, proc.stderr
     return out
 
@@ -54,7 +76,17 @@ def test_train_writes_a_complete_run(trained_run):
         assert (trained_run / name).is_file(), name
     with open(trained_run / "metrics.csv") as handle:
         rows = list(csv.DictReader(handle))
-    assert list(rows[0]) == ["episode", "steps", "reward", "reason", "visited_pct", "epsilon", "loss_mean", "astar_share", "seconds"]
+    assert list(rows[0]) == [
+        "episode",
+        "steps",
+        "reward",
+        "reason",
+        "visited_pct",
+        "epsilon",
+        "loss_mean",
+        "astar_share",
+        "seconds",
+    ]
     assert [int(r["episode"]) for r in rows] == list(range(20))
     train = json.loads((trained_run / "train.json").read_text())
     for key in ("env_steps", "updates", "wall_seconds", "steps_per_second"):
@@ -72,7 +104,18 @@ def test_test_command_writes_test_json(trained_run, tmp_path):
 
 
 def test_planner_test_command(tmp_path):
-    proc = main_py("test", "astar-static", "--maze", ENV01, "--episodes", "10", "--seed", "0", "--out", str(tmp_path / "p"))
+    proc = main_py(
+        "test",
+        "astar-static",
+        "--maze",
+        ENV01,
+        "--episodes",
+        "10",
+        "--seed",
+        "0",
+        "--out",
+        str(tmp_path / "p"),
+    )
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((tmp_path / "p" / "test.json").read_text())
     assert summary["algo"] == "astar-static" and summary["episodes"] == 10
@@ -116,7 +159,9 @@ def test_corrupt_run_folders(trained_run, tmp_path):
     assert_one_line_error(main_py("test", str(broken), "--episodes", "1"), "model.pt")
     (broken / "model.pt").unlink()
     assert_one_line_error(main_py("test", str(broken), "--episodes", "1"), "model.pt: missing")
-    (broken / "run.yaml").write_text((trained_run / "run.yaml").read_text().replace("ddqna-run/1", "ddqna-run/9"))
+    (broken / "run.yaml").write_text(
+        (trained_run / "run.yaml").read_text().replace("ddqna-run/1", "ddqna-run/9")
+    )
     assert_one_line_error(main_py("test", str(broken), "--episodes", "1"), "format")
     assert_one_line_error(main_py("test", str(tmp_path / "nope"), "--episodes", "1"), "no such run folder")
 
@@ -124,7 +169,9 @@ def test_corrupt_run_folders(trained_run, tmp_path):
 def test_network_that_does_not_fit_the_observation(trained_run, tmp_path):
     bad = tmp_path / "mismatch"
     bad.mkdir()
-    (bad / "run.yaml").write_text((trained_run / "run.yaml").read_text().replace("obs: position", "obs: local"))
+    (bad / "run.yaml").write_text(
+        (trained_run / "run.yaml").read_text().replace("obs: position", "obs: local")
+    )
     (bad / "model.pt").write_bytes((trained_run / "model.pt").read_bytes())
     assert_one_line_error(main_py("test", str(bad), "--episodes", "1"), "inputs")
 
@@ -135,7 +182,21 @@ def test_same_seed_same_metrics(tmp_path):
     outs = []
     for i in range(2):
         out = tmp_path / f"r{i}"
-        proc = main_py("train", ENV01, "--algo", "ddqna", "--episodes", "50", "--seed", "7", "--out", str(out), "--test-episodes", "0", "--quiet")
+        proc = main_py(
+            "train",
+            ENV01,
+            "--algo",
+            "ddqna",
+            "--episodes",
+            "50",
+            "--seed",
+            "7",
+            "--out",
+            str(out),
+            "--test-episodes",
+            "0",
+            "--quiet",
+        )
         assert proc.returncode == 0, proc.stderr
         with open(out / "metrics.csv") as handle:
             outs.append([{k: v for k, v in row.items() if k != "seconds"} for row in csv.DictReader(handle)])
@@ -145,11 +206,29 @@ def test_same_seed_same_metrics(tmp_path):
 @pytest.mark.slow
 def test_sigkill_then_resume_matches_uninterrupted(tmp_path):
     """Kill training with SIGKILL after a checkpoint, resume: full episodes, no gaps, same weights."""
-    args = ["--algo", "ddqna", "--episodes", "120", "--seed", "4", "--test-episodes", "0", "--quiet", "--checkpoint-every", "30", *SMALL]
+    args = [
+        "--algo",
+        "ddqna",
+        "--episodes",
+        "120",
+        "--seed",
+        "4",
+        "--test-episodes",
+        "0",
+        "--quiet",
+        "--checkpoint-every",
+        "30",
+        *SMALL,
+    ]
     killed = tmp_path / "killed"
     env = {**os.environ}
-    proc = subprocess.Popen([sys.executable, str(ROOT / "main.py"), "train", ENV01, "--out", str(killed), *args], cwd=ROOT, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, str(ROOT / "main.py"), "train", ENV01, "--out", str(killed), *args],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     checkpoint = killed / "checkpoint" / "checkpoint.pt"
     deadline = time.time() + 120
     while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
@@ -182,5 +261,9 @@ def test_bench_quick_prints_json():
     proc = main_py("bench", "--only", "env,guidance", "--quick")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
-    assert data["env"]["steps_per_second"] > 0 and set(data["guidance"]) >= {"speedup", "table_lookups_per_second"} and data["machine"]
+    assert (
+        data["env"]["steps_per_second"] > 0
+        and set(data["guidance"]) >= {"speedup", "table_lookups_per_second"}
+        and data["machine"]
+    )
     assert_one_line_error(main_py("bench", "--only", "nope"), "unknown section")

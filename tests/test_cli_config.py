@@ -1,4 +1,5 @@
 """``train``'s settings: an explicit flag wins over the ``--config`` file, the file over the defaults."""
+
 from __future__ import annotations
 
 import argparse
@@ -11,7 +12,13 @@ def _args(tmp_path, text: str | None, **flags) -> argparse.Namespace:
     if text is not None:
         config = tmp_path / "settings.yaml"
         config.write_text(text)
-    base = {"set": [], "episodes": None, "obs": None, "algo": None, "config": None if config is None else str(config)}
+    base = {
+        "set": [],
+        "episodes": None,
+        "obs": None,
+        "algo": None,
+        "config": None if config is None else str(config),
+    }
     return argparse.Namespace(**{**base, **flags})
 
 

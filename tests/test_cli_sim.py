@@ -1,4 +1,5 @@
 """The sim commands as a user runs them: ``python main.py generate ...`` and ``plan MAZE``."""
+
 from __future__ import annotations
 
 import re
@@ -19,7 +20,9 @@ PAPER = ROOT / "saves" / "mazes" / "paper"
 
 
 def main(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "main.py", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "main.py", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
 
 
 def assert_one_line_error(proc: subprocess.CompletedProcess, *fragments: str) -> None:
@@ -34,14 +37,33 @@ def assert_one_line_error(proc: subprocess.CompletedProcess, *fragments: str) ->
 # ---------------------------------------------------------------------------- generate
 def test_generate_writes_the_generated_maze(tmp_path):
     out = tmp_path / "made.yaml"
-    proc = main("generate", "--rows", 12, "--cols", 14, "--dynamic", 2, "--density", 0.2, "--seed", 5, "--out", out)
+    proc = main(
+        "generate", "--rows", 12, "--cols", 14, "--dynamic", 2, "--density", 0.2, "--seed", 5, "--out", out
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr == "" and f"wrote {out}" in proc.stdout and "12x14" in proc.stdout
     maze = Maze.load(out)
     assert maze == generate_maze(12, 14, density=0.2, n_dynamic=2, seed=5, name="made")
     # the same command again writes the same bytes
     again = tmp_path / "again" / "made.yaml"
-    assert main("generate", "--rows", 12, "--cols", 14, "--dynamic", 2, "--density", 0.2, "--seed", 5, "--out", again).returncode == 0
+    assert (
+        main(
+            "generate",
+            "--rows",
+            12,
+            "--cols",
+            14,
+            "--dynamic",
+            2,
+            "--density",
+            0.2,
+            "--seed",
+            5,
+            "--out",
+            again,
+        ).returncode
+        == 0
+    )
     assert again.read_bytes() == out.read_bytes()
 
 
@@ -50,9 +72,14 @@ def test_generate_defaults_placement_and_name(tmp_path):
     assert main("generate", "--out", out).returncode == 0
     assert Maze.load(out) == generate_maze(10, 10, n_dynamic=1, seed=0, name="d")
     out = tmp_path / "p.yaml"
-    assert main("generate", "--placement", "on_path", "--name", "hard one", "--seed", 3, "--out", out).returncode == 0
+    assert (
+        main("generate", "--placement", "on_path", "--name", "hard one", "--seed", 3, "--out", out).returncode
+        == 0
+    )
     maze = Maze.load(out)
-    assert maze.name == "hard one" and maze == generate_maze(10, 10, seed=3, placement="on_path", name="hard one")
+    assert maze.name == "hard one" and maze == generate_maze(
+        10, 10, seed=3, placement="on_path", name="hard one"
+    )
     assert maze.obstacles[0].cell in astar(maze.walls, maze.start, maze.goal)
 
 

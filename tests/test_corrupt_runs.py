@@ -6,6 +6,7 @@ observation mismatch and unpickling payloads. These add the rest: damaged or odd
 ``run.yaml`` and ``model.pt`` files for ``test DIR``, and damaged checkpoints for
 ``train --resume DIR``. Each must give one clear stderr line and exit 2, never a traceback.
 """
+
 from __future__ import annotations
 
 import json
@@ -25,7 +26,9 @@ ENV01 = str(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml")
 @pytest.fixture(scope="module")
 def trained_run(tmp_path_factory) -> Path:
     """A tiny DDQNA run on env-01 with a checkpoint at episode 10."""
-    return train_tiny_run(tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "0", "--checkpoint-every", "10")
+    return train_tiny_run(
+        tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "0", "--checkpoint-every", "10"
+    )
 
 
 def _half(path: Path) -> None:
@@ -62,15 +65,38 @@ TEST_CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
     "run.yaml truncated": (lambda f: _half(f / "run.yaml"), "run.yaml"),
     "run.yaml empty": (lambda f: (f / "run.yaml").write_bytes(b""), "run.yaml"),
     "run.yaml is a folder": (lambda f: _into_folder(f / "run.yaml"), "run.yaml"),
-    "run.yaml not UTF-8": (lambda f: (f / "run.yaml").write_bytes((f / "run.yaml").read_bytes().replace(b"env-01", b"env-\xe901")), "run.yaml"),
-    "run.yaml negative seed": (_edit_text("run.yaml", "\nseed: 1\n", "\nseed: -1\n"), "seed must be a non-negative integer"),
-    "run.yaml maze unsolvable": (_edit_text("run.yaml", "  - '#.........'", "  - '##########'"), "cannot be reached"),
+    "run.yaml not UTF-8": (
+        lambda f: (f / "run.yaml").write_bytes(
+            (f / "run.yaml").read_bytes().replace(b"env-01", b"env-\xe901")
+        ),
+        "run.yaml",
+    ),
+    "run.yaml negative seed": (
+        _edit_text("run.yaml", "\nseed: 1\n", "\nseed: -1\n"),
+        "seed must be a non-negative integer",
+    ),
+    "run.yaml maze unsolvable": (
+        _edit_text("run.yaml", "  - '#.........'", "  - '##########'"),
+        "cannot be reached",
+    ),
     "model.pt empty": (lambda f: (f / "model.pt").write_bytes(b""), "model.pt"),
     "model.pt is a folder": (lambda f: _into_folder(f / "model.pt"), "is a folder"),
-    "model.pt a tensor missing": (_edit_weights(lambda w: w.__delitem__("layers.2.bias")), "'layers.2.bias' is missing"),
-    "model.pt an extra tensor": (_edit_weights(lambda w: w.update({"layers.4.weight": torch.zeros(8, 8)})), "layers.4.weight"),
-    "model.pt a layer reshaped": (_edit_weights(lambda w: w.update({"layers.1.weight": torch.zeros(16, 5)})), "damaged"),
-    "model.pt integer tensors": (_edit_weights(lambda w: w.update({"layers.0.weight": w["layers.0.weight"].long()})), "not floating point"),
+    "model.pt a tensor missing": (
+        _edit_weights(lambda w: w.__delitem__("layers.2.bias")),
+        "'layers.2.bias' is missing",
+    ),
+    "model.pt an extra tensor": (
+        _edit_weights(lambda w: w.update({"layers.4.weight": torch.zeros(8, 8)})),
+        "layers.4.weight",
+    ),
+    "model.pt a layer reshaped": (
+        _edit_weights(lambda w: w.update({"layers.1.weight": torch.zeros(16, 5)})),
+        "damaged",
+    ),
+    "model.pt integer tensors": (
+        _edit_weights(lambda w: w.update({"layers.0.weight": w["layers.0.weight"].long()})),
+        "not floating point",
+    ),
     "model.pt a list": (_edit_weights(lambda w: [1, 2]), "flat dict of tensors"),
 }
 
@@ -107,11 +133,26 @@ def _edit_checkpoint(change: Callable[[dict, dict], None]) -> Callable[[Path], N
 
 
 RESUME_CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
-    "checkpoint.pt truncated": (lambda f: _half(f / "checkpoint" / "checkpoint.pt"), "damaged or not a checkpoint"),
-    "checkpoint.pt empty": (lambda f: (f / "checkpoint" / "checkpoint.pt").write_bytes(b""), "damaged or not a checkpoint"),
-    "checkpoint.pt is a folder": (lambda f: _into_folder(f / "checkpoint" / "checkpoint.pt"), "checkpoint.pt"),
-    "checkpoint of a wider network": (_edit_text("run.yaml", "  hidden: 16", "  hidden: 32"), "network shapes differ"),
-    "checkpoint contents damaged": (_edit_checkpoint(lambda d, m: m["runs"][0].pop("epsilon")), "does not fit this run or is damaged"),
+    "checkpoint.pt truncated": (
+        lambda f: _half(f / "checkpoint" / "checkpoint.pt"),
+        "damaged or not a checkpoint",
+    ),
+    "checkpoint.pt empty": (
+        lambda f: (f / "checkpoint" / "checkpoint.pt").write_bytes(b""),
+        "damaged or not a checkpoint",
+    ),
+    "checkpoint.pt is a folder": (
+        lambda f: _into_folder(f / "checkpoint" / "checkpoint.pt"),
+        "checkpoint.pt",
+    ),
+    "checkpoint of a wider network": (
+        _edit_text("run.yaml", "  hidden: 16", "  hidden: 32"),
+        "network shapes differ",
+    ),
+    "checkpoint contents damaged": (
+        _edit_checkpoint(lambda d, m: m["runs"][0].pop("epsilon")),
+        "does not fit this run or is damaged",
+    ),
     "checkpoint of another seed": (_edit_text("run.yaml", "\nseed: 1\n", "\nseed: 2\n"), "seed"),
     "run.yaml truncated": (lambda f: _half(f / "run.yaml"), "run.yaml"),
 }
@@ -123,7 +164,9 @@ def test_resume_refuses_a_damaged_checkpoint(trained_run, tmp_path, name):
     damage, fragment = RESUME_CORRUPTIONS[name]
     folder = _unfinished(trained_run, tmp_path)
     damage(folder)
-    assert_one_line_error(main_py("train", "--resume", str(folder), "--quiet", "--test-episodes", "0"), fragment)
+    assert_one_line_error(
+        main_py("train", "--resume", str(folder), "--quiet", "--test-episodes", "0"), fragment
+    )
     assert not (folder / "model.pt").exists()
 
 
@@ -140,6 +183,16 @@ def test_screenshot_with_a_damaged_test_episodes_json(trained_run, tmp_path):
     folder = tmp_path / "run"
     shutil.copytree(trained_run, folder)
     (folder / "test_episodes.json").write_text('{"format": "ddqna-test-episodes/1", "episodes": [1, [2]]}')
-    proc = main_py("--no-display", "screenshot", ENV01, "--run", str(folder), "--out", str(tmp_path / "s.png"), "--cell", "8")
+    proc = main_py(
+        "--no-display",
+        "screenshot",
+        ENV01,
+        "--run",
+        str(folder),
+        "--out",
+        str(tmp_path / "s.png"),
+        "--cell",
+        "8",
+    )
     assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
     assert (tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"

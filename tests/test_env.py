@@ -1,4 +1,5 @@
 """sim.env.MazeEnv: every rule of DESIGN section 3 and every reward row of section 4."""
+
 from __future__ import annotations
 
 import math
@@ -73,7 +74,9 @@ def test_worked_example_blocked_moves_stay(worked):
     assert steps[1][3]["reward_terms"] == {"move": -5, "revisit": -20}
     assert steps[2][3]["reward_terms"] == {"move": -5, "revisit": -40}
     assert not any(t or tr for _, t, tr, _ in steps) and env.agent == (0, 1)
-    assert env.visit_counts[(0, 1)] == 3 and steps[-1][3]["visited"] == 2, "a blocked move visits its own cell again"
+    assert env.visit_counts[(0, 1)] == 3 and steps[-1][3]["visited"] == 2, (
+        "a blocked move visits its own cell again"
+    )
     ((r, terminated, _, info),) = run(MazeEnv(worked), [N])
     assert (r, terminated, info["blocked"], info["reason"]) == (-25, False, True, None)
     standard = run(MazeEnv(worked, reward="standard"), [E, SE, SE, N])
@@ -81,7 +84,9 @@ def test_worked_example_blocked_moves_stay(worked):
 
 
 def test_custom_reward_config(worked):
-    cfg = RewardConfig(collision=-7, goal=9, move=-1, closer=2, obstacle_penalty=-3, revisit=-4, standard_step=-0.5)
+    cfg = RewardConfig(
+        collision=-7, goal=9, move=-1, closer=2, obstacle_penalty=-3, revisit=-4, standard_step=-0.5
+    )
     steps = run(MazeEnv(worked, reward_config=cfg), [E, W, S, S, SE, E, E])
     assert [r for r, *_ in steps] == [-2, -5, -2, -2, -2, -2, 9]
     assert run(MazeEnv(worked, reward_config=cfg, blocked_move="collide"), [N])[0][0] == -7
@@ -154,7 +159,9 @@ def test_corner_rule_dynamic_obstacles(make_maze):
     assert info["blocked"] and not terminated and env.agent == (0, 0)
 
 
-@pytest.mark.parametrize("reward, penalty, terms", [("shaped", -25, {"move": -5, "revisit": -20}), ("standard", -1, {"step": -1})])
+@pytest.mark.parametrize(
+    "reward, penalty, terms", [("shaped", -25, {"move": -5, "revisit": -20}), ("standard", -1, {"step": -1})]
+)
 def test_corner_rule_stay(worked, reward, penalty, terms):
     env = MazeEnv(worked, reward=reward)
     steps = run(env, [E, SE])
@@ -166,7 +173,10 @@ def test_corner_rule_stay(worked, reward, penalty, terms):
 
 def test_corner_rule_stay_lets_obstacles_move(make_maze):
     # patrol (1,2) -> (2,2) and back; from (0,0) SE is blocked by the wall at (1,0)
-    maze = make_maze(["S...", "#.O.", "....", "...G"], obstacles=[{"cell": [1, 2], "motion": "patrol", "waypoints": [[2, 2]]}])
+    maze = make_maze(
+        ["S...", "#.O.", "....", "...G"],
+        obstacles=[{"cell": [1, 2], "motion": "patrol", "waypoints": [[2, 2]]}],
+    )
     env = MazeEnv(maze)
     ((_, terminated, _, info),) = run(env, [SE])
     assert not terminated and env.agent == (0, 0) and env.obstacle_cells == [(2, 2)]
@@ -199,7 +209,9 @@ def test_moving_into_an_obstacle(make_maze, reward):
 # ---------------------------------------------------------------------------- rule 5: goal
 def test_goal_ends_before_obstacles_move(make_maze):
     # a patrol between (1,2) and the goal (0,2): it would step onto the goal as the agent arrives
-    maze = make_maze(["S.G", "..O", "..."], obstacles=[{"cell": [1, 2], "motion": "patrol", "waypoints": [[0, 2]]}])
+    maze = make_maze(
+        ["S.G", "..O", "..."], obstacles=[{"cell": [1, 2], "motion": "patrol", "waypoints": [[0, 2]]}]
+    )
     env = MazeEnv(maze)
     steps = run(env, [S, NE])
     assert env.obstacle_cells == [(1, 2)] and env.agent == (0, 1)
@@ -211,7 +223,10 @@ def test_goal_ends_before_obstacles_move(make_maze):
 
 # ---------------------------------------------------------------------------- rule 6: obstacles move
 def test_patrol_obstacle_entering_the_agent_cell(make_maze):
-    maze = make_maze(["S...", "....", "..O.", "...G"], obstacles=[{"cell": [2, 2], "motion": "patrol", "waypoints": [[0, 2]]}])
+    maze = make_maze(
+        ["S...", "....", "..O.", "...G"],
+        obstacles=[{"cell": [2, 2], "motion": "patrol", "waypoints": [[0, 2]]}],
+    )
     env = MazeEnv(maze)
     ((r1, t1, _, _), (r2, t2, tr2, info)) = run(env, [E, E])
     assert not t1 and env.obstacle_cells == [(0, 2)] and env.agent == (0, 2)
@@ -276,7 +291,16 @@ def _safe_actions(env: MazeEnv) -> list[int]:
         t = (r + dr, c + dc)
         if not (0 <= t[0] < env.rows and 0 <= t[1] < env.cols) or env.walls[t] or t in env.obstacle_cells:
             continue
-        if dr and dc and (env.walls[t[0], c] or env.walls[r, t[1]] or (t[0], c) in env.obstacle_cells or (r, t[1]) in env.obstacle_cells):
+        if (
+            dr
+            and dc
+            and (
+                env.walls[t[0], c]
+                or env.walls[r, t[1]]
+                or (t[0], c) in env.obstacle_cells
+                or (r, t[1]) in env.obstacle_cells
+            )
+        ):
             continue
         out.append(action)
     return out
@@ -302,7 +326,7 @@ def test_random_walk_moves_are_legal(seed):
         else:
             assert len(set(after)) == len(after), "obstacles never share a cell"
             for i, (a, b) in enumerate(zip(before, after)):
-                blocked = set(after[:i]) | set(before[i + 1:])  # obstacles move one after another
+                blocked = set(after[:i]) | set(before[i + 1 :])  # obstacles move one after another
                 options = [(a[0] + dr, a[1] + dc) for dr, dc in DELTAS]
                 options = [o for o in options if _legal_for_obstacle(maze.walls, maze.goal, blocked, a, o)]
                 if b == a:
@@ -330,8 +354,14 @@ def test_random_walk_is_uniform_over_valid_moves(make_maze):
 def test_max_steps_truncates(worked):
     env = MazeEnv(worked, max_steps=3)
     steps = run(env, [E, W, E])
-    assert [(t, tr, i["reason"]) for _, t, tr, i in steps] == [(False, False, None), (False, False, None), (False, True, "max_steps")]
-    assert steps[-1][0] == -35 and steps[-1][3]["steps"] == 3, "the last step keeps its reward (-5 +10 -20 -20)"
+    assert [(t, tr, i["reason"]) for _, t, tr, i in steps] == [
+        (False, False, None),
+        (False, False, None),
+        (False, True, "max_steps"),
+    ]
+    assert steps[-1][0] == -35 and steps[-1][3]["steps"] == 3, (
+        "the last step keeps its reward (-5 +10 -20 -20)"
+    )
     with pytest.raises(RuntimeError):
         env.step(E)
 
@@ -342,7 +372,9 @@ def test_goal_or_collision_on_the_last_step_is_not_truncation(worked):
     steps = run(MazeEnv(worked, max_steps=2, blocked_move="collide"), [E, N])
     assert steps[-1][1:3] == (True, False) and steps[-1][3]["reason"] == "wall"
     steps = run(MazeEnv(worked, max_steps=2), [E, N])
-    assert steps[-1][1:3] == (False, True) and steps[-1][3]["reason"] == "max_steps", "a blocked last step truncates"
+    assert steps[-1][1:3] == (False, True) and steps[-1][3]["reason"] == "max_steps", (
+        "a blocked last step truncates"
+    )
 
 
 def test_default_max_steps_is_1000(worked):
@@ -388,7 +420,10 @@ def test_nearer_the_nearest_obstacle_is_minus_20(make_maze):
 def test_obstacle_distance_uses_positions_before_they_move(make_maze):
     # the patrol steps (0,3) -> (0,4) as the agent steps (0,0) -> (0,1): against the old
     # position the agent came nearer (3 -> 2), against the new one it did not (3 -> 3)
-    maze = make_maze(["S..O..", "......", ".....G"], obstacles=[{"cell": [0, 3], "motion": "patrol", "waypoints": [[0, 5]]}])
+    maze = make_maze(
+        ["S..O..", "......", ".....G"],
+        obstacles=[{"cell": [0, 3], "motion": "patrol", "waypoints": [[0, 5]]}],
+    )
     env = MazeEnv(maze)
     ((_, _, _, info),) = run(env, [E])
     assert env.obstacle_cells == [(0, 4)]
@@ -441,7 +476,9 @@ def test_info_keys(worked):
     env = MazeEnv(worked)
     _, info = env.reset(seed=0)
     assert INFO_KEYS <= set(info)
-    assert info["reason"] is None and info["steps"] == 0 and info["visited"] == 1 and info["reward_terms"] == {}
+    assert (
+        info["reason"] is None and info["steps"] == 0 and info["visited"] == 1 and info["reward_terms"] == {}
+    )
     assert info["astar_action"] == env.guidance.action((0, 0))
     for i, action in enumerate([S, S, SE, E, E], start=1):
         _, _, _, _, info = env.step(action)
@@ -470,7 +507,13 @@ def test_state_exists_before_reset(worked):
 
 
 def test_constructor_rejects_bad_options(worked):
-    for kwargs in ({"reward": "sparse"}, {"obs": "pixels"}, {"blocked_move": "slide"}, {"max_steps": 0}, {"max_steps": 2.5}):
+    for kwargs in (
+        {"reward": "sparse"},
+        {"obs": "pixels"},
+        {"blocked_move": "slide"},
+        {"max_steps": 0},
+        {"max_steps": 2.5},
+    ):
         with pytest.raises(ValueError):
             MazeEnv(worked, **kwargs)
     env = MazeEnv(worked)
@@ -499,7 +542,12 @@ def test_position_observation(make_maze):
 
 def _split_local(obs: np.ndarray):
     n = LOCAL_WINDOW * LOCAL_WINDOW
-    return obs[:2], obs[2], obs[3:3 + n].reshape(LOCAL_WINDOW, LOCAL_WINDOW), obs[3 + n:3 + 2 * n].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
+    return (
+        obs[:2],
+        obs[2],
+        obs[3 : 3 + n].reshape(LOCAL_WINDOW, LOCAL_WINDOW),
+        obs[3 + n : 3 + 2 * n].reshape(LOCAL_WINDOW, LOCAL_WINDOW),
+    )
 
 
 def test_local_observation_content(make_maze):
@@ -513,13 +561,15 @@ def test_local_observation_content(make_maze):
     assert direction.tolist() == pytest.approx([4 / math.hypot(4, 5), 5 / math.hypot(4, 5)])
     assert dist == pytest.approx(math.hypot(4, 5) / math.hypot(4, 5))
     # the walls window is centred on the agent; cells outside the grid count as walls
-    expected = np.array([
-        [1, 1, 1, 1, 1],
-        [1, 1, 1, 1, 1],
-        [1, 1, 0, 0, 1],  # (0,0) agent, (0,1), (0,2) wall
-        [1, 1, 0, 0, 0],
-        [1, 1, 1, 0, 0],  # (2,0) wall
-    ])
+    expected = np.array(
+        [
+            [1, 1, 1, 1, 1],
+            [1, 1, 1, 1, 1],
+            [1, 1, 0, 0, 1],  # (0,0) agent, (0,1), (0,2) wall
+            [1, 1, 0, 0, 0],
+            [1, 1, 1, 0, 0],  # (2,0) wall
+        ]
+    )
     assert walls.tolist() == expected.tolist()
     # the obstacle at (1,2) is (+1, +2) from the agent
     assert obstacles.sum() == 1 and obstacles[3, 4] == 1
@@ -527,7 +577,9 @@ def test_local_observation_content(make_maze):
     obs, *_ = env.step(E)  # agent (1,1)
     direction, dist, walls, obstacles = _split_local(obs)
     assert obstacles[2, 3] == 1 and obstacles.sum() == 1
-    assert walls[1, 0] == 1 and walls[0, :].tolist() == [1, 1, 1, 1, 1] and walls[1, 3] == 1 and walls[3, 1] == 1
+    assert (
+        walls[1, 0] == 1 and walls[0, :].tolist() == [1, 1, 1, 1, 1] and walls[1, 3] == 1 and walls[3, 1] == 1
+    )
     assert walls[2, 2] == 0
     assert dist == pytest.approx(math.hypot(3, 4) / math.hypot(4, 5))
 
@@ -588,7 +640,9 @@ def _trajectory(env: MazeEnv, seed: int, actions) -> list:
     out.append(obs.tolist())
     for action in actions:
         obs, r, terminated, truncated, info = env.step(action)
-        out.append((obs.tolist(), r, terminated, truncated, info["reason"], list(env.obstacle_cells), env.agent))
+        out.append(
+            (obs.tolist(), r, terminated, truncated, info["reason"], list(env.obstacle_cells), env.agent)
+        )
         if terminated or truncated:
             obs, _ = env.reset()  # no seed: continues the env's own random stream
             out.append(obs.tolist())
@@ -622,16 +676,16 @@ def test_local_observation_visits_window(make_maze):
     env = MazeEnv(make_maze(["S.....", "......", "......", "......", ".....G"]), obs="local")
     n = LOCAL_WINDOW * LOCAL_WINDOW
     obs, _ = env.reset(seed=0)
-    visits = obs[3 + 2 * n:].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
+    visits = obs[3 + 2 * n :].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
     assert visits[2, 2] == pytest.approx(1 / 3) and visits.sum() == pytest.approx(1 / 3)
     env.step(E)
     obs, *_ = env.step(W)  # back on the start: visited twice; (0,1) once, now at (+0, +1)
-    visits = obs[3 + 2 * n:].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
+    visits = obs[3 + 2 * n :].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
     assert visits[2, 2] == pytest.approx(2 / 3) and visits[2, 3] == pytest.approx(1 / 3)
     for _ in range(3):
         env.step(E)
         obs, *_ = env.step(W)
-    visits = obs[3 + 2 * n:].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
+    visits = obs[3 + 2 * n :].reshape(LOCAL_WINDOW, LOCAL_WINDOW)
     assert visits[2, 2] == 1.0  # capped
 
 
@@ -664,9 +718,11 @@ def test_local_view_sets_the_window_size(make_maze):
     env = MazeEnv(maze, obs="local", local_view=9)
     obs, _ = env.reset(seed=0)
     assert obs.shape == (local_observation_size(9),) == (3 + 3 * 81,) and env.observation_space.contains(obs)
-    walls = obs[3:3 + 81].reshape(9, 9)
+    walls = obs[3 : 3 + 81].reshape(9, 9)
     # rows above and columns left of the grid are walls; (0,2) is a wall 2 cells east; (2,0) 2 south
-    assert walls[:4].all() and walls[:, :4].all() and walls[4, 6] == 1 and walls[6, 4] == 1 and walls[4, 4] == 0
+    assert (
+        walls[:4].all() and walls[:, :4].all() and walls[4, 6] == 1 and walls[6, 4] == 1 and walls[4, 4] == 0
+    )
     # the 5x5 centre of a 9x9 window is the default 5x5 window
     small = MazeEnv(maze, obs="local").reset(seed=0)[0]
     assert walls[2:7, 2:7].ravel().tolist() == small[3:28].tolist()
@@ -694,14 +750,19 @@ def test_progress_reward_pays_the_distance_gained(make_maze):
     start = math.hypot(4, 4)
 
     def closer_total(actions, cfg):
-        return sum(info["reward_terms"].get("closer", 0.0) for _, _, _, info in run(MazeEnv(maze, reward_config=cfg), actions)[:-1])
+        return sum(
+            info["reward_terms"].get("closer", 0.0)
+            for _, _, _, info in run(MazeEnv(maze, reward_config=cfg), actions)[:-1]
+        )
 
     # the last move reaches the goal (its reward is +100 alone), so compare up to the cell before
     before_goal = math.hypot(1, 1), math.hypot(0, 1)
     assert closer_total(diagonal, potential) == pytest.approx(10 * (start - before_goal[0]))
     assert closer_total(staircase, potential) == pytest.approx(10 * (start - before_goal[1]))
-    assert closer_total(staircase, RewardConfig()) > closer_total(diagonal, RewardConfig())  # the paper's rewards the detour
-    (r, _, _, info), = run(MazeEnv(make_maze(["G....", ".....", "..S.."]), reward_config=potential), [E])
+    assert closer_total(staircase, RewardConfig()) > closer_total(
+        diagonal, RewardConfig()
+    )  # the paper's rewards the detour
+    ((r, _, _, info),) = run(MazeEnv(make_maze(["G....", ".....", "..S.."]), reward_config=potential), [E])
     away = math.hypot(2, 2) - math.hypot(2, 3)
     assert info["reward_terms"]["closer"] == pytest.approx(10 * away) and r == pytest.approx(-5 + 10 * away)
 

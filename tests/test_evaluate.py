@@ -1,4 +1,5 @@
 """The test-episode evaluator: summary keys and values, seeding, paths, and test.json files."""
+
 from __future__ import annotations
 
 import json
@@ -100,7 +101,9 @@ def test_worked_example_summary_shaped_and_standard():
     assert s["path_ratio_mean"] == pytest.approx(7 / shortest)
     assert s["seconds_mean"] >= 0.0
 
-    standard = evaluate(Scripted(WORKED_ACTIONS), maze, episodes=1, seed=0, algo="scripted", reward="standard")
+    standard = evaluate(
+        Scripted(WORKED_ACTIONS), maze, episodes=1, seed=0, algo="scripted", reward="standard"
+    )
     assert standard.summary["reward_mean"] == pytest.approx(-6 + 100)
     assert standard.summary["steps_sd"] == 0.0
 
@@ -144,7 +147,9 @@ def test_seeding_matches_manual_loop_and_is_deterministic():
     a = evaluate(policy, maze, episodes=15, seed=7, algo="g")
     b = evaluate(policy, maze, episodes=15, seed=7, algo="g")
     assert no_seconds(a.episodes) == no_seconds(b.episodes)
-    assert {k: v for k, v in a.summary.items() if k != "seconds_mean"} == {k: v for k, v in b.summary.items() if k != "seconds_mean"}
+    assert {k: v for k, v in a.summary.items() if k != "seconds_mean"} == {
+        k: v for k, v in b.summary.items() if k != "seconds_mean"
+    }
     # contract: reset(seed=seed) for the first episode, then reset() without a seed
     env = MazeEnv(maze)
     trails = []

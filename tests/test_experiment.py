@@ -1,5 +1,6 @@
 """The study runner: config errors, grid expansion, packing, resume after a kill, results.csv,
 report.md and the statistics (against values computed by hand)."""
+
 from __future__ import annotations
 
 import csv
@@ -44,19 +45,29 @@ def write_config(tmp_path: Path, text: str, name: str = "study.yaml") -> Path:
 
 
 def cli(*args: str, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "main.py", *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout, **kwargs)
+    return subprocess.run(
+        [sys.executable, "main.py", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        **kwargs,
+    )
 
 
 def metrics_without_seconds(path: Path) -> list[list[str]]:
     with path.open(encoding="utf-8", newline="") as handle:
         rows = list(csv.reader(handle))
     col = rows[0].index("seconds")
-    return [row[:col] + row[col + 1:] for row in rows]
+    return [row[:col] + row[col + 1 :] for row in rows]
 
 
 def summary_fields(path: Path) -> dict:
     data = json.loads(path.read_text(encoding="utf-8"))
-    return {k: data[k] for k in ("goal_rate", "steps_mean", "steps_sd", "end_reasons", "reward_mean", "visited_pct_mean")}
+    return {
+        k: data[k]
+        for k in ("goal_rate", "steps_mean", "steps_sd", "end_reasons", "reward_mean", "visited_pct_mean")
+    }
 
 
 def mtimes(folder: Path) -> dict[str, int]:
@@ -76,11 +87,20 @@ def test_shipped_studies_load(name):
 
 def test_shipped_study_sizes():
     paper = expand(load_study(ROOT / "assets/experiments/paper.yaml"), "/x")
-    assert len(paper) == 8 * 7 * 3 and sum(r.config.action_mask for r in paper) == 24 and {r.config.episodes for r in paper} == {2000} and {r.test_episodes for r in paper} == {100}
+    assert (
+        len(paper) == 8 * 7 * 3
+        and sum(r.config.action_mask for r in paper) == 24
+        and {r.config.episodes for r in paper} == {2000}
+        and {r.test_episodes for r in paper} == {100}
+    )
     ablation = expand(load_study(ROOT / "assets/experiments/ablation-p.yaml"), "/x")
     assert sorted({r.config.guidance_p for r in ablation}) == [0.25, 0.5, 0.75] and len(ablation) == 72
     scal = expand(load_study(ROOT / "assets/experiments/scalability.yaml"), "/x")
-    assert {len(r.maze.obstacles) for r in scal} == {1, 2, 3} and {r.algo for r in scal} == {"ddqna"} and len(scal) == 27
+    assert (
+        {len(r.maze.obstacles) for r in scal} == {1, 2, 3}
+        and {r.algo for r in scal} == {"ddqna"}
+        and len(scal) == 27
+    )
     shaping = expand(load_study(ROOT / "assets/experiments/reward-shaping.yaml"), "/x")
     assert {r.algo for r in shaping} == {"ddqn", "ddqn-star"}
     smoke = load_study(SMOKE)
@@ -141,7 +161,9 @@ def test_cli_bad_config_is_one_line_exit_2(tmp_path):
 
 
 def test_grid_expansion_names_and_settings(tmp_path):
-    path = write_config(tmp_path, f"""
+    path = write_config(
+        tmp_path,
+        f"""
 mazes: [{MAZE}, "saves/mazes/paper/env-0[23].yaml"]
 algos:
   - algo: ddqna
@@ -151,15 +173,20 @@ seeds: [3, 5]
 episodes: 7
 test_episodes: 4
 settings: {{max_steps: 50}}
-""")
+""",
+    )
     study = load_study(path)
     assert [m.name for _, m in study.mazes] == ["env-01", "env-02", "env-03"]
     runs = expand(study, tmp_path / "out")
     assert len(runs) == 3 * (2 + 1) * 2
     first = runs[:6]
     assert [r.name for r in first] == [
-        "env-01__ddqna__p=0.25__s3", "env-01__ddqna__p=0.25__s5", "env-01__ddqna__p=0.75__s3",
-        "env-01__ddqna__p=0.75__s5", "env-01__ppo__s3", "env-01__ppo__s5",
+        "env-01__ddqna__p=0.25__s3",
+        "env-01__ddqna__p=0.25__s5",
+        "env-01__ddqna__p=0.75__s3",
+        "env-01__ddqna__p=0.75__s5",
+        "env-01__ppo__s3",
+        "env-01__ppo__s5",
     ]
     assert first[0].config.guidance_p == 0.25 and first[2].config.guidance_p == 0.75
     assert all(r.config.episodes == 7 and r.config.max_steps == 50 and r.test_episodes == 4 for r in runs)
@@ -175,14 +202,21 @@ def _runs(tmp_path, text: str) -> list[PlannedRun]:
 
 def test_packing_batches_stackable_runs(tmp_path):
     mazes = ", ".join(f"saves/mazes/paper/env-0{i}.yaml" for i in range(1, 8))
-    runs = _runs(tmp_path, f"mazes: [{mazes}]\nalgos: [ddqna, ddqn, ppo, {{algo: ddqn-star, settings: {{hidden: 64}}}}]\nseeds: 3\n")
+    runs = _runs(
+        tmp_path,
+        f"mazes: [{mazes}]\nalgos: [ddqna, ddqn, ppo, {{algo: ddqn-star, settings: {{hidden: 64}}}}]\nseeds: 3\n",
+    )
     jobs = pack(runs, 8)
     # every run exactly once
     assert sorted(r.name for j in jobs for r in j.runs) == sorted(r.name for r in runs)
     dqn = [j for j in jobs if j.kind == "dqn"]
     assert all(len(j.algos) == 1 for j in dqn)
     sizes = {a: sorted(len(j.runs) for j in dqn if j.algos == [a]) for a in ("ddqna", "ddqn", "ddqn-star")}
-    assert sizes == {"ddqna": [7, 7, 7], "ddqn": [7, 7, 7], "ddqn-star": [7, 7, 7]}  # 21 runs -> 3 balanced batches
+    assert sizes == {
+        "ddqna": [7, 7, 7],
+        "ddqn": [7, 7, 7],
+        "ddqn-star": [7, 7, 7],
+    }  # 21 runs -> 3 balanced batches
     assert all(len(j.runs) == 1 for j in jobs if j.kind == "sb3") and sum(j.kind == "sb3" for j in jobs) == 21
     # the longest jobs (standard-reward DDQN) start first, SB3 last
     assert jobs[0].algos == ["ddqn"] and jobs[-1].kind == "sb3"
@@ -197,7 +231,9 @@ def test_packing_batches_stackable_runs(tmp_path):
 
 
 def test_packing_does_not_depend_on_workers_or_order_of_finished_runs(tmp_path):
-    runs = _runs(tmp_path, f"mazes: [{MAZE}]\nalgos: [{{algo: ddqna, grid: {{p: [0.25, 0.5, 0.75]}}}}]\nseeds: 4\n")
+    runs = _runs(
+        tmp_path, f"mazes: [{MAZE}]\nalgos: [{{algo: ddqna, grid: {{p: [0.25, 0.5, 0.75]}}}}]\nseeds: 4\n"
+    )
     a = [[r.name for r in j.runs] for j in pack(runs, 8)]
     b = [[r.name for r in j.runs] for j in pack(list(runs), 8)]
     assert a == b and [len(x) for x in a] == [6, 6]
@@ -205,8 +241,22 @@ def test_packing_does_not_depend_on_workers_or_order_of_finished_runs(tmp_path):
 
 def test_time_split_shares():
     records = [
-        {"algos": ["ddqna"], "runs": ["a", "b"], "written": ["a", "b"], "seconds": 30.0, "train_seconds": 20.0, "import_seconds": 2.0},
-        {"algos": ["ppo"], "runs": ["c"], "written": ["c"], "seconds": 10.0, "train_seconds": 5.0, "import_seconds": 2.0},
+        {
+            "algos": ["ddqna"],
+            "runs": ["a", "b"],
+            "written": ["a", "b"],
+            "seconds": 30.0,
+            "train_seconds": 20.0,
+            "import_seconds": 2.0,
+        },
+        {
+            "algos": ["ppo"],
+            "runs": ["c"],
+            "written": ["c"],
+            "seconds": 10.0,
+            "train_seconds": 5.0,
+            "import_seconds": 2.0,
+        },
     ]
     split = time_split(records)
     assert list(split) == ["ddqna", "ppo"]
@@ -233,10 +283,26 @@ def test_smoke_writes_every_run_and_the_study_files(smoke_dir):
     assert len(runs) == 8
     for run in runs:
         assert run_is_finished(run), run.name
-        for name in ("run.yaml", "model.pt", "metrics.csv", "train.json", "test.json", "test_episodes.json", "plots/learning.png"):
+        for name in (
+            "run.yaml",
+            "model.pt",
+            "metrics.csv",
+            "train.json",
+            "test.json",
+            "test_episodes.json",
+            "plots/learning.png",
+        ):
             assert (run.out_dir / name).is_file(), (run.name, name)
-    for name in ("results.csv", "report.md", "study.json", "plots/goal-rates.png", "plots/learning-env-01.png",
-                 "plots/learning-env-02.png", "plots/paths-ddqna.png", "plots/paths-ppo.png"):
+    for name in (
+        "results.csv",
+        "report.md",
+        "study.json",
+        "plots/goal-rates.png",
+        "plots/learning-env-01.png",
+        "plots/learning-env-02.png",
+        "plots/paths-ddqna.png",
+        "plots/paths-ppo.png",
+    ):
         assert (smoke_dir / name).is_file(), name
     study = json.loads((smoke_dir / "study.json").read_text())
     assert study["complete"] and study["runs_total"] == 8 and study["batches"] == 1 and study["sb3_jobs"] == 4
@@ -251,23 +317,50 @@ def test_results_csv_has_one_row_per_run_with_every_metric(smoke_dir):
         rows = list(csv.DictReader(handle))
     assert len(rows) == 8 and len({r["run"] for r in rows}) == 8
     columns = set(rows[0])
-    for key in ("maze", "algo", "seed", "train_goal_rate", "train_steps_mean", "train_env_steps", "train_wall_seconds",
-                "train_seconds_mean", "train_goal_rate_last100", "test_goal_rate", "test_steps_mean", "test_steps_sd",
-                "test_visited_pct_mean", "test_reward_mean", "test_seconds_mean", "test_path_ratio_mean", "test_end_goal", "test_end_wall"):
+    for key in (
+        "maze",
+        "algo",
+        "seed",
+        "train_goal_rate",
+        "train_steps_mean",
+        "train_env_steps",
+        "train_wall_seconds",
+        "train_seconds_mean",
+        "train_goal_rate_last100",
+        "test_goal_rate",
+        "test_steps_mean",
+        "test_steps_sd",
+        "test_visited_pct_mean",
+        "test_reward_mean",
+        "test_seconds_mean",
+        "test_path_ratio_mean",
+        "test_end_goal",
+        "test_end_wall",
+    ):
         assert key in columns, key
     for row in rows:
         test = json.loads((smoke_dir / "runs" / row["run"] / "test.json").read_text())
         assert float(row["test_goal_rate"]) == pytest.approx(test["goal_rate"])
         assert float(row["test_steps_mean"]) == pytest.approx(test["steps_mean"], rel=1e-5)
         assert int(row["test_end_wall"]) == test["end_reasons"]["wall"]
-        assert sum(int(row[f"train_end_{r}"]) for r in ("goal", "wall", "corner", "dynamic", "max_steps")) == 40
+        assert (
+            sum(int(row[f"train_end_{r}"]) for r in ("goal", "wall", "corner", "dynamic", "max_steps")) == 40
+        )
 
 
 @pytest.mark.slow
 def test_report_reads_like_the_paper_tables(smoke_dir):
     text = (smoke_dir / "report.md").read_text()
-    for heading in ("# Study `smoke`", "Table 7-like", "Table 6-like", "Wilson 95 %", "Significance: DDQNA against each algorithm",
-                    "Time: where it went", "## Figures", "Method notes"):
+    for heading in (
+        "# Study `smoke`",
+        "Table 7-like",
+        "Table 6-like",
+        "Wilson 95 %",
+        "Significance: DDQNA against each algorithm",
+        "Time: where it went",
+        "## Figures",
+        "Method notes",
+    ):
         assert heading in text, heading
     assert "| Maze | Metric | DDQNA | PPO |" in text
     assert "![goal-rates](plots/goal-rates.png)" in text and "![paths-ddqna](plots/paths-ddqna.png)" in text
@@ -294,8 +387,12 @@ def test_rerun_redoes_only_the_run_whose_test_json_was_deleted(smoke_dir, tmp_pa
             assert after[name] == files, f"{name} was rewritten"
     # the redone runs have exactly the numbers of the first time (same batch, same seeds)
     for name in (victim, sb3_victim):
-        assert metrics_without_seconds(out / "runs" / name / "metrics.csv") == metrics_without_seconds(smoke_dir / "runs" / name / "metrics.csv")
-        assert summary_fields(out / "runs" / name / "test.json") == summary_fields(smoke_dir / "runs" / name / "test.json")
+        assert metrics_without_seconds(out / "runs" / name / "metrics.csv") == metrics_without_seconds(
+            smoke_dir / "runs" / name / "metrics.csv"
+        )
+        assert summary_fields(out / "runs" / name / "test.json") == summary_fields(
+            smoke_dir / "runs" / name / "test.json"
+        )
     assert len(json.loads((out / "study.json").read_text())["sessions"]) == 2
     # nothing left to do: a third run skips everything
     result = cli("experiment", str(SMOKE), "--out", str(out), "--workers", "1")
@@ -305,8 +402,13 @@ def test_rerun_redoes_only_the_run_whose_test_json_was_deleted(smoke_dir, tmp_pa
 @pytest.mark.slow
 def test_killed_study_resumes_without_redoing_finished_runs(smoke_dir, tmp_path):
     out = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "main.py", "experiment", str(SMOKE), "--out", str(out), "--workers", "1"],
-                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "main.py", "experiment", str(SMOKE), "--out", str(out), "--workers", "1"],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         deadline = time.time() + 120
         while time.time() < deadline and proc.poll() is None:
@@ -329,12 +431,19 @@ def test_killed_study_resumes_without_redoing_finished_runs(smoke_dir, tmp_path)
     # and the resumed study has the numbers of the uninterrupted one
     for run in expand(load_study(SMOKE), out):
         assert run_is_finished(run)
-        assert summary_fields(run.out_dir / "test.json") == summary_fields(smoke_dir / "runs" / run.name / "test.json"), run.name
-        assert metrics_without_seconds(run.out_dir / "metrics.csv") == metrics_without_seconds(smoke_dir / "runs" / run.name / "metrics.csv")
+        assert summary_fields(run.out_dir / "test.json") == summary_fields(
+            smoke_dir / "runs" / run.name / "test.json"
+        ), run.name
+        assert metrics_without_seconds(run.out_dir / "metrics.csv") == metrics_without_seconds(
+            smoke_dir / "runs" / run.name / "metrics.csv"
+        )
 
 
 def test_run_is_finished_checks_settings(tmp_path):
-    runs = _runs(tmp_path, f"mazes: [{MAZE}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 3\ntest_episodes: 2\nsettings: {{max_steps: 20}}\n")
+    runs = _runs(
+        tmp_path,
+        f"mazes: [{MAZE}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 3\ntest_episodes: 2\nsettings: {{max_steps: 20}}\n",
+    )
     from agents.study.experiment import execute_job, job_payload, write_run_files
 
     job = pack(runs)[0]
@@ -342,9 +451,21 @@ def test_run_is_finished_checks_settings(tmp_path):
     run = runs[0]
     write_run_files(run.out_dir, result["runs"][run.name])
     assert run_is_finished(run)
-    changed = PlannedRun(run.name, run.maze, run.maze_path, run.algo, run.params, run.seed, run.config.replace(hidden=32), run.test_episodes, run.out_dir)
+    changed = PlannedRun(
+        run.name,
+        run.maze,
+        run.maze_path,
+        run.algo,
+        run.params,
+        run.seed,
+        run.config.replace(hidden=32),
+        run.test_episodes,
+        run.out_dir,
+    )
     assert not run_is_finished(changed)  # the config changed: redo it
-    more_tests = PlannedRun(run.name, run.maze, run.maze_path, run.algo, run.params, run.seed, run.config, 5, run.out_dir)
+    more_tests = PlannedRun(
+        run.name, run.maze, run.maze_path, run.algo, run.params, run.seed, run.config, 5, run.out_dir
+    )
     assert not run_is_finished(more_tests)
     data = json.loads((run.out_dir / "test.json").read_text())
     del data["goal_rate"]
@@ -426,21 +547,69 @@ def fake_record(tmp_path, maze, algo, seed, goals, *, params=None, obstacles=1, 
     eps = []
     for i in range(episodes):
         reason = "goal" if i < goals else ("max_steps" if algo == "ddqn" and i % 2 else "wall")
-        eps.append({"episode": i + 1, "steps": int(steps + rng.integers(0, 5)), "reward": float(rng.normal(-50, 10)), "reason": reason,
-                    "visited_pct": float(rng.uniform(2, 10)), "seconds": float(rng.uniform(0.001, 0.002))})
-    reasons = {r: sum(e["reason"] == r for e in eps) for r in ("goal", "wall", "corner", "dynamic", "max_steps")}
-    test = {"algo": algo, "maze": maze, "episodes": episodes, "seed": seed, "goal_rate": goals / episodes, "end_reasons": reasons,
-            "steps_mean": float(np.mean([e["steps"] for e in eps])), "steps_sd": 1.0, "visited_pct_mean": float(np.mean([e["visited_pct"] for e in eps])),
-            "reward_mean": float(np.mean([e["reward"] for e in eps])), "seconds_mean": 0.0015, "shortest_path_steps": 8, "path_ratio_mean": 1.2}
-    history = [{"episode": i, "steps": 5, "reward": -10.0, "reason": "goal" if rng.random() < i / 60 else "wall", "visited_pct": 3.0,
-                "epsilon": 0.5, "loss_mean": 1.0, "astar_share": 0.1, "seconds": 0.01} for i in range(60)]
+        eps.append(
+            {
+                "episode": i + 1,
+                "steps": int(steps + rng.integers(0, 5)),
+                "reward": float(rng.normal(-50, 10)),
+                "reason": reason,
+                "visited_pct": float(rng.uniform(2, 10)),
+                "seconds": float(rng.uniform(0.001, 0.002)),
+            }
+        )
+    reasons = {
+        r: sum(e["reason"] == r for e in eps) for r in ("goal", "wall", "corner", "dynamic", "max_steps")
+    }
+    test = {
+        "algo": algo,
+        "maze": maze,
+        "episodes": episodes,
+        "seed": seed,
+        "goal_rate": goals / episodes,
+        "end_reasons": reasons,
+        "steps_mean": float(np.mean([e["steps"] for e in eps])),
+        "steps_sd": 1.0,
+        "visited_pct_mean": float(np.mean([e["visited_pct"] for e in eps])),
+        "reward_mean": float(np.mean([e["reward"] for e in eps])),
+        "seconds_mean": 0.0015,
+        "shortest_path_steps": 8,
+        "path_ratio_mean": 1.2,
+    }
+    history = [
+        {
+            "episode": i,
+            "steps": 5,
+            "reward": -10.0,
+            "reason": "goal" if rng.random() < i / 60 else "wall",
+            "visited_pct": 3.0,
+            "epsilon": 0.5,
+            "loss_mean": 1.0,
+            "astar_share": 0.1,
+            "seconds": 0.01,
+        }
+        for i in range(60)
+    ]
     params = params or {}
     cell = " ".join([algo] + [f"p={v:g}" for v in params.values()])
     folder = tmp_path / f"{maze}__{cell}__{seed}".replace(" ", "_")
     folder.mkdir(parents=True, exist_ok=True)
-    return stats.RunRecord(name=folder.name, path=folder, maze=maze, family=stats.family_of(maze), obstacles=obstacles, algo=algo, cell=cell,
-                           params=params, seed=seed, train={"env_steps": 300, "wall_seconds": 1.0}, test=test, history=history,
-                           episodes=eps, config={"guidance_p": params.get("guidance_p", 0.5)}, shape=(12, 12))
+    return stats.RunRecord(
+        name=folder.name,
+        path=folder,
+        maze=maze,
+        family=stats.family_of(maze),
+        obstacles=obstacles,
+        algo=algo,
+        cell=cell,
+        params=params,
+        seed=seed,
+        train={"env_steps": 300, "wall_seconds": 1.0},
+        test=test,
+        history=history,
+        episodes=eps,
+        config={"guidance_p": params.get("guidance_p", 0.5)},
+        shape=(12, 12),
+    )
 
 
 def test_report_sections_on_synthetic_cells(tmp_path):
@@ -458,14 +627,43 @@ def test_report_sections_on_synthetic_cells(tmp_path):
         for seed in range(3):
             records.append(fake_record(tmp_path, f"env-09-k{k}", "ddqna", seed, 18 - 4 * k, obstacles=k))
     cells = stats.build_cells(records)
-    study_json = {"sessions": [{"backend": "local", "workers": 2, "wall_seconds": 75.0}], "wall_seconds": 75.0, "batches": 3, "sb3_jobs": 0,
-                  "stack": 8, "per_algo": time_split([{"algos": ["ddqna"], "runs": ["x"], "written": ["x"], "seconds": 50.0,
-                                                       "train_seconds": 40.0, "import_seconds": 2.0}])}
-    text = report.build_report(title="synthetic", description="d", config_path="x.yaml", tables=list(("algorithms", "ablation-p", "scalability", "reward-shaping")),
-                               records=records, cells=cells, study_json=study_json, missing=["env-03__ddqna__s0"], figures=[],
-                               seeds=3, episodes=60, test_episodes=20)
+    study_json = {
+        "sessions": [{"backend": "local", "workers": 2, "wall_seconds": 75.0}],
+        "wall_seconds": 75.0,
+        "batches": 3,
+        "sb3_jobs": 0,
+        "stack": 8,
+        "per_algo": time_split(
+            [
+                {
+                    "algos": ["ddqna"],
+                    "runs": ["x"],
+                    "written": ["x"],
+                    "seconds": 50.0,
+                    "train_seconds": 40.0,
+                    "import_seconds": 2.0,
+                }
+            ]
+        ),
+    }
+    text = report.build_report(
+        title="synthetic",
+        description="d",
+        config_path="x.yaml",
+        tables=list(("algorithms", "ablation-p", "scalability", "reward-shaping")),
+        records=records,
+        cells=cells,
+        study_json=study_json,
+        missing=["env-03__ddqna__s0"],
+        figures=[],
+        seeds=3,
+        episodes=60,
+        test_episodes=20,
+    )
     assert "**Incomplete:** 1 runs" in text
-    assert "Table 2-like" in text and "p = 0.25" in text and "(92)" in text  # Table 2, env-02, p = 0.5 (the plain ddqna cell)
+    assert (
+        "Table 2-like" in text and "p = 0.25" in text and "(92)" in text
+    )  # Table 2, env-02, p = 0.5 (the plain ddqna cell)
     assert "Table 3-like" in text and "Highest mean test goal rate over mazes: p = 0.5" in text
     assert "Table 11-like" in text and "96.0 [90.2, 98.4]" in text and "env-09 (12×12)" in text
     assert "Table 12-like" in text and "0.2941" in text
@@ -481,5 +679,12 @@ def test_report_sections_on_synthetic_cells(tmp_path):
     from sim.maze import Maze
 
     maze = Maze.load(ROOT / MAZE)
-    panel = {"maze": maze, "episode": {"path": [list(maze.start), list(maze.goal)], "obstacle_paths": []}, "shortest": [maze.start, maze.goal], "label": "x"}
-    assert report.plot_path_panels(tmp_path / "plots" / "paths.png", "t", [panel, panel]).stat().st_size > 1000
+    panel = {
+        "maze": maze,
+        "episode": {"path": [list(maze.start), list(maze.goal)], "obstacle_paths": []},
+        "shortest": [maze.start, maze.goal],
+        "label": "x",
+    }
+    assert (
+        report.plot_path_panels(tmp_path / "plots" / "paths.png", "t", [panel, panel]).stat().st_size > 1000
+    )

@@ -1,6 +1,7 @@
 """Ctrl+C in ``experiment``: with 1 or 2 workers, one line, exit 130, the finished runs kept,
 no traceback from the driver or a worker, nothing swallowed; the same command then finishes
 the study with the results of an uninterrupted one."""
+
 from __future__ import annotations
 
 import csv
@@ -39,14 +40,34 @@ def write_study(folder: Path) -> Path:
 def experiment(config: Path, out: Path, workers: int) -> subprocess.Popen:
     """``main.py experiment`` in its own process group, as a terminal runs it."""
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
-    return subprocess.Popen([sys.executable, str(ROOT / "main.py"), "experiment", str(config), "--out", str(out), "--workers", str(workers), "--quiet"],
-                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    return subprocess.Popen(
+        [
+            sys.executable,
+            str(ROOT / "main.py"),
+            "experiment",
+            str(config),
+            "--out",
+            str(out),
+            "--workers",
+            str(workers),
+            "--quiet",
+        ],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
 
 
 def results(out: Path) -> list[dict[str, str]]:
     """results.csv rows without the timing columns."""
     with open(out / "results.csv", newline="") as handle:
-        return [{k: v for k, v in row.items() if not any(t in k for t in TIME_COLUMNS)} for row in csv.DictReader(handle)]
+        return [
+            {k: v for k, v in row.items() if not any(t in k for t in TIME_COLUMNS)}
+            for row in csv.DictReader(handle)
+        ]
 
 
 def finished_runs(out: Path) -> set[str]:
@@ -59,7 +80,9 @@ def straight(tmp_path_factory) -> tuple[Path, Path]:
     """The study run without interruption: (config, out)."""
     folder = tmp_path_factory.mktemp("ctrlc")
     config = write_study(folder)
-    proc = experiment(config, folder / "straight", 1)  # packing, hence every number, is the same with any --workers
+    proc = experiment(
+        config, folder / "straight", 1
+    )  # packing, hence every number, is the same with any --workers
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
     return config, folder / "straight"
@@ -82,8 +105,12 @@ def test_ctrl_c_in_a_study_is_one_line_and_the_rerun_matches(straight, tmp_path,
     assert time.time() - sent < 30, "Ctrl+C did not stop the study promptly"
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "Error" not in err, err
-    lines = [line for line in err.splitlines() if line.strip() and not line.startswith("ctrlc: ")]  # the start line
-    assert len(lines) == 1 and lines[0].startswith("interrupted (SIGINT)") and "run the same command" in lines[0], err
+    lines = [
+        line for line in err.splitlines() if line.strip() and not line.startswith("ctrlc: ")
+    ]  # the start line
+    assert (
+        len(lines) == 1 and lines[0].startswith("interrupted (SIGINT)") and "run the same command" in lines[0]
+    ), err
     kept = finished_runs(out)
     assert before <= kept and len(kept) < 4
     rerun = experiment(config, out, 1)  # spawning workers costs seconds; the numbers do not depend on them
@@ -115,7 +142,9 @@ def test_a_ctrl_c_that_a_library_turned_into_an_error_still_stops_a_one_worker_s
     interrupts.install_handlers()
     try:
         with pytest.raises(interrupts.Interrupted, match="SIGINT"):
-            experiment_module.run_local([{"job": 0}, {"job": 1}], 1, on_result=lambda r: None, on_error=lambda i, t: None)
+            experiment_module.run_local(
+                [{"job": 0}, {"job": 1}], 1, on_result=lambda r: None, on_error=lambda i, t: None
+            )
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)

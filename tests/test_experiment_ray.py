@@ -1,4 +1,5 @@
 """The ray backend: the smoke study on a local Ray instance gives the local backend's numbers."""
+
 from __future__ import annotations
 
 import csv
@@ -21,15 +22,21 @@ pytest.importorskip("ray")
 
 def run_smoke(out: Path, *extra: str) -> subprocess.CompletedProcess:
     env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
-    return subprocess.run([sys.executable, "main.py", "experiment", str(SMOKE), "--out", str(out), "--workers", "2", *extra],
-                          cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
+    return subprocess.run(
+        [sys.executable, "main.py", "experiment", str(SMOKE), "--out", str(out), "--workers", "2", *extra],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
 
 
 def metrics_without_seconds(path: Path) -> list[list[str]]:
     with path.open(encoding="utf-8", newline="") as handle:
         rows = list(csv.reader(handle))
     col = rows[0].index("seconds")
-    return [row[:col] + row[col + 1:] for row in rows]
+    return [row[:col] + row[col + 1 :] for row in rows]
 
 
 @pytest.mark.slow
@@ -48,7 +55,9 @@ def test_ray_backend_matches_local_backend(tmp_path):
         theirs = json.loads((local / "runs" / run.name / "test.json").read_text())
         for key in ("goal_rate", "steps_mean", "steps_sd", "end_reasons", "reward_mean", "visited_pct_mean"):
             assert ours[key] == theirs[key], (run.name, key)
-        assert metrics_without_seconds(ray_out / "runs" / run.name / "metrics.csv") == metrics_without_seconds(local / "runs" / run.name / "metrics.csv"), run.name
+        assert metrics_without_seconds(
+            ray_out / "runs" / run.name / "metrics.csv"
+        ) == metrics_without_seconds(local / "runs" / run.name / "metrics.csv"), run.name
     study = json.loads((ray_out / "study.json").read_text())
     assert study["complete"] and study["sessions"][-1]["backend"] == "ray"
     assert (ray_out / "report.md").is_file() and (ray_out / "results.csv").is_file()

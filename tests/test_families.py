@@ -1,4 +1,5 @@
 """Maze families (issue 8): spec parsing, multi-maze training, family tests."""
+
 from __future__ import annotations
 
 import json
@@ -29,10 +30,17 @@ def test_folder_spec(tmp_path):
     assert [m.shape for m in mazes] == [(8, 9)] * 3
 
 
-@pytest.mark.parametrize("spec, fragment", [
-    ("random:10:count=3", "ROWSxCOLS"), ("random:10x10:colour=red", "unknown"), ("random:10x10:count=x", "count"),
-    ("random:10x10:count=0", "count"), ("random:100x100", "between"), ("/no/such/folder", "neither"),
-])
+@pytest.mark.parametrize(
+    "spec, fragment",
+    [
+        ("random:10:count=3", "ROWSxCOLS"),
+        ("random:10x10:colour=red", "unknown"),
+        ("random:10x10:count=x", "count"),
+        ("random:10x10:count=0", "count"),
+        ("random:100x100", "between"),
+        ("/no/such/folder", "neither"),
+    ],
+)
 def test_bad_specs(spec, fragment):
     with pytest.raises(MazeError, match=fragment):
         parse_family(spec)
@@ -51,19 +59,44 @@ def test_each_episode_draws_a_maze_from_the_family():
 
 def test_train_and_test_on_a_family(tmp_path):
     out = tmp_path / "fam"
-    proc = main_py("train", "--mazes", "random:10x10:count=30:seed=0", "--episodes", "30", "--out", str(out), "--quiet",
-                   "--set", "hidden=16", "--set", "batch_size=8", "--set", "learning_starts=8")
+    proc = main_py(
+        "train",
+        "--mazes",
+        "random:10x10:count=30:seed=0",
+        "--episodes",
+        "30",
+        "--out",
+        str(out),
+        "--quiet",
+        "--set",
+        "hidden=16",
+        "--set",
+        "batch_size=8",
+        "--set",
+        "learning_starts=8",
+    )
     assert proc.returncode == 0, proc.stderr
     proc = main_py("test", str(out), "--mazes", "random:10x10:count=4:seed=100000", "--episodes", "2")
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((out / "test.json").read_text())
     assert summary["episodes"] == 8 and len(summary["per_maze"]) == 4
     assert {m["maze"] for m in summary["per_maze"]} == {f"random-10x10-s{100000 + i}" for i in range(4)}
-    proc = main_py("test", "astar-static", "--mazes", "random:10x10:count=4:seed=100000", "--episodes", "2", "--out", str(tmp_path / "p"))
+    proc = main_py(
+        "test",
+        "astar-static",
+        "--mazes",
+        "random:10x10:count=4:seed=100000",
+        "--episodes",
+        "2",
+        "--out",
+        str(tmp_path / "p"),
+    )
     assert proc.returncode == 0, proc.stderr
     planner = json.loads((tmp_path / "p" / "test.json").read_text())
     assert planner["path_ratio_mean"] in (None, 1.0)
-    assert_one_line_error(main_py("train", "--mazes", "random:10x10:count=3", "--obs", "position"), "--obs local")
+    assert_one_line_error(
+        main_py("train", "--mazes", "random:10x10:count=3", "--obs", "position"), "--obs local"
+    )
 
 
 def test_shielded_wide_view_agent_trains_tests_and_never_hits_a_visible_wall(tmp_path):
@@ -73,23 +106,49 @@ def test_shielded_wide_view_agent_trains_tests_and_never_hits_a_visible_wall(tmp
     import yaml
 
     out = tmp_path / "shielded"
-    proc = main_py("train", "--mazes", "random:10x10:count=20:seed=0", "--episodes", "20", "--out", str(out), "--quiet",
-                   "--set", "hidden=16", "--set", "batch_size=8", "--set", "learning_starts=8",
-                   "--set", "local_view=7", "--set", "action_mask=true", "--set", "progress_reward=true",
-                   "--set", "blocked_move=collide")
+    proc = main_py(
+        "train",
+        "--mazes",
+        "random:10x10:count=20:seed=0",
+        "--episodes",
+        "20",
+        "--out",
+        str(out),
+        "--quiet",
+        "--set",
+        "hidden=16",
+        "--set",
+        "batch_size=8",
+        "--set",
+        "learning_starts=8",
+        "--set",
+        "local_view=7",
+        "--set",
+        "action_mask=true",
+        "--set",
+        "progress_reward=true",
+        "--set",
+        "blocked_move=collide",
+    )
     assert proc.returncode == 0, proc.stderr
     config = yaml.safe_load((out / "run.yaml").read_text())["config"]
     assert config["local_view"] == 7 and config["action_mask"] is True and config["progress_reward"] is True
-    proc = main_py("test", str(out), "--mazes", "random:10x10:dynamic=0:count=6:seed=100000", "--episodes", "3")
+    proc = main_py(
+        "test", str(out), "--mazes", "random:10x10:dynamic=0:count=6:seed=100000", "--episodes", "3"
+    )
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((out / "test.json").read_text())
     assert summary["episodes"] == 18
-    assert summary["end_reasons"]["wall"] == 0 and summary["end_reasons"]["corner"] == 0, summary["end_reasons"]
+    assert summary["end_reasons"]["wall"] == 0 and summary["end_reasons"]["corner"] == 0, summary[
+        "end_reasons"
+    ]
     # the same network unshielded does hit walls: the shield, not luck, kept it safe
     run_yaml = yaml.safe_load((out / "run.yaml").read_text())
     run_yaml["config"]["action_mask"] = False
     (out / "run.yaml").write_text(yaml.safe_dump(run_yaml))
-    proc = main_py("test", str(out), "--mazes", "random:10x10:dynamic=0:count=6:seed=100000", "--episodes", "3")
+    proc = main_py(
+        "test", str(out), "--mazes", "random:10x10:dynamic=0:count=6:seed=100000", "--episodes", "3"
+    )
     assert proc.returncode == 0, proc.stderr
     unshielded = json.loads((out / "test.json").read_text())["end_reasons"]
     assert unshielded["wall"] + unshielded["corner"] > 0, unshielded

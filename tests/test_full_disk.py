@@ -5,6 +5,7 @@ it could not write, exit 2, leave the previous file as it was and no temporary f
 stopped that way is finished by ``--resume`` once there is room, with the same weights as a
 run on a roomy disk. Mounting needs root (CAP_SYS_ADMIN); elsewhere these tests are skipped.
 """
+
 from __future__ import annotations
 
 import os
@@ -27,7 +28,9 @@ def small_disk(tmp_path):
     disk.mkdir()
     if os.geteuid() != 0 or shutil.which("mount") is None:
         pytest.skip("mounting a tmpfs needs root")
-    proc = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(disk)], capture_output=True, text=True)
+    proc = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(disk)], capture_output=True, text=True
+    )
     if proc.returncode != 0:
         pytest.skip(f"cannot mount a tmpfs here: {proc.stderr.strip()}")
     try:
@@ -54,11 +57,17 @@ def temporaries(folder: Path) -> list[Path]:
     return [p for p in folder.rglob(".*") if ".tmp" in p.name]
 
 
-def assert_names_a_file(proc: subprocess.CompletedProcess, folder: Path, reason: str = "No space left on device") -> None:
+def assert_names_a_file(
+    proc: subprocess.CompletedProcess, folder: Path, reason: str = "No space left on device"
+) -> None:
     """Exit 2 and one line naming a path under ``folder`` and the reason."""
     assert proc.returncode == 2, proc.stdout + proc.stderr
-    lines = [line for line in one_line(proc.stderr) if "already finished;" not in line]  # experiment's start line
-    assert len(lines) == 1 and str(folder) in lines[0] and reason in lines[0] and "Traceback" not in proc.stderr, proc.stderr
+    lines = [
+        line for line in one_line(proc.stderr) if "already finished;" not in line
+    ]  # experiment's start line
+    assert (
+        len(lines) == 1 and str(folder) in lines[0] and reason in lines[0] and "Traceback" not in proc.stderr
+    ), proc.stderr
 
 
 @pytest.mark.slow
@@ -69,7 +78,11 @@ def test_train_on_a_full_disk_then_resume_loses_nothing(small_disk, tmp_path, le
     assert_names_a_file(main_py("train", ENV01, "--out", str(out), *TRAIN), small_disk)
     assert not temporaries(small_disk)
     filler.unlink()
-    again = main_py("train", "--resume", str(out), "--quiet") if (out / "run.yaml").exists() else main_py("train", ENV01, "--out", str(out), *TRAIN)
+    again = (
+        main_py("train", "--resume", str(out), "--quiet")
+        if (out / "run.yaml").exists()
+        else main_py("train", ENV01, "--out", str(out), *TRAIN)
+    )
     assert again.returncode == 0, again.stderr
     straight = tmp_path / "straight"
     assert main_py("train", ENV01, "--out", str(straight), *TRAIN).returncode == 0
@@ -81,11 +94,17 @@ def test_screenshot_on_a_full_or_read_only_disk_keeps_the_old_png(small_disk):
     assert main_py("--no-display", "screenshot", ENV01, "--out", str(shot), "--cell", "8").returncode == 0
     good = shot.read_bytes()
     filler = fill(small_disk)
-    assert_names_a_file(main_py("--no-display", "screenshot", ENV01, "--out", str(shot), "--cell", "40"), shot)
+    assert_names_a_file(
+        main_py("--no-display", "screenshot", ENV01, "--out", str(shot), "--cell", "40"), shot
+    )
     assert shot.read_bytes() == good and not temporaries(small_disk)
     filler.unlink()
     subprocess.run(["mount", "-o", "remount,ro", str(small_disk)], check=True)
-    assert_names_a_file(main_py("--no-display", "screenshot", ENV01, "--out", str(shot), "--cell", "40"), shot, "Read-only file system")
+    assert_names_a_file(
+        main_py("--no-display", "screenshot", ENV01, "--out", str(shot), "--cell", "40"),
+        shot,
+        "Read-only file system",
+    )
     assert shot.read_bytes() == good
 
 
@@ -98,6 +117,9 @@ def test_test_and_experiment_on_a_full_disk(small_disk, tmp_path):
     assert (run / "test.json").read_bytes() == old and not temporaries(small_disk)
     study = tmp_path / "study.yaml"
     study.write_text(f"mazes: [{ENV01}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 5\ntest_episodes: 2\n")
-    assert_names_a_file(main_py("experiment", str(study), "--out", str(small_disk / "study"), "--workers", "1", "--quiet"), small_disk)
+    assert_names_a_file(
+        main_py("experiment", str(study), "--out", str(small_disk / "study"), "--workers", "1", "--quiet"),
+        small_disk,
+    )
     assert not (small_disk / "study" / "study.json").exists()
     assert not temporaries(small_disk)

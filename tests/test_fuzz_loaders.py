@@ -11,6 +11,7 @@ or exit 2 with exactly one stderr line and no traceback.
 Everything is seeded (``derandomize=True`` and a fixed ``random.Random``), so a failure
 reproduces.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -48,7 +49,10 @@ ENV01 = str(PAPER / "env-01.yaml")
 #: Hard wall-clock limit of one loader call (SIGALRM); hypothesis' deadline is the soft one.
 CALL_SECONDS = 10.0
 FUZZ = settings(
-    derandomize=True, database=None, max_examples=200, deadline=timedelta(seconds=5),
+    derandomize=True,
+    database=None,
+    max_examples=200,
+    deadline=timedelta(seconds=5),
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
 FUZZ_SLOWER = settings(FUZZ, max_examples=50)
@@ -95,14 +99,87 @@ def loads_or_refuses(load: Callable[[], Any], error: type[Exception]) -> Any:
 
 #: Snippets a mutation inserts: YAML syntax, tags, anchors, odd numbers, control bytes.
 TOKENS = [
-    b"&a ", b"*a", b"&a [*a, *a]", b"!!python/object/apply:os.system ['true']", b"!!binary ", b"!!int ", b"!!float ", b"!!bool ", b"!!timestamp ", b"!!null ", b"!!str ", b"!!seq ", b"!!map ",
-    b"[", b"]", b"{", b"}", b": ", b"- ", b"? ", b"<<: ", b"\t", b"\r", b"\"", b"'", b"#", b"|", b">", b"%YAML 1.1\n",
-    b"---\n", b"...\n", b"~", b"null", b"true", b".nan", b".inf", b"-.inf", b"1e400", b"-1", b"0", b"65", b"2000000",
-    b"99999999999999999999", b"1" * 4400, b"0x" + b"f" * 40, b"2024-13-45", b"12:30:61", b"\xff\xfe", b"\xc3", b"\x00",
-    b"\x85", b"\xe2\x80\xa8", b"S", b"G", b"O", b"#", b".", b"patrol", b"static", b"waypoints: [[0, 0]]",
+    b"&a ",
+    b"*a",
+    b"&a [*a, *a]",
+    b"!!python/object/apply:os.system ['true']",
+    b"!!binary ",
+    b"!!int ",
+    b"!!float ",
+    b"!!bool ",
+    b"!!timestamp ",
+    b"!!null ",
+    b"!!str ",
+    b"!!seq ",
+    b"!!map ",
+    b"[",
+    b"]",
+    b"{",
+    b"}",
+    b": ",
+    b"- ",
+    b"? ",
+    b"<<: ",
+    b"\t",
+    b"\r",
+    b'"',
+    b"'",
+    b"#",
+    b"|",
+    b">",
+    b"%YAML 1.1\n",
+    b"---\n",
+    b"...\n",
+    b"~",
+    b"null",
+    b"true",
+    b".nan",
+    b".inf",
+    b"-.inf",
+    b"1e400",
+    b"-1",
+    b"0",
+    b"65",
+    b"2000000",
+    b"99999999999999999999",
+    b"1" * 4400,
+    b"0x" + b"f" * 40,
+    b"2024-13-45",
+    b"12:30:61",
+    b"\xff\xfe",
+    b"\xc3",
+    b"\x00",
+    b"\x85",
+    b"\xe2\x80\xa8",
+    b"S",
+    b"G",
+    b"O",
+    b"#",
+    b".",
+    b"patrol",
+    b"static",
+    b"waypoints: [[0, 0]]",
 ]
-NUMBERS = [b"0", b"-1", b"1", b"2", b"3", b"63", b"64", b"65", b"1000000", b"1000001", b"0.5", b"1e400", b"-0", b"007",
-           b"99999999999999999999999", b"1" * 5000, b"[1, 2]", b"x"]
+NUMBERS = [
+    b"0",
+    b"-1",
+    b"1",
+    b"2",
+    b"3",
+    b"63",
+    b"64",
+    b"65",
+    b"1000000",
+    b"1000001",
+    b"0.5",
+    b"1e400",
+    b"-0",
+    b"007",
+    b"99999999999999999999999",
+    b"1" * 5000,
+    b"[1, 2]",
+    b"x",
+]
 
 
 def mutate(data: bytes, ops: list[tuple[int, float, int]]) -> bytes:
@@ -122,7 +199,7 @@ def mutate(data: bytes, ops: list[tuple[int, float, int]]) -> bytes:
         elif kind == 1:
             out.insert(pos, payload % 256)
         elif kind == 2:
-            del out[pos:pos + 1 + payload % 16]
+            del out[pos : pos + 1 + payload % 16]
         elif kind == 3:
             out[pos:pos] = TOKENS[payload % len(TOKENS)]
         elif kind in (4, 5, 6):
@@ -154,7 +231,8 @@ def mutate(data: bytes, ops: list[tuple[int, float, int]]) -> bytes:
 def mutation_ops(max_ops: int = 4):
     return st.lists(
         st.tuples(st.integers(0, 9), st.floats(0, 1, allow_nan=False), st.integers(0, 10_000)),
-        min_size=1, max_size=max_ops,
+        min_size=1,
+        max_size=max_ops,
     )
 
 
@@ -165,28 +243,92 @@ def random_ops(rng: random.Random, max_ops: int = 3) -> list[tuple[int, float, i
 
 _text = st.text(st.characters(exclude_categories=["Cs"]), max_size=12)
 SCALARS = (
-    st.none() | st.booleans() | st.integers() | st.integers(-3, 70) | st.floats(allow_nan=True, allow_infinity=True)
-    | _text | st.sampled_from(["S", "G", ".", "S.G", FORMAT, "ddqna-run/1", "ddqna-experiment/1", "ddqna", "ppo",
-                               "patrol", "static", "random_walk", "position", "local", "*", "saves/mazes/paper/*.yaml",
-                               "saves/mazes/paper/env-01.yaml", "/", "..", "\x00", "1" * 60])
+    st.none()
+    | st.booleans()
+    | st.integers()
+    | st.integers(-3, 70)
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | _text
+    | st.sampled_from(
+        [
+            "S",
+            "G",
+            ".",
+            "S.G",
+            FORMAT,
+            "ddqna-run/1",
+            "ddqna-experiment/1",
+            "ddqna",
+            "ppo",
+            "patrol",
+            "static",
+            "random_walk",
+            "position",
+            "local",
+            "*",
+            "saves/mazes/paper/*.yaml",
+            "saves/mazes/paper/env-01.yaml",
+            "/",
+            "..",
+            "\x00",
+            "1" * 60,
+        ]
+    )
 )
-KEYS = _text | st.integers(-2, 5) | st.sampled_from(
-    ["format", "name", "seed", "grid", "dynamic_obstacles", "cell", "motion", "waypoints", "algo", "config", "maze",
-     "mazes", "algos", "seeds", "episodes", "settings", "hidden", "max_steps", "p", "tables", "stack"])
+KEYS = (
+    _text
+    | st.integers(-2, 5)
+    | st.sampled_from(
+        [
+            "format",
+            "name",
+            "seed",
+            "grid",
+            "dynamic_obstacles",
+            "cell",
+            "motion",
+            "waypoints",
+            "algo",
+            "config",
+            "maze",
+            "mazes",
+            "algos",
+            "seeds",
+            "episodes",
+            "settings",
+            "hidden",
+            "max_steps",
+            "p",
+            "tables",
+            "stack",
+        ]
+    )
+)
 YAML_VALUES = st.recursive(
-    SCALARS, lambda inner: st.lists(inner, max_size=5) | st.dictionaries(KEYS, inner, max_size=5), max_leaves=25,
+    SCALARS,
+    lambda inner: st.lists(inner, max_size=5) | st.dictionaries(KEYS, inner, max_size=5),
+    max_leaves=25,
 )
-CELLS = st.lists(st.integers(-2, 12), min_size=0, max_size=3) | st.tuples(st.integers(-2, 12), st.integers(-2, 12)).map(list)
+CELLS = st.lists(st.integers(-2, 12), min_size=0, max_size=3) | st.tuples(
+    st.integers(-2, 12), st.integers(-2, 12)
+).map(list)
 GRID_ROWS = st.lists(st.text(st.sampled_from(".#SGO"), min_size=0, max_size=12), min_size=0, max_size=12)
 MAZE_DOCS = st.fixed_dictionaries(
     {"format": st.just(FORMAT) | YAML_VALUES, "grid": GRID_ROWS | YAML_VALUES},
     optional={
         "name": _text | YAML_VALUES,
         "seed": st.integers() | YAML_VALUES,
-        "dynamic_obstacles": st.lists(st.fixed_dictionaries(
-            {"cell": CELLS | YAML_VALUES},
-            optional={"motion": st.sampled_from(MOTIONS) | YAML_VALUES, "waypoints": st.lists(CELLS, max_size=3) | YAML_VALUES},
-        ), max_size=3) | YAML_VALUES,
+        "dynamic_obstacles": st.lists(
+            st.fixed_dictionaries(
+                {"cell": CELLS | YAML_VALUES},
+                optional={
+                    "motion": st.sampled_from(MOTIONS) | YAML_VALUES,
+                    "waypoints": st.lists(CELLS, max_size=3) | YAML_VALUES,
+                },
+            ),
+            max_size=3,
+        )
+        | YAML_VALUES,
         "colour": YAML_VALUES,
     },
 )
@@ -241,7 +383,9 @@ def work(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def trained_run(tmp_path_factory) -> Path:
     """A tiny trained DDQNA run on env-01, with a checkpoint (``--checkpoint-every 10``)."""
-    out = train_tiny_run(tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "2", "--checkpoint-every", "10")
+    out = train_tiny_run(
+        tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "2", "--checkpoint-every", "10"
+    )
     assert (out / "checkpoint" / "checkpoint.pt").is_file()
     return out
 
@@ -374,7 +518,9 @@ def test_load_run_model_pt_with_odd_tensors(run_copy, data):
             shape = data.draw(st.lists(st.integers(0, 20), min_size=0, max_size=3))
             weights[key] = torch.zeros(shape)
         elif action == "dtype":
-            weights[key] = weights.get(key, torch.zeros(2, 2)).to(data.draw(st.sampled_from([torch.int64, torch.bool, torch.float16, torch.complex64])))
+            weights[key] = weights.get(key, torch.zeros(2, 2)).to(
+                data.draw(st.sampled_from([torch.int64, torch.bool, torch.float16, torch.complex64]))
+            )
         else:
             weights[key] = torch.tensor(data.draw(st.floats(allow_nan=True)))
     torch.save(weights, folder / "model.pt")
@@ -460,7 +606,8 @@ NASTY_MAZES = {
     "bomb in seed": MAZE_HEAD + f"seed: {BOMB}\n",
     "bomb in a cell": MAZE_HEAD + f"dynamic_obstacles: [{{cell: {BOMB}}}]\n",
     "bomb in motion": MAZE_HEAD + f"dynamic_obstacles: [{{cell: [0, 1], motion: {BOMB}}}]\n",
-    "bomb in waypoints": MAZE_HEAD + f"dynamic_obstacles: [{{cell: [0, 1], motion: patrol, waypoints: [{BOMB}]}}]\n",
+    "bomb in waypoints": MAZE_HEAD
+    + f"dynamic_obstacles: [{{cell: [0, 1], motion: patrol, waypoints: [{BOMB}]}}]\n",
     "self-reference": MAZE_HEAD + f"name: {SELF}\n",
     "self-referencing mapping": "&m {format: ddqna-maze/1, grid: *m}\n",
     "5000-digit seed": MAZE_HEAD + "seed: " + "1" * 5000 + "\n",
@@ -479,15 +626,18 @@ def test_nasty_maze_documents(name):
     assert loads_or_refuses(lambda: Maze.from_text(NASTY_MAZES[name]), MazeError) is None
 
 
-@pytest.mark.parametrize("old,new", [
-    ("format: ddqna-run/1", f"format: {BOMB}"),
-    ("  hidden: 16", f"  hidden: {BOMB}"),
-    ("  algo: ddqna", f"  algo: {BOMB}"),
-    ("format: ddqna-run/1", f"format: {SELF}"),
-    ("seed: 1\n", "seed: " + "9" * 5000 + "\n"),
-    ("seed: 1\n", "seed: -1\n"),
-    ("  name: env-01", f"  name: {BOMB}"),
-])
+@pytest.mark.parametrize(
+    "old,new",
+    [
+        ("format: ddqna-run/1", f"format: {BOMB}"),
+        ("  hidden: 16", f"  hidden: {BOMB}"),
+        ("  algo: ddqna", f"  algo: {BOMB}"),
+        ("format: ddqna-run/1", f"format: {SELF}"),
+        ("seed: 1\n", "seed: " + "9" * 5000 + "\n"),
+        ("seed: 1\n", "seed: -1\n"),
+        ("  name: env-01", f"  name: {BOMB}"),
+    ],
+)
 def test_nasty_run_yaml(run_copy, old, new):
     folder = run_copy()
     text = (folder / "run.yaml").read_text()
@@ -496,18 +646,21 @@ def test_nasty_run_yaml(run_copy, old, new):
     assert loads_or_refuses(lambda: load_run(folder), AgentError) is None
 
 
-@pytest.mark.parametrize("old,new", [
-    ("name: smoke", f"name: {BOMB}"),
-    ("seeds: 2", f"seeds: {BOMB}"),
-    ("tables: [algorithms]", f"tables: {BOMB}"),
-    ("  max_steps: 200", f"  max_steps: {BOMB}"),
-    ("episodes: 40", f"episodes: {BOMB}"),
-    ("tables: [algorithms]", f"tables: [algorithms]\ngrid: {{p: {BOMB}}}"),
-    ("tables: [algorithms]", f"tables: [algorithms]\ngrid: {{p: {SELF}}}"),
-    ("tables: [algorithms]", f"tables: [algorithms]\ngrid: {{hidden: [{SELF}]}}"),
-    ("algos: [ddqna, ppo]", "algos: [&x {algo: ddqna, grid: {hidden: [*x]}}]"),
-    ("seeds: 2", "seeds: " + "7" * 5000),
-])
+@pytest.mark.parametrize(
+    "old,new",
+    [
+        ("name: smoke", f"name: {BOMB}"),
+        ("seeds: 2", f"seeds: {BOMB}"),
+        ("tables: [algorithms]", f"tables: {BOMB}"),
+        ("  max_steps: 200", f"  max_steps: {BOMB}"),
+        ("episodes: 40", f"episodes: {BOMB}"),
+        ("tables: [algorithms]", f"tables: [algorithms]\ngrid: {{p: {BOMB}}}"),
+        ("tables: [algorithms]", f"tables: [algorithms]\ngrid: {{p: {SELF}}}"),
+        ("tables: [algorithms]", f"tables: [algorithms]\ngrid: {{hidden: [{SELF}]}}"),
+        ("algos: [ddqna, ppo]", "algos: [&x {algo: ddqna, grid: {hidden: [*x]}}]"),
+        ("seeds: 2", "seeds: " + "7" * 5000),
+    ],
+)
 def test_nasty_study(work, old, new):
     text = (ROOT / "assets" / "experiments" / "smoke.yaml").read_text()
     assert old in text
@@ -523,7 +676,9 @@ def _assert_ok_or_one_line(proc, what: str) -> None:
     assert "Traceback" not in proc.stderr, f"{what}:\n{proc.stderr}"
     if proc.returncode != 0:
         assert proc.returncode == 2, f"{what}: exit {proc.returncode}\n{proc.stderr}"
-        assert len([line for line in proc.stderr.splitlines() if line.strip()]) == 1, f"{what}:\n{proc.stderr}"
+        assert len([line for line in proc.stderr.splitlines() if line.strip()]) == 1, (
+            f"{what}:\n{proc.stderr}"
+        )
 
 
 def _fuzzed_maze_files(folder: Path, count: int, seed: int) -> list[Path]:
@@ -549,7 +704,17 @@ def test_commands_given_fuzzed_maze_files(tmp_path):
         _assert_ok_or_one_line(proc, f"plan {path.name}")
         outcomes.append(proc.returncode)
         if i % 3 == 0 or path.name == "alias-bomb.yaml":
-            proc = main_py("test", "astar-static", "--maze", str(path), "--episodes", "1", "--out", str(tmp_path / f"out-{i}"), timeout=60)
+            proc = main_py(
+                "test",
+                "astar-static",
+                "--maze",
+                str(path),
+                "--episodes",
+                "1",
+                "--out",
+                str(tmp_path / f"out-{i}"),
+                timeout=60,
+            )
             _assert_ok_or_one_line(proc, f"test astar-static --maze {path.name}")
     assert 2 in outcomes  # the fuzzer did produce broken files
 
@@ -591,16 +756,34 @@ def test_config_loaders_refuse_odd_yaml(work):
         if result is not None:  # parsed to something: AgentConfig refuses it
             loads_or_refuses(lambda: AgentConfig.for_algo("ddqna", **result), AgentError)
     config = work / "config.yaml"
-    for text in ("1: 2\n", "hidden: " + BOMB + "\n", "[" * 5000 + "]" * 5000 + "\n", "hidden: &s [*s]\n", "- a\n"):
+    for text in (
+        "1: 2\n",
+        "hidden: " + BOMB + "\n",
+        "[" * 5000 + "]" * 5000 + "\n",
+        "hidden: &s [*s]\n",
+        "- a\n",
+    ):
         config.write_text(text)
         assert loads_or_refuses(lambda: AgentConfig.from_yaml(config), AgentError) is None
 
 
 @pytest.mark.slow
 def test_command_line_values_that_were_tracebacks(tmp_path):
-    assert_one_line_error(main_py("train", ENV01, "--seed", "-1", "--out", str(tmp_path / "a"), "--quiet"), "non-negative")
-    assert_one_line_error(main_py("test", "astar-static", "--maze", ENV01, "--seed", "-1", "--out", str(tmp_path / "b")), "non-negative")
-    assert_one_line_error(main_py("train", ENV01, "--set", "hidden=[", "--out", str(tmp_path / "c"), "--quiet"), "--set")
+    assert_one_line_error(
+        main_py("train", ENV01, "--seed", "-1", "--out", str(tmp_path / "a"), "--quiet"), "non-negative"
+    )
+    assert_one_line_error(
+        main_py("test", "astar-static", "--maze", ENV01, "--seed", "-1", "--out", str(tmp_path / "b")),
+        "non-negative",
+    )
+    assert_one_line_error(
+        main_py("train", ENV01, "--set", "hidden=[", "--out", str(tmp_path / "c"), "--quiet"), "--set"
+    )
     (tmp_path / "c.yaml").write_text("1: 2\n")
-    assert_one_line_error(main_py("train", ENV01, "--config", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "d"), "--quiet"), "c.yaml")
+    assert_one_line_error(
+        main_py(
+            "train", ENV01, "--config", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "d"), "--quiet"
+        ),
+        "c.yaml",
+    )
     assert not any((tmp_path / name).exists() for name in "abcd")

@@ -1,4 +1,5 @@
 """sim.generate: random solvable mazes and the paper's suite of eleven environments."""
+
 from __future__ import annotations
 
 import math
@@ -147,9 +148,13 @@ def test_on_path_lowers_a_blind_shortest_path_followers_survival_to_about_0_38()
     survives 0.79 of the time on 10x10. This test uses a smaller sample (300 x 3) on 10x10.
     """
     on_path = [generate_maze(10, 10, n_dynamic=1, seed=s, placement="on_path") for s in range(300)]
-    rate = np.mean([_blind_follower_survives(m, 1000 * i + e) for i, m in enumerate(on_path) for e in range(3)])
+    rate = np.mean(
+        [_blind_follower_survives(m, 1000 * i + e) for i, m in enumerate(on_path) for e in range(3)]
+    )
     random = [generate_maze(10, 10, n_dynamic=1, seed=s) for s in range(300)]
-    random_rate = np.mean([_blind_follower_survives(m, 1000 * i + e) for i, m in enumerate(random) for e in range(3)])
+    random_rate = np.mean(
+        [_blind_follower_survives(m, 1000 * i + e) for i, m in enumerate(random) for e in range(3)]
+    )
     print(f"blind shortest-path follower survives: on_path {rate:.3f}, random {random_rate:.3f}")
     assert 0.30 <= rate <= 0.46, rate  # 0.38 +- 3 sd of a 900-episode sample
     assert random_rate > rate + 0.2

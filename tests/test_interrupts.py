@@ -6,6 +6,7 @@ at random moments (one process, so the imports are paid once); the tests here co
 resumed run's weights and ``metrics.csv`` with the uninterrupted run. A real ``main.py``
 subprocess gets SIGTERM and SIGINT too.
 """
+
 from __future__ import annotations
 
 import csv
@@ -36,7 +37,11 @@ def metrics_rows(run: Path) -> list[dict[str, str]]:
 def same_run(a: Path, b: Path) -> bool:
     """Same weights bit for bit and the same metrics rows."""
     wa, wb = torch.load(a / "model.pt", weights_only=True), torch.load(b / "model.pt", weights_only=True)
-    return wa.keys() == wb.keys() and all(torch.equal(wa[k], wb[k]) for k in wa) and metrics_rows(a) == metrics_rows(b)
+    return (
+        wa.keys() == wb.keys()
+        and all(torch.equal(wa[k], wb[k]) for k in wa)
+        and metrics_rows(a) == metrics_rows(b)
+    )
 
 
 def one_line(text: str) -> list[str]:
@@ -46,8 +51,13 @@ def one_line(text: str) -> list[str]:
 
 @pytest.mark.slow
 def test_sigint_at_20_random_moments_then_resume_matches_the_uninterrupted_run(tmp_path):
-    proc = subprocess.run([sys.executable, str(ROOT / "tests" / "interrupt_harness.py"), str(tmp_path), "20", "16"],
-                          capture_output=True, text=True, timeout=600, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "tests" / "interrupt_harness.py"), str(tmp_path), "20", "16"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout)
     straight = tmp_path / "straight"
@@ -68,14 +78,32 @@ def test_sigint_at_20_random_moments_then_resume_matches_the_uninterrupted_run(t
 
 
 def _start(out: Path, *args: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, str(ROOT / "main.py"), "train", ENV01, "--out", str(out), *args], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, str(ROOT / "main.py"), "train", ENV01, "--out", str(out), *args],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 @pytest.mark.slow
 def test_sigterm_to_a_real_train_process_checkpoints_and_resumes_exactly(tmp_path):
     signum = signal.SIGTERM  # SIGINT is the harness's signal above
-    args = ["--algo", "ddqna", "--episodes", "150", "--seed", "2", "--test-episodes", "0", "--quiet", "--checkpoint-every", "10", *SMALL]
+    args = [
+        "--algo",
+        "ddqna",
+        "--episodes",
+        "150",
+        "--seed",
+        "2",
+        "--test-episodes",
+        "0",
+        "--quiet",
+        "--checkpoint-every",
+        "10",
+        *SMALL,
+    ]
     out = tmp_path / "stopped"
     proc = _start(out, *args)
     deadline = time.time() + 120
@@ -108,7 +136,9 @@ def test_deferred_turns_a_signal_into_a_request_and_never_loses_it():
         with interrupts.deferred():
             os.kill(os.getpid(), signal.SIGINT)
             time.sleep(0.05)
-            assert interrupts.take() == "SIGINT" and not interrupts.requested()  # taken: nothing raised at the end
+            assert (
+                interrupts.take() == "SIGINT" and not interrupts.requested()
+            )  # taken: nothing raised at the end
     finally:
         signal.signal(signal.SIGINT, previous)
 
@@ -145,5 +175,7 @@ def test_a_signal_inside_training_finishes_the_step(tmp_path, monkeypatch):
     trainer = Trainer.single(maze, config, 5)
     load_checkpoint(trainer, tmp_path / "r" / "checkpoint")
     state = trainer.runs[0]
-    assert state.env_steps == 40 and trainer.total_steps == 40  # the step that was hit was finished and counted
+    assert (
+        state.env_steps == 40 and trainer.total_steps == 40
+    )  # the step that was hit was finished and counted
     assert state.env.steps == len(state.path) - 1 and not state.env.done  # env and trainer agree

@@ -3,6 +3,7 @@
 Each check imports every module of the package (found with pkgutil, so it grows with the
 package) in a fresh interpreter and reports what ended up in ``sys.modules``.
 """
+
 from __future__ import annotations
 
 import json
@@ -35,7 +36,10 @@ print(json.dumps({"modules": names, "failures": failures, "loaded": loaded}))
 def probe(package: str, banned: list[str]) -> dict:
     proc = subprocess.run(
         [sys.executable, "-c", PROBE, package, ",".join(banned)],
-        cwd=ROOT, capture_output=True, text=True, timeout=120,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -44,7 +48,9 @@ def probe(package: str, banned: list[str]) -> dict:
 def test_sim_loads_neither_pygame_nor_torch():
     result = probe("sim", ["pygame", "torch"])
     assert not result["failures"], result["failures"]
-    assert {"sim.constants", "sim.maze", "sim.astar", "sim.env", "sim.generate", "sim.fileio"} <= set(result["modules"])
+    assert {"sim.constants", "sim.maze", "sim.astar", "sim.env", "sim.generate", "sim.fileio"} <= set(
+        result["modules"]
+    )
     assert result["loaded"] == [], f"sim must not import {result['loaded']}"
 
 
@@ -52,5 +58,7 @@ def test_agents_does_not_load_pygame():
     if not (ROOT / "agents" / "__init__.py").exists():
         pytest.skip("no agents package yet")
     result = probe("agents", ["pygame"])
-    assert not result["failures"], "every module under agents/ must import:\n" + "\n".join(result["failures"].values())
+    assert not result["failures"], "every module under agents/ must import:\n" + "\n".join(
+        result["failures"].values()
+    )
     assert result["loaded"] == [], f"agents must not import {result['loaded']}"

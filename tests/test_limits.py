@@ -5,6 +5,7 @@ limits, replay sizes, network sizes and test sizes that would not fit in memory:
 refused before any work starts — exit 2 and one stderr line naming the number — and the
 same limits hold in-process (``AgentConfig``, ``Maze``, ``check_test_size``).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -57,10 +58,16 @@ def test_maze_file_over_one_mib_is_refused_before_parsing(tmp_path):
         Maze.load(big)
 
 
-@pytest.mark.parametrize("name,limit", [
-    ("episodes", MAX_EPISODES), ("max_steps", MAX_STEPS_LIMIT), ("replay_size", MAX_REPLAY_SIZE),
-    ("hidden", 4096), ("batch_size", 65_536),
-])
+@pytest.mark.parametrize(
+    "name,limit",
+    [
+        ("episodes", MAX_EPISODES),
+        ("max_steps", MAX_STEPS_LIMIT),
+        ("replay_size", MAX_REPLAY_SIZE),
+        ("hidden", 4096),
+        ("batch_size", 65_536),
+    ],
+)
 def test_agent_config_limits(name, limit):
     assert getattr(AgentConfig.for_algo("ddqna", **{name: limit}), name) == limit
     for bad in (limit + 1, 10 * limit, 0, -1):
@@ -86,7 +93,9 @@ def test_check_test_size():
         check_test_size(MAX_TEST_STEPS // 1000 + 1, 1000)
     with pytest.raises(AgentError, match=str(MAX_TEST_EPISODES)):
         check_test_size(MAX_TEST_EPISODES + 1, 1, record_paths=False)
-    check_test_size(MAX_TEST_EPISODES, 1000, record_paths=False)  # without paths only the episode count counts
+    check_test_size(
+        MAX_TEST_EPISODES, 1000, record_paths=False
+    )  # without paths only the episode count counts
 
 
 # ---------------------------------------------------------------------------- commands
@@ -109,18 +118,24 @@ def test_plan_refuses_a_65x65_maze_and_takes_a_64x64_one(tmp_path):
 def test_generate_refuses_sizes_beyond_the_limit(tmp_path):
     for rows, cols in ((65, 10), (10, 65), (2, 10)):
         out = tmp_path / f"g{rows}x{cols}.yaml"
-        assert_one_line_error(main_py("generate", "--rows", str(rows), "--cols", str(cols), "--out", str(out)), "between 3 and 64")
+        assert_one_line_error(
+            main_py("generate", "--rows", str(rows), "--cols", str(cols), "--out", str(out)),
+            "between 3 and 64",
+        )
         assert not out.exists()
 
 
-@pytest.mark.parametrize("args,limit", [
-    (["--episodes", "2000000"], "1000000"),
-    (["--set", "max_steps=1000000"], "100000"),
-    (["--set", "replay_size=100000000"], "2000000"),
-    (["--set", "hidden=100000"], "4096"),
-    (["--test-episodes", "2000000", "--episodes", "1"], "1000000"),
-    (["--test-episodes", "6000", "--episodes", "1"], "5000000"),  # 6000 x max_steps 1000 steps of paths
-])
+@pytest.mark.parametrize(
+    "args,limit",
+    [
+        (["--episodes", "2000000"], "1000000"),
+        (["--set", "max_steps=1000000"], "100000"),
+        (["--set", "replay_size=100000000"], "2000000"),
+        (["--set", "hidden=100000"], "4096"),
+        (["--test-episodes", "2000000", "--episodes", "1"], "1000000"),
+        (["--test-episodes", "6000", "--episodes", "1"], "5000000"),  # 6000 x max_steps 1000 steps of paths
+    ],
+)
 def test_train_refuses_oversized_settings_up_front(tmp_path, args, limit):
     out = tmp_path / "run"
     proc = main_py("train", ENV01, "--out", str(out), "--quiet", *args)
@@ -131,11 +146,15 @@ def test_train_refuses_oversized_settings_up_front(tmp_path, args, limit):
 def test_train_refuses_a_65x65_maze(tmp_path):
     big = tmp_path / "big.yaml"
     big.write_text(maze_text(65, 65))
-    assert_one_line_error(main_py("train", str(big), "--out", str(tmp_path / "run"), "--quiet"), "between 3 and 64")
+    assert_one_line_error(
+        main_py("train", str(big), "--out", str(tmp_path / "run"), "--quiet"), "between 3 and 64"
+    )
 
 
 def test_test_refuses_oversized_test(tmp_path):
-    proc = main_py("test", "astar-static", "--maze", ENV01, "--episodes", "6000", "--out", str(tmp_path / "p"))
+    proc = main_py(
+        "test", "astar-static", "--maze", ENV01, "--episodes", "6000", "--out", str(tmp_path / "p")
+    )
     assert_one_line_error(proc, str(MAX_TEST_STEPS))
     assert not (tmp_path / "p").exists()
 

@@ -1,4 +1,5 @@
 """sim.maze: the Maze model, the YAML file format and every way a maze file can be wrong."""
+
 from __future__ import annotations
 
 import tempfile
@@ -50,7 +51,10 @@ BAD_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
     "ragged_rows": (_grid("S...", "....", "...", "...G").encode(), ("line 6", "grid row 2", "3 cells", "4")),
     "ragged_first_row": (_grid("S..", "....", "...G").encode(), ("line 5", "grid row 1", "4 cells", "3")),
     "unknown_character": (_grid("S...", "..X.", "...G").encode(), ("line 5", "'X'", "column 2")),
-    "unknown_key": (_grid("S...", "....", "...G", tail="colour: red\n").encode(), ("'colour'", "allowed keys")),
+    "unknown_key": (
+        _grid("S...", "....", "...G", tail="colour: red\n").encode(),
+        ("'colour'", "allowed keys"),
+    ),
     "unknown_obstacle_key": (
         _grid("S...", "..O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 2]\n    speed: 3\n").encode(),
         ("dynamic_obstacles[0]", "'speed'"),
@@ -62,7 +66,9 @@ BAD_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
     "goal_unreachable": (_grid("S...", "..##", "..#G").encode(), ("cannot be reached", "[2, 3]", "[0, 0]")),
     "goal_behind_corner": (_grid("S.#.", "..#.", ".#..", "#..G").encode(), ("cannot be reached",)),
     "obstacle_on_wall": (
-        _grid("S...", ".#O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 1]\n    motion: static\n").encode(),
+        _grid(
+            "S...", ".#O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 1]\n    motion: static\n"
+        ).encode(),
         ("dynamic_obstacles[0].cell", "[1, 1]", "wall"),
     ),
     "obstacle_without_O": (
@@ -74,38 +80,79 @@ BAD_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
         ("dynamic_obstacles[0].cell", "outside"),
     ),
     "obstacle_described_twice": (
-        _grid("S...", "..O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 2]\n  - cell: [1, 2]\n").encode(),
+        _grid(
+            "S...", "..O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 2]\n  - cell: [1, 2]\n"
+        ).encode(),
         ("dynamic_obstacles[1].cell", "dynamic_obstacles[0]"),
     ),
     "unknown_motion": (
-        _grid("S...", "..O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 2]\n    motion: teleport\n").encode(),
+        _grid(
+            "S...", "..O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 2]\n    motion: teleport\n"
+        ).encode(),
         ("dynamic_obstacles[0].motion", "'teleport'", "random_walk"),
     ),
     "patrol_without_waypoints": (
-        _grid("S...", "..O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 2]\n    motion: patrol\n").encode(),
+        _grid(
+            "S...", "..O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 2]\n    motion: patrol\n"
+        ).encode(),
         ("dynamic_obstacles[0].waypoints", "patrol"),
     ),
     "waypoint_on_wall": (
-        _grid("S...", "#.O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 2]\n    motion: patrol\n    waypoints: [[1, 0]]\n").encode(),
+        _grid(
+            "S...",
+            "#.O.",
+            "...G",
+            tail="dynamic_obstacles:\n  - cell: [1, 2]\n    motion: patrol\n    waypoints: [[1, 0]]\n",
+        ).encode(),
         ("waypoint 0", "[1, 0]", "wall"),
     ),
     "waypoint_unreachable": (  # (3, 4) is a free pocket cut off by walls
-        _grid("S....", ".O...", "..G##", "...#.", tail="dynamic_obstacles:\n  - cell: [1, 1]\n    motion: patrol\n    waypoints: [[3, 4]]\n").encode(),
+        _grid(
+            "S....",
+            ".O...",
+            "..G##",
+            "...#.",
+            tail="dynamic_obstacles:\n  - cell: [1, 1]\n    motion: patrol\n    waypoints: [[3, 4]]\n",
+        ).encode(),
         ("dynamic obstacle 0", "waypoints cannot be reached"),
     ),
-    "yaml_syntax_error": (_grid("S...", "....", "...G").replace('  - "...."', ' - "...."').encode(), ("line 5", "not valid YAML")),
-    "yaml_unclosed_bracket": (b'format: ddqna-maze/1\nname: t\ngrid: ["S...", "....",\n', ("line 4", "not valid YAML")),
-    "yaml_control_character": (b"format: ddqna-maze/1\nname: a\x07b\ngrid: []\n", ("line 2", "not valid YAML", "0x0007")),
-    "duplicate_key": (_grid("S...", "....", "...G").replace("name: t\n", "name: t\nname: u\n").encode(), ("line 3", "'name'", "twice")),
+    "yaml_syntax_error": (
+        _grid("S...", "....", "...G").replace('  - "...."', ' - "...."').encode(),
+        ("line 5", "not valid YAML"),
+    ),
+    "yaml_unclosed_bracket": (
+        b'format: ddqna-maze/1\nname: t\ngrid: ["S...", "....",\n',
+        ("line 4", "not valid YAML"),
+    ),
+    "yaml_control_character": (
+        b"format: ddqna-maze/1\nname: a\x07b\ngrid: []\n",
+        ("line 2", "not valid YAML", "0x0007"),
+    ),
+    "duplicate_key": (
+        _grid("S...", "....", "...G").replace("name: t\n", "name: t\nname: u\n").encode(),
+        ("line 3", "'name'", "twice"),
+    ),
     "empty_file": (b"", ("empty",)),
     "blank_file": (b"  \n\n\t\n", ("empty",)),
     "comments_only": (b"# nothing here\n", ("empty",)),
     "top_level_list": (b"- a\n- b\n", ("mapping",)),
-    "missing_format": (_grid("S...", "....", "...G", head="name: t\n").encode(), ("'format'", "ddqna-maze/1")),
-    "wrong_format": (_grid("S...", "....", "...G", head="format: ddqna-maze/9\n").encode(), ("'format'", "ddqna-maze/9")),
+    "missing_format": (
+        _grid("S...", "....", "...G", head="name: t\n").encode(),
+        ("'format'", "ddqna-maze/1"),
+    ),
+    "wrong_format": (
+        _grid("S...", "....", "...G", head="format: ddqna-maze/9\n").encode(),
+        ("'format'", "ddqna-maze/9"),
+    ),
     "missing_grid": (b"format: ddqna-maze/1\nname: t\n", ("'grid'", "missing")),
-    "grid_row_not_text": (b"format: ddqna-maze/1\ngrid:\n  - S...\n  - 1234\n  - ...G\n", ("line 4", "grid row 1")),
-    "bad_seed": (_grid("S...", "....", "...G", head="format: ddqna-maze/1\nseed: lots\n").encode(), ("'seed'", "integer")),
+    "grid_row_not_text": (
+        b"format: ddqna-maze/1\ngrid:\n  - S...\n  - 1234\n  - ...G\n",
+        ("line 4", "grid row 1"),
+    ),
+    "bad_seed": (
+        _grid("S...", "....", "...G", head="format: ddqna-maze/1\nseed: lots\n").encode(),
+        ("'seed'", "integer"),
+    ),
     "binary_garbage": (bytes(np.random.default_rng(0).integers(0, 256, 4096, dtype=np.uint8)), ("binary",)),
     "not_utf8": (b"format: ddqna-maze/1\nname: caf\xe9\n", ("line 2", "byte 30", "UTF-8")),
     "over_1_mib": (_big_file(), ("1 MiB", "bytes")),
@@ -253,7 +300,10 @@ def test_patrol_waypoints_load(write):
 def test_per_obstacle_motion_overrides(make_maze):
     maze = make_maze(
         ["S....", ".O...", "...O.", "O...G"],
-        obstacles=[{"cell": [2, 3], "motion": "static"}, {"cell": [3, 0], "motion": "patrol", "waypoints": [[3, 2]]}],
+        obstacles=[
+            {"cell": [2, 3], "motion": "static"},
+            {"cell": [3, 0], "motion": "patrol", "waypoints": [[3, 2]]},
+        ],
     )
     motions = {o.cell: o.motion for o in maze.obstacles}
     assert motions == {(1, 1): "random_walk", (2, 3): "static", (3, 0): "patrol"}
@@ -328,7 +378,16 @@ def test_shipped_files_round_trip(path):
 )
 def test_generated_mazes_round_trip(rows, cols, density, n_dynamic, seed, placement, motion, name):
     try:
-        maze = generate_maze(rows, cols, density=density, n_dynamic=n_dynamic, seed=seed, placement=placement, motion=motion, name=name)
+        maze = generate_maze(
+            rows,
+            cols,
+            density=density,
+            n_dynamic=n_dynamic,
+            seed=seed,
+            placement=placement,
+            motion=motion,
+            name=name,
+        )
     except ValueError:
         return  # e.g. no room on a tiny grid's path for the obstacles: covered in test_generate
     maze.validate()

@@ -1,4 +1,5 @@
 """agents.learning.periodic_eval: greedy test episodes during training, without touching training's draws."""
+
 from __future__ import annotations
 
 import csv
@@ -27,7 +28,9 @@ def _train(episodes: int, evaluate_every: int | None):
     cfg = AgentConfig.for_algo("ddqna", episodes=episodes, **SMALL)
     maze = Maze.load(ENV01)
     trainer = Trainer.single(maze, cfg, seed=4)
-    evaluator = PeriodicEvaluator(maze, cfg, seed=4, every=evaluate_every, episodes=3) if evaluate_every else None
+    evaluator = (
+        PeriodicEvaluator(maze, cfg, seed=4, every=evaluate_every, episodes=3) if evaluate_every else None
+    )
     while not trainer.finished:
         for result in trainer.step():
             if result.episode_done and evaluator is not None and evaluator.due(result.episode + 1):
@@ -55,8 +58,15 @@ def test_an_evaluation_is_the_greedy_policy_on_its_own_seed():
     trainer.run_to_end()
     evaluator = PeriodicEvaluator(maze, cfg, seed=2, every=6, episodes=5)
     row = evaluator.run(trainer.weights(0), 6)
-    reference = evaluate(QPolicy.for_config(trainer.weights(0), cfg), maze, episodes=5, seed=evaluator.seed,
-                         algo="ddqna", reward=cfg.reward, **cfg.env_options())
+    reference = evaluate(
+        QPolicy.for_config(trainer.weights(0), cfg),
+        maze,
+        episodes=5,
+        seed=evaluator.seed,
+        algo="ddqna",
+        reward=cfg.reward,
+        **cfg.env_options(),
+    )
     assert row["goal_rate"] == reference.summary["goal_rate"]
     assert np.isclose(row["steps_mean"], reference.summary["steps_mean"])
     assert np.isclose(row["reward_mean"], reference.summary["reward_mean"])
@@ -73,13 +83,27 @@ def test_due_once_per_multiple():
 
 def test_train_dqn_batch_writes_eval_csv(tmp_path):
     cfg = AgentConfig.for_algo("ddqna", episodes=10, **SMALL)
-    spec = RunSpec(maze=Maze.load(ENV01), config=cfg, seed=1, out_dir=tmp_path / "run", test_episodes=2,
-                   eval_every=5, eval_episodes=2)
+    spec = RunSpec(
+        maze=Maze.load(ENV01),
+        config=cfg,
+        seed=1,
+        out_dir=tmp_path / "run",
+        test_episodes=2,
+        eval_every=5,
+        eval_episodes=2,
+    )
     train_dqn_batch([spec])
     rows = read_eval_csv(tmp_path / "run")
     assert [r["episode"] for r in rows] == [5, 10] and all(r["test_episodes"] == 2 for r in rows)
     with open(tmp_path / "run" / "eval.csv") as handle:
-        assert list(next(csv.reader(handle))) == ["episode", "test_episodes", "goal_rate", "reward_mean", "steps_mean", "collisions"]
+        assert list(next(csv.reader(handle))) == [
+            "episode",
+            "test_episodes",
+            "goal_rate",
+            "reward_mean",
+            "steps_mean",
+            "collisions",
+        ]
     assert (tmp_path / "run" / "eval.csv").read_text() == eval_csv_text(rows)
 
 

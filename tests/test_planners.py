@@ -1,4 +1,5 @@
 """Test-only planners: astar-static, astar-replan, dstar-lite, and the planner test command's core."""
+
 from __future__ import annotations
 
 import json
@@ -185,7 +186,9 @@ def test_replan_beats_static_on_paper_mazes():
     static_rates, replan_rates = [], []
     for i in range(1, 9):
         maze = Maze.load(PAPER / f"env-0{i}.yaml")
-        static_rates.append(evaluate(AStarStaticPolicy(maze), maze, episodes=50, seed=0, algo="s").summary["goal_rate"])
+        static_rates.append(
+            evaluate(AStarStaticPolicy(maze), maze, episodes=50, seed=0, algo="s").summary["goal_rate"]
+        )
         replan = evaluate(AStarReplanPolicy(maze), maze, episodes=50, seed=0, algo="r").summary
         replan_rates.append(replan["goal_rate"])
         assert replan["goal_rate"] >= static_rates[-1] - 0.02
@@ -204,8 +207,14 @@ def test_planners_are_deterministic():
 
 # ---------------------------------------------------------------------------- D* Lite
 def static_mazes():
-    mazes = [Maze(Maze.load(PAPER / f"env-0{i}.yaml").walls, Maze.load(PAPER / f"env-0{i}.yaml").start,
-                  Maze.load(PAPER / f"env-0{i}.yaml").goal) for i in range(1, 9)]
+    mazes = [
+        Maze(
+            Maze.load(PAPER / f"env-0{i}.yaml").walls,
+            Maze.load(PAPER / f"env-0{i}.yaml").start,
+            Maze.load(PAPER / f"env-0{i}.yaml").goal,
+        )
+        for i in range(1, 9)
+    ]
     for seed in range(12):
         m = generate_maze(12, 15, n_dynamic=0, seed=seed, density=0.3)
         mazes.append(m)

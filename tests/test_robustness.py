@@ -2,6 +2,7 @@
 temporary files, runs with no checkpoint, inputs that are not regular files, hostile maze
 names, the memory estimate, damaged checkpoints and the smaller ones (a run stopped during
 its final test, ``test DIR``'s seed, long waypoint lists)."""
+
 from __future__ import annotations
 
 import copy
@@ -42,8 +43,12 @@ def test_a_locked_folder_is_refused_by_train_test_and_experiment(tmp_path):
     study = tmp_path / "study.yaml"
     study.write_text(f"mazes: [{ENV01}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 2\ntest_episodes: 1\n")
     with FolderLock(out):
-        for args in (["train", ENV01, "--out", str(out), *TINY], ["train", "--resume", str(out)],
-                     ["test", "astar-static", "--maze", ENV01, "--out", str(out)], ["experiment", str(study), "--out", str(out)]):
+        for args in (
+            ["train", ENV01, "--out", str(out), *TINY],
+            ["train", "--resume", str(out)],
+            ["test", "astar-static", "--maze", ENV01, "--out", str(out)],
+            ["experiment", str(study), "--out", str(out)],
+        ):
             proc = run_main(*args)  # flock conflicts between two open files of one process too
             if args[1] == "--resume":  # not a run yet: refused for that before the lock is tried
                 assert_one_line_error(proc, "not a run folder")
@@ -55,20 +60,34 @@ def test_a_locked_folder_is_refused_by_train_test_and_experiment(tmp_path):
 @pytest.mark.slow
 def test_two_trains_started_together_on_one_folder(tmp_path):
     out = tmp_path / "run"
-    procs = [subprocess.Popen([sys.executable, str(ROOT / "main.py"), "train", ENV01, "--out", str(out), *TINY], cwd=ROOT,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    procs = [
+        subprocess.Popen(
+            [sys.executable, str(ROOT / "main.py"), "train", ENV01, "--out", str(out), *TINY],
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(2)
+    ]
     results = [(p.wait(timeout=300), p.stderr.read()) for p in procs]
     codes = sorted(code for code, _ in results)
     assert codes == [0, 2], results
     refused = next(err for code, err in results if code == 2).strip()
-    assert ("in use by process" in refused or "already holds a run" in refused) and len(refused.splitlines()) == 1
+    assert ("in use by process" in refused or "already holds a run" in refused) and len(
+        refused.splitlines()
+    ) == 1
 
 
 def test_stale_temporary_files_are_removed_when_the_lock_is_taken(tmp_path):
     run = tmp_path / "run"
     (run / "checkpoint").mkdir(parents=True)
     (run / "plots").mkdir()
-    stale = [run / "checkpoint" / ".checkpoint.pt.k2j4h5l6.tmp", run / ".metrics.csv.abc_1234.tmp", run / "plots" / ".learning.png.zz99zz99.tmp"]
+    stale = [
+        run / "checkpoint" / ".checkpoint.pt.k2j4h5l6.tmp",
+        run / ".metrics.csv.abc_1234.tmp",
+        run / "plots" / ".learning.png.zz99zz99.tmp",
+    ]
     kept = [run / "metrics.csv", run / ".hidden", run / "notes.tmp", run / ".x.tmp"]
     for path in stale + kept:
         path.write_text("x")
@@ -88,8 +107,12 @@ def test_a_run_stopped_before_its_first_checkpoint_can_be_resumed(tmp_path):
     config = AgentConfig.for_algo("ddqna", episodes=12, hidden=16, batch_size=16, learning_starts=16)
     write_run_header(RunSpec(maze=Maze.load(ENV01), config=config, seed=1, out_dir=out, test_episodes=0))
     (out / "checkpoint").mkdir()
-    (out / "checkpoint" / ".checkpoint.pt.abcd1234.tmp").write_bytes(b"half")  # what a kill during a write leaves
-    assert_one_line_error(run_main("train", ENV01, "--out", str(out), *TINY), f"continue it with --resume {out}")
+    (out / "checkpoint" / ".checkpoint.pt.abcd1234.tmp").write_bytes(
+        b"half"
+    )  # what a kill during a write leaves
+    assert_one_line_error(
+        run_main("train", ENV01, "--out", str(out), *TINY), f"continue it with --resume {out}"
+    )
     proc = run_main("train", "--resume", str(out), "--quiet", "--test-episodes", "0")
     assert proc.returncode == 0 and "from episode 0" in proc.stdout, proc.stderr
     assert not list(out.rglob("*.tmp"))
@@ -100,15 +123,36 @@ def test_a_run_stopped_before_its_first_checkpoint_can_be_resumed(tmp_path):
 
 def test_a_run_stopped_during_its_final_test_is_tested_on_resume_with_its_seed(tmp_path):
     out = tmp_path / "run"
-    assert run_main("train", ENV01, "--out", str(out), "--algo", "ddqna", "--episodes", "8", "--seed", "3", "--quiet",
-                   "--test-episodes", "4", *SMALL).returncode == 0
+    assert (
+        run_main(
+            "train",
+            ENV01,
+            "--out",
+            str(out),
+            "--algo",
+            "ddqna",
+            "--episodes",
+            "8",
+            "--seed",
+            "3",
+            "--quiet",
+            "--test-episodes",
+            "4",
+            *SMALL,
+        ).returncode
+        == 0
+    )
     first = json.loads((out / "test.json").read_text())
     (out / "test.json").unlink()  # as if killed while testing
     proc = run_main("train", "--resume", str(out), "--quiet")
     assert proc.returncode == 0, proc.stderr
     again = json.loads((out / "test.json").read_text())
-    assert again["seed"] == 3 and again["episodes"] == 4 and {k: v for k, v in again.items() if k != "seconds_mean"} == {
-        k: v for k, v in first.items() if k != "seconds_mean"}
+    assert (
+        again["seed"] == 3
+        and again["episodes"] == 4
+        and {k: v for k, v in again.items() if k != "seconds_mean"}
+        == {k: v for k, v in first.items() if k != "seconds_mean"}
+    )
     assert_one_line_error(run_main("train", "--resume", str(out)), "already finished")
     assert run_main("test", str(out), "--episodes", "2").returncode == 0
     assert json.loads((out / "test.json").read_text())["seed"] == 3  # the run's seed, not 0
@@ -165,7 +209,9 @@ def test_inputs_of_the_other_loaders_must_be_regular_files(tmp_path):
 # ---------------------------------------------------------------------------- names
 
 
-@pytest.mark.parametrize("name", ["../../../x/ESCAPED", "a/b/c", "..", ".", "", "/etc", "\x1b[31mred\x1b[0m", "é" * 200])
+@pytest.mark.parametrize(
+    "name", ["../../../x/ESCAPED", "a/b/c", "..", ".", "", "/etc", "\x1b[31mred\x1b[0m", "é" * 200]
+)
 def test_run_names_are_one_safe_component(name):
     folder = run_name(name, "ddqna", 0)
     assert "/" not in folder and "\\" not in folder and not folder.startswith(".") and folder.isprintable()
@@ -175,12 +221,18 @@ def test_run_names_are_one_safe_component(name):
 
 def test_a_hostile_maze_name_stays_in_saves_runs_and_prints_escaped(tmp_path, monkeypatch):
     maze = tmp_path / "evil.yaml"
-    maze.write_text('format: ddqna-maze/1\nname: "../../../x/\\e[2J\\e[31mESCAPED"\ngrid: ["S..", ".#.", "..G"]\n')
+    maze.write_text(
+        'format: ddqna-maze/1\nname: "../../../x/\\e[2J\\e[31mESCAPED"\ngrid: ["S..", ".#.", "..G"]\n'
+    )
     monkeypatch.chdir(tmp_path)  # the default run folder is saves/runs/ under the working folder
     proc = run_main("train", str(maze), *TINY[:-6], "--test-episodes", "2", *SMALL)
     assert proc.returncode == 0, proc.stderr
     runs = list((tmp_path / "saves" / "runs").iterdir())
-    assert len(runs) == 1 and runs[0].name.startswith("x_2J_31mESCAPED__ddqna__1__") and (runs[0] / "model.pt").is_file()
+    assert (
+        len(runs) == 1
+        and runs[0].name.startswith("x_2J_31mESCAPED__ddqna__1__")
+        and (runs[0] / "model.pt").is_file()
+    )
     assert not (tmp_path.parent / "x").exists()
     proc = run_main("test", str(runs[0]), "--episodes", "1")
     assert "\x1b" not in proc.stdout + proc.stderr and "\\x1b[2J" in proc.stdout, proc.stdout
@@ -205,7 +257,9 @@ def test_the_memory_estimate_refuses_what_cannot_fit(monkeypatch):
 
 def test_train_refuses_settings_that_exhaust_memory_before_starting(tmp_path):
     out = tmp_path / "run"
-    proc = run_main("train", ENV01, "--out", str(out), "--set", "hidden=4096", "--set", "batch_size=65536", "--quiet")
+    proc = run_main(
+        "train", ENV01, "--out", str(out), "--set", "hidden=4096", "--set", "batch_size=65536", "--quiet"
+    )
     assert_one_line_error(proc, "GB")
     assert not out.exists()
 
@@ -229,6 +283,7 @@ def checkpointed(tmp_path_factory):
 def _meta_edit(change):
     def edit(data, meta):
         change(meta["runs"][0])
+
     return edit
 
 
@@ -242,15 +297,40 @@ SMALLER = Maze.from_text('format: ddqna-maze/1\nname: env-01\ngrid: ["S..", ".O.
 #: name -> (damage to (data, meta), maze or None for env-01, config changes, fragment of the message)
 DAMAGE = {
     "episode -5": (_meta_edit(lambda r: r.update(episode=-5)), None, {}, "episode: -5 is outside 0..20"),
-    "run.yaml episodes lowered below the checkpoint's": (lambda d, m: None, None, {"episodes": 5}, "is outside 0..5"),
+    "run.yaml episodes lowered below the checkpoint's": (
+        lambda d, m: None,
+        None,
+        {"episodes": 5},
+        "is outside 0..5",
+    ),
     "NaN weights": (_nan_weights, None, {}, "NaN or infinite"),
     "maze swapped for a smaller one": (lambda d, m: None, SMALLER, {}, "is not a cell of the 3x3 maze"),
-    "agent off the grid": (_meta_edit(lambda r: r["env"].update(agent=[40, 2])), None, {}, "agent: [40, 2] is not a cell"),
+    "agent off the grid": (
+        _meta_edit(lambda r: r["env"].update(agent=[40, 2])),
+        None,
+        {},
+        "agent: [40, 2] is not a cell",
+    ),
     "agent on a wall": (_meta_edit(lambda r: r["env"].update(agent=WALL)), None, {}, "is a wall"),
     "history not a list": (_meta_edit(lambda r: r.update(history="x")), None, {}, "history: must be a list"),
-    "epsilon a string": (_meta_edit(lambda r: r.update(epsilon="0.5")), None, {}, "epsilon: must be a number"),
-    "obs of the wrong length": (_meta_edit(lambda r: r.update(obs=[0.0] * 5)), None, {}, "obs: must be 2 finite numbers"),
-    "episode in progress has ended": (_meta_edit(lambda r: r["env"].update(done=True)), None, {}, "has ended"),
+    "epsilon a string": (
+        _meta_edit(lambda r: r.update(epsilon="0.5")),
+        None,
+        {},
+        "epsilon: must be a number",
+    ),
+    "obs of the wrong length": (
+        _meta_edit(lambda r: r.update(obs=[0.0] * 5)),
+        None,
+        {},
+        "obs: must be 2 finite numbers",
+    ),
+    "episode in progress has ended": (
+        _meta_edit(lambda r: r["env"].update(done=True)),
+        None,
+        {},
+        "has ended",
+    ),
 }
 
 

@@ -1,7 +1,9 @@
 """agents.study.rule_comparison: the Table 6 numbers are read back from a report as written."""
+
 from __future__ import annotations
 
 from agents.study.rule_comparison import comparison_markdown, read_table6
+
 from conftest import ROOT
 
 COLLIDE_REPORT = ROOT / "docs" / "results" / "collide" / "paper-report.md"

@@ -1,4 +1,5 @@
 """Trainer.step(): action sources against paper Eq. 5, epsilon per episode, K runs in lockstep."""
+
 from __future__ import annotations
 
 import math
@@ -16,7 +17,9 @@ ENV01 = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
 
 
 def _source_counts(algo: str, steps: int, **overrides) -> dict[str, int]:
-    cfg = AgentConfig.for_algo(algo, episodes=10**6, learning_starts=10**9, **overrides)  # no updates: sources only
+    cfg = AgentConfig.for_algo(
+        algo, episodes=10**6, learning_starts=10**9, **overrides
+    )  # no updates: sources only
     trainer = Trainer.single(Maze.load(ENV01), cfg, seed=3)
     counts = {s: 0 for s in SOURCES}
     for _ in range(steps):
@@ -49,7 +52,7 @@ def test_epsilon_decays_once_per_episode():
     history = trainer.runs[0].history
     assert len(history) == 30 and trainer.finished
     for i, row in enumerate(history):
-        assert row["epsilon"] == pytest.approx(max(0.01, 0.9977 ** i))
+        assert row["epsilon"] == pytest.approx(max(0.01, 0.9977**i))
         assert row["episode"] == i
 
 
@@ -74,8 +77,10 @@ def test_step_reports_what_happened():
 def test_batched_runs_match_separate_runs_exactly():
     """K runs stacked follow exactly the trajectories, and end with exactly the weights, they get alone."""
     mazes = [Maze.load(ROOT / "saves" / "mazes" / "paper" / f"env-0{i}.yaml") for i in (1, 2, 4)]
-    configs = [AgentConfig.for_algo(algo, episodes=n, hidden=16, batch_size=8, learning_starts=8, max_steps=80)
-               for algo, n in (("ddqna", 60), ("ddqn-star", 40), ("ddqna", 50))]
+    configs = [
+        AgentConfig.for_algo(algo, episodes=n, hidden=16, batch_size=8, learning_starts=8, max_steps=80)
+        for algo, n in (("ddqna", 60), ("ddqn-star", 40), ("ddqna", 50))
+    ]
     stacked = Trainer(mazes, configs, [5, 6, 7])
     stacked.run_to_end()
     for k, (maze, cfg, seed) in enumerate(zip(mazes, configs, [5, 6, 7])):
@@ -89,7 +94,9 @@ def test_batched_runs_match_separate_runs_exactly():
 
 def test_finished_runs_leave_the_stack():
     maze = Maze.load(ENV01)
-    short = AgentConfig.for_algo("ddqna", episodes=3, hidden=16, batch_size=8, learning_starts=8, max_steps=80)
+    short = AgentConfig.for_algo(
+        "ddqna", episodes=3, hidden=16, batch_size=8, learning_starts=8, max_steps=80
+    )
     long = short.replace(episodes=20)
     trainer = Trainer([maze, maze], [short, long], [0, 1])
     while trainer.runs[0].episode < 3:
@@ -101,7 +108,9 @@ def test_finished_runs_leave_the_stack():
 
 
 def test_guidance_p_change_applies_next_step():
-    cfg = AgentConfig.for_algo("ddqna", episodes=10**6, learning_starts=10**9, epsilon_start=0.0, epsilon_end=0.0, epsilon_decay=1.0)
+    cfg = AgentConfig.for_algo(
+        "ddqna", episodes=10**6, learning_starts=10**9, epsilon_start=0.0, epsilon_end=0.0, epsilon_decay=1.0
+    )
     trainer = Trainer.single(Maze.load(ENV01), cfg, seed=0)
     trainer.set_guidance_p(0, 1.0)
     assert all(trainer.step()[0].source == "astar" for _ in range(50))
@@ -113,9 +122,19 @@ def test_guidance_p_change_applies_next_step():
 def test_masked_network_actions_are_never_blocked(obs_kind):
     """With ``action_mask``, a network action never ends in a wall or corner collision (an
     untrained network, no exploration, no A*, no updates); unmasked, the same runs do."""
+
     def endings(shield: bool) -> dict[str, int]:
-        cfg = AgentConfig.for_algo("ddqn-star", obs=obs_kind, action_mask=shield, blocked_move="collide", epsilon_start=0.0, epsilon_end=0.0,
-                                   episodes=10**6, learning_starts=10**9, max_steps=50)
+        cfg = AgentConfig.for_algo(
+            "ddqn-star",
+            obs=obs_kind,
+            action_mask=shield,
+            blocked_move="collide",
+            epsilon_start=0.0,
+            epsilon_end=0.0,
+            episodes=10**6,
+            learning_starts=10**9,
+            max_steps=50,
+        )
         trainer = Trainer.single(Maze.load(ENV01), cfg, seed=4)
         counts: dict[str, int] = {}
         for _ in range(3000):
@@ -126,7 +145,9 @@ def test_masked_network_actions_are_never_blocked(obs_kind):
         return counts
 
     shielded, plain = endings(True), endings(False)
-    assert shielded.get("wall", 0) == 0 and shielded.get("corner", 0) == 0 and sum(shielded.values()) > 0, shielded
+    assert shielded.get("wall", 0) == 0 and shielded.get("corner", 0) == 0 and sum(shielded.values()) > 0, (
+        shielded
+    )
     assert plain.get("wall", 0) + plain.get("corner", 0) > 0, plain
 
 
@@ -136,15 +157,19 @@ def test_guidance_decays_once_per_episode_when_asked():
     episodes = 0
     while episodes < 5:
         episodes += sum(r.episode_done for r in trainer.step())
-    assert trainer.runs[0].guidance_p == pytest.approx(0.5 * 0.9 ** 5)
-    constant = Trainer.single(Maze.load(ENV01), AgentConfig.for_algo("ddqna", episodes=50, learning_starts=10**9, max_steps=80), seed=2)
+    assert trainer.runs[0].guidance_p == pytest.approx(0.5 * 0.9**5)
+    constant = Trainer.single(
+        Maze.load(ENV01),
+        AgentConfig.for_algo("ddqna", episodes=50, learning_starts=10**9, max_steps=80),
+        seed=2,
+    )
     for _ in range(100):
         constant.step()
     assert constant.runs[0].guidance_p == 0.5  # the paper's p stays put
 
 
 def test_extending_a_finished_run_equals_training_longer():
-    """"Train N more episodes" in the GUI: 6 episodes then 4 more give the same run as 10 at once."""
+    """ "Train N more episodes" in the GUI: 6 episodes then 4 more give the same run as 10 at once."""
     small = {"hidden": 16, "batch_size": 8, "learning_starts": 16}
     maze = Maze.load(ENV01)
     whole = Trainer.single(maze, AgentConfig.for_algo("ddqna", episodes=10, **small), seed=5)

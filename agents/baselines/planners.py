@@ -20,6 +20,7 @@ only the obstacles' current cells, then to the static A* action (see ``_fallback
 
 All planners are deterministic; they do not use the env's random generator.
 """
+
 from __future__ import annotations
 
 import heapq

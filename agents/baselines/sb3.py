@@ -9,6 +9,7 @@ the DDQN runs. They are tested with the deterministic policy through
 Weights are saved as the policy's ``state_dict`` tensors only and loaded with
 ``torch.load(..., weights_only=True)``: a weights file can never run code when it is read.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -143,8 +144,11 @@ def _check_algo(algo: str) -> type[BaseAlgorithm]:
         raise BaselineError(f"unknown baseline {algo!r}; choose one of {', '.join(ALGOS)}") from None
 
 
-def make_vec_env(maze: Maze, n_envs: int, *, max_steps: int = 1000, obs: str = "position", blocked_move: str = "stay") -> DummyVecEnv:
+def make_vec_env(
+    maze: Maze, n_envs: int, *, max_steps: int = 1000, obs: str = "position", blocked_move: str = "stay"
+) -> DummyVecEnv:
     """``n_envs`` copies of ``MazeEnv`` with the standard reward, in one ``DummyVecEnv``."""
+
     def make() -> MazeEnv:
         return MazeEnv(maze, reward="standard", obs=obs, max_steps=max_steps, blocked_move=blocked_move)
 
@@ -228,7 +232,9 @@ class Sb3Policy:
         """The policy's action for ``obs``: its mode, or a sample."""
         with torch.no_grad():
             tensor = torch.as_tensor(np.asarray(obs, dtype=np.float32)[None])
-            probs = self.model.policy.get_distribution(tensor).distribution.probs[0].numpy().astype(np.float64)
+            probs = (
+                self.model.policy.get_distribution(tensor).distribution.probs[0].numpy().astype(np.float64)
+            )
         if self.deterministic:
             return int(probs.argmax())
         return int(self.rng.choice(len(probs), p=probs / probs.sum()))
@@ -267,12 +273,16 @@ def load_sb3_policy(
         raise BaselineError(str(exc)) from None
     expected = model.policy.state_dict()
     if set(state) != set(expected) or any(state[k].shape != expected[k].shape for k in expected):
-        raise BaselineError(f"{path}: the weights do not fit the {algo} network for {maze.rows}x{maze.cols} maze {maze.name!r} ({obs} observation)")
+        raise BaselineError(
+            f"{path}: the weights do not fit the {algo} network for {maze.rows}x{maze.cols} maze {maze.name!r} ({obs} observation)"
+        )
     model.policy.load_state_dict(state)
     return Sb3Policy(model)
 
 
-def measure_sb3_throughput(algo: str, maze: Maze, n_envs: int, *, timesteps: int, seed: int = 0, threads: int | None = 1) -> float:
+def measure_sb3_throughput(
+    algo: str, maze: Maze, n_envs: int, *, timesteps: int, seed: int = 0, threads: int | None = 1
+) -> float:
     """Env steps per second of ``algo`` training with ``n_envs`` envs over ``timesteps`` steps."""
     model = make_model(algo, make_vec_env(maze, n_envs), seed)
     with torch_threads(threads):

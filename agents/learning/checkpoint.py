@@ -6,6 +6,7 @@ run's epsilon, episode counter, metrics rows, the episode in progress, the env's
 every random generator's state. It is read with ``torch.load(..., weights_only=True)`` like
 every other weights file, so a checkpoint cannot run code either.
 """
+
 from __future__ import annotations
 
 import json
@@ -28,26 +29,46 @@ def trainer_state(trainer: Trainer) -> dict[str, Any]:
     """The trainer as tensors plus one JSON string (see module docstring)."""
     runs = []
     for state in trainer.runs:
-        runs.append({
-            "seed": state.seed, "episode": state.episode, "epsilon": state.epsilon, "finished": state.finished,
-            "guidance_p": state.guidance_p, "history": state.history, "path": [list(c) for c in state.path],
-            "ep_reward": state.ep_reward, "ep_losses": state.ep_losses, "ep_sources": state.ep_sources,
-            "env_steps": state.env_steps, "updates": state.updates, "obs": state.obs.tolist(),
-            "rng": state.rng.bit_generator.state, "replay_rng": state.replay_rng.bit_generator.state,
-            "env": state.env.get_state(),
-            "maze_index": state.maze_index,
-            "family_rng": state.family_rng.bit_generator.state if state.family_rng is not None else None,
-        })
+        runs.append(
+            {
+                "seed": state.seed,
+                "episode": state.episode,
+                "epsilon": state.epsilon,
+                "finished": state.finished,
+                "guidance_p": state.guidance_p,
+                "history": state.history,
+                "path": [list(c) for c in state.path],
+                "ep_reward": state.ep_reward,
+                "ep_losses": state.ep_losses,
+                "ep_sources": state.ep_sources,
+                "env_steps": state.env_steps,
+                "updates": state.updates,
+                "obs": state.obs.tolist(),
+                "rng": state.rng.bit_generator.state,
+                "replay_rng": state.replay_rng.bit_generator.state,
+                "env": state.env.get_state(),
+                "maze_index": state.maze_index,
+                "family_rng": state.family_rng.bit_generator.state if state.family_rng is not None else None,
+            }
+        )
     meta = {
-        "format": CHECKPOINT_FORMAT, "active": trainer.active, "total_steps": trainer.total_steps,
-        "dropout_rngs": [rng.bit_generator.state for rng in trainer.learner.dropout_rngs], "runs": runs,
+        "format": CHECKPOINT_FORMAT,
+        "active": trainer.active,
+        "total_steps": trainer.total_steps,
+        "dropout_rngs": [rng.bit_generator.state for rng in trainer.learner.dropout_rngs],
+        "runs": runs,
     }
     replay = trainer.replay.state_dict()
     tensors: dict[str, Any] = {
         "meta": json.dumps(meta),
         "learner": trainer.learner.state_dict(),
-        "replay": {k: (torch.from_numpy(np.ascontiguousarray(v)) if isinstance(v, np.ndarray) else v) for k, v in replay.items()},
-        "final_weights": {str(i): s.final_weights for i, s in enumerate(trainer.runs) if s.final_weights is not None},
+        "replay": {
+            k: (torch.from_numpy(np.ascontiguousarray(v)) if isinstance(v, np.ndarray) else v)
+            for k, v in replay.items()
+        },
+        "final_weights": {
+            str(i): s.final_weights for i, s in enumerate(trainer.runs) if s.final_weights is not None
+        },
     }
     return tensors
 
@@ -68,7 +89,9 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
     except FileNotFoundError:
         raise AgentError(f"{path}: missing; this run has no checkpoint to resume from") from None
     except NotAFileError as exc:
-        raise AgentError(f"{path}: is {exc.kind}, not a checkpoint; delete it to train from scratch") from None
+        raise AgentError(
+            f"{path}: is {exc.kind}, not a checkpoint; delete it to train from scratch"
+        ) from None
     except OSError as exc:
         raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     try:
@@ -76,19 +99,27 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
             data = torch.load(handle, map_location="cpu", weights_only=True)
         meta = json.loads(data["meta"])
     except Exception as exc:
-        raise AgentError(f"{path}: damaged or not a checkpoint ({str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__})") from None
+        raise AgentError(
+            f"{path}: damaged or not a checkpoint ({str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__})"
+        ) from None
     try:  # a checkpoint of another run (or with damaged contents) was a traceback
         _restore(trainer, path, data, meta)
     except AgentError:
         raise
     except Exception as exc:
         detail = str(exc).splitlines()[0][:120] if str(exc) else ""
-        raise AgentError(f"{path}: does not fit this run or is damaged ({type(exc).__name__}{': ' + detail if detail else ''}); delete the checkpoint folder to train from scratch") from None
+        raise AgentError(
+            f"{path}: does not fit this run or is damaged ({type(exc).__name__}{': ' + detail if detail else ''}); delete the checkpoint folder to train from scratch"
+        ) from None
 
 
 def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
     """Load a read checkpoint into ``trainer``; ``load_checkpoint`` turns any failure into ``AgentError``."""
-    if not isinstance(meta, dict) or meta.get("format") != CHECKPOINT_FORMAT or len(meta.get("runs", [])) != len(trainer.runs):
+    if (
+        not isinstance(meta, dict)
+        or meta.get("format") != CHECKPOINT_FORMAT
+        or len(meta.get("runs", [])) != len(trainer.runs)
+    ):
         raise AgentError(f"{path}: not a checkpoint of this run (format or run count differs)")
     validate_checkpoint(trainer, path, data, meta)  # before anything of the trainer changes
     active = [int(i) for i in meta["active"]]
@@ -101,8 +132,12 @@ def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
     if active:
         # load_state_dict does not compare shapes, so another run's checkpoint failed later, mid-training
         fresh, saved = trainer.learner.state_dict(), data["learner"]
-        if [tuple(t.shape) for t in saved["params"] + saved["target"]] != [tuple(t.shape) for t in fresh["params"] + fresh["target"]]:
-            raise AgentError(f"{path}: its network shapes differ from this run's settings (hidden, obs); not a checkpoint of this run")
+        if [tuple(t.shape) for t in saved["params"] + saved["target"]] != [
+            tuple(t.shape) for t in fresh["params"] + fresh["target"]
+        ]:
+            raise AgentError(
+                f"{path}: its network shapes differ from this run's settings (hidden, obs); not a checkpoint of this run"
+            )
         trainer.learner.load_state_dict(data["learner"])
         replay = {k: (v.numpy() if isinstance(v, torch.Tensor) else v) for k, v in data["replay"].items()}
         trainer.replay.load_state_dict(replay)
@@ -111,11 +146,17 @@ def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
     trainer.total_steps = int(meta["total_steps"])
     for i, (state, saved) in enumerate(zip(trainer.runs, meta["runs"])):
         if saved["seed"] != state.seed:
-            raise AgentError(f"{path}: the checkpoint's seed {saved['seed']} is not the run's seed {state.seed}")
+            raise AgentError(
+                f"{path}: the checkpoint's seed {saved['seed']} is not the run's seed {state.seed}"
+            )
         state.episode, state.epsilon, state.finished = saved["episode"], saved["epsilon"], saved["finished"]
         state.guidance_p, state.history = saved["guidance_p"], saved["history"]
         state.path = [tuple(c) for c in saved["path"]]
-        state.ep_reward, state.ep_losses, state.ep_sources = saved["ep_reward"], saved["ep_losses"], saved["ep_sources"]
+        state.ep_reward, state.ep_losses, state.ep_sources = (
+            saved["ep_reward"],
+            saved["ep_losses"],
+            saved["ep_sources"],
+        )
         state.env_steps, state.updates = saved["env_steps"], saved["updates"]
         state.obs = np.asarray(saved["obs"], dtype=np.float32)
         state.rng.bit_generator.state = saved["rng"]

@@ -6,6 +6,7 @@ instead of being trained on (``episode: -5`` gave duplicate metrics rows, NaN we
 trained and tested) or failing later with a traceback (an agent off a smaller maze, an
 ``epsilon`` that is text, an observation of the wrong length).
 """
+
 from __future__ import annotations
 
 import math
@@ -24,8 +25,10 @@ class _Bad(AgentError):
 
 
 def _fail(path: Path, where: str, problem: str) -> _Bad:
-    return _Bad(f"{path}: {where}: {problem}; the checkpoint is damaged or not of this run "
-                "(delete the checkpoint folder to train from scratch)")
+    return _Bad(
+        f"{path}: {where}: {problem}; the checkpoint is damaged or not of this run "
+        "(delete the checkpoint folder to train from scratch)"
+    )
 
 
 def _int(value: Any) -> bool:
@@ -37,7 +40,13 @@ def _number(value: Any) -> bool:
 
 
 def _cell(value: Any, rows: int, cols: int) -> bool:
-    return isinstance(value, list) and len(value) == 2 and all(_int(v) for v in value) and 0 <= value[0] < rows and 0 <= value[1] < cols
+    return (
+        isinstance(value, list)
+        and len(value) == 2
+        and all(_int(v) for v in value)
+        and 0 <= value[0] < rows
+        and 0 <= value[1] < cols
+    )
 
 
 def _tensors(value: Any) -> list[torch.Tensor]:
@@ -62,10 +71,19 @@ def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
     if not isinstance(data, dict) or not isinstance(meta, dict):
         raise _fail(path, "contents", "not a checkpoint's mapping")
     runs = meta.get("runs")
-    if not isinstance(runs, list) or len(runs) != len(trainer.runs) or not all(isinstance(r, dict) for r in runs):
+    if (
+        not isinstance(runs, list)
+        or len(runs) != len(trainer.runs)
+        or not all(isinstance(r, dict) for r in runs)
+    ):
         raise _fail(path, "runs", f"must list {len(trainer.runs)} run(s)")
     active = meta.get("active")
-    if not isinstance(active, list) or not all(_int(i) for i in active) or active != sorted(set(active)) or any(not 0 <= i < len(runs) for i in active):
+    if (
+        not isinstance(active, list)
+        or not all(_int(i) for i in active)
+        or active != sorted(set(active))
+        or any(not 0 <= i < len(runs) for i in active)
+    ):
         raise _fail(path, "active", "must list the unfinished runs' indices in order")
     if not _int(meta.get("total_steps")) or meta["total_steps"] < 0:
         raise _fail(path, "total_steps", "must be a non-negative integer")
@@ -83,14 +101,23 @@ def _check_run(path: Path, where: str, state, saved: dict[str, Any], is_active: 
     cfg = state.config
     episode = saved.get("episode")
     if not _int(episode) or not 0 <= episode <= cfg.episodes:
-        raise _fail(path, f"{where} episode", f"{episode!r} is outside 0..{cfg.episodes} (the run's episodes in run.yaml)")
+        raise _fail(
+            path,
+            f"{where} episode",
+            f"{episode!r} is outside 0..{cfg.episodes} (the run's episodes in run.yaml)",
+        )
     if saved.get("finished") is not (episode >= cfg.episodes) or saved["finished"] is is_active:
         raise _fail(path, f"{where} finished", f"does not agree with episode {episode} of {cfg.episodes}")
     history = saved.get("history")
     if not isinstance(history, list) or len(history) != episode:
         raise _fail(path, f"{where} history", f"must be a list of {episode} episode rows")
     for j, row in enumerate(history):
-        if not isinstance(row, dict) or row.get("episode") != j or not isinstance(row.get("reason"), str) or not _int(row.get("steps")):
+        if (
+            not isinstance(row, dict)
+            or row.get("episode") != j
+            or not isinstance(row.get("reason"), str)
+            or not _int(row.get("steps"))
+        ):
             raise _fail(path, f"{where} history[{j}]", f"is not the metrics row of episode {j}")
     for key, low, high in (("epsilon", 0.0, 1.0), ("guidance_p", 0.0, 1.0)):
         value = saved.get(key)
@@ -105,7 +132,11 @@ def _check_run(path: Path, where: str, state, saved: dict[str, Any], is_active: 
     if not isinstance(losses, list) or not all(_number(v) for v in losses):
         raise _fail(path, f"{where} ep_losses", "must be a list of finite numbers")
     sources = saved.get("ep_sources")
-    if not isinstance(sources, dict) or set(sources) != set(SOURCES) or not all(_int(v) and v >= 0 for v in sources.values()):
+    if (
+        not isinstance(sources, dict)
+        or set(sources) != set(SOURCES)
+        or not all(_int(v) and v >= 0 for v in sources.values())
+    ):
         raise _fail(path, f"{where} ep_sources", f"must count {', '.join(SOURCES)}")
     obs = saved.get("obs")
     if not isinstance(obs, list) or len(obs) != obs_dim or not all(_number(v) for v in obs):
@@ -133,14 +164,27 @@ def _check_env(path: Path, where: str, env: Any, maze, max_steps: int, is_active
     if maze.walls[agent[0], agent[1]]:
         raise _fail(path, f"{where} agent", f"{agent!r} is a wall of the maze")
     cells = env.get("obstacle_cells")
-    if not isinstance(cells, list) or len(cells) != len(maze.obstacles) or not all(_cell(c, rows, cols) and not maze.walls[c[0], c[1]] for c in cells):
-        raise _fail(path, f"{where} obstacle_cells", f"must be {len(maze.obstacles)} free cell(s) of the maze")
+    if (
+        not isinstance(cells, list)
+        or len(cells) != len(maze.obstacles)
+        or not all(_cell(c, rows, cols) and not maze.walls[c[0], c[1]] for c in cells)
+    ):
+        raise _fail(
+            path, f"{where} obstacle_cells", f"must be {len(maze.obstacles)} free cell(s) of the maze"
+        )
     for key in ("patrol_index", "patrol_dir"):
         values = env.get(key)
-        if not isinstance(values, list) or len(values) != len(maze.obstacles) or not all(_int(v) for v in values):
+        if (
+            not isinstance(values, list)
+            or len(values) != len(maze.obstacles)
+            or not all(_int(v) for v in values)
+        ):
             raise _fail(path, f"{where} {key}", f"must be {len(maze.obstacles)} integer(s)")
     visits = env.get("visit_counts")
-    if not isinstance(visits, list) or not all(isinstance(v, list) and len(v) == 3 and _cell(v[:2], rows, cols) and _int(v[2]) and v[2] >= 0 for v in visits):
+    if not isinstance(visits, list) or not all(
+        isinstance(v, list) and len(v) == 3 and _cell(v[:2], rows, cols) and _int(v[2]) and v[2] >= 0
+        for v in visits
+    ):
         raise _fail(path, f"{where} visit_counts", "must be [row, col, count] entries inside the maze")
     steps = env.get("steps")
     if not _int(steps) or not 0 <= steps <= max_steps:

@@ -8,6 +8,7 @@
 | ddqn-star   | shaped   | 0.0        |
 | ddqn        | standard | 0.0        |
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -141,16 +142,27 @@ class AgentConfig:
             )
         if not isinstance(self.action_mask, bool):
             raise AgentError(f"action_mask must be true or false, got {self.action_mask!r}")
-        if self.algo in SB3_ALGOS and (self.action_mask or self.local_view != LOCAL_WINDOW or self.progress_reward or self.obstacle_penalty != -20.0):
-            raise AgentError(f"action_mask, local_view, progress_reward and obstacle_penalty are settings of the DDQN family; {self.algo} uses the defaults")
+        if self.algo in SB3_ALGOS and (
+            self.action_mask
+            or self.local_view != LOCAL_WINDOW
+            or self.progress_reward
+            or self.obstacle_penalty != -20.0
+        ):
+            raise AgentError(
+                f"action_mask, local_view, progress_reward and obstacle_penalty are settings of the DDQN family; {self.algo} uses the defaults"
+            )
         if not isinstance(self.progress_reward, bool):
             raise AgentError(f"progress_reward must be true or false, got {self.progress_reward!r}")
         if self.progress_reward and self.reward != "shaped":
             raise AgentError("progress_reward changes the shaped reward; this run uses the standard reward")
         if not isinstance(self.obstacle_penalty, (int, float)) or not -1000.0 <= self.obstacle_penalty <= 0.0:
-            raise AgentError(f"obstacle_penalty must be a number in [-1000, 0], got {self.obstacle_penalty!r}")
+            raise AgentError(
+                f"obstacle_penalty must be a number in [-1000, 0], got {self.obstacle_penalty!r}"
+            )
         if self.obstacle_penalty != -20.0 and self.reward != "shaped":
-            raise AgentError("obstacle_penalty is a term of the shaped reward; this run uses the standard reward")
+            raise AgentError(
+                "obstacle_penalty is a term of the shaped reward; this run uses the standard reward"
+            )
         if not isinstance(self.learning_rate, (int, float)) or not 0 < self.learning_rate < 1:
             raise AgentError(f"learning_rate must be in (0, 1), got {self.learning_rate!r}")
 
@@ -177,7 +189,9 @@ class AgentConfig:
         known = {f.name: f for f in fields(cls)}
         unknown = [k for k in data if k not in known]
         if unknown:
-            raise AgentError(f"{source}: unknown setting {unknown[0]!r}; known settings are {', '.join(known)}")
+            raise AgentError(
+                f"{source}: unknown setting {unknown[0]!r}; known settings are {', '.join(known)}"
+            )
         clean = {}
         for key, value in data.items():
             default = known[key].default
@@ -212,8 +226,13 @@ class AgentConfig:
     def env_options(self) -> dict[str, Any]:
         """The ``MazeEnv`` keyword arguments this config trains and tests with (reward aside)."""
         return {
-            "obs": self.obs, "max_steps": self.max_steps, "blocked_move": self.blocked_move, "local_view": self.local_view,
-            "reward_config": RewardConfig(progress_reward=self.progress_reward, obstacle_penalty=float(self.obstacle_penalty)),
+            "obs": self.obs,
+            "max_steps": self.max_steps,
+            "blocked_move": self.blocked_move,
+            "local_view": self.local_view,
+            "reward_config": RewardConfig(
+                progress_reward=self.progress_reward, obstacle_penalty=float(self.obstacle_penalty)
+            ),
         }
 
     def to_dict(self) -> dict[str, Any]:
@@ -260,5 +279,7 @@ def parse_overrides(pairs: list[str]) -> dict[str, Any]:
         try:
             out[key.strip()] = safe_load(value)
         except yaml.YAMLError as exc:  # `--set hidden=[` was a traceback
-            raise AgentError(f"--set {pair!r}: the value is not valid YAML ({str(exc).splitlines()[0]}); quote text values") from None
+            raise AgentError(
+                f"--set {pair!r}: the value is not valid YAML ({str(exc).splitlines()[0]}); quote text values"
+            ) from None
     return out

@@ -10,6 +10,7 @@ MSE between ``Q_online(s, a)`` and ``y``; each run's loss is its own minibatch m
 K losses are summed before ``backward`` so every run gets exactly the gradient it would get
 alone. Adam is element-wise, so one Adam over the stacked tensors is K independent Adams.
 """
+
 from __future__ import annotations
 
 import math
@@ -25,8 +26,19 @@ from agents.learning.network import dropout_masks, init_run_params, layer_sizes,
 from agents.learning.replay import ReplaySample
 
 #: Settings that must be equal for runs that share one stacked update.
-SHARED_SETTINGS = ("hidden", "dropout", "learning_rate", "gamma", "batch_size", "target_update_every", "learning_starts", "replay_size",
-                   "obs", "local_view", "action_mask")
+SHARED_SETTINGS = (
+    "hidden",
+    "dropout",
+    "learning_rate",
+    "gamma",
+    "batch_size",
+    "target_update_every",
+    "learning_starts",
+    "replay_size",
+    "obs",
+    "local_view",
+    "action_mask",
+)
 
 
 def check_stackable(configs: list[AgentConfig]) -> None:
@@ -35,7 +47,9 @@ def check_stackable(configs: list[AgentConfig]) -> None:
     for cfg in configs[1:]:
         for name in SHARED_SETTINGS:
             if getattr(cfg, name) != getattr(first, name):
-                raise AgentError(f"runs batched together must share {name!r}: {getattr(first, name)!r} vs {getattr(cfg, name)!r}")
+                raise AgentError(
+                    f"runs batched together must share {name!r}: {getattr(first, name)!r} vs {getattr(cfg, name)!r}"
+                )
 
 
 class StackedDoubleDQN:
@@ -74,7 +88,9 @@ class StackedDoubleDQN:
         q_taken = q_forward(self.params, obs, masks).gather(2, actions).squeeze(2)
         with torch.no_grad():
             q_online_next = q_forward(self.params, next_obs)
-            if cfg.action_mask and batch.next_mask is not None:  # the masked agent never picks a blocked move: neither does its target
+            if (
+                cfg.action_mask and batch.next_mask is not None
+            ):  # the masked agent never picks a blocked move: neither does its target
                 blocked = torch.from_numpy(batch.next_mask == 0)
                 q_online_next = q_online_next.masked_fill(blocked & ~blocked.all(2, keepdim=True), -math.inf)
             best_next = q_online_next.argmax(2, keepdim=True)  # online picks
@@ -93,8 +109,16 @@ class StackedDoubleDQN:
         """The fused Adam whose state ``_adam_step`` drives; the options that call assumes are checked."""
         optimizer = torch.optim.Adam(self.params, lr=self.config.learning_rate, fused=True)
         group = optimizer.param_groups[0]
-        assumed = {"amsgrad": False, "maximize": False, "capturable": False, "differentiable": False, "fused": True}
-        if any(group.get(key) != value for key, value in assumed.items()) or group.get("decoupled_weight_decay", False):
+        assumed = {
+            "amsgrad": False,
+            "maximize": False,
+            "capturable": False,
+            "differentiable": False,
+            "fused": True,
+        }
+        if any(group.get(key) != value for key, value in assumed.items()) or group.get(
+            "decoupled_weight_decay", False
+        ):
             raise AgentError("_adam_step assumes a plain fused Adam; update it with the optimizer's options")
         return optimizer
 
@@ -115,9 +139,20 @@ class StackedDoubleDQN:
         group = self.optimizer.param_groups[0]
         per_param = [state[p] for p in self.params]
         functional_adam(
-            self.params, list(grads), [s["exp_avg"] for s in per_param], [s["exp_avg_sq"] for s in per_param], [],
-            [s["step"] for s in per_param], fused=True, amsgrad=False, beta1=group["betas"][0], beta2=group["betas"][1],
-            lr=group["lr"], weight_decay=group["weight_decay"], eps=group["eps"], maximize=False,
+            self.params,
+            list(grads),
+            [s["exp_avg"] for s in per_param],
+            [s["exp_avg_sq"] for s in per_param],
+            [],
+            [s["step"] for s in per_param],
+            fused=True,
+            amsgrad=False,
+            beta1=group["betas"][0],
+            beta2=group["betas"][1],
+            lr=group["lr"],
+            weight_decay=group["weight_decay"],
+            eps=group["eps"],
+            maximize=False,
         )
 
     def keep(self, runs: list[int]) -> None:
@@ -170,7 +205,9 @@ def greedy_q_network(weights: dict[str, torch.Tensor]) -> list[torch.Tensor]:
     while f"layers.{layer}.weight" in weights:
         w, b = weights[f"layers.{layer}.weight"], weights[f"layers.{layer}.bias"]
         if w.ndim != 2 or b.ndim != 2 or b.shape != (1, w.shape[1]):
-            raise AgentError(f"model.pt: layer {layer} has shapes {tuple(w.shape)} / {tuple(b.shape)}; the file is damaged")
+            raise AgentError(
+                f"model.pt: layer {layer} has shapes {tuple(w.shape)} / {tuple(b.shape)}; the file is damaged"
+            )
         params += [w.unsqueeze(0).float(), b.unsqueeze(0).float()]
         layer += 1
     if layer != len(layer_sizes(1, 1)):

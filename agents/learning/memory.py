@@ -15,6 +15,7 @@ commands add up the parts and refuse a run above a bound:
 Each part counts once per run of a stacked trainer. The bound is a quarter of this machine's
 physical memory, or ``DDQNA_MAX_TRAIN_BYTES`` bytes when that variable is set.
 """
+
 from __future__ import annotations
 
 import os
@@ -71,7 +72,9 @@ def _gb(value: int) -> str:
 
 
 def check_training_memory(
-    configs: list[AgentConfig], where: str = "", shapes: list[tuple[int, int]] | None = None,
+    configs: list[AgentConfig],
+    where: str = "",
+    shapes: list[tuple[int, int]] | None = None,
 ) -> int:
     """Raise ``AgentError`` with the figures when training ``configs`` together (one stacked
     trainer; run k on a maze of ``shapes[k]``) would need more than :func:`memory_bound`;

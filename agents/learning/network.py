@@ -6,6 +6,7 @@ layer evaluates all K networks at once: for networks this small the cost of a ca
 overhead, not arithmetic, and batching the runs amortises it. With K = 1 this is an
 ordinary MLP. Each run's initial weights come from its own seed, so they do not depend on K.
 """
+
 from __future__ import annotations
 
 import math
@@ -43,7 +44,9 @@ def stack_params(per_run: list[list[torch.Tensor]]) -> list[torch.Tensor]:
     return [torch.stack([run[i] for run in per_run]) for i in range(len(per_run[0]))]
 
 
-def dropout_masks(rngs: list[np.random.Generator], shape: tuple[int, ...], p: float, count: int) -> list[torch.Tensor]:
+def dropout_masks(
+    rngs: list[np.random.Generator], shape: tuple[int, ...], p: float, count: int
+) -> list[torch.Tensor]:
     """``count`` inverted-dropout masks (0 or 1/(1-p)) shaped ``(K, *shape)``, run k's slice
     drawn from ``rngs[k]``.
 
@@ -75,7 +78,9 @@ def _random_bytes(rng: np.random.Generator, size: int) -> np.ndarray:
     return np.frombuffer(rng.bytes(size), dtype=np.uint8)
 
 
-def q_forward(params: list[torch.Tensor], x: torch.Tensor, masks: list[torch.Tensor] | None = None) -> torch.Tensor:
+def q_forward(
+    params: list[torch.Tensor], x: torch.Tensor, masks: list[torch.Tensor] | None = None
+) -> torch.Tensor:
     """Q values for ``x`` shaped ``(K, B, obs_dim)`` -> ``(K, B, n_actions)``.
 
     ``masks`` (from ``dropout_masks``, one per hidden layer) apply dropout during gradient

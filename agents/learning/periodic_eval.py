@@ -7,6 +7,7 @@ the weights: training's random draws, and so its results, are bit-identical with
 on or off. The GUI advances an evaluation a few steps a frame (``advance``); the ``train``
 command runs each at once (``run``). Both write the rows to ``eval.csv`` beside ``metrics.csv``.
 """
+
 from __future__ import annotations
 
 import csv
@@ -49,8 +50,16 @@ class _Progress:
 class PeriodicEvaluator:
     """Every ``every`` training episodes, ``episodes`` greedy test episodes on a separate env."""
 
-    def __init__(self, maze: Maze, config: AgentConfig, seed: int, *, every: int = EVAL_EVERY,
-                 episodes: int = EVAL_EPISODES, family: list[Maze] | None = None):
+    def __init__(
+        self,
+        maze: Maze,
+        config: AgentConfig,
+        seed: int,
+        *,
+        every: int = EVAL_EVERY,
+        episodes: int = EVAL_EPISODES,
+        family: list[Maze] | None = None,
+    ):
         """``family``: test episode i runs on ``family[i % len(family)]`` (a multi-maze run)."""
         from agents.learning.trainer import make_env
 
@@ -75,7 +84,8 @@ class PeriodicEvaluator:
         if episodes_done <= 0 or episodes_done % self.every:
             return False
         return not (self.rows and self.rows[-1]["episode"] >= episodes_done) and not (
-            self._current is not None and self._current.episode == episodes_done)
+            self._current is not None and self._current.episode == episodes_done
+        )
 
     def start(self, weights, episodes_done: int) -> None:
         """Begin an evaluation of ``weights`` (a tensor dict, copied) after ``episodes_done`` episodes."""
@@ -114,8 +124,14 @@ class PeriodicEvaluator:
 
     def _finish(self) -> dict[str, Any]:
         cur, n = self._current, self.episodes
-        row = {"episode": cur.episode, "test_episodes": n, "goal_rate": cur.goals / n,
-               "reward_mean": cur.total_reward / n, "steps_mean": cur.total_steps / n, "collisions": cur.collisions}
+        row = {
+            "episode": cur.episode,
+            "test_episodes": n,
+            "goal_rate": cur.goals / n,
+            "reward_mean": cur.total_reward / n,
+            "steps_mean": cur.total_steps / n,
+            "collisions": cur.collisions,
+        }
         self.rows.append(row)
         self._current = None
         return row
@@ -164,9 +180,16 @@ def read_eval_csv(run_dir: str | Path) -> list[dict[str, Any]]:
     rows = []
     try:
         for raw in csv.DictReader(io.StringIO(text)):
-            rows.append({"episode": int(raw["episode"]), "test_episodes": int(raw["test_episodes"]),
-                         "goal_rate": float(raw["goal_rate"]), "reward_mean": float(raw["reward_mean"]),
-                         "steps_mean": float(raw["steps_mean"]), "collisions": int(raw["collisions"])})
+            rows.append(
+                {
+                    "episode": int(raw["episode"]),
+                    "test_episodes": int(raw["test_episodes"]),
+                    "goal_rate": float(raw["goal_rate"]),
+                    "reward_mean": float(raw["reward_mean"]),
+                    "steps_mean": float(raw["steps_mean"]),
+                    "collisions": int(raw["collisions"]),
+                }
+            )
     except (KeyError, TypeError, ValueError):
         return []
     return rows

@@ -1,4 +1,5 @@
 """A trained Q network as a test-time policy: argmax Q, epsilon 0, no A* (DESIGN section 7)."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -4,6 +4,7 @@ Every run stores one transition per trainer step (the runs move in lockstep), so
 share one write position and one size. ``sample`` draws each run's minibatch from its own
 generator and returns ``(K, B, ...)`` arrays.
 """
+
 from __future__ import annotations
 
 from typing import NamedTuple
@@ -45,7 +46,12 @@ class StackedReplayBuffer:
         self.size = 0
 
     def add(
-        self, obs: np.ndarray, actions: np.ndarray, rewards: np.ndarray, next_obs: np.ndarray, terminated: np.ndarray,
+        self,
+        obs: np.ndarray,
+        actions: np.ndarray,
+        rewards: np.ndarray,
+        next_obs: np.ndarray,
+        terminated: np.ndarray,
         next_mask: np.ndarray | None = None,
     ) -> None:
         """Store one transition for every run (arrays shaped ``(K, ...)``; no ``next_mask``: all moves allowed)."""
@@ -67,8 +73,12 @@ class StackedReplayBuffer:
             idx[k] = rng.integers(self.size, size=shape)
         rows = np.arange(self.n_runs)[:, None]
         return ReplaySample(
-            self.obs[rows, idx], self.actions[rows, idx], self.rewards[rows, idx],
-            self.next_obs[rows, idx], self.terminated[rows, idx], self.next_mask[rows, idx],
+            self.obs[rows, idx],
+            self.actions[rows, idx],
+            self.rewards[rows, idx],
+            self.next_obs[rows, idx],
+            self.terminated[rows, idx],
+            self.next_mask[rows, idx],
         )
 
     def keep(self, runs: list[int]) -> None:
@@ -81,9 +91,14 @@ class StackedReplayBuffer:
         """Contents for a checkpoint (only the filled part)."""
         n = self.size
         return {
-            "obs": self.obs[:, :n], "next_obs": self.next_obs[:, :n], "actions": self.actions[:, :n],
-            "rewards": self.rewards[:, :n], "terminated": self.terminated[:, :n], "next_mask": self.next_mask[:, :n],
-            "position": self.position, "size": self.size,
+            "obs": self.obs[:, :n],
+            "next_obs": self.next_obs[:, :n],
+            "actions": self.actions[:, :n],
+            "rewards": self.rewards[:, :n],
+            "terminated": self.terminated[:, :n],
+            "next_mask": self.next_mask[:, :n],
+            "position": self.position,
+            "size": self.size,
         }
 
     def load_state_dict(self, state: dict) -> None:

@@ -14,6 +14,7 @@ A step (DESIGN section 7, paper Eq. 5) for every active run:
 
 K = 1 (the GUI, ``train``) is the same code path as K = 8 (the experiment runner).
 """
+
 from __future__ import annotations
 
 import time
@@ -110,7 +111,10 @@ class Trainer:
     """K Double-DQN-family runs stepped in lockstep with one stacked forward and update."""
 
     def __init__(
-        self, mazes: list[Maze], configs: list[AgentConfig], seeds: list[int],
+        self,
+        mazes: list[Maze],
+        configs: list[AgentConfig],
+        seeds: list[int],
         families: list[list[Maze] | None] | None = None,
     ):
         """``families[k]``, when given, makes run k draw a maze from it every episode (its
@@ -126,18 +130,32 @@ class Trainer:
         self.runs: list[RunState] = []
         for maze, cfg, seed, family in zip(mazes, configs, seeds, families):
             if family is not None and cfg.obs != "local":
-                raise AgentError(f"training on a maze family needs obs 'local': {cfg.obs} observations tie a policy to one maze")
+                raise AgentError(
+                    f"training on a maze family needs obs 'local': {cfg.obs} observations tie a policy to one maze"
+                )
             if cfg.obs == "onehot" and maze.rows * maze.cols > MAX_ONEHOT_CELLS:
-                raise AgentError(f"obs 'onehot' takes mazes of at most {MAX_ONEHOT_CELLS} cells; this one has {maze.rows * maze.cols}")
+                raise AgentError(
+                    f"obs 'onehot' takes mazes of at most {MAX_ONEHOT_CELLS} cells; this one has {maze.rows * maze.cols}"
+                )
             env = make_env(maze, cfg)
             obs, _ = env.reset(seed=int(seed))
-            self.runs.append(RunState(
-                maze=maze, config=cfg, seed=int(seed), env=env,
-                rng=np.random.default_rng([int(seed), 1]), replay_rng=np.random.default_rng([int(seed), 2]),
-                guidance_p=cfg.guidance_p, epsilon=cfg.epsilon_start, obs=obs,
-                path=[env.agent], ep_started=time.perf_counter(),
-                family=family, family_rng=np.random.default_rng([int(seed), 4]) if family else None,
-            ))
+            self.runs.append(
+                RunState(
+                    maze=maze,
+                    config=cfg,
+                    seed=int(seed),
+                    env=env,
+                    rng=np.random.default_rng([int(seed), 1]),
+                    replay_rng=np.random.default_rng([int(seed), 2]),
+                    guidance_p=cfg.guidance_p,
+                    epsilon=cfg.epsilon_start,
+                    obs=obs,
+                    path=[env.agent],
+                    ep_started=time.perf_counter(),
+                    family=family,
+                    family_rng=np.random.default_rng([int(seed), 4]) if family else None,
+                )
+            )
         obs_dim = int(self.runs[0].obs.shape[0])
         self.obs_dim = obs_dim
         self.learner = StackedDoubleDQN(obs_dim, self.config, [r.seed for r in self.runs])
@@ -188,7 +206,7 @@ class Trainer:
         if run in self.active:
             slot = self.active.index(run)
             with torch.no_grad():
-                params = [p[slot:slot + 1] for p in self.learner.params]
+                params = [p[slot : slot + 1] for p in self.learner.params]
                 return q_forward(params, torch.from_numpy(np.asarray(obs, np.float32))[None])[0].numpy()
         return QPolicy(self.weights(run)).q_values(obs)
 
@@ -247,7 +265,9 @@ class Trainer:
 
         results = []
         finished_slots = []
-        for slot, (state, (cell_before, action, source, reward, term, trunc, info)) in enumerate(zip(runs, outcomes)):
+        for slot, (state, (cell_before, action, source, reward, term, trunc, info)) in enumerate(
+            zip(runs, outcomes)
+        ):
             run_index = self.active[slot]
             state.env_steps += 1
             state.ep_reward += reward
@@ -260,9 +280,20 @@ class Trainer:
             state.path.append(state.env.agent)
             done = term or trunc
             result = StepResult(
-                run=run_index, episode=state.episode, step=info["steps"], cell_before=cell_before, action=action,
-                source=source, reward=reward, reward_terms=info["reward_terms"], reason=info["reason"], blocked=info["blocked"],
-                episode_done=done, cell_after=state.env.agent, epsilon=state.epsilon, loss=loss,
+                run=run_index,
+                episode=state.episode,
+                step=info["steps"],
+                cell_before=cell_before,
+                action=action,
+                source=source,
+                reward=reward,
+                reward_terms=info["reward_terms"],
+                reason=info["reason"],
+                blocked=info["blocked"],
+                episode_done=done,
+                cell_after=state.env.agent,
+                epsilon=state.epsilon,
+                loss=loss,
                 astar_action=info["astar_action"],
             )
             if done:

@@ -10,6 +10,7 @@ Seeding: the env is reset with ``seed=seed`` for the first episode and without a
 that, so the whole sequence of episodes (obstacle motion included) is a deterministic
 function of ``seed`` for a deterministic policy.
 """
+
 from __future__ import annotations
 
 import json
@@ -126,8 +127,15 @@ def evaluate(
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
     check_test_size(episodes, max_steps, record_paths)  # refuse up front, before memory runs out
-    env = MazeEnv(maze, reward=reward, obs=obs, max_steps=max_steps, blocked_move=blocked_move, reward_config=reward_config,
-                  local_view=local_view)
+    env = MazeEnv(
+        maze,
+        reward=reward,
+        obs=obs,
+        max_steps=max_steps,
+        blocked_move=blocked_move,
+        reward_config=reward_config,
+        local_view=local_view,
+    )
     records: list[dict[str, Any]] = []
     for index in range(episodes):
         observation, info = env.reset(seed=int(seed) if index == 0 else None)
@@ -208,7 +216,9 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
-def write_test_json(run_dir: str | os.PathLike, summary: dict[str, Any], episodes: list[dict[str, Any]] | None = None) -> Path:
+def write_test_json(
+    run_dir: str | os.PathLike, summary: dict[str, Any], episodes: list[dict[str, Any]] | None = None
+) -> Path:
     """Write ``run_dir/test.json`` (the summary) and ``run_dir/test_episodes.json``, atomically.
 
     ``test_episodes.json`` is ``{"format": "ddqna-test-episodes/1", "algo", "maze", "seed",
@@ -226,7 +236,9 @@ def write_test_json(run_dir: str | os.PathLike, summary: dict[str, Any], episode
             "seed": summary.get("seed"),
             "episodes": episodes,
         }
-        atomic_write_text(run_dir / "test_episodes.json", json.dumps(_json_safe(payload), separators=(",", ":")) + "\n")
+        atomic_write_text(
+            run_dir / "test_episodes.json", json.dumps(_json_safe(payload), separators=(",", ":")) + "\n"
+        )
     atomic_write_text(test_path, json.dumps(_json_safe(summary), indent=2) + "\n")
     return test_path
 
@@ -237,22 +249,46 @@ def read_test_episodes(run_dir: str | os.PathLike) -> list[dict[str, Any]]:
         data = json.loads(read_input_bytes(Path(run_dir) / "test_episodes.json"))
     except RecursionError:  # a deeply nested file was a traceback in screenshot --run
         raise ValueError(f"{run_dir}/test_episodes.json: nested too deeply") from None
-    if not isinstance(data, dict) or data.get("format") != TEST_EPISODES_FORMAT or not isinstance(data.get("episodes"), list):
+    if (
+        not isinstance(data, dict)
+        or data.get("format") != TEST_EPISODES_FORMAT
+        or not isinstance(data.get("episodes"), list)
+    ):
         raise ValueError(f"{run_dir}/test_episodes.json: not a {TEST_EPISODES_FORMAT} file")
+
     # callers index episodes and cells; a record of another shape was an AttributeError / TypeError
     def is_path(p: Any) -> bool:
-        return isinstance(p, list) and all(isinstance(c, list) and len(c) == 2 and all(type(v) is int for v in c) for c in p)
+        return isinstance(p, list) and all(
+            isinstance(c, list) and len(c) == 2 and all(type(v) is int for v in c) for c in p
+        )
 
     for i, episode in enumerate(data["episodes"]):
-        if not isinstance(episode, dict) or not (episode.get("path") is None or is_path(episode["path"])) or not (
-            episode.get("obstacle_paths") is None or (isinstance(episode["obstacle_paths"], list) and all(map(is_path, episode["obstacle_paths"])))
+        if (
+            not isinstance(episode, dict)
+            or not (episode.get("path") is None or is_path(episode["path"]))
+            or not (
+                episode.get("obstacle_paths") is None
+                or (
+                    isinstance(episode["obstacle_paths"], list)
+                    and all(map(is_path, episode["obstacle_paths"]))
+                )
+            )
         ):
-            raise ValueError(f"{run_dir}/test_episodes.json: episode {i} is not a test record with [row, col] paths")
+            raise ValueError(
+                f"{run_dir}/test_episodes.json: episode {i} is not a test record with [row, col] paths"
+            )
     return data["episodes"]
 
 
 def evaluate_family(
-    policy_for, mazes: list[Maze], *, episodes: int, seed: int, algo: str, family: str, **env_kwargs: Any,
+    policy_for,
+    mazes: list[Maze],
+    *,
+    episodes: int,
+    seed: int,
+    algo: str,
+    family: str,
+    **env_kwargs: Any,
 ) -> dict[str, Any]:
     """Test on every maze of a family: ``episodes`` per maze, seeds ``seed + i``.
 
@@ -266,14 +302,31 @@ def evaluate_family(
     per_maze = []
     ratios: list[float] = []
     for i, maze in enumerate(mazes):
-        result = evaluate(policy_for(maze), maze, episodes=episodes, seed=int(seed) + i, algo=algo, record_paths=False, **env_kwargs)
+        result = evaluate(
+            policy_for(maze),
+            maze,
+            episodes=episodes,
+            seed=int(seed) + i,
+            algo=algo,
+            record_paths=False,
+            **env_kwargs,
+        )
         records.extend(result.episodes)
         shortest = shortest_path_steps(maze)
         ratios.extend(r["steps"] / shortest for r in result.episodes if r["reason"] == "goal" and shortest)
         s = result.summary
-        per_maze.append({"maze": maze.name, "goal_rate": s["goal_rate"], "steps_mean": s["steps_mean"],
-                         "shortest_path_steps": s["shortest_path_steps"], "path_ratio_mean": s["path_ratio_mean"]})
+        per_maze.append(
+            {
+                "maze": maze.name,
+                "goal_rate": s["goal_rate"],
+                "steps_mean": s["steps_mean"],
+                "shortest_path_steps": s["shortest_path_steps"],
+                "path_ratio_mean": s["path_ratio_mean"],
+            }
+        )
     summary = summarise(records, mazes[0], algo=algo, seed=seed)
-    summary.update(maze=family, shortest_path_steps=None, path_ratio_mean=float(np.mean(ratios)) if ratios else None)
+    summary.update(
+        maze=family, shortest_path_steps=None, path_ratio_mean=float(np.mean(ratios)) if ratios else None
+    )
     summary["per_maze"] = per_maze
     return summary

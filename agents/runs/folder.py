@@ -4,6 +4,7 @@
 ``model.pt`` holds a flat dict of tensors and is only ever read with
 ``torch.load(..., weights_only=True)``: a run folder someone hands you cannot run code.
 """
+
 from __future__ import annotations
 
 import csv
@@ -33,7 +34,17 @@ from sim.yamlsafe import safe_load
 
 RUN_FORMAT = "ddqna-run/1"
 RUNS_ROOT = Path("saves/runs")
-METRICS_COLUMNS = ("episode", "steps", "reward", "reason", "visited_pct", "epsilon", "loss_mean", "astar_share", "seconds")
+METRICS_COLUMNS = (
+    "episode",
+    "steps",
+    "reward",
+    "reason",
+    "visited_pct",
+    "epsilon",
+    "loss_mean",
+    "astar_share",
+    "seconds",
+)
 
 
 def run_name(maze_name: str, algo: str, seed: int) -> str:
@@ -48,8 +59,11 @@ def package_versions() -> dict[str, str]:
     import stable_baselines3
 
     return {
-        "python": platform.python_version(), "torch": str(torch.__version__), "numpy": str(np.__version__),
-        "gymnasium": str(gymnasium.__version__), "stable_baselines3": str(stable_baselines3.__version__),
+        "python": platform.python_version(),
+        "torch": str(torch.__version__),
+        "numpy": str(np.__version__),
+        "gymnasium": str(gymnasium.__version__),
+        "stable_baselines3": str(stable_baselines3.__version__),
     }
 
 
@@ -63,6 +77,7 @@ def _json_default(value: Any) -> Any:
 
 def write_json(path: Path, data: Any) -> None:
     """Atomic JSON file (NaN written as null)."""
+
     def clean(v: Any) -> Any:
         if isinstance(v, float) and not math.isfinite(v):
             return None
@@ -82,7 +97,12 @@ def metrics_csv_text(history: list[dict[str, Any]]) -> str:
     columns = METRICS_COLUMNS + (("maze",) if history and "maze" in history[0] else ())  # multi-maze runs
     writer.writerow(columns)
     for row in history:
-        writer.writerow(["" if row.get(c) is None else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c]) for c in columns])
+        writer.writerow(
+            [
+                "" if row.get(c) is None else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c])
+                for c in columns
+            ]
+        )
     return out.getvalue()
 
 
@@ -107,18 +127,28 @@ def load_weights(path: Path) -> dict[str, torch.Tensor]:
             warnings.simplefilter("ignore")  # torch warns about pickle protocols before refusing
             data = torch.load(handle, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError:
-        raise AgentError(f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)") from None
+        raise AgentError(
+            f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)"
+        ) from None
     except Exception as exc:  # torch raises many types for damaged files
-        raise AgentError(f"{path}: damaged or truncated, not a weights file ({type(exc).__name__}); retrain or restore it") from None
-    if not isinstance(data, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()):
+        raise AgentError(
+            f"{path}: damaged or truncated, not a weights file ({type(exc).__name__}); retrain or restore it"
+        ) from None
+    if not isinstance(data, dict) or not all(
+        isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()
+    ):
         raise AgentError(f"{path}: must hold a flat dict of tensors")
     for name, tensor in data.items():  # NaN or infinite weights were tested without a word
         if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
-            raise AgentError(f"{path}: tensor {name!r} holds NaN or infinite values; the weights are damaged (retrain or restore them)")
+            raise AgentError(
+                f"{path}: tensor {name!r} holds NaN or infinite values; the weights are damaged (retrain or restore them)"
+            )
     return data
 
 
-def plot_learning(path: Path, history: list[dict[str, Any]], title: str, evaluation: list[dict[str, Any]] | None = None) -> None:
+def plot_learning(
+    path: Path, history: list[dict[str, Any]], title: str, evaluation: list[dict[str, Any]] | None = None
+) -> None:
     """``plots/learning.png``: goal rate and reward per episode with moving averages, and the
     periodic test goal rate (``eval.csv`` rows) beside the training one."""
     import matplotlib
@@ -134,10 +164,21 @@ def plot_learning(path: Path, history: list[dict[str, Any]], title: str, evaluat
     window = max(1, min(100, len(history)))
 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    ax1.plot(episodes, 100 * moving_average(goals, window), color="tab:green", label=f"training (with A* and ε), mean of last {window}")
+    ax1.plot(
+        episodes,
+        100 * moving_average(goals, window),
+        color="tab:green",
+        label=f"training (with A* and ε), mean of last {window}",
+    )
     if evaluation:
-        ax1.plot([row["episode"] for row in evaluation], [100 * row["goal_rate"] for row in evaluation], color="tab:red",
-                 marker="o", markersize=3, label=f"test (the network alone), {evaluation[-1]['test_episodes']} episodes")
+        ax1.plot(
+            [row["episode"] for row in evaluation],
+            [100 * row["goal_rate"] for row in evaluation],
+            color="tab:red",
+            marker="o",
+            markersize=3,
+            label=f"test (the network alone), {evaluation[-1]['test_episodes']} episodes",
+        )
     ax1.legend(loc="upper left", fontsize="small")
     ax1.set_ylabel("goal rate (%)")
     ax1.set_ylim(-2, 102)
@@ -153,7 +194,9 @@ def plot_learning(path: Path, history: list[dict[str, Any]], title: str, evaluat
     plt.close(fig)
 
 
-def write_run_yaml(run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, family: str | None = None) -> None:
+def write_run_yaml(
+    run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, family: str | None = None
+) -> None:
     """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions
     (and the maze family spec of a multi-maze run; ``maze`` is then its first maze)."""
     run_dir = Path(run_dir)
@@ -197,7 +240,9 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
     if not isinstance(meta, dict):
         raise AgentError(f"{meta_path}: must be a mapping")
     if meta.get("format") != RUN_FORMAT:
-        raise AgentError(f"{meta_path}: format is {meta.get('format')!r}; this program reads {RUN_FORMAT!r} runs")
+        raise AgentError(
+            f"{meta_path}: format is {meta.get('format')!r}; this program reads {RUN_FORMAT!r} runs"
+        )
     for key in ("algo", "seed", "config", "maze"):
         if key not in meta:
             raise AgentError(f"{meta_path}: field {key!r} is missing")
@@ -224,8 +269,16 @@ def read_run_family(run_dir: Path) -> str | None:
 
 
 def write_run(
-    run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, weights: dict[str, torch.Tensor],
-    history: list[dict[str, Any]], train_stats: dict[str, Any], plot: bool = True, family: str | None = None,
+    run_dir: Path,
+    *,
+    maze: Maze,
+    config: AgentConfig,
+    seed: int,
+    weights: dict[str, torch.Tensor],
+    history: list[dict[str, Any]],
+    train_stats: dict[str, Any],
+    plot: bool = True,
+    family: str | None = None,
     evaluation: list[dict[str, Any]] | None = None,
 ) -> None:
     """Write everything of a trained run except ``test.json`` (``evaluation``: the periodic test rows, ``eval.csv``)."""
@@ -235,7 +288,10 @@ def write_run(
     atomic_write_text(run_dir / "metrics.csv", metrics_csv_text(history))
     goals = sum(h["reason"] == "goal" for h in history)
     summary = {
-        "algo": config.algo, "maze": maze.name, "seed": int(seed), "episodes": len(history),
+        "algo": config.algo,
+        "maze": maze.name,
+        "seed": int(seed),
+        "episodes": len(history),
         "goal_rate": goals / len(history) if history else 0.0,
         "steps_mean": float(np.mean([h["steps"] for h in history])) if history else 0.0,
         "reward_mean": float(np.mean([h["reward"] for h in history])) if history else 0.0,
@@ -247,7 +303,12 @@ def write_run(
 
         write_eval_csv(run_dir, evaluation)
     if plot and history:
-        plot_learning(run_dir / "plots" / "learning.png", history, f"{config.algo} on {printable(maze.name)} (seed {seed})", evaluation)
+        plot_learning(
+            run_dir / "plots" / "learning.png",
+            history,
+            f"{config.algo} on {printable(maze.name)} (seed {seed})",
+            evaluation,
+        )
     # train.json last: with it (and model.pt) the run counts as trained, so a run stopped
     # while its files were being written is trained again on --resume, never half-kept
     write_json(run_dir / "train.json", summary)
@@ -287,14 +348,20 @@ def check_network_fits(run: LoadedRun, maze: Maze) -> None:
     if run.algo in DQN_ALGOS:
         # a model.pt with a missing, extra or non-float tensor is damaged (it was a KeyError or a warning later)
         expected_keys = {f"layers.{i}.{part}" for i in range(4) for part in ("weight", "bias")}
-        odd = sorted(expected_keys ^ set(run.weights)) + sorted(k for k in expected_keys & set(run.weights) if not run.weights[k].is_floating_point())
+        odd = sorted(expected_keys ^ set(run.weights)) + sorted(
+            k for k in expected_keys & set(run.weights) if not run.weights[k].is_floating_point()
+        )
         if odd:
-            raise AgentError(f"{run.path}/model.pt: tensor {odd[0]!r} is missing, unexpected or not floating point; the file is damaged")
+            raise AgentError(
+                f"{run.path}/model.pt: tensor {odd[0]!r} is missing, unexpected or not floating point; the file is damaged"
+            )
         first = run.weights.get("layers.0.weight")
         expected = observation_size(run.config.obs, run.config.local_view, run.maze.shape)
         if first is None or first.ndim != 2 or first.shape[0] != expected:
             got = None if first is None else tuple(first.shape)
-            raise AgentError(f"{run.path}/model.pt: the network takes {got[0] if got else '?'} inputs but '{run.config.obs}' observations have {expected}; the run folder is inconsistent")
+            raise AgentError(
+                f"{run.path}/model.pt: the network takes {got[0] if got else '?'} inputs but '{run.config.obs}' observations have {expected}; the run folder is inconsistent"
+            )
         last = run.weights.get("layers.3.weight")
         if last is None or last.ndim != 2 or last.shape[1] != 8:
             raise AgentError(f"{run.path}/model.pt: the network does not output 8 action values")

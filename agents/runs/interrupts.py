@@ -13,6 +13,7 @@ Only the main thread can install signal handlers; elsewhere both are no-ops and 
 default behaviour stays. A handler set to ``SIG_IGN`` (the experiment's worker processes)
 is left alone.
 """
+
 from __future__ import annotations
 
 import signal

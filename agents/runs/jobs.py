@@ -4,6 +4,7 @@
 must share network settings: see ``agents.learning.ddqn.SHARED_SETTINGS``), trains the SB3 baselines
 one by one, writes every run folder and then tests each run, writing ``test.json``.
 """
+
 from __future__ import annotations
 
 import time
@@ -60,8 +61,13 @@ def test_trained_run(spec: RunSpec, policy, sampled_policy=None) -> dict[str, An
     """
     if spec.test_episodes <= 0:
         return None
-    options = {"episodes": spec.test_episodes, "seed": spec.seed, "algo": spec.config.algo,
-               "reward": spec.config.reward, **spec.config.env_options()}
+    options = {
+        "episodes": spec.test_episodes,
+        "seed": spec.seed,
+        "algo": spec.config.algo,
+        "reward": spec.config.reward,
+        **spec.config.env_options(),
+    }
     sampled = None
     if sampled_policy is not None:
         sampled = evaluate(sampled_policy, spec.maze, record_paths=False, **options).summary
@@ -79,8 +85,12 @@ def write_run_header(spec: RunSpec) -> None:
 
 
 def train_dqn_batch(
-    specs: list[RunSpec], progress: ProgressFn | None = None, *, checkpoint_dir: Path | None = None,
-    checkpoint_every: int = 100, resume: bool = False,
+    specs: list[RunSpec],
+    progress: ProgressFn | None = None,
+    *,
+    checkpoint_dir: Path | None = None,
+    checkpoint_every: int = 100,
+    resume: bool = False,
 ) -> list[dict[str, Any] | None]:
     """Train K DQN-family runs in one stacked trainer, write their folders, test them.
 
@@ -91,15 +101,25 @@ def train_dqn_batch(
     from agents.runs.folder import metrics_csv_text
     from sim.fileio import atomic_write_text
 
-    trainer = Trainer([s.maze for s in specs], [s.config for s in specs], [s.seed for s in specs], families=[s.family for s in specs])
+    trainer = Trainer(
+        [s.maze for s in specs],
+        [s.config for s in specs],
+        [s.seed for s in specs],
+        families=[s.family for s in specs],
+    )
     if resume:
         if checkpoint_dir is None:
             raise ValueError("resume needs a checkpoint_dir")
         load_checkpoint(trainer, checkpoint_dir)
     start = time.perf_counter()
     finished_at: dict[int, float] = {}
-    evaluators = {k: PeriodicEvaluator(s.maze, s.config, s.seed, every=s.eval_every, episodes=s.eval_episodes, family=s.family)
-                  for k, s in enumerate(specs) if s.eval_every > 0}
+    evaluators = {
+        k: PeriodicEvaluator(
+            s.maze, s.config, s.seed, every=s.eval_every, episodes=s.eval_episodes, family=s.family
+        )
+        for k, s in enumerate(specs)
+        if s.eval_every > 0
+    }
     if resume:
         for k, evaluator in evaluators.items():
             evaluator.rows = read_eval_csv(specs[k].out_dir)
@@ -123,8 +143,10 @@ def train_dqn_batch(
                 done = min(s.episode for s in trainer.runs)
                 raise interrupts.Interrupted(
                     f"interrupted ({name}) after episode {done}; checkpoint saved. "
-                    f"Continue with: python main.py train --resume {specs[0].out_dir}" if len(specs) == 1 else
-                    f"interrupted ({name}); checkpoint saved in {checkpoint_dir}")
+                    f"Continue with: python main.py train --resume {specs[0].out_dir}"
+                    if len(specs) == 1
+                    else f"interrupted ({name}); checkpoint saved in {checkpoint_dir}"
+                )
             for result in trainer.step():
                 if result.episode_done:
                     if progress is not None:
@@ -132,7 +154,11 @@ def train_dqn_batch(
                     evaluator = evaluators.get(result.run)
                     if evaluator is not None and evaluator.due(result.episode + 1):
                         evaluator.run(trainer.weights(result.run), result.episode + 1)
-                    if checkpoint_dir is not None and (result.episode + 1) % checkpoint_every == 0 and not trainer.finished:
+                    if (
+                        checkpoint_dir is not None
+                        and (result.episode + 1) % checkpoint_every == 0
+                        and not trainer.finished
+                    ):
                         checkpoint()
                 if result.run_finished:
                     finished_at[result.run] = time.perf_counter() - start
@@ -141,14 +167,27 @@ def train_dqn_batch(
         state = trainer.runs[k]
         wall = finished_at.get(k, time.perf_counter() - start)
         stats = {
-            "env_steps": state.env_steps, "updates": state.updates, "wall_seconds": wall,
-            "steps_per_second": state.env_steps / wall if wall > 0 else 0.0, "batched_runs": len(specs),
-            "resumed": resume, "test_episodes": spec.test_episodes,
+            "env_steps": state.env_steps,
+            "updates": state.updates,
+            "wall_seconds": wall,
+            "steps_per_second": state.env_steps / wall if wall > 0 else 0.0,
+            "batched_runs": len(specs),
+            "resumed": resume,
+            "test_episodes": spec.test_episodes,
         }
         weights = trainer.weights(k)
         try:
-            write_run(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, weights=weights, history=state.history,
-                      train_stats=stats, family=spec.family_spec, evaluation=evaluators[k].rows if k in evaluators else None)
+            write_run(
+                spec.out_dir,
+                maze=spec.maze,
+                config=spec.config,
+                seed=spec.seed,
+                weights=weights,
+                history=state.history,
+                train_stats=stats,
+                family=spec.family_spec,
+                evaluation=evaluators[k].rows if k in evaluators else None,
+            )
         except OSError as exc:
             if checkpoint_dir is None:
                 raise
@@ -157,7 +196,9 @@ def train_dqn_batch(
     return summaries
 
 
-def _keep_trained_state(exc: OSError, save_checkpoint, trainer: Trainer, checkpoint_dir: Path, out_dir: Path) -> OSError:
+def _keep_trained_state(
+    exc: OSError, save_checkpoint, trainer: Trainer, checkpoint_dir: Path, out_dir: Path
+) -> OSError:
     """A run folder that could not be written after training (a full disk): checkpoint the
     finished trainer if there is room, so ``--resume`` writes the files without training
     again; the error names the file that failed and says what to do."""
@@ -176,19 +217,38 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
 
     cfg = spec.config
     result = train_sb3(
-        cfg.algo, spec.maze, episodes=cfg.episodes, seed=spec.seed, max_steps=cfg.max_steps, obs=cfg.obs,
-        blocked_move=cfg.blocked_move, progress=(lambda rec: progress(index, rec)) if progress else None,
+        cfg.algo,
+        spec.maze,
+        episodes=cfg.episodes,
+        seed=spec.seed,
+        max_steps=cfg.max_steps,
+        obs=cfg.obs,
+        blocked_move=cfg.blocked_move,
+        progress=(lambda rec: progress(index, rec)) if progress else None,
     )
     history = [{**rec, "epsilon": None, "loss_mean": None, "astar_share": 0.0} for rec in result.episodes]
     for i, rec in enumerate(history):
         rec["episode"] = i
     stats = {
-        "env_steps": result.env_steps, "updates": result.updates, "wall_seconds": result.wall_seconds,
+        "env_steps": result.env_steps,
+        "updates": result.updates,
+        "wall_seconds": result.wall_seconds,
         "steps_per_second": result.env_steps / result.wall_seconds if result.wall_seconds > 0 else 0.0,
-        "n_envs": result.n_envs, "test_episodes": spec.test_episodes,
+        "n_envs": result.n_envs,
+        "test_episodes": spec.test_episodes,
     }
-    write_run(spec.out_dir, maze=spec.maze, config=cfg, seed=spec.seed, weights=policy_state(result.model), history=history, train_stats=stats)
-    return test_trained_run(spec, Sb3Policy(result.model), Sb3Policy(result.model, deterministic=False, seed=spec.seed))
+    write_run(
+        spec.out_dir,
+        maze=spec.maze,
+        config=cfg,
+        seed=spec.seed,
+        weights=policy_state(result.model),
+        history=history,
+        train_stats=stats,
+    )
+    return test_trained_run(
+        spec, Sb3Policy(result.model), Sb3Policy(result.model, deterministic=False, seed=spec.seed)
+    )
 
 
 def run_jobs(specs: list[RunSpec], progress: ProgressFn | None = None) -> list[dict[str, Any] | None]:

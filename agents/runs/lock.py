@@ -7,6 +7,7 @@ The lock is ``fcntl.flock`` (Linux and macOS): the kernel drops it when the hold
 even after SIGKILL, so a stale ``.lock`` file never blocks anyone. The file stays in the
 folder; only the lock on it matters.
 """
+
 from __future__ import annotations
 
 import fcntl

@@ -4,6 +4,7 @@
 runs of two study folders by name (``<maze>__<algo>__s<seed>``) and, for each pair, checks that
 each test goal rate lies inside the other's Wilson 95 % interval (``scipy.stats.binomtest``).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,7 +27,10 @@ def compare(stacked: Path, alone: Path) -> tuple[str, int, int]:
     """A markdown table of the paired runs, and (pairs within each other's interval, pairs)."""
     a, b = _tests(stacked), _tests(alone)
     names = sorted(set(a) & set(b))
-    lines = ["| run | stacked goal % [Wilson 95 %] | alone goal % [Wilson 95 %] | within |", "|---|---|---|---|"]
+    lines = [
+        "| run | stacked goal % [Wilson 95 %] | alone goal % [Wilson 95 %] | within |",
+        "|---|---|---|---|",
+    ]
     agree = 0
     for name in names:
         ka, na = round(a[name]["goal_rate"] * a[name]["episodes"]), a[name]["episodes"]
@@ -34,11 +38,15 @@ def compare(stacked: Path, alone: Path) -> tuple[str, int, int]:
         ia, ib = wilson(ka, na), wilson(kb, nb)
         ok = ia[0] <= kb / nb <= ia[1] and ib[0] <= ka / na <= ib[1]
         agree += ok
-        lines.append(f"| {name} | {100 * ka / na:.0f} [{100 * ia[0]:.0f}, {100 * ia[1]:.0f}] | {100 * kb / nb:.0f} [{100 * ib[0]:.0f}, {100 * ib[1]:.0f}] | {'yes' if ok else 'NO'} |")
+        lines.append(
+            f"| {name} | {100 * ka / na:.0f} [{100 * ia[0]:.0f}, {100 * ia[1]:.0f}] | {100 * kb / nb:.0f} [{100 * ib[0]:.0f}, {100 * ib[1]:.0f}] | {'yes' if ok else 'NO'} |"
+        )
     mean_a = sum(a[n]["goal_rate"] for n in names) / max(len(names), 1)
     mean_b = sum(b[n]["goal_rate"] for n in names) / max(len(names), 1)
     lines.append("")
-    lines.append(f"{agree} of {len(names)} pairs within each other's interval; mean goal rate stacked {100 * mean_a:.1f} %, alone {100 * mean_b:.1f} %.")
+    lines.append(
+        f"{agree} of {len(names)} pairs within each other's interval; mean goal rate stacked {100 * mean_a:.1f} %, alone {100 * mean_b:.1f} %."
+    )
     return "\n".join(lines) + "\n", agree, len(names)
 
 

@@ -39,6 +39,7 @@ a run folder is never seen finished while half-written, and workers on other mac
 no shared disk. ``DIR/study.json`` records the wall time of every session and the worker
 time of every job, split by algorithm.
 """
+
 from __future__ import annotations
 
 import glob
@@ -72,8 +73,18 @@ STUDY_FORMAT = "ddqna-study/1"
 ROOT = Path(__file__).resolve().parents[2]  # the project folder (agents/study/ is two below it)
 TABLES = ("algorithms", "ablation-p", "scalability", "reward-shaping")
 KNOWN_KEYS = (
-    "format", "name", "description", "mazes", "algos", "seeds", "episodes", "test_episodes",
-    "settings", "grid", "tables", "stack",
+    "format",
+    "name",
+    "description",
+    "mazes",
+    "algos",
+    "seeds",
+    "episodes",
+    "test_episodes",
+    "settings",
+    "grid",
+    "tables",
+    "stack",
 )
 ALGO_KEYS = ("algo", "grid", "settings")
 DEFAULT_SEEDS = 3
@@ -152,7 +163,9 @@ class PlannedRun:
     @property
     def cell(self) -> str:
         """The cell's label without the maze: ``ddqna`` or ``ddqna p=0.25``."""
-        return " ".join([self.algo] + [f"{PARAM_TAGS.get(k, k)}={format_value(v)}" for k, v in self.params.items()])
+        return " ".join(
+            [self.algo] + [f"{PARAM_TAGS.get(k, k)}={format_value(v)}" for k, v in self.params.items()]
+        )
 
 
 def format_value(value: Any) -> str:
@@ -175,9 +188,15 @@ def _canonical_param(path: Path, where: str, key: Any) -> str:
     name = PARAM_ALIASES.get(key, key)
     known = [f for f in AgentConfig.__dataclass_fields__]
     if name not in known:
-        raise _fail(path, where, f"unknown setting {key!r}; known settings are p (= guidance_p), {', '.join(known)}")
+        raise _fail(
+            path, where, f"unknown setting {key!r}; known settings are p (= guidance_p), {', '.join(known)}"
+        )
     if name in FORBIDDEN_PARAMS:
-        raise _fail(path, where, f"{key!r} cannot be set here: it is fixed by the algorithm (list the algorithms under 'algos')")
+        raise _fail(
+            path,
+            where,
+            f"{key!r} cannot be set here: it is fixed by the algorithm (list the algorithms under 'algos')",
+        )
     return name
 
 
@@ -209,7 +228,9 @@ def _grid(path: Path, where: str, data: Any) -> dict[str, list[Any]]:
             raise _fail(path, where, "episodes cannot be a grid parameter; write one study per budget")
         if not isinstance(values, list) or not values:
             raise _fail(path, where, f"{key!r} must be a non-empty list of values, got {values!r}")
-        if not all(v is None or isinstance(v, (str, int, float)) for v in values):  # {0: 1, '': 2} was a TypeError below
+        if not all(
+            v is None or isinstance(v, (str, int, float)) for v in values
+        ):  # {0: 1, '': 2} was a TypeError below
             raise _fail(path, where, f"{key!r} values must be numbers, text or true/false, got {values!r}")
         if len({json.dumps(v, sort_keys=True, default=str) for v in values}) != len(values):
             raise _fail(path, where, f"{key!r} lists a value twice")
@@ -221,7 +242,9 @@ def _resolve_mazes(path: Path, data: Any) -> list[tuple[Path, Maze]]:
     if isinstance(data, str):
         data = [data]
     if not isinstance(data, list) or not data:
-        raise _fail(path, "mazes", "must be a non-empty list of maze files, e.g. [saves/mazes/paper/env-01.yaml]")
+        raise _fail(
+            path, "mazes", "must be a non-empty list of maze files, e.g. [saves/mazes/paper/env-01.yaml]"
+        )
     found: list[Path] = []
     for entry in data:
         if not isinstance(entry, str) or not entry.strip():
@@ -248,7 +271,11 @@ def _resolve_mazes(path: Path, data: Any) -> list[tuple[Path, Maze]]:
         if maze.name in names:
             if names[maze.name].resolve() == maze_path.resolve():
                 continue
-            raise _fail(path, "mazes", f"{maze_path} and {names[maze.name]} are both named {maze.name!r}; run folders are named by maze, so rename one")
+            raise _fail(
+                path,
+                "mazes",
+                f"{maze_path} and {names[maze.name]} are both named {maze.name!r}; run folders are named by maze, so rename one",
+            )
         names[maze.name] = maze_path
         mazes.append((maze_path, maze))
     return mazes
@@ -265,14 +292,22 @@ def _algos(path: Path, data: Any) -> list[AlgoEntry]:
         if isinstance(entry, str):
             entry = {"algo": entry}
         if not isinstance(entry, dict):
-            raise _fail(path, where, "must be an algorithm name or a mapping {algo: NAME, grid: ..., settings: ...}")
+            raise _fail(
+                path, where, "must be an algorithm name or a mapping {algo: NAME, grid: ..., settings: ...}"
+            )
         unknown = [k for k in entry if k not in ALGO_KEYS]
         if unknown:
             raise _fail(path, where, f"unknown key {unknown[0]!r}; known keys are {', '.join(ALGO_KEYS)}")
         algo = entry.get("algo")
         if algo not in TRAINABLE_ALGOS:
             raise _fail(path, where, f"unknown algorithm {algo!r}; use one of {', '.join(TRAINABLE_ALGOS)}")
-        out.append(AlgoEntry(algo, _settings(path, f"{where}.settings", entry.get("settings")), _grid(path, f"{where}.grid", entry.get("grid"))))
+        out.append(
+            AlgoEntry(
+                algo,
+                _settings(path, f"{where}.settings", entry.get("settings")),
+                _grid(path, f"{where}.grid", entry.get("grid")),
+            )
+        )
     return out
 
 
@@ -283,7 +318,11 @@ def _seeds(path: Path, data: Any) -> list[int]:
         if not 1 <= data <= 1000:
             raise _fail(path, "seeds", f"a seed count must be in [1, 1000], got {data}")
         return list(range(data))
-    if isinstance(data, list) and data and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in data):
+    if (
+        isinstance(data, list)
+        and data
+        and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in data)
+    ):
         if len(set(data)) != len(data):
             raise _fail(path, "seeds", "lists a seed twice")
         return list(data)
@@ -315,7 +354,9 @@ def load_study(path: str | os.PathLike) -> Study:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise AgentError(f"{path}: not valid YAML ({problem[:160]}{where}; quote values holding [ ] or {{ }}, e.g. globs)") from None
+        raise AgentError(
+            f"{path}: not valid YAML ({problem[:160]}{where}; quote values holding [ ] or {{ }}, e.g. globs)"
+        ) from None
     except UnicodeDecodeError:
         raise AgentError(f"{path}: not UTF-8 text") from None
     except RecursionError:
@@ -345,13 +386,23 @@ def load_study(path: str | os.PathLike) -> Study:
     settings = _settings(path, "settings", data.get("settings"))
     if "episodes" in settings and "episodes" in data:
         raise _fail(path, "settings", "episodes is set both here and at the top level; keep one")
-    episodes = _int(path, "episodes", data.get("episodes", settings.pop("episodes", None)), 2000, 1, 1_000_000)
+    episodes = _int(
+        path, "episodes", data.get("episodes", settings.pop("episodes", None)), 2000, 1, 1_000_000
+    )
     test_episodes = _int(path, "test_episodes", data.get("test_episodes"), 100, 1, 100_000)
     stack = _int(path, "stack", data.get("stack"), DEFAULT_STACK, 1, MAX_STACK)
     study = Study(
-        path=path, name=name.strip(), description=description.strip(), mazes=_resolve_mazes(path, data["mazes"]),
-        algos=_algos(path, data["algos"]), seeds=_seeds(path, data.get("seeds")), episodes=episodes,
-        test_episodes=test_episodes, settings=settings, tables=list(dict.fromkeys(tables)), stack=stack,
+        path=path,
+        name=name.strip(),
+        description=description.strip(),
+        mazes=_resolve_mazes(path, data["mazes"]),
+        algos=_algos(path, data["algos"]),
+        seeds=_seeds(path, data.get("seeds")),
+        episodes=episodes,
+        test_episodes=test_episodes,
+        settings=settings,
+        tables=list(dict.fromkeys(tables)),
+        stack=stack,
         sha256=hashlib.sha256(raw).hexdigest(),
     )
     top_grid = _grid(path, "grid", data.get("grid"))
@@ -359,19 +410,42 @@ def load_study(path: str | os.PathLike) -> Study:
         for key, values in top_grid.items():
             entry.grid.setdefault(key, values)
         if "episodes" in entry.settings:
-            raise _fail(path, f"algos[{i}].settings", "episodes is a study-wide budget; set it at the top level")
-        if entry.algo != "ddqna" and (entry.settings.get("guidance_p") or any(v for v in entry.grid.get("guidance_p", []))):
-            raise _fail(path, f"algos[{i}]", f"p (guidance_p) applies to ddqna only; {entry.algo} never takes the A* action")
+            raise _fail(
+                path, f"algos[{i}].settings", "episodes is a study-wide budget; set it at the top level"
+            )
+        if entry.algo != "ddqna" and (
+            entry.settings.get("guidance_p") or any(v for v in entry.grid.get("guidance_p", []))
+        ):
+            raise _fail(
+                path,
+                f"algos[{i}]",
+                f"p (guidance_p) applies to ddqna only; {entry.algo} never takes the A* action",
+            )
         for key, values in entry.grid.items():
             if key in entry.settings:
                 raise _fail(path, f"algos[{i}]", f"{key!r} is both a setting and a grid parameter")
             for value in values:  # validate every grid value once, with a clear source
-                _make_config(path, f"algos[{i}] ({entry.algo}) grid {key}={value!r}", entry.algo, {**study.settings, **entry.settings, key: value}, episodes)
-        _make_config(path, f"algos[{i}] ({entry.algo})", entry.algo, {**study.settings, **entry.settings}, episodes)
-    runs = len(study.mazes) * len(study.seeds) * sum(math.prod(len(v) for v in e.grid.values()) for e in study.algos)
+                _make_config(
+                    path,
+                    f"algos[{i}] ({entry.algo}) grid {key}={value!r}",
+                    entry.algo,
+                    {**study.settings, **entry.settings, key: value},
+                    episodes,
+                )
+        _make_config(
+            path, f"algos[{i}] ({entry.algo})", entry.algo, {**study.settings, **entry.settings}, episodes
+        )
+    runs = (
+        len(study.mazes)
+        * len(study.seeds)
+        * sum(math.prod(len(v) for v in e.grid.values()) for e in study.algos)
+    )
     if runs > MAX_RUNS:
         raise _fail(path, "", f"expands to {runs} runs; the limit is {MAX_RUNS}")
-    cells = [(e.algo, tuple(sorted((k, json.dumps(v)) for k, v in e.settings.items())), tuple(e.grid)) for e in study.algos]
+    cells = [
+        (e.algo, tuple(sorted((k, json.dumps(v)) for k, v in e.settings.items())), tuple(e.grid))
+        for e in study.algos
+    ]
     if len(set(cells)) != len(cells):
         raise _fail(path, "algos", "lists the same algorithm twice with the same settings")
     return study
@@ -383,7 +457,7 @@ def _make_config(path: Path, where: str, algo: str, settings: dict[str, Any], ep
     except AgentError as exc:
         message = str(exc)
         if message.startswith("config: "):
-            message = message[len("config: "):]
+            message = message[len("config: ") :]
         raise _fail(path, where, message) from None
 
 
@@ -396,7 +470,11 @@ def _grid_points(grid: dict[str, list[Any]]) -> list[dict[str, Any]]:
 
 def run_folder_name(maze_name: str, algo: str, params: dict[str, Any], seed: int) -> str:
     """``<maze>__<algo>[__p=0.25]__s<seed>``."""
-    parts = [maze_name, algo] + [f"{PARAM_TAGS.get(k, k)}={format_value(v)}" for k, v in params.items()] + [f"s{seed}"]
+    parts = (
+        [maze_name, algo]
+        + [f"{PARAM_TAGS.get(k, k)}={format_value(v)}" for k, v in params.items()]
+        + [f"s{seed}"]
+    )
     return "__".join(_NAME_SAFE.sub("_", part) for part in parts)
 
 
@@ -413,9 +491,25 @@ def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
                 for seed in study.seeds:
                     name = run_folder_name(maze.name, entry.algo, params, seed)
                     if name in seen:
-                        raise _fail(study.path, "algos", f"two runs would share the folder {name!r}; give the algorithm's variants different grid values")
+                        raise _fail(
+                            study.path,
+                            "algos",
+                            f"two runs would share the folder {name!r}; give the algorithm's variants different grid values",
+                        )
                     seen.add(name)
-                    runs.append(PlannedRun(name, maze, maze_path, entry.algo, dict(params), seed, config, study.test_episodes, out_dir / "runs" / name))
+                    runs.append(
+                        PlannedRun(
+                            name,
+                            maze,
+                            maze_path,
+                            entry.algo,
+                            dict(params),
+                            seed,
+                            config,
+                            study.test_episodes,
+                            out_dir / "runs" / name,
+                        )
+                    )
     return runs
 
 
@@ -466,7 +560,7 @@ def pack(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]:
     for members in groups.values():
         count = math.ceil(len(members) / stack)
         for c in range(count):
-            dqn_jobs.append(("dqn", members[c * len(members) // count:(c + 1) * len(members) // count]))
+            dqn_jobs.append(("dqn", members[c * len(members) // count : (c + 1) * len(members) // count]))
     ordered = dqn_jobs + jobs
     costed = [(kind, members, _estimate(kind, members)) for kind, members in ordered]
     order = sorted(range(len(costed)), key=lambda i: (-costed[i][2], i))
@@ -486,11 +580,22 @@ def run_is_finished(run: PlannedRun) -> bool:
         return False
     if not isinstance(test, dict) or not all(k in test for k in SUMMARY_KEYS):
         return False
-    if (test.get("algo"), test.get("maze"), test.get("seed"), test.get("episodes")) != (run.algo, run.maze.name, run.seed, run.test_episodes):
+    if (test.get("algo"), test.get("maze"), test.get("seed"), test.get("episodes")) != (
+        run.algo,
+        run.maze.name,
+        run.seed,
+        run.test_episodes,
+    ):
         return False
-    if not isinstance(meta, dict) or meta.get("config") != run.config.to_dict() or meta.get("seed") != run.seed:
+    if (
+        not isinstance(meta, dict)
+        or meta.get("config") != run.config.to_dict()
+        or meta.get("seed") != run.seed
+    ):
         return False
-    return all((folder / name).is_file() for name in ("model.pt", "metrics.csv", "train.json", "test_episodes.json"))
+    return all(
+        (folder / name).is_file() for name in ("model.pt", "metrics.csv", "train.json", "test_episodes.json")
+    )
 
 
 # ---------------------------------------------------------------------------- the job
@@ -502,7 +607,13 @@ def job_payload(job: Job) -> dict[str, Any]:
         "job": job.index,
         "kind": job.kind,
         "runs": [
-            {"name": r.name, "maze": r.maze.to_dict(), "config": r.config.to_dict(), "seed": r.seed, "test_episodes": r.test_episodes}
+            {
+                "name": r.name,
+                "maze": r.maze.to_dict(),
+                "config": r.config.to_dict(),
+                "seed": r.seed,
+                "test_episodes": r.test_episodes,
+            }
             for r in job.runs
         ],
     }
@@ -558,8 +669,20 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
         for item in payload["runs"]:
             maze = Maze.from_dict(item["maze"], source=f"job {payload['job']}: maze")
             config = AgentConfig.from_dict(item["config"], source=f"job {payload['job']}: config")
-            specs.append(RunSpec(maze=maze, config=config, seed=int(item["seed"]), out_dir=scratch / item["name"], test_episodes=int(item["test_episodes"])))
-        reporter = _EpisodeReporter(progress_queue, payload["job"], [item["name"] for item in payload["runs"]]) if progress_queue is not None else None
+            specs.append(
+                RunSpec(
+                    maze=maze,
+                    config=config,
+                    seed=int(item["seed"]),
+                    out_dir=scratch / item["name"],
+                    test_episodes=int(item["test_episodes"]),
+                )
+            )
+        reporter = (
+            _EpisodeReporter(progress_queue, payload["job"], [item["name"] for item in payload["runs"]])
+            if progress_queue is not None
+            else None
+        )
         summaries = run_jobs(specs, reporter)
         runs: dict[str, dict[str, bytes]] = {}
         train_seconds: dict[str, float] = {}
@@ -574,9 +697,15 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             except (KeyError, ValueError, TypeError):
                 train_seconds[item["name"]] = 0.0
         return {
-            "job": payload["job"], "kind": payload["kind"], "runs": runs, "summaries": summaries,
-            "seconds": time.perf_counter() - started, "train_seconds": train_seconds, "import_seconds": import_seconds,
-            "pid": os.getpid(), "host": socket.gethostname(),
+            "job": payload["job"],
+            "kind": payload["kind"],
+            "runs": runs,
+            "summaries": summaries,
+            "seconds": time.perf_counter() - started,
+            "train_seconds": train_seconds,
+            "import_seconds": import_seconds,
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
         }
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
@@ -642,8 +771,13 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn, on_error: ErrorFn,
-              on_progress: ProgressSink | None = None) -> None:
+def run_local(
+    payloads: list[dict[str, Any]],
+    workers: int,
+    on_result: ResultFn,
+    on_error: ErrorFn,
+    on_progress: ProgressSink | None = None,
+) -> None:
     """Run the jobs in ``workers`` spawned processes (in this process when ``workers`` is 1)."""
     if workers <= 1:
         from agents.runs import interrupts
@@ -669,7 +803,9 @@ def run_local(payloads: list[dict[str, Any]], workers: int, on_result: ResultFn,
         manager = SyncManager(ctx=context)
         manager.start(ignore_sigint)
     queue = manager.Queue() if manager else None
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=context, initializer=ignore_sigint)
+    pool = ProcessPoolExecutor(
+        max_workers=min(workers, len(payloads)), mp_context=context, initializer=ignore_sigint
+    )
     try:
         futures = {pool.submit(execute_job, payload, queue): payload["job"] for payload in payloads}
         pending = set(futures)
@@ -705,7 +841,9 @@ def ray_runtime_env(address: str | None) -> dict[str, Any]:
     to a remote cluster (whose nodes must have the requirements installed)."""
     env_vars = {"RAY_USAGE_STATS_ENABLED": "0", "OMP_NUM_THREADS": "1"}
     if address is None:
-        path = os.pathsep.join([str(ROOT)] + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else []))
+        path = os.pathsep.join(
+            [str(ROOT)] + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else [])
+        )
         return {"env_vars": {**env_vars, "PYTHONPATH": path}}
     return {"env_vars": env_vars, "py_modules": [str(ROOT / "agents"), str(ROOT / "sim")]}
 
@@ -718,15 +856,25 @@ def check_ray_address(address: str, timeout: float = 5.0) -> None:
     target = address.split("://", 1)[-1]
     host, sep, port = target.rpartition(":")
     if not sep or not port.isdigit():
-        raise AgentError(f"--ray-address {address!r}: use HOST:PORT (the head node's GCS port, usually 6379), ray://HOST:PORT or auto")
+        raise AgentError(
+            f"--ray-address {address!r}: use HOST:PORT (the head node's GCS port, usually 6379), ray://HOST:PORT or auto"
+        )
     try:
         socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
     except OSError as exc:
-        raise AgentError(f"cannot start Ray at {address}: nothing answers there ({exc.strerror or exc}); is the head node running (ray start --head)?") from None
+        raise AgentError(
+            f"cannot start Ray at {address}: nothing answers there ({exc.strerror or exc}); is the head node running (ray start --head)?"
+        ) from None
 
 
-def run_ray(payloads: list[dict[str, Any]], workers: int, address: str | None, on_result: ResultFn, on_error: ErrorFn,
-            on_progress: ProgressSink | None = None) -> None:
+def run_ray(
+    payloads: list[dict[str, Any]],
+    workers: int,
+    address: str | None,
+    on_result: ResultFn,
+    on_error: ErrorFn,
+    on_progress: ProgressSink | None = None,
+) -> None:
     """Submit the jobs as Ray tasks to ``address``, or to a local Ray with ``workers`` CPUs."""
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     try:
@@ -741,10 +889,17 @@ def run_ray(payloads: list[dict[str, Any]], workers: int, address: str | None, o
             if address:
                 ray.init(address=address, log_to_driver=False, runtime_env=ray_runtime_env(address))
             else:
-                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, runtime_env=ray_runtime_env(None))
+                ray.init(
+                    num_cpus=workers,
+                    include_dashboard=False,
+                    log_to_driver=False,
+                    runtime_env=ray_runtime_env(None),
+                )
         except (ConnectionError, ValueError, RuntimeError) as exc:
             where = f"at {address}" if address else "locally"
-            raise AgentError(f"cannot start Ray {where}: {str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__}") from None
+            raise AgentError(
+                f"cannot start Ray {where}: {str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__}"
+            ) from None
     refs: dict[Any, int] = {}
     try:
         queue = None
@@ -806,7 +961,9 @@ def time_split(job_records: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
     split: dict[str, dict[str, Any]] = {}
     for record in job_records:
         algo = "+".join(record["algos"])
-        entry = split.setdefault(algo, {"jobs": 0, "runs": 0, "job_seconds": 0.0, "train_seconds": 0.0, "import_seconds": 0.0})
+        entry = split.setdefault(
+            algo, {"jobs": 0, "runs": 0, "job_seconds": 0.0, "train_seconds": 0.0, "import_seconds": 0.0}
+        )
         entry["jobs"] += 1
         entry["runs"] += len(record["written"])
         entry["job_seconds"] += record["seconds"]
@@ -815,14 +972,22 @@ def time_split(job_records: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
     total = sum(e["job_seconds"] for e in split.values()) or 1.0
     for entry in split.values():
         # the rest of a job's time: testing, plots, files
-        entry["test_and_files_seconds"] = max(0.0, entry["job_seconds"] - entry["train_seconds"] - entry["import_seconds"])
+        entry["test_and_files_seconds"] = max(
+            0.0, entry["job_seconds"] - entry["train_seconds"] - entry["import_seconds"]
+        )
         entry["share"] = entry["job_seconds"] / total
     return dict(sorted(split.items(), key=lambda kv: -kv[1]["job_seconds"]))
 
 
 def run_study(
-    study: Study, out_dir: str | os.PathLike, *, workers: int | None = None, backend: str = "local",
-    ray_address: str | None = None, progress: bool = True, log: Callable[[str], None] | None = None,
+    study: Study,
+    out_dir: str | os.PathLike,
+    *,
+    workers: int | None = None,
+    backend: str = "local",
+    ray_address: str | None = None,
+    progress: bool = True,
+    log: Callable[[str], None] | None = None,
     only_algos: set[str] | None = None,
 ) -> StudyOutcome:
     """Run every unfinished run of ``study`` into ``out_dir``; record ``study.json``.
@@ -844,8 +1009,11 @@ def run_study(
     from agents.learning.memory import check_training_memory
 
     for job in jobs:  # refuse settings that cannot fit before any job starts
-        check_training_memory([r.config for r in job.runs], where=f"{study.path}: job {job.index} ({job.runs[0].name} ...)",
-                              shapes=[r.maze.shape for r in job.runs])
+        check_training_memory(
+            [r.config for r in job.runs],
+            where=f"{study.path}: job {job.index} ({job.runs[0].name} ...)",
+            shapes=[r.maze.shape for r in job.runs],
+        )
     finished = {r.name for r in runs if run_is_finished(r)}
     todo = [job for job in jobs if any(r.name not in finished for r in job.runs)]
     if only_algos is not None:
@@ -857,9 +1025,16 @@ def run_study(
     state = _read_study_json(study_path)
     sessions = state.get("sessions", [])
     session = {
-        "started": time.strftime("%Y-%m-%dT%H:%M:%S"), "finished": None, "backend": backend, "workers": workers,
-        "ray_address": ray_address, "runs_skipped": len(finished), "runs_done": 0, "jobs_done": 0,
-        "wall_seconds": 0.0, "failures": 0,
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        "finished": None,
+        "backend": backend,
+        "workers": workers,
+        "ray_address": ray_address,
+        "runs_skipped": len(finished),
+        "runs_done": 0,
+        "jobs_done": 0,
+        "wall_seconds": 0.0,
+        "failures": 0,
     }
     sessions.append(session)
     job_records: list[dict[str, Any]] = state.get("jobs", [])
@@ -868,12 +1043,20 @@ def run_study(
     def save(complete: bool) -> None:
         session["wall_seconds"] = time.perf_counter() - started
         data = {
-            "format": STUDY_FORMAT, "name": study.name, "config": str(study.path), "config_sha256": study.sha256,
-            "runs_total": len(runs), "runs_finished": len(finished), "complete": complete,
-            "stack": study.stack, "batches": sum(1 for j in jobs if j.kind == "dqn"),
+            "format": STUDY_FORMAT,
+            "name": study.name,
+            "config": str(study.path),
+            "config_sha256": study.sha256,
+            "runs_total": len(runs),
+            "runs_finished": len(finished),
+            "complete": complete,
+            "stack": study.stack,
+            "batches": sum(1 for j in jobs if j.kind == "dqn"),
             "sb3_jobs": sum(1 for j in jobs if j.kind == "sb3"),
             "wall_seconds": sum(s["wall_seconds"] for s in sessions),
-            "per_algo": time_split(job_records), "sessions": sessions, "jobs": job_records,
+            "per_algo": time_split(job_records),
+            "sessions": sessions,
+            "jobs": job_records,
         }
         from agents.runs.folder import write_json
 
@@ -891,8 +1074,14 @@ def run_study(
     if progress and pending_runs:
         from tqdm import tqdm
 
-        bar = tqdm(total=pending_runs, desc=study.name, unit="run", dynamic_ncols=True, file=sys.stderr,
-                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total_fmt} runs [{elapsed}<{remaining}{postfix}]")
+        bar = tqdm(
+            total=pending_runs,
+            desc=study.name,
+            unit="run",
+            dynamic_ncols=True,
+            file=sys.stderr,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total_fmt} runs [{elapsed}<{remaining}{postfix}]",
+        )
     save(False)
     #: fraction of its training episodes each unfinished run has done (the bar counts it)
     partial: dict[str, float] = {}
@@ -923,12 +1112,21 @@ def run_study(
             written.append(run.name)
         session["runs_done"] += len(written)
         session["jobs_done"] += 1
-        job_records.append({
-            "job": job.index, "kind": job.kind, "algos": job.algos, "runs": [r.name for r in job.runs], "written": written,
-            "seconds": result["seconds"], "train_seconds": max(result["train_seconds"].values(), default=0.0),
-            "import_seconds": result.get("import_seconds", 0.0),
-            "host": result.get("host"), "pid": result.get("pid"), "session": len(sessions),
-        })
+        job_records.append(
+            {
+                "job": job.index,
+                "kind": job.kind,
+                "algos": job.algos,
+                "runs": [r.name for r in job.runs],
+                "written": written,
+                "seconds": result["seconds"],
+                "train_seconds": max(result["train_seconds"].values(), default=0.0),
+                "import_seconds": result.get("import_seconds", 0.0),
+                "host": result.get("host"),
+                "pid": result.get("pid"),
+                "session": len(sessions),
+            }
+        )
         save(False)
         if bar is not None:
             bar.update(sum(1.0 - partial.pop(name, 0.0) for name in written))
@@ -946,10 +1144,25 @@ def run_study(
             if backend == "local":
                 run_local(payloads, workers, on_result, on_error, on_progress if bar is not None else None)
             else:
-                run_ray(payloads, workers, ray_address, on_result, on_error, on_progress if bar is not None else None)
+                run_ray(
+                    payloads,
+                    workers,
+                    ray_address,
+                    on_result,
+                    on_error,
+                    on_progress if bar is not None else None,
+                )
     finally:
         if bar is not None:
             bar.close()
         session["finished"] = time.strftime("%Y-%m-%dT%H:%M:%S")
         save(complete=len(finished) == len(runs))
-    return StudyOutcome(runs, jobs, session["runs_done"], session["runs_skipped"], failures, session["wall_seconds"], study_path)
+    return StudyOutcome(
+        runs,
+        jobs,
+        session["runs_done"],
+        session["runs_skipped"],
+        failures,
+        session["wall_seconds"],
+        study_path,
+    )

@@ -4,6 +4,7 @@ same mazes with the same test seeds.
 
 ``python -m agents.study.learning_table STUDY_DIR [--out FILE.md]``
 """
+
 from __future__ import annotations
 
 import argparse
@@ -43,7 +44,9 @@ def learning_table(study: Path) -> str:
         sampled = json.loads(sampled_path.read_text()) if sampled_path.is_file() else {}
         # the cell is the folder name without maze and seed: "ddqna", "ddqna action_mask=true", ...
         label = " ".join(run.parent.name.split("__")[1:-1]) or test["algo"]
-        cells[(test["maze"], label)].append({**test, "train_seconds": train["wall_seconds"], "sampled_goal_rate": sampled.get("goal_rate")})
+        cells[(test["maze"], label)].append(
+            {**test, "train_seconds": train["wall_seconds"], "sampled_goal_rate": sampled.get("goal_rate")}
+        )
         if test["maze"] not in mazes:
             from agents.runs.folder import read_run_yaml
 
@@ -55,7 +58,15 @@ def learning_table(study: Path) -> str:
         episodes = next(t["episodes"] for a in algos for t in cells.get((name, a), []))
         for planner in PLANNERS:
             for seed in seeds:
-                s = evaluate(make_planner(planner, maze), maze, episodes=episodes, seed=seed, algo=planner, reward="standard", record_paths=False).summary
+                s = evaluate(
+                    make_planner(planner, maze),
+                    maze,
+                    episodes=episodes,
+                    seed=seed,
+                    algo=planner,
+                    reward="standard",
+                    record_paths=False,
+                ).summary
                 cells[(name, planner)].append({**s, "train_seconds": None})
     columns = algos + list(PLANNERS)
     lines = ["| maze | metric | " + " | ".join(columns) + " |", "|---|---|" + "---:|" * len(columns)]
@@ -65,7 +76,11 @@ def learning_table(study: Path) -> str:
             ("goal %", lambda t: 100 * t["goal_rate"], "{:.0f}"),
             ("steps", lambda t: t["steps_mean"], "{:.1f}"),
             ("path ratio", lambda t: t["path_ratio_mean"], "{:.2f}"),
-            ("goal % sampled", lambda t: None if t.get("sampled_goal_rate") is None else 100 * t["sampled_goal_rate"], "{:.0f}"),
+            (
+                "goal % sampled",
+                lambda t: None if t.get("sampled_goal_rate") is None else 100 * t["sampled_goal_rate"],
+                "{:.0f}",
+            ),
             ("train s", lambda t: t["train_seconds"], "{:.0f}"),
         ]
         has_sampled = any(t.get("sampled_goal_rate") is not None for c in columns for t in cells[(name, c)])
@@ -76,10 +91,17 @@ def learning_table(study: Path) -> str:
         for c in columns:
             if cells[(name, c)]:
                 means[c].append(float(np.mean([t["goal_rate"] for t in cells[(name, c)]])))
-    lines.append("| **mean** | goal % | " + " | ".join(f"**{100 * np.mean(means[c]):.1f}**" for c in columns) + " |")
+    lines.append(
+        "| **mean** | goal % | " + " | ".join(f"**{100 * np.mean(means[c]):.1f}**" for c in columns) + " |"
+    )
     sampled_means = []
     for c in columns:
-        values = [t["sampled_goal_rate"] for name in mazes for t in cells[(name, c)] if t.get("sampled_goal_rate") is not None]
+        values = [
+            t["sampled_goal_rate"]
+            for name in mazes
+            for t in cells[(name, c)]
+            if t.get("sampled_goal_rate") is not None
+        ]
         sampled_means.append(f"**{100 * np.mean(values):.1f}**" if values else "–")
     if any(m != "–" for m in sampled_means):
         lines.append("| **mean** | goal % sampled | " + " | ".join(sampled_means) + " |")

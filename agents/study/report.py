@@ -17,6 +17,7 @@ Plus the study's wall time and where it went, and the figures. Figures: ``learni
 bars, the paper's value as a marker) and ``paths-<cell>.png`` (one test path per maze, like
 the paper's Figures 5–6; drawn by the app command, see ``plot_path_panels`` for the fallback).
 """
+
 from __future__ import annotations
 
 import math
@@ -122,9 +123,21 @@ def duration(seconds: float) -> str:
 
 #: (key, label, test value of a run, train value of a run, digits, paper key)
 METRIC_ROWS: list[tuple[str, str, Callable[[RunRecord], float], Callable[[RunRecord], float], int]] = [
-    ("visited", "Visited cells (%)", lambda r: r.test.get("visited_pct_mean"), lambda r: r.train_mean("visited_pct"), 2),
+    (
+        "visited",
+        "Visited cells (%)",
+        lambda r: r.test.get("visited_pct_mean"),
+        lambda r: r.train_mean("visited_pct"),
+        2,
+    ),
     ("steps", "Average steps", lambda r: r.test.get("steps_mean"), lambda r: r.train_mean("steps"), 2),
-    ("seconds", "Time per episode (s)", lambda r: r.test.get("seconds_mean"), lambda r: r.train_mean("seconds"), 4),
+    (
+        "seconds",
+        "Time per episode (s)",
+        lambda r: r.test.get("seconds_mean"),
+        lambda r: r.train_mean("seconds"),
+        4,
+    ),
     ("goal", "Reached goal (%)", lambda r: 100 * r.test["goal_rate"], lambda r: 100 * r.train_goal_rate, 1),
 ]
 #: ratio DDQNA over DDQN* the way the paper computes it: higher-is-better metrics a/b, others b/a
@@ -164,10 +177,16 @@ def _algorithm_tables(study: Study) -> list[str]:
         out.append(
             f"Each entry is the mean ± sd over seeds of a run's average over all its {what}; "
             f"the paper's single-run value is in parentheses."
-            + (" *Ratio* is DDQNA over DDQN* the paper's way (visited and goal: DDQNA / DDQN*; steps and time: DDQN* / DDQNA)." if has_ratio else "")
+            + (
+                " *Ratio* is DDQNA over DDQN* the paper's way (visited and goal: DDQNA / DDQN*; steps and time: DDQN* / DDQNA)."
+                if has_ratio
+                else ""
+            )
             + "\n"
         )
-        header = ["Maze", "Metric"] + [display(label_) for label_ in labels] + (["Ratio"] if has_ratio else [])
+        header = (
+            ["Maze", "Metric"] + [display(label_) for label_ in labels] + (["Ratio"] if has_ratio else [])
+        )
         rows = []
         for maze in study.mazes:
             for key, label, test_get, train_get, digits in METRIC_ROWS:
@@ -178,11 +197,19 @@ def _algorithm_tables(study: Study) -> list[str]:
                     cell = study.get(maze, cell_label)
                     mean, sd = _cell_value(cell, getter)
                     means[cell_label] = mean
-                    theirs = paper.lookup(paper_table, maze, cell_label, key) if cell is not None and " " not in cell_label else None
+                    theirs = (
+                        paper.lookup(paper_table, maze, cell_label, key)
+                        if cell is not None and " " not in cell_label
+                        else None
+                    )
                     row.append(with_paper(pm(mean, sd, digits), theirs) if cell is not None else DASH)
                 if has_ratio:
                     a, b = means.get("ddqna"), means.get("ddqn-star")
-                    ratio = (a / b if _RATIO_UP[key] else b / a) if _finite(a) and _finite(b) and (b if _RATIO_UP[key] else a) else math.nan
+                    ratio = (
+                        (a / b if _RATIO_UP[key] else b / a)
+                        if _finite(a) and _finite(b) and (b if _RATIO_UP[key] else a)
+                        else math.nan
+                    )
                     row.append(with_paper(num(ratio), paper.lookup(paper_table, maze, "ratio", key)))
                 rows.append(row)
         out.append(table(header, rows, ["l", "l"] + ["r"] * (len(header) - 2)) + "\n")
@@ -194,7 +221,9 @@ def _across_mazes(study: Study) -> list[str]:
     out = ["### Over all mazes\n"]
     best: dict[str, int] = {label_: 0 for label_ in study.labels}
     for maze in study.mazes:
-        means = {label_: _cell_value(study.get(maze, label_), METRIC_ROWS[3][2])[0] for label_ in study.labels}
+        means = {
+            label_: _cell_value(study.get(maze, label_), METRIC_ROWS[3][2])[0] for label_ in study.labels
+        }
         top = max((m for m in means.values() if _finite(m)), default=math.nan)
         for label_, m in means.items():
             if _finite(m) and math.isclose(m, top):
@@ -206,9 +235,24 @@ def _across_mazes(study: Study) -> list[str]:
         mean, sd = mean_sd(per_maze)
         paper_goals = [paper.lookup(paper.TABLE7, m, label_, "goal") for m in study.mazes]
         paper_goals = [g for g in paper_goals if g is not None]
-        theirs_mean = float(np.mean(paper_goals)) if len(paper_goals) == len(study.mazes) and " " not in label_ else None
-        theirs_sd = paper.TEST_GOAL_SD_ACROSS_ENVS.get(label_) if theirs_mean is not None and len(study.mazes) == 8 else None
-        rows.append([display(label_), with_paper(num(mean, 1), theirs_mean, 1), with_paper(num(sd, 1), theirs_sd, 1), f"{best[label_]} of {len(study.mazes)}"])
+        theirs_mean = (
+            float(np.mean(paper_goals))
+            if len(paper_goals) == len(study.mazes) and " " not in label_
+            else None
+        )
+        theirs_sd = (
+            paper.TEST_GOAL_SD_ACROSS_ENVS.get(label_)
+            if theirs_mean is not None and len(study.mazes) == 8
+            else None
+        )
+        rows.append(
+            [
+                display(label_),
+                with_paper(num(mean, 1), theirs_mean, 1),
+                with_paper(num(sd, 1), theirs_sd, 1),
+                f"{best[label_]} of {len(study.mazes)}",
+            ]
+        )
     out.append(
         "Test goal rate (%) over mazes: the mean and the sd across mazes of each maze's mean over seeds "
         "(paper in parentheses; its sd is the population sd of Section 4.2). *Best on* counts the mazes "
@@ -219,8 +263,10 @@ def _across_mazes(study: Study) -> list[str]:
 
 
 def _wilson_table(study: Study) -> list[str]:
-    out = ["### Test goal rate with Wilson 95 % intervals\n",
-           "Goal episodes over all test episodes of the cell's seeds, in %, with the Wilson score interval.\n"]
+    out = [
+        "### Test goal rate with Wilson 95 % intervals\n",
+        "Goal episodes over all test episodes of the cell's seeds, in %, with the Wilson score interval.\n",
+    ]
     rows = []
     for maze in study.mazes:
         row = [maze]
@@ -241,11 +287,13 @@ def _reference_tests(study: Study, reference: str) -> list[str]:
     others = [label_ for label_ in study.labels if label_ != reference]
     if reference not in study.labels or not others:
         return []
-    out = [f"### Significance: {display(reference)} against each algorithm\n",
-           "Test episodes pooled over seeds. *Goal %* is reference vs other. χ²: chi-square on goal / not goal "
-           "(2×2, Yates-corrected). *Seeds*: Welch's t on the per-seed goal rates (n = seeds each; the honest "
-           "test when episodes of one seed are not independent). Welch's t on steps, visited cells and time per "
-           f"episode. Bold: p < {ALPHA}.\n"]
+    out = [
+        f"### Significance: {display(reference)} against each algorithm\n",
+        "Test episodes pooled over seeds. *Goal %* is reference vs other. χ²: chi-square on goal / not goal "
+        "(2×2, Yates-corrected). *Seeds*: Welch's t on the per-seed goal rates (n = seeds each; the honest "
+        "test when episodes of one seed are not independent). Welch's t on steps, visited cells and time per "
+        f"episode. Bold: p < {ALPHA}.\n",
+    ]
     rows = []
     wins = sig = 0
     for maze in study.mazes:
@@ -259,31 +307,56 @@ def _reference_tests(study: Study, reference: str) -> list[str]:
             tests = compare_cells(ref, other)
             (ka, na), (kb, nb) = ref.goals(), other.goals()
             ra, rb = (100 * ka / na if na else math.nan), (100 * kb / nb if nb else math.nan)
-            rows.append([maze, display(label_), f"{num(ra, 1)} vs {num(rb, 1)}", pval(tests["goal"].p), pval(tests["goal_seeds"].p),
-                         pval(tests["steps"].p), pval(tests["visited_pct"].p), pval(tests["seconds"].p)])
+            rows.append(
+                [
+                    maze,
+                    display(label_),
+                    f"{num(ra, 1)} vs {num(rb, 1)}",
+                    pval(tests["goal"].p),
+                    pval(tests["goal_seeds"].p),
+                    pval(tests["steps"].p),
+                    pval(tests["visited_pct"].p),
+                    pval(tests["seconds"].p),
+                ]
+            )
             if label_ == "ddqn-star" and reference == "ddqna":
                 wins += ra > rb
                 sig += ra > rb and tests["goal"].p < ALPHA
-    out.append(table(["Maze", "Against", "Goal %", "χ² goal", "Seeds", "Steps", "Visited", "Time"], rows, ["l", "l"] + ["r"] * 6) + "\n")
+    out.append(
+        table(
+            ["Maze", "Against", "Goal %", "χ² goal", "Seeds", "Steps", "Visited", "Time"],
+            rows,
+            ["l", "l"] + ["r"] * 6,
+        )
+        + "\n"
+    )
     if reference == "ddqna" and "ddqn-star" in others:
         n = sum(1 for m in study.mazes if study.get(m, "ddqna") and study.get(m, "ddqn-star"))
-        out.append(f"DDQNA's test goal rate is above DDQN*'s on {wins} of {n} mazes, significantly (χ², p < {ALPHA}) on {sig}.\n")
+        out.append(
+            f"DDQNA's test goal rate is above DDQN*'s on {wins} of {n} mazes, significantly (χ², p < {ALPHA}) on {sig}.\n"
+        )
     return out
 
 
 def _reward_tables(study: Study) -> list[str]:
     if "ddqna" not in study.labels or "ddqn-star" not in study.labels:
         return []
-    out = ["### Tables 9–10-like: average total reward per episode, DDQN* vs DDQNA\n",
-           "Mean ± sd over seeds of a run's mean episode return (shaped reward); paper in parentheses.\n"]
+    out = [
+        "### Tables 9–10-like: average total reward per episode, DDQN* vs DDQNA\n",
+        "Mean ± sd over seeds of a run's mean episode return (shaped reward); paper in parentheses.\n",
+    ]
     rows = []
     for maze in study.mazes:
         a, b = study.get(maze, "ddqn-star"), study.get(maze, "ddqna")
         if a is None or b is None:
             continue
         row = [maze]
-        for cell, algo, src, get in ((a, "ddqn-star", paper.TABLE9, lambda r: r.train_mean("reward")), (b, "ddqna", paper.TABLE9, lambda r: r.train_mean("reward")),
-                                     (a, "ddqn-star", paper.TABLE10, lambda r: r.test.get("reward_mean")), (b, "ddqna", paper.TABLE10, lambda r: r.test.get("reward_mean"))):
+        for cell, algo, src, get in (
+            (a, "ddqn-star", paper.TABLE9, lambda r: r.train_mean("reward")),
+            (b, "ddqna", paper.TABLE9, lambda r: r.train_mean("reward")),
+            (a, "ddqn-star", paper.TABLE10, lambda r: r.test.get("reward_mean")),
+            (b, "ddqna", paper.TABLE10, lambda r: r.test.get("reward_mean")),
+        ):
             row.append(with_paper(pm(*_cell_value(cell, get), 1), paper.lookup(src, maze, algo)))
         rows.append(row)
     out.append(table(["Maze", "Train DDQN*", "Train DDQNA", "Test DDQN*", "Test DDQNA"], rows) + "\n")
@@ -303,8 +376,10 @@ def _ablation_tables(study: Study) -> list[str]:
         return ["*The ablation tables need DDQNA cells with at least two values of p.*\n"]
     ps = sorted(by_p)
     goal = METRIC_ROWS[3][2]
-    out = ["### Table 2-like: test reached goal (%) per maze and p\n",
-           "Mean ± sd over seeds; the paper's single run in parentheses.\n"]
+    out = [
+        "### Table 2-like: test reached goal (%) per maze and p\n",
+        "Mean ± sd over seeds; the paper's single run in parentheses.\n",
+    ]
     rows = []
     per_p: dict[float, list[float]] = {p: [] for p in ps}
     for maze in study.mazes:
@@ -320,8 +395,16 @@ def _ablation_tables(study: Study) -> list[str]:
     out.append("Mean and sample sd across mazes of each maze's mean over seeds (paper in parentheses).\n")
     complete = len(study.mazes) == 8 and all(m in paper.TABLE2 for m in study.mazes)
     rows = [
-        ["Reached goal mean"] + [with_paper(num(mean_sd(per_p[p])[0], 1), paper.TABLE3["mean"].get(p) if complete else None, 1) for p in ps],
-        ["Reached goal sd"] + [with_paper(num(mean_sd(per_p[p])[1], 1), paper.TABLE3["sd"].get(p) if complete else None, 1) for p in ps],
+        ["Reached goal mean"]
+        + [
+            with_paper(num(mean_sd(per_p[p])[0], 1), paper.TABLE3["mean"].get(p) if complete else None, 1)
+            for p in ps
+        ],
+        ["Reached goal sd"]
+        + [
+            with_paper(num(mean_sd(per_p[p])[1], 1), paper.TABLE3["sd"].get(p) if complete else None, 1)
+            for p in ps
+        ],
     ]
     out.append(table(["Metric"] + [f"p = {p:g}" for p in ps], rows) + "\n")
     means = {p: mean_sd(per_p[p])[0] for p in ps}
@@ -340,12 +423,31 @@ def _ablation_tables(study: Study) -> list[str]:
                 if p == 0.5 or other is None:
                     continue
                 (ka, na), (kb, nb) = ref.goals(), other.goals()
-                seeds = welch_t([r.test["goal_rate"] for r in ref.runs], [r.test["goal_rate"] for r in other.runs])
-                rows.append([maze, f"p = {p:g}", f"{num(100 * ka / na if na else math.nan, 1)} vs {num(100 * kb / nb if nb else math.nan, 1)}",
-                             pval(goal_chi_square(ka, na, kb, nb).p), pval(seeds.p)])
-        out.append(table(["Maze", "Against", "Goal % (0.5 vs other)", "χ² goal", "Seeds"], rows, ["l", "l", "r", "r", "r"]) + "\n")
+                seeds = welch_t(
+                    [r.test["goal_rate"] for r in ref.runs], [r.test["goal_rate"] for r in other.runs]
+                )
+                rows.append(
+                    [
+                        maze,
+                        f"p = {p:g}",
+                        f"{num(100 * ka / na if na else math.nan, 1)} vs {num(100 * kb / nb if nb else math.nan, 1)}",
+                        pval(goal_chi_square(ka, na, kb, nb).p),
+                        pval(seeds.p),
+                    ]
+                )
+        out.append(
+            table(
+                ["Maze", "Against", "Goal % (0.5 vs other)", "χ² goal", "Seeds"],
+                rows,
+                ["l", "l", "r", "r", "r"],
+            )
+            + "\n"
+        )
     out.append("### Training goal rate per maze and p\n")
-    rows = [[maze] + [pm(*_cell_value(study.get(maze, by_p[p]), METRIC_ROWS[3][3]), 1) for p in ps] for maze in study.mazes]
+    rows = [
+        [maze] + [pm(*_cell_value(study.get(maze, by_p[p]), METRIC_ROWS[3][3]), 1) for p in ps]
+        for maze in study.mazes
+    ]
     out.append(table(["Maze"] + [f"p = {p:g}" for p in ps], rows) + "\n")
     return out
 
@@ -376,14 +478,49 @@ def _scalability_tables(study: Study) -> list[str]:
                 k, n = cell.goals()
                 lo, hi = wilson(k, n)
                 size = f"{family} ({cell.runs[0].shape[0]}×{cell.runs[0].shape[1]})"
-                rows.append([size, str(cell.obstacles), "ours", _episode_stats(cell, "visited_pct", 2), _episode_stats(cell, "steps", 2),
-                             _episode_stats(cell, "seconds", 4), f"{num(100 * k / n if n else math.nan, 1)} {interval(lo, hi, 1, 100)}"])
-                theirs = paper.TABLE11.get(cell.maze) if label == "ddqna" else None  # the paper's Table 11 is DDQNA's
+                rows.append(
+                    [
+                        size,
+                        str(cell.obstacles),
+                        "ours",
+                        _episode_stats(cell, "visited_pct", 2),
+                        _episode_stats(cell, "steps", 2),
+                        _episode_stats(cell, "seconds", 4),
+                        f"{num(100 * k / n if n else math.nan, 1)} {interval(lo, hi, 1, 100)}",
+                    ]
+                )
+                theirs = (
+                    paper.TABLE11.get(cell.maze) if label == "ddqna" else None
+                )  # the paper's Table 11 is DDQNA's
                 if theirs:
-                    rows.append(["", "", "paper", *(f"{m:.2f} ± {s:.2f} [{a:.2f}, {b:.2f}]" for m, s, a, b in (theirs["visited"], theirs["steps"], theirs["seconds"])),
-                                 f"{theirs['goal'][0]:.1f} [{theirs['goal'][1]:.1f}, {theirs['goal'][2]:.1f}]"])
-        out.append(table(["Maze", "Obstacles", "", "Visited cells (%)", "Average steps", "Time (s)", "Reached goal (%)"], rows,
-                         ["l", "r", "l", "r", "r", "r", "r"]) + "\n")
+                    rows.append(
+                        [
+                            "",
+                            "",
+                            "paper",
+                            *(
+                                f"{m:.2f} ± {s:.2f} [{a:.2f}, {b:.2f}]"
+                                for m, s, a, b in (theirs["visited"], theirs["steps"], theirs["seconds"])
+                            ),
+                            f"{theirs['goal'][0]:.1f} [{theirs['goal'][1]:.1f}, {theirs['goal'][2]:.1f}]",
+                        ]
+                    )
+        out.append(
+            table(
+                [
+                    "Maze",
+                    "Obstacles",
+                    "",
+                    "Visited cells (%)",
+                    "Average steps",
+                    "Time (s)",
+                    "Reached goal (%)",
+                ],
+                rows,
+                ["l", "r", "l", "r", "r", "r", "r"],
+            )
+            + "\n"
+        )
         out.append(f"### Table 12-like: {display(label)}, fewest against most obstacles\n")
         out.append(
             "Mean ± sd of the pooled test episodes (goal: rate ± its binomial standard error, as the paper prints it). "
@@ -395,29 +532,69 @@ def _scalability_tables(study: Study) -> list[str]:
             if len(fam) < 2:
                 continue
             lo_c, hi_c = fam[0], fam[-1]
-            theirs = paper.TABLE12.get(family) if (lo_c.obstacles, hi_c.obstacles) == (1, 3) and label == "ddqna" else None
-            for key, metric, digits in (("visited_pct", "visited", 2), ("steps", "steps", 2), ("seconds", "seconds", 4)):
+            theirs = (
+                paper.TABLE12.get(family)
+                if (lo_c.obstacles, hi_c.obstacles) == (1, 3) and label == "ddqna"
+                else None
+            )
+            for key, metric, digits in (
+                ("visited_pct", "visited", 2),
+                ("steps", "steps", 2),
+                ("seconds", "seconds", 4),
+            ):
                 a, b = lo_c.pooled(key), hi_c.pooled(key)
                 p = welch_t(a, b).p
-                row = [family if key == "visited_pct" else "", {"visited": "Visited cells (%)", "steps": "Average steps", "seconds": "Time (s)"}[metric],
-                       pm(*mean_sd(a), digits), pm(*mean_sd(b), digits), pval(p)]
+                row = [
+                    family if key == "visited_pct" else "",
+                    {"visited": "Visited cells (%)", "steps": "Average steps", "seconds": "Time (s)"}[metric],
+                    pm(*mean_sd(a), digits),
+                    pm(*mean_sd(b), digits),
+                    pval(p),
+                ]
                 t = theirs[metric] if theirs else None
-                row += [f"{t[0]:.2f} ± {t[1]:.2f}", f"{t[2]:.2f} ± {t[3]:.2f}", f"{t[4]:.4f}"] if t else [DASH] * 3
+                row += (
+                    [f"{t[0]:.2f} ± {t[1]:.2f}", f"{t[2]:.2f} ± {t[3]:.2f}", f"{t[4]:.4f}"]
+                    if t
+                    else [DASH] * 3
+                )
                 rows.append(row)
             (ka, na), (kb, nb) = lo_c.goals(), hi_c.goals()
-            row = ["", "Reached goal (%)", pm(100 * ka / na, 100 * proportion_sd(ka, na), 2) if na else DASH,
-                   pm(100 * kb / nb, 100 * proportion_sd(kb, nb), 2) if nb else DASH, pval(goal_chi_square(ka, na, kb, nb).p)]
+            row = [
+                "",
+                "Reached goal (%)",
+                pm(100 * ka / na, 100 * proportion_sd(ka, na), 2) if na else DASH,
+                pm(100 * kb / nb, 100 * proportion_sd(kb, nb), 2) if nb else DASH,
+                pval(goal_chi_square(ka, na, kb, nb).p),
+            ]
             t = theirs["goal"] if theirs else None
-            row += [f"{t[0]:.2f} ± {t[1]:.2f}", f"{t[2]:.2f} ± {t[3]:.2f}", f"{t[4]:.4f}"] if t else [DASH] * 3
+            row += (
+                [f"{t[0]:.2f} ± {t[1]:.2f}", f"{t[2]:.2f} ± {t[3]:.2f}", f"{t[4]:.4f}"] if t else [DASH] * 3
+            )
             rows.append(row)
         if rows:
             lo_k = min(c.obstacles for c in cells)
             hi_k = max(c.obstacles for c in cells)
+
             def n_obstacles(k: int) -> str:
                 return f"{k} obstacle{'s' if k != 1 else ''}"
 
-            out.append(table(["Maze", "Metric", n_obstacles(lo_k), n_obstacles(hi_k), "p", f"paper {lo_k}", f"paper {hi_k}", "paper p"], rows,
-                             ["l", "l"] + ["r"] * 6) + "\n")
+            out.append(
+                table(
+                    [
+                        "Maze",
+                        "Metric",
+                        n_obstacles(lo_k),
+                        n_obstacles(hi_k),
+                        "p",
+                        f"paper {lo_k}",
+                        f"paper {hi_k}",
+                        "paper p",
+                    ],
+                    rows,
+                    ["l", "l"] + ["r"] * 6,
+                )
+                + "\n"
+            )
         else:
             out.append("*Needs at least two obstacle counts of one maze family.*\n")
     return out
@@ -425,7 +602,11 @@ def _scalability_tables(study: Study) -> list[str]:
 
 def _outcomes(cell: Cell) -> tuple[dict[str, int], str]:
     reasons = cell.reasons()
-    counts = {"Goal": reasons.get("goal", 0), "Hit": sum(reasons.get(r, 0) for r in COLLISIONS), "Max steps": reasons.get("max_steps", 0)}
+    counts = {
+        "Goal": reasons.get("goal", 0),
+        "Hit": sum(reasons.get(r, 0) for r in COLLISIONS),
+        "Max steps": reasons.get("max_steps", 0),
+    }
     text = ", ".join(f"{k} ({v})" for k, v in sorted(counts.items(), key=lambda kv: -kv[1]) if v)
     return counts, text or DASH
 
@@ -433,28 +614,53 @@ def _outcomes(cell: Cell) -> tuple[dict[str, int], str]:
 def _reward_shaping_tables(study: Study) -> list[str]:
     if "ddqn" not in study.labels or "ddqn-star" not in study.labels:
         return ["*Table 13 needs both DDQN and DDQN* cells.*\n"]
-    out = ["### Table 13-like: DDQN against DDQN*\n",
-           "Per-episode test values pooled over seeds, mean ± sd; p: Welch's t for continuous metrics, chi-square on the "
-           "end-reason counts (goal / hit / max steps) for the outcome. Paper values (one run of 100 episodes) on the right; "
-           f"bold: p < {ALPHA}.\n"]
+    out = [
+        "### Table 13-like: DDQN against DDQN*\n",
+        "Per-episode test values pooled over seeds, mean ± sd; p: Welch's t for continuous metrics, chi-square on the "
+        "end-reason counts (goal / hit / max steps) for the outcome. Paper values (one run of 100 episodes) on the right; "
+        f"bold: p < {ALPHA}.\n",
+    ]
     rows = []
     for maze in study.mazes:
         a, b = study.get(maze, "ddqn"), study.get(maze, "ddqn-star")
         if a is None or b is None:
             continue
         theirs = paper.TABLE13.get(maze, {})
-        for i, (key, metric, label, digits) in enumerate((("visited_pct", "visited", "Visited cells (%)", 2), ("steps", "steps", "Step count", 2),
-                                                          ("reward", "reward", "Total reward", 2), ("seconds", "seconds", "Time (s)", 4))):
+        for i, (key, metric, label, digits) in enumerate(
+            (
+                ("visited_pct", "visited", "Visited cells (%)", 2),
+                ("steps", "steps", "Step count", 2),
+                ("reward", "reward", "Total reward", 2),
+                ("seconds", "seconds", "Time (s)", 4),
+            )
+        ):
             x, y = a.pooled(key), b.pooled(key)
             t = theirs.get(metric)
-            rows.append([maze if i == 0 else "", label, pm(*mean_sd(x), digits), pm(*mean_sd(y), digits), pval(welch_t(x, y).p),
-                         f"{t[0]:.2f} ± {t[1]:.2f}" if t else DASH, f"{t[2]:.2f} ± {t[3]:.2f}" if t else DASH, t[4] if t else DASH])
+            rows.append(
+                [
+                    maze if i == 0 else "",
+                    label,
+                    pm(*mean_sd(x), digits),
+                    pm(*mean_sd(y), digits),
+                    pval(welch_t(x, y).p),
+                    f"{t[0]:.2f} ± {t[1]:.2f}" if t else DASH,
+                    f"{t[2]:.2f} ± {t[3]:.2f}" if t else DASH,
+                    t[4] if t else DASH,
+                ]
+            )
         ca, ta = _outcomes(a)
         cb, tb = _outcomes(b)
         p = chi_square([list(ca.values()), list(cb.values())]).p
         t = theirs.get("reasons")
         rows.append(["", "End reason", ta, tb, pval(p), *(t if t else (DASH,) * 3)])
-    out.append(table(["Maze", "Metric", "DDQN", "DDQN*", "p", "paper DDQN", "paper DDQN*", "paper p"], rows, ["l", "l"] + ["r"] * 6) + "\n")
+    out.append(
+        table(
+            ["Maze", "Metric", "DDQN", "DDQN*", "p", "paper DDQN", "paper DDQN*", "paper p"],
+            rows,
+            ["l", "l"] + ["r"] * 6,
+        )
+        + "\n"
+    )
     return out
 
 
@@ -464,12 +670,21 @@ def _time_section(study_json: dict[str, Any], records: list[RunRecord], extra: d
     wall = study_json.get("wall_seconds", math.nan)
     line = f"Runner wall time **{duration(wall)}**"
     if len(sessions) > 1:
-        line += f" over {len(sessions)} sessions (" + ", ".join(f"{duration(s.get('wall_seconds', 0))} on {s.get('backend')} × {s.get('workers')}" for s in sessions) + ")"
+        line += (
+            f" over {len(sessions)} sessions ("
+            + ", ".join(
+                f"{duration(s.get('wall_seconds', 0))} on {s.get('backend')} × {s.get('workers')}"
+                for s in sessions
+            )
+            + ")"
+        )
     elif sessions:
         line += f" on the {sessions[0].get('backend')} backend with {sessions[0].get('workers')} workers"
     batches, sb3 = study_json.get("batches", 0), study_json.get("sb3_jobs", 0)
-    line += (f"; {batches} stacked DQN batch{'es' if batches != 1 else ''} (≤ {study_json.get('stack', '?')} runs each) "
-             f"and {sb3} SB3 job{'s' if sb3 != 1 else ''}.")
+    line += (
+        f"; {batches} stacked DQN batch{'es' if batches != 1 else ''} (≤ {study_json.get('stack', '?')} runs each) "
+        f"and {sb3} SB3 job{'s' if sb3 != 1 else ''}."
+    )
     out.append(line + "\n")
     if extra:
         out.append("After the runs: " + ", ".join(f"{k} {duration(v)}" for k, v in extra.items()) + ".\n")
@@ -481,15 +696,43 @@ def _time_section(study_json: dict[str, Any], records: list[RunRecord], extra: d
             s[0] += float(r.train.get("env_steps", 0) or 0)
         rows = []
         for algo, e in split.items():
-            rows.append([display(algo), str(e["runs"]), str(e["jobs"]), duration(e["job_seconds"]), f"{100 * e['share']:.1f} %",
-                         duration(e["train_seconds"]), duration(e.get("import_seconds", 0.0)), duration(e.get("test_and_files_seconds", 0.0)),
-                         f"{steps.get(algo, [0])[0] / e['train_seconds']:.0f}" if e["train_seconds"] > 0 and algo in steps else DASH])
+            rows.append(
+                [
+                    display(algo),
+                    str(e["runs"]),
+                    str(e["jobs"]),
+                    duration(e["job_seconds"]),
+                    f"{100 * e['share']:.1f} %",
+                    duration(e["train_seconds"]),
+                    duration(e.get("import_seconds", 0.0)),
+                    duration(e.get("test_and_files_seconds", 0.0)),
+                    f"{steps.get(algo, [0])[0] / e['train_seconds']:.0f}"
+                    if e["train_seconds"] > 0 and algo in steps
+                    else DASH,
+                ]
+            )
         out.append(
             "Worker time per algorithm (every job executed, in every session). A stacked batch trains its runs together, so its "
             "training time counts once for all of them; *start-up* is a worker's first imports; *test + files* covers the test "
             "episodes, plots and run files. *Env steps/s* is training env steps of all the algorithm's runs over its training time.\n"
         )
-        out.append(table(["Algorithm", "Runs", "Jobs", "Worker time", "Share", "Training", "Start-up", "Test + files", "Env steps/s"], rows) + "\n")
+        out.append(
+            table(
+                [
+                    "Algorithm",
+                    "Runs",
+                    "Jobs",
+                    "Worker time",
+                    "Share",
+                    "Training",
+                    "Start-up",
+                    "Test + files",
+                    "Env steps/s",
+                ],
+                rows,
+            )
+            + "\n"
+        )
     return out
 
 
@@ -497,9 +740,21 @@ def _time_section(study_json: dict[str, Any], records: list[RunRecord], extra: d
 
 
 def build_report(
-    *, title: str, description: str, config_path: str, tables: list[str], records: list[RunRecord], cells: list[Cell],
-    study_json: dict[str, Any], missing: list[str], figures: list[str], extra_times: dict[str, float] | None = None,
-    seeds: int, episodes: int, test_episodes: int, settings: dict[str, Any] | None = None,
+    *,
+    title: str,
+    description: str,
+    config_path: str,
+    tables: list[str],
+    records: list[RunRecord],
+    cells: list[Cell],
+    study_json: dict[str, Any],
+    missing: list[str],
+    figures: list[str],
+    extra_times: dict[str, float] | None = None,
+    seeds: int,
+    episodes: int,
+    test_episodes: int,
+    settings: dict[str, Any] | None = None,
 ) -> str:
     """The report's markdown text."""
     study = Study(cells)
@@ -514,8 +769,10 @@ def build_report(
         + f" · written {time.strftime('%Y-%m-%d %H:%M')}.\n"
     )
     if missing:
-        lines.append(f"**Incomplete:** {len(missing)} runs have no results yet ({', '.join(missing[:6])}{', …' if len(missing) > 6 else ''}); "
-                     "the tables use the finished runs only. Re-run the same command to finish them.\n")
+        lines.append(
+            f"**Incomplete:** {len(missing)} runs have no results yet ({', '.join(missing[:6])}{', …' if len(missing) > 6 else ''}); "
+            "the tables use the finished runs only. Re-run the same command to finish them.\n"
+        )
     lines.append(
         "How to read it: the paper reports one run per cell; we train every cell with several seeds and give "
         "mean ± sd over seeds, the paper's value beside ours in parentheses. Significance tests use the "
@@ -528,7 +785,13 @@ def build_report(
     for section in tables if records else []:
         if section == "algorithms":
             lines.append("## Algorithms (paper Tables 6, 7, 9, 10)\n")
-            lines += _algorithm_tables(study) + _across_mazes(study) + _wilson_table(study) + _reference_tests(study, "ddqna") + _reward_tables(study)
+            lines += (
+                _algorithm_tables(study)
+                + _across_mazes(study)
+                + _wilson_table(study)
+                + _reference_tests(study, "ddqna")
+                + _reward_tables(study)
+            )
         elif section == "ablation-p":
             lines.append("## The A* probability p (paper Tables 2 and 3)\n")
             lines += _ablation_tables(study)
@@ -604,7 +867,14 @@ def plot_learning_curves(plots_dir: Path, cells: list[Cell]) -> list[Path]:
             if not len(x):
                 continue
             ax.plot(x, 100 * mean, color=colors[cell.cell], label=f"{display(cell.cell)} (n={cell.seeds})")
-            ax.fill_between(x, 100 * np.clip(mean - sd, 0, 1), 100 * np.clip(mean + sd, 0, 1), color=colors[cell.cell], alpha=0.2, linewidth=0)
+            ax.fill_between(
+                x,
+                100 * np.clip(mean - sd, 0, 1),
+                100 * np.clip(mean + sd, 0, 1),
+                color=colors[cell.cell],
+                alpha=0.2,
+                linewidth=0,
+            )
         ax.set_title(f"{maze}: training goal rate (moving mean, mean ± sd over seeds)")
         ax.set_xlabel("episode")
         ax.set_ylabel("goal rate (%)")
@@ -626,9 +896,13 @@ def plot_goal_bars(plots_dir: Path, cells: list[Cell]) -> Path:
     mazes = list(dict.fromkeys(c.maze for c in cells))
     by_key = {(c.maze, c.cell): c for c in cells}
     colors = _colors(labels)
-    fig, axes = plt.subplots(2, 1, figsize=(max(7, 1.2 * len(mazes) * max(1, len(labels)) / 2.5), 7), sharex=True)
+    fig, axes = plt.subplots(
+        2, 1, figsize=(max(7, 1.2 * len(mazes) * max(1, len(labels)) / 2.5), 7), sharex=True
+    )
     width = 0.8 / max(1, len(labels))
-    for ax, (phase, getter, table_) in zip(axes, (("training", METRIC_ROWS[3][3], paper.TABLE6), ("test", METRIC_ROWS[3][2], paper.TABLE7))):
+    for ax, (phase, getter, table_) in zip(
+        axes, (("training", METRIC_ROWS[3][3], paper.TABLE6), ("test", METRIC_ROWS[3][2], paper.TABLE7))
+    ):
         for j, label in enumerate(labels):
             xs, means, sds, px, py = [], [], [], [], []
             for i, maze in enumerate(mazes):
@@ -646,7 +920,9 @@ def plot_goal_bars(plots_dir: Path, cells: list[Cell]) -> Path:
                     py.append(theirs)
             ax.bar(xs, means, width, yerr=sds, color=colors[label], label=display(label), capsize=2)
             if px:
-                ax.scatter(px, py, marker="_", s=120, color="black", zorder=3, label="paper" if j == 0 else None)
+                ax.scatter(
+                    px, py, marker="_", s=120, color="black", zorder=3, label="paper" if j == 0 else None
+                )
         ax.set_ylabel(f"{phase} goal rate (%)")
         ax.set_ylim(0, 105)
         ax.grid(axis="y", alpha=0.3)
@@ -687,22 +963,53 @@ def plot_path_panels(path: Path, title: str, panels: list[dict[str, Any]]) -> Pa
         ax.axis("off")
     for ax, panel in zip(axes.flat, panels):
         maze = panel["maze"]
-        ax.imshow(np.asarray(maze.walls, dtype=float), cmap=ListedColormap(["#f4f4f4", "#1f3b73"]), vmin=0, vmax=1)
+        ax.imshow(
+            np.asarray(maze.walls, dtype=float), cmap=ListedColormap(["#f4f4f4", "#1f3b73"]), vmin=0, vmax=1
+        )
         ax.set_xticks(np.arange(-0.5, maze.cols, 1), minor=True)
         ax.set_yticks(np.arange(-0.5, maze.rows, 1), minor=True)
         ax.grid(which="minor", color="#cccccc", linewidth=0.4)
         ax.tick_params(which="both", length=0, labelbottom=False, labelleft=False)
         shortest = panel.get("shortest") or []
         if shortest:
-            ax.plot([c[1] for c in shortest], [c[0] for c in shortest], color="red", linestyle="--", linewidth=1.5, label="A* shortest")
+            ax.plot(
+                [c[1] for c in shortest],
+                [c[0] for c in shortest],
+                color="red",
+                linestyle="--",
+                linewidth=1.5,
+                label="A* shortest",
+            )
         episode = panel.get("episode")
         if episode and episode.get("path"):
             trail = episode["path"]
-            ax.plot([c[1] for c in trail], [c[0] for c in trail], color="purple", linewidth=2.2, alpha=0.85, label="agent")
+            ax.plot(
+                [c[1] for c in trail],
+                [c[0] for c in trail],
+                color="purple",
+                linewidth=2.2,
+                alpha=0.85,
+                label="agent",
+            )
             for obstacle in episode.get("obstacle_paths") or []:
-                ax.plot([c[1] for c in obstacle], [c[0] for c in obstacle], color="goldenrod", linewidth=0.8, alpha=0.6)
+                ax.plot(
+                    [c[1] for c in obstacle],
+                    [c[0] for c in obstacle],
+                    color="goldenrod",
+                    linewidth=0.8,
+                    alpha=0.6,
+                )
         for ob in maze.obstacles:
-            ax.scatter([ob.cell[1]], [ob.cell[0]], marker="s", s=60, color="gold", edgecolors="black", linewidths=0.5, zorder=3)
+            ax.scatter(
+                [ob.cell[1]],
+                [ob.cell[0]],
+                marker="s",
+                s=60,
+                color="gold",
+                edgecolors="black",
+                linewidths=0.5,
+                zorder=3,
+            )
         ax.scatter([maze.start[1]], [maze.start[0]], s=80, color="limegreen", edgecolors="black", zorder=4)
         ax.scatter([maze.goal[1]], [maze.goal[0]], s=80, color="red", edgecolors="black", zorder=4)
         ax.set_title(panel.get("label", maze.name), fontsize=9)

@@ -7,6 +7,7 @@ paper's do. This module reads the "Table 6-like" section of two study reports wr
 ``agents.study.report`` (one per rule) and prints training goal rate, steps and visited % per
 algorithm and maze, with the paper's values, plus how far each rule is from the paper.
 """
+
 from __future__ import annotations
 
 import math
@@ -62,7 +63,9 @@ def comparison_markdown(stay_report: Path, collide_report: Path) -> str:
     stay = read_table6(stay_report.read_text(encoding="utf-8"))
     collide = read_table6(collide_report.read_text(encoding="utf-8"))
     mazes = sorted({m for m, _, _ in stay} | {m for m, _, _ in collide})
-    algos = [a for a in _ALGO_COLUMNS.values() if any(k[1] == a for k in stay) or any(k[1] == a for k in collide)]
+    algos = [
+        a for a in _ALGO_COLUMNS.values() if any(k[1] == a for k in stay) or any(k[1] == a for k in collide)
+    ]
     rows = []
     gaps: dict[str, dict[str, list[float]]] = {"stay": {}, "collide": {}}
     for maze in mazes:
@@ -70,22 +73,44 @@ def comparison_markdown(stay_report: Path, collide_report: Path) -> str:
             row = [maze, algo]
             for metric, digits in (("goal", 1), ("steps", 1), ("visited", 1)):
                 theirs = paper.lookup(paper.TABLE6, maze, algo, metric)
-                ours = {rule: table.get((maze, algo, metric)) for rule, table in (("stay", stay), ("collide", collide))}
+                ours = {
+                    rule: table.get((maze, algo, metric))
+                    for rule, table in (("stay", stay), ("collide", collide))
+                }
                 row += [_fmt(theirs, digits), _fmt(ours["stay"], digits), _fmt(ours["collide"], digits)]
                 # the gap counts only where the paper and both rules have a value: the same cells for each rule
                 if theirs is not None and all(v is not None and math.isfinite(v) for v in ours.values()):
                     for rule, value in ours.items():
                         gaps[rule].setdefault(metric, []).append(abs(value - float(theirs)))
             rows.append(row)
-    header = ["maze", "algo", "goal % paper", "stay", "collide", "steps paper", "stay", "collide",
-              "visited % paper", "stay", "collide"]
+    header = [
+        "maze",
+        "algo",
+        "goal % paper",
+        "stay",
+        "collide",
+        "steps paper",
+        "stay",
+        "collide",
+        "visited % paper",
+        "stay",
+        "collide",
+    ]
     lines = [
         "| " + " | ".join(header) + " |",
         "|" + "|".join([":---"] * 2 + ["---:"] * (len(header) - 2)) + "|",
         *("| " + " | ".join(r) + " |" for r in rows),
     ]
-    summary = ["| rule | mean abs. gap to the paper: goal % | steps | visited % | cells |", "|---|---:|---:|---:|---:|"]
+    summary = [
+        "| rule | mean abs. gap to the paper: goal % | steps | visited % | cells |",
+        "|---|---:|---:|---:|---:|",
+    ]
     for rule in ("stay", "collide"):
-        means = [sum(v) / len(v) if v else math.nan for v in (gaps[rule].get(m, []) for m in ("goal", "steps", "visited"))]
-        summary.append(f"| {rule} | {_fmt(means[0], 1)} | {_fmt(means[1], 1)} | {_fmt(means[2], 1)} | {len(gaps[rule].get('goal', []))} |")
+        means = [
+            sum(v) / len(v) if v else math.nan
+            for v in (gaps[rule].get(m, []) for m in ("goal", "steps", "visited"))
+        ]
+        summary.append(
+            f"| {rule} | {_fmt(means[0], 1)} | {_fmt(means[1], 1)} | {_fmt(means[2], 1)} | {len(gaps[rule].get('goal', []))} |"
+        )
     return "\n".join(lines) + "\n\n" + "\n".join(summary) + "\n"

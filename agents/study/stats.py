@@ -19,6 +19,7 @@ with no variance has p = 1 when their means are equal and p = 0 otherwise; a chi
 table with fewer than two non-empty rows or columns (e.g. both cells always hit a wall) has
 p = 1 (the paper prints 1.000 for those).
 """
+
 from __future__ import annotations
 
 import csv
@@ -38,7 +39,12 @@ from sim.fileio import atomic_write_text
 
 COLLISIONS = ("wall", "corner", "dynamic")
 #: per-episode test metrics that the t-tests compare (name in test_episodes.json -> label)
-EPISODE_METRICS = {"visited_pct": "Visited cells (%)", "steps": "Steps", "seconds": "Time (s)", "reward": "Reward"}
+EPISODE_METRICS = {
+    "visited_pct": "Visited cells (%)",
+    "steps": "Steps",
+    "seconds": "Time (s)",
+    "reward": "Reward",
+}
 _FAMILY = re.compile(r"-k\d+$")
 
 
@@ -162,7 +168,9 @@ class RunRecord:
     @property
     def train_goal_rate(self) -> float:
         """Share of training episodes that reached the goal."""
-        return sum(h["reason"] == "goal" for h in self.history) / len(self.history) if self.history else math.nan
+        return (
+            sum(h["reason"] == "goal" for h in self.history) / len(self.history) if self.history else math.nan
+        )
 
     def train_mean(self, key: str) -> float:
         """Mean of a metrics.csv column over the training episodes."""
@@ -201,14 +209,29 @@ def load_record(run) -> RunRecord:
     test = json.loads((folder / "test.json").read_text(encoding="utf-8"))
     train = json.loads((folder / "train.json").read_text(encoding="utf-8"))
     episodes_data = json.loads((folder / "test_episodes.json").read_text(encoding="utf-8"))
-    episodes = [{k: v for k, v in e.items() if k not in ("path", "obstacle_paths")} for e in episodes_data.get("episodes", [])]
+    episodes = [
+        {k: v for k, v in e.items() if k not in ("path", "obstacle_paths")}
+        for e in episodes_data.get("episodes", [])
+    ]
     sampled_path = folder / "test_sampled.json"
     sampled = json.loads(sampled_path.read_text(encoding="utf-8")) if sampled_path.is_file() else None
     return RunRecord(
-        name=run.name, path=folder, maze=run.maze.name, family=family_of(run.maze.name), obstacles=len(run.maze.obstacles),
-        algo=run.algo, cell=run.cell, params=dict(run.params), seed=run.seed, train=train, test=test,
-        history=read_metrics(folder / "metrics.csv"), episodes=episodes, config=run.config.to_dict(),
-        shape=(run.maze.rows, run.maze.cols), sampled=sampled if isinstance(sampled, dict) else None,
+        name=run.name,
+        path=folder,
+        maze=run.maze.name,
+        family=family_of(run.maze.name),
+        obstacles=len(run.maze.obstacles),
+        algo=run.algo,
+        cell=run.cell,
+        params=dict(run.params),
+        seed=run.seed,
+        train=train,
+        test=test,
+        history=read_metrics(folder / "metrics.csv"),
+        episodes=episodes,
+        config=run.config.to_dict(),
+        shape=(run.maze.rows, run.maze.cols),
+        sampled=sampled if isinstance(sampled, dict) else None,
     )
 
 
@@ -232,8 +255,13 @@ def result_row(record: RunRecord) -> dict[str, Any]:
     """One results.csv row: identity, grid params, every train.json and test.json metric,
     plus training metrics derived from metrics.csv."""
     row: dict[str, Any] = {
-        "run": record.name, "maze": record.maze, "family": record.family, "obstacles": record.obstacles,
-        "algo": record.algo, "cell": record.cell, "seed": record.seed,
+        "run": record.name,
+        "maze": record.maze,
+        "family": record.family,
+        "obstacles": record.obstacles,
+        "algo": record.algo,
+        "cell": record.cell,
+        "seed": record.seed,
     }
     for key, value in record.params.items():
         row[f"param_{key}"] = value
@@ -279,7 +307,14 @@ def results_csv_text(records: list[RunRecord]) -> str:
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(columns)
     for row in rows:
-        writer.writerow(["" if row.get(c) is None or (isinstance(row.get(c), float) and not math.isfinite(row[c])) else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c]) for c in columns])
+        writer.writerow(
+            [
+                ""
+                if row.get(c) is None or (isinstance(row.get(c), float) and not math.isfinite(row[c]))
+                else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c])
+                for c in columns
+            ]
+        )
     return out.getvalue()
 
 
@@ -338,7 +373,11 @@ class Cell:
     def curve(self, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Training goal rate (moving average over ``window`` episodes) against episode:
         (episode numbers, mean over seeds, sd over seeds); runs are cut to the shortest."""
-        series = [np.asarray([h["reason"] == "goal" for h in r.history], dtype=float) for r in self.runs if r.history]
+        series = [
+            np.asarray([h["reason"] == "goal" for h in r.history], dtype=float)
+            for r in self.runs
+            if r.history
+        ]
         if not series:
             return np.zeros(0), np.zeros(0), np.zeros(0)
         length = min(len(s) for s in series)
@@ -365,7 +404,9 @@ def build_cells(records: list[RunRecord]) -> list[Cell]:
     for record in records:
         key = (record.maze, record.cell)
         if key not in cells:
-            cells[key] = Cell(record.maze, record.cell, record.algo, dict(record.params), record.family, record.obstacles)
+            cells[key] = Cell(
+                record.maze, record.cell, record.algo, dict(record.params), record.family, record.obstacles
+            )
         cells[key].runs.append(record)
     return list(cells.values())
 

@@ -3,6 +3,7 @@
 Every command raises ``UserError`` (or a layer's own error type) for bad input; ``dispatch``
 turns those into one line on stderr and exit code 2, never a traceback.
 """
+
 from __future__ import annotations
 
 import argparse

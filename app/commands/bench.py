@@ -1,4 +1,5 @@
 """``bench [--only env,guidance,train,study,gui]``: the performance benchmark as one JSON object."""
+
 from __future__ import annotations
 
 import json

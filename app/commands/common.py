@@ -1,4 +1,5 @@
 """Helpers shared by the commands: loading mazes and building configs from arguments."""
+
 from __future__ import annotations
 
 from collections import deque

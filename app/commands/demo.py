@@ -2,6 +2,7 @@
 generate the default maze, train DDQNA, test it, write the run and a screenshot, print the
 test summary.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -25,11 +26,15 @@ def run(args) -> int:
     maze = generate_maze(10, 10, density=DEFAULT_DENSITY, n_dynamic=1, seed=DEMO_SEED, name="demo-10x10")
     config = AgentConfig.for_algo("ddqna", episodes=DEMO_EPISODES)
     out = RUNS_ROOT / run_name(maze.name, config.algo, DEMO_SEED)
-    print(f"demo: training DDQNA on a generated {maze.rows}x{maze.cols} maze for {DEMO_EPISODES} episodes -> {out}")
+    print(
+        f"demo: training DDQNA on a generated {maze.rows}x{maze.cols} maze for {DEMO_EPISODES} episodes -> {out}"
+    )
     maze.save(out / "maze.yaml")
     progress = EpisodeProgress(config.episodes, "ddqna demo")
     try:
-        summary = run_jobs([RunSpec(maze=maze, config=config, seed=DEMO_SEED, out_dir=out, test_episodes=100)], progress)[0]
+        summary = run_jobs(
+            [RunSpec(maze=maze, config=config, seed=DEMO_SEED, out_dir=out, test_episodes=100)], progress
+        )[0]
     finally:
         progress.close()
     from app.commands import screenshot

@@ -7,6 +7,7 @@ path per maze, for each algorithm) are drawn with the app's ``MazeRenderer`` hea
 dummy video driver) and laid out with matplotlib; without pygame they fall back to a
 matplotlib drawing.
 """
+
 from __future__ import annotations
 
 import os
@@ -39,7 +40,9 @@ def _renderer_panels(panels: list[dict[str, Any]]):
     for panel in panels:
         maze, episode = panel["maze"], panel.get("episode") or {}
         path = [tuple(c) for c in episode.get("path") or []] or None
-        surface = render_maze_image(maze, PANEL_CELL_PX, path=path, shortest=panel.get("shortest"), renderer=renderer)
+        surface = render_maze_image(
+            maze, PANEL_CELL_PX, path=path, shortest=panel.get("shortest"), renderer=renderer
+        )
         images.append(pygame.surfarray.array3d(surface).swapaxes(0, 1).copy())
     return images
 
@@ -63,8 +66,14 @@ def draw_path_figure(out: Path, title: str, panels: list[dict[str, Any]]) -> Pat
         ax.imshow(image, interpolation="nearest")
         ax.set_title(panel["label"], fontsize=9)
     fig.suptitle(title, fontsize=10)
-    fig.text(0.5, 0.005, "agent path purple · static A* shortest path red · start green · goal red · walls blue · dynamic obstacle yellow (start)",
-             ha="center", va="bottom", fontsize=7 if cols < 3 else 8)
+    fig.text(
+        0.5,
+        0.005,
+        "agent path purple · static A* shortest path red · start green · goal red · walls blue · dynamic obstacle yellow (start)",
+        ha="center",
+        va="bottom",
+        fontsize=7 if cols < 3 else 8,
+    )
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     _save(fig, out)
     return out
@@ -94,14 +103,24 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
                 continue
             shortest = astar(run.maze.walls, run.maze.start, run.maze.goal)
             outcome = episode.get("reason", "?")
-            panels.append({
-                "maze": run.maze, "episode": episode, "shortest": shortest,
-                "label": f"{cell.maze} (seed {record.seed}): {outcome}, {episode.get('steps')} steps"
-                + (f" / A* {len(shortest) - 1}" if shortest else ""),
-            })
+            panels.append(
+                {
+                    "maze": run.maze,
+                    "episode": episode,
+                    "shortest": shortest,
+                    "label": f"{cell.maze} (seed {record.seed}): {outcome}, {episode.get('steps')} steps"
+                    + (f" / A* {len(shortest) - 1}" if shortest else ""),
+                }
+            )
         if panels:
             safe = label.replace(" ", "_").replace("=", "")
-            written.append(draw_path_figure(study_dir / "plots" / f"paths-{safe}.png", f"{display(label)}: a test episode per maze (like the paper's Figures 5–6)", panels))
+            written.append(
+                draw_path_figure(
+                    study_dir / "plots" / f"paths-{safe}.png",
+                    f"{display(label)}: a test episode per maze (like the paper's Figures 5–6)",
+                    panels,
+                )
+            )
     return written
 
 
@@ -134,13 +153,24 @@ def _run_locked(args, study, out: Path) -> int:
         only = {name.strip() for name in args.only.split(",") if name.strip()}
         unknown = sorted(only - set(study.algo_names))
         if unknown:
-            raise UserError(f"--only {args.only}: {', '.join(unknown)} is not an algorithm of this study ({', '.join(study.algo_names)})")
+            raise UserError(
+                f"--only {args.only}: {', '.join(unknown)} is not an algorithm of this study ({', '.join(study.algo_names)})"
+            )
     try:
-        outcome = run_study(study, out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,
-                            progress=not getattr(args, "quiet", False), only_algos=only)
+        outcome = run_study(
+            study,
+            out,
+            workers=args.workers,
+            backend=args.backend,
+            ray_address=args.ray_address,
+            progress=not getattr(args, "quiet", False),
+            only_algos=only,
+        )
     except Interrupted as exc:
         # every run folder written so far is complete (test.json last); a re-run skips them
-        raise Interrupted(f"{exc}: finished runs are kept in {out / 'runs'}; run the same command to continue") from None
+        raise Interrupted(
+            f"{exc}: finished runs are kept in {out / 'runs'}; run the same command to continue"
+        ) from None
 
     started = time.perf_counter()
     records, missing = stats.load_records(outcome.runs)
@@ -161,18 +191,34 @@ def _run_locked(args, study, out: Path) -> int:
     study_json = json.loads(outcome.study_json.read_text(encoding="utf-8"))
     extra = {"statistics": t_stats, "plots": t_plots, "path figures": t_paths}
     text = rep.build_report(
-        title=study.name, description=study.description, config_path=str(args.config), tables=study.tables, records=records,
-        cells=cells, study_json=study_json, missing=missing, figures=rep.relative_figures(out, figures), extra_times=extra,
-        seeds=len(study.seeds), episodes=study.episodes, test_episodes=study.test_episodes, settings=study.settings,
+        title=study.name,
+        description=study.description,
+        config_path=str(args.config),
+        tables=study.tables,
+        records=records,
+        cells=cells,
+        study_json=study_json,
+        missing=missing,
+        figures=rep.relative_figures(out, figures),
+        extra_times=extra,
+        seeds=len(study.seeds),
+        episodes=study.episodes,
+        test_episodes=study.test_episodes,
+        settings=study.settings,
     )
     rep.write_report(out / "report.md", text)
     study_json["report_seconds"] = time.perf_counter() - started
     from agents.runs.folder import write_json
 
     write_json(outcome.study_json, study_json)
-    print(f"{study.name}: {outcome.done} runs done, {outcome.skipped} skipped, wall {rep.duration(outcome.wall_seconds)}; "
-          f"wrote {out / 'report.md'}, {out / 'results.csv'} and {len(figures)} figures in {out / 'plots'}")
+    print(
+        f"{study.name}: {outcome.done} runs done, {outcome.skipped} skipped, wall {rep.duration(outcome.wall_seconds)}; "
+        f"wrote {out / 'report.md'}, {out / 'results.csv'} and {len(figures)} figures in {out / 'plots'}"
+    )
     if outcome.failures:
-        print(f"{len(outcome.failures)} jobs failed (tracebacks above); re-run the same command to retry them", file=sys.stderr)
+        print(
+            f"{len(outcome.failures)} jobs failed (tracebacks above); re-run the same command to retry them",
+            file=sys.stderr,
+        )
         return 1
     return 0

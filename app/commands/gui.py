@@ -1,4 +1,5 @@
 """The bare ``python main.py``: open the app window, or fall back to the demo job without a display."""
+
 from __future__ import annotations
 
 import importlib
@@ -10,7 +11,9 @@ def display_available() -> bool:
     """False when there is no screen to open a window on (no X11 / Wayland on Linux, or SDL fails)."""
     if os.environ.get("SDL_VIDEODRIVER") in ("dummy", "offscreen"):
         return False
-    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+    if sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
         return False
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
@@ -26,8 +29,10 @@ def display_available() -> bool:
 
 def run_demo_instead(args) -> int:
     """The headless demo job, said out loud."""
-    print("no display found: running the headless demo job instead (python main.py --no-display does this directly)",
-          file=sys.stderr)
+    print(
+        "no display found: running the headless demo job instead (python main.py --no-display does this directly)",
+        file=sys.stderr,
+    )
     try:
         demo = importlib.import_module("app.commands.demo")
     except ModuleNotFoundError as exc:

@@ -1,4 +1,5 @@
 """``plan``: print the static A* path of a maze and its cost."""
+
 from __future__ import annotations
 
 from sim.astar import astar, path_cost
@@ -15,7 +16,9 @@ def run(args) -> int:
     grid = [list(row) for row in rows]
     for cell in path[1:-1]:
         grid[cell[0]][cell[1]] = "*"
-    print(f"maze {printable(maze.name)}: {maze.rows}x{maze.cols}, start {list(maze.start)}, goal {list(maze.goal)}")
+    print(
+        f"maze {printable(maze.name)}: {maze.rows}x{maze.cols}, start {list(maze.start)}, goal {list(maze.goal)}"
+    )
     print("path: " + " -> ".join(f"({r},{c})" for r, c in path))
     print(f"steps: {len(path) - 1}")
     print(f"cost: {path_cost(path):.4f}")

@@ -5,6 +5,7 @@ test episode is drawn (from ``test_episodes.json`` when it was recorded on this 
 otherwise one greedy test episode is run) against the static shortest path, as the paper's
 Figures 5-6.
 """
+
 from __future__ import annotations
 
 import io
@@ -25,7 +26,9 @@ def run_path(run_dir: str, maze: Maze) -> list[tuple[int, int]]:
     from agents.runs.folder import load_run
 
     run = load_run(run_dir)
-    if run.maze == maze or (run.maze.grid_rows() == maze.grid_rows() and run.maze.obstacles == maze.obstacles):
+    if run.maze == maze or (
+        run.maze.grid_rows() == maze.grid_rows() and run.maze.obstacles == maze.obstacles
+    ):
         try:
             episodes = read_test_episodes(run_dir)
             if episodes and episodes[0].get("path"):
@@ -34,7 +37,9 @@ def run_path(run_dir: str, maze: Maze) -> list[tuple[int, int]]:
             pass  # no recorded test episodes: run one below
     policy = run.policy(maze)
     cfg = run.config
-    result = evaluate(policy, maze, episodes=1, seed=run.seed, algo=run.algo, reward=cfg.reward, **cfg.env_options())
+    result = evaluate(
+        policy, maze, episodes=1, seed=run.seed, algo=run.algo, reward=cfg.reward, **cfg.env_options()
+    )
     return [tuple(cell) for cell in result.episodes[0]["path"]]
 
 
@@ -47,7 +52,9 @@ def run(args) -> int:
         raise UserError(f"--out {args.out}: the screenshot is a PNG; give a file name ending in .png")
     maze = Maze.load(args.maze)
     if max(maze.rows, maze.cols) * args.cell > MAX_IMAGE_SIDE:
-        raise UserError(f"--cell {args.cell}: the image would be larger than {MAX_IMAGE_SIDE} pixels; use a smaller --cell")
+        raise UserError(
+            f"--cell {args.cell}: the image would be larger than {MAX_IMAGE_SIDE} pixels; use a smaller --cell"
+        )
     path = shortest = None
     if args.run:
         from sim.astar import astar
@@ -72,6 +79,8 @@ def run(args) -> int:
     try:
         atomic_write_bytes(out, buffer.getvalue())
     except OSError as exc:
-        raise UserError(f"{exc.filename or out}: cannot write the image ({exc.strerror or exc}); the old file, if any, is unchanged") from None
+        raise UserError(
+            f"{exc.filename or out}: cannot write the image ({exc.strerror or exc}); the old file, if any, is unchanged"
+        ) from None
     print(f"wrote {printable(str(out))} ({surface.get_width()}x{surface.get_height()})")
     return 0

@@ -1,4 +1,5 @@
 """``test DIR ...`` (a trained run) or ``test PLANNER --maze M ... --out DIR``: write test.json."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -55,8 +56,15 @@ def _test_planner(args, seed: int) -> int:
     if args.mazes:
         from agents.baselines.planners import make_planner
 
-        summary = evaluate_family(lambda m: make_planner(args.target, m), parse_family(args.mazes), episodes=args.episodes,
-                                  seed=seed, algo=args.target, family=args.mazes, reward="standard")
+        summary = evaluate_family(
+            lambda m: make_planner(args.target, m),
+            parse_family(args.mazes),
+            episodes=args.episodes,
+            seed=seed,
+            algo=args.target,
+            family=args.mazes,
+            reward="standard",
+        )
         write_test_json(args.out, summary)
         print_summary(summary)
         return 0
@@ -74,9 +82,19 @@ def _test_run(args, loaded, out: Path, seed: int) -> int:
     cfg = loaded.config
     if args.mazes:
         if cfg.obs != "local":
-            raise UserError(f"{run_dir}: a '{cfg.obs}' observation run cannot be tested on other mazes; train with --obs local")
-        summary = evaluate_family(loaded.policy, parse_family(args.mazes), episodes=args.episodes, seed=seed, algo=cfg.algo,
-                                  family=args.mazes, reward=cfg.reward, **cfg.env_options())
+            raise UserError(
+                f"{run_dir}: a '{cfg.obs}' observation run cannot be tested on other mazes; train with --obs local"
+            )
+        summary = evaluate_family(
+            loaded.policy,
+            parse_family(args.mazes),
+            episodes=args.episodes,
+            seed=seed,
+            algo=cfg.algo,
+            family=args.mazes,
+            reward=cfg.reward,
+            **cfg.env_options(),
+        )
         write_test_json(out, summary)
         print_summary(summary)
         print(f"wrote {out / 'test.json'}")
@@ -84,7 +102,13 @@ def _test_run(args, loaded, out: Path, seed: int) -> int:
     maze = Maze.load(args.maze) if args.maze else loaded.maze
     policy = loaded.policy(maze)
     result = evaluate(
-        policy, maze, episodes=args.episodes, seed=seed, algo=cfg.algo, reward=cfg.reward, **cfg.env_options(),
+        policy,
+        maze,
+        episodes=args.episodes,
+        seed=seed,
+        algo=cfg.algo,
+        reward=cfg.reward,
+        **cfg.env_options(),
     )
     write_test_json(out, result.summary, result.episodes)
     print_summary(result.summary)

@@ -1,4 +1,5 @@
 """``train MAZE --algo NAME --episodes N --seed S --out DIR`` and ``train --resume DIR``."""
+
 from __future__ import annotations
 
 import json
@@ -21,7 +22,9 @@ from sim.names import printable
 def _print_result(out: Path, summary) -> None:
     train = json.loads((out / "train.json").read_text())
     print(f"run written to {out}")
-    print(f"train: {train['episodes']} episodes, goal rate {100 * train['goal_rate']:.1f}%, {train['env_steps']} steps, {train['wall_seconds']:.1f} s")
+    print(
+        f"train: {train['episodes']} episodes, goal rate {100 * train['goal_rate']:.1f}%, {train['env_steps']} steps, {train['wall_seconds']:.1f} s"
+    )
     if summary:
         ratio = summary["path_ratio_mean"]
         print(
@@ -35,7 +38,13 @@ def _train(spec: RunSpec, progress: EpisodeProgress, resume: bool, every: int):
     if spec.config.algo not in DQN_ALGOS:
         return run_jobs([spec], progress)[0]
     try:
-        return train_dqn_batch([spec], progress, checkpoint_dir=spec.out_dir / "checkpoint", checkpoint_every=every, resume=resume)[0]
+        return train_dqn_batch(
+            [spec],
+            progress,
+            checkpoint_dir=spec.out_dir / "checkpoint",
+            checkpoint_every=every,
+            resume=resume,
+        )[0]
     except KeyboardInterrupt:
         progress.close()  # the bar's last line first, then the one line of the interrupt
         raise
@@ -48,8 +57,17 @@ def _resume_spec(out: Path, test_episodes: int, eval_every: int = 0, eval_episod
     if config.algo not in DQN_ALGOS:
         raise UserError(f"{out}: resuming is supported for {', '.join(DQN_ALGOS)}, not {config.algo}")
     family = parse_family(family_spec) if family_spec else None
-    return RunSpec(maze=maze, config=config, seed=seed, out_dir=out, test_episodes=0 if family else test_episodes,
-                   family=family, family_spec=family_spec, eval_every=eval_every, eval_episodes=eval_episodes)
+    return RunSpec(
+        maze=maze,
+        config=config,
+        seed=seed,
+        out_dir=out,
+        test_episodes=0 if family else test_episodes,
+        family=family,
+        family_spec=family_spec,
+        eval_every=eval_every,
+        eval_episodes=eval_episodes,
+    )
 
 
 def _has_test(out: Path) -> bool:
@@ -97,7 +115,9 @@ def run(args) -> int:
     resume = False
     if args.resume:
         out = Path(args.resume)
-        read_run_yaml(out)  # a folder that is not a run is refused before it is locked (and a .lock left in it)
+        read_run_yaml(
+            out
+        )  # a folder that is not a run is refused before it is locked (and a .lock left in it)
     else:
         family = None
         if args.mazes:
@@ -107,7 +127,9 @@ def run(args) -> int:
             if args.obs is None:
                 args.obs = "local"  # a family needs the maze-independent observation
         elif not args.maze:
-            raise UserError("train needs a maze file (python main.py train MAZE --algo ddqna) or --mazes SPEC")
+            raise UserError(
+                "train needs a maze file (python main.py train MAZE --algo ddqna) or --mazes SPEC"
+            )
         maze = family[0] if family else Maze.load(args.maze)
         config = config_from_args(args)
         if family and config.algo not in DQN_ALGOS:
@@ -115,10 +137,23 @@ def run(args) -> int:
         if family and config.obs != "local":
             raise UserError("--mazes needs --obs local: position observations tie a policy to one maze")
         check_training_memory([config], shapes=[maze.shape])
-        out = Path(args.out) if args.out else default_run_dir("family" if family else maze.name, config.algo, args.seed)
+        out = (
+            Path(args.out)
+            if args.out
+            else default_run_dir("family" if family else maze.name, config.algo, args.seed)
+        )
         # A family run tests on its own mazes only if asked: generalisation is `test --mazes`.
-        spec = RunSpec(maze=maze, config=config, seed=args.seed, out_dir=out, test_episodes=0 if family else args.test_episodes,
-                       family=family, family_spec=args.mazes, eval_every=args.eval_every, eval_episodes=args.eval_episodes)
+        spec = RunSpec(
+            maze=maze,
+            config=config,
+            seed=args.seed,
+            out_dir=out,
+            test_episodes=0 if family else args.test_episodes,
+            family=family,
+            family_spec=args.mazes,
+            eval_every=args.eval_every,
+            eval_episodes=args.eval_episodes,
+        )
     with FolderLock(out):  # before looking inside: a second process on this folder is refused here
         if args.resume:
             spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes)
@@ -130,9 +165,13 @@ def run(args) -> int:
                 print(f"{out}: no checkpoint yet; training again from episode 0 with its run.yaml")
         else:
             if (out / "run.yaml").exists():
-                raise UserError(f"{out}: already holds a run; choose another --out, or continue it with --resume {out}")
+                raise UserError(
+                    f"{out}: already holds a run; choose another --out, or continue it with --resume {out}"
+                )
             write_run_header(spec)
-        progress = EpisodeProgress(spec.config.episodes, f"{spec.config.algo} {printable(spec.maze.name)}", disable=args.quiet)
+        progress = EpisodeProgress(
+            spec.config.episodes, f"{spec.config.algo} {printable(spec.maze.name)}", disable=args.quiet
+        )
         try:
             summary = _train(spec, progress, resume, args.checkpoint_every)
         except Interrupted as exc:

@@ -4,6 +4,7 @@ A scene creates its widgets in ``build()`` (called on enter, on resize and on a 
 change) and kills them on exit; its state (maze, trainer, replay) lives on across rebuilds.
 It never polls events itself: ``Game`` hands it each event after the UI manager has seen it.
 """
+
 from __future__ import annotations
 
 import pygame
@@ -64,8 +65,16 @@ class Scene:
         """A pygame-gui button with a ``command=`` callback."""
         object_id = ObjectID(class_id="@scene_button", object_id="#primary" if primary else None)
         # pygame-gui passes the click data to a one-parameter callable; ours take none.
-        return self.add(UIButton(pygame.Rect(rect), text, self.game.manager, command=lambda: command(),
-                                 tool_tip_text=tooltip, object_id=object_id))
+        return self.add(
+            UIButton(
+                pygame.Rect(rect),
+                text,
+                self.game.manager,
+                command=lambda: command(),
+                tool_tip_text=tooltip,
+                object_id=object_id,
+            )
+        )
 
     def toolbar(self, back: bool = True) -> tuple[FlowLayout, int, int]:
         """The flow layout of the scene's top toolbar, with its padding and button height in px
@@ -74,7 +83,9 @@ class Scene:
         pad, button_h = g.px(8), self.button_height
         flow = FlowLayout(pygame.Rect(pad, pad, g.size[0] - 2 * pad, g.size[1]), button_h, g.px(6))
         if back:
-            self.back_button = self.button(flow.next(self.button_width("Back")), "Back", self.back, tooltip="Esc")
+            self.back_button = self.button(
+                flow.next(self.button_width("Back")), "Back", self.back, tooltip="Esc"
+            )
         return flow, pad, button_h
 
     @property
@@ -83,7 +94,9 @@ class Scene:
         g = self.game
         return g.text.font(g.px(16)).get_linesize() + g.px(10)
 
-    def split_main(self, top: int, panel_pref: int, panel_min: int = 260, bottom_reserve: int = 0) -> tuple[pygame.Rect, pygame.Rect]:
+    def split_main(
+        self, top: int, panel_pref: int, panel_min: int = 260, bottom_reserve: int = 0
+    ) -> tuple[pygame.Rect, pygame.Rect]:
         """(maze rect, panel rect) below ``top``: the maze gets a square as tall as the space
         left, the side panel what remains (between ``panel_min`` and ``panel_pref`` at 1x)."""
         g = self.game
@@ -91,7 +104,10 @@ class Scene:
         pad = g.px(8)
         bottom = g.content_bottom - pad
         height = bottom - top
-        panel_w = max(min(g.px(panel_pref), w - 3 * pad - (height - bottom_reserve)), min(g.px(panel_min), int(w * 0.45)))
+        panel_w = max(
+            min(g.px(panel_pref), w - 3 * pad - (height - bottom_reserve)),
+            min(g.px(panel_min), int(w * 0.45)),
+        )
         panel = pygame.Rect(w - panel_w - pad, top, panel_w, height)
         maze = pygame.Rect(pad, top, panel.x - 2 * pad, height - bottom_reserve)
         return maze, panel

@@ -6,6 +6,7 @@ motion the menu then changes); the Waypoint tool adds patrol waypoints to the se
 obstacle. Validation runs after every change; an invalid maze cannot be trained, and the
 panel says why.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -37,11 +38,30 @@ from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import MOTIONS, Maze, MazeError
 
 TOOLS = ("wall", "erase", "start", "goal", "obstacle", "waypoint")
-TOOL_LABELS = {"wall": "Wall", "erase": "Erase", "start": "Start", "goal": "Goal", "obstacle": "Obstacle", "waypoint": "Waypoint"}
-TOOL_KEYS = {pygame.K_1: "wall", pygame.K_2: "erase", pygame.K_3: "start", pygame.K_4: "goal", pygame.K_5: "obstacle", pygame.K_6: "waypoint"}
+TOOL_LABELS = {
+    "wall": "Wall",
+    "erase": "Erase",
+    "start": "Start",
+    "goal": "Goal",
+    "obstacle": "Obstacle",
+    "waypoint": "Waypoint",
+}
+TOOL_KEYS = {
+    pygame.K_1: "wall",
+    pygame.K_2: "erase",
+    pygame.K_3: "start",
+    pygame.K_4: "goal",
+    pygame.K_5: "obstacle",
+    pygame.K_6: "waypoint",
+}
 MOTION_LABELS = {"random_walk": "random walk", "patrol": "patrol", "static": "static"}
-GENERATE_FIELDS = (("rows", "Rows", "12"), ("cols", "Cols", "12"), ("density", "Density", f"{DEFAULT_DENSITY:g}"),
-                   ("obstacles", "Obstacles", "1"), ("seed", "Seed", "0"))
+GENERATE_FIELDS = (
+    ("rows", "Rows", "12"),
+    ("cols", "Cols", "12"),
+    ("density", "Density", f"{DEFAULT_DENSITY:g}"),
+    ("obstacles", "Obstacles", "1"),
+    ("seed", "Seed", "0"),
+)
 
 
 class EditorScene(Scene):
@@ -65,7 +85,9 @@ class EditorScene(Scene):
         self.panel = TextPanel(game.text, game.px(12))
         self.form_values = {key: value for key, _, value in GENERATE_FIELDS}
         if maze is not None:
-            self.form_values.update(rows=str(maze.rows), cols=str(maze.cols), obstacles=str(len(maze.obstacles)))
+            self.form_values.update(
+                rows=str(maze.rows), cols=str(maze.cols), obstacles=str(len(maze.obstacles))
+            )
             if maze.seed is not None:
                 self.form_values["seed"] = str(maze.seed)
         self.status_problem: str | None = None
@@ -79,13 +101,24 @@ class EditorScene(Scene):
         """Toolbar, then the maze and the side panel headed by the tool palette, for the window size and UI scale."""
         g = self.game
         flow, pad, bh = self.toolbar()
-        for label, command, tip in (("Undo", self.undo, "Ctrl+Z"), ("Redo", self.redo, "Ctrl+Y"), ("Validate", self.validate, "V"),
-                                    ("Generate…", self.open_generate, "G: a random maze, or a blank grid"),
-                                    ("Open…", self.open_dialog, "Ctrl+O"), ("Save…", self.save_dialog, "Ctrl+S")):
+        for label, command, tip in (
+            ("Undo", self.undo, "Ctrl+Z"),
+            ("Redo", self.redo, "Ctrl+Y"),
+            ("Validate", self.validate, "V"),
+            ("Generate…", self.open_generate, "G: a random maze, or a blank grid"),
+            ("Open…", self.open_dialog, "Ctrl+O"),
+            ("Save…", self.save_dialog, "Ctrl+S"),
+        ):
             self.button(flow.next(self.button_width(label)), label, command, tooltip=tip)
-        self.train_button = self.button(flow.next(self.button_width("Train")), "Train", self.train, tooltip="T", primary=True)
-        self.button(flow.next(self.button_width("Test run…")), "Test run…", self.test_run_dialog,
-                    tooltip="test a saved run (a local-observation agent) on this maze")
+        self.train_button = self.button(
+            flow.next(self.button_width("Train")), "Train", self.train, tooltip="T", primary=True
+        )
+        self.button(
+            flow.next(self.button_width("Test run…")),
+            "Test run…",
+            self.test_run_dialog,
+            tooltip="test a saved run (a local-observation agent) on this maze",
+        )
         top = flow.bottom + pad
         self.maze_rect, self.panel_rect = self.split_main(top, 340, 260)
         # the tool palette heads the side panel, so the toolbar keeps to two rows at 2x
@@ -94,22 +127,44 @@ class EditorScene(Scene):
         self.tool_buttons = {}
         for tool in TOOLS:
             label = TOOL_LABELS[tool]
-            self.tool_buttons[tool] = self.button(palette.next(self.button_width(label)), label, lambda t=tool: self.set_tool(t),
-                                                  tooltip=f"key {TOOLS.index(tool) + 1}")
+            self.tool_buttons[tool] = self.button(
+                palette.next(self.button_width(label)),
+                label,
+                lambda t=tool: self.set_tool(t),
+                tooltip=f"key {TOOLS.index(tool) + 1}",
+            )
         motion_w = max(g.text.font(g.px(16)).size(label)[0] for label in MOTION_LABELS.values()) + g.px(56)
-        self.motion_menu = self.add(WideDropDown([MOTION_LABELS[m] for m in MOTIONS], MOTION_LABELS[self.motion],
-                                                 palette.next(motion_w), g.manager))
+        self.motion_menu = self.add(
+            WideDropDown(
+                [MOTION_LABELS[m] for m in MOTIONS],
+                MOTION_LABELS[self.motion],
+                palette.next(motion_w),
+                g.manager,
+            )
+        )
         self.panel_text_top = palette.bottom + g.px(4)
         self.update_tool_buttons()
 
     def open_generate(self) -> None:
         """The Generate window: rows, cols, density, obstacles, seed; Generate or a blank grid."""
         if self.model.seed is not None:
-            self.form_values["seed"] = str(self.model.seed)  # the seed of the maze on screen (its name ends -s<seed>)
+            self.form_values["seed"] = str(
+                self.model.seed
+            )  # the seed of the maze on screen (its name ends -s<seed>)
         fields = [Field(key, label, self.form_values[key]) for key, label, _ in GENERATE_FIELDS]
-        self.game.open_window(FormWindow(self.game, "Generate a maze", fields,
-                                         [("Generate", self.generate_from), ("Blank grid", self.blank_from), ("Cancel", lambda v: None)],
-                                         entry_width=110))
+        self.game.open_window(
+            FormWindow(
+                self.game,
+                "Generate a maze",
+                fields,
+                [
+                    ("Generate", self.generate_from),
+                    ("Blank grid", self.blank_from),
+                    ("Cancel", lambda v: None),
+                ],
+                entry_width=110,
+            )
+        )
 
     def generate_from(self, values: dict[str, str]):
         """Generate with the form's ``values``; a bad value keeps the window open."""
@@ -178,17 +233,30 @@ class EditorScene(Scene):
     def _read_form(self) -> dict:
         values = self.form_values
         try:
-            out = {"rows": int(values["rows"]), "cols": int(values["cols"]), "density": float(values["density"]),
-                   "obstacles": int(values["obstacles"]), "seed": int(values["seed"])}
+            out = {
+                "rows": int(values["rows"]),
+                "cols": int(values["cols"]),
+                "density": float(values["density"]),
+                "obstacles": int(values["obstacles"]),
+                "seed": int(values["seed"]),
+            }
         except ValueError:
-            raise MazeError("the generate fields need whole numbers (rows, cols, obstacles, seed) and a density like 0.25") from None
+            raise MazeError(
+                "the generate fields need whole numbers (rows, cols, obstacles, seed) and a density like 0.25"
+            ) from None
         return out
 
     def generate(self) -> bool:
         """Generate a random solvable maze from the form's settings (undoable); False when they are bad."""
         try:
             form = self._read_form()
-            maze = generate_maze(form["rows"], form["cols"], density=form["density"], n_dynamic=form["obstacles"], seed=form["seed"])
+            maze = generate_maze(
+                form["rows"],
+                form["cols"],
+                density=form["density"],
+                n_dynamic=form["obstacles"],
+                seed=form["seed"],
+            )
         except (MazeError, ValueError) as exc:
             self.game.notify(f"cannot generate: {exc}", seconds=8, error=True)
             return False
@@ -215,7 +283,9 @@ class EditorScene(Scene):
     def open_dialog(self) -> None:
         """Pick a maze file with pygame-gui's file dialog."""
         initial = self.path or self.game.mazes_dir
-        self.game.open_file_dialog("Open a maze (.yaml)", self.open_path, initial=initial, suffixes={".yaml", ".yml"})
+        self.game.open_file_dialog(
+            "Open a maze (.yaml)", self.open_path, initial=initial, suffixes={".yaml", ".yml"}
+        )
 
     def open_path(self, path: Path) -> None:
         """Load ``path`` into the editor (undoable); errors are shown, not raised."""
@@ -236,7 +306,9 @@ class EditorScene(Scene):
             self.game.notify(f"cannot save an invalid maze: {self.status_problem}", seconds=8, error=True)
             return
         initial = self.path or self.game.mazes_dir / f"{self.model.name}.yaml"
-        self.game.open_file_dialog("Save the maze as (.yaml)", self.save_path, initial=initial, existing_only=False)
+        self.game.open_file_dialog(
+            "Save the maze as (.yaml)", self.save_path, initial=initial, existing_only=False
+        )
 
     def save_path(self, path: Path) -> None:
         """Write the maze to ``path`` (``.yaml`` added when missing)."""
@@ -284,8 +356,11 @@ class EditorScene(Scene):
             choices += [("Start a new run", start_new)]
         where = "on this maze" if same else "on another maze"
         saved = "It is not saved." if kept.unsaved() else "It is saved."
-        g.ask(f"There is a training {where}: {kept.describe()}. {saved}", choices + [("Cancel", None)],
-              title="Train again")
+        g.ask(
+            f"There is a training {where}: {kept.describe()}. {saved}",
+            choices + [("Cancel", None)],
+            title="Train again",
+        )
 
     def autosave(self, saver) -> Path | None:
         """Write the maze to ``saver``'s folder if it changed since the last autosave.
@@ -308,8 +383,12 @@ class EditorScene(Scene):
             self.game.notify(f"cannot test on an invalid maze: {self.status_problem}", seconds=8, error=True)
             return
         runs = self.game.runs_dir
-        self.game.open_file_dialog("Test a run on this maze: pick its folder", self.test_run_path,
-                                   initial=runs if runs.is_dir() else None, directories=True)
+        self.game.open_file_dialog(
+            "Test a run on this maze: pick its folder",
+            self.test_run_path,
+            initial=runs if runs.is_dir() else None,
+            directories=True,
+        )
 
     def test_run_path(self, path: Path) -> None:
         """Open the run folder ``path`` in the replay scene, testing on this maze; problems get a dialog."""
@@ -320,7 +399,9 @@ class EditorScene(Scene):
         if problem:
             self.game.notify(f"cannot test on an invalid maze: {problem}", seconds=8, error=True)
             return
-        self.game.try_open_scene("replay", "Cannot test this run here", run_dir=path, maze=self.model.to_maze())
+        self.game.try_open_scene(
+            "replay", "Cannot test this run here", run_dir=path, maze=self.model.to_maze()
+        )
 
     # ------------------------------------------------------------------ mouse
     def apply_tool(self, cell: Cell, button: int) -> bool:
@@ -350,7 +431,9 @@ class EditorScene(Scene):
             return False
         if tool == "waypoint":
             if self.selected is None:
-                self.game.notify("select an obstacle first (Obstacle tool, click it), then click its waypoints", error=True)
+                self.game.notify(
+                    "select an obstacle first (Obstacle tool, click it), then click its waypoints", error=True
+                )
                 return False
             changed = m.add_waypoint(self.selected, cell)
             if changed:
@@ -395,13 +478,17 @@ class EditorScene(Scene):
             self.motion_menu.kill()
             rect = self.motion_menu.relative_rect
             self._widgets.remove(self.motion_menu)
-            self.motion_menu = self.add(WideDropDown([MOTION_LABELS[m] for m in MOTIONS], MOTION_LABELS[motion], rect, self.game.manager))
+            self.motion_menu = self.add(
+                WideDropDown(
+                    [MOTION_LABELS[m] for m in MOTIONS], MOTION_LABELS[motion], rect, self.game.manager
+                )
+            )
 
     def _stroke_to(self, cell: Cell) -> None:
         cells = [cell] if self.last_cell is None else bresenham(self.last_cell, cell)
         painting = self.stroke == 3 or self.tool in ("wall", "erase")
         changed = False
-        for c in (cells if painting else [cell]):
+        for c in cells if painting else [cell]:
             changed |= self.apply_tool(c, self.stroke)
         self.last_cell = cell
         if changed:
@@ -422,7 +509,11 @@ class EditorScene(Scene):
             self.hover = self.viewport.cell_at(event.pos) if self.maze_rect.collidepoint(event.pos) else None
             if self.drag is not None and self.hover is not None:
                 self._drag_to(self.hover)
-            elif self.stroke is not None and self.hover is not None and (self.stroke == 3 or self.tool in ("wall", "erase")):
+            elif (
+                self.stroke is not None
+                and self.hover is not None
+                and (self.stroke == 3 or self.tool in ("wall", "erase"))
+            ):
                 self._stroke_to(self.hover)
         elif event.type == pygame.MOUSEBUTTONDOWN and event.button in (1, 3) and not consumed:
             if self.stroke is None and self.drag is None and self.maze_rect.collidepoint(event.pos):
@@ -486,7 +577,14 @@ class EditorScene(Scene):
             r.draw_path(surface, vp, self.status_path, SHORTEST)
         for cell, (_motion, waypoints) in m.obstacles.items():
             if waypoints:
-                r.draw_path(surface, vp, patrol_cells(m.walls, cell, waypoints), WAYPOINT, max(1, vp.cell // 12), dots=False)
+                r.draw_path(
+                    surface,
+                    vp,
+                    patrol_cells(m.walls, cell, waypoints),
+                    WAYPOINT,
+                    max(1, vp.cell // 12),
+                    dots=False,
+                )
                 for w in waypoints:
                     r.draw_ring(surface, vp, w, WAYPOINT)
         r.draw_obstacles(surface, vp, list(m.obstacles))
@@ -503,26 +601,63 @@ class EditorScene(Scene):
         g, m, t = self.game, self.model, self.panel
         head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
         draw_panel(surface, self.panel_rect)
-        t.begin(pygame.Rect(self.panel_rect.x, self.panel_text_top, self.panel_rect.width, self.panel_rect.bottom - self.panel_text_top))
+        t.begin(
+            pygame.Rect(
+                self.panel_rect.x,
+                self.panel_text_top,
+                self.panel_rect.width,
+                self.panel_rect.bottom - self.panel_text_top,
+            )
+        )
         t.marker_size = small
-        t.add(fit_text(g.text, m.name, head, self.panel_rect.width - 2 * t.pad, bold=True), head, ACCENT, bold=True)
-        t.add(f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles", body, TEXT_DIM)
+        t.add(
+            fit_text(g.text, m.name, head, self.panel_rect.width - 2 * t.pad, bold=True),
+            head,
+            ACCENT,
+            bold=True,
+        )
+        t.add(
+            f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles", body, TEXT_DIM
+        )
         if self.status_problem:
             t.add("Cannot be trained:", body, BAD, bold=True)
             t.add(self.status_problem, small, BAD, gap_after=g.px(6))
         else:
             steps = len(self.status_path) - 1 if self.status_path else 0
             t.add(f"Valid: shortest path {steps} steps", body, GOOD, bold=True, gap_after=g.px(6))
-        t.add(f"tool: {TOOL_LABELS[self.tool]}", small, TEXT, right=f"new obstacles: {MOTION_LABELS[self.motion]}", right_colour=TEXT)
+        t.add(
+            f"tool: {TOOL_LABELS[self.tool]}",
+            small,
+            TEXT,
+            right=f"new obstacles: {MOTION_LABELS[self.motion]}",
+            right_colour=TEXT,
+        )
         if self.selected is not None and self.selected in m.obstacles:
             motion, waypoints = m.obstacles[self.selected]
-            t.add(f"selected obstacle {list(self.selected)}: {MOTION_LABELS[motion]}, {len(waypoints)} waypoints", small, TEXT)
-        t.add(f"cell {list(self.hover)}" if self.hover is not None else "point at a cell", small, TEXT_DIM, gap_after=g.px(6))
+            t.add(
+                f"selected obstacle {list(self.selected)}: {MOTION_LABELS[motion]}, {len(waypoints)} waypoints",
+                small,
+                TEXT,
+            )
+        t.add(
+            f"cell {list(self.hover)}" if self.hover is not None else "point at a cell",
+            small,
+            TEXT_DIM,
+            gap_after=g.px(6),
+        )
         t.add("Colours", small, TEXT_DIM)
-        t.add_swatches([(colour, label) for label, colour in LEGEND] + [(SHORTEST, "A* path"), (WAYPOINT, "patrol route")], small)
+        t.add_swatches(
+            [(colour, label) for label, colour in LEGEND]
+            + [(SHORTEST, "A* path"), (WAYPOINT, "patrol route")],
+            small,
+        )
         t.add("letters on obstacles: R random walk, P patrol, F fixed", small, TEXT_DIM, gap_after=g.px(6))
-        for text in ("left-drag: paint with the tool; drag S, G or an obstacle to move it", "right-drag: erase",
-                     "Generate…: a random maze or a blank grid", "F1: all keys"):
+        for text in (
+            "left-drag: paint with the tool; drag S, G or an obstacle to move it",
+            "right-drag: erase",
+            "Generate…: a random maze or a blank grid",
+            "F1: all keys",
+        ):
             t.add(text, small, TEXT_DIM)
         t.draw(surface, background=False)
 

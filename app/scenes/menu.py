@@ -4,6 +4,7 @@ When the app starts with autosaves in ``saves/autosave/`` the menu offers, one d
 restore the maze into the editor and to continue the training in the train scene; declining
 leaves the files (the next autosave overwrites them). A damaged autosave is reported, not raised.
 """
+
 from __future__ import annotations
 
 import time
@@ -69,18 +70,23 @@ class MenuScene(Scene):
         self.subtitle = wrap_text(g.text, SUBTITLE, body, w - 2 * pad)
         self.footer = wrap_text(g.text, FOOTER, body, w - 2 * pad)
         names = paper_mazes()
-        rows = [("New random maze", self.new_random, "a random solvable 12 x 12 maze with one obstacle", True),
-                ("Blank maze", self.new_blank, "an empty 12 x 12 grid", False),
-                ("Open maze…", self.open_maze, "a .yaml maze file", False)]
+        rows = [
+            ("New random maze", self.new_random, "a random solvable 12 x 12 maze with one obstacle", True),
+            ("Blank maze", self.new_blank, "an empty 12 x 12 grid", False),
+            ("Open maze…", self.open_maze, "a .yaml maze file", False),
+        ]
         rows += [("paper", None, None, False)] if names else []
-        rows += [("Open run…", self.open_run, "a run folder under saves/runs", False), ("scale", None, None, False),
-                 ("Quit", g.request_quit, None, False)]
+        rows += [
+            ("Open run…", self.open_run, "a run folder under saves/runs", False),
+            ("scale", None, None, False),
+            ("Quit", g.request_quit, None, False),
+        ]
         heights = [(bh + line if name == "paper" else bh) + gap for name, *_ in rows]
         top = pad + self.title_h + len(self.subtitle) * line + gap
         room = g.content_bottom - top - len(self.footer) * line - pad
         for columns in (1, 2, 3):  # as few columns as fit the height
             per_column = -(-len(rows) // columns)
-            if max(sum(heights[i:i + per_column]) for i in range(0, len(rows), per_column)) <= room:
+            if max(sum(heights[i : i + per_column]) for i in range(0, len(rows), per_column)) <= room:
                 break
         else:  # still too low (2x in the smallest window): the subtitle gives way to the buttons
             top -= len(self.subtitle) * line
@@ -100,13 +106,28 @@ class MenuScene(Scene):
                 self.paper_label_pos = (x, y)
                 y += line
                 menu_w = bw - self.button_width("Open") - gap
-                self.paper_menu = self.add(WideDropDown(names, self.paper_choice, pygame.Rect(x, y, menu_w, bh), g.manager))
-                self.button((x + menu_w + gap, y, bw - menu_w - gap, bh), "Open", self.open_paper, "open this paper environment")
+                self.paper_menu = self.add(
+                    WideDropDown(names, self.paper_choice, pygame.Rect(x, y, menu_w, bh), g.manager)
+                )
+                self.button(
+                    (x + menu_w + gap, y, bw - menu_w - gap, bh),
+                    "Open",
+                    self.open_paper,
+                    "open this paper environment",
+                )
             elif name == "scale":
                 half = (bw - gap) // 2
-                self.scale_menu = self.add(WideDropDown(list(SCALE_LABELS.values()), SCALE_LABELS[g.ui_scale],
-                                                        pygame.Rect(x, y, half, bh), g.manager))
-                self.button((x + half + gap, y, bw - half - gap, bh), "Full screen", g.toggle_fullscreen, "F11")
+                self.scale_menu = self.add(
+                    WideDropDown(
+                        list(SCALE_LABELS.values()),
+                        SCALE_LABELS[g.ui_scale],
+                        pygame.Rect(x, y, half, bh),
+                        g.manager,
+                    )
+                )
+                self.button(
+                    (x + half + gap, y, bw - half - gap, bh), "Full screen", g.toggle_fullscreen, "F11"
+                )
             else:
                 button = self.button((x, y, bw, bh), name, command, tooltip=tip, primary=primary)
                 if primary:
@@ -126,20 +147,33 @@ class MenuScene(Scene):
             try:
                 maze = saver.load_maze()
             except AutosaveError as exc:
-                g.show_message(f"The autosaved maze cannot be restored: {exc}. The file is left as it is.", title="Damaged autosave")
+                g.show_message(
+                    f"The autosaved maze cannot be restored: {exc}. The file is left as it is.",
+                    title="Damaged autosave",
+                )
             else:
-                g.confirm(f"Restore the maze you were editing: {maze.name}, {maze.rows} x {maze.cols} ({_saved_when(saver.maze_path)})?",
-                          lambda: self._edit(maze), title="Restore the maze", action="Restore")
+                g.confirm(
+                    f"Restore the maze you were editing: {maze.name}, {maze.rows} x {maze.cols} ({_saved_when(saver.maze_path)})?",
+                    lambda: self._edit(maze),
+                    title="Restore the maze",
+                    action="Restore",
+                )
         folder = saver.training_folder()
         if folder is not None:
             try:
                 restored = saver.load_training()
             except AutosaveError as exc:
-                g.show_message(f"The autosaved training cannot be restored: {exc}. The files are left as they are.",
-                               title="Damaged autosave")
+                g.show_message(
+                    f"The autosaved training cannot be restored: {exc}. The files are left as they are.",
+                    title="Damaged autosave",
+                )
             else:
-                g.confirm(f"Continue the training in progress: {restored.describe()} ({_saved_when(folder / 'run.yaml')})?",
-                          lambda: self._continue_training(restored), title="Restore the training", action="Continue")
+                g.confirm(
+                    f"Continue the training in progress: {restored.describe()} ({_saved_when(folder / 'run.yaml')})?",
+                    lambda: self._continue_training(restored),
+                    title="Restore the training",
+                    action="Continue",
+                )
 
     def _continue_training(self, restored) -> None:
         if self.game.try_open_scene("train", "Damaged autosave", restored=restored) is not None:
@@ -161,8 +195,12 @@ class MenuScene(Scene):
 
     def open_maze(self) -> None:
         """Pick a maze file."""
-        self.game.open_file_dialog("Open a maze (.yaml)", self.open_maze_path, initial=self.game.mazes_dir,
-                                   suffixes={".yaml", ".yml"})
+        self.game.open_file_dialog(
+            "Open a maze (.yaml)",
+            self.open_maze_path,
+            initial=self.game.mazes_dir,
+            suffixes={".yaml", ".yml"},
+        )
 
     def open_maze_path(self, path: Path) -> None:
         """Load ``path`` into the editor; a bad file is reported, not raised."""
@@ -181,8 +219,12 @@ class MenuScene(Scene):
     def open_run(self) -> None:
         """Pick a run folder."""
         runs = self.game.runs_dir
-        self.game.open_file_dialog("Open a run folder", self.open_run_path, initial=runs if runs.is_dir() else project_root(),
-                                   directories=True)
+        self.game.open_file_dialog(
+            "Open a run folder",
+            self.open_run_path,
+            initial=runs if runs.is_dir() else project_root(),
+            directories=True,
+        )
 
     def open_run_path(self, path: Path) -> None:
         """Open the run folder ``path`` (or the folder of a file in it) in the replay scene."""
@@ -218,7 +260,9 @@ class MenuScene(Scene):
         body = g.px(SIZE_BODY)
         line = g.text.font(body).get_linesize()
         y = g.px(16)
-        g.text.draw(surface, "DDQNA Maze Lab", (w // 2, y), g.px(SIZE_TITLE), ACCENT, bold=True, anchor="midtop")
+        g.text.draw(
+            surface, "DDQNA Maze Lab", (w // 2, y), g.px(SIZE_TITLE), ACCENT, bold=True, anchor="midtop"
+        )
         y += self.title_h
         for text in self.subtitle:
             g.text.draw(surface, text, (w // 2, y), body, TEXT_DIM, anchor="midtop")

@@ -9,6 +9,7 @@ The tests run on the run's own maze, or on the maze in the editor (the editor's 
 or the "Editor maze" button when an editor is open below): a ``local``-observation agent can
 be tried on a maze it never saw; a network that cannot drive that maze is refused in a dialog.
 """
+
 from __future__ import annotations
 
 import threading
@@ -134,7 +135,10 @@ class ReplayScene(Scene):
         self.episodes, self.summary = [], None
         self.selected, self.t, self.playing = 0, 0, False
         self.rebuild()
-        self.game.notify(f"testing on {maze.name}" + ("" if self.on_own_maze else f" (the run was trained on {self.run.maze.name})"))
+        self.game.notify(
+            f"testing on {maze.name}"
+            + ("" if self.on_own_maze else f" (the run was trained on {self.run.maze.name})")
+        )
         return True
 
     def toggle_maze(self) -> None:
@@ -144,7 +148,9 @@ class ReplayScene(Scene):
             return
         maze = self.editor_maze()
         if maze is None:
-            self.game.notify("no valid maze in the editor: build or open one there, then use its Test run…", error=True)
+            self.game.notify(
+                "no valid maze in the editor: build or open one there, then use its Test run…", error=True
+            )
             return
         self.set_maze(maze)
 
@@ -177,8 +183,15 @@ class ReplayScene(Scene):
 
         def work():
             try:
-                self._result = evaluate(policy, self.maze, episodes=n, seed=seed, algo=self.run.algo, reward=cfg.reward,
-                                        **cfg.env_options())
+                self._result = evaluate(
+                    policy,
+                    self.maze,
+                    episodes=n,
+                    seed=seed,
+                    algo=self.run.algo,
+                    reward=cfg.reward,
+                    **cfg.env_options(),
+                )
             except Exception as exc:  # shown in the window; the thread must not die silently
                 self._error = f"{type(exc).__name__}: {exc}"
 
@@ -243,7 +256,9 @@ class ReplayScene(Scene):
         rect = self.scrub.relative_rect
         self._widgets.remove(self.scrub)
         self.scrub.kill()
-        self.scrub = self.add(UIHorizontalSlider(rect, 0, (0, max(self.length - 1, 1)), self.game.manager, click_increment=1))
+        self.scrub = self.add(
+            UIHorizontalSlider(rect, 0, (0, max(self.length - 1, 1)), self.game.manager, click_increment=1)
+        )
         if self.length <= 1:
             self.scrub.disable()
 
@@ -283,33 +298,61 @@ class ReplayScene(Scene):
         self.entries = {}
         self.label_pos = {}
         font = g.text.font(g.px(SIZE_BODY))
-        for key, label, value in (("episodes", "episodes", self.n_episodes), ("seed", "seed", self.test_seed)):
+        for key, label, value in (
+            ("episodes", "episodes", self.n_episodes),
+            ("seed", "seed", self.test_seed),
+        ):
             label_rect, entry_rect = flow.group([font.size(label)[0] + g.px(4), g.px(90)])
             self.label_pos[label] = label_rect.midleft
             self.entries[key] = self.add(UITextEntryLine(entry_rect, g.manager, initial_text=value))
-        self.test_button = self.button(flow.next(self.button_width("Run tests")), "Run tests", self.run_tests, primary=True,
-                                       tooltip="R: test episodes, ε = 0, no A*; saved as test.json")
-        self.play_button = self.button(flow.next(self.button_width("Pause")), "Pause" if self.playing else "Play", self.play_pause, tooltip="Space")
+        self.test_button = self.button(
+            flow.next(self.button_width("Run tests")),
+            "Run tests",
+            self.run_tests,
+            primary=True,
+            tooltip="R: test episodes, ε = 0, no A*; saved as test.json",
+        )
+        self.play_button = self.button(
+            flow.next(self.button_width("Pause")),
+            "Pause" if self.playing else "Play",
+            self.play_pause,
+            tooltip="Space",
+        )
         self.button(flow.next(self.button_width("< Step")), "< Step", lambda: self._step(-1), tooltip="Left")
         self.button(flow.next(self.button_width("Step >")), "Step >", lambda: self._step(1), tooltip="Right")
         self.button(flow.next(self.button_width("Speed")), "Speed", self.cycle_speed, tooltip="+ / −")
         label = MAZE_BUTTON_OWN if not self.on_own_maze else MAZE_BUTTON_EDITOR
         width = max(self.button_width(MAZE_BUTTON_OWN), self.button_width(MAZE_BUTTON_EDITOR))
-        self.maze_button = self.button(flow.next(width), label, self.toggle_maze,
-                                       tooltip="test on the run's own maze" if not self.on_own_maze else "test on the maze open in the editor (M)")
+        self.maze_button = self.button(
+            flow.next(width),
+            label,
+            self.toggle_maze,
+            tooltip="test on the run's own maze"
+            if not self.on_own_maze
+            else "test on the maze open in the editor (M)",
+        )
         if self.on_own_maze and self.editor_maze() is None:
             self.maze_button.disable()
         top = flow.bottom + pad
         self.maze_rect, self.panel_rect = self.split_main(top, 420, 280, bottom_reserve=bh + pad)
         scrub_rect = pygame.Rect(pad, self.maze_rect.bottom + pad, self.maze_rect.width, bh)
-        self.scrub = self.add(UIHorizontalSlider(scrub_rect, self.t, (0, max(self.length - 1, 1)), g.manager, click_increment=1))
+        self.scrub = self.add(
+            UIHorizontalSlider(scrub_rect, self.t, (0, max(self.length - 1, 1)), g.manager, click_increment=1)
+        )
         if self.length <= 1:
             self.scrub.disable()
         self.panel.begin(self.panel_rect)
         self._fill_panel()
         list_top = self.panel_rect.y + min(self.panel.content_height(), self.panel_rect.height // 2)
-        list_rect = pygame.Rect(self.panel_rect.x + g.px(10), list_top, self.panel_rect.width - g.px(20), self.panel_rect.bottom - list_top - g.px(10))
-        self.panel_text_rect = pygame.Rect(self.panel_rect.x, self.panel_rect.y, self.panel_rect.width, list_top - self.panel_rect.y)
+        list_rect = pygame.Rect(
+            self.panel_rect.x + g.px(10),
+            list_top,
+            self.panel_rect.width - g.px(20),
+            self.panel_rect.bottom - list_top - g.px(10),
+        )
+        self.panel_text_rect = pygame.Rect(
+            self.panel_rect.x, self.panel_rect.y, self.panel_rect.width, list_top - self.panel_rect.y
+        )
         items = [self._row(i, e) for i, e in enumerate(self.episodes)]
         default = items[self.selected] if items else None
         self.table = self.add(UISelectionList(list_rect, items, g.manager, default_selection=default))
@@ -351,7 +394,7 @@ class ReplayScene(Scene):
             elif key == pygame.K_LEFT:
                 self._step(-1)
             elif key == pygame.K_HOME:
-                self._step(-10**9)
+                self._step(-(10**9))
             elif key == pygame.K_END:
                 self._step(10**9)
             elif key == pygame.K_DOWN:
@@ -395,7 +438,9 @@ class ReplayScene(Scene):
             r.draw_path(surface, vp, path[: self.t + 1], TRAIL, max(2, vp.cell // 6))
             obstacles = [trail[min(self.t, len(trail) - 1)] for trail in ep.get("obstacle_paths") or []]
             for trail in ep.get("obstacle_paths") or []:
-                r.draw_path(surface, vp, trail[: self.t + 1], (120, 104, 20), max(1, vp.cell // 14), dots=False)
+                r.draw_path(
+                    surface, vp, trail[: self.t + 1], (120, 104, 20), max(1, vp.cell // 14), dots=False
+                )
             r.draw_obstacles(surface, vp, obstacles or [o.cell for o in self.maze.obstacles], OBSTACLE)
             r.draw_agent(surface, vp, tuple(path[self.t]))
         else:
@@ -416,7 +461,12 @@ class ReplayScene(Scene):
         head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
         t.marker_size = small
         width = self.panel_rect.width - 2 * t.pad
-        t.add(fit_text(g.text, f"{self.run.algo} on {self.maze.name}", head, width, bold=True), head, ACCENT, bold=True)
+        t.add(
+            fit_text(g.text, f"{self.run.algo} on {self.maze.name}", head, width, bold=True),
+            head,
+            ACCENT,
+            bold=True,
+        )
         trained = f"the family {self.family_spec}" if self.family_spec else self.run.maze.name
         sub = self.run_dir.name if self.on_own_maze else f"on the editor's maze; trained on {trained}"
         t.add(fit_text(g.text, sub, small, width), small, TEXT_DIM if self.on_own_maze else ACCENT)
@@ -426,15 +476,26 @@ class ReplayScene(Scene):
             s = self.summary or {}
             ratio = s.get("path_ratio_mean")
             colour = GOOD if self.goal_rate >= 0.5 else BAD
-            t.add(f"test goal rate {100 * self.goal_rate:.0f} % of {len(self.episodes)}", body, colour, bold=True,
-                  right="" if ratio is None else f"path ratio {ratio:.2f}")
+            t.add(
+                f"test goal rate {100 * self.goal_rate:.0f} % of {len(self.episodes)}",
+                body,
+                colour,
+                bold=True,
+                right="" if ratio is None else f"path ratio {ratio:.2f}",
+            )
             t.add(self.saved_note, small, TEXT_DIM)
         else:
             t.add("no test episodes yet: Run tests", body, TEXT_DIM)
         ep = self.episode
-        t.add(f"episode {self.selected + 1}: {ep['reason']}, step {self.t} / {self.length - 1}" if ep else "", body, TEXT)
+        t.add(
+            f"episode {self.selected + 1}: {ep['reason']}, step {self.t} / {self.length - 1}" if ep else "",
+            body,
+            TEXT,
+        )
         steps = len(self.shortest) - 1 if self.shortest else 0
-        t.add_swatches([(TRAIL, "agent"), (SHORTEST, f"shortest ({steps} steps)"), (OBSTACLE, "obstacle")], small)
+        t.add_swatches(
+            [(TRAIL, "agent"), (SHORTEST, f"shortest ({steps} steps)"), (OBSTACLE, "obstacle")], small
+        )
         t.add(f"playback {PLAY_SPEEDS[self.play_speed]} steps/s", small, TEXT_DIM)
 
     def help_lines(self) -> list[tuple[str, str]]:
@@ -448,4 +509,3 @@ class ReplayScene(Scene):
             ("+ / −", "faster / slower playback"),
             ("M", "test on the editor's maze / the run's own"),
         ]
-

@@ -6,6 +6,7 @@ Trains DDQNA on env-01 (2000 episodes, walls ending an episode) with a greedy te
 view shows the training and the test goal rate apart; then the editor, the replay of the
 saved run's test episodes, and the train view at 2x on a 1280 x 800 window.
 """
+
 from __future__ import annotations
 
 import os
@@ -51,7 +52,9 @@ def main() -> None:
     game.run_frames(2)
     editor.hover = (3, 4)
     shoot(game, "editor")
-    train = game.open_scene("train", maze=maze, config=AgentConfig.for_algo("ddqna", episodes=EPISODES, blocked_move=BLOCKED_MOVE))
+    train = game.open_scene(
+        "train", maze=maze, config=AgentConfig.for_algo("ddqna", episodes=EPISODES, blocked_move=BLOCKED_MOVE)
+    )
     game.run_frames(2)
     c = train.controller
     c.eval_every = 25

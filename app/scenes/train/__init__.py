@@ -2,15 +2,24 @@
 (widgets and events) and ``TrainPanel`` (drawing). The names of the old ``app.scenes.train``
 module are importable from here; they load on first use, so importing the controller alone
 (``app.scenes.train.controller``) never imports pygame."""
+
 from __future__ import annotations
 
 import importlib
 
 _WHERE = {
-    "MAX_STEP_BUDGET_S": "controller", "SPEEDS": "controller", "STEP_BUDGET_S": "controller", "TrainController": "controller",
-    "DEFAULT_FAMILY": "family", "MAX_APP_FAMILY": "family", "load_family": "family",
-    "SOURCE_LABELS": "panel", "TERM_LABELS": "panel", "TrainPanel": "panel",
-    "TrainScene": "scene", "runs_root": "scene",
+    "MAX_STEP_BUDGET_S": "controller",
+    "SPEEDS": "controller",
+    "STEP_BUDGET_S": "controller",
+    "TrainController": "controller",
+    "DEFAULT_FAMILY": "family",
+    "MAX_APP_FAMILY": "family",
+    "load_family": "family",
+    "SOURCE_LABELS": "panel",
+    "TERM_LABELS": "panel",
+    "TrainPanel": "panel",
+    "TrainScene": "scene",
+    "runs_root": "scene",
 }
 __all__ = sorted(_WHERE)
 

@@ -6,6 +6,7 @@ budget and speed, the series the panel plots, the periodic greedy evaluation
 only turns events into calls and draws what this holds, so everything here is tested
 without a window.
 """
+
 from __future__ import annotations
 
 import time
@@ -36,9 +37,19 @@ EVAL_SLICE = 25
 class TrainController:
     """One live training: trainer, speed, plotted series, evaluation, saving."""
 
-    def __init__(self, maze: Maze, algo: str = "ddqna", seed: int = 0, *, config: AgentConfig | None = None,
-                 trainer: Trainer | None = None, family: list[Maze] | None = None, family_spec: str | None = None,
-                 eval_every: int = EVAL_EVERY, eval_episodes: int = EVAL_EPISODES):
+    def __init__(
+        self,
+        maze: Maze,
+        algo: str = "ddqna",
+        seed: int = 0,
+        *,
+        config: AgentConfig | None = None,
+        trainer: Trainer | None = None,
+        family: list[Maze] | None = None,
+        family_spec: str | None = None,
+        eval_every: int = EVAL_EVERY,
+        eval_episodes: int = EVAL_EPISODES,
+    ):
         """``config`` and ``trainer`` continue a training (a restored autosave); ``family`` trains on a
         new maze of it every episode, ``maze`` being the first; ``eval_every`` 0 turns evaluation off."""
         maze.validate(source=maze.name)
@@ -60,10 +71,14 @@ class TrainController:
         self.restart(config.algo if config else algo, config=config, trainer=trainer)
 
     # ------------------------------------------------------------------ the run
-    def restart(self, algo: str | None = None, config: AgentConfig | None = None, trainer: Trainer | None = None) -> None:
+    def restart(
+        self, algo: str | None = None, config: AgentConfig | None = None, trainer: Trainer | None = None
+    ) -> None:
         """A fresh trainer with ``config`` (or ``algo``'s defaults), or ``trainer`` to continue."""
         if config is None:
-            overrides = {"obs": "local"} if self.family else {}  # a family needs the maze-independent observation
+            overrides = (
+                {"obs": "local"} if self.family else {}
+            )  # a family needs the maze-independent observation
             config = AgentConfig.for_algo(algo or self.algo, **overrides)
         self.config = config
         self.algo = config.algo
@@ -86,9 +101,18 @@ class TrainController:
             self._record(record)
             steps = int(record["steps"])
             self.sources_total["astar"] += round(float(record.get("astar_share") or 0.0) * steps)
-        self.evaluator = (PeriodicEvaluator(self.first_maze, config, self.seed, every=self.eval_every,
-                                            episodes=self.eval_episodes, family=self.family)
-                          if self.eval_every > 0 else None)
+        self.evaluator = (
+            PeriodicEvaluator(
+                self.first_maze,
+                config,
+                self.seed,
+                every=self.eval_every,
+                episodes=self.eval_episodes,
+                family=self.family,
+            )
+            if self.eval_every > 0
+            else None
+        )
         self.saved_dir = None
         self._saved_steps = 0
         self.accumulator = 0.0
@@ -220,7 +244,9 @@ class TrainController:
         budget = min(max(STEP_BUDGET_S, 1.5 * self._other_s), MAX_STEP_BUDGET_S)
         deadline = now + budget
         if self.to_episode_end or (self.playing and self.speed is None):
-            while self.step_once() and (self.to_episode_end or self.playing) and time.perf_counter() < deadline:
+            while (
+                self.step_once() and (self.to_episode_end or self.playing) and time.perf_counter() < deadline
+            ):
                 pass
         elif self.playing:
             interval = 1.0 / self.speed
@@ -229,7 +255,9 @@ class TrainController:
                 self.accumulator -= interval
                 if not self.step_once():
                     break
-            self.accumulator = min(self.accumulator, interval)  # a backlog the budget could not pay is dropped
+            self.accumulator = min(
+                self.accumulator, interval
+            )  # a backlog the budget could not pay is dropped
         evaluator = self.evaluator
         while evaluator is not None and evaluator.running:
             evaluator.advance(EVAL_SLICE)
@@ -249,7 +277,9 @@ class TrainController:
         free = np.argwhere(~maze.walls)
         obs = np.stack([env.observation_at((int(r), int(c))) for r, c in free])
         q = self.trainer.q_values(0, obs)
-        if getattr(self.config, "action_mask", False):  # show the move the masked agent would take, not a blocked one
+        if getattr(
+            self.config, "action_mask", False
+        ):  # show the move the masked agent would take, not a blocked one
             masks = np.stack([env.action_mask((int(r), int(c))) for r, c in free]).astype(bool)
             q = np.where(masks | ~masks.any(1, keepdims=True), q, -np.inf)
         values = np.full(maze.shape, np.nan)
@@ -266,8 +296,12 @@ class TrainController:
     def train_stats(self) -> dict:
         """``train.json``'s timing figures."""
         state, wall = self.run, self.train_seconds
-        return {"env_steps": state.env_steps, "updates": state.updates, "wall_seconds": wall,
-                "steps_per_second": state.env_steps / wall if wall > 0 else 0.0}
+        return {
+            "env_steps": state.env_steps,
+            "updates": state.updates,
+            "wall_seconds": wall,
+            "steps_per_second": state.env_steps / wall if wall > 0 else 0.0,
+        }
 
     def save_run(self, runs_dir: Path) -> Path:
         """Write the run folder like the ``train`` command (``OSError``/``AgentError`` propagate)."""
@@ -278,10 +312,22 @@ class TrainController:
         while out.exists():
             n += 1
             out = Path(runs_dir) / f"{run_name(label, self.algo, self.seed)}-{n}"
-        config = self.config.replace(guidance_p=state.guidance_p) if state.guidance_p != self.config.guidance_p else self.config
-        write_run(out, maze=self.first_maze, config=config, seed=self.seed, weights=self.trainer.weights(0),
-                  history=list(state.history), train_stats=self.train_stats(), family=self.family_spec,
-                  evaluation=list(self.eval_rows) or None)
+        config = (
+            self.config.replace(guidance_p=state.guidance_p)
+            if state.guidance_p != self.config.guidance_p
+            else self.config
+        )
+        write_run(
+            out,
+            maze=self.first_maze,
+            config=config,
+            seed=self.seed,
+            weights=self.trainer.weights(0),
+            history=list(state.history),
+            train_stats=self.train_stats(),
+            family=self.family_spec,
+            evaluation=list(self.eval_rows) or None,
+        )
         self.saved_dir = out
         self._saved_steps = state.env_steps
         return out

@@ -1,4 +1,5 @@
 """Maze families for the train scene: parse a spec or a folder, within the app's size limit."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -22,11 +23,15 @@ def load_family(spec: str) -> tuple[list[Maze], str]:
     if spec.startswith("random:"):
         counts = [part.partition("=")[2] for part in spec.split(":")[2:] if part.startswith("count=")]
         if counts and counts[-1].isdigit() and int(counts[-1]) > MAX_APP_FAMILY:
-            raise MazeError(f"{spec}: the app trains on at most {MAX_APP_FAMILY} mazes; use the train command with --mazes for more")
+            raise MazeError(
+                f"{spec}: the app trains on at most {MAX_APP_FAMILY} mazes; use the train command with --mazes for more"
+            )
     else:
         folder = Path(spec).expanduser()
         if folder.is_dir():
             if sum(1 for _ in zip(range(MAX_APP_FAMILY + 1), folder.glob("*.yaml"))) > MAX_APP_FAMILY:
-                raise MazeError(f"{spec}: the app trains on at most {MAX_APP_FAMILY} mazes; use the train command with --mazes for more")
+                raise MazeError(
+                    f"{spec}: the app trains on at most {MAX_APP_FAMILY} mazes; use the train command with --mazes for more"
+                )
             spec = str(folder.resolve())
     return parse_family(spec), spec

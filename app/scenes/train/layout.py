@@ -1,5 +1,6 @@
 """The train scene's widgets, placed from measured text: a toolbar that wraps, then the maze
 and the side panel (``Scene.split_main``)."""
+
 from __future__ import annotations
 
 import pygame
@@ -19,18 +20,37 @@ def build_train_widgets(scene) -> None:
     flow, pad, bh = scene.toolbar()
     menu_w = max(g.text.font(g.px(16)).size(a)[0] for a in DQN_ALGOS) + g.px(56)
     scene.algo_menu = scene.add(WideDropDown(list(DQN_ALGOS), scene.algo, flow.next(menu_w), g.manager))
-    play_w = max(scene.button_width(label) for label in ("Play", "Pause", f"Train {scene.more_episodes} more"))
+    play_w = max(
+        scene.button_width(label) for label in ("Play", "Pause", f"Train {scene.more_episodes} more")
+    )
     scene.play_button = scene.button(flow.next(play_w), "Play", scene.play_pause, tooltip="Space")
     scene.button(flow.next(scene.button_width("Step")), "Step", scene.single_step, tooltip="N")
-    scene.button(flow.next(scene.button_width("End episode")), "End episode", scene.finish_episode, tooltip="E")
+    scene.button(
+        flow.next(scene.button_width("End episode")), "End episode", scene.finish_episode, tooltip="E"
+    )
     scene.toggle_buttons = {}
     for what, label, key in (("astar", "A* path", "A"), ("q", "Q map", "Q"), ("trail", "Trail", "T")):
-        scene.toggle_buttons[what] = scene.button(flow.next(scene.button_width(label)), label, lambda x=what: scene.toggle(x), tooltip=key)
-    scene.button(flow.next(scene.button_width("Restart")), "Restart", scene.choose_algo_restart, tooltip="R (asks first)")
-    scene.button(flow.next(scene.button_width("Save run")), "Save run", scene.save_run, tooltip="Ctrl+S", primary=True)
-    scene.button(flow.next(scene.button_width("Replay")), "Replay", scene.open_replay, tooltip="save and test the run")
-    scene.button(flow.next(scene.button_width("Settings…")), "Settings…", scene.open_settings,
-                 tooltip="episodes, ε decay, p, γ, learning rate, tests, maze family")
+        scene.toggle_buttons[what] = scene.button(
+            flow.next(scene.button_width(label)), label, lambda x=what: scene.toggle(x), tooltip=key
+        )
+    scene.button(
+        flow.next(scene.button_width("Restart")),
+        "Restart",
+        scene.choose_algo_restart,
+        tooltip="R (asks first)",
+    )
+    scene.button(
+        flow.next(scene.button_width("Save run")), "Save run", scene.save_run, tooltip="Ctrl+S", primary=True
+    )
+    scene.button(
+        flow.next(scene.button_width("Replay")), "Replay", scene.open_replay, tooltip="save and test the run"
+    )
+    scene.button(
+        flow.next(scene.button_width("Settings…")),
+        "Settings…",
+        scene.open_settings,
+        tooltip="episodes, ε decay, p, γ, learning rate, tests, maze family",
+    )
     top = flow.bottom + pad
     scene.maze_rect, scene.panel_rect = scene.split_main(top, 430, 280)
     # the speed and p sliders head the side panel, so the toolbar keeps to two rows at 2x
@@ -43,10 +63,15 @@ def build_train_widgets(scene) -> None:
     if slider_w < g.px(70):
         slider_w = max(g.px(90), min(g.px(200), inner.width - font.size(SPEED_LABEL_SAMPLE)[0] - g.px(12)))
     scene.speed_label_rect, speed_rect = sliders.group([font.size(SPEED_LABEL_SAMPLE)[0] + g.px(6), slider_w])
-    scene.speed_slider = scene.add(UIHorizontalSlider(speed_rect, scene.controller.speed_index, (0, len(SPEEDS) - 1),
-                                                      g.manager, click_increment=1))
+    scene.speed_slider = scene.add(
+        UIHorizontalSlider(
+            speed_rect, scene.controller.speed_index, (0, len(SPEEDS) - 1), g.manager, click_increment=1
+        )
+    )
     scene.p_label_rect, p_rect = sliders.group([font.size("p 0.00")[0] + g.px(6), slider_w])
-    scene.p_slider = scene.add(UIHorizontalSlider(p_rect, scene.run.guidance_p, (0.0, 1.0), g.manager, click_increment=0.05))
+    scene.p_slider = scene.add(
+        UIHorizontalSlider(p_rect, scene.run.guidance_p, (0.0, 1.0), g.manager, click_increment=0.05)
+    )
     if scene.algo != "ddqna":
         scene.p_slider.disable()
     scene.panel_text_top = sliders.bottom + g.px(4)

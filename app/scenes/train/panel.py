@@ -6,6 +6,7 @@ apart, the reward of the last step broken into the terms of paper Eq. 1, a colou
 the Q map's colour bar and the hovered cell's eight Q values, and the live plots. Every
 number the plots' headers show is the one the panel shows (the same window, the same value).
 """
+
 from __future__ import annotations
 
 import time
@@ -31,8 +32,13 @@ from app.widgets import (
 from sim.constants import Action
 
 TERM_LABELS = (
-    ("move", "move"), ("closer", "closer to goal"), ("near_obstacle", "nearer an obstacle"),
-    ("revisit", "revisit"), ("blocked", "blocked move"), ("step", "step (standard)"), ("goal", "goal reached"),
+    ("move", "move"),
+    ("closer", "closer to goal"),
+    ("near_obstacle", "nearer an obstacle"),
+    ("revisit", "revisit"),
+    ("blocked", "blocked move"),
+    ("step", "step (standard)"),
+    ("goal", "goal reached"),
     ("collision", "collision"),
 )
 SOURCE_LABELS = {"random": "random", "astar": "A*", "network": "network"}
@@ -108,7 +114,9 @@ class TrainPanel:
         size = g.px(SIZE_BODY)
         g.text.draw(surface, f"speed {speed}", scene.speed_label_rect.midleft, size, TEXT, anchor="midleft")
         colour = TEXT if scene.algo == "ddqna" else TEXT_DIM
-        g.text.draw(surface, f"p {c.run.guidance_p:.2f}", scene.p_label_rect.midleft, size, colour, anchor="midleft")
+        g.text.draw(
+            surface, f"p {c.run.guidance_p:.2f}", scene.p_label_rect.midleft, size, colour, anchor="midleft"
+        )
 
     # ------------------------------------------------------------------ side panel
     def _draw_side(self, surface: pygame.Surface) -> None:
@@ -123,7 +131,10 @@ class TrainPanel:
         gap = g.px(6)
         one = g.text.font(g.px(SIZE_SMALL)).get_linesize() + g.px(50)  # the smallest readable plot
         need = self.text.content_height()
-        count = next((n for n in (3, 2) if need + n * (one + gap) <= body.height), 2 if body.height >= 4 * (one + gap) else 1)
+        count = next(
+            (n for n in (3, 2) if need + n * (one + gap) <= body.height),
+            2 if body.height >= 4 * (one + gap) else 1,
+        )
         plots_h = max(count * (one + gap), body.height - need)
         plots_h = min(plots_h, count * (one + g.px(110) + gap))
         self.text.rect = pygame.Rect(body.x, body.y, body.width, body.height - plots_h)
@@ -139,47 +150,108 @@ class TrainPanel:
         width = rect.width - 2 * t.pad
         t.add(fit_text(g.text, f"{c.algo} on {c.maze.name}", head, width, bold=True), head, ACCENT, bold=True)
         if c.family:
-            t.add(f"maze {state.maze_index + 1} of a family of {len(c.family)}, a new one each episode", small, TEXT_DIM)
+            t.add(
+                f"maze {state.maze_index + 1} of a family of {len(c.family)}, a new one each episode",
+                small,
+                TEXT_DIM,
+            )
         episode = state.episode + (0 if c.finished else 1)
-        t.add(f"episode {episode} / {c.config.episodes}", body, TEXT, bold=True, right=f"step {state.env.steps}")
+        t.add(
+            f"episode {episode} / {c.config.episodes}", body, TEXT, bold=True, right=f"step {state.env.steps}"
+        )
         if c.finished:
-            t.add(f"Training finished. Train {scene.more_episodes} more, or Save run.", body, ACCENT, bold=True)
+            t.add(
+                f"Training finished. Train {scene.more_episodes} more, or Save run.", body, ACCENT, bold=True
+            )
         t.add(f"ε {state.epsilon:.3f}", body, right=f"{c.run.env_steps:,} steps in all", gap_after=g.px(4))
         if scene.show_q:
             self._q_legend(body, small)
         t.add("goal rate, mean of the last 100 episodes", small, TEXT_DIM)
         rate = f"{c.goal_rate[-1]:.0f} %" if c.goal_rate else "–"
-        t.add("training (with A* and ε)", body, TRAIN_COLOUR, right=rate, right_colour=TRAIN_COLOUR, indent=g.px(8))
+        t.add(
+            "training (with A* and ε)",
+            body,
+            TRAIN_COLOUR,
+            right=rate,
+            right_colour=TRAIN_COLOUR,
+            indent=g.px(8),
+        )
         rows = c.eval_rows
         if rows:
             last = rows[-1]
-            t.add("test (the network alone)", body, TEST_COLOUR, indent=g.px(8), right=f"{100 * last['goal_rate']:.0f} %",
-                  right_colour=TEST_COLOUR)
-            t.add(f"{last['test_episodes']} greedy episodes after episode {last['episode']}, every {c.eval_every}", small,
-                  TEXT_DIM, indent=g.px(8))
+            t.add(
+                "test (the network alone)",
+                body,
+                TEST_COLOUR,
+                indent=g.px(8),
+                right=f"{100 * last['goal_rate']:.0f} %",
+                right_colour=TEST_COLOUR,
+            )
+            t.add(
+                f"{last['test_episodes']} greedy episodes after episode {last['episode']}, every {c.eval_every}",
+                small,
+                TEXT_DIM,
+                indent=g.px(8),
+            )
         elif c.evaluator is not None:
-            t.add("test (the network alone)", body, TEST_COLOUR, indent=g.px(8), right="–", right_colour=TEST_COLOUR)
-            t.add(f"first after episode {c.eval_every} ({c.eval_episodes} greedy episodes)", small, TEXT_DIM, indent=g.px(8))
+            t.add(
+                "test (the network alone)",
+                body,
+                TEST_COLOUR,
+                indent=g.px(8),
+                right="–",
+                right_colour=TEST_COLOUR,
+            )
+            t.add(
+                f"first after episode {c.eval_every} ({c.eval_episodes} greedy episodes)",
+                small,
+                TEXT_DIM,
+                indent=g.px(8),
+            )
         mean = c.reward_mean
         t.add("reward, mean of the last 100", body, right="–" if mean is None else f"{mean:+.0f}")
         if c.last_record is not None:
             rec = c.last_record
-            t.add(f"last episode: {rec['reason']}, {rec['steps']} steps, reward {rec['reward']:+.0f}", small,
-                  GOOD if rec["reason"] == "goal" else BAD, gap_after=g.px(4))
+            t.add(
+                f"last episode: {rec['reason']}, {rec['steps']} steps, reward {rec['reward']:+.0f}",
+                small,
+                GOOD if rec["reason"] == "goal" else BAD,
+                gap_after=g.px(4),
+            )
         last = c.last
         if last is not None:
-            t.add(f"last action {Action(last.action).name} by {SOURCE_LABELS[last.source]}", body, SOURCE_COLOURS[last.source], bold=True)
+            t.add(
+                f"last action {Action(last.action).name} by {SOURCE_LABELS[last.source]}",
+                body,
+                SOURCE_COLOURS[last.source],
+                bold=True,
+            )
         else:
             t.add("press Space to train, N for one step", body, TEXT_DIM)
-        t.add_swatches([(SOURCE_COLOURS[s], f"{SOURCE_LABELS[s]} {c.sources_total[s]:,}") for s in SOURCE_LABELS], small, gap_after=g.px(4))
+        t.add_swatches(
+            [(SOURCE_COLOURS[s], f"{SOURCE_LABELS[s]} {c.sources_total[s]:,}") for s in SOURCE_LABELS],
+            small,
+            gap_after=g.px(4),
+        )
         self._reward_terms(body, small)
-        t.add_swatches([(colour, label) for label, colour in LEGEND] + [(TRAIL, "agent's path"), (ASTAR_PATH, "A* path")], small,
-                       gap_after=g.px(4))
+        t.add_swatches(
+            [(colour, label) for label, colour in LEGEND]
+            + [(TRAIL, "agent's path"), (ASTAR_PATH, "A* path")],
+            small,
+            gap_after=g.px(4),
+        )
 
     def _reward_terms(self, body: int, small: int) -> None:
         c, t, g = self.scene.controller, self.text, self.scene.game
         last = c.last
-        t.add("reward of the last step", body, TEXT, bold=True, right="" if last is None else f"{last.reward:+.0f}", right_colour=ACCENT)
+        t.add(
+            "reward of the last step",
+            body,
+            TEXT,
+            bold=True,
+            right="" if last is None else f"{last.reward:+.0f}",
+            right_colour=ACCENT,
+        )
         terms = last.reward_terms if last is not None else {}
         rewards = c.run.env.rewards
         for key, label in TERM_LABELS:
@@ -205,7 +277,11 @@ class TrainPanel:
         t.add("Q map: best value per cell", small, TEXT_DIM, right=f"{lo:.0f} … {hi:.0f}", right_colour=TEXT)
         t.add_block(g.px(14), draw_colour_bar, gap_after=g.px(4))
         cell = scene.q_pinned or scene.hover
-        if cell is None or not (0 <= cell[0] < values.shape[0] and 0 <= cell[1] < values.shape[1]) or not np.isfinite(values[cell]):
+        if (
+            cell is None
+            or not (0 <= cell[0] < values.shape[0] and 0 <= cell[1] < values.shape[1])
+            or not np.isfinite(values[cell])
+        ):
             t.add("point at a cell (click to keep it) for its eight Q values", small, TEXT_DIM)
             return
         q = every[cell]
@@ -213,7 +289,12 @@ class TrainPanel:
         t.add(f"cell {list(cell)}: greedy move {Action(best).name}", small, ACCENT, bold=True)
         names = [a.name for a in Action]
         for row in range(0, 8, 4):
-            t.add("   ".join(f"{names[i]} {q[i]:+.1f}" for i in range(row, row + 4)), small, TEXT, indent=g.px(8))
+            t.add(
+                "   ".join(f"{names[i]} {q[i]:+.1f}" for i in range(row, row + 4)),
+                small,
+                TEXT,
+                indent=g.px(8),
+            )
 
     def _draw_plots(self, surface: pygame.Surface, area: pygame.Rect, count: int) -> None:
         g, c = self.scene.game, self.scene.controller
@@ -226,12 +307,39 @@ class TrainPanel:
         mean = c.reward_mean
         steps_mean = float(np.mean(c.steps[-100:])) if c.steps else None
         specs = [
-            ("goal", c.goal_rate, "goal rate %, last 100", f"training {rate} · test {test}",
-             [(r["episode"], 100 * r["goal_rate"]) for r in c.eval_rows]),
-            ("reward", c.rewards, "reward", "mean of last 100: " + ("–" if mean is None else f"{mean:+.0f}"), None),
-            ("steps", c.steps, "steps", "mean of last 100: " + ("–" if steps_mean is None else f"{steps_mean:.0f}"), None),
+            (
+                "goal",
+                c.goal_rate,
+                "goal rate %, last 100",
+                f"training {rate} · test {test}",
+                [(r["episode"], 100 * r["goal_rate"]) for r in c.eval_rows],
+            ),
+            (
+                "reward",
+                c.rewards,
+                "reward",
+                "mean of last 100: " + ("–" if mean is None else f"{mean:+.0f}"),
+                None,
+            ),
+            (
+                "steps",
+                c.steps,
+                "steps",
+                "mean of last 100: " + ("–" if steps_mean is None else f"{steps_mean:.0f}"),
+                None,
+            ),
         ][:count]
         for i, (key, series, title, value, points) in enumerate(specs):
             rect = pygame.Rect(area.x, area.y + i * (h + gap), area.width, h)
-            self.plots[key].draw(surface, rect, series, g.text, small, now, title=title, value=value, points=points,
-                                 points_colour=TEST_COLOUR)
+            self.plots[key].draw(
+                surface,
+                rect,
+                series,
+                g.text,
+                small,
+                now,
+                title=title,
+                value=value,
+                points=points,
+                points_colour=TEST_COLOUR,
+            )

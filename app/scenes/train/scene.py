@@ -6,6 +6,7 @@ turns events into the controller's calls, asks before anything would throw the r
 ``TrainPanel``. With a maze family (a spec like ``random:10x10:count=200:seed=0`` or a folder
 of maze files) the agent sees ``local`` observations and every episode draws a new maze.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -30,8 +31,12 @@ Q_REFRESH_S = 0.25
 MORE_EPISODES = 500
 #: The settings a teacher changes, in the order the settings window shows them: (key, label).
 TEACHER_SETTINGS = (
-    ("episodes", "episodes"), ("epsilon_decay", "ε decay"), ("guidance_p", "A* p"),
-    ("gamma", "discount γ"), ("learning_rate", "learning rate"), ("blocked_move", "blocked move"),
+    ("episodes", "episodes"),
+    ("epsilon_decay", "ε decay"),
+    ("guidance_p", "A* p"),
+    ("gamma", "discount γ"),
+    ("learning_rate", "learning rate"),
+    ("blocked_move", "blocked move"),
     ("action_mask", "action mask"),
 )
 #: The settings window's first page (the learning itself); the move rules go on the second.
@@ -41,8 +46,14 @@ CHOICES = {"blocked_move": ("stay", "collide"), "action_mask": ("false", "true")
 
 #: Training on a family: the README's measured recipe for unseen mazes (91 % on 100 new mazes).
 #: 2000 episodes, the one-maze default, leave a family agent near 9 %.
-FAMILY_SETTINGS = {"obs": "local", "episodes": 30_000, "hidden": 128, "local_view": 9, "progress_reward": True,
-                   "guidance_decay": 0.999885}
+FAMILY_SETTINGS = {
+    "obs": "local",
+    "episodes": 30_000,
+    "hidden": 128,
+    "local_view": 9,
+    "progress_reward": True,
+    "guidance_decay": 0.999885,
+}
 
 
 def family_config(algo: str) -> AgentConfig:
@@ -69,10 +80,22 @@ class TrainScene(Scene):
     name = "train"
     title = "train view"
 
-    def __init__(self, game, maze: Maze | None = None, algo: str = "ddqna", seed: int = 0, episodes: int | None = None,
-                 runs_dir: str | Path | None = None, *, config: AgentConfig | None = None, trainer=None,
-                 family: list[Maze] | None = None, family_spec: str | None = None, controller: TrainController | None = None,
-                 restored=None):
+    def __init__(
+        self,
+        game,
+        maze: Maze | None = None,
+        algo: str = "ddqna",
+        seed: int = 0,
+        episodes: int | None = None,
+        runs_dir: str | Path | None = None,
+        *,
+        config: AgentConfig | None = None,
+        trainer=None,
+        family: list[Maze] | None = None,
+        family_spec: str | None = None,
+        controller: TrainController | None = None,
+        restored=None,
+    ):
         """``controller`` reopens a training kept from an earlier visit; ``restored`` (an
         ``app.autosave.RestoredTraining``) or ``config`` and ``trainer`` continue an autosave;
         ``episodes`` overrides the default episode count."""
@@ -85,8 +108,12 @@ class TrainScene(Scene):
         torch.set_num_threads(1)  # tiny networks: one thread is fastest and leaves the frame loop a core
         if controller is None:
             if config is None and episodes:
-                config = AgentConfig.for_algo(algo, episodes=int(episodes), **({"obs": "local"} if family else {}))
-            controller = TrainController(maze, algo, seed, config=config, trainer=trainer, family=family, family_spec=family_spec)
+                config = AgentConfig.for_algo(
+                    algo, episodes=int(episodes), **({"obs": "local"} if family else {})
+                )
+            controller = TrainController(
+                maze, algo, seed, config=config, trainer=trainer, family=family, family_spec=family_spec
+            )
         self.controller = controller
         self.runs_dir = Path(runs_dir) if runs_dir else Path(getattr(game, "runs_dir", runs_root()))
         self.show_astar, self.show_q, self.show_trail = True, False, True
@@ -118,7 +145,9 @@ class TrainScene(Scene):
     family_spec = property(lambda self: self.controller.family_spec, doc="The family's spec, or None.")
     last = property(lambda self: self.controller.last, doc="The last StepResult.")
     rewards = property(lambda self: self.controller.rewards, doc="Reward per finished episode.")
-    goal_rate = property(lambda self: self.controller.goal_rate, doc="Training goal rate (last 100) per episode.")
+    goal_rate = property(
+        lambda self: self.controller.goal_rate, doc="Training goal rate (last 100) per episode."
+    )
 
     @property
     def playing(self) -> bool:
@@ -149,9 +178,12 @@ class TrainScene(Scene):
             if self.save_run() is not None:
                 action()
 
-        self.game.ask(f"{self.unsaved_work()} {what} starts a new run from episode 1: save this one first, "
-                      "or discard it?", [("Save run", save_then), ("Discard run", action), ("Cancel", None)],
-                      title="Unsaved training")
+        self.game.ask(
+            f"{self.unsaved_work()} {what} starts a new run from episode 1: save this one first, "
+            "or discard it?",
+            [("Save run", save_then), ("Discard run", action), ("Cancel", None)],
+            title="Unsaved training",
+        )
 
     def restart(self, algo: str | None = None, config: AgentConfig | None = None) -> None:
         """A new run (no question: callers go through ``guard``)."""
@@ -192,7 +224,10 @@ class TrainScene(Scene):
 
     def _finished_note(self) -> None:
         c = self.controller
-        self.game.notify(f"training finished ({c.episodes_done} episodes): Train {self.more_episodes} more, or Save run", seconds=6)
+        self.game.notify(
+            f"training finished ({c.episodes_done} episodes): Train {self.more_episodes} more, or Save run",
+            seconds=6,
+        )
 
     def single_step(self) -> None:
         """N: one step, paused."""
@@ -253,12 +288,17 @@ class TrainScene(Scene):
             def switch() -> None:
                 c.family, c.family_spec, self.family_text = family, spec, spec
                 self.restart(config=family_config(self.algo))
-                self.game.notify(f"{c.config.episodes} episodes on {len(family)} mazes (local view {c.config.local_view}): "
-                                 "the README's recipe for unseen mazes", seconds=8)
+                self.game.notify(
+                    f"{c.config.episodes} episodes on {len(family)} mazes (local view {c.config.local_view}): "
+                    "the README's recipe for unseen mazes",
+                    seconds=8,
+                )
         else:
+
             def switch() -> None:
                 c.family = c.family_spec = None
                 self.restart(self.algo)
+
         self.guard("Change the mazes", switch)
         return True
 
@@ -273,27 +313,50 @@ class TrainScene(Scene):
         c = self.controller
 
         def shown(value) -> str:
-            return str(value).lower() if isinstance(value, bool) else f"{value:g}" if isinstance(value, float) else str(value)
+            return (
+                str(value).lower()
+                if isinstance(value, bool)
+                else f"{value:g}"
+                if isinstance(value, float)
+                else str(value)
+            )
 
         values = {key: shown(getattr(self.config, key)) for key, _ in teacher_settings()}
-        values.update(eval_every=str(c.eval_every), eval_episodes=str(c.eval_episodes), more=str(self.more_episodes),
-                      family=self.family_text)
+        values.update(
+            eval_every=str(c.eval_every),
+            eval_episodes=str(c.eval_episodes),
+            more=str(self.more_episodes),
+            family=self.family_text,
+        )
         values.update(self.settings_draft)
-        settings = [(key, label) for key, label in teacher_settings() if (key in FIRST_PAGE) == (page == "agent")]
-        fields = [Field(key, f"{label} (default {shown(getattr(defaults, key))})", values[key], CHOICES.get(key))
-                  for key, label in settings]
+        settings = [
+            (key, label) for key, label in teacher_settings() if (key in FIRST_PAGE) == (page == "agent")
+        ]
+        fields = [
+            Field(key, f"{label} (default {shown(getattr(defaults, key))})", values[key], CHOICES.get(key))
+            for key, label in settings
+        ]
         if page == "agent":
             other = ("Tests and mazes…", lambda v: self._switch_page(v, "tests"))
         else:
-            fields += [Field("eval_every", "test every K (default 50; 0 off)", values["eval_every"]),
-                       Field("eval_episodes", "test episodes (default 10)", values["eval_episodes"]),
-                       Field("more", f"Train N more (default {MORE_EPISODES})", values["more"]),
-                       Field("family", "maze family", values["family"])]
+            fields += [
+                Field("eval_every", "test every K (default 50; 0 off)", values["eval_every"]),
+                Field("eval_episodes", "test episodes (default 10)", values["eval_episodes"]),
+                Field("more", f"Train N more (default {MORE_EPISODES})", values["more"]),
+                Field("family", "maze family", values["family"]),
+            ]
             family_label = "Train on one maze" if self.family else "Train on the family"
             other = (family_label, self._family_from_form)
         title = "Training settings" if page == "agent" else "Moves, tests and mazes"
-        self.game.open_window(FormWindow(self.game, title, fields, [("Train with these settings", self.apply_settings), other,
-                                                                     ("Cancel", self._drop_draft)], entry_width=120))
+        self.game.open_window(
+            FormWindow(
+                self.game,
+                title,
+                fields,
+                [("Train with these settings", self.apply_settings), other, ("Cancel", self._drop_draft)],
+                entry_width=120,
+            )
+        )
 
     def _switch_page(self, values: dict[str, str], page: str) -> None:
         self.settings_draft.update(values)
@@ -322,15 +385,30 @@ class TrainScene(Scene):
                 changes[key] = text
         every, episodes, more = int(values["eval_every"]), int(values["eval_episodes"]), int(values["more"])
         if every < 0 or not 1 <= episodes <= 1000 or more < 1:
-            raise ValueError("test every K must be 0 or more, test episodes 1 to 1000, 'Train N more' at least 1")
+            raise ValueError(
+                "test every K must be 0 or more, test episodes 1 to 1000, 'Train N more' at least 1"
+            )
         return self.config.replace(**changes), every, episodes, more
 
     def apply_settings(self, values: dict[str, str]):
         """Train: check the settings, then (after asking) a new run with them; a bad value keeps the window open."""
         c = self.controller
-        values = {key: str(getattr(self.config, key)).lower() if isinstance(getattr(self.config, key), bool) else str(getattr(self.config, key))
-                  for key, _ in teacher_settings()} | {"eval_every": str(c.eval_every), "eval_episodes": str(c.eval_episodes),
-                                                     "more": str(self.more_episodes), "family": self.family_text} | self.settings_draft | values
+        values = (
+            {
+                key: str(getattr(self.config, key)).lower()
+                if isinstance(getattr(self.config, key), bool)
+                else str(getattr(self.config, key))
+                for key, _ in teacher_settings()
+            }
+            | {
+                "eval_every": str(c.eval_every),
+                "eval_episodes": str(c.eval_episodes),
+                "more": str(self.more_episodes),
+                "family": self.family_text,
+            }
+            | self.settings_draft
+            | values
+        )
         try:
             config, every, episodes, more = self.settings_from(values)
         except (AgentError, ValueError) as exc:
@@ -359,9 +437,18 @@ class TrainScene(Scene):
             return None
 
         def write(folder: Path) -> None:
-            write_run(folder, maze=c.first_maze, config=c.config, seed=c.seed, weights=c.trainer.weights(0),
-                      history=list(state.history), train_stats=c.train_stats(), plot=False, family=c.family_spec,
-                      evaluation=list(c.eval_rows) or None)
+            write_run(
+                folder,
+                maze=c.first_maze,
+                config=c.config,
+                seed=c.seed,
+                weights=c.trainer.weights(0),
+                history=list(state.history),
+                train_stats=c.train_stats(),
+                plot=False,
+                family=c.family_spec,
+                evaluation=list(c.eval_rows) or None,
+            )
             save_checkpoint(c.trainer, folder / "checkpoint")
 
         path = saver.save_training(write)
@@ -413,9 +500,15 @@ class TrainScene(Scene):
     def _key(self, event) -> None:
         ctrl = event.mod & (pygame.KMOD_CTRL | pygame.KMOD_META)
         key = event.key
-        actions = {pygame.K_SPACE: self.play_pause, pygame.K_n: self.single_step, pygame.K_e: self.finish_episode,
-                   pygame.K_a: lambda: self.toggle("astar"), pygame.K_q: lambda: self.toggle("q"),
-                   pygame.K_t: lambda: self.toggle("trail"), pygame.K_r: self.choose_algo_restart}
+        actions = {
+            pygame.K_SPACE: self.play_pause,
+            pygame.K_n: self.single_step,
+            pygame.K_e: self.finish_episode,
+            pygame.K_a: lambda: self.toggle("astar"),
+            pygame.K_q: lambda: self.toggle("q"),
+            pygame.K_t: lambda: self.toggle("trail"),
+            pygame.K_r: self.choose_algo_restart,
+        }
         if ctrl and key == pygame.K_s:
             self.save_run()
         elif ctrl:
@@ -451,7 +544,11 @@ class TrainScene(Scene):
     def draw(self, surface: pygame.Surface) -> None:
         """Maze, overlays, the panel and the slider labels."""
         finished = self.controller.finished
-        label = f"Train {self.more_episodes} more" if finished else ("Pause" if (self.playing or self.controller.to_episode_end) else "Play")
+        label = (
+            f"Train {self.more_episodes} more"
+            if finished
+            else ("Pause" if (self.playing or self.controller.to_episode_end) else "Play")
+        )
         if self.play_button.text != label:
             self.play_button.set_text(label)
         self.panel.draw(surface)
@@ -470,4 +567,3 @@ class TrainScene(Scene):
             ("Ctrl+S", "save the run (like the train command)"),
             ("Settings…", "episodes, ε decay, p, γ, learning rate, tests, maze family"),
         ]
-
