@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from agents.config import AgentConfig
+from agents.learning.config import AgentConfig
 from sim.maze import Maze
 
 from conftest import ROOT

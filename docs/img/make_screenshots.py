@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT))
 import pygame  # noqa: E402
 import torch  # noqa: E402
 
-from agents.config import AgentConfig  # noqa: E402
+from agents.learning.config import AgentConfig  # noqa: E402
 from app.game import Game  # noqa: E402
 from sim.maze import Maze  # noqa: E402
 
