@@ -433,7 +433,13 @@ class Game(ModalHost):
         if self.help_visible and event.type in (pygame.KEYDOWN, pygame.MOUSEBUTTONDOWN):
             self.help_visible = False
             return
-        consumed = self.manager.process_events(event)
+        try:
+            consumed = self.manager.process_events(event)
+        except IndexError:
+            # pygame-gui 0.6.14's text entry raises "No selected rows." when it deletes a selection
+            # that its text layout has lost (random key presses in the monkey test find it): the
+            # key is dropped, the app goes on.
+            consumed = True
         if event.type == pygame_gui.UI_FILE_DIALOG_PATH_PICKED and event.ui_element is self.dialog:
             callback = self._dialog_callback
             self.dialog, self._dialog_callback = None, None

@@ -291,18 +291,6 @@ class MazeEnv(gym.Env):
             self.visit_counts,
         )
 
-    def local_observation(self) -> np.ndarray:
-        """The ``local`` observation at the agent's cell (whatever the env's own ``obs``)."""
-        return local_observation(
-            self.agent,
-            self._goal,
-            (self.rows, self.cols),
-            self._padded_walls,
-            self.local_view,
-            self.obstacle_cells,
-            self.visit_counts,
-        )
-
     def reward_config_dict(self) -> dict[str, float]:
         """The reward coefficients as plain data (saved in ``run.yaml``)."""
         return asdict(self.rewards)

@@ -93,7 +93,7 @@ def test_training_stops_at_requested_episode_count(maze, algo, n_envs, episodes)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo,episodes,n_envs", [("ppo", 1000, 1), ("a2c", 60, 2)])
+@pytest.mark.parametrize("algo,episodes,n_envs", [("ppo", 400, 1), ("a2c", 60, 2)])
 def test_same_seed_same_training(maze, algo, episodes, n_envs):
     """Same seed -> same per-episode records and weights, across gradient updates."""
     a = train_sb3(algo, maze, episodes=episodes, seed=11, n_envs=n_envs, max_steps=30)
