@@ -688,3 +688,16 @@ def test_report_sections_on_synthetic_cells(tmp_path):
     assert (
         report.plot_path_panels(tmp_path / "plots" / "paths.png", "t", [panel, panel]).stat().st_size > 1000
     )
+
+
+def test_a_resumed_batch_trains_only_its_unfinished_runs():
+    """A batch with finished members sends only the others to the worker: a run's numbers do
+    not depend on its batch (bit-identical, ``tests/test_trainer.py``), so nothing is retrained."""
+    from agents.study.experiment import job_payload, pack
+
+    study = load_study(SMOKE)
+    jobs = pack(expand(study, "/x"), study.stack)
+    batch = next(job for job in jobs if job.kind == "dqn")
+    names = [r.name for r in batch.runs]
+    assert [r["name"] for r in job_payload(batch)["runs"]] == names
+    assert [r["name"] for r in job_payload(batch, {names[0]})["runs"]] == names[1:]

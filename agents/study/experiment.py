@@ -27,10 +27,10 @@ so the same config gives the same numbers on ``local`` and ``ray`` with any ``--
 
 **Resuming.** A run is finished when its ``test.json`` is valid (the expected keys, algo,
 maze, seed and test episode count) beside a ``run.yaml`` whose settings equal the config's.
-Finished runs are skipped. A batch with some members finished is retrained whole, in its
-original composition, and only the unfinished members are written — so a study killed and
-restarted ends with exactly the numbers of an uninterrupted one (a kill normally hits
-batches that have written nothing, so this costs little).
+Finished runs are skipped. A batch with some members finished trains only its unfinished
+members: a run trains bit for bit as it would alone or in any batch (one generator per run
+for every draw), so a study killed and restarted ends with exactly the numbers of an
+uninterrupted one.
 
 **Jobs** run in worker processes (``local``, the ``spawn`` context, one torch thread each) or
 as Ray tasks (``ray``). A job trains into a scratch folder and returns the run folders as
@@ -601,8 +601,9 @@ def run_is_finished(run: PlannedRun) -> bool:
 # ---------------------------------------------------------------------------- the job
 
 
-def job_payload(job: Job) -> dict[str, Any]:
-    """Plain data for a worker (no paths of this machine inside)."""
+def job_payload(job: Job, skip: set[str] | frozenset[str] = frozenset()) -> dict[str, Any]:
+    """Plain data for a worker (no paths of this machine inside); runs named in ``skip`` (the
+    finished ones) are left out."""
     return {
         "job": job.index,
         "kind": job.kind,
@@ -615,6 +616,7 @@ def job_payload(job: Job) -> dict[str, Any]:
                 "test_episodes": r.test_episodes,
             }
             for r in job.runs
+            if r.name not in skip
         ],
     }
 
@@ -1106,7 +1108,7 @@ def run_study(
         written = []
         for run in job.runs:
             if run.name in finished:
-                continue  # retrained only to keep the batch's composition
+                continue  # finished before this session: not in the job's payload
             write_run_files(run.out_dir, result["runs"][run.name])
             finished.add(run.name)
             written.append(run.name)
@@ -1138,7 +1140,7 @@ def run_study(
         names = ", ".join(r.name for r in by_index[index].runs)
         log(f"job {index} ({names}) failed:\n{text.rstrip()}")
 
-    payloads = [job_payload(job) for job in todo]
+    payloads = [job_payload(job, finished) for job in todo]
     try:
         if payloads:
             if backend == "local":
