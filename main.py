@@ -51,17 +51,32 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
 
     p = sub.add_parser("generate", help="write a random solvable maze")
-    p.add_argument("--rows", type=int, default=10)
-    p.add_argument("--cols", type=int, default=10)
+    p.add_argument("--rows", type=int, default=10, help="grid rows (3-64, default 10)")
+    p.add_argument("--cols", type=int, default=10, help="grid columns (3-64, default 10)")
     p.add_argument("--dynamic", type=int, default=1, help="number of dynamic obstacles")
-    p.add_argument("--density", type=float, default=None, help="wall density (default 0.25)")
-    p.add_argument("--seed", type=seed_arg, default=0)
-    p.add_argument("--placement", choices=("random", "on_path"), default="random")
-    p.add_argument("--name", default=None)
+    p.add_argument(
+        "--density",
+        type=float,
+        default=None,
+        help="wall density (default 0.20, chosen by measurement: see the README)",
+    )
+    p.add_argument(
+        "--seed",
+        type=seed_arg,
+        default=0,
+        help="generator seed (default 0): the same seed gives the same maze",
+    )
+    p.add_argument(
+        "--placement",
+        choices=("random", "on_path"),
+        default="random",
+        help="where obstacles start: anywhere free, or on the middle third of the shortest path",
+    )
+    p.add_argument("--name", default=None, help="the maze's name (default: from the size and seed)")
     p.add_argument("--out", required=True, help="maze file to write (.yaml)")
 
     p = sub.add_parser("plan", help="print the A* path and its cost")
-    p.add_argument("maze")
+    p.add_argument("maze", help="the maze file")
 
     p = sub.add_parser("train", help="train an agent on a maze, with a progress bar")
     p.add_argument("maze", nargs="?", default=None, help="the maze file to train on (or give --mazes SPEC)")
@@ -116,7 +131,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("test", help="run test episodes, write DIR/test.json")
     p.add_argument("target", help="a run folder, or a planner: astar-static, astar-replan, dstar-lite")
-    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--episodes", type=int, default=100, help="test episodes (default 100)")
     p.add_argument(
         "--seed", type=seed_arg, default=None, help="test seed (default: the run's own seed; 0 for planners)"
     )
@@ -125,9 +140,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="output folder (planners)")
 
     p = sub.add_parser("screenshot", help="render the maze view headless to a PNG")
-    p.add_argument("maze")
+    p.add_argument("maze", help="the maze file to draw")
     p.add_argument("--run", default=None, help="draw this run's test path")
-    p.add_argument("--out", required=True)
+    p.add_argument("--out", required=True, help="the PNG to write (atomically)")
     p.add_argument("--cell", type=int, default=48, help="pixels per cell")
 
     p = sub.add_parser("experiment", help="a whole study: runs, statistics, report, plots")
