@@ -151,7 +151,7 @@ RESUME_CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
     ),
     "checkpoint contents damaged": (
         _edit_checkpoint(lambda d, m: m["runs"][0].pop("epsilon")),
-        "does not fit this run or is damaged",
+        "epsilon",
     ),
     "checkpoint of another seed": (_edit_text("run.yaml", "\nseed: 1\n", "\nseed: 2\n"), "seed"),
     "run.yaml truncated": (lambda f: _half(f / "run.yaml"), "run.yaml"),

@@ -125,14 +125,14 @@ def test_episode_records_and_paths():
 
 def test_collisions_no_goal_and_max_steps():
     maze = Maze.from_text(WORKED)
-    # N from the top-left start leaves the grid
-    walls = evaluate(Scripted([Action.N]), maze, episodes=4, seed=1, algo="x")
+    # under blocked_move: collide, N from the top-left start leaves the grid
+    walls = evaluate(Scripted([Action.N]), maze, episodes=4, seed=1, algo="x", blocked_move="collide")
     s = walls.summary
     assert s["end_reasons"]["wall"] == 4 and s["goal_rate"] == 0.0
     assert s["path_ratio_mean"] is None
     assert s["reward_mean"] == -100.0 and s["steps_mean"] == 1.0
     # SE from (0,1) is a corner collision: (1,1) is a wall
-    corner = evaluate(Scripted([Action.E, Action.SE]), maze, episodes=1, seed=1, algo="x")
+    corner = evaluate(Scripted([Action.E, Action.SE]), maze, episodes=1, seed=1, algo="x", blocked_move="collide")
     assert corner.summary["end_reasons"]["corner"] == 1
     # oscillate E/W until the step limit
     looping = evaluate(Scripted([Action.E, Action.W]), maze, episodes=2, seed=1, algo="x", max_steps=10)
@@ -176,7 +176,7 @@ def test_steps_sd_is_sample_sd():
             # odd episodes: 1 step (wall), even: 7 steps (goal)
             self.actions = [Action.N] if self.resets % 2 else WORKED_ACTIONS
 
-    s = evaluate(Alternating([0]), maze, episodes=4, seed=0, algo="x").summary
+    s = evaluate(Alternating([0]), maze, episodes=4, seed=0, algo="x", blocked_move="collide").summary
     assert s["steps_mean"] == 4.0
     assert s["steps_sd"] == pytest.approx(math.sqrt(4 * 9 / 3))
     assert s["goal_rate"] == 0.5

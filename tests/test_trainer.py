@@ -121,7 +121,12 @@ def test_guidance_p_change_applies_next_step():
 @pytest.mark.parametrize("obs_kind", ["position", "local"])
 def test_masked_network_actions_are_never_blocked(obs_kind):
     """With ``action_mask``, a network action never ends in a wall or corner collision (an
-    untrained network, no exploration, no A*, no updates); unmasked, the same runs do."""
+    untrained network, no exploration, no A*, no updates); unmasked, the same runs do. The
+    mask is the static maze's, so the maze has no obstacles (an obstacle beside a diagonal is
+    a corner the mask does not know)."""
+    from sim.generate import generate_maze
+
+    maze = generate_maze(10, 10, n_dynamic=0, seed=3)
 
     def endings(shield: bool) -> dict[str, int]:
         cfg = AgentConfig.for_algo(
@@ -135,7 +140,7 @@ def test_masked_network_actions_are_never_blocked(obs_kind):
             learning_starts=10**9,
             max_steps=50,
         )
-        trainer = Trainer.single(Maze.load(ENV01), cfg, seed=4)
+        trainer = Trainer.single(maze, cfg, seed=4)
         counts: dict[str, int] = {}
         for _ in range(3000):
             for result in trainer.step():
