@@ -30,6 +30,17 @@ def seed_arg(text: str) -> int:
     return value
 
 
+def threads_arg(text: str) -> int:
+    """``--threads``: a whole number from 1 to 256."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid thread count {text!r}: use a whole number from 1") from None
+    if not 1 <= value <= 256:
+        raise argparse.ArgumentTypeError(f"invalid thread count {value}: use 1 to 256")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser for every command of DESIGN section 9."""
     parser = OneLineParser(
@@ -40,6 +51,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-display",
         action="store_true",
         help="use SDL's dummy drivers; without a command, run the demo job",
+    )
+    parser.add_argument(
+        "--threads",
+        type=threads_arg,
+        default=1,
+        help="torch threads per process (default 1: the networks are tiny, more threads only wait)",
     )
     parser.add_argument(
         "--ui-scale",
@@ -193,6 +210,9 @@ def main(argv: list[str] | None = None) -> int:
     install_handlers()  # first, so a Ctrl+C during the imports below is one line too
     try:
         args = build_parser().parse_args(argv)
+        from agents.threads import use_threads
+
+        use_threads(args.threads)  # before any command imports torch
         from app.commands import dispatch
 
         return dispatch(args)

@@ -16,7 +16,6 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-N_LAYERS = 4
 LEAKY_SLOPE = 0.01
 
 
@@ -88,10 +87,14 @@ def q_forward(
     """
     h = x
     last = len(params) // 2 - 1
-    for layer in range(len(params) // 2):
+    for layer in range(last):
         h = torch.baddbmm(params[2 * layer + 1], h, params[2 * layer])
-        if layer < last:
-            h = F.leaky_relu(h, LEAKY_SLOPE)
-            if masks:
-                h = h * masks[layer]
-    return h
+        h = F.leaky_relu(h, LEAKY_SLOPE)
+        if masks:
+            h = h * masks[layer]
+    # The output layer is computed transposed, (W^T h^T)^T: MKL's batched gemm with only 8
+    # output columns is a slow path (143 us against 42 us for K = 24, B = 32 here), and the
+    # transposed views cost no copy. Each run's gemm is still its own, so a run's numbers do
+    # not depend on its stack.
+    weight, bias = params[2 * last], params[2 * last + 1]
+    return torch.baddbmm(bias.mT, weight.mT, h.mT).mT

@@ -3,6 +3,12 @@
 Every run stores one transition per trainer step (the runs move in lockstep), so all K rings
 share one write position and one size. ``sample`` draws each run's minibatch from its own
 generator and returns ``(K, B, ...)`` arrays.
+
+A transition is one float32 record ``[obs, next_obs, action, reward, terminated, next_mask]``
+in a single ``(K, capacity, width)`` array: a minibatch is then one gather of B short rows per
+run instead of six gathers over six large arrays (random reads across tens of MB are cache
+misses, and the six of them were a tenth of a stacked step). Actions (0..7) and the 0/1 mask
+are exact in float32, so what ``sample`` returns is bit for bit what was stored.
 """
 
 from __future__ import annotations
@@ -13,7 +19,7 @@ import numpy as np
 
 from sim.constants import N_ACTIONS
 
-#: The stored arrays, one ``(K, capacity, ...)`` array each.
+#: The stored fields, in checkpoint order.
 REPLAY_FIELDS = ("obs", "next_obs", "actions", "rewards", "terminated", "next_mask")
 
 
@@ -35,15 +41,52 @@ class StackedReplayBuffer:
     def __init__(self, n_runs: int, capacity: int, obs_dim: int):
         self.n_runs = n_runs
         self.capacity = capacity
-        self.obs = np.zeros((n_runs, capacity, obs_dim), dtype=np.float32)
-        self.next_obs = np.zeros((n_runs, capacity, obs_dim), dtype=np.float32)
-        self.actions = np.zeros((n_runs, capacity), dtype=np.int64)
-        self.rewards = np.zeros((n_runs, capacity), dtype=np.float32)
-        #: 1.0 only for true terminal states; truncation (max_steps) keeps the bootstrap
-        self.terminated = np.zeros((n_runs, capacity), dtype=np.float32)
-        self.next_mask = np.ones((n_runs, capacity, N_ACTIONS), dtype=np.int8)
+        self.obs_dim = obs_dim
+        d = obs_dim
+        #: column slices of one record
+        self._columns = {
+            "obs": slice(0, d),
+            "next_obs": slice(d, 2 * d),
+            "actions": 2 * d,
+            "rewards": 2 * d + 1,
+            "terminated": 2 * d + 2,
+            "next_mask": slice(2 * d + 3, 2 * d + 3 + N_ACTIONS),
+        }
+        self.records = np.zeros((n_runs, capacity, 2 * d + 3 + N_ACTIONS), dtype=np.float32)
+        self.records[:, :, self._columns["next_mask"]] = 1.0
         self.position = 0
         self.size = 0
+
+    # Field views, shaped (K, capacity, ...), for readers of the stored memory.
+    @property
+    def obs(self) -> np.ndarray:
+        """Stored observations ``(K, capacity, obs_dim)`` (a view)."""
+        return self.records[:, :, self._columns["obs"]]
+
+    @property
+    def next_obs(self) -> np.ndarray:
+        """Stored next observations ``(K, capacity, obs_dim)`` (a view)."""
+        return self.records[:, :, self._columns["next_obs"]]
+
+    @property
+    def actions(self) -> np.ndarray:
+        """Stored actions ``(K, capacity)`` as int64 (a copy)."""
+        return self.records[:, :, self._columns["actions"]].astype(np.int64)
+
+    @property
+    def rewards(self) -> np.ndarray:
+        """Stored rewards ``(K, capacity)`` (a view)."""
+        return self.records[:, :, self._columns["rewards"]]
+
+    @property
+    def terminated(self) -> np.ndarray:
+        """1.0 only for true terminal states; truncation (max_steps) keeps the bootstrap (a view)."""
+        return self.records[:, :, self._columns["terminated"]]
+
+    @property
+    def next_mask(self) -> np.ndarray:
+        """Stored next-state action masks ``(K, capacity, 8)`` as int8 (a copy)."""
+        return self.records[:, :, self._columns["next_mask"]].astype(np.int8)
 
     def add(
         self,
@@ -55,14 +98,15 @@ class StackedReplayBuffer:
         next_mask: np.ndarray | None = None,
     ) -> None:
         """Store one transition for every run (arrays shaped ``(K, ...)``; no ``next_mask``: all moves allowed)."""
-        i = self.position
-        self.obs[:, i] = obs
-        self.actions[:, i] = actions
-        self.rewards[:, i] = rewards
-        self.next_obs[:, i] = next_obs
-        self.terminated[:, i] = terminated
-        self.next_mask[:, i] = 1 if next_mask is None else next_mask
-        self.position = (i + 1) % self.capacity
+        row = self.records[:, self.position]
+        cols = self._columns
+        row[:, cols["obs"]] = obs
+        row[:, cols["next_obs"]] = next_obs
+        row[:, cols["actions"]] = actions
+        row[:, cols["rewards"]] = rewards
+        row[:, cols["terminated"]] = terminated
+        row[:, cols["next_mask"]] = 1 if next_mask is None else next_mask
+        self.position = (self.position + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
     def sample(self, rngs: list[np.random.Generator], batch_size: int) -> ReplaySample:
@@ -72,30 +116,31 @@ class StackedReplayBuffer:
         for k, rng in enumerate(rngs):
             idx[k] = rng.integers(self.size, size=shape)
         rows = np.arange(self.n_runs)[:, None]
+        batch = self.records[rows, idx]  # (K, B, width): one gather
+        cols = self._columns
         return ReplaySample(
-            self.obs[rows, idx],
-            self.actions[rows, idx],
-            self.rewards[rows, idx],
-            self.next_obs[rows, idx],
-            self.terminated[rows, idx],
-            self.next_mask[rows, idx],
+            np.ascontiguousarray(batch[:, :, cols["obs"]]),
+            batch[:, :, cols["actions"]].astype(np.int64),
+            np.ascontiguousarray(batch[:, :, cols["rewards"]]),
+            np.ascontiguousarray(batch[:, :, cols["next_obs"]]),
+            np.ascontiguousarray(batch[:, :, cols["terminated"]]),
+            batch[:, :, cols["next_mask"]].astype(np.int8),
         )
 
     def keep(self, runs: list[int]) -> None:
         """Drop every run not in ``runs`` (indices into the current stack)."""
-        for name in REPLAY_FIELDS:
-            setattr(self, name, getattr(self, name)[runs])
+        self.records = self.records[runs]
         self.n_runs = len(runs)
 
     def state_dict(self) -> dict[str, np.ndarray | int]:
-        """Contents for a checkpoint (only the filled part)."""
+        """Contents for a checkpoint (only the filled part), field by field."""
         n = self.size
         return {
-            "obs": self.obs[:, :n],
-            "next_obs": self.next_obs[:, :n],
+            "obs": self.obs[:, :n].copy(),
+            "next_obs": self.next_obs[:, :n].copy(),
             "actions": self.actions[:, :n],
-            "rewards": self.rewards[:, :n],
-            "terminated": self.terminated[:, :n],
+            "rewards": self.rewards[:, :n].copy(),
+            "terminated": self.terminated[:, :n].copy(),
             "next_mask": self.next_mask[:, :n],
             "position": self.position,
             "size": self.size,
@@ -106,6 +151,6 @@ class StackedReplayBuffer:
         n = int(state["size"])
         for name in REPLAY_FIELDS:
             if name in state:  # checkpoints from before the action mask have no next_mask: all allowed
-                getattr(self, name)[:, :n] = np.asarray(state[name])
+                self.records[:, :n, self._columns[name]] = np.asarray(state[name])
         self.size = n
         self.position = int(state["position"])

@@ -98,10 +98,11 @@ PARAM_ALIASES = {"p": "guidance_p"}
 PARAM_TAGS = {"guidance_p": "p"}
 #: settings a study may not vary per run (they define the algorithm)
 FORBIDDEN_PARAMS = ("algo", "reward")
-#: rough env steps per training episode, only to start the longest jobs first
-_STEPS_GUESS = {"ddqn": 120.0, "ddqn-star": 60.0, "ddqna": 8.0, "ppo": 6.0, "a2c": 6.0}
-#: rough seconds per env step of one job (a stacked batch or one SB3 run)
-_STEP_COST = {"dqn": 1.0e-3, "sb3": 2.0e-4}
+#: rough env steps per training episode under ``blocked_move: stay``, only to start the longest
+#: jobs first (ddqna from the committed paper study; ddqn and ppo from single runs on env-01)
+_STEPS_GUESS = {"ddqn": 115.0, "ddqn-star": 50.0, "ddqna": 20.0, "ppo": 40.0, "a2c": 80.0}
+#: rough seconds per env step of one job (a stacked batch or one SB3 run), on this machine
+_STEP_COST = {"dqn": 2.2e-3, "sb3": 3.5e-4}
 
 _NAME_SAFE = re.compile(r"[^A-Za-z0-9._=-]+")
 
@@ -652,11 +653,11 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     training progress is reported to the driver about once a second.
     """
     started = time.perf_counter()
-    import torch
 
     from agents.runs.jobs import RunSpec, run_jobs
+    from agents.threads import inherited_threads, use_threads
 
-    torch.set_num_threads(1)
+    use_threads(inherited_threads())
     import matplotlib
 
     matplotlib.use("Agg")

@@ -11,11 +11,8 @@ SECTIONS = ("env", "guidance", "train", "study", "gui")
 
 def run(args) -> int:
     """Run the chosen benchmark sections and print their figures as JSON."""
-    import torch
-
     from agents import bench
 
-    torch.set_num_threads(1)
     chosen = SECTIONS if not args.only else tuple(s.strip() for s in args.only.split(",") if s.strip())
     unknown = [s for s in chosen if s not in SECTIONS]
     if unknown:

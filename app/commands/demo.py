@@ -20,9 +20,6 @@ DEMO_SEED = 0
 
 def run(args) -> int:
     """Run the demo job and print where its files are."""
-    import torch
-
-    torch.set_num_threads(1)
     maze = generate_maze(10, 10, density=DEFAULT_DENSITY, n_dynamic=1, seed=DEMO_SEED, name="demo-10x10")
     config = AgentConfig.for_algo("ddqna", episodes=DEMO_EPISODES)
     out = RUNS_ROOT / run_name(maze.name, config.algo, DEMO_SEED)

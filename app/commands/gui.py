@@ -47,9 +47,6 @@ def run(args) -> int:
     """Open the app window (menu first); with no display, run the demo job."""
     if not display_available():
         return run_demo_instead(args)
-    import torch
-
-    torch.set_num_threads(1)  # tiny networks: threads cost more than they give, and keep frames smooth
     from app.game import Game
     from app.scenes.menu import MenuScene
     from app.widgets import project_root

@@ -103,9 +103,6 @@ def _finish_test(out: Path, spec: RunSpec) -> int:
 
 def run(args) -> int:
     """Train one run on one maze with a progress bar, then test it and print the summary."""
-    import torch
-
-    torch.set_num_threads(1)  # tiny networks: threads cost more than they give
     if args.test_episodes < 0:
         raise UserError("--test-episodes must be 0 or more")
     if args.checkpoint_every < 1:

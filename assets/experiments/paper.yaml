@@ -21,6 +21,7 @@ seeds: 3
 episodes: 2000
 test_episodes: 100
 tables: [algorithms, reward-shaping]
-# 24 runs share one stacked update: a run trains bit for bit as alone, and 24 cost about 1.7x
-# the CPU of 8 per stacked step while doing 3x the work
-stack: 24
+# 8 runs share one stacked update (a run trains bit for bit as alone). A core does about as
+# many run-steps per second at K = 8 as at K = 24, and stacks of 8 give the two workers enough
+# jobs to keep both cores busy to the end (docs/results/paper-cost.md)
+stack: 8
