@@ -35,7 +35,9 @@ def threads_arg(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid thread count {text!r}: use a whole number from 1") from None
+        raise argparse.ArgumentTypeError(
+            f"invalid thread count {text!r}: use a whole number from 1"
+        ) from None
     if not 1 <= value <= 256:
         raise argparse.ArgumentTypeError(f"invalid thread count {value}: use 1 to 256")
     return value
@@ -128,6 +130,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint"
     )
     p.add_argument(
+        "--init-from",
+        default=None,
+        metavar="RUN",
+        help="the paper's sequential protocol: start from the run folder RUN's agent (weights, and "
+        "target, optimizer and replay as the carry_* settings say), epsilon reset",
+    )
+    p.add_argument(
         "--checkpoint-every",
         type=int,
         default=100,
@@ -195,7 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("bench", help="the performance benchmark, as JSON")
-    p.add_argument("--only", default=None, help="comma-separated: env,guidance,train,study,gui")
+    p.add_argument("--only", default=None, help="comma-separated: env,guidance,train,study,projection,gui")
     p.add_argument("--quick", action="store_true", help="shorter timings (for tests)")
     return parser
 

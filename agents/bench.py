@@ -18,6 +18,8 @@ from sim.env import MazeEnv
 from sim.maze import Maze
 
 PAPER_MAZES = Path(__file__).resolve().parent.parent / "saves" / "mazes" / "paper"
+#: the committed paper study (results.csv and study.json), whose work ``bench --only projection`` prices
+PAPER_STUDY = Path(__file__).resolve().parent.parent / "docs" / "results" / "paper"
 
 
 def machine() -> str:

@@ -29,7 +29,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from agents.errors import AgentError
 from agents.runs.evaluate import visited_pct
 from sim.env import MazeEnv
-from sim.fileio import atomic_write_stream
+from sim.fileio import atomic_write_stream, open_input
 from sim.maze import Maze
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "a2c": A2C}
@@ -175,6 +175,8 @@ def train_sb3(
     obs: str = "position",
     blocked_move: str = "stay",
     threads: int | None = 1,
+    start: dict[str, Any] | None = None,
+    carry_optimizer: bool = True,
 ) -> Sb3Result:
     """Train ``ppo`` or ``a2c`` on ``maze`` for exactly ``episodes`` recorded training episodes.
 
@@ -191,6 +193,8 @@ def train_sb3(
         raise BaselineError(f"n_envs must be at least 1, got {n_envs}")
     env = make_vec_env(maze, n_envs, max_steps=max_steps, obs=obs, blocked_move=blocked_move)
     model = make_model(algo, env, seed)
+    if start is not None:  # the sequential protocol: the previous maze's model goes on
+        continue_model(model, start, carry_optimizer=carry_optimizer)
     callback = EpisodeLimitCallback(episodes, maze, progress)
     # Every episode ends within max_steps, so this budget is never the limit; the callback is.
     budget = episodes * max_steps + n_envs * getattr(model, "n_steps", 1) * 2
@@ -243,6 +247,63 @@ class Sb3Policy:
 def policy_state(model: BaseAlgorithm) -> dict[str, torch.Tensor]:
     """The policy's parameters and buffers as a plain ``{name: tensor}`` dict (CPU copies)."""
     return {name: tensor.detach().cpu().clone() for name, tensor in model.policy.state_dict().items()}
+
+
+SB3_CARRY_FORMAT = "ddqna-sb3-carry/1"
+
+
+def continue_model(model: BaseAlgorithm, start: dict[str, Any], *, carry_optimizer: bool = True) -> None:
+    """Give a fresh ``model`` the policy (and, with ``carry_optimizer``, the optimizer state) of
+    ``start`` (``load_sb3_carry`` output): the previous maze's model goes on training."""
+    policy = start.get("policy")
+    expected = model.policy.state_dict()
+    if (
+        not isinstance(policy, dict)
+        or set(policy) != set(expected)
+        or any(policy[k].shape != expected[k].shape for k in expected)
+    ):
+        raise BaselineError(
+            f"{start.get('source', 'the carried model')}: its policy does not fit this network"
+        )
+    model.policy.load_state_dict(policy)
+    if carry_optimizer and start.get("optimizer") is not None:
+        try:
+            model.policy.optimizer.load_state_dict(start["optimizer"])
+        except (ValueError, KeyError, TypeError) as exc:
+            raise BaselineError(
+                f"{start.get('source', 'the carried model')}: its optimizer state does not fit ({exc})"
+            ) from None
+
+
+def save_sb3_carry(folder: str | os.PathLike, model: BaseAlgorithm) -> None:
+    """Write ``folder/carry.pt``: the policy's tensors and its optimizer's state (plain data and tensors)."""
+    data = {
+        "format": SB3_CARRY_FORMAT,
+        "policy": policy_state(model),
+        "optimizer": model.policy.optimizer.state_dict(),
+    }
+    atomic_write_stream(Path(folder) / "carry.pt", lambda handle: torch.save(data, handle))
+
+
+def load_sb3_carry(folder: str | os.PathLike) -> dict[str, Any]:
+    """What an SB3 run folder hands on: its ``carry.pt``, else its ``model.pt`` (policy only)."""
+    from agents.runs.folder import load_weights
+
+    folder = Path(folder)
+    path = folder / "carry.pt"
+    if not path.exists():
+        return {"source": folder.name, "policy": load_weights(folder / "model.pt"), "optimizer": None}
+    try:
+        with open_input(path) as handle:
+            data = torch.load(handle, map_location="cpu", weights_only=True)
+    except OSError as exc:
+        raise BaselineError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    except Exception as exc:
+        first = str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__
+        raise BaselineError(f"{path}: damaged or not a carry file ({first})") from None
+    if not isinstance(data, dict) or data.get("format") != SB3_CARRY_FORMAT:
+        raise BaselineError(f"{path}: not a PPO / A2C carry file")
+    return {"source": folder.name, "policy": data.get("policy"), "optimizer": data.get("optimizer")}
 
 
 def save_sb3_weights(model: BaseAlgorithm, path: str | os.PathLike) -> None:

@@ -96,6 +96,16 @@ class AgentConfig:
     agent's cell (the env's ``info["action_mask"]``: grid edge, walls, corner rule against
     walls), in acting, in testing and in the online argmax of the Double DQN target. Random
     and A* actions are unchanged. Works with both observations."""
+    carry_target: bool = True
+    """Sequential protocol (paper Section 4.1; ``train --init-from RUN``, a study's
+    ``protocol: sequential``): the run starts from the previous maze's online weights always,
+    and with this also from its target network (else the target starts as a copy of the
+    online weights). The paper keeps one agent object across mazes, so it carries everything."""
+    carry_optimizer: bool = True
+    """Sequential protocol: continue the previous run's Adam moments and step count (else a
+    fresh Adam); for PPO / A2C, the SB3 model's optimizer."""
+    carry_replay: bool = True
+    """Sequential protocol: start with the previous run's replay memory (else an empty one)."""
 
     def __post_init__(self) -> None:
         self.validate()
@@ -140,8 +150,9 @@ class AgentConfig:
                 f"replay_size {self.replay_size} at this observation ({replay_bytes_per_transition(self)} bytes a transition) "
                 f"is {replay_bytes / 1e9:.1f} GB; the limit is {MAX_REPLAY_BYTES / 1e9:.1f} GB a run"
             )
-        if not isinstance(self.action_mask, bool):
-            raise AgentError(f"action_mask must be true or false, got {self.action_mask!r}")
+        for name in ("action_mask", "carry_target", "carry_optimizer", "carry_replay"):
+            if not isinstance(getattr(self, name), bool):
+                raise AgentError(f"{name} must be true or false, got {getattr(self, name)!r}")
         if self.algo in SB3_ALGOS and (
             self.action_mask
             or self.local_view != LOCAL_WINDOW
@@ -263,10 +274,10 @@ def upgrade_settings(data: dict[str, Any]) -> dict[str, Any]:
 
 
 def replay_bytes_per_transition(config: AgentConfig, shape: tuple[int, int] | None = None) -> int:
-    """Bytes one replay transition takes: obs and next obs (float32), action, reward,
-    terminated, and the next cell's action mask (8 bytes); ``onehot`` needs the maze ``shape``
-    (without it, its upper bound)."""
-    return 2 * observation_size(config.obs, config.local_view, shape) * 4 + 8 + 4 + 4 + 8
+    """Bytes one replay transition takes: one float32 record of obs and next obs, action,
+    reward, terminated and the next cell's 8-move action mask (``agents.learning.replay``);
+    ``onehot`` needs the maze ``shape`` (without it, its upper bound)."""
+    return (2 * observation_size(config.obs, config.local_view, shape) + 3 + 8) * 4
 
 
 def parse_overrides(pairs: list[str]) -> dict[str, Any]:

@@ -65,6 +65,9 @@ class StackedDoubleDQN:
         self.target = [p.detach().clone() for p in self.params]
         self.optimizer = self._make_optimizer()
         self.updates = 0
+        #: per-run Adam step counts, only while runs with different carried counts share the
+        #: stack (``set_run_state``); None: one shared count, the usual case
+        self.run_steps: list[torch.Tensor] | None = None
 
     @property
     def n_runs(self) -> int:
@@ -129,6 +132,9 @@ class StackedDoubleDQN:
         state initialisation checks and ``zero_grad``, which at these network sizes cost
         about a fifth of a whole K = 1 update."""
         state = self.optimizer.state
+        if self.run_steps is not None:
+            self._adam_step_per_run(grads)
+            return
         if any(not state.get(p) for p in self.params):  # first step: let Adam create its state
             for p, g in zip(self.params, grads):
                 p.grad = g
@@ -155,10 +161,112 @@ class StackedDoubleDQN:
             maximize=False,
         )
 
+    def _adam_step_per_run(self, grads: tuple[torch.Tensor, ...]) -> None:
+        """The same fused Adam, called once per run on its slices with its own step count:
+        Adam's bias correction depends on the step, so runs that carried different counts from
+        their previous mazes cannot share one (Adam is element-wise, so a slice alone is
+        updated exactly as inside the stack)."""
+        group = self.optimizer.param_groups[0]
+        per_param = [self.optimizer.state[p] for p in self.params]
+        with torch.no_grad():
+            for k, step in enumerate(self.run_steps):
+                steps = [step.clone() for _ in self.params]  # Adam counts each param's step once
+                functional_adam(
+                    [p[k] for p in self.params],
+                    [g[k] for g in grads],
+                    [s["exp_avg"][k] for s in per_param],
+                    [s["exp_avg_sq"][k] for s in per_param],
+                    [],
+                    steps,
+                    fused=True,
+                    amsgrad=False,
+                    beta1=group["betas"][0],
+                    beta2=group["betas"][1],
+                    lr=group["lr"],
+                    weight_decay=group["weight_decay"],
+                    eps=group["eps"],
+                    maximize=False,
+                )
+                step.copy_(steps[0])
+
+    def run_state(self, k: int) -> dict[str, Any]:
+        """Run ``k``'s online and target weights and Adam state, as plain tensors (copies)."""
+        with torch.no_grad():
+            out: dict[str, Any] = {
+                "params": [p[k].detach().clone() for p in self.params],
+                "target": [t[k].clone() for t in self.target],
+                "exp_avg": None,
+                "exp_avg_sq": None,
+                "adam_step": None,
+            }
+            states = [self.optimizer.state.get(p) for p in self.params]
+            if all(states):
+                out["exp_avg"] = [s["exp_avg"][k].clone() for s in states]
+                out["exp_avg_sq"] = [s["exp_avg_sq"][k].clone() for s in states]
+                step = self.run_steps[k] if self.run_steps is not None else states[0]["step"]
+                out["adam_step"] = float(step)
+        return out
+
+    def set_run_state(self, k: int, carried: dict[str, Any], *, target: bool, optimizer: bool) -> None:
+        """Start run ``k`` from ``carried`` (``run_state`` output of a run with the same network
+        shapes): its online weights always, its target and Adam state when asked."""
+        shapes = [tuple(p.shape[1:]) for p in self.params]
+        if [tuple(t.shape) for t in carried["params"]] != shapes:
+            raise AgentError("the carried network does not fit this run's network (hidden, obs or maze size)")
+        with torch.no_grad():
+            for p, w in zip(self.params, carried["params"]):
+                p[k] = w
+            for t, w in zip(self.target, carried["target"] if target else carried["params"]):
+                t[k] = w
+        if not optimizer or carried.get("adam_step") is None:
+            if self.run_steps is not None:  # another run carried Adam state already
+                self._zero_adam_slot(k)
+            return
+        self._ensure_adam_state()
+        self._ensure_run_steps()
+        with torch.no_grad():
+            for p, m, v in zip(self.params, carried["exp_avg"], carried["exp_avg_sq"]):
+                self.optimizer.state[p]["exp_avg"][k] = m
+                self.optimizer.state[p]["exp_avg_sq"][k] = v
+        self.run_steps[k].fill_(float(carried["adam_step"]))
+
+    def settle_steps(self) -> None:
+        """Back to one shared Adam step count when every run's count is the same (a run alone,
+        or runs that carried equal counts): the shared path and checkpoints use it."""
+        if self.run_steps is None or any(float(t) != float(self.run_steps[0]) for t in self.run_steps):
+            return
+        for p in self.params:
+            self.optimizer.state[p]["step"] = self.run_steps[0].clone()
+        self.run_steps = None
+
+    def _ensure_adam_state(self) -> None:
+        """Create Adam's (zero) moments now instead of at the first step."""
+        for p in self.params:
+            state = self.optimizer.state[p]
+            if not state:
+                state["step"] = torch.tensor(0.0)
+                state["exp_avg"] = torch.zeros_like(p, memory_format=torch.preserve_format)
+                state["exp_avg_sq"] = torch.zeros_like(p, memory_format=torch.preserve_format)
+
+    def _ensure_run_steps(self) -> None:
+        self._ensure_adam_state()
+        if self.run_steps is None:
+            shared = float(self.optimizer.state[self.params[0]]["step"])
+            self.run_steps = [torch.tensor(shared) for _ in range(self.n_runs)]
+
+    def _zero_adam_slot(self, k: int) -> None:
+        with torch.no_grad():
+            for p in self.params:
+                self.optimizer.state[p]["exp_avg"][k] = 0.0
+                self.optimizer.state[p]["exp_avg_sq"][k] = 0.0
+        self.run_steps[k].fill_(0.0)
+
     def keep(self, runs: list[int]) -> None:
         """Keep only the runs at these stack indices (finished runs stop costing work)."""
         index = torch.tensor(runs, dtype=torch.long)
         self.dropout_rngs = [self.dropout_rngs[i] for i in runs]
+        if self.run_steps is not None:
+            self.run_steps = [self.run_steps[i] for i in runs]
         with torch.no_grad():
             for i, p in enumerate(self.params):
                 state = self.optimizer.state.get(p)
@@ -180,6 +288,10 @@ class StackedDoubleDQN:
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:
         """Weights, target weights and optimizer state (tensors and plain data only)."""
+        if self.run_steps is not None:
+            raise AgentError(
+                "runs with different carried Adam step counts share this stack; it cannot be checkpointed"
+            )
         return {
             "params": [p.detach().clone() for p in self.params],
             "target": [t.clone() for t in self.target],

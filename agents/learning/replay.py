@@ -1,8 +1,10 @@
 """A preallocated ring-buffer replay memory for K runs at once (numpy, like SB3's buffers).
 
-Every run stores one transition per trainer step (the runs move in lockstep), so all K rings
-share one write position and one size. ``sample`` draws each run's minibatch from its own
-generator and returns ``(K, B, ...)`` arrays.
+Every run stores one transition per trainer step (the runs move in lockstep). Each ring keeps
+its own write position and size: they are equal for runs that started together, and differ
+when runs start from carried memories of different fill (the paper's sequential protocol,
+``agents.learning.carry``). ``sample`` draws each run's minibatch from its own generator, over
+its own stored transitions, and returns ``(K, B, ...)`` arrays.
 
 A transition is one float32 record ``[obs, next_obs, action, reward, terminated, next_mask]``
 in a single ``(K, capacity, width)`` array: a minibatch is then one gather of B short rows per
@@ -54,8 +56,21 @@ class StackedReplayBuffer:
         }
         self.records = np.zeros((n_runs, capacity, 2 * d + 3 + N_ACTIONS), dtype=np.float32)
         self.records[:, :, self._columns["next_mask"]] = 1.0
-        self.position = 0
-        self.size = 0
+        self.positions = np.zeros(n_runs, dtype=np.int64)
+        self.sizes = np.zeros(n_runs, dtype=np.int64)
+
+    @property
+    def size(self) -> int:
+        """Transitions stored by the emptiest run (what the trainer waits on before learning)."""
+        return int(self.sizes.min()) if self.n_runs else 0
+
+    @property
+    def position(self) -> int:
+        """The shared write position of runs that started together (checkpoints hold only those)."""
+        return int(self.positions[0]) if self.n_runs else 0
+
+    def _aligned(self) -> bool:
+        return bool(np.all(self.positions == self.positions[0]) and np.all(self.sizes == self.sizes[0]))
 
     # Field views, shaped (K, capacity, ...), for readers of the stored memory.
     @property
@@ -98,7 +113,9 @@ class StackedReplayBuffer:
         next_mask: np.ndarray | None = None,
     ) -> None:
         """Store one transition for every run (arrays shaped ``(K, ...)``; no ``next_mask``: all moves allowed)."""
-        row = self.records[:, self.position]
+        aligned = self._aligned()
+        # one run-major row per run: a view of the shared slot, or a scratch row scattered after
+        row = self.records[:, self.position] if aligned else np.empty_like(self.records[:, 0])
         cols = self._columns
         row[:, cols["obs"]] = obs
         row[:, cols["next_obs"]] = next_obs
@@ -106,15 +123,17 @@ class StackedReplayBuffer:
         row[:, cols["rewards"]] = rewards
         row[:, cols["terminated"]] = terminated
         row[:, cols["next_mask"]] = 1 if next_mask is None else next_mask
-        self.position = (self.position + 1) % self.capacity
-        self.size = min(self.size + 1, self.capacity)
+        if not aligned:
+            self.records[np.arange(self.n_runs), self.positions] = row
+        self.positions = (self.positions + 1) % self.capacity
+        self.sizes = np.minimum(self.sizes + 1, self.capacity)
 
     def sample(self, rngs: list[np.random.Generator], batch_size: int) -> ReplaySample:
         """One minibatch per run, uniformly from its stored transitions, each from its own rng."""
         idx = np.empty((len(rngs), batch_size), dtype=np.int64)
         shape = (batch_size,)  # a tuple: Generator.integers takes twice as long for an int size (same draws)
         for k, rng in enumerate(rngs):
-            idx[k] = rng.integers(self.size, size=shape)
+            idx[k] = rng.integers(int(self.sizes[k]), size=shape)
         rows = np.arange(self.n_runs)[:, None]
         batch = self.records[rows, idx]  # (K, B, width): one gather
         cols = self._columns
@@ -130,10 +149,32 @@ class StackedReplayBuffer:
     def keep(self, runs: list[int]) -> None:
         """Drop every run not in ``runs`` (indices into the current stack)."""
         self.records = self.records[runs]
+        self.positions, self.sizes = self.positions[runs], self.sizes[runs]
         self.n_runs = len(runs)
+
+    def run_memory(self, k: int) -> dict[str, np.ndarray | int]:
+        """Run ``k``'s stored transitions (its filled records, write position and size), copied."""
+        n = int(self.sizes[k])
+        return {"records": self.records[k, :n].copy(), "position": int(self.positions[k]), "size": n}
+
+    def set_run_memory(self, k: int, memory: dict[str, np.ndarray | int]) -> None:
+        """Give run ``k`` a memory from ``run_memory`` (of a run with the same observation size)."""
+        records = np.asarray(memory["records"], dtype=np.float32)
+        n = int(memory["size"])
+        if records.shape != (n, self.records.shape[2]) or n > self.capacity:
+            raise ValueError(
+                f"a carried replay of {records.shape} does not fit a ring of {self.capacity} x {self.records.shape[2]}"
+            )
+        self.records[k, :n] = records
+        self.records[k, n:] = 0.0
+        self.records[k, n:, self._columns["next_mask"]] = 1.0
+        self.sizes[k] = n
+        self.positions[k] = int(memory["position"]) % self.capacity
 
     def state_dict(self) -> dict[str, np.ndarray | int]:
         """Contents for a checkpoint (only the filled part), field by field."""
+        if not self._aligned():
+            raise ValueError("a checkpoint holds runs whose replay rings are aligned (runs started together)")
         n = self.size
         return {
             "obs": self.obs[:, :n].copy(),
@@ -152,5 +193,5 @@ class StackedReplayBuffer:
         for name in REPLAY_FIELDS:
             if name in state:  # checkpoints from before the action mask have no next_mask: all allowed
                 self.records[:, :n, self._columns[name]] = np.asarray(state[name])
-        self.size = n
-        self.position = int(state["position"])
+        self.sizes[:] = n
+        self.positions[:] = int(state["position"])

@@ -25,6 +25,7 @@ import numpy as np
 import torch
 
 from agents.errors import AgentError
+from agents.learning.carry import Carry
 from agents.learning.config import DQN_ALGOS, AgentConfig
 from agents.learning.ddqn import StackedDoubleDQN, check_stackable
 from agents.learning.network import q_forward
@@ -100,6 +101,10 @@ class RunState:
     family_rng: np.random.Generator | None = None
     maze_index: int = 0
     """Index of the current maze in ``family``."""
+    started_from: str | None = None
+    """The run this one started from (the sequential protocol), or None (a fresh start)."""
+    carry: Carry | None = None
+    """What this run handed on when it finished (kept with ``keep_carries``)."""
 
 
 def make_env(maze: Maze, config: AgentConfig) -> MazeEnv:
@@ -116,9 +121,13 @@ class Trainer:
         configs: list[AgentConfig],
         seeds: list[int],
         families: list[list[Maze] | None] | None = None,
+        starts: list[Carry | None] | None = None,
+        keep_carries: bool = False,
     ):
         """``families[k]``, when given, makes run k draw a maze from it every episode (its
-        ``mazes[k]`` is then only the first episode's maze)."""
+        ``mazes[k]`` is then only the first episode's maze). ``starts[k]``, when given, starts
+        run k from what a previous run handed on (the sequential protocol, ``agents.learning.carry``);
+        with ``keep_carries`` each run's own carry is kept when it finishes (``RunState.carry``)."""
         families = families or [None] * len(mazes)
         if not (len(mazes) == len(configs) == len(seeds) == len(families)) or not mazes:
             raise AgentError("a trainer needs as many mazes, configs and seeds, and at least one run")
@@ -160,9 +169,45 @@ class Trainer:
         self.obs_dim = obs_dim
         self.learner = StackedDoubleDQN(obs_dim, self.config, [r.seed for r in self.runs])
         self.replay = StackedReplayBuffer(len(self.runs), self.config.replay_size, obs_dim)
+        self.keep_carries = keep_carries
+        for k, carry in enumerate(starts or []):
+            if carry is not None:
+                self._start_from(k, carry)
+        self.learner.settle_steps()
         #: stack slot -> run index, for the runs still training
         self.active: list[int] = list(range(len(self.runs)))
         self.total_steps = 0
+
+    def _start_from(self, k: int, carry: Carry) -> None:
+        """Run ``k`` starts from ``carry``: its weights, and its target, Adam state and replay
+        as the run's ``carry_*`` settings say; epsilon and p start afresh (paper Section 4.1)."""
+        cfg = self.runs[k].config
+        self.learner.set_run_state(k, carry.network, target=cfg.carry_target, optimizer=cfg.carry_optimizer)
+        if cfg.carry_replay and carry.replay is not None:
+            if carry.replay["records"].shape[1] != self.replay.records.shape[2]:
+                raise AgentError(
+                    f"{carry.source}: its replay memory holds other observations than this run's (obs or maze size)"
+                )
+            memory = dict(carry.replay)
+            if memory["size"] > self.replay.capacity:  # a smaller ring: keep the newest transitions
+                order = np.roll(memory["records"], -int(memory["position"]), axis=0)
+                memory = {
+                    "records": order[-self.replay.capacity :],
+                    "position": 0,
+                    "size": self.replay.capacity,
+                }
+            self.replay.set_run_memory(k, memory)
+        self.runs[k].started_from = carry.source
+
+    def carry(self, run: int) -> Carry:
+        """What run ``run`` hands on now (or handed on when it finished, with ``keep_carries``)."""
+        state = self.runs[run]
+        if state.carry is not None:
+            return state.carry
+        if run not in self.active:
+            raise AgentError("a finished run's carry is kept only by a trainer made with keep_carries")
+        slot = self.active.index(run)
+        return Carry(source="", network=self.learner.run_state(slot), replay=self.replay.run_memory(slot))
 
     @classmethod
     def single(cls, maze: Maze, config: AgentConfig, seed: int) -> "Trainer":
@@ -301,6 +346,8 @@ class Trainer:
                 if state.finished:
                     result.run_finished = True
                     state.final_weights = self.learner.run_weights(slot)
+                    if self.keep_carries:  # before the run leaves the stack
+                        state.carry = self.carry(run_index)
                     finished_slots.append(slot)
             else:
                 state.obs = next_obs[slot]

@@ -195,10 +195,17 @@ def plot_learning(
 
 
 def write_run_yaml(
-    run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, family: str | None = None
+    run_dir: Path,
+    *,
+    maze: Maze,
+    config: AgentConfig,
+    seed: int,
+    family: str | None = None,
+    started_from: str | None = None,
 ) -> None:
     """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions
-    (and the maze family spec of a multi-maze run; ``maze`` is then its first maze)."""
+    (and the maze family spec of a multi-maze run; ``maze`` is then its first maze; and the run
+    it started from under the sequential protocol)."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -212,6 +219,8 @@ def write_run_yaml(
     }
     if family:
         meta["family"] = family
+    if started_from:
+        meta["started_from"] = started_from
     atomic_write_text(run_dir / "run.yaml", yaml.safe_dump(meta, sort_keys=False))
 
 
@@ -268,6 +277,15 @@ def read_run_family(run_dir: Path) -> str | None:
     return family
 
 
+def read_run_started_from(run_dir: Path) -> str | None:
+    """The run a sequential-protocol run started from, as ``run.yaml`` records it (or None)."""
+    meta = safe_load(read_input_bytes(Path(run_dir) / "run.yaml", 4 << 20).decode("utf-8"))
+    source = meta.get("started_from") if isinstance(meta, dict) else None
+    if source is not None and not isinstance(source, str):
+        raise AgentError(f"{run_dir}/run.yaml: field 'started_from' must be a run folder")
+    return source
+
+
 def write_run(
     run_dir: Path,
     *,
@@ -280,9 +298,10 @@ def write_run(
     plot: bool = True,
     family: str | None = None,
     evaluation: list[dict[str, Any]] | None = None,
+    started_from: str | None = None,
 ) -> None:
     """Write everything of a trained run except ``test.json`` (``evaluation``: the periodic test rows, ``eval.csv``)."""
-    write_run_yaml(run_dir, maze=maze, config=config, seed=seed, family=family)
+    write_run_yaml(run_dir, maze=maze, config=config, seed=seed, family=family, started_from=started_from)
     run_dir = Path(run_dir)
     save_weights(run_dir / "model.pt", weights)
     atomic_write_text(run_dir / "metrics.csv", metrics_csv_text(history))
@@ -375,3 +394,16 @@ def load_run(run_dir: str | Path) -> LoadedRun:
     run = LoadedRun(run_dir, config.algo, seed, config, maze, weights)
     check_network_fits(run, maze)
     return run
+
+
+def load_run_carry(folder: Path):
+    """What a run folder hands on to a run that starts from it (the sequential protocol): its
+    ``carry.pt`` (weights, target, Adam, replay), else its ``model.pt`` (the weights alone)."""
+    from agents.learning.carry import CARRY_NAME, Carry, read_carry_file
+
+    folder = Path(folder)
+    if (folder / CARRY_NAME).exists():
+        carry = read_carry_file(folder / CARRY_NAME)
+        carry.source = carry.source or folder.name
+        return carry
+    return Carry.from_weights(folder.name, load_weights(folder / "model.pt"))

@@ -43,6 +43,13 @@ class RunSpec:
     """Greedy test episodes every this many training episodes, to ``eval.csv`` (0: none)."""
     eval_episodes: int = 10
     """Test episodes of each periodic evaluation."""
+    start: Any = None
+    """The sequential protocol: what the run starts from (a DQN-family ``Carry``, or an SB3
+    model to continue); None starts from scratch."""
+    started_from: str | None = None
+    """The name of the run ``start`` came from (recorded in ``run.yaml``)."""
+    keep_carry: bool = False
+    """Write ``carry.pt`` (what this run hands on) beside its weights."""
 
     def __post_init__(self) -> None:
         if self.test_episodes > 0:  # refuse an oversized test before training, not after
@@ -81,7 +88,14 @@ def write_run_header(spec: RunSpec) -> None:
     """Write ``run.yaml`` before training starts, so ``train --resume DIR`` knows the run."""
     from agents.runs.folder import write_run_yaml
 
-    write_run_yaml(spec.out_dir, maze=spec.maze, config=spec.config, seed=spec.seed, family=spec.family_spec)
+    write_run_yaml(
+        spec.out_dir,
+        maze=spec.maze,
+        config=spec.config,
+        seed=spec.seed,
+        family=spec.family_spec,
+        started_from=spec.started_from,
+    )
 
 
 def train_dqn_batch(
@@ -97,6 +111,7 @@ def train_dqn_batch(
     With ``checkpoint_dir``, a checkpoint is written every ``checkpoint_every`` episodes (of
     any run) and on Ctrl+C; ``resume`` continues from the checkpoint there.
     """
+    from agents.learning.carry import save_carry
     from agents.learning.checkpoint import load_checkpoint, save_checkpoint
     from agents.runs.folder import metrics_csv_text
     from sim.fileio import atomic_write_text
@@ -106,6 +121,8 @@ def train_dqn_batch(
         [s.config for s in specs],
         [s.seed for s in specs],
         families=[s.family for s in specs],
+        starts=[s.start for s in specs],
+        keep_carries=any(s.keep_carry for s in specs),
     )
     if resume:
         if checkpoint_dir is None:
@@ -187,7 +204,12 @@ def train_dqn_batch(
                 train_stats=stats,
                 family=spec.family_spec,
                 evaluation=evaluators[k].rows if k in evaluators else None,
+                started_from=spec.started_from,
             )
+            if spec.keep_carry:
+                carry = trainer.carry(k)
+                carry.source = spec.out_dir.name
+                save_carry(spec.out_dir, carry)
         except OSError as exc:
             if checkpoint_dir is None:
                 raise
@@ -213,7 +235,7 @@ def _keep_trained_state(
 
 def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int = 0) -> dict[str, Any] | None:
     """Train one PPO / A2C run, write its folder, test it."""
-    from agents.baselines.sb3 import Sb3Policy, policy_state, train_sb3
+    from agents.baselines.sb3 import Sb3Policy, policy_state, save_sb3_carry, train_sb3
 
     cfg = spec.config
     result = train_sb3(
@@ -225,6 +247,8 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
         obs=cfg.obs,
         blocked_move=cfg.blocked_move,
         progress=(lambda rec: progress(index, rec)) if progress else None,
+        start=spec.start,
+        carry_optimizer=cfg.carry_optimizer,
     )
     history = [{**rec, "epsilon": None, "loss_mean": None, "astar_share": 0.0} for rec in result.episodes]
     for i, rec in enumerate(history):
@@ -245,7 +269,10 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
         weights=policy_state(result.model),
         history=history,
         train_stats=stats,
+        started_from=spec.started_from,
     )
+    if spec.keep_carry:
+        save_sb3_carry(spec.out_dir, result.model)
     return test_trained_run(
         spec, Sb3Policy(result.model), Sb3Policy(result.model, deterministic=False, seed=spec.seed)
     )
@@ -263,3 +290,51 @@ def run_jobs(specs: list[RunSpec], progress: ProgressFn | None = None) -> list[d
         if spec.config.algo not in DQN_ALGOS:
             out[i] = train_sb3_run(spec, progress, i)
     return out
+
+
+def run_chain(
+    stages: list[list[RunSpec]], progress: ProgressFn | None = None
+) -> list[list[dict[str, Any] | None]]:
+    """The sequential protocol (paper Section 4.1): ``stages[i]`` are the same agents' runs on
+    the i-th maze (one per seed, in the same order at every stage). Each run starts from what
+    the run before it in its chain handed on (``stages[0]``'s own ``start``, if any: a resumed
+    chain), is trained, written with ``carry.pt`` and tested; then the next maze."""
+    from agents.runs.folder import load_run_carry
+
+    out = []
+    offset = 0
+    for i, stage in enumerate(stages):
+        if i > 0:
+            for spec, before in zip(stage, stages[i - 1]):
+                spec.start = _handed_on(spec, before.out_dir, load_run_carry)
+                spec.started_from = before.out_dir.name
+        for spec in stage:  # the last maze hands on to no one (a carry.pt is up to ~40 MB)
+            spec.keep_carry = i + 1 < len(stages)
+        stage_progress = (lambda k, rec, base=offset: progress(base + k, rec)) if progress else None
+        out.append(run_jobs(stage, stage_progress))
+        offset += len(stage)
+    return out
+
+
+def start_from_run(spec: RunSpec, folder: Path) -> None:
+    """Make ``spec`` start from the run in ``folder`` (``train --init-from``): what it hands on,
+    and its name in ``run.yaml``; the run hands on in turn (``carry.pt``)."""
+    from agents.runs.folder import load_run_carry, read_run_yaml
+
+    config, _maze, _seed = read_run_yaml(folder)
+    if config.algo != spec.config.algo:
+        from agents.errors import AgentError
+
+        raise AgentError(f"{folder}: is a {config.algo} run; this run trains {spec.config.algo}")
+    spec.start = _handed_on(spec, folder, load_run_carry)
+    spec.started_from = str(folder)
+    spec.keep_carry = True
+
+
+def _handed_on(spec: RunSpec, folder: Path, load_run_carry) -> Any:
+    """What the run in ``folder`` hands on to ``spec``: a DQN ``Carry`` or an SB3 carry."""
+    if spec.config.algo in DQN_ALGOS:
+        return load_run_carry(folder)
+    from agents.baselines.sb3 import load_sb3_carry
+
+    return load_sb3_carry(folder)

@@ -85,7 +85,11 @@ KNOWN_KEYS = (
     "grid",
     "tables",
     "stack",
+    "protocol",
 )
+#: ``independent``: every (maze, seed) trains from scratch; ``sequential``: the paper's Section
+#: 4.1, one agent per (algorithm cell, seed) through the study's mazes in order
+PROTOCOLS = ("independent", "sequential")
 ALGO_KEYS = ("algo", "grid", "settings")
 DEFAULT_SEEDS = 3
 #: K = 8 is the stacked trainer's throughput sweet spot on this machine.
@@ -135,6 +139,7 @@ class Study:
     tables: list[str]
     stack: int
     sha256: str = ""
+    protocol: str = "independent"
 
     @property
     def algo_names(self) -> list[str]:
@@ -160,6 +165,10 @@ class PlannedRun:
     config: AgentConfig
     test_episodes: int
     out_dir: Path
+    stage: int = 0
+    """Index of the maze in the study's list (the sequential protocol's order)."""
+    started_from: str | None = None
+    """The sequential protocol: the run (folder name) this one starts from; None: from scratch."""
 
     @property
     def cell(self) -> str:
@@ -392,6 +401,9 @@ def load_study(path: str | os.PathLike) -> Study:
     )
     test_episodes = _int(path, "test_episodes", data.get("test_episodes"), 100, 1, 100_000)
     stack = _int(path, "stack", data.get("stack"), DEFAULT_STACK, 1, MAX_STACK)
+    protocol = data.get("protocol", "independent")
+    if protocol not in PROTOCOLS:
+        raise _fail(path, "protocol", f"must be one of {', '.join(PROTOCOLS)}, got {protocol!r}")
     study = Study(
         path=path,
         name=name.strip(),
@@ -405,6 +417,7 @@ def load_study(path: str | os.PathLike) -> Study:
         tables=list(dict.fromkeys(tables)),
         stack=stack,
         sha256=hashlib.sha256(raw).hexdigest(),
+        protocol=protocol,
     )
     top_grid = _grid(path, "grid", data.get("grid"))
     for i, entry in enumerate(study.algos):
@@ -484,7 +497,8 @@ def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
     out_dir = Path(out_dir)
     runs: list[PlannedRun] = []
     seen: set[str] = set()
-    for maze_path, maze in study.mazes:
+    previous: dict[tuple[int, str, int], str] = {}  # (algo entry, cell, seed) -> the chain's last run
+    for stage, (maze_path, maze) in enumerate(study.mazes):
         for i, entry in enumerate(study.algos):
             for params in _grid_points(entry.grid):
                 settings = {**study.settings, **entry.settings, **params}
@@ -498,6 +512,7 @@ def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
                             f"two runs would share the folder {name!r}; give the algorithm's variants different grid values",
                         )
                     seen.add(name)
+                    chain = (i, json.dumps(params, sort_keys=True), seed)
                     runs.append(
                         PlannedRun(
                             name,
@@ -509,8 +524,11 @@ def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
                             config,
                             study.test_episodes,
                             out_dir / "runs" / name,
+                            stage=stage,
+                            started_from=previous.get(chain) if study.protocol == "sequential" else None,
                         )
                     )
+                    previous[chain] = name
     return runs
 
 
@@ -527,6 +545,8 @@ class Job:
     runs: list[PlannedRun]
     cost: float = 0.0
     """Rough seconds, only to start the longest jobs first."""
+    chain: bool = False
+    """The sequential protocol: ``runs`` are stages of the same agents, maze by maze, in order."""
 
     @property
     def algos(self) -> list[str]:
@@ -543,9 +563,38 @@ def _estimate(kind: str, runs: list[PlannedRun]) -> float:
     return steps * _STEP_COST[kind] * (1.0 + 0.1 * (len(runs) - 1))
 
 
+def pack_chains(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]:
+    """The sequential protocol's jobs: one per algorithm cell and batch of at most ``stack``
+    seeds (DQN family; one seed per job for SB3), holding every stage of those seeds' chains
+    in maze order; longest estimated jobs first."""
+    if stack < 1:
+        raise AgentError(f"stack must be at least 1, got {stack}")
+    chains: dict[tuple, list[PlannedRun]] = {}
+    for run in runs:  # expand() lists them maze by maze, so each chain is in stage order
+        chains.setdefault((run.algo, run.cell, run.seed), []).append(run)
+    groups: dict[tuple, list[list[PlannedRun]]] = {}
+    for (algo, cell, seed), chain in chains.items():
+        groups.setdefault((algo, cell, seed) if algo not in DQN_ALGOS else (algo, cell), []).append(chain)
+    packed = []
+    for members in groups.values():
+        kind = "dqn" if members[0][0].algo in DQN_ALGOS else "sb3"
+        size = stack if kind == "dqn" else 1
+        count = math.ceil(len(members) / size)
+        for c in range(count):
+            batch = members[c * len(members) // count : (c + 1) * len(members) // count]
+            ordered = [chain[stage] for stage in range(len(batch[0])) for chain in batch]
+            cost = sum(_estimate(kind, [chain[stage] for chain in batch]) for stage in range(len(batch[0])))
+            packed.append((kind, ordered, cost))
+    order = sorted(range(len(packed)), key=lambda i: (-packed[i][2], i))
+    return [Job(n, packed[i][0], packed[i][1], packed[i][2], chain=True) for n, i in enumerate(order)]
+
+
 def pack(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]:
     """Cut the runs into jobs: stackable DQN-family runs in balanced batches of at most
-    ``stack``, SB3 runs one per job; longest estimated jobs first (then grid order)."""
+    ``stack``, SB3 runs one per job; longest estimated jobs first (then grid order). Runs of
+    the sequential protocol go by chains (``pack_chains``)."""
+    if any(run.started_from for run in runs):
+        return pack_chains(runs, stack)
     if stack < 1:
         raise AgentError(f"stack must be at least 1, got {stack}")
     groups: dict[tuple, list[PlannedRun]] = {}
@@ -592,6 +641,7 @@ def run_is_finished(run: PlannedRun) -> bool:
         not isinstance(meta, dict)
         or meta.get("config") != run.config.to_dict()
         or meta.get("seed") != run.seed
+        or meta.get("started_from") != run.started_from
     ):
         return False
     return all(
@@ -602,24 +652,40 @@ def run_is_finished(run: PlannedRun) -> bool:
 # ---------------------------------------------------------------------------- the job
 
 
+def chain_todo(job: Job, finished: set[str] | frozenset[str]) -> list[PlannedRun]:
+    """A chain job's runs still to train: every stage from the first one not finished by all
+    its seeds (a later stage depends on the earlier ones, so it is trained again after them)."""
+    stages = sorted({r.stage for r in job.runs})
+    for stage in stages:
+        if any(r.name not in finished for r in job.runs if r.stage == stage):
+            return [r for r in job.runs if r.stage >= stage]
+    return []
+
+
 def job_payload(job: Job, skip: set[str] | frozenset[str] = frozenset()) -> dict[str, Any]:
     """Plain data for a worker (no paths of this machine inside); runs named in ``skip`` (the
-    finished ones) are left out."""
-    return {
-        "job": job.index,
-        "kind": job.kind,
-        "runs": [
-            {
-                "name": r.name,
-                "maze": r.maze.to_dict(),
-                "config": r.config.to_dict(),
-                "seed": r.seed,
-                "test_episodes": r.test_episodes,
-            }
-            for r in job.runs
-            if r.name not in skip
-        ],
-    }
+    finished ones) are left out. A chain job resumed after its first stage also carries the
+    files its first stage starts from (``start``: the previous stage's ``carry.pt`` or ``model.pt``)."""
+    todo = chain_todo(job, skip) if job.chain else [r for r in job.runs if r.name not in skip]
+    by_name = {r.name: r for r in job.runs}
+    first_stage = min((r.stage for r in todo), default=0)
+    items = []
+    for r in todo:
+        item = {
+            "name": r.name,
+            "maze": r.maze.to_dict(),
+            "config": r.config.to_dict(),
+            "seed": r.seed,
+            "test_episodes": r.test_episodes,
+            "stage": r.stage,
+            "started_from": r.started_from,
+        }
+        if job.chain and r.stage == first_stage and r.started_from:
+            before = by_name[r.started_from].out_dir
+            name = "carry.pt" if (before / "carry.pt").is_file() else "model.pt"
+            item["start"] = {"name": name, "bytes": read_input_bytes(before / name, 1 << 30)}
+        items.append(item)
+    return {"job": job.index, "kind": job.kind, "chain": job.chain, "runs": items}
 
 
 class _EpisodeReporter:
@@ -686,7 +752,10 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             if progress_queue is not None
             else None
         )
-        summaries = run_jobs(specs, reporter)
+        if payload.get("chain"):
+            summaries = _run_chain_payload(payload, specs, scratch, reporter)
+        else:
+            summaries = run_jobs(specs, reporter)
         runs: dict[str, dict[str, bytes]] = {}
         train_seconds: dict[str, float] = {}
         for spec, item in zip(specs, payload["runs"]):
@@ -712,6 +781,26 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
         }
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _run_chain_payload(payload: dict[str, Any], specs: list, scratch: Path, reporter) -> list:
+    """Run a chain job's stages in order; the first stage starts from the payload's ``start`` files."""
+    from agents.runs.folder import load_run_carry
+    from agents.runs.jobs import _handed_on, run_chain
+
+    for spec, item in zip(specs, payload["runs"]):
+        spec.started_from = item.get("started_from")
+        if "start" in item:
+            folder = scratch / "start" / f"{item['name']}"
+            folder.mkdir(parents=True)
+            (folder / item["start"]["name"]).write_bytes(item["start"]["bytes"])
+            spec.start = _handed_on(spec, folder, load_run_carry)
+    stages: dict[int, list] = {}
+    for spec, item in zip(specs, payload["runs"]):
+        stages.setdefault(int(item["stage"]), []).append(spec)
+    ordered = [stages[k] for k in sorted(stages)]
+    per_stage = run_chain(ordered, reporter)
+    return [summary for stage in per_stage for summary in stage]
 
 
 def write_run_files(folder: Path, files: dict[str, bytes]) -> None:

@@ -1,4 +1,4 @@
-"""``bench [--only env,guidance,train,study,gui]``: the performance benchmark as one JSON object."""
+"""``bench [--only env,guidance,train,study,projection,gui]``: the performance benchmark as one JSON object."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 
 from app.commands import UserError
 
-SECTIONS = ("env", "guidance", "train", "study", "gui")
+SECTIONS = ("env", "guidance", "train", "study", "projection", "gui")
 
 
 def run(args) -> int:
@@ -28,6 +28,10 @@ def run(args) -> int:
             out["train"] = bench.bench_train(300 if quick else 3000)
         elif section == "study":
             out["study"] = bench.bench_study(100 if quick else 1500)
+        elif section == "projection":  # the committed paper study's work at today's rates
+            from agents.study.cost import projection
+
+            out["projection"] = projection(bench.PAPER_STUDY, steps=60 if quick else 300)
         elif section == "gui":
             from app.bench_gui import bench_gui
 

@@ -8,9 +8,16 @@ from pathlib import Path
 from agents.learning.checkpoint import CHECKPOINT_NAME
 from agents.learning.config import DQN_ALGOS
 from agents.learning.memory import check_training_memory
-from agents.runs.folder import read_run_family, read_run_yaml
+from agents.runs.folder import read_run_family, read_run_started_from, read_run_yaml
 from agents.runs.interrupts import Interrupted
-from agents.runs.jobs import RunSpec, run_jobs, test_trained_run, train_dqn_batch, write_run_header
+from agents.runs.jobs import (
+    RunSpec,
+    run_jobs,
+    start_from_run,
+    test_trained_run,
+    train_dqn_batch,
+    write_run_header,
+)
 from agents.runs.lock import FolderLock
 from app.commands import UserError
 from app.commands.common import EpisodeProgress, config_from_args, default_run_dir
@@ -57,7 +64,7 @@ def _resume_spec(out: Path, test_episodes: int, eval_every: int = 0, eval_episod
     if config.algo not in DQN_ALGOS:
         raise UserError(f"{out}: resuming is supported for {', '.join(DQN_ALGOS)}, not {config.algo}")
     family = parse_family(family_spec) if family_spec else None
-    return RunSpec(
+    spec = RunSpec(
         maze=maze,
         config=config,
         seed=seed,
@@ -68,6 +75,12 @@ def _resume_spec(out: Path, test_episodes: int, eval_every: int = 0, eval_episod
         eval_every=eval_every,
         eval_episodes=eval_episodes,
     )
+    source = read_run_started_from(out)
+    if source and not (out / "checkpoint" / CHECKPOINT_NAME).exists():
+        start_from_run(spec, Path(source))  # a checkpoint holds the carried state; without one, start again
+    elif source:
+        spec.started_from, spec.keep_carry = source, True
+    return spec
 
 
 def _has_test(out: Path) -> bool:
@@ -151,6 +164,10 @@ def run(args) -> int:
             eval_every=args.eval_every,
             eval_episodes=args.eval_episodes,
         )
+        if args.init_from:
+            if family:
+                raise UserError("--init-from starts one maze's run from another's; it does not take --mazes")
+            start_from_run(spec, Path(args.init_from))
     with FolderLock(out):  # before looking inside: a second process on this folder is refused here
         if args.resume:
             spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes)

@@ -1,0 +1,104 @@
+"""The sequential protocol's carry: one agent through the mazes in turn (paper Section 4.1)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from agents.errors import AgentError
+from agents.learning.carry import CARRY_NAME, read_carry_file, save_carry
+from agents.learning.config import AgentConfig
+from agents.learning.trainer import Trainer
+from agents.runs.folder import load_run_carry
+from sim.maze import Maze
+
+from conftest import ROOT
+
+PAPER = ROOT / "saves" / "mazes" / "paper"
+
+
+def _config(**overrides):
+    base = dict(episodes=6, hidden=16, batch_size=8, learning_starts=8, max_steps=60)
+    return AgentConfig.for_algo("ddqna", **{**base, **overrides})
+
+
+def _strip(rows):
+    return [{k: v for k, v in row.items() if k != "seconds"} for row in rows]
+
+
+def _first_stage(seeds, episodes):
+    """Two runs on two different mazes (so different update counts), stacked, carries kept."""
+    mazes = [Maze.load(PAPER / "env-01.yaml"), Maze.load(PAPER / "env-03.yaml")]
+    configs = [_config(episodes=n) for n in episodes]
+    trainer = Trainer(mazes, configs, seeds, keep_carries=True)
+    trainer.run_to_end()
+    return [trainer.carry(k) for k in range(2)]
+
+
+def test_a_carried_run_learns_the_same_alone_and_in_a_stack():
+    carries = _first_stage([3, 4], [5, 9])
+    steps = [c.network["adam_step"] for c in carries]
+    assert steps[0] != steps[1]  # the stack has to keep one Adam step count per run
+    maze = Maze.load(PAPER / "env-02.yaml")
+    stacked = Trainer([maze, maze], [_config(), _config()], [3, 4], starts=carries)
+    stacked.run_to_end()
+    for k in range(2):
+        alone = Trainer([maze], [_config()], [3 + k], starts=[carries[k]])
+        alone.run_to_end()
+        assert _strip(alone.runs[0].history) == _strip(stacked.runs[k].history)
+        a, b = alone.weights(0), stacked.weights(k)
+        assert all(torch.equal(a[name], b[name]) for name in a)
+
+
+def test_what_is_carried_follows_the_settings():
+    carry = _first_stage([0, 1], [4, 4])[0]
+    maze = Maze.load(PAPER / "env-02.yaml")
+    full = Trainer([maze], [_config()], [0], starts=[carry])
+    assert full.replay.size == carry.replay["size"] > 0
+    assert all(torch.equal(t[0], c) for t, c in zip(full.learner.target, carry.network["target"]))
+    assert float(full.learner.optimizer.state[full.learner.params[0]]["step"]) == carry.network["adam_step"]
+    assert full.runs[0].epsilon == 1.0  # epsilon starts afresh on every maze
+    bare = Trainer(
+        [maze], [_config(carry_replay=False, carry_target=False, carry_optimizer=False)], [0], starts=[carry]
+    )
+    assert bare.replay.size == 0
+    assert all(torch.equal(t[0], p) for t, p in zip(bare.learner.target, carry.network["params"]))
+    assert not any(bare.learner.optimizer.state.get(p) for p in bare.learner.params)
+    assert all(torch.equal(p[0], c) for p, c in zip(bare.learner.params, carry.network["params"]))
+
+
+def test_a_carried_run_does_not_start_from_scratch():
+    carry = _first_stage([0, 1], [6, 6])[0]
+    maze = Maze.load(PAPER / "env-02.yaml")
+    carried = Trainer([maze], [_config()], [0], starts=[carry])
+    fresh = Trainer([maze], [_config()], [0])
+    assert not torch.equal(carried.learner.params[0], fresh.learner.params[0])
+    carried.run_to_end()
+    fresh.run_to_end()
+    assert _strip(carried.runs[0].history) != _strip(fresh.runs[0].history)
+
+
+def test_carry_file_round_trip_and_damage(tmp_path):
+    carry = _first_stage([0, 1], [3, 3])[0]
+    carry.source = "env-01__ddqna__s0"
+    save_carry(tmp_path, carry)
+    back = load_run_carry(tmp_path)
+    assert back.source == carry.source
+    assert all(torch.equal(a, b) for a, b in zip(back.network["params"], carry.network["params"]))
+    assert np.array_equal(back.replay["records"], carry.replay["records"])
+    data = torch.load(tmp_path / CARRY_NAME, weights_only=True)
+    data["replay"]["size"] += 5  # no longer the number of records
+    torch.save(data, tmp_path / CARRY_NAME)
+    with pytest.raises(AgentError, match="replay memory is inconsistent"):
+        read_carry_file(tmp_path / CARRY_NAME)
+    (tmp_path / CARRY_NAME).write_bytes(b"not a torch file")
+    with pytest.raises(AgentError, match="damaged or not a carry file"):
+        read_carry_file(tmp_path / CARRY_NAME)
+
+
+def test_a_carry_of_another_network_is_refused():
+    carry = _first_stage([0, 1], [2, 2])[0]
+    maze = Maze.load(PAPER / "env-02.yaml")
+    with pytest.raises(AgentError, match="does not fit"):
+        Trainer([maze], [_config(hidden=8)], [0], starts=[carry])
