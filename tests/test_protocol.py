@@ -9,7 +9,7 @@ import yaml
 from inprocess import run_main
 
 from agents.errors import AgentError
-from agents.study.experiment import chain_todo, load_study, pack, run_study
+from agents.study.experiment import load_study, pack, run_study, schedule
 
 from conftest import ROOT
 
@@ -54,22 +54,22 @@ def test_sequential_runs_chain_through_the_mazes_in_file_order(tmp_path):
     assert by_name["env-02__ddqna__s0"].started_from == "env-01__ddqna__s0"
     assert by_name["env-03__ddqna__s1"].started_from == "env-02__ddqna__s1"
     jobs = pack(runs, stack=8)
-    assert len(jobs) == 1 and jobs[0].chain
-    assert [r.stage for r in jobs[0].runs] == [0, 0, 1, 1, 2, 2]  # stage by stage, the seeds together
-    # a chain resumes at its first unfinished stage, and every later stage is trained again after it
-    assert [
-        r.name for r in chain_todo(jobs[0], {"env-01__ddqna__s0", "env-01__ddqna__s1", "env-03__ddqna__s0"})
-    ] == [
-        "env-02__ddqna__s0",
-        "env-02__ddqna__s1",
-        "env-03__ddqna__s0",
-        "env-03__ddqna__s1",
+    # one job per maze, the seeds stacked, each after the one before
+    assert [[r.name for r in job.runs] for job in jobs] == [
+        [f"env-0{m}__ddqna__s0", f"env-0{m}__ddqna__s1"] for m in (1, 2, 3)
     ]
+    assert [(job.after, job.then) for job in jobs] == [(None, 1), (0, 2), (1, None)]
+    # a chain resumes at its first unfinished stage, and every later stage is trained again after it
+    ready, waiting = schedule(jobs, {"env-01__ddqna__s0", "env-01__ddqna__s1", "env-03__ddqna__s0"})
+    assert [job.index for job in ready] == [1] and waiting == {2}
+    ready, waiting = schedule(jobs, {r.name for r in runs})
+    assert ready == [] and waiting == set()
 
 
 def test_ppo_chains_are_one_seed_a_job(tmp_path):
     jobs = pack(load_study(_study(tmp_path, algos="[ppo]")).expand(tmp_path), stack=8)
-    assert len(jobs) == 2 and all(job.chain and len(job.runs) == 3 for job in jobs)
+    assert len(jobs) == 6 and all(job.chain and len(job.runs) == 1 for job in jobs)
+    assert sorted(job.runs[0].seed for job in jobs if job.after is None) == [0, 1]
 
 
 def test_a_sequential_study_hands_each_maze_on_and_resumes_bit_for_bit(tmp_path):

@@ -292,49 +292,29 @@ def run_jobs(specs: list[RunSpec], progress: ProgressFn | None = None) -> list[d
     return out
 
 
-def run_chain(
-    stages: list[list[RunSpec]], progress: ProgressFn | None = None
-) -> list[list[dict[str, Any] | None]]:
-    """The sequential protocol (paper Section 4.1): ``stages[i]`` are the same agents' runs on
-    the i-th maze (one per seed, in the same order at every stage). Each run starts from what
-    the run before it in its chain handed on (``stages[0]``'s own ``start``, if any: a resumed
-    chain), is trained, written with ``carry.pt`` and tested; then the next maze."""
-    from agents.runs.folder import load_run_carry
-
-    out = []
-    offset = 0
-    for i, stage in enumerate(stages):
-        if i > 0:
-            for spec, before in zip(stage, stages[i - 1]):
-                spec.start = _handed_on(spec, before.out_dir, load_run_carry)
-                spec.started_from = before.out_dir.name
-        for spec in stage:  # the last maze hands on to no one (a carry.pt is up to ~40 MB)
-            spec.keep_carry = i + 1 < len(stages)
-        stage_progress = (lambda k, rec, base=offset: progress(base + k, rec)) if progress else None
-        out.append(run_jobs(stage, stage_progress))
-        offset += len(stage)
-    return out
-
-
 def start_from_run(spec: RunSpec, folder: Path) -> None:
     """Make ``spec`` start from the run in ``folder`` (``train --init-from``): what it hands on,
     and its name in ``run.yaml``; the run hands on in turn (``carry.pt``)."""
-    from agents.runs.folder import load_run_carry, read_run_yaml
+    from agents.runs.folder import read_run_yaml
 
     config, _maze, _seed = read_run_yaml(folder)
     if config.algo != spec.config.algo:
         from agents.errors import AgentError
 
         raise AgentError(f"{folder}: is a {config.algo} run; this run trains {spec.config.algo}")
-    spec.start = _handed_on(spec, folder, load_run_carry)
-    spec.started_from = str(folder)
+    start_from_folder(spec, folder, str(folder))
     spec.keep_carry = True
 
 
-def _handed_on(spec: RunSpec, folder: Path, load_run_carry) -> Any:
-    """What the run in ``folder`` hands on to ``spec``: a DQN ``Carry`` or an SB3 carry."""
-    if spec.config.algo in DQN_ALGOS:
-        return load_run_carry(folder)
-    from agents.baselines.sb3 import load_sb3_carry
+def start_from_folder(spec: RunSpec, folder: Path, name: str) -> None:
+    """``spec`` starts from what the run files in ``folder`` hand on (a DQN ``Carry`` or an SB3
+    carry, from ``carry.pt`` or ``model.pt``); ``name`` is recorded as where it started."""
+    from agents.runs.folder import load_run_carry
 
-    return load_sb3_carry(folder)
+    if spec.config.algo in DQN_ALGOS:
+        spec.start = load_run_carry(folder)
+    else:
+        from agents.baselines.sb3 import load_sb3_carry
+
+        spec.start = load_sb3_carry(folder)
+    spec.started_from = name

@@ -90,7 +90,7 @@ KNOWN_KEYS = (
 #: ``independent``: every (maze, seed) trains from scratch; ``sequential``: the paper's Section
 #: 4.1, one agent per (algorithm cell, seed) through the study's mazes in order
 PROTOCOLS = ("independent", "sequential")
-ALGO_KEYS = ("algo", "grid", "settings")
+ALGO_KEYS = ("algo", "grid", "settings", "seeds")
 DEFAULT_SEEDS = 3
 #: K = 8 is the stacked trainer's throughput sweet spot on this machine.
 DEFAULT_STACK = 8
@@ -121,6 +121,8 @@ class AlgoEntry:
     algo: str
     settings: dict[str, Any] = field(default_factory=dict)
     grid: dict[str, list[Any]] = field(default_factory=dict)
+    seeds: list[int] | None = None
+    """This algorithm's seeds when they differ from the study's (e.g. more for a noisy cell)."""
 
 
 @dataclass
@@ -316,17 +318,18 @@ def _algos(path: Path, data: Any) -> list[AlgoEntry]:
                 algo,
                 _settings(path, f"{where}.settings", entry.get("settings")),
                 _grid(path, f"{where}.grid", entry.get("grid")),
+                _seeds(path, entry["seeds"], f"{where}.seeds") if "seeds" in entry else None,
             )
         )
     return out
 
 
-def _seeds(path: Path, data: Any) -> list[int]:
+def _seeds(path: Path, data: Any, where: str = "seeds") -> list[int]:
     if data is None:
         return list(range(DEFAULT_SEEDS))
     if isinstance(data, int) and not isinstance(data, bool):
         if not 1 <= data <= 1000:
-            raise _fail(path, "seeds", f"a seed count must be in [1, 1000], got {data}")
+            raise _fail(path, where, f"a seed count must be in [1, 1000], got {data}")
         return list(range(data))
     if (
         isinstance(data, list)
@@ -334,9 +337,9 @@ def _seeds(path: Path, data: Any) -> list[int]:
         and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in data)
     ):
         if len(set(data)) != len(data):
-            raise _fail(path, "seeds", "lists a seed twice")
+            raise _fail(path, where, "lists a seed twice")
         return list(data)
-    raise _fail(path, "seeds", f"must be a count (e.g. 3) or a list of non-negative integers, got {data!r}")
+    raise _fail(path, where, f"must be a count (e.g. 3) or a list of non-negative integers, got {data!r}")
 
 
 def _int(path: Path, key: str, value: Any, default: int, low: int, high: int) -> int:
@@ -449,10 +452,8 @@ def load_study(path: str | os.PathLike) -> Study:
         _make_config(
             path, f"algos[{i}] ({entry.algo})", entry.algo, {**study.settings, **entry.settings}, episodes
         )
-    runs = (
-        len(study.mazes)
-        * len(study.seeds)
-        * sum(math.prod(len(v) for v in e.grid.values()) for e in study.algos)
+    runs = len(study.mazes) * sum(
+        len(e.seeds or study.seeds) * math.prod(len(v) for v in e.grid.values()) for e in study.algos
     )
     if runs > MAX_RUNS:
         raise _fail(path, "", f"expands to {runs} runs; the limit is {MAX_RUNS}")
@@ -503,7 +504,7 @@ def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
             for params in _grid_points(entry.grid):
                 settings = {**study.settings, **entry.settings, **params}
                 config = _make_config(study.path, f"algos[{i}]", entry.algo, settings, study.episodes)
-                for seed in study.seeds:
+                for seed in entry.seeds or study.seeds:
                     name = run_folder_name(maze.name, entry.algo, params, seed)
                     if name in seen:
                         raise _fail(
@@ -546,7 +547,11 @@ class Job:
     cost: float = 0.0
     """Rough seconds, only to start the longest jobs first."""
     chain: bool = False
-    """The sequential protocol: ``runs`` are stages of the same agents, maze by maze, in order."""
+    """The sequential protocol: ``runs`` are one stage (maze) of a chain's seeds."""
+    after: int | None = None
+    """The sequential protocol: the job of the chain's previous stage (this one starts from it)."""
+    then: int | None = None
+    """The sequential protocol: the job of the chain's next stage."""
 
     @property
     def algos(self) -> list[str]:
@@ -564,9 +569,10 @@ def _estimate(kind: str, runs: list[PlannedRun]) -> float:
 
 
 def pack_chains(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]:
-    """The sequential protocol's jobs: one per algorithm cell and batch of at most ``stack``
-    seeds (DQN family; one seed per job for SB3), holding every stage of those seeds' chains
-    in maze order; longest estimated jobs first."""
+    """The sequential protocol's jobs: a chain is one algorithm cell's batch of at most
+    ``stack`` seeds (DQN family; one seed for SB3) going through the mazes in order, and each of
+    its stages is a job that starts after the one before (``after`` / ``then``). A stage's cost
+    is what is left of its chain, so the longest chains start first."""
     if stack < 1:
         raise AgentError(f"stack must be at least 1, got {stack}")
     chains: dict[tuple, list[PlannedRun]] = {}
@@ -575,18 +581,35 @@ def pack_chains(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]
     groups: dict[tuple, list[list[PlannedRun]]] = {}
     for (algo, cell, seed), chain in chains.items():
         groups.setdefault((algo, cell, seed) if algo not in DQN_ALGOS else (algo, cell), []).append(chain)
-    packed = []
+    batches: list[tuple[str, list[list[PlannedRun]]]] = []
     for members in groups.values():
         kind = "dqn" if members[0][0].algo in DQN_ALGOS else "sb3"
         size = stack if kind == "dqn" else 1
         count = math.ceil(len(members) / size)
         for c in range(count):
-            batch = members[c * len(members) // count : (c + 1) * len(members) // count]
-            ordered = [chain[stage] for stage in range(len(batch[0])) for chain in batch]
-            cost = sum(_estimate(kind, [chain[stage] for chain in batch]) for stage in range(len(batch[0])))
-            packed.append((kind, ordered, cost))
-    order = sorted(range(len(packed)), key=lambda i: (-packed[i][2], i))
-    return [Job(n, packed[i][0], packed[i][1], packed[i][2], chain=True) for n, i in enumerate(order)]
+            batches.append((kind, members[c * len(members) // count : (c + 1) * len(members) // count]))
+    stage_costs = [
+        [_estimate(kind, [chain[stage] for chain in batch]) for stage in range(len(batch[0]))]
+        for kind, batch in batches
+    ]
+    order = sorted(range(len(batches)), key=lambda b: (-sum(stage_costs[b]), b))
+    jobs: list[Job] = []
+    for b in order:
+        kind, batch = batches[b]
+        for stage in range(len(batch[0])):
+            index = len(jobs)
+            jobs.append(
+                Job(
+                    index,
+                    kind,
+                    [chain[stage] for chain in batch],
+                    sum(stage_costs[b][stage:]),
+                    chain=True,
+                    after=index - 1 if stage else None,
+                    then=index + 1 if stage + 1 < len(batch[0]) else None,
+                )
+            )
+    return jobs
 
 
 def pack(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]:
@@ -652,40 +675,61 @@ def run_is_finished(run: PlannedRun) -> bool:
 # ---------------------------------------------------------------------------- the job
 
 
-def chain_todo(job: Job, finished: set[str] | frozenset[str]) -> list[PlannedRun]:
-    """A chain job's runs still to train: every stage from the first one not finished by all
-    its seeds (a later stage depends on the earlier ones, so it is trained again after them)."""
-    stages = sorted({r.stage for r in job.runs})
-    for stage in stages:
-        if any(r.name not in finished for r in job.runs if r.stage == stage):
-            return [r for r in job.runs if r.stage >= stage]
-    return []
+def schedule(jobs: list[Job], finished: set[str] | frozenset[str]) -> tuple[list[Job], set[int]]:
+    """(the jobs to start now, the indices of the jobs to start when the one before them ends).
+
+    A job is to do when one of its runs is not finished. A chain resumes at its first stage
+    that is not finished, and every later stage of it is trained again after it (each depends
+    on the ones before), finished or not."""
+    ready, waiting = [], set()
+    for job in jobs:
+        if job.chain and job.after is not None:
+            continue  # reached from the chain's first stage below
+        if not job.chain:
+            if any(r.name not in finished for r in job.runs):
+                ready.append(job)
+            continue
+        stage = job
+        while stage is not None and all(r.name in finished for r in stage.runs):
+            stage = jobs[stage.then] if stage.then is not None else None
+        if stage is None:
+            continue
+        ready.append(stage)
+        while stage.then is not None:
+            stage = jobs[stage.then]
+            waiting.add(stage.index)
+    ready.sort(key=lambda job: (-job.cost, job.index))
+    return ready, waiting
 
 
 def job_payload(job: Job, skip: set[str] | frozenset[str] = frozenset()) -> dict[str, Any]:
     """Plain data for a worker (no paths of this machine inside); runs named in ``skip`` (the
-    finished ones) are left out. A chain job resumed after its first stage also carries the
-    files its first stage starts from (``start``: the previous stage's ``carry.pt`` or ``model.pt``)."""
-    todo = chain_todo(job, skip) if job.chain else [r for r in job.runs if r.name not in skip]
-    by_name = {r.name: r for r in job.runs}
-    first_stage = min((r.stage for r in todo), default=0)
+    finished ones) are left out. A run of the sequential protocol carries the files it starts
+    from (``start``: its previous run's ``carry.pt``, or ``model.pt``, read now) and whether it
+    hands on in turn (``keep_carry``)."""
     items = []
-    for r in todo:
+    for r in job.runs:
+        if r.name in skip:
+            continue
         item = {
             "name": r.name,
             "maze": r.maze.to_dict(),
             "config": r.config.to_dict(),
             "seed": r.seed,
             "test_episodes": r.test_episodes,
-            "stage": r.stage,
-            "started_from": r.started_from,
         }
-        if job.chain and r.stage == first_stage and r.started_from:
-            before = by_name[r.started_from].out_dir
+        if r.started_from:
+            before = r.out_dir.parent / r.started_from
             name = "carry.pt" if (before / "carry.pt").is_file() else "model.pt"
-            item["start"] = {"name": name, "bytes": read_input_bytes(before / name, 1 << 30)}
+            item["start"] = {
+                "from": r.started_from,
+                "name": name,
+                "bytes": read_input_bytes(before / name, 1 << 30),
+            }
+        if job.then is not None:
+            item["keep_carry"] = True
         items.append(item)
-    return {"job": job.index, "kind": job.kind, "chain": job.chain, "runs": items}
+    return {"job": job.index, "kind": job.kind, "runs": items}
 
 
 class _EpisodeReporter:
@@ -752,10 +796,8 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             if progress_queue is not None
             else None
         )
-        if payload.get("chain"):
-            summaries = _run_chain_payload(payload, specs, scratch, reporter)
-        else:
-            summaries = run_jobs(specs, reporter)
+        _starts(payload, specs, scratch)
+        summaries = run_jobs(specs, reporter)
         runs: dict[str, dict[str, bytes]] = {}
         train_seconds: dict[str, float] = {}
         for spec, item in zip(specs, payload["runs"]):
@@ -783,24 +825,18 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
         shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _run_chain_payload(payload: dict[str, Any], specs: list, scratch: Path, reporter) -> list:
-    """Run a chain job's stages in order; the first stage starts from the payload's ``start`` files."""
-    from agents.runs.folder import load_run_carry
-    from agents.runs.jobs import _handed_on, run_chain
+def _starts(payload: dict[str, Any], specs: list, scratch: Path) -> None:
+    """Sequential-protocol runs of a payload start from the files it carries (``job_payload``)."""
+    from agents.runs.jobs import start_from_folder
 
     for spec, item in zip(specs, payload["runs"]):
-        spec.started_from = item.get("started_from")
-        if "start" in item:
-            folder = scratch / "start" / f"{item['name']}"
+        spec.keep_carry = bool(item.get("keep_carry"))
+        start = item.get("start")
+        if start:
+            folder = scratch / "start" / str(start["from"])
             folder.mkdir(parents=True)
-            (folder / item["start"]["name"]).write_bytes(item["start"]["bytes"])
-            spec.start = _handed_on(spec, folder, load_run_carry)
-    stages: dict[int, list] = {}
-    for spec, item in zip(specs, payload["runs"]):
-        stages.setdefault(int(item["stage"]), []).append(spec)
-    ordered = [stages[k] for k in sorted(stages)]
-    per_stage = run_chain(ordered, reporter)
-    return [summary for stage in per_stage for summary in stage]
+            (folder / start["name"]).write_bytes(start["bytes"])
+            start_from_folder(spec, folder, str(start["from"]))
 
 
 def write_run_files(folder: Path, files: dict[str, bytes]) -> None:
@@ -819,7 +855,8 @@ def write_run_files(folder: Path, files: dict[str, bytes]) -> None:
 # ---------------------------------------------------------------------------- backends
 
 
-ResultFn = Callable[[dict[str, Any]], None]
+ResultFn = Callable[[dict[str, Any]], list[dict[str, Any]]]
+"""Called with each finished job's result; returns the payloads of the jobs it unblocks."""
 ErrorFn = Callable[[int, str], None]
 ProgressSink = Callable[[int, dict[str, int]], None]
 """``progress(job, {run name: training episodes done})``."""
@@ -875,14 +912,18 @@ def run_local(
         from agents.runs import interrupts
 
         interrupts.forget_signals()
-        for payload in payloads:
+        queued = list(payloads)
+        while queued:
+            payload = queued.pop(0)
             try:
                 result = execute_job(payload, _CallQueue(on_progress) if on_progress else None)
             except Exception:  # a bug in one job must not cost the rest of the study
                 interrupts.raise_if_signalled()  # ... but a Ctrl+C some library wrapped is not a bug
                 on_error(payload["job"], traceback.format_exc())
                 continue
-            on_result(result)  # a finished job is kept even when a Ctrl+C came at its very end
+            queued += (
+                on_result(result) or []
+            )  # a finished job is kept even when a Ctrl+C came at its very end
             interrupts.raise_if_signalled()
         return
     import multiprocessing
@@ -895,9 +936,7 @@ def run_local(
         manager = SyncManager(ctx=context)
         manager.start(ignore_sigint)
     queue = manager.Queue() if manager else None
-    pool = ProcessPoolExecutor(
-        max_workers=min(workers, len(payloads)), mp_context=context, initializer=ignore_sigint
-    )
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=ignore_sigint)
     try:
         futures = {pool.submit(execute_job, payload, queue): payload["job"] for payload in payloads}
         pending = set(futures)
@@ -910,7 +949,10 @@ def run_local(
                 except Exception:
                     on_error(futures[future], traceback.format_exc())
                     continue
-                on_result(result)
+                for follow in on_result(result) or []:  # a chain's next stage
+                    future = pool.submit(execute_job, follow, queue)
+                    futures[future] = follow["job"]
+                    pending.add(future)
     except BaseException:
         # shutdown() sets _processes to None, so take the list first (it was an AttributeError)
         workers_started = list((getattr(pool, "_processes", None) or {}).values())
@@ -1011,7 +1053,10 @@ def run_ray(
                 except Exception:
                     on_error(refs[ref], traceback.format_exc())
                     continue
-                on_result(result)
+                for follow in on_result(result) or []:  # a chain's next stage
+                    ref = task.remote(follow, queue)
+                    refs[ref] = follow["job"]
+                    pending.append(ref)
     except BaseException:
         for ref in refs:
             try:
@@ -1107,10 +1152,12 @@ def run_study(
             shapes=[r.maze.shape for r in job.runs],
         )
     finished = {r.name for r in runs if run_is_finished(r)}
-    todo = [job for job in jobs if any(r.name not in finished for r in job.runs)]
+    ready, waiting = schedule(jobs, finished)
     if only_algos is not None:
-        todo = [job for job in todo if set(job.algos) <= only_algos]
-    pending_runs = sum(1 for job in todo for r in job.runs if r.name not in finished)
+        ready = [job for job in ready if set(job.algos) <= only_algos]
+        waiting = {i for i in waiting if set(jobs[i].algos) <= only_algos}
+    todo = ready + [job for job in jobs if job.index in waiting]
+    pending_runs = sum(1 for job in todo for r in job.runs if r.name not in finished or job.index in waiting)
     by_index = {job.index: job for job in jobs}
 
     study_path = out_dir / "study.json"
@@ -1193,11 +1240,11 @@ def run_study(
         if delta > 0:
             bar.update(delta)
 
-    def on_result(result: dict[str, Any]) -> None:
+    def on_result(result: dict[str, Any]) -> list[dict[str, Any]]:
         job = by_index[result["job"]]
         written = []
         for run in job.runs:
-            if run.name in finished:
+            if run.name not in result["runs"]:
                 continue  # finished before this session: not in the job's payload
             write_run_files(run.out_dir, result["runs"][run.name])
             finished.add(run.name)
@@ -1223,6 +1270,10 @@ def run_study(
         if bar is not None:
             bar.update(sum(1.0 - partial.pop(name, 0.0) for name in written))
             bar.set_postfix_str(f"jobs {session['jobs_done']}/{len(todo)}", refresh=True)
+        if job.then in waiting:  # the chain's next maze starts from what this one wrote
+            waiting.discard(job.then)
+            return [job_payload(by_index[job.then])]
+        return []
 
     def on_error(index: int, text: str) -> None:
         failures.append((index, text))
@@ -1230,7 +1281,7 @@ def run_study(
         names = ", ".join(r.name for r in by_index[index].runs)
         log(f"job {index} ({names}) failed:\n{text.rstrip()}")
 
-    payloads = [job_payload(job, finished) for job in todo]
+    payloads = [job_payload(job, finished) for job in ready]
     try:
         if payloads:
             if backend == "local":

@@ -1,10 +1,14 @@
-# Tables 6 and 7 of the paper: A2C, PPO, DDQN, DDQN* and DDQNA on environments 1-8, 2000
-# training episodes and 100 test episodes per run (paper Table 5), blocked moves keep the agent
-# in place (blocked_move: stay, the default), 3 seeds per cell (the paper reports one run per
-# cell; we report mean +- sd over seeds).
+# Tables 6 and 7 of the paper under its training protocol (Section 4.1, Table 5's
+# num_train_environments): for every algorithm and seed one agent is trained on environment 1,
+# then goes on to environment 2 with its weights, target network, optimizer state and replay
+# memory (epsilon reset to 1.0), and so on through environment 8; environment k is tested with
+# the weights saved after it. 2000 training episodes and 100 test episodes per environment (paper
+# Table 5), blocked moves keep the agent in place (blocked_move: stay, the default). 3 seeds per
+# cell, 5 for the DDQNA cells. paper-independent.yaml trains every maze from scratch instead.
 format: ddqna-experiment/1
 name: paper
-description: Tables 6 and 7 — A2C, PPO, DDQN, DDQN* and DDQNA on environments 1–8.
+description: Tables 6 and 7 under the paper's protocol (Section 4.1) — A2C, PPO, DDQN, DDQN* and DDQNA, one agent through environments 1–8 in turn.
+protocol: sequential
 mazes:
   - saves/mazes/paper/env-01.yaml
   - saves/mazes/paper/env-02.yaml
@@ -16,7 +20,14 @@ mazes:
   - saves/mazes/paper/env-08.yaml
 # the last two entries are beyond the paper: DDQNA with action_mask (argmax Q over the allowed
 # moves only) and DDQNA with the onehot observation (docs/results/blocked-move-diagnosis.md)
-algos: [a2c, ppo, ddqn, ddqn-star, ddqna, {algo: ddqna, grid: {action_mask: [true]}}, {algo: ddqna, grid: {obs: [onehot]}}]
+algos:
+  - a2c
+  - ppo
+  - ddqn
+  - ddqn-star
+  - {algo: ddqna, seeds: 5}
+  - {algo: ddqna, grid: {action_mask: [true]}, seeds: 5}
+  - {algo: ddqna, grid: {obs: [onehot]}, seeds: 5}
 seeds: 3
 episodes: 2000
 test_episodes: 100

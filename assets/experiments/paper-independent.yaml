@@ -1,0 +1,37 @@
+# Tables 6 and 7 of the paper with every (maze, seed) trained from scratch: A2C, PPO, DDQN,
+# DDQN* and DDQNA on environments 1-8, 2000 training episodes and 100 test episodes per run
+# (paper Table 5), blocked moves keep the agent in place (blocked_move: stay, the default).
+# The paper's own protocol, one agent through the mazes in turn, is paper.yaml; this is the
+# comparison that shows what the protocol does. 3 seeds per cell, 5 for the DDQNA cells (their
+# per-seed spread is 0-100 %).
+format: ddqna-experiment/1
+name: paper-independent
+description: Tables 6 and 7, every maze from scratch — A2C, PPO, DDQN, DDQN* and DDQNA on environments 1–8.
+protocol: independent
+mazes:
+  - saves/mazes/paper/env-01.yaml
+  - saves/mazes/paper/env-02.yaml
+  - saves/mazes/paper/env-03.yaml
+  - saves/mazes/paper/env-04.yaml
+  - saves/mazes/paper/env-05.yaml
+  - saves/mazes/paper/env-06.yaml
+  - saves/mazes/paper/env-07.yaml
+  - saves/mazes/paper/env-08.yaml
+# the last two entries are beyond the paper: DDQNA with action_mask (argmax Q over the allowed
+# moves only) and DDQNA with the onehot observation (docs/results/blocked-move-diagnosis.md)
+algos:
+  - a2c
+  - ppo
+  - ddqn
+  - ddqn-star
+  - {algo: ddqna, seeds: 5}
+  - {algo: ddqna, grid: {action_mask: [true]}, seeds: 5}
+  - {algo: ddqna, grid: {obs: [onehot]}, seeds: 5}
+seeds: 3
+episodes: 2000
+test_episodes: 100
+tables: [algorithms, reward-shaping]
+# 8 runs share one stacked update (a run trains bit for bit as alone). A core does about as
+# many run-steps per second at K = 8 as at K = 24, and stacks of 8 give the two workers enough
+# jobs to keep both cores busy to the end (docs/results/paper-cost.md)
+stack: 8
