@@ -131,3 +131,21 @@ def test_train_init_from_starts_from_a_run_and_records_it(tmp_path):
         "hidden=16",
     )
     assert misfit.returncode == 2 and "does not fit" in misfit.stderr
+
+
+def test_the_protocol_comparison_tests_the_difference(tmp_path):
+    from agents.study.protocols import comparison
+
+    header = "run,maze,cell,seed,test_episodes,test_goal_rate\n"
+    for name, rates in (("seq", [1.0, 0.9, 1.0]), ("ind", [0.0, 0.1, 0.0])):
+        folder = tmp_path / name
+        folder.mkdir()
+        lines = [
+            f"{maze}__ddqna__s{seed},{maze},ddqna,{seed},100,{rate}"
+            for maze in ("env-01", "env-02")
+            for seed, rate in enumerate(rates)
+        ]
+        (folder / "results.csv").write_text(header + "\n".join(lines) + "\n")
+    text = comparison(tmp_path / "seq", tmp_path / "ind")
+    assert "| DDQNA | 96.7 ± 5.8 (n=3) | 3.3 ± 5.8 (n=3) | 93.3 |" in text
+    assert "| DDQNA | env-01 | 96.7 ± 5.8 (n=3) | 3.3 ± 5.8 (n=3) | **< 0.001** | **< 0.001** |" in text
