@@ -560,7 +560,9 @@ class Job:
 
 
 def _stack_key(run: PlannedRun) -> tuple:
-    return (run.algo,) + tuple(getattr(run.config, name) for name in SHARED_SETTINGS)
+    # onehot observations are as long as the maze has cells: only same-sized mazes share a stack
+    shape = run.maze.shape if run.config.obs == "onehot" else None
+    return (run.algo, shape) + tuple(getattr(run.config, name) for name in SHARED_SETTINGS)
 
 
 def _estimate(kind: str, runs: list[PlannedRun]) -> float:
