@@ -30,12 +30,21 @@ def seed_arg(text: str) -> int:
     return value
 
 
+def path_arg(text: str) -> str:
+    """``--out``: a path that is not empty (``""`` would write into the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path: name the file or folder to write")
+    return text
+
+
 def threads_arg(text: str) -> int:
     """``--threads``: a whole number from 1 to 256."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid thread count {text!r}: use a whole number from 1") from None
+        raise argparse.ArgumentTypeError(
+            f"invalid thread count {text!r}: use a whole number from 1"
+        ) from None
     if not 1 <= value <= 256:
         raise argparse.ArgumentTypeError(f"invalid thread count {value}: use 1 to 256")
     return value
@@ -90,7 +99,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="where obstacles start: anywhere free, or on the middle third of the shortest path",
     )
     p.add_argument("--name", default=None, help="the maze's name (default: from the size and seed)")
-    p.add_argument("--out", required=True, help="maze file to write (.yaml)")
+    p.add_argument("--out", type=path_arg, required=True, help="maze file to write (.yaml)")
+    p.add_argument("--force", action="store_true", help="replace --out even when it is not a maze file")
 
     p = sub.add_parser("plan", help="print the A* path and its cost")
     p.add_argument("maze", help="the maze file")
@@ -110,7 +120,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="seed of the network, exploration, replay and obstacles (default 0)",
     )
     p.add_argument(
-        "--out", default=None, help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)"
+        "--out",
+        type=path_arg,
+        default=None,
+        help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)",
     )
     p.add_argument("--config", default=None, help="YAML file of agent settings")
     p.add_argument(
@@ -154,12 +167,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--maze", default=None, help="maze file (default: the run's own maze)")
     p.add_argument("--mazes", default=None, help="test on a maze family: a folder or random:RxC:...")
-    p.add_argument("--out", default=None, help="output folder (planners)")
+    p.add_argument("--out", type=path_arg, default=None, help="output folder (planners)")
 
     p = sub.add_parser("screenshot", help="render the maze view headless to a PNG")
     p.add_argument("maze", help="the maze file to draw")
     p.add_argument("--run", default=None, help="draw this run's test path")
-    p.add_argument("--out", required=True, help="the PNG to write (atomically)")
+    p.add_argument("--out", type=path_arg, required=True, help="the PNG to write (atomically)")
     p.add_argument("--cell", type=int, default=48, help="pixels per cell")
 
     p = sub.add_parser("experiment", help="a whole study: runs, statistics, report, plots")
@@ -168,6 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--out",
+        type=path_arg,
         required=True,
         help="the study folder: runs/, results.csv, report.md, plots/ (resumed if it exists)",
     )

@@ -1,24 +1,39 @@
 """Names from files made safe: as one path component, and for printing on a terminal.
 
-A maze's ``name`` comes from a YAML file someone handed over. It names the default run
-folder and appears in every summary line, so ``../../x`` must not leave ``saves/runs``,
-``a/b`` must not make nested folders, and an escape sequence must not reach the terminal.
+A maze's ``name`` comes from a YAML file someone handed over; so do a study's name and the
+values of its parameter grid. Whatever becomes part of a file or folder name goes through
+:func:`safe_component`, the one rule: ``../../x`` must not leave the folder it is written
+in, ``a/b`` must not make nested folders, a NUL or a 5000-character name must not reach the
+file system, and an escape sequence must not reach the terminal (:func:`printable`).
 """
 
 from __future__ import annotations
 
+import hashlib
 import re
 
-#: Characters kept in a folder name; everything else becomes ``_``.
-_UNSAFE = re.compile(r"[^A-Za-z0-9._=+-]+")
+#: Characters kept in a file name; every run of others becomes one ``_``.
+_UNSAFE = re.compile(r"[^A-Za-z0-9._=-]+")
+#: The longest component :func:`safe_component` returns (file systems allow 255 bytes).
 MAX_COMPONENT = 80
+#: ``-`` and this many hex digits of the full name's SHA-256 end a shortened name.
+_HASH_DIGITS = 8
 
 
-def safe_component(name: str, fallback: str = "maze") -> str:
-    """``name`` as one printable path component: letters, digits and ``._=+-`` only, no
-    leading dot (never ``.`` or ``..``, never hidden), at most 80 characters; ``fallback``
-    when nothing is left."""
-    return _UNSAFE.sub("_", str(name)).strip("._")[:MAX_COMPONENT].strip("._") or fallback
+def safe_component(name: str, fallback: str = "maze", limit: int = MAX_COMPONENT) -> str:
+    """``name`` as one printable path component: letters, digits and ``._=-`` only, no
+    leading dot (never ``.`` or ``..``, never hidden), at most ``limit`` characters;
+    ``fallback`` when nothing is left.
+
+    A name longer than ``limit`` keeps its start and ends with ``-`` and 8 hex digits of the
+    whole name's hash, so two long names that share a start stay two files.
+    """
+    text = str(name)
+    clean = _UNSAFE.sub("_", text).strip("._")
+    if len(clean) > limit:
+        digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:_HASH_DIGITS]
+        clean = f"{clean[: limit - _HASH_DIGITS - 1].rstrip('._')}-{digest}"
+    return clean or fallback
 
 
 def printable(text: str) -> str:

@@ -47,7 +47,6 @@ import hashlib
 import json
 import math
 import os
-import re
 import shutil
 import socket
 import sys
@@ -66,6 +65,7 @@ from agents.learning.ddqn import SHARED_SETTINGS
 from agents.runs.evaluate import SUMMARY_KEYS
 from sim.fileio import atomic_write_bytes, read_input_bytes
 from sim.maze import Maze, MazeError
+from sim.names import printable, safe_component
 from sim.yamlsafe import safe_load
 
 EXPERIMENT_FORMAT = "ddqna-experiment/1"
@@ -103,9 +103,6 @@ FORBIDDEN_PARAMS = ("algo", "reward")
 _STEPS_GUESS = {"ddqn": 115.0, "ddqn-star": 50.0, "ddqna": 20.0, "ppo": 40.0, "a2c": 80.0}
 #: rough seconds per env step of one job (a stacked batch or one SB3 run), on this machine
 _STEP_COST = {"dqn": 2.2e-3, "sb3": 3.5e-4}
-
-_NAME_SAFE = re.compile(r"[^A-Za-z0-9._=-]+")
-
 
 # ---------------------------------------------------------------------------- config
 
@@ -469,14 +466,19 @@ def _grid_points(grid: dict[str, list[Any]]) -> list[dict[str, Any]]:
     return points
 
 
+#: the longest run folder name (a maze name alone is at most 80 characters of it)
+RUN_NAME_LIMIT = 160
+
+
 def run_folder_name(maze_name: str, algo: str, params: dict[str, Any], seed: int) -> str:
-    """``<maze>__<algo>[__p=0.25]__s<seed>``."""
+    """``<maze>__<algo>[__p=0.25]__s<seed>``: each part, and the whole, one safe bounded
+    file name (``sim.names.safe_component``), whatever the maze file or the grid holds."""
     parts = (
         [maze_name, algo]
         + [f"{PARAM_TAGS.get(k, k)}={format_value(v)}" for k, v in params.items()]
         + [f"s{seed}"]
     )
-    return "__".join(_NAME_SAFE.sub("_", part) for part in parts)
+    return safe_component("__".join(safe_component(part, "_") for part in parts), limit=RUN_NAME_LIMIT)
 
 
 def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
@@ -1067,7 +1069,7 @@ def run_study(
 
     kinds = {"dqn": sum(1 for j in todo if j.kind == "dqn"), "sb3": sum(1 for j in todo if j.kind == "sb3")}
     log(
-        f"{study.name}: {len(runs)} runs, {len(finished)} already finished; {pending_runs} to do in "
+        f"{printable(study.name)}: {len(runs)} runs, {len(finished)} already finished; {pending_runs} to do in "
         f"{len(todo)} jobs ({kinds['dqn']} stacked DQN batch{'es' if kinds['dqn'] != 1 else ''} of <= {study.stack}, "
         f"{kinds['sb3']} SB3 run{'s' if kinds['sb3'] != 1 else ''}) "
         f"on {backend} with {workers} worker{'s' if workers != 1 else ''}"
@@ -1079,7 +1081,7 @@ def run_study(
 
         bar = tqdm(
             total=pending_runs,
-            desc=study.name,
+            desc=printable(study.name),
             unit="run",
             dynamic_ncols=True,
             file=sys.stderr,

@@ -43,6 +43,7 @@ from agents.study.stats import (
     wilson,
 )
 from sim.fileio import atomic_write_stream, atomic_write_text
+from sim.names import safe_component
 
 DISPLAY = {"a2c": "A2C", "ppo": "PPO", "ddqn": "DDQN", "ddqn-star": "DDQN*", "ddqna": "DDQNA"}
 ALPHA = 0.05
@@ -851,6 +852,21 @@ def _colors(labels: list[str]) -> dict[str, Any]:
     return {label_: cmap(i % 10) for i, label_ in enumerate(labels)}
 
 
+def figure_path(plots_dir: Path, prefix: str, name: str, taken: set[Path] | None = None) -> Path:
+    """``plots_dir/<prefix>-<name>.png`` with ``name`` (a maze name, a cell label: user data)
+    made one safe file name, so a figure is never written outside ``plots_dir``; a name that
+    is already ``taken`` (two names that clean to one) gets ``-2``, ``-3``, ..."""
+    stem = f"{prefix}-{safe_component(name, 'unnamed')}"
+    path = plots_dir / f"{stem}.png"
+    n = 1
+    while taken is not None and path in taken:
+        n += 1
+        path = plots_dir / f"{stem}-{n}.png"
+    if taken is not None:
+        taken.add(path)
+    return path
+
+
 def plot_learning_curves(plots_dir: Path, cells: list[Cell]) -> list[Path]:
     """``learning-<maze>.png`` per maze: training goal rate against episode, mean over seeds
     with a ±1 sd band, one line per cell."""
@@ -858,6 +874,7 @@ def plot_learning_curves(plots_dir: Path, cells: list[Cell]) -> list[Path]:
     labels = list(dict.fromkeys(c.cell for c in cells))
     colors = _colors(labels)
     written = []
+    taken: set[Path] = set()
     for maze in dict.fromkeys(c.maze for c in cells):
         fig, ax = plt.subplots(figsize=(8, 4.5))
         for cell in (c for c in cells if c.maze == maze):
@@ -882,7 +899,7 @@ def plot_learning_curves(plots_dir: Path, cells: list[Cell]) -> list[Path]:
         ax.grid(alpha=0.3)
         ax.legend(loc="upper left", fontsize=8)
         fig.tight_layout()
-        path = plots_dir / f"learning-{maze}.png"
+        path = figure_path(plots_dir, "learning", maze, taken)
         _save(fig, path)
         written.append(path)
     return written

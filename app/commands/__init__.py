@@ -12,6 +12,7 @@ import os
 import sys
 
 from agents.runs.interrupts import EXIT_INTERRUPTED
+from sim.names import printable
 
 #: command name -> module under app.commands with ``run(args) -> int``
 COMMANDS = {
@@ -65,13 +66,13 @@ def dispatch(args: argparse.Namespace) -> int:
                 return 2
             raise
         return int(module.run(args) or 0)
-    except user_error_types() as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    except user_error_types() as exc:  # names and paths from files are shown escaped: one harmless line
+        print(printable(f"error: {exc}"), file=sys.stderr)
         return 2
     except OSError as exc:  # a path the file system refuses (too long, unreadable, disk full...)
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(printable(f"error: {where}{exc.strerror or exc}"), file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:  # Interrupted carries its own line (what was saved, how to go on)
-        print(str(exc) or "interrupted", file=sys.stderr)
+        print(printable(str(exc) or "interrupted"), file=sys.stderr)
         return EXIT_INTERRUPTED

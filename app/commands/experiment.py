@@ -19,6 +19,7 @@ from typing import Any
 from agents.runs.interrupts import Interrupted
 from agents.runs.lock import FolderLock
 from app.commands import UserError
+from sim.names import printable
 
 #: pixels per cell of a path figure panel
 PANEL_CELL_PX = 24
@@ -84,11 +85,12 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
     cell's first seed (its first goal-reaching episode, else its first)."""
     import json
 
-    from agents.study.report import display, pick_path_episode
+    from agents.study.report import display, figure_path, pick_path_episode
     from sim.astar import astar
 
     by_name = {r.name: r for r in runs}
     written = []
+    taken: set[Path] = set()
     for label in dict.fromkeys(c.cell for c in cells):
         panels = []
         for cell in (c for c in cells if c.cell == label):
@@ -113,10 +115,11 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
                 }
             )
         if panels:
-            safe = label.replace(" ", "_").replace("=", "")
             written.append(
                 draw_path_figure(
-                    study_dir / "plots" / f"paths-{safe}.png",
+                    figure_path(
+                        study_dir / "plots", "paths", label.replace(" ", "_").replace("=", ""), taken
+                    ),
                     f"{display(label)}: a test episode per maze (like the paper's Figures 5–6)",
                     panels,
                 )
@@ -132,6 +135,8 @@ def run(args) -> int:
         raise UserError(f"--workers {args.workers}: use 1 or more")
     if args.ray_address and args.backend != "ray":
         raise UserError("--ray-address needs --backend ray")
+    if not str(args.out).strip():  # Path("") is the current folder: runs/, plots/, report.md would land there
+        raise UserError("--out is empty: name the study folder, e.g. --out saves/studies/NAME")
     study = load_study(args.config)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -169,7 +174,7 @@ def _run_locked(args, study, out: Path) -> int:
     except Interrupted as exc:
         # every run folder written so far is complete (test.json last); a re-run skips them
         raise Interrupted(
-            f"{exc}: finished runs are kept in {out / 'runs'}; run the same command to continue"
+            printable(f"{exc}: finished runs are kept in {out / 'runs'}; run the same command to continue")
         ) from None
 
     started = time.perf_counter()
@@ -212,8 +217,10 @@ def _run_locked(args, study, out: Path) -> int:
 
     write_json(outcome.study_json, study_json)
     print(
-        f"{study.name}: {outcome.done} runs done, {outcome.skipped} skipped, wall {rep.duration(outcome.wall_seconds)}; "
-        f"wrote {out / 'report.md'}, {out / 'results.csv'} and {len(figures)} figures in {out / 'plots'}"
+        printable(
+            f"{study.name}: {outcome.done} runs done, {outcome.skipped} skipped, wall {rep.duration(outcome.wall_seconds)}; "
+            f"wrote {out / 'report.md'}, {out / 'results.csv'} and {len(figures)} figures in {out / 'plots'}"
+        )
     )
     if outcome.failures:
         print(

@@ -2,14 +2,43 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from app.commands import UserError
 from sim.generate import DEFAULT_DENSITY, generate_maze
+from sim.names import printable
+
+
+def is_maze_file(path: Path) -> bool:
+    """True when ``path`` is a regular file that says it is a maze (``format: ddqna-maze/1``),
+    valid or not: the only kind of file ``generate`` replaces without ``--force``."""
+    from sim.fileio import read_input_bytes
+    from sim.maze import FORMAT
+    from sim.yamlsafe import safe_load
+
+    try:
+        raw = read_input_bytes(path, 1 << 20)
+        data = safe_load(raw.decode("utf-8")) if len(raw) <= 1 << 20 else None
+    except Exception:  # unreadable, not text, not YAML, nested too deeply: not a maze file
+        return False
+    return isinstance(data, dict) and data.get("format") == FORMAT
+
+
+def check_out(out: Path, force: bool) -> None:
+    """Refuse to replace a folder, or without ``force`` a file that is not a maze file."""
+    if os.path.isdir(out):
+        raise UserError(f"--out {printable(out)}: is a folder; give the maze file to write")
+    if os.path.lexists(out) and not force and not is_maze_file(out):
+        raise UserError(
+            f"--out {printable(out)}: exists and is not a maze file; choose another name, "
+            "or add --force to replace it"
+        )
 
 
 def run(args) -> int:
     """Generate the maze described by ``args`` and write it to ``args.out``."""
+    check_out(Path(args.out), getattr(args, "force", False))
     density = DEFAULT_DENSITY if args.density is None else args.density
     try:
         maze = generate_maze(
@@ -26,8 +55,8 @@ def run(args) -> int:
     try:
         maze.save(args.out)
     except OSError as exc:
-        raise UserError(f"{args.out}: cannot write ({exc.strerror or exc})") from None
+        raise UserError(f"{printable(args.out)}: cannot write ({exc.strerror or exc})") from None
     print(
-        f"wrote {args.out}: {maze.rows}x{maze.cols}, {len(maze.obstacles)} dynamic obstacle(s), start {list(maze.start)}, goal {list(maze.goal)}"
+        f"wrote {printable(args.out)}: {maze.rows}x{maze.cols}, {len(maze.obstacles)} dynamic obstacle(s), start {list(maze.start)}, goal {list(maze.goal)}"
     )
     return 0

@@ -72,7 +72,7 @@ def _test_planner(args, seed: int) -> int:
         raise UserError(f"test {args.target} needs --maze MAZE (or --mazes SPEC)")
     summary = run_planner_test(args.target, args.maze, args.episodes, seed, args.out)
     print_summary(summary)
-    print(f"wrote {Path(args.out) / 'test.json'}")
+    print(f"wrote {printable(Path(args.out) / 'test.json')}")
     return 0
 
 
@@ -97,7 +97,7 @@ def _test_run(args, loaded, out: Path, seed: int) -> int:
         )
         write_test_json(out, summary)
         print_summary(summary)
-        print(f"wrote {out / 'test.json'}")
+        print(f"wrote {printable(out / 'test.json')}")
         return 0
     maze = Maze.load(args.maze) if args.maze else loaded.maze
     policy = loaded.policy(maze)
@@ -112,5 +112,5 @@ def _test_run(args, loaded, out: Path, seed: int) -> int:
     )
     write_test_json(out, result.summary, result.episodes)
     print_summary(result.summary)
-    print(f"wrote {out / 'test.json'}")
+    print(f"wrote {printable(out / 'test.json')}")
     return 0

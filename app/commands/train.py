@@ -21,7 +21,7 @@ from sim.names import printable
 
 def _print_result(out: Path, summary) -> None:
     train = json.loads((out / "train.json").read_text())
-    print(f"run written to {out}")
+    print(f"run written to {printable(out)}")
     print(
         f"train: {train['episodes']} episodes, goal rate {100 * train['goal_rate']:.1f}%, {train['env_steps']} steps, {train['wall_seconds']:.1f} s"
     )
@@ -159,7 +159,7 @@ def run(args) -> int:
                 return _finish_test(out, spec)
             resume = (out / "checkpoint" / CHECKPOINT_NAME).exists()
             if not resume:  # stopped before its first checkpoint: start over, as its run.yaml says
-                print(f"{out}: no checkpoint yet; training again from episode 0 with its run.yaml")
+                print(f"{printable(out)}: no checkpoint yet; training again from episode 0 with its run.yaml")
         else:
             if (out / "run.yaml").exists():
                 raise UserError(
