@@ -28,8 +28,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from agents.errors import AgentError
 from agents.runs.evaluate import visited_pct
+from agents.tensorfile import save_tensors
 from sim.env import MazeEnv
-from sim.fileio import atomic_write_stream
 from sim.maze import Maze
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "a2c": A2C}
@@ -248,7 +248,7 @@ def policy_state(model: BaseAlgorithm) -> dict[str, torch.Tensor]:
 def save_sb3_weights(model: BaseAlgorithm, path: str | os.PathLike) -> None:
     """Save only the policy's tensors to ``path`` with ``torch.save``, atomically."""
     state = policy_state(model)
-    atomic_write_stream(path, lambda handle: torch.save(state, handle))
+    save_tensors(path, state)
 
 
 def load_sb3_policy(

@@ -19,7 +19,8 @@ import torch
 from agents.errors import AgentError
 from agents.learning.checkpoint_check import validate_checkpoint
 from agents.learning.trainer import Trainer
-from sim.fileio import NotAFileError, atomic_write_stream, open_input
+from agents.tensorfile import save_tensors
+from sim.fileio import NotAFileError, open_input
 
 CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
 CHECKPOINT_NAME = "checkpoint.pt"
@@ -77,7 +78,7 @@ def save_checkpoint(trainer: Trainer, folder: Path) -> Path:
     """Write ``folder/checkpoint.pt`` atomically; returns its path."""
     path = Path(folder) / CHECKPOINT_NAME
     state = trainer_state(trainer)
-    atomic_write_stream(path, lambda handle: torch.save(state, handle))
+    save_tensors(path, state)
     return path
 
 

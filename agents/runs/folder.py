@@ -26,6 +26,7 @@ import yaml
 
 from agents.errors import AgentError
 from agents.learning.config import DQN_ALGOS, AgentConfig
+from agents.tensorfile import save_tensors
 from sim.env import observation_size
 from sim.fileio import NotAFileError, atomic_write_stream, atomic_write_text, open_input, read_input_bytes
 from sim.maze import Maze, MazeError
@@ -109,7 +110,7 @@ def metrics_csv_text(history: list[dict[str, Any]]) -> str:
 def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
     """Write a flat tensor dict with ``torch.save``, atomically."""
     clean = {k: v.detach().cpu().contiguous() for k, v in weights.items()}
-    atomic_write_stream(path, lambda handle: torch.save(clean, handle))
+    save_tensors(path, clean)
 
 
 def load_weights(path: Path) -> dict[str, torch.Tensor]:
