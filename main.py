@@ -7,8 +7,38 @@ traceback: one line on stderr and exit code 2.
 
 from __future__ import annotations
 
-import argparse
+import os
+import signal
 import sys
+
+#: agents.runs.interrupts.EXIT_INTERRUPTED, without importing anything yet
+_EXIT_INTERRUPTED = 130
+
+
+def _stop_now(signum: int, _frame) -> None:
+    """Ctrl+C or SIGTERM while the program starts, or after ``main()`` has returned (flushing,
+    joining threads, atexit callbacks): nothing is being written then, so one line and the
+    exit code at once, never a traceback nor "Exception ignored in atexit callback" with exit 0."""
+    try:
+        if "multiprocessing" in sys.modules:  # idle study workers must not outlive us
+            for child in sys.modules["multiprocessing"].active_children():
+                child.terminate()
+        os.write(2, f"interrupted ({signal.Signals(signum).name})\n".encode())
+    finally:
+        os._exit(_EXIT_INTERRUPTED)
+
+
+def _stop_at_once() -> None:
+    """Make SIGINT and SIGTERM call :func:`_stop_now` (an ignored signal stays ignored)."""
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            signal.signal(signum, _stop_now)
+
+
+if __name__ == "__main__":
+    _stop_at_once()  # before the first import; main() installs the handlers that save work
+
+import argparse  # noqa: E402
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -240,4 +270,10 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        code = main()
+    except KeyboardInterrupt as exc:  # a signal while main() printed its line or restored handlers
+        os.write(2, f"{str(exc) or 'interrupted'}\n".encode("utf-8", "replace"))
+        code = _EXIT_INTERRUPTED
+    _stop_at_once()  # main() restored them already; this also covers a main() that did not
+    sys.exit(code)

@@ -114,3 +114,25 @@ def take() -> str:
     name = signal.Signals(_pending[-1]).name if _pending else "SIGINT"
     _pending.clear()
     return name
+
+
+@contextmanager
+def sigint_blocked() -> Iterator[None]:
+    """Inside, SIGINT is blocked (held back, not lost) in this thread, and every process
+    started here begins with it blocked: a worker that is still importing torch cannot be
+    interrupted into a traceback before it sets its own disposition (see
+    ``agents.study.experiment.ignore_sigint``). A Ctrl+C that came meanwhile is raised on exit.
+
+    Multiprocessing's resource tracker unblocks SIGINT when it starts, so it is started first.
+    """
+    if not hasattr(signal, "pthread_sigmask") or not _in_main_thread():
+        yield
+        return
+    from multiprocessing import resource_tracker
+
+    resource_tracker.ensure_running()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)

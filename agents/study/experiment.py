@@ -647,6 +647,19 @@ class _EpisodeReporter:
             pass
 
 
+#: a job's scratch folder in the temp folder: ``ddqna-job-<worker pid>-<random>``
+SCRATCH_PREFIX = "ddqna-job-"
+
+
+def remove_scratch(pids: list[int]) -> None:
+    """Delete the scratch folders of these (stopped) worker processes: a worker terminated
+    mid-job never reaches its own clean-up."""
+    root = Path(tempfile.gettempdir())
+    for pid in pids:
+        for folder in root.glob(f"{SCRATCH_PREFIX}{int(pid)}-*"):
+            shutil.rmtree(folder, ignore_errors=True)
+
+
 def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str, Any]:
     """Train and test one job in a scratch folder; return every run folder's files as bytes.
 
@@ -668,7 +681,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     if payload["kind"] == "sb3":
         import agents.baselines.sb3  # noqa: F401
     import_seconds = time.perf_counter() - started  # only the first job of a worker pays it
-    scratch = Path(tempfile.mkdtemp(prefix="ddqna-job-"))
+    scratch = Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
     try:
         specs = []
         for item in payload["runs"]:
@@ -769,6 +782,8 @@ def ignore_sigint() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):  # started with SIGINT blocked (interrupts.sigint_blocked)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def default_workers() -> int:
@@ -802,17 +817,23 @@ def run_local(
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from multiprocessing.managers import SyncManager
 
+    from agents.runs import interrupts
+
     context = multiprocessing.get_context("spawn")
     manager = None
-    if on_progress:
-        manager = SyncManager(ctx=context)
-        manager.start(ignore_sigint)
-    queue = manager.Queue() if manager else None
-    pool = ProcessPoolExecutor(
-        max_workers=min(workers, len(payloads)), mp_context=context, initializer=ignore_sigint
-    )
+    pool = None
     try:
-        futures = {pool.submit(execute_job, payload, queue): payload["job"] for payload in payloads}
+        # every worker starts with Ctrl+C held back until it ignores it: one importing torch
+        # printed a KeyboardInterrupt traceback
+        with interrupts.sigint_blocked():
+            if on_progress:
+                manager = SyncManager(ctx=context)
+                manager.start(ignore_sigint)
+            queue = manager.Queue() if manager else None
+            pool = ProcessPoolExecutor(
+                max_workers=min(workers, len(payloads)), mp_context=context, initializer=ignore_sigint
+            )
+            futures = {pool.submit(execute_job, payload, queue): payload["job"] for payload in payloads}
         pending = set(futures)
         while pending:
             done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
@@ -825,6 +846,8 @@ def run_local(
                     continue
                 on_result(result)
     except BaseException:
+        if pool is None:
+            raise
         # shutdown() sets _processes to None, so take the list first (it was an AttributeError)
         workers_started = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
@@ -832,6 +855,7 @@ def run_local(
             process.terminate()  # our own workers only
         for process in workers_started:
             process.join(timeout=5)
+        remove_scratch([process.pid for process in workers_started])
         raise
     finally:
         if manager is not None:

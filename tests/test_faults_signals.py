@@ -1,0 +1,152 @@
+"""Ctrl+C or SIGTERM at any moment of a real process is one line and a non-zero exit.
+
+The moments the red team found: after the last output line, while the interpreter runs its
+exit callbacks (F2: "Exception ignored in atexit callback ... KeyboardInterrupt" and exit
+0); an ``experiment --workers 2`` whose workers are still importing torch (a traceback from
+each); and one whose workers are training (F11: their ``ddqna-job-*`` scratch folders were
+left in the temp folder). Each test waits for a ready file or process in the child before
+it signals.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT
+
+ENV01 = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
+#: the child: main.py as a script, with one more exit callback that says "ready" and waits
+AT_EXIT = """
+import atexit, runpy, sys, time
+ready = sys.argv[1]
+def hold():
+    open(ready, "w").close()
+    time.sleep(120)
+atexit.register(hold)
+sys.argv = ["main.py", "plan", sys.argv[2]]
+runpy.run_path("main.py", run_name="__main__")
+"""
+STUDY = """name: faults
+mazes: [{maze}]
+algos: [ddqna, ddqn]
+seeds: 1
+episodes: 3000
+test_episodes: 5
+stack: 1
+settings: {{max_steps: 200, hidden: 16, batch_size: 16, learning_starts: 16}}
+"""
+
+
+def wait_for(condition, proc: subprocess.Popen, what: str, limit: float = 240) -> None:
+    """Poll ``condition()`` until it holds; fail if the child ends first."""
+    deadline = time.monotonic() + limit
+    while not condition():
+        assert proc.poll() is None, f"the child ended before {what}: {proc.communicate()}"
+        assert time.monotonic() < deadline, f"no {what}"
+        time.sleep(0.01)
+
+
+def lines(text: str) -> list[str]:
+    return [line for line in text.splitlines() if line.strip()]
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_during_the_exit_callbacks_is_one_line_and_a_failure_exit(tmp_path, signum):
+    ready = tmp_path / "ready"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", AT_EXIT, str(ready), str(ENV01)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    wait_for(ready.exists, proc, "exit callback")
+    proc.send_signal(signum)
+    out, err = proc.communicate(timeout=60)
+    assert "path:" in out  # the command had finished
+    assert proc.returncode == 130, (proc.returncode, err)
+    assert lines(err) == [f"interrupted ({signal.Signals(signum).name})"], err
+
+
+def _workers(pid: int) -> list[int]:
+    """The spawned multiprocessing workers among ``pid``'s children."""
+    try:
+        children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except OSError:
+        return []
+    found = []
+    for child in children:
+        try:
+            if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
+                found.append(int(child))
+        except OSError:
+            continue
+    return found
+
+
+def _loading_torch(pid: int) -> bool:
+    """True once the process has mapped torch's library: it is inside ``import torch``."""
+    try:
+        return b"libtorch" in Path(f"/proc/{pid}/maps").read_bytes()
+    except OSError:
+        return False
+
+
+def _study(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
+    config = tmp_path / "study.yaml"
+    config.write_text(STUDY.format(maze=ENV01))
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    env = {**os.environ, "TMPDIR": str(scratch), "SDL_VIDEODRIVER": "dummy", "OMP_NUM_THREADS": "1"}
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "main.py",
+            "experiment",
+            str(config),
+            "--out",
+            str(tmp_path / "out"),
+            "--workers",
+            "2",
+        ]
+        + ["--quiet"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, as a terminal's Ctrl+C reaches it
+    )
+    return proc, scratch
+
+
+def _assert_one_interrupt_line(proc: subprocess.Popen) -> None:
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    shown = [line for line in lines(err) if not line.startswith("faults: ")]  # the start line
+    assert len(shown) == 1 and shown[0].startswith("interrupted (SIGINT)"), err
+
+
+@pytest.mark.slow
+def test_ctrl_c_while_the_workers_import_torch_is_one_line(tmp_path):
+    proc, _ = _study(tmp_path)
+    wait_for(lambda: any(_loading_torch(pid) for pid in _workers(proc.pid)), proc, "a worker importing torch")
+    os.killpg(proc.pid, signal.SIGINT)
+    _assert_one_interrupt_line(proc)
+
+
+@pytest.mark.slow
+def test_ctrl_c_while_the_workers_train_leaves_no_scratch_folder(tmp_path):
+    proc, scratch = _study(tmp_path)
+    wait_for(lambda: any(scratch.glob("ddqna-job-*")), proc, "scratch folder")
+    os.killpg(proc.pid, signal.SIGINT)
+    _assert_one_interrupt_line(proc)
+    assert not list(scratch.glob("ddqna-job-*"))
