@@ -150,3 +150,22 @@ def test_ctrl_c_while_the_workers_train_leaves_no_scratch_folder(tmp_path):
     os.killpg(proc.pid, signal.SIGINT)
     _assert_one_interrupt_line(proc)
     assert not list(scratch.glob("ddqna-job-*"))
+
+
+def test_a_libraries_own_keyboard_interrupt_in_a_study_says_what_was_kept(tmp_path, monkeypatch):
+    """F12: after Ray started, Ctrl+C came back as a plain KeyboardInterrupt and the study said
+    only "interrupted"."""
+    from inprocess import run_main
+
+    import agents.study.experiment as experiment
+
+    def ray_like(*_args, **_kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(experiment, "run_study", ray_like)
+    config = ROOT / "assets" / "experiments" / "smoke.yaml"
+    proc = run_main("experiment", str(config), "--out", str(tmp_path / "out"), "--quiet")
+    assert proc.returncode == 130
+    assert lines(proc.stderr) == [
+        f"interrupted: finished runs are kept in {tmp_path / 'out' / 'runs'}; run the same command to continue"
+    ]

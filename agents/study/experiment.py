@@ -905,6 +905,8 @@ def run_ray(
     on_progress: ProgressSink | None = None,
 ) -> None:
     """Submit the jobs as Ray tasks to ``address``, or to a local Ray with ``workers`` CPUs."""
+    from agents.runs import interrupts
+
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     try:
         import ray
@@ -929,6 +931,9 @@ def run_ray(
             raise AgentError(
                 f"cannot start Ray {where}: {str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__}"
             ) from None
+        # ray.init replaces the SIGTERM handler (and its core worker SIGINT's): ours say what
+        # was kept and how to go on
+        interrupts.install_handlers()
     refs: dict[Any, int] = {}
     try:
         queue = None
@@ -958,7 +963,8 @@ def run_ray(
         raise
     finally:
         if started_here:
-            ray.shutdown()
+            with interrupts.deferred():  # a second Ctrl+C must not leave Ray's processes running
+                ray.shutdown()
 
 
 # ---------------------------------------------------------------------------- the runner

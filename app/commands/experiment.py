@@ -171,10 +171,12 @@ def _run_locked(args, study, out: Path) -> int:
             progress=not getattr(args, "quiet", False),
             only_algos=only,
         )
-    except Interrupted as exc:
+    except KeyboardInterrupt as exc:  # a library's own KeyboardInterrupt (Ray's) too, not only ours
         # every run folder written so far is complete (test.json last); a re-run skips them
         raise Interrupted(
-            printable(f"{exc}: finished runs are kept in {out / 'runs'}; run the same command to continue")
+            printable(
+                f"{str(exc) or 'interrupted'}: finished runs are kept in {out / 'runs'}; run the same command to continue"
+            )
         ) from None
 
     started = time.perf_counter()
