@@ -34,16 +34,10 @@ def _umask() -> int:
 _UMASK = _umask()
 
 
-def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None], *, suffix: str = ".tmp") -> None:
-    """Call ``write(tmp_path)`` to produce the file, then rename it over ``path``.
-
-    ``write`` receives a temporary path in the destination folder (so the rename is atomic
-    on one file system) whose name ends with ``suffix`` (for writers that choose the format
-    by the name, e.g. ``pygame.image.save`` wants ``.png``). On any exception the temporary
-    file is removed and ``path`` is untouched. The file gets the permissions of the file it
-    replaces, or the usual ones (0666 minus the umask) for a new file.
-    """
-    path = Path(path)
+def _stage(path: Path, write: Callable[[str], None], suffix: str) -> str:
+    """Produce the file with ``write(tmp)`` under a temporary name beside ``path``, fsynced and
+    with the permissions ``path`` will have; returns the temporary name. On any exception
+    the temporary file is removed (an ``OSError`` then names ``path``)."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
@@ -60,14 +54,67 @@ def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None], *, 
         write(tmp)
         with open(tmp, "rb+") as handle:
             os.fsync(handle.fileno())
-        os.replace(tmp, path)
     except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        _discard(tmp)
         if isinstance(exc, OSError):
             _naming(exc, path)
+        raise
+    return tmp
+
+
+def _discard(tmp: str) -> None:
+    try:
+        os.unlink(tmp)
+    except OSError:
+        pass
+
+
+def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None], *, suffix: str = ".tmp") -> None:
+    """Call ``write(tmp_path)`` to produce the file, then rename it over ``path``.
+
+    ``write`` receives a temporary path in the destination folder (so the rename is atomic
+    on one file system) whose name ends with ``suffix`` (for writers that choose the format
+    by the name, e.g. ``pygame.image.save`` wants ``.png``). On any exception the temporary
+    file is removed and ``path`` is untouched. The file gets the permissions of the file it
+    replaces, or the usual ones (0666 minus the umask) for a new file.
+    """
+    path = Path(path)
+    tmp = _stage(path, write, suffix)
+    try:
+        os.replace(tmp, path)
+    except BaseException as exc:
+        _discard(tmp)
+        if isinstance(exc, OSError):
+            _naming(exc, path)
+        raise
+
+
+def _write_bytes(data: bytes) -> Callable[[str], None]:
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as handle:
+            handle.write(data)
+
+    return write
+
+
+def atomic_write_all(files: list[tuple[str | os.PathLike, bytes]]) -> None:
+    """Write several files as a set: every one is written under a temporary name first, and
+    only when all of them are on disk are they renamed, in the order given (put the file
+    that marks the set complete last). A write that fails (a full disk) leaves every old
+    file as it was, so a reader never finds a new file beside an old one."""
+    staged: list[tuple[str, Path]] = []
+    try:
+        for path, data in files:
+            path = Path(path)
+            staged.append((_stage(path, _write_bytes(data), ".tmp"), path))
+        for tmp, path in staged:
+            try:
+                os.replace(tmp, path)
+            except OSError as exc:
+                raise _naming(exc, path) from None
+    except BaseException:
+        for tmp, _path in staged:
+            _discard(tmp)
         raise
 
 

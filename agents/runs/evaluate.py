@@ -25,7 +25,7 @@ import numpy as np
 
 from sim.astar import astar
 from sim.env import LOCAL_WINDOW, REASONS, MazeEnv, RewardConfig
-from sim.fileio import atomic_write_text, read_input_bytes
+from sim.fileio import atomic_write_all, read_input_bytes
 from sim.maze import Maze
 
 #: Keys of ``test.json``, in the order they are written (DESIGN section 8).
@@ -228,6 +228,7 @@ def write_test_json(
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     test_path = run_dir / "test.json"
+    files: list[tuple[Path, bytes]] = []
     if episodes is not None:
         payload = {
             "format": TEST_EPISODES_FORMAT,
@@ -236,10 +237,11 @@ def write_test_json(
             "seed": summary.get("seed"),
             "episodes": episodes,
         }
-        atomic_write_text(
-            run_dir / "test_episodes.json", json.dumps(_json_safe(payload), separators=(",", ":")) + "\n"
-        )
-    atomic_write_text(test_path, json.dumps(_json_safe(summary), indent=2) + "\n")
+        text = json.dumps(_json_safe(payload), separators=(",", ":")) + "\n"
+        files.append((run_dir / "test_episodes.json", text.encode("utf-8")))
+    files.append((test_path, (json.dumps(_json_safe(summary), indent=2) + "\n").encode("utf-8")))
+    # both or neither: a full disk left an old test.json beside a new test_episodes.json
+    atomic_write_all(files)
     return test_path
 
 
