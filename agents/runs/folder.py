@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -195,11 +196,31 @@ def plot_learning(
     plt.close(fig)
 
 
+def run_fingerprint(maze: Maze, config: AgentConfig, seed: int, family: str | None = None) -> str:
+    """SHA-256 of what decides a run's numbers: the maze's content, every setting, the seed
+    (and the family spec). Recorded in ``run.yaml`` and in checkpoints, so a study never
+    counts a run of an edited maze as finished and a resume never continues on another maze."""
+    data = {"maze": maze.to_dict(), "config": config.to_dict(), "seed": int(seed), "family": family}
+    canonical = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
+
+
+def _created(run_yaml: Path) -> str | None:
+    """The ``created`` time of an existing ``run.yaml`` (kept when the run is written again)."""
+    try:
+        meta = safe_load(read_input_bytes(run_yaml, 4 << 20).decode("utf-8"))
+    except Exception:  # missing, damaged, not YAML: a new time
+        return None
+    created = meta.get("created") if isinstance(meta, dict) else None
+    return created if isinstance(created, str) and len(created) <= 64 else None
+
+
 def write_run_yaml(
     run_dir: Path, *, maze: Maze, config: AgentConfig, seed: int, family: str | None = None
 ) -> None:
-    """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions
-    (and the maze family spec of a multi-maze run; ``maze`` is then its first maze)."""
+    """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions,
+    the run's fingerprint (and the maze family spec of a multi-maze run; ``maze`` is then its
+    first maze). Written again when the run is finished; ``created`` stays the first time."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -208,8 +229,9 @@ def write_run_yaml(
         "seed": int(seed),
         "config": config.to_dict(),
         "maze": maze.to_dict(),
+        "fingerprint": run_fingerprint(maze, config, seed, family or None),
         "versions": package_versions(),
-        "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        "created": _created(run_dir / "run.yaml") or time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
     if family:
         meta["family"] = family

@@ -574,12 +574,19 @@ def pack(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]:
 
 
 def run_is_finished(run: PlannedRun) -> bool:
-    """True when the run's folder holds a valid ``test.json`` for exactly this run's settings."""
+    """True when the run's folder holds a valid ``test.json`` for exactly this run: the same
+    settings and seed, and the same maze content (an edited grid under the same name is a
+    new run), checked against the fingerprint ``run.yaml`` records when it has one.
+
+    ``run.yaml`` is read with the project's safe reader: a damaged or hostile one (``!!int``,
+    ``!!bool maybe``, deep nesting) makes the run unfinished, never an exception."""
+    from agents.runs.folder import run_fingerprint
+
     folder = run.out_dir
     try:
         test = json.loads(read_input_bytes(folder / "test.json", 64 << 20))
-        meta = yaml.safe_load(read_input_bytes(folder / "run.yaml", 4 << 20).decode("utf-8"))
-    except (OSError, ValueError, yaml.YAMLError, UnicodeDecodeError):
+        meta = safe_load(read_input_bytes(folder / "run.yaml", 4 << 20).decode("utf-8"))
+    except (OSError, ValueError, yaml.YAMLError, UnicodeDecodeError, RecursionError):
         return False
     if not isinstance(test, dict) or not all(k in test for k in SUMMARY_KEYS):
         return False
@@ -595,6 +602,14 @@ def run_is_finished(run: PlannedRun) -> bool:
         or meta.get("config") != run.config.to_dict()
         or meta.get("seed") != run.seed
     ):
+        return False
+    recorded = meta.get("fingerprint")  # runs written before fingerprints have none
+    if recorded is not None and recorded != run_fingerprint(run.maze, run.config, run.seed):
+        return False
+    try:
+        if Maze.from_dict(meta.get("maze"), source=str(folder / "run.yaml")) != run.maze:
+            return False
+    except (MazeError, RecursionError, TypeError, ValueError):
         return False
     return all(
         (folder / name).is_file() for name in ("model.pt", "metrics.csv", "train.json", "test_episodes.json")
