@@ -26,8 +26,12 @@ CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
 CHECKPOINT_NAME = "checkpoint.pt"
 
 
-def trainer_state(trainer: Trainer) -> dict[str, Any]:
-    """The trainer as tensors plus one JSON string (see module docstring)."""
+def trainer_state(
+    trainer: Trainer, fingerprints: list[str] | None = None, wall_seconds: list[float] | None = None
+) -> dict[str, Any]:
+    """The trainer as tensors plus one JSON string (see module docstring); ``fingerprints``
+    (``agents.runs.folder.run_fingerprint`` of each run) and ``wall_seconds`` (each run's
+    training time so far, every part of it) go into the JSON."""
     runs = []
     for state in trainer.runs:
         runs.append(
@@ -59,6 +63,10 @@ def trainer_state(trainer: Trainer) -> dict[str, Any]:
         "dropout_rngs": [rng.bit_generator.state for rng in trainer.learner.dropout_rngs],
         "runs": runs,
     }
+    if fingerprints is not None:
+        meta["fingerprints"] = list(fingerprints)
+    if wall_seconds is not None:
+        meta["wall_seconds"] = [float(w) for w in wall_seconds]
     replay = trainer.replay.state_dict()
     tensors: dict[str, Any] = {
         "meta": json.dumps(meta),
@@ -74,16 +82,26 @@ def trainer_state(trainer: Trainer) -> dict[str, Any]:
     return tensors
 
 
-def save_checkpoint(trainer: Trainer, folder: Path) -> Path:
+def save_checkpoint(
+    trainer: Trainer,
+    folder: Path,
+    *,
+    fingerprints: list[str] | None = None,
+    wall_seconds: list[float] | None = None,
+) -> Path:
     """Write ``folder/checkpoint.pt`` atomically; returns its path."""
     path = Path(folder) / CHECKPOINT_NAME
-    state = trainer_state(trainer)
+    state = trainer_state(trainer, fingerprints, wall_seconds)
     save_tensors(path, state)
     return path
 
 
-def load_checkpoint(trainer: Trainer, folder: Path) -> None:
-    """Restore ``trainer`` (built with the same mazes, configs and seeds) from ``folder``."""
+def load_checkpoint(trainer: Trainer, folder: Path, fingerprints: list[str] | None = None) -> list[float]:
+    """Restore ``trainer`` (built with the same mazes, configs and seeds) from ``folder``;
+    returns each run's training seconds before this checkpoint (0 for older checkpoints).
+
+    With ``fingerprints`` (each run's, from its ``run.yaml`` now), a checkpoint made for
+    another maze or other settings is refused: ``run.yaml`` was edited after training began."""
     path = Path(folder) / CHECKPOINT_NAME
     try:
         handle = open_input(path)
@@ -103,6 +121,13 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
         raise AgentError(
             f"{path}: damaged or not a checkpoint ({str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__})"
         ) from None
+    saved = meta.get("fingerprints") if isinstance(meta, dict) else None
+    if fingerprints is not None and saved is not None and list(saved) != list(fingerprints):
+        raise AgentError(
+            f"{path}: was made for another maze or other settings than {Path(folder).parent / 'run.yaml'} "
+            "holds now (edited after training began); restore run.yaml, or train from the start with "
+            f"python main.py train --resume {Path(folder).parent} --restart"
+        )
     try:  # a checkpoint of another run (or with damaged contents) was a traceback
         _restore(trainer, path, data, meta)
     except AgentError:
@@ -112,6 +137,7 @@ def load_checkpoint(trainer: Trainer, folder: Path) -> None:
         raise AgentError(
             f"{path}: does not fit this run or is damaged ({type(exc).__name__}{': ' + detail if detail else ''}); delete the checkpoint folder to train from scratch"
         ) from None
+    return [float(w) for w in meta.get("wall_seconds") or [0.0] * len(trainer.runs)]
 
 
 def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:

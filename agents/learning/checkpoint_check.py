@@ -16,6 +16,7 @@ from typing import Any
 import torch
 
 from agents.errors import AgentError
+from sim.constants import N_ACTIONS
 
 SOURCES = ("random", "astar", "network")
 
@@ -90,11 +91,66 @@ def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
     for key in ("learner", "replay", "final_weights"):
         if not isinstance(data.get(key), dict):
             raise _fail(path, key, "is missing")
+    rngs = meta.get("dropout_rngs")
+    if not isinstance(rngs, list) or len(rngs) != len(active) or not all(isinstance(r, dict) for r in rngs):
+        # [] resumed with fresh dropout generators and diverged from the uninterrupted run
+        raise _fail(path, "dropout_rngs", f"must hold one generator state per unfinished run ({len(active)})")
+    walls = meta.get("wall_seconds")
+    if walls is not None and (
+        not isinstance(walls, list)
+        or len(walls) != len(runs)
+        or not all(_number(w) and w >= 0 for w in walls)
+    ):
+        raise _fail(path, "wall_seconds", f"must be {len(runs)} non-negative number(s) of seconds")
+    fingerprints = meta.get("fingerprints")
+    if fingerprints is not None and (
+        not isinstance(fingerprints, list)
+        or len(fingerprints) != len(runs)
+        or not all(isinstance(f, str) for f in fingerprints)
+    ):
+        raise _fail(path, "fingerprints", f"must be {len(runs)} text fingerprint(s)")
+    if active:
+        _check_replay(path, data["replay"], trainer, len(active))
     _finite(path, "the network weights, target or Adam state", data["learner"])
     _finite(path, "the replay memory", data["replay"])
     _finite(path, "a finished run's weights", data["final_weights"])
     for i, (state, saved) in enumerate(zip(trainer.runs, runs)):
         _check_run(path, f"run {i}", state, saved, i in active, trainer.obs_dim)
+
+
+def _check_replay(path: Path, replay: dict[str, Any], trainer, n_runs: int) -> None:
+    """Positions and contents of the replay memory in range: an action of 99 or a position
+    past the end was an IndexError mid-training, not a refusal."""
+    capacity, obs_dim = trainer.replay.capacity, trainer.obs_dim
+    size, position = replay.get("size"), replay.get("position")
+    if not _int(size) or not 0 <= size <= capacity:
+        raise _fail(path, "replay size", f"{size!r} is outside 0..{capacity} (replay_size in run.yaml)")
+    if not _int(position) or not 0 <= position < capacity or (size < capacity and position != size):
+        raise _fail(path, "replay position", f"{position!r} does not fit a memory of {size} of {capacity}")
+    shapes = {
+        "obs": (n_runs, size, obs_dim),
+        "next_obs": (n_runs, size, obs_dim),
+        "actions": (n_runs, size),
+        "rewards": (n_runs, size),
+        "terminated": (n_runs, size),
+        "next_mask": (n_runs, size, N_ACTIONS),
+    }
+    for name, shape in shapes.items():
+        tensor = replay.get(name)
+        if tensor is None and name == "next_mask":
+            continue  # checkpoints from before the action mask: every move allowed
+        if not isinstance(tensor, torch.Tensor) or tuple(tensor.shape) != shape:
+            got = tuple(tensor.shape) if isinstance(tensor, torch.Tensor) else type(tensor).__name__
+            raise _fail(path, f"replay {name}", f"must be shaped {shape}, got {got}")
+    actions = replay["actions"]
+    if actions.is_floating_point() or actions.dtype == torch.bool:
+        raise _fail(path, "replay actions", "must be integers")
+    if size and (int(actions.min()) < 0 or int(actions.max()) >= N_ACTIONS):
+        raise _fail(path, "replay actions", f"must be in 0..{N_ACTIONS - 1}")
+    for name in ("terminated", "next_mask"):
+        tensor = replay.get(name)
+        if tensor is not None and size and not bool(((tensor == 0) | (tensor == 1)).all()):
+            raise _fail(path, f"replay {name}", "must hold only 0 and 1")
 
 
 def _check_run(path: Path, where: str, state, saved: dict[str, Any], is_active: bool, obs_dim: int) -> None:

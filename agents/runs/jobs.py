@@ -18,7 +18,7 @@ from agents.learning.policy import QPolicy
 from agents.learning.trainer import Trainer
 from agents.runs import interrupts
 from agents.runs.evaluate import check_test_size, evaluate, write_test_json
-from agents.runs.folder import write_json, write_run
+from agents.runs.folder import run_fingerprint, write_json, write_run
 from sim.maze import Maze
 
 #: The SB3 baselines' test with sampled actions (SB3's ``predict`` default), beside ``test.json``.
@@ -107,12 +107,20 @@ def train_dqn_batch(
         [s.seed for s in specs],
         families=[s.family for s in specs],
     )
+    fingerprints = [run_fingerprint(s.maze, s.config, s.seed, s.family_spec or None) for s in specs]
+    #: each run's training seconds in the parts before this one (a resumed run's train.json counts them all)
+    before = [0.0] * len(specs)
+    finished_at: dict[int, float] = {}
     if resume:
         if checkpoint_dir is None:
             raise ValueError("resume needs a checkpoint_dir")
-        load_checkpoint(trainer, checkpoint_dir)
+        before = load_checkpoint(trainer, checkpoint_dir, fingerprints)
+        finished_at = {k: before[k] for k, state in enumerate(trainer.runs) if state.finished}
     start = time.perf_counter()
-    finished_at: dict[int, float] = {}
+
+    def wall(k: int) -> float:
+        return finished_at.get(k, before[k] + time.perf_counter() - start)
+
     evaluators = {
         k: PeriodicEvaluator(
             s.maze, s.config, s.seed, every=s.eval_every, episodes=s.eval_episodes, family=s.family
@@ -124,8 +132,12 @@ def train_dqn_batch(
         for k, evaluator in evaluators.items():
             evaluator.rows = read_eval_csv(specs[k].out_dir)
 
+    def save() -> None:
+        walls = [wall(k) for k in range(len(specs))]
+        save_checkpoint(trainer, checkpoint_dir, fingerprints=fingerprints, wall_seconds=walls)
+
     def checkpoint() -> None:
-        save_checkpoint(trainer, checkpoint_dir)
+        save()
         if len(specs) == 1:  # keep the finished episodes on disk as we go
             atomic_write_text(specs[0].out_dir / "metrics.csv", metrics_csv_text(trainer.runs[0].history))
             if 0 in evaluators:
@@ -161,16 +173,16 @@ def train_dqn_batch(
                     ):
                         checkpoint()
                 if result.run_finished:
-                    finished_at[result.run] = time.perf_counter() - start
+                    finished_at[result.run] = wall(result.run)
     summaries = []
     for k, spec in enumerate(specs):
         state = trainer.runs[k]
-        wall = finished_at.get(k, time.perf_counter() - start)
+        seconds = wall(k)
         stats = {
             "env_steps": state.env_steps,
             "updates": state.updates,
-            "wall_seconds": wall,
-            "steps_per_second": state.env_steps / wall if wall > 0 else 0.0,
+            "wall_seconds": seconds,
+            "steps_per_second": state.env_steps / seconds if seconds > 0 else 0.0,
             "batched_runs": len(specs),
             "resumed": resume,
             "test_episodes": spec.test_episodes,
@@ -191,19 +203,17 @@ def train_dqn_batch(
         except OSError as exc:
             if checkpoint_dir is None:
                 raise
-            raise _keep_trained_state(exc, save_checkpoint, trainer, checkpoint_dir, spec.out_dir) from None
+            raise _keep_trained_state(exc, save, checkpoint_dir, spec.out_dir) from None
         summaries.append(test_trained_run(spec, QPolicy.for_config(weights, spec.config)))
     return summaries
 
 
-def _keep_trained_state(
-    exc: OSError, save_checkpoint, trainer: Trainer, checkpoint_dir: Path, out_dir: Path
-) -> OSError:
+def _keep_trained_state(exc: OSError, save_checkpoint, checkpoint_dir: Path, out_dir: Path) -> OSError:
     """A run folder that could not be written after training (a full disk): checkpoint the
     finished trainer if there is room, so ``--resume`` writes the files without training
     again; the error names the file that failed and says what to do."""
     try:
-        save_checkpoint(trainer, checkpoint_dir)
+        save_checkpoint()
         kept = f"the trained state is saved in {checkpoint_dir}"
     except OSError:
         kept = "the last checkpoint (if any) is kept"
