@@ -171,6 +171,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint"
     )
     p.add_argument(
+        "--restart",
+        action="store_true",
+        help="with --resume DIR: train that run again from episode 0 with its run.yaml (any algorithm)",
+    )
+    p.add_argument(
         "--checkpoint-every",
         type=int,
         default=100,

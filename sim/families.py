@@ -9,10 +9,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from sim.constants import MAX_SIZE, MIN_SIZE
 from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import Maze, MazeError
 
 MAX_FAMILY_SIZE = 100_000
+#: the most grid cells a ``random:`` family may generate: building one takes about 2 ms per
+#: 100 cells here, so this is some seconds; 100,000 mazes of 64x64 took over 5 minutes
+#: before a word was printed
+MAX_FAMILY_CELLS = 1_000_000
 RANDOM_KEYS = {"density": float, "dynamic": int, "count": int, "seed": int, "placement": str}
 
 
@@ -60,6 +65,16 @@ def _random_family(spec: str) -> list[Maze]:
     count = int(values["count"])
     if not 1 <= count <= MAX_FAMILY_SIZE:
         raise MazeError(f"--mazes {spec}: count must be between 1 and {MAX_FAMILY_SIZE}")
+    if (
+        MIN_SIZE <= rows <= MAX_SIZE
+        and MIN_SIZE <= cols <= MAX_SIZE
+        and count * rows * cols > MAX_FAMILY_CELLS
+    ):
+        most = MAX_FAMILY_CELLS // (rows * cols)
+        raise MazeError(
+            f"--mazes {spec}: {count} mazes of {rows}x{cols} are {count * rows * cols:,} cells to generate; "
+            f"the limit is {MAX_FAMILY_CELLS:,} (count={most} at this size), or save the mazes to a folder"
+        )
     seed = int(values["seed"])
     try:
         return [

@@ -45,10 +45,7 @@ class FolderLock:
         except BlockingIOError:
             holder = _holder(fd)
             os.close(fd)
-            raise AgentError(
-                f"{self.folder}: in use by process {holder} (a train, test or experiment is writing it); "
-                "wait for it to finish, or stop it, then try again"
-            ) from None
+            raise busy_error(self.folder, holder) from None
         except OSError as exc:
             os.close(fd)
             raise OSError(exc.errno, exc.strerror, str(self.folder / LOCK_NAME)) from None
@@ -86,3 +83,32 @@ def _holder(fd: int) -> str:
             return text
         time.sleep(0.01)
     return "unknown"
+
+
+def busy_error(folder: Path, holder: str) -> AgentError:
+    """The one line for a folder another process has locked."""
+    return AgentError(
+        f"{folder}: in use by process {holder} (a train, test or experiment is writing it); "
+        "wait for it to finish, or stop it, then try again"
+    )
+
+
+def lock_holder(folder: str | os.PathLike) -> str | None:
+    """The PID of the process holding ``folder``'s lock, or ``None`` when nobody holds it;
+    creates nothing (for a command that only reads the folder and wants to say why it is
+    incomplete: a run still training has no ``model.pt`` yet)."""
+    try:
+        fd = os.open(Path(folder) / LOCK_NAME, os.O_RDONLY | os.O_CLOEXEC | getattr(os, "O_NOFOLLOW", 0))
+    except OSError:
+        return None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return _holder(fd)
+        except OSError:
+            return None
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return None
+    finally:
+        os.close(fd)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from agents.errors import AgentError
 from agents.runs.evaluate import check_test_size, evaluate, evaluate_family, write_test_json
 from agents.runs.folder import load_run
-from agents.runs.lock import FolderLock
+from agents.runs.lock import FolderLock, busy_error, lock_holder
 from app.commands import UserError
 from sim.families import parse_family
 from sim.maze import Maze
@@ -40,7 +41,13 @@ def run(args) -> int:
     run_dir = Path(args.target)
     if not run_dir.exists() and not any(sep in args.target for sep in "/\\"):
         raise UserError(f"{args.target}: neither a run folder nor a planner ({', '.join(PLANNER_NAMES)})")
-    loaded = load_run(run_dir)
+    try:
+        loaded = load_run(run_dir)
+    except AgentError:
+        holder = lock_holder(run_dir)
+        if holder is not None:  # still training: "model.pt: missing" sent people looking for a lost file
+            raise busy_error(run_dir, holder) from None
+        raise
     out = Path(args.out) if args.out else run_dir
     if not args.mazes:
         check_test_size(args.episodes, loaded.config.max_steps)

@@ -50,12 +50,40 @@ def _train(spec: RunSpec, progress: EpisodeProgress, resume: bool, every: int):
         raise
 
 
-def _resume_spec(out: Path, test_episodes: int, eval_every: int = 0, eval_episodes: int = 10) -> RunSpec:
+#: what a run writes besides run.yaml, ``train.json`` (the "trained" mark) first: ``--restart`` removes them
+RUN_OUTPUTS = (
+    "train.json",
+    "test.json",
+    "test_episodes.json",
+    "test_sampled.json",
+    "model.pt",
+    "metrics.csv",
+    "eval.csv",
+    "plots/learning.png",
+)
+
+
+def _clear_outputs(out: Path) -> None:
+    """Remove a run's results and checkpoint, keeping its ``run.yaml`` (``--restart``)."""
+    import shutil
+
+    for name in RUN_OUTPUTS:
+        (out / name).unlink(missing_ok=True)
+    shutil.rmtree(out / "checkpoint", ignore_errors=True)
+
+
+def _resume_spec(
+    out: Path, test_episodes: int, eval_every: int = 0, eval_episodes: int = 10, restart: bool = False
+) -> RunSpec:
     """The spec of the run in ``out`` as its ``run.yaml`` describes it."""
     config, maze, seed = read_run_yaml(out)
     family_spec = read_run_family(out)
-    if config.algo not in DQN_ALGOS:
-        raise UserError(f"{out}: resuming is supported for {', '.join(DQN_ALGOS)}, not {config.algo}")
+    if config.algo not in DQN_ALGOS and not restart:
+        raise UserError(
+            f"{printable(out)}: a {config.algo} run cannot continue where it stopped (only "
+            f"{', '.join(DQN_ALGOS)} runs keep checkpoints); train it again from the start with: "
+            f"python main.py train --resume {printable(out)} --restart"
+        )
     family = parse_family(family_spec) if family_spec else None
     return RunSpec(
         maze=maze,
@@ -110,6 +138,9 @@ def run(args) -> int:
     if args.eval_every < 0 or not 1 <= args.eval_episodes <= 1000:
         raise UserError("--eval-every must be 0 (off) or more, --eval-episodes between 1 and 1000")
     resume = False
+    restart = getattr(args, "restart", False)
+    if restart and not args.resume:
+        raise UserError("--restart goes with --resume DIR: it trains the run in DIR again from episode 0")
     if args.resume:
         out = Path(args.resume)
         read_run_yaml(
@@ -152,7 +183,12 @@ def run(args) -> int:
             eval_episodes=args.eval_episodes,
         )
     with FolderLock(out):  # before looking inside: a second process on this folder is refused here
-        if args.resume:
+        if args.resume and restart:
+            spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes, restart=True)
+            check_training_memory([spec.config], shapes=[spec.maze.shape])
+            _clear_outputs(out)
+            print(f"{printable(out)}: training again from episode 0 with its run.yaml")
+        elif args.resume:
             spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes)
             check_training_memory([spec.config], shapes=[spec.maze.shape])
             if (out / "train.json").is_file() and (out / "model.pt").is_file():
@@ -163,7 +199,8 @@ def run(args) -> int:
         else:
             if (out / "run.yaml").exists():
                 raise UserError(
-                    f"{out}: already holds a run; choose another --out, or continue it with --resume {out}"
+                    f"{printable(out)}: already holds a run; choose another --out, continue it with "
+                    f"--resume {printable(out)}, or train it again from the start with --resume {printable(out)} --restart"
                 )
             write_run_header(spec)
         progress = EpisodeProgress(
@@ -176,6 +213,10 @@ def run(args) -> int:
                 raise
             if not (out / "run.yaml").is_file():
                 raise Interrupted(f"{exc}; nothing was trained yet: run the same command again") from None
+            if spec.config.algo not in DQN_ALGOS:  # SB3 runs keep no checkpoint: they start over
+                raise Interrupted(
+                    f"{exc}; train it again from the start with: python main.py train --resume {out} --restart"
+                ) from None
             # stopped while writing or testing: whatever is on disk is whole, and --resume finishes it
             raise Interrupted(f"{exc}; continue with: python main.py train --resume {out}") from None
         finally:
