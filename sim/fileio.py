@@ -129,8 +129,8 @@ def atomic_write_stream(
     path: str | os.PathLike, write: Callable[[BinaryIO], None], *, suffix: str = ".tmp"
 ) -> None:
     """Like :func:`atomic_write_with`, but ``write`` gets an open binary file: every write
-    goes through Python, so a full disk is an ``OSError`` here (``torch.save`` given a file
-    name turns it into a ``RuntimeError`` of its own)."""
+    goes through Python, so a full disk is an ``OSError`` here (``torch.save`` still hides
+    it behind a ``RuntimeError`` of its own: ``agents.tensorfile.save_tensors`` undoes that)."""
 
     def to_file(tmp: str) -> None:
         with open(tmp, "wb") as handle:
