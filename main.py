@@ -7,8 +7,38 @@ traceback: one line on stderr and exit code 2.
 
 from __future__ import annotations
 
-import argparse
+import os
+import signal
 import sys
+
+#: agents.runs.interrupts.EXIT_INTERRUPTED, without importing anything yet
+_EXIT_INTERRUPTED = 130
+
+
+def _stop_now(signum: int, _frame) -> None:
+    """Ctrl+C or SIGTERM while the program starts, or after ``main()`` has returned (flushing,
+    joining threads, atexit callbacks): nothing is being written then, so one line and the
+    exit code at once, never a traceback nor "Exception ignored in atexit callback" with exit 0."""
+    try:
+        if "multiprocessing" in sys.modules:  # idle study workers must not outlive us
+            for child in sys.modules["multiprocessing"].active_children():
+                child.terminate()
+        os.write(2, f"interrupted ({signal.Signals(signum).name})\n".encode())
+    finally:
+        os._exit(_EXIT_INTERRUPTED)
+
+
+def _stop_at_once() -> None:
+    """Make SIGINT and SIGTERM call :func:`_stop_now` (an ignored signal stays ignored)."""
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            signal.signal(signum, _stop_now)
+
+
+if __name__ == "__main__":
+    _stop_at_once()  # before the first import; main() installs the handlers that save work
+
+import argparse  # noqa: E402
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -28,6 +58,13 @@ def seed_arg(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"invalid seed {value}: use a non-negative integer")
     return value
+
+
+def path_arg(text: str) -> str:
+    """``--out``: a path that is not empty (``""`` would write into the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path: name the file or folder to write")
+    return text
 
 
 def threads_arg(text: str) -> int:
@@ -92,7 +129,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="where obstacles start: anywhere free, or on the middle third of the shortest path",
     )
     p.add_argument("--name", default=None, help="the maze's name (default: from the size and seed)")
-    p.add_argument("--out", required=True, help="maze file to write (.yaml)")
+    p.add_argument("--out", type=path_arg, required=True, help="maze file to write (.yaml)")
+    p.add_argument("--force", action="store_true", help="replace --out even when it is not a maze file")
 
     p = sub.add_parser("plan", help="print the A* path and its cost")
     p.add_argument("maze", help="the maze file")
@@ -112,7 +150,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="seed of the network, exploration, replay and obstacles (default 0)",
     )
     p.add_argument(
-        "--out", default=None, help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)"
+        "--out",
+        type=path_arg,
+        default=None,
+        help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)",
     )
     p.add_argument("--config", default=None, help="YAML file of agent settings")
     p.add_argument(
@@ -135,6 +176,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RUN",
         help="the paper's sequential protocol: start from the run folder RUN's agent (weights, and "
         "target, optimizer and replay as the carry_* settings say), epsilon reset",
+    )
+    p.add_argument(
+        "--restart",
+        action="store_true",
+        help="with --resume DIR: train that run again from episode 0 with its run.yaml (any algorithm)",
     )
     p.add_argument(
         "--checkpoint-every",
@@ -163,12 +209,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--maze", default=None, help="maze file (default: the run's own maze)")
     p.add_argument("--mazes", default=None, help="test on a maze family: a folder or random:RxC:...")
-    p.add_argument("--out", default=None, help="output folder (planners)")
+    p.add_argument("--out", type=path_arg, default=None, help="output folder (planners)")
 
     p = sub.add_parser("screenshot", help="render the maze view headless to a PNG")
     p.add_argument("maze", help="the maze file to draw")
     p.add_argument("--run", default=None, help="draw this run's test path")
-    p.add_argument("--out", required=True, help="the PNG to write (atomically)")
+    p.add_argument("--out", type=path_arg, required=True, help="the PNG to write (atomically)")
     p.add_argument("--cell", type=int, default=48, help="pixels per cell")
 
     p = sub.add_parser("experiment", help="a whole study: runs, statistics, report, plots")
@@ -177,6 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--out",
+        type=path_arg,
         required=True,
         help="the study folder: runs/, results.csv, report.md, plots/ (resumed if it exists)",
     )
@@ -235,4 +282,10 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        code = main()
+    except KeyboardInterrupt as exc:  # a signal while main() printed its line or restored handlers
+        os.write(2, f"{str(exc) or 'interrupted'}\n".encode("utf-8", "replace"))
+        code = _EXIT_INTERRUPTED
+    _stop_at_once()  # main() restored them already; this also covers a main() that did not
+    sys.exit(code)

@@ -28,8 +28,9 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from agents.errors import AgentError
 from agents.runs.evaluate import visited_pct
+from agents.tensorfile import save_tensors
 from sim.env import MazeEnv
-from sim.fileio import atomic_write_stream, open_input
+from sim.fileio import open_input
 from sim.maze import Maze
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "a2c": A2C}
@@ -282,7 +283,7 @@ def save_sb3_carry(folder: str | os.PathLike, model: BaseAlgorithm) -> None:
         "policy": policy_state(model),
         "optimizer": model.policy.optimizer.state_dict(),
     }
-    atomic_write_stream(Path(folder) / "carry.pt", lambda handle: torch.save(data, handle))
+    save_tensors(Path(folder) / "carry.pt", data)
 
 
 def load_sb3_carry(folder: str | os.PathLike) -> dict[str, Any]:
@@ -309,7 +310,7 @@ def load_sb3_carry(folder: str | os.PathLike) -> dict[str, Any]:
 def save_sb3_weights(model: BaseAlgorithm, path: str | os.PathLike) -> None:
     """Save only the policy's tensors to ``path`` with ``torch.save``, atomically."""
     state = policy_state(model)
-    atomic_write_stream(path, lambda handle: torch.save(state, handle))
+    save_tensors(path, state)
 
 
 def load_sb3_policy(

@@ -47,7 +47,6 @@ import hashlib
 import json
 import math
 import os
-import re
 import shutil
 import socket
 import sys
@@ -66,6 +65,7 @@ from agents.learning.ddqn import SHARED_SETTINGS
 from agents.runs.evaluate import SUMMARY_KEYS
 from sim.fileio import atomic_write_bytes, read_input_bytes
 from sim.maze import Maze, MazeError
+from sim.names import printable, safe_component
 from sim.yamlsafe import safe_load
 
 EXPERIMENT_FORMAT = "ddqna-experiment/1"
@@ -107,9 +107,6 @@ FORBIDDEN_PARAMS = ("algo", "reward")
 _STEPS_GUESS = {"ddqn": 115.0, "ddqn-star": 50.0, "ddqna": 20.0, "ppo": 40.0, "a2c": 80.0}
 #: rough seconds per env step of one job (a stacked batch or one SB3 run), on this machine
 _STEP_COST = {"dqn": 2.2e-3, "sb3": 3.5e-4}
-
-_NAME_SAFE = re.compile(r"[^A-Za-z0-9._=-]+")
-
 
 # ---------------------------------------------------------------------------- config
 
@@ -483,14 +480,19 @@ def _grid_points(grid: dict[str, list[Any]]) -> list[dict[str, Any]]:
     return points
 
 
+#: the longest run folder name (a maze name alone is at most 80 characters of it)
+RUN_NAME_LIMIT = 160
+
+
 def run_folder_name(maze_name: str, algo: str, params: dict[str, Any], seed: int) -> str:
-    """``<maze>__<algo>[__p=0.25]__s<seed>``."""
+    """``<maze>__<algo>[__p=0.25]__s<seed>``: each part, and the whole, one safe bounded
+    file name (``sim.names.safe_component``), whatever the maze file or the grid holds."""
     parts = (
         [maze_name, algo]
         + [f"{PARAM_TAGS.get(k, k)}={format_value(v)}" for k, v in params.items()]
         + [f"s{seed}"]
     )
-    return "__".join(_NAME_SAFE.sub("_", part) for part in parts)
+    return safe_component("__".join(safe_component(part, "_") for part in parts), limit=RUN_NAME_LIMIT)
 
 
 def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
@@ -646,12 +648,19 @@ def pack(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]:
 
 
 def run_is_finished(run: PlannedRun) -> bool:
-    """True when the run's folder holds a valid ``test.json`` for exactly this run's settings."""
+    """True when the run's folder holds a valid ``test.json`` for exactly this run: the same
+    settings and seed, and the same maze content (an edited grid under the same name is a
+    new run), checked against the fingerprint ``run.yaml`` records when it has one.
+
+    ``run.yaml`` is read with the project's safe reader: a damaged or hostile one (``!!int``,
+    ``!!bool maybe``, deep nesting) makes the run unfinished, never an exception."""
+    from agents.runs.folder import run_fingerprint
+
     folder = run.out_dir
     try:
         test = json.loads(read_input_bytes(folder / "test.json", 64 << 20))
-        meta = yaml.safe_load(read_input_bytes(folder / "run.yaml", 4 << 20).decode("utf-8"))
-    except (OSError, ValueError, yaml.YAMLError, UnicodeDecodeError):
+        meta = safe_load(read_input_bytes(folder / "run.yaml", 4 << 20).decode("utf-8"))
+    except (OSError, ValueError, yaml.YAMLError, UnicodeDecodeError, RecursionError):
         return False
     if not isinstance(test, dict) or not all(k in test for k in SUMMARY_KEYS):
         return False
@@ -668,6 +677,14 @@ def run_is_finished(run: PlannedRun) -> bool:
         or meta.get("seed") != run.seed
         or meta.get("started_from") != run.started_from
     ):
+        return False
+    recorded = meta.get("fingerprint")  # runs written before fingerprints have none
+    if recorded is not None and recorded != run_fingerprint(run.maze, run.config, run.seed):
+        return False
+    try:
+        if Maze.from_dict(meta.get("maze"), source=str(folder / "run.yaml")) != run.maze:
+            return False
+    except (MazeError, RecursionError, TypeError, ValueError):
         return False
     return all(
         (folder / name).is_file() for name in ("model.pt", "metrics.csv", "train.json", "test_episodes.json")
@@ -757,6 +774,19 @@ class _EpisodeReporter:
             pass
 
 
+#: a job's scratch folder in the temp folder: ``ddqna-job-<worker pid>-<random>``
+SCRATCH_PREFIX = "ddqna-job-"
+
+
+def remove_scratch(pids: list[int]) -> None:
+    """Delete the scratch folders of these (stopped) worker processes: a worker terminated
+    mid-job never reaches its own clean-up."""
+    root = Path(tempfile.gettempdir())
+    for pid in pids:
+        for folder in root.glob(f"{SCRATCH_PREFIX}{int(pid)}-*"):
+            shutil.rmtree(folder, ignore_errors=True)
+
+
 def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str, Any]:
     """Train and test one job in a scratch folder; return every run folder's files as bytes.
 
@@ -778,7 +808,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     if payload["kind"] == "sb3":
         import agents.baselines.sb3  # noqa: F401
     import_seconds = time.perf_counter() - started  # only the first job of a worker pays it
-    scratch = Path(tempfile.mkdtemp(prefix="ddqna-job-"))
+    scratch = Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
     try:
         specs = []
         for item in payload["runs"]:
@@ -895,6 +925,8 @@ def ignore_sigint() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):  # started with SIGINT blocked (interrupts.sigint_blocked)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def default_workers() -> int:
@@ -932,15 +964,22 @@ def run_local(
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from multiprocessing.managers import SyncManager
 
+    from agents.runs import interrupts
+
     context = multiprocessing.get_context("spawn")
     manager = None
-    if on_progress:
-        manager = SyncManager(ctx=context)
-        manager.start(ignore_sigint)
-    queue = manager.Queue() if manager else None
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=ignore_sigint)
+    pool = None
     try:
-        futures = {pool.submit(execute_job, payload, queue): payload["job"] for payload in payloads}
+        # every worker starts with Ctrl+C held back until it ignores it: one importing torch
+        # printed a KeyboardInterrupt traceback
+        with interrupts.sigint_blocked():
+            if on_progress:
+                manager = SyncManager(ctx=context)
+                manager.start(ignore_sigint)
+            queue = manager.Queue() if manager else None
+            # as many workers as asked: a chain's later stages arrive while the first ones run
+            pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=ignore_sigint)
+            futures = {pool.submit(execute_job, payload, queue): payload["job"] for payload in payloads}
         pending = set(futures)
         while pending:
             done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
@@ -956,6 +995,8 @@ def run_local(
                     futures[future] = follow["job"]
                     pending.add(future)
     except BaseException:
+        if pool is None:
+            raise
         # shutdown() sets _processes to None, so take the list first (it was an AttributeError)
         workers_started = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
@@ -963,6 +1004,7 @@ def run_local(
             process.terminate()  # our own workers only
         for process in workers_started:
             process.join(timeout=5)
+        remove_scratch([process.pid for process in workers_started])
         raise
     finally:
         if manager is not None:
@@ -1012,6 +1054,8 @@ def run_ray(
     on_progress: ProgressSink | None = None,
 ) -> None:
     """Submit the jobs as Ray tasks to ``address``, or to a local Ray with ``workers`` CPUs."""
+    from agents.runs import interrupts
+
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     try:
         import ray
@@ -1036,6 +1080,9 @@ def run_ray(
             raise AgentError(
                 f"cannot start Ray {where}: {str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__}"
             ) from None
+        # ray.init replaces the SIGTERM handler (and its core worker SIGINT's): ours say what
+        # was kept and how to go on
+        interrupts.install_handlers()
     refs: dict[Any, int] = {}
     try:
         queue = None
@@ -1068,7 +1115,8 @@ def run_ray(
         raise
     finally:
         if started_here:
-            ray.shutdown()
+            with interrupts.deferred():  # a second Ctrl+C must not leave Ray's processes running
+                ray.shutdown()
 
 
 # ---------------------------------------------------------------------------- the runner
@@ -1205,7 +1253,7 @@ def run_study(
 
     kinds = {"dqn": sum(1 for j in todo if j.kind == "dqn"), "sb3": sum(1 for j in todo if j.kind == "sb3")}
     log(
-        f"{study.name}: {len(runs)} runs, {len(finished)} already finished; {pending_runs} to do in "
+        f"{printable(study.name)}: {len(runs)} runs, {len(finished)} already finished; {pending_runs} to do in "
         f"{len(todo)} jobs ({kinds['dqn']} stacked DQN batch{'es' if kinds['dqn'] != 1 else ''} of <= {study.stack}, "
         f"{kinds['sb3']} SB3 run{'s' if kinds['sb3'] != 1 else ''}) "
         f"on {backend} with {workers} worker{'s' if workers != 1 else ''}"
@@ -1217,7 +1265,7 @@ def run_study(
 
         bar = tqdm(
             total=pending_runs,
-            desc=study.name,
+            desc=printable(study.name),
             unit="run",
             dynamic_ncols=True,
             file=sys.stderr,
