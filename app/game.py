@@ -435,10 +435,12 @@ class Game(ModalHost):
             return
         try:
             consumed = self.manager.process_events(event)
-        except IndexError:
+        except IndexError as exc:
             # pygame-gui 0.6.14's text entry raises "No selected rows." when it deletes a selection
-            # that its text layout has lost (random key presses in the monkey test find it): the
-            # key is dropped, the app goes on.
+            # that its text layout has lost (random key presses in the monkey test find it): that
+            # key is dropped and the app goes on. Any other IndexError is a real fault.
+            if str(exc) != "No selected rows.":
+                raise
             consumed = True
         if event.type == pygame_gui.UI_FILE_DIALOG_PATH_PICKED and event.ui_element is self.dialog:
             callback = self._dialog_callback

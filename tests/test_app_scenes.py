@@ -446,3 +446,18 @@ def test_plot_panel_refreshes_within_two_seconds():
     assert panel.renders == 2  # no new data, no redraw
     assert list(moving_average(np.array([0.0, 2.0, 4.0, 6.0]), 2)) == [0.0, 1.0, 3.0, 5.0]
     assert list(column_means(np.arange(10.0), 5)) == [0.5, 2.5, 4.5, 6.5, 8.5]
+
+
+def test_only_the_text_entrys_lost_selection_index_error_is_dropped(game, monkeypatch):
+    """pygame-gui's "No selected rows." IndexError (a known text-entry fault) drops the event;
+    any other IndexError from the UI is a fault and reaches the caller."""
+    errors = iter([IndexError("No selected rows."), IndexError("list index out of range")])
+
+    def process_events(event):
+        raise next(errors)
+
+    monkeypatch.setattr(game.manager, "process_events", process_events)
+    key = pygame.event.Event(pygame.KEYDOWN, key=pygame.K_a, mod=0, unicode="a", scancode=0)
+    game.handle_event(key)  # dropped
+    with pytest.raises(IndexError, match="list index out of range"):
+        game.handle_event(key)
