@@ -121,11 +121,22 @@ def test_a_truncated_step_is_stored_and_learned_as_not_terminated():
 
 
 def test_terminated_zeroes_bootstrap_but_truncation_does_not():
+    """``learner.update`` on one transition: a terminated step's loss is ``(Q - r)^2``, a
+    truncated (not terminated) step's keeps ``gamma * Q_target(s', argmax_a Q_online(s', a))``."""
     cfg = AgentConfig.for_algo("ddqna", hidden=8, dropout=0.0, batch_size=1, gamma=0.5)
-    learner = StackedDoubleDQN(2, cfg, [0])
     obs = np.zeros((1, 1, 2), np.float32)
     nxt = np.ones((1, 1, 2), np.float32)
+    losses = {}
     for terminated in (1.0, 0.0):
+        learner = StackedDoubleDQN(2, cfg, [0])  # the same seed: the same weights for both cases
+        with torch.no_grad():  # a target network apart from the online one, so the bootstrap shows
+            for t in learner.target:
+                t.add_(0.3)
+        with torch.no_grad():
+            q_taken = q_forward(learner.params, torch.from_numpy(obs))[0, 0, 0].item()
+            a_star = int(q_forward(learner.params, torch.from_numpy(nxt))[0, 0].argmax())
+            q_next = q_forward(learner.target, torch.from_numpy(nxt))[0, 0, a_star].item()
+        assert abs(q_next) > 1e-3
         batch = ReplaySample(
             obs,
             np.zeros((1, 1), np.int64),
@@ -133,11 +144,10 @@ def test_terminated_zeroes_bootstrap_but_truncation_does_not():
             nxt,
             np.full((1, 1), terminated, np.float32),
         )
-        y = _manual_target(learner, batch, cfg.gamma)[0, 0]
-        if terminated:
-            assert y == 1.0
-        else:
-            assert y != 1.0
+        y = 1.0 if terminated else 1.0 + 0.5 * q_next
+        losses[terminated] = learner.update(batch)[0]
+        assert np.isclose(losses[terminated], (q_taken - y) ** 2, rtol=1e-5), terminated
+    assert not np.isclose(losses[1.0], losses[0.0])
 
 
 def test_target_copied_every_n_updates():
