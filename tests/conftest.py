@@ -1,12 +1,32 @@
-"""Shared test helpers: the project root and a builder for small hand-made mazes."""
+"""Shared test helpers: the project root, a builder for small hand-made mazes, one torch
+thread per test process and the Hypothesis profiles."""
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Callable
 
-import pytest
+# One torch/OpenMP thread in every test process (each pytest-xdist worker included) and in the
+# processes the tests start, which inherit the environment: the suite runs one process per core,
+# and a second intra-op thread per process only makes the processes spin against each other.
+for _name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ[_name] = "1"
+os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+if "torch" in sys.modules:  # a plugin imported it before this file: tell it too
+    sys.modules["torch"].set_num_threads(1)
+
+import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+
+# Property tests take their example count from the profile: a quick one by default, the full
+# count where CI sets CI=true. Every profile is derandomized, so a failure reproduces.
+settings.register_profile("dev", max_examples=25, deadline=None, derandomize=True, database=None)
+settings.register_profile("ci", max_examples=100, deadline=None, derandomize=True, database=None)
+settings.load_profile(
+    os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") == "true" else "dev")
+)
 
 #: The repository root (the folder holding main.py); tests run subprocesses from here.
 ROOT = Path(__file__).resolve().parent.parent
@@ -55,3 +75,17 @@ def root() -> Path:
 def make_maze() -> Callable[..., Maze]:
     """``make_maze(rows, motion=..., obstacles=...)``: see ``maze_from_rows``."""
     return maze_from_rows
+
+
+@pytest.fixture(scope="session")
+def trained_run(tmp_path_factory) -> Path:
+    """One tiny trained DDQNA run on env-01 (``tests/test_cli_agents.py``'s ``train_tiny_run``
+    with 5 test episodes and a checkpoint every 10 episodes), trained once per test process.
+    Shared: a test that changes files works on a copy."""
+    from test_cli_agents import train_tiny_run
+
+    out = train_tiny_run(
+        tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "5", "--checkpoint-every", "10"
+    )
+    assert (out / "checkpoint" / "checkpoint.pt").is_file()
+    return out

@@ -18,7 +18,7 @@ EIGHT = {(-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1)}
 SQRT2 = math.sqrt(2.0)
 TOL = 1e-9
 # derandomize: the same examples every run, so the suite is seeded like everything else
-PROPERTY = settings(max_examples=100, deadline=None, derandomize=True)
+PROPERTY = settings(deadline=None, derandomize=True)
 
 
 @st.composite

@@ -1,4 +1,6 @@
-"""The train / test / bench commands and the demo job, run as subprocesses; unsafe and broken run folders."""
+"""The train / test / bench commands and the demo job through the real entry point; unsafe and
+broken run folders. Most calls run ``main.main`` in this process (``tests/inprocess.py``);
+the exit code of a real ``main.py`` process, same seeds across processes and SIGKILL use one."""
 
 from __future__ import annotations
 
@@ -6,14 +8,14 @@ import csv
 import json
 import os
 import pickle
+import shutil
 import signal
 import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
 import torch
+from inprocess import main_process, run_main, start_gated, wait_ready
 
 from conftest import ROOT
 
@@ -22,17 +24,9 @@ ENV09 = str(ROOT / "saves" / "mazes" / "paper" / "env-09-k1.yaml")
 SMALL = ["--set", "hidden=16", "--set", "batch_size=16", "--set", "learning_starts=16"]
 
 
-def main_py(*args: str, cwd: Path = ROOT, timeout: float = 300) -> subprocess.CompletedProcess:
-    """Run ``python main.py ARGS`` and capture its output."""
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
-    return subprocess.run(
-        [sys.executable, str(ROOT / "main.py"), *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        env=env,
-    )
+def main_py(*args: str) -> subprocess.CompletedProcess:
+    """Run ``python main.py ARGS`` (in this process) and capture its output."""
+    return run_main(*args)
 
 
 def assert_one_line_error(proc: subprocess.CompletedProcess, fragment: str) -> None:
@@ -65,12 +59,6 @@ def train_tiny_run(out: Path, *extra: str) -> Path:
     return out
 
 
-@pytest.fixture(scope="module")
-def trained_run(tmp_path_factory) -> Path:
-    """A tiny trained DDQNA run on env-01."""
-    return train_tiny_run(tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "5")
-
-
 def test_train_writes_a_complete_run(trained_run):
     for name in ("run.yaml", "model.pt", "metrics.csv", "train.json", "test.json", "plots/learning.png"):
         assert (trained_run / name).is_file(), name
@@ -96,9 +84,11 @@ def test_train_writes_a_complete_run(trained_run):
 
 
 def test_test_command_writes_test_json(trained_run, tmp_path):
-    proc = main_py("test", str(trained_run), "--episodes", "7", "--seed", "3")
+    run = tmp_path / "run"
+    shutil.copytree(trained_run, run)  # the trained run is shared: tests change copies only
+    proc = main_py("test", str(run), "--episodes", "7", "--seed", "3")
     assert proc.returncode == 0, proc.stderr
-    summary = json.loads((trained_run / "test.json").read_text())
+    summary = json.loads((run / "test.json").read_text())
     assert summary["episodes"] == 7 and summary["seed"] == 3 and summary["algo"] == "ddqna"
     assert sum(summary["end_reasons"].values()) == 7
 
@@ -178,11 +168,12 @@ def test_network_that_does_not_fit_the_observation(trained_run, tmp_path):
 
 @pytest.mark.slow
 def test_same_seed_same_metrics(tmp_path):
-    """ddqna, 50 episodes, same maze and seed: metrics.csv identical except the seconds column."""
+    """ddqna, 50 episodes, same maze and seed: metrics.csv identical except the seconds column,
+    between a fresh ``main.py`` process and a call in this one (which has run other tests)."""
     outs = []
-    for i in range(2):
+    for i, run in enumerate((main_process, main_py)):
         out = tmp_path / f"r{i}"
-        proc = main_py(
+        proc = run(
             "train",
             ENV01,
             "--algo",
@@ -210,7 +201,7 @@ def test_sigkill_then_resume_matches_uninterrupted(tmp_path):
         "--algo",
         "ddqna",
         "--episodes",
-        "120",
+        "60",
         "--seed",
         "4",
         "--test-episodes",
@@ -221,29 +212,22 @@ def test_sigkill_then_resume_matches_uninterrupted(tmp_path):
         *SMALL,
     ]
     killed = tmp_path / "killed"
-    env = {**os.environ}
-    proc = subprocess.Popen(
-        [sys.executable, str(ROOT / "main.py"), "train", ENV01, "--out", str(killed), *args],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    checkpoint = killed / "checkpoint" / "checkpoint.pt"
-    deadline = time.time() + 120
-    while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    assert proc.poll() is None, "training ended before it could be killed"
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    assert not (killed / "model.pt").exists()
+    proc = start_gated("checkpoint", "train", ENV01, "--out", str(killed), *args)
+    try:
+        wait_ready(proc)  # the checkpoint at episode 30 is written; training waits at the next step
+        proc.send_signal(signal.SIGKILL)
+    finally:
+        proc.kill()
+        proc.communicate()
+    assert proc.returncode == -signal.SIGKILL
+    assert (killed / "checkpoint" / "checkpoint.pt").is_file() and not (killed / "model.pt").exists()
     resumed = main_py("train", "--resume", str(killed), "--quiet", "--test-episodes", "0")
     assert resumed.returncode == 0, resumed.stderr
     straight = tmp_path / "straight"
     assert main_py("train", ENV01, "--out", str(straight), *args).returncode == 0
     with open(killed / "metrics.csv") as handle:
         episodes = [int(r["episode"]) for r in csv.DictReader(handle)]
-    assert episodes == list(range(120))
+    assert episodes == list(range(60))
     a = torch.load(killed / "model.pt", weights_only=True)
     b = torch.load(straight / "model.pt", weights_only=True)
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
@@ -252,7 +236,8 @@ def test_sigkill_then_resume_matches_uninterrupted(tmp_path):
 
 
 def test_bad_train_input():
-    assert_one_line_error(main_py("train", ENV01, "--algo", "sarsa"), "unknown algo")
+    # a real process: main.py's own exit code and stderr, not only main()'s
+    assert_one_line_error(main_process("train", ENV01, "--algo", "sarsa"), "unknown algo")
     assert_one_line_error(main_py("train", ENV01, "--set", "replay_size=999999999"), "replay_size")
     assert_one_line_error(main_py("train", str(ROOT / "README.md")), "README.md")
 

@@ -16,19 +16,11 @@ from typing import Callable
 
 import pytest
 import torch
-from test_cli_agents import assert_one_line_error, main_py, train_tiny_run
+from test_cli_agents import assert_one_line_error, main_py
 
 from conftest import ROOT
 
 ENV01 = str(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml")
-
-
-@pytest.fixture(scope="module")
-def trained_run(tmp_path_factory) -> Path:
-    """A tiny DDQNA run on env-01 with a checkpoint at episode 10."""
-    return train_tiny_run(
-        tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "0", "--checkpoint-every", "10"
-    )
 
 
 def _half(path: Path) -> None:

@@ -132,7 +132,9 @@ def test_collisions_no_goal_and_max_steps():
     assert s["path_ratio_mean"] is None
     assert s["reward_mean"] == -100.0 and s["steps_mean"] == 1.0
     # SE from (0,1) is a corner collision: (1,1) is a wall
-    corner = evaluate(Scripted([Action.E, Action.SE]), maze, episodes=1, seed=1, algo="x", blocked_move="collide")
+    corner = evaluate(
+        Scripted([Action.E, Action.SE]), maze, episodes=1, seed=1, algo="x", blocked_move="collide"
+    )
     assert corner.summary["end_reasons"]["corner"] == 1
     # oscillate E/W until the step limit
     looping = evaluate(Scripted([Action.E, Action.W]), maze, episodes=2, seed=1, algo="x", max_steps=10)

@@ -4,12 +4,13 @@ Every loader a user can hand a file to — ``Maze.from_text`` / ``Maze.load``,
 ``read_run_yaml`` / ``load_run``, ``load_checkpoint`` and the study loader ``load_study`` —
 either loads it or raises the project's own error (``MazeError`` / ``AgentError``) with a
 non-empty, one-line message: never another exception type, never a hang (each call runs
-under a ``SIGALRM`` time limit, and hypothesis' deadline catches slow ones). The same holds
+under a ``SIGALRM`` limit far above any real load time, so only a hang trips it). The same holds
 for the commands given such files (``plan``, ``test astar-static``, ``test DIR``): exit 0,
 or exit 2 with exactly one stderr line and no traceback.
 
 Everything is seeded (``derandomize=True`` and a fixed ``random.Random``), so a failure
-reproduces.
+reproduces. The example counts scale with the Hypothesis profile (``tests/conftest.py``):
+50 and 12 by default, 200 and 50 under ``CI=true``.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ import contextlib
 import random
 import shutil
 import signal
-from datetime import timedelta
 from pathlib import Path
 from typing import Any, Callable
 
@@ -27,7 +27,7 @@ import torch
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_cli_agents import assert_one_line_error, main_py, train_tiny_run
+from test_cli_agents import assert_one_line_error, main_py
 
 from agents.errors import AgentError
 from agents.learning.checkpoint import load_checkpoint
@@ -46,16 +46,18 @@ STUDY_FILES = sorted((ROOT / "assets" / "experiments").glob("*.yaml"))
 STUDY_BYTES = [p.read_bytes() for p in STUDY_FILES]
 ENV01 = str(PAPER / "env-01.yaml")
 
-#: Hard wall-clock limit of one loader call (SIGALRM); hypothesis' deadline is the soft one.
+#: A loader call still running after this long hangs (SIGALRM); a real one takes milliseconds.
 CALL_SECONDS = 10.0
+#: twice the profile's example count (the loaders are cheap); a quarter of that for the slow one
+EXAMPLES = 2 * settings.default.max_examples
 FUZZ = settings(
     derandomize=True,
     database=None,
-    max_examples=200,
-    deadline=timedelta(seconds=5),
+    max_examples=EXAMPLES,
+    deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
-FUZZ_SLOWER = settings(FUZZ, max_examples=50)
+FUZZ_SLOWER = settings(FUZZ, max_examples=max(10, EXAMPLES // 4))
 
 
 class Hang(BaseException):
@@ -378,16 +380,6 @@ def change_values(data: st.DataObject, doc: Any, max_changes: int = 3) -> Any:
 def work(tmp_path_factory) -> Path:
     """A scratch folder for the files the fuzzers write."""
     return tmp_path_factory.mktemp("fuzz")
-
-
-@pytest.fixture(scope="module")
-def trained_run(tmp_path_factory) -> Path:
-    """A tiny trained DDQNA run on env-01, with a checkpoint (``--checkpoint-every 10``)."""
-    out = train_tiny_run(
-        tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "2", "--checkpoint-every", "10"
-    )
-    assert (out / "checkpoint" / "checkpoint.pt").is_file()
-    return out
 
 
 @pytest.fixture(scope="module")

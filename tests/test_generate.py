@@ -51,7 +51,7 @@ def test_generation_does_not_touch_global_random_state():
     assert generate_maze(10, 10, seed=5) == a
 
 
-@settings(max_examples=100, deadline=None, derandomize=True)
+@settings(deadline=None, derandomize=True)
 @given(rows=sizes, cols=sizes, density=densities, n_dynamic=st.integers(0, 3), seed=seeds)
 def test_random_placement_rules(rows, cols, density, n_dynamic, seed):
     maze = _generate_or_skip(rows, cols, density=density, n_dynamic=n_dynamic, seed=seed)
@@ -77,7 +77,7 @@ def _middle_third_index(path, cell) -> float:
     return path.index(cell) / (len(path) - 1)
 
 
-@settings(max_examples=100, deadline=None, derandomize=True)
+@settings(deadline=None, derandomize=True)
 @given(rows=sizes, cols=sizes, density=densities, n_dynamic=st.integers(1, 3), seed=seeds)
 def test_on_path_placement_rules(rows, cols, density, n_dynamic, seed):
     maze = _generate_or_skip(rows, cols, density=density, n_dynamic=n_dynamic, seed=seed, placement="on_path")

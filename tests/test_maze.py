@@ -365,7 +365,7 @@ def test_shipped_files_round_trip(path):
     assert maze.to_text() == path.read_text(), "shipped files are exactly what save() writes"
 
 
-@settings(max_examples=100, deadline=None, derandomize=True)
+@settings(deadline=None, derandomize=True)
 @given(
     rows=st.integers(3, 20),
     cols=st.integers(3, 20),

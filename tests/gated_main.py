@@ -1,0 +1,97 @@
+"""``python main.py ARGS`` with a pause at a named point, for the tests that signal a real process.
+
+``python tests/gated_main.py POINT ARGS...`` runs ``main.main(ARGS)`` in a fresh process and
+exits with its code, as ``main.py`` does. The first time the program reaches ``POINT`` it
+prints ``READY POINT`` on stdout and waits there for the test's signal, so the signal always
+finds the program at that point and never after it has finished:
+
+- ``checkpoint``: the training loop, at the first ``Trainer.step()`` after the first
+  checkpoint was written (a step boundary; the loop's own signal handling then runs).
+- ``run-files``: the study driver, right after it wrote the first finished run folder.
+
+A SIGINT or SIGTERM ends the wait: the program's own handler either sets the training loop's
+flag (``interrupts.deferred``) or raises ``Interrupted`` out of the wait. A SIGKILL ends it
+too. A wait that nothing ends gives up after ``WAIT_SECONDS`` and lets the program go on (the
+test then sees a run that was not interrupted and fails).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+#: how long the program waits at the point for a signal before it carries on
+WAIT_SECONDS = 300.0
+
+
+def wait_for_signal(point: str) -> None:
+    """Say the program is at ``point``, then wait until a signal was taken."""
+    from agents.runs import interrupts
+
+    print(f"READY {point}", flush=True)
+    deadline = time.monotonic() + WAIT_SECONDS
+    while not interrupts.requested() and time.monotonic() < deadline:
+        time.sleep(0.005)
+
+
+def gate_checkpoint() -> None:
+    """Pause at the first training step after the first checkpoint was saved."""
+    import agents.learning.checkpoint as checkpoint
+    from agents.learning.trainer import Trainer
+
+    state = {"saved": False, "paused": False}
+    real_save, real_step = checkpoint.save_checkpoint, Trainer.step
+
+    def save_checkpoint(*args, **kwargs):
+        result = real_save(*args, **kwargs)
+        state["saved"] = True
+        return result
+
+    def step(self, *args, **kwargs):
+        if state["saved"] and not state["paused"]:
+            state["paused"] = True
+            wait_for_signal("checkpoint")
+        return real_step(self, *args, **kwargs)
+
+    checkpoint.save_checkpoint = save_checkpoint
+    Trainer.step = step
+
+
+def gate_run_files() -> None:
+    """Pause right after the study driver wrote its first run folder."""
+    import agents.study.experiment as experiment
+
+    state = {"paused": False}
+    real_write = experiment.write_run_files
+
+    def write_run_files(*args, **kwargs):
+        result = real_write(*args, **kwargs)
+        if not state["paused"]:
+            state["paused"] = True
+            wait_for_signal("run-files")
+        return result
+
+    experiment.write_run_files = write_run_files
+
+
+GATES = {"checkpoint": gate_checkpoint, "run-files": gate_run_files}
+
+
+def main() -> int:
+    """Install the gate named by ``sys.argv[1]``, then run the command line after it."""
+    point, argv = sys.argv[1], sys.argv[2:]
+    from agents.runs import interrupts
+
+    interrupts.install_handlers()  # as main() does first: a signal in the imports below is one line
+    GATES[point]()
+    import main as entry
+
+    return entry.main(argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
