@@ -89,3 +89,20 @@ def trained_run(tmp_path_factory) -> Path:
     )
     assert (out / "checkpoint" / "checkpoint.pt").is_file()
     return out
+
+
+#: the shipped smoke study: 2 mazes x (ddqna, ppo) x 2 seeds, 40 episodes each
+SMOKE = ROOT / "assets" / "experiments" / "smoke.yaml"
+
+
+@pytest.fixture(scope="session")
+def smoke_dir(tmp_path_factory) -> Path:
+    """The smoke study run once, uninterrupted, on the local backend with 2 workers: the
+    reference the study tests (resume, kill, Ray) compare with. Shared: copy it to change it.
+    Its users carry ``xdist_group("smoke")`` so one pytest-xdist worker runs it once."""
+    from inprocess import run_main
+
+    out = tmp_path_factory.mktemp("smoke") / "study"
+    result = run_main("experiment", str(SMOKE), "--out", str(out), "--workers", "2")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return out

@@ -9,20 +9,10 @@ import types
 from pathlib import Path
 
 import pytest
+from inprocess import run_main
 
 ROOT = Path(__file__).resolve().parent.parent
 MAZE = ROOT / "saves" / "mazes" / "paper" / "env-11-k3.yaml"
-
-
-def run_main(*args, env=None):
-    return subprocess.run(
-        [sys.executable, str(ROOT / "main.py"), *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-    )
 
 
 def pixel(image, cell, px):

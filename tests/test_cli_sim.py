@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import re
 import subprocess
-import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from inprocess import run_main
 from test_maze import BAD_FILES
 
 from sim.astar import astar, path_cost
@@ -20,9 +19,8 @@ PAPER = ROOT / "saves" / "mazes" / "paper"
 
 
 def main(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "main.py", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=120
-    )
+    """``python main.py ARGS`` from the project root, in this process (``tests/inprocess.py``)."""
+    return run_main(*map(str, args), cwd=ROOT)
 
 
 def assert_one_line_error(proc: subprocess.CompletedProcess, *fragments: str) -> None:
@@ -135,7 +133,7 @@ def test_plan_accepts_crlf_and_bom(tmp_path):
 
 @pytest.fixture(scope="module")
 def bad_runs(tmp_path_factory) -> dict[str, tuple[Path, subprocess.CompletedProcess]]:
-    """``plan`` on every bad maze file of test_maze (run in parallel: it is one process each)."""
+    """``plan`` on every bad maze file of test_maze."""
     folder = tmp_path_factory.mktemp("bad")
     files = {}
     for case, (content, _) in BAD_FILES.items():
@@ -143,9 +141,7 @@ def bad_runs(tmp_path_factory) -> dict[str, tuple[Path, subprocess.CompletedProc
         files[case].write_bytes(content)
     files["missing_file"] = folder / "does-not-exist.yaml"
     files["a_folder"] = folder
-    with ThreadPoolExecutor(max_workers=4) as pool:
-        procs = dict(zip(files, pool.map(lambda p: main("plan", p), files.values())))
-    return {case: (files[case], procs[case]) for case in files}
+    return {case: (path, main("plan", path)) for case, path in files.items()}
 
 
 @pytest.mark.parametrize("case", sorted(BAD_FILES) + ["missing_file", "a_folder"])

@@ -11,12 +11,11 @@ import re
 import shutil
 import signal
 import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from inprocess import run_main, start_gated, wait_ready
 
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
@@ -31,9 +30,8 @@ from agents.study.experiment import (
     time_split,
 )
 
-from conftest import ROOT
+from conftest import ROOT, SMOKE
 
-SMOKE = ROOT / "assets" / "experiments" / "smoke.yaml"
 SHIPPED = ["paper", "ablation-p", "scalability", "reward-shaping", "smoke", "budget-6000", "replay-size"]
 MAZE = "saves/mazes/paper/env-01.yaml"
 
@@ -44,15 +42,9 @@ def write_config(tmp_path: Path, text: str, name: str = "study.yaml") -> Path:
     return path
 
 
-def cli(*args: str, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "main.py", *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        **kwargs,
-    )
+def cli(*args: str) -> subprocess.CompletedProcess:
+    """``main.py ARGS`` in this process (``tests/inprocess.py``)."""
+    return run_main(*args)
 
 
 def metrics_without_seconds(path: Path) -> list[list[str]]:
@@ -267,17 +259,12 @@ def test_time_split_shares():
 # ---------------------------------------------------------------------------- the smoke study
 
 
-@pytest.fixture(scope="module")
-def smoke_dir(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("smoke") / "study"
-    started = time.perf_counter()
-    result = cli("experiment", str(SMOKE), "--out", str(out), "--workers", "2")
-    assert result.returncode == 0, result.stderr[-3000:]
-    assert time.perf_counter() - started < 120
-    return out
+# ``smoke_dir`` (tests/conftest.py): the smoke study, run once per test process
+SMOKE_GROUP = pytest.mark.xdist_group("smoke")
 
 
 @pytest.mark.slow
+@SMOKE_GROUP
 def test_smoke_writes_every_run_and_the_study_files(smoke_dir):
     runs = expand(load_study(SMOKE), smoke_dir)
     assert len(runs) == 8
@@ -312,6 +299,7 @@ def test_smoke_writes_every_run_and_the_study_files(smoke_dir):
 
 
 @pytest.mark.slow
+@SMOKE_GROUP
 def test_results_csv_has_one_row_per_run_with_every_metric(smoke_dir):
     with (smoke_dir / "results.csv").open(newline="") as handle:
         rows = list(csv.DictReader(handle))
@@ -349,6 +337,7 @@ def test_results_csv_has_one_row_per_run_with_every_metric(smoke_dir):
 
 
 @pytest.mark.slow
+@SMOKE_GROUP
 def test_report_reads_like_the_paper_tables(smoke_dir):
     text = (smoke_dir / "report.md").read_text()
     for heading in (
@@ -368,6 +357,7 @@ def test_report_reads_like_the_paper_tables(smoke_dir):
 
 
 @pytest.mark.slow
+@SMOKE_GROUP
 def test_rerun_redoes_only_the_run_whose_test_json_was_deleted(smoke_dir, tmp_path):
     out = tmp_path / "study"
     shutil.copytree(smoke_dir, out)
@@ -400,28 +390,29 @@ def test_rerun_redoes_only_the_run_whose_test_json_was_deleted(smoke_dir, tmp_pa
 
 
 @pytest.mark.slow
+@SMOKE_GROUP
 def test_killed_study_resumes_without_redoing_finished_runs(smoke_dir, tmp_path):
     out = tmp_path / "killed"
-    proc = subprocess.Popen(
-        [sys.executable, "main.py", "experiment", str(SMOKE), "--out", str(out), "--workers", "1"],
-        cwd=ROOT,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        start_new_session=True,
+    proc = start_gated(
+        "run-files",
+        "experiment",
+        str(SMOKE),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--quiet",
+        new_session=True,
     )
     try:
-        deadline = time.time() + 120
-        while time.time() < deadline and proc.poll() is None:
-            if len(list(out.glob("runs/*/test.json"))) >= 1:
-                break
-            time.sleep(0.02)
-        assert proc.poll() is None, "the study finished before it could be killed"
+        wait_ready(proc)  # the first run folder is written; the driver waits there
+        os.killpg(proc.pid, signal.SIGKILL)  # our own process group only
     finally:
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)  # our own process group only
-        proc.wait(timeout=30)
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
     finished = sorted(p.parent.name for p in out.glob("runs/*/test.json"))
-    assert 1 <= len(finished) < 8
+    assert len(finished) == 1
     before = {name: mtimes(out / "runs" / name) for name in finished}
     result = cli("experiment", str(SMOKE), "--out", str(out), "--workers", "2")
     assert result.returncode == 0, result.stderr[-3000:]

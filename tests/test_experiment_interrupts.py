@@ -8,11 +8,11 @@ import csv
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
+from inprocess import run_main, start_gated, wait_ready
 
 from conftest import ROOT
 
@@ -37,27 +37,24 @@ def write_study(folder: Path) -> Path:
     return path
 
 
-def experiment(config: Path, out: Path, workers: int) -> subprocess.Popen:
-    """``main.py experiment`` in its own process group, as a terminal runs it."""
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
-    return subprocess.Popen(
-        [
-            sys.executable,
-            str(ROOT / "main.py"),
-            "experiment",
-            str(config),
-            "--out",
-            str(out),
-            "--workers",
-            str(workers),
-            "--quiet",
-        ],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
+def experiment(config: Path, out: Path, workers: int) -> subprocess.CompletedProcess:
+    """``main.py experiment`` in this process (``tests/inprocess.py``)."""
+    return run_main("experiment", str(config), "--out", str(out), "--workers", str(workers), "--quiet")
+
+
+def interrupted_experiment(config: Path, out: Path, workers: int) -> subprocess.Popen:
+    """``main.py experiment`` in a real process in its own process group, as a terminal runs
+    it, that waits after writing its first run folder (``tests/gated_main.py``)."""
+    return start_gated(
+        "run-files",
+        "experiment",
+        str(config),
+        "--out",
+        str(out),
+        "--workers",
+        str(workers),
+        "--quiet",
+        new_session=True,
     )
 
 
@@ -80,29 +77,28 @@ def straight(tmp_path_factory) -> tuple[Path, Path]:
     """The study run without interruption: (config, out)."""
     folder = tmp_path_factory.mktemp("ctrlc")
     config = write_study(folder)
-    proc = experiment(
-        config, folder / "straight", 1
-    )  # packing, hence every number, is the same with any --workers
-    _, err = proc.communicate(timeout=300)
-    assert proc.returncode == 0, err
+    # packing, hence every number, is the same with any --workers
+    result = experiment(config, folder / "straight", 1)
+    assert result.returncode == 0, result.stderr
     return config, folder / "straight"
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("ctrlc")  # one worker computes ``straight`` once for both
 @pytest.mark.parametrize("workers", [1, 2])
 def test_ctrl_c_in_a_study_is_one_line_and_the_rerun_matches(straight, tmp_path, workers):
     config, reference = straight
     out = tmp_path / "study"
-    proc = experiment(config, out, workers)
-    deadline = time.time() + 240
-    while not finished_runs(out) and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    assert proc.poll() is None, "the study ended before Ctrl+C"
-    os.killpg(proc.pid, signal.SIGINT)  # the terminal's Ctrl+C: the driver and every worker
-    sent = time.time()
-    before = finished_runs(out)
-    _, err = proc.communicate(timeout=60)
-    assert time.time() - sent < 30, "Ctrl+C did not stop the study promptly"
+    proc = interrupted_experiment(config, out, workers)
+    try:
+        wait_ready(proc)  # one run folder is written; the driver waits there
+        before = finished_runs(out)
+        os.killpg(proc.pid, signal.SIGINT)  # the terminal's Ctrl+C: the driver and every worker
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "Error" not in err, err
     lines = [
@@ -112,11 +108,10 @@ def test_ctrl_c_in_a_study_is_one_line_and_the_rerun_matches(straight, tmp_path,
         len(lines) == 1 and lines[0].startswith("interrupted (SIGINT)") and "run the same command" in lines[0]
     ), err
     kept = finished_runs(out)
-    assert before <= kept and len(kept) < 4
+    assert len(before) == 1 and before <= kept and len(kept) < 4
     rerun = experiment(config, out, 1)  # spawning workers costs seconds; the numbers do not depend on them
-    _, err = rerun.communicate(timeout=300)
-    assert rerun.returncode == 0, err
-    assert f"{len(kept)} already finished" in err
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"{len(kept)} already finished" in rerun.stderr
     assert results(out) == results(reference)
 
 

@@ -1,4 +1,7 @@
-"""The ray backend: the smoke study on a local Ray instance gives the local backend's numbers."""
+"""The ray backend: the smoke study on a local Ray instance gives the local backend's numbers.
+
+``main.py experiment --backend ray`` runs as a real process: Ray starts its own processes and
+services, which should not outlive one test in the test process."""
 
 from __future__ import annotations
 
@@ -10,12 +13,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from inprocess import run_main
 
 from agents.study.experiment import expand, load_study, run_is_finished
 
-from conftest import ROOT
-
-SMOKE = ROOT / "assets" / "experiments" / "smoke.yaml"
+from conftest import ROOT, SMOKE
 
 pytest.importorskip("ray")
 
@@ -40,10 +42,9 @@ def metrics_without_seconds(path: Path) -> list[list[str]]:
 
 
 @pytest.mark.slow
-def test_ray_backend_matches_local_backend(tmp_path):
-    local, ray_out = tmp_path / "local", tmp_path / "ray"
-    result = run_smoke(local, "--backend", "local")
-    assert result.returncode == 0, result.stderr[-3000:]
+@pytest.mark.xdist_group("smoke")
+def test_ray_backend_matches_local_backend(smoke_dir, tmp_path):
+    local, ray_out = smoke_dir, tmp_path / "ray"  # smoke_dir: the local backend's run (conftest)
     result = run_smoke(ray_out, "--backend", "ray")
     assert result.returncode == 0, result.stderr[-3000:]
     assert "on ray with 2 workers" in result.stderr
@@ -64,6 +65,15 @@ def test_ray_backend_matches_local_backend(tmp_path):
 
 
 def test_unreachable_ray_address_is_a_one_line_error(tmp_path):
-    result = run_smoke(tmp_path / "x", "--backend", "ray", "--ray-address", "127.0.0.1:1")
+    result = run_main(
+        "experiment",
+        str(SMOKE),
+        "--out",
+        str(tmp_path / "x"),
+        "--backend",
+        "ray",
+        "--ray-address",
+        "127.0.0.1:1",
+    )
     assert result.returncode == 2, result.stderr[-2000:]
     assert "Traceback" not in result.stderr and "cannot start Ray at 127.0.0.1:1" in result.stderr

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 import torch
-from inprocess import run_main
+from inprocess import run_main, start_gated, wait_ready
 from test_cli_agents import ENV01, SMALL
 
 import agents.runs.interrupts as interrupts
@@ -77,16 +77,6 @@ def test_sigint_at_20_random_moments_then_resume_matches_the_uninterrupted_run(t
     assert interrupted >= 15 and inside_training >= 3, (interrupted, inside_training)
 
 
-def _start(out: Path, *args: str) -> subprocess.Popen:
-    return subprocess.Popen(
-        [sys.executable, str(ROOT / "main.py"), "train", ENV01, "--out", str(out), *args],
-        cwd=ROOT,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-
-
 @pytest.mark.slow
 def test_sigterm_to_a_real_train_process_checkpoints_and_resumes_exactly(tmp_path):
     signum = signal.SIGTERM  # SIGINT is the harness's signal above
@@ -94,7 +84,7 @@ def test_sigterm_to_a_real_train_process_checkpoints_and_resumes_exactly(tmp_pat
         "--algo",
         "ddqna",
         "--episodes",
-        "150",
+        "30",
         "--seed",
         "2",
         "--test-episodes",
@@ -105,17 +95,20 @@ def test_sigterm_to_a_real_train_process_checkpoints_and_resumes_exactly(tmp_pat
         *SMALL,
     ]
     out = tmp_path / "stopped"
-    proc = _start(out, *args)
-    deadline = time.time() + 120
-    while not (out / "metrics.csv").exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.02)
-    assert proc.poll() is None, "training ended before the signal"
-    proc.send_signal(signum)
-    _, err = proc.communicate(timeout=60)
+    proc = start_gated("checkpoint", "train", ENV01, "--out", str(out), *args)
+    try:
+        wait_ready(proc)  # the checkpoint at episode 10 is written; training waits at the next step
+        proc.send_signal(signum)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
     assert proc.returncode == 130, err
     lines = one_line(err)
     assert len(lines) == 1 and f"interrupted ({signal.Signals(signum).name}) after episode" in lines[0], err
     assert "checkpoint saved" in lines[0] and f"--resume {out}" in lines[0]
+    assert not (out / "model.pt").exists()
     assert run_main("train", "--resume", str(out), "--quiet", "--test-episodes", "0").returncode == 0
     straight = tmp_path / "straight"
     assert run_main("train", ENV01, "--out", str(straight), *args).returncode == 0
