@@ -35,7 +35,9 @@ def threads_arg(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid thread count {text!r}: use a whole number from 1") from None
+        raise argparse.ArgumentTypeError(
+            f"invalid thread count {text!r}: use a whole number from 1"
+        ) from None
     if not 1 <= value <= 256:
         raise argparse.ArgumentTypeError(f"invalid thread count {value}: use 1 to 256")
     return value
