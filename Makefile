@@ -15,10 +15,12 @@ $(STAMP): requirements.txt
 run: $(STAMP)
 	$(PY) main.py
 
-# Lint first: a test run on code that does not pass ruff is not a green run.
+# Lint first: a test run on code that does not pass ruff is not a green run. The whole suite
+# (slow tests too) on every core, one torch thread per worker (tests/conftest.py); tests that
+# share an expensive fixture carry an xdist_group and run in one worker.
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadgroup
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
