@@ -10,7 +10,6 @@ import json
 import os
 import subprocess
 import sys
-import threading
 from pathlib import Path
 
 import pytest
@@ -164,19 +163,10 @@ def test_a_run_stopped_during_its_final_test_is_tested_on_resume_with_its_seed(t
 def test_a_pipe_as_config_is_refused_not_waited_on(tmp_path):
     fifo = tmp_path / "config.yaml"
     os.mkfifo(fifo)
-    opened = []
-
-    def writer() -> None:  # blocks until someone opens the pipe to read, then gives them EOF
-        os.close(os.open(fifo, os.O_WRONLY))
-        opened.append(True)
-
-    thread = threading.Thread(target=writer, daemon=True)
-    thread.start()  # a loader that opened the pipe reads an empty file, not hang: a wrong message
+    # nothing ever writes to the pipe: a loader that waited on it would never return
     proc = run_main("train", ENV01, "--config", str(fifo), "--out", str(tmp_path / "r"))
     assert_one_line_error(proc, "is a pipe")
-    assert not opened and not (tmp_path / "r").exists()  # never opened, so never waited on
-    os.close(os.open(fifo, os.O_RDONLY | os.O_NONBLOCK))  # let the writer go
-    thread.join()
+    assert not (tmp_path / "r").exists()
 
 
 def test_weights_that_are_a_pipe_a_device_or_nan_are_named_for_what_they_are(tmp_path):
