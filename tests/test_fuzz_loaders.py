@@ -82,6 +82,12 @@ def time_limit(seconds: float):
         signal.signal(signal.SIGALRM, previous)
 
 
+def command(*args: str):
+    """``main.py ARGS`` in this process under the hang limit of a command (a minute)."""
+    with time_limit(6 * CALL_SECONDS):
+        return main_py(*args)
+
+
 def loads_or_refuses(load: Callable[[], Any], error: type[Exception]) -> Any:
     """Run ``load()``: its result, or ``None`` when it raised ``error`` with a one-line message.
 
@@ -692,11 +698,11 @@ def test_commands_given_fuzzed_maze_files(tmp_path):
     files = _fuzzed_maze_files(tmp_path, 20, seed=7)
     outcomes = []
     for i, path in enumerate(files):
-        proc = main_py("plan", str(path), timeout=60)
+        proc = command("plan", str(path))
         _assert_ok_or_one_line(proc, f"plan {path.name}")
         outcomes.append(proc.returncode)
         if i % 3 == 0 or path.name == "alias-bomb.yaml":
-            proc = main_py(
+            proc = command(
                 "test",
                 "astar-static",
                 "--maze",
@@ -705,7 +711,6 @@ def test_commands_given_fuzzed_maze_files(tmp_path):
                 "1",
                 "--out",
                 str(tmp_path / f"out-{i}"),
-                timeout=60,
             )
             _assert_ok_or_one_line(proc, f"test astar-static --maze {path.name}")
     assert 2 in outcomes  # the fuzzer did produce broken files
@@ -721,7 +726,7 @@ def test_test_command_given_fuzzed_run_folders(trained_run, tmp_path):
         shutil.copytree(trained_run, folder)
         name = "run.yaml" if i % 2 == 0 else "model.pt"
         (folder / name).write_bytes(mutate((folder / name).read_bytes(), random_ops(rng, 4)))
-        proc = main_py("test", str(folder), "--episodes", "1", timeout=60)
+        proc = command("test", str(folder), "--episodes", "1")
         _assert_ok_or_one_line(proc, f"test {folder.name} ({name} mutated)")
         exits.append(proc.returncode)
     assert 2 in exits
@@ -733,7 +738,7 @@ def test_test_command_given_alias_bomb_run_yaml(trained_run, tmp_path):
     shutil.copytree(trained_run, folder)
     text = (folder / "run.yaml").read_text()
     (folder / "run.yaml").write_text(text.replace("format: ddqna-run/1", f"format: {BOMB}", 1))
-    assert_one_line_error(main_py("test", str(folder), "--episodes", "1", timeout=60), "aliases")
+    assert_one_line_error(command("test", str(folder), "--episodes", "1"), "aliases")
 
 
 # ---------------------------------------------------------------------------- odd command-line values
