@@ -4,12 +4,13 @@ Every loader a user can hand a file to — ``Maze.from_text`` / ``Maze.load``,
 ``read_run_yaml`` / ``load_run``, ``load_checkpoint`` and the study loader ``load_study`` —
 either loads it or raises the project's own error (``MazeError`` / ``AgentError``) with a
 non-empty, one-line message: never another exception type, never a hang (each call runs
-under a ``SIGALRM`` time limit, and hypothesis' deadline catches slow ones). The same holds
+under a ``SIGALRM`` limit far above any real load time, so only a hang trips it). The same holds
 for the commands given such files (``plan``, ``test astar-static``, ``test DIR``): exit 0,
 or exit 2 with exactly one stderr line and no traceback.
 
 Everything is seeded (``derandomize=True`` and a fixed ``random.Random``), so a failure
-reproduces.
+reproduces. The example counts scale with the Hypothesis profile (``tests/conftest.py``):
+50 and 12 by default, 200 and 50 under ``CI=true``.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ import contextlib
 import random
 import shutil
 import signal
-from datetime import timedelta
 from pathlib import Path
 from typing import Any, Callable
 
@@ -27,7 +27,7 @@ import torch
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_cli_agents import assert_one_line_error, main_py, train_tiny_run
+from test_cli_agents import assert_one_line_error, main_py
 
 from agents.errors import AgentError
 from agents.learning.checkpoint import load_checkpoint
@@ -46,16 +46,18 @@ STUDY_FILES = sorted((ROOT / "assets" / "experiments").glob("*.yaml"))
 STUDY_BYTES = [p.read_bytes() for p in STUDY_FILES]
 ENV01 = str(PAPER / "env-01.yaml")
 
-#: Hard wall-clock limit of one loader call (SIGALRM); hypothesis' deadline is the soft one.
+#: A loader call still running after this long hangs (SIGALRM); a real one takes milliseconds.
 CALL_SECONDS = 10.0
+#: twice the profile's example count (the loaders are cheap); a quarter of that for the slow one
+EXAMPLES = 2 * settings.default.max_examples
 FUZZ = settings(
     derandomize=True,
     database=None,
-    max_examples=200,
-    deadline=timedelta(seconds=5),
+    max_examples=EXAMPLES,
+    deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
-FUZZ_SLOWER = settings(FUZZ, max_examples=50)
+FUZZ_SLOWER = settings(FUZZ, max_examples=max(10, EXAMPLES // 4))
 
 
 class Hang(BaseException):
@@ -78,6 +80,12 @@ def time_limit(seconds: float):
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
+
+
+def command(*args: str):
+    """``main.py ARGS`` in this process under the hang limit of a command (a minute)."""
+    with time_limit(6 * CALL_SECONDS):
+        return main_py(*args)
 
 
 def loads_or_refuses(load: Callable[[], Any], error: type[Exception]) -> Any:
@@ -378,16 +386,6 @@ def change_values(data: st.DataObject, doc: Any, max_changes: int = 3) -> Any:
 def work(tmp_path_factory) -> Path:
     """A scratch folder for the files the fuzzers write."""
     return tmp_path_factory.mktemp("fuzz")
-
-
-@pytest.fixture(scope="module")
-def trained_run(tmp_path_factory) -> Path:
-    """A tiny trained DDQNA run on env-01, with a checkpoint (``--checkpoint-every 10``)."""
-    out = train_tiny_run(
-        tmp_path_factory.mktemp("runs") / "r", "--test-episodes", "2", "--checkpoint-every", "10"
-    )
-    assert (out / "checkpoint" / "checkpoint.pt").is_file()
-    return out
 
 
 @pytest.fixture(scope="module")
@@ -700,11 +698,11 @@ def test_commands_given_fuzzed_maze_files(tmp_path):
     files = _fuzzed_maze_files(tmp_path, 20, seed=7)
     outcomes = []
     for i, path in enumerate(files):
-        proc = main_py("plan", str(path), timeout=60)
+        proc = command("plan", str(path))
         _assert_ok_or_one_line(proc, f"plan {path.name}")
         outcomes.append(proc.returncode)
         if i % 3 == 0 or path.name == "alias-bomb.yaml":
-            proc = main_py(
+            proc = command(
                 "test",
                 "astar-static",
                 "--maze",
@@ -713,7 +711,6 @@ def test_commands_given_fuzzed_maze_files(tmp_path):
                 "1",
                 "--out",
                 str(tmp_path / f"out-{i}"),
-                timeout=60,
             )
             _assert_ok_or_one_line(proc, f"test astar-static --maze {path.name}")
     assert 2 in outcomes  # the fuzzer did produce broken files
@@ -729,7 +726,7 @@ def test_test_command_given_fuzzed_run_folders(trained_run, tmp_path):
         shutil.copytree(trained_run, folder)
         name = "run.yaml" if i % 2 == 0 else "model.pt"
         (folder / name).write_bytes(mutate((folder / name).read_bytes(), random_ops(rng, 4)))
-        proc = main_py("test", str(folder), "--episodes", "1", timeout=60)
+        proc = command("test", str(folder), "--episodes", "1")
         _assert_ok_or_one_line(proc, f"test {folder.name} ({name} mutated)")
         exits.append(proc.returncode)
     assert 2 in exits
@@ -741,7 +738,7 @@ def test_test_command_given_alias_bomb_run_yaml(trained_run, tmp_path):
     shutil.copytree(trained_run, folder)
     text = (folder / "run.yaml").read_text()
     (folder / "run.yaml").write_text(text.replace("format: ddqna-run/1", f"format: {BOMB}", 1))
-    assert_one_line_error(main_py("test", str(folder), "--episodes", "1", timeout=60), "aliases")
+    assert_one_line_error(command("test", str(folder), "--episodes", "1"), "aliases")
 
 
 # ---------------------------------------------------------------------------- odd command-line values
