@@ -33,8 +33,8 @@ class _Recorder:
         return getattr(self.handle, name)
 
 
-def _disk_error(exc: BaseException, recorder: _Recorder) -> OSError | None:
-    if recorder.error is not None:
+def _disk_error(exc: BaseException, recorder: _Recorder | None) -> OSError | None:
+    if recorder is not None and recorder.error is not None:
         return recorder.error
     seen = exc.__context__
     while seen is not None:  # torch keeps the OSError as the context of its RuntimeError
@@ -50,9 +50,9 @@ def save_tensors(path: str | os.PathLike, obj: Any) -> None:
     import torch
 
     def write(handle: BinaryIO) -> None:
-        recorder = _Recorder(handle)
+        recorder = None
         try:
-            torch.save(obj, recorder)
+            torch.save(obj, recorder := _Recorder(handle))
         except OSError:
             raise
         except Exception as exc:
