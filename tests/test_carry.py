@@ -97,6 +97,19 @@ def test_carry_file_round_trip_and_damage(tmp_path):
         read_carry_file(tmp_path / CARRY_NAME)
 
 
+def test_overflowed_adam_moments_are_carried_and_nan_weights_refused(tmp_path):
+    """A diverging run's second moment overflows float32; the next maze starts from it as is."""
+    carry = _first_stage([0, 1], [3, 3])[0]
+    carry.network["exp_avg_sq"][-2][0, 0] = float("inf")
+    save_carry(tmp_path, carry)
+    back = read_carry_file(tmp_path / CARRY_NAME)
+    assert torch.isinf(back.network["exp_avg_sq"][-2][0, 0])
+    carry.network["params"][0][0, 0] = float("nan")
+    save_carry(tmp_path, carry)
+    with pytest.raises(AgentError, match="params holds NaN or infinite values"):
+        read_carry_file(tmp_path / CARRY_NAME)
+
+
 def test_a_carry_of_another_network_is_refused():
     carry = _first_stage([0, 1], [2, 2])[0]
     maze = Maze.load(PAPER / "env-02.yaml")

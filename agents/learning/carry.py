@@ -77,7 +77,10 @@ class Carry:
                 not _tensor_list(value) or [t.shape for t in value] != [t.shape for t in network["params"]]
             ):
                 raise AgentError(f"{path}: its {key} does not match its weights; the file is damaged")
-        for key in ("params", "target", "exp_avg", "exp_avg_sq"):
+        # Only the weights must be finite: a diverging run's Adam moments overflow float32 (a
+        # DDQN run on env-01 ended with 46 infinite entries in exp_avg_sq), and that is the
+        # agent's state to carry on with, as one agent object would, not damage.
+        for key in ("params", "target"):
             if network.get(key) is not None and not all(torch.isfinite(t).all() for t in network[key]):
                 raise AgentError(f"{path}: its {key} holds NaN or infinite values; the file is damaged")
         replay = data.get("replay")

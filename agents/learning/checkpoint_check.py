@@ -111,7 +111,10 @@ def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
         raise _fail(path, "fingerprints", f"must be {len(runs)} text fingerprint(s)")
     if active:
         _check_replay(path, data["replay"], trainer, len(active))
-    _finite(path, "the network weights, target or Adam state", data["learner"])
+    # the Adam moments may overflow in a diverging run (its state, not damage): weights only
+    learner = data["learner"]
+    weights = {k: v for k, v in learner.items() if k != "optimizer"} if isinstance(learner, dict) else learner
+    _finite(path, "the network weights or target", weights)
     _finite(path, "the replay memory", data["replay"])
     _finite(path, "a finished run's weights", data["final_weights"])
     for i, (state, saved) in enumerate(zip(trainer.runs, runs)):
