@@ -4,7 +4,8 @@ A maze's ``name`` comes from a YAML file someone handed over; so do a study's na
 values of its parameter grid. Whatever becomes part of a file or folder name goes through
 :func:`safe_component`, the one rule: ``../../x`` must not leave the folder it is written
 in, ``a/b`` must not make nested folders, a NUL or a 5000-character name must not reach the
-file system, and an escape sequence must not reach the terminal (:func:`printable`).
+file system, and an escape sequence must not reach the terminal (:func:`printable`) nor a
+figure (:func:`label`).
 """
 
 from __future__ import annotations
@@ -40,3 +41,18 @@ def printable(text: str) -> str:
     """``text`` with every non-printable character (escape sequences, newlines, NUL) shown as
     a Python escape, so one name prints as one harmless line."""
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
+#: The longest name :func:`label` shows; a figure's title or tick label stays readable.
+MAX_LABEL = 48
+
+
+def label(text: str, limit: int = MAX_LABEL) -> str:
+    """``text`` for a figure's title, legend or tick: :func:`printable`, and at most ``limit``
+    characters, a longer one cut and ended with ``…``.
+
+    A 5000-character maze name made matplotlib warn that the layout could not be made and
+    drew a figure wider than any screen; a NUL made it warn of a missing glyph, raw on the
+    terminal."""
+    shown = printable(text)
+    return shown if len(shown) <= limit else shown[: limit - 1] + "…"

@@ -10,6 +10,7 @@ import contextlib
 import io
 import os
 import subprocess
+import warnings
 from pathlib import Path
 
 import pytest
@@ -17,9 +18,10 @@ import yaml
 from inprocess import run_main
 
 import main as entry
-from agents.study.experiment import RUN_NAME_LIMIT, run_folder_name
+from agents.errors import AgentError
+from agents.study.experiment import RUN_NAME_LIMIT, expand, load_study, run_folder_name
 from agents.study.report import figure_path
-from sim.names import MAX_COMPONENT, printable, safe_component
+from sim.names import MAX_COMPONENT, MAX_LABEL, label, printable, safe_component
 
 from conftest import ROOT
 
@@ -104,8 +106,15 @@ def test_a_study_of_hostile_maze_names_writes_only_under_out(tmp_path):
     )
     before = _files(tmp_path)
     out = tmp_path / "deep" / "study"
-    proc = run_main("--no-display", "experiment", str(config), "--out", str(out), "--workers", "1", "--quiet")
+    with warnings.catch_warnings(record=True) as warned:
+        warnings.simplefilter("always")
+        proc = run_main(
+            "--no-display", "experiment", str(config), "--out", str(out), "--workers", "1", "--quiet"
+        )
     assert proc.returncode == 0, proc.stderr
+    # the figures show the names cut short and escaped: a 5000-character name made matplotlib
+    # warn that it could not lay the figure out, a NUL that a glyph was missing (raw, on stderr)
+    assert not [str(w.message) for w in warned if "Glyph" in str(w.message) or "layout" in str(w.message)]
     written = _files(tmp_path) - before
     assert written and all(p.is_relative_to(out) for p in written), sorted(map(str, written))
     assert not (tmp_path / "ESCAPED").exists() and not Path("/ESCAPED").exists()
@@ -150,3 +159,24 @@ def test_generate_replaces_a_maze_file_but_not_another_file_without_force(tmp_pa
 def test_printable_shows_control_characters_as_escapes():
     assert printable("a\x1bb\nc\0") == "a\\x1bb\\nc\\x00" and printable("é") == "é"
     assert os.sep not in safe_component("/etc/passwd") and safe_component("") == "maze"
+
+
+@pytest.mark.parametrize("key", list(HOSTILE))
+def test_a_name_in_a_figure_is_escaped_and_short(key):
+    shown = label(HOSTILE[key])
+    assert len(shown) <= MAX_LABEL and shown.isprintable(), shown
+    assert label("env-01") == "env-01" and label("n" * 100).endswith("…")
+
+
+def test_two_mazes_whose_names_make_one_folder_name_are_refused_naming_the_mazes(tmp_path):
+    """``a b`` and ``a/b`` make one run folder: the refusal blamed the algorithm's variants."""
+    grid = yaml.safe_load(ENV01.read_text())["grid"]
+    mazes = []
+    for i, name in enumerate(("a b", "a/b")):
+        path = tmp_path / f"m{i}.yaml"
+        path.write_text(yaml.safe_dump({"format": "ddqna-maze/1", "name": name, "grid": grid}))
+        mazes.append(str(path))
+    config = tmp_path / "study.yaml"
+    config.write_text(yaml.safe_dump({"name": "clash", "mazes": mazes, "algos": ["ddqna"], "seeds": 1}))
+    with pytest.raises(AgentError, match=r"mazes: the mazes named 'a b', 'a/b' make one run folder name"):
+        expand(load_study(config), tmp_path / "out")

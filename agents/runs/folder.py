@@ -31,7 +31,7 @@ from agents.tensorfile import save_tensors
 from sim.env import observation_size
 from sim.fileio import NotAFileError, atomic_write_stream, atomic_write_text, open_input, read_input_bytes
 from sim.maze import Maze, MazeError
-from sim.names import printable, safe_component
+from sim.names import label, safe_component
 from sim.yamlsafe import safe_load
 
 RUN_FORMAT = "ddqna-run/1"
@@ -348,7 +348,7 @@ def write_run(
         plot_learning(
             run_dir / "plots" / "learning.png",
             history,
-            f"{config.algo} on {printable(maze.name)} (seed {seed})",
+            f"{config.algo} on {label(maze.name)} (seed {seed})",
             evaluation,
         )
     # train.json last: with it (and model.pt) the run counts as trained, so a run stopped

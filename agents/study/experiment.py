@@ -495,11 +495,28 @@ def run_folder_name(maze_name: str, algo: str, params: dict[str, Any], seed: int
     return safe_component("__".join(safe_component(part, "_") for part in parts), limit=RUN_NAME_LIMIT)
 
 
+def _folder_clash(study: Study, name: str, first: int, second: int) -> AgentError:
+    """Two runs would share the folder ``name``: from two mazes whose names make one file
+    name (``a b`` and ``a/b``), or from two variants of one algorithm."""
+    if first != second:
+        names = ", ".join(repr(printable(study.mazes[i][1].name)) for i in (first, second))
+        return _fail(
+            study.path,
+            "mazes",
+            f"the mazes named {names} make one run folder name ({name!r}); give one of them another name",
+        )
+    return _fail(
+        study.path,
+        "algos",
+        f"two runs would share the folder {name!r}; give the algorithm's variants different grid values",
+    )
+
+
 def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
     """The study's runs in grid order: maze, then algorithm, then params, then seed."""
     out_dir = Path(out_dir)
     runs: list[PlannedRun] = []
-    seen: set[str] = set()
+    seen: dict[str, int] = {}  # run folder name -> the index of the maze it came from
     previous: dict[tuple[int, str, int], str] = {}  # (algo entry, cell, seed) -> the chain's last run
     for stage, (maze_path, maze) in enumerate(study.mazes):
         for i, entry in enumerate(study.algos):
@@ -509,12 +526,8 @@ def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
                 for seed in entry.seeds or study.seeds:
                     name = run_folder_name(maze.name, entry.algo, params, seed)
                     if name in seen:
-                        raise _fail(
-                            study.path,
-                            "algos",
-                            f"two runs would share the folder {name!r}; give the algorithm's variants different grid values",
-                        )
-                    seen.add(name)
+                        raise _folder_clash(study, name, seen[name], stage)
+                    seen[name] = stage
                     chain = (i, json.dumps(params, sort_keys=True), seed)
                     runs.append(
                         PlannedRun(

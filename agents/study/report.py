@@ -43,6 +43,7 @@ from agents.study.stats import (
     wilson,
 )
 from sim.fileio import atomic_write_stream, atomic_write_text
+from sim.names import label as shown_name
 from sim.names import safe_component
 
 DISPLAY = {"a2c": "A2C", "ppo": "PPO", "ddqn": "DDQN", "ddqn-star": "DDQN*", "ddqna": "DDQNA"}
@@ -892,7 +893,7 @@ def plot_learning_curves(plots_dir: Path, cells: list[Cell]) -> list[Path]:
                 alpha=0.2,
                 linewidth=0,
             )
-        ax.set_title(f"{maze}: training goal rate (moving mean, mean ± sd over seeds)")
+        ax.set_title(f"{shown_name(maze)}: training goal rate (moving mean, mean ± sd over seeds)")
         ax.set_xlabel("episode")
         ax.set_ylabel("goal rate (%)")
         ax.set_ylim(-2, 102)
@@ -945,7 +946,7 @@ def plot_goal_bars(plots_dir: Path, cells: list[Cell]) -> Path:
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=8, ncol=min(6, len(labels) + 1), loc="upper left")
     axes[-1].set_xticks(range(len(mazes)))
-    axes[-1].set_xticklabels(mazes, rotation=30, ha="right")
+    axes[-1].set_xticklabels([shown_name(m) for m in mazes], rotation=30, ha="right")
     fig.suptitle("Goal rate per maze and algorithm (mean ± sd over seeds; — paper)")
     fig.tight_layout()
     path = plots_dir / "goal-rates.png"
@@ -1029,7 +1030,7 @@ def plot_path_panels(path: Path, title: str, panels: list[dict[str, Any]]) -> Pa
             )
         ax.scatter([maze.start[1]], [maze.start[0]], s=80, color="limegreen", edgecolors="black", zorder=4)
         ax.scatter([maze.goal[1]], [maze.goal[0]], s=80, color="red", edgecolors="black", zorder=4)
-        ax.set_title(panel.get("label", maze.name), fontsize=9)
+        ax.set_title(panel.get("label", shown_name(maze.name)), fontsize=9)
     handles, names = axes.flat[0].get_legend_handles_labels()
     if handles:
         fig.legend(handles, names, loc="lower center", ncol=len(handles), fontsize=8)

@@ -19,6 +19,7 @@ from typing import Any
 from agents.runs.interrupts import Interrupted
 from agents.runs.lock import FolderLock
 from app.commands import UserError
+from sim.names import label as shown_name
 from sim.names import printable
 
 #: pixels per cell of a path figure panel
@@ -110,7 +111,7 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
                     "maze": run.maze,
                     "episode": episode,
                     "shortest": shortest,
-                    "label": f"{cell.maze} (seed {record.seed}): {outcome}, {episode.get('steps')} steps"
+                    "label": f"{shown_name(cell.maze)} (seed {record.seed}): {outcome}, {episode.get('steps')} steps"
                     + (f" / A* {len(shortest) - 1}" if shortest else ""),
                 }
             )
