@@ -166,7 +166,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="observation: position (the paper's), local, or onehot (default: position; local with --mazes)",
     )
     p.add_argument("--mazes", default=None, help="train on a maze family: a folder or random:RxC:...")
-    p.add_argument("--test-episodes", type=int, default=100, help="test episodes after training (0: none)")
+    p.add_argument(
+        "--test-episodes",
+        type=int,
+        default=None,
+        help="test episodes after training (default 100; 0: none; with --resume, the run's own)",
+    )
     p.add_argument(
         "--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint"
     )
@@ -192,12 +197,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--eval-every",
         type=int,
-        default=50,
+        default=None,
         metavar="K",
-        help="every K episodes, greedy test episodes (no A*, epsilon 0) to eval.csv (0: off)",
+        help="every K episodes, greedy test episodes (no A*, epsilon 0) to eval.csv "
+        "(default 50; 0: off; with --resume, the run's own)",
     )
     p.add_argument(
-        "--eval-episodes", type=int, default=10, metavar="N", help="test episodes of each periodic evaluation"
+        "--eval-episodes",
+        type=int,
+        default=None,
+        metavar="N",
+        help="test episodes of each periodic evaluation (default 10; with --resume, the run's own)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 

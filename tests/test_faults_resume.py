@@ -306,3 +306,31 @@ def test_a_family_too_large_to_build_is_refused_up_front():
     """F14: ``--mazes random:64x64:count=100000`` printed nothing for over 5 minutes."""
     proc = run_main("train", "--mazes", "random:64x64:count=100000", "--quiet")
     assert_refused(proc, "cells", "count=244")
+
+
+def test_a_resumed_run_is_tested_as_the_command_that_started_it_asked(tmp_path, monkeypatch):
+    """``--resume`` tested 100 episodes where ``--test-episodes 3`` was asked, and evaluated
+    every 50 episodes after evaluations every 10: the resumed run was not the run asked for."""
+    out = tmp_path / "run"
+    asked = ["--test-episodes", "3", "--eval-every", "10", "--eval-episodes", "2"]
+    interrupt_after(monkeypatch, 300)
+    proc = run_main("train", ENV01, "--out", str(out), "--episodes", "30", *asked, *TRAIN)
+    assert proc.returncode == 130 and "checkpoint saved" in proc.stderr, proc.stderr
+    monkeypatch.undo()
+    proc = run_main("train", "--resume", str(out), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((out / "test.json").read_text())["episodes"] == 3
+    rows = (out / "eval.csv").read_text().splitlines()[1:]
+    assert [row.split(",")[:2] for row in rows] == [["10", "2"], ["20", "2"], ["30", "2"]]
+    meta = yaml.safe_load((out / "run.yaml").read_text())
+    assert meta["testing"] == {"test_episodes": 3, "eval_every": 10, "eval_episodes": 2}
+    proc = run_main("train", "--resume", str(out), "--restart", "--quiet", "--test-episodes", "4")
+    assert proc.returncode == 0, proc.stderr  # a flag given again wins
+    assert json.loads((out / "test.json").read_text())["episodes"] == 4
+
+
+def test_a_run_yaml_whose_testing_is_not_numbers_is_refused(stopped):
+    meta = yaml.safe_load((stopped / "run.yaml").read_text())
+    meta["testing"] = {"test_episodes": "all"}
+    (stopped / "run.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
+    assert_refused(run_main("train", "--resume", str(stopped), "--quiet"), "testing", "whole numbers")

@@ -223,11 +223,13 @@ def write_run_yaml(
     seed: int,
     family: str | None = None,
     started_from: str | None = None,
+    testing: dict[str, int] | None = None,
 ) -> None:
     """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions,
     the run's fingerprint (and the maze family spec of a multi-maze run; ``maze`` is then its
-    first maze; and the run it started from under the sequential protocol). Written again when
-    the run is finished; ``created`` stays the first time."""
+    first maze; the run it started from under the sequential protocol; and ``testing``, how
+    it is tested: ``RunSpec.testing``). Written again when the run is finished; ``created``
+    stays the first time."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -244,6 +246,8 @@ def write_run_yaml(
         meta["family"] = family
     if started_from:
         meta["started_from"] = started_from
+    if testing:
+        meta["testing"] = dict(testing)
     atomic_write_text(run_dir / "run.yaml", yaml.safe_dump(meta, sort_keys=False))
 
 
@@ -300,6 +304,25 @@ def read_run_family(run_dir: Path) -> str | None:
     return family
 
 
+#: the keys of ``run.yaml``'s ``testing`` (``agents.runs.jobs.RunSpec.testing``)
+TESTING_KEYS = ("test_episodes", "eval_every", "eval_episodes")
+
+
+def read_run_testing(run_dir: Path) -> dict[str, int]:
+    """How the run in ``run_dir`` was being tested (``run.yaml``'s ``testing``; empty for a
+    run written before it was recorded). The ranges are the ``train`` command's to check."""
+    path = Path(run_dir) / "run.yaml"
+    meta = safe_load(read_input_bytes(path, 4 << 20).decode("utf-8"))
+    testing = meta.get("testing") if isinstance(meta, dict) else None
+    testing = {} if testing is None else testing
+    if not isinstance(testing, dict) or not all(
+        key in TESTING_KEYS and isinstance(value, int) and not isinstance(value, bool)
+        for key, value in testing.items()
+    ):
+        raise AgentError(f"{path}: field 'testing' must map {', '.join(TESTING_KEYS)} to whole numbers")
+    return dict(testing)
+
+
 def read_run_started_from(run_dir: Path) -> str | None:
     """The run a sequential-protocol run started from, as ``run.yaml`` records it (or None)."""
     meta = safe_load(read_input_bytes(Path(run_dir) / "run.yaml", 4 << 20).decode("utf-8"))
@@ -322,9 +345,18 @@ def write_run(
     family: str | None = None,
     evaluation: list[dict[str, Any]] | None = None,
     started_from: str | None = None,
+    testing: dict[str, int] | None = None,
 ) -> None:
     """Write everything of a trained run except ``test.json`` (``evaluation``: the periodic test rows, ``eval.csv``)."""
-    write_run_yaml(run_dir, maze=maze, config=config, seed=seed, family=family, started_from=started_from)
+    write_run_yaml(
+        run_dir,
+        maze=maze,
+        config=config,
+        seed=seed,
+        family=family,
+        started_from=started_from,
+        testing=testing,
+    )
     run_dir = Path(run_dir)
     save_weights(run_dir / "model.pt", weights)
     atomic_write_text(run_dir / "metrics.csv", metrics_csv_text(history))

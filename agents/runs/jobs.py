@@ -55,6 +55,14 @@ class RunSpec:
         if self.test_episodes > 0:  # refuse an oversized test before training, not after
             check_test_size(self.test_episodes, self.config.max_steps)
 
+    def testing(self) -> dict[str, int]:
+        """How the run is tested (``run.yaml``'s ``testing``): a resumed run goes on with these."""
+        return {
+            "test_episodes": int(self.test_episodes),
+            "eval_every": int(self.eval_every),
+            "eval_episodes": int(self.eval_episodes),
+        }
+
 
 ProgressFn = Callable[[int, dict[str, Any]], None]
 """``progress(spec_index, episode_record)`` after every training episode."""
@@ -95,6 +103,7 @@ def write_run_header(spec: RunSpec) -> None:
         seed=spec.seed,
         family=spec.family_spec,
         started_from=spec.started_from,
+        testing=spec.testing(),
     )
 
 
@@ -217,6 +226,7 @@ def train_dqn_batch(
                 family=spec.family_spec,
                 evaluation=evaluators[k].rows if k in evaluators else None,
                 started_from=spec.started_from,
+                testing=spec.testing(),
             )
             if spec.keep_carry:
                 carry = trainer.carry(k)
@@ -280,6 +290,7 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
         history=history,
         train_stats=stats,
         started_from=spec.started_from,
+        testing=spec.testing(),
     )
     if spec.keep_carry:
         save_sb3_carry(spec.out_dir, result.model)

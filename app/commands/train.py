@@ -8,7 +8,7 @@ from pathlib import Path
 from agents.learning.checkpoint import CHECKPOINT_NAME
 from agents.learning.config import DQN_ALGOS
 from agents.learning.memory import check_training_memory
-from agents.runs.folder import read_run_family, read_run_started_from, read_run_yaml
+from agents.runs.folder import read_run_family, read_run_started_from, read_run_testing, read_run_yaml
 from agents.runs.interrupts import Interrupted
 from agents.runs.jobs import (
     RunSpec,
@@ -142,8 +142,26 @@ def _finish_test(out: Path, spec: RunSpec) -> int:
     return 0
 
 
+#: how a new run is tested unless the command line says otherwise (``RunSpec.testing``'s keys)
+TESTING_DEFAULTS = {"test_episodes": 100, "eval_every": 50, "eval_episodes": 10}
+
+
+def _testing_options(args) -> None:
+    """Fill in the test options the command line left out: a resumed (or restarted) run's
+    from its ``run.yaml``, so it is tested as the command that started it asked (a resume
+    tested 100 episodes where 5 were asked, and put evaluations every 50 episodes after ones
+    every 10), else the defaults."""
+    recorded = read_run_testing(Path(args.resume)) if args.resume else {}
+    for key, default in TESTING_DEFAULTS.items():
+        if getattr(args, key, None) is None:
+            setattr(args, key, recorded.get(key, default))
+
+
 def run(args) -> int:
     """Train one run on one maze with a progress bar, then test it and print the summary."""
+    if args.resume:
+        read_run_yaml(Path(args.resume))  # not a run: refused before the lock leaves a .lock in it
+    _testing_options(args)
     if args.test_episodes < 0:
         raise UserError("--test-episodes must be 0 or more")
     if args.checkpoint_every < 1:
@@ -156,9 +174,6 @@ def run(args) -> int:
         raise UserError("--restart goes with --resume DIR: it trains the run in DIR again from episode 0")
     if args.resume:
         out = Path(args.resume)
-        read_run_yaml(
-            out
-        )  # a folder that is not a run is refused before it is locked (and a .lock left in it)
     else:
         family = None
         if args.mazes:
