@@ -1,15 +1,23 @@
-"""``torch.save`` to a file atomically, with a full disk reported as the disk error it is.
+"""Tensor files: ``torch.save`` atomically with a full disk reported as the disk error it
+is, and ``torch.load`` of tensors only with a refusal in one line.
 
 ``torch.save`` writes through the file object's ``write``; when that raises ``OSError``
 (``ENOSPC`` on a full disk, ``EROFS``, ``EDQUOT``), torch's zip writer swallows it and raises
 ``RuntimeError: [enforce fail at inline_container.cc:...] unexpected pos 64 vs 0`` instead,
 which said nothing about the disk and was a traceback. :func:`save_tensors` keeps the
 first ``OSError`` the file raised and raises that one, naming the destination.
+
+Every weights file, checkpoint and carry file is read by :func:`load_tensors`
+(``weights_only=True``: a file someone hands over cannot run code). Before refusing a file
+of Python objects torch warns about its pickle protocol, several lines on stderr ahead of
+the program's one line; those warnings are kept off the terminal here.
 """
 
 from __future__ import annotations
 
 import os
+import pickle
+import warnings
 from typing import Any, BinaryIO
 
 from sim.fileio import atomic_write_stream
@@ -62,3 +70,32 @@ def save_tensors(path: str | os.PathLike, obj: Any) -> None:
             raise OSError(disk.errno, disk.strerror or str(disk)) from None
 
     atomic_write_stream(path, write)
+
+
+class TensorFileError(ValueError):
+    """A file :func:`load_tensors` refused; ``str(exc)`` is the reason, short and on one line."""
+
+    def __init__(self, reason: str, objects: bool = False):
+        super().__init__(reason)
+        #: True when the file holds Python objects besides tensors (else it is damaged)
+        self.objects = objects
+
+
+def load_tensors(handle: BinaryIO) -> Any:
+    """``torch.load(handle, weights_only=True)`` onto the CPU, without torch's warnings; a read
+    error is the ``OSError`` it is, anything else the file holds raises :class:`TensorFileError`."""
+    import torch
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "Detected pickle protocol 4 ..." came before each refusal
+            return torch.load(handle, map_location="cpu", weights_only=True)
+    except OSError:
+        raise
+    except pickle.UnpicklingError:
+        raise TensorFileError(
+            "it holds Python objects, not only tensors: refused, loading them could run code", objects=True
+        ) from None
+    except Exception as exc:  # torch raises many types for a damaged file
+        first = str(exc).splitlines()[0][:120] if str(exc).strip() else ""
+        raise TensorFileError(f"{type(exc).__name__}{': ' + first if first else ''}") from None

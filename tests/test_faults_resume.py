@@ -334,3 +334,43 @@ def test_a_run_yaml_whose_testing_is_not_numbers_is_refused(stopped):
     meta["testing"] = {"test_episodes": "all"}
     (stopped / "run.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
     assert_refused(run_main("train", "--resume", str(stopped), "--quiet"), "testing", "whole numbers")
+
+
+class _Payload:
+    """Pickles as a call of ``os.system``: what a hostile "weights" file holds."""
+
+    def __reduce__(self):
+        import os
+
+        return (os.system, ("true",))
+
+
+def _loaders():
+    from agents.baselines.sb3 import load_sb3_carry
+    from agents.learning.carry import read_carry_file
+    from agents.runs.folder import load_weights
+
+    return {
+        "model.pt": lambda folder: load_weights(folder / "model.pt"),
+        "checkpoint.pt": lambda folder: load_checkpoint(
+            Trainer.single(Maze.load(ENV01), AgentConfig(), 0), folder
+        ),
+        "carry.pt": lambda folder: read_carry_file(folder / "carry.pt"),
+        "carry.pt of a PPO run": lambda folder: load_sb3_carry(folder),
+    }
+
+
+@pytest.mark.parametrize("name", list(_loaders()))
+def test_a_file_of_python_objects_is_refused_without_torchs_warnings(tmp_path, name):
+    """torch warned "Detected pickle protocol 4 ..." on stderr, lines ahead of the refusal."""
+    import pickle
+    import warnings
+
+    target = tmp_path / ("carry.pt" if name.startswith("carry") else name)
+    target.write_bytes(pickle.dumps({"x": _Payload()}, protocol=4))
+    with warnings.catch_warnings(record=True) as warned:
+        warnings.simplefilter("always")
+        with pytest.raises(AgentError) as caught:
+            _loaders()[name](tmp_path)
+    assert len(str(caught.value).splitlines()) == 1, str(caught.value)
+    assert not [str(w.message) for w in warned], [str(w.message) for w in warned]

@@ -28,7 +28,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from agents.errors import AgentError
 from agents.runs.evaluate import visited_pct
-from agents.tensorfile import save_tensors
+from agents.tensorfile import load_tensors, save_tensors
 from sim.env import MazeEnv
 from sim.fileio import open_input
 from sim.maze import Maze
@@ -296,7 +296,7 @@ def load_sb3_carry(folder: str | os.PathLike) -> dict[str, Any]:
         return {"source": folder.name, "policy": load_weights(folder / "model.pt"), "optimizer": None}
     try:
         with open_input(path) as handle:
-            data = torch.load(handle, map_location="cpu", weights_only=True)
+            data = load_tensors(handle)
     except OSError as exc:
         raise BaselineError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     except Exception as exc:

@@ -25,7 +25,7 @@ import numpy as np
 import torch
 
 from agents.errors import AgentError
-from agents.tensorfile import save_tensors
+from agents.tensorfile import load_tensors, save_tensors
 from sim.fileio import open_input
 
 CARRY_NAME = "carry.pt"
@@ -116,7 +116,7 @@ def read_carry_file(path: Path) -> Carry:
     """Read and check a ``carry.pt`` (``weights_only=True``); ``AgentError`` when it is not one."""
     try:
         with open_input(path) as handle:
-            data = torch.load(handle, map_location="cpu", weights_only=True)
+            data = load_tensors(handle)
     except OSError as exc:
         raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     except Exception as exc:

@@ -19,7 +19,7 @@ import torch
 from agents.errors import AgentError
 from agents.learning.checkpoint_check import validate_checkpoint
 from agents.learning.trainer import Trainer
-from agents.tensorfile import save_tensors
+from agents.tensorfile import load_tensors, save_tensors
 from sim.fileio import NotAFileError, open_input
 
 CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
@@ -115,7 +115,7 @@ def load_checkpoint(trainer: Trainer, folder: Path, fingerprints: list[str] | No
         raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     try:
         with handle:
-            data = torch.load(handle, map_location="cpu", weights_only=True)
+            data = load_tensors(handle)
         meta = json.loads(data["meta"])
     except Exception as exc:
         raise AgentError(

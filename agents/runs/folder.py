@@ -13,10 +13,8 @@ import io
 import json
 import math
 import os
-import pickle
 import platform
 import time
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,7 +25,7 @@ import yaml
 
 from agents.errors import AgentError
 from agents.learning.config import DQN_ALGOS, AgentConfig
-from agents.tensorfile import save_tensors
+from agents.tensorfile import TensorFileError, load_tensors, save_tensors
 from sim.env import observation_size
 from sim.fileio import NotAFileError, atomic_write_stream, atomic_write_text, open_input, read_input_bytes
 from sim.maze import Maze, MazeError
@@ -125,16 +123,17 @@ def load_weights(path: Path) -> dict[str, torch.Tensor]:
     except OSError as exc:
         raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     try:
-        with handle, warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # torch warns about pickle protocols before refusing
-            data = torch.load(handle, map_location="cpu", weights_only=True)
-    except pickle.UnpicklingError:
+        with handle:
+            data = load_tensors(handle)
+    except OSError as exc:
+        raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    except TensorFileError as exc:
+        if exc.objects:
+            raise AgentError(
+                f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)"
+            ) from None
         raise AgentError(
-            f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)"
-        ) from None
-    except Exception as exc:  # torch raises many types for damaged files
-        raise AgentError(
-            f"{path}: damaged or truncated, not a weights file ({type(exc).__name__}); retrain or restore it"
+            f"{path}: damaged or truncated, not a weights file ({str(exc).partition(':')[0]}); retrain or restore it"
         ) from None
     if not isinstance(data, dict) or not all(
         isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()
