@@ -324,8 +324,12 @@ def test_a_resumed_run_is_tested_as_the_command_that_started_it_asked(tmp_path, 
     assert [row.split(",")[:2] for row in rows] == [["10", "2"], ["20", "2"], ["30", "2"]]
     meta = yaml.safe_load((out / "run.yaml").read_text())
     assert meta["testing"] == {"test_episodes": 3, "eval_every": 10, "eval_episodes": 2}
+    interrupt_after(monkeypatch, 100)
     proc = run_main("train", "--resume", str(out), "--restart", "--quiet", "--test-episodes", "4")
-    assert proc.returncode == 0, proc.stderr  # a flag given again wins
+    assert proc.returncode == 130, proc.stderr  # a flag given again wins, and is kept if stopped again
+    monkeypatch.undo()
+    assert yaml.safe_load((out / "run.yaml").read_text())["testing"]["test_episodes"] == 4
+    assert run_main("train", "--resume", str(out), "--quiet").returncode == 0
     assert json.loads((out / "test.json").read_text())["episodes"] == 4
 
 

@@ -219,6 +219,8 @@ def run(args) -> int:
             spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes, restart=True)
             check_training_memory([spec.config], shapes=[spec.maze.shape])
             _clear_outputs(out)
+            # its fingerprint and testing as this part trains them, should it be stopped again
+            write_run_header(spec)
             print(f"{printable(out)}: training again from episode 0 with its run.yaml")
         elif args.resume:
             spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes)
