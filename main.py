@@ -146,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--seed",
         type=seed_arg,
-        default=0,
+        default=None,
         help="seed of the network, exploration, replay and obstacles (default 0)",
     )
     p.add_argument(

@@ -378,3 +378,25 @@ def test_a_file_of_python_objects_is_refused_without_torchs_warnings(tmp_path, n
             _loaders()[name](tmp_path)
     assert len(str(caught.value).splitlines()) == 1, str(caught.value)
     assert not [str(w.message) for w in warned], [str(w.message) for w in warned]
+
+
+@pytest.mark.parametrize(
+    "given, flag",
+    [
+        (["--set", "episodes=5"], "--set"),
+        (["--episodes", "5"], "--episodes"),
+        (["--seed", "0"], "--seed"),
+        (["--algo", "ddqn"], "--algo"),
+        ([str(ENV01)], "MAZE"),
+    ],
+)
+def test_a_setting_given_with_resume_is_refused_not_ignored(tmp_path, given, flag):
+    """``train --resume DIR --set episodes=5`` trained the episodes of run.yaml without a word."""
+    out = tmp_path / "run"
+    config = AgentConfig.for_algo(
+        "ddqna", episodes=3, max_steps=20, hidden=16, batch_size=16, learning_starts=16
+    )
+    write_run_header(RunSpec(maze=Maze.load(ENV01), config=config, seed=0, out_dir=out, test_episodes=0))
+    proc = run_main("train", "--resume", str(out), "--quiet", "--test-episodes", "0", *given)
+    assert_refused(proc, flag, "run.yaml", "--restart")
+    assert not (out / "train.json").exists()

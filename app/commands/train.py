@@ -157,10 +157,39 @@ def _testing_options(args) -> None:
             setattr(args, key, recorded.get(key, default))
 
 
+def _refuse_run_settings(args) -> None:
+    """``--resume DIR`` trains the run as its ``run.yaml`` says: a maze or a setting given with
+    it is refused, not ignored (``--set episodes=5`` trained the 300 episodes of run.yaml)."""
+    given = [
+        flag
+        for flag, value in (
+            ("MAZE", args.maze),
+            ("--mazes", args.mazes),
+            ("--algo", args.algo),
+            ("--episodes", args.episodes),
+            ("--seed", args.seed),
+            ("--config", args.config),
+            ("--set", args.set or None),
+            ("--obs", args.obs),
+            ("--init-from", args.init_from),
+        )
+        if value is not None
+    ]
+    if given:
+        raise UserError(
+            f"--resume DIR trains the run as its run.yaml says; {', '.join(given)} would be ignored: "
+            "leave it out, train a new run with another --out, or edit run.yaml and train it again "
+            "with --resume DIR --restart"
+        )
+
+
 def run(args) -> int:
     """Train one run on one maze with a progress bar, then test it and print the summary."""
     if args.resume:
+        _refuse_run_settings(args)
         read_run_yaml(Path(args.resume))  # not a run: refused before the lock leaves a .lock in it
+    elif args.seed is None:
+        args.seed = 0
     _testing_options(args)
     if args.test_episodes < 0:
         raise UserError("--test-episodes must be 0 or more")
