@@ -123,6 +123,10 @@ def test_a_study_of_hostile_maze_names_writes_only_under_out(tmp_path):
     assert len(list((out / "runs").iterdir())) == len(HOSTILE)
     assert "\x1b" not in proc.stdout + proc.stderr
     assert all(line.isprintable() for line in (proc.stdout + proc.stderr).splitlines())
+    # report.md quotes the names escaped, one table row a line: ``cat report.md`` ran the escapes
+    report = (out / "report.md").read_text(encoding="utf-8").splitlines()
+    assert all(line.isprintable() for line in report), [line for line in report if not line.isprintable()]
+    assert all(line.endswith("|") for line in report if line.startswith("|"))
 
 
 def test_an_empty_out_is_refused_with_one_line(tmp_path, monkeypatch):

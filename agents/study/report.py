@@ -44,7 +44,7 @@ from agents.study.stats import (
 )
 from sim.fileio import atomic_write_stream, atomic_write_text
 from sim.names import label as shown_name
-from sim.names import safe_component
+from sim.names import printable, safe_component
 
 DISPLAY = {"a2c": "A2C", "ppo": "PPO", "ddqn": "DDQN", "ddqn-star": "DDQN*", "ddqna": "DDQNA"}
 ALPHA = 0.05
@@ -101,12 +101,17 @@ def interval(lo: float, hi: float, digits: int = 1, scale: float = 1.0) -> str:
     return f"[{lo * scale:.{digits}f}, {hi * scale:.{digits}f}]"
 
 
+def _cell(value: Any) -> str:
+    """One table cell: a maze name holding a newline or a ``|`` would end the row."""
+    return printable(str(value)).replace("|", "\\|")
+
+
 def table(header: list[str], rows: list[list[str]], align: list[str] | None = None) -> str:
     """A GitHub-flavoured markdown table."""
     align = align or ["l"] + ["r"] * (len(header) - 1)
     marks = {"l": ":---", "r": "---:", "c": ":---:"}
     lines = ["| " + " | ".join(header) + " |", "| " + " | ".join(marks[a] for a in align) + " |"]
-    lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
+    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
 
 
@@ -761,7 +766,7 @@ def build_report(
     """The report's markdown text."""
     study = Study(cells)
     algos = list(dict.fromkeys(c.cell for c in cells))
-    lines = [f"# Study `{title}`\n"]
+    lines = [f"# Study `{printable(title)}`\n"]
     if description:
         lines.append(description + "\n")
     lines.append(
@@ -823,8 +828,9 @@ def build_report(
 
 
 def write_report(path: Path, text: str) -> Path:
-    """Write report.md atomically."""
-    atomic_write_text(path, text)
+    """Write report.md atomically, every line :func:`~sim.names.printable`: the names it quotes
+    come from files, and an escape code in one reached the terminal of whoever ran ``cat``."""
+    atomic_write_text(path, "\n".join(printable(line) for line in text.split("\n")))
     return path
 
 
