@@ -118,3 +118,27 @@ def test_a_real_full_disk_under_torch_save(tiny_disk):
         save_weights(path, {"big": torch.zeros(1024, 1024)})  # 4 MiB into 256 KiB
     assert caught.value.errno == errno.ENOSPC and caught.value.filename == str(path)
     assert not path.exists() and not temporaries(tiny_disk)
+
+
+def test_a_study_job_that_hits_a_full_disk_says_so_in_one_line(tmp_path, monkeypatch):
+    """Under ``ulimit -f 16`` a job's ``plots/learning.png`` failed with ``File too large``: the
+    study printed a page of PIL's traceback for it, as for a bug."""
+    import yaml
+
+    import agents.study.experiment as experiment
+
+    def too_large(payload, _queue=None):
+        raise OSError(errno.EFBIG, os.strerror(errno.EFBIG), "/tmp/ddqna-job-1-x/plots/learning.png")
+
+    monkeypatch.setattr(experiment, "execute_job", too_large)
+    config = tmp_path / "study.yaml"
+    config.write_text(
+        yaml.safe_dump({"name": "full", "mazes": [str(ENV01)], "algos": ["ddqna"], "seeds": 1, "episodes": 2})
+    )
+    proc = run_main("experiment", str(config), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet")
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
+    failed = [line for line in proc.stderr.splitlines() if "failed" in line]
+    assert (
+        failed[0] == "job 0 (env-01__ddqna__s0) failed: /tmp/ddqna-job-1-x/plots/learning.png: File too large"
+    )
+    assert failed[1].startswith("1 jobs failed (see above)")

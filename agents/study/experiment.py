@@ -942,6 +942,16 @@ def ignore_sigint() -> None:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
+def failure_text() -> str:
+    """What a failed job reports, for the exception being handled: a bug's traceback, but an
+    ``OSError`` (a full disk or temp folder, a file-size limit, a read-only folder) in one line
+    naming the file, as every command reports it; it was a page of PIL's traceback."""
+    exc = sys.exc_info()[1]
+    if isinstance(exc, OSError) and exc.strerror:
+        return printable(f"{exc.filename}: {exc.strerror}" if exc.filename else exc.strerror)
+    return traceback.format_exc()
+
+
 def default_workers() -> int:
     """All cores."""
     return max(1, os.cpu_count() or 1)
@@ -966,7 +976,7 @@ def run_local(
                 result = execute_job(payload, _CallQueue(on_progress) if on_progress else None)
             except Exception:  # a bug in one job must not cost the rest of the study
                 interrupts.raise_if_signalled()  # ... but a Ctrl+C some library wrapped is not a bug
-                on_error(payload["job"], traceback.format_exc())
+                on_error(payload["job"], failure_text())
                 continue
             queued += (
                 on_result(result) or []
@@ -1001,7 +1011,7 @@ def run_local(
                 try:
                     result = future.result()
                 except Exception:
-                    on_error(futures[future], traceback.format_exc())
+                    on_error(futures[future], failure_text())
                     continue
                 for follow in on_result(result) or []:  # a chain's next stage
                     future = pool.submit(execute_job, follow, queue)
@@ -1113,7 +1123,7 @@ def run_ray(
                 try:
                     result = ray.get(ref)
                 except Exception:
-                    on_error(refs[ref], traceback.format_exc())
+                    on_error(refs[ref], failure_text())
                     continue
                 for follow in on_result(result) or []:  # a chain's next stage
                     ref = task.remote(follow, queue)
@@ -1342,7 +1352,8 @@ def run_study(
         failures.append((index, text))
         session["failures"] = len(failures)
         names = ", ".join(r.name for r in by_index[index].runs)
-        log(f"job {index} ({names}) failed:\n{text.rstrip()}")
+        text = text.rstrip()
+        log(f"job {index} ({names}) failed:" + (f"\n{text}" if "\n" in text else f" {text}"))
 
     payloads = [job_payload(job, finished) for job in ready]
     try:

@@ -227,7 +227,7 @@ def _run_locked(args, study, out: Path) -> int:
     )
     if outcome.failures:
         print(
-            f"{len(outcome.failures)} jobs failed (tracebacks above); re-run the same command to retry them",
+            f"{len(outcome.failures)} jobs failed (see above); re-run the same command to retry them",
             file=sys.stderr,
         )
         return 1
