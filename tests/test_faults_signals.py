@@ -44,6 +44,12 @@ settings: {{max_steps: 200, hidden: 16, batch_size: 16, learning_starts: 16}}
 """
 
 
+def as_from_a_terminal() -> None:
+    """The child's SIGINT as a shell's foreground command has it: a test run from a background
+    job (``make test &``) hands its children SIGINT ignored, and they rightly keep ignoring it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def wait_for(condition, proc: subprocess.Popen, what: str, limit: float = 240) -> None:
     """Poll ``condition()`` until it holds; fail if the child ends first."""
     deadline = time.monotonic() + limit
@@ -66,6 +72,7 @@ def test_a_signal_during_the_exit_callbacks_is_one_line_and_a_failure_exit(tmp_p
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=as_from_a_terminal,
     )
     wait_for(ready.exists, proc, "exit callback")
     proc.send_signal(signum)
@@ -123,6 +130,7 @@ def _study(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,  # its own process group, as a terminal's Ctrl+C reaches it
+        preexec_fn=as_from_a_terminal,
     )
     return proc, scratch
 
