@@ -306,3 +306,97 @@ def test_a_family_too_large_to_build_is_refused_up_front():
     """F14: ``--mazes random:64x64:count=100000`` printed nothing for over 5 minutes."""
     proc = run_main("train", "--mazes", "random:64x64:count=100000", "--quiet")
     assert_refused(proc, "cells", "count=244")
+
+
+def test_a_resumed_run_is_tested_as_the_command_that_started_it_asked(tmp_path, monkeypatch):
+    """``--resume`` tested 100 episodes where ``--test-episodes 3`` was asked, and evaluated
+    every 50 episodes after evaluations every 10: the resumed run was not the run asked for."""
+    out = tmp_path / "run"
+    asked = ["--test-episodes", "3", "--eval-every", "10", "--eval-episodes", "2"]
+    interrupt_after(monkeypatch, 300)
+    proc = run_main("train", ENV01, "--out", str(out), "--episodes", "30", *asked, *TRAIN)
+    assert proc.returncode == 130 and "checkpoint saved" in proc.stderr, proc.stderr
+    monkeypatch.undo()
+    proc = run_main("train", "--resume", str(out), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((out / "test.json").read_text())["episodes"] == 3
+    rows = (out / "eval.csv").read_text().splitlines()[1:]
+    assert [row.split(",")[:2] for row in rows] == [["10", "2"], ["20", "2"], ["30", "2"]]
+    meta = yaml.safe_load((out / "run.yaml").read_text())
+    assert meta["testing"] == {"test_episodes": 3, "eval_every": 10, "eval_episodes": 2}
+    interrupt_after(monkeypatch, 100)
+    proc = run_main("train", "--resume", str(out), "--restart", "--quiet", "--test-episodes", "4")
+    assert proc.returncode == 130, proc.stderr  # a flag given again wins, and is kept if stopped again
+    monkeypatch.undo()
+    assert yaml.safe_load((out / "run.yaml").read_text())["testing"]["test_episodes"] == 4
+    assert run_main("train", "--resume", str(out), "--quiet").returncode == 0
+    assert json.loads((out / "test.json").read_text())["episodes"] == 4
+
+
+def test_a_run_yaml_whose_testing_is_not_numbers_is_refused(stopped):
+    meta = yaml.safe_load((stopped / "run.yaml").read_text())
+    meta["testing"] = {"test_episodes": "all"}
+    (stopped / "run.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
+    assert_refused(run_main("train", "--resume", str(stopped), "--quiet"), "testing", "whole numbers")
+
+
+class _Payload:
+    """Pickles as a call of ``os.system``: what a hostile "weights" file holds."""
+
+    def __reduce__(self):
+        import os
+
+        return (os.system, ("true",))
+
+
+def _loaders():
+    from agents.baselines.sb3 import load_sb3_carry
+    from agents.learning.carry import read_carry_file
+    from agents.runs.folder import load_weights
+
+    return {
+        "model.pt": lambda folder: load_weights(folder / "model.pt"),
+        "checkpoint.pt": lambda folder: load_checkpoint(
+            Trainer.single(Maze.load(ENV01), AgentConfig(), 0), folder
+        ),
+        "carry.pt": lambda folder: read_carry_file(folder / "carry.pt"),
+        "carry.pt of a PPO run": lambda folder: load_sb3_carry(folder),
+    }
+
+
+@pytest.mark.parametrize("name", list(_loaders()))
+def test_a_file_of_python_objects_is_refused_without_torchs_warnings(tmp_path, name):
+    """torch warned "Detected pickle protocol 4 ..." on stderr, lines ahead of the refusal."""
+    import pickle
+    import warnings
+
+    target = tmp_path / ("carry.pt" if name.startswith("carry") else name)
+    target.write_bytes(pickle.dumps({"x": _Payload()}, protocol=4))
+    with warnings.catch_warnings(record=True) as warned:
+        warnings.simplefilter("always")
+        with pytest.raises(AgentError) as caught:
+            _loaders()[name](tmp_path)
+    assert len(str(caught.value).splitlines()) == 1, str(caught.value)
+    assert not [str(w.message) for w in warned], [str(w.message) for w in warned]
+
+
+@pytest.mark.parametrize(
+    "given, flag",
+    [
+        (["--set", "episodes=5"], "--set"),
+        (["--episodes", "5"], "--episodes"),
+        (["--seed", "0"], "--seed"),
+        (["--algo", "ddqn"], "--algo"),
+        ([str(ENV01)], "MAZE"),
+    ],
+)
+def test_a_setting_given_with_resume_is_refused_not_ignored(tmp_path, given, flag):
+    """``train --resume DIR --set episodes=5`` trained the episodes of run.yaml without a word."""
+    out = tmp_path / "run"
+    config = AgentConfig.for_algo(
+        "ddqna", episodes=3, max_steps=20, hidden=16, batch_size=16, learning_starts=16
+    )
+    write_run_header(RunSpec(maze=Maze.load(ENV01), config=config, seed=0, out_dir=out, test_episodes=0))
+    proc = run_main("train", "--resume", str(out), "--quiet", "--test-episodes", "0", *given)
+    assert_refused(proc, flag, "run.yaml", "--restart")
+    assert not (out / "train.json").exists()

@@ -13,10 +13,8 @@ import io
 import json
 import math
 import os
-import pickle
 import platform
 import time
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,11 +25,11 @@ import yaml
 
 from agents.errors import AgentError
 from agents.learning.config import DQN_ALGOS, AgentConfig
-from agents.tensorfile import save_tensors
+from agents.tensorfile import TensorFileError, load_tensors, save_tensors
 from sim.env import observation_size
 from sim.fileio import NotAFileError, atomic_write_stream, atomic_write_text, open_input, read_input_bytes
 from sim.maze import Maze, MazeError
-from sim.names import printable, safe_component
+from sim.names import label, safe_component
 from sim.yamlsafe import safe_load
 
 RUN_FORMAT = "ddqna-run/1"
@@ -125,16 +123,17 @@ def load_weights(path: Path) -> dict[str, torch.Tensor]:
     except OSError as exc:
         raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     try:
-        with handle, warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # torch warns about pickle protocols before refusing
-            data = torch.load(handle, map_location="cpu", weights_only=True)
-    except pickle.UnpicklingError:
+        with handle:
+            data = load_tensors(handle)
+    except OSError as exc:
+        raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    except TensorFileError as exc:
+        if exc.objects:
+            raise AgentError(
+                f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)"
+            ) from None
         raise AgentError(
-            f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)"
-        ) from None
-    except Exception as exc:  # torch raises many types for damaged files
-        raise AgentError(
-            f"{path}: damaged or truncated, not a weights file ({type(exc).__name__}); retrain or restore it"
+            f"{path}: damaged or truncated, not a weights file ({str(exc).partition(':')[0]}); retrain or restore it"
         ) from None
     if not isinstance(data, dict) or not all(
         isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()
@@ -223,11 +222,13 @@ def write_run_yaml(
     seed: int,
     family: str | None = None,
     started_from: str | None = None,
+    testing: dict[str, int] | None = None,
 ) -> None:
     """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions,
     the run's fingerprint (and the maze family spec of a multi-maze run; ``maze`` is then its
-    first maze; and the run it started from under the sequential protocol). Written again when
-    the run is finished; ``created`` stays the first time."""
+    first maze; the run it started from under the sequential protocol; and ``testing``, how
+    it is tested: ``RunSpec.testing``). Written again when the run is finished; ``created``
+    stays the first time."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -244,6 +245,8 @@ def write_run_yaml(
         meta["family"] = family
     if started_from:
         meta["started_from"] = started_from
+    if testing:
+        meta["testing"] = dict(testing)
     atomic_write_text(run_dir / "run.yaml", yaml.safe_dump(meta, sort_keys=False))
 
 
@@ -300,6 +303,25 @@ def read_run_family(run_dir: Path) -> str | None:
     return family
 
 
+#: the keys of ``run.yaml``'s ``testing`` (``agents.runs.jobs.RunSpec.testing``)
+TESTING_KEYS = ("test_episodes", "eval_every", "eval_episodes")
+
+
+def read_run_testing(run_dir: Path) -> dict[str, int]:
+    """How the run in ``run_dir`` was being tested (``run.yaml``'s ``testing``; empty for a
+    run written before it was recorded). The ranges are the ``train`` command's to check."""
+    path = Path(run_dir) / "run.yaml"
+    meta = safe_load(read_input_bytes(path, 4 << 20).decode("utf-8"))
+    testing = meta.get("testing") if isinstance(meta, dict) else None
+    testing = {} if testing is None else testing
+    if not isinstance(testing, dict) or not all(
+        key in TESTING_KEYS and isinstance(value, int) and not isinstance(value, bool)
+        for key, value in testing.items()
+    ):
+        raise AgentError(f"{path}: field 'testing' must map {', '.join(TESTING_KEYS)} to whole numbers")
+    return dict(testing)
+
+
 def read_run_started_from(run_dir: Path) -> str | None:
     """The run a sequential-protocol run started from, as ``run.yaml`` records it (or None)."""
     meta = safe_load(read_input_bytes(Path(run_dir) / "run.yaml", 4 << 20).decode("utf-8"))
@@ -322,9 +344,18 @@ def write_run(
     family: str | None = None,
     evaluation: list[dict[str, Any]] | None = None,
     started_from: str | None = None,
+    testing: dict[str, int] | None = None,
 ) -> None:
     """Write everything of a trained run except ``test.json`` (``evaluation``: the periodic test rows, ``eval.csv``)."""
-    write_run_yaml(run_dir, maze=maze, config=config, seed=seed, family=family, started_from=started_from)
+    write_run_yaml(
+        run_dir,
+        maze=maze,
+        config=config,
+        seed=seed,
+        family=family,
+        started_from=started_from,
+        testing=testing,
+    )
     run_dir = Path(run_dir)
     save_weights(run_dir / "model.pt", weights)
     atomic_write_text(run_dir / "metrics.csv", metrics_csv_text(history))
@@ -348,7 +379,7 @@ def write_run(
         plot_learning(
             run_dir / "plots" / "learning.png",
             history,
-            f"{config.algo} on {printable(maze.name)} (seed {seed})",
+            f"{config.algo} on {label(maze.name)} (seed {seed})",
             evaluation,
         )
     # train.json last: with it (and model.pt) the run counts as trained, so a run stopped

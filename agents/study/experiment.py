@@ -495,11 +495,28 @@ def run_folder_name(maze_name: str, algo: str, params: dict[str, Any], seed: int
     return safe_component("__".join(safe_component(part, "_") for part in parts), limit=RUN_NAME_LIMIT)
 
 
+def _folder_clash(study: Study, name: str, first: int, second: int) -> AgentError:
+    """Two runs would share the folder ``name``: from two mazes whose names make one file
+    name (``a b`` and ``a/b``), or from two variants of one algorithm."""
+    if first != second:
+        names = ", ".join(repr(printable(study.mazes[i][1].name)) for i in (first, second))
+        return _fail(
+            study.path,
+            "mazes",
+            f"the mazes named {names} make one run folder name ({name!r}); give one of them another name",
+        )
+    return _fail(
+        study.path,
+        "algos",
+        f"two runs would share the folder {name!r}; give the algorithm's variants different grid values",
+    )
+
+
 def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
     """The study's runs in grid order: maze, then algorithm, then params, then seed."""
     out_dir = Path(out_dir)
     runs: list[PlannedRun] = []
-    seen: set[str] = set()
+    seen: dict[str, int] = {}  # run folder name -> the index of the maze it came from
     previous: dict[tuple[int, str, int], str] = {}  # (algo entry, cell, seed) -> the chain's last run
     for stage, (maze_path, maze) in enumerate(study.mazes):
         for i, entry in enumerate(study.algos):
@@ -509,12 +526,8 @@ def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
                 for seed in entry.seeds or study.seeds:
                     name = run_folder_name(maze.name, entry.algo, params, seed)
                     if name in seen:
-                        raise _fail(
-                            study.path,
-                            "algos",
-                            f"two runs would share the folder {name!r}; give the algorithm's variants different grid values",
-                        )
-                    seen.add(name)
+                        raise _folder_clash(study, name, seen[name], stage)
+                    seen[name] = stage
                     chain = (i, json.dumps(params, sort_keys=True), seed)
                     runs.append(
                         PlannedRun(
@@ -929,6 +942,16 @@ def ignore_sigint() -> None:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
+def failure_text() -> str:
+    """What a failed job reports, for the exception being handled: a bug's traceback, but an
+    ``OSError`` (a full disk or temp folder, a file-size limit, a read-only folder) in one line
+    naming the file, as every command reports it; it was a page of PIL's traceback."""
+    exc = sys.exc_info()[1]
+    if isinstance(exc, OSError) and exc.strerror:
+        return printable(f"{exc.filename}: {exc.strerror}" if exc.filename else exc.strerror)
+    return traceback.format_exc()
+
+
 def default_workers() -> int:
     """All cores."""
     return max(1, os.cpu_count() or 1)
@@ -953,7 +976,7 @@ def run_local(
                 result = execute_job(payload, _CallQueue(on_progress) if on_progress else None)
             except Exception:  # a bug in one job must not cost the rest of the study
                 interrupts.raise_if_signalled()  # ... but a Ctrl+C some library wrapped is not a bug
-                on_error(payload["job"], traceback.format_exc())
+                on_error(payload["job"], failure_text())
                 continue
             queued += (
                 on_result(result) or []
@@ -988,7 +1011,7 @@ def run_local(
                 try:
                     result = future.result()
                 except Exception:
-                    on_error(futures[future], traceback.format_exc())
+                    on_error(futures[future], failure_text())
                     continue
                 for follow in on_result(result) or []:  # a chain's next stage
                     future = pool.submit(execute_job, follow, queue)
@@ -1100,7 +1123,7 @@ def run_ray(
                 try:
                     result = ray.get(ref)
                 except Exception:
-                    on_error(refs[ref], traceback.format_exc())
+                    on_error(refs[ref], failure_text())
                     continue
                 for follow in on_result(result) or []:  # a chain's next stage
                     ref = task.remote(follow, queue)
@@ -1329,7 +1352,8 @@ def run_study(
         failures.append((index, text))
         session["failures"] = len(failures)
         names = ", ".join(r.name for r in by_index[index].runs)
-        log(f"job {index} ({names}) failed:\n{text.rstrip()}")
+        text = text.rstrip()
+        log(f"job {index} ({names}) failed:" + (f"\n{text}" if "\n" in text else f" {text}"))
 
     payloads = [job_payload(job, finished) for job in ready]
     try:

@@ -43,7 +43,8 @@ from agents.study.stats import (
     wilson,
 )
 from sim.fileio import atomic_write_stream, atomic_write_text
-from sim.names import safe_component
+from sim.names import label as shown_name
+from sim.names import printable, safe_component
 
 DISPLAY = {"a2c": "A2C", "ppo": "PPO", "ddqn": "DDQN", "ddqn-star": "DDQN*", "ddqna": "DDQNA"}
 ALPHA = 0.05
@@ -100,12 +101,17 @@ def interval(lo: float, hi: float, digits: int = 1, scale: float = 1.0) -> str:
     return f"[{lo * scale:.{digits}f}, {hi * scale:.{digits}f}]"
 
 
+def _cell(value: Any) -> str:
+    """One table cell: a maze name holding a newline or a ``|`` would end the row."""
+    return printable(str(value)).replace("|", "\\|")
+
+
 def table(header: list[str], rows: list[list[str]], align: list[str] | None = None) -> str:
     """A GitHub-flavoured markdown table."""
     align = align or ["l"] + ["r"] * (len(header) - 1)
     marks = {"l": ":---", "r": "---:", "c": ":---:"}
     lines = ["| " + " | ".join(header) + " |", "| " + " | ".join(marks[a] for a in align) + " |"]
-    lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
+    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
 
 
@@ -760,7 +766,7 @@ def build_report(
     """The report's markdown text."""
     study = Study(cells)
     algos = list(dict.fromkeys(c.cell for c in cells))
-    lines = [f"# Study `{title}`\n"]
+    lines = [f"# Study `{printable(title)}`\n"]
     if description:
         lines.append(description + "\n")
     lines.append(
@@ -822,8 +828,9 @@ def build_report(
 
 
 def write_report(path: Path, text: str) -> Path:
-    """Write report.md atomically."""
-    atomic_write_text(path, text)
+    """Write report.md atomically, every line :func:`~sim.names.printable`: the names it quotes
+    come from files, and an escape code in one reached the terminal of whoever ran ``cat``."""
+    atomic_write_text(path, "\n".join(printable(line) for line in text.split("\n")))
     return path
 
 
@@ -892,7 +899,7 @@ def plot_learning_curves(plots_dir: Path, cells: list[Cell]) -> list[Path]:
                 alpha=0.2,
                 linewidth=0,
             )
-        ax.set_title(f"{maze}: training goal rate (moving mean, mean ± sd over seeds)")
+        ax.set_title(f"{shown_name(maze)}: training goal rate (moving mean, mean ± sd over seeds)")
         ax.set_xlabel("episode")
         ax.set_ylabel("goal rate (%)")
         ax.set_ylim(-2, 102)
@@ -945,7 +952,7 @@ def plot_goal_bars(plots_dir: Path, cells: list[Cell]) -> Path:
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=8, ncol=min(6, len(labels) + 1), loc="upper left")
     axes[-1].set_xticks(range(len(mazes)))
-    axes[-1].set_xticklabels(mazes, rotation=30, ha="right")
+    axes[-1].set_xticklabels([shown_name(m) for m in mazes], rotation=30, ha="right")
     fig.suptitle("Goal rate per maze and algorithm (mean ± sd over seeds; — paper)")
     fig.tight_layout()
     path = plots_dir / "goal-rates.png"
@@ -1029,7 +1036,7 @@ def plot_path_panels(path: Path, title: str, panels: list[dict[str, Any]]) -> Pa
             )
         ax.scatter([maze.start[1]], [maze.start[0]], s=80, color="limegreen", edgecolors="black", zorder=4)
         ax.scatter([maze.goal[1]], [maze.goal[0]], s=80, color="red", edgecolors="black", zorder=4)
-        ax.set_title(panel.get("label", maze.name), fontsize=9)
+        ax.set_title(panel.get("label", shown_name(maze.name)), fontsize=9)
     handles, names = axes.flat[0].get_legend_handles_labels()
     if handles:
         fig.legend(handles, names, loc="lower center", ncol=len(handles), fontsize=8)
