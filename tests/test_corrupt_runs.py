@@ -139,13 +139,13 @@ RESUME_CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
     ),
     "checkpoint of a wider network": (
         _edit_text("run.yaml", "  hidden: 16", "  hidden: 32"),
-        "network shapes differ",
+        "other settings than",
     ),
     "checkpoint contents damaged": (
         _edit_checkpoint(lambda d, m: m["runs"][0].pop("epsilon")),
         "epsilon",
     ),
-    "checkpoint of another seed": (_edit_text("run.yaml", "\nseed: 1\n", "\nseed: 2\n"), "seed"),
+    "checkpoint of another seed": (_edit_text("run.yaml", "\nseed: 1\n", "\nseed: 2\n"), "other settings than"),
     "run.yaml truncated": (lambda f: _half(f / "run.yaml"), "run.yaml"),
 }
 

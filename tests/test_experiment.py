@@ -80,8 +80,9 @@ def test_shipped_studies_load(name):
 def test_shipped_study_sizes():
     paper = expand(load_study(ROOT / "assets/experiments/paper.yaml"), "/x")
     assert (
-        len(paper) == 8 * 7 * 3
-        and sum(r.config.action_mask for r in paper) == 24
+        # 4 baselines x 3 seeds, the 3 DDQNA cells x 5 seeds, over 8 mazes
+        len(paper) == 8 * (4 * 3 + 3 * 5)
+        and sum(r.config.action_mask for r in paper) == 8 * 5
         and {r.config.episodes for r in paper} == {2000}
         and {r.test_episodes for r in paper} == {100}
     )
