@@ -11,6 +11,7 @@ each scene with an ``autosave(saver)`` method decides what it writes.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import shutil
 import time
@@ -19,12 +20,15 @@ from pathlib import Path
 from typing import Callable
 
 from agents.errors import AgentError
+from sim.fileio import atomic_write_text
 from sim.maze import Maze, MazeError
 
 #: Seconds between autosaves (tests shrink it, or drive ``Autosaver.clock``).
 AUTOSAVE_INTERVAL_S = 60.0
 MAZE_FILE = "maze.yaml"
 TRAIN_DIR = "train"
+#: Fingerprints of the autosaves the user declined to restore: not offered again until rewritten.
+DECLINED_FILE = "declined.json"
 
 
 class AutosaveError(Exception):
@@ -48,8 +52,10 @@ class RestoredTraining:
         """One line for the restore dialog."""
         state = self.trainer.runs[0]
         where = f"the maze family {self.family_spec}" if self.family_spec else self.maze.name
+        from app.wording import algo_short
+
         return (
-            f"{self.config.algo} on {where}: episode {state.episode} of {self.config.episodes}, "
+            f"{algo_short(self.config.algo)} on {where}: episode {state.episode} of {self.config.episodes}, "
             f"ε {state.epsilon:.3f}, {state.env_steps} steps"
         )
 
@@ -112,6 +118,57 @@ class Autosaver:
         if old.exists():
             shutil.rmtree(old)
         return self.train_dir
+
+    def drop_maze(self) -> None:
+        """Remove the maze autosave (the maze is saved to a file, nothing to restore)."""
+        self.maze_path.unlink(missing_ok=True)
+
+    def drop_training(self) -> None:
+        """Remove the training autosave ("Quit without saving": nothing to continue at the next start)."""
+        for folder in (
+            self.train_dir,
+            self.folder / f"{TRAIN_DIR}.old",
+            self.folder / f"{TRAIN_DIR}.partial",
+        ):
+            if folder.is_dir():
+                shutil.rmtree(folder)
+
+    # ------------------------------------------------------------------ declined offers
+    def fingerprint(self, what: str) -> str | None:
+        """A fingerprint of the ``'maze'`` or ``'train'`` autosave on disk (None when there is none)."""
+        path = self.maze_path if what == "maze" else self.training_folder()
+        if path is None:
+            return None
+        files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
+        digest = hashlib.sha256()
+        try:
+            for file in files:
+                digest.update(str(file.relative_to(self.folder)).encode())
+                digest.update(file.read_bytes())
+        except OSError:
+            return None
+        return digest.hexdigest()
+
+    def _declined(self) -> dict:
+        try:
+            data = json.loads((self.folder / DECLINED_FILE).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return {}
+        return data if isinstance(data, dict) else {}
+
+    def decline(self, what: str) -> None:
+        """The user said no to restoring ``what`` (``'maze'`` or ``'train'``): do not ask again for it."""
+        declined = self._declined()
+        declined[what] = self.fingerprint(what)
+        try:
+            atomic_write_text(self.folder / DECLINED_FILE, json.dumps(declined))
+        except OSError:
+            pass  # then the question comes again at the next start; nothing is lost
+
+    def was_declined(self, what: str) -> bool:
+        """True when the ``what`` autosave on disk is the one the user declined before."""
+        fingerprint = self.fingerprint(what)
+        return fingerprint is not None and self._declined().get(what) == fingerprint
 
     # ------------------------------------------------------------------ reading
     def training_folder(self) -> Path | None:

@@ -51,11 +51,11 @@ SCENES = {
     "replay": ("app.scenes.replay", "ReplayScene"),
 }
 GLOBAL_KEYS = (
-    ("F1", "show / hide this help"),
-    ("Esc", "back to the previous screen (closes a dialog first)"),
-    ("F2", "UI scale 1x / 1.5x / 2x (projectors)"),
-    ("F11", "full screen on / off"),
-    ("F12", "screenshot to saves/screenshots/"),
+    ("F1", "Shows or hides this help."),
+    ("Esc", "Goes back to the previous screen; an open window or dialog is closed first."),
+    ("F2", "Makes text and buttons bigger (1x, 1.5x, 2x) so a projected screen can be read at the back."),
+    ("F11", "Switches full screen on or off."),
+    ("F12", "Saves a picture of the window in saves/screenshots/."),
 )
 
 
@@ -112,6 +112,8 @@ class Game(ModalHost):
         self.kept_training = None
         #: Extra windows a scene opens (settings, generate form): closed on a scene change or resize.
         self.windows: list[UIWindow] = []
+        #: Set by "Quit without saving": the training is not autosaved on the way out.
+        self.discard_training = False
 
     # ------------------------------------------------------------------ helpers
     def _preload_fonts(self) -> None:
@@ -336,8 +338,8 @@ class Game(ModalHost):
         written = []
         for scene in list(self.scenes if scenes is None else scenes):
             save = getattr(scene, "autosave", None)
-            if save is None:
-                continue
+            if save is None or (self.discard_training and hasattr(scene, "controller")):
+                continue  # "Quit without saving" dropped the training
             try:
                 path = save(self.autosave)
             except (

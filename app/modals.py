@@ -113,8 +113,24 @@ class ModalHost:
             if scene.save_run() is not None:
                 self.quit()
 
+        # The training waits behind this window (the train scene does not step while a window is
+        # open), so the episode count in the question is the one that is saved.
         self.ask(
             f"{scene.unsaved_work()} Save it as a run before quitting?",
-            [("Save and quit", save_then_quit), ("Quit without saving", self.quit), ("Cancel", None)],
+            [
+                ("Save and quit", save_then_quit),
+                ("Quit without saving", self.quit_discarding_training),
+                ("Cancel", None),
+            ],
             title="Unsaved training",
         )
+
+    def quit_discarding_training(self) -> None:
+        """Quit without saving: the training is dropped, so the next start does not offer to continue it."""
+        self.discard_training = True
+        if self.autosave is not None:
+            try:
+                self.autosave.drop_training()
+            except OSError as exc:
+                self.notify(f"cannot remove the training autosave: {exc.strerror or exc}", error=True)
+        self.quit()

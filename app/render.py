@@ -2,7 +2,10 @@
 
 Colours follow the paper's figures: walls blue, start green, goal red, dynamic obstacles
 yellow, the agent a white disc (a token, not a cross: a cross reads as "crashed"), the agent's
-path purple, the shortest path red; start and goal carry their file letters S and G. The static
+path purple; start and goal carry their file letters S and G. The shortest (A*) path is pink,
+not the paper's red, so it never reads as the goal, and it stops at the edge of S and G
+(``draw_ends``) so their letters stay readable. Obstacles carry their motion letter (R, P, F)
+and a patrol its route in every view (``draw_obstacle_layer``). The static
 layer (free cells, walls, start, goal) is built from cached tiles once per (maze, cell size)
 and blitted every frame; overlays (paths, obstacles, agent, arrows, Q heatmap) go on top.
 """
@@ -28,15 +31,15 @@ OBSTACLE = (255, 212, 0)
 AGENT = (245, 248, 255)
 AGENT_OUTLINE = (0, 0, 0)
 TRAIL = (178, 90, 255)
-SHORTEST = (255, 48, 48)
-ASTAR_PATH = (255, 120, 120)
+SHORTEST = (255, 110, 200)
+ASTAR_PATH = (255, 150, 215)
 WAYPOINT = (255, 240, 140)
 SELECTED = (255, 255, 255)
 #: Colour of an action by where it came from (Trainer.step() StepResult.source).
 SOURCE_COLOURS = {"random": (255, 150, 30), "astar": (255, 70, 140), "network": (50, 215, 255)}
 #: The cell colours a class needs explained (the panels' legend).
 LEGEND = (("start", START), ("goal", GOAL), ("wall", WALL), ("moving obstacle", OBSTACLE), ("agent", AGENT))
-#: Letters drawn on obstacles in the editor by motion; none is a letter of the maze file format (.#SGO).
+#: Letters drawn on obstacles by motion (every view); none is a letter of the maze file format (.#SGO).
 MOTION_LETTERS = {"random_walk": "R", "patrol": "P", "static": "F"}
 #: Q heatmap ramp: low -> high value.
 HEAT_STOPS = ((36, 28, 58), (28, 100, 140), (70, 226, 184))
@@ -152,6 +155,25 @@ class MazeRenderer:
         if len(self._bases) > self._base_cache_size:
             self._bases.popitem(last=False)
         return surf
+
+    def draw_ends(self, surface: pygame.Surface, vp: Viewport, start: Cell | None, goal: Cell | None) -> None:
+        """The start and goal tiles again, over the paths drawn since the maze (their S and G stay readable)."""
+        for kind, cell in (("start", start), ("goal", goal)):
+            if cell is not None:
+                surface.blit(self.tile(kind, vp.cell), vp.cell_rect(cell))
+
+    def draw_obstacle_layer(self, surface: pygame.Surface, vp: Viewport, maze, cells=None) -> None:
+        """Patrol routes (the cells they walk), the obstacles at ``cells`` (default: their start cells,
+        in ``maze.obstacles`` order) and each one's motion letter R, P or F."""
+        cells = [o.cell for o in maze.obstacles] if cells is None else [tuple(c) for c in cells]
+        for obstacle in maze.obstacles:
+            if obstacle.motion == "patrol" and obstacle.waypoints:
+                route = patrol_cells(maze.walls, obstacle.cell, obstacle.waypoints)
+                self.draw_path(surface, vp, route, WAYPOINT, max(1, vp.cell // 12), dots=False)
+        self.draw_obstacles(surface, vp, cells)
+        if vp.cell >= 14:
+            for obstacle, cell in zip(maze.obstacles, cells):
+                self.draw_letter(surface, vp, cell, MOTION_LETTERS[obstacle.motion], (40, 34, 0))
 
     def draw_maze(
         self, surface: pygame.Surface, vp: Viewport, walls: np.ndarray, start: Cell | None, goal: Cell | None

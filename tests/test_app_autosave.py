@@ -157,7 +157,7 @@ def test_training_is_restored_and_continues_exactly(games, clock, tmp_path):
     game = games()  # ...and so must the restored one, after a new start
     menu = open_scene(game, MenuScene(game))
     assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 2
-    assert "ddqna on env-01" in game.modal.confirmation_text.html_text
+    assert "DDQNA (+A*) on env-01" in game.modal.confirmation_text.html_text
     click(game, game.modal.confirm_button, frames=4)
     restored = game.scene
     assert isinstance(restored, TrainScene) and restored is not train and game.modal is None
@@ -180,19 +180,35 @@ def test_both_offers_accept_and_decline(games, clock, tmp_path):
     from app.scenes.menu import MenuScene
     from app.scenes.train import TrainScene
 
+    def make_autosaves():
+        shutil.rmtree(tmp_path / "autosave", ignore_errors=True)
+        game = games()
+        open_scene(game, MenuScene(game))
+        scene = open_scene(game, EditorScene(game))  # blank
+        drag(game, [centre(scene, (4, 2)), centre(scene, (4, 8))])
+        edited = scene.model.to_maze()
+        press(game, pygame.K_t, frames=3)
+        train = game.scene
+        assert isinstance(train, TrainScene)
+        for _ in range(20):
+            train.step_once()
+        shut(game)  # exit: both autosaved
+        assert Maze.load(tmp_path / "autosave" / "maze.yaml") == edited
+        return edited
+
+    # accept both: menu -> editor with the maze -> train with the training
+    edited = make_autosaves()
     game = games()
     open_scene(game, MenuScene(game))
-    scene = open_scene(game, EditorScene(game))  # blank
-    drag(game, [centre(scene, (4, 2)), centre(scene, (4, 8))])
-    edited = scene.model.to_maze()
-    press(game, pygame.K_t, frames=3)
-    train = game.scene
-    assert isinstance(train, TrainScene)
-    for _ in range(20):
-        train.step_once()
-    shut(game)  # exit: both autosaved
-    assert Maze.load(tmp_path / "autosave" / "maze.yaml") == edited
-    # decline both (Cancel, then Esc): the menu stays, the files stay
+    click(game, game.modal.confirm_button, frames=3)
+    click(game, game.modal.confirm_button, frames=4)
+    assert [s.name for s in game.scenes] == ["menu", "editor", "train"]
+    assert game.scenes[1].model.to_maze() == edited
+    assert game.scene.run.env_steps == 20 and game.scene.maze == edited
+    shut(game)
+    # decline both (Cancel, then Esc): the menu stays, the files stay, and the same autosaves are
+    # not offered again at the next start
+    make_autosaves()
     game = games()
     menu = open_scene(game, MenuScene(game))
     assert "blank-12x12" in game.modal.confirmation_text.html_text
@@ -204,14 +220,9 @@ def test_both_offers_accept_and_decline(games, clock, tmp_path):
         tmp_path / "autosave" / "train" / "run.yaml"
     ).is_file()
     shut(game)
-    # accept both: menu -> editor with the maze -> train with the training
     game = games()
     open_scene(game, MenuScene(game))
-    click(game, game.modal.confirm_button, frames=3)
-    click(game, game.modal.confirm_button, frames=4)
-    assert [s.name for s in game.scenes] == ["menu", "editor", "train"]
-    assert game.scenes[1].model.to_maze() == edited
-    assert game.scene.run.env_steps == 20 and game.scene.maze == edited
+    assert game.modal is None
 
 
 def _make_train_autosave(games, clock):

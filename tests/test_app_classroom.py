@@ -172,8 +172,11 @@ def test_hovering_a_cell_in_the_q_map_shows_its_eight_values(game):
     post(pygame.MOUSEMOTION, pos=train.viewport.centre(cell), rel=(0, 0), buttons=(0, 0, 0))
     texts = drawn_texts(game, frames=2)
     q = train.controller.q_grid[2][cell]
-    assert f"cell [1, 1]: greedy move {Action(int(np.argmax(q))).name}" in texts
-    assert any(t.startswith(f"N {q[0]:+.1f}") for t in texts)
+    from app.wording import fmt_q
+
+    allowed = train.run.env.action_mask(cell)
+    assert any(t.startswith(f"row 2, column 2: greedy move {Action(int(np.argmax(q))).name}") for t in texts)
+    assert any(t.startswith(f"N {fmt_q(q[0]) if allowed[0] else 'blocked'}") for t in texts)
 
 
 def test_replay_tests_are_kept_in_the_run_folder(game):

@@ -293,3 +293,77 @@ def test_messages_sit_below_the_layout():
         assert game.content_bottom == game.size[1] - game.status_height
     finally:
         game.shutdown()
+
+
+def check_help(game, where: str) -> list[str]:
+    """The F1 help of the frame just drawn: inside the window, no piece over another or over the footer."""
+    layout = game.help_drawn
+    window = pygame.Rect(0, 0, game.size[0], game.content_bottom)
+    problems = [] if window.contains(layout.box) else [f"{where}: help {layout.box} outside {window}"]
+    rects = [rect for *_, rect in layout.pieces]
+    for i, (text, *_rest, rect) in enumerate(layout.pieces):
+        if not layout.box.contains(rect):
+            problems.append(f"{where}: help text {text!r} {rect} outside its box {layout.box}")
+        if rect.colliderect(layout.footer):
+            problems.append(f"{where}: help text {text!r} {rect} under the footer {layout.footer}")
+        if any(rect.colliderect(other) for other in rects[i + 1 :]):
+            problems.append(f"{where}: help text {text!r} {rect} overlaps another")
+    if not layout.box.contains(layout.footer):
+        problems.append(f"{where}: the help's footer {layout.footer} outside its box")
+    return problems
+
+
+#: What a class watches in the train view: always on screen, never behind a scroll.
+ESSENTIALS = ("episode ", "training goal rate", "test goal rate", "ε ", ("last episode: ", "last: "))
+
+
+@pytest.mark.parametrize("scale", [1.5, 2.0])
+def test_projector_layout_shows_the_maze_large_and_the_numbers_that_matter(tmp_path, scale):
+    import torch
+
+    from app.game import Game
+
+    torch.set_num_threads(1)
+    game = Game(size=(1280, 800), ui_scale=scale, autosave_dir=None)
+    game.mazes_dir = tmp_path
+    problems: list[str] = []
+    try:
+        scenes = build_scenes(game, tmp_path)
+        scenes["train"].show_q = False
+        scenes["train"].hover = None
+        for name in ("menu", "editor", "train", "replay"):
+            game.push(scenes[name])
+            game.apply_pending()
+            frame(game)
+            where = f"{name} at {scale:g}x 1280x800"
+            problems += check_scene(game, where)
+            if name != "menu":
+                side = game.scene.viewport.rect.height
+                room = game.content_bottom - 2 * game.px(8)
+                if side < 0.9 * room:
+                    problems.append(f"{where}: the maze is {side} px high of {room} px")
+            if name == "train":
+                panel = game.scene.panel.text
+                drawn = [t for t, _ in game.text.record]
+                if panel.hidden_above or panel.hidden_below:
+                    problems.append(f"{where}: the panel scrolls ({panel.hidden_below} lines below)")
+                for essential in ESSENTIALS:
+                    if not any(t.startswith(essential) for t in drawn):
+                        problems.append(f"{where}: {essential!r} is not on screen")
+            game.help_visible = True
+            game.run_frames(1)
+            problems += check_help(game, where)
+            game.help_visible = False
+        assert not problems, "\n".join(problems[:40]) + f"\n({len(problems)} problems)"
+    finally:
+        game.text.record = None
+        game.shutdown()
+
+
+def test_the_first_window_fits_the_screen():
+    from app.commands.gui import window_size_for
+
+    assert window_size_for((1920, 1080)) == (1280, 800)
+    width, height = window_size_for((1280, 800))
+    assert width <= 1280 and height <= 800 - 48  # room for a title bar
+    assert window_size_for(None) == (1280, 800)

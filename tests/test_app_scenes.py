@@ -259,6 +259,7 @@ def test_save_and_open_through_the_file_dialog(game, tmp_path):
     scene.model.blank(6, 6)
     scene._revalidate()
     press(game, pygame.K_o, pygame.KMOD_CTRL)
+    click(game, game.modal.button_labelled("Discard changes"), frames=2)  # unsaved edits: asked first
     pick_in_dialog(game, target)
     assert scene.model.to_maze() == loaded
     # a broken file is reported in the window, not raised

@@ -43,6 +43,34 @@ def run_demo_instead(args) -> int:
     return int(demo.run(args) or 0)
 
 
+#: The window the app opens when the screen has room for it.
+DEFAULT_WINDOW = (1280, 800)
+#: Height kept free for the window's title bar and the desktop's panels.
+SCREEN_MARGIN_Y = 64
+
+
+def window_size_for(
+    desktop: tuple[int, int] | None, default: tuple[int, int] = DEFAULT_WINDOW
+) -> tuple[int, int]:
+    """The first window: ``default``, made smaller to fit ``desktop`` (the screen it opens on) with its
+    title bar; ``Game`` still holds the UI scale's minimum size."""
+    if not desktop or desktop[0] <= 0 or desktop[1] <= 0:
+        return default
+    return (min(default[0], desktop[0]), min(default[1], desktop[1] - SCREEN_MARGIN_Y))
+
+
+def desktop_size() -> tuple[int, int] | None:
+    """The size of the first screen, or None when SDL cannot say."""
+    import pygame
+
+    try:
+        pygame.display.init()
+        sizes = pygame.display.get_desktop_sizes()
+    except (pygame.error, AttributeError):
+        return None
+    return tuple(sizes[0]) if sizes else None
+
+
 def run(args) -> int:
     """Open the app window (menu first); with no display, run the demo job."""
     if not display_available():
@@ -51,7 +79,11 @@ def run(args) -> int:
     from app.scenes.menu import MenuScene
     from app.widgets import project_root
 
-    game = Game(ui_scale=args.ui_scale or 1.0, autosave_dir=project_root() / "saves" / "autosave")
+    game = Game(
+        size=window_size_for(desktop_size()),
+        ui_scale=args.ui_scale or 1.0,
+        autosave_dir=project_root() / "saves" / "autosave",
+    )
     game.push(MenuScene(game))
     game.run()
     return 0

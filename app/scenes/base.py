@@ -21,6 +21,8 @@ class Scene:
     """Short name used in screenshot file names."""
     title = "scene"
     """What the help overlay calls the scene."""
+    projector_panel_min = 250
+    """The side panel's least width (1x px) in the projector layout (``projector``)."""
 
     def __init__(self, game):
         self.game = game
@@ -76,12 +78,32 @@ class Scene:
             )
         )
 
+    @property
+    def projector(self) -> bool:
+        """The projector layout (UI scale 1.5x and 2x): the maze takes the whole height on the left
+        and the toolbar moves to the top of the side panel, so big buttons do not shrink the maze."""
+        return self.game.ui_scale >= 1.5
+
+    def _projector_split(self, bottom_reserve: int = 0) -> tuple[int, int]:
+        """(x, width) of the side panel in the projector layout: the maze gets a square as tall as the window."""
+        g = self.game
+        w, pad = g.size[0], g.px(8)
+        height = g.content_bottom - 2 * pad - bottom_reserve
+        side = max(g.px(60), min(height, w - 3 * pad - g.px(self.projector_panel_min)))
+        x = 2 * pad + side
+        return x, w - pad - x
+
     def toolbar(self, back: bool = True) -> tuple[FlowLayout, int, int]:
         """The flow layout of the scene's top toolbar, with its padding and button height in px
-        (one place for the toolbar metrics, scaled with the UI); starts with a Back button."""
+        (one place for the toolbar metrics, scaled with the UI); starts with a Back button. In the
+        projector layout the toolbar heads the side panel's column instead of the window."""
         g = self.game
         pad, button_h = g.px(8), self.button_height
-        flow = FlowLayout(pygame.Rect(pad, pad, g.size[0] - 2 * pad, g.size[1]), button_h, g.px(6))
+        if self.projector:
+            x, width = self._projector_split()
+            flow = FlowLayout(pygame.Rect(x, pad, width, g.size[1]), button_h, g.px(6))
+        else:
+            flow = FlowLayout(pygame.Rect(pad, pad, g.size[0] - 2 * pad, g.size[1]), button_h, g.px(6))
         if back:
             self.back_button = self.button(
                 flow.next(self.button_width("Back")), "Back", self.back, tooltip="Esc"
@@ -103,6 +125,11 @@ class Scene:
         w = g.size[0]
         pad = g.px(8)
         bottom = g.content_bottom - pad
+        if self.projector:
+            x, width = self._projector_split()
+            panel = pygame.Rect(x, top, width, bottom - top)
+            maze = pygame.Rect(pad, pad, x - 2 * pad, bottom - pad - bottom_reserve)
+            return maze, panel
         height = bottom - top
         panel_w = max(
             min(g.px(panel_pref), w - 3 * pad - (height - bottom_reserve)),

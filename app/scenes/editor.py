@@ -19,6 +19,7 @@ from app.forms import Field, FormWindow
 from app.panel import TextPanel
 from app.render import LEGEND, MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
 from app.scenes.base import Scene
+from app.scenes.editor_files import EditorFiles
 from app.widgets import (
     ACCENT,
     BAD,
@@ -33,6 +34,7 @@ from app.widgets import (
     draw_panel,
     fit_text,
 )
+from app.wording import cell_name
 from sim.constants import Cell
 from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import MOTIONS, Maze, MazeError
@@ -54,7 +56,8 @@ TOOL_KEYS = {
     pygame.K_5: "obstacle",
     pygame.K_6: "waypoint",
 }
-MOTION_LABELS = {"random_walk": "random walk", "patrol": "patrol", "static": "static"}
+#: The motion menu's words; each starts like its letter on the obstacle (R, P, F).
+MOTION_LABELS = {"random_walk": "random walk", "patrol": "patrol", "static": "fixed (does not move)"}
 GENERATE_FIELDS = (
     ("rows", "Rows", "12"),
     ("cols", "Cols", "12"),
@@ -64,13 +67,16 @@ GENERATE_FIELDS = (
 )
 
 
-class EditorScene(Scene):
+class EditorScene(EditorFiles, Scene):
     """The maze editor."""
 
     name = "editor"
     title = "editor"
 
-    def __init__(self, game, maze: Maze | None = None, path: str | Path | None = None):
+    def __init__(
+        self, game, maze: Maze | None = None, path: str | Path | None = None, from_autosave: bool = False
+    ):
+        """``from_autosave``: the maze is the restored autosave (saving it removes the autosave)."""
         super().__init__(game)
         self.model = EditorModel(maze)
         self.path = Path(path) if path else None
@@ -94,6 +100,9 @@ class EditorScene(Scene):
         self.status_path: list[Cell] | None = None
         # The maze the last autosave wrote; a maze opened from a file, or a blank one, is not worth one until edited.
         self._autosaved: Maze | None = self.model.to_maze() if (maze is None or path is not None) else None
+        self.owns_autosave = from_autosave
+        if maze is None or path is not None:
+            self.mark_saved()  # a blank grid or a file as it is on disk: nothing to lose yet
         self._revalidate()
 
     # ------------------------------------------------------------------ layout
@@ -109,6 +118,8 @@ class EditorScene(Scene):
             ("Open…", self.open_dialog, "Ctrl+O"),
             ("Save…", self.save_dialog, "Ctrl+S"),
         ):
+            if self.projector and label in ("Redo", "Validate"):
+                continue  # on their keys (Ctrl+Y, V): the panel says live whether the maze is valid
             self.button(flow.next(self.button_width(label)), label, command, tooltip=tip)
         self.train_button = self.button(
             flow.next(self.button_width("Train")), "Train", self.train, tooltip="T", primary=True
@@ -280,54 +291,6 @@ class EditorScene(Scene):
         self._revalidate()
         return True
 
-    def open_dialog(self) -> None:
-        """Pick a maze file with pygame-gui's file dialog."""
-        initial = self.path or self.game.mazes_dir
-        self.game.open_file_dialog(
-            "Open a maze (.yaml)", self.open_path, initial=initial, suffixes={".yaml", ".yml"}
-        )
-
-    def open_path(self, path: Path) -> None:
-        """Load ``path`` into the editor (undoable); errors are shown, not raised."""
-        try:
-            maze = Maze.load(path)
-        except MazeError as exc:
-            self.game.notify(str(exc), seconds=10, error=True)
-            return
-        self.model.load(maze)
-        self.path = Path(path)
-        self.selected = None
-        self._revalidate()
-        self.game.notify(f"opened {path}")
-
-    def save_dialog(self) -> None:
-        """Choose where to save the maze with pygame-gui's file dialog."""
-        if self.status_problem:
-            self.game.notify(f"cannot save an invalid maze: {self.status_problem}", seconds=8, error=True)
-            return
-        initial = self.path or self.game.mazes_dir / f"{self.model.name}.yaml"
-        self.game.open_file_dialog(
-            "Save the maze as (.yaml)", self.save_path, initial=initial, existing_only=False
-        )
-
-    def save_path(self, path: Path) -> None:
-        """Write the maze to ``path`` (``.yaml`` added when missing)."""
-        path = Path(path)
-        if path.suffix.lower() not in (".yaml", ".yml"):
-            path = path.with_name(path.name + ".yaml")
-        problem = self.model.problem()
-        if problem:
-            self.game.notify(f"cannot save an invalid maze: {problem}", seconds=8, error=True)
-            return
-        self.model.name = path.stem
-        try:
-            self.model.to_maze().save(path)
-        except OSError as exc:
-            self.game.notify(f"cannot write {path}: {exc.strerror or exc}", seconds=8, error=True)
-            return
-        self.path = path
-        self.game.notify(f"saved {path}")
-
     def train(self) -> None:
         """Open the train scene on this maze; an invalid maze is refused with the reason."""
         problem = self.model.problem()
@@ -361,21 +324,6 @@ class EditorScene(Scene):
             choices + [("Cancel", None)],
             title="Train again",
         )
-
-    def autosave(self, saver) -> Path | None:
-        """Write the maze to ``saver``'s folder if it changed since the last autosave.
-
-        An invalid maze (say, a walled-in goal half-way through an edit) could not be loaded
-        back, so it keeps the last valid autosave.
-        """
-        if self.model.problem():
-            return None
-        maze = self.model.to_maze()
-        if maze == self._autosaved:
-            return None
-        path = saver.save_maze(maze)
-        self._autosaved = maze
-        return path
 
     def test_run_dialog(self) -> None:
         """Pick a run folder to test on this maze."""
@@ -472,6 +420,27 @@ class EditorScene(Scene):
             self.drag = self.selected = cell
         self._changed()
 
+    def choose_motion(self, motion: str) -> None:
+        """The motion menu: what new obstacles get; the selected obstacle follows only when it stays
+        valid (a patrol needs waypoints: it becomes one with the Waypoint tool, never without them)."""
+        self.motion = motion
+        m, cell = self.model, self.selected
+        if cell is None or cell not in m.obstacles or m.obstacles[cell][0] == motion:
+            return
+        current, waypoints = m.obstacles[cell]
+        if motion == "patrol" and not waypoints:
+            self.game.notify(
+                f"new obstacles: patrol. The selected obstacle stays {MOTION_LABELS[current]}: "
+                "to make it patrol, click its route with the Waypoint tool (key 6)",
+                seconds=8,
+            )
+            return
+        m.begin()
+        m.set_motion(cell, motion)
+        m.end()
+        self._changed()
+        self.game.notify(f"the selected obstacle is now {MOTION_LABELS[motion]}")
+
     def _show_motion(self, motion: str) -> None:
         self.motion = motion
         if self.active:
@@ -497,13 +466,7 @@ class EditorScene(Scene):
     def handle_event(self, event, consumed: bool) -> None:
         """Mouse painting and the editor's keys."""
         if event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED and event.ui_element is self.motion_menu:
-            motion = {v: k for k, v in MOTION_LABELS.items()}.get(event.text, "random_walk")
-            self.motion = motion
-            if self.selected is not None:
-                self.model.begin()
-                self.model.set_motion(self.selected, motion)
-                self.model.end()
-                self._changed()
+            self.choose_motion({v: k for k, v in MOTION_LABELS.items()}.get(event.text, "random_walk"))
             return
         if event.type == pygame.MOUSEMOTION:
             self.hover = self.viewport.cell_at(event.pos) if self.maze_rect.collidepoint(event.pos) else None
@@ -559,7 +522,7 @@ class EditorScene(Scene):
             self.open_generate()
         elif key == pygame.K_t:
             self.train()
-        elif key == pygame.K_p:
+        elif key == pygame.K_a:  # A, as in the train view (P is the patrol letter)
             self.show_path = not self.show_path
         elif key == pygame.K_c and self.selected is not None:
             self.model.begin()
@@ -575,6 +538,7 @@ class EditorScene(Scene):
         r.draw_maze(surface, vp, m.walls, m.start, m.goal)
         if self.show_path and self.status_path:
             r.draw_path(surface, vp, self.status_path, SHORTEST)
+            r.draw_ends(surface, vp, m.start, m.goal)
         for cell, (_motion, waypoints) in m.obstacles.items():
             if waypoints:
                 r.draw_path(
@@ -616,9 +580,12 @@ class EditorScene(Scene):
             ACCENT,
             bold=True,
         )
-        t.add(
-            f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles", body, TEXT_DIM
-        )
+        if not self.projector:
+            t.add(
+                f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles",
+                body,
+                TEXT_DIM,
+            )
         if self.status_problem:
             t.add("Cannot be trained:", body, BAD, bold=True)
             t.add(self.status_problem, small, BAD, gap_after=g.px(6))
@@ -635,12 +602,13 @@ class EditorScene(Scene):
         if self.selected is not None and self.selected in m.obstacles:
             motion, waypoints = m.obstacles[self.selected]
             t.add(
-                f"selected obstacle {list(self.selected)}: {MOTION_LABELS[motion]}, {len(waypoints)} waypoints",
+                f"selected obstacle at {cell_name(self.selected)}: {MOTION_LABELS[motion]}, "
+                f"{len(waypoints)} waypoints",
                 small,
                 TEXT,
             )
         t.add(
-            f"cell {list(self.hover)}" if self.hover is not None else "point at a cell",
+            cell_name(self.hover) if self.hover is not None else "point at a cell",
             small,
             TEXT_DIM,
             gap_after=g.px(6),
@@ -652,26 +620,35 @@ class EditorScene(Scene):
             small,
         )
         t.add("letters on obstacles: R random walk, P patrol, F fixed", small, TEXT_DIM, gap_after=g.px(6))
-        for text in (
+        hints = (
             "left-drag: paint with the tool; drag S, G or an obstacle to move it",
             "right-drag: erase",
             "Generate…: a random maze or a blank grid",
-            "F1: all keys",
-        ):
+        )
+        for text in () if self.projector else hints:  # on a projector the maze needs the room; F1 has them
             t.add(text, small, TEXT_DIM)
+        t.add("F1: every key, with what it does", small, TEXT_DIM)
         t.draw(surface, background=False)
 
     def help_lines(self) -> list[tuple[str, str]]:
         """Editor keys."""
         return [
-            ("left-drag", "paint with the tool (walls by default); on S, G or an obstacle: move it"),
-            ("right-drag", "erase walls, obstacles, waypoints"),
-            ("1 … 6", "tool: wall, erase, start, goal, obstacle, waypoint"),
-            ("Ctrl+Z / Ctrl+Y", "undo / redo"),
-            ("V", "validate: draw the A* path or say why there is none"),
-            ("P", "show / hide the A* path"),
-            ("G", "the Generate window (a random maze or a blank grid)"),
-            ("C", "clear the selected obstacle's waypoints"),
-            ("Ctrl+O / Ctrl+S", "open / save a maze file"),
-            ("T", "train on this maze"),
+            (
+                "left-drag",
+                "Paints with the chosen tool (walls at first); dragging S, G or an obstacle moves it.",
+            ),
+            ("right-drag", "Erases walls, obstacles and waypoints under the mouse."),
+            ("1 … 6", "Chooses the tool: 1 wall, 2 erase, 3 start, 4 goal, 5 obstacle, 6 waypoint."),
+            ("Ctrl+Z / Ctrl+Y", "Undoes the last change / does it again."),
+            ("V", "Checks the maze: draws the shortest (A*) path, or says why the goal cannot be reached."),
+            ("A", "Shows or hides the shortest (A*) path, as A does in the train view."),
+            ("G", "Opens the Generate window: a random maze of a chosen size, or a blank grid."),
+            (
+                "5, click",
+                "Places an obstacle that moves as the menu says (R random walk, P patrol, F fixed).",
+            ),
+            ("6, click", "Adds a waypoint to the selected obstacle's patrol route (it becomes a P)."),
+            ("C", "Clears the selected obstacle's waypoints."),
+            ("Ctrl+O / Ctrl+S", "Opens a maze file / saves this one (asks before anything is lost)."),
+            ("T", "Trains an agent on this maze in the train view."),
         ]

@@ -2,7 +2,8 @@
 
 When the app starts with autosaves in ``saves/autosave/`` the menu offers, one dialog each, to
 restore the maze into the editor and to continue the training in the train scene; declining
-leaves the files (the next autosave overwrites them). A damaged autosave is reported, not raised.
+leaves the files (the next autosave overwrites them) but the same autosave is not offered again.
+A damaged autosave is reported, not raised.
 """
 
 from __future__ import annotations
@@ -143,7 +144,7 @@ class MenuScene(Scene):
         if saver is None or saver.offered:
             return
         saver.offered = True
-        if saver.has_maze():
+        if saver.has_maze() and not saver.was_declined("maze"):
             try:
                 maze = saver.load_maze()
             except AutosaveError as exc:
@@ -154,12 +155,13 @@ class MenuScene(Scene):
             else:
                 g.confirm(
                     f"Restore the maze you were editing: {maze.name}, {maze.rows} x {maze.cols} ({_saved_when(saver.maze_path)})?",
-                    lambda: self._edit(maze),
+                    lambda: self.game.open_scene("editor", maze=maze, from_autosave=True),
+                    lambda: saver.decline("maze"),
                     title="Restore the maze",
                     action="Restore",
                 )
         folder = saver.training_folder()
-        if folder is not None:
+        if folder is not None and not saver.was_declined("train"):
             try:
                 restored = saver.load_training()
             except AutosaveError as exc:
@@ -171,6 +173,7 @@ class MenuScene(Scene):
                 g.confirm(
                     f"Continue the training in progress: {restored.describe()} ({_saved_when(folder / 'run.yaml')})?",
                     lambda: self._continue_training(restored),
+                    lambda: saver.decline("train"),
                     title="Restore the training",
                     action="Continue",
                 )
@@ -276,4 +279,8 @@ class MenuScene(Scene):
 
     def help_lines(self) -> list[tuple[str, str]]:
         """Menu keys."""
-        return [("N", "new random maze"), ("B", "blank maze"), ("O", "open a maze file")]
+        return [
+            ("N", "Opens a new random 12 x 12 maze with one moving obstacle in the editor."),
+            ("B", "Opens an empty 12 x 12 grid in the editor."),
+            ("O", "Opens a maze file (.yaml) in the editor."),
+        ]

@@ -39,6 +39,7 @@ from app.widgets import (
     draw_panel,
     fit_text,
 )
+from app.wording import REASONS, REASONS_SHORT, algo_name, fmt_number
 from sim.astar import astar
 from sim.maze import Maze
 
@@ -333,9 +334,16 @@ class ReplayScene(Scene):
         )
         if self.on_own_maze and self.editor_maze() is None:
             self.maze_button.disable()
-        top = flow.bottom + pad
-        self.maze_rect, self.panel_rect = self.split_main(top, 420, 280, bottom_reserve=bh + pad)
-        scrub_rect = pygame.Rect(pad, self.maze_rect.bottom + pad, self.maze_rect.width, bh)
+        if self.projector:  # the scrub bar heads the side column, so the maze keeps the whole height
+            if flow.x > flow.rect.x:
+                flow.newline()
+            scrub_rect = flow.next(flow.rect.width)
+            top = flow.bottom + pad
+            self.maze_rect, self.panel_rect = self.split_main(top, 420, 280)
+        else:
+            top = flow.bottom + pad
+            self.maze_rect, self.panel_rect = self.split_main(top, 420, 280, bottom_reserve=bh + pad)
+            scrub_rect = pygame.Rect(pad, self.maze_rect.bottom + pad, self.maze_rect.width, bh)
         self.scrub = self.add(
             UIHorizontalSlider(scrub_rect, self.t, (0, max(self.length - 1, 1)), g.manager, click_increment=1)
         )
@@ -366,7 +374,8 @@ class ReplayScene(Scene):
 
     @staticmethod
     def _row(i: int, e: dict) -> str:
-        return f"#{i + 1:<3}  {e['reason']:<9} {e['steps']:>4} steps  reward {e['reward']:+.0f}"
+        reason = REASONS_SHORT.get(e["reason"], e["reason"])
+        return f"#{i + 1:<3}  {reason:<10} {e['steps']:>4} steps  reward {fmt_number(e['reward'], 0)}"
 
     def _step(self, delta: int) -> None:
         self.playing = False
@@ -441,10 +450,14 @@ class ReplayScene(Scene):
                 r.draw_path(
                     surface, vp, trail[: self.t + 1], (120, 104, 20), max(1, vp.cell // 14), dots=False
                 )
-            r.draw_obstacles(surface, vp, obstacles or [o.cell for o in self.maze.obstacles], OBSTACLE)
+            r.draw_ends(surface, vp, self.maze.start, self.maze.goal)
+            if len(obstacles) != len(self.maze.obstacles):
+                obstacles = None
+            r.draw_obstacle_layer(surface, vp, self.maze, obstacles)
             r.draw_agent(surface, vp, tuple(path[self.t]))
         else:
-            r.draw_obstacles(surface, vp, [o.cell for o in self.maze.obstacles])
+            r.draw_ends(surface, vp, self.maze.start, self.maze.goal)
+            r.draw_obstacle_layer(surface, vp, self.maze)
             r.draw_agent(surface, vp, self.maze.start)
         for label, pos in self.label_pos.items():
             g.text.draw(surface, label, pos, g.px(SIZE_BODY), TEXT, anchor="midleft")
@@ -462,7 +475,7 @@ class ReplayScene(Scene):
         t.marker_size = small
         width = self.panel_rect.width - 2 * t.pad
         t.add(
-            fit_text(g.text, f"{self.run.algo} on {self.maze.name}", head, width, bold=True),
+            fit_text(g.text, f"{algo_name(self.run.algo)} on {self.maze.name}", head, width, bold=True),
             head,
             ACCENT,
             bold=True,
@@ -488,7 +501,9 @@ class ReplayScene(Scene):
             t.add("no test episodes yet: Run tests", body, TEXT_DIM)
         ep = self.episode
         t.add(
-            f"episode {self.selected + 1}: {ep['reason']}, step {self.t} / {self.length - 1}" if ep else "",
+            f"episode {self.selected + 1}: {REASONS.get(ep['reason'], ep['reason'])}, step {self.t} / {self.length - 1}"
+            if ep
+            else "",
             body,
             TEXT,
         )
@@ -501,11 +516,11 @@ class ReplayScene(Scene):
     def help_lines(self) -> list[tuple[str, str]]:
         """Replay keys."""
         return [
-            ("R", "run the test episodes (ε = 0, no A*)"),
-            ("Space", "play / pause the replay"),
-            ("Left / Right", "one step back / forward"),
-            ("Home / End", "first / last step"),
-            ("Up / Down", "previous / next episode"),
-            ("+ / −", "faster / slower playback"),
-            ("M", "test on the editor's maze / the run's own"),
+            ("R", "Runs the test episodes: the network alone, no random moves and no A* help."),
+            ("Space", "Plays or pauses the replay of the chosen test episode."),
+            ("Left / Right", "Goes one step back or forward."),
+            ("Home / End", "Goes to the first or the last step."),
+            ("Up / Down", "Chooses the previous or the next test episode."),
+            ("+ / −", "Plays faster or slower."),
+            ("M", "Tests on the editor's maze, or back on the maze the run was trained on."),
         ]

@@ -75,11 +75,9 @@ class TrainController:
         self, algo: str | None = None, config: AgentConfig | None = None, trainer: Trainer | None = None
     ) -> None:
         """A fresh trainer with ``config`` (or ``algo``'s defaults), or ``trainer`` to continue."""
-        if config is None:
-            overrides = (
-                {"obs": "local"} if self.family else {}
-            )  # a family needs the maze-independent observation
-            config = AgentConfig.for_algo(algo or self.algo, **overrides)
+        if config is None:  # a family needs the maze-independent observation
+            algo = algo or self.algo
+            config = AgentConfig.for_algo(algo, **({"obs": "local"} if self.family else {}))
         self.config = config
         self.algo = config.algo
         if trainer is None:
@@ -154,9 +152,11 @@ class TrainController:
         return self.run.env_steps > 0 and self.run.env_steps != self._saved_steps
 
     def describe(self) -> str:
-        """'ddqna on env-01, 340 episodes' for questions and messages."""
+        """'DDQNA (+A*) on env-01, 340 episodes' for questions and messages."""
+        from app.wording import algo_short
+
         where = f"a family of {len(self.family)} mazes" if self.family else self.first_maze.name
-        return f"{self.algo} on {where}, {self.episodes_done} episodes"
+        return f"{algo_short(self.algo)} on {where}, {self.episodes_done} episodes"
 
     def extend(self, episodes: int) -> None:
         """Train ``episodes`` more (a finished run trains on, same network, replay and ε)."""
@@ -273,6 +273,11 @@ class TrainController:
     # ------------------------------------------------------------------ Q values
     def q_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(max Q per cell, greedy action per cell, all eight Q values per cell); NaN on walls."""
+        self.q_grid = self._q_arrays()
+        self.q_maze = self.maze
+        return self.q_grid
+
+    def _q_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         maze, env = self.maze, self.run.env
         free = np.argwhere(~maze.walls)
         obs = np.stack([env.observation_at((int(r), int(c))) for r, c in free])
@@ -288,9 +293,7 @@ class TrainController:
         values[free[:, 0], free[:, 1]] = q.max(1)  # a masked row keeps at least one finite value
         greedy[free[:, 0], free[:, 1]] = q.argmax(1)
         every[free[:, 0], free[:, 1]] = q
-        self.q_grid = (values, greedy, every)
-        self.q_maze = maze
-        return self.q_grid
+        return values, greedy, every
 
     # ------------------------------------------------------------------ saving
     def train_stats(self) -> dict:

@@ -9,6 +9,7 @@ from pygame_gui.elements import UIHorizontalSlider
 from agents.learning.config import DQN_ALGOS
 from app.scenes.train.controller import SPEEDS
 from app.widgets import SIZE_BODY, FlowLayout, WideDropDown
+from app.wording import algo_short
 
 #: The widest the speed label gets.
 SPEED_LABEL_SAMPLE = "speed 1000/s"
@@ -18,18 +19,21 @@ def build_train_widgets(scene) -> None:
     """Create every widget of ``scene`` (a ``TrainScene``) for the window size and UI scale."""
     g = scene.game
     flow, pad, bh = scene.toolbar()
-    menu_w = max(g.text.font(g.px(16)).size(a)[0] for a in DQN_ALGOS) + g.px(56)
-    scene.algo_menu = scene.add(WideDropDown(list(DQN_ALGOS), scene.algo, flow.next(menu_w), g.manager))
-    play_w = max(
-        scene.button_width(label) for label in ("Play", "Pause", f"Train {scene.more_episodes} more")
-    )
+    labels = [algo_short(a) for a in DQN_ALGOS]
+    menu_w = max(g.text.font(g.px(16)).size(label)[0] for label in labels) + g.px(56)
+    scene.algo_menu = scene.add(WideDropDown(labels, algo_short(scene.algo), flow.next(menu_w), g.manager))
+    play_w = max(scene.button_width(label) for label in ("Play", "Pause", scene.more_label))
     scene.play_button = scene.button(flow.next(play_w), "Play", scene.play_pause, tooltip="Space")
-    scene.button(flow.next(scene.button_width("Step")), "Step", scene.single_step, tooltip="N")
-    scene.button(
-        flow.next(scene.button_width("End episode")), "End episode", scene.finish_episode, tooltip="E"
-    )
+    # On a projector the column is narrow and the numbers need the room: Step, End episode and
+    # Trail stay on their keys (N, E, T; F1 lists them).
+    if not scene.projector:
+        scene.button(flow.next(scene.button_width("Step")), "Step", scene.single_step, tooltip="N")
+        scene.button(
+            flow.next(scene.button_width("End episode")), "End episode", scene.finish_episode, tooltip="E"
+        )
     scene.toggle_buttons = {}
-    for what, label, key in (("astar", "A* path", "A"), ("q", "Q map", "Q"), ("trail", "Trail", "T")):
+    toggles = (("astar", "A* path", "A"), ("q", "Q map", "Q"), ("trail", "Trail", "T"))
+    for what, label, key in toggles[:2] if scene.projector else toggles:
         scene.toggle_buttons[what] = scene.button(
             flow.next(scene.button_width(label)), label, lambda x=what: scene.toggle(x), tooltip=key
         )
@@ -51,6 +55,25 @@ def build_train_widgets(scene) -> None:
         scene.open_settings,
         tooltip="episodes, ε decay, p, γ, learning rate, tests, maze family",
     )
+    scene.speed_slider = scene.speed_label_rect = None
+    if scene.projector:
+        scene.details_button = scene.button(
+            flow.next(scene.button_width("Details")), "Details", scene.toggle_details, tooltip="D"
+        )
+        # no slider row on a projector: the panel's rows go to the numbers, the speed to two buttons
+        # (the panel's first line shows it)
+        for label, delta, tip in (("−", -1, "slower (− key)"), ("+", 1, "faster (+ key)")):
+            scene.button(
+                flow.next(scene.button_width(label)),
+                label,
+                lambda d=delta: scene.set_speed(scene.controller.speed_index + d),
+                tooltip=tip,
+            )
+        top = flow.bottom + pad
+        scene.maze_rect, scene.panel_rect = scene.split_main(top, 430, 280)
+        scene.p_slider = scene.p_label_rect = None  # p is set in Settings… (one place)
+        scene.panel_text_top = scene.panel_rect.y + g.px(4)
+        return
     top = flow.bottom + pad
     scene.maze_rect, scene.panel_rect = scene.split_main(top, 430, 280)
     # the speed and p sliders head the side panel, so the toolbar keeps to two rows at 2x
@@ -74,4 +97,10 @@ def build_train_widgets(scene) -> None:
     )
     if scene.algo != "ddqna":
         scene.p_slider.disable()
+    scene.details_button = scene.button(
+        sliders.next(scene.button_width("Details")),
+        "Details",
+        scene.toggle_details,
+        tooltip="D: reward terms, moves, colours",
+    )
     scene.panel_text_top = sliders.bottom + g.px(4)

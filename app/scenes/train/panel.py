@@ -9,6 +9,7 @@ number the plots' headers show is the one the panel shows (the same window, the 
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -16,7 +17,7 @@ import pygame
 
 from app.panel import TextPanel
 from app.plots import PlotPanel
-from app.render import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, draw_colour_bar
+from app.render import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, WAYPOINT, draw_colour_bar
 from app.widgets import (
     ACCENT,
     BAD,
@@ -29,25 +30,45 @@ from app.widgets import (
     draw_panel,
     fit_text,
 )
+from app.wording import (
+    EPSILON_EXPLAINED,
+    P_EXPLAINED,
+    REASONS,
+    REASONS_SHORT,
+    REWARD_EXPLAINED,
+    algo_name,
+    algo_short,
+    cell_name,
+    fmt_number,
+    fmt_q,
+    q_range_text,
+    training_rate_label,
+)
 from sim.constants import Action
 
 TERM_LABELS = (
     ("move", "move"),
     ("closer", "closer to goal"),
     ("near_obstacle", "nearer an obstacle"),
-    ("revisit", "revisit"),
+    ("revisit", "revisit (−20 × visits before)"),
     ("blocked", "blocked move"),
     ("step", "step (standard)"),
     ("goal", "goal reached"),
     ("collision", "collision"),
 )
 SOURCE_LABELS = {"random": "random", "astar": "A*", "network": "network"}
+
 TEST_COLOUR = (255, 90, 90)
 TRAIN_COLOUR = (90, 220, 120)
 
 
+def speed_text(controller) -> str:
+    """ "speed 10/s" (or "speed max")."""
+    return "speed " + ("max" if controller.speed is None else f"{controller.speed}/s")
+
+
 def _fmt(value) -> str:
-    return "–" if value is None else f"{value:+.0f}"
+    return "–" if value is None else fmt_number(value, 0)
 
 
 class TrainPanel:
@@ -58,7 +79,7 @@ class TrainPanel:
         self.text = TextPanel(scene.game.text, scene.game.px(12))
         self.plots = {
             "goal": PlotPanel("goal rate %", TRAIN_COLOUR, y_range=(0, 100)),
-            "reward": PlotPanel("episode reward", (120, 170, 255), smooth=100),
+            "reward": PlotPanel("episode reward", (120, 170, 255), smooth=100, robust=True),
             "steps": PlotPanel("steps per episode", (255, 170, 60), smooth=100),
         }
         self._heat = None
@@ -99,7 +120,8 @@ class TrainPanel:
                 r.draw_path(surface, vp, path, ASTAR_PATH, max(2, vp.cell // 9), dots=False)
         if scene.show_trail:
             r.draw_path(surface, vp, c.run.path, TRAIL, max(2, vp.cell // 7))
-        r.draw_obstacles(surface, vp, env.obstacle_cells)
+        r.draw_ends(surface, vp, maze.start, maze.goal)
+        r.draw_obstacle_layer(surface, vp, maze, env.obstacle_cells)
         if c.last is not None and not c.last.episode_done:
             r.draw_arrow(surface, vp, c.last.cell_before, c.last.action, SOURCE_COLOURS[c.last.source])
         r.draw_agent(surface, vp, env.agent)
@@ -110,13 +132,19 @@ class TrainPanel:
     def _draw_labels(self, surface: pygame.Surface) -> None:
         scene, g = self.scene, self.scene.game
         c = scene.controller
-        speed = "max" if c.speed is None else f"{c.speed}/s"
         size = g.px(SIZE_BODY)
-        g.text.draw(surface, f"speed {speed}", scene.speed_label_rect.midleft, size, TEXT, anchor="midleft")
-        colour = TEXT if scene.algo == "ddqna" else TEXT_DIM
-        g.text.draw(
-            surface, f"p {c.run.guidance_p:.2f}", scene.p_label_rect.midleft, size, colour, anchor="midleft"
-        )
+        if scene.speed_label_rect is not None:
+            g.text.draw(surface, speed_text(c), scene.speed_label_rect.midleft, size, TEXT, anchor="midleft")
+        if scene.p_label_rect is not None:
+            colour = TEXT if scene.algo == "ddqna" else TEXT_DIM
+            g.text.draw(
+                surface,
+                f"p {c.run.guidance_p:.2f}",
+                scene.p_label_rect.midleft,
+                size,
+                colour,
+                anchor="midleft",
+            )
 
     # ------------------------------------------------------------------ side panel
     def _draw_side(self, surface: pygame.Surface) -> None:
@@ -129,27 +157,43 @@ class TrainPanel:
         self.text.marker_size = g.px(SIZE_SMALL)
         self._fill(body)
         gap = g.px(6)
-        one = g.text.font(g.px(SIZE_SMALL)).get_linesize() + g.px(50)  # the smallest readable plot
+        one = PlotPanel.min_height(g.text, g.px(SIZE_SMALL))
         need = self.text.content_height()
-        count = next(
-            (n for n in (3, 2) if need + n * (one + gap) <= body.height),
-            2 if body.height >= 4 * (one + gap) else 1,
-        )
-        plots_h = max(count * (one + gap), body.height - need)
-        plots_h = min(plots_h, count * (one + g.px(110) + gap))
+        if scene.projector:  # the numbers first; plots only in the room they leave
+            count = min(3, max(0, (body.height - need) // (one + gap)))
+            if count == 0:
+                self.text.draw(surface, background=False)
+                return
+            plots_h = min(body.height - need, count * (one + g.px(110) + gap))
+        else:
+            count = next(
+                (n for n in (3, 2) if need + n * (one + gap) <= body.height),
+                2 if body.height >= 4 * (one + gap) else 1,
+            )
+            plots_h = max(count * (one + gap), body.height - need)
+            plots_h = min(plots_h, count * (one + g.px(110) + gap))
         self.text.rect = pygame.Rect(body.x, body.y, body.width, body.height - plots_h)
         self.text.draw(surface, background=False)
         area = pygame.Rect(rect.x + g.px(10), self.text.rect.bottom, rect.width - g.px(20), plots_h - g.px(8))
         self._draw_plots(surface, area, count)
 
     def _fill(self, rect: pygame.Rect) -> None:
+        """The few numbers a class watches first (episode, training and test goal rate, ε, the last
+        episode's reward); the rest only when the details are open (D, or the Details button)."""
         scene, g, c = self.scene, self.scene.game, self.scene.controller
         t = self.text
         head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
         state = c.run
         width = rect.width - 2 * t.pad
-        t.add(fit_text(g.text, f"{c.algo} on {c.maze.name}", head, width, bold=True), head, ACCENT, bold=True)
-        if c.family:
+        if scene.projector:  # no speed slider here: the heading's right end shows the speed
+            speed = speed_text(c)
+            room = width - g.text.font(body, True).size(speed)[0] - g.px(12)
+            title = fit_text(g.text, f"{algo_short(c.algo)} on {c.maze.name}", body, room, bold=True)
+            t.add(title, body, ACCENT, bold=True, right=speed, right_colour=TEXT)
+        else:
+            title = fit_text(g.text, f"{algo_name(c.algo)} on {c.maze.name}", head, width, bold=True)
+            t.add(title, head, ACCENT, bold=True)
+        if c.family and (scene.details_open or not scene.projector):
             t.add(
                 f"maze {state.maze_index + 1} of a family of {len(c.family)}, a new one each episode",
                 small,
@@ -157,19 +201,66 @@ class TrainPanel:
             )
         episode = state.episode + (0 if c.finished else 1)
         t.add(
-            f"episode {episode} / {c.config.episodes}", body, TEXT, bold=True, right=f"step {state.env.steps}"
+            f"episode {episode} / {c.config.episodes}", body, TEXT, bold=True, right=f"ε {state.epsilon:.3f}"
         )
-        if c.finished:
+        if scene.projector:
+            self._essentials_big(body)
+        else:
+            self._goal_rates(body, small)
+            self._last_episode(body, small)
+        if c.finished and not scene.projector:  # on a projector the Play button says it
             t.add(
                 f"Training finished. Train {scene.more_episodes} more, or Save run.", body, ACCENT, bold=True
             )
-        t.add(f"ε {state.epsilon:.3f}", body, right=f"{c.run.env_steps:,} steps in all", gap_after=g.px(4))
         if scene.show_q:
-            self._q_legend(body, small)
+            self._q_legend(body, small, readout=scene.details_open or not scene.projector)
+        if scene.details_open:
+            if scene.projector:
+                self._goal_rates(body, small)
+            self._details(body, small)
+        elif not scene.projector:  # on a projector the Details button says it
+            t.add("Details (D): reward terms, moves, colours, what ε and p mean", small, TEXT_DIM)
+
+    def _essentials_big(self, body: int) -> None:
+        """The projector's short form: one line each, at body size, for the back of the room."""
+        g, c, t = self.scene.game, self.scene.controller, self.text
+        rate = f"{c.goal_rate[-1]:.0f} %" if c.goal_rate else "–"
+        t.add("training goal rate", body, TRAIN_COLOUR, right=rate, right_colour=TRAIN_COLOUR)
+        test = f"{100 * c.eval_rows[-1]['goal_rate']:.0f} %" if c.eval_rows else "–"
+        t.add("test goal rate", body, TEST_COLOUR, right=test, right_colour=TEST_COLOUR)
+        rec = c.last_record
+        if rec is None:
+            t.add("press Space to train", body, TEXT_DIM, gap_after=g.px(4))
+            return
+        colour = GOOD if rec["reason"] == "goal" else BAD
+        reason, reward = REASONS_SHORT.get(rec["reason"], rec["reason"]), _fmt(rec["reward"])
+        label = f"last episode: {reason}"
+        font = g.text.font(body)
+        if font.size(f"{label}  {reward}")[0] > t.rect.width - 2 * t.pad:
+            label = f"last: {reason}"  # one line at 2x in the narrow column
+        t.add(label, body, colour, right=reward, right_colour=colour)
+
+    def _last_episode(self, body: int, small: int) -> None:
+        g, c, t = self.scene.game, self.scene.controller, self.text
+        rec = c.last_record
+        if rec is None:
+            t.add("press Space to train, N for one step", body, TEXT_DIM, gap_after=g.px(4))
+            return
+        colour = GOOD if rec["reason"] == "goal" else BAD
+        t.add("last episode's reward", body, right=_fmt(rec["reward"]), right_colour=colour)
+        t.add(
+            f"{REASONS.get(rec['reason'], rec['reason'])} after {rec['steps']} steps",
+            small,
+            colour,
+            gap_after=g.px(4),
+        )
+
+    def _goal_rates(self, body: int, small: int) -> None:
+        g, c, t = self.scene.game, self.scene.controller, self.text
         t.add("goal rate, mean of the last 100 episodes", small, TEXT_DIM)
         rate = f"{c.goal_rate[-1]:.0f} %" if c.goal_rate else "–"
         t.add(
-            "training (with A* and ε)",
+            training_rate_label(c.algo),
             body,
             TRAIN_COLOUR,
             right=rate,
@@ -187,13 +278,8 @@ class TrainPanel:
                 right=f"{100 * last['goal_rate']:.0f} %",
                 right_colour=TEST_COLOUR,
             )
-            t.add(
-                f"{last['test_episodes']} greedy episodes after episode {last['episode']}, every {c.eval_every}",
-                small,
-                TEXT_DIM,
-                indent=g.px(8),
-            )
-        elif c.evaluator is not None:
+            note = f"{last['test_episodes']} greedy episodes after episode {last['episode']}, every {c.eval_every}"
+        else:
             t.add(
                 "test (the network alone)",
                 body,
@@ -202,22 +288,27 @@ class TrainPanel:
                 right="–",
                 right_colour=TEST_COLOUR,
             )
-            t.add(
-                f"first after episode {c.eval_every} ({c.eval_episodes} greedy episodes)",
-                small,
-                TEXT_DIM,
-                indent=g.px(8),
+            note = (
+                f"first after episode {c.eval_every} ({c.eval_episodes} greedy episodes)"
+                if c.evaluator is not None
+                else "tests are off (Settings…)"
             )
+        t.add(note, small, TEXT_DIM, indent=g.px(8), gap_after=self.scene.game.px(4))
+
+    def _details(self, body: int, small: int) -> None:
+        """The collapsible part: what ε and p mean, moves by source, the last step's reward terms, colours."""
+        g, c, t = self.scene.game, self.scene.controller, self.text
+        t.add(EPSILON_EXPLAINED, small, TEXT_DIM)
+        if c.algo == "ddqna":
+            t.add(P_EXPLAINED, small, TEXT_DIM, right=f"p {c.run.guidance_p:.2f}")
+        t.add(
+            f"step {c.run.env.steps} of this episode, {c.run.env_steps:,} steps in all",
+            small,
+            TEXT_DIM,
+            gap_after=g.px(4),
+        )
         mean = c.reward_mean
-        t.add("reward, mean of the last 100", body, right="–" if mean is None else f"{mean:+.0f}")
-        if c.last_record is not None:
-            rec = c.last_record
-            t.add(
-                f"last episode: {rec['reason']}, {rec['steps']} steps, reward {rec['reward']:+.0f}",
-                small,
-                GOOD if rec["reason"] == "goal" else BAD,
-                gap_after=g.px(4),
-            )
+        t.add("episode reward, mean of the last 100", body, right="–" if mean is None else _fmt(mean))
         last = c.last
         if last is not None:
             t.add(
@@ -226,30 +317,30 @@ class TrainPanel:
                 SOURCE_COLOURS[last.source],
                 bold=True,
             )
-        else:
-            t.add("press Space to train, N for one step", body, TEXT_DIM)
         t.add_swatches(
             [(SOURCE_COLOURS[s], f"{SOURCE_LABELS[s]} {c.sources_total[s]:,}") for s in SOURCE_LABELS],
             small,
             gap_after=g.px(4),
         )
         self._reward_terms(body, small)
+        t.add(REWARD_EXPLAINED, small, TEXT_DIM, gap_after=g.px(4))
         t.add_swatches(
             [(colour, label) for label, colour in LEGEND]
-            + [(TRAIL, "agent's path"), (ASTAR_PATH, "A* path")],
+            + [(TRAIL, "agent's path"), (ASTAR_PATH, "A* path"), (WAYPOINT, "patrol route")],
             small,
             gap_after=g.px(4),
         )
+        t.add("letters on obstacles: R random walk, P patrol, F fixed", small, TEXT_DIM, gap_after=g.px(4))
 
     def _reward_terms(self, body: int, small: int) -> None:
         c, t, g = self.scene.controller, self.text, self.scene.game
         last = c.last
         t.add(
-            "reward of the last step",
+            "reward of the last step (one move)",
             body,
             TEXT,
             bold=True,
-            right="" if last is None else f"{last.reward:+.0f}",
+            right="" if last is None else _fmt(last.reward),
             right_colour=ACCENT,
         )
         terms = last.reward_terms if last is not None else {}
@@ -259,13 +350,14 @@ class TrainPanel:
                 continue
             value = terms.get(key)
             if key == "revisit" and value is not None and getattr(rewards, "revisit", 0):
-                label = f"revisit (−20 × {round(value / rewards.revisit)})"
+                label = f"revisit (−20 × {round(value / rewards.revisit)} visits before)"
             if key == "collision" and last is not None and last.reason:
                 label = f"collision ({last.reason})"
             colour = TEXT if value is not None else (110, 116, 132)
             t.add(label, small, colour, right=_fmt(value), right_colour=colour, indent=g.px(10))
 
-    def _q_legend(self, body: int, small: int) -> None:
+    def _q_legend(self, body: int, small: int, readout: bool = True) -> None:
+        """The Q map's range and colour bar; with ``readout``, the pointed cell's eight values."""
         scene, c, t, g = self.scene, self.scene.controller, self.text, self.scene.game
         grid = c.q_grid
         if grid is None:
@@ -273,9 +365,17 @@ class TrainPanel:
             return
         values, _, every = grid
         finite = values[np.isfinite(values)]
-        lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 0.0)
-        t.add("Q map: best value per cell", small, TEXT_DIM, right=f"{lo:.0f} … {hi:.0f}", right_colour=TEXT)
+        lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (math.nan, math.nan)
+        t.add(
+            "Q map: best value per cell",
+            small,
+            TEXT_DIM,
+            right=q_range_text(lo, hi, trained=c.run.updates > 0),
+            right_colour=TEXT,
+        )
         t.add_block(g.px(14), draw_colour_bar, gap_after=g.px(4))
+        if not readout:
+            return
         cell = scene.q_pinned or scene.hover
         if (
             cell is None
@@ -285,12 +385,15 @@ class TrainPanel:
             t.add("point at a cell (click to keep it) for its eight Q values", small, TEXT_DIM)
             return
         q = every[cell]
-        best = int(np.nanargmax(q))
-        t.add(f"cell {list(cell)}: greedy move {Action(best).name}", small, ACCENT, bold=True)
+        allowed = c.run.env.action_mask(cell).astype(bool)
+        best = int(np.nanargmax(np.where(np.isfinite(q), q, -np.inf)))
+        note = "" if allowed[best] else " (blocked: the agent stays put)"
+        t.add(f"{cell_name(cell)}: greedy move {Action(best).name}{note}", small, ACCENT, bold=True)
         names = [a.name for a in Action]
+        shown = [fmt_q(q[i]) if allowed[i] else "blocked" for i in range(8)]
         for row in range(0, 8, 4):
             t.add(
-                "   ".join(f"{names[i]} {q[i]:+.1f}" for i in range(row, row + 4)),
+                "   ".join(f"{names[i]} {shown[i]}" for i in range(row, row + 4)),
                 small,
                 TEXT,
                 indent=g.px(8),
@@ -310,21 +413,21 @@ class TrainPanel:
             (
                 "goal",
                 c.goal_rate,
-                "goal rate %, last 100",
+                "goal rate (%), last 100 episodes",
                 f"training {rate} · test {test}",
                 [(r["episode"], 100 * r["goal_rate"]) for r in c.eval_rows],
             ),
             (
                 "reward",
                 c.rewards,
-                "reward",
+                "episode reward (points)",
                 "mean of last 100: " + ("–" if mean is None else f"{mean:+.0f}"),
                 None,
             ),
             (
                 "steps",
                 c.steps,
-                "steps",
+                "steps per episode",
                 "mean of last 100: " + ("–" if steps_mean is None else f"{steps_mean:.0f}"),
                 None,
             ),

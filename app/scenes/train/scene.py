@@ -16,32 +16,18 @@ import pygame_gui
 
 from agents.errors import AgentError
 from agents.learning.config import DQN_ALGOS, AgentConfig
-from app.forms import Field, FormWindow
 from app.render import Viewport
 from app.scenes.base import Scene
 from app.scenes.train.controller import TrainController
 from app.scenes.train.family import DEFAULT_FAMILY, load_family
 from app.scenes.train.panel import TrainPanel
+from app.scenes.train.settings import MORE_EPISODES, TrainSettings
 from app.widgets import project_root
+from app.wording import algo_from_short, algo_name
 from sim.maze import Maze, MazeError
 
 #: Seconds (of frame time) between Q map recomputations.
 Q_REFRESH_S = 0.25
-#: Episodes "Train N more" adds by default.
-MORE_EPISODES = 500
-#: The settings a teacher changes, in the order the settings window shows them: (key, label).
-TEACHER_SETTINGS = (
-    ("episodes", "episodes"),
-    ("epsilon_decay", "ε decay"),
-    ("guidance_p", "A* p"),
-    ("gamma", "discount γ"),
-    ("learning_rate", "learning rate"),
-    ("blocked_move", "blocked move"),
-    ("action_mask", "action mask"),
-)
-#: The settings window's first page (the learning itself); the move rules go on the second.
-FIRST_PAGE = ("episodes", "epsilon_decay", "guidance_p", "gamma", "learning_rate")
-CHOICES = {"blocked_move": ("stay", "collide"), "action_mask": ("false", "true")}
 
 
 #: Training on a family: the README's measured recipe for unseen mazes (91 % on 100 new mazes).
@@ -69,12 +55,7 @@ def runs_root() -> Path:
     return project_root() / "saves" / "runs"
 
 
-def teacher_settings() -> list[tuple[str, str]]:
-    """The ``TEACHER_SETTINGS`` (key, label) pairs."""
-    return list(TEACHER_SETTINGS)
-
-
-class TrainScene(Scene):
+class TrainScene(TrainSettings, Scene):
     """Live training on one maze (or a family)."""
 
     name = "train"
@@ -117,6 +98,9 @@ class TrainScene(Scene):
         self.controller = controller
         self.runs_dir = Path(runs_dir) if runs_dir else Path(getattr(game, "runs_dir", runs_root()))
         self.show_astar, self.show_q, self.show_trail = True, False, True
+        #: The side panel's details (reward terms, moves, colours): None follows the UI scale
+        #: (open at 1x, closed on a projector at 1.5x and 2x, where the maze and the key numbers need the room).
+        self.show_details: bool | None = None
         self.more_episodes = MORE_EPISODES
         #: What the settings pages hold while the teacher moves between them.
         self.settings_draft: dict[str, str] = {}
@@ -203,7 +187,7 @@ class TrainScene(Scene):
             return
         if self.controller.unsaved():
             self.rebuild()  # the menu shows the running algorithm until the question is answered
-        self.guard(f"Switch to {algo}", lambda: self.restart(algo))
+        self.guard(f"Switch to {algo_name(algo)}", lambda: self.restart(algo))
 
     # ------------------------------------------------------------------ buttons and keys
     def play_pause(self) -> None:
@@ -242,12 +226,33 @@ class TrainScene(Scene):
     def set_speed(self, index: int) -> None:
         """Choose a speed from ``SPEEDS``."""
         self.controller.set_speed(index)
-        if self.active and int(self.speed_slider.get_current_value()) != self.controller.speed_index:
-            self.speed_slider.set_current_value(self.controller.speed_index)
+        slider = getattr(self, "speed_slider", None)
+        if (
+            self.active
+            and slider is not None
+            and int(slider.get_current_value()) != self.controller.speed_index
+        ):
+            slider.set_current_value(self.controller.speed_index)
 
     def set_p(self, p: float) -> None:
         """The A* probability p, from the next step on."""
         self.controller.set_p(p)
+
+    @property
+    def more_label(self) -> str:
+        """The Play button of a finished run (short on a projector, where the toolbar is a narrow column;
+        the status line says how many episodes more)."""
+        return "Train on" if self.projector else f"Train {self.more_episodes} more"
+
+    @property
+    def details_open(self) -> bool:
+        """True when the side panel shows its details section."""
+        return self.game.ui_scale < 1.5 if self.show_details is None else self.show_details
+
+    def toggle_details(self) -> None:
+        """D / the Details button: open or close the side panel's details."""
+        self.show_details = not self.details_open
+        self._update_toggle_buttons()
 
     def toggle(self, what: str) -> None:
         """Flip an overlay: 'astar', 'q' or 'trail'."""
@@ -306,125 +311,6 @@ class TrainScene(Scene):
         """Train on the family in the settings, or back on the one maze."""
         self.use_family(None if self.family else self.family_text)
 
-    def open_settings(self, page: str = "agent") -> None:
-        """The settings window, two pages: the agent's settings with their defaults, and the tests and
-        mazes; "Train with these settings" applies both pages."""
-        defaults = AgentConfig.for_algo(self.algo)
-        c = self.controller
-
-        def shown(value) -> str:
-            return (
-                str(value).lower()
-                if isinstance(value, bool)
-                else f"{value:g}"
-                if isinstance(value, float)
-                else str(value)
-            )
-
-        values = {key: shown(getattr(self.config, key)) for key, _ in teacher_settings()}
-        values.update(
-            eval_every=str(c.eval_every),
-            eval_episodes=str(c.eval_episodes),
-            more=str(self.more_episodes),
-            family=self.family_text,
-        )
-        values.update(self.settings_draft)
-        settings = [
-            (key, label) for key, label in teacher_settings() if (key in FIRST_PAGE) == (page == "agent")
-        ]
-        fields = [
-            Field(key, f"{label} (default {shown(getattr(defaults, key))})", values[key], CHOICES.get(key))
-            for key, label in settings
-        ]
-        if page == "agent":
-            other = ("Tests and mazes…", lambda v: self._switch_page(v, "tests"))
-        else:
-            fields += [
-                Field("eval_every", "test every K (default 50; 0 off)", values["eval_every"]),
-                Field("eval_episodes", "test episodes (default 10)", values["eval_episodes"]),
-                Field("more", f"Train N more (default {MORE_EPISODES})", values["more"]),
-                Field("family", "maze family", values["family"]),
-            ]
-            family_label = "Train on one maze" if self.family else "Train on the family"
-            other = (family_label, self._family_from_form)
-        title = "Training settings" if page == "agent" else "Moves, tests and mazes"
-        self.game.open_window(
-            FormWindow(
-                self.game,
-                title,
-                fields,
-                [("Train with these settings", self.apply_settings), other, ("Cancel", self._drop_draft)],
-                entry_width=120,
-            )
-        )
-
-    def _switch_page(self, values: dict[str, str], page: str) -> None:
-        self.settings_draft.update(values)
-        self.open_settings(page)
-
-    def _drop_draft(self, values: dict[str, str]) -> None:
-        self.settings_draft = {}
-
-    def _family_from_form(self, values: dict[str, str]) -> None:
-        self.family_text = values.get("family", self.family_text).strip() or DEFAULT_FAMILY
-        self.toggle_family()
-
-    def settings_from(self, values: dict[str, str]) -> tuple[AgentConfig, int, int, int]:
-        """(config, eval every, eval episodes, more) from the form's text; ``AgentError`` / ``ValueError`` when bad."""
-        changes = {}
-        for key, _ in teacher_settings():
-            text = values[key].strip()
-            current = getattr(self.config, key)
-            if isinstance(current, bool):
-                changes[key] = text.lower() == "true"
-            elif isinstance(current, int):
-                changes[key] = int(text)
-            elif isinstance(current, float):
-                changes[key] = float(text)
-            else:
-                changes[key] = text
-        every, episodes, more = int(values["eval_every"]), int(values["eval_episodes"]), int(values["more"])
-        if every < 0 or not 1 <= episodes <= 1000 or more < 1:
-            raise ValueError(
-                "test every K must be 0 or more, test episodes 1 to 1000, 'Train N more' at least 1"
-            )
-        return self.config.replace(**changes), every, episodes, more
-
-    def apply_settings(self, values: dict[str, str]):
-        """Train: check the settings, then (after asking) a new run with them; a bad value keeps the window open."""
-        c = self.controller
-        values = (
-            {
-                key: str(getattr(self.config, key)).lower()
-                if isinstance(getattr(self.config, key), bool)
-                else str(getattr(self.config, key))
-                for key, _ in teacher_settings()
-            }
-            | {
-                "eval_every": str(c.eval_every),
-                "eval_episodes": str(c.eval_episodes),
-                "more": str(self.more_episodes),
-                "family": self.family_text,
-            }
-            | self.settings_draft
-            | values
-        )
-        try:
-            config, every, episodes, more = self.settings_from(values)
-        except (AgentError, ValueError) as exc:
-            self.game.notify(f"settings: {exc}", seconds=10, error=True)
-            return False
-        self.family_text = values.get("family", self.family_text).strip() or self.family_text
-        self.more_episodes = more
-        self.settings_draft = {}
-
-        def apply() -> None:
-            self.controller.eval_every, self.controller.eval_episodes = every, episodes
-            self.restart(config=config)
-
-        self.guard("Train with the new settings", apply)
-        return None
-
     # ------------------------------------------------------------------ saving and life cycle
     def autosave(self, saver) -> Path | None:
         """Write the training to ``saver``'s folder (a run folder and a checkpoint) if it moved on."""
@@ -471,6 +357,9 @@ class TrainScene(Scene):
     def _update_toggle_buttons(self) -> None:
         for what, button in getattr(self, "toggle_buttons", {}).items():
             button.select() if getattr(self, f"show_{what}") else button.unselect()
+        details = getattr(self, "details_button", None)
+        if details is not None:
+            details.select() if self.details_open else details.unselect()
 
     @property
     def viewport(self) -> Viewport:
@@ -480,7 +369,7 @@ class TrainScene(Scene):
     def handle_event(self, event, consumed: bool) -> None:
         """Widgets' events, the mouse over the maze and the train keys."""
         if event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED and event.ui_element is self.algo_menu:
-            self.choose_algo(event.text)
+            self.choose_algo(algo_from_short(event.text))
         elif event.type == pygame_gui.UI_HORIZONTAL_SLIDER_MOVED:
             if event.ui_element is self.speed_slider:
                 self.set_speed(int(round(event.value)))
@@ -507,6 +396,7 @@ class TrainScene(Scene):
             pygame.K_a: lambda: self.toggle("astar"),
             pygame.K_q: lambda: self.toggle("q"),
             pygame.K_t: lambda: self.toggle("trail"),
+            pygame.K_d: self.toggle_details,
             pygame.K_r: self.choose_algo_restart,
         }
         if ctrl and key == pygame.K_s:
@@ -522,7 +412,12 @@ class TrainScene(Scene):
 
     # ------------------------------------------------------------------ per frame
     def update(self, dt: float) -> None:
-        """Step the controller; refresh the Q map a few times a second when it is shown."""
+        """Step the controller; refresh the Q map a few times a second when it is shown.
+
+        Behind a question window (quit, restart) the training waits: the answer is about the
+        run the question describes."""
+        if self.game.modal is not None:
+            return
         self.controller.update(dt)
         # the frame's dt, not the wall clock: a slow frame does not make every frame recompute
         self._q_age = getattr(self, "_q_age", 0.0) + dt
@@ -545,7 +440,7 @@ class TrainScene(Scene):
         """Maze, overlays, the panel and the slider labels."""
         finished = self.controller.finished
         label = (
-            f"Train {self.more_episodes} more"
+            self.more_label
             if finished
             else ("Pause" if (self.playing or self.controller.to_episode_end) else "Play")
         )
@@ -556,14 +451,21 @@ class TrainScene(Scene):
     def help_lines(self) -> list[tuple[str, str]]:
         """Train keys."""
         return [
-            ("Space", "play / pause training (a finished run: train more)"),
-            ("N", "one step"),
-            ("E", "run to the end of the episode"),
-            ("+ / −", "faster / slower (1 step/s … max)"),
-            ("A", "A* path from the agent's cell"),
-            ("Q", "Q-value heatmap and greedy arrows (click a cell: its eight values)"),
-            ("T", "the agent's trail this episode"),
-            ("R", "restart training (asks first when the run is not saved)"),
-            ("Ctrl+S", "save the run (like the train command)"),
-            ("Settings…", "episodes, ε decay, p, γ, learning rate, tests, maze family"),
+            ("Space", "Starts or pauses training; a finished run trains 500 episodes more."),
+            ("N", "Takes one step, so you can follow a single move and its reward."),
+            ("E", "Runs to the end of the current episode, then pauses."),
+            ("+ / −", "Trains faster or slower (from 1 step a second to as fast as the computer can)."),
+            ("A", "Shows or hides the shortest (A*) path from the agent's cell to the goal."),
+            (
+                "Q",
+                "Colours each cell by the network's best value and shows its chosen move; "
+                "point at or click a cell for all eight values.",
+            ),
+            ("T", "Shows or hides the agent's path in this episode."),
+            ("D", "Shows or hides the details: reward terms, move counts, colours, plots."),
+            ("R", "Restarts training from episode 1 (asks first when the run is not saved)."),
+            ("Ctrl+S", "Saves the run to saves/runs/, as the train command does."),
+            ("Settings…", "Changes episodes, ε decay, p, γ, learning rate, the tests and the maze family."),
+            ("ε (epsilon)", "The chance of a random move while training; it shrinks every episode."),
+            ("p", "DDQNA only: the chance that a training move is A*'s shortest-path move."),
         ]

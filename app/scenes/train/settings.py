@@ -1,0 +1,161 @@
+"""The train scene's Settings… window (a mixin of ``TrainScene``): two pages, every setting a
+teacher changes with its default; "Train with these settings" applies both pages after asking.
+The form shows p as the slider set it, so the slider and Settings never disagree."""
+
+from __future__ import annotations
+
+from agents.errors import AgentError
+from agents.learning.config import AgentConfig
+from app.forms import Field, FormWindow
+from app.scenes.train.family import DEFAULT_FAMILY
+
+#: Episodes "Train N more" adds by default.
+MORE_EPISODES = 500
+#: The settings a teacher changes, in the order the settings window shows them: (key, label).
+TEACHER_SETTINGS = (
+    ("episodes", "episodes"),
+    ("epsilon_decay", "ε decay"),
+    ("guidance_p", "A* p"),
+    ("gamma", "discount γ"),
+    ("learning_rate", "learning rate"),
+    ("blocked_move", "blocked move"),
+    ("action_mask", "action mask"),
+)
+#: The settings window's first page (the learning itself); the move rules go on the second.
+FIRST_PAGE = ("episodes", "epsilon_decay", "guidance_p", "gamma", "learning_rate")
+CHOICES = {"blocked_move": ("stay", "collide"), "action_mask": ("false", "true")}
+
+
+def teacher_settings() -> list[tuple[str, str]]:
+    """The ``TEACHER_SETTINGS`` (key, label) pairs."""
+    return list(TEACHER_SETTINGS)
+
+
+class TrainSettings:
+    """``open_settings`` and the form's actions (needs the scene's ``controller``, ``config``, ``run``)."""
+
+    @property
+    def live_config(self) -> AgentConfig:
+        """The run's settings as they are now: p as the slider set it (one place for p)."""
+        p = self.run.guidance_p
+        return self.config if p == self.config.guidance_p else self.config.replace(guidance_p=p)
+
+    def open_settings(self, page: str = "agent") -> None:
+        """The settings window, two pages: the agent's settings with their defaults, and the tests and
+        mazes; "Train with these settings" applies both pages."""
+        defaults = AgentConfig.for_algo(self.algo)
+        c = self.controller
+
+        def shown(value) -> str:
+            return (
+                str(value).lower()
+                if isinstance(value, bool)
+                else f"{value:g}"
+                if isinstance(value, float)
+                else str(value)
+            )
+
+        config = self.live_config
+        values = {key: shown(getattr(config, key)) for key, _ in teacher_settings()}
+        values.update(
+            eval_every=str(c.eval_every),
+            eval_episodes=str(c.eval_episodes),
+            more=str(self.more_episodes),
+            family=self.family_text,
+        )
+        values.update(self.settings_draft)
+        settings = [
+            (key, label) for key, label in teacher_settings() if (key in FIRST_PAGE) == (page == "agent")
+        ]
+        fields = [
+            Field(key, f"{label} (default {shown(getattr(defaults, key))})", values[key], CHOICES.get(key))
+            for key, label in settings
+        ]
+        if page == "agent":
+            other = ("Tests and mazes…", lambda v: self._switch_page(v, "tests"))
+        else:
+            fields += [
+                Field("eval_every", "test every K (default 50; 0 off)", values["eval_every"]),
+                Field("eval_episodes", "test episodes (default 10)", values["eval_episodes"]),
+                Field("more", f"Train N more (default {MORE_EPISODES})", values["more"]),
+                Field("family", "maze family", values["family"]),
+            ]
+            family_label = "Train on one maze" if self.family else "Train on the family"
+            other = (family_label, self._family_from_form)
+        title = "Training settings" if page == "agent" else "Moves, tests and mazes"
+        self.game.open_window(
+            FormWindow(
+                self.game,
+                title,
+                fields,
+                [("Train with these settings", self.apply_settings), other, ("Cancel", self._drop_draft)],
+                entry_width=120,
+            )
+        )
+
+    def _switch_page(self, values: dict[str, str], page: str) -> None:
+        self.settings_draft.update(values)
+        self.open_settings(page)
+
+    def _drop_draft(self, values: dict[str, str]) -> None:
+        self.settings_draft = {}
+
+    def _family_from_form(self, values: dict[str, str]) -> None:
+        self.family_text = values.get("family", self.family_text).strip() or DEFAULT_FAMILY
+        self.toggle_family()
+
+    def settings_from(self, values: dict[str, str]) -> tuple[AgentConfig, int, int, int]:
+        """(config, eval every, eval episodes, more) from the form's text; ``AgentError`` / ``ValueError`` when bad."""
+        changes = {}
+        for key, _ in teacher_settings():
+            text = values[key].strip()
+            current = getattr(self.config, key)
+            if isinstance(current, bool):
+                changes[key] = text.lower() == "true"
+            elif isinstance(current, int):
+                changes[key] = int(text)
+            elif isinstance(current, float):
+                changes[key] = float(text)
+            else:
+                changes[key] = text
+        every, episodes, more = int(values["eval_every"]), int(values["eval_episodes"]), int(values["more"])
+        if every < 0 or not 1 <= episodes <= 1000 or more < 1:
+            raise ValueError(
+                "test every K must be 0 or more, test episodes 1 to 1000, 'Train N more' at least 1"
+            )
+        return self.config.replace(**changes), every, episodes, more
+
+    def apply_settings(self, values: dict[str, str]):
+        """Train: check the settings, then (after asking) a new run with them; a bad value keeps the window open."""
+        c, config = self.controller, self.live_config
+        values = (
+            {
+                key: str(getattr(config, key)).lower()
+                if isinstance(getattr(config, key), bool)
+                else str(getattr(config, key))
+                for key, _ in teacher_settings()
+            }
+            | {
+                "eval_every": str(c.eval_every),
+                "eval_episodes": str(c.eval_episodes),
+                "more": str(self.more_episodes),
+                "family": self.family_text,
+            }
+            | self.settings_draft
+            | values
+        )
+        try:
+            config, every, episodes, more = self.settings_from(values)
+        except (AgentError, ValueError) as exc:
+            self.game.notify(f"settings: {exc}", seconds=10, error=True)
+            return False
+        self.family_text = values.get("family", self.family_text).strip() or self.family_text
+        self.more_episodes = more
+        self.settings_draft = {}
+
+        def apply() -> None:
+            self.controller.eval_every, self.controller.eval_episodes = every, episodes
+            self.restart(config=config)
+
+        self.guard("Train with the new settings", apply)
+        return None
