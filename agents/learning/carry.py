@@ -25,7 +25,8 @@ import numpy as np
 import torch
 
 from agents.errors import AgentError
-from sim.fileio import atomic_write_stream, open_input
+from agents.tensorfile import save_tensors
+from sim.fileio import open_input
 
 CARRY_NAME = "carry.pt"
 CARRY_FORMAT = "ddqna-carry/1"
@@ -107,7 +108,7 @@ def save_carry(folder: Path, carry: Carry) -> Path:
     """Write ``folder/carry.pt`` atomically."""
     path = Path(folder) / CARRY_NAME
     data = carry.to_data()
-    atomic_write_stream(path, lambda handle: torch.save(data, handle))
+    save_tensors(path, data)
     return path
 
 

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -26,6 +27,7 @@ import yaml
 
 from agents.errors import AgentError
 from agents.learning.config import DQN_ALGOS, AgentConfig
+from agents.tensorfile import save_tensors
 from sim.env import observation_size
 from sim.fileio import NotAFileError, atomic_write_stream, atomic_write_text, open_input, read_input_bytes
 from sim.maze import Maze, MazeError
@@ -109,7 +111,7 @@ def metrics_csv_text(history: list[dict[str, Any]]) -> str:
 def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
     """Write a flat tensor dict with ``torch.save``, atomically."""
     clean = {k: v.detach().cpu().contiguous() for k, v in weights.items()}
-    atomic_write_stream(path, lambda handle: torch.save(clean, handle))
+    save_tensors(path, clean)
 
 
 def load_weights(path: Path) -> dict[str, torch.Tensor]:
@@ -194,6 +196,25 @@ def plot_learning(
     plt.close(fig)
 
 
+def run_fingerprint(maze: Maze, config: AgentConfig, seed: int, family: str | None = None) -> str:
+    """SHA-256 of what decides a run's numbers: the maze's content, every setting, the seed
+    (and the family spec). Recorded in ``run.yaml`` and in checkpoints, so a study never
+    counts a run of an edited maze as finished and a resume never continues on another maze."""
+    data = {"maze": maze.to_dict(), "config": config.to_dict(), "seed": int(seed), "family": family}
+    canonical = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
+
+
+def _created(run_yaml: Path) -> str | None:
+    """The ``created`` time of an existing ``run.yaml`` (kept when the run is written again)."""
+    try:
+        meta = safe_load(read_input_bytes(run_yaml, 4 << 20).decode("utf-8"))
+    except Exception:  # missing, damaged, not YAML: a new time
+        return None
+    created = meta.get("created") if isinstance(meta, dict) else None
+    return created if isinstance(created, str) and len(created) <= 64 else None
+
+
 def write_run_yaml(
     run_dir: Path,
     *,
@@ -203,9 +224,10 @@ def write_run_yaml(
     family: str | None = None,
     started_from: str | None = None,
 ) -> None:
-    """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions
-    (and the maze family spec of a multi-maze run; ``maze`` is then its first maze; and the run
-    it started from under the sequential protocol)."""
+    """``run.yaml``: format version, algorithm, full config, the maze, seed, package versions,
+    the run's fingerprint (and the maze family spec of a multi-maze run; ``maze`` is then its
+    first maze; and the run it started from under the sequential protocol). Written again when
+    the run is finished; ``created`` stays the first time."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -214,8 +236,9 @@ def write_run_yaml(
         "seed": int(seed),
         "config": config.to_dict(),
         "maze": maze.to_dict(),
+        "fingerprint": run_fingerprint(maze, config, seed, family or None),
         "versions": package_versions(),
-        "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        "created": _created(run_dir / "run.yaml") or time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
     if family:
         meta["family"] = family
