@@ -155,6 +155,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)",
     )
+    p.add_argument(
+        "--preset",
+        default=None,
+        help="named settings under the rest: classroom (the app's default, beyond the paper) or paper "
+        "(the paper's DDQNA); see agents/learning/presets.py",
+    )
     p.add_argument("--config", default=None, help="YAML file of agent settings")
     p.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override one agent setting"

@@ -52,10 +52,10 @@ class RestoredTraining:
         """One line for the restore dialog."""
         state = self.trainer.runs[0]
         where = f"the maze family {self.family_spec}" if self.family_spec else self.maze.name
-        from app.wording import algo_short
+        from app.wording import run_title
 
         return (
-            f"{algo_short(self.config.algo)} on {where}: episode {state.episode} of {self.config.episodes}, "
+            f"{run_title(self.config, short=True)} on {where}: episode {state.episode} of {self.config.episodes}, "
             f"ε {state.epsilon:.3f}, {state.env_steps} steps"
         )
 

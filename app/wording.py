@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 
+from agents.learning.presets import PRESETS, beyond_paper, preset_of
+
 #: The screen's name of each algorithm id (files and the command line keep the id).
 ALGO_NAMES = {
     "ddqna": "DDQNA (DDQN + A* guidance)",
@@ -65,12 +67,60 @@ def algo_short(algo: str) -> str:
     return ALGO_SHORT.get(algo, algo_name(algo))
 
 
-def algo_from_short(label: str) -> str:
-    """The id of a short name (the algorithm menu's choice back to an id)."""
-    for algo, short in ALGO_SHORT.items():
-        if label in (short, algo):
-            return algo
-    return label
+#: The train view's algorithm menu: (choice, label). A choice is a preset of
+#: ``agents.learning.presets`` or an algorithm id; the classroom default comes first.
+MENU_CHOICES = (
+    ("classroom", "DDQNA classroom"),
+    ("paper", "DDQNA paper"),
+    ("ddqn-star", "DDQN*"),
+    ("ddqn", "DDQN"),
+)
+#: The menu's entry for a DDQNA run whose settings are no preset's (changed in Settings…).
+OWN_CHOICE = ("own", "DDQNA own settings")
+
+
+def menu_choice(config) -> str:
+    """The menu's entry for ``config``: its preset, its algorithm, or ``own``."""
+    preset = preset_of(config)
+    if preset is not None:
+        return preset
+    return OWN_CHOICE[0] if config.algo == PRESETS["paper"]["algo"] else config.algo
+
+
+def menu_options(config) -> list[tuple[str, str]]:
+    """The menu's (choice, label) entries, with ``OWN_CHOICE`` when ``config`` is one."""
+    options = list(MENU_CHOICES)
+    return options + [OWN_CHOICE] if menu_choice(config) == OWN_CHOICE[0] else options
+
+
+def run_title(config, short: bool = False) -> str:
+    """What the screen calls a run with ``config``: the classroom setting named as beyond the paper."""
+    preset = preset_of(config)
+    if preset == "classroom":
+        return "DDQNA classroom" if short else "DDQNA, classroom setting (beyond the paper)"
+    if preset == "paper":
+        return "DDQNA paper" if short else "DDQNA as in the paper (DDQN + A* guidance)"
+    if beyond_paper(config):
+        return f"{algo_short(config.algo)}, own settings"
+    return algo_short(config.algo) if short else algo_name(config.algo)
+
+
+def beyond_paper_text(config) -> str | None:
+    """ "beyond the paper: obs = onehot" for the settings that are not the paper's (None when all are)."""
+    changed = beyond_paper(config)
+    if not changed:
+        return None
+
+    def shown(value) -> str:
+        return (
+            str(value).lower()
+            if isinstance(value, bool)
+            else f"{value:g}"
+            if isinstance(value, float)
+            else str(value)
+        )
+
+    return "beyond the paper: " + ", ".join(f"{k} = {shown(v)}" for k, v in changed.items())
 
 
 def training_rate_label(algo: str) -> str:
@@ -108,3 +158,35 @@ def q_range_text(lo: float, hi: float, trained: bool = True) -> str:
         if a != b:
             break
     return f"{a} … {b}" if trained else f"{a} … {b} (not trained yet)"
+
+
+#: The eight moves in words (``sim.constants.Action`` order).
+MOVE_WORDS = ("north", "north-east", "east", "south-east", "south", "south-west", "west", "north-west")
+#: What a blocked move runs into, by ``sim.moves.classify_move`` outcome.
+BLOCKED_WORDS = {"edge": "off the grid", "wall": "into a wall", "corner": "across a wall's corner"}
+
+
+def explain_walk(walk, blocked_by: str | None = None, short: bool = False) -> str:
+    """The network alone on the static maze (``agents.learning.diagnosis.GreedyWalk``), in words."""
+    if walk.kind == "blocked":
+        into = BLOCKED_WORDS.get(blocked_by or "", "into a wall")
+        if short:
+            return f"Network alone: stuck at {cell_name(walk.cell)}, moving {MOVE_WORDS[walk.action]} {into}."
+        return (
+            f"The network alone repeats a blocked move at {cell_name(walk.cell)}: it moves "
+            f"{MOVE_WORDS[walk.action]} {into}, stays put and tries again until the step limit."
+        )
+    if walk.kind == "loop":
+        if short:
+            return f"Network alone: goes round {len(walk.loop)} cells from {cell_name(walk.loop[0])}."
+        return (
+            f"The network alone goes round in a loop of {len(walk.loop)} cells from "
+            f"{cell_name(walk.loop[0])} and never reaches the goal."
+        )
+    steps = len(walk.path) - 1
+    if short:
+        return f"Network alone: reaches the goal in {steps} moves; obstacles stop it."
+    return (
+        f"Without obstacles the network alone reaches the goal in {steps} moves: its tests fail "
+        "on the moving obstacles."
+    )

@@ -157,7 +157,7 @@ def test_training_is_restored_and_continues_exactly(games, clock, tmp_path):
     game = games()  # ...and so must the restored one, after a new start
     menu = open_scene(game, MenuScene(game))
     assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 2
-    assert "DDQNA (+A*) on env-01" in game.modal.confirmation_text.html_text
+    assert "DDQNA classroom on env-01" in game.modal.confirmation_text.html_text
     click(game, game.modal.confirm_button, frames=4)
     restored = game.scene
     assert isinstance(restored, TrainScene) and restored is not train and game.modal is None

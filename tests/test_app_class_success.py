@@ -382,9 +382,14 @@ def test_the_path_leaves_s_and_g_readable_and_is_not_the_goals_colour(game):
 
 # ---------------------------------------------------------------------- 5. names, not ids
 def test_names_instead_of_ids_and_no_a_star_for_ddqn_star(game):
-    train = train_scene(game)
+    from agents.learning.presets import preset_config
+    from app.scenes.train import TrainScene
+
+    train = open_scene(
+        game, TrainScene(game, Maze.load(PAPER / "env-01.yaml"), config=preset_config("paper"))
+    )
     texts = drawn_texts(game)
-    assert any(t.startswith("DDQNA (DDQN + A* guidance)") for t in texts)
+    assert any(t.startswith("DDQNA as in the paper (DDQN + A* guidance)") for t in texts)
     assert "training (with A* and ε)" in texts
     train.choose_algo("ddqn-star")
     game.run_frames(2)

@@ -144,6 +144,8 @@ def test_test_goal_rate_beside_the_training_one_and_headers_agree(game):
     train.controller.finish_evaluation()
     rows = train.controller.eval_rows
     assert [r["episode"] for r in rows] == [4, 8]
+    from test_app_class_success import panel_texts
+
     texts = drawn_texts(game)
     assert "training (with A* and ε)" in texts and "test (the network alone)" in texts
     rate = f"{train.controller.goal_rate[-1]:.0f}"
@@ -151,7 +153,7 @@ def test_test_goal_rate_beside_the_training_one_and_headers_agree(game):
     assert f"{rate} %" in texts and f"{test} %" in texts
     assert f"training {rate} · test {test}" in texts  # the plot header shows the panel's numbers
     mean = f"{train.controller.reward_mean:+.0f}"
-    assert mean in texts and f"mean of last 100: {mean}" in texts
+    assert f"mean of last 100: {mean}" in texts and mean in panel_texts(game, train.panel.text).split()
 
 
 def test_action_counters_add_up_over_the_run(game):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from test_app_scenes import PAPER, button_with_text, click, game, open_scene, pick_in_dialog, press, pygame  # noqa: F401
 
+from agents.learning.presets import preset_of  # noqa: E402
 from sim.generate import generate_maze  # noqa: E402
 from sim.maze import Maze  # noqa: E402
 
@@ -46,13 +47,22 @@ def family_from_settings(game, train, spec: str, button: str = "Train on the fam
     form = game.windows[-1]
     form.inputs["family"].set_text(spec)
     click(game, form.button(button), frames=3)
+    accept_the_recipe(game)
+
+
+def accept_the_recipe(game) -> None:
+    """Answer the family's question (how long it takes here) with the whole recipe."""
+    from app.scenes.train.family import FAMILY_SETTINGS
+
+    if game.modal is not None and game.modal.window_display_title == "Train on the family":
+        click(game, game.modal.button_labelled(f"Train {FAMILY_SETTINGS['episodes']:,} episodes"), frames=3)
 
 
 def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
     from app.scenes.train import TrainScene
 
     train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-09-k1.yaml")))
-    assert train.config.obs == "position" and train.run.family is None
+    assert preset_of(train.config) == "classroom" and train.run.family is None
     family_from_settings(game, train, str(two_sizes))
     state = train.run
     assert (
@@ -93,7 +103,8 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
     click(game, button_with_text(train, "Settings…"), frames=2)
     click(game, game.windows[-1].button("Tests and mazes…"), frames=3)
     click(game, game.windows[-1].button("Train on one maze"), frames=3)
-    assert train.run.family is None and train.config.obs == "position" and train.maze.name == "env-09-k1"
+    assert train.run.family is None and preset_of(train.config) == "classroom"
+    assert train.maze.name == "env-09-k1"
 
 
 def test_family_spec_by_enter_and_bad_specs(game):
@@ -133,6 +144,7 @@ def test_family_training_autosaves_and_restores(tmp_path):
     game = new_game(tmp_path, clock)
     train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-01.yaml")))
     assert train.use_family("random:8x8:count=4:seed=11")
+    accept_the_recipe(game)
     while train.run.episode < 5:
         train.step_once()
     for _ in range(3):

@@ -214,8 +214,11 @@ class AgentConfig:
         return cls(**clean)
 
     @classmethod
-    def from_yaml(cls, path: str | Path, **overrides: Any) -> "AgentConfig":
-        """Load a YAML settings file (``yaml.safe_load``); ``algo`` presets apply first."""
+    def from_yaml(
+        cls, path: str | Path, under: dict[str, Any] | None = None, **overrides: Any
+    ) -> "AgentConfig":
+        """Load a YAML settings file (``yaml.safe_load``); the algorithm's defaults apply first, then
+        ``under`` (a named preset's settings), then the file, then ``overrides``."""
         try:
             raw = read_input_bytes(path, MAX_CONFIG_BYTES)  # regular files only: a pipe hung here
             if len(raw) > MAX_CONFIG_BYTES:
@@ -231,7 +234,7 @@ class AgentConfig:
             raise AgentError(f"{path}: nested too deeply") from None
         if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):  # `1: 2` was a TypeError
             raise AgentError(f"{path}: must be a mapping of settings")
-        data = {**data, **overrides}
+        data = {**(under or {}), **data, **overrides}
         return cls.for_algo(data.pop("algo", DEFAULT_ALGO), **data)
 
     def env_options(self) -> dict[str, Any]:

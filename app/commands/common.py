@@ -7,13 +7,16 @@ from pathlib import Path
 from typing import Any
 
 from agents.learning.config import DEFAULT_ALGO, AgentConfig, parse_overrides
+from agents.learning.presets import preset_settings
 from agents.runs.folder import RUNS_ROOT, run_name
 
 
 def config_from_args(args) -> AgentConfig:
-    """The run's AgentConfig: the algorithm's preset, then the ``--config`` file, then ``--set``
-    and the flags. An explicit flag wins over the file, and the file over the defaults: a
-    file that says ``algo: ddqn`` trains DDQN unless ``--algo`` says otherwise."""
+    """The run's AgentConfig: the algorithm's defaults, then ``--preset``, then the ``--config``
+    file, then ``--set`` and the flags. An explicit flag wins over the file, the file over the
+    preset, the preset over the defaults: a file that says ``algo: ddqn`` trains DDQN unless
+    ``--algo`` says otherwise."""
+    preset = preset_settings(args.preset) if getattr(args, "preset", None) else {}
     overrides: dict[str, Any] = parse_overrides(args.set)
     if args.episodes is not None:
         overrides["episodes"] = args.episodes
@@ -22,8 +25,9 @@ def config_from_args(args) -> AgentConfig:
     if args.algo is not None:
         overrides["algo"] = args.algo
     if args.config:
-        return AgentConfig.from_yaml(args.config, **overrides)
-    return AgentConfig.for_algo(overrides.pop("algo", DEFAULT_ALGO), **overrides)
+        return AgentConfig.from_yaml(args.config, under=preset, **overrides)
+    settings = {**preset, **overrides}
+    return AgentConfig.for_algo(settings.pop("algo", DEFAULT_ALGO), **settings)
 
 
 def default_run_dir(maze_name: str, algo: str, seed: int) -> Path:

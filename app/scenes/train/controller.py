@@ -16,7 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from agents.learning.config import AgentConfig
+from agents.learning.diagnosis import GreedyWalk, greedy_walk, needs_explaining
 from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
+from agents.learning.presets import app_default
 from agents.learning.trainer import SOURCES, StepResult, Trainer
 from agents.runs.folder import run_name, write_run
 from sim.maze import Maze
@@ -77,7 +79,7 @@ class TrainController:
         """A fresh trainer with ``config`` (or ``algo``'s defaults), or ``trainer`` to continue."""
         if config is None:  # a family needs the maze-independent observation
             algo = algo or self.algo
-            config = AgentConfig.for_algo(algo, **({"obs": "local"} if self.family else {}))
+            config = AgentConfig.for_algo(algo, obs="local") if self.family else app_default(algo)
         self.config = config
         self.algo = config.algo
         if trainer is None:
@@ -116,6 +118,7 @@ class TrainController:
         self.accumulator = 0.0
         self.to_episode_end = False
         self.q_grid = None
+        self._diagnosed: tuple[int, GreedyWalk | None] = (0, None)
 
     @property
     def run(self):
@@ -152,11 +155,11 @@ class TrainController:
         return self.run.env_steps > 0 and self.run.env_steps != self._saved_steps
 
     def describe(self) -> str:
-        """'DDQNA (+A*) on env-01, 340 episodes' for questions and messages."""
-        from app.wording import algo_short
+        """'DDQNA classroom on env-01, 340 episodes' for questions and messages."""
+        from app.wording import run_title
 
         where = f"a family of {len(self.family)} mazes" if self.family else self.first_maze.name
-        return f"{algo_short(self.algo)} on {where}, {self.episodes_done} episodes"
+        return f"{run_title(self.config, short=True)} on {where}, {self.episodes_done} episodes"
 
     def extend(self, episodes: int) -> None:
         """Train ``episodes`` more (a finished run trains on, same network, replay and ε)."""
@@ -269,6 +272,25 @@ class TrainController:
         """Run a pending evaluation to its end (tests; before saving)."""
         while self.evaluator is not None and self.evaluator.running:
             self.evaluator.advance(10_000)
+
+    # ------------------------------------------------------------------ why the test fails
+    def diagnosis(self) -> GreedyWalk | None:
+        """The network's greedy walk on the static maze when the last greedy test is far below the
+        training goal rate at the same episode (None otherwise, and for a maze family, whose
+        maze changes every episode). Worked out once per test."""
+        rows = self.eval_rows
+        if not rows or self.family:
+            return None
+        if self._diagnosed[0] != len(rows):
+            row, walk = rows[-1], None
+            episode = int(row["episode"])
+            training = self.goal_rate[episode - 1] if 0 < episode <= len(self.goal_rate) else None
+            if needs_explaining(training, 100.0 * float(row["goal_rate"]), episode, WINDOW):
+                _, greedy, _ = self._q_arrays()
+                maze = self.maze
+                walk = greedy_walk(maze.walls, maze.start, maze.goal, greedy)
+            self._diagnosed = (len(rows), walk)
+        return self._diagnosed[1]
 
     # ------------------------------------------------------------------ Q values
     def q_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -1,9 +1,14 @@
-"""Maze families for the train scene: parse a spec or a folder, within the app's size limit."""
+"""Maze families for the train scene: a spec or a folder (within the app's size limit), the
+measured recipe for unseen mazes, and the switch to a family after saying how long it takes here."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
+from agents.learning.config import AgentConfig
+from app.scenes.train.controller import WINDOW
 from sim.maze import Maze, MazeError
 
 #: The family spec the settings start with.
@@ -11,6 +16,26 @@ DEFAULT_FAMILY = "random:10x10:count=200:seed=0"
 #: Most mazes the app generates or loads for a family (they are built before training starts;
 #: the ``train --mazes`` command takes up to ``sim.families.MAX_FAMILY_SIZE``).
 MAX_APP_FAMILY = 5000
+
+
+#: Training on a family: the README's measured recipe for unseen mazes (91 % on 100 new mazes).
+#: 2000 episodes, the one-maze default, leave a family agent near 9 %.
+FAMILY_SETTINGS = {
+    "obs": "local",
+    "episodes": 30_000,
+    "hidden": 128,
+    "local_view": 9,
+    "progress_reward": True,
+    "guidance_decay": 0.999885,
+}
+
+
+def family_config(algo: str) -> AgentConfig:
+    """``algo``'s settings for a maze family (the move mask on)."""
+    settings = dict(FAMILY_SETTINGS, action_mask=True)
+    if AgentConfig.for_algo(algo).reward != "shaped":
+        settings.pop("progress_reward", None)  # a term of the shaped reward only
+    return AgentConfig.for_algo(algo, **settings)
 
 
 def load_family(spec: str) -> tuple[list[Maze], str]:
@@ -35,3 +60,103 @@ def load_family(spec: str) -> tuple[list[Maze], str]:
                 )
             spec = str(folder.resolve())
     return parse_family(spec), spec
+
+
+#: Seconds of real training the time estimate measures (a throwaway trainer, nothing kept).
+PROBE_SECONDS = 0.4
+
+
+def estimate_seconds(config, family: list[Maze], seed: int, steps_per_episode: float | None) -> float:
+    """How long ``config.episodes`` episodes on ``family`` take here: the speed measured by
+    stepping a throwaway trainer with these settings for ``PROBE_SECONDS``, times the episodes,
+    times ``steps_per_episode`` (the caller's best guess; the step limit when None)."""
+    import time
+
+    from agents.learning.trainer import Trainer
+
+    trainer = Trainer([family[0]], [config], [seed], families=[family])
+    for _ in range(config.learning_starts):  # no gradient steps yet: not the speed of training
+        trainer.step()
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < PROBE_SECONDS:
+        trainer.step()
+        steps += 1
+    per_step = (time.perf_counter() - start) / steps
+    per_episode = config.max_steps if steps_per_episode is None else steps_per_episode
+    return config.episodes * per_episode * per_step
+
+
+def duration_text(seconds: float) -> str:
+    """``seconds`` as a person says it: "about 6 h 10 min", "about 40 min", "under a minute"."""
+    minutes = round(seconds / 60)
+    if minutes < 1:
+        return "under a minute"
+    hours, minutes = divmod(minutes, 60)
+    return f"about {hours} h {minutes} min" if hours else f"about {minutes} min"
+
+
+class TrainFamily:
+    """The train scene's maze family (a mixin of ``TrainScene``: needs ``controller``, ``guard``,
+    ``restart``, ``family_text``): switch to it after saying how long it takes here, or back."""
+
+    def use_family(self, spec: str | None) -> bool:
+        """Train on the maze family ``spec`` (``None``: on the one maze again), after asking; a bad spec is shown."""
+        c = self.controller
+        if spec is None:
+
+            def back_to_one_maze() -> None:
+                c.family = c.family_spec = None
+                self.restart(self.algo)
+
+            self.guard("Change the mazes", back_to_one_maze)
+            return True
+        try:
+            family, spec = load_family(spec)
+        except MazeError as exc:
+            self.game.show_message(str(exc), title="Cannot use this maze family")
+            return False
+        self._ask_family_length(family, spec)
+        return True
+
+    def _ask_family_length(self, family: list[Maze], spec: str) -> None:
+        """The family's recipe takes hours: say how many here (measured), and offer a tenth of it."""
+        c, config = self.controller, family_config(self.algo)
+        per_episode = float(np.mean(c.steps[-WINDOW:])) if c.steps else None
+        seconds = estimate_seconds(config, family, c.seed, per_episode)
+        shorter = max(1, config.episodes // 10)
+        guess = (
+            f"episodes as long as this run's so far ({per_episode:.0f} steps)"
+            if per_episode is not None
+            else f"every episode at the step limit ({config.max_steps} steps)"
+        )
+
+        def switch(episodes: int) -> None:
+            c.family, c.family_spec, self.family_text = family, spec, spec
+            self.restart(config=config.replace(episodes=episodes))
+            self.game.notify(
+                f"{episodes:,} episodes on {len(family)} mazes (local view {config.local_view}); "
+                f"{config.episodes:,} is the README's recipe for unseen mazes",
+                seconds=8,
+            )
+
+        self.game.ask(
+            f"Training on the family ({len(family)} mazes, a new one each episode) follows the README's "
+            f"recipe: {config.episodes:,} episodes with a bigger network, {duration_text(seconds)} on this "
+            f"computer (its speed measured just now, {guess}). A tenth of it shows the idea sooner.",
+            [
+                (
+                    f"Train {config.episodes:,} episodes",
+                    lambda: self.guard("Change the mazes", lambda: switch(config.episodes)),
+                ),
+                (
+                    f"Train {shorter:,} ({duration_text(seconds * shorter / config.episodes)})",
+                    lambda: self.guard("Change the mazes", lambda: switch(shorter)),
+                ),
+                ("Cancel", None),
+            ],
+            title="Train on the family",
+        )
+
+    def toggle_family(self) -> None:
+        """Train on the family in the settings, or back on the one maze."""
+        self.use_family(None if self.family else self.family_text)

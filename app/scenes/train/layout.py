@@ -6,10 +6,9 @@ from __future__ import annotations
 import pygame
 from pygame_gui.elements import UIHorizontalSlider
 
-from agents.learning.config import DQN_ALGOS
 from app.scenes.train.controller import SPEEDS
 from app.widgets import SIZE_BODY, FlowLayout, WideDropDown
-from app.wording import algo_short
+from app.wording import menu_choice, menu_options
 
 #: The widest the speed label gets.
 SPEED_LABEL_SAMPLE = "speed 1000/s"
@@ -19,9 +18,11 @@ def build_train_widgets(scene) -> None:
     """Create every widget of ``scene`` (a ``TrainScene``) for the window size and UI scale."""
     g = scene.game
     flow, pad, bh = scene.toolbar()
-    labels = [algo_short(a) for a in DQN_ALGOS]
+    options = menu_options(scene.config)
+    labels = [label for _, label in options]
+    current = dict(options)[menu_choice(scene.config)]
     menu_w = max(g.text.font(g.px(16)).size(label)[0] for label in labels) + g.px(56)
-    scene.algo_menu = scene.add(WideDropDown(labels, algo_short(scene.algo), flow.next(menu_w), g.manager))
+    scene.algo_menu = scene.add(WideDropDown(labels, current, flow.next(menu_w), g.manager))
     play_w = max(scene.button_width(label) for label in ("Play", "Pause", scene.more_label))
     scene.play_button = scene.button(flow.next(play_w), "Play", scene.play_pause, tooltip="Space")
     # On a projector the column is narrow and the numbers need the room: Step, End episode and
@@ -55,6 +56,10 @@ def build_train_widgets(scene) -> None:
         scene.open_settings,
         tooltip="episodes, ε decay, p, γ, learning rate, tests, maze family",
     )
+    # the fix for a failing greedy test: placed and shown by the panel when it has one to offer
+    scene.fix_action = None
+    scene.fix_button = scene.button(pygame.Rect(0, 0, 10, bh), "", scene.apply_fix)
+    scene.fix_button.hide()
     scene.speed_slider = scene.speed_label_rect = None
     if scene.projector:
         scene.details_button = scene.button(

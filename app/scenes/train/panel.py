@@ -36,15 +36,17 @@ from app.wording import (
     REASONS,
     REASONS_SHORT,
     REWARD_EXPLAINED,
-    algo_name,
-    algo_short,
+    beyond_paper_text,
     cell_name,
+    explain_walk,
     fmt_number,
     fmt_q,
     q_range_text,
+    run_title,
     training_rate_label,
 )
 from sim.constants import Action
+from sim.moves import classify_move
 
 TERM_LABELS = (
     ("move", "move"),
@@ -155,6 +157,7 @@ class TrainPanel:
         body = pygame.Rect(rect.x, scene.panel_text_top, rect.width, rect.bottom - scene.panel_text_top)
         self.text.begin(body)
         self.text.marker_size = g.px(SIZE_SMALL)
+        self._fix_placed = False
         self._fill(body)
         gap = g.px(6)
         one = PlotPanel.min_height(g.text, g.px(SIZE_SMALL))
@@ -163,6 +166,7 @@ class TrainPanel:
             count = min(3, max(0, (body.height - need) // (one + gap)))
             if count == 0:
                 self.text.draw(surface, background=False)
+                self._hide_fix_unless_placed()
                 return
             plots_h = min(body.height - need, count * (one + g.px(110) + gap))
         else:
@@ -174,8 +178,14 @@ class TrainPanel:
             plots_h = min(plots_h, count * (one + g.px(110) + gap))
         self.text.rect = pygame.Rect(body.x, body.y, body.width, body.height - plots_h)
         self.text.draw(surface, background=False)
+        self._hide_fix_unless_placed()
         area = pygame.Rect(rect.x + g.px(10), self.text.rect.bottom, rect.width - g.px(20), plots_h - g.px(8))
         self._draw_plots(surface, area, count)
+
+    def _hide_fix_unless_placed(self) -> None:
+        button = getattr(self.scene, "fix_button", None)
+        if button is not None and button.visible and not self._fix_placed:
+            button.hide()
 
     def _fill(self, rect: pygame.Rect) -> None:
         """The few numbers a class watches first (episode, training and test goal rate, ε, the last
@@ -188,11 +198,14 @@ class TrainPanel:
         if scene.projector:  # no speed slider here: the heading's right end shows the speed
             speed = speed_text(c)
             room = width - g.text.font(body, True).size(speed)[0] - g.px(12)
-            title = fit_text(g.text, f"{algo_short(c.algo)} on {c.maze.name}", body, room, bold=True)
+            title = fit_text(g.text, f"on {c.maze.name}", body, room, bold=True)  # the menu names the agent
             t.add(title, body, ACCENT, bold=True, right=speed, right_colour=TEXT)
         else:
-            title = fit_text(g.text, f"{algo_name(c.algo)} on {c.maze.name}", head, width, bold=True)
+            title = fit_text(g.text, f"{run_title(c.config)} on {c.maze.name}", head, width, bold=True)
             t.add(title, head, ACCENT, bold=True)
+            beyond = beyond_paper_text(c.config)
+            if beyond:
+                t.add(beyond, small, TEXT_DIM)
         if c.family and (scene.details_open or not scene.projector):
             t.add(
                 f"maze {state.maze_index + 1} of a family of {len(c.family)}, a new one each episode",
@@ -208,6 +221,7 @@ class TrainPanel:
         else:
             self._goal_rates(body, small)
             self._last_episode(body, small)
+        self._diagnosis(small)
         if c.finished and not scene.projector:  # on a projector the Play button says it
             t.add(
                 f"Training finished. Train {scene.more_episodes} more, or Save run.", body, ACCENT, bold=True
@@ -221,6 +235,34 @@ class TrainPanel:
         elif not scene.projector:  # on a projector the Details button says it
             t.add("Details (D): reward terms, moves, colours, what ε and p mean", small, TEXT_DIM)
 
+    def _diagnosis(self, small: int) -> None:
+        """Why the network alone fails its tests, in words, and the one-click fix (a button placed
+        in the panel's flow; hidden while there is nothing to explain or it is scrolled away)."""
+        scene, c, t = self.scene, self.scene.controller, self.text
+        button = getattr(scene, "fix_button", None)
+        walk = c.diagnosis()
+        if walk is None:
+            return
+        into = classify_move(c.maze.walls, walk.cell, walk.action) if walk.kind == "blocked" else None
+        t.add(explain_walk(walk, into, short=scene.projector), small, BAD, bold=True)
+        offer = scene.fix_offer(walk)
+        if offer is None or button is None:
+            return
+        label, action = offer
+
+        def place(_surface: pygame.Surface, rect: pygame.Rect) -> None:
+            width = min(rect.width, scene.button_width(label))
+            if button.text != label:
+                button.set_text(label)
+            button.set_dimensions((width, rect.height))
+            button.set_relative_position(rect.topleft)
+            scene.fix_action = action
+            self._fix_placed = True
+            if not button.visible:
+                button.show()
+
+        t.add_block(scene.button_height, place, gap_after=scene.game.px(4))
+
     def _essentials_big(self, body: int) -> None:
         """The projector's short form: one line each, at body size, for the back of the room."""
         g, c, t = self.scene.game, self.scene.controller, self.text
@@ -230,7 +272,10 @@ class TrainPanel:
         t.add("test goal rate", body, TEST_COLOUR, right=test, right_colour=TEST_COLOUR)
         rec = c.last_record
         if rec is None:
-            t.add("press Space to train", body, TEXT_DIM, gap_after=g.px(4))
+            waiting = (
+                "press Space to train" if c.run.env_steps == 0 else f"first episode: step {c.run.env.steps}"
+            )
+            t.add(waiting, body, TEXT_DIM, gap_after=g.px(4))
             return
         colour = GOOD if rec["reason"] == "goal" else BAD
         reason, reward = REASONS_SHORT.get(rec["reason"], rec["reason"]), _fmt(rec["reward"])
@@ -421,7 +466,7 @@ class TrainPanel:
                 "reward",
                 c.rewards,
                 "episode reward (points)",
-                "mean of last 100: " + ("–" if mean is None else f"{mean:+.0f}"),
+                "mean of last 100: " + _fmt(mean),
                 None,
             ),
             (

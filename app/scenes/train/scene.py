@@ -16,38 +16,19 @@ import pygame_gui
 
 from agents.errors import AgentError
 from agents.learning.config import DQN_ALGOS, AgentConfig
+from agents.learning.presets import PRESETS, app_default, preset_config
 from app.render import Viewport
 from app.scenes.base import Scene
 from app.scenes.train.controller import TrainController
-from app.scenes.train.family import DEFAULT_FAMILY, load_family
+from app.scenes.train.family import DEFAULT_FAMILY, TrainFamily, family_config
 from app.scenes.train.panel import TrainPanel
 from app.scenes.train.settings import MORE_EPISODES, TrainSettings
 from app.widgets import project_root
-from app.wording import algo_from_short, algo_name
-from sim.maze import Maze, MazeError
+from app.wording import menu_choice, menu_options, run_title
+from sim.maze import Maze
 
 #: Seconds (of frame time) between Q map recomputations.
 Q_REFRESH_S = 0.25
-
-
-#: Training on a family: the README's measured recipe for unseen mazes (91 % on 100 new mazes).
-#: 2000 episodes, the one-maze default, leave a family agent near 9 %.
-FAMILY_SETTINGS = {
-    "obs": "local",
-    "episodes": 30_000,
-    "hidden": 128,
-    "local_view": 9,
-    "progress_reward": True,
-    "guidance_decay": 0.999885,
-}
-
-
-def family_config(algo: str) -> AgentConfig:
-    """``algo``'s settings for a maze family (the move mask on)."""
-    settings = dict(FAMILY_SETTINGS, action_mask=True)
-    if AgentConfig.for_algo(algo).reward != "shaped":
-        settings.pop("progress_reward", None)  # a term of the shaped reward only
-    return AgentConfig.for_algo(algo, **settings)
 
 
 def runs_root() -> Path:
@@ -55,7 +36,7 @@ def runs_root() -> Path:
     return project_root() / "saves" / "runs"
 
 
-class TrainScene(TrainSettings, Scene):
+class TrainScene(TrainSettings, TrainFamily, Scene):
     """Live training on one maze (or a family)."""
 
     name = "train"
@@ -89,8 +70,10 @@ class TrainScene(TrainSettings, Scene):
         torch.set_num_threads(1)  # tiny networks: one thread is fastest and leaves the frame loop a core
         if controller is None:
             if config is None and episodes:
-                config = AgentConfig.for_algo(
-                    algo, episodes=int(episodes), **({"obs": "local"} if family else {})
+                config = (
+                    AgentConfig.for_algo(algo, episodes=int(episodes), obs="local")
+                    if family
+                    else app_default(algo, episodes=int(episodes))
                 )
             controller = TrainController(
                 maze, algo, seed, config=config, trainer=trainer, family=family, family_spec=family_spec
@@ -181,13 +164,22 @@ class TrainScene(TrainSettings, Scene):
         """R / Restart: a new run with the same settings, after asking."""
         self.guard("Restart", lambda: self.restart(config=self.config.replace(episodes=self.config.episodes)))
 
-    def choose_algo(self, algo: str) -> None:
-        """Another algorithm from the menu: a new run, after asking (Cancel shows the old one again)."""
-        if algo not in DQN_ALGOS or algo == self.algo:
+    def choose_algo(self, choice: str) -> None:
+        """Another entry of the menu (an algorithm id, or a preset: ``classroom``, ``paper``): a new
+        run with its settings, after asking (Cancel shows the old one again)."""
+        if choice in PRESETS:
+            config = preset_config(choice)
+        elif choice in DQN_ALGOS:
+            config = app_default(choice)
+        else:
+            return  # "own settings": what runs now
+        if self.family:
+            config = family_config(config.algo)
+        if menu_choice(config) == menu_choice(self.config):
             return
         if self.controller.unsaved():
             self.rebuild()  # the menu shows the running algorithm until the question is answered
-        self.guard(f"Switch to {algo_name(algo)}", lambda: self.restart(algo))
+        self.guard(f"Switch to {run_title(config)}", lambda: self.restart(config=config))
 
     # ------------------------------------------------------------------ buttons and keys
     def play_pause(self) -> None:
@@ -280,37 +272,6 @@ class TrainScene(TrainSettings, Scene):
         self.game.try_open_scene("replay", "Cannot open the run", run_dir=out)
 
     # ------------------------------------------------------------------ family and settings
-    def use_family(self, spec: str | None) -> bool:
-        """Train on the maze family ``spec`` (``None``: on the one maze again), after asking; a bad spec is shown."""
-        c = self.controller
-        if spec is not None:
-            try:
-                family, spec = load_family(spec)
-            except MazeError as exc:
-                self.game.show_message(str(exc), title="Cannot use this maze family")
-                return False
-
-            def switch() -> None:
-                c.family, c.family_spec, self.family_text = family, spec, spec
-                self.restart(config=family_config(self.algo))
-                self.game.notify(
-                    f"{c.config.episodes} episodes on {len(family)} mazes (local view {c.config.local_view}): "
-                    "the README's recipe for unseen mazes",
-                    seconds=8,
-                )
-        else:
-
-            def switch() -> None:
-                c.family = c.family_spec = None
-                self.restart(self.algo)
-
-        self.guard("Change the mazes", switch)
-        return True
-
-    def toggle_family(self) -> None:
-        """Train on the family in the settings, or back on the one maze."""
-        self.use_family(None if self.family else self.family_text)
-
     # ------------------------------------------------------------------ saving and life cycle
     def autosave(self, saver) -> Path | None:
         """Write the training to ``saver``'s folder (a run folder and a checkpoint) if it moved on."""
@@ -369,7 +330,8 @@ class TrainScene(TrainSettings, Scene):
     def handle_event(self, event, consumed: bool) -> None:
         """Widgets' events, the mouse over the maze and the train keys."""
         if event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED and event.ui_element is self.algo_menu:
-            self.choose_algo(algo_from_short(event.text))
+            labels = {label: choice for choice, label in menu_options(self.config)}
+            self.choose_algo(labels.get(event.text, event.text))
         elif event.type == pygame_gui.UI_HORIZONTAL_SLIDER_MOVED:
             if event.ui_element is self.speed_slider:
                 self.set_speed(int(round(event.value)))

@@ -1,11 +1,18 @@
-"""The train scene's Settings… window (a mixin of ``TrainScene``): two pages, every setting a
-teacher changes with its default; "Train with these settings" applies both pages after asking.
-The form shows p as the slider set it, so the slider and Settings never disagree."""
+"""The train scene's Settings… window and the one-click fix (a mixin of ``TrainScene``).
+
+Settings… has two pages, every setting a teacher changes with its default; "Train with these
+settings" applies both pages after asking. The form shows p as the slider set it, so the
+slider and Settings never disagree. When the greedy test fails, ``fix_offer`` names the one
+change that addresses what the network alone does (``agents.learning.diagnosis``)."""
 
 from __future__ import annotations
 
+from typing import Callable
+
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
+from agents.learning.diagnosis import GreedyWalk
+from agents.learning.presets import preset_settings
 from app.forms import Field, FormWindow
 from app.scenes.train.family import DEFAULT_FAMILY
 
@@ -33,6 +40,27 @@ def teacher_settings() -> list[tuple[str, str]]:
 
 class TrainSettings:
     """``open_settings`` and the form's actions (needs the scene's ``controller``, ``config``, ``run``)."""
+
+    def apply_fix(self) -> None:
+        """The fix button: what ``fix_offer`` offered when the panel last placed it."""
+        if self.fix_action is not None:
+            self.fix_action()
+
+    def fix_offer(self, walk: GreedyWalk) -> tuple[str, Callable[[], None]] | None:
+        """The one-click fix for what the network alone does (``walk``): the classroom settings
+        when the run lacks them, else the move mask for a blocked move, else training on."""
+        classroom = {k: v for k, v in preset_settings("classroom").items() if k != "algo"}
+        missing = {k: v for k, v in classroom.items() if getattr(self.config, k) != v}
+        if walk.kind in ("blocked", "loop") and missing:
+            label, changes = "Train with the classroom setting", missing
+        elif walk.kind == "blocked" and not self.config.action_mask:
+            label, changes = "Train with the move mask", {"action_mask": True}
+        elif self.controller.finished:
+            return self.more_label, self.train_more
+        else:
+            return None
+        config = self.config.replace(**changes)
+        return label, lambda: self.guard(label, lambda: self.restart(config=config))
 
     @property
     def live_config(self) -> AgentConfig:

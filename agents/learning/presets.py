@@ -1,0 +1,67 @@
+"""Named settings: ``paper`` (the paper's DDQNA) and ``classroom`` (the app's default, beyond the paper).
+
+This is the one place that says what ``classroom`` is. The app's train view starts from it, and
+``python main.py train MAZE --preset classroom`` reaches the same settings; ``--preset paper``
+gives the paper's DDQNA (Table 5, the ``position`` observation). A preset is a mapping of
+``AgentConfig`` fields laid under everything else: a ``--config`` file, ``--set`` and the flags
+all win over it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from agents.errors import AgentError
+from agents.learning.config import AgentConfig
+
+#: The settings each preset lays under the run's own; ``paper`` is DDQNA with every default.
+PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {"algo": "ddqna"},
+    # beyond the paper: the agent's cell one-hot, so a move's value does not leak into the next
+    # cell (docs/results/blocked-move-diagnosis.md); the classroom study decides what stays here
+    "classroom": {"algo": "ddqna", "obs": "onehot"},
+}
+#: The preset the app starts from.
+APP_DEFAULT = "classroom"
+#: What the screen calls each preset.
+PRESET_LABELS = {
+    "paper": "the paper's DDQNA",
+    "classroom": "classroom DDQNA (beyond the paper)",
+}
+
+
+def preset_settings(name: str) -> dict[str, Any]:
+    """The settings of preset ``name`` (a copy); ``AgentError`` names the presets for an unknown one."""
+    if name not in PRESETS:
+        raise AgentError(f"unknown preset {name!r}; use one of {', '.join(PRESETS)}")
+    return dict(PRESETS[name])
+
+
+def preset_config(name: str, **overrides: Any) -> AgentConfig:
+    """``AgentConfig`` of preset ``name`` with ``overrides`` on top (``algo`` among them)."""
+    settings = {**preset_settings(name), **overrides}
+    return AgentConfig.for_algo(settings.pop("algo"), **settings)
+
+
+def app_default(algo: str, **overrides: Any) -> AgentConfig:
+    """The app's settings for ``algo``: the ``APP_DEFAULT`` preset for its algorithm, the paper's
+    defaults for the others (they are there to compare with)."""
+    if algo == PRESETS[APP_DEFAULT]["algo"]:
+        return preset_config(APP_DEFAULT, **overrides)
+    return AgentConfig.for_algo(algo, **overrides)
+
+
+def beyond_paper(config: AgentConfig) -> dict[str, Any]:
+    """The settings of ``config`` that differ from the paper's for its algorithm (what makes a run
+    "beyond the paper"), episodes aside: those are the teacher's to choose."""
+    paper = AgentConfig.for_algo(config.algo)
+    mine, theirs = config.to_dict(), paper.to_dict()
+    return {k: v for k, v in mine.items() if k != "episodes" and theirs.get(k) != v}
+
+
+def preset_of(config: AgentConfig) -> str | None:
+    """The preset ``config`` is (whatever its episode count), or None when its settings are the user's own."""
+    for name in PRESETS:
+        if config == preset_config(name, episodes=config.episodes):
+            return name
+    return None

@@ -1,0 +1,122 @@
+"""The app's default (the classroom preset, named as beyond the paper), the paper's DDQNA one menu
+choice away, a failing greedy test explained with a one-click fix, and the family's time here,
+by posted events under SDL's dummy driver."""
+
+from __future__ import annotations
+
+import numpy as np
+import pygame
+import pygame_gui
+from test_app_class_success import MARKED, drawn_texts
+from test_app_scenes import (  # noqa: F401  (the game fixture)
+    PAPER,
+    button_with_text,
+    centre,
+    click,
+    drag,
+    game,
+    open_scene,
+    post,
+    press,
+)
+
+from agents.learning.diagnosis import greedy_walk
+from agents.learning.presets import preset_config, preset_of
+from sim.constants import Action
+from sim.maze import Maze
+from sim.moves import classify_move
+
+SMALL = {"hidden": 16, "batch_size": 8, "learning_starts": 16}
+
+
+def choose(game, menu, text: str) -> None:
+    """What pygame-gui posts when a drop-down option is picked."""
+    post(pygame_gui.UI_DROP_DOWN_MENU_CHANGED, ui_element=menu, text=text)
+    game.run_frames(2)
+
+
+def test_the_editor_trains_the_classroom_preset_and_the_paper_is_one_choice_away(game):
+    from app.scenes.editor import EditorScene
+
+    open_scene(game, EditorScene(game, Maze.load(PAPER / "env-01.yaml")))
+    press(game, pygame.K_t, frames=3)
+    train = game.scene
+    assert train.name == "train" and preset_of(train.config) == "classroom"
+    texts = drawn_texts(game)
+    assert any(t.startswith("DDQNA, classroom") for t in texts)
+    assert "beyond the paper: obs = onehot" in texts  # named on screen as beyond the paper
+    assert train.algo_menu.selected_option[0] == "DDQNA classroom"
+    choose(game, train.algo_menu, "DDQNA paper")
+    train = game.scene
+    assert train.config == preset_config("paper") and game.modal is None  # nothing to lose yet
+    texts = drawn_texts(game)
+    assert any(t.startswith("DDQNA as in the paper") for t in texts)
+    assert not any(t.startswith("beyond the paper") for t in texts)
+    assert train.algo_menu.selected_option[0] == "DDQNA paper"
+
+
+def failing_scene(game):
+    """A paper-DDQNA train view whose network prefers east everywhere, after 150 episodes at a 95 %
+    training goal rate and a greedy test at 0 %."""
+    from app.scenes.train import TrainScene
+
+    train = open_scene(game, TrainScene(game, MARKED, config=preset_config("paper", **SMALL)))
+    c = train.controller
+    c.trainer.q_values = lambda _run, obs: np.tile(np.eye(8)[int(Action.E)], (len(obs), 1))
+    c.goal_rate[:] = [95.0] * 150
+    c.evaluator.rows.append(
+        {"episode": 150, "test_episodes": 10, "goal_rate": 0.0, "reward_mean": -9000.0, "steps_mean": 1000.0}
+    )
+    return train
+
+
+def test_a_failing_greedy_test_is_explained_and_fixed_in_one_click(game):
+    from app.wording import explain_walk
+
+    train = failing_scene(game)
+    greedy = np.full(MARKED.shape, int(Action.E))
+    walk = greedy_walk(MARKED.walls, MARKED.start, MARKED.goal, greedy)
+    assert walk.kind == "blocked"  # east along the top row into the grid's edge
+    words = explain_walk(walk, classify_move(MARKED.walls, walk.cell, walk.action))
+    assert "repeats a blocked move at row 1, column 8" in words and "off the grid" in words
+    texts = drawn_texts(game)
+    assert any(words.startswith(t) for t in texts if t.startswith("The network alone"))
+    button = train.fix_button
+    assert button.visible and button.text == "Train with the classroom setting"
+    click(game, button, frames=3)
+    train = game.scene
+    assert train.config == preset_config("classroom", **SMALL)
+    assert train.controller.diagnosis() is None and not train.fix_button.visible
+
+
+def test_no_explanation_while_the_test_keeps_up(game):
+    train = failing_scene(game)
+    train.controller.evaluator.rows[-1]["goal_rate"] = 0.9
+    texts = drawn_texts(game, frames=2)
+    assert "test (the network alone)" in texts  # the panel is drawn...
+    assert not any(t.startswith("The network alone") for t in texts)  # ...with nothing to explain
+    assert not train.fix_button.visible
+
+
+def test_the_family_says_how_long_it_takes_here_and_offers_a_tenth(game):
+    from app.scenes.train import TrainScene
+    from app.scenes.train.family import FAMILY_SETTINGS
+
+    train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-01.yaml")))
+    for _ in range(30):
+        train.step_once()
+    click(game, button_with_text(train, "Settings…"), frames=2)
+    click(game, game.windows[-1].button("Tests and mazes…"), frames=3)
+    form = game.windows[-1]
+    form.inputs["family"].set_text("random:8x8:count=4:seed=2")
+    click(game, form.button("Train on the family"), frames=3)
+    question = game.modal
+    episodes = FAMILY_SETTINGS["episodes"]
+    assert question.window_display_title == "Train on the family"
+    assert f"{episodes:,} episodes" in question.message and "on this computer" in question.message
+    assert "about" in question.message or "under a minute" in question.message
+    labels = [b.text for b in question.buttons]
+    assert labels[0] == f"Train {episodes:,} episodes" and labels[1].startswith(f"Train {episodes // 10:,} (")
+    click(game, question.button_labelled(labels[1]), frames=3)
+    click(game, game.modal.button_labelled("Discard run"), frames=3)  # the 30 steps: asked first
+    assert train.family and train.config.episodes == episodes // 10 and train.config.obs == "local"
