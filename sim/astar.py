@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import heapq
 import math
+from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -44,10 +46,14 @@ def path_cost(path: list[Cell]) -> float:
     return sum(SQRT2 if (a[0] != b[0] and a[1] != b[1]) else 1.0 for a, b in zip(path, path[1:]))
 
 
-def astar(walls: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
+def astar(
+    walls: np.ndarray, start: Cell, goal: Cell, on_expand: Callable[[Cell, list[Cell]], None] | None = None
+) -> list[Cell] | None:
     """Shortest path from ``start`` to ``goal`` (both inclusive) on ``walls``, or ``None``.
 
     Ties in f are broken by lower h, then by insertion order, so the result is deterministic.
+    ``on_expand(cell, pushed)``, when given, hears each expansion: the cell moved to the closed
+    set and the cells it put on the frontier (``search_trace`` records them for the editor).
     """
     walls = np.asarray(walls, dtype=bool)
     start, goal = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
@@ -71,6 +77,7 @@ def astar(walls: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
             return path[::-1]
         closed.add(cell)
         base = g_cost[cell]
+        pushed: list[Cell] = []
         for _, nxt, cost in neighbours(walls_list, cell):
             new_g = base + cost
             if nxt not in closed and new_g < g_cost.get(nxt, math.inf) - COST_EPS:
@@ -79,7 +86,41 @@ def astar(walls: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
                 h = octile(nxt, goal)
                 counter += 1
                 heapq.heappush(frontier, (new_g + h, h, counter, nxt))
+                pushed.append(nxt)
+        if on_expand is not None:
+            on_expand(cell, pushed)
     return None
+
+
+@dataclass(frozen=True)
+class SearchTrace:
+    """An A* search step by step: ``expanded[k]`` is the cell closed at step k and ``pushed[k]``
+    the cells step k put on the frontier; ``path`` is what ``astar`` returns."""
+
+    expanded: tuple[Cell, ...]
+    pushed: tuple[tuple[Cell, ...], ...]
+    path: list[Cell] | None
+
+    def at(self, k: int) -> tuple[set[Cell], set[Cell]]:
+        """(closed set, frontier) after the first ``k`` expansions (the start alone on the frontier at 0)."""
+        closed = set(self.expanded[:k])
+        frontier = {self.expanded[0]} if self.expanded and k == 0 else set()
+        for cells in self.pushed[:k]:
+            frontier.update(cells)
+        return closed, frontier - closed
+
+
+def search_trace(walls: np.ndarray, start: Cell, goal: Cell) -> SearchTrace:
+    """Run ``astar`` and record every expansion (the editor's "A* search" animation)."""
+    expanded: list[Cell] = []
+    pushed: list[tuple[Cell, ...]] = []
+
+    def record(cell: Cell, cells: list[Cell]) -> None:
+        expanded.append(cell)
+        pushed.append(tuple(cells))
+
+    path = astar(walls, start, goal, on_expand=record)
+    return SearchTrace(tuple(expanded), tuple(pushed), path)
 
 
 class GuidanceTable:

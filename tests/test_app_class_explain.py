@@ -1,6 +1,6 @@
 """The app's default (the classroom preset, named as beyond the paper), the paper's DDQNA one menu
-choice away, a failing greedy test explained with a one-click fix, and the family's time here,
-by posted events under SDL's dummy driver."""
+choice away, a failing greedy test explained with a one-click fix, the family's time here and
+the editor's A* search animation, by posted events under SDL's dummy driver."""
 
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ from test_app_scenes import (  # noqa: F401  (the game fixture)
 
 from agents.learning.diagnosis import greedy_walk
 from agents.learning.presets import preset_config, preset_of
+from sim.astar import astar
 from sim.constants import Action
 from sim.maze import Maze
 from sim.moves import classify_move
@@ -96,6 +97,38 @@ def test_no_explanation_while_the_test_keeps_up(game):
     assert "test (the network alone)" in texts  # the panel is drawn...
     assert not any(t.startswith("The network alone") for t in texts)  # ...with nothing to explain
     assert not train.fix_button.visible
+
+
+def test_the_editor_animates_the_a_star_search(game):
+    from app.scenes.editor import EditorScene
+
+    maze = Maze.load(PAPER / "env-01.yaml")
+    scene = open_scene(game, EditorScene(game, maze))
+    click(game, button_with_text(scene, "A* search"))
+    search = scene.search
+    assert search is not None and search.k == 0 and search.frontier == {maze.start}
+    game.run_frames(10, dt=0.1)  # one second
+    assert 0 < search.k < search.steps
+    assert search.closed == set(search.trace.expanded[: search.k])
+    assert search.frontier and not (search.frontier & search.closed)
+    texts = drawn_texts(game)
+    assert any(t.startswith(f"A* search, step {search.k} of {search.steps}") for t in texts)
+    game.run_frames(int(10 * search.steps / search.rate), dt=0.1)  # the rest, within the hold
+    assert search.done and search.trace.path == astar(maze.walls, maze.start, maze.goal)
+    assert any(t.startswith("A* search done") for t in drawn_texts(game))
+    # an edit starts the search again on the new maze
+    free = next(
+        (r, c)
+        for r in range(maze.rows)
+        for c in range(maze.cols)
+        if not maze.walls[r, c]
+        and (r, c) not in (maze.start, maze.goal)
+        and (r, c) not in scene.model.obstacles
+    )
+    drag(game, [centre(scene, free), centre(scene, free)])
+    assert scene.search is not search and scene.search.matches(scene.model.walls, maze.start, maze.goal)
+    press(game, pygame.K_s)
+    assert scene.search is None
 
 
 def test_the_family_says_how_long_it_takes_here_and_offers_a_tenth(game):

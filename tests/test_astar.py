@@ -199,3 +199,18 @@ def test_astar_accepts_numpy_cells_and_int_arrays():
 def test_path_cost():
     assert path_cost([(0, 0)]) == 0.0
     assert path_cost([(0, 0), (0, 1), (1, 2)]) == pytest.approx(1 + SQRT2)
+
+
+def test_the_search_trace_is_the_search_that_finds_the_path():
+    from sim.astar import search_trace
+    from sim.generate import generate_maze
+
+    for seed in range(20):
+        maze = generate_maze(12, 12, n_dynamic=0, seed=seed)
+        trace = search_trace(maze.walls, maze.start, maze.goal)
+        assert trace.path == astar(maze.walls, maze.start, maze.goal)
+        assert trace.expanded[0] == maze.start and len(set(trace.expanded)) == len(trace.expanded)
+        assert maze.goal not in trace.expanded  # the search stops when it takes the goal
+        closed, frontier = trace.at(len(trace.expanded))
+        assert maze.goal in frontier and not (closed & frontier)
+        assert all(not maze.walls[cell] for cell in closed | frontier)

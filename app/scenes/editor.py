@@ -20,6 +20,7 @@ from app.panel import TextPanel
 from app.render import LEGEND, MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
 from app.scenes.base import Scene
 from app.scenes.editor_files import EditorFiles
+from app.scenes.editor_search import CLOSED, FRONTIER, EditorSearch
 from app.widgets import (
     ACCENT,
     BAD,
@@ -67,7 +68,7 @@ GENERATE_FIELDS = (
 )
 
 
-class EditorScene(EditorFiles, Scene):
+class EditorScene(EditorFiles, EditorSearch, Scene):
     """The maze editor."""
 
     name = "editor"
@@ -130,6 +131,14 @@ class EditorScene(EditorFiles, Scene):
             self.test_run_dialog,
             tooltip="test a saved run (a local-observation agent) on this maze",
         )
+        self.search_button = self.button(
+            flow.next(self.button_width("A* search")),
+            "A* search",
+            self.toggle_search,
+            tooltip="S: watch A* search, step by step",
+        )
+        if self.search is not None:
+            self.search_button.select()
         top = flow.bottom + pad
         self.maze_rect, self.panel_rect = self.split_main(top, 340, 260)
         # the tool palette heads the side panel, so the toolbar keeps to two rows at 2x
@@ -463,6 +472,10 @@ class EditorScene(EditorFiles, Scene):
         if changed:
             self._changed()
 
+    def update(self, dt: float) -> None:
+        """The A* search animation, if it is on."""
+        self.update_search(dt)
+
     def handle_event(self, event, consumed: bool) -> None:
         """Mouse painting and the editor's keys."""
         if event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED and event.ui_element is self.motion_menu:
@@ -524,6 +537,8 @@ class EditorScene(EditorFiles, Scene):
             self.train()
         elif key == pygame.K_a:  # A, as in the train view (P is the patrol letter)
             self.show_path = not self.show_path
+        elif key == pygame.K_s:
+            self.toggle_search()
         elif key == pygame.K_c and self.selected is not None:
             self.model.begin()
             self.model.clear_waypoints(self.selected)
@@ -536,7 +551,10 @@ class EditorScene(EditorFiles, Scene):
         m, r = self.model, self.game.renderer
         vp = self.viewport
         r.draw_maze(surface, vp, m.walls, m.start, m.goal)
-        if self.show_path and self.status_path:
+        if self.search is not None:  # the search draws its own path when it reaches the goal
+            self.search.draw(r, surface, vp)
+            r.draw_ends(surface, vp, m.start, m.goal)
+        elif self.show_path and self.status_path:
             r.draw_path(surface, vp, self.status_path, SHORTEST)
             r.draw_ends(surface, vp, m.start, m.goal)
         for cell, (_motion, waypoints) in m.obstacles.items():
@@ -574,24 +592,26 @@ class EditorScene(EditorFiles, Scene):
             )
         )
         t.marker_size = small
-        t.add(
-            fit_text(g.text, m.name, head, self.panel_rect.width - 2 * t.pad, bold=True),
-            head,
-            ACCENT,
-            bold=True,
-        )
+        name = fit_text(g.text, m.name, head, self.panel_rect.width - 2 * t.pad, bold=True)
         if not self.projector:
+            t.add(name, head, ACCENT, bold=True)
             t.add(
                 f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles",
                 body,
                 TEXT_DIM,
             )
+        # on a projector the palette leaves a few rows: whether the maze can be trained comes first
         if self.status_problem:
             t.add("Cannot be trained:", body, BAD, bold=True)
             t.add(self.status_problem, small, BAD, gap_after=g.px(6))
-        else:
+        elif self.search is None or not self.projector:  # a search runs on a valid maze only
             steps = len(self.status_path) - 1 if self.status_path else 0
             t.add(f"Valid: shortest path {steps} steps", body, GOOD, bold=True, gap_after=g.px(6))
+        if self.search is not None:
+            t.add(self.search.caption(), small, TEXT, gap_after=g.px(2))
+            t.add_swatches([(FRONTIER, "frontier (to look at)"), (CLOSED, "closed (done)")], small, g.px(6))
+        if self.projector:
+            t.add(name, body, ACCENT, bold=True)
         t.add(
             f"tool: {TOOL_LABELS[self.tool]}",
             small,
@@ -642,6 +662,11 @@ class EditorScene(EditorFiles, Scene):
             ("Ctrl+Z / Ctrl+Y", "Undoes the last change / does it again."),
             ("V", "Checks the maze: draws the shortest (A*) path, or says why the goal cannot be reached."),
             ("A", "Shows or hides the shortest (A*) path, as A does in the train view."),
+            (
+                "S",
+                "Animates the A* search: it always looks next at the frontier cell with the least "
+                "distance so far plus the straight-line estimate, so the first path to the goal is the shortest.",
+            ),
             ("G", "Opens the Generate window: a random maze of a chosen size, or a blank grid."),
             (
                 "5, click",
