@@ -50,6 +50,11 @@ SCENES = {
     "train": ("app.scenes.train", "TrainScene"),
     "replay": ("app.scenes.replay", "ReplayScene"),
 }
+#: What the window says while a slow scene is built (torch and the network load in seconds).
+BUSY_TEXT = {
+    "train": "Preparing the training: loading the network…",
+    "replay": "Opening the run…",
+}
 GLOBAL_KEYS = (
     ("F1", "Shows or hides this help."),
     ("Esc", "Goes back to the previous screen; an open window or dialog is closed first."),
@@ -91,6 +96,8 @@ class Game(ModalHost):
         self._pending: list[Callable[[], None]] = []
         self.running = True
         self.help_visible = False
+        #: The page of the F1 help on screen (``app.help_overlay``).
+        self.help_page = 0
         self._toast: tuple[str, float, bool] = ("", 0.0, False)
         self.frame = 0
         self.clock = pygame.time.Clock()
@@ -192,7 +199,12 @@ class Game(ModalHost):
         self._pending.append(lambda: self._replace(scene))
 
     def make_scene(self, name: str, **kwargs):
-        """A new scene of kind ``name`` (``SCENES``) built with ``kwargs``; its errors propagate."""
+        """A new scene of kind ``name`` (``SCENES``) built with ``kwargs``; its errors propagate.
+        A scene that takes seconds to build (``BUSY_TEXT``) says so on screen first."""
+        if name in BUSY_TEXT and self.screen is not None:
+            from app.overlays import draw_busy
+
+            draw_busy(self, BUSY_TEXT[name])
         module, cls = SCENES[name]
         return getattr(importlib.import_module(module), cls)(self, **kwargs)
 
@@ -433,7 +445,10 @@ class Game(ModalHost):
         if event.type == pygame.KEYDOWN and self._global_key(event):
             return
         if self.help_visible and event.type in (pygame.KEYDOWN, pygame.MOUSEBUTTONDOWN):
-            self.help_visible = False
+            from app.help_overlay import turn_page
+
+            if event.type != pygame.KEYDOWN or not turn_page(self, event.key):
+                self.help_visible = False
             return
         try:
             consumed = self.manager.process_events(event)
@@ -514,7 +529,7 @@ class Game(ModalHost):
     def _global_key(self, event) -> bool:
         key = event.key
         if key == pygame.K_F1:
-            self.help_visible = not self.help_visible
+            self.help_visible, self.help_page = not self.help_visible, 0
         elif key == pygame.K_F2:
             self.cycle_ui_scale()
         elif key == pygame.K_F11:

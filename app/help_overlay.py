@@ -2,9 +2,11 @@
 
 The global keys come first, then the scene's. Explanations wrap in their column; when one
 column is too tall the entries flow into two, and when two are still too tall the text gets
-smaller, so nothing is clipped at 2x on 1280 x 800. The footer ("press any key to close") has
-its own row below the last entry. ``help_layout`` only measures (the layout test reads it);
-``draw_help`` draws what it measured.
+smaller (down to ``SMALLEST`` of the body size); past that the help is cut into as few pages
+as it takes, each at the largest size that keeps to that many (Right / Left turn them), so
+nothing is ever clipped. The footer has its own row
+below the last entry. ``help_pages`` only measures (the layout test reads it); ``draw_help``
+draws the page asked for.
 """
 
 from __future__ import annotations
@@ -16,6 +18,11 @@ import pygame
 from app.widgets import ACCENT, PANEL_BORDER, SIZE_BODY, SIZE_HEAD, TEXT, TEXT_DIM, wrap_text
 
 FOOTER = "press any key to close"
+#: The smallest text the help shrinks to (of the body size) before it is cut into pages.
+SMALLEST = 0.66
+#: Keys that turn the pages (the others close the help).
+NEXT_KEYS = (pygame.K_RIGHT, pygame.K_PAGEDOWN)
+PREVIOUS_KEYS = (pygame.K_LEFT, pygame.K_PAGEUP)
 
 
 @dataclass
@@ -27,6 +34,8 @@ class HelpLayout:
     footer: pygame.Rect | None = None
     size: int = 0
     columns: int = 1
+    page: int = 0
+    pages: int = 1
 
 
 def help_sections(game) -> list[tuple[str, list[tuple[str, str]]]]:
@@ -39,17 +48,15 @@ def help_sections(game) -> list[tuple[str, list[tuple[str, str]]]]:
     return sections
 
 
-def _flow(game, sections, size: int, columns: int, box: pygame.Rect, room_h: int) -> HelpLayout | None:
-    """The help at ``size`` in ``columns`` inside ``box`` (``room_h`` high for entries); None when it does not fit."""
+def _blocks(game, sections, size: int, col_w: int) -> list[tuple[int, list, bool]]:
+    """(height, [(text, size, bold, colour, dx, dy)], is heading) per heading and entry, each kept whole."""
     text = game.text
-    pad, gap = game.px(20), game.px(24)
     head = max(size + 2, int(size * SIZE_HEAD / SIZE_BODY))
     line_h = text.font(size).get_linesize()
     head_h = text.font(head, True).get_linesize() + game.px(4)
-    col_w = (box.width - 2 * pad - gap * (columns - 1)) // columns
     key_w = max(text.font(size, True).size(k)[0] for _, entries in sections for k, _ in entries) + game.px(14)
     key_w = min(key_w, col_w // 3)
-    blocks = []  # (height, [(text, size, bold, colour, dx, dy)]) kept whole within a column
+    blocks = []
     for heading, entries in sections:
         blocks.append((head_h, [(heading, head, True, ACCENT, 0, 0)], True))
         for key, sentence in entries:
@@ -59,28 +66,53 @@ def _flow(game, sections, size: int, columns: int, box: pygame.Rect, room_h: int
             parts = [(k, size, True, TEXT, 0, i * line_h) for i, k in enumerate(keys)]
             parts += [(w, size, False, TEXT_DIM, key_w, i * line_h) for i, w in enumerate(words)]
             blocks.append((rows * line_h + game.px(3), parts, False))
-    layout = HelpLayout(box=pygame.Rect(box), size=size, columns=columns)
+    return blocks
+
+
+def _flow(
+    game, sections, size: int, columns: int, box: pygame.Rect, room_h: int, max_pages: int = 1
+) -> list[HelpLayout] | None:
+    """The help at ``size`` in ``columns`` per page inside ``box`` (``room_h`` high for entries), on
+    at most ``max_pages`` pages; None when it does not fit."""
+    pad, gap = game.px(20), game.px(24)
+    col_w = (box.width - 2 * pad - gap * (columns - 1)) // columns
+    blocks = _blocks(game, sections, size, col_w)
+    pages = [HelpLayout(box=pygame.Rect(box), size=size, columns=columns)]
     column, y = 0, 0
     for i, (height, parts, is_heading) in enumerate(blocks):
         need = height + (blocks[i + 1][0] if is_heading and i + 1 < len(blocks) else 0)  # no lone heading
         if y + need > room_h and y > 0:
             column, y = column + 1, 0
             if column >= columns:
-                return None
+                if len(pages) >= max_pages:
+                    return None
+                pages.append(HelpLayout(box=pygame.Rect(box), size=size, columns=columns, page=len(pages)))
+                column = 0
         if y + height > room_h:
-            return None
+            return None  # one entry taller than the page
         x0 = box.x + pad + column * (col_w + gap)
         for piece, psize, bold, colour, dx, dy in parts:
-            rect = text.font(psize, bold).size(piece)
-            layout.pieces.append(
-                (piece, psize, bold, colour, pygame.Rect(x0 + dx, box.y + pad + y + dy, rect[0], rect[1]))
+            w, h = game.text.font(psize, bold).size(piece)
+            pages[-1].pieces.append(
+                (piece, psize, bold, colour, pygame.Rect(x0 + dx, box.y + pad + y + dy, w, h))
             )
         y += height
-    return layout
+    for page in pages:
+        page.pages = len(pages)
+    return pages
 
 
-def help_layout(game) -> HelpLayout:
-    """The largest text (down to two thirds of the body size) and fewest columns that fit the window."""
+def footer_text(layout: HelpLayout) -> str:
+    """What the footer says: how to close, and how to turn the pages when there are several."""
+    if layout.pages == 1:
+        return FOOTER
+    return f"page {layout.page + 1} of {layout.pages}: Right / Left turn the pages, any other key closes"
+
+
+def help_pages(game) -> list[HelpLayout]:
+    """The help's pages: one when it fits at some size down to ``SMALLEST``, else as few as it
+    takes, at the largest size that keeps to that many. Each box is shrunk to what its page
+    uses and centred."""
     w, h = game.size[0], game.content_bottom
     margin, pad = game.px(10), game.px(20)
     box = pygame.Rect(margin, margin, w - 2 * margin, h - 2 * margin)
@@ -88,23 +120,36 @@ def help_layout(game) -> HelpLayout:
     box.centerx = w // 2
     sections = help_sections(game)
     base = game.px(SIZE_BODY)
-    sizes = sorted({max(10, int(base * f)) for f in (1.0, 0.9, 0.8, 0.72, 0.66)}, reverse=True)
-    layout = None
+    sizes = sorted({max(10, int(base * f)) for f in (1.0, 0.9, 0.8, 0.72, SMALLEST)}, reverse=True)
+
+    def room(size: int) -> int:
+        return box.height - 2 * pad - game.text.font(max(10, size - 2)).get_linesize() - game.px(6)
+
+    pages = None
     for size in sizes:
-        footer_h = game.text.font(max(10, size - 2)).get_linesize()
-        room_h = box.height - 2 * pad - footer_h - game.px(6)
         for columns in (1, 2):
-            layout = _flow(game, sections, size, columns, box, room_h)
-            if layout is not None:
+            pages = _flow(game, sections, size, columns, box, room(size))
+            if pages is not None:
                 break
-        if layout is not None:
+        if pages is not None:
             break
-    if layout is None:  # the smallest window and scale: the last try, cut at the box's bottom
-        size = sizes[-1]
-        footer_h = game.text.font(max(10, size - 2)).get_linesize()
-        layout = _flow(game, sections, size, 2, box, 10**6)
-        layout.pieces = [p for p in layout.pieces if p[4].bottom <= box.bottom - pad - footer_h]
-    # shrink the box to what is used
+    # too much for one page: the fewest pages, each at the largest size that keeps to that many
+    for max_pages in range(2, 51):
+        if pages is not None:
+            break
+        for size in sizes:
+            pages = _flow(game, sections, size, 2, box, room(size), max_pages=max_pages)
+            if pages is not None:
+                break
+    if pages is None:  # an entry taller than the window (a tiny window): the smallest, one per page
+        pages = _flow(game, sections, sizes[-1], 1, box, 10**6)
+    for layout in pages:
+        _finish(game, layout, box, h, pad)
+    return pages
+
+
+def _finish(game, layout: HelpLayout, box: pygame.Rect, h: int, pad: int) -> None:
+    """Shrink the page's box to what it uses, centre it, and place its footer below the entries."""
     bottom = max(rect.bottom for *_, rect in layout.pieces)
     footer_size = max(10, layout.size - 2)
     footer_h = game.text.font(footer_size).get_linesize()
@@ -112,15 +157,33 @@ def help_layout(game) -> HelpLayout:
     shift = (h - layout.box.height) // 2 - layout.box.y
     layout.box.y += shift
     layout.pieces = [(t, s, b, c, r.move(0, shift)) for t, s, b, c, r in layout.pieces]
-    fw = game.text.font(footer_size).size(FOOTER)[0]
+    fw = game.text.font(footer_size).size(footer_text(layout))[0]
     layout.footer = pygame.Rect(
         layout.box.centerx - fw // 2, layout.box.bottom - pad // 2 - footer_h, fw, footer_h
     )
-    return layout
+
+
+def help_layout(game) -> HelpLayout:
+    """The page of the help the game shows now (``game.help_page``, kept within the pages)."""
+    pages = help_pages(game)
+    return pages[min(max(getattr(game, "help_page", 0), 0), len(pages) - 1)]
+
+
+def turn_page(game, key: int) -> bool:
+    """Right / Left (Page Down / Up) turn the help's pages; True when ``key`` did (the help stays open)."""
+    count = len(help_pages(game))
+    page = getattr(game, "help_page", 0)
+    if key in NEXT_KEYS and page + 1 < count:
+        game.help_page = page + 1
+        return True
+    if key in PREVIOUS_KEYS and page > 0:
+        game.help_page = page - 1
+        return True
+    return False
 
 
 def draw_help(game) -> HelpLayout:
-    """Shade the window and draw the help (returns its layout)."""
+    """Shade the window and draw the help's current page (returns its layout)."""
     layout = help_layout(game)
     w, h = game.size
     shade = pygame.Surface((w, h), pygame.SRCALPHA)
@@ -130,6 +193,8 @@ def draw_help(game) -> HelpLayout:
     pygame.draw.rect(game.screen, PANEL_BORDER, layout.box, width=2, border_radius=10)
     for text, size, bold, colour, rect in layout.pieces:
         game.text.draw(game.screen, text, rect.topleft, size, colour, bold=bold)
-    game.text.draw(game.screen, FOOTER, layout.footer.topleft, max(10, layout.size - 2), TEXT_DIM)
+    game.text.draw(
+        game.screen, footer_text(layout), layout.footer.topleft, max(10, layout.size - 2), TEXT_DIM
+    )
     game.help_drawn = layout
     return layout

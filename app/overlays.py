@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pygame
 
-from app.widgets import ACCENT, BAD, SIZE_BODY, TEXT
+from app.widgets import ACCENT, BAD, SIZE_BODY, SIZE_HEAD, TEXT
 
 
 def draw_message_line(game, text: str, error: bool) -> None:
@@ -21,6 +21,22 @@ def draw_message_line(game, text: str, error: bool) -> None:
     pygame.draw.rect(game.screen, (10, 12, 16), back)
     pygame.draw.line(game.screen, BAD if error else ACCENT, back.topleft, back.topright, 2)
     game.screen.blit(surf, rect)
+
+
+def draw_busy(game, text: str) -> None:
+    """``text`` in a box over the window, shown at once (the frame loop waits while a scene is built)."""
+    w, h = game.size
+    shade = pygame.Surface((w, h), pygame.SRCALPHA)
+    shade.fill((0, 0, 0, 160))
+    game.screen.blit(shade, (0, 0))
+    surf = game.text.render(text, game.px(SIZE_HEAD), TEXT)
+    box = surf.get_rect(center=(w // 2, h // 2)).inflate(game.px(48), game.px(32))
+    pygame.draw.rect(game.screen, (26, 30, 40), box, border_radius=10)
+    pygame.draw.rect(game.screen, ACCENT, box, width=2, border_radius=10)
+    game.screen.blit(surf, surf.get_rect(center=box.center))
+    if game.text.record is not None:
+        game.text.record.append((text, box))
+    pygame.display.flip()
 
 
 def draw_help(game) -> None:

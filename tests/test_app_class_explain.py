@@ -1,6 +1,6 @@
 """The app's default (the classroom preset, named as beyond the paper), the paper's DDQNA one menu
-choice away, a failing greedy test explained with a one-click fix, the family's time here and
-the editor's A* search animation, by posted events under SDL's dummy driver."""
+choice away, a failing greedy test explained with a one-click fix, and the editor's A* search
+animation, by posted events under SDL's dummy driver."""
 
 from __future__ import annotations
 
@@ -131,6 +131,16 @@ def test_the_editor_animates_the_a_star_search(game):
     assert scene.search is None
 
 
+def test_the_train_view_says_it_is_loading_before_it_appears(game):
+    from app.game import BUSY_TEXT
+    from app.scenes.editor import EditorScene
+
+    open_scene(game, EditorScene(game, Maze.load(PAPER / "env-01.yaml")))
+    post(pygame.KEYDOWN, key=pygame.K_t, mod=0, unicode="t", scancode=0)
+    texts = drawn_texts(game)  # the frame in which the train view is built
+    assert game.scene.name == "train" and BUSY_TEXT["train"] in texts
+
+
 def test_the_family_says_how_long_it_takes_here_and_offers_a_tenth(game):
     from app.scenes.train import TrainScene
     from app.scenes.train.family import FAMILY_SETTINGS
@@ -153,3 +163,38 @@ def test_the_family_says_how_long_it_takes_here_and_offers_a_tenth(game):
     click(game, question.button_labelled(labels[1]), frames=3)
     click(game, game.modal.button_labelled("Discard run"), frames=3)  # the 30 steps: asked first
     assert train.family and train.config.episodes == episodes // 10 and train.config.obs == "local"
+
+
+def test_the_demo_writes_eval_csv(tmp_path, monkeypatch):
+    from types import SimpleNamespace
+
+    from agents.learning.periodic_eval import read_eval_csv
+    from app.commands import demo
+
+    monkeypatch.setattr(demo, "RUNS_ROOT", tmp_path)
+    monkeypatch.setattr(demo, "DEMO_EPISODES", 6)
+    monkeypatch.setattr(demo, "DEMO_EVAL_EVERY", 3)
+    monkeypatch.setattr(demo, "DEMO_TEST_EPISODES", 2)
+    assert demo.run(SimpleNamespace()) == 0
+    (out,) = tmp_path.iterdir()
+    assert [row["episode"] for row in read_eval_csv(out)] == [3, 6]
+
+
+def test_the_help_turns_its_pages_when_one_is_not_enough(game):
+    from app.help_overlay import help_pages
+    from app.scenes.train import TrainScene
+
+    game.set_ui_scale(2.0)
+    open_scene(game, TrainScene(game, MARKED, config=preset_config("classroom", **SMALL)))
+    press(game, pygame.K_F1)
+    pages = help_pages(game)
+    assert game.help_visible and len(pages) >= 2 and game.help_drawn.page == 0
+    assert game.help_drawn.pieces == pages[0].pieces
+    texts = drawn_texts(game)
+    assert f"page 1 of {len(pages)}: Right / Left turn the pages, any other key closes" in texts
+    press(game, pygame.K_RIGHT)
+    assert game.help_visible and game.help_drawn.pieces == pages[1].pieces
+    press(game, pygame.K_LEFT)
+    assert game.help_drawn.pieces == pages[0].pieces
+    press(game, pygame.K_x)
+    assert not game.help_visible

@@ -296,20 +296,37 @@ def test_messages_sit_below_the_layout():
 
 
 def check_help(game, where: str) -> list[str]:
-    """The F1 help of the frame just drawn: inside the window, no piece over another or over the footer."""
-    layout = game.help_drawn
+    """Every page of the F1 help: inside the window, no piece over another or over the footer, and
+    every key of the help on one of the pages (nothing cut off)."""
+    from app.help_overlay import help_pages, help_sections
+
     window = pygame.Rect(0, 0, game.size[0], game.content_bottom)
-    problems = [] if window.contains(layout.box) else [f"{where}: help {layout.box} outside {window}"]
-    rects = [rect for *_, rect in layout.pieces]
-    for i, (text, *_rest, rect) in enumerate(layout.pieces):
-        if not layout.box.contains(rect):
-            problems.append(f"{where}: help text {text!r} {rect} outside its box {layout.box}")
-        if rect.colliderect(layout.footer):
-            problems.append(f"{where}: help text {text!r} {rect} under the footer {layout.footer}")
-        if any(rect.colliderect(other) for other in rects[i + 1 :]):
-            problems.append(f"{where}: help text {text!r} {rect} overlaps another")
-    if not layout.box.contains(layout.footer):
-        problems.append(f"{where}: the help's footer {layout.footer} outside its box")
+    pages = help_pages(game)
+    problems = []
+    if game.help_drawn.pieces != pages[0].pieces:
+        problems.append(f"{where}: the help drawn is not its first page")
+    for layout in pages:
+        page = f"{where} help page {layout.page + 1}/{layout.pages}"
+        if not window.contains(layout.box):
+            problems.append(f"{page}: {layout.box} outside {window}")
+        rects = [rect for *_, rect in layout.pieces]
+        for i, (text, *_rest, rect) in enumerate(layout.pieces):
+            if not layout.box.contains(rect):
+                problems.append(f"{page}: text {text!r} {rect} outside its box {layout.box}")
+            if rect.colliderect(layout.footer):
+                problems.append(f"{page}: text {text!r} {rect} under the footer {layout.footer}")
+            if any(rect.colliderect(other) for other in rects[i + 1 :]):
+                problems.append(f"{page}: text {text!r} {rect} overlaps another")
+        if not layout.box.contains(layout.footer):
+            problems.append(f"{page}: the footer {layout.footer} outside its box")
+    shown = [text for layout in pages for text, *_ in layout.pieces]
+    for heading, entries in help_sections(game):
+        for key, sentence in [(heading, heading)] + entries:
+            last_word = sentence.split()[-1]
+            if not any(t.startswith(key.split()[0]) for t in shown) or not any(
+                t.endswith(last_word) for t in shown
+            ):
+                problems.append(f"{where}: the help lost {key!r}")
     return problems
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 
 from agents.learning.config import AgentConfig
+from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY
 from agents.runs.folder import RUNS_ROOT, run_name
 from agents.runs.jobs import RunSpec, run_jobs
 from app.commands.common import EpisodeProgress
@@ -16,6 +17,9 @@ from sim.generate import DEFAULT_DENSITY, generate_maze
 
 DEMO_EPISODES = 2000
 DEMO_SEED = 0
+DEMO_TEST_EPISODES = 100
+#: The greedy test every this many episodes, written to the run's ``eval.csv`` (the train command's default).
+DEMO_EVAL_EVERY = EVAL_EVERY
 
 
 def run(args) -> int:
@@ -30,7 +34,18 @@ def run(args) -> int:
     progress = EpisodeProgress(config.episodes, "ddqna demo")
     try:
         summary = run_jobs(
-            [RunSpec(maze=maze, config=config, seed=DEMO_SEED, out_dir=out, test_episodes=100)], progress
+            [
+                RunSpec(
+                    maze=maze,
+                    config=config,
+                    seed=DEMO_SEED,
+                    out_dir=out,
+                    test_episodes=DEMO_TEST_EPISODES,
+                    eval_every=DEMO_EVAL_EVERY,
+                    eval_episodes=EVAL_EPISODES,
+                )
+            ],
+            progress,
         )[0]
     finally:
         progress.close()
