@@ -94,12 +94,13 @@ def menu_options(config) -> list[tuple[str, str]]:
 
 
 def run_title(config, short: bool = False) -> str:
-    """What the screen calls a run with ``config``: the classroom setting named as beyond the paper."""
+    """What the screen calls a run with ``config``: its preset, or its algorithm (``beyond_paper_text``
+    says what goes beyond the paper)."""
     preset = preset_of(config)
     if preset == "classroom":
-        return "DDQNA classroom" if short else "DDQNA, classroom setting (beyond the paper)"
+        return "DDQNA classroom"  # the line under the heading says how it goes beyond the paper
     if preset == "paper":
-        return "DDQNA paper" if short else "DDQNA as in the paper (DDQN + A* guidance)"
+        return "DDQNA paper" if short else "DDQNA as in the paper"
     if beyond_paper(config):
         return f"{algo_short(config.algo)}, own settings"
     return algo_short(config.algo) if short else algo_name(config.algo)

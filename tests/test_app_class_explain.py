@@ -44,14 +44,14 @@ def test_the_editor_trains_the_classroom_preset_and_the_paper_is_one_choice_away
     train = game.scene
     assert train.name == "train" and preset_of(train.config) == "classroom"
     texts = drawn_texts(game)
-    assert any(t.startswith("DDQNA, classroom") for t in texts)
-    assert "beyond the paper: obs = onehot" in texts  # named on screen as beyond the paper
+    assert "DDQNA classroom" in texts  # named on screen as beyond the paper:
+    assert "beyond the paper: obs = onehot; on env-01" in texts
     assert train.algo_menu.selected_option[0] == "DDQNA classroom"
     choose(game, train.algo_menu, "DDQNA paper")
     train = game.scene
     assert train.config == preset_config("paper") and game.modal is None  # nothing to lose yet
     texts = drawn_texts(game)
-    assert any(t.startswith("DDQNA as in the paper") for t in texts)
+    assert "DDQNA as in the paper" in texts and "on env-01" in texts
     assert not any(t.startswith("beyond the paper") for t in texts)
     assert train.algo_menu.selected_option[0] == "DDQNA paper"
 
@@ -198,3 +198,14 @@ def test_the_help_turns_its_pages_when_one_is_not_enough(game):
     assert game.help_drawn.pieces == pages[0].pieces
     press(game, pygame.K_x)
     assert not game.help_visible
+
+
+def test_before_the_first_episode_ends_the_panel_says_it_runs(game):
+    from app.scenes.train import TrainScene
+
+    open_scene(game, TrainScene(game, MARKED, config=preset_config("classroom", **SMALL)))
+    assert "press Space to train, N for one step" in drawn_texts(game)
+    press(game, pygame.K_n)
+    press(game, pygame.K_n)
+    texts = drawn_texts(game)
+    assert "first episode: step 2" in texts and "press Space to train, N for one step" not in texts

@@ -389,7 +389,7 @@ def test_names_instead_of_ids_and_no_a_star_for_ddqn_star(game):
         game, TrainScene(game, Maze.load(PAPER / "env-01.yaml"), config=preset_config("paper"))
     )
     texts = drawn_texts(game)
-    assert any(t.startswith("DDQNA as in the paper (DDQN + A* guidance)") for t in texts)
+    assert "DDQNA as in the paper" in texts and "on env-01" in texts
     assert "training (with A* and ε)" in texts
     train.choose_algo("ddqn-star")
     game.run_frames(2)

@@ -69,6 +69,11 @@ def speed_text(controller) -> str:
     return "speed " + ("max" if controller.speed is None else f"{controller.speed}/s")
 
 
+def _waiting(controller, hint: str) -> str:
+    """The panel's line before the first episode has ended: ``hint`` until a step is taken."""
+    return hint if controller.run.env_steps == 0 else f"first episode: step {controller.run.env.steps}"
+
+
 def _fmt(value) -> str:
     return "–" if value is None else fmt_number(value, 0)
 
@@ -201,11 +206,9 @@ class TrainPanel:
             title = fit_text(g.text, f"on {c.maze.name}", body, room, bold=True)  # the menu names the agent
             t.add(title, body, ACCENT, bold=True, right=speed, right_colour=TEXT)
         else:
-            title = fit_text(g.text, f"{run_title(c.config)} on {c.maze.name}", head, width, bold=True)
-            t.add(title, head, ACCENT, bold=True)
-            beyond = beyond_paper_text(c.config)
-            if beyond:
-                t.add(beyond, small, TEXT_DIM)
+            t.add(fit_text(g.text, run_title(c.config), head, width, bold=True), head, ACCENT, bold=True)
+            beyond = beyond_paper_text(c.config)  # the heading's own line: names are long
+            t.add((f"{beyond}; " if beyond else "") + f"on {c.maze.name}", small, TEXT_DIM)
         if c.family and (scene.details_open or not scene.projector):
             t.add(
                 f"maze {state.maze_index + 1} of a family of {len(c.family)}, a new one each episode",
@@ -272,10 +275,7 @@ class TrainPanel:
         t.add("test goal rate", body, TEST_COLOUR, right=test, right_colour=TEST_COLOUR)
         rec = c.last_record
         if rec is None:
-            waiting = (
-                "press Space to train" if c.run.env_steps == 0 else f"first episode: step {c.run.env.steps}"
-            )
-            t.add(waiting, body, TEXT_DIM, gap_after=g.px(4))
+            t.add(_waiting(c, "press Space to train"), body, TEXT_DIM, gap_after=g.px(4))
             return
         colour = GOOD if rec["reason"] == "goal" else BAD
         reason, reward = REASONS_SHORT.get(rec["reason"], rec["reason"]), _fmt(rec["reward"])
@@ -289,7 +289,7 @@ class TrainPanel:
         g, c, t = self.scene.game, self.scene.controller, self.text
         rec = c.last_record
         if rec is None:
-            t.add("press Space to train, N for one step", body, TEXT_DIM, gap_after=g.px(4))
+            t.add(_waiting(c, "press Space to train, N for one step"), body, TEXT_DIM, gap_after=g.px(4))
             return
         colour = GOOD if rec["reason"] == "goal" else BAD
         t.add("last episode's reward", body, right=_fmt(rec["reward"]), right_colour=colour)
