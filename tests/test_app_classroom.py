@@ -144,6 +144,8 @@ def test_test_goal_rate_beside_the_training_one_and_headers_agree(game):
     train.controller.finish_evaluation()
     rows = train.controller.eval_rows
     assert [r["episode"] for r in rows] == [4, 8]
+    from test_app_class_success import panel_texts
+
     texts = drawn_texts(game)
     assert "training (with A* and ε)" in texts and "test (the network alone)" in texts
     rate = f"{train.controller.goal_rate[-1]:.0f}"
@@ -151,7 +153,7 @@ def test_test_goal_rate_beside_the_training_one_and_headers_agree(game):
     assert f"{rate} %" in texts and f"{test} %" in texts
     assert f"training {rate} · test {test}" in texts  # the plot header shows the panel's numbers
     mean = f"{train.controller.reward_mean:+.0f}"
-    assert mean in texts and f"mean of last 100: {mean}" in texts
+    assert f"mean of last 100: {mean}" in texts and mean in panel_texts(game, train.panel.text).split()
 
 
 def test_action_counters_add_up_over_the_run(game):
@@ -172,8 +174,11 @@ def test_hovering_a_cell_in_the_q_map_shows_its_eight_values(game):
     post(pygame.MOUSEMOTION, pos=train.viewport.centre(cell), rel=(0, 0), buttons=(0, 0, 0))
     texts = drawn_texts(game, frames=2)
     q = train.controller.q_grid[2][cell]
-    assert f"cell [1, 1]: greedy move {Action(int(np.argmax(q))).name}" in texts
-    assert any(t.startswith(f"N {q[0]:+.1f}") for t in texts)
+    from app.wording import fmt_q
+
+    allowed = train.run.env.action_mask(cell)
+    assert any(t.startswith(f"row 2, column 2: greedy move {Action(int(np.argmax(q))).name}") for t in texts)
+    assert any(t.startswith(f"N {fmt_q(q[0]) if allowed[0] else 'blocked'}") for t in texts)
 
 
 def test_replay_tests_are_kept_in_the_run_folder(game):

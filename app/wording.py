@@ -1,0 +1,193 @@
+"""What the app says, in words a student can read: algorithm names, cells, Q values, rewards.
+
+Files and the command line keep their ids (``ddqna``, zero-based ``[row, col]``); the screen
+shows names ("DDQNA (DDQN + A* guidance)"), cells counted from 1 ("row 7, column 2"), a
+blocked move as "blocked" rather than ``-inf``, and no ``-0.0``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from agents.learning.presets import PRESETS, beyond_paper, preset_of
+
+#: The screen's name of each algorithm id (files and the command line keep the id).
+ALGO_NAMES = {
+    "ddqna": "DDQNA (DDQN + A* guidance)",
+    "ddqn-star": "DDQN* (DDQN, shaped reward, no A*)",
+    "ddqn": "DDQN (plain Double DQN)",
+    "ppo": "PPO",
+    "a2c": "A2C",
+    "astar-static": "A* (static: blind to obstacles)",
+    "astar-replan": "A* replanning around obstacles",
+    "dstar-lite": "D* Lite",
+}
+#: Short names where room is tight (the algorithm menu).
+ALGO_SHORT = {"ddqna": "DDQNA (+A*)", "ddqn-star": "DDQN*", "ddqn": "DDQN"}
+#: One sentence per algorithm for the panel.
+ALGO_EXPLAINED = {
+    "ddqna": "while training, some moves come from A* (probability p), some are random (ε)",
+    "ddqn-star": "while training, some moves are random (ε); no A* help",
+    "ddqn": "while training, some moves are random (ε); −1 a step, no A* help",
+}
+#: How an episode ended, in words (the files keep the ``reason`` ids).
+REASONS = {
+    "goal": "reached the goal",
+    "dynamic": "hit a moving obstacle",
+    "wall": "hit a wall",
+    "corner": "cut a wall's corner",
+    "max_steps": "ran out of steps (the step limit)",
+}
+#: The same in one word or two (the replay's episode list).
+REASONS_SHORT = {
+    "goal": "goal",
+    "dynamic": "obstacle",
+    "wall": "wall",
+    "corner": "corner",
+    "max_steps": "step limit",
+}
+#: What p and ε mean, on screen.
+P_EXPLAINED = "p: chance that a training move is A*'s shortest-path move (DDQNA only)"
+EPSILON_EXPLAINED = "ε: chance of a random move; it shrinks each episode as the network learns"
+#: How the shaped reward adds up (paper Eq. 1).
+REWARD_EXPLAINED = (
+    "Each step earns points: −5 a step, +10 closer to the goal, −20 nearer an obstacle, and −20 × n "
+    "for a cell visited n times before (the revisit term); goal +100, collision −100. An episode's "
+    "reward is the sum over its steps, so an agent that loops for 1000 steps sinks to large negatives."
+)
+
+
+def algo_name(algo: str) -> str:
+    """The screen name of ``algo`` ("DDQNA (DDQN + A* guidance)" for ``ddqna``)."""
+    return ALGO_NAMES.get(algo, algo)
+
+
+def algo_short(algo: str) -> str:
+    """A short screen name of ``algo`` (the algorithm menu)."""
+    return ALGO_SHORT.get(algo, algo_name(algo))
+
+
+#: The train view's algorithm menu: (choice, label). A choice is a preset of
+#: ``agents.learning.presets`` or an algorithm id; the classroom default comes first.
+MENU_CHOICES = (
+    ("classroom", "DDQNA classroom"),
+    ("paper", "DDQNA paper"),
+    ("ddqn-star", "DDQN*"),
+    ("ddqn", "DDQN"),
+)
+#: The menu's entry for a DDQNA run whose settings are no preset's (changed in Settings…).
+OWN_CHOICE = ("own", "DDQNA own settings")
+
+
+def menu_choice(config) -> str:
+    """The menu's entry for ``config``: its preset, its algorithm, or ``own``."""
+    preset = preset_of(config)
+    if preset is not None:
+        return preset
+    return OWN_CHOICE[0] if config.algo == PRESETS["paper"]["algo"] else config.algo
+
+
+def menu_options(config) -> list[tuple[str, str]]:
+    """The menu's (choice, label) entries, with ``OWN_CHOICE`` when ``config`` is one."""
+    options = list(MENU_CHOICES)
+    return options + [OWN_CHOICE] if menu_choice(config) == OWN_CHOICE[0] else options
+
+
+def run_title(config, short: bool = False) -> str:
+    """What the screen calls a run with ``config``: its preset, or its algorithm (``beyond_paper_text``
+    says what goes beyond the paper)."""
+    preset = preset_of(config)
+    if preset == "classroom":
+        return "DDQNA classroom"  # the line under the heading says how it goes beyond the paper
+    if preset == "paper":
+        return "DDQNA paper" if short else "DDQNA as in the paper"
+    if beyond_paper(config):
+        return f"{algo_short(config.algo)}, own settings"
+    return algo_short(config.algo) if short else algo_name(config.algo)
+
+
+def beyond_paper_text(config) -> str | None:
+    """ "beyond the paper: obs = onehot" for the settings that are not the paper's (None when all are)."""
+    changed = beyond_paper(config)
+    if not changed:
+        return None
+
+    def shown(value) -> str:
+        return (
+            str(value).lower()
+            if isinstance(value, bool)
+            else f"{value:g}"
+            if isinstance(value, float)
+            else str(value)
+        )
+
+    return "beyond the paper: " + ", ".join(f"{k} = {shown(v)}" for k, v in changed.items())
+
+
+def training_rate_label(algo: str) -> str:
+    """What the training goal rate counts for ``algo``: A* and random moves only where they are used."""
+    return "training (with A* and ε)" if algo == "ddqna" else "training (with ε)"
+
+
+def cell_name(cell) -> str:
+    """``(6, 1)`` as "row 7, column 2" (counted from 1, as a class counts)."""
+    return f"row {int(cell[0]) + 1}, column {int(cell[1]) + 1}"
+
+
+def fmt_number(value: float, decimals: int = 1, signed: bool = True) -> str:
+    """``value`` rounded, never "-0.0"; "blocked" for a move the maze does not allow (-inf or NaN)."""
+    if value is None or not math.isfinite(value):
+        return "blocked"
+    rounded = round(float(value), decimals) + 0.0  # + 0.0 turns -0.0 into 0.0
+    if rounded == 0:
+        return f"{0:.{decimals}f}"
+    return f"{rounded:+.{decimals}f}" if signed else f"{rounded:.{decimals}f}"
+
+
+def fmt_q(value: float) -> str:
+    """One Q value for the readout ("blocked" for a blocked move)."""
+    return fmt_number(value, 1)
+
+
+def q_range_text(lo: float, hi: float, trained: bool = True) -> str:
+    """The colour bar's two ends with as many decimals as tell them apart (an untrained network's
+    values differ only in the second or third decimal); ``trained=False`` says so beside them."""
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return "–"
+    for decimals in (0, 1, 2, 3):
+        a, b = fmt_number(lo, decimals), fmt_number(hi, decimals)
+        if a != b:
+            break
+    return f"{a} … {b}" if trained else f"{a} … {b} (not trained yet)"
+
+
+#: The eight moves in words (``sim.constants.Action`` order).
+MOVE_WORDS = ("north", "north-east", "east", "south-east", "south", "south-west", "west", "north-west")
+#: What a blocked move runs into, by ``sim.moves.classify_move`` outcome.
+BLOCKED_WORDS = {"edge": "off the grid", "wall": "into a wall", "corner": "across a wall's corner"}
+
+
+def explain_walk(walk, blocked_by: str | None = None, short: bool = False) -> str:
+    """The network alone on the static maze (``agents.learning.diagnosis.GreedyWalk``), in words."""
+    if walk.kind == "blocked":
+        into = BLOCKED_WORDS.get(blocked_by or "", "into a wall")
+        if short:
+            return f"Network alone: stuck at {cell_name(walk.cell)}, moving {MOVE_WORDS[walk.action]} {into}."
+        return (
+            f"The network alone repeats a blocked move at {cell_name(walk.cell)}: it moves "
+            f"{MOVE_WORDS[walk.action]} {into}, stays put and tries again until the step limit."
+        )
+    if walk.kind == "loop":
+        if short:
+            return f"Network alone: goes round {len(walk.loop)} cells from {cell_name(walk.loop[0])}."
+        return (
+            f"The network alone goes round in a loop of {len(walk.loop)} cells from "
+            f"{cell_name(walk.loop[0])} and never reaches the goal."
+        )
+    steps = len(walk.path) - 1
+    if short:
+        return f"Network alone: reaches the goal in {steps} moves; obstacles stop it."
+    return (
+        f"Without obstacles the network alone reaches the goal in {steps} moves: its tests fail "
+        "on the moving obstacles."
+    )
