@@ -145,7 +145,10 @@ RESUME_CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
         _edit_checkpoint(lambda d, m: m["runs"][0].pop("epsilon")),
         "epsilon",
     ),
-    "checkpoint of another seed": (_edit_text("run.yaml", "\nseed: 1\n", "\nseed: 2\n"), "other settings than"),
+    "checkpoint of another seed": (
+        _edit_text("run.yaml", "\nseed: 1\n", "\nseed: 2\n"),
+        "other settings than",
+    ),
     "run.yaml truncated": (lambda f: _half(f / "run.yaml"), "run.yaml"),
 }
 

@@ -18,7 +18,9 @@ from agents.learning.config import AgentConfig
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"algo": "ddqna"},
     # beyond the paper: the agent's cell one-hot, so a move's value does not leak into the next
-    # cell (docs/results/blocked-move-diagnosis.md); the classroom study decides what stays here
+    # cell (docs/results/blocked-move-diagnosis.md). The best variant of the committed paper
+    # study (93.7 % against 83.4 % masked, 51.9 % the paper's), and on the 25 classroom mazes
+    # 77.2 % against astar-static's 80.2 % (docs/results/classroom-default/)
     "classroom": {"algo": "ddqna", "obs": "onehot"},
 }
 #: The preset the app starts from.
