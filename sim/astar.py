@@ -1,4 +1,4 @@
-"""A* on the static walls (DESIGN section 6) and the per-maze guidance table.
+"""A* on the static walls (docs/algorithm.md, section 4) and the per-maze guidance table.
 
 Moves are the eight of ``sim.constants`` with the corner rule: a diagonal is allowed only
 when both orthogonal cells it passes are inside the grid and free. Orthogonal moves cost 1,

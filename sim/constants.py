@@ -7,7 +7,7 @@ from enum import IntEnum
 
 
 class Action(IntEnum):
-    """The eight moves, clockwise from north (DESIGN section 2)."""
+    """The eight moves, clockwise from north (docs/algorithm.md, section 1)."""
 
     N = 0
     NE = 1

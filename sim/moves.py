@@ -1,4 +1,4 @@
-"""The one move rule: where an action from a cell goes (DESIGN sections 2 and 3).
+"""The one move rule: where an action from a cell goes (docs/algorithm.md, section 1).
 
 A move is **blocked** when its target is outside the grid (``edge``) or a wall (``wall``),
 or when it is a diagonal whose two orthogonal cells are not both inside the grid and free

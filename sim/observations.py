@@ -1,4 +1,4 @@
-"""Observations of DESIGN section 5: ``position`` (the paper's) and ``local`` (beyond the paper).
+"""Observations (docs/algorithm.md, section 3): ``position`` (the paper's) and ``local`` (beyond the paper).
 
 They are pure functions of the maze and the episode's state at a cell, so the env, the Q map
 of the GUI (the observation the agent *would* see on any cell) and the tests build them the
@@ -15,7 +15,7 @@ import numpy as np
 
 from sim.constants import Cell
 
-#: default side of the local observation's egocentric windows (DESIGN section 5: at least 5x5)
+#: default side of the local observation's egocentric windows (at least 5x5)
 LOCAL_WINDOW = 5
 #: the largest window side accepted (a 21x21 window sees all of a 11x11 maze from any cell)
 MAX_LOCAL_WINDOW = 21

@@ -1,4 +1,4 @@
-"""The rewards of DESIGN section 4 as pure functions: paper Eq. 1 (``shaped``) and ``standard``.
+"""The rewards (docs/algorithm.md, section 2) as pure functions: paper Eq. 1 (``shaped``) and ``standard``.
 
 Both take the situation of one step — where the agent was, where it is now (the same cell
 after a blocked move under ``blocked_move: stay``), how often it had visited that cell this

@@ -57,7 +57,7 @@ def test_replay_ring_wraps_and_samples_per_run():
 
 
 def _manual_target(learner, batch, gamma):
-    """Double DQN target written out per transition (DESIGN section 7)."""
+    """Double DQN target written out per transition (docs/algorithm.md, section 5)."""
     out = np.zeros_like(batch.rewards)
     online = learner.q_values(batch.next_obs)
     with torch.no_grad():

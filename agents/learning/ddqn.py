@@ -1,4 +1,4 @@
-"""Double DQN learners for K runs, updated together (DESIGN section 7, paper Eq. 4).
+"""Double DQN learners for K runs, updated together (docs/algorithm.md, section 5; paper Eq. 4).
 
 The target, for each run and each sampled transition::
 

@@ -1,4 +1,4 @@
-"""A trained Q network as a test-time policy: argmax Q, epsilon 0, no A* (DESIGN section 7)."""
+"""A trained Q network as a test-time policy: argmax Q, epsilon 0, no A* (docs/algorithm.md, section 4)."""
 
 from __future__ import annotations
 

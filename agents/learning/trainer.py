@@ -1,7 +1,7 @@
 """The one training loop: ``Trainer.step()`` advances K runs by one env step each.
 
 Each run has its own maze, seed, network slice, replay ring, epsilon and episode counter.
-A step (DESIGN section 7, paper Eq. 5) for every active run:
+A step (docs/algorithm.md, section 4; paper Eq. 5) for every active run:
 
 1. choose the action: with probability epsilon a random one (``random``); otherwise, with
    probability ``guidance_p``, the A* action from the guidance table (``astar``); otherwise
