@@ -1,4 +1,4 @@
-"""``torch.save`` to a file atomically, with a full disk reported as the disk error it is.
+"""Tensors to and from disk: ``torch.save`` atomically, ``torch.load`` with ``weights_only=True``.
 
 ``torch.save`` writes through the file object's ``write``; when that raises ``OSError``
 (``ENOSPC`` on a full disk, ``EROFS``, ``EDQUOT``), torch's zip writer swallows it and raises
@@ -10,9 +10,15 @@ first ``OSError`` the file raised and raises that one, naming the destination.
 from __future__ import annotations
 
 import os
+import pickle
+import warnings
+from pathlib import Path
 from typing import Any, BinaryIO
 
-from sim.fileio import atomic_write_stream
+import torch
+
+from agents.errors import AgentError
+from sim.fileio import NotAFileError, atomic_write_stream, open_input
 
 
 class _Recorder:
@@ -62,3 +68,43 @@ def save_tensors(path: str | os.PathLike, obj: Any) -> None:
             raise OSError(disk.errno, disk.strerror or str(disk)) from None
 
     atomic_write_stream(path, write)
+
+
+def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
+    """Write a flat tensor dict with ``torch.save``, atomically."""
+    clean = {k: v.detach().cpu().contiguous() for k, v in weights.items()}
+    save_tensors(path, clean)
+
+
+def load_weights(path: Path) -> dict[str, torch.Tensor]:
+    """Read a tensor dict with ``weights_only=True``; anything else raises ``AgentError``."""
+    try:  # a pipe or /dev/zero is said to be one, not "missing", and never read
+        handle = open_input(path)
+    except FileNotFoundError:
+        raise AgentError(f"{path}: missing; the run folder has no trained weights") from None
+    except NotAFileError as exc:
+        raise AgentError(f"{path}: is {exc.kind}, not a weights file") from None
+    except OSError as exc:
+        raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    try:
+        with handle, warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # torch warns about pickle protocols before refusing
+            data = torch.load(handle, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError:
+        raise AgentError(
+            f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)"
+        ) from None
+    except Exception as exc:  # torch raises many types for damaged files
+        raise AgentError(
+            f"{path}: damaged or truncated, not a weights file ({type(exc).__name__}); retrain or restore it"
+        ) from None
+    if not isinstance(data, dict) or not all(
+        isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()
+    ):
+        raise AgentError(f"{path}: must hold a flat dict of tensors")
+    for name, tensor in data.items():  # NaN or infinite weights were tested without a word
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            raise AgentError(
+                f"{path}: tensor {name!r} holds NaN or infinite values; the weights are damaged (retrain or restore them)"
+            )
+    return data

@@ -1,6 +1,6 @@
-"""``MazeEnv``: the paper's grid world as a Gymnasium environment (DESIGN sections 3-5).
+"""``MazeEnv``: the paper's grid world as a Gymnasium environment (docs/algorithm.md, sections 1-3).
 
-One ``step`` follows DESIGN section 3 rule by rule. The move rule lives in ``sim.moves``, the
+One ``step`` follows docs/algorithm.md, section 1, rule by rule. The move rule lives in ``sim.moves``, the
 rewards in ``sim.rewards`` and the observations in ``sim.observations``; this module keeps
 the episode's state and the order of the rules. All randomness (obstacle motion) comes from
 ``self.np_random``. The env does not draw: rendering lives in ``app/``.
@@ -8,7 +8,6 @@ the episode's state and the order of the rules. All randomness (obstacle motion)
 
 from __future__ import annotations
 
-from dataclasses import asdict
 from typing import Any
 
 import gymnasium as gym
@@ -46,6 +45,7 @@ __all__ = [
     "local_observation_size",
     "observation_size",
     "register_env",
+    "visited_pct",
 ]
 
 REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
@@ -54,6 +54,11 @@ REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
 BLOCKED_MOVES = ("stay", "collide")
 
 _MAZE_CACHE: dict[tuple[bytes, tuple[int, int], Cell], tuple[GuidanceTable, np.ndarray]] = {}
+
+
+def visited_pct(visited: int, maze: Maze) -> float:
+    """Distinct cells visited as a percentage of all the maze's cells (walls included)."""
+    return 100.0 * visited / (maze.rows * maze.cols)
 
 
 def _static_tables(maze: Maze) -> tuple[GuidanceTable, np.ndarray]:
@@ -163,7 +168,7 @@ class MazeEnv(gym.Env):
         return self._observe(), info
 
     def step(self, action):
-        """Apply one action following DESIGN section 3; returns the Gymnasium 5-tuple."""
+        """Apply one action following docs/algorithm.md, section 1; returns the Gymnasium 5-tuple."""
         action = int(action)
         if not 0 <= action < N_ACTIONS:
             raise ValueError(f"action must be 0..7, got {action}")
@@ -290,10 +295,6 @@ class MazeEnv(gym.Env):
             self.obstacle_cells,
             self.visit_counts,
         )
-
-    def reward_config_dict(self) -> dict[str, float]:
-        """The reward coefficients as plain data (saved in ``run.yaml``)."""
-        return asdict(self.rewards)
 
     # ------------------------------------------------------------------ checkpoints
     def get_state(self) -> dict[str, Any]:

@@ -1,4 +1,4 @@
-"""The maze model and its YAML file format (DESIGN section 8).
+"""The maze model and its YAML file format (the README's "Files").
 
 A file looks like::
 
@@ -21,7 +21,6 @@ field, and what to change.
 from __future__ import annotations
 
 import os
-import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -32,7 +31,7 @@ import yaml
 from sim.astar import astar
 from sim.constants import MAX_MAZE_FILE_BYTES, MAX_SIZE, MIN_SIZE, Cell
 from sim.fileio import atomic_write_text
-from sim.yamlsafe import safe_load
+from sim.yamlsafe import YamlFileError, parse_yaml, read_yaml_text, yaml_problem
 
 FORMAT = "ddqna-maze/1"
 MOTIONS = ("random_walk", "patrol", "static")
@@ -167,26 +166,12 @@ class Maze:
                 f"{source}: the file is empty; a maze file needs at least `format: {FORMAT}` and a `grid:`"
             )
         try:
-            node = yaml.compose(text, Loader=yaml.SafeLoader)
-            data = safe_load(text)  # refuses alias bombs and unbuildable scalars as YAML errors
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-            if mark is not None:
-                where = f"line {mark.line + 1}"
-            elif isinstance(getattr(exc, "position", None), int):  # yaml.reader.ReaderError
-                where = f"line {text.count(chr(10), 0, exc.position) + 1}"
-            else:
-                where = "somewhere"
-            problem = (
-                getattr(exc, "problem", None) or getattr(exc, "reason", None) or str(exc).splitlines()[0]
-            )
-            if isinstance(getattr(exc, "character", None), int):
-                problem = f"character {exc.character:#06x}: {problem}"
-            raise MazeError(
-                f"{source}: {where}: not valid YAML ({problem}); check quotes, colons and indentation"
-            ) from None
-        except RecursionError:
-            raise MazeError(f"{source}: the YAML is nested too deeply to be a maze file") from None
+            node = yaml.compose(text, Loader=yaml.SafeLoader)  # for duplicate keys and line numbers
+            data = parse_yaml(text, source)  # refuses alias bombs and unbuildable scalars
+        except (yaml.YAMLError, RecursionError) as exc:
+            raise MazeError(yaml_problem(source, exc, text)) from None
+        except YamlFileError as exc:
+            raise MazeError(str(exc)) from None
         _reject_duplicate_keys(node, source)
         return _maze_from_data(data, source, default_name, grid_lines=_grid_line_numbers(node))
 
@@ -194,41 +179,11 @@ class Maze:
     def load(cls, path: str | os.PathLike) -> "Maze":
         """Read a maze file; every problem raises ``MazeError`` naming the file."""
         path = Path(path)
-        source = str(path)
         try:
-            info = path.stat()
-            size = info.st_size
-            if path.is_dir():
-                raise MazeError(f"{source}: is a folder, not a maze file")
-            if stat.S_ISFIFO(info.st_mode) or stat.S_ISSOCK(info.st_mode):  # opening a pipe would block
-                raise MazeError(f"{source}: is a pipe or socket, not a maze file")
-            if size > MAX_MAZE_FILE_BYTES:
-                raise MazeError(
-                    f"{source}: the file is {size} bytes; maze files are at most {MAX_MAZE_FILE_BYTES} bytes (1 MiB)"
-                )
-            # Read at most one byte past the limit: a device or a growing file cannot flood memory.
-            with path.open("rb") as handle:
-                raw = handle.read(MAX_MAZE_FILE_BYTES + 1)
-            if len(raw) > MAX_MAZE_FILE_BYTES:
-                raise MazeError(
-                    f"{source}: the file is more than {MAX_MAZE_FILE_BYTES} bytes; maze files are at most 1 MiB"
-                )
-        except FileNotFoundError:
-            raise MazeError(f"{source}: no such file; check the path") from None
-        except PermissionError:
-            raise MazeError(f"{source}: cannot be read (permission denied)") from None
-        except OSError as exc:
-            raise MazeError(f"{source}: cannot be read ({exc.strerror or exc})") from None
-        if b"\x00" in raw:
-            raise MazeError(f"{source}: is a binary file, not a YAML maze file")
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            line = raw.count(b"\n", 0, exc.start) + 1
-            raise MazeError(
-                f"{source}: line {line}: byte {exc.start} is not UTF-8; save the maze file as UTF-8 text"
-            ) from None
-        return cls.from_text(text, source=source, default_name=path.stem)
+            text, _raw = read_yaml_text(path, MAX_MAZE_FILE_BYTES, "a maze file")
+        except YamlFileError as exc:
+            raise MazeError(str(exc)) from None
+        return cls.from_text(text, source=str(path), default_name=path.stem)
 
 
 def _reject_duplicate_keys(node: Any, source: str) -> None:
@@ -281,7 +236,7 @@ def _parse_cell(value: Any, rows: int, cols: int, where: str) -> Cell:
     return (r, c)
 
 
-def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[int] | None) -> Maze:
+def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[int] | None) -> Maze:  # noqa: C901 (one pass over the maze file's fields; the schema reader is to replace it)
     if data is None:
         raise MazeError(f"{source}: the file is empty; a maze file needs `format: {FORMAT}` and a `grid:`")
     if not isinstance(data, dict):
@@ -418,7 +373,7 @@ def patrol_route(maze_walls: np.ndarray, obstacle: DynamicObstacle) -> list[Cell
     return route
 
 
-def _validate_maze(maze: Maze, source: str) -> None:
+def _validate_maze(maze: Maze, source: str) -> None:  # noqa: C901 (one check a line of the maze rules, in the order the README lists them)
     rows, cols = maze.shape
     if not (MIN_SIZE <= rows <= MAX_SIZE and MIN_SIZE <= cols <= MAX_SIZE):
         raise MazeError(

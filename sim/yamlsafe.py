@@ -1,4 +1,9 @@
-"""``safe_load`` for YAML files the program is handed: maze files, ``run.yaml``, configs.
+"""The one reader of the YAML files the program is handed: maze files, ``run.yaml``, configs.
+
+:func:`read_yaml` reads a file (regular files only, at most ``limit`` bytes, UTF-8) and parses
+it with :func:`safe_load`; every problem raises :class:`YamlFileError` with one line made by
+:func:`yaml_problem`, naming the file, the line and what to fix. Each loader checks the
+parsed data against its own schema and wraps the error in its own type.
 
 ``yaml.safe_load`` never runs code, but two things in a small document still break a loader
 with an exception that is not a YAML error, or hang it:
@@ -18,11 +23,14 @@ line), so each loader's existing "not valid YAML" handling reports them.
 
 from __future__ import annotations
 
-from typing import Any
+import os
+from typing import Any, NamedTuple
 
 import yaml
 from yaml.constructor import ConstructorError
 from yaml.nodes import MappingNode, Node, SequenceNode
+
+from sim.fileio import NotAFileError, read_input_bytes
 
 #: A document may hold at most this many values once its aliases are expanded.
 MAX_YAML_VALUES = 100_000
@@ -130,3 +138,91 @@ def safe_load(text: str | bytes) -> Any:
         return None if root is None else loader.construct_document(root)
     finally:
         loader.dispose()
+
+
+class YamlFileError(ValueError):
+    """A YAML input that cannot be read as plain data; the message is one line for the user.
+
+    ``kind`` says which check failed: ``missing``, ``unreadable``, ``size``, ``binary``,
+    ``encoding``, ``yaml`` or ``depth``."""
+
+    def __init__(self, message: str, kind: str):
+        super().__init__(message)
+        self.kind = kind
+
+
+class YamlFile(NamedTuple):
+    """A parsed YAML file: its data and the bytes it was parsed from (for fingerprints)."""
+
+    data: Any
+    raw: bytes
+
+
+def yaml_problem(source: str, exc: BaseException, text: str | None = None) -> str:
+    """The one error line of a YAML document that did not parse: where it broke and what to fix."""
+    if isinstance(exc, RecursionError):
+        return f"{source}: nested too deeply; write the values out flat"
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    if mark is not None:
+        where = f"line {mark.line + 1}, column {mark.column + 1}"
+    elif isinstance(getattr(exc, "position", None), int) and text is not None:  # yaml.reader.ReaderError
+        where = f"line {text.count(chr(10), 0, exc.position) + 1}"
+    else:
+        where = "somewhere"
+    problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or str(exc).splitlines()[0]
+    if isinstance(getattr(exc, "character", None), int):
+        problem = f"character {exc.character:#06x}: {problem}"
+    return f"{source}: {where}: not valid YAML ({str(problem)[:160]}); check quotes, colons and indentation"
+
+
+def _size_text(limit: int) -> str:
+    """``1 MiB (1048576 bytes)``, or ``4096 bytes``."""
+    mib = f"{limit >> 20} MiB (" if limit >= 1 << 20 and not limit % (1 << 20) else "("
+    return f"{mib}{limit} bytes)" if mib != "(" else f"{limit} bytes"
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    """:func:`safe_load` of ``text``; a YAML error or deep nesting raises :class:`YamlFileError`."""
+    try:
+        return safe_load(text)
+    except yaml.YAMLError as exc:
+        raise YamlFileError(yaml_problem(source, exc, text), "yaml") from None
+    except RecursionError as exc:
+        raise YamlFileError(yaml_problem(source, exc), "depth") from None
+
+
+def read_yaml_text(path: str | os.PathLike, limit: int, what: str) -> tuple[str, bytes]:
+    """The text of the YAML file ``path`` (and its bytes), refusing what cannot be ``what``:
+    a missing or unreadable file, anything but a regular file, more than ``limit`` bytes, a
+    NUL byte, text that is not UTF-8."""
+    source = str(path)
+    try:
+        raw = read_input_bytes(path, limit)
+    except FileNotFoundError:
+        raise YamlFileError(
+            f"{source}: no such file; check the path ({what} was expected)", "missing"
+        ) from None
+    except NotAFileError as exc:
+        raise YamlFileError(f"{source}: is {exc.kind}, not {what}", "unreadable") from None
+    except PermissionError:
+        raise YamlFileError(f"{source}: cannot be read (permission denied)", "unreadable") from None
+    except OSError as exc:
+        raise YamlFileError(f"{source}: cannot be read ({exc.strerror or exc})", "unreadable") from None
+    if len(raw) > limit:
+        raise YamlFileError(f"{source}: larger than {_size_text(limit)}; not {what}", "size")
+    if b"\x00" in raw:
+        raise YamlFileError(f"{source}: is a binary file, not {what}", "binary")
+    try:
+        return raw.decode("utf-8"), raw
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise YamlFileError(
+            f"{source}: line {line}: byte {exc.start} is not UTF-8; save {what} as UTF-8 text", "encoding"
+        ) from None
+
+
+def read_yaml(path: str | os.PathLike, limit: int, what: str) -> YamlFile:
+    """Read and parse the YAML file ``path`` of at most ``limit`` bytes, which should be ``what``
+    ("a maze file", "an experiment config"); every problem raises :class:`YamlFileError`."""
+    text, raw = read_yaml_text(path, limit, what)
+    return YamlFile(parse_yaml(text, str(path)), raw)

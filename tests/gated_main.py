@@ -63,10 +63,10 @@ def gate_checkpoint() -> None:
 
 def gate_run_files() -> None:
     """Pause right after the study driver wrote its first run folder."""
-    import agents.study.experiment as experiment
+    import agents.study.runner as runner
 
     state = {"paused": False}
-    real_write = experiment.write_run_files
+    real_write = runner.write_run_files
 
     def write_run_files(*args, **kwargs):
         result = real_write(*args, **kwargs)
@@ -75,7 +75,7 @@ def gate_run_files() -> None:
             wait_for_signal("run-files")
         return result
 
-    experiment.write_run_files = write_run_files
+    runner.write_run_files = write_run_files
 
 
 GATES = {"checkpoint": gate_checkpoint, "run-files": gate_run_files}

@@ -52,9 +52,10 @@ def _writers(tmp_path: Path):
     """(name, target file, write()) for the helper and for real writers of the project."""
     from agents.learning.config import AgentConfig
     from agents.runs.evaluate import write_test_json
-    from agents.runs.folder import save_weights, write_json, write_run_yaml
+    from agents.runs.folder import write_json, write_run_yaml
     from agents.study.report import write_report
-    from agents.study.stats import write_results_csv
+    from agents.study.results import write_results_csv
+    from agents.tensorfile import save_weights
     from sim.maze import Maze
 
     maze = Maze.from_text('format: ddqna-maze/1\nname: m\ngrid: ["S..", ".#.", "..G"]\n')

@@ -14,10 +14,11 @@ from agents.baselines.sb3 import (
     EpisodeLimitCallback,
     Sb3Policy,
     load_sb3_policy,
-    save_sb3_weights,
+    policy_state,
     train_sb3,
 )
 from agents.runs.evaluate import evaluate
+from agents.tensorfile import save_weights
 from sim.maze import Maze
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -133,7 +134,7 @@ def test_unknown_algo_and_bad_counts(maze):
 def test_weights_are_tensors_only_and_reload_to_the_same_policy(tmp_path, maze, algo):
     result = train_sb3(algo, maze, episodes=20, seed=5, n_envs=2, max_steps=60)
     path = tmp_path / "model.pt"
-    save_sb3_weights(result.model, path)
+    save_weights(path, policy_state(result.model))  # as a run folder's model.pt is written
     raw = torch.load(path, weights_only=True)
     assert type(raw) is dict and raw and all(isinstance(v, torch.Tensor) for v in raw.values())
     assert [p.name for p in tmp_path.iterdir()] == ["model.pt"]  # atomic: no temp file left
@@ -170,7 +171,7 @@ def test_load_refuses_pickled_code_and_wrong_shapes(tmp_path, maze):
         load_sb3_policy("ppo", maze, tmp_path / "missing.pt")
 
     a2c = train_sb3("a2c", maze, episodes=3, seed=0, n_envs=1, max_steps=60)
-    save_sb3_weights(a2c.model, tmp_path / "a2c.pt")
+    save_weights(tmp_path / "a2c.pt", policy_state(a2c.model))
     state = torch.load(tmp_path / "a2c.pt", weights_only=True)
     state[next(iter(state))] = torch.zeros(3, 3)
     torch.save(state, tmp_path / "bad_shape.pt")

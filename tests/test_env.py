@@ -1,4 +1,4 @@
-"""sim.env.MazeEnv: every rule of DESIGN section 3 and every reward row of section 4."""
+"""sim.env.MazeEnv: every rule of the step and every reward term (docs/algorithm.md, sections 1 and 2)."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ WORKED = ["S...", ".#..", "...O", "...G"]
 
 @pytest.fixture(scope="module")
 def worked(make_maze) -> Maze:
-    """DESIGN section 4's worked example; the obstacle at (2, 3) is static."""
+    """The design contract's worked reward example; the obstacle at (2, 3) is static."""
     return make_maze(WORKED, motion="static")
 
 
@@ -65,7 +65,7 @@ def test_worked_example_corner_collision(worked, reward):
 
 
 def test_worked_example_blocked_moves_stay(worked):
-    """DESIGN section 4 under ``stay`` (the default): a corner-blocked SE from (0,1) costs -25,
+    """The worked reward example under ``stay`` (the default): a corner-blocked SE from (0,1) costs -25,
     a second one -45 (revisit n = 1, then 2); N from the start (outside the grid) costs -25."""
     env = MazeEnv(worked)
     steps = run(env, [E, SE, SE])
@@ -92,7 +92,7 @@ def test_custom_reward_config(worked):
     assert run(MazeEnv(worked, reward_config=cfg, blocked_move="collide"), [N])[0][0] == -7
     assert run(MazeEnv(worked, reward_config=cfg), [N])[0][0] == -5, "stay: move -1, revisit -4"
     assert [r for r, *_ in run(MazeEnv(worked, reward="standard", reward_config=cfg), [E, E])] == [-0.5, -0.5]
-    assert MazeEnv(worked, reward_config=cfg).reward_config_dict()["revisit"] == -4
+    assert MazeEnv(worked, reward_config=cfg).rewards.revisit == -4
 
 
 # ---------------------------------------------------------------------------- rule 1-2: blocked moves

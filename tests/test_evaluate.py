@@ -8,7 +8,6 @@ import math
 import pytest
 
 from agents.runs.evaluate import (
-    EPISODE_KEYS,
     SUMMARY_KEYS,
     Policy,
     evaluate,
@@ -92,7 +91,7 @@ def test_worked_example_summary_shaped_and_standard():
     assert list(s["end_reasons"]) == list(REASONS)
     assert s["goal_rate"] == 1.0
     assert s["steps_mean"] == 7 and s["steps_sd"] == 0.0
-    # DESIGN section 4 worked example: -15 -25 -15 -15 -15 -15 +100
+    # the worked reward example: -15 -25 -15 -15 -15 -15 +100
     assert s["reward_mean"] == pytest.approx(0.0)
     # 7 distinct cells of 16
     assert s["visited_pct_mean"] == pytest.approx(7 / 16 * 100)
@@ -113,7 +112,16 @@ def test_episode_records_and_paths():
     result = evaluate(Scripted(WORKED_ACTIONS), maze, episodes=2, seed=0, algo="scripted")
     assert len(result.episodes) == 2
     ep = result.episodes[0]
-    assert tuple(ep) == EPISODE_KEYS
+    assert tuple(ep) == (
+        "episode",
+        "steps",
+        "reward",
+        "reason",
+        "visited_pct",
+        "seconds",
+        "path",
+        "obstacle_paths",
+    )
     assert ep["episode"] == 1 and result.episodes[1]["episode"] == 2
     assert ep["steps"] == 7 and ep["reason"] == "goal" and ep["reward"] == pytest.approx(0.0)
     assert ep["path"] == [[0, 0], [0, 1], [0, 0], [1, 0], [2, 0], [3, 1], [3, 2], [3, 3]]

@@ -17,18 +17,15 @@ import numpy as np
 import pytest
 from inprocess import run_main, start_gated, wait_ready
 
+from agents.curves import moving_average
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
-from agents.study import stats
-from agents.study.experiment import (
-    PlannedRun,
-    expand,
-    load_study,
-    pack,
-    run_folder_name,
-    run_is_finished,
-    time_split,
-)
+from agents.study import results, stats
+from agents.study.config import load_study
+from agents.study.packing import pack
+from agents.study.plan import PlannedRun, expand, run_folder_name
+from agents.study.resume import run_is_finished
+from agents.study.runner import time_split
 
 from conftest import ROOT, SMOKE
 
@@ -435,7 +432,7 @@ def test_run_is_finished_checks_settings(tmp_path):
         tmp_path,
         f"mazes: [{MAZE}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 3\ntest_episodes: 2\nsettings: {{max_steps: 20}}\n",
     )
-    from agents.study.experiment import execute_job, job_payload, write_run_files
+    from agents.study.worker import execute_job, job_payload, write_run_files
 
     job = pack(runs)[0]
     result = execute_job(job_payload(job))
@@ -527,7 +524,7 @@ def test_mean_sd_and_interval():
     half = t_dist.ppf(0.975, 3) * math.sqrt(5 / 3) / 2
     assert (lo, hi) == (pytest.approx(2.5 - half), pytest.approx(2.5 + half))
     assert math.isnan(stats.mean_sd([7])[1]) and stats.mean_sd([7])[0] == 7
-    assert np.allclose(stats.moving_average(np.array([1, 0, 1, 1]), 2), [1, 0.5, 0.5, 1])
+    assert np.allclose(moving_average(np.array([1, 0, 1, 1]), 2), [1, 0.5, 0.5, 1])
 
 
 # ---------------------------------------------------------------------------- the report on synthetic cells
@@ -584,11 +581,11 @@ def fake_record(tmp_path, maze, algo, seed, goals, *, params=None, obstacles=1, 
     cell = " ".join([algo] + [f"p={v:g}" for v in params.values()])
     folder = tmp_path / f"{maze}__{cell}__{seed}".replace(" ", "_")
     folder.mkdir(parents=True, exist_ok=True)
-    return stats.RunRecord(
+    return results.RunRecord(
         name=folder.name,
         path=folder,
         maze=maze,
-        family=stats.family_of(maze),
+        series=results.series_of(maze),
         obstacles=obstacles,
         algo=algo,
         cell=cell,
@@ -617,7 +614,7 @@ def test_report_sections_on_synthetic_cells(tmp_path):
     for k in (1, 2, 3):
         for seed in range(3):
             records.append(fake_record(tmp_path, f"env-09-k{k}", "ddqna", seed, 18 - 4 * k, obstacles=k))
-    cells = stats.build_cells(records)
+    cells = results.build_cells(records)
     study_json = {
         "sessions": [{"backend": "local", "workers": 2, "wall_seconds": 75.0}],
         "wall_seconds": 75.0,
@@ -684,7 +681,8 @@ def test_report_sections_on_synthetic_cells(tmp_path):
 def test_a_resumed_batch_trains_only_its_unfinished_runs():
     """A batch with finished members sends only the others to the worker: a run's numbers do
     not depend on its batch (bit-identical, ``tests/test_trainer.py``), so nothing is retrained."""
-    from agents.study.experiment import job_payload, pack
+    from agents.study.packing import pack
+    from agents.study.worker import job_payload
 
     study = load_study(SMOKE)
     jobs = pack(expand(study, "/x"), study.stack)

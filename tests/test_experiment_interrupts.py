@@ -118,7 +118,7 @@ def test_ctrl_c_in_a_study_is_one_line_and_the_rerun_matches(straight, tmp_path,
 def test_a_ctrl_c_that_a_library_turned_into_an_error_still_stops_a_one_worker_study(monkeypatch):
     """The swallowed Ctrl+C: a KeyboardInterrupt raised inside a callback from C++ comes back
     as a RuntimeError, which the one-worker loop took for a failed job and went on."""
-    import agents.study.experiment as experiment_module
+    import agents.study.backends as backends
     from agents.runs import interrupts
 
     calls = []
@@ -132,12 +132,12 @@ def test_a_ctrl_c_that_a_library_turned_into_an_error_still_stops_a_one_worker_s
             raise RuntimeError("wrapped by a C++ callback") from exc
         return {"job": payload["job"]}
 
-    monkeypatch.setattr(experiment_module, "execute_job", job)
+    monkeypatch.setattr(backends, "execute_job", job)
     previous = {signum: signal.getsignal(signum) for signum in interrupts.SIGNALS}
     interrupts.install_handlers()
     try:
         with pytest.raises(interrupts.Interrupted, match="SIGINT"):
-            experiment_module.run_local(
+            backends.run_local(
                 [{"job": 0}, {"job": 1}], 1, on_result=lambda r: None, on_error=lambda i, t: None
             )
     finally:

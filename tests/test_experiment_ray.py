@@ -15,7 +15,9 @@ from pathlib import Path
 import pytest
 from inprocess import run_main
 
-from agents.study.experiment import expand, load_study, run_is_finished
+from agents.study.config import load_study
+from agents.study.plan import expand
+from agents.study.resume import run_is_finished
 
 from conftest import ROOT, SMOKE
 

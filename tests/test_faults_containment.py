@@ -17,7 +17,7 @@ import yaml
 from inprocess import run_main
 
 import main as entry
-from agents.study.experiment import RUN_NAME_LIMIT, run_folder_name
+from agents.study.plan import RUN_NAME_LIMIT, run_folder_name
 from agents.study.report import figure_path
 from sim.names import MAX_COMPONENT, printable, safe_component
 

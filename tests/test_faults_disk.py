@@ -20,8 +20,7 @@ from inprocess import run_main
 from test_cli_agents import ENV01, SMALL
 
 import sim.fileio
-from agents.runs.folder import load_weights, save_weights
-from agents.tensorfile import save_tensors
+from agents.tensorfile import load_weights, save_tensors, save_weights
 
 _real_open = open
 

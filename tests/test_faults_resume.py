@@ -26,7 +26,9 @@ from agents.learning.config import AgentConfig
 from agents.learning.trainer import Trainer
 from agents.runs.jobs import RunSpec, write_run_header
 from agents.runs.lock import FolderLock
-from agents.study.experiment import expand, load_study, run_is_finished
+from agents.study.config import load_study
+from agents.study.plan import expand
+from agents.study.resume import run_is_finished
 from sim.maze import Maze
 
 TRAIN = [

@@ -157,12 +157,12 @@ def test_a_libraries_own_keyboard_interrupt_in_a_study_says_what_was_kept(tmp_pa
     only "interrupted"."""
     from inprocess import run_main
 
-    import agents.study.experiment as experiment
+    import agents.study.runner as runner
 
     def ray_like(*_args, **_kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(experiment, "run_study", ray_like)
+    monkeypatch.setattr(runner, "run_study", ray_like)
     config = ROOT / "assets" / "experiments" / "smoke.yaml"
     proc = run_main("experiment", str(config), "--out", str(tmp_path / "out"), "--quiet")
     assert proc.returncode == 130

@@ -34,7 +34,7 @@ from agents.learning.checkpoint import load_checkpoint
 from agents.learning.config import AgentConfig
 from agents.learning.trainer import Trainer
 from agents.runs.folder import load_run, read_run_yaml
-from agents.study.experiment import load_study
+from agents.study.config import load_study
 from sim.maze import FORMAT, MOTIONS, Maze, MazeError
 
 from conftest import ROOT
@@ -190,7 +190,7 @@ NUMBERS = [
 ]
 
 
-def mutate(data: bytes, ops: list[tuple[int, float, int]]) -> bytes:
+def mutate(data: bytes, ops: list[tuple[int, float, int]]) -> bytes:  # noqa: C901 (one branch per mutation kind)
     """Apply mutation ``ops`` (kind, position in 0..1, payload) to ``data``.
 
     Kinds: flip a bit, insert a byte, delete bytes, insert a token, delete / duplicate /

@@ -1,4 +1,5 @@
-"""DESIGN section 1: sim never loads pygame or torch; agents never loads pygame.
+"""The layers: sim never loads pygame or torch, agents never loads pygame; the rooms of sim/
+and agents/ import one way, without circles.
 
 Each check imports every module of the package (found with pkgutil, so it grows with the
 package) in a fresh interpreter and reports what ended up in ``sys.modules``.
@@ -62,3 +63,106 @@ def test_agents_does_not_load_pygame():
         result["failures"].values()
     )
     assert result["loaded"] == [], f"agents must not import {result['loaded']}"
+
+
+# ---------------------------------------------------------------------------- rooms and circles
+
+#: The rooms of sim/ and agents/, lowest first: a module may import its own room and the rooms
+#: below it, never one above (a function-level import counts: it is a dependency all the same).
+ROOMS = (
+    ("sim",),
+    ("agents.errors", "agents.threads", "agents.tensorfile", "agents.curves"),
+    ("agents.learning",),
+    ("agents.baselines",),
+    ("agents.runs", "agents.bench"),
+    ("agents.study",),
+)
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Every module of sim/ and agents/ and the project modules it imports, read from the source
+    (``import x.y`` and ``from x import y`` at any depth, ``x.y`` counted when it is a module)."""
+    import ast
+
+    paths = {}
+    for package in ("sim", "agents"):
+        for path in (ROOT / package).rglob("*.py"):
+            parts = list(path.relative_to(ROOT).with_suffix("").parts)
+            paths[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    graph = {}
+    for name, path in paths.items():
+        found = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                found.update(alias.name for alias in node.names)
+            elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                found.add(node.module)
+                found.update(f"{node.module}.{alias.name}" for alias in node.names)
+        # a package's __init__ is not an edge of its own modules (importing x.y runs x first)
+        graph[name] = {m for m in found if m in paths and m != name and not name.startswith(m + ".")}
+    return graph
+
+
+def room_of(module: str) -> int:
+    """The index in ROOMS of the room holding ``module``."""
+    for level, room in enumerate(ROOMS):
+        if any(module == prefix or module.startswith(prefix + ".") for prefix in room):
+            return level
+    raise AssertionError(f"{module} is in no room of ROOMS; add it where it belongs")
+
+
+def import_circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan's algorithm)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    circles = []
+
+    def visit(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        for other in sorted(graph[node]):
+            if other not in index:
+                visit(other)
+                low[node] = min(low[node], low[other])
+            elif other in stack:
+                low[node] = min(low[node], index[other])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                other = stack.pop()
+                component.append(other)
+                if other == node:
+                    break
+            if len(component) > 1:
+                circles.append(sorted(component))
+
+    for node in sorted(graph):
+        if node not in index:
+            visit(node)
+    return circles
+
+
+def test_no_import_circles():
+    assert import_circles(import_graph()) == []
+
+
+def test_the_circle_finder_finds_a_circle():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+    assert import_circles(graph) == [["a", "b", "c"]]
+
+
+def test_no_room_imports_a_room_above_it():
+    upward = [
+        f"{module} (room {room_of(module)}) imports {other} (room {room_of(other)})"
+        for module, imports in sorted(import_graph().items())
+        for other in sorted(imports)
+        if room_of(other) > room_of(module)
+    ]
+    assert upward == []
+
+
+def test_the_graph_sees_function_level_imports():
+    graph = import_graph()
+    assert "agents.baselines.sb3" in graph["agents.runs.folder"]  # imported inside a method
+    assert room_of("agents.study.report.figures") == len(ROOMS) - 1

@@ -194,7 +194,7 @@ def test_missing_file_and_folder(tmp_path):
 
 @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
 def test_endless_device_is_refused_without_reading_it_all():
-    with pytest.raises(MazeError, match="more than 1048576 bytes"):
+    with pytest.raises(MazeError, match="is a device, not a maze file"):
         Maze.load("/dev/zero")
 
 

@@ -21,9 +21,8 @@ from agents.baselines.planners import (
     blocked_grid,
     make_planner,
     obstacle_next_cells,
-    run_planner_test,
 )
-from agents.runs.evaluate import SUMMARY_KEYS, evaluate
+from agents.runs.evaluate import SUMMARY_KEYS, evaluate, run_planner_test
 from sim.astar import astar, path_cost
 from sim.env import MazeEnv
 from sim.generate import generate_maze

@@ -9,7 +9,11 @@ import yaml
 from inprocess import run_main
 
 from agents.errors import AgentError
-from agents.study.experiment import load_study, pack, run_study, schedule
+from agents.study.config import load_study
+from agents.study.packing import pack
+from agents.study.plan import expand
+from agents.study.resume import schedule
+from agents.study.runner import run_study
 
 from conftest import ROOT
 
@@ -43,12 +47,12 @@ def _study(tmp_path, protocol="sequential", algos="[ddqna, ppo]", extra=""):
 def test_protocol_is_checked(tmp_path):
     with pytest.raises(AgentError, match="protocol: must be one of independent, sequential"):
         load_study(_study(tmp_path, protocol="shuffled"))
-    independent = load_study(_study(tmp_path, protocol="independent")).expand(tmp_path)
+    independent = expand(load_study(_study(tmp_path, protocol="independent")), tmp_path)
     assert all(run.started_from is None for run in independent)
 
 
 def test_sequential_runs_chain_through_the_mazes_in_file_order(tmp_path):
-    runs = load_study(_study(tmp_path, algos="[ddqna]")).expand(tmp_path)
+    runs = expand(load_study(_study(tmp_path, algos="[ddqna]")), tmp_path)
     by_name = {r.name: r for r in runs}
     assert by_name["env-01__ddqna__s0"].started_from is None
     assert by_name["env-02__ddqna__s0"].started_from == "env-01__ddqna__s0"
@@ -67,7 +71,7 @@ def test_sequential_runs_chain_through_the_mazes_in_file_order(tmp_path):
 
 
 def test_ppo_chains_are_one_seed_a_job(tmp_path):
-    jobs = pack(load_study(_study(tmp_path, algos="[ppo]")).expand(tmp_path), stack=8)
+    jobs = pack(expand(load_study(_study(tmp_path, algos="[ppo]")), tmp_path), stack=8)
     assert len(jobs) == 6 and all(job.chain and len(job.runs) == 1 for job in jobs)
     assert sorted(job.runs[0].seed for job in jobs if job.after is None) == [0, 1]
 

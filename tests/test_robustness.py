@@ -23,8 +23,9 @@ from agents.learning.checkpoint import load_checkpoint, save_checkpoint, trainer
 from agents.learning.config import AgentConfig
 from agents.learning.memory import check_training_memory, training_bytes
 from agents.learning.trainer import Trainer
-from agents.runs.folder import load_weights, run_name
+from agents.runs.folder import run_name
 from agents.runs.lock import FolderLock
+from agents.tensorfile import load_weights
 from sim.fileio import remove_stale_temps
 from sim.maze import Maze, MazeError
 from sim.names import printable, safe_component
@@ -188,7 +189,7 @@ def test_weights_that_are_a_pipe_a_device_or_nan_are_named_for_what_they_are(tmp
 
 def test_inputs_of_the_other_loaders_must_be_regular_files(tmp_path):
     from agents.runs.folder import read_run_yaml
-    from agents.study.experiment import load_study
+    from agents.study.config import load_study
 
     fifo = tmp_path / "x.yaml"
     os.mkfifo(fifo)

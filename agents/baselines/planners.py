@@ -1,4 +1,4 @@
-"""Classical planners as test-only policies (DESIGN section 7).
+"""Classical planners as test-only policies: what DDQNA's test results are held against.
 
 - ``astar-static`` follows the static A* guidance table (walls only) and is blind to the
   dynamic obstacles: the reference for "what the maze costs when nothing moves".
@@ -9,8 +9,8 @@
   Figure 4) on the same 8-connected corner-rule grid with the same blocked cells as
   ``astar-replan``; it repairs its previous search instead of planning from scratch.
 
-Why block the next cells too: the env moves the obstacles *after* the agent (DESIGN
-section 3, step 6), so a cell an obstacle can step into is a collision risk for the agent's
+Why block the next cells too: the env moves the obstacles *after* the agent
+(docs/algorithm.md, section 1, step 5), so a cell an obstacle can step into is a collision risk for the agent's
 next cell. The goal is never blocked by a next cell (reaching it ends the episode before the
 obstacles move), and the agent's own cell is never blocked (it is where the plan starts).
 When that conservative plan finds no path, the planners fall back to a safe holding move
@@ -25,13 +25,11 @@ from __future__ import annotations
 
 import heapq
 import math
-import os
 from typing import Any, Callable
 
 import numpy as np
 
 from agents.errors import AgentError
-from agents.runs.evaluate import evaluate, write_test_json
 from sim.astar import COST_EPS, GuidanceTable, astar, move_allowed, neighbours, octile
 from sim.constants import DELTAS, MOVE_COSTS, Cell
 from sim.env import MazeEnv
@@ -414,40 +412,3 @@ def make_planner(name: str, maze: Maze):
     except KeyError:
         raise PlannerError(f"unknown planner {name!r}; choose one of {', '.join(PLANNERS)}") from None
     return cls(maze)
-
-
-def run_planner_test(
-    name: str,
-    maze_path: str | os.PathLike,
-    episodes: int,
-    seed: int,
-    out_dir: str | os.PathLike,
-    *,
-    max_steps: int = 1000,
-    blocked_move: str = "stay",
-    reward: str = PLANNER_REWARD,
-) -> dict[str, Any]:
-    """Load the maze, test planner ``name`` on it, write ``out_dir/test.json`` and return the summary.
-
-    Raises :class:`sim.maze.MazeError` for a bad maze file and :class:`PlannerError` for an
-    unknown planner or a bad episode count (both ``ValueError``: the CLI prints one line and
-    exits 2). ``test_episodes.json`` is written beside ``test.json`` for the replay scene.
-    """
-    if name not in PLANNERS:
-        make_planner(name, None)  # raises PlannerError naming the choices
-    maze = Maze.load(maze_path)
-    policy = make_planner(name, maze)
-    if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
-        raise PlannerError(f"--episodes must be a positive integer, got {episodes!r}")
-    result = evaluate(
-        policy,
-        maze,
-        episodes=episodes,
-        seed=int(seed),
-        algo=name,
-        reward=reward,
-        max_steps=max_steps,
-        blocked_move=blocked_move,
-    )
-    write_test_json(out_dir, result.summary, result.episodes)
-    return result.summary

@@ -1,4 +1,4 @@
-"""The ``ppo`` and ``a2c`` baselines: stable-baselines3 on ``MazeEnv`` (DESIGN section 7).
+"""The ``ppo`` and ``a2c`` baselines: stable-baselines3 on ``MazeEnv`` (docs/algorithm.md, section 7).
 
 Both use SB3's default hyperparameters and ``MlpPolicy`` on the ``standard`` reward with the
 ``position`` observation (the paper's setup), on SB3 vectorised envs (``DummyVecEnv``), and
@@ -27,9 +27,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from agents.errors import AgentError
-from agents.runs.evaluate import visited_pct
-from agents.tensorfile import save_tensors
-from sim.env import MazeEnv
+from agents.tensorfile import load_weights, save_tensors
+from sim.env import MazeEnv, visited_pct
 from sim.fileio import open_input
 from sim.maze import Maze
 
@@ -218,7 +217,7 @@ def train_sb3(
 class Sb3Policy:
     """An SB3 model as a test :class:`agents.runs.evaluate.Policy`.
 
-    ``deterministic`` (DESIGN section 7): the most likely action. Otherwise an action sampled
+    ``deterministic`` (docs/algorithm.md, section 7): the most likely action. Otherwise an action sampled
     from the policy's distribution, as SB3's own ``model.predict(obs)`` does by default
     (``deterministic=False``), but drawn from a generator seeded with ``seed`` so a test is
     repeatable.
@@ -288,8 +287,6 @@ def save_sb3_carry(folder: str | os.PathLike, model: BaseAlgorithm) -> None:
 
 def load_sb3_carry(folder: str | os.PathLike) -> dict[str, Any]:
     """What an SB3 run folder hands on: its ``carry.pt``, else its ``model.pt`` (policy only)."""
-    from agents.runs.folder import load_weights
-
     folder = Path(folder)
     path = folder / "carry.pt"
     if not path.exists():
@@ -307,12 +304,6 @@ def load_sb3_carry(folder: str | os.PathLike) -> dict[str, Any]:
     return {"source": folder.name, "policy": data.get("policy"), "optimizer": data.get("optimizer")}
 
 
-def save_sb3_weights(model: BaseAlgorithm, path: str | os.PathLike) -> None:
-    """Save only the policy's tensors to ``path`` with ``torch.save``, atomically."""
-    state = policy_state(model)
-    save_tensors(path, state)
-
-
 def load_sb3_policy(
     algo: str,
     maze: Maze,
@@ -327,8 +318,6 @@ def load_sb3_policy(
     holds anything but tensors, or does not fit the network.
     """
     model = make_model(algo, make_vec_env(maze, 1, max_steps=max_steps, obs=obs), seed=0)
-    from agents.runs.folder import load_weights  # the one tensors-only loader
-
     try:
         state = load_weights(Path(path))
     except AgentError as exc:
@@ -340,14 +329,3 @@ def load_sb3_policy(
         )
     model.policy.load_state_dict(state)
     return Sb3Policy(model)
-
-
-def measure_sb3_throughput(
-    algo: str, maze: Maze, n_envs: int, *, timesteps: int, seed: int = 0, threads: int | None = 1
-) -> float:
-    """Env steps per second of ``algo`` training with ``n_envs`` envs over ``timesteps`` steps."""
-    model = make_model(algo, make_vec_env(maze, n_envs), seed)
-    with torch_threads(threads):
-        start = time.perf_counter()
-        model.learn(total_timesteps=timesteps, progress_bar=False)
-        return model.num_timesteps / (time.perf_counter() - start)

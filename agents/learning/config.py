@@ -1,6 +1,6 @@
 """Agent settings as one dataclass, loaded from YAML with unknown keys rejected.
 
-``ddqna``, ``ddqn-star`` and ``ddqn`` differ only by these values (DESIGN section 7):
+``ddqna``, ``ddqn-star`` and ``ddqn`` differ only by these values (docs/algorithm.md, sections 4 and 5):
 
 | algo        | reward   | guidance_p |
 |-------------|----------|------------|
@@ -20,8 +20,7 @@ import yaml
 
 from agents.errors import AgentError
 from sim.env import BLOCKED_MOVES, LOCAL_WINDOW, RewardConfig, check_local_view, observation_size
-from sim.fileio import read_input_bytes
-from sim.yamlsafe import safe_load
+from sim.yamlsafe import YamlFileError, read_yaml, safe_load
 
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
 #: The algorithm when neither a flag nor a settings file names one.
@@ -60,7 +59,7 @@ class AgentConfig:
     """Step limit of an episode (paper Table 5)."""
     blocked_move: str = "stay"
     """What a blocked move (grid edge, wall, corner rule) does: 'stay' keeps the agent in
-    place and the episode goes on (the paper's tables), 'collide' ends it (DESIGN section 3)."""
+    place and the episode goes on (the paper's tables), 'collide' ends it (docs/algorithm.md, section 1)."""
     epsilon_start: float = 1.0
     """Initial exploration rate (paper Table 5)."""
     epsilon_end: float = 0.01
@@ -138,6 +137,11 @@ class AgentConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise AgentError(f"{name} must be a number in [0, 1], got {value!r}")
+        self._check_combinations()
+
+    def _check_combinations(self) -> None:
+        """The settings that depend on one another: the observation, the replay memory's size,
+        the DDQN family's own settings, the reward's terms."""
         try:
             check_local_view(self.local_view)
         except ValueError as exc:
@@ -179,7 +183,7 @@ class AgentConfig:
 
     @classmethod
     def for_algo(cls, algo: str, **overrides: Any) -> "AgentConfig":
-        """The defaults of ``algo`` (DESIGN section 7) with ``overrides`` applied."""
+        """The defaults of ``algo`` (docs/algorithm.md, sections 4 and 5) with ``overrides`` applied."""
         presets: dict[str, dict[str, Any]] = {
             "ddqna": {"reward": "shaped", "guidance_p": 0.5},
             "ddqn-star": {"reward": "shaped", "guidance_p": 0.0},
@@ -215,20 +219,11 @@ class AgentConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path, **overrides: Any) -> "AgentConfig":
-        """Load a YAML settings file (``yaml.safe_load``); ``algo`` presets apply first."""
+        """Load a YAML settings file (``sim.yamlsafe.read_yaml``); ``algo`` presets apply first."""
         try:
-            raw = read_input_bytes(path, MAX_CONFIG_BYTES)  # regular files only: a pipe hung here
-            if len(raw) > MAX_CONFIG_BYTES:
-                raise AgentError(f"{path}: larger than {MAX_CONFIG_BYTES} bytes; not a settings file")
-            data = safe_load(raw.decode("utf-8")) or {}  # alias bombs are YAML errors
-        except OSError as exc:
-            raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
-        except UnicodeDecodeError as exc:
-            raise AgentError(f"{path}: cannot be read ({exc})") from None
-        except yaml.YAMLError as exc:
-            raise AgentError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-        except RecursionError:  # was a traceback
-            raise AgentError(f"{path}: nested too deeply") from None
+            data = read_yaml(path, MAX_CONFIG_BYTES, "a settings file").data or {}
+        except YamlFileError as exc:
+            raise AgentError(str(exc)) from None
         if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):  # `1: 2` was a TypeError
             raise AgentError(f"{path}: must be a mapping of settings")
         data = {**data, **overrides}

@@ -1,4 +1,4 @@
-"""The one test-episode evaluator (DESIGN section 8, ``test.json``).
+"""The one test-episode evaluator (docs/algorithm.md, section 7; ``test.json``).
 
 Every algorithm is tested through :func:`evaluate`: the DDQN family, the stable-baselines3
 baselines and the classical planners all implement :class:`Policy` and are run for a number
@@ -23,12 +23,13 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from agents.baselines.planners import PLANNER_REWARD, PLANNERS, PlannerError, make_planner
 from sim.astar import astar
-from sim.env import LOCAL_WINDOW, REASONS, MazeEnv, RewardConfig
+from sim.env import LOCAL_WINDOW, REASONS, MazeEnv, RewardConfig, visited_pct
 from sim.fileio import atomic_write_all, read_input_bytes
 from sim.maze import Maze
 
-#: Keys of ``test.json``, in the order they are written (DESIGN section 8).
+#: Keys of ``test.json``, in the order they are written (the README's "Files").
 SUMMARY_KEYS = (
     "algo",
     "maze",
@@ -44,8 +45,6 @@ SUMMARY_KEYS = (
     "shortest_path_steps",
     "path_ratio_mean",
 )
-#: Keys of one per-episode record (``test_episodes.json``).
-EPISODE_KEYS = ("episode", "steps", "reward", "reason", "visited_pct", "seconds", "path", "obstacle_paths")
 TEST_EPISODES_FORMAT = "ddqna-test-episodes/1"
 #: Resource bounds of one evaluation: episodes, and episodes x max_steps when paths
 #: are recorded (about 160 bytes a step are kept for test_episodes.json: 5M steps ~ 1 GB).
@@ -85,11 +84,6 @@ class EvaluationResult:
     episodes: list[dict[str, Any]] = field(default_factory=list)
 
 
-def visited_pct(visited: int, maze: Maze) -> float:
-    """Distinct cells visited as a percentage of all the maze's cells (walls included)."""
-    return 100.0 * visited / (maze.rows * maze.cols)
-
-
 def shortest_path_steps(maze: Maze) -> int | None:
     """Moves on the static A* path from start to goal (``None`` when the goal is unreachable).
 
@@ -122,7 +116,7 @@ def evaluate(
     single episode). ``path_ratio_mean`` averages steps / ``shortest_path_steps`` over the
     goal-reaching episodes and is ``None`` when no episode reached the goal. With
     ``record_paths=False`` the per-episode ``path`` and ``obstacle_paths`` are ``None``.
-    ``reward_config`` passes a run's reward coefficients to the env (default: DESIGN's).
+    ``reward_config`` passes a run's reward coefficients to the env (default: the paper's Eq. 1 coefficients).
     """
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
@@ -332,3 +326,40 @@ def evaluate_family(
     )
     summary["per_maze"] = per_maze
     return summary
+
+
+def run_planner_test(
+    name: str,
+    maze_path: str | os.PathLike,
+    episodes: int,
+    seed: int,
+    out_dir: str | os.PathLike,
+    *,
+    max_steps: int = 1000,
+    blocked_move: str = "stay",
+    reward: str = PLANNER_REWARD,
+) -> dict[str, Any]:
+    """Load the maze, test planner ``name`` on it, write ``out_dir/test.json`` and return the summary.
+
+    Raises :class:`sim.maze.MazeError` for a bad maze file and :class:`PlannerError` for an
+    unknown planner or a bad episode count (both ``ValueError``: the CLI prints one line and
+    exits 2). ``test_episodes.json`` is written beside ``test.json`` for the replay scene.
+    """
+    if name not in PLANNERS:  # before the maze is read: the name is the likelier slip
+        make_planner(name, None)  # raises PlannerError naming the choices
+    maze = Maze.load(maze_path)
+    policy = make_planner(name, maze)
+    if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
+        raise PlannerError(f"--episodes must be a positive integer, got {episodes!r}")
+    result = evaluate(
+        policy,
+        maze,
+        episodes=episodes,
+        seed=int(seed),
+        algo=name,
+        reward=reward,
+        max_steps=max_steps,
+        blocked_move=blocked_move,
+    )
+    write_test_json(out_dir, result.summary, result.episodes)
+    return result.summary

@@ -1,4 +1,4 @@
-"""Run folders (DESIGN section 8): ``run.yaml``, ``model.pt``, ``metrics.csv``, ``train.json``,
+"""Run folders (the README's "Files"): ``run.yaml``, ``model.pt``, ``metrics.csv``, ``train.json``,
 ``test.json`` and ``plots/learning.png``. Every file is written atomically.
 
 ``model.pt`` holds a flat dict of tensors and is only ever read with
@@ -13,10 +13,8 @@ import io
 import json
 import math
 import os
-import pickle
 import platform
 import time
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -26,15 +24,17 @@ import torch
 import yaml
 
 from agents.errors import AgentError
-from agents.learning.config import DQN_ALGOS, AgentConfig
-from agents.tensorfile import save_tensors
+from agents.learning.config import DQN_ALGOS, SB3_ALGOS, AgentConfig
+from agents.tensorfile import load_weights, save_weights
 from sim.env import observation_size
-from sim.fileio import NotAFileError, atomic_write_stream, atomic_write_text, open_input, read_input_bytes
+from sim.fileio import atomic_write_stream, atomic_write_text
 from sim.maze import Maze, MazeError
 from sim.names import printable, safe_component
-from sim.yamlsafe import safe_load
+from sim.yamlsafe import YamlFileError, read_yaml
 
 RUN_FORMAT = "ddqna-run/1"
+#: the largest ``run.yaml`` read back (a 64 x 64 maze and every setting take a few KiB)
+RUN_YAML_LIMIT = 4 << 20
 RUNS_ROOT = Path("saves/runs")
 METRICS_COLUMNS = (
     "episode",
@@ -108,46 +108,6 @@ def metrics_csv_text(history: list[dict[str, Any]]) -> str:
     return out.getvalue()
 
 
-def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
-    """Write a flat tensor dict with ``torch.save``, atomically."""
-    clean = {k: v.detach().cpu().contiguous() for k, v in weights.items()}
-    save_tensors(path, clean)
-
-
-def load_weights(path: Path) -> dict[str, torch.Tensor]:
-    """Read a tensor dict with ``weights_only=True``; anything else raises ``AgentError``."""
-    try:  # a pipe or /dev/zero is said to be one, not "missing", and never read
-        handle = open_input(path)
-    except FileNotFoundError:
-        raise AgentError(f"{path}: missing; the run folder has no trained weights") from None
-    except NotAFileError as exc:
-        raise AgentError(f"{path}: is {exc.kind}, not a weights file") from None
-    except OSError as exc:
-        raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
-    try:
-        with handle, warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # torch warns about pickle protocols before refusing
-            data = torch.load(handle, map_location="cpu", weights_only=True)
-    except pickle.UnpicklingError:
-        raise AgentError(
-            f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)"
-        ) from None
-    except Exception as exc:  # torch raises many types for damaged files
-        raise AgentError(
-            f"{path}: damaged or truncated, not a weights file ({type(exc).__name__}); retrain or restore it"
-        ) from None
-    if not isinstance(data, dict) or not all(
-        isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()
-    ):
-        raise AgentError(f"{path}: must hold a flat dict of tensors")
-    for name, tensor in data.items():  # NaN or infinite weights were tested without a word
-        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
-            raise AgentError(
-                f"{path}: tensor {name!r} holds NaN or infinite values; the weights are damaged (retrain or restore them)"
-            )
-    return data
-
-
 def plot_learning(
     path: Path, history: list[dict[str, Any]], title: str, evaluation: list[dict[str, Any]] | None = None
 ) -> None:
@@ -158,7 +118,7 @@ def plot_learning(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from agents.study.stats import moving_average
+    from agents.curves import moving_average
 
     episodes = np.array([h["episode"] for h in history]) + 1
     goals = np.array([h["reason"] == "goal" for h in history], dtype=float)
@@ -208,8 +168,8 @@ def run_fingerprint(maze: Maze, config: AgentConfig, seed: int, family: str | No
 def _created(run_yaml: Path) -> str | None:
     """The ``created`` time of an existing ``run.yaml`` (kept when the run is written again)."""
     try:
-        meta = safe_load(read_input_bytes(run_yaml, 4 << 20).decode("utf-8"))
-    except Exception:  # missing, damaged, not YAML: a new time
+        meta = read_yaml(run_yaml, RUN_YAML_LIMIT, "a run.yaml").data
+    except (OSError, ValueError):  # missing, damaged, not YAML: a new time
         return None
     created = meta.get("created") if isinstance(meta, dict) else None
     return created if isinstance(created, str) and len(created) <= 64 else None
@@ -247,8 +207,8 @@ def write_run_yaml(
     atomic_write_text(run_dir / "run.yaml", yaml.safe_dump(meta, sort_keys=False))
 
 
-def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
-    """Read and check ``run.yaml``: (config, maze, seed); problems raise ``AgentError``."""
+def read_run_meta(run_dir: Path) -> dict[str, Any]:
+    """``run.yaml`` of a run folder as a mapping in this program's format; ``AgentError`` otherwise."""
     run_dir = Path(run_dir)
     if not os.path.isdir(run_dir):  # Path.is_dir raised OSError for a too-long name
         if os.path.lexists(run_dir):
@@ -256,25 +216,24 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
         raise AgentError(f"{run_dir}: no such run folder")
     meta_path = run_dir / "run.yaml"
     try:
-        raw = read_input_bytes(meta_path, 4 << 20)
-    except FileNotFoundError:
-        raise AgentError(f"{meta_path}: missing; {run_dir} is not a run folder") from None
-    except OSError as exc:
-        raise AgentError(f"{meta_path}: {exc.strerror}; {run_dir} is not a usable run folder") from None
-    try:
-        if len(raw) > 4 << 20:
-            raise AgentError(f"{meta_path}: larger than 4 MiB; not a run.yaml")
-        meta = safe_load(raw.decode("utf-8"))  # alias bombs, 5000-digit ints: YAML errors too
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise AgentError(f"{meta_path}: not valid YAML ({str(exc).splitlines()[0][:120]})") from None
-    except RecursionError:
-        raise AgentError(f"{meta_path}: nested too deeply") from None
+        meta = read_yaml(meta_path, RUN_YAML_LIMIT, "a run.yaml").data
+    except YamlFileError as exc:
+        if exc.kind == "missing":
+            raise AgentError(f"{meta_path}: missing; {run_dir} is not a run folder") from None
+        raise AgentError(str(exc)) from None
     if not isinstance(meta, dict):
         raise AgentError(f"{meta_path}: must be a mapping")
     if meta.get("format") != RUN_FORMAT:
         raise AgentError(
             f"{meta_path}: format is {meta.get('format')!r}; this program reads {RUN_FORMAT!r} runs"
         )
+    return meta
+
+
+def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
+    """Read and check ``run.yaml``: (config, maze, seed); problems raise ``AgentError``."""
+    meta = read_run_meta(run_dir)
+    meta_path = Path(run_dir) / "run.yaml"
     for key in ("algo", "seed", "config", "maze"):
         if key not in meta:
             raise AgentError(f"{meta_path}: field {key!r} is missing")
@@ -291,22 +250,21 @@ def read_run_yaml(run_dir: Path) -> tuple[AgentConfig, Maze, int]:
     return config, maze, seed
 
 
+def _optional_text(run_dir: Path, key: str, what: str) -> str | None:
+    value = read_run_meta(run_dir).get(key)
+    if value is not None and not isinstance(value, str):
+        raise AgentError(f"{Path(run_dir) / 'run.yaml'}: field {key!r} must be {what}")
+    return value
+
+
 def read_run_family(run_dir: Path) -> str | None:
     """The maze family spec of a multi-maze run (``None`` for a one-maze run)."""
-    meta = safe_load(read_input_bytes(Path(run_dir) / "run.yaml", 4 << 20).decode("utf-8"))
-    family = meta.get("family") if isinstance(meta, dict) else None
-    if family is not None and not isinstance(family, str):
-        raise AgentError(f"{run_dir}/run.yaml: field 'family' must be a maze family spec")
-    return family
+    return _optional_text(run_dir, "family", "a maze family spec")
 
 
 def read_run_started_from(run_dir: Path) -> str | None:
     """The run a sequential-protocol run started from, as ``run.yaml`` records it (or None)."""
-    meta = safe_load(read_input_bytes(Path(run_dir) / "run.yaml", 4 << 20).decode("utf-8"))
-    source = meta.get("started_from") if isinstance(meta, dict) else None
-    if source is not None and not isinstance(source, str):
-        raise AgentError(f"{run_dir}/run.yaml: field 'started_from' must be a run folder")
-    return source
+    return _optional_text(run_dir, "started_from", "a run folder")
 
 
 def write_run(
@@ -371,13 +329,23 @@ class LoadedRun:
         """The run's test-time policy (greedy Q, or the SB3 deterministic policy) for ``maze``."""
         maze = maze or self.maze
         check_network_fits(self, maze)
-        if self.algo in DQN_ALGOS:
-            from agents.learning.policy import QPolicy
+        return POLICY_LOADERS[self.algo](self, maze)
 
-            return QPolicy.for_config(self.weights, self.config)
-        from agents.baselines.sb3 import load_sb3_policy
 
-        return load_sb3_policy(self.algo, maze, self.path / "model.pt")
+def _q_policy(run: LoadedRun, _maze: Maze):
+    from agents.learning.policy import QPolicy
+
+    return QPolicy.for_config(run.weights, run.config)
+
+
+def _sb3_policy(run: LoadedRun, maze: Maze):
+    from agents.baselines.sb3 import load_sb3_policy  # stable-baselines3 loads only for its runs
+
+    return load_sb3_policy(run.algo, maze, run.path / "model.pt")
+
+
+#: how the policy of a run folder is loaded, by its algorithm
+POLICY_LOADERS = {**{algo: _q_policy for algo in DQN_ALGOS}, **{algo: _sb3_policy for algo in SB3_ALGOS}}
 
 
 def check_network_fits(run: LoadedRun, maze: Maze) -> None:

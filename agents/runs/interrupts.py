@@ -121,7 +121,7 @@ def sigint_blocked() -> Iterator[None]:
     """Inside, SIGINT is blocked (held back, not lost) in this thread, and every process
     started here begins with it blocked: a worker that is still importing torch cannot be
     interrupted into a traceback before it sets its own disposition (see
-    ``agents.study.experiment.ignore_sigint``). A Ctrl+C that came meanwhile is raised on exit.
+    ``agents.study.backends.ignore_sigint``). A Ctrl+C that came meanwhile is raised on exit.
 
     Multiprocessing's resource tracker unblocks SIGINT when it starts, so it is started first.
     """

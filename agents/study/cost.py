@@ -25,7 +25,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any, Iterator
 
-from agents.study.report import table
+from agents.study.report.markdown import table
 
 PHASES = ("env step", "action choice", "forward", "backward", "optimizer", "replay", "dropout masks", "rest")
 
@@ -271,7 +271,7 @@ def projection(study_dir: Path, workers: int = 2, steps: int = 300) -> dict[str,
     """Projected time of a study like the one in ``study_dir`` on this machine: each cell's env
     steps there, divided by its rate measured now, summed and spread over ``workers`` cores,
     beside the wall time that study took."""
-    from agents.study.experiment import load_study
+    from agents.study.config import load_study
 
     if not (study_dir / "study.json").is_file() or not (study_dir / "results.csv").is_file():
         return {"error": f"no finished study in {study_dir} (study.json and results.csv) to project"}

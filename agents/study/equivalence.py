@@ -1,26 +1,29 @@
 """The equivalence check: do stacked (K = 8) runs learn what runs trained alone learn?
 
 ``python -m agents.study.equivalence STACKED_STUDY ALONE_STUDY [--out FILE.md]`` pairs the DQN-family
-runs of two study folders by name (``<maze>__<algo>__s<seed>``) and, for each pair, checks that
+runs of two study folders by name (``<maze>__<algo>__s<seed>``, from each ``results.csv``) and, for each pair, checks that
 each test goal rate lies inside the other's Wilson 95 % interval (``scipy.stats.binomtest``).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
+from agents.study.results import RESULTS_NAME, read_results
 from agents.study.stats import wilson
 from sim.fileio import atomic_write_text
 
 
 def _tests(study: Path) -> dict[str, dict]:
-    out = {}
-    for test in sorted((study / "runs").glob("*/test.json")):
-        out[test.parent.name] = json.loads(test.read_text())
-    return out
+    """Each run's test goal rate and episode count, by run name, from the study's results.csv."""
+    if not (study / RESULTS_NAME).is_file():
+        return {}
+    return {
+        row["run"]: {"goal_rate": row["test_goal_rate"], "episodes": row["test_episodes"]}
+        for row in read_results(study)
+    }
 
 
 def compare(stacked: Path, alone: Path) -> tuple[str, int, int]:
@@ -59,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     table, agree, total = compare(Path(args.stacked), Path(args.alone))
     if total == 0:
-        print("no paired runs found (both folders need runs/<name>/test.json)", file=sys.stderr)
+        print("no paired runs found (both folders need a results.csv naming the same runs)", file=sys.stderr)
         return 2
     print(table)
     if args.out:

@@ -1,6 +1,6 @@
 """The README's learning table: per maze, test goal rate, mean steps, path ratio and
-training wall time of every algorithm in a study folder, beside the A* planners tested on the
-same mazes with the same test seeds.
+training wall time of every algorithm in a study folder (its ``results.csv``), beside the A*
+planners tested on the same mazes with the same test seeds.
 
 ``python -m agents.study.learning_table STUDY_DIR [--out FILE.md]``
 """
@@ -8,7 +8,6 @@ same mazes with the same test seeds.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -17,6 +16,7 @@ import numpy as np
 
 from agents.baselines.planners import make_planner
 from agents.runs.evaluate import evaluate
+from agents.study.results import read_results
 from sim.fileio import atomic_write_text
 from sim.maze import Maze
 
@@ -33,24 +33,32 @@ def _fmt(values: list, pattern: str = "{:.1f}") -> str:
     return f"{pattern.format(float(np.mean(values)))} ± {pattern.format(float(np.std(values, ddof=1)))}"
 
 
-def learning_table(study: Path) -> str:
-    """Markdown: one block of rows per maze, one column group per algorithm (mean ± sd over seeds)."""
+def _study_cells(study: Path) -> tuple[dict[tuple[str, str], list[dict]], dict[str, Maze]]:
+    """Each (maze, cell)'s runs from the study's results.csv, and each maze (from a run's run.yaml)."""
+    from agents.runs.folder import read_run_yaml
+
     cells: dict[tuple[str, str], list[dict]] = defaultdict(list)
     mazes: dict[str, Maze] = {}
-    for run in sorted((study / "runs").glob("*/test.json")):
-        test = json.loads(run.read_text())
-        train = json.loads((run.parent / "train.json").read_text())
-        sampled_path = run.parent / "test_sampled.json"
-        sampled = json.loads(sampled_path.read_text()) if sampled_path.is_file() else {}
-        # the cell is the folder name without maze and seed: "ddqna", "ddqna action_mask=true", ...
-        label = " ".join(run.parent.name.split("__")[1:-1]) or test["algo"]
-        cells[(test["maze"], label)].append(
-            {**test, "train_seconds": train["wall_seconds"], "sampled_goal_rate": sampled.get("goal_rate")}
+    for row in read_results(study):
+        cells[(row["maze"], row["cell"])].append(
+            {
+                "seed": row["seed"],
+                "episodes": row["test_episodes"],
+                "goal_rate": row["test_goal_rate"],
+                "steps_mean": row["test_steps_mean"],
+                "path_ratio_mean": row["test_path_ratio_mean"],
+                "sampled_goal_rate": row.get("sampled_goal_rate"),
+                "train_seconds": row["train_wall_seconds"],
+            }
         )
-        if test["maze"] not in mazes:
-            from agents.runs.folder import read_run_yaml
+        if row["maze"] not in mazes:
+            mazes[row["maze"]] = read_run_yaml(study / "runs" / row["run"])[1]
+    return cells, mazes
 
-            mazes[test["maze"]] = read_run_yaml(run.parent)[1]
+
+def learning_table(study: Path) -> str:
+    """Markdown: one block of rows per maze, one column group per algorithm (mean ± sd over seeds)."""
+    cells, mazes = _study_cells(study)
     labels = {k[1] for k in cells}
     algos = [a for a in ALGO_ORDER if a in labels] + sorted(labels - set(ALGO_ORDER))
     for name, maze in mazes.items():  # planners on the same mazes and test seeds

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from typing import Any
 
-PAPER = "Double DQN with A* guidance (DDQNA), paper/000_60b721fcfb012223.txt"
 ALGOS = ("a2c", "ppo", "ddqn", "ddqn-star", "ddqna")
 METRICS = ("visited", "steps", "seconds", "goal")
 

@@ -12,27 +12,23 @@ sequential protocol a seed is one agent's whole chain, the unit that is independ
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
 from collections import defaultdict
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from agents.study.report import display, num, pval, table
+from agents.study.report.markdown import display, num, pval, table
+from agents.study.results import read_results
 from agents.study.stats import goal_chi_square, mean_sd, welch_t
 from sim.fileio import atomic_write_text
 
 CELL_ORDER = ("ddqna", "ddqna action_mask=true", "ddqna obs=onehot", "ddqn-star", "ddqn", "ppo", "a2c")
 
 
-def _rows(study_dir: Path) -> list[dict[str, str]]:
-    with open(Path(study_dir) / "results.csv", newline="") as handle:
-        return list(csv.DictReader(handle))
-
-
-def _by_cell(rows: list[dict[str, str]]) -> dict[tuple[str, str], dict[int, tuple[int, int]]]:
+def _by_cell(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[int, tuple[int, int]]]:
     """(cell, maze) -> seed -> (test goals, test episodes)."""
     out: dict[tuple[str, str], dict[int, tuple[int, int]]] = defaultdict(dict)
     for row in rows:
@@ -55,7 +51,7 @@ def _fmt(values: list[float]) -> str:
 
 def comparison(sequential_dir: Path, independent_dir: Path) -> str:
     """Markdown: per cell, one row per maze and a mean row, sequential against independent."""
-    seq, ind = _by_cell(_rows(sequential_dir)), _by_cell(_rows(independent_dir))
+    seq, ind = _by_cell(read_results(sequential_dir)), _by_cell(read_results(independent_dir))
     cells = {c for c, _ in seq} | {c for c, _ in ind}
     ordered = [c for c in CELL_ORDER if c in cells] + sorted(cells - set(CELL_ORDER))
     mazes = sorted({m for _, m in seq} | {m for _, m in ind})

@@ -1,7 +1,7 @@
 """``experiment CONFIG --out DIR [--workers N] [--backend local|ray] [--ray-address ADDR]``.
 
-Runs a whole study (``agents.study.experiment``): every unfinished run, on worker processes or Ray;
-then writes ``DIR/results.csv`` (``agents.study.stats``), the figures in ``DIR/plots/`` and
+Runs a whole study (``agents.study.runner``): every unfinished run, on worker processes or Ray;
+then writes ``DIR/results.csv`` (``agents.study.results``), the figures in ``DIR/plots/`` and
 ``DIR/report.md`` (``agents.study.report``). The path figures (the paper's Figures 5–6: one test
 path per maze, for each algorithm) are drawn with the app's ``MazeRenderer`` headless (SDL's
 dummy video driver) and laid out with matplotlib; without pygame they fall back to a
@@ -50,7 +50,9 @@ def _renderer_panels(panels: list[dict[str, Any]]):
 
 def draw_path_figure(out: Path, title: str, panels: list[dict[str, Any]]) -> Path:
     """One figure: a panel per maze with the test path, drawn by the renderer when possible."""
-    from agents.study.report import _plt, _save, plot_path_panels
+    from agents.study.report.figures import plot_path_panels
+    from agents.study.report.figures import pyplot as _plt
+    from agents.study.report.figures import save_figure as _save
 
     images = _renderer_panels(panels)
     if images is None:
@@ -129,7 +131,7 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
 
 def run(args) -> int:
     """Run the study, then write results.csv, the plots and report.md."""
-    from agents.study.experiment import load_study
+    from agents.study.config import load_study
 
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers {args.workers}: use 1 or more")
@@ -148,8 +150,8 @@ def run(args) -> int:
 def _run_locked(args, study, out: Path) -> int:
     """The study, its statistics, plots and report, with ``out`` locked."""
     from agents.study import report as rep
-    from agents.study import stats
-    from agents.study.experiment import run_study
+    from agents.study import results as stats
+    from agents.study.runner import run_study
 
     only = None
     if getattr(args, "report_only", False):

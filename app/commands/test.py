@@ -58,7 +58,7 @@ def run(args) -> int:
 
 def _test_planner(args, seed: int) -> int:
     """``test PLANNER --maze M`` or ``--mazes SPEC``, into ``args.out``."""
-    from agents.baselines.planners import run_planner_test
+    from agents.runs.evaluate import run_planner_test
 
     if args.mazes:
         from agents.baselines.planners import make_planner

@@ -1,0 +1,302 @@
+"""Where a study's jobs run: in this process, in spawned worker processes, or as Ray tasks.
+
+Every backend hands its jobs to one driver loop (:func:`drive`): submit the ready jobs, wait
+for any to end, pass its result on (which may unblock a chain's next stage, submitted at once)
+or its traceback, and drain the training-progress queue in between. Workers and Ray tasks run
+``agents.study.worker.execute_job`` with one torch thread each.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import traceback
+from typing import Any, Callable, Iterable
+
+from agents.errors import AgentError
+from agents.runs import interrupts
+from agents.study.config import ROOT
+from agents.study.worker import execute_job, remove_scratch
+
+ResultFn = Callable[[dict[str, Any]], list[dict[str, Any]]]
+"""Called with each finished job's result; returns the payloads of the jobs it unblocks."""
+ErrorFn = Callable[[int, str], None]
+ProgressSink = Callable[[int, dict[str, int]], None]
+"""``progress(job, {run name: training episodes done})``."""
+#: seconds the driver waits for a job before it drains the progress queue again
+POLL_SECONDS = 0.5
+
+
+def drive(
+    payloads: list[dict[str, Any]],
+    submit: Callable[[dict[str, Any]], Any],
+    wait: Callable[[list[Any]], tuple[Iterable[Any], list[Any]]],
+    result_of: Callable[[Any], dict[str, Any]],
+    on_result: ResultFn,
+    on_error: ErrorFn,
+    between: Callable[[], None] = lambda: None,
+) -> None:
+    """The one driver loop: ``submit(payload)`` gives a handle, ``wait(pending)`` gives (done,
+    still pending), ``result_of(handle)`` the job's result or its exception; ``between`` runs
+    after every wait (the progress queue) and after every result (a pending Ctrl+C)."""
+    jobs = {}
+    pending = []
+    for payload in payloads:
+        handle = submit(payload)
+        jobs[handle] = payload["job"]
+        pending.append(handle)
+    while pending:
+        done, pending = wait(pending)
+        pending = list(pending)
+        between()
+        for handle in done:
+            try:
+                result = result_of(handle)
+            except Exception:  # a bug in one job must not cost the rest of the study
+                on_error(jobs[handle], traceback.format_exc())
+                continue
+            for follow in on_result(result) or []:  # a chain's next stage
+                follow_handle = submit(follow)
+                jobs[follow_handle] = follow["job"]
+                pending.append(follow_handle)
+            between()
+
+
+class _CallQueue:
+    """A ``put`` that calls the driver's progress sink directly (jobs run in this process)."""
+
+    def __init__(self, sink: ProgressSink):
+        self.sink = sink
+
+    def put(self, item: tuple[int, dict[str, int]]) -> None:
+        """Hand one progress report to the sink."""
+        self.sink(*item)
+
+
+def _drain(queue: Any, sink: ProgressSink | None) -> None:
+    if queue is None or sink is None:
+        return
+    import queue as queue_module
+
+    while True:
+        try:
+            item = queue.get_nowait()
+        except (queue_module.Empty, EOFError, OSError, BrokenPipeError):
+            return
+        except Exception:  # ray.util.queue.Empty and friends
+            return
+        sink(*item)
+
+
+def ignore_sigint() -> None:
+    """Worker and manager processes ignore Ctrl+C: the terminal sends it to the whole process
+    group, and the driver alone decides (it stops the workers and says so in one line)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):  # started with SIGINT blocked (interrupts.sigint_blocked)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+def default_workers() -> int:
+    """All cores."""
+    return max(1, os.cpu_count() or 1)
+
+
+class _Inline:
+    """A job to run in this process when the driver asks for its result."""
+
+    def __init__(self, payload: dict[str, Any]):
+        self.payload = payload
+
+
+def _run_inline(payloads: list[dict[str, Any]], on_result: ResultFn, on_error: ErrorFn, on_progress) -> None:
+    """One worker: the jobs one after the other in this process, in order."""
+    interrupts.forget_signals()
+    queue = _CallQueue(on_progress) if on_progress else None
+
+    def result_of(handle: _Inline) -> dict[str, Any]:
+        try:
+            return execute_job(handle.payload, queue)
+        except Exception:
+            interrupts.raise_if_signalled()  # a Ctrl+C some library wrapped is not a failed job
+            raise
+
+    # a finished job is kept even when a Ctrl+C came at its very end: `between` runs after it
+    drive(
+        payloads,
+        _Inline,
+        lambda pending: (pending[:1], pending[1:]),
+        result_of,
+        on_result,
+        on_error,
+        interrupts.raise_if_signalled,
+    )
+
+
+def run_local(
+    payloads: list[dict[str, Any]],
+    workers: int,
+    on_result: ResultFn,
+    on_error: ErrorFn,
+    on_progress: ProgressSink | None = None,
+) -> None:
+    """Run the jobs in ``workers`` spawned processes (in this process when ``workers`` is 1)."""
+    if workers <= 1:
+        _run_inline(payloads, on_result, on_error, on_progress)
+        return
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from multiprocessing.managers import SyncManager
+
+    context = multiprocessing.get_context("spawn")
+    manager = None
+    pool = None
+    try:
+        if on_progress:
+            with interrupts.sigint_blocked():
+                manager = SyncManager(ctx=context)
+                manager.start(ignore_sigint)
+        queue = manager.Queue() if manager else None
+        # as many workers as asked: a chain's later stages arrive while the first ones run
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=ignore_sigint)
+
+        def submit(payload: dict[str, Any]) -> Any:
+            # the pool starts its workers on submit, each with Ctrl+C held back until it
+            # ignores it: one importing torch printed a KeyboardInterrupt traceback
+            with interrupts.sigint_blocked():
+                return pool.submit(execute_job, payload, queue)
+
+        drive(
+            payloads,
+            submit,
+            lambda pending: wait(pending, timeout=POLL_SECONDS, return_when=FIRST_COMPLETED),
+            lambda future: future.result(),
+            on_result,
+            on_error,
+            lambda: _drain(queue, on_progress),
+        )
+    except BaseException:
+        if pool is None:
+            raise
+        # shutdown() sets _processes to None, so take the list first (it was an AttributeError)
+        workers_started = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in workers_started:
+            process.terminate()  # our own workers only
+        for process in workers_started:
+            process.join(timeout=5)
+        remove_scratch([process.pid for process in workers_started])
+        raise
+    finally:
+        if manager is not None:
+            manager.shutdown()
+    # the workers take a few seconds to exit; let them while the driver writes the report
+    # (the interpreter still joins them before it exits)
+    pool.shutdown(wait=False)
+
+
+def ray_runtime_env(address: str | None) -> dict[str, Any]:
+    """What Ray workers need to import this project: PYTHONPATH locally, the packages shipped
+    to a remote cluster (whose nodes must have the requirements installed)."""
+    env_vars = {"RAY_USAGE_STATS_ENABLED": "0", "OMP_NUM_THREADS": "1"}
+    if address is None:
+        path = os.pathsep.join(
+            [str(ROOT)] + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else [])
+        )
+        return {"env_vars": {**env_vars, "PYTHONPATH": path}}
+    return {"env_vars": env_vars, "py_modules": [str(ROOT / "agents"), str(ROOT / "sim")]}
+
+
+def check_ray_address(address: str, timeout: float = 5.0) -> None:
+    """Fail fast with ``AgentError`` when ``host:port`` (or ``ray://host:port``) does not answer;
+    ``ray.init`` would otherwise keep retrying for minutes. ``auto`` is left to Ray."""
+    if address == "auto":
+        return
+    target = address.split("://", 1)[-1]
+    host, sep, port = target.rpartition(":")
+    if not sep or not port.isdigit():
+        raise AgentError(
+            f"--ray-address {address!r}: use HOST:PORT (the head node's GCS port, usually 6379), ray://HOST:PORT or auto"
+        )
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise AgentError(
+            f"cannot start Ray at {address}: nothing answers there ({exc.strerror or exc}); is the head node running (ray start --head)?"
+        ) from None
+
+
+def _start_ray(ray: Any, workers: int, address: str | None) -> None:
+    """``ray.init`` on ``address`` or locally with ``workers`` CPUs; a refusal is one line."""
+    if address:
+        check_ray_address(address)
+    try:
+        if address:
+            ray.init(address=address, log_to_driver=False, runtime_env=ray_runtime_env(address))
+        else:
+            ray.init(
+                num_cpus=workers,
+                include_dashboard=False,
+                log_to_driver=False,
+                runtime_env=ray_runtime_env(None),
+            )
+    except (ConnectionError, ValueError, RuntimeError) as exc:
+        where = f"at {address}" if address else "locally"
+        first = str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__
+        raise AgentError(f"cannot start Ray {where}: {first}") from None
+    # ray.init replaces the SIGTERM handler (and its core worker SIGINT's): ours say what
+    # was kept and how to go on
+    interrupts.install_handlers()
+
+
+def run_ray(
+    payloads: list[dict[str, Any]],
+    workers: int,
+    address: str | None,
+    on_result: ResultFn,
+    on_error: ErrorFn,
+    on_progress: ProgressSink | None = None,
+) -> None:
+    """Submit the jobs as Ray tasks to ``address``, or to a local Ray with ``workers`` CPUs."""
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    try:
+        import ray
+    except ImportError:
+        raise AgentError("the ray backend needs the 'ray' package: pip install 'ray[default]'") from None
+    started_here = not ray.is_initialized()
+    if started_here:
+        _start_ray(ray, workers, address)
+    refs: list[Any] = []
+    try:
+        queue = None
+        if on_progress is not None:
+            from ray.util.queue import Queue
+
+            queue = Queue(actor_options={"num_cpus": 0})
+        task = ray.remote(num_cpus=1, max_retries=1)(execute_job)
+
+        def submit(payload: dict[str, Any]) -> Any:
+            refs.append(task.remote(payload, queue))
+            return refs[-1]
+
+        drive(
+            payloads,
+            submit,
+            lambda pending: ray.wait(pending, num_returns=1, timeout=POLL_SECONDS),
+            ray.get,
+            on_result,
+            on_error,
+            lambda: _drain(queue, on_progress),
+        )
+    except BaseException:
+        for ref in refs:
+            try:
+                ray.cancel(ref, force=True)
+            except Exception:
+                pass
+        raise
+    finally:
+        if started_here:
+            with interrupts.deferred():  # a second Ctrl+C must not leave Ray's processes running
+                ray.shutdown()

@@ -1,0 +1,96 @@
+"""Resuming a study: which runs are finished, and which jobs are still to do.
+
+A run is finished when its ``test.json`` is valid (the expected keys, algo, maze, seed and
+test episode count) beside a ``run.yaml`` whose settings equal the config's. Finished runs are
+skipped. A batch with some members finished trains only its unfinished members: a run trains
+bit for bit as it would alone or in any batch (one generator per run for every draw), so a
+study killed and restarted ends with exactly the numbers of an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import json
+
+from agents.runs.evaluate import SUMMARY_KEYS
+from agents.runs.folder import RUN_YAML_LIMIT, run_fingerprint
+from agents.study.packing import Job
+from agents.study.plan import PlannedRun
+from sim.fileio import read_input_bytes
+from sim.maze import Maze, MazeError
+from sim.yamlsafe import read_yaml
+
+#: the files of a finished run beside ``test.json`` and ``run.yaml``
+RUN_FILES = ("model.pt", "metrics.csv", "train.json", "test_episodes.json")
+
+
+def run_is_finished(run: PlannedRun) -> bool:
+    """True when the run's folder holds a valid ``test.json`` for exactly this run: the same
+    settings and seed, and the same maze content (an edited grid under the same name is a
+    new run), checked against the fingerprint ``run.yaml`` records when it has one.
+
+    ``run.yaml`` is read with the project's one YAML reader: a damaged or hostile one (``!!int``,
+    ``!!bool maybe``, deep nesting) makes the run unfinished, never an exception."""
+    folder = run.out_dir
+    try:
+        test = json.loads(read_input_bytes(folder / "test.json", 64 << 20))
+        meta = read_yaml(folder / "run.yaml", RUN_YAML_LIMIT, "a run.yaml").data
+    except (OSError, ValueError, RecursionError):  # YamlFileError is a ValueError
+        return False
+    return (
+        _test_is_of(test, run)
+        and _meta_is_of(meta, run)
+        and all((folder / name).is_file() for name in RUN_FILES)
+    )
+
+
+def _test_is_of(test: object, run: PlannedRun) -> bool:
+    """``test.json`` holds every summary key, for this run's algorithm, maze, seed and test size."""
+    if not isinstance(test, dict) or not all(k in test for k in SUMMARY_KEYS):
+        return False
+    key = (test.get("algo"), test.get("maze"), test.get("seed"), test.get("episodes"))
+    return key == (run.algo, run.maze.name, run.seed, run.test_episodes)
+
+
+def _meta_is_of(meta: object, run: PlannedRun) -> bool:
+    """``run.yaml`` records this run's settings, seed, start, fingerprint and maze."""
+    if (
+        not isinstance(meta, dict)
+        or meta.get("config") != run.config.to_dict()
+        or meta.get("seed") != run.seed
+        or meta.get("started_from") != run.started_from
+    ):
+        return False
+    recorded = meta.get("fingerprint")  # runs written before fingerprints have none
+    if recorded is not None and recorded != run_fingerprint(run.maze, run.config, run.seed):
+        return False
+    try:
+        return Maze.from_dict(meta.get("maze"), source=str(run.out_dir / "run.yaml")) == run.maze
+    except (MazeError, RecursionError, TypeError, ValueError):
+        return False
+
+
+def schedule(jobs: list[Job], finished: set[str] | frozenset[str]) -> tuple[list[Job], set[int]]:
+    """(the jobs to start now, the indices of the jobs to start when the one before them ends).
+
+    A job is to do when one of its runs is not finished. A chain resumes at its first stage
+    that is not finished, and every later stage of it is trained again after it (each depends
+    on the ones before), finished or not."""
+    ready, waiting = [], set()
+    for job in jobs:
+        if job.chain and job.after is not None:
+            continue  # reached from the chain's first stage below
+        if not job.chain:
+            if any(r.name not in finished for r in job.runs):
+                ready.append(job)
+            continue
+        stage = job
+        while stage is not None and all(r.name in finished for r in stage.runs):
+            stage = jobs[stage.then] if stage.then is not None else None
+        if stage is None:
+            continue
+        ready.append(stage)
+        while stage.then is not None:
+            stage = jobs[stage.then]
+            waiting.add(stage.index)
+    ready.sort(key=lambda job: (-job.cost, job.index))
+    return ready, waiting

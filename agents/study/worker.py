@@ -1,0 +1,186 @@
+"""The worker side of a study: a job as plain data, trained and tested in a scratch folder.
+
+A job trains into a scratch folder and returns the run folders as bytes; the driver writes
+them into ``DIR/runs/`` with ``test.json`` last, each file atomic, so a run folder is never
+seen finished while half-written, and workers on other machines need no shared disk.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import socket
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from agents.errors import AgentError
+from agents.learning.config import AgentConfig
+from agents.study.packing import Job
+from sim.fileio import atomic_write_bytes, read_input_bytes
+from sim.maze import Maze
+
+#: a job's scratch folder in the temp folder: ``ddqna-job-<worker pid>-<random>``
+SCRATCH_PREFIX = "ddqna-job-"
+
+
+def job_payload(job: Job, skip: set[str] | frozenset[str] = frozenset()) -> dict[str, Any]:
+    """Plain data for a worker (no paths of this machine inside); runs named in ``skip`` (the
+    finished ones) are left out. A run of the sequential protocol carries the files it starts
+    from (``start``: its previous run's ``carry.pt``, or ``model.pt``, read now) and whether it
+    hands on in turn (``keep_carry``)."""
+    items = []
+    for r in job.runs:
+        if r.name in skip:
+            continue
+        item = {
+            "name": r.name,
+            "maze": r.maze.to_dict(),
+            "config": r.config.to_dict(),
+            "seed": r.seed,
+            "test_episodes": r.test_episodes,
+        }
+        if r.started_from:
+            before = r.out_dir.parent / r.started_from
+            name = "carry.pt" if (before / "carry.pt").is_file() else "model.pt"
+            item["start"] = {
+                "from": r.started_from,
+                "name": name,
+                "bytes": read_input_bytes(before / name, 1 << 30),
+            }
+        if job.then is not None:
+            item["keep_carry"] = True
+        items.append(item)
+    return {"job": job.index, "kind": job.kind, "runs": items}
+
+
+class _EpisodeReporter:
+    """Training progress of a job for the driver's bar: ``(job, {run: episodes done})`` put
+    on ``queue`` at most every ``interval`` seconds (never changes what is trained)."""
+
+    def __init__(self, queue: Any, job: int, names: list[str], interval: float = 1.0):
+        self.queue, self.job, self.names, self.interval = queue, job, names, interval
+        self.done = [0] * len(names)
+        self.last = time.perf_counter()
+
+    def __call__(self, index: int, _record: dict[str, Any]) -> None:
+        self.done[index] += 1
+        now = time.perf_counter()
+        if now - self.last >= self.interval:
+            self.last = now
+            self.flush()
+
+    def flush(self) -> None:
+        """Put the episodes done so far on the queue."""
+        try:
+            self.queue.put((self.job, dict(zip(self.names, self.done))))
+        except Exception:  # the bar is decoration: a closed queue must not fail the job
+            pass
+
+
+def remove_scratch(pids: list[int]) -> None:
+    """Delete the scratch folders of these (stopped) worker processes: a worker terminated
+    mid-job never reaches its own clean-up."""
+    root = Path(tempfile.gettempdir())
+    for pid in pids:
+        for folder in root.glob(f"{SCRATCH_PREFIX}{int(pid)}-*"):
+            shutil.rmtree(folder, ignore_errors=True)
+
+
+def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str, Any]:
+    """Train and test one job in a scratch folder; return every run folder's files as bytes.
+
+    Runs in a worker process or a Ray task; uses one torch thread (the networks are tiny and
+    the workers already use every core). With ``progress_queue`` (anything with ``put``),
+    training progress is reported to the driver about once a second.
+    """
+    started = time.perf_counter()
+
+    from agents.runs.jobs import RunSpec, run_jobs
+    from agents.threads import inherited_threads, use_threads
+
+    use_threads(inherited_threads())
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401  (the run plots need it; time it as start-up)
+
+    if payload["kind"] == "sb3":
+        import agents.baselines.sb3  # noqa: F401
+    import_seconds = time.perf_counter() - started  # only the first job of a worker pays it
+    scratch = Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
+    try:
+        specs = []
+        for item in payload["runs"]:
+            maze = Maze.from_dict(item["maze"], source=f"job {payload['job']}: maze")
+            config = AgentConfig.from_dict(item["config"], source=f"job {payload['job']}: config")
+            specs.append(
+                RunSpec(
+                    maze=maze,
+                    config=config,
+                    seed=int(item["seed"]),
+                    out_dir=scratch / item["name"],
+                    test_episodes=int(item["test_episodes"]),
+                )
+            )
+        reporter = (
+            _EpisodeReporter(progress_queue, payload["job"], [item["name"] for item in payload["runs"]])
+            if progress_queue is not None
+            else None
+        )
+        _starts(payload, specs, scratch)
+        summaries = run_jobs(specs, reporter)
+        runs: dict[str, dict[str, bytes]] = {}
+        train_seconds: dict[str, float] = {}
+        for spec, item in zip(specs, payload["runs"]):
+            files = {}
+            for file in sorted(spec.out_dir.rglob("*")):
+                if file.is_file():
+                    files[file.relative_to(spec.out_dir).as_posix()] = file.read_bytes()
+            runs[item["name"]] = files
+            try:
+                train_seconds[item["name"]] = float(json.loads(files["train.json"])["wall_seconds"])
+            except (KeyError, ValueError, TypeError):
+                train_seconds[item["name"]] = 0.0
+        return {
+            "job": payload["job"],
+            "kind": payload["kind"],
+            "runs": runs,
+            "summaries": summaries,
+            "seconds": time.perf_counter() - started,
+            "train_seconds": train_seconds,
+            "import_seconds": import_seconds,
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+        }
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _starts(payload: dict[str, Any], specs: list, scratch: Path) -> None:
+    """Sequential-protocol runs of a payload start from the files it carries (``job_payload``)."""
+    from agents.runs.jobs import start_from_folder
+
+    for spec, item in zip(specs, payload["runs"]):
+        spec.keep_carry = bool(item.get("keep_carry"))
+        start = item.get("start")
+        if start:
+            folder = scratch / "start" / str(start["from"])
+            folder.mkdir(parents=True)
+            atomic_write_bytes(folder / start["name"], start["bytes"])
+            start_from_folder(spec, folder, str(start["from"]))
+
+
+def write_run_files(folder: Path, files: dict[str, bytes]) -> None:
+    """Write a run folder returned by a job: any old ``test.json`` goes first, the new one last."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "test.json").unlink(missing_ok=True)
+    last = ("test_episodes.json", "test.json")
+    for rel in sorted(files, key=lambda r: (r in last, last.index(r) if r in last else 0, r)):
+        target = folder / rel
+        if not target.resolve().is_relative_to(folder.resolve()):
+            raise AgentError(f"job returned a file outside its run folder: {rel!r}")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(target, files[rel])
