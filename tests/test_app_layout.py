@@ -61,7 +61,7 @@ def check_element(game, element, bounds: pygame.Rect, where: str, problems: list
         )
 
 
-def check_scene(game, where: str) -> list[str]:
+def check_scene(game, where: str) -> list[str]:  # noqa: C901 (every layout rule of a scene in one place)
     """Every problem of the frame just drawn: widgets, drawn text, the maze area."""
     scene = game.scene
     window = pygame.Rect((0, 0), game.size)

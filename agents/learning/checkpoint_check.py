@@ -153,6 +153,20 @@ def _check_replay(path: Path, replay: dict[str, Any], trainer, n_runs: int) -> N
             raise _fail(path, f"replay {name}", "must hold only 0 and 1")
 
 
+def _check_history(path: Path, where: str, history: Any, episode: int) -> None:
+    """A run's saved metrics rows: one per finished episode, in order."""
+    if not isinstance(history, list) or len(history) != episode:
+        raise _fail(path, f"{where} history", f"must be a list of {episode} episode rows")
+    for j, row in enumerate(history):
+        if (
+            not isinstance(row, dict)
+            or row.get("episode") != j
+            or not isinstance(row.get("reason"), str)
+            or not _int(row.get("steps"))
+        ):
+            raise _fail(path, f"{where} history[{j}]", f"is not the metrics row of episode {j}")
+
+
 def _check_run(path: Path, where: str, state, saved: dict[str, Any], is_active: bool, obs_dim: int) -> None:
     cfg = state.config
     episode = saved.get("episode")
@@ -164,17 +178,7 @@ def _check_run(path: Path, where: str, state, saved: dict[str, Any], is_active: 
         )
     if saved.get("finished") is not (episode >= cfg.episodes) or saved["finished"] is is_active:
         raise _fail(path, f"{where} finished", f"does not agree with episode {episode} of {cfg.episodes}")
-    history = saved.get("history")
-    if not isinstance(history, list) or len(history) != episode:
-        raise _fail(path, f"{where} history", f"must be a list of {episode} episode rows")
-    for j, row in enumerate(history):
-        if (
-            not isinstance(row, dict)
-            or row.get("episode") != j
-            or not isinstance(row.get("reason"), str)
-            or not _int(row.get("steps"))
-        ):
-            raise _fail(path, f"{where} history[{j}]", f"is not the metrics row of episode {j}")
+    _check_history(path, where, saved.get("history"), episode)
     for key, low, high in (("epsilon", 0.0, 1.0), ("guidance_p", 0.0, 1.0)):
         value = saved.get(key)
         if not _number(value) or not low <= value <= high:

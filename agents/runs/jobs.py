@@ -98,7 +98,7 @@ def write_run_header(spec: RunSpec) -> None:
     )
 
 
-def train_dqn_batch(
+def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interrupt and disk-error exits side by side)
     specs: list[RunSpec],
     progress: ProgressFn | None = None,
     *,
