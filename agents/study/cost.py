@@ -17,7 +17,6 @@ Three measurements, each on this machine:
 from __future__ import annotations
 
 import contextlib
-import csv
 import json
 import sys
 import time
@@ -26,6 +25,7 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from agents.study.report.markdown import table
+from agents.study.results import read_results
 
 PHASES = ("env step", "action choice", "forward", "backward", "optimizer", "replay", "dropout masks", "rest")
 
@@ -127,14 +127,9 @@ def phase_profile(
     }
 
 
-def _read_results(study_dir: Path) -> list[dict[str, str]]:
-    with open(study_dir / "results.csv", newline="") as handle:
-        return list(csv.DictReader(handle))
-
-
 def cell_costs(study_dir: Path) -> list[dict[str, Any]]:
     """Per (cell, maze): runs, env steps, updates and CPU seconds, from a finished study folder."""
-    rows = _read_results(study_dir)
+    rows = read_results(study_dir)
     study = json.loads((study_dir / "study.json").read_text())
     steps_of = {row["run"]: int(row["train_env_steps"]) for row in rows}
     cpu_of: dict[str, float] = defaultdict(float)
