@@ -11,6 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from agents.study.report.markdown import interval, table
 from agents.study.results import RESULTS_NAME, read_results
 from agents.study.stats import wilson
 from sim.fileio import atomic_write_text
@@ -30,10 +31,7 @@ def compare(stacked: Path, alone: Path) -> tuple[str, int, int]:
     """A markdown table of the paired runs, and (pairs within each other's interval, pairs)."""
     a, b = _tests(stacked), _tests(alone)
     names = sorted(set(a) & set(b))
-    lines = [
-        "| run | stacked goal % [Wilson 95 %] | alone goal % [Wilson 95 %] | within |",
-        "|---|---|---|---|",
-    ]
+    rows = []
     agree = 0
     for name in names:
         ka, na = round(a[name]["goal_rate"] * a[name]["episodes"]), a[name]["episodes"]
@@ -41,12 +39,18 @@ def compare(stacked: Path, alone: Path) -> tuple[str, int, int]:
         ia, ib = wilson(ka, na), wilson(kb, nb)
         ok = ia[0] <= kb / nb <= ia[1] and ib[0] <= ka / na <= ib[1]
         agree += ok
-        lines.append(
-            f"| {name} | {100 * ka / na:.0f} [{100 * ia[0]:.0f}, {100 * ia[1]:.0f}] | {100 * kb / nb:.0f} [{100 * ib[0]:.0f}, {100 * ib[1]:.0f}] | {'yes' if ok else 'NO'} |"
+        rows.append(
+            [
+                name,
+                f"{100 * ka / na:.0f} {interval(*ia, 0, 100)}",
+                f"{100 * kb / nb:.0f} {interval(*ib, 0, 100)}",
+                "yes" if ok else "NO",
+            ]
         )
     mean_a = sum(a[n]["goal_rate"] for n in names) / max(len(names), 1)
     mean_b = sum(b[n]["goal_rate"] for n in names) / max(len(names), 1)
-    lines.append("")
+    header = ["run", "stacked goal % [Wilson 95 %]", "alone goal % [Wilson 95 %]", "within"]
+    lines = [table(header, rows, ["l", "l", "l", "l"]), ""]
     lines.append(
         f"{agree} of {len(names)} pairs within each other's interval; mean goal rate stacked {100 * mean_a:.1f} %, alone {100 * mean_b:.1f} %."
     )

@@ -16,21 +16,14 @@ import numpy as np
 
 from agents.baselines.planners import make_planner
 from agents.runs.evaluate import evaluate
+from agents.study.report.markdown import DASH, pm, table
 from agents.study.results import read_results
+from agents.study.stats import mean_sd
 from sim.fileio import atomic_write_text
 from sim.maze import Maze
 
 ALGO_ORDER = ("ddqna", "ddqn-star", "ddqn", "ppo", "a2c")
 PLANNERS = ("astar-static", "astar-replan")
-
-
-def _fmt(values: list, pattern: str = "{:.1f}") -> str:
-    values = [v for v in values if v is not None]
-    if not values:
-        return "–"
-    if len(values) == 1:
-        return pattern.format(values[0])
-    return f"{pattern.format(float(np.mean(values)))} ± {pattern.format(float(np.std(values, ddof=1)))}"
 
 
 def _study_cells(study: Path) -> tuple[dict[tuple[str, str], list[dict]], dict[str, Maze]]:
@@ -77,31 +70,29 @@ def learning_table(study: Path) -> str:
                 ).summary
                 cells[(name, planner)].append({**s, "train_seconds": None})
     columns = algos + list(PLANNERS)
-    lines = ["| maze | metric | " + " | ".join(columns) + " |", "|---|---|" + "---:|" * len(columns)]
+    table_rows: list[list[str]] = []
     means = defaultdict(list)
     for name in sorted(mazes):
         rows = [
-            ("goal %", lambda t: 100 * t["goal_rate"], "{:.0f}"),
-            ("steps", lambda t: t["steps_mean"], "{:.1f}"),
-            ("path ratio", lambda t: t["path_ratio_mean"], "{:.2f}"),
+            ("goal %", lambda t: 100 * t["goal_rate"], 0),
+            ("steps", lambda t: t["steps_mean"], 1),
+            ("path ratio", lambda t: t["path_ratio_mean"], 2),
             (
                 "goal % sampled",
                 lambda t: None if t.get("sampled_goal_rate") is None else 100 * t["sampled_goal_rate"],
-                "{:.0f}",
+                0,
             ),
-            ("train s", lambda t: t["train_seconds"], "{:.0f}"),
+            ("train s", lambda t: t["train_seconds"], 0),
         ]
         has_sampled = any(t.get("sampled_goal_rate") is not None for c in columns for t in cells[(name, c)])
         rows = [row for row in rows if has_sampled or row[0] != "goal % sampled"]
-        for i, (label, get, pattern) in enumerate(rows):
-            entries = [_fmt([get(t) for t in cells[(name, c)]], pattern) for c in columns]
-            lines.append(f"| {name if i == 0 else ''} | {label} | " + " | ".join(entries) + " |")
+        for i, (label, get, digits) in enumerate(rows):
+            entries = [pm(*mean_sd(get(t) for t in cells[(name, c)]), digits) for c in columns]
+            table_rows.append([name if i == 0 else "", label] + entries)
         for c in columns:
             if cells[(name, c)]:
                 means[c].append(float(np.mean([t["goal_rate"] for t in cells[(name, c)]])))
-    lines.append(
-        "| **mean** | goal % | " + " | ".join(f"**{100 * np.mean(means[c]):.1f}**" for c in columns) + " |"
-    )
+    table_rows.append(["**mean**", "goal %"] + [f"**{100 * np.mean(means[c]):.1f}**" for c in columns])
     sampled_means = []
     for c in columns:
         values = [
@@ -110,10 +101,10 @@ def learning_table(study: Path) -> str:
             for t in cells[(name, c)]
             if t.get("sampled_goal_rate") is not None
         ]
-        sampled_means.append(f"**{100 * np.mean(values):.1f}**" if values else "–")
-    if any(m != "–" for m in sampled_means):
-        lines.append("| **mean** | goal % sampled | " + " | ".join(sampled_means) + " |")
-    return "\n".join(lines) + "\n"
+        sampled_means.append(f"**{100 * np.mean(values):.1f}**" if values else DASH)
+    if any(m != DASH for m in sampled_means):
+        table_rows.append(["**mean**", "goal % sampled"] + sampled_means)
+    return table(["maze", "metric"] + columns, table_rows, ["l", "l"] + ["r"] * len(columns)) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -122,10 +113,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("study")
     parser.add_argument("--out", default=None)
     args = parser.parse_args(argv)
-    table = learning_table(Path(args.study))
-    print(table)
+    text = learning_table(Path(args.study))
+    print(text)
     if args.out:
-        atomic_write_text(args.out, table)
+        atomic_write_text(args.out, text)
     return 0
 
 

@@ -12,7 +12,6 @@ sequential protocol a seed is one agent's whole chain, the unit that is independ
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -20,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.study.report.markdown import display, num, pval, table
+from agents.study.report.markdown import DASH, display, num, pm, pval, table
 from agents.study.results import read_results
 from agents.study.stats import goal_chi_square, mean_sd, welch_t
 from sim.fileio import atomic_write_text
@@ -43,10 +42,7 @@ def _rate(results: dict[int, tuple[int, int]]) -> list[float]:
 
 
 def _fmt(values: list[float]) -> str:
-    mean, sd = mean_sd(values)
-    if not math.isfinite(mean):
-        return "–"
-    return f"{mean:.1f}" if not math.isfinite(sd) else f"{mean:.1f} ± {sd:.1f}"
+    return pm(*mean_sd(values), 1)
 
 
 def comparison(sequential_dir: Path, independent_dir: Path) -> str:
@@ -77,7 +73,7 @@ def comparison(sequential_dir: Path, independent_dir: Path) -> str:
                     maze,
                     f"{_fmt(_rate(a))} (n={len(a)})",
                     f"{_fmt(_rate(b))} (n={len(b)})",
-                    pval(chi.p) if chi else "–",
+                    pval(chi.p) if chi else DASH,
                     pval(seeds.p),
                 ]
             )
@@ -93,7 +89,7 @@ def comparison(sequential_dir: Path, independent_dir: Path) -> str:
                 f"{_fmt(complete['ind'])} (n={len(complete['ind'])})",
                 num(np.mean(complete["seq"]) - np.mean(complete["ind"]), 1)
                 if complete["seq"] and complete["ind"]
-                else "–",
+                else DASH,
                 pval(test.p),
             ]
         )

@@ -15,6 +15,7 @@ import re
 from pathlib import Path
 
 from agents.study import paper_numbers as paper
+from agents.study.report.markdown import num, table
 
 #: report row label -> the paper's metric key
 _METRICS = {"Reached goal (%)": "goal", "Average steps": "steps", "Visited cells (%)": "visited"}
@@ -54,10 +55,6 @@ def read_table6(report_md: str) -> dict[tuple[str, str, str], float]:
     return out
 
 
-def _fmt(value: float | None, digits: int) -> str:
-    return "–" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
-
-
 def comparison_markdown(stay_report: Path, collide_report: Path) -> str:
     """The Table 6 comparison (paper | stay | collide) as markdown."""
     stay = read_table6(stay_report.read_text(encoding="utf-8"))
@@ -74,10 +71,10 @@ def comparison_markdown(stay_report: Path, collide_report: Path) -> str:
             for metric, digits in (("goal", 1), ("steps", 1), ("visited", 1)):
                 theirs = paper.lookup(paper.TABLE6, maze, algo, metric)
                 ours = {
-                    rule: table.get((maze, algo, metric))
-                    for rule, table in (("stay", stay), ("collide", collide))
+                    rule: found.get((maze, algo, metric))
+                    for rule, found in (("stay", stay), ("collide", collide))
                 }
-                row += [_fmt(theirs, digits), _fmt(ours["stay"], digits), _fmt(ours["collide"], digits)]
+                row += [num(theirs, digits), num(ours["stay"], digits), num(ours["collide"], digits)]
                 # the gap counts only where the paper and both rules have a value: the same cells for each rule
                 if theirs is not None and all(v is not None and math.isfinite(v) for v in ours.values()):
                     for rule, value in ours.items():
@@ -96,21 +93,17 @@ def comparison_markdown(stay_report: Path, collide_report: Path) -> str:
         "stay",
         "collide",
     ]
-    lines = [
-        "| " + " | ".join(header) + " |",
-        "|" + "|".join([":---"] * 2 + ["---:"] * (len(header) - 2)) + "|",
-        *("| " + " | ".join(r) + " |" for r in rows),
-    ]
-    summary = [
-        "| rule | mean abs. gap to the paper: goal % | steps | visited % | cells |",
-        "|---|---:|---:|---:|---:|",
-    ]
+    summary = []
     for rule in ("stay", "collide"):
         means = [
             sum(v) / len(v) if v else math.nan
             for v in (gaps[rule].get(m, []) for m in ("goal", "steps", "visited"))
         ]
-        summary.append(
-            f"| {rule} | {_fmt(means[0], 1)} | {_fmt(means[1], 1)} | {_fmt(means[2], 1)} | {len(gaps[rule].get('goal', []))} |"
-        )
-    return "\n".join(lines) + "\n\n" + "\n".join(summary) + "\n"
+        summary.append([rule, *(num(m, 1) for m in means), str(len(gaps[rule].get("goal", [])))])
+    gap_header = ["rule", "mean abs. gap to the paper: goal %", "steps", "visited %", "cells"]
+    return (
+        table(header, rows, ["l", "l"] + ["r"] * (len(header) - 2))
+        + "\n\n"
+        + table(gap_header, summary)
+        + "\n"
+    )
