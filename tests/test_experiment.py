@@ -690,3 +690,10 @@ def test_a_resumed_batch_trains_only_its_unfinished_runs():
     names = [r.name for r in batch.runs]
     assert [r["name"] for r in job_payload(batch)["runs"]] == names
     assert [r["name"] for r in job_payload(batch, {names[0]})["runs"]] == names[1:]
+
+
+def test_every_table_a_config_may_name_has_a_report_section():
+    from agents.study.config import TABLES
+    from agents.study.report.sections import SECTIONS
+
+    assert list(SECTIONS) == list(TABLES)
