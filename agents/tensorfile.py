@@ -18,9 +18,13 @@ from __future__ import annotations
 import os
 import pickle
 import warnings
+from pathlib import Path
 from typing import Any, BinaryIO
 
-from sim.fileio import atomic_write_stream
+import torch
+
+from agents.errors import AgentError
+from sim.fileio import NotAFileError, atomic_write_stream, open_input
 
 
 class _Recorder:
@@ -99,3 +103,44 @@ def load_tensors(handle: BinaryIO) -> Any:
     except Exception as exc:  # torch raises many types for a damaged file
         first = str(exc).splitlines()[0][:120] if str(exc).strip() else ""
         raise TensorFileError(f"{type(exc).__name__}{': ' + first if first else ''}") from None
+
+
+def save_weights(path: Path, weights: dict[str, torch.Tensor]) -> None:
+    """Write a flat tensor dict with ``torch.save``, atomically."""
+    clean = {k: v.detach().cpu().contiguous() for k, v in weights.items()}
+    save_tensors(path, clean)
+
+
+def load_weights(path: Path) -> dict[str, torch.Tensor]:
+    """Read a tensor dict with ``weights_only=True``; anything else raises ``AgentError``."""
+    try:  # a pipe or /dev/zero is said to be one, not "missing", and never read
+        handle = open_input(path)
+    except FileNotFoundError:
+        raise AgentError(f"{path}: missing; the run folder has no trained weights") from None
+    except NotAFileError as exc:
+        raise AgentError(f"{path}: is {exc.kind}, not a weights file") from None
+    except OSError as exc:
+        raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    try:
+        with handle:
+            data = load_tensors(handle)
+    except OSError as exc:
+        raise AgentError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    except TensorFileError as exc:
+        if exc.objects:
+            raise AgentError(
+                f"{path}: holds Python objects, not only tensors; refusing to load it (it could run code)"
+            ) from None
+        raise AgentError(
+            f"{path}: damaged or truncated, not a weights file ({str(exc).partition(':')[0]}); retrain or restore it"
+        ) from None
+    if not isinstance(data, dict) or not all(
+        isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in data.items()
+    ):
+        raise AgentError(f"{path}: must hold a flat dict of tensors")
+    for name, tensor in data.items():  # NaN or infinite weights were tested without a word
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            raise AgentError(
+                f"{path}: tensor {name!r} holds NaN or infinite values; the weights are damaged (retrain or restore them)"
+            )
+    return data

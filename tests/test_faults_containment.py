@@ -19,7 +19,8 @@ from inprocess import run_main
 
 import main as entry
 from agents.errors import AgentError
-from agents.study.experiment import RUN_NAME_LIMIT, expand, load_study, run_folder_name
+from agents.study.config import load_study
+from agents.study.plan import RUN_NAME_LIMIT, expand, run_folder_name
 from agents.study.report import figure_path
 from sim.names import MAX_COMPONENT, MAX_LABEL, label, printable, safe_component
 

@@ -20,8 +20,7 @@ from inprocess import run_main
 from test_cli_agents import ENV01, SMALL
 
 import sim.fileio
-from agents.runs.folder import load_weights, save_weights
-from agents.tensorfile import save_tensors
+from agents.tensorfile import load_weights, save_tensors, save_weights
 
 _real_open = open
 
@@ -125,12 +124,12 @@ def test_a_study_job_that_hits_a_full_disk_says_so_in_one_line(tmp_path, monkeyp
     study printed a page of PIL's traceback for it, as for a bug."""
     import yaml
 
-    import agents.study.experiment as experiment
+    import agents.study.backends as backends
 
     def too_large(payload, _queue=None):
         raise OSError(errno.EFBIG, os.strerror(errno.EFBIG), "/tmp/ddqna-job-1-x/plots/learning.png")
 
-    monkeypatch.setattr(experiment, "execute_job", too_large)
+    monkeypatch.setattr(backends, "execute_job", too_large)
     config = tmp_path / "study.yaml"
     config.write_text(
         yaml.safe_dump({"name": "full", "mazes": [str(ENV01)], "algos": ["ddqna"], "seeds": 1, "episodes": 2})

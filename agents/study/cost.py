@@ -17,7 +17,6 @@ Three measurements, each on this machine:
 from __future__ import annotations
 
 import contextlib
-import csv
 import json
 import sys
 import time
@@ -25,7 +24,8 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any, Iterator
 
-from agents.study.report import table
+from agents.study.report.markdown import table
+from agents.study.results import read_results
 
 PHASES = ("env step", "action choice", "forward", "backward", "optimizer", "replay", "dropout masks", "rest")
 
@@ -127,14 +127,9 @@ def phase_profile(
     }
 
 
-def _read_results(study_dir: Path) -> list[dict[str, str]]:
-    with open(study_dir / "results.csv", newline="") as handle:
-        return list(csv.DictReader(handle))
-
-
 def cell_costs(study_dir: Path) -> list[dict[str, Any]]:
     """Per (cell, maze): runs, env steps, updates and CPU seconds, from a finished study folder."""
-    rows = _read_results(study_dir)
+    rows = read_results(study_dir)
     study = json.loads((study_dir / "study.json").read_text())
     steps_of = {row["run"]: int(row["train_env_steps"]) for row in rows}
     cpu_of: dict[str, float] = defaultdict(float)
@@ -271,7 +266,7 @@ def projection(study_dir: Path, workers: int = 2, steps: int = 300) -> dict[str,
     """Projected time of a study like the one in ``study_dir`` on this machine: each cell's env
     steps there, divided by its rate measured now, summed and spread over ``workers`` cores,
     beside the wall time that study took."""
-    from agents.study.experiment import load_study
+    from agents.study.config import load_study
 
     if not (study_dir / "study.json").is_file() or not (study_dir / "results.csv").is_file():
         return {"error": f"no finished study in {study_dir} (study.json and results.csv) to project"}

@@ -1,6 +1,6 @@
 """The README's learning table: per maze, test goal rate, mean steps, path ratio and
-training wall time of every algorithm in a study folder, beside the A* planners tested on the
-same mazes with the same test seeds.
+training wall time of every algorithm in a study folder (its ``results.csv``), beside the A*
+planners tested on the same mazes with the same test seeds.
 
 ``python -m agents.study.learning_table STUDY_DIR [--out FILE.md]``
 """
@@ -8,7 +8,6 @@ same mazes with the same test seeds.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -17,6 +16,9 @@ import numpy as np
 
 from agents.baselines.planners import make_planner
 from agents.runs.evaluate import evaluate
+from agents.study.report.markdown import DASH, pm, table
+from agents.study.results import read_results
+from agents.study.stats import mean_sd
 from sim.fileio import atomic_write_text
 from sim.maze import Maze
 
@@ -24,33 +26,32 @@ ALGO_ORDER = ("ddqna", "ddqn-star", "ddqn", "ppo", "a2c")
 PLANNERS = ("astar-static", "astar-replan")
 
 
-def _fmt(values: list, pattern: str = "{:.1f}") -> str:
-    values = [v for v in values if v is not None]
-    if not values:
-        return "–"
-    if len(values) == 1:
-        return pattern.format(values[0])
-    return f"{pattern.format(float(np.mean(values)))} ± {pattern.format(float(np.std(values, ddof=1)))}"
+def _study_cells(study: Path) -> tuple[dict[tuple[str, str], list[dict]], dict[str, Maze]]:
+    """Each (maze, cell)'s runs from the study's results.csv, and each maze (from a run's run.yaml)."""
+    from agents.runs.folder import read_run_yaml
+
+    cells: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    mazes: dict[str, Maze] = {}
+    for row in read_results(study):
+        cells[(row["maze"], row["cell"])].append(
+            {
+                "seed": row["seed"],
+                "episodes": row["test_episodes"],
+                "goal_rate": row["test_goal_rate"],
+                "steps_mean": row["test_steps_mean"],
+                "path_ratio_mean": row["test_path_ratio_mean"],
+                "sampled_goal_rate": row.get("sampled_goal_rate"),
+                "train_seconds": row["train_wall_seconds"],
+            }
+        )
+        if row["maze"] not in mazes:
+            mazes[row["maze"]] = read_run_yaml(study / "runs" / row["run"])[1]
+    return cells, mazes
 
 
 def learning_table(study: Path) -> str:
     """Markdown: one block of rows per maze, one column group per algorithm (mean ± sd over seeds)."""
-    cells: dict[tuple[str, str], list[dict]] = defaultdict(list)
-    mazes: dict[str, Maze] = {}
-    for run in sorted((study / "runs").glob("*/test.json")):
-        test = json.loads(run.read_text())
-        train = json.loads((run.parent / "train.json").read_text())
-        sampled_path = run.parent / "test_sampled.json"
-        sampled = json.loads(sampled_path.read_text()) if sampled_path.is_file() else {}
-        # the cell is the folder name without maze and seed: "ddqna", "ddqna action_mask=true", ...
-        label = " ".join(run.parent.name.split("__")[1:-1]) or test["algo"]
-        cells[(test["maze"], label)].append(
-            {**test, "train_seconds": train["wall_seconds"], "sampled_goal_rate": sampled.get("goal_rate")}
-        )
-        if test["maze"] not in mazes:
-            from agents.runs.folder import read_run_yaml
-
-            mazes[test["maze"]] = read_run_yaml(run.parent)[1]
+    cells, mazes = _study_cells(study)
     labels = {k[1] for k in cells}
     algos = [a for a in ALGO_ORDER if a in labels] + sorted(labels - set(ALGO_ORDER))
     for name, maze in mazes.items():  # planners on the same mazes and test seeds
@@ -69,31 +70,29 @@ def learning_table(study: Path) -> str:
                 ).summary
                 cells[(name, planner)].append({**s, "train_seconds": None})
     columns = algos + list(PLANNERS)
-    lines = ["| maze | metric | " + " | ".join(columns) + " |", "|---|---|" + "---:|" * len(columns)]
+    table_rows: list[list[str]] = []
     means = defaultdict(list)
     for name in sorted(mazes):
         rows = [
-            ("goal %", lambda t: 100 * t["goal_rate"], "{:.0f}"),
-            ("steps", lambda t: t["steps_mean"], "{:.1f}"),
-            ("path ratio", lambda t: t["path_ratio_mean"], "{:.2f}"),
+            ("goal %", lambda t: 100 * t["goal_rate"], 0),
+            ("steps", lambda t: t["steps_mean"], 1),
+            ("path ratio", lambda t: t["path_ratio_mean"], 2),
             (
                 "goal % sampled",
                 lambda t: None if t.get("sampled_goal_rate") is None else 100 * t["sampled_goal_rate"],
-                "{:.0f}",
+                0,
             ),
-            ("train s", lambda t: t["train_seconds"], "{:.0f}"),
+            ("train s", lambda t: t["train_seconds"], 0),
         ]
         has_sampled = any(t.get("sampled_goal_rate") is not None for c in columns for t in cells[(name, c)])
         rows = [row for row in rows if has_sampled or row[0] != "goal % sampled"]
-        for i, (label, get, pattern) in enumerate(rows):
-            entries = [_fmt([get(t) for t in cells[(name, c)]], pattern) for c in columns]
-            lines.append(f"| {name if i == 0 else ''} | {label} | " + " | ".join(entries) + " |")
+        for i, (label, get, digits) in enumerate(rows):
+            entries = [pm(*mean_sd(get(t) for t in cells[(name, c)]), digits) for c in columns]
+            table_rows.append([name if i == 0 else "", label] + entries)
         for c in columns:
             if cells[(name, c)]:
                 means[c].append(float(np.mean([t["goal_rate"] for t in cells[(name, c)]])))
-    lines.append(
-        "| **mean** | goal % | " + " | ".join(f"**{100 * np.mean(means[c]):.1f}**" for c in columns) + " |"
-    )
+    table_rows.append(["**mean**", "goal %"] + [f"**{100 * np.mean(means[c]):.1f}**" for c in columns])
     sampled_means = []
     for c in columns:
         values = [
@@ -102,10 +101,10 @@ def learning_table(study: Path) -> str:
             for t in cells[(name, c)]
             if t.get("sampled_goal_rate") is not None
         ]
-        sampled_means.append(f"**{100 * np.mean(values):.1f}**" if values else "–")
-    if any(m != "–" for m in sampled_means):
-        lines.append("| **mean** | goal % sampled | " + " | ".join(sampled_means) + " |")
-    return "\n".join(lines) + "\n"
+        sampled_means.append(f"**{100 * np.mean(values):.1f}**" if values else DASH)
+    if any(m != DASH for m in sampled_means):
+        table_rows.append(["**mean**", "goal % sampled"] + sampled_means)
+    return table(["maze", "metric"] + columns, table_rows, ["l", "l"] + ["r"] * len(columns)) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -114,10 +113,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("study")
     parser.add_argument("--out", default=None)
     args = parser.parse_args(argv)
-    table = learning_table(Path(args.study))
-    print(table)
+    text = learning_table(Path(args.study))
+    print(text)
     if args.out:
-        atomic_write_text(args.out, table)
+        atomic_write_text(args.out, text)
     return 0
 
 
