@@ -243,6 +243,10 @@ def _start_ray(ray: Any, workers: int, address: str | None) -> None:
     """``ray.init`` on ``address`` or locally with ``workers`` CPUs; a refusal is one line."""
     if address:
         check_ray_address(address)
+    # Ray starts its task workers at nice 15: beside any other busy process (a second study,
+    # the test suite's other worker) they got 4 % of a core and a smoke study ran out of time.
+    # A study's workers are the work, not a background chore; a cluster keeps its own setting.
+    os.environ.setdefault("RAY_worker_niceness", "0")
     try:
         if address:
             ray.init(address=address, log_to_driver=False, runtime_env=ray_runtime_env(address))
