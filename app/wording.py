@@ -111,17 +111,14 @@ def beyond_paper_text(config) -> str | None:
     changed = beyond_paper(config)
     if not changed:
         return None
+    return "beyond the paper: " + ", ".join(f"{k} = {setting_text(v)}" for k, v in changed.items())
 
-    def shown(value) -> str:
-        return (
-            str(value).lower()
-            if isinstance(value, bool)
-            else f"{value:g}"
-            if isinstance(value, float)
-            else str(value)
-        )
 
-    return "beyond the paper: " + ", ".join(f"{k} = {shown(v)}" for k, v in changed.items())
+def setting_text(value) -> str:
+    """A setting's value as a settings file spells it: ``true``, ``0.0005``, ``onehot``."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def training_rate_label(algo: str) -> str:

@@ -37,16 +37,28 @@ def drive(
     on_result: ResultFn,
     on_error: ErrorFn,
     between: Callable[[], None] = lambda: None,
+    slots: int | None = None,
 ) -> None:
     """The one driver loop: ``submit(payload)`` gives a handle, ``wait(pending)`` gives (done,
     still pending), ``result_of(handle)`` the job's result or its exception; ``between`` runs
-    after every wait (the progress queue) and after every result (a pending Ctrl+C)."""
+    after every wait (the progress queue) and after every result (a pending Ctrl+C).
+
+    At most ``slots`` jobs are submitted at a time (``None``: all at once), and a free slot
+    takes the costliest ready job (``payload["cost"]``; ties in the order given). A chain's next
+    stage, whose cost is what is left of its chain, so goes ahead of shorter work instead of
+    waiting behind every job submitted before it, as it did in a worker pool's queue."""
     jobs = {}
     pending = []
-    for payload in payloads:
-        handle = submit(payload)
-        jobs[handle] = payload["job"]
-        pending.append(handle)
+    ready = sorted(payloads, key=lambda payload: -float(payload.get("cost", 0.0)))  # stable
+
+    def fill() -> None:
+        while ready and (slots is None or len(pending) < slots):
+            payload = ready.pop(0)
+            handle = submit(payload)
+            jobs[handle] = payload["job"]
+            pending.append(handle)
+
+    fill()
     while pending:
         done, pending = wait(pending)
         pending = list(pending)
@@ -57,11 +69,10 @@ def drive(
             except Exception:  # a bug in one job must not cost the rest of the study
                 on_error(jobs[handle], failure_text())
                 continue
-            for follow in on_result(result) or []:  # a chain's next stage
-                follow_handle = submit(follow)
-                jobs[follow_handle] = follow["job"]
-                pending.append(follow_handle)
+            ready.extend(on_result(result) or [])  # a chain's next stage
+            ready.sort(key=lambda payload: -float(payload.get("cost", 0.0)))
             between()
+        fill()
 
 
 class _CallQueue:
@@ -143,6 +154,7 @@ def _run_inline(payloads: list[dict[str, Any]], on_result: ResultFn, on_error: E
         on_result,
         on_error,
         interrupts.raise_if_signalled,
+        slots=1,
     )
 
 
@@ -187,6 +199,7 @@ def run_local(
             on_result,
             on_error,
             lambda: _drain(queue, on_progress),
+            slots=workers,
         )
     except BaseException:
         if pool is None:
@@ -304,6 +317,7 @@ def run_ray(
             on_result,
             on_error,
             lambda: _drain(queue, on_progress),
+            slots=workers,
         )
     except BaseException:
         for ref in refs:

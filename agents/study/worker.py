@@ -53,7 +53,7 @@ def job_payload(job: Job, skip: set[str] | frozenset[str] = frozenset()) -> dict
         if job.then is not None:
             item["keep_carry"] = True
         items.append(item)
-    return {"job": job.index, "kind": job.kind, "runs": items}
+    return {"job": job.index, "kind": job.kind, "runs": items, "cost": job.cost}
 
 
 class _EpisodeReporter:

@@ -15,6 +15,7 @@ from agents.learning.diagnosis import GreedyWalk
 from agents.learning.presets import preset_settings
 from app.forms import Field, FormWindow
 from app.scenes.train.family import DEFAULT_FAMILY
+from app.wording import setting_text
 
 #: Episodes "Train N more" adds by default.
 MORE_EPISODES = 500
@@ -74,17 +75,8 @@ class TrainSettings:
         defaults = AgentConfig.for_algo(self.algo)
         c = self.controller
 
-        def shown(value) -> str:
-            return (
-                str(value).lower()
-                if isinstance(value, bool)
-                else f"{value:g}"
-                if isinstance(value, float)
-                else str(value)
-            )
-
         config = self.live_config
-        values = {key: shown(getattr(config, key)) for key, _ in teacher_settings()}
+        values = {key: setting_text(getattr(config, key)) for key, _ in teacher_settings()}
         values.update(
             eval_every=str(c.eval_every),
             eval_episodes=str(c.eval_episodes),
@@ -96,7 +88,12 @@ class TrainSettings:
             (key, label) for key, label in teacher_settings() if (key in FIRST_PAGE) == (page == "agent")
         ]
         fields = [
-            Field(key, f"{label} (default {shown(getattr(defaults, key))})", values[key], CHOICES.get(key))
+            Field(
+                key,
+                f"{label} (default {setting_text(getattr(defaults, key))})",
+                values[key],
+                CHOICES.get(key),
+            )
             for key, label in settings
         ]
         if page == "agent":
