@@ -191,3 +191,29 @@ def test_screenshot_with_a_damaged_test_episodes_json(trained_run, tmp_path):
     )
     assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
     assert (tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def _overflow_adam(data: dict, meta: dict) -> None:
+    """One entry of Adam's second moment at +inf, as a diverging run leaves it."""
+
+    def first(value):
+        if isinstance(value, dict):
+            if isinstance(value.get("exp_avg_sq"), torch.Tensor):
+                return value["exp_avg_sq"]
+            return next((t for t in map(first, value.values()) if t is not None), None)
+        if isinstance(value, (list, tuple)):
+            return next((t for t in map(first, value) if t is not None), None)
+        return None
+
+    moment = first(data["learner"]["optimizer"])
+    assert moment is not None, "no Adam second moment in the checkpoint"
+    moment.view(-1)[0] = float("inf")
+
+
+def test_resume_carries_on_from_overflowed_adam_moments(trained_run, tmp_path):
+    """A diverging run's Adam state is its own, not damage: the resume trains on from it."""
+    folder = _unfinished(trained_run, tmp_path)
+    _edit_checkpoint(_overflow_adam)(folder)
+    proc = main_py("train", "--resume", str(folder), "--quiet", "--test-episodes", "0")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((folder / "train.json").read_text())["episodes"] == 20
