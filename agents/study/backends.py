@@ -27,6 +27,8 @@ ProgressSink = Callable[[int, dict[str, int]], None]
 """``progress(job, {run name: training episodes done})``."""
 #: seconds the driver waits for a job before it drains the progress queue again
 POLL_SECONDS = 0.5
+#: a worker's exit code when the driver's SIGTERM stopped its job (128 + 15, as the shell says)
+EXIT_SIGTERM = 143
 
 
 def drive(
@@ -121,6 +123,32 @@ def ignore_sigint() -> None:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
+def execute_pool_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str, Any]:
+    """:func:`execute_job` in a pool worker, which ends its process when a signal stopped the
+    job. The driver stops its workers with SIGTERM; a training takes that as a request (it
+    finishes the step and keeps its checkpoint) and raises ``Interrupted``, which the pool
+    would send back as a failed job before taking the next one from its queue. A worker so
+    kept alive waited for ever on the queue's lock, held by a sibling that was terminated
+    inside ``get``, and the driver's exit, which joins every worker, hung with it."""
+    try:
+        return execute_job(payload, progress_queue)
+    except interrupts.Interrupted:
+        os._exit(EXIT_SIGTERM)
+
+
+def stop_workers(processes: list[Any], grace_seconds: float = 5.0) -> None:
+    """SIGTERM to each of our worker processes, then SIGKILL to any still alive after
+    ``grace_seconds``: one left running keeps the interpreter from exiting."""
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=grace_seconds)
+    for process in processes:
+        if process.is_alive():
+            process.kill()
+            process.join(timeout=grace_seconds)
+
+
 def default_workers() -> int:
     """All cores."""
     return max(1, os.cpu_count() or 1)
@@ -189,7 +217,7 @@ def run_local(
             # the pool starts its workers on submit, each with Ctrl+C held back until it
             # ignores it: one importing torch printed a KeyboardInterrupt traceback
             with interrupts.sigint_blocked():
-                return pool.submit(execute_job, payload, queue)
+                return pool.submit(execute_pool_job, payload, queue)
 
         drive(
             payloads,
@@ -207,10 +235,7 @@ def run_local(
         # shutdown() sets _processes to None, so take the list first (it was an AttributeError)
         workers_started = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
-        for process in workers_started:
-            process.terminate()  # our own workers only
-        for process in workers_started:
-            process.join(timeout=5)
+        stop_workers(workers_started)  # our own workers only
         remove_scratch([process.pid for process in workers_started])
         raise
     finally:
