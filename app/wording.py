@@ -106,12 +106,18 @@ def run_title(config, short: bool = False) -> str:
     return algo_short(config.algo) if short else algo_name(config.algo)
 
 
+#: Plain words for the settings a preset changes: (setting, value) -> what the screen says.
+SETTING_WORDS = {("obs", "onehot"): "one-hot position", ("action_mask", True): "move mask"}
+
+
 def beyond_paper_text(config) -> str | None:
-    """ "beyond the paper: obs = onehot" for the settings that are not the paper's (None when all are)."""
+    """ "beyond the paper: one-hot position, move mask" for the settings that are not the paper's
+    (a setting without plain words as ``gamma = 0.9``; None when all are the paper's)."""
     changed = beyond_paper(config)
     if not changed:
         return None
-    return "beyond the paper: " + ", ".join(f"{k} = {setting_text(v)}" for k, v in changed.items())
+    words = [SETTING_WORDS.get((k, v), f"{k} = {setting_text(v)}") for k, v in changed.items()]
+    return "beyond the paper: " + ", ".join(words)
 
 
 def setting_text(value) -> str:

@@ -45,7 +45,7 @@ def test_the_editor_trains_the_classroom_preset_and_the_paper_is_one_choice_away
     assert train.name == "train" and preset_of(train.config) == "classroom"
     texts = drawn_texts(game)
     assert "DDQNA classroom" in texts  # named on screen as beyond the paper:
-    assert "beyond the paper: obs = onehot; on env-01" in texts
+    assert "beyond the paper: one-hot position, move mask; on env-01" in " ".join(texts)  # wrapped
     assert train.algo_menu.selected_option[0] == "DDQNA classroom"
     choose(game, train.algo_menu, "DDQNA paper")
     train = game.scene

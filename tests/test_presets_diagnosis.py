@@ -82,8 +82,8 @@ def test_a_flag_and_a_config_file_win_over_the_preset(tmp_path):
         preset="classroom", set=["gamma=0.9"], episodes=None, obs=None, algo=None, config=None
     )
     assert config_from_args(args) == preset_config("classroom", gamma=0.9)
-    args.obs = "position"
-    assert config_from_args(args) == preset_config("paper", gamma=0.9)
+    args.obs = "position"  # a flag wins over the preset's obs; its other settings stay
+    assert config_from_args(args) == preset_config("classroom", gamma=0.9, obs="position")
     settings = tmp_path / "s.yaml"
     settings.write_text("obs: local\n")
     args.obs, args.config = None, str(settings)

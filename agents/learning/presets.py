@@ -18,10 +18,13 @@ from agents.learning.config import AgentConfig
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"algo": "ddqna"},
     # beyond the paper: the agent's cell one-hot, so a move's value does not leak into the next
-    # cell (docs/results/blocked-move-diagnosis.md). The best variant of the committed paper
-    # study (93.7 % against 83.4 % masked, 51.9 % the paper's), and on the 25 classroom mazes
-    # 77.2 % against astar-static's 80.2 % (docs/results/classroom-default/)
-    "classroom": {"algo": "ddqna", "obs": "onehot"},
+    # cell (docs/results/blocked-move-diagnosis.md), the best variant of the independent paper
+    # study (93.7 % against 83.4 % masked, 51.9 % the paper's); and the action mask, so the
+    # network alone never repeats a blocked move until the step limit, which is how onehot alone
+    # failed two painted mazes (0 %, 53 and 72 of 100 test episodes standing still). On the 25
+    # classroom mazes: 83.5 % against astar-static's 80.2 %, no episode at the step limit
+    # (docs/results/classroom-default/; onehot alone: docs/results/classroom-onehot/, 77.2 %)
+    "classroom": {"algo": "ddqna", "obs": "onehot", "action_mask": True},
 }
 #: The preset the app starts from.
 APP_DEFAULT = "classroom"
