@@ -90,3 +90,59 @@ def test_the_q_table_covers_every_free_cell(obs):
     )
     mask = c.run.env.action_mask(c.maze.start).astype(bool)
     assert mask[greedy[c.maze.start]]  # a masked agent's greedy move is an allowed one
+
+
+ENV02 = ROOT / "saves" / "mazes" / "paper" / "env-02.yaml"
+PAINTED = ROOT / "saves" / "mazes" / "classroom" / "painted-corridor.yaml"
+
+
+def _saved_run(tmp_path, obs: str = "onehot"):
+    """A few episodes on env-01, saved as the app saves them: (folder, its weights)."""
+    from app.scenes.train.controller import TrainController
+
+    c = TrainController(
+        Maze.load(ENV01), config=AgentConfig.for_algo("ddqna", episodes=3, max_steps=30, obs=obs, **SMALL)
+    )
+    while c.step_once():
+        pass
+    return c.save_run(tmp_path / "runs"), c.trainer.weights(0)
+
+
+def test_a_maze_trains_after_a_saved_run_with_its_weights_and_settings(tmp_path):
+    import torch
+    import yaml
+
+    from app.scenes.train.controller import TrainController
+
+    folder, weights = _saved_run(tmp_path)
+    c = TrainController(Maze.load(ENV02), config=AgentConfig.for_algo("ddqna", episodes=7, **SMALL))
+    c.start_after(folder)
+    start = c.trainer.weights(0)
+    assert all(torch.equal(start[name], weights[name]) for name in weights)  # the saved run's network
+    assert c.config == AgentConfig.for_algo("ddqna", episodes=7, max_steps=30, obs="onehot", **SMALL)
+    assert c.run.epsilon == c.config.epsilon_start and c.run.episode == 0  # ε afresh, a new run
+    c.single_step()
+    out = c.save_run(tmp_path / "after")
+    assert yaml.safe_load((out / "run.yaml").read_text())["started_from"] == folder.name
+    c.restart(config=c.config)  # a fresh start forgets it
+    assert c.run.started_from is None
+
+
+def test_a_run_that_does_not_fit_is_refused_in_one_line_and_the_training_stays(tmp_path):
+    import yaml
+
+    from agents.errors import AgentError
+    from app.scenes.train.controller import TrainController
+
+    folder, _ = _saved_run(tmp_path)
+    c = TrainController(Maze.load(PAINTED), config=AgentConfig.for_algo("ddqna", episodes=7, **SMALL))
+    before = c.trainer
+    with pytest.raises(AgentError, match="does not fit"):  # onehot over 10x10 cells on a 12x12 maze
+        c.start_after(folder)
+    assert c.trainer is before
+    data = yaml.safe_load((folder / "run.yaml").read_text())
+    data["config"]["algo"] = data["algo"] = "ppo"
+    (folder / "run.yaml").write_text(yaml.safe_dump(data))
+    with pytest.raises(AgentError, match="is a ppo run"):
+        c.start_after(folder)
+    assert c.trainer is before

@@ -15,12 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.learning.config import AgentConfig
+from agents.errors import AgentError
+from agents.learning.config import DQN_ALGOS, AgentConfig
 from agents.learning.diagnosis import GreedyWalk, greedy_walk, needs_explaining
 from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
 from agents.learning.presets import app_default
 from agents.learning.trainer import SOURCES, StepResult, Trainer
-from agents.runs.folder import run_name, write_run
+from agents.runs.folder import load_run_carry, read_run_yaml, run_name, write_run
 from sim.maze import Maze
 
 #: Speed settings in env steps per second; ``None`` is "as fast as the frame budget allows".
@@ -352,7 +353,28 @@ class TrainController:
             train_stats=self.train_stats(),
             family=self.family_spec,
             evaluation=list(self.eval_rows) or None,
+            started_from=state.started_from,
         )
         self.saved_dir = out
         self._saved_steps = state.env_steps
         return out
+
+    # ------------------------------------------------------------------ after a saved run
+    def start_after(self, folder: Path) -> None:
+        """Train this maze after the saved run in ``folder``, as the paper trains one maze after
+        another (Section 4.1): the run's settings and the weights it saved (and its target, Adam
+        state and replay when it kept a ``carry.pt``), ε and p from their start, this training's
+        episode count. ``AgentError`` in one line for a run the app cannot continue (not a DQN
+        run, a maze family, a network that does not fit this maze); the training on screen is
+        then left as it was."""
+        folder = Path(folder)
+        if self.family:
+            raise AgentError("a maze family trains from scratch; train one maze to start after a saved run")
+        config, _maze, _seed = read_run_yaml(folder)
+        if config.algo not in DQN_ALGOS:
+            raise AgentError(
+                f"{folder.name}: is a {config.algo} run; the app continues DDQNA, DDQN* and DDQN runs"
+            )
+        config = config.replace(episodes=self.config.episodes)
+        trainer = Trainer([self.base_maze], [config], [self.seed], starts=[load_run_carry(folder)])
+        self.restart(config=config, trainer=trainer)
