@@ -106,17 +106,45 @@ def run_title(config, short: bool = False) -> str:
     return algo_short(config.algo) if short else algo_name(config.algo)
 
 
-#: Plain words for the settings a preset changes: (setting, value) -> what the screen says.
+#: What the screen calls each setting (the files keep the ``AgentConfig`` names).
+SETTING_LABELS = {
+    "episodes": "episodes",
+    "epsilon_start": "ε at the start",
+    "epsilon_end": "ε at the end",
+    "epsilon_decay": "ε decay",
+    "guidance_p": "A* p",
+    "guidance_decay": "A* p decay",
+    "gamma": "discount γ",
+    "learning_rate": "learning rate",
+    "blocked_move": "blocked move",
+    "action_mask": "move mask",
+    "obs": "observation",
+    "reward": "reward",
+    "max_steps": "step limit",
+    "hidden": "hidden units",
+    "dropout": "dropout",
+    "batch_size": "batch size",
+    "replay_size": "replay memory",
+    "learning_starts": "learning starts after",
+    "target_update_every": "target network every",
+    "local_view": "view size",
+    "progress_reward": "progress reward",
+    "obstacle_penalty": "nearer-obstacle term",
+}
+#: Plain words for a preset's settings: (setting, value) -> what the screen says.
 SETTING_WORDS = {("obs", "onehot"): "one-hot position", ("action_mask", True): "move mask"}
 
 
 def beyond_paper_text(config) -> str | None:
     """ "beyond the paper: one-hot position, move mask" for the settings that are not the paper's
-    (a setting without plain words as ``gamma = 0.9``; None when all are the paper's)."""
+    (any other as ``step limit = 12``; None when all are the paper's)."""
     changed = beyond_paper(config)
     if not changed:
         return None
-    words = [SETTING_WORDS.get((k, v), f"{k} = {setting_text(v)}") for k, v in changed.items()]
+    words = [
+        SETTING_WORDS.get((k, v), f"{SETTING_LABELS.get(k, k.replace('_', ' '))} = {setting_text(v)}")
+        for k, v in changed.items()
+    ]
     return "beyond the paper: " + ", ".join(words)
 
 

@@ -397,7 +397,7 @@ class TrainPanel:
             if key == "revisit" and value is not None and getattr(rewards, "revisit", 0):
                 label = f"revisit (−20 × {round(value / rewards.revisit)} visits before)"
             if key == "collision" and last is not None and last.reason:
-                label = f"collision ({last.reason})"
+                label = f"collision ({REASONS_SHORT.get(last.reason, last.reason)})"
             colour = TEXT if value is not None else (110, 116, 132)
             t.add(label, small, colour, right=_fmt(value), right_colour=colour, indent=g.px(10))
 

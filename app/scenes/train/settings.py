@@ -15,19 +15,22 @@ from agents.learning.diagnosis import GreedyWalk
 from agents.learning.presets import preset_settings
 from app.forms import Field, FormWindow
 from app.scenes.train.family import DEFAULT_FAMILY
-from app.wording import setting_text
+from app.wording import SETTING_LABELS, setting_text
 
 #: Episodes "Train N more" adds by default.
 MORE_EPISODES = 500
 #: The settings a teacher changes, in the order the settings window shows them: (key, label).
-TEACHER_SETTINGS = (
-    ("episodes", "episodes"),
-    ("epsilon_decay", "ε decay"),
-    ("guidance_p", "A* p"),
-    ("gamma", "discount γ"),
-    ("learning_rate", "learning rate"),
-    ("blocked_move", "blocked move"),
-    ("action_mask", "action mask"),
+TEACHER_SETTINGS = tuple(
+    (key, SETTING_LABELS[key])
+    for key in (
+        "episodes",
+        "epsilon_decay",
+        "guidance_p",
+        "gamma",
+        "learning_rate",
+        "blocked_move",
+        "action_mask",
+    )
 )
 #: The settings window's first page (the learning itself); the move rules go on the second.
 FIRST_PAGE = ("episodes", "epsilon_decay", "guidance_p", "gamma", "learning_rate")
