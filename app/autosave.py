@@ -52,7 +52,7 @@ class RestoredTraining:
         """One line for the restore dialog."""
         state = self.trainer.runs[0]
         where = f"the maze family {self.family_spec}" if self.family_spec else self.maze.name
-        from app.wording import run_title
+        from app.ui.wording import run_title
 
         return (
             f"{run_title(self.config, short=True)} on {where}: episode {state.episode} of {self.config.episodes}, "

@@ -39,9 +39,9 @@ def bench_gui(frames: int = 600) -> dict:
     import torch
 
     torch.set_num_threads(1)
-    from app.game import Game
+    from app import project_root
+    from app.core.game import Game
     from app.scenes.train import SPEEDS, TrainScene
-    from app.widgets import project_root
     from sim.maze import Maze
 
     maze = Maze.load(project_root() / BENCH_MAZE)

@@ -30,7 +30,7 @@ def new_game(tmp_path, clock: FakeClock):
     import torch
 
     torch.set_num_threads(1)
-    from app.game import Game
+    from app.core.game import Game
 
     g = Game(size=(1280, 800), seed=0, screenshot_dir=tmp_path / "shots", autosave_dir=tmp_path / "autosave")
     g.autosave.clock = clock
@@ -123,9 +123,9 @@ def test_editor_maze_is_autosaved_after_the_interval(games, clock, tmp_path):
 
 def test_training_is_restored_and_continues_exactly(games, clock, tmp_path):
     from app.autosave import AUTOSAVE_INTERVAL_S
-    from app.dialogs import ChoiceDialog
     from app.scenes.menu import MenuScene
     from app.scenes.train import TrainScene
+    from app.ui.dialogs import ChoiceDialog
 
     game = games()
     open_scene(game, MenuScene(game))
@@ -248,8 +248,8 @@ def _make_train_autosave(games, clock):
     ],
 )
 def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
-    from app.dialogs import ChoiceDialog
     from app.scenes.menu import MenuScene
+    from app.ui.dialogs import ChoiceDialog
 
     folder = tmp_path / "autosave"
     _make_train_autosave(games, clock)

@@ -72,7 +72,7 @@ def failing_scene(game):
 
 
 def test_a_failing_greedy_test_is_explained_and_fixed_in_one_click(game):
-    from app.wording import explain_walk
+    from app.ui.wording import explain_walk
 
     train = failing_scene(game)
     greedy = np.full(MARKED.shape, int(Action.E))
@@ -132,7 +132,7 @@ def test_the_editor_animates_the_a_star_search(game):
 
 
 def test_the_train_view_says_it_is_loading_before_it_appears(game):
-    from app.game import BUSY_TEXT
+    from app.core.stack import BUSY_TEXT
     from app.scenes.editor import EditorScene
 
     open_scene(game, EditorScene(game, Maze.load(PAPER / "env-01.yaml")))
@@ -181,13 +181,13 @@ def test_the_demo_writes_eval_csv(tmp_path, monkeypatch):
 
 
 def test_the_help_turns_its_pages_when_one_is_not_enough(game):
-    from app.help_overlay import help_pages
+    from app.core.help import help_pages, help_sections
     from app.scenes.train import TrainScene
 
     game.set_ui_scale(2.0)
     open_scene(game, TrainScene(game, MARKED, config=preset_config("classroom", **SMALL)))
     press(game, pygame.K_F1)
-    pages = help_pages(game)
+    pages = help_pages(game.canvas, help_sections(game.scene))
     assert game.help_visible and len(pages) >= 2 and game.help_drawn.page == 0
     assert game.help_drawn.pieces == pages[0].pieces
     texts = drawn_texts(game)

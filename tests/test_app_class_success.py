@@ -246,7 +246,7 @@ def drawn_texts(game, frames: int = 1) -> list[str]:
 
 
 def test_readable_numbers():
-    from app.wording import cell_name, fmt_q, q_range_text
+    from app.ui.wording import cell_name, fmt_q, q_range_text
 
     assert fmt_q(float("-inf")) == "blocked" and fmt_q(float("nan")) == "blocked"
     assert fmt_q(-0.04) == "0.0" and fmt_q(-0.06) == "-0.1" and fmt_q(2.25) == "+2.2"
@@ -284,8 +284,8 @@ def test_p_has_one_value_the_slider_and_settings_agree(game):
 def test_plots_have_axes_and_outliers_do_not_flatten_the_reward_curve():
     import numpy as np
 
-    from app.plots import PlotPanel
-    from app.widgets import TextCache
+    from app.ui.plots import PlotPanel
+    from app.ui.text import TextCache
 
     values = np.concatenate([np.linspace(-300, 100, 200), [-10_000_000.0, -9_000_000.0]])
     panel = PlotPanel("episode reward", (255, 255, 255), smooth=10, robust=True)
@@ -367,7 +367,7 @@ def test_obstacles_keep_their_letters_in_the_train_and_replay_views(game):
 
 
 def test_the_path_leaves_s_and_g_readable_and_is_not_the_goals_colour(game):
-    from app.render import GOAL, SHORTEST
+    from app.ui.maze_view import GOAL, SHORTEST
 
     assert SHORTEST != GOAL
     scene = editor(game, MARKED)
@@ -406,10 +406,10 @@ def test_editor_cells_are_counted_from_one(game):
 
 
 def test_help_explains_every_key_in_a_sentence(game):
-    from app.help_overlay import help_sections
+    from app.core.help import help_sections
 
     for open_it in (editor, train_scene):
         open_it(game)
-        for _, entries in help_sections(game):
+        for _, entries in help_sections(game.scene):
             for key, sentence in entries:
                 assert sentence[0].isupper() and sentence.endswith("."), (key, sentence)

@@ -174,7 +174,7 @@ def test_hovering_a_cell_in_the_q_map_shows_its_eight_values(game):
     post(pygame.MOUSEMOTION, pos=train.viewport.centre(cell), rel=(0, 0), buttons=(0, 0, 0))
     texts = drawn_texts(game, frames=2)
     q = train.controller.q_grid[2][cell]
-    from app.wording import fmt_q
+    from app.ui.wording import fmt_q
 
     allowed = train.run.env.action_mask(cell)
     assert any(t.startswith(f"row 2, column 2: greedy move {Action(int(np.argmax(q))).name}") for t in texts)
@@ -201,8 +201,8 @@ def test_replay_tests_are_kept_in_the_run_folder(game):
 
 
 def test_markers_and_names():
-    from app.render import LEGEND, MOTION_LETTERS
     from app.scenes.replay import MAZE_BUTTON_EDITOR
+    from app.ui.maze_view import LEGEND, MOTION_LETTERS
 
     assert not set(MOTION_LETTERS.values()) & set(".#SGO")  # no letter of the maze file format
     assert [label for label, _ in LEGEND][:2] == ["start", "goal"]
@@ -241,7 +241,7 @@ def test_the_run_picker_lists_folders_only(game):
 
 
 def test_errors_use_the_apps_words():
-    from app.dialogs import app_wording
+    from app.ui.dialogs import app_wording
 
     text = app_wording(
         "x: the run was trained on a 10x10 maze with position observations; it cannot drive a 12x12 maze "

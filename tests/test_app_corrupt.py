@@ -72,8 +72,8 @@ def damaged_copy(good_run, tmp_path, damage: str):
     ],
 )
 def test_corrupt_run_opens_a_dialog_not_a_crash(game, good_run, tmp_path, damage, expected):
-    from app.dialogs import ChoiceDialog
     from app.scenes.menu import MenuScene
+    from app.ui.dialogs import ChoiceDialog
 
     run = damaged_copy(good_run, tmp_path, damage)
     menu = open_scene(game, MenuScene(game))
@@ -105,9 +105,9 @@ def test_the_good_run_opens(game, good_run):
 def test_run_for_another_maze_size_gives_a_dialog(game, good_run):
     """A position-observation run cannot drive a maze of another size: the editor's "Test run…"
     and the replay's "Editor maze" say so in a dialog and stay where they are."""
-    from app.dialogs import ChoiceDialog
     from app.scenes.editor import EditorScene
     from app.scenes.replay import ReplayScene
+    from app.ui.dialogs import ChoiceDialog
     from sim.generate import generate_maze
 
     trained = Maze.load(PAPER / "env-01.yaml")

@@ -108,8 +108,8 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
 
 
 def test_family_spec_by_enter_and_bad_specs(game):
-    from app.dialogs import ChoiceDialog
     from app.scenes.train import MAX_APP_FAMILY, TrainScene
+    from app.ui.dialogs import ChoiceDialog
 
     train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-01.yaml")))
     for spec, expected in (

@@ -24,7 +24,7 @@ INSET = 2
 
 def sizes(scale: float) -> list[tuple[int, int]]:
     """The four window sizes tested at ``scale``: its minimum, then three common ones."""
-    from app.game import MIN_WINDOW
+    from app.core.window import MIN_WINDOW
 
     return [MIN_WINDOW[scale], *BIG_SIZES]
 
@@ -199,7 +199,7 @@ def modals(game):
 def test_every_scene_and_window_fits_at_every_scale_and_size(tmp_path):
     import torch
 
-    from app.game import Game
+    from app.core.game import Game
 
     torch.set_num_threads(1)
     game = Game(size=(1280, 800), autosave_dir=None)
@@ -248,7 +248,8 @@ def test_every_scene_and_window_fits_at_every_scale_and_size(tmp_path):
 
 
 def test_the_window_is_held_at_the_minimum_size():
-    from app.game import MIN_WINDOW, Game
+    from app.core.game import Game
+    from app.core.window import MIN_WINDOW
 
     game = Game(size=(400, 300), autosave_dir=None)
     try:
@@ -262,8 +263,8 @@ def test_the_window_is_held_at_the_minimum_size():
 
 
 def test_an_open_drop_down_is_as_wide_as_its_button():
-    from app.game import Game
-    from app.widgets import WideDropDown
+    from app.core.game import Game
+    from app.ui.forms import WideDropDown
 
     game = Game(size=(1280, 800), autosave_dir=None)
     try:
@@ -280,7 +281,7 @@ def test_an_open_drop_down_is_as_wide_as_its_button():
 
 
 def test_messages_sit_below_the_layout():
-    from app.game import Game
+    from app.core.game import Game
     from app.scenes.replay import ReplayScene  # noqa: F401  (the scene registry imports it by name)
 
     game = Game(size=(1280, 800), autosave_dir=None)
@@ -298,10 +299,10 @@ def test_messages_sit_below_the_layout():
 def check_help(game, where: str) -> list[str]:
     """Every page of the F1 help: inside the window, no piece over another or over the footer, and
     every key of the help on one of the pages (nothing cut off)."""
-    from app.help_overlay import help_pages, help_sections
+    from app.core.help import help_pages, help_sections
 
     window = pygame.Rect(0, 0, game.size[0], game.content_bottom)
-    pages = help_pages(game)
+    pages = help_pages(game.canvas, help_sections(game.scene))
     problems = []
     if game.help_drawn.pieces != pages[0].pieces:
         problems.append(f"{where}: the help drawn is not its first page")
@@ -320,7 +321,7 @@ def check_help(game, where: str) -> list[str]:
         if not layout.box.contains(layout.footer):
             problems.append(f"{page}: the footer {layout.footer} outside its box")
     shown = [text for layout in pages for text, *_ in layout.pieces]
-    for heading, entries in help_sections(game):
+    for heading, entries in help_sections(game.scene):
         for key, sentence in [(heading, heading)] + entries:
             last_word = sentence.split()[-1]
             if not any(t.startswith(key.split()[0]) for t in shown) or not any(
@@ -338,7 +339,7 @@ ESSENTIALS = ("episode ", "training goal rate", "test goal rate", "ε ", ("last 
 def test_projector_layout_shows_the_maze_large_and_the_numbers_that_matter(tmp_path, scale):
     import torch
 
-    from app.game import Game
+    from app.core.game import Game
 
     torch.set_num_threads(1)
     game = Game(size=(1280, 800), ui_scale=scale, autosave_dir=None)

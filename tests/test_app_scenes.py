@@ -81,7 +81,7 @@ def game(tmp_path):
     import torch
 
     torch.set_num_threads(1)
-    from app.game import Game
+    from app.core.game import Game
 
     g = Game(size=(1280, 800), seed=0, screenshot_dir=tmp_path / "shots")
     pygame.event.clear()
@@ -431,8 +431,8 @@ def test_open_run_errors_are_shown(game, tmp_path):
 
 
 def test_plot_panel_refreshes_within_two_seconds():
-    from app.plots import PlotPanel, column_means, moving_average
-    from app.widgets import TextCache
+    from app.ui.plots import PlotPanel, column_means, moving_average
+    from app.ui.text import TextCache
 
     surface = pygame.Surface((300, 120))
     panel = PlotPanel("reward", (255, 255, 255), refresh=0.5, smooth=3)

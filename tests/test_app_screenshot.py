@@ -24,7 +24,7 @@ def test_screenshot_size_and_colours(tmp_path):
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
 
-    from app import render
+    from app.ui import maze_view as render
     from sim.maze import Maze
 
     out = tmp_path / "shot.png"

@@ -34,7 +34,7 @@ def _renderer_panels(panels: list[dict[str, Any]]):
     try:
         import pygame
 
-        from app.render import MazeRenderer, render_maze_image
+        from app.ui.maze_view import MazeRenderer, render_maze_image
     except ImportError:
         return None
     renderer = MazeRenderer()

@@ -75,9 +75,9 @@ def run(args) -> int:
     """Open the app window (menu first); with no display, run the demo job."""
     if not display_available():
         return run_demo_instead(args)
-    from app.game import Game
+    from app import project_root
+    from app.core.game import Game
     from app.scenes.menu import MenuScene
-    from app.widgets import project_root
 
     game = Game(
         size=window_size_for(desktop_size()),

@@ -66,7 +66,7 @@ def run(args) -> int:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
 
-    from app.render import render_maze_image
+    from app.ui.maze_view import render_maze_image
 
     surface = render_maze_image(maze, args.cell, path=path, shortest=shortest)
     # Encoded in memory first: pygame writing a file on a full disk reports success and

@@ -11,7 +11,8 @@ import pygame
 from pygame_gui.core import ObjectID
 from pygame_gui.elements import UIButton
 
-from app.widgets import FlowLayout, text_width
+from app.ui.layout import FlowLayout
+from app.ui.text import text_width
 
 
 class Scene:

@@ -15,27 +15,16 @@ import pygame
 import pygame_gui
 
 from app.editing import EditorModel, bresenham
-from app.forms import Field, FormWindow
-from app.panel import TextPanel
-from app.render import LEGEND, MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
 from app.scenes.base import Scene
 from app.scenes.editor_files import EditorFiles
 from app.scenes.editor_search import CLOSED, FRONTIER, EditorSearch
-from app.widgets import (
-    ACCENT,
-    BAD,
-    GOOD,
-    SIZE_BODY,
-    SIZE_HEAD,
-    SIZE_SMALL,
-    TEXT,
-    TEXT_DIM,
-    FlowLayout,
-    WideDropDown,
-    draw_panel,
-    fit_text,
-)
-from app.wording import cell_name
+from app.ui.forms import Field, FormWindow, WideDropDown
+from app.ui.layout import FlowLayout
+from app.ui.maze_view import LEGEND, MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
+from app.ui.panel import TextPanel, draw_panel
+from app.ui.text import fit_text
+from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
+from app.ui.wording import cell_name
 from sim.constants import Cell
 from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import MOTIONS, Maze, MazeError

@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
-from app.widgets import project_root
+from app import project_root
 from sim.maze import Maze, MazeError
 
 

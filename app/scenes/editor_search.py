@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pygame
 
-from app.render import SHORTEST, Viewport
+from app.ui.maze_view import SHORTEST, Viewport
 from sim.astar import search_trace
 
 #: Seconds the animation takes for a whole search (slower steps on small mazes, at most ``MAX_RATE``).

@@ -14,9 +14,12 @@ from pathlib import Path
 import pygame
 import pygame_gui
 
+from app import project_root
 from app.autosave import AutosaveError
 from app.scenes.base import Scene
-from app.widgets import ACCENT, SIZE_BODY, SIZE_TITLE, TEXT, TEXT_DIM, WideDropDown, project_root, wrap_text
+from app.ui.forms import WideDropDown
+from app.ui.text import wrap_text
+from app.ui.theme import ACCENT, SIZE_BODY, SIZE_TITLE, TEXT, TEXT_DIM
 from sim.generate import generate_maze
 from sim.maze import Maze, MazeError
 

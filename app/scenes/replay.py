@@ -23,23 +23,13 @@ from pygame_gui.elements import UIHorizontalSlider, UISelectionList, UITextEntry
 from agents.errors import AgentError
 from agents.runs.evaluate import evaluate, read_test_episodes, write_test_json
 from agents.runs.folder import load_run, read_run_family
-from app.dialogs import app_wording
-from app.panel import TextPanel
-from app.render import OBSTACLE, SHORTEST, TRAIL, Viewport
 from app.scenes.base import Scene
-from app.widgets import (
-    ACCENT,
-    BAD,
-    GOOD,
-    SIZE_BODY,
-    SIZE_HEAD,
-    SIZE_SMALL,
-    TEXT,
-    TEXT_DIM,
-    draw_panel,
-    fit_text,
-)
-from app.wording import REASONS, REASONS_SHORT, algo_name, fmt_number
+from app.ui.dialogs import app_wording
+from app.ui.maze_view import OBSTACLE, SHORTEST, TRAIL, Viewport
+from app.ui.panel import TextPanel, draw_panel
+from app.ui.text import fit_text
+from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
+from app.ui.wording import REASONS, REASONS_SHORT, algo_name, fmt_number
 from sim.astar import astar
 from sim.maze import Maze
 

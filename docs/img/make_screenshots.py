@@ -23,7 +23,7 @@ import pygame  # noqa: E402
 import torch  # noqa: E402
 
 from agents.learning.config import AgentConfig  # noqa: E402
-from app.game import Game  # noqa: E402
+from app.core.game import Game  # noqa: E402
 from sim.maze import Maze  # noqa: E402
 
 OUT = Path(__file__).resolve().parent

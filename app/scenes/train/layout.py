@@ -7,8 +7,10 @@ import pygame
 from pygame_gui.elements import UIHorizontalSlider
 
 from app.scenes.train.controller import SPEEDS
-from app.widgets import SIZE_BODY, FlowLayout, WideDropDown
-from app.wording import menu_choice, menu_options
+from app.ui.forms import WideDropDown
+from app.ui.layout import FlowLayout
+from app.ui.theme import SIZE_BODY
+from app.ui.wording import menu_choice, menu_options
 
 #: The widest the speed label gets.
 SPEED_LABEL_SAMPLE = "speed 1000/s"

@@ -15,22 +15,12 @@ import time
 import numpy as np
 import pygame
 
-from app.panel import TextPanel
-from app.plots import PlotPanel
-from app.render import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, WAYPOINT, draw_colour_bar
-from app.widgets import (
-    ACCENT,
-    BAD,
-    GOOD,
-    SIZE_BODY,
-    SIZE_HEAD,
-    SIZE_SMALL,
-    TEXT,
-    TEXT_DIM,
-    draw_panel,
-    fit_text,
-)
-from app.wording import (
+from app.ui.maze_view import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, WAYPOINT, draw_colour_bar
+from app.ui.panel import TextPanel, draw_panel
+from app.ui.plots import PlotPanel
+from app.ui.text import fit_text
+from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
+from app.ui.wording import (
     EPSILON_EXPLAINED,
     P_EXPLAINED,
     REASONS,

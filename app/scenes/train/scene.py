@@ -17,14 +17,14 @@ import pygame_gui
 from agents.errors import AgentError
 from agents.learning.config import DQN_ALGOS, AgentConfig
 from agents.learning.presets import PRESETS, app_default, preset_config
-from app.render import Viewport
+from app import project_root
 from app.scenes.base import Scene
 from app.scenes.train.controller import TrainController
 from app.scenes.train.family import DEFAULT_FAMILY, TrainFamily, family_config
 from app.scenes.train.panel import TrainPanel
 from app.scenes.train.settings import MORE_EPISODES, TrainSettings
-from app.widgets import project_root
-from app.wording import menu_choice, menu_options, run_title
+from app.ui.maze_view import Viewport
+from app.ui.wording import menu_choice, menu_options, run_title
 from sim.maze import Maze
 
 #: Seconds (of frame time) between Q map recomputations.

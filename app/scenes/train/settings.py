@@ -13,9 +13,9 @@ from agents.errors import AgentError
 from agents.learning.config import AgentConfig
 from agents.learning.diagnosis import GreedyWalk
 from agents.learning.presets import preset_settings
-from app.forms import Field, FormWindow
 from app.scenes.train.family import DEFAULT_FAMILY
-from app.wording import setting_text
+from app.ui.forms import Field, FormWindow
+from app.ui.wording import setting_text
 
 #: Episodes "Train N more" adds by default.
 MORE_EPISODES = 500

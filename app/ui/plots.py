@@ -18,7 +18,8 @@ import numpy as np
 import pygame
 
 from agents.study.stats import moving_average
-from app.widgets import PANEL_BORDER, TEXT, TEXT_DIM, TextCache, fit_text
+from app.ui.text import TextCache, fit_text
+from app.ui.theme import PANEL_BORDER, TEXT, TEXT_DIM
 
 
 def column_means(values: np.ndarray, columns: int) -> np.ndarray:

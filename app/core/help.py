@@ -6,7 +6,7 @@ smaller (down to ``SMALLEST`` of the body size); past that the help is cut into 
 as it takes, each at the largest size that keeps to that many (Right / Left turn them), so
 nothing is ever clipped. The footer has its own row
 below the last entry. ``help_pages`` only measures (the layout test reads it); ``draw_help``
-draws the page asked for.
+draws the page asked for. Both take a ``Canvas`` and the sections (``help_sections``), not the game.
 """
 
 from __future__ import annotations
@@ -15,7 +15,10 @@ from dataclasses import dataclass, field
 
 import pygame
 
-from app.widgets import ACCENT, PANEL_BORDER, SIZE_BODY, SIZE_HEAD, TEXT, TEXT_DIM, wrap_text
+from app.core.keys import GLOBAL_KEYS
+from app.core.overlays import Canvas
+from app.ui.text import wrap_text
+from app.ui.theme import ACCENT, PANEL_BORDER, SIZE_BODY, SIZE_HEAD, TEXT, TEXT_DIM
 
 FOOTER = "press any key to close"
 #: The smallest text the help shrinks to (of the body size) before it is cut into pages.
@@ -38,45 +41,56 @@ class HelpLayout:
     pages: int = 1
 
 
-def help_sections(game) -> list[tuple[str, list[tuple[str, str]]]]:
-    """(heading, [(key, sentence)]) for the global keys and the scene's."""
-    from app.game import GLOBAL_KEYS
+#: (heading, [(key, sentence)]) per section of the help.
+Sections = list[tuple[str, list[tuple[str, str]]]]
 
-    sections = [("Keys everywhere", list(GLOBAL_KEYS))]
-    if game.scene is not None and game.scene.help_lines():
-        sections.append((f"Keys in the {game.scene.title}", list(game.scene.help_lines())))
+
+def help_sections(scene) -> Sections:
+    """(heading, [(key, sentence)]) for the global keys and those of ``scene`` (its ``title``
+    and ``help_lines()``; None for none)."""
+    sections = [("Keys everywhere", GLOBAL_KEYS.help_lines())]
+    if scene is not None and scene.help_lines():
+        sections.append((f"Keys in the {scene.title}", list(scene.help_lines())))
     return sections
 
 
-def _blocks(game, sections, size: int, col_w: int) -> list[tuple[int, list, bool]]:
+def _blocks(canvas: Canvas, sections: Sections, size: int, col_w: int) -> list[tuple[int, list, bool]]:
     """(height, [(text, size, bold, colour, dx, dy)], is heading) per heading and entry, each kept whole."""
-    text = game.text
+    text = canvas.text
     head = max(size + 2, int(size * SIZE_HEAD / SIZE_BODY))
     line_h = text.font(size).get_linesize()
-    head_h = text.font(head, True).get_linesize() + game.px(4)
-    key_w = max(text.font(size, True).size(k)[0] for _, entries in sections for k, _ in entries) + game.px(14)
+    head_h = text.font(head, True).get_linesize() + canvas.px(4)
+    key_w = max(text.font(size, True).size(k)[0] for _, entries in sections for k, _ in entries) + canvas.px(
+        14
+    )
     key_w = min(key_w, col_w // 3)
     blocks = []
     for heading, entries in sections:
         blocks.append((head_h, [(heading, head, True, ACCENT, 0, 0)], True))
         for key, sentence in entries:
-            keys = wrap_text(text, key, size, key_w - game.px(8), True)
+            keys = wrap_text(text, key, size, key_w - canvas.px(8), True)
             words = wrap_text(text, sentence, size, col_w - key_w)
             rows = max(len(keys), len(words))
             parts = [(k, size, True, TEXT, 0, i * line_h) for i, k in enumerate(keys)]
             parts += [(w, size, False, TEXT_DIM, key_w, i * line_h) for i, w in enumerate(words)]
-            blocks.append((rows * line_h + game.px(3), parts, False))
+            blocks.append((rows * line_h + canvas.px(3), parts, False))
     return blocks
 
 
 def _flow(
-    game, sections, size: int, columns: int, box: pygame.Rect, room_h: int, max_pages: int = 1
+    canvas: Canvas,
+    sections: Sections,
+    size: int,
+    columns: int,
+    box: pygame.Rect,
+    room_h: int,
+    max_pages: int = 1,
 ) -> list[HelpLayout] | None:
     """The help at ``size`` in ``columns`` per page inside ``box`` (``room_h`` high for entries), on
     at most ``max_pages`` pages; None when it does not fit."""
-    pad, gap = game.px(20), game.px(24)
+    pad, gap = canvas.px(20), canvas.px(24)
     col_w = (box.width - 2 * pad - gap * (columns - 1)) // columns
-    blocks = _blocks(game, sections, size, col_w)
+    blocks = _blocks(canvas, sections, size, col_w)
     pages = [HelpLayout(box=pygame.Rect(box), size=size, columns=columns)]
     column, y = 0, 0
     for i, (height, parts, is_heading) in enumerate(blocks):
@@ -92,7 +106,7 @@ def _flow(
             return None  # one entry taller than the page
         x0 = box.x + pad + column * (col_w + gap)
         for piece, psize, bold, colour, dx, dy in parts:
-            w, h = game.text.font(psize, bold).size(piece)
+            w, h = canvas.text.font(psize, bold).size(piece)
             pages[-1].pieces.append(
                 (piece, psize, bold, colour, pygame.Rect(x0 + dx, box.y + pad + y + dy, w, h))
             )
@@ -109,26 +123,25 @@ def footer_text(layout: HelpLayout) -> str:
     return f"page {layout.page + 1} of {layout.pages}: Right / Left turn the pages, any other key closes"
 
 
-def help_pages(game) -> list[HelpLayout]:
+def help_pages(canvas: Canvas, sections: Sections) -> list[HelpLayout]:
     """The help's pages: one when it fits at some size down to ``SMALLEST``, else as few as it
     takes, at the largest size that keeps to that many. Each box is shrunk to what its page
     uses and centred."""
-    w, h = game.size[0], game.content_bottom
-    margin, pad = game.px(10), game.px(20)
+    w, h = canvas.size[0], canvas.content_bottom
+    margin, pad = canvas.px(10), canvas.px(20)
     box = pygame.Rect(margin, margin, w - 2 * margin, h - 2 * margin)
-    box.width = min(box.width, game.px(1000))
+    box.width = min(box.width, canvas.px(1000))
     box.centerx = w // 2
-    sections = help_sections(game)
-    base = game.px(SIZE_BODY)
+    base = canvas.px(SIZE_BODY)
     sizes = sorted({max(10, int(base * f)) for f in (1.0, 0.9, 0.8, 0.72, SMALLEST)}, reverse=True)
 
     def room(size: int) -> int:
-        return box.height - 2 * pad - game.text.font(max(10, size - 2)).get_linesize() - game.px(6)
+        return box.height - 2 * pad - canvas.text.font(max(10, size - 2)).get_linesize() - canvas.px(6)
 
     pages = None
     for size in sizes:
         for columns in (1, 2):
-            pages = _flow(game, sections, size, columns, box, room(size))
+            pages = _flow(canvas, sections, size, columns, box, room(size))
             if pages is not None:
                 break
         if pages is not None:
@@ -138,63 +151,59 @@ def help_pages(game) -> list[HelpLayout]:
         if pages is not None:
             break
         for size in sizes:
-            pages = _flow(game, sections, size, 2, box, room(size), max_pages=max_pages)
+            pages = _flow(canvas, sections, size, 2, box, room(size), max_pages=max_pages)
             if pages is not None:
                 break
     if pages is None:  # an entry taller than the window (a tiny window): the smallest, one per page
-        pages = _flow(game, sections, sizes[-1], 1, box, 10**6)
+        pages = _flow(canvas, sections, sizes[-1], 1, box, 10**6)
     for layout in pages:
-        _finish(game, layout, box, h, pad)
+        _finish(canvas, layout, box, h, pad)
     return pages
 
 
-def _finish(game, layout: HelpLayout, box: pygame.Rect, h: int, pad: int) -> None:
+def _finish(canvas: Canvas, layout: HelpLayout, box: pygame.Rect, h: int, pad: int) -> None:
     """Shrink the page's box to what it uses, centre it, and place its footer below the entries."""
     bottom = max(rect.bottom for *_, rect in layout.pieces)
     footer_size = max(10, layout.size - 2)
-    footer_h = game.text.font(footer_size).get_linesize()
-    layout.box.height = min(box.height, bottom - box.y + game.px(6) + footer_h + pad)
+    footer_h = canvas.text.font(footer_size).get_linesize()
+    layout.box.height = min(box.height, bottom - box.y + canvas.px(6) + footer_h + pad)
     shift = (h - layout.box.height) // 2 - layout.box.y
     layout.box.y += shift
     layout.pieces = [(t, s, b, c, r.move(0, shift)) for t, s, b, c, r in layout.pieces]
-    fw = game.text.font(footer_size).size(footer_text(layout))[0]
+    fw = canvas.text.font(footer_size).size(footer_text(layout))[0]
     layout.footer = pygame.Rect(
         layout.box.centerx - fw // 2, layout.box.bottom - pad // 2 - footer_h, fw, footer_h
     )
 
 
-def help_layout(game) -> HelpLayout:
-    """The page of the help the game shows now (``game.help_page``, kept within the pages)."""
-    pages = help_pages(game)
-    return pages[min(max(getattr(game, "help_page", 0), 0), len(pages) - 1)]
+def help_layout(canvas: Canvas, sections: Sections, page: int) -> HelpLayout:
+    """Page ``page`` of the help (kept within the pages)."""
+    pages = help_pages(canvas, sections)
+    return pages[min(max(page, 0), len(pages) - 1)]
 
 
-def turn_page(game, key: int) -> bool:
-    """Right / Left (Page Down / Up) turn the help's pages; True when ``key`` did (the help stays open)."""
-    count = len(help_pages(game))
-    page = getattr(game, "help_page", 0)
+def turn_page(canvas: Canvas, sections: Sections, page: int, key: int) -> int | None:
+    """Right / Left (Page Down / Up) turn the help's pages: the new page, or None when ``key``
+    does not turn one (the help then closes)."""
+    count = len(help_pages(canvas, sections))
     if key in NEXT_KEYS and page + 1 < count:
-        game.help_page = page + 1
-        return True
+        return page + 1
     if key in PREVIOUS_KEYS and page > 0:
-        game.help_page = page - 1
-        return True
-    return False
+        return page - 1
+    return None
 
 
-def draw_help(game) -> HelpLayout:
-    """Shade the window and draw the help's current page (returns its layout)."""
-    layout = help_layout(game)
-    w, h = game.size
+def draw_help(canvas: Canvas, sections: Sections, page: int) -> HelpLayout:
+    """Shade the window and draw page ``page`` of the help (returns its layout)."""
+    layout = help_layout(canvas, sections, page)
+    screen = canvas.screen
+    w, h = canvas.size
     shade = pygame.Surface((w, h), pygame.SRCALPHA)
     shade.fill((0, 0, 0, 200))
-    game.screen.blit(shade, (0, 0))
-    pygame.draw.rect(game.screen, (26, 30, 40), layout.box, border_radius=10)
-    pygame.draw.rect(game.screen, PANEL_BORDER, layout.box, width=2, border_radius=10)
+    screen.blit(shade, (0, 0))
+    pygame.draw.rect(screen, (26, 30, 40), layout.box, border_radius=10)
+    pygame.draw.rect(screen, PANEL_BORDER, layout.box, width=2, border_radius=10)
     for text, size, bold, colour, rect in layout.pieces:
-        game.text.draw(game.screen, text, rect.topleft, size, colour, bold=bold)
-    game.text.draw(
-        game.screen, footer_text(layout), layout.footer.topleft, max(10, layout.size - 2), TEXT_DIM
-    )
-    game.help_drawn = layout
+        canvas.text.draw(screen, text, rect.topleft, size, colour, bold=bold)
+    canvas.text.draw(screen, footer_text(layout), layout.footer.topleft, max(10, layout.size - 2), TEXT_DIM)
     return layout

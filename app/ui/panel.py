@@ -14,7 +14,14 @@ from typing import Callable
 
 import pygame
 
-from app.widgets import TEXT, TEXT_DIM, TextCache, draw_panel, wrap_text
+from app.ui.text import TextCache, wrap_text
+from app.ui.theme import PANEL_BG, PANEL_BORDER, TEXT, TEXT_DIM
+
+
+def draw_panel(surface: pygame.Surface, rect: pygame.Rect, radius: int = 6) -> None:
+    """A filled rounded panel with a thin border."""
+    pygame.draw.rect(surface, PANEL_BG, rect, border_radius=radius)
+    pygame.draw.rect(surface, PANEL_BORDER, rect, width=1, border_radius=radius)
 
 
 @dataclass

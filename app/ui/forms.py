@@ -12,11 +12,26 @@ from dataclasses import dataclass
 from typing import Callable
 
 import pygame
-from pygame_gui.elements import UIButton, UILabel, UITextEntryLine, UIWindow
-
-from app.widgets import WideDropDown
+from pygame_gui.elements import UIButton, UIDropDownMenu, UILabel, UITextEntryLine, UIWindow
 
 TITLE_BAR = 30
+
+
+class WideDropDown(UIDropDownMenu):
+    """A drop-down whose open list is as wide as its button (pygame-gui leaves out the arrow's width)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        expanded = self.menu_states["expanded"]
+        original_start = expanded.start
+
+        def start(should_rebuild: bool = True) -> None:
+            original_start(should_rebuild)
+            options = expanded.options_selection_list
+            if options is not None:
+                options.set_dimensions((self.relative_rect.width, options.relative_rect.height))
+
+        expanded.start = start
 
 
 @dataclass

@@ -120,7 +120,7 @@ class MazeRenderer:
             else:
                 pygame.draw.rect(tile, GRID, (0, 0, px, px), width=1)
         if kind in ("start", "goal") and px >= 16:
-            from app.widgets import TextCache
+            from app.ui.text import TextCache
 
             if self._text is None:
                 if not pygame.font.get_init():  # the headless screenshot command draws without the app
@@ -287,7 +287,7 @@ class MazeRenderer:
 
     def draw_letter(self, surface: pygame.Surface, vp: Viewport, cell: Cell, letter: str, colour) -> None:
         """A bold letter centred on ``cell`` (the motion of an obstacle in the editor)."""
-        from app.widgets import TextCache
+        from app.ui.text import TextCache
 
         if self._text is None:
             self._text = TextCache(capacity=16)

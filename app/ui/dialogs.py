@@ -13,7 +13,7 @@ from typing import Callable
 import pygame
 from pygame_gui.elements import UIButton, UITextBox, UIWindow
 
-from app.widgets import TextCache, wrap_text
+from app.ui.text import TextCache, wrap_text
 
 #: Base (1x) sizes of the dialog's parts.
 DIALOG_WIDTH = 560

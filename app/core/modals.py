@@ -1,4 +1,5 @@
-"""``ModalHost``: the game's questions and messages, one modal window at a time, and quitting.
+"""``ModalHost``: the game's questions and messages, one modal window at a time, its file
+dialog and a scene's extra windows (forms), and quitting.
 
 Messages and questions queue; each opens when the one before is answered. Esc and the close
 box give a question's last answer (Cancel). Quitting asks first when a training is unsaved.
@@ -6,9 +7,15 @@ box give a question's last answer (Cancel). Quitting asks first when a training 
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import Callable
 
-from app.dialogs import Choice, ChoiceDialog
+import pygame
+from pygame_gui.elements import UIWindow
+from pygame_gui.windows import UIFileDialog
+
+from app.ui.dialogs import Choice, ChoiceDialog, fit_file_dialog
 
 
 class KeptTraining:
@@ -27,7 +34,8 @@ class KeptTraining:
 
 
 class ModalHost:
-    """The modal-window half of ``Game`` (it needs ``modal``, ``_modal_queue``, ``scenes``, ``runs_dir``)."""
+    """The modal-window half of ``Game`` (it needs ``modal``, ``_modal_queue``, ``dialog``,
+    ``_dialog_callback``, ``windows``, ``scenes``, ``runs_dir``, ``manager``)."""
 
     def show_message(self, text: str, title: str = "Problem", error: bool = True) -> None:
         """A message window (modal; Dismiss or Esc closes it)."""
@@ -75,6 +83,81 @@ class ModalHost:
         primary = next((i for i, b in enumerate(modal.buttons) if "#primary" in b.object_ids), None)
         modal.kill()
         self.modal = ChoiceDialog(self, text, choices, title, primary=primary)
+
+    # ------------------------------------------------------------------ extra windows
+    def open_window(self, window: UIWindow) -> UIWindow:
+        """Track a scene's extra window (closed with Esc, on a resize and on a scene change)."""
+        self.close_windows()
+        self.windows.append(window)
+        return window
+
+    def _press_form(self, window, button) -> None:
+        if window not in self.windows:
+            return
+        values = window.values()
+        self.windows.remove(window)
+        window.kill()
+        if window.actions[button](values) is False:  # a bad value: the form opens again as it was
+            self.open_window(window.reopen(values))
+
+    def close_windows(self) -> None:
+        """Close the scene's extra windows (settings, forms)."""
+        for window in self.windows:
+            window.kill()
+        self.windows.clear()
+
+    # ------------------------------------------------------------------ the file dialog
+    def open_file_dialog(
+        self,
+        title: str,
+        callback: Callable[[Path], None],
+        *,
+        initial: str | os.PathLike | None = None,
+        directories: bool = False,
+        existing_only: bool = True,
+        suffixes: set[str] | None = None,
+    ) -> UIFileDialog:
+        """pygame-gui's file dialog; ``callback(path)`` when the user picks a path."""
+        self.close_dialog()
+        w, h = self.size[0], self.content_bottom
+        rect = pygame.Rect(
+            0,
+            0,
+            min(w - self.px(20), max(int(w * 0.6), self.px(760))),
+            min(h - self.px(20), max(int(h * 0.7), self.px(520))),
+        )
+        rect.center = (w // 2, h // 2)
+        if directories:
+            suffixes = {"/"}  # no file name ends in "/": a folder picker lists folders only
+        # pygame-gui adds its title bar to the height asked for: ask for the rest
+        title_bar = self.manager.get_theme().get_misc_data("title_bar_height", ["window"]) or "28"
+        rect = pygame.Rect(rect.x, rect.y + int(title_bar) // 2, rect.width, rect.height - int(title_bar))
+        self.dialog = UIFileDialog(
+            rect,
+            self.manager,
+            window_title=title,
+            initial_file_path=str(initial) if initial else None,
+            allow_existing_files_only=existing_only,
+            allow_picking_directories=directories,
+            allowed_suffixes=suffixes,
+            always_on_top=True,
+        )
+        # The dialog's delete button would let a stray click remove a file; this app never deletes.
+        delete = self.dialog.delete_button
+        delete.disable()
+        delete.enable = lambda: None
+        delete.hide()
+        fit_file_dialog(self.dialog, self)
+        self._dialog_callback = callback
+        return self.dialog
+
+    def close_dialog(self) -> None:
+        """Close the open file dialog and the scene's extra windows, if any."""
+        self.close_windows()
+        if self.dialog is not None:
+            self.dialog.kill()
+        self.dialog = None
+        self._dialog_callback = None
 
     # ------------------------------------------------------------------ quitting
     def unsaved_scenes(self) -> list:

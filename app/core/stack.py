@@ -1,0 +1,139 @@
+"""``SceneStack``: the scene half of ``Game``: the stack of scenes and the changes queued to it.
+
+Scene changes asked for inside a frame (a button's ``command=`` runs inside
+``UIManager.update``) are applied after it, so no widget is killed while it is being updated.
+Scenes are named, not imported (``SCENES``): a scene opens another by name, so neither the
+game nor any scene module imports a scene module.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+from app.core.overlays import draw_busy
+from app.ui.dialogs import app_wording
+
+#: Where each scene lives; scenes ask for one another by name (``Game.open_scene``), so no
+#: scene module imports another.
+SCENES = {
+    "menu": ("app.scenes.menu", "MenuScene"),
+    "editor": ("app.scenes.editor", "EditorScene"),
+    "train": ("app.scenes.train", "TrainScene"),
+    "replay": ("app.scenes.replay", "ReplayScene"),
+}
+#: What the window says while a slow scene is built (torch and the network load in seconds).
+BUSY_TEXT = {
+    "train": "Preparing the training: loading the network…",
+    "replay": "Opening the run…",
+}
+
+
+class SceneStack:
+    """The scenes of ``Game`` (it needs ``scenes``, ``_pending``, ``screen``, ``canvas``, ``autosave``,
+    ``discard_training``, ``close_dialog``, ``show_message`` and ``notify``)."""
+
+    @property
+    def scene(self):
+        """The scene on top of the stack (or ``None``)."""
+        return self.scenes[-1] if self.scenes else None
+
+    def push(self, scene) -> None:
+        """Open ``scene`` on top (applied after the current frame's event/UI processing)."""
+        self._pending.append(lambda: self._push(scene))
+
+    def pop(self) -> None:
+        """Go back to the scene below (never pops the last one)."""
+        self._pending.append(self._pop)
+
+    def replace(self, scene) -> None:
+        """Swap the top scene for ``scene``."""
+        self._pending.append(lambda: self._replace(scene))
+
+    def make_scene(self, name: str, **kwargs):
+        """A new scene of kind ``name`` (``SCENES``) built with ``kwargs``; its errors propagate.
+        A scene that takes seconds to build (``BUSY_TEXT``) says so on screen first."""
+        if name in BUSY_TEXT and self.screen is not None:
+            draw_busy(self.canvas, BUSY_TEXT[name])
+        module, cls = SCENES[name]
+        return getattr(importlib.import_module(module), cls)(self, **kwargs)
+
+    def open_scene(self, name: str, *, replace: bool = False, **kwargs):
+        """Build scene ``name`` and push it (or swap it for the top one); returns it."""
+        scene = self.make_scene(name, **kwargs)
+        (self.replace if replace else self.push)(scene)
+        return scene
+
+    def try_open_scene(self, name: str, problem_title: str, **kwargs):
+        """``open_scene``, but a run or maze that cannot be opened is shown in a message (returns None)."""
+        from agents.errors import AgentError
+        from sim.maze import MazeError
+
+        try:
+            return self.open_scene(name, **kwargs)
+        except (AgentError, MazeError) as exc:
+            self.show_message(app_wording(str(exc)), title=problem_title)
+            return None
+
+    def find_scene(self, name: str):
+        """The topmost open scene called ``name``, or ``None``."""
+        for scene in reversed(self.scenes):
+            if scene.name == name:
+                return scene
+        return None
+
+    def _push(self, scene) -> None:
+        self.close_dialog()
+        if self.scene is not None:
+            self.scene.exit()
+        self.scenes.append(scene)
+        scene.enter()
+
+    def _pop(self) -> None:
+        if len(self.scenes) <= 1:
+            return
+        self.close_dialog()
+        top = self.scenes.pop()
+        self.autosave_scenes([top])
+        top.exit()
+        top.close()
+        self.scene.enter()
+
+    def _replace(self, scene) -> None:
+        self.close_dialog()
+        if self.scenes:
+            top = self.scenes.pop()
+            self.autosave_scenes([top])
+            top.exit()
+            top.close()
+        self.scenes.append(scene)
+        scene.enter()
+
+    def apply_pending(self) -> None:
+        """Apply queued scene changes in order."""
+        while self._pending:
+            self._pending.pop(0)()
+
+    def autosave_scenes(self, scenes=None) -> list[Path]:
+        """Let every scene (or ``scenes``) with an ``autosave`` method write its autosave now."""
+        if self.autosave is None:
+            return []
+        written = []
+        for scene in list(self.scenes if scenes is None else scenes):
+            save = getattr(scene, "autosave", None)
+            if save is None or (self.discard_training and hasattr(scene, "controller")):
+                continue  # "Quit without saving" dropped the training
+            try:
+                path = save(self.autosave)
+            except (
+                Exception
+            ) as exc:  # a full disk, a read-only folder, a torch error: say so, keep the session
+                self.notify(
+                    f"autosave failed: {getattr(exc, 'strerror', None) or exc}", seconds=8, error=True
+                )
+                continue
+            if path is not None:
+                written.append(path)
+        if scenes is None:
+            self.autosave.mark()
+        return written

@@ -1,0 +1,141 @@
+"""``WindowHost``: the window half of ``Game``: its size, the UI scale, full screen, screenshots.
+
+The window is never smaller than the UI scale lays out in (``MIN_WINDOW``); a change of size
+or scale closes the open dialog and extra windows and has the scene and the open question
+lay themselves out again.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from pathlib import Path
+
+import pygame
+
+from app.core.overlays import Canvas
+from app.ui.theme import build_theme, theme_fonts
+from sim.fileio import atomic_write_with
+
+UI_SCALES = (1.0, 1.5, 2.0)
+#: The smallest window each UI scale lays out in (the window is held at least this big): a
+#: projector at 2x needs 1280 x 720, a laptop at 1x 800 x 560.
+MIN_WINDOW = {1.0: (800, 560), 1.5: (1024, 640), 2.0: (1280, 720)}
+
+
+class WindowHost:
+    """The window of ``Game`` (it needs ``screen``, ``manager``, ``text``, ``ui_scale``,
+    ``fullscreen``, ``windowed_size``, ``_preloaded``, ``screenshot_dir``, ``scene``)."""
+
+    def _preload_fonts(self) -> None:
+        fonts = [
+            f for f in theme_fonts(self.ui_scale) if (f["point_size"], f["style"]) not in self._preloaded
+        ]
+        self._preloaded.update((f["point_size"], f["style"]) for f in fonts)
+        if fonts:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # "already loaded" reminders are harmless
+                self.manager.preload_fonts(fonts)
+
+    def _at_least_minimum(self, size) -> tuple[int, int]:
+        mw, mh = MIN_WINDOW[self.ui_scale]
+        return (max(mw, int(size[0])), max(mh, int(size[1])))
+
+    def _hold_minimum_size(self) -> None:
+        """Tell the window manager the smallest size this UI scale lays out in."""
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter(
+                    "ignore", DeprecationWarning
+                )  # the display module's window is the one we want
+                pygame.Window.from_display_module().minimum_size = MIN_WINDOW[self.ui_scale]
+        except (pygame.error, AttributeError):  # the dummy driver, an old pygame: resized() still clamps
+            pass
+
+    @property
+    def canvas(self) -> Canvas:
+        """What the overlays draw on: the window's surface, the text cache, the UI scale."""
+        return Canvas(self.screen, self.text, self.ui_scale)
+
+    @property
+    def status_height(self) -> int:
+        """Height of the message line at the bottom of the window; scenes lay out above it."""
+        return self.canvas.status_height
+
+    @property
+    def content_bottom(self) -> int:
+        """The y a scene's layout ends at (the message line is below it)."""
+        return self.size[1] - self.status_height
+
+    def px(self, value: float) -> int:
+        """``value`` pixels at 1x, scaled by the UI scale."""
+        return int(round(value * self.ui_scale))
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """The window size in pixels."""
+        return self.screen.get_size()
+
+    def set_ui_scale(self, scale: float) -> None:
+        """Switch text and widget size (1, 1.5 or 2) and rebuild the scene's widgets."""
+        if scale not in UI_SCALES or scale == self.ui_scale:
+            return
+        self.ui_scale = float(scale)
+        self.close_dialog()
+        self.manager.get_theme().load_theme(build_theme(self.ui_scale))
+        self._preload_fonts()
+        self.manager.rebuild_all_from_changed_theme_data()
+        size = self._at_least_minimum(self.size)
+        if size != self.size and not self.fullscreen:
+            self.screen = pygame.display.set_mode(size, pygame.RESIZABLE)
+            self.manager.set_window_resolution(size)
+        self._hold_minimum_size()
+        if self.scene is not None:
+            self.scene.rebuild()
+        self._rebuild_modal()
+        self.notify(f"UI scale {self.ui_scale:g}x")
+
+    def cycle_ui_scale(self) -> None:
+        """1x -> 1.5x -> 2x -> 1x."""
+        self.set_ui_scale(UI_SCALES[(UI_SCALES.index(self.ui_scale) + 1) % len(UI_SCALES)])
+
+    def toggle_fullscreen(self) -> None:
+        """Full screen on / off (F11)."""
+        try:
+            if not self.fullscreen:
+                self.windowed_size = self.size
+                self.screen = pygame.display.set_mode((0, 0), pygame.FULLSCREEN)
+                self.fullscreen = True
+            else:
+                self.screen = pygame.display.set_mode(self.windowed_size, pygame.RESIZABLE)
+                self.fullscreen = False
+        except pygame.error as exc:
+            self.notify(f"full screen is not available: {exc}", error=True)
+            return
+        self.resized(self.size)
+
+    def resized(self, size: tuple[int, int]) -> None:
+        """The window changed size: tell the UI manager and lay the scene out again."""
+        size = self._at_least_minimum(size)
+        if self.screen.get_size() != size and not self.fullscreen:
+            self.screen = pygame.display.set_mode(size, pygame.RESIZABLE)
+        self.manager.set_window_resolution(self.size)
+        self.close_dialog()
+        if self.scene is not None:
+            self.scene.rebuild()
+        self._rebuild_modal()
+
+    def screenshot(self) -> Path:
+        """Save the window to ``saves/screenshots/<scene>-<time>.png``."""
+        self.screenshot_dir.mkdir(parents=True, exist_ok=True)
+        name = self.scene.name if self.scene else "app"
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        path = self.screenshot_dir / f"{name}-{stamp}.png"
+        n = 1
+        while path.exists():
+            n += 1
+            path = self.screenshot_dir / f"{name}-{stamp}-{n}.png"
+        atomic_write_with(path, lambda tmp: pygame.image.save(self.screen, tmp), suffix=".tmp.png")
+        self.last_screenshot = path
+        self.notify(f"screenshot saved: {path}")
+        return path
