@@ -21,27 +21,26 @@ import yaml
 from pygame_gui.elements import UIHorizontalSlider, UISelectionList, UITextEntryLine
 
 from agents.errors import AgentError
-from agents.runs.evaluate import evaluate, read_test_episodes, write_test_json
+from agents.runs.evaluate import read_test_episodes
 from agents.runs.folder import load_run, read_run_family
 from app.scenes.base import Scene
+from app.scenes.replay.keys import REPLAY_KEYS
+from app.scenes.replay.panel import PLAY_SPEEDS, ReplayPanel
+from app.scenes.replay.testing import ReplayTests
 from app.ui.dialogs import app_wording
-from app.ui.maze_view import OBSTACLE, SHORTEST, TRAIL, Viewport
-from app.ui.panel import TextPanel, draw_panel
-from app.ui.text import fit_text
-from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
-from app.ui.wording import REASONS, REASONS_SHORT, algo_name, fmt_number
+from app.ui.maze_view import SHORTEST, TRAIL, Viewport
+from app.ui.panel import TextPanel
+from app.ui.theme import SIZE_BODY, TEXT
+from app.ui.wording import REASONS_SHORT, fmt_number
 from sim.astar import astar
 from sim.maze import Maze
 
-MAX_TEST_EPISODES = 1000
 #: The maze switch says what it does: which maze the next tests run on.
 MAZE_BUTTON_EDITOR = "Test on the editor's maze"
 MAZE_BUTTON_OWN = "Test on the run's maze"
 
-PLAY_SPEEDS = (2, 5, 10, 20, 40)
 
-
-class ReplayScene(Scene):
+class ReplayScene(ReplayTests, ReplayPanel, Scene):
     """Replay of a run's test episodes."""
 
     name = "replay"
@@ -144,90 +143,6 @@ class ReplayScene(Scene):
             )
             return
         self.set_maze(maze)
-
-    # ------------------------------------------------------------------ testing
-    @property
-    def testing(self) -> bool:
-        """True while test episodes run."""
-        return self._thread is not None
-
-    def run_tests(self) -> None:
-        """Run N test episodes (epsilon 0, no A*) on a worker thread."""
-        if self.testing:
-            return
-        try:
-            n = int(self.entries["episodes"].get_text()) if self.active else int(self.n_episodes)
-            seed = int(self.entries["seed"].get_text()) if self.active else int(self.test_seed)
-        except ValueError:
-            self.game.notify("episodes and seed must be whole numbers", error=True)
-            return
-        if not 1 <= n <= MAX_TEST_EPISODES:
-            self.game.notify(f"episodes must be between 1 and {MAX_TEST_EPISODES}", error=True)
-            return
-        self.n_episodes, self.test_seed = str(n), str(seed)
-        try:
-            policy = self.run.policy(self.maze)
-        except AgentError as exc:  # the network does not fit this maze (size, observation)
-            self.game.show_message(app_wording(str(exc)), title="Cannot test this run")
-            return
-        cfg = self.run.config
-
-        def work():
-            try:
-                self._result = evaluate(
-                    policy,
-                    self.maze,
-                    episodes=n,
-                    seed=seed,
-                    algo=self.run.algo,
-                    reward=cfg.reward,
-                    **cfg.env_options(),
-                )
-            except Exception as exc:  # shown in the window; the thread must not die silently
-                self._error = f"{type(exc).__name__}: {exc}"
-
-        self._result = self._error = None
-        self._thread = threading.Thread(target=work, name="replay-tests", daemon=True)
-        self._thread.start()
-
-    def wait_for_tests(self, timeout: float = 60.0) -> None:
-        """Block until the test thread is done (tests, the benchmark)."""
-        if self._thread is not None:
-            self._thread.join(timeout)
-        self._collect()
-
-    def _collect(self) -> None:
-        if self._thread is None or self._thread.is_alive():
-            return
-        self._thread = None
-        if self._error:
-            self.game.show_message(f"testing failed: {self._error}", title="Testing failed")
-            return
-        self.episodes = self._result.episodes
-        self.summary = self._result.summary
-        self._summarise()
-        self._save_results()
-        self.select(0)
-
-    def _save_results(self) -> None:
-        """Keep the tests: ``test.json`` and ``test_episodes.json`` in the run folder (atomic writes).
-
-        Tests on another maze (the editor's) are not the run's own results and are not written."""
-        if not self.on_own_maze:
-            self.saved_note = "on another maze: not saved in the run folder"
-            return
-        try:
-            write_test_json(self.run_dir, self.summary, self.episodes)
-        except OSError as exc:
-            self.saved_note = "not saved"
-            self.game.notify(f"cannot save the test results: {exc.strerror or exc}", seconds=8, error=True)
-            return
-        self.saved_note = "saved to test.json and test_episodes.json"
-        self.game.notify(f"test results saved in {self.run_dir}")
-
-    def _summarise(self) -> None:
-        goals = sum(e["reason"] == "goal" for e in self.episodes)
-        self.goal_rate = goals / len(self.episodes) if self.episodes else 0.0
 
     def select(self, index: int, from_table: bool = False) -> None:
         """Pick episode ``index`` for replay (from its first step)."""
@@ -375,6 +290,22 @@ class ReplayScene(Scene):
         """Next playback speed."""
         self.play_speed = (self.play_speed + 1) % len(PLAY_SPEEDS)
 
+    def faster(self) -> None:
+        """+: the next speed up (the fastest stays)."""
+        self.play_speed = min(self.play_speed + 1, len(PLAY_SPEEDS) - 1)
+
+    def slower(self) -> None:
+        """−: the next speed down (the slowest stays)."""
+        self.play_speed = max(self.play_speed - 1, 0)
+
+    def next_episode(self) -> None:
+        """Down: replay the next test episode."""
+        self.select(self.selected + 1)
+
+    def previous_episode(self) -> None:
+        """Up: replay the previous test episode."""
+        self.select(self.selected - 1)
+
     def handle_event(self, event, consumed: bool) -> None:
         """Table selection, scrubbing and the replay keys."""
         if event.type == pygame_gui.UI_SELECTION_LIST_NEW_SELECTION and event.ui_element is self.table:
@@ -385,29 +316,7 @@ class ReplayScene(Scene):
             self.playing = False
             self.t = int(min(max(round(event.value), 0), max(self.length - 1, 0)))
         elif event.type == pygame.KEYDOWN:
-            key = event.key
-            if key == pygame.K_SPACE:
-                self.play_pause()
-            elif key == pygame.K_RIGHT:
-                self._step(1)
-            elif key == pygame.K_LEFT:
-                self._step(-1)
-            elif key == pygame.K_HOME:
-                self._step(-(10**9))
-            elif key == pygame.K_END:
-                self._step(10**9)
-            elif key == pygame.K_DOWN:
-                self.select(self.selected + 1)
-            elif key == pygame.K_UP:
-                self.select(self.selected - 1)
-            elif key in (pygame.K_PLUS, pygame.K_EQUALS, pygame.K_KP_PLUS):
-                self.play_speed = min(self.play_speed + 1, len(PLAY_SPEEDS) - 1)
-            elif key in (pygame.K_MINUS, pygame.K_KP_MINUS):
-                self.play_speed = max(self.play_speed - 1, 0)
-            elif key == pygame.K_r:
-                self.run_tests()
-            elif key == pygame.K_m:
-                self.toggle_maze()
+            REPLAY_KEYS.run(self, event.key, event.mod)
 
     def update(self, dt: float) -> None:
         """Collect finished tests; advance the playback with a fixed-step accumulator."""
@@ -453,64 +362,6 @@ class ReplayScene(Scene):
             g.text.draw(surface, label, pos, g.px(SIZE_BODY), TEXT, anchor="midleft")
         self._draw_panel(surface)
 
-    def _draw_panel(self, surface: pygame.Surface) -> None:
-        draw_panel(surface, self.panel_rect)
-        self.panel.begin(self.panel_text_rect)
-        self._fill_panel()
-        self.panel.draw(surface, background=False)
-
-    def _fill_panel(self) -> None:
-        g, t = self.game, self.panel
-        head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
-        t.marker_size = small
-        width = self.panel_rect.width - 2 * t.pad
-        t.add(
-            fit_text(g.text, f"{algo_name(self.run.algo)} on {self.maze.name}", head, width, bold=True),
-            head,
-            ACCENT,
-            bold=True,
-        )
-        trained = f"the family {self.family_spec}" if self.family_spec else self.run.maze.name
-        sub = self.run_dir.name if self.on_own_maze else f"on the editor's maze; trained on {trained}"
-        t.add(fit_text(g.text, sub, small, width), small, TEXT_DIM if self.on_own_maze else ACCENT)
-        if self.testing:
-            t.add("running test episodes…", body, ACCENT)
-        elif self.episodes:
-            s = self.summary or {}
-            ratio = s.get("path_ratio_mean")
-            colour = GOOD if self.goal_rate >= 0.5 else BAD
-            t.add(
-                f"test goal rate {100 * self.goal_rate:.0f} % of {len(self.episodes)}",
-                body,
-                colour,
-                bold=True,
-                right="" if ratio is None else f"path ratio {ratio:.2f}",
-            )
-            t.add(self.saved_note, small, TEXT_DIM)
-        else:
-            t.add("no test episodes yet: Run tests", body, TEXT_DIM)
-        ep = self.episode
-        t.add(
-            f"episode {self.selected + 1}: {REASONS.get(ep['reason'], ep['reason'])}, step {self.t} / {self.length - 1}"
-            if ep
-            else "",
-            body,
-            TEXT,
-        )
-        steps = len(self.shortest) - 1 if self.shortest else 0
-        t.add_swatches(
-            [(TRAIL, "agent"), (SHORTEST, f"shortest ({steps} steps)"), (OBSTACLE, "obstacle")], small
-        )
-        t.add(f"playback {PLAY_SPEEDS[self.play_speed]} steps/s", small, TEXT_DIM)
-
     def help_lines(self) -> list[tuple[str, str]]:
         """Replay keys."""
-        return [
-            ("R", "Runs the test episodes: the network alone, no random moves and no A* help."),
-            ("Space", "Plays or pauses the replay of the chosen test episode."),
-            ("Left / Right", "Goes one step back or forward."),
-            ("Home / End", "Goes to the first or the last step."),
-            ("Up / Down", "Chooses the previous or the next test episode."),
-            ("+ / −", "Plays faster or slower."),
-            ("M", "Tests on the editor's maze, or back on the maze the run was trained on."),
-        ]
+        return REPLAY_KEYS.help_lines()

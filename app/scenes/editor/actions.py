@@ -1,0 +1,207 @@
+"""What the editor's buttons and keys do besides painting: undo, validate, generate, train, test a run
+(``EditorActions`` is a mixin of ``EditorScene``: it needs ``game``, ``model``, ``path``,
+``selected``, ``form_values``, ``status_problem``, ``status_path`` and ``_revalidate``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from app.ui.forms import Field, FormWindow
+from sim.generate import DEFAULT_DENSITY, generate_maze
+from sim.maze import MazeError
+
+GENERATE_FIELDS = (
+    ("rows", "Rows", "12"),
+    ("cols", "Cols", "12"),
+    ("density", "Density", f"{DEFAULT_DENSITY:g}"),
+    ("obstacles", "Obstacles", "1"),
+    ("seed", "Seed", "0"),
+)
+
+
+class EditorActions:
+    """Undo / redo, Validate, the Generate window, Train and Test run…."""
+
+    def undo(self) -> None:
+        """Ctrl+Z."""
+        if self.model.undo():
+            self._after_restore()
+        else:
+            self.game.notify("nothing to undo")
+
+    def redo(self) -> None:
+        """Ctrl+Y."""
+        if self.model.redo():
+            self._after_restore()
+        else:
+            self.game.notify("nothing to redo")
+
+    def _after_restore(self) -> None:
+        if self.selected not in self.model.obstacles:
+            self.selected = None
+        self._revalidate()
+
+    def validate(self) -> None:
+        """Check the maze: draw its A* path, or say why there is none."""
+        self._revalidate()
+        self.show_path = True
+        if self.status_problem:
+            self.game.notify(f"invalid: {self.status_problem}", seconds=8, error=True)
+        else:
+            self.game.notify(f"valid: the shortest path has {len(self.status_path) - 1} steps")
+
+    def toggle_path(self) -> None:
+        """A: show or hide the shortest path."""
+        self.show_path = not self.show_path
+
+    def clear_waypoints(self) -> None:
+        """C: the selected obstacle's waypoints go (one undo step); nothing without a selection."""
+        if self.selected is None:
+            return
+        self.model.begin()
+        self.model.clear_waypoints(self.selected)
+        self.model.end()
+        self._changed()
+
+    # ------------------------------------------------------------------ generate
+    def open_generate(self) -> None:
+        """The Generate window: rows, cols, density, obstacles, seed; Generate or a blank grid."""
+        if self.model.seed is not None:
+            self.form_values["seed"] = str(
+                self.model.seed
+            )  # the seed of the maze on screen (its name ends -s<seed>)
+        fields = [Field(key, label, self.form_values[key]) for key, label, _ in GENERATE_FIELDS]
+        self.game.open_window(
+            FormWindow(
+                self.game,
+                "Generate a maze",
+                fields,
+                [
+                    ("Generate", self.generate_from),
+                    ("Blank grid", self.blank_from),
+                    ("Cancel", lambda v: None),
+                ],
+                entry_width=110,
+            )
+        )
+
+    def generate_from(self, values: dict[str, str]):
+        """Generate with the form's ``values``; a bad value keeps the window open."""
+        self.form_values.update({k: v.strip() for k, v in values.items()})
+        return None if self.generate() else False
+
+    def blank_from(self, values: dict[str, str]):
+        """A blank grid of the form's rows and cols; a bad value keeps the window open."""
+        self.form_values.update({k: v.strip() for k, v in values.items()})
+        return None if self.blank_from_form() else False
+
+    def _read_form(self) -> dict:
+        values = self.form_values
+        try:
+            out = {
+                "rows": int(values["rows"]),
+                "cols": int(values["cols"]),
+                "density": float(values["density"]),
+                "obstacles": int(values["obstacles"]),
+                "seed": int(values["seed"]),
+            }
+        except ValueError:
+            raise MazeError(
+                "the generate fields need whole numbers (rows, cols, obstacles, seed) and a density like 0.25"
+            ) from None
+        return out
+
+    def generate(self) -> bool:
+        """Generate a random solvable maze from the form's settings (undoable); False when they are bad."""
+        try:
+            form = self._read_form()
+            maze = generate_maze(
+                form["rows"],
+                form["cols"],
+                density=form["density"],
+                n_dynamic=form["obstacles"],
+                seed=form["seed"],
+            )
+        except (MazeError, ValueError) as exc:
+            self.game.notify(f"cannot generate: {exc}", seconds=8, error=True)
+            return False
+        self.model.load(maze)
+        self.selected = None
+        self.path = None
+        self._revalidate()
+        self.game.notify(f"generated {maze.name}")
+        return True
+
+    def blank_from_form(self) -> bool:
+        """An empty grid of the form's rows and cols (undoable); False when they are bad."""
+        try:
+            form = self._read_form()
+            self.model.blank(form["rows"], form["cols"])
+        except MazeError as exc:
+            self.game.notify(f"cannot make a blank maze: {exc}", seconds=8, error=True)
+            return False
+        self.selected = None
+        self.path = None
+        self._revalidate()
+        return True
+
+    # ------------------------------------------------------------------ leaving for another scene
+    def train(self) -> None:
+        """Open the train scene on this maze; an invalid maze is refused with the reason."""
+        problem = self.model.problem()
+        if problem:
+            self.game.notify(f"cannot train: {problem}", seconds=10, error=True)
+            return
+        g, maze = self.game, self.model.to_maze()
+        kept = g.kept_training  # the training left with Back, if any
+        same = kept is not None and not kept.family and kept.base_maze == maze
+
+        def start_new() -> None:
+            g.kept_training = None
+            g.open_scene("train", maze=maze)
+
+        def save_then_new() -> None:
+            if g.save_training(kept) is not None:
+                start_new()
+
+        if kept is None or (not same and not kept.unsaved()):
+            start_new()
+            return
+        choices = [("Continue it", lambda: g.open_scene("train", controller=kept))] if same else []
+        if kept.unsaved():
+            choices += [("Save it, start new", save_then_new), ("Discard it, start new", start_new)]
+        else:
+            choices += [("Start a new run", start_new)]
+        where = "on this maze" if same else "on another maze"
+        saved = "It is not saved." if kept.unsaved() else "It is saved."
+        g.ask(
+            f"There is a training {where}: {kept.describe()}. {saved}",
+            choices + [("Cancel", None)],
+            title="Train again",
+        )
+
+    def test_run_dialog(self) -> None:
+        """Pick a run folder to test on this maze."""
+        if self.status_problem:
+            self.game.notify(f"cannot test on an invalid maze: {self.status_problem}", seconds=8, error=True)
+            return
+        runs = self.game.runs_dir
+        self.game.open_file_dialog(
+            "Test a run on this maze: pick its folder",
+            self.test_run_path,
+            initial=runs if runs.is_dir() else None,
+            directories=True,
+        )
+
+    def test_run_path(self, path: Path) -> None:
+        """Open the run folder ``path`` in the replay scene, testing on this maze; problems get a dialog."""
+        path = Path(path)
+        if path.is_file():
+            path = path.parent
+        problem = self.model.problem()
+        if problem:
+            self.game.notify(f"cannot test on an invalid maze: {problem}", seconds=8, error=True)
+            return
+        self.game.try_open_scene(
+            "replay", "Cannot test this run here", run_dir=path, maze=self.model.to_maze()
+        )

@@ -1,0 +1,69 @@
+"""The replay scene's side panel above the episode table (``ReplayPanel`` is a mixin of
+``ReplayScene``)."""
+
+from __future__ import annotations
+
+import pygame
+
+from app.ui.maze_view import OBSTACLE, SHORTEST, TRAIL
+from app.ui.panel import draw_panel
+from app.ui.text import fit_text
+from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
+from app.ui.wording import REASONS, algo_name
+
+PLAY_SPEEDS = (2, 5, 10, 20, 40)
+
+
+class ReplayPanel:
+    """The run's name, the test summary, the episode being replayed and the legend (needs ``game``,
+    ``panel``, ``panel_rect``, ``panel_text_rect``, ``run``, ``maze``, ``episodes``, ``summary``...)."""
+
+    def _draw_panel(self, surface: pygame.Surface) -> None:
+        draw_panel(surface, self.panel_rect)
+        self.panel.begin(self.panel_text_rect)
+        self._fill_panel()
+        self.panel.draw(surface, background=False)
+
+    def _fill_panel(self) -> None:
+        g, t = self.game, self.panel
+        head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
+        t.marker_size = small
+        width = self.panel_rect.width - 2 * t.pad
+        t.add(
+            fit_text(g.text, f"{algo_name(self.run.algo)} on {self.maze.name}", head, width, bold=True),
+            head,
+            ACCENT,
+            bold=True,
+        )
+        trained = f"the family {self.family_spec}" if self.family_spec else self.run.maze.name
+        sub = self.run_dir.name if self.on_own_maze else f"on the editor's maze; trained on {trained}"
+        t.add(fit_text(g.text, sub, small, width), small, TEXT_DIM if self.on_own_maze else ACCENT)
+        if self.testing:
+            t.add("running test episodes…", body, ACCENT)
+        elif self.episodes:
+            s = self.summary or {}
+            ratio = s.get("path_ratio_mean")
+            colour = GOOD if self.goal_rate >= 0.5 else BAD
+            t.add(
+                f"test goal rate {100 * self.goal_rate:.0f} % of {len(self.episodes)}",
+                body,
+                colour,
+                bold=True,
+                right="" if ratio is None else f"path ratio {ratio:.2f}",
+            )
+            t.add(self.saved_note, small, TEXT_DIM)
+        else:
+            t.add("no test episodes yet: Run tests", body, TEXT_DIM)
+        ep = self.episode
+        t.add(
+            f"episode {self.selected + 1}: {REASONS.get(ep['reason'], ep['reason'])}, step {self.t} / {self.length - 1}"
+            if ep
+            else "",
+            body,
+            TEXT,
+        )
+        steps = len(self.shortest) - 1 if self.shortest else 0
+        t.add_swatches(
+            [(TRAIL, "agent"), (SHORTEST, f"shortest ({steps} steps)"), (OBSTACLE, "obstacle")], small
+        )
+        t.add(f"playback {PLAY_SPEEDS[self.play_speed]} steps/s", small, TEXT_DIM)

@@ -1,0 +1,100 @@
+"""The replay scene's test episodes: run on a worker thread so the window stays live, then kept
+in the run folder (``ReplayTests`` is a mixin of ``ReplayScene``: it needs ``game``, ``run``,
+``run_dir``, ``maze``, ``entries``, ``n_episodes``, ``test_seed``, ``on_own_maze`` and ``select``)."""
+
+from __future__ import annotations
+
+import threading
+
+from agents.errors import AgentError
+from agents.runs.evaluate import evaluate, write_test_json
+from app.ui.dialogs import app_wording
+
+MAX_TEST_EPISODES = 1000
+
+
+class ReplayTests:
+    """Run tests: N episodes with epsilon 0 and no A*, the results saved as test.json."""
+
+    @property
+    def testing(self) -> bool:
+        """True while test episodes run."""
+        return self._thread is not None
+
+    def run_tests(self) -> None:
+        """Run N test episodes (epsilon 0, no A*) on a worker thread."""
+        if self.testing:
+            return
+        try:
+            n = int(self.entries["episodes"].get_text()) if self.active else int(self.n_episodes)
+            seed = int(self.entries["seed"].get_text()) if self.active else int(self.test_seed)
+        except ValueError:
+            self.game.notify("episodes and seed must be whole numbers", error=True)
+            return
+        if not 1 <= n <= MAX_TEST_EPISODES:
+            self.game.notify(f"episodes must be between 1 and {MAX_TEST_EPISODES}", error=True)
+            return
+        self.n_episodes, self.test_seed = str(n), str(seed)
+        try:
+            policy = self.run.policy(self.maze)
+        except AgentError as exc:  # the network does not fit this maze (size, observation)
+            self.game.show_message(app_wording(str(exc)), title="Cannot test this run")
+            return
+        cfg = self.run.config
+
+        def work():
+            try:
+                self._result = evaluate(
+                    policy,
+                    self.maze,
+                    episodes=n,
+                    seed=seed,
+                    algo=self.run.algo,
+                    reward=cfg.reward,
+                    **cfg.env_options(),
+                )
+            except Exception as exc:  # shown in the window; the thread must not die silently
+                self._error = f"{type(exc).__name__}: {exc}"
+
+        self._result = self._error = None
+        self._thread = threading.Thread(target=work, name="replay-tests", daemon=True)
+        self._thread.start()
+
+    def wait_for_tests(self, timeout: float = 60.0) -> None:
+        """Block until the test thread is done (tests, the benchmark)."""
+        if self._thread is not None:
+            self._thread.join(timeout)
+        self._collect()
+
+    def _collect(self) -> None:
+        if self._thread is None or self._thread.is_alive():
+            return
+        self._thread = None
+        if self._error:
+            self.game.show_message(f"testing failed: {self._error}", title="Testing failed")
+            return
+        self.episodes = self._result.episodes
+        self.summary = self._result.summary
+        self._summarise()
+        self._save_results()
+        self.select(0)
+
+    def _save_results(self) -> None:
+        """Keep the tests: ``test.json`` and ``test_episodes.json`` in the run folder (atomic writes).
+
+        Tests on another maze (the editor's) are not the run's own results and are not written."""
+        if not self.on_own_maze:
+            self.saved_note = "on another maze: not saved in the run folder"
+            return
+        try:
+            write_test_json(self.run_dir, self.summary, self.episodes)
+        except OSError as exc:
+            self.saved_note = "not saved"
+            self.game.notify(f"cannot save the test results: {exc.strerror or exc}", seconds=8, error=True)
+            return
+        self.saved_note = "saved to test.json and test_episodes.json"
+        self.game.notify(f"test results saved in {self.run_dir}")
+
+    def _summarise(self) -> None:
+        goals = sum(e["reason"] == "goal" for e in self.episodes)
+        self.goal_rate = goals / len(self.episodes) if self.episodes else 0.0
