@@ -39,6 +39,7 @@ if __name__ == "__main__":
     _stop_at_once()  # before the first import; main() installs the handlers that save work
 
 import argparse  # noqa: E402
+import importlib  # noqa: E402
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -47,24 +48,6 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str):
         """Print ``main.py COMMAND: error: ...`` alone and exit 2 (no usage block)."""
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
-
-
-def seed_arg(text: str) -> int:
-    """``--seed``: a non-negative integer (gymnasium refuses negative seeds)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid seed {text!r}: use a non-negative integer") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"invalid seed {value}: use a non-negative integer")
-    return value
-
-
-def path_arg(text: str) -> str:
-    """``--out``: a path that is not empty (``""`` would write into the current folder)."""
-    if not text.strip():
-        raise argparse.ArgumentTypeError("an empty path: name the file or folder to write")
-    return text
 
 
 def threads_arg(text: str) -> int:
@@ -81,7 +64,7 @@ def threads_arg(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser for every command of DESIGN section 9."""
+    """The argument parser for every command of DESIGN section 9 (each command adds its own)."""
     parser = OneLineParser(
         prog="main.py",
         description="DDQNA Maze Lab: build grid mazes and watch Double DQN with A* guidance learn to cross them.",
@@ -105,170 +88,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="text and widget scale for projectors",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
+    # each command module owns its arguments; importing one loads neither torch nor numpy
+    from app.commands import COMMANDS
 
-    p = sub.add_parser("generate", help="write a random solvable maze")
-    p.add_argument("--rows", type=int, default=10, help="grid rows (3-64, default 10)")
-    p.add_argument("--cols", type=int, default=10, help="grid columns (3-64, default 10)")
-    p.add_argument("--dynamic", type=int, default=1, help="number of dynamic obstacles")
-    p.add_argument(
-        "--density",
-        type=float,
-        default=None,
-        help="wall density (default 0.20, chosen by measurement: see the README)",
-    )
-    p.add_argument(
-        "--seed",
-        type=seed_arg,
-        default=0,
-        help="generator seed (default 0): the same seed gives the same maze",
-    )
-    p.add_argument(
-        "--placement",
-        choices=("random", "on_path"),
-        default="random",
-        help="where obstacles start: anywhere free, or on the middle third of the shortest path",
-    )
-    p.add_argument("--name", default=None, help="the maze's name (default: from the size and seed)")
-    p.add_argument("--out", type=path_arg, required=True, help="maze file to write (.yaml)")
-    p.add_argument("--force", action="store_true", help="replace --out even when it is not a maze file")
-
-    p = sub.add_parser("plan", help="print the A* path and its cost")
-    p.add_argument("maze", help="the maze file")
-
-    p = sub.add_parser("train", help="train an agent on a maze, with a progress bar")
-    p.add_argument("maze", nargs="?", default=None, help="the maze file to train on (or give --mazes SPEC)")
-    p.add_argument(
-        "--algo",
-        default=None,
-        help="ddqna, ddqn-star, ddqn, ppo or a2c (default: the --config file's, else ddqna)",
-    )
-    p.add_argument("--episodes", type=int, default=None, help="training episodes (default 2000)")
-    p.add_argument(
-        "--seed",
-        type=seed_arg,
-        default=None,
-        help="seed of the network, exploration, replay and obstacles (default 0)",
-    )
-    p.add_argument(
-        "--out",
-        type=path_arg,
-        default=None,
-        help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)",
-    )
-    p.add_argument(
-        "--preset",
-        default=None,
-        help="named settings under the rest: classroom (the app's default, beyond the paper) or paper "
-        "(the paper's DDQNA); see agents/learning/presets.py",
-    )
-    p.add_argument("--config", default=None, help="YAML file of agent settings")
-    p.add_argument(
-        "--set", action="append", default=[], metavar="KEY=VALUE", help="override one agent setting"
-    )
-    p.add_argument(
-        "--obs",
-        choices=("position", "local", "onehot"),
-        default=None,
-        help="observation: position (the paper's), local, or onehot (default: position; local with --mazes)",
-    )
-    p.add_argument("--mazes", default=None, help="train on a maze family: a folder or random:RxC:...")
-    p.add_argument(
-        "--test-episodes",
-        type=int,
-        default=None,
-        help="test episodes after training (default 100; 0: none; with --resume, the run's own)",
-    )
-    p.add_argument(
-        "--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint"
-    )
-    p.add_argument(
-        "--init-from",
-        default=None,
-        metavar="RUN",
-        help="the paper's sequential protocol: start from the run folder RUN's agent (weights, and "
-        "target, optimizer and replay as the carry_* settings say), epsilon reset",
-    )
-    p.add_argument(
-        "--restart",
-        action="store_true",
-        help="with --resume DIR: train that run again from episode 0 with its run.yaml (any algorithm)",
-    )
-    p.add_argument(
-        "--checkpoint-every",
-        type=int,
-        default=100,
-        metavar="K",
-        help="checkpoint every K episodes (and on Ctrl+C)",
-    )
-    p.add_argument(
-        "--eval-every",
-        type=int,
-        default=None,
-        metavar="K",
-        help="every K episodes, greedy test episodes (no A*, epsilon 0) to eval.csv "
-        "(default 50; 0: off; with --resume, the run's own)",
-    )
-    p.add_argument(
-        "--eval-episodes",
-        type=int,
-        default=None,
-        metavar="N",
-        help="test episodes of each periodic evaluation (default 10; with --resume, the run's own)",
-    )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-
-    p = sub.add_parser("test", help="run test episodes, write DIR/test.json")
-    p.add_argument("target", help="a run folder, or a planner: astar-static, astar-replan, dstar-lite")
-    p.add_argument("--episodes", type=int, default=100, help="test episodes (default 100)")
-    p.add_argument(
-        "--seed", type=seed_arg, default=None, help="test seed (default: the run's own seed; 0 for planners)"
-    )
-    p.add_argument("--maze", default=None, help="maze file (default: the run's own maze)")
-    p.add_argument("--mazes", default=None, help="test on a maze family: a folder or random:RxC:...")
-    p.add_argument("--out", type=path_arg, default=None, help="output folder (planners)")
-
-    p = sub.add_parser("screenshot", help="render the maze view headless to a PNG")
-    p.add_argument("maze", help="the maze file to draw")
-    p.add_argument("--run", default=None, help="draw this run's test path")
-    p.add_argument("--out", type=path_arg, required=True, help="the PNG to write (atomically)")
-    p.add_argument("--cell", type=int, default=48, help="pixels per cell")
-
-    p = sub.add_parser("experiment", help="a whole study: runs, statistics, report, plots")
-    p.add_argument(
-        "config", help="the study's YAML file (format ddqna-experiment/1), e.g. assets/experiments/paper.yaml"
-    )
-    p.add_argument(
-        "--out",
-        type=path_arg,
-        required=True,
-        help="the study folder: runs/, results.csv, report.md, plots/ (resumed if it exists)",
-    )
-    p.add_argument("--workers", type=int, default=None, help="parallel jobs (default: all cores)")
-    p.add_argument(
-        "--backend",
-        choices=("local", "ray"),
-        default="local",
-        help="where jobs run: local processes or a Ray cluster",
-    )
-    p.add_argument(
-        "--ray-address", default=None, help="address of a running Ray cluster (with --backend ray)"
-    )
-    p.add_argument(
-        "--only",
-        default=None,
-        metavar="ALGOS",
-        help="comma-separated algorithms to train now (e.g. ddqna,ppo); the report covers every finished run",
-    )
-    p.add_argument(
-        "--report-only",
-        action="store_true",
-        help="train nothing: write the report from the runs that have finished",
-    )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-
-    p = sub.add_parser("bench", help="the performance benchmark, as JSON")
-    p.add_argument("--only", default=None, help="comma-separated: env,guidance,train,study,projection,gui")
-    p.add_argument("--quick", action="store_true", help="shorter timings (for tests)")
+    for name, module_name in COMMANDS.items():
+        module = importlib.import_module(f"app.commands.{module_name}")
+        module.add_arguments(sub.add_parser(name, help=module.HELP))
     return parser
 
 

@@ -1,5 +1,6 @@
 """The layers: sim never loads pygame or torch, agents never loads pygame; the rooms of sim/
-and agents/ import one way, without circles.
+and agents/ import one way, without circles; in app/, core/ and ui/ never import a scene or a
+command, ui/ never imports core/, and app/ has no circles either.
 
 Each check imports every module of the package (found with pkgutil, so it grows with the
 package) in a fresh interpreter and reports what ended up in ``sys.modules``.
@@ -79,13 +80,13 @@ ROOMS = (
 )
 
 
-def import_graph() -> dict[str, set[str]]:
-    """Every module of sim/ and agents/ and the project modules it imports, read from the source
+def import_graph(packages: tuple[str, ...] = ("sim", "agents")) -> dict[str, set[str]]:
+    """Every module of ``packages`` and the modules of them it imports, read from the source
     (``import x.y`` and ``from x import y`` at any depth, ``x.y`` counted when it is a module)."""
     import ast
 
     paths = {}
-    for package in ("sim", "agents"):
+    for package in packages:
         for path in (ROOT / package).rglob("*.py"):
             parts = list(path.relative_to(ROOT).with_suffix("").parts)
             paths[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
@@ -166,3 +167,38 @@ def test_the_graph_sees_function_level_imports():
     graph = import_graph()
     assert "agents.baselines.sb3" in graph["agents.runs.folder"]  # imported inside a method
     assert room_of("agents.study.report.figures") == len(ROOMS) - 1
+
+
+# ---------------------------------------------------------------------------- the app's rooms
+
+
+def test_no_import_circles_in_app():
+    assert import_circles(import_graph(("app",))) == []
+
+
+def test_core_and_ui_import_no_scene_and_ui_no_core():
+    """The frame (core/) and the screen pieces (ui/) know no scene and no command (the game opens
+    scenes by name, ``app.core.stack.SCENES``); ui/ knows no game either (it is handed what it draws)."""
+    graph = import_graph(("app",))
+    lower = ("app.core", "app.ui")
+    wrong = [
+        f"{module} imports {other}"
+        for module, imports in sorted(graph.items())
+        for other in sorted(imports)
+        if (module.startswith(lower) and other.startswith(("app.scenes", "app.commands")))
+        or (module.startswith("app.ui") and other.startswith("app.core"))
+    ]
+    assert wrong == []
+    assert "app.ui.theme" in graph["app.ui.text"] and "app.core.keys" in graph["app.core.events"]
+
+
+def test_building_the_parser_loads_neither_torch_nor_numpy_nor_pygame():
+    """Every command adds its own arguments (``add_arguments``): importing them must stay cheap, so
+    ``--help`` and a bad argument answer at once and ``--threads`` is set before torch loads."""
+    code = (
+        "import sys, main; main.build_parser(); "
+        "print(sorted({m.split('.')[0] for m in sys.modules} & {'torch', 'numpy', 'pygame'}))"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"

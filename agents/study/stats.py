@@ -30,7 +30,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-# app/plots.py imports the curve smoothing from here; its home is agents.curves
+# app/ui/plots.py imports the curve smoothing from here; its home is agents.curves
 from agents.curves import moving_average  # noqa: F401
 
 

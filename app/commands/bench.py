@@ -2,9 +2,20 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 
 from app.commands import UserError
+
+#: What ``main.py --help`` says the command does.
+HELP = "the performance benchmark, as JSON"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``bench`` command's arguments."""
+    p.add_argument("--only", default=None, help="comma-separated: env,guidance,train,study,projection,gui")
+    p.add_argument("--quick", action="store_true", help="shorter timings (for tests)")
+
 
 SECTIONS = ("env", "guidance", "train", "study", "projection", "gui")
 

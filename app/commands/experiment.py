@@ -10,6 +10,7 @@ matplotlib drawing.
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import time
@@ -19,8 +20,48 @@ from typing import Any
 from agents.runs.interrupts import Interrupted
 from agents.runs.lock import FolderLock
 from app.commands import UserError
+from app.commands.args import path_arg
 from sim.names import label as shown_name
 from sim.names import printable
+
+#: What ``main.py --help`` says the command does.
+HELP = "a whole study: runs, statistics, report, plots"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``experiment`` command's arguments."""
+    p.add_argument(
+        "config", help="the study's YAML file (format ddqna-experiment/1), e.g. assets/experiments/paper.yaml"
+    )
+    p.add_argument(
+        "--out",
+        type=path_arg,
+        required=True,
+        help="the study folder: runs/, results.csv, report.md, plots/ (resumed if it exists)",
+    )
+    p.add_argument("--workers", type=int, default=None, help="parallel jobs (default: all cores)")
+    p.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="where jobs run: local processes or a Ray cluster",
+    )
+    p.add_argument(
+        "--ray-address", default=None, help="address of a running Ray cluster (with --backend ray)"
+    )
+    p.add_argument(
+        "--only",
+        default=None,
+        metavar="ALGOS",
+        help="comma-separated algorithms to train now (e.g. ddqna,ppo); the report covers every finished run",
+    )
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="train nothing: write the report from the runs that have finished",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
 
 #: pixels per cell of a path figure panel
 PANEL_CELL_PX = 24

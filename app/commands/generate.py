@@ -2,12 +2,44 @@
 
 from __future__ import annotations
 
+import argparse
 import os
 from pathlib import Path
 
 from app.commands import UserError
-from sim.generate import DEFAULT_DENSITY, generate_maze
+from app.commands.args import path_arg, seed_arg
 from sim.names import printable
+
+#: What ``main.py --help`` says the command does.
+HELP = "write a random solvable maze"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``generate`` command's arguments."""
+    p.add_argument("--rows", type=int, default=10, help="grid rows (3-64, default 10)")
+    p.add_argument("--cols", type=int, default=10, help="grid columns (3-64, default 10)")
+    p.add_argument("--dynamic", type=int, default=1, help="number of dynamic obstacles")
+    p.add_argument(
+        "--density",
+        type=float,
+        default=None,
+        help="wall density (default 0.20, chosen by measurement: see the README)",
+    )
+    p.add_argument(
+        "--seed",
+        type=seed_arg,
+        default=0,
+        help="generator seed (default 0): the same seed gives the same maze",
+    )
+    p.add_argument(
+        "--placement",
+        choices=("random", "on_path"),
+        default="random",
+        help="where obstacles start: anywhere free, or on the middle third of the shortest path",
+    )
+    p.add_argument("--name", default=None, help="the maze's name (default: from the size and seed)")
+    p.add_argument("--out", type=path_arg, required=True, help="maze file to write (.yaml)")
+    p.add_argument("--force", action="store_true", help="replace --out even when it is not a maze file")
 
 
 def is_maze_file(path: Path) -> bool:
@@ -39,6 +71,8 @@ def check_out(out: Path, force: bool) -> None:
 def run(args) -> int:
     """Generate the maze described by ``args`` and write it to ``args.out``."""
     check_out(Path(args.out), getattr(args, "force", False))
+    from sim.generate import DEFAULT_DENSITY, generate_maze
+
     density = DEFAULT_DENSITY if args.density is None else args.density
     try:
         maze = generate_maze(

@@ -2,13 +2,24 @@
 
 from __future__ import annotations
 
-from sim.astar import astar, path_cost
-from sim.maze import Maze
+import argparse
+
 from sim.names import printable
+
+#: What ``main.py --help`` says the command does.
+HELP = "print the A* path and its cost"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``plan`` command's arguments."""
+    p.add_argument("maze", help="the maze file")
 
 
 def run(args) -> int:
     """Load the maze and print its A* path, one cell per step, and the cost."""
+    from sim.astar import astar, path_cost
+    from sim.maze import Maze
+
     maze = Maze.load(args.maze)
     path = astar(maze.walls, maze.start, maze.goal)
     assert path is not None  # Maze.load guarantees the goal is reachable

@@ -8,14 +8,31 @@ Figures 5-6.
 
 from __future__ import annotations
 
+import argparse
 import io
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from app.commands import UserError
+from app.commands.args import path_arg
 from sim.fileio import atomic_write_bytes
-from sim.maze import Maze
 from sim.names import printable
+
+if TYPE_CHECKING:
+    from sim.maze import Maze
+
+#: What ``main.py --help`` says the command does.
+HELP = "render the maze view headless to a PNG"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``screenshot`` command's arguments."""
+    p.add_argument("maze", help="the maze file to draw")
+    p.add_argument("--run", default=None, help="draw this run's test path")
+    p.add_argument("--out", type=path_arg, required=True, help="the PNG to write (atomically)")
+    p.add_argument("--cell", type=int, default=48, help="pixels per cell")
+
 
 MAX_IMAGE_SIDE = 16384
 
@@ -50,6 +67,8 @@ def run(args) -> int:
     out = Path(args.out)
     if out.suffix.lower() != ".png":
         raise UserError(f"--out {args.out}: the screenshot is a PNG; give a file name ending in .png")
+    from sim.maze import Maze
+
     maze = Maze.load(args.maze)
     if max(maze.rows, maze.cols) * args.cell > MAX_IMAGE_SIDE:
         raise UserError(

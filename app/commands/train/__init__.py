@@ -1,0 +1,105 @@
+"""``train MAZE --algo NAME --episodes N --seed S --out DIR`` and ``train --resume DIR``.
+
+The command's arguments are here; the work is in ``work`` (it imports torch, so it loads
+only when the command runs, never while the command line is parsed).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from app.commands.args import path_arg, seed_arg
+
+#: What ``main.py --help`` says the command does.
+HELP = "train an agent on a maze, with a progress bar"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``train`` command's arguments."""
+    p.add_argument("maze", nargs="?", default=None, help="the maze file to train on (or give --mazes SPEC)")
+    p.add_argument(
+        "--algo",
+        default=None,
+        help="ddqna, ddqn-star, ddqn, ppo or a2c (default: the --config file's, else ddqna)",
+    )
+    p.add_argument("--episodes", type=int, default=None, help="training episodes (default 2000)")
+    p.add_argument(
+        "--seed",
+        type=seed_arg,
+        default=None,
+        help="seed of the network, exploration, replay and obstacles (default 0)",
+    )
+    p.add_argument(
+        "--out",
+        type=path_arg,
+        default=None,
+        help="run folder (default saves/runs/<maze>__<algo>__<seed>__<time>)",
+    )
+    p.add_argument(
+        "--preset",
+        default=None,
+        help="named settings under the rest: classroom (the app's default, beyond the paper) or paper "
+        "(the paper's DDQNA); see agents/learning/presets.py",
+    )
+    p.add_argument("--config", default=None, help="YAML file of agent settings")
+    p.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override one agent setting"
+    )
+    p.add_argument(
+        "--obs",
+        choices=("position", "local", "onehot"),
+        default=None,
+        help="observation: position (the paper's), local, or onehot (default: position; local with --mazes)",
+    )
+    p.add_argument("--mazes", default=None, help="train on a maze family: a folder or random:RxC:...")
+    p.add_argument(
+        "--test-episodes",
+        type=int,
+        default=None,
+        help="test episodes after training (default 100; 0: none; with --resume, the run's own)",
+    )
+    p.add_argument(
+        "--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint"
+    )
+    p.add_argument(
+        "--init-from",
+        default=None,
+        metavar="RUN",
+        help="the paper's sequential protocol: start from the run folder RUN's agent (weights, and "
+        "target, optimizer and replay as the carry_* settings say), epsilon reset",
+    )
+    p.add_argument(
+        "--restart",
+        action="store_true",
+        help="with --resume DIR: train that run again from episode 0 with its run.yaml (any algorithm)",
+    )
+    p.add_argument(
+        "--checkpoint-every",
+        type=int,
+        default=100,
+        metavar="K",
+        help="checkpoint every K episodes (and on Ctrl+C)",
+    )
+    p.add_argument(
+        "--eval-every",
+        type=int,
+        default=None,
+        metavar="K",
+        help="every K episodes, greedy test episodes (no A*, epsilon 0) to eval.csv "
+        "(default 50; 0: off; with --resume, the run's own)",
+    )
+    p.add_argument(
+        "--eval-episodes",
+        type=int,
+        default=None,
+        metavar="N",
+        help="test episodes of each periodic evaluation (default 10; with --resume, the run's own)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args) -> int:
+    """Run the command (``work.run``)."""
+    from app.commands.train.work import run
+
+    return run(args)
