@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from app.ui.dialogs import app_wording
 from app.ui.forms import Field, FormWindow
 from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import MazeError
@@ -146,17 +147,21 @@ class EditorActions:
         return True
 
     # ------------------------------------------------------------------ leaving for another scene
-    def train(self) -> None:
-        """Open the train scene on this maze; an invalid maze is refused with the reason."""
+    def train(self, after: Path | None = None) -> None:
+        """Open the train scene on this maze (``after``: starting from that saved run); an invalid
+        maze is refused with the reason."""
         problem = self.model.problem()
         if problem:
             self.game.notify(f"cannot train: {problem}", seconds=10, error=True)
             return
         g, maze = self.game, self.model.to_maze()
         kept = g.kept_training  # the training left with Back, if any
-        same = kept is not None and not kept.family and kept.base_maze == maze
+        same = kept is not None and not kept.family and kept.base_maze == maze and after is None
 
         def start_new() -> None:
+            if after is not None:
+                self._train_after(maze, after)
+                return
             g.kept_training = None
             g.open_scene("train", maze=maze)
 
@@ -179,6 +184,36 @@ class EditorActions:
             choices + [("Cancel", None)],
             title="Train again",
         )
+
+    def train_after_dialog(self) -> None:
+        """Pick a saved run folder to train this maze after it (the paper's maze-after-maze training)."""
+        if self.status_problem:
+            self.game.notify(f"cannot train: {self.status_problem}", seconds=8, error=True)
+            return
+        runs = self.game.runs_dir
+        self.game.open_file_dialog(
+            "Train this maze after a saved run: pick its folder",
+            lambda path: self.train(after=path.parent if path.is_file() else path),
+            initial=runs if runs.is_dir() else None,
+            directories=True,
+        )
+
+    def _train_after(self, maze, folder: Path) -> None:
+        """The train view on ``maze``, its agent starting from the run in ``folder``; a run it
+        cannot start from is a message, and the editor stays."""
+        from agents.errors import AgentError
+        from agents.learning.presets import app_default
+        from app.scenes.train.controller import TrainController
+
+        g = self.game
+        try:
+            controller = TrainController(maze, config=app_default("ddqna"))
+            controller.start_after(Path(folder))
+        except (AgentError, MazeError) as exc:
+            g.show_message(app_wording(str(exc)), title="Cannot train after this run")
+            return
+        g.kept_training = None
+        g.open_scene("train", controller=controller)
 
     def test_run_dialog(self) -> None:
         """Pick a run folder to test on this maze."""

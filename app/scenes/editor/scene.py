@@ -97,6 +97,12 @@ class EditorScene(EditorActions, EditorTools, EditorPanel, EditorFiles, EditorSe
             self.test_run_dialog,
             tooltip="test a saved run (a local-observation agent) on this maze",
         )
+        self.button(
+            flow.next(self.button_width("Train after…")),
+            "Train after…",
+            self.train_after_dialog,
+            tooltip="train this maze after a saved run: its agent goes on from that run's network",
+        )
         self.search_button = self.button(
             flow.next(self.button_width("A* search")),
             "A* search",
