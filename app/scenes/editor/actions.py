@@ -185,17 +185,26 @@ class EditorActions:
             title="Train again",
         )
 
-    def train_after_dialog(self) -> None:
-        """Pick a saved run folder to train this maze after it (the paper's maze-after-maze training)."""
+    def _pick_run(self, title: str, refusal: str, then) -> None:
+        """The file dialog for a run folder (a file picked in it stands for its folder), on a
+        valid maze only: ``then(folder)``; else ``refusal`` with the maze's problem."""
         if self.status_problem:
-            self.game.notify(f"cannot train: {self.status_problem}", seconds=8, error=True)
+            self.game.notify(f"{refusal}: {self.status_problem}", seconds=8, error=True)
             return
         runs = self.game.runs_dir
         self.game.open_file_dialog(
-            "Train this maze after a saved run: pick its folder",
-            lambda path: self.train(after=path.parent if path.is_file() else path),
+            title,
+            lambda path: then(path.parent if path.is_file() else path),
             initial=runs if runs.is_dir() else None,
             directories=True,
+        )
+
+    def train_after_dialog(self) -> None:
+        """Pick a saved run folder to train this maze after it (the paper's maze-after-maze training)."""
+        self._pick_run(
+            "Train this maze after a saved run: pick its folder",
+            "cannot train",
+            lambda folder: self.train(after=folder),
         )
 
     def _train_after(self, maze, folder: Path) -> None:
@@ -217,15 +226,8 @@ class EditorActions:
 
     def test_run_dialog(self) -> None:
         """Pick a run folder to test on this maze."""
-        if self.status_problem:
-            self.game.notify(f"cannot test on an invalid maze: {self.status_problem}", seconds=8, error=True)
-            return
-        runs = self.game.runs_dir
-        self.game.open_file_dialog(
-            "Test a run on this maze: pick its folder",
-            self.test_run_path,
-            initial=runs if runs.is_dir() else None,
-            directories=True,
+        self._pick_run(
+            "Test a run on this maze: pick its folder", "cannot test on an invalid maze", self.test_run_path
         )
 
     def test_run_path(self, path: Path) -> None:
