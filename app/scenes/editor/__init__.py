@@ -6,7 +6,7 @@ the model alone (``app.scenes.editor.model``) never imports pygame."""
 
 from __future__ import annotations
 
-import importlib
+from app.lazy import lazy_names
 
 _WHERE = {
     "GENERATE_FIELDS": "actions",
@@ -24,9 +24,4 @@ _WHERE = {
 }
 __all__ = sorted(_WHERE)
 
-
-def __getattr__(name: str):
-    """``from app.scenes.editor import EditorScene`` and the other names, loaded from their module."""
-    if name not in _WHERE:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+__getattr__ = lazy_names(__name__, _WHERE)

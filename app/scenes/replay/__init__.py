@@ -4,7 +4,7 @@ The names of the old ``app.scenes.replay`` module are importable from here, load
 
 from __future__ import annotations
 
-import importlib
+from app.lazy import lazy_names
 
 _WHERE = {
     "MAZE_BUTTON_EDITOR": "scene",
@@ -16,9 +16,4 @@ _WHERE = {
 }
 __all__ = sorted(_WHERE)
 
-
-def __getattr__(name: str):
-    """``from app.scenes.replay import ReplayScene`` and the other names, loaded from their module."""
-    if name not in _WHERE:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+__getattr__ = lazy_names(__name__, _WHERE)

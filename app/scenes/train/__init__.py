@@ -5,7 +5,7 @@ module are importable from here; they load on first use, so importing the contro
 
 from __future__ import annotations
 
-import importlib
+from app.lazy import lazy_names
 
 _WHERE = {
     "MAX_STEP_BUDGET_S": "controller",
@@ -23,9 +23,4 @@ _WHERE = {
 }
 __all__ = sorted(_WHERE)
 
-
-def __getattr__(name: str):
-    """``from app.scenes.train import TrainScene`` and the other names, loaded from their module."""
-    if name not in _WHERE:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+__getattr__ = lazy_names(__name__, _WHERE)
