@@ -4,6 +4,7 @@ thread per test process and the Hypothesis profiles."""
 from __future__ import annotations
 
 import os
+import signal
 import sys
 from pathlib import Path
 from typing import Callable
@@ -16,6 +17,11 @@ for _name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
 os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 if "torch" in sys.modules:  # a plugin imported it before this file: tell it too
     sys.modules["torch"].set_num_threads(1)
+# A suite started in the background (nohup, `cmd &` in a script) inherits SIGINT ignored, and so
+# would every process it starts (the program keeps an ignored signal ignored, as nohup asks):
+# the Ctrl+C tests then signal children that cannot hear it. They stand for a terminal's start.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 import pytest  # noqa: E402
 from hypothesis import settings  # noqa: E402
