@@ -56,6 +56,23 @@ def test_the_editor_trains_the_classroom_preset_and_the_paper_is_one_choice_away
     assert train.algo_menu.selected_option[0] == "DDQNA paper"
 
 
+def test_the_paper_preset_is_one_click_on_the_toolbar_and_back(game):
+    from app.scenes.editor import EditorScene
+
+    open_scene(game, EditorScene(game, Maze.load(PAPER / "env-01.yaml")))
+    press(game, pygame.K_t, frames=3)
+    train = game.scene
+    assert preset_of(train.config) == "classroom" and train.preset_button.text == "Paper's DDQNA"
+    click(game, train.preset_button)
+    train = game.scene
+    assert train.config == preset_config("paper") and game.modal is None  # nothing trained yet
+    assert train.algo_menu.selected_option[0] == "DDQNA paper"
+    assert "DDQNA as in the paper" in drawn_texts(game)
+    assert train.preset_button.text == "Classroom DDQNA"
+    click(game, train.preset_button)
+    assert preset_of(game.scene.config) == "classroom" and game.scene.preset_button.text == "Paper's DDQNA"
+
+
 def failing_scene(game):
     """A paper-DDQNA train view whose network prefers east everywhere, after 150 episodes at a 95 %
     training goal rate and a greedy test at 0 %."""

@@ -50,7 +50,30 @@ def test_a_maze_trains_after_a_saved_run(game, tmp_path):
     assert train.controller.run.started_from == run.name and train.controller.run.episode == 0
     start = train.controller.trainer.weights(0)
     assert all(torch.equal(start[name], weights[name]) for name in weights)
-    assert f"on env-02, after {run.name}" in " ".join(drawn_texts(game, frames=2))
+    texts = drawn_texts(game, frames=2)
+    assert "on env-02" in " ".join(texts) and f"after the run {run.name}" in texts
+
+
+def test_a_projector_names_the_run_it_started_after_under_details(tmp_path):
+    from app.core.game import Game
+    from app.scenes.train import TrainScene
+    from app.scenes.train.controller import TrainController
+
+    run, weights = saved_run(tmp_path / "runs")
+    controller = TrainController.after(Maze.load(PAPER / "env-02.yaml"), run, episodes=7)
+    assert controller.config.episodes == 7 and controller.run.started_from == run.name
+    start = controller.trainer.weights(0)
+    assert all(torch.equal(start[name], weights[name]) for name in weights)
+    game = Game(size=(1280, 800), ui_scale=2.0, autosave_dir=None)
+    try:
+        train = open_scene(game, TrainScene(game, controller.base_maze, controller=controller))
+        assert train.projector
+        assert run.name not in " ".join(drawn_texts(game, frames=2))  # the numbers first
+        press(game, pygame.K_d, frames=2)
+        assert f"after the run {run.name}" in " ".join(drawn_texts(game, frames=2))  # wrapped
+    finally:
+        game.text.record = None
+        game.shutdown()
 
 
 def test_a_run_that_does_not_fit_the_maze_is_a_message_and_the_editor_stays(game, tmp_path):

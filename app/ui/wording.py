@@ -75,6 +75,20 @@ MENU_CHOICES = (
     ("ddqn-star", "DDQN*"),
     ("ddqn", "DDQN"),
 )
+#: The toolbar's one-click switch between the two presets: the preset it switches to when the
+#: run is not already it -> (button label, tooltip).
+PRESET_SWITCH = {
+    "paper": ("Paper's DDQNA", "one click: the paper's DDQNA (position only, A* p = 0.5)"),
+    "classroom": ("Classroom DDQNA", "one click: the app's default DDQNA (one-hot position, move mask)"),
+}
+
+
+def preset_switch_target(config) -> str:
+    """The preset the toolbar's switch offers for a run with ``config``: the classroom default
+    from the paper's, the paper's from anything else."""
+    return "classroom" if menu_choice(config) == "paper" else "paper"
+
+
 #: The menu's entry for a DDQNA run whose settings are no preset's (changed in Settings…).
 OWN_CHOICE = ("own", "DDQNA own settings")
 

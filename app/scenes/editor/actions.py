@@ -216,8 +216,7 @@ class EditorActions:
 
         g = self.game
         try:
-            controller = TrainController(maze, config=app_default("ddqna"))
-            controller.start_after(Path(folder))
+            controller = TrainController.after(maze, Path(folder), episodes=app_default("ddqna").episodes)
         except (AgentError, MazeError) as exc:
             g.show_message(app_wording(str(exc)), title="Cannot train after this run")
             return

@@ -367,14 +367,26 @@ class TrainController:
         episode count. ``AgentError`` in one line for a run the app cannot continue (not a DQN
         run, a maze family, a network that does not fit this maze); the training on screen is
         then left as it was."""
-        folder = Path(folder)
         if self.family:
             raise AgentError("a maze family trains from scratch; train one maze to start after a saved run")
-        config, _maze, _seed = read_run_yaml(folder)
-        if config.algo not in DQN_ALGOS:
-            raise AgentError(
-                f"{folder.name}: is a {config.algo} run; the app continues DDQNA, DDQN* and DDQN runs"
-            )
-        config = config.replace(episodes=self.config.episodes)
-        trainer = Trainer([self.base_maze], [config], [self.seed], starts=[load_run_carry(folder)])
+        config, trainer = _after_run(self.base_maze, Path(folder), self.config.episodes, self.seed)
         self.restart(config=config, trainer=trainer)
+
+    @classmethod
+    def after(cls, maze: Maze, folder: Path, episodes: int, seed: int = 0) -> "TrainController":
+        """A new controller training ``maze`` for ``episodes`` after the saved run in ``folder``
+        (as ``start_after``, without building a fresh agent first only to replace it)."""
+        config, trainer = _after_run(maze, Path(folder), episodes, seed)
+        return cls(maze, seed, config=config, trainer=trainer)
+
+
+def _after_run(maze: Maze, folder: Path, episodes: int, seed: int) -> tuple[AgentConfig, Trainer]:
+    """The settings and the trainer of a training of ``maze`` after the run in ``folder``."""
+    maze.validate(source=maze.name)
+    config, _maze, _seed = read_run_yaml(folder)
+    if config.algo not in DQN_ALGOS:
+        raise AgentError(
+            f"{folder.name}: is a {config.algo} run; the app continues DDQNA, DDQN* and DDQN runs"
+        )
+    config = config.replace(episodes=episodes)
+    return config, Trainer([maze], [config], [seed], starts=[load_run_carry(folder)])

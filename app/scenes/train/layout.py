@@ -10,10 +10,22 @@ from app.scenes.train.controller import SPEEDS
 from app.ui.forms import WideDropDown
 from app.ui.layout import FlowLayout
 from app.ui.theme import SIZE_BODY
-from app.ui.wording import menu_choice, menu_options
+from app.ui.wording import PRESET_SWITCH, menu_choice, menu_options, preset_switch_target
 
 #: The widest the speed label gets.
 SPEED_LABEL_SAMPLE = "speed 1000/s"
+
+
+def _preset_switch(scene, flow: FlowLayout) -> None:
+    """The one-click switch between the paper's DDQNA and the classroom default (not for a
+    family run, which has its own recipe)."""
+    if scene.family:
+        return
+    target = preset_switch_target(scene.config)
+    label, tip = PRESET_SWITCH[target]
+    scene.preset_button = scene.button(
+        flow.next(scene.button_width(label)), label, lambda: scene.choose_algo(target), tooltip=tip
+    )
 
 
 def build_train_widgets(scene) -> None:
@@ -24,7 +36,12 @@ def build_train_widgets(scene) -> None:
     labels = [label for _, label in options]
     current = dict(options)[menu_choice(scene.config)]
     menu_w = max(g.text.font(g.px(16)).size(label)[0] for label in labels) + g.px(56)
+    scene.preset_button = None
+    if scene.projector:  # beside Back: the row has room, another row would cost the numbers
+        _preset_switch(scene, flow)
     scene.algo_menu = scene.add(WideDropDown(labels, current, flow.next(menu_w), g.manager))
+    if not scene.projector:
+        _preset_switch(scene, flow)
     play_w = max(scene.button_width(label) for label in ("Play", "Pause", scene.more_label))
     scene.play_button = scene.button(flow.next(play_w), "Play", scene.play_pause, tooltip="Space")
     # On a projector the column is narrow and the numbers need the room: Step, End episode and

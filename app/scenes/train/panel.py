@@ -198,8 +198,9 @@ class TrainPanel:
         else:
             t.add(fit_text(g.text, run_title(c.config), head, width, bold=True), head, ACCENT, bold=True)
             beyond = beyond_paper_text(c.config)  # the heading's own line: names are long
-            after = f", after {state.started_from}" if state.started_from else ""
-            t.add((f"{beyond}; " if beyond else "") + f"on {c.maze.name}{after}", small, TEXT_DIM)
+            t.add((f"{beyond}; " if beyond else "") + f"on {c.maze.name}", small, TEXT_DIM)
+        if state.started_from and (scene.details_open or not scene.projector):  # as the family line
+            t.add(f"after the run {state.started_from}", small, TEXT_DIM)
         if c.family and (scene.details_open or not scene.projector):
             t.add(
                 f"maze {state.maze_index + 1} of a family of {len(c.family)}, a new one each episode",
