@@ -2,7 +2,9 @@
 
 A family spec is either a folder of maze files, or
 ``random:ROWSxCOLS:density=D:dynamic=K:count=N:seed=S`` — N generated mazes with seeds
-S, S+1, ..., S+N-1 (so two specs with disjoint seed ranges never share a maze).
+S, S+1, ..., S+N-1 (so two specs with disjoint seed ranges never share a maze). ``dynamic=A-B``
+gives the mazes A, A+1, ..., B moving obstacles in turn (maze seed S+i has A + i mod (B-A+1)),
+so a family of 1-3 obstacles holds each count equally often.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ MAX_FAMILY_SIZE = 100_000
 #: 100 cells here, so this is some seconds; 100,000 mazes of 64x64 took over 5 minutes
 #: before a word was printed
 MAX_FAMILY_CELLS = 1_000_000
-RANDOM_KEYS = {"density": float, "dynamic": int, "count": int, "seed": int, "placement": str}
+RANDOM_KEYS = {"density": float, "dynamic": str, "count": int, "seed": int, "placement": str}
 
 
 def parse_family(spec: str) -> list[Maze]:
@@ -47,7 +49,7 @@ def _random_family(spec: str) -> list[Maze]:
         raise MazeError(f"--mazes {spec}: the size must be ROWSxCOLS; {usage}") from None
     values: dict[str, object] = {
         "density": DEFAULT_DENSITY,
-        "dynamic": 1,
+        "dynamic": "1",
         "count": 100,
         "seed": 0,
         "placement": "random",
@@ -76,13 +78,14 @@ def _random_family(spec: str) -> list[Maze]:
             f"the limit is {MAX_FAMILY_CELLS:,} (count={most} at this size), or save the mazes to a folder"
         )
     seed = int(values["seed"])
+    low, high = _dynamic_range(spec, str(values["dynamic"]))
     try:
         return [
             generate_maze(
                 rows,
                 cols,
                 density=float(values["density"]),
-                n_dynamic=int(values["dynamic"]),
+                n_dynamic=low + i % (high - low + 1),
                 seed=seed + i,
                 placement=str(values["placement"]),
                 name=f"random-{rows}x{cols}-s{seed + i}",
@@ -91,3 +94,15 @@ def _random_family(spec: str) -> list[Maze]:
         ]
     except ValueError as exc:
         raise MazeError(f"--mazes {spec}: {exc}") from None
+
+
+def _dynamic_range(spec: str, raw: str) -> tuple[int, int]:
+    """``dynamic=K`` -> (K, K); ``dynamic=A-B`` -> (A, B); anything else is a ``MazeError``."""
+    low, dash, high = raw.partition("-")
+    try:
+        bounds = (int(low), int(high) if dash else int(low))
+    except ValueError:
+        raise MazeError(f"--mazes {spec}: dynamic must be a count K or a range A-B, got {raw!r}") from None
+    if bounds[0] > bounds[1]:
+        raise MazeError(f"--mazes {spec}: dynamic={raw}: the range's first count must not be above its last")
+    return bounds

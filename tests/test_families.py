@@ -30,6 +30,14 @@ def test_folder_spec(tmp_path):
     assert [m.shape for m in mazes] == [(8, 9)] * 3
 
 
+def test_a_range_of_obstacle_counts_takes_each_count_in_turn():
+    mazes = parse_family("random:15x15:density=0.2:dynamic=1-3:count=7:seed=300000")
+    assert [len(m.obstacles) for m in mazes] == [1, 2, 3, 1, 2, 3, 1]
+    # the same seeds with one count give the same walls: the range changes only the obstacles
+    one = parse_family("random:15x15:density=0.2:dynamic=1:count=7:seed=300000")
+    assert mazes[0] == one[0] and all((a.walls == b.walls).all() for a, b in zip(mazes, one))
+
+
 @pytest.mark.parametrize(
     "spec, fragment",
     [
@@ -39,6 +47,8 @@ def test_folder_spec(tmp_path):
         ("random:10x10:count=0", "count"),
         ("random:100x100", "between"),
         ("/no/such/folder", "neither"),
+        ("random:10x10:dynamic=x", "a count K or a range A-B"),
+        ("random:10x10:dynamic=3-1", "first count"),
     ],
 )
 def test_bad_specs(spec, fragment):
@@ -94,6 +104,8 @@ def test_train_and_test_on_a_family(tmp_path):
     assert proc.returncode == 0, proc.stderr
     planner = json.loads((tmp_path / "p" / "test.json").read_text())
     assert planner["path_ratio_mean"] in (None, 1.0)
+    if planner["path_ratio_mean"] is not None:  # the blind shortest path is never longer than itself
+        assert planner["path_ratio_median"] == 1.0 and planner["path_ratio_over_2"] == 0.0
     assert_one_line_error(
         main_py("train", "--mazes", "random:10x10:count=3", "--obs", "position"), "--obs local"
     )

@@ -292,7 +292,9 @@ def evaluate_family(
     them, or a planner built for that maze). The result has the ``test.json`` keys over all
     episodes (``maze`` is the family spec, ``shortest_path_steps`` None) plus ``per_maze``:
     each maze's goal rate, mean steps and path ratio; ``path_ratio_mean`` is steps ÷ that
-    maze's A* steps, averaged over every goal-reaching episode.
+    maze's A* steps, averaged over every goal-reaching episode; ``path_ratio_median`` is their
+    median and ``path_ratio_over_2`` the share of them longer than twice the shortest path (a few
+    long wanders move the mean, not the median).
     """
     records: list[dict[str, Any]] = []
     per_maze = []
@@ -322,7 +324,11 @@ def evaluate_family(
         )
     summary = summarise(records, mazes[0], algo=algo, seed=seed)
     summary.update(
-        maze=family, shortest_path_steps=None, path_ratio_mean=float(np.mean(ratios)) if ratios else None
+        maze=family,
+        shortest_path_steps=None,
+        path_ratio_mean=float(np.mean(ratios)) if ratios else None,
+        path_ratio_median=float(np.median(ratios)) if ratios else None,
+        path_ratio_over_2=float(np.mean(np.asarray(ratios) > 2.0)) if ratios else None,
     )
     summary["per_maze"] = per_maze
     return summary

@@ -186,14 +186,20 @@ class RunProgress:
             fraction = min(TRAINING_SHARE, TRAINING_SHARE * count / max(1, self.episodes_of[name]))
             delta += fraction - self.partial.get(name, 0.0)
             self.partial[name] = fraction
-        if delta > 0:
-            self.bar.update(delta)
+        self._advance(delta)
 
     def written(self, names: list[str], jobs_done: int, jobs_total: int) -> None:
         """Runs whose folders were just written."""
         if self.bar is not None:
-            self.bar.update(sum(1.0 - self.partial.pop(name, 0.0) for name in names))
+            self._advance(sum(1.0 - self.partial.pop(name, 0.0) for name in names))
             self.bar.set_postfix_str(f"jobs {jobs_done}/{jobs_total}", refresh=True)
+
+    def _advance(self, amount: float) -> None:
+        """Move the bar on by ``amount`` runs, never past its total (a resumed job's runs are
+        counted from what is left of them, and float sums of shares can overshoot by a hair)."""
+        room = self.bar.total - self.bar.n
+        if amount > 0 and room > 0:
+            self.bar.update(min(amount, room))
 
     def close(self) -> None:
         """End the bar."""

@@ -16,7 +16,10 @@ HELP = "run test episodes, write DIR/test.json"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The ``test`` command's arguments."""
-    p.add_argument("target", help="a run folder, or a planner: astar-static, astar-replan, dstar-lite")
+    p.add_argument(
+        "target",
+        help="a run folder, a planner (astar-static, astar-replan, dstar-lite) or a shipped agent (seeing-agent)",
+    )
     p.add_argument("--episodes", type=int, default=100, help="test episodes (default 100)")
     p.add_argument(
         "--seed", type=seed_arg, default=None, help="test seed (default: the run's own seed; 0 for planners)"

@@ -6,8 +6,9 @@ from pathlib import Path
 
 from agents.errors import AgentError
 from agents.runs.evaluate import check_test_size, evaluate, evaluate_family, write_test_json
-from agents.runs.folder import load_run
+from agents.runs.folder import RUNS_ROOT, load_run
 from agents.runs.lock import FolderLock, busy_error, lock_holder
+from agents.runs.shipped import SHIPPED_AGENTS, is_shipped, shipped_agent_dir
 from app.commands import UserError
 from sim.families import parse_family
 from sim.maze import Maze
@@ -19,7 +20,10 @@ PLANNER_NAMES = ("astar-static", "astar-replan", "dstar-lite")
 def print_summary(summary: dict) -> None:
     """One line of the key test figures."""
     ratio = summary["path_ratio_mean"]
+    median = summary.get("path_ratio_median")  # families only
     reasons = ", ".join(f"{k} {v}" for k, v in summary["end_reasons"].items() if v)
+    if median is not None:
+        reasons += f"; path ratio median {median:.2f}, {100 * summary['path_ratio_over_2']:.1f}% over 2"
     print(
         f"{printable(summary['algo'])} on {printable(summary['maze'])}: goal rate {100 * summary['goal_rate']:.1f}% over {summary['episodes']} episodes, "
         f"steps {summary['steps_mean']:.1f} +- {summary['steps_sd']:.1f}, path ratio {'-' if ratio is None else f'{ratio:.2f}'} ({reasons})"
@@ -38,9 +42,12 @@ def run(args) -> int:
             check_test_size(args.episodes, 1000)
         with FolderLock(args.out, clean_temps=False):
             return _test_planner(args, 0 if args.seed is None else args.seed)
-    run_dir = Path(args.target)
+    run_dir = shipped_agent_dir(args.target) or Path(args.target)
     if not run_dir.exists() and not any(sep in args.target for sep in "/\\"):
-        raise UserError(f"{args.target}: neither a run folder nor a planner ({', '.join(PLANNER_NAMES)})")
+        raise UserError(
+            f"{args.target}: neither a run folder, a planner ({', '.join(PLANNER_NAMES)}) "
+            f"nor a shipped agent ({', '.join(SHIPPED_AGENTS)})"
+        )
     try:
         loaded = load_run(run_dir)
     except AgentError:
@@ -48,12 +55,20 @@ def run(args) -> int:
         if holder is not None:  # still training: "model.pt: missing" sent people looking for a lost file
             raise busy_error(run_dir, holder) from None
         raise
-    out = Path(args.out) if args.out else run_dir
+    out = Path(args.out) if args.out else _default_out(args.target, run_dir)
     if not args.mazes:
         check_test_size(args.episodes, loaded.config.max_steps)
     with FolderLock(out, clean_temps=False):  # a run being trained (or tested) by another process is refused
         # the run's own seed unless told otherwise: the seed its training-time test used
         return _test_run(args, loaded, out, loaded.seed if args.seed is None else args.seed)
+
+
+def _default_out(target: str, run_dir: Path) -> Path:
+    """Where ``test`` writes without ``--out``: the run's own folder, except for a shipped agent,
+    whose folder stays as shipped (its tests go under ``saves/runs/tests/``)."""
+    if not is_shipped(run_dir):
+        return run_dir
+    return RUNS_ROOT / "tests" / (target if target in SHIPPED_AGENTS else run_dir.name)
 
 
 def _test_planner(args, seed: int) -> int:
