@@ -236,3 +236,44 @@ def explain_walk(walk, blocked_by: str | None = None, short: bool = False) -> st
         f"Without obstacles the network alone reaches the goal in {steps} moves: its tests fail "
         "on the moving obstacles."
     )
+
+
+#: The pre-trained seeing agent (``agents.runs.shipped.SEEING_AGENT``), run without training.
+SEEING_BUTTON = "Seeing agent"
+SEEING_TOOLTIP = "run the pre-trained seeing agent on this maze: no training"
+SEEING_TITLE = "Pre-trained seeing agent (no training)"
+#: The train panel's heading for it, longest first, each with what the line under it then adds
+#: (the side panel at 1x and the projector's narrow column take the shorter ones).
+SEEING_TITLES = (
+    (SEEING_TITLE, ""),
+    ("Pre-trained seeing agent", "no training: "),
+    ("Seeing agent", "pre-trained, no training: "),
+)
+SEEING_SUBTITLE = "the network alone: ε 0, no A*"
+SEEING_SUBTITLE_SHORT = "ε 0, no A*"
+#: Its goal rate: every episode is the network alone, so there is no separate test rate.
+SEEING_RATE = "goal rate (the network alone)"
+#: ... where that does not fit on one line beside its value (a projector's narrow column).
+SEEING_RATE_SHORT = "network's goal rate"
+SEEING_RATE_NOTE = "mean of the last 100 episodes; each one is a test"
+SEEING_EXPLAINED = (
+    "This agent was trained beforehand and does not learn here: ε 0 (no random moves), A* p 0 "
+    "(no A* moves), no updates of its network. It sees the cells around it, so it drives a maze of any size."
+)
+SEEING_FAILED = "Cannot run the seeing agent"
+SEEING_LOADING = "Loading the pre-trained seeing agent…"
+
+
+def start_hint(watching: bool, short: bool = False) -> str:
+    """The train panel's line before the first step: how to start the training (or the watched agent)."""
+    return f"press Space to {'run it' if watching else 'train'}" + ("" if short else ", N for one step")
+
+
+def seeing_missing(folder) -> str:
+    """The one line when the shipped seeing agent's folder is not there."""
+    return f"The pre-trained seeing agent is not installed: {folder} is missing (make seeing-agent makes it)."
+
+
+def seeing_finished(episodes: int, more: int) -> str:
+    """What the panel and the message line say when a watched agent has run all its episodes."""
+    return f"The seeing agent ran {episodes} episode{'' if episodes == 1 else 's'}. Run {more} more (Space)."

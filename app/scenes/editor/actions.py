@@ -1,4 +1,5 @@
-"""What the editor's buttons and keys do besides painting: undo, validate, generate, train, test a run
+"""What the editor's buttons and keys do besides painting: undo, validate, generate, train, test a run,
+run the pre-trained seeing agent
 (``EditorActions`` is a mixin of ``EditorScene``: it needs ``game``, ``model``, ``path``,
 ``selected``, ``form_values``, ``status_problem``, ``status_path`` and ``_revalidate``)."""
 
@@ -8,6 +9,7 @@ from pathlib import Path
 
 from app.ui.dialogs import app_wording
 from app.ui.forms import Field, FormWindow
+from app.ui.wording import SEEING_FAILED, SEEING_LOADING, seeing_missing
 from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import MazeError
 
@@ -20,8 +22,25 @@ GENERATE_FIELDS = (
 )
 
 
+def seeing_agent_dir() -> Path:
+    """The shipped seeing agent's run folder, looked up when asked (tests point it elsewhere)."""
+    from agents.runs import shipped
+
+    return shipped.SEEING_AGENT
+
+
+def _shown_path(folder: Path) -> str:
+    """``folder`` as the project names it (``saves/agents/...``) when it is inside the project."""
+    from app import project_root
+
+    try:
+        return Path(folder).resolve().relative_to(project_root()).as_posix()
+    except ValueError:
+        return str(folder)
+
+
 class EditorActions:
-    """Undo / redo, Validate, the Generate window, Train and Test run…."""
+    """Undo / redo, Validate, the Generate window, Train, Test run… and the seeing agent."""
 
     def undo(self) -> None:
         """Ctrl+Z."""
@@ -221,6 +240,34 @@ class EditorActions:
             g.show_message(app_wording(str(exc)), title="Cannot train after this run")
             return
         g.kept_training = None
+        g.open_scene("train", controller=controller)
+
+    def seeing_agent(self) -> None:
+        """The train view running the pre-trained seeing agent on this maze, without training it;
+        an invalid maze is refused as Test run… refuses it, and a seeing agent that is not
+        installed (or cannot be read) is a message: the editor stays. A training kept from an
+        earlier visit stays kept (nothing here replaces it)."""
+        from agents.errors import AgentError
+        from app.scenes.train.controller import TrainController
+
+        g = self.game
+        problem = self.model.problem()
+        if problem:
+            g.notify(f"cannot run the seeing agent on an invalid maze: {problem}", seconds=8, error=True)
+            return
+        folder = seeing_agent_dir()
+        if not (folder / "run.yaml").is_file():
+            g.show_message(seeing_missing(_shown_path(folder)), title=SEEING_FAILED)
+            return
+        if g.screen is not None:  # torch and the network load in seconds the first time
+            from app.core.overlays import draw_busy
+
+            draw_busy(g.canvas, SEEING_LOADING)
+        try:
+            controller = TrainController.watch(self.model.to_maze(), folder)
+        except (AgentError, MazeError) as exc:
+            g.show_message(app_wording(str(exc)), title=SEEING_FAILED)
+            return
         g.open_scene("train", controller=controller)
 
     def test_run_dialog(self) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import pygame
 
 from app.core.keys import KeyMap, KeyRow, Press
+from app.ui.wording import SEEING_TOOLTIP
 
 TOOLS = ("wall", "erase", "start", "goal", "obstacle", "waypoint")
 TOOL_LABELS = {
@@ -88,6 +89,12 @@ EDITOR_KEYS = KeyMap(
         ),
         KeyRow(
             "T", "Trains an agent on this maze in the train view.", (Press(pygame.K_t, "train", name="T"),)
+        ),
+        KeyRow(
+            "W",
+            "Watches the pre-trained seeing agent on this maze in the train view, without training: "
+            "its network alone (ε 0, no A*), with the Q map and the reward terms.",
+            (Press(pygame.K_w, "seeing_agent", name="W", tip="{key}: " + SEEING_TOOLTIP),),
         ),
     )
 )

@@ -25,6 +25,7 @@ from app.ui.layout import FlowLayout
 from app.ui.maze_view import MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
 from app.ui.panel import TextPanel
 from app.ui.theme import ACCENT
+from app.ui.wording import SEEING_BUTTON
 from sim.constants import Cell
 from sim.maze import Maze
 
@@ -102,6 +103,12 @@ class EditorScene(EditorActions, EditorTools, EditorPanel, EditorFiles, EditorSe
             "Train after…",
             self.train_after_dialog,
             tooltip="train this maze after a saved run: its agent goes on from that run's network",
+        )
+        self.button(
+            flow.next(self.button_width(SEEING_BUTTON)),
+            SEEING_BUTTON,
+            self.seeing_agent,
+            tooltip=keys.tooltip("seeing_agent"),
         )
         self.search_button = self.button(
             flow.next(self.button_width("A* search")),

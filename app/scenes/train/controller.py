@@ -16,12 +16,20 @@ from pathlib import Path
 import numpy as np
 
 from agents.errors import AgentError
+from agents.learning.carry import Carry
 from agents.learning.config import DQN_ALGOS, AgentConfig
 from agents.learning.diagnosis import GreedyWalk, greedy_walk, needs_explaining
 from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
 from agents.learning.presets import app_default
 from agents.learning.trainer import SOURCES, StepResult, Trainer
-from agents.runs.folder import load_run_carry, read_run_yaml, run_name, write_run
+from agents.runs.folder import (
+    check_network_fits,
+    load_run,
+    load_run_carry,
+    read_run_yaml,
+    run_name,
+    write_run,
+)
 from sim.maze import Maze
 
 #: Speed settings in env steps per second; ``None`` is "as fast as the frame budget allows".
@@ -35,6 +43,10 @@ MAX_STEP_BUDGET_S = 0.020
 WINDOW = 100
 #: Greedy evaluation steps taken per call while the evaluation runs beside training.
 EVAL_SLICE = 25
+#: Episodes a watched pre-trained agent runs before it pauses (then it runs on this many more).
+WATCH_EPISODES = 100
+#: A watched agent never updates: the replay memory only has to hold what it stores, not a training's worth.
+WATCH_REPLAY = 1000
 
 
 class TrainController:
@@ -71,6 +83,8 @@ class TrainController:
         self._saved_steps = 0
         self._other_s = 0.0
         self._update_end: float | None = None
+        #: True for a pre-trained agent that only acts (``watch``): nothing learns, nothing to save.
+        self.watching = False
         self.restart(config.algo if config else algo, config=config, trainer=trainer)
 
     # ------------------------------------------------------------------ the run
@@ -152,8 +166,9 @@ class TrainController:
         return self.evaluator.rows if self.evaluator else []
 
     def unsaved(self) -> bool:
-        """True when the run has trained since it was last saved (or was never saved)."""
-        return self.run.env_steps > 0 and self.run.env_steps != self._saved_steps
+        """True when the run has trained since it was last saved (or was never saved); never
+        for a watched agent, which learns nothing."""
+        return not self.watching and self.run.env_steps > 0 and self.run.env_steps != self._saved_steps
 
     def describe(self) -> str:
         """'DDQNA classroom on env-01, 340 episodes' for questions and messages."""
@@ -377,7 +392,37 @@ class TrainController:
         """A new controller training ``maze`` for ``episodes`` after the saved run in ``folder``
         (as ``start_after``, without building a fresh agent first only to replace it)."""
         config, trainer = _after_run(maze, Path(folder), episodes, seed)
-        return cls(maze, seed, config=config, trainer=trainer)
+        return cls(maze, seed=seed, config=config, trainer=trainer)
+
+    @classmethod
+    def watch(
+        cls, maze: Maze, folder: Path, episodes: int = WATCH_EPISODES, seed: int = 0
+    ) -> "TrainController":
+        """A controller that runs the saved agent in ``folder`` on ``maze`` without training it:
+        its weights, ε 0, A* p 0 and no gradient update ever (``learning_starts`` at its most),
+        no periodic test (every episode already is one); ``watching`` is set. ``AgentError`` in
+        one line for a folder that is no DQN-family run or whose network cannot drive ``maze``."""
+        maze.validate(source=maze.name)
+        folder = Path(folder)
+        run = load_run(folder)
+        if run.algo not in DQN_ALGOS:
+            raise AgentError(f"{folder.name}: is a {run.algo} run; the app runs DDQNA, DDQN* and DDQN agents")
+        check_network_fits(run, maze)
+        config = run.config.replace(
+            episodes=int(episodes),
+            epsilon_start=0.0,
+            epsilon_end=0.0,
+            guidance_p=0.0,
+            guidance_decay=1.0,
+            learning_starts=10**9,
+            replay_size=WATCH_REPLAY,
+        )
+        # the weights alone: a carry.pt's target, Adam state and replay serve only a training
+        start = Carry.from_weights(folder.name, run.weights)
+        trainer = Trainer([maze], [config], [seed], starts=[start])
+        controller = cls(maze, seed=seed, config=config, trainer=trainer, eval_every=0)
+        controller.watching = True
+        return controller
 
 
 def _after_run(maze: Maze, folder: Path, episodes: int, seed: int) -> tuple[AgentConfig, Trainer]:

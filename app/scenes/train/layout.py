@@ -18,8 +18,8 @@ SPEED_LABEL_SAMPLE = "speed 1000/s"
 
 def _preset_switch(scene, flow: FlowLayout) -> None:
     """The one-click switch between the paper's DDQNA and the classroom default (not for a
-    family run, which has its own recipe)."""
-    if scene.family:
+    family run, which has its own recipe, nor for a watched agent, which is what it was trained to be)."""
+    if scene.family or scene.controller.watching:
         return
     target = preset_switch_target(scene.config)
     label, tip = PRESET_SWITCH[target]
@@ -28,35 +28,8 @@ def _preset_switch(scene, flow: FlowLayout) -> None:
     )
 
 
-def build_train_widgets(scene) -> None:
-    """Create every widget of ``scene`` (a ``TrainScene``) for the window size and UI scale."""
-    g = scene.game
-    flow, pad, bh = scene.toolbar()
-    options = menu_options(scene.config)
-    labels = [label for _, label in options]
-    current = dict(options)[menu_choice(scene.config)]
-    menu_w = max(g.text.font(g.px(16)).size(label)[0] for label in labels) + g.px(56)
-    scene.preset_button = None
-    if scene.projector:  # beside Back: the row has room, another row would cost the numbers
-        _preset_switch(scene, flow)
-    scene.algo_menu = scene.add(WideDropDown(labels, current, flow.next(menu_w), g.manager))
-    if not scene.projector:
-        _preset_switch(scene, flow)
-    play_w = max(scene.button_width(label) for label in ("Play", "Pause", scene.more_label))
-    scene.play_button = scene.button(flow.next(play_w), "Play", scene.play_pause, tooltip="Space")
-    # On a projector the column is narrow and the numbers need the room: Step, End episode and
-    # Trail stay on their keys (N, E, T; F1 lists them).
-    if not scene.projector:
-        scene.button(flow.next(scene.button_width("Step")), "Step", scene.single_step, tooltip="N")
-        scene.button(
-            flow.next(scene.button_width("End episode")), "End episode", scene.finish_episode, tooltip="E"
-        )
-    scene.toggle_buttons = {}
-    toggles = (("astar", "A* path", "A"), ("q", "Q map", "Q"), ("trail", "Trail", "T"))
-    for what, label, key in toggles[:2] if scene.projector else toggles:
-        scene.toggle_buttons[what] = scene.button(
-            flow.next(scene.button_width(label)), label, lambda x=what: scene.toggle(x), tooltip=key
-        )
+def _run_buttons(scene, flow: FlowLayout) -> None:
+    """Restart, Save run, Replay and Settings…: what a training has and a watched agent has not."""
     scene.button(
         flow.next(scene.button_width("Restart")),
         "Restart",
@@ -75,6 +48,42 @@ def build_train_widgets(scene) -> None:
         scene.open_settings,
         tooltip="episodes, ε decay, p, γ, learning rate, tests, maze family",
     )
+
+
+def build_train_widgets(scene) -> None:
+    """Create every widget of ``scene`` (a ``TrainScene``) for the window size and UI scale."""
+    g = scene.game
+    flow, pad, bh = scene.toolbar()
+    # a watched agent neither trains nor saves: no algorithm to choose, nothing to restart, save or set
+    watching = scene.controller.watching
+    scene.preset_button = scene.algo_menu = None
+    if scene.projector:  # beside Back: the row has room, another row would cost the numbers
+        _preset_switch(scene, flow)
+    if not watching:
+        options = menu_options(scene.config)
+        labels = [label for _, label in options]
+        current = dict(options)[menu_choice(scene.config)]
+        menu_w = max(g.text.font(g.px(16)).size(label)[0] for label in labels) + g.px(56)
+        scene.algo_menu = scene.add(WideDropDown(labels, current, flow.next(menu_w), g.manager))
+    if not scene.projector:
+        _preset_switch(scene, flow)
+    play_w = max(scene.button_width(label) for label in ("Play", "Pause", scene.more_label))
+    scene.play_button = scene.button(flow.next(play_w), "Play", scene.play_pause, tooltip="Space")
+    # On a projector the column is narrow and the numbers need the room: Step, End episode and
+    # Trail stay on their keys (N, E, T; F1 lists them).
+    if not scene.projector:
+        scene.button(flow.next(scene.button_width("Step")), "Step", scene.single_step, tooltip="N")
+        scene.button(
+            flow.next(scene.button_width("End episode")), "End episode", scene.finish_episode, tooltip="E"
+        )
+    scene.toggle_buttons = {}
+    toggles = (("astar", "A* path", "A"), ("q", "Q map", "Q"), ("trail", "Trail", "T"))
+    for what, label, key in toggles[:2] if scene.projector else toggles:
+        scene.toggle_buttons[what] = scene.button(
+            flow.next(scene.button_width(label)), label, lambda x=what: scene.toggle(x), tooltip=key
+        )
+    if not watching:
+        _run_buttons(scene, flow)
     # the fix for a failing greedy test: placed and shown by the panel when it has one to offer
     scene.fix_action = None
     scene.fix_button = scene.button(pygame.Rect(0, 0, 10, bh), "", scene.apply_fix)
@@ -119,7 +128,7 @@ def build_train_widgets(scene) -> None:
     scene.p_slider = scene.add(
         UIHorizontalSlider(p_rect, scene.run.guidance_p, (0.0, 1.0), g.manager, click_increment=0.05)
     )
-    if scene.algo != "ddqna":
+    if scene.algo != "ddqna" or watching:  # p is 0 for a watched agent, and stays so
         scene.p_slider.disable()
     scene.details_button = scene.button(
         sliders.next(scene.button_width("Details")),

@@ -15,6 +15,7 @@ import time
 import numpy as np
 import pygame
 
+from app.scenes.train import watching
 from app.ui.maze_view import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, WAYPOINT, draw_colour_bar
 from app.ui.panel import TextPanel, draw_panel
 from app.ui.plots import PlotPanel
@@ -26,6 +27,7 @@ from app.ui.wording import (
     REASONS,
     REASONS_SHORT,
     REWARD_EXPLAINED,
+    SEEING_EXPLAINED,
     beyond_paper_text,
     cell_name,
     explain_walk,
@@ -33,6 +35,8 @@ from app.ui.wording import (
     fmt_q,
     q_range_text,
     run_title,
+    seeing_finished,
+    start_hint,
     training_rate_label,
 )
 from sim.constants import Action
@@ -133,7 +137,7 @@ class TrainPanel:
         if scene.speed_label_rect is not None:
             g.text.draw(surface, speed_text(c), scene.speed_label_rect.midleft, size, TEXT, anchor="midleft")
         if scene.p_label_rect is not None:
-            colour = TEXT if scene.algo == "ddqna" else TEXT_DIM
+            colour = TEXT if scene.algo == "ddqna" and not c.watching else TEXT_DIM
             g.text.draw(
                 surface,
                 f"p {c.run.guidance_p:.2f}",
@@ -190,7 +194,9 @@ class TrainPanel:
         head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
         state = c.run
         width = rect.width - 2 * t.pad
-        if scene.projector:  # no speed slider here: the heading's right end shows the speed
+        if c.watching:  # a pre-trained agent: no menu names it, and it does not train
+            watching.heading(self, width, speed_text(c), head, body, small)
+        elif scene.projector:  # no speed slider here: the heading's right end shows the speed
             speed = speed_text(c)
             room = width - g.text.font(body, True).size(speed)[0] - g.px(12)
             title = fit_text(g.text, f"on {c.maze.name}", body, room, bold=True)  # the menu names the agent
@@ -199,7 +205,8 @@ class TrainPanel:
             t.add(fit_text(g.text, run_title(c.config), head, width, bold=True), head, ACCENT, bold=True)
             beyond = beyond_paper_text(c.config)  # the heading's own line: names are long
             t.add((f"{beyond}; " if beyond else "") + f"on {c.maze.name}", small, TEXT_DIM)
-        if state.started_from and (scene.details_open or not scene.projector):  # as the family line
+        # as the family line (a watched agent's heading names it)
+        if state.started_from and not c.watching and (scene.details_open or not scene.projector):
             t.add(f"after the run {state.started_from}", small, TEXT_DIM)
         if c.family and (scene.details_open or not scene.projector):
             t.add(
@@ -218,9 +225,9 @@ class TrainPanel:
             self._last_episode(body, small)
         self._diagnosis(small)
         if c.finished and not scene.projector:  # on a projector the Play button says it
-            t.add(
-                f"Training finished. Train {scene.more_episodes} more, or Save run.", body, ACCENT, bold=True
-            )
+            done = f"Training finished. Train {scene.more_episodes} more, or Save run."
+            done = seeing_finished(c.episodes_done, scene.more_episodes) if c.watching else done
+            t.add(done, body, ACCENT, bold=True)
         if scene.show_q:
             self._q_legend(body, small, readout=scene.details_open or not scene.projector)
         if scene.details_open:
@@ -261,13 +268,16 @@ class TrainPanel:
     def _essentials_big(self, body: int) -> None:
         """The projector's short form: one line each, at body size, for the back of the room."""
         g, c, t = self.scene.game, self.scene.controller, self.text
-        rate = f"{c.goal_rate[-1]:.0f} %" if c.goal_rate else "–"
-        t.add("training goal rate", body, TRAIN_COLOUR, right=rate, right_colour=TRAIN_COLOUR)
-        test = f"{100 * c.eval_rows[-1]['goal_rate']:.0f} %" if c.eval_rows else "–"
-        t.add("test goal rate", body, TEST_COLOUR, right=test, right_colour=TEST_COLOUR)
+        if c.watching:
+            watching.goal_rate(self, TRAIN_COLOUR, body, body, note=False)
+        else:
+            rate = f"{c.goal_rate[-1]:.0f} %" if c.goal_rate else "–"
+            t.add("training goal rate", body, TRAIN_COLOUR, right=rate, right_colour=TRAIN_COLOUR)
+            test = f"{100 * c.eval_rows[-1]['goal_rate']:.0f} %" if c.eval_rows else "–"
+            t.add("test goal rate", body, TEST_COLOUR, right=test, right_colour=TEST_COLOUR)
         rec = c.last_record
         if rec is None:
-            t.add(_waiting(c, "press Space to train"), body, TEXT_DIM, gap_after=g.px(4))
+            t.add(_waiting(c, start_hint(c.watching, short=True)), body, TEXT_DIM, gap_after=g.px(4))
             return
         colour = GOOD if rec["reason"] == "goal" else BAD
         reason, reward = REASONS_SHORT.get(rec["reason"], rec["reason"]), _fmt(rec["reward"])
@@ -281,7 +291,7 @@ class TrainPanel:
         g, c, t = self.scene.game, self.scene.controller, self.text
         rec = c.last_record
         if rec is None:
-            t.add(_waiting(c, "press Space to train, N for one step"), body, TEXT_DIM, gap_after=g.px(4))
+            t.add(_waiting(c, start_hint(c.watching)), body, TEXT_DIM, gap_after=g.px(4))
             return
         colour = GOOD if rec["reason"] == "goal" else BAD
         t.add("last episode's reward", body, right=_fmt(rec["reward"]), right_colour=colour)
@@ -294,6 +304,8 @@ class TrainPanel:
 
     def _goal_rates(self, body: int, small: int) -> None:
         g, c, t = self.scene.game, self.scene.controller, self.text
+        if c.watching:  # every episode is the network alone: no separate test rate
+            return watching.goal_rate(self, TRAIN_COLOUR, body, small)
         t.add("goal rate, mean of the last 100 episodes", small, TEXT_DIM)
         rate = f"{c.goal_rate[-1]:.0f} %" if c.goal_rate else "–"
         t.add(
@@ -335,8 +347,8 @@ class TrainPanel:
     def _details(self, body: int, small: int) -> None:
         """The collapsible part: what ε and p mean, moves by source, the last step's reward terms, colours."""
         g, c, t = self.scene.game, self.scene.controller, self.text
-        t.add(EPSILON_EXPLAINED, small, TEXT_DIM)
-        if c.algo == "ddqna":
+        t.add(SEEING_EXPLAINED if c.watching else EPSILON_EXPLAINED, small, TEXT_DIM)
+        if c.algo == "ddqna" and not c.watching:
             t.add(P_EXPLAINED, small, TEXT_DIM, right=f"p {c.run.guidance_p:.2f}")
         t.add(
             f"step {c.run.env.steps} of this episode, {c.run.env_steps:,} steps in all",
@@ -407,7 +419,7 @@ class TrainPanel:
             "Q map: best value per cell",
             small,
             TEXT_DIM,
-            right=q_range_text(lo, hi, trained=c.run.updates > 0),
+            right=q_range_text(lo, hi, trained=c.run.updates > 0 or c.watching),
             right_colour=TEXT,
         )
         t.add_block(g.px(14), draw_colour_bar, gap_after=g.px(4))
@@ -451,7 +463,7 @@ class TrainPanel:
                 "goal",
                 c.goal_rate,
                 "goal rate (%), last 100 episodes",
-                f"training {rate} · test {test}",
+                watching.plot_value(c) if c.watching else f"training {rate} · test {test}",
                 [(r["episode"], 100 * r["goal_rate"]) for r in c.eval_rows],
             ),
             (

@@ -19,12 +19,13 @@ from agents.learning.config import DQN_ALGOS, AgentConfig
 from agents.learning.presets import PRESETS, app_default, preset_config
 from app import project_root
 from app.scenes.base import Scene
-from app.scenes.train.controller import TrainController
+from app.scenes.train.controller import WATCH_EPISODES, TrainController
 from app.scenes.train.family import DEFAULT_FAMILY, TrainFamily, family_config
 from app.scenes.train.panel import TrainPanel
 from app.scenes.train.settings import MORE_EPISODES, TrainSettings
+from app.scenes.train.watching import WATCH_HELP
 from app.ui.maze_view import Viewport
-from app.ui.wording import menu_choice, menu_options, run_title
+from app.ui.wording import menu_choice, menu_options, run_title, seeing_finished
 from sim.maze import Maze
 
 #: Seconds (of frame time) between Q map recomputations.
@@ -84,7 +85,7 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         #: The side panel's details (reward terms, moves, colours): None follows the UI scale
         #: (open at 1x, closed on a projector at 1.5x and 2x, where the maze and the key numbers need the room).
         self.show_details: bool | None = None
-        self.more_episodes = MORE_EPISODES
+        self.more_episodes = WATCH_EPISODES if controller.watching else MORE_EPISODES
         #: What the settings pages hold while the teacher moves between them.
         self.settings_draft: dict[str, str] = {}
         self.family_text = controller.family_spec or DEFAULT_FAMILY
@@ -161,7 +162,10 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         self.game.notify(f"training restarted: {self.controller.describe()}")
 
     def choose_algo_restart(self) -> None:
-        """R / Restart: a new run with the same settings, after asking."""
+        """R / Restart: a new run with the same settings, after asking (not for a watched agent,
+        whose network a new run would replace by an untrained one)."""
+        if self.controller.watching:
+            return
         self.guard("Restart", lambda: self.restart(config=self.config.replace(episodes=self.config.episodes)))
 
     def choose_algo(self, choice: str) -> None:
@@ -196,14 +200,12 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         c.extend(self.more_episodes)
         c.playing = True
         self.rebuild()
-        self.game.notify(f"training on to episode {c.config.episodes}")
+        self.game.notify(f"{'running' if c.watching else 'training'} on to episode {c.config.episodes}")
 
     def _finished_note(self) -> None:
-        c = self.controller
-        self.game.notify(
-            f"training finished ({c.episodes_done} episodes): Train {self.more_episodes} more, or Save run",
-            seconds=6,
-        )
+        c, more = self.controller, self.more_episodes
+        done = f"training finished ({c.episodes_done} episodes): Train {more} more, or Save run"
+        self.game.notify(seeing_finished(c.episodes_done, more) if c.watching else done, seconds=6)
 
     def single_step(self) -> None:
         """N: one step, paused."""
@@ -234,7 +236,8 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
     def more_label(self) -> str:
         """The Play button of a finished run (short on a projector, where the toolbar is a narrow column;
         the status line says how many episodes more)."""
-        return "Train on" if self.projector else f"Train {self.more_episodes} more"
+        verb = "Run" if self.controller.watching else "Train"
+        return f"{verb} on" if self.projector else f"{verb} {self.more_episodes} more"
 
     @property
     def details_open(self) -> bool:
@@ -255,7 +258,11 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         self._update_toggle_buttons()
 
     def save_run(self) -> Path | None:
-        """Ctrl+S: write the run folder like the ``train`` command; problems are shown, not raised."""
+        """Ctrl+S: write the run folder like the ``train`` command; problems are shown, not raised
+        (a watched agent learnt nothing here: there is nothing to save)."""
+        if self.controller.watching:
+            self.game.notify("the seeing agent learns nothing here: there is no run to save")
+            return None
         try:
             out = self.controller.save_run(self.runs_dir)
         except (OSError, AgentError) as exc:
@@ -280,7 +287,8 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
 
         c, state = self.controller, self.run
         key = (id(c.trainer), state.env_steps)
-        if state.env_steps == 0 or key == self._autosaved_key:
+        # a watched agent is no training to restore (and must not replace the autosave of one)
+        if c.watching or state.env_steps == 0 or key == self._autosaved_key:
             return None
 
         def write(folder: Path) -> None:
@@ -303,9 +311,11 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         return path
 
     def close(self) -> None:
-        """Leaving for good (Back): the game keeps the training, so the editor's Train can continue it."""
+        """Leaving for good (Back): the game keeps the training, so the editor's Train can continue it
+        (a watched agent is no training: a training kept before it stays kept)."""
         self.controller.playing = False
-        self.game.kept_training = self.controller
+        if not self.controller.watching:
+            self.game.kept_training = self.controller
 
     # ------------------------------------------------------------------ widgets
     def build(self) -> None:
@@ -411,7 +421,9 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         self.panel.draw(surface)
 
     def help_lines(self) -> list[tuple[str, str]]:
-        """Train keys."""
+        """Train keys (a watched agent's: ``WATCH_HELP``)."""
+        if self.controller.watching:
+            return list(WATCH_HELP)
         return [
             ("Space", "Starts or pauses training; a finished run trains 500 episodes more."),
             ("N", "Takes one step, so you can follow a single move and its reward."),
