@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench clean seeing-agent
 
 $(STAMP): requirements.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -28,6 +28,23 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) main.py bench
+
+# The shipped seeing agent (saves/agents/seeing-10x10, README "Generalisation"): 12 000 episodes
+# on 5000 random 10x10 mazes (about 7 min on one core here; an interrupted training resumes, a finished one is kept),
+# then only its settings and network are kept.
+SEEING_RUN := saves/runs/seeing-agent
+SEEING_SEED := 0
+SEEING_MAZES := random:10x10:density=0.2:dynamic=1:count=5000:seed=0
+seeing-agent: $(STAMP)
+	if [ -f $(SEEING_RUN)/model.pt ]; then :; \
+	elif [ -f $(SEEING_RUN)/checkpoint/checkpoint.pt ]; then \
+		OMP_NUM_THREADS=1 $(PY) main.py train --resume $(SEEING_RUN); \
+	else \
+		OMP_NUM_THREADS=1 $(PY) main.py train --mazes $(SEEING_MAZES) --algo ddqna --obs local \
+			--episodes 12000 --seed $(SEEING_SEED) --out $(SEEING_RUN) --set hidden=128 --set local_view=9 \
+			--set action_mask=true --set progress_reward=true; \
+	fi
+	$(PY) -m agents.runs.shipped $(SEEING_RUN)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

@@ -4,7 +4,8 @@ A family spec is either a folder of maze files, or
 ``random:ROWSxCOLS:density=D:dynamic=K:count=N:seed=S`` — N generated mazes with seeds
 S, S+1, ..., S+N-1 (so two specs with disjoint seed ranges never share a maze). ``dynamic=A-B``
 gives the mazes A, A+1, ..., B moving obstacles in turn (maze seed S+i has A + i mod (B-A+1)),
-so a family of 1-3 obstacles holds each count equally often.
+so a family of 1-3 obstacles holds each count equally often. Specs joined by ``+`` are one family
+of all their mazes, in order (a mix of sizes: ``random:10x10:count=2000+random:15x15:count=1000``).
 """
 
 from __future__ import annotations
@@ -25,6 +26,11 @@ RANDOM_KEYS = {"density": float, "dynamic": str, "count": int, "seed": int, "pla
 
 def parse_family(spec: str) -> list[Maze]:
     """The mazes a family spec names; a bad spec raises ``MazeError`` saying how to write it."""
+    if "+" in spec:
+        mazes = [maze for part in spec.split("+") for maze in parse_family(part)]
+        if len(mazes) > MAX_FAMILY_SIZE:
+            raise MazeError(f"--mazes {spec}: more than {MAX_FAMILY_SIZE} mazes")
+        return mazes
     if spec.startswith("random:"):
         return _random_family(spec)
     folder = Path(spec)

@@ -38,6 +38,14 @@ def test_a_range_of_obstacle_counts_takes_each_count_in_turn():
     assert mazes[0] == one[0] and all((a.walls == b.walls).all() for a, b in zip(mazes, one))
 
 
+def test_specs_joined_by_plus_are_one_family_of_all_their_mazes():
+    mazes = parse_family("random:10x10:count=2:seed=7+random:12x14:dynamic=2:count=3:seed=9")
+    assert [m.shape for m in mazes] == [(10, 10)] * 2 + [(12, 14)] * 3
+    assert [m.name for m in mazes][2] == "random-12x14-s9"
+    with pytest.raises(MazeError, match="count"):
+        parse_family("random:10x10:count=2+random:10x10:count=0")
+
+
 @pytest.mark.parametrize(
     "spec, fragment",
     [
