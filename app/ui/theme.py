@@ -63,7 +63,11 @@ def build_theme(scale: float) -> dict:
         "label": {"font": {"name": "noto_sans", "size": size}, "colours": {"dark_bg": "#00000000"}},
         "text_entry_line": {"font": {"name": "noto_sans", "size": size}},
         "text_box": {"font": {"name": "noto_sans", "size": size}},
-        "tool_tip": {"font": {"name": "noto_sans", "size": size}},
+        # pygame-gui wraps tooltips at a fixed 170 px: at 2x that was one word a line
+        "tool_tip": {
+            "font": {"name": "noto_sans", "size": size},
+            "misc": {"rect_width": str(int(round(300 * scale)))},
+        },
         "selection_list": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
         "drop_down_menu": {"font": {"name": "noto_sans", "size": size}, "misc": item_height},
         "window": {
