@@ -40,9 +40,8 @@ seeing-agent: $(STAMP)
 	elif [ -f $(SEEING_RUN)/checkpoint/checkpoint.pt ]; then \
 		OMP_NUM_THREADS=1 $(PY) main.py train --resume $(SEEING_RUN); \
 	else \
-		OMP_NUM_THREADS=1 $(PY) main.py train --mazes $(SEEING_MAZES) --algo ddqna --obs local \
-			--episodes 12000 --seed $(SEEING_SEED) --out $(SEEING_RUN) --set hidden=128 --set local_view=9 \
-			--set action_mask=true --set progress_reward=true; \
+		OMP_NUM_THREADS=1 $(PY) main.py train --mazes $(SEEING_MAZES) --preset seeing \
+			--seed $(SEEING_SEED) --out $(SEEING_RUN); \
 	fi
 	$(PY) -m agents.runs.shipped $(SEEING_RUN)
 

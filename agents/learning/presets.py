@@ -1,4 +1,5 @@
-"""Named settings: ``paper`` (the paper's DDQNA) and ``classroom`` (the app's default, beyond the paper).
+"""Named settings: ``paper`` (the paper's DDQNA), ``classroom`` (the app's default, beyond the
+paper) and, for a maze family, ``seeing`` (the shipped seeing agent's recipe).
 
 This is the one place that says what ``classroom`` is. The app's train view starts from it, and
 ``python main.py train MAZE --preset classroom`` reaches the same settings; ``--preset paper``
@@ -26,6 +27,22 @@ PRESETS: dict[str, dict[str, Any]] = {
     # (docs/results/classroom-default/; onehot alone: docs/results/classroom-onehot/, 77.2 %)
     "classroom": {"algo": "ddqna", "obs": "onehot", "action_mask": True},
 }
+#: Presets for a maze family (a new maze each episode), not one maze: the app's family training
+#: and ``make seeing-agent`` use ``seeing``. Beyond the paper: the maze-independent observation
+#: (goal direction and distance, 9 x 9 windows of walls, obstacles and visits), a wider network,
+#: the move mask, the potential-based closer term, and six times the paper's episodes; the paper's
+#: constant p (fading it cost 25 points under ``blocked_move: stay``: README, "Generalisation").
+FAMILY_PRESETS: dict[str, dict[str, Any]] = {
+    "seeing": {
+        "algo": "ddqna",
+        "obs": "local",
+        "episodes": 12_000,
+        "hidden": 128,
+        "local_view": 9,
+        "action_mask": True,
+        "progress_reward": True,
+    },
+}
 #: The preset the app starts from.
 APP_DEFAULT = "classroom"
 #: What the screen calls each preset.
@@ -36,10 +53,12 @@ PRESET_LABELS = {
 
 
 def preset_settings(name: str) -> dict[str, Any]:
-    """The settings of preset ``name`` (a copy); ``AgentError`` names the presets for an unknown one."""
-    if name not in PRESETS:
-        raise AgentError(f"unknown preset {name!r}; use one of {', '.join(PRESETS)}")
-    return dict(PRESETS[name])
+    """The settings of preset ``name`` (a copy; one-maze or family); ``AgentError`` names the
+    presets for an unknown one."""
+    every = {**PRESETS, **FAMILY_PRESETS}
+    if name not in every:
+        raise AgentError(f"unknown preset {name!r}; use one of {', '.join(every)}")
+    return dict(every[name])
 
 
 def preset_config(name: str, **overrides: Any) -> AgentConfig:

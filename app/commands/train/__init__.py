@@ -38,8 +38,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--preset",
         default=None,
-        help="named settings under the rest: classroom (the app's default, beyond the paper) or paper "
-        "(the paper's DDQNA); see agents/learning/presets.py",
+        help="named settings under the rest: classroom (the app's default, beyond the paper), paper "
+        "(the paper's DDQNA) or, with --mazes, seeing (the shipped seeing agent's recipe); "
+        "see agents/learning/presets.py",
     )
     p.add_argument("--config", default=None, help="YAML file of agent settings")
     p.add_argument(

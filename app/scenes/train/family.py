@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.learning.config import AgentConfig
+from agents.learning.presets import preset_settings
 from app.scenes.train.controller import WINDOW
 from sim.maze import Maze, MazeError
 
@@ -18,20 +19,13 @@ DEFAULT_FAMILY = "random:10x10:count=200:seed=0"
 MAX_APP_FAMILY = 5000
 
 
-#: Training on a family: the README's measured recipe for unseen mazes (91 % on 100 new mazes).
-#: 2000 episodes, the one-maze default, leave a family agent near 9 %.
-FAMILY_SETTINGS = {
-    "obs": "local",
-    "episodes": 30_000,
-    "hidden": 128,
-    "local_view": 9,
-    "progress_reward": True,
-    "guidance_decay": 0.999885,
-}
+#: Training on a family: the shipped seeing agent's recipe (``agents.learning.presets``, README
+#: "Generalisation"). 2000 episodes, the one-maze default, leave a family agent near 9 %.
+FAMILY_SETTINGS = {k: v for k, v in preset_settings("seeing").items() if k != "algo"}
 
 
 def family_config(algo: str) -> AgentConfig:
-    """``algo``'s settings for a maze family (the move mask on)."""
+    """``algo``'s settings for a maze family (the recipe's; the move mask on)."""
     settings = dict(FAMILY_SETTINGS, action_mask=True)
     if AgentConfig.for_algo(algo).reward != "shaped":
         settings.pop("progress_reward", None)  # a term of the shaped reward only

@@ -1,0 +1,100 @@
+"""The shipped seeing agent (``saves/agents/``): tensors only and small, it loads, ``test
+seeing-agent`` reaches it without writing into its folder, and it crosses a fixed set of mazes
+no training saw at the rate the README states, within a binomial tolerance."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+
+import pytest
+import torch
+
+from agents.runs.folder import load_run
+from agents.runs.shipped import SEEING_AGENT, SHIPPED_DIR, is_shipped, ship
+from sim.families import parse_family
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The check set the README quotes: mazes no training or tuning used, test seed 0.
+CHECK_SPEC = "random:10x10:density=0.2:dynamic=1:count=20:seed=500000"
+CHECK_EPISODES = 5
+
+
+def readme_check_rate() -> int:
+    """The goal count of 100 the README states for the check set."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    found = re.search(
+        r"On the check set of `tests/test_shipped_agent.py`.*?: (\d+) of 100 episodes\s+reach the goal",
+        text,
+        re.S,
+    )
+    assert found, "the README states the shipped agent's rate on the check set"
+    return int(found.group(1))
+
+
+def test_the_shipped_folder_is_two_small_files_of_tensors():
+    files = sorted(p.name for p in SEEING_AGENT.iterdir())
+    assert files == ["model.pt", "run.yaml"]
+    size = (SEEING_AGENT / "model.pt").stat().st_size
+    assert size < 512 * 1024, f"model.pt is {size} bytes"
+    weights = torch.load(SEEING_AGENT / "model.pt", weights_only=True)  # tensors only, or this raises
+    assert all(isinstance(t, torch.Tensor) for t in weights.values())
+    run = load_run(SEEING_AGENT)
+    assert run.config.obs == "local" and run.config.action_mask
+
+
+@pytest.mark.slow
+def test_the_shipped_agent_reaches_the_goal_at_the_stated_rate():
+    from agents.runs.evaluate import evaluate_family
+
+    run = load_run(SEEING_AGENT)
+    summary = evaluate_family(
+        run.policy,
+        parse_family(CHECK_SPEC),
+        episodes=CHECK_EPISODES,
+        seed=0,
+        algo=run.config.algo,
+        family=CHECK_SPEC,
+        reward=run.config.reward,
+        **run.config.env_options(),
+    )
+    n = summary["episodes"]
+    goals = round(summary["goal_rate"] * n)
+    stated = readme_check_rate()
+    p = stated / n
+    tolerance = 3 * math.sqrt(n * p * (1 - p)) + 1  # three binomial sd: other CPUs round differently
+    assert n == 100 and abs(goals - stated) <= tolerance, (goals, stated, tolerance)
+
+
+def test_test_reaches_the_shipped_agent_by_name_and_leaves_its_folder_alone(tmp_path):
+    from test_cli_agents import main_py
+
+    before = {p.name: p.read_bytes() for p in SEEING_AGENT.iterdir()}
+    maze = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
+    proc = main_py(
+        "test", "seeing-agent", "--maze", str(maze), "--episodes", "3", "--out", str(tmp_path / "t")
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((tmp_path / "t" / "test.json").read_text())["episodes"] == 3
+    assert {p.name: p.read_bytes() for p in SEEING_AGENT.iterdir()} == before
+    assert is_shipped(SEEING_AGENT / "model.pt") and not is_shipped(tmp_path)
+
+
+def test_ship_copies_only_the_settings_and_the_network(tmp_path, monkeypatch):
+    import agents.runs.shipped as shipped
+
+    run = tmp_path / "run"
+    run.mkdir()
+    for name in ("run.yaml", "model.pt"):
+        (run / name).write_bytes((SEEING_AGENT / name).read_bytes())
+    (run / "metrics.csv").write_text("episode\n")
+    monkeypatch.setattr(shipped, "SHIPPED_DIR", tmp_path / "agents")
+    target = ship(run)
+    assert target.parent == tmp_path / "agents" and SHIPPED_DIR != tmp_path / "agents"
+    assert sorted(p.name for p in target.iterdir()) == ["model.pt", "run.yaml"]
+    (run / "model.pt").write_bytes(b"not a model")
+    with pytest.raises(Exception, match="model.pt"):
+        ship(run)
+    assert (target / "model.pt").read_bytes() == (SEEING_AGENT / "model.pt").read_bytes()
