@@ -90,7 +90,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m agents.study.seeing_table", description=__doc__)
     parser.add_argument("folder", type=Path)
     parser.add_argument("--out", type=Path, default=None)
-    parser.add_argument("--label", action="append", default=[], help="RECIPE=TEXT: what the table calls a recipe")
+    parser.add_argument(
+        "--label", action="append", default=[], help="RECIPE=TEXT: what the table calls a recipe"
+    )
     args = parser.parse_args(argv)
     text = table(args.folder, dict(pair.split("=", 1) for pair in args.label))
     if args.out:
