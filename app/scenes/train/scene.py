@@ -21,9 +21,9 @@ from app import project_root
 from app.scenes.base import Scene
 from app.scenes.train.controller import WATCH_EPISODES, TrainController
 from app.scenes.train.family import DEFAULT_FAMILY, TrainFamily, family_config
+from app.scenes.train.keys import TRAIN_KEYS, WATCH_KEYS
 from app.scenes.train.panel import TrainPanel
 from app.scenes.train.settings import MORE_EPISODES, TrainSettings
-from app.scenes.train.watching import WATCH_HELP
 from app.ui.maze_view import Viewport
 from app.ui.wording import menu_choice, menu_options, run_title, seeing_finished
 from sim.maze import Maze
@@ -359,28 +359,15 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
             self._key(event)
 
     def _key(self, event) -> None:
-        ctrl = event.mod & (pygame.KMOD_CTRL | pygame.KMOD_META)
-        key = event.key
-        actions = {
-            pygame.K_SPACE: self.play_pause,
-            pygame.K_n: self.single_step,
-            pygame.K_e: self.finish_episode,
-            pygame.K_a: lambda: self.toggle("astar"),
-            pygame.K_q: lambda: self.toggle("q"),
-            pygame.K_t: lambda: self.toggle("trail"),
-            pygame.K_d: self.toggle_details,
-            pygame.K_r: self.choose_algo_restart,
-        }
-        if ctrl and key == pygame.K_s:
-            self.save_run()
-        elif ctrl:
-            return
-        elif key in actions:
-            actions[key]()
-        elif key in (pygame.K_PLUS, pygame.K_EQUALS, pygame.K_KP_PLUS, pygame.K_RIGHTBRACKET):
-            self.set_speed(self.controller.speed_index + 1)
-        elif key in (pygame.K_MINUS, pygame.K_KP_MINUS, pygame.K_LEFTBRACKET):
-            self.set_speed(self.controller.speed_index - 1)
+        TRAIN_KEYS.run(self, event.key, event.mod)
+
+    def faster(self) -> None:
+        """+: the next speed of ``SPEEDS``."""
+        self.set_speed(self.controller.speed_index + 1)
+
+    def slower(self) -> None:
+        """−: the previous speed of ``SPEEDS``."""
+        self.set_speed(self.controller.speed_index - 1)
 
     # ------------------------------------------------------------------ per frame
     def update(self, dt: float) -> None:
@@ -421,25 +408,5 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         self.panel.draw(surface)
 
     def help_lines(self) -> list[tuple[str, str]]:
-        """Train keys (a watched agent's: ``WATCH_HELP``)."""
-        if self.controller.watching:
-            return list(WATCH_HELP)
-        return [
-            ("Space", "Starts or pauses training; a finished run trains 500 episodes more."),
-            ("N", "Takes one step, so you can follow a single move and its reward."),
-            ("E", "Runs to the end of the current episode, then pauses."),
-            ("+ / −", "Trains faster or slower (from 1 step a second to as fast as the computer can)."),
-            ("A", "Shows or hides the shortest (A*) path from the agent's cell to the goal."),
-            (
-                "Q",
-                "Colours each cell by the network's best value and shows its chosen move; "
-                "point at or click a cell for all eight values.",
-            ),
-            ("T", "Shows or hides the agent's path in this episode."),
-            ("D", "Shows or hides the details: reward terms, move counts, colours, plots."),
-            ("R", "Restarts training from episode 1 (asks first when the run is not saved)."),
-            ("Ctrl+S", "Saves the run to saves/runs/, as the train command does."),
-            ("Settings…", "Changes episodes, ε decay, p, γ, learning rate, the tests and the maze family."),
-            ("ε (epsilon)", "The chance of a random move while training; it shrinks every episode."),
-            ("p", "DDQNA only: the chance that a training move is A*'s shortest-path move."),
-        ]
+        """Train keys (a watched agent's: ``WATCH_KEYS``)."""
+        return (WATCH_KEYS if self.controller.watching else TRAIN_KEYS).help_lines()

@@ -1,5 +1,5 @@
 """The train view of a pre-trained agent that only acts (``TrainController.watch``): what its
-panel says in place of a training's heading and goal rates, and its keys.
+panel says in place of a training's heading and goal rates (its keys: ``keys.WATCH_KEYS``).
 
 Nothing learns and nothing explores, so there is one goal rate (the network alone, which is
 what a training's periodic test measures) and nothing to save, restart or set."""
@@ -16,23 +16,6 @@ from app.ui.wording import (
     SEEING_SUBTITLE_SHORT,
     SEEING_TITLES,
 )
-
-#: The F1 help of a watched agent: the train view's keys less those that train, save or set.
-WATCH_HELP = [
-    ("Space", "Starts or pauses the agent; when it has run all its episodes, it runs more."),
-    ("N", "Takes one step, so you can follow a single move and its reward."),
-    ("E", "Runs to the end of the current episode, then pauses."),
-    ("+ / −", "Runs faster or slower (from 1 step a second to as fast as the computer can)."),
-    ("A", "Shows or hides the shortest (A*) path from the agent's cell to the goal."),
-    (
-        "Q",
-        "Colours each cell by the network's best value and shows its chosen move; "
-        "point at or click a cell for all eight values.",
-    ),
-    ("T", "Shows or hides the agent's path in this episode."),
-    ("D", "Shows or hides the details: reward terms, move counts, colours, plots."),
-    ("No training", "The agent was trained beforehand: ε 0, A* p 0, its network never changes here."),
-]
 
 
 def heading(panel, width: int, speed: str, head: int, body: int, small: int) -> None:
