@@ -73,6 +73,25 @@ def test_the_paper_preset_is_one_click_on_the_toolbar_and_back(game):
     assert preset_of(game.scene.config) == "classroom" and game.scene.preset_button.text == "Paper's DDQNA"
 
 
+def test_on_a_projector_the_switch_takes_restarts_place_and_the_numbers_stay_on_screen():
+    from app.commands.gui import window_size_for
+    from app.core.game import Game
+    from app.scenes.train import TrainScene
+
+    game = Game(size=window_size_for((1280, 800)), ui_scale=2.0, autosave_dir=None)
+    try:
+        train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-01.yaml")))
+        labels = {getattr(w, "text", None) for w in train._widgets}
+        assert train.projector and train.preset_button.text == "Paper's" and "Restart" not in labels
+        click(game, train.preset_button)
+        assert preset_of(game.scene.config) == "paper" and game.scene.preset_button.text == "Classroom"
+        press(game, pygame.K_r, frames=2)  # Restart stays on its key
+        assert game.scene.controller.run.episode == 0 and game.modal is None  # nothing to lose: no question
+    finally:
+        game.text.record = None
+        game.shutdown()
+
+
 def failing_scene(game):
     """A paper-DDQNA train view whose network prefers east everywhere, after 150 episodes at a 95 %
     training goal rate and a greedy test at 0 %."""

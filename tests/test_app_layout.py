@@ -341,8 +341,12 @@ def test_projector_layout_shows_the_maze_large_and_the_numbers_that_matter(tmp_p
 
     from app.core.game import Game
 
+    from app.commands.gui import window_size_for
+
     torch.set_num_threads(1)
-    game = Game(size=(1280, 800), ui_scale=scale, autosave_dir=None)
+    # the window the app opens on a 1280 x 800 screen (its title bar and the desktop's panels
+    # take some height), not the whole screen
+    game = Game(size=window_size_for((1280, 800)), ui_scale=scale, autosave_dir=None)
     game.mazes_dir = tmp_path
     problems: list[str] = []
     try:

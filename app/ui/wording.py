@@ -76,10 +76,14 @@ MENU_CHOICES = (
     ("ddqn", "DDQN"),
 )
 #: The toolbar's one-click switch between the two presets: the preset it switches to when the
-#: run is not already it -> (button label, tooltip).
+#: run is not already it -> (button label, its short form for a projector's narrow column, tooltip).
 PRESET_SWITCH = {
-    "paper": ("Paper's DDQNA", "one click: the paper's DDQNA (position only, A* p = 0.5)"),
-    "classroom": ("Classroom DDQNA", "one click: the app's default DDQNA (one-hot position, move mask)"),
+    "paper": ("Paper's DDQNA", "Paper's", "one click: the paper's DDQNA (position only, A* p = 0.5)"),
+    "classroom": (
+        "Classroom DDQNA",
+        "Classroom",
+        "one click: the app's default DDQNA (one-hot position, move mask)",
+    ),
 }
 
 

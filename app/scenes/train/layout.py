@@ -22,20 +22,26 @@ def _preset_switch(scene, flow: FlowLayout) -> None:
     if scene.family or scene.controller.watching:
         return
     target = preset_switch_target(scene.config)
-    label, tip = PRESET_SWITCH[target]
+    label, short, tip = PRESET_SWITCH[target]
+    label = short if scene.projector else label
     scene.preset_button = scene.button(
         flow.next(scene.button_width(label)), label, lambda: scene.choose_algo(target), tooltip=tip
     )
 
 
 def _run_buttons(scene, flow: FlowLayout) -> None:
-    """Restart, Save run, Replay and Settings…: what a training has and a watched agent has not."""
-    scene.button(
-        flow.next(scene.button_width("Restart")),
-        "Restart",
-        scene.choose_algo_restart,
-        tooltip="R (asks first)",
-    )
+    """Restart, Save run, Replay and Settings…: what a training has and a watched agent has not.
+    On a projector the switch to the other preset takes Restart's place (R restarts, F1 says so):
+    a fifth toolbar row would push the goal rates off the panel."""
+    if scene.projector:
+        _preset_switch(scene, flow)
+    else:
+        scene.button(
+            flow.next(scene.button_width("Restart")),
+            "Restart",
+            scene.choose_algo_restart,
+            tooltip="R (asks first)",
+        )
     scene.button(
         flow.next(scene.button_width("Save run")), "Save run", scene.save_run, tooltip="Ctrl+S", primary=True
     )
@@ -57,8 +63,6 @@ def build_train_widgets(scene) -> None:
     # a watched agent neither trains nor saves: no algorithm to choose, nothing to restart, save or set
     watching = scene.controller.watching
     scene.preset_button = scene.algo_menu = None
-    if scene.projector:  # beside Back: the row has room, another row would cost the numbers
-        _preset_switch(scene, flow)
     if not watching:
         options = menu_options(scene.config)
         labels = [label for _, label in options]
@@ -95,13 +99,11 @@ def build_train_widgets(scene) -> None:
         )
         # no slider row on a projector: the panel's rows go to the numbers, the speed to two buttons
         # (the panel's first line shows it)
-        for label, delta, tip in (("−", -1, "slower (− key)"), ("+", 1, "faster (+ key)")):
-            scene.button(
-                flow.next(scene.button_width(label)),
-                label,
-                lambda d=delta: scene.set_speed(scene.controller.speed_index + d),
-                tooltip=tip,
-            )
+        for label, action, tip in (
+            ("−", scene.slower, "slower (− key)"),
+            ("+", scene.faster, "faster (+ key)"),
+        ):
+            scene.button(flow.next(scene.button_width(label)), label, action, tooltip=tip)
         top = flow.bottom + pad
         scene.maze_rect, scene.panel_rect = scene.split_main(top, 430, 280)
         scene.p_slider = scene.p_label_rect = None  # p is set in Settings… (one place)
