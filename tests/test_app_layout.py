@@ -339,9 +339,8 @@ ESSENTIALS = ("episode ", "training goal rate", "test goal rate", "ε ", ("last 
 def test_projector_layout_shows_the_maze_large_and_the_numbers_that_matter(tmp_path, scale):
     import torch
 
-    from app.core.game import Game
-
     from app.commands.gui import window_size_for
+    from app.core.game import Game
 
     torch.set_num_threads(1)
     # the window the app opens on a 1280 x 800 screen (its title bar and the desktop's panels

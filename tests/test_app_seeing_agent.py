@@ -117,7 +117,16 @@ def test_stepping_many_times_changes_no_weight(shipped_here):
 def test_the_panel_says_it_is_the_network_alone_and_hides_what_trains(game, shipped_here):
     _editor, train = watch_from_editor(game, Maze.load(PAPER / "env-01.yaml"))
     labels = {getattr(w, "text", None) for w in train._widgets}
-    assert not labels & {"Save run", "Restart", "Settings…", "Replay", "Paper's DDQNA", "Classroom DDQNA", "Paper's", "Classroom"}
+    assert not labels & {
+        "Save run",
+        "Restart",
+        "Settings…",
+        "Replay",
+        "Paper's DDQNA",
+        "Classroom DDQNA",
+        "Paper's",
+        "Classroom",
+    }
     assert train.algo_menu is None and not train.p_slider.is_enabled
     press(game, pygame.K_e, frames=30)  # one whole episode
     assert train.controller.episodes_done >= 1
