@@ -236,6 +236,13 @@ def run_local(
         workers_started = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
         stop_workers(workers_started)  # our own workers only
+        # Let the pool's manager thread see its dead workers and close its wake-up pipe now:
+        # closing it while the interpreter's exit hook writes to it printed "Exception ignored
+        # ... OSError: Bad file descriptor" after the one interrupt line (a race in
+        # concurrent.futures before Python 3.12). Bounded: a stuck thread must not hang the exit.
+        manager_thread = getattr(pool, "_executor_manager_thread", None)
+        if manager_thread is not None:
+            manager_thread.join(timeout=5.0)
         remove_scratch([process.pid for process in workers_started])
         raise
     finally:
