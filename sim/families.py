@@ -26,7 +26,7 @@ RANDOM_KEYS = {"density": float, "dynamic": str, "count": int, "seed": int, "pla
 
 def parse_family(spec: str) -> list[Maze]:
     """The mazes a family spec names; a bad spec raises ``MazeError`` saying how to write it."""
-    if "+" in spec:
+    if "+" in spec and not Path(spec).is_dir():
         mazes = [maze for part in spec.split("+") for maze in parse_family(part)]
         if len(mazes) > MAX_FAMILY_SIZE:
             raise MazeError(f"--mazes {spec}: more than {MAX_FAMILY_SIZE} mazes")

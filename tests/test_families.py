@@ -46,6 +46,14 @@ def test_specs_joined_by_plus_are_one_family_of_all_their_mazes():
         parse_family("random:10x10:count=2+random:10x10:count=0")
 
 
+def test_a_folder_whose_name_has_a_plus_is_still_a_folder(tmp_path):
+    folder = tmp_path / "mazes+more"
+    folder.mkdir()
+    for maze in parse_family("random:8x9:count=2:seed=3"):
+        maze.save(folder / f"{maze.name}.yaml")
+    assert [m.shape for m in parse_family(str(folder))] == [(8, 9)] * 2
+
+
 @pytest.mark.parametrize(
     "spec, fragment",
     [

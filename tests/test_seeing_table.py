@@ -39,3 +39,12 @@ def test_the_command_writes_the_table(tmp_path):
     write(tmp_path / "in", "recipe-s0", "10x10", 0.5)
     assert main([str(tmp_path / "in"), "--out", str(tmp_path / "t.md"), "--label", "recipe=R"]) == 0
     assert "| R | 1 | 50.0 |" in (tmp_path / "t.md").read_text()
+
+
+def test_a_label_without_equals_is_a_usage_error(tmp_path, capsys):
+    import pytest
+
+    write(tmp_path, "recipe-s0", "10x10", 0.5)
+    with pytest.raises(SystemExit) as exit_info:
+        main([str(tmp_path), "--label", "recipe"])
+    assert exit_info.value.code == 2 and "RECIPE=TEXT" in capsys.readouterr().err

@@ -98,3 +98,20 @@ def test_ship_copies_only_the_settings_and_the_network(tmp_path, monkeypatch):
     with pytest.raises(Exception, match="model.pt"):
         ship(run)
     assert (target / "model.pt").read_bytes() == (SEEING_AGENT / "model.pt").read_bytes()
+
+
+def test_without_out_a_shipped_agent_is_tested_into_saves_runs_tests(tmp_path):
+    from agents.runs.folder import RUNS_ROOT
+    from app.commands.test.work import _default_out
+
+    assert _default_out("seeing-agent", SEEING_AGENT) == RUNS_ROOT / "tests" / "seeing-agent"
+    assert _default_out(str(SEEING_AGENT), SEEING_AGENT) == RUNS_ROOT / "tests" / SEEING_AGENT.name
+    assert _default_out(str(tmp_path), tmp_path) == tmp_path  # any other run: its own folder
+
+
+def test_shipping_a_folder_that_is_no_run_is_one_line_and_exit_2(tmp_path, capsys):
+    from agents.runs.shipped import main
+
+    assert main([str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and "Traceback" not in err

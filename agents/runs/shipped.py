@@ -52,6 +52,7 @@ def ship(run_dir: str | Path, name: str = "seeing-agent") -> Path:
 def main(argv: list[str] | None = None) -> int:
     """``python -m agents.runs.shipped RUN_DIR [--name seeing-agent]``: ship a trained run."""
     import argparse
+    import sys
 
     from agents.errors import AgentError
 
@@ -61,9 +62,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         target = ship(args.run_dir, args.name)
-    except AgentError as exc:
-        print(f"error: {exc}")
-        return 1
+    except AgentError as exc:  # bad input: one line on stderr, exit 2, as the commands do
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     size = sum(f.stat().st_size for f in target.iterdir())
     print(f"shipped {args.run_dir} as {args.name}: {target} ({size / 1024:.0f} KiB)")
     return 0

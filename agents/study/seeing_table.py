@@ -94,6 +94,8 @@ def main(argv: list[str] | None = None) -> int:
         "--label", action="append", default=[], help="RECIPE=TEXT: what the table calls a recipe"
     )
     args = parser.parse_args(argv)
+    if any("=" not in pair for pair in args.label):
+        parser.error("--label takes RECIPE=TEXT, e.g. --label cp='the seeing recipe'")
     text = table(args.folder, dict(pair.split("=", 1) for pair in args.label))
     if args.out:
         atomic_write_text(args.out, text)

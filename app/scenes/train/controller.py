@@ -405,8 +405,7 @@ class TrainController:
         maze.validate(source=maze.name)
         folder = Path(folder)
         run = load_run(folder)
-        if run.algo not in DQN_ALGOS:
-            raise AgentError(f"{folder.name}: is a {run.algo} run; the app runs DDQNA, DDQN* and DDQN agents")
+        _require_dqn_run(folder, run.algo)
         check_network_fits(run, maze)
         config = run.config.replace(
             episodes=int(episodes),
@@ -429,9 +428,13 @@ def _after_run(maze: Maze, folder: Path, episodes: int, seed: int) -> tuple[Agen
     """The settings and the trainer of a training of ``maze`` after the run in ``folder``."""
     maze.validate(source=maze.name)
     config, _maze, _seed = read_run_yaml(folder)
-    if config.algo not in DQN_ALGOS:
-        raise AgentError(
-            f"{folder.name}: is a {config.algo} run; the app continues DDQNA, DDQN* and DDQN runs"
-        )
+    _require_dqn_run(folder, config.algo)
     config = config.replace(episodes=episodes)
     return config, Trainer([maze], [config], [seed], starts=[load_run_carry(folder)])
+
+
+def _require_dqn_run(folder: Path, algo: str) -> None:
+    """``AgentError`` in one line when the run in ``folder`` is no DQN-family run (the app's
+    trainer steps DDQNA, DDQN* and DDQN; PPO and A2C runs are SB3's)."""
+    if algo not in DQN_ALGOS:
+        raise AgentError(f"{folder.name}: is a {algo} run; the app runs DDQNA, DDQN* and DDQN agents")

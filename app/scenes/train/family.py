@@ -25,8 +25,8 @@ FAMILY_SETTINGS = {k: v for k, v in preset_settings("seeing").items() if k != "a
 
 
 def family_config(algo: str) -> AgentConfig:
-    """``algo``'s settings for a maze family (the recipe's; the move mask on)."""
-    settings = dict(FAMILY_SETTINGS, action_mask=True)
+    """``algo``'s settings for a maze family: the recipe's (the move mask among them)."""
+    settings = dict(FAMILY_SETTINGS)
     if AgentConfig.for_algo(algo).reward != "shaped":
         settings.pop("progress_reward", None)  # a term of the shaped reward only
     return AgentConfig.for_algo(algo, **settings)
