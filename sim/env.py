@@ -92,6 +92,7 @@ class MazeEnv(gym.Env):
         blocked_move: str = "stay",
         reward_config: RewardConfig | None = None,
         local_view: int = LOCAL_WINDOW,
+        obstacle_reach: bool = False,
     ):
         if reward not in ("shaped", "standard"):
             raise ValueError(f"reward must be 'shaped' or 'standard', got {reward!r}")
@@ -102,6 +103,12 @@ class MazeEnv(gym.Env):
         if not isinstance(max_steps, int) or max_steps < 1:
             raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
         self.local_view = check_local_view(local_view)
+        if not isinstance(obstacle_reach, bool):
+            raise ValueError(f"obstacle_reach must be true or false, got {obstacle_reach!r}")
+        if obstacle_reach and obs != "local":
+            raise ValueError("obstacle_reach marks cells in the local observation; obs must be 'local'")
+        #: the local observation also marks where each obstacle may move next (beyond the paper)
+        self.obstacle_reach = obstacle_reach
         self.reward_mode = reward
         self.obs_mode = obs
         self.max_steps = max_steps
@@ -243,26 +250,40 @@ class MazeEnv(gym.Env):
         for i, obstacle in enumerate(self.maze.obstacles):
             cell = self.obstacle_cells[i]
             if obstacle.motion == "random_walk":
-                options = self._walk_moves.get(cell)
-                if options is None:
-                    options = self._walk_moves[cell] = self.random_walk_moves(cell)
+                options = self._walk_options(cell)
                 if len(self.obstacle_cells) > 1:  # a neighbour is never the obstacle's own cell
                     options = [o for o in options if o not in self.obstacle_cells]
                 if options:
                     cell = options[int(self.np_random.integers(len(options)))]
             elif obstacle.motion == "patrol":
-                route = self._patrols[i]
-                if route and len(route) > 1:
-                    j = self._patrol_index[i] + self._patrol_dir[i]
-                    if not 0 <= j < len(route):
-                        self._patrol_dir[i] *= -1
-                        j = self._patrol_index[i] + self._patrol_dir[i]
-                    self._patrol_index[i] = j
-                    cell = route[j]
+                step = self._patrol_step(i)
+                if step is not None:
+                    self._patrol_index[i], self._patrol_dir[i] = step
+                    cell = self._patrols[i][step[0]]
             self.obstacle_cells[i] = cell
             if cell == self.agent:
                 hit = True
         return hit
+
+    def _walk_options(self, cell: Cell) -> list[Cell]:
+        """:meth:`random_walk_moves` of ``cell``, cached per maze."""
+        options = self._walk_moves.get(cell)
+        if options is None:
+            options = self._walk_moves[cell] = self.random_walk_moves(cell)
+        return options
+
+    def _patrol_step(self, i: int) -> tuple[int, int] | None:
+        """Patrol ``i``'s next (route index, direction): on along its route, turning at an end;
+        None for a route of fewer than two cells."""
+        route = self._patrols[i]
+        if not route or len(route) < 2:
+            return None
+        direction = self._patrol_dir[i]
+        j = self._patrol_index[i] + direction
+        if not 0 <= j < len(route):
+            direction = -direction
+            j = self._patrol_index[i] + direction
+        return j, direction
 
     def random_walk_moves(self, cell: Cell) -> list[Cell]:
         """The neighbours a random-walk obstacle on ``cell`` may enter by the static rules
@@ -294,7 +315,19 @@ class MazeEnv(gym.Env):
             self.local_view,
             self.obstacle_cells,
             self.visit_counts,
+            self.obstacle_next_cells() if self.obstacle_reach else (),
         )
+
+    def obstacle_next_cells(self) -> list[Cell]:
+        """The cells the obstacles may enter on their next move: a random walk's allowed
+        neighbours, a patrol's next cell on its route (what ``_move_obstacles`` draws from)."""
+        out: list[Cell] = []
+        for i, obstacle in enumerate(self.maze.obstacles):
+            if obstacle.motion == "random_walk":
+                out.extend(self._walk_options(self.obstacle_cells[i]))
+            elif obstacle.motion == "patrol" and (step := self._patrol_step(i)) is not None:
+                out.append(self._patrols[i][step[0]])
+        return out
 
     # ------------------------------------------------------------------ checkpoints
     def get_state(self) -> dict[str, Any]:

@@ -21,6 +21,8 @@ LOCAL_WINDOW = 5
 MAX_LOCAL_WINDOW = 21
 #: visit counts in the local observation are divided by this and capped at 1
 VISIT_CAP = 3
+#: the obstacles' window marks a cell an obstacle may enter next with this (an obstacle is 1)
+REACH_MARK = 0.5
 OBSERVATIONS = ("position", "local", "onehot")
 #: a one-hot observation of a maze larger than this many cells is refused (config check bound)
 MAX_ONEHOT_CELLS = 1024
@@ -82,10 +84,13 @@ def local_observation(
     view: int,
     obstacles: Sequence[Cell],
     visits: Mapping[Cell, int],
+    reach: Sequence[Cell] = (),
 ) -> np.ndarray:
     """Goal direction and distance, then ``view`` x ``view`` egocentric windows of walls, of
     obstacles and of this episode's visits (count / 3, capped at 1: the revisit penalty made
-    observable). ``padded`` is :func:`padded_walls` of the maze for this ``view``."""
+    observable). ``padded`` is :func:`padded_walls` of the maze for this ``view``. ``reach``
+    (the cells an obstacle may enter on its next move) is marked 0.5 in the obstacles' window,
+    under the 1.0 of an obstacle itself."""
     r, c = cell
     gr, gc = goal
     rows, cols = shape
@@ -98,6 +103,10 @@ def local_observation(
     out[2] = min(dist / max(math.hypot(rows - 1, cols - 1), 1.0), 1.0)
     n = view * view
     out[3 : 3 + n] = padded[r : r + view, c : c + view].ravel()
+    for orow, ocol in reach:
+        wr, wc = orow - r + half, ocol - c + half
+        if 0 <= wr < view and 0 <= wc < view:
+            out[3 + n + wr * view + wc] = REACH_MARK
     for orow, ocol in obstacles:
         wr, wc = orow - r + half, ocol - c + half
         if 0 <= wr < view and 0 <= wc < view:

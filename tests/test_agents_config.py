@@ -87,6 +87,11 @@ def test_parse_overrides():
         ({"obs": "local", "local_view": 23}, "local_view"),
         ({"action_mask": "yes"}, "action_mask"),
         ({"blocked_move": "slide"}, "blocked_move"),
+        (
+            {"obstacle_reach": True},
+            "obstacle_reach marks cells in the local observation; this run uses obs 'position'",
+        ),
+        ({"obs": "local", "obstacle_reach": 1}, "obstacle_reach' must be bool"),
     ],
 )
 def test_local_view_action_mask_and_blocked_move_validated(change, fragment):
@@ -102,6 +107,10 @@ def test_sb3_baselines_refuse_ddqn_only_settings():
     assert (
         AgentConfig.for_algo("ddqna", obs="local", local_view=7, action_mask=True).env_options()["local_view"]
         == 7
+    )
+    assert (
+        AgentConfig.for_algo("ddqna", obs="local", obstacle_reach=True).env_options()["obstacle_reach"]
+        is True
     )
 
 

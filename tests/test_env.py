@@ -731,6 +731,43 @@ def test_local_view_sets_the_window_size(make_maze):
             MazeEnv(maze, obs="local", local_view=bad)
 
 
+def test_obstacle_reach_marks_where_each_obstacle_may_move_next(make_maze):
+    """``obstacle_reach``: the obstacles' window holds 1.0 on an obstacle and 0.5 on every cell
+    it may enter next; over a long walk each obstacle's next cell was always one of them."""
+    maze = make_maze(
+        ["S.....", "..O...", "......", "...#..", "....O.", ".....G"],
+        obstacles=[{"cell": [4, 4], "motion": "patrol", "waypoints": [[4, 1]]}],
+    )
+    view = 11  # an 11x11 window sees all of a 6x6 maze from any cell
+    env = MazeEnv(maze, obs="local", local_view=view, obstacle_reach=True)
+    obs, _ = env.reset(seed=4)
+    n, half = view * view, view // 2
+    rng = np.random.default_rng(0)
+    steps = 0
+    while steps < 200:
+        window = obs[3 + n : 3 + 2 * n].reshape(view, view)
+        r, c = env.agent
+        marked = {(wr + r - half, wc + c - half) for wr, wc in zip(*np.nonzero(window == 0.5))}
+        on = {(wr + r - half, wc + c - half) for wr, wc in zip(*np.nonzero(window == 1.0))}
+        assert on == set(env.obstacle_cells)
+        assert marked == set(env.obstacle_next_cells()) - on
+        assert len(env.obstacle_next_cells()) >= 2  # the walk's neighbours and the patrol's next cell
+        # without the setting the observation is the same vector without the 0.5 marks
+        env.obstacle_reach = False
+        np.testing.assert_array_equal(env.observation_at(env.agent), np.where(obs == 0.5, 0.0, obs))
+        env.obstacle_reach = True
+        reach = set(env.obstacle_next_cells())
+        obs, _, terminated, truncated, _ = env.step(int(rng.integers(8)))
+        steps += 1
+        if terminated or truncated:
+            obs, _ = env.reset()
+            continue
+        assert set(env.obstacle_cells) <= reach
+    for bad_obs in ("position", "onehot"):
+        with pytest.raises(ValueError, match="obstacle_reach"):
+            MazeEnv(maze, obs=bad_obs, obstacle_reach=True)
+
+
 def test_env_checker_with_a_wide_local_view():
     from gymnasium.utils.env_checker import check_env
 

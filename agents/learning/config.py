@@ -84,6 +84,9 @@ class AgentConfig:
     """Transitions stored before the first gradient step."""
     local_view: int = LOCAL_WINDOW
     """Side of the ``local`` observation's egocentric windows (odd, 3..21; beyond the paper)."""
+    obstacle_reach: bool = False
+    """Beyond the paper, ``local`` observation only: the obstacles' window also marks (at 0.5)
+    the cells an obstacle may enter on its next move, what ``astar-replan`` plans around."""
     progress_reward: bool = False
     """Shaped reward only: pay ``closer`` x the distance gained instead of a fixed +10 per
     closer move (potential-based shaping; beyond the paper, see ``RewardConfig.progress_reward``)."""
@@ -147,7 +150,13 @@ class AgentConfig:
         except ValueError as exc:
             raise AgentError(str(exc)) from None
         if self.local_view != LOCAL_WINDOW and self.obs != "local":
-            raise AgentError("local_view sets the local observation's windows; this run uses obs 'position'")
+            raise AgentError(
+                f"local_view sets the local observation's windows; this run uses obs {self.obs!r}"
+            )
+        if self.obstacle_reach and self.obs != "local":
+            raise AgentError(
+                f"obstacle_reach marks cells in the local observation; this run uses obs {self.obs!r}"
+            )
         replay_bytes = self.replay_size * replay_bytes_per_transition(self)
         if replay_bytes > MAX_REPLAY_BYTES:
             raise AgentError(
@@ -239,6 +248,7 @@ class AgentConfig:
             "max_steps": self.max_steps,
             "blocked_move": self.blocked_move,
             "local_view": self.local_view,
+            "obstacle_reach": self.obstacle_reach,
             "reward_config": RewardConfig(
                 progress_reward=self.progress_reward, obstacle_penalty=float(self.obstacle_penalty)
             ),

@@ -108,6 +108,7 @@ def evaluate(
     record_paths: bool = True,
     reward_config: RewardConfig | None = None,
     local_view: int = LOCAL_WINDOW,
+    obstacle_reach: bool = False,
 ) -> EvaluationResult:
     """Run ``episodes`` test episodes of ``policy`` on ``maze`` and summarise them.
 
@@ -129,6 +130,7 @@ def evaluate(
         blocked_move=blocked_move,
         reward_config=reward_config,
         local_view=local_view,
+        obstacle_reach=obstacle_reach,
     )
     records: list[dict[str, Any]] = []
     for index in range(episodes):

@@ -146,6 +146,7 @@ SETTING_LABELS = {
     "learning_starts": "learning starts after",
     "target_update_every": "target network every",
     "local_view": "view size",
+    "obstacle_reach": "obstacles' next cells",
     "progress_reward": "progress reward",
     "obstacle_penalty": "nearer-obstacle term",
 }
