@@ -196,24 +196,37 @@ def test_both_offers_accept_and_decline(games, clock, tmp_path):
         assert Maze.load(tmp_path / "autosave" / "maze.yaml") == edited
         return edited
 
-    # accept both: menu -> editor with the maze -> train with the training
+    # one question for both; "Restore both": menu -> editor with the maze -> train with the training
     edited = make_autosaves()
     game = games()
     open_scene(game, MenuScene(game))
-    click(game, game.modal.confirm_button, frames=3)
-    click(game, game.modal.confirm_button, frames=4)
+    assert game.modal.window_display_title == "Restore your work"
+    assert "blank-12x12" in game.modal.message and "episode" in game.modal.message
+    click(game, game.modal.button_labelled("Restore both"), frames=4)
+    assert game.modal is None
     assert [s.name for s in game.scenes] == ["menu", "editor", "train"]
     assert game.scenes[1].model.to_maze() == edited
     assert game.scene.run.env_steps == 20 and game.scene.maze == edited
     shut(game)
-    # decline both (Cancel, then Esc): the menu stays, the files stay, and the same autosaves are
-    # not offered again at the next start
+    # one of the two: the other is declined, so the next start does not offer it
+    for choice, scenes, declined in (
+        ("Only the maze", ["menu", "editor"], "train"),
+        ("Only the training", ["menu", "train"], "maze"),
+    ):
+        make_autosaves()
+        game = games()
+        open_scene(game, MenuScene(game))
+        click(game, game.modal.button_labelled(choice), frames=4)
+        assert game.modal is None and [s.name for s in game.scenes] == scenes, choice
+        assert game.autosave.was_declined(declined) and not game.autosave.was_declined(
+            "maze" if declined == "train" else "train"
+        )
+        shut(game)
+    # decline both (Esc answers "Neither"): the menu stays, the files stay, and the same
+    # autosaves are not offered again at the next start
     make_autosaves()
     game = games()
     menu = open_scene(game, MenuScene(game))
-    assert "blank-12x12" in game.modal.confirmation_text.html_text
-    click(game, game.modal.cancel_button, frames=3)
-    assert "Continue the training" in game.modal.confirmation_text.html_text
     press(game, pygame.K_ESCAPE, frames=3)
     assert game.modal is None and game.scene is menu
     assert (tmp_path / "autosave" / "maze.yaml").is_file() and (

@@ -1,8 +1,9 @@
 """``MenuScene``: the first screen. New, blank or saved mazes, the paper's environments, runs, settings.
 
-When the app starts with autosaves in ``saves/autosave/`` the menu offers, one dialog each, to
-restore the maze into the editor and to continue the training in the train scene; declining
-leaves the files (the next autosave overwrites them) but the same autosave is not offered again.
+When the app starts with autosaves in ``saves/autosave/`` the menu offers to restore the maze
+into the editor and to continue the training in the train scene (one dialog for both, or one
+for the one there is); declining leaves the files (the next autosave overwrites them) but the
+same autosave is not offered again.
 A damaged autosave is reported, not raised.
 """
 
@@ -142,11 +143,13 @@ class MenuScene(Scene):
 
     # ------------------------------------------------------------------ autosave
     def offer_restore(self) -> None:
-        """Once per start: a dialog for each autosave (maze, training); damaged ones get a message."""
+        """Once per start: offer the autosaves (maze, training), in one dialog when there are
+        both; damaged ones get a message."""
         g, saver = self.game, self.game.autosave
         if saver is None or saver.offered:
             return
         saver.offered = True
+        maze = restored = None
         if saver.has_maze() and not saver.was_declined("maze"):
             try:
                 maze = saver.load_maze()
@@ -154,14 +157,6 @@ class MenuScene(Scene):
                 g.show_message(
                     f"The autosaved maze cannot be restored: {exc}. The file is left as it is.",
                     title="Damaged autosave",
-                )
-            else:
-                g.confirm(
-                    f"Restore the maze you were editing: {maze.name}, {maze.rows} x {maze.cols} ({_saved_when(saver.maze_path)})?",
-                    lambda: self.game.open_scene("editor", maze=maze, from_autosave=True),
-                    lambda: saver.decline("maze"),
-                    title="Restore the maze",
-                    action="Restore",
                 )
         folder = saver.training_folder()
         if folder is not None and not saver.was_declined("train"):
@@ -172,14 +167,51 @@ class MenuScene(Scene):
                     f"The autosaved training cannot be restored: {exc}. The files are left as they are.",
                     title="Damaged autosave",
                 )
-            else:
-                g.confirm(
-                    f"Continue the training in progress: {restored.describe()} ({_saved_when(folder / 'run.yaml')})?",
-                    lambda: self._continue_training(restored),
-                    lambda: saver.decline("train"),
-                    title="Restore the training",
-                    action="Continue",
-                )
+        maze_words = (
+            maze
+            and f"the maze you were editing: {maze.name}, {maze.rows} x {maze.cols} ({_saved_when(saver.maze_path)})"
+        )
+        train_words = (
+            restored
+            and f"the training in progress: {restored.describe()} ({_saved_when(folder / 'run.yaml')})"
+        )
+
+        def open_maze() -> None:
+            self.game.open_scene("editor", maze=maze, from_autosave=True)
+
+        def neither() -> None:
+            saver.decline("maze")
+            saver.decline("train")
+
+        if maze is not None and restored is not None:
+            # One question for one interrupted piece of work (a maze painted, then trained):
+            # restoring both puts the training over the editor, so Back returns to the maze.
+            g.ask(
+                f"The app stopped while you were working. Restore {maze_words}, and continue {train_words}?",
+                [
+                    ("Restore both", lambda: (open_maze(), self._continue_training(restored))),
+                    ("Only the maze", lambda: (open_maze(), saver.decline("train"))),
+                    ("Only the training", lambda: (saver.decline("maze"), self._continue_training(restored))),
+                    ("Neither", neither),
+                ],
+                title="Restore your work",
+            )
+        elif maze is not None:
+            g.confirm(
+                f"Restore {maze_words}?",
+                open_maze,
+                lambda: saver.decline("maze"),
+                title="Restore the maze",
+                action="Restore",
+            )
+        elif restored is not None:
+            g.confirm(
+                f"Continue {train_words}?",
+                lambda: self._continue_training(restored),
+                lambda: saver.decline("train"),
+                title="Restore the training",
+                action="Continue",
+            )
 
     def _continue_training(self, restored) -> None:
         if self.game.try_open_scene("train", "Damaged autosave", restored=restored) is not None:
