@@ -111,6 +111,9 @@ def check_window(game, window, where: str) -> list[str]:
     screen = pygame.Rect(0, 0, game.size[0], game.content_bottom)
     if not screen.contains(window.rect):
         problems.append(f"{where}: window {window.rect} outside {screen}")
+    box = getattr(window, "text_block", None)  # a ChoiceDialog's message
+    if box is not None and box.scroll_bar is not None:
+        problems.append(f"{where}: the message box needs a scroll bar ({box.rect})")
     inside = window.get_container().get_rect()
     parts = [e for e in window.get_container().elements if e.visible]
     for part in parts:
@@ -184,6 +187,21 @@ def modals(game):
                 title="Cannot test this run",
             ),
         ),
+        (
+            "restore",
+            lambda: game.ask(
+                "The app stopped while you were working. Restore the maze you were editing: "
+                "random-12x12-s277704, 12 x 12 (autosaved 2026-12-18 14:32), and continue the training in "
+                "progress: DDQNA classroom on random-12x12-s277704: episode 1480 of 2000, ε 0.033, 35172 steps "
+                "(autosaved 2026-12-18 14:32)?",
+                [
+                    ("Restore both", None),
+                    ("Only the maze", None),
+                    ("Only the training", None),
+                    ("Neither", None),
+                ],
+            ),
+        ),
         ("settings", train.open_settings if train else None),
         ("generate", editor.open_generate if editor else None),
         (
@@ -228,7 +246,7 @@ def test_every_scene_and_window_fits_at_every_scale_and_size(tmp_path):
                     if name == "menu" or name in ("editor", "train"):
                         for label, open_it in modals(game):
                             if open_it is None or (
-                                name != "menu" and label in ("question", "message", "file dialog")
+                                name != "menu" and label in ("question", "message", "restore", "file dialog")
                             ):
                                 continue
                             open_it()

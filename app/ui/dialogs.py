@@ -8,6 +8,7 @@ so it fits at every scale, and takes any number of choices (Save / Discard / Can
 from __future__ import annotations
 
 import html
+import math
 from typing import Callable
 
 import pygame
@@ -21,6 +22,9 @@ BUTTON_HEIGHT = 34
 PAD = 12
 #: Height of pygame-gui's window title bar at 1x (its theme default, 28 px, scaled with the font).
 TITLE_BAR = 30
+#: pygame-gui's text boxes space their lines at this many times the font's line size (the
+#: theme's ``line_spacing`` default); measuring with 1.0 left a 1x dialog a line short.
+TEXT_BOX_LINE_SPACING = 1.25
 
 Choice = tuple[str, "Callable[[], None] | None"]
 
@@ -50,7 +54,7 @@ class ChoiceDialog(UIWindow):
         rows = self._button_rows(button_ws, inside_w - 2 * pad, pad)
         inner = inside_w - 2 * pad - px(20)  # the text box's own padding and a scroll bar's room
         lines = wrap_text(text_cache, text, font_px, inner)
-        line_h = font.get_linesize()
+        line_h = math.ceil(font.get_linesize() * TEXT_BOX_LINE_SPACING)
         text_h = len(lines) * line_h + px(20)
         buttons_h = len(rows) * (button_h + pad)
         height = min(px(TITLE_BAR) + pad + text_h + pad + buttons_h + px(8), h - 2 * pad)
