@@ -93,6 +93,7 @@ class MazeEnv(gym.Env):
         reward_config: RewardConfig | None = None,
         local_view: int = LOCAL_WINDOW,
         obstacle_reach: bool = False,
+        mask_obstacles: bool = False,
     ):
         if reward not in ("shaped", "standard"):
             raise ValueError(f"reward must be 'shaped' or 'standard', got {reward!r}")
@@ -109,6 +110,10 @@ class MazeEnv(gym.Env):
             raise ValueError("obstacle_reach marks cells in the local observation; obs must be 'local'")
         #: the local observation also marks where each obstacle may move next (beyond the paper)
         self.obstacle_reach = obstacle_reach
+        if not isinstance(mask_obstacles, bool):
+            raise ValueError(f"mask_obstacles must be true or false, got {mask_obstacles!r}")
+        #: the move mask also rules out moves onto an obstacle or into its reach (beyond the paper)
+        self.mask_obstacles = mask_obstacles
         self.reward_mode = reward
         self.obs_mode = obs
         self.max_steps = max_steps
@@ -239,9 +244,20 @@ class MazeEnv(gym.Env):
 
     def action_mask(self, cell: Cell | None = None) -> np.ndarray:
         """int8 of length 8: 1 where the static maze allows the move from ``cell`` (default: the
-        agent's) — grid edge, walls and the corner rule against walls (Gymnasium's convention)."""
+        agent's) — grid edge, walls and the corner rule against walls (Gymnasium's convention).
+        With ``mask_obstacles`` also 0 for a move onto an obstacle or into a cell one may enter
+        next (:meth:`obstacle_next_cells`), unless that leaves no move at all."""
         r, c = self.agent if cell is None else cell
-        return self._mask_table[r, c].copy()  # a fresh array per call (Gymnasium: infos share no data)
+        mask = self._mask_table[r, c].copy()  # a fresh array per call (Gymnasium: infos share no data)
+        if self.mask_obstacles and self.obstacle_cells:
+            danger = set(self.obstacle_cells).union(self.obstacle_next_cells())
+            safe = mask.copy()
+            for action in np.flatnonzero(mask):
+                if move_target((r, c), int(action)) in danger:
+                    safe[action] = 0
+            if safe.any():
+                return safe
+        return mask
 
     # ------------------------------------------------------------------ obstacles
     def _move_obstacles(self) -> bool:

@@ -92,6 +92,7 @@ def test_parse_overrides():
             "obstacle_reach marks cells in the local observation; this run uses obs 'position'",
         ),
         ({"obs": "local", "obstacle_reach": 1}, "obstacle_reach' must be bool"),
+        ({"mask_obstacles": True}, "mask_obstacles narrows the move mask; set action_mask too"),
     ],
 )
 def test_local_view_action_mask_and_blocked_move_validated(change, fragment):

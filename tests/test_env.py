@@ -768,6 +768,44 @@ def test_obstacle_reach_marks_where_each_obstacle_may_move_next(make_maze):
             MazeEnv(maze, obs=bad_obs, obstacle_reach=True)
 
 
+def test_mask_obstacles_rules_out_moves_onto_an_obstacle_or_into_its_reach(make_maze):
+    """``mask_obstacles``: the move mask drops a move onto an obstacle and into a cell it may
+    enter next; a cell whose every move is dangerous keeps the static mask (the agent must move)."""
+    from sim.moves import move_target
+
+    maze = make_maze(["S....", ".....", "..O..", ".....", "....G"])
+    env = MazeEnv(maze, mask_obstacles=True)
+    plain = MazeEnv(maze)
+    _, info = env.reset(seed=0)
+    plain.reset(seed=0)
+    static = plain.action_mask()
+    danger = {(2, 2), *env.obstacle_next_cells()}
+    assert (1, 1) in danger and info["action_mask"].tolist() == [
+        int(static[a] and move_target((0, 0), a) not in danger) for a in range(8)
+    ]
+    assert info["action_mask"].sum() == static.sum() - 1  # only the diagonal into (1, 1) is dropped
+    # a cell whose every move is onto an obstacle: the static mask
+    boxed = MazeEnv(make_maze(["SO.", "OO.", "..G"], motion="static"), mask_obstacles=True)
+    boxed.reset(seed=0)
+    assert boxed.action_mask().tolist() == MazeEnv(boxed.maze).action_mask().tolist()
+    # an episode walked under the mask is never hit while any safe move was left
+    env = MazeEnv(generate_maze(10, 10, n_dynamic=3, seed=5), mask_obstacles=True, max_steps=300)
+    rng = np.random.default_rng(1)
+    _, info = env.reset(seed=2)
+    hits = safe_steps = 0
+    for _ in range(3000):
+        danger = set(env.obstacle_cells).union(env.obstacle_next_cells())
+        mask = info["action_mask"]
+        action = int(rng.choice(np.flatnonzero(mask)))
+        had_safe = move_target(env.agent, action) not in danger
+        _, _, terminated, truncated, info = env.step(action)
+        safe_steps += had_safe
+        hits += had_safe and info["reason"] == "dynamic"
+        if terminated or truncated:
+            _, info = env.reset()
+    assert safe_steps > 2000 and hits == 0
+
+
 def test_env_checker_with_a_wide_local_view():
     from gymnasium.utils.env_checker import check_env
 

@@ -98,6 +98,9 @@ class AgentConfig:
     agent's cell (the env's ``info["action_mask"]``: grid edge, walls, corner rule against
     walls), in acting, in testing and in the online argmax of the Double DQN target. Random
     and A* actions are unchanged. Works with both observations."""
+    mask_obstacles: bool = False
+    """Beyond the paper, with ``action_mask``: the move mask also rules out a move onto an
+    obstacle or into a cell one may enter next (while any other move is left)."""
     carry_target: bool = True
     """Sequential protocol (paper Section 4.1; ``train --init-from RUN``, a study's
     ``protocol: sequential``): the run starts from the previous maze's online weights always,
@@ -153,6 +156,8 @@ class AgentConfig:
             raise AgentError(
                 f"local_view sets the local observation's windows; this run uses obs {self.obs!r}"
             )
+        if self.mask_obstacles and not self.action_mask:
+            raise AgentError("mask_obstacles narrows the move mask; set action_mask too")
         if self.obstacle_reach and self.obs != "local":
             raise AgentError(
                 f"obstacle_reach marks cells in the local observation; this run uses obs {self.obs!r}"
@@ -163,7 +168,7 @@ class AgentConfig:
                 f"replay_size {self.replay_size} at this observation ({replay_bytes_per_transition(self)} bytes a transition) "
                 f"is {replay_bytes / 1e9:.1f} GB; the limit is {MAX_REPLAY_BYTES / 1e9:.1f} GB a run"
             )
-        for name in ("action_mask", "carry_target", "carry_optimizer", "carry_replay"):
+        for name in ("action_mask", "mask_obstacles", "carry_target", "carry_optimizer", "carry_replay"):
             if not isinstance(getattr(self, name), bool):
                 raise AgentError(f"{name} must be true or false, got {getattr(self, name)!r}")
         if self.algo in SB3_ALGOS and (
@@ -249,6 +254,7 @@ class AgentConfig:
             "blocked_move": self.blocked_move,
             "local_view": self.local_view,
             "obstacle_reach": self.obstacle_reach,
+            "mask_obstacles": self.mask_obstacles,
             "reward_config": RewardConfig(
                 progress_reward=self.progress_reward, obstacle_penalty=float(self.obstacle_penalty)
             ),

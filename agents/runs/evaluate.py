@@ -109,6 +109,7 @@ def evaluate(
     reward_config: RewardConfig | None = None,
     local_view: int = LOCAL_WINDOW,
     obstacle_reach: bool = False,
+    mask_obstacles: bool = False,
 ) -> EvaluationResult:
     """Run ``episodes`` test episodes of ``policy`` on ``maze`` and summarise them.
 
@@ -131,6 +132,7 @@ def evaluate(
         reward_config=reward_config,
         local_view=local_view,
         obstacle_reach=obstacle_reach,
+        mask_obstacles=mask_obstacles,
     )
     records: list[dict[str, Any]] = []
     for index in range(episodes):

@@ -147,6 +147,7 @@ SETTING_LABELS = {
     "target_update_every": "target network every",
     "local_view": "view size",
     "obstacle_reach": "obstacles' next cells",
+    "mask_obstacles": "mask moves near obstacles",
     "progress_reward": "progress reward",
     "obstacle_penalty": "nearer-obstacle term",
 }
