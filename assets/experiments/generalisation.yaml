@@ -7,8 +7,8 @@
 #   python -m agents.study.seeing_table docs/results/seeing-agent
 # Measured under blocked_move: stay (3 seeds of the seeing preset): 90.0 % goal on the 100 unseen
 # 10x10 mazes, path ratio 1.92; astar-replan 95.9 % / 1.23; astar-static 77.0 % / 1.01.
-# Under collide (an earlier session, walls ending an episode) this study's position-only agent
-# reached 28.5 % / 1.05 and was not re-run.
+# This study under stay: 59.8 % goal (seeds 61.9 / 73.1 / 44.4), path ratio 1.08
+# (docs/results/generalisation/); under collide (an earlier session) it reached 28.5 % / 1.05.
 format: ddqna-experiment/1
 name: generalisation
 description: Position-only DDQNA retrained per maze on 16 unseen 10x10 mazes (issue 8 baseline).
