@@ -48,3 +48,13 @@ def test_a_label_without_equals_is_a_usage_error(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main([str(tmp_path), "--label", "recipe"])
     assert exit_info.value.code == 2 and "RECIPE=TEXT" in capsys.readouterr().err
+
+
+def test_labelled_recipes_come_first_in_the_labels_order(tmp_path):
+    for agent in ("alpha-s0", "beta-s0", "gamma-s0", "astar-static"):
+        write(tmp_path, agent, "10x10", 0.5)
+    text = table(tmp_path, {"gamma": "G", "alpha": "A"})
+    names = [
+        line.split(" | ")[0][2:] for line in text.splitlines() if line.startswith("| ") and "---" not in line
+    ]
+    assert names == ["agent", "G", "A", "beta", "astar-static"]

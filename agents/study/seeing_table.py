@@ -60,13 +60,19 @@ def cell(runs: dict[str, dict]) -> list[str]:
 
 
 def table(folder: Path, labels: dict[str, str] | None = None) -> str:
-    """The markdown table of every recipe and planner in ``folder``, family by family."""
+    """The markdown table of every recipe and planner in ``folder``, family by family: the
+    recipes named in ``labels`` first, in its order, then the others, then the planners."""
     results = read_results(folder)
     families = sorted(
         {f for r in results.values() for f in r},
         key=lambda f: (FAMILY_ORDER.index(f) if f in FAMILY_ORDER else len(FAMILY_ORDER), f),
     )
-    recipes = [r for r in results if r not in PLANNERS] + [p for p in PLANNERS if p in results]
+    order = list(labels or {})  # labelled recipes in the labels' order, then the rest as found
+    agents = sorted(
+        (r for r in results if r not in PLANNERS),
+        key=lambda r: order.index(r) if r in order else len(order),
+    )
+    recipes = agents + [p for p in PLANNERS if p in results]
     lines = []
     for family in families:
         first = next(next(iter(r[family].values())) for r in results.values() if family in r)
