@@ -147,12 +147,17 @@ SETTING_LABELS = {
     "target_update_every": "target network every",
     "local_view": "view size",
     "obstacle_reach": "obstacles' next cells",
-    "mask_obstacles": "mask moves near obstacles",
+    "mask_obstacles": "mask moves into an obstacle's reach",
     "progress_reward": "progress reward",
     "obstacle_penalty": "nearer-obstacle term",
 }
 #: Plain words for a preset's settings: (setting, value) -> what the screen says.
-SETTING_WORDS = {("obs", "onehot"): "one-hot position", ("action_mask", True): "move mask"}
+SETTING_WORDS = {
+    ("obs", "onehot"): "one-hot position",
+    ("action_mask", True): "move mask",
+    ("mask_obstacles", True): "no moves into an obstacle's reach",
+    ("obstacle_reach", True): "sees the obstacles' next cells",
+}
 
 
 def beyond_paper_text(config) -> str | None:
