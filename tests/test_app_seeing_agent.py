@@ -28,14 +28,16 @@ from sim.maze import Maze
 from conftest import ROOT
 
 FAMILY = "random:8x8:count=4:seed=0"
-#: The shipped agent's settings (``obs: local``, ``local_view: 9``, the move mask, the progress
-#: reward), with a tiny network and a few short episodes so the run is made in seconds.
+#: The shipped agent's settings (``obs: local``, ``local_view: 9``, the move mask with the
+#: obstacles' reach, the progress reward), with a tiny network and a few short episodes so the
+#: run is made in seconds.
 CONFIG = {
     "episodes": 3,
     "max_steps": 40,
     "obs": "local",
     "local_view": 9,
     "action_mask": True,
+    "mask_obstacles": True,
     "progress_reward": True,
     "hidden": 8,
     "batch_size": 8,
@@ -62,6 +64,17 @@ def shipped_here(seeing_run, monkeypatch):
     """The editor's seeing agent is ``seeing_run``."""
     monkeypatch.setattr(shipped, "SEEING_AGENT", seeing_run)
     return seeing_run
+
+
+def finish_episode(game, train, most_frames: int = 600) -> None:
+    """E, then frames until the episode has ended (each frame steps within a time budget, so
+    how many frames an episode takes depends on the machine)."""
+    press(game, pygame.K_e, frames=1)
+    for _ in range(most_frames):
+        if not train.controller.to_episode_end:
+            return
+        game.run_frames(1)
+    raise AssertionError(f"the episode did not end within {most_frames} frames")
 
 
 def editor_on(game, maze):
@@ -128,7 +141,7 @@ def test_the_panel_says_it_is_the_network_alone_and_hides_what_trains(game, ship
         "Classroom",
     }
     assert train.algo_menu is None and not train.p_slider.is_enabled
-    press(game, pygame.K_e, frames=30)  # one whole episode
+    finish_episode(game, train)
     assert train.controller.episodes_done >= 1
     texts = drawn_texts(game, frames=2)
     shown = " ".join(texts)
@@ -162,7 +175,7 @@ def test_back_asks_nothing_and_train_offers_no_continuation(game, shipped_here):
 
     maze = Maze.load(PAPER / "env-01.yaml")
     editor, train = watch_from_editor(game, maze)
-    press(game, pygame.K_e, frames=30)
+    finish_episode(game, train)
     assert train.controller.run.env_steps > 0
     assert train.unsaved_work() is None and game.unsaved_scenes() == []
     press(game, pygame.K_r, frames=2)  # Restart would put an untrained network in its place
@@ -263,13 +276,17 @@ def test_the_projector_names_it_too(tmp_path, shipped_here, scale, rate):
     try:
         train = open_scene(game, TrainScene(game, controller=c))
         assert train.projector
-        press(game, pygame.K_e, frames=30)
+        finish_episode(game, train)
         texts = drawn_texts(game, frames=2)
         # the narrow column: short forms, the rate on one line beside its value, nothing scrolled away
         assert texts[:2] == ["Seeing agent", "speed 10/s"] and rate in texts
         assert " ".join(texts[2:4]).startswith("pre-trained, no training: ε 0, no A*; on env-01")
         assert "test goal rate" not in texts and "training goal rate" not in texts
-        assert any(t.startswith("last episode: ") for t in texts) and not train.panel.text.hidden_below
+        # the last episode line (short form "last: " when its ending is long)
+        assert (
+            any(t.startswith(("last episode: ", "last: ")) for t in texts)
+            and not train.panel.text.hidden_below
+        )
     finally:
         game.text.record = None
         game.shutdown()

@@ -30,7 +30,8 @@ PRESETS: dict[str, dict[str, Any]] = {
 #: Presets for a maze family (a new maze each episode), not one maze: the app's family training
 #: and ``make seeing-agent`` use ``seeing``. Beyond the paper: the maze-independent observation
 #: (goal direction and distance, 9 x 9 windows of walls, obstacles and visits), a wider network,
-#: the move mask, the potential-based closer term, and six times the paper's episodes; the paper's
+#: the move mask (also ruling out moves into an obstacle's reach), the potential-based closer
+#: term, and six times the paper's episodes; the paper's
 #: constant p (fading it cost 24 points under ``blocked_move: stay``: README, "Generalisation").
 FAMILY_PRESETS: dict[str, dict[str, Any]] = {
     "seeing": {
@@ -41,6 +42,9 @@ FAMILY_PRESETS: dict[str, dict[str, Any]] = {
         "local_view": 9,
         "action_mask": True,
         "progress_reward": True,
+        # no move onto an obstacle or into a cell it may enter next: 93.0 % against 90.0 % on the
+        # unseen 10x10 mazes (3 seeds each), and higher on 15x15 and 20x20 (README, "Generalisation")
+        "mask_obstacles": True,
     },
 }
 #: The preset the app starts from.

@@ -22,9 +22,11 @@ config:
   replay_size: 50000
   learning_starts: 64
   local_view: 9
+  obstacle_reach: false
   progress_reward: true
   obstacle_penalty: -20.0
   action_mask: true
+  mask_obstacles: true
   carry_target: true
   carry_optimizer: true
   carry_replay: true
@@ -43,14 +45,14 @@ maze:
   - '..........'
   - '........#.'
   - G.#...#...
-fingerprint: 6fc7c9314507d7ddc947a99b487eb98968719b5e8b44f3922cde71dcc00491a7
+fingerprint: 9e13981861f3ec62aea7fdf44357362173e7a89a355e70aab086098ff7c18ebd
 versions:
   python: 3.11.7
   torch: 2.13.0+cpu
   numpy: 2.4.6
   gymnasium: 1.4.0
   stable_baselines3: 2.9.2
-created: '2026-12-18T12:02:03'
+created: '2026-12-18T14:52:37'
 family: random:10x10:density=0.2:dynamic=1:count=5000:seed=0
 testing:
   test_episodes: 0
