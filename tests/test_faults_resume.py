@@ -92,6 +92,26 @@ def test_a_finished_study_run_records_its_fingerprint_and_counts_as_finished(stu
     assert len(meta["fingerprint"]) == 64
 
 
+def test_a_run_recorded_before_a_later_setting_existed_still_counts_as_finished(study, tmp_path):
+    """A setting added since (``LATER_SETTINGS``) is absent from older ``run.yaml`` files: at its
+    earlier value it is no part of the run's identity, so the study resumes instead of training
+    every run again; set to anything else it is a different run."""
+    from agents.learning.config import LATER_SETTINGS
+
+    config, _, out = study
+    copy = tmp_path / "out"
+    shutil.copytree(out, copy)
+    (run,) = expand(load_study(config), copy)
+    meta = yaml.safe_load((run.out_dir / "run.yaml").read_text())
+    assert set(LATER_SETTINGS) <= set(meta["config"])
+    older = dict(meta, config={k: v for k, v in meta["config"].items() if k not in LATER_SETTINGS})
+    (run.out_dir / "run.yaml").write_text(yaml.safe_dump(older))
+    assert run_is_finished(run)
+    changed = dict(meta, config=dict(meta["config"], obstacle_reach=True))
+    (run.out_dir / "run.yaml").write_text(yaml.safe_dump(changed))
+    assert not run_is_finished(run)
+
+
 def test_an_edited_maze_under_the_same_name_is_not_finished(study, tmp_path):
     """F15: after the grid changed, the re-run said "1 already finished" and reported the old run."""
     config, maze_path, out = study

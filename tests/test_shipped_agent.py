@@ -11,8 +11,9 @@ from pathlib import Path
 
 import pytest
 import torch
+import yaml
 
-from agents.runs.folder import load_run
+from agents.runs.folder import load_run, run_fingerprint
 from agents.runs.shipped import SEEING_AGENT, SHIPPED_DIR, is_shipped, ship
 from sim.families import parse_family
 
@@ -43,6 +44,8 @@ def test_the_shipped_folder_is_two_small_files_of_tensors():
     assert all(isinstance(t, torch.Tensor) for t in weights.values())
     run = load_run(SEEING_AGENT)
     assert run.config.obs == "local" and run.config.action_mask
+    meta = yaml.safe_load((SEEING_AGENT / "run.yaml").read_text())
+    assert meta["fingerprint"] == run_fingerprint(run.maze, run.config, run.seed, meta["family"])
 
 
 @pytest.mark.slow

@@ -31,6 +31,18 @@ TRAINABLE_ALGOS = DQN_ALGOS + SB3_ALGOS
 MAX_REPLAY_SIZE = 2_000_000
 #: ... and above this many bytes, whatever the observation size (a 21x21 local view is 1326 floats).
 MAX_REPLAY_BYTES = 1_500_000_000
+#: Settings added after runs were first recorded, with the value every earlier run had. At that
+#: value a setting is left out of a run's identity (its fingerprint, a study's "already finished"
+#: check), so the runs, studies and checkpoints made before it existed still match their config.
+LATER_SETTINGS: dict[str, Any] = {"obstacle_reach": False, "mask_obstacles": False}
+
+
+def settings_identity(settings: dict[str, Any]) -> dict[str, Any]:
+    """``settings`` (a config as plain data, e.g. ``run.yaml``'s) without the ``LATER_SETTINGS``
+    at their earlier value: what two configs must share to be the same run."""
+    return {k: v for k, v in settings.items() if not (k in LATER_SETTINGS and v == LATER_SETTINGS[k])}
+
+
 MAX_EPISODES = 1_000_000
 MAX_CONFIG_BYTES = 1 << 20
 MAX_STEPS_LIMIT = 100_000
@@ -263,6 +275,10 @@ class AgentConfig:
     def to_dict(self) -> dict[str, Any]:
         """Plain data, for ``run.yaml``."""
         return dataclasses.asdict(self)
+
+    def identity(self) -> dict[str, Any]:
+        """:func:`settings_identity` of this config: what a recorded run must match."""
+        return settings_identity(self.to_dict())
 
     def replace(self, **changes: Any) -> "AgentConfig":
         """A copy with ``changes`` applied (validated)."""

@@ -160,7 +160,7 @@ def run_fingerprint(maze: Maze, config: AgentConfig, seed: int, family: str | No
     """SHA-256 of what decides a run's numbers: the maze's content, every setting, the seed
     (and the family spec). Recorded in ``run.yaml`` and in checkpoints, so a study never
     counts a run of an edited maze as finished and a resume never continues on another maze."""
-    data = {"maze": maze.to_dict(), "config": config.to_dict(), "seed": int(seed), "family": family}
+    data = {"maze": maze.to_dict(), "config": config.identity(), "seed": int(seed), "family": family}
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 
+from agents.learning.config import settings_identity
 from agents.runs.evaluate import SUMMARY_KEYS
 from agents.runs.folder import RUN_YAML_LIMIT, run_fingerprint
 from agents.study.packing import Job
@@ -55,7 +56,8 @@ def _meta_is_of(meta: object, run: PlannedRun) -> bool:
     """``run.yaml`` records this run's settings, seed, start, fingerprint and maze."""
     if (
         not isinstance(meta, dict)
-        or meta.get("config") != run.config.to_dict()
+        or not isinstance(meta.get("config"), dict)
+        or settings_identity(meta["config"]) != run.config.identity()
         or meta.get("seed") != run.seed
         or meta.get("started_from") != run.started_from
     ):

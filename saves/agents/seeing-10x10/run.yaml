@@ -45,7 +45,7 @@ maze:
   - '..........'
   - '........#.'
   - G.#...#...
-fingerprint: 9e13981861f3ec62aea7fdf44357362173e7a89a355e70aab086098ff7c18ebd
+fingerprint: e822af4748267b2dc419ac7b054c92ce86e7355cd3cfc20fb217c9cc9c5369e5
 versions:
   python: 3.11.7
   torch: 2.13.0+cpu
