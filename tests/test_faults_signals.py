@@ -106,9 +106,9 @@ def _loading_torch(pid: int) -> bool:
         return False
 
 
-def _study(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
+def _study(tmp_path: Path, algos: str = "[ddqna, ddqn]") -> tuple[subprocess.Popen, Path]:
     config = tmp_path / "study.yaml"
-    config.write_text(STUDY.format(maze=ENV01))
+    config.write_text(STUDY.format(maze=ENV01).replace("algos: [ddqna, ddqn]", f"algos: {algos}"))
     scratch = tmp_path / "tmp"
     scratch.mkdir()
     env = {**os.environ, "TMPDIR": str(scratch), "SDL_VIDEODRIVER": "dummy", "OMP_NUM_THREADS": "1"}
@@ -153,11 +153,15 @@ def test_ctrl_c_while_the_workers_import_torch_is_one_line(tmp_path):
 
 @pytest.mark.slow
 def test_ctrl_c_while_the_workers_train_leaves_no_scratch_folder(tmp_path):
-    proc, scratch = _study(tmp_path)
-    wait_for(lambda: any(scratch.glob("ddqna-job-*")), proc, "scratch folder")
+    """The SB3 job's temporary scratch folder goes; the DQN job's folder in the study stays,
+    with what it was made for, to be resumed (``tests/test_study_job_resume.py``)."""
+    proc, scratch = _study(tmp_path, "[ddqna, ppo]")
+    kept = tmp_path / "out" / "jobs"
+    wait_for(lambda: any(scratch.glob("ddqna-job-*")) and any(kept.glob("job-*")), proc, "job folders")
     os.killpg(proc.pid, signal.SIGINT)
     _assert_one_interrupt_line(proc)
     assert not list(scratch.glob("ddqna-job-*"))
+    assert all((folder / "job.json").is_file() for folder in kept.glob("job-*"))
 
 
 def test_a_libraries_own_keyboard_interrupt_in_a_study_says_what_was_kept(tmp_path, monkeypatch):

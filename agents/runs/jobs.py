@@ -299,13 +299,31 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
     )
 
 
-def run_jobs(specs: list[RunSpec], progress: ProgressFn | None = None) -> list[dict[str, Any] | None]:
-    """Train and test every spec; DQN-family specs share one stacked trainer."""
+def run_jobs(
+    specs: list[RunSpec],
+    progress: ProgressFn | None = None,
+    *,
+    checkpoint_dir: Path | None = None,
+    checkpoint_every: int = 100,
+) -> list[dict[str, Any] | None]:
+    """Train and test every spec; DQN-family specs share one stacked trainer, which with
+    ``checkpoint_dir`` keeps a checkpoint there (every ``checkpoint_every`` episodes and when
+    stopped) and continues from one it finds."""
     dqn = [i for i, s in enumerate(specs) if s.config.algo in DQN_ALGOS]
     out: list[dict[str, Any] | None] = [None] * len(specs)
     if dqn:
         batch_progress = (lambda k, rec: progress(dqn[k], rec)) if progress else None
-        for i, summary in zip(dqn, train_dqn_batch([specs[i] for i in dqn], batch_progress)):
+        from agents.learning.checkpoint import CHECKPOINT_NAME
+
+        resume = checkpoint_dir is not None and (checkpoint_dir / CHECKPOINT_NAME).is_file()
+        batch = train_dqn_batch(
+            [specs[i] for i in dqn],
+            batch_progress,
+            checkpoint_dir=checkpoint_dir,
+            checkpoint_every=checkpoint_every,
+            resume=resume,
+        )
+        for i, summary in zip(dqn, batch):
             out[i] = summary
     for i, spec in enumerate(specs):
         if spec.config.algo not in DQN_ALGOS:

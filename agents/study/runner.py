@@ -23,7 +23,7 @@ from agents.study.config import Study
 from agents.study.packing import Job, pack
 from agents.study.plan import PlannedRun, expand
 from agents.study.resume import run_is_finished, schedule
-from agents.study.worker import job_payload, write_run_files
+from agents.study.worker import KEPT_JOBS_DIR, job_payload, write_run_files
 from sim.fileio import read_input_bytes
 from sim.names import printable
 
@@ -283,6 +283,12 @@ def run_study(
     bar = RunProgress(study, runs, pending_runs, finished, progress)
     journal.save()
 
+    def payload_for(job, skip=frozenset()) -> dict[str, Any]:
+        payload = job_payload(job, skip)
+        if backend == "local":  # workers share this disk: a stopped job resumes from its checkpoint
+            payload["keep_dir"] = str(out_dir / KEPT_JOBS_DIR / f"job-{job.index}")
+        return payload
+
     def on_result(result: dict[str, Any]) -> list[dict[str, Any]]:
         job = by_index[result["job"]]
         written = []
@@ -295,7 +301,7 @@ def run_study(
         bar.written(written, journal.session["jobs_done"], len(todo))
         if job.then in waiting:  # the chain's next maze starts from what this one wrote
             waiting.discard(job.then)
-            return [job_payload(by_index[job.then])]
+            return [payload_for(by_index[job.then])]
         return []
 
     def on_error(index: int, text: str) -> None:
@@ -305,7 +311,7 @@ def run_study(
         names = ", ".join(r.name for r in by_index[index].runs)
         log(f"job {index} ({names}) failed:" + (f"\n{text}" if "\n" in text else f" {text}"))
 
-    payloads = [job_payload(job, finished) for job in ready]
+    payloads = [payload_for(job, finished) for job in ready]
     try:
         if payloads and backend == "local":
             run_local(payloads, workers, on_result, on_error, bar.sink)

@@ -18,12 +18,21 @@ from typing import Any
 
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
+from agents.runs import interrupts
 from agents.study.packing import Job
-from sim.fileio import atomic_write_bytes, read_input_bytes
+from sim.fileio import atomic_write_bytes, atomic_write_text, read_input_bytes
 from sim.maze import Maze
 
 #: a job's scratch folder in the temp folder: ``ddqna-job-<worker pid>-<random>``
 SCRATCH_PREFIX = "ddqna-job-"
+#: episodes (of any run) between a kept job's checkpoints: at most this much training is lost
+#: when a study is stopped mid-job (a DDQN stage under ``stay`` can run for hours)
+JOB_CHECKPOINT_EVERY = 100
+#: where a study on the local backend keeps its DQN jobs while they train (``DIR/jobs/job-<index>``),
+#: with their checkpoints: a study stopped mid-job continues from there
+KEPT_JOBS_DIR = "jobs"
+#: what a kept job folder was made for: its runs' names and fingerprints, in payload order
+KEPT_JOB_FILE = "job.json"
 
 
 def job_payload(job: Job, skip: set[str] | frozenset[str] = frozenset()) -> dict[str, Any]:
@@ -110,7 +119,8 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     if payload["kind"] == "sb3":
         import agents.baselines.sb3  # noqa: F401
     import_seconds = time.perf_counter() - started  # only the first job of a worker pays it
-    scratch = Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
+    kept = payload.get("keep_dir") if payload["kind"] == "dqn" else None
+    scratch = Path(kept) if kept else Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
     try:
         specs = []
         for item in payload["runs"]:
@@ -130,8 +140,14 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             if progress_queue is not None
             else None
         )
+        checkpoints = _kept_checkpoints(scratch, specs) if kept else None
         _starts(payload, specs, scratch)
-        summaries = run_jobs(specs, reporter)
+        summaries = run_jobs(
+            specs,
+            reporter,
+            checkpoint_dir=checkpoints,
+            checkpoint_every=int(payload.get("checkpoint_every", JOB_CHECKPOINT_EVERY)),
+        )
         runs: dict[str, dict[str, bytes]] = {}
         train_seconds: dict[str, float] = {}
         for spec, item in zip(specs, payload["runs"]):
@@ -144,7 +160,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
                 train_seconds[item["name"]] = float(json.loads(files["train.json"])["wall_seconds"])
             except (KeyError, ValueError, TypeError):
                 train_seconds[item["name"]] = 0.0
-        return {
+        result = {
             "job": payload["job"],
             "kind": payload["kind"],
             "runs": runs,
@@ -155,8 +171,34 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             "pid": os.getpid(),
             "host": socket.gethostname(),
         }
-    finally:
+    except interrupts.Interrupted:
+        if not kept:  # a kept job folder holds the checkpoint the study resumes from
+            shutil.rmtree(scratch, ignore_errors=True)
+        raise
+    except BaseException:
         shutil.rmtree(scratch, ignore_errors=True)
+        raise
+    shutil.rmtree(scratch, ignore_errors=True)  # its runs are in the result
+    return result
+
+
+def _kept_checkpoints(folder: Path, specs: list) -> Path:
+    """The checkpoint folder of a kept job folder; the folder is emptied first unless it was
+    made for exactly these runs (names, settings, mazes, seeds), so a job never continues
+    another's training or keeps its files."""
+    from agents.runs.folder import run_fingerprint
+
+    made_for = [[s.out_dir.name, run_fingerprint(s.maze, s.config, s.seed)] for s in specs]
+    record = folder / KEPT_JOB_FILE
+    try:
+        same = json.loads(record.read_text(encoding="utf-8")) == made_for
+    except (OSError, ValueError):
+        same = False
+    if not same:
+        shutil.rmtree(folder, ignore_errors=True)
+        folder.mkdir(parents=True)
+        atomic_write_text(record, json.dumps(made_for))
+    return folder / "checkpoint"
 
 
 def _starts(payload: dict[str, Any], specs: list, scratch: Path) -> None:
@@ -168,7 +210,7 @@ def _starts(payload: dict[str, Any], specs: list, scratch: Path) -> None:
         start = item.get("start")
         if start:
             folder = scratch / "start" / str(start["from"])
-            folder.mkdir(parents=True)
+            folder.mkdir(parents=True, exist_ok=True)  # a kept job folder has it from before
             atomic_write_bytes(folder / start["name"], start["bytes"])
             start_from_folder(spec, folder, str(start["from"]))
 

@@ -1,0 +1,106 @@
+"""A study's DQN job on the local backend keeps its checkpoint in ``DIR/jobs/job-<index>``: a job
+stopped mid-training continues from there and ends with the weights of an uninterrupted one."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+
+import pytest
+import yaml
+
+from agents.runs import interrupts
+from agents.study.config import load_study
+from agents.study.packing import pack
+from agents.study.plan import expand
+from agents.study.worker import KEPT_JOB_FILE, execute_job, job_payload
+
+from conftest import ROOT
+
+ENV01 = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
+
+
+class StopAfterFirstReport:
+    """A progress queue that stops the job (SIGTERM to this process, as the driver sends a
+    worker) the first time the job reports progress."""
+
+    def __init__(self):
+        self.reports = 0
+
+    def put(self, item) -> None:
+        self.reports += 1
+        if self.reports == 1:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+
+@pytest.fixture
+def payload(tmp_path):
+    """The one stacked job (2 runs) of a tiny study, as the driver sends it."""
+    config = tmp_path / "study.yaml"
+    config.write_text(
+        yaml.safe_dump(
+            {
+                "name": "kept",
+                "mazes": [str(ENV01)],
+                "algos": ["ddqna"],
+                "seeds": 2,
+                "episodes": 150,
+                "test_episodes": 3,
+                "settings": {"hidden": 16, "batch_size": 16, "learning_starts": 16, "max_steps": 30},
+            }
+        )
+    )
+    (job,) = pack(expand(load_study(config), tmp_path / "out"), 8)
+    return job_payload(job)
+
+
+@pytest.mark.slow
+def test_a_stopped_job_continues_from_its_kept_checkpoint(payload, tmp_path):
+    reference = execute_job(dict(payload, keep_dir=str(tmp_path / "alone")))
+    assert not (tmp_path / "alone").exists()  # a finished job leaves no folder behind
+
+    kept = tmp_path / "jobs" / "job-0"
+    stopped = dict(payload, keep_dir=str(kept), checkpoint_every=10)
+    queue = StopAfterFirstReport()
+    with pytest.raises(interrupts.Interrupted):
+        execute_job(stopped, queue)
+    assert queue.reports == 1 and (kept / "checkpoint" / "checkpoint.pt").is_file()
+    assert [name for name, _ in json.loads((kept / KEPT_JOB_FILE).read_text())] == [
+        r["name"] for r in payload["runs"]
+    ]
+
+    resumed = execute_job(stopped)
+    assert not kept.exists()
+    for name, files in reference["runs"].items():
+        again = resumed["runs"][name]
+        assert again["model.pt"] == files["model.pt"], name  # bit for bit the uninterrupted weights
+        assert json.loads(again["train.json"])["resumed"] is True
+        assert json.loads(again["test.json"])["goal_rate"] == json.loads(files["test.json"])["goal_rate"]
+
+
+def test_a_kept_folder_made_for_other_runs_is_emptied_not_resumed(payload, tmp_path):
+    from agents.learning.config import AgentConfig
+    from agents.runs.jobs import RunSpec
+    from agents.study.worker import _kept_checkpoints
+    from sim.maze import Maze
+
+    kept = tmp_path / "job-0"
+    (kept / "checkpoint").mkdir(parents=True)
+    (kept / "checkpoint" / "checkpoint.pt").write_bytes(b"another job's")
+    (kept / KEPT_JOB_FILE).write_text(json.dumps([["other", "0" * 64]]))
+    item = payload["runs"][0]
+    spec = RunSpec(
+        maze=Maze.from_dict(item["maze"]),
+        config=AgentConfig.from_dict(item["config"]),
+        seed=item["seed"],
+        out_dir=kept / item["name"],
+        test_episodes=3,
+    )
+    assert _kept_checkpoints(kept, [spec]) == kept / "checkpoint"
+    assert not (kept / "checkpoint").exists()
+    assert json.loads((kept / KEPT_JOB_FILE).read_text())[0][0] == item["name"]
+    (kept / "checkpoint").mkdir()
+    (kept / "checkpoint" / "checkpoint.pt").write_bytes(b"this job's")
+    _kept_checkpoints(kept, [spec])  # made for these runs: kept as it is
+    assert (kept / "checkpoint" / "checkpoint.pt").read_bytes() == b"this job's"
