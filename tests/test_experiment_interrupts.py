@@ -112,7 +112,13 @@ def test_ctrl_c_in_a_study_is_one_line_and_the_rerun_matches(straight, tmp_path,
     rerun = experiment(config, out, 1)  # spawning workers costs seconds; the numbers do not depend on them
     assert rerun.returncode == 0, rerun.stderr
     assert f"{len(kept)} already finished" in rerun.stderr
-    assert results(out) == results(reference)
+    # a job stopped mid-training continued from its kept checkpoint: the same numbers, and
+    # results.csv says which runs were resumed
+    again, straight_rows = results(out), results(reference)
+    assert [r.pop("train_resumed") for r in straight_rows] == ["False"] * len(straight_rows)
+    resumed = [r.pop("train_resumed") for r in again]
+    assert again == straight_rows
+    assert all(flag == "False" for flag, row in zip(resumed, again) if row["run"] in kept)
 
 
 def test_a_ctrl_c_that_a_library_turned_into_an_error_still_stops_a_one_worker_study(monkeypatch):
