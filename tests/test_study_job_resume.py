@@ -104,3 +104,31 @@ def test_a_kept_folder_made_for_other_runs_is_emptied_not_resumed(payload, tmp_p
     (kept / "checkpoint" / "checkpoint.pt").write_bytes(b"this job's")
     _kept_checkpoints(kept, [spec])  # made for these runs: kept as it is
     assert (kept / "checkpoint" / "checkpoint.pt").read_bytes() == b"this job's"
+
+
+def test_a_sequential_stage_with_carried_memories_of_different_sizes_still_trains(tmp_path, monkeypatch):
+    """The second maze of a sequential study starts each seed from its own replay memory, of its
+    own size: a checkpoint cannot hold those rings, so the kept job trains without one (it
+    failed at its first checkpoint)."""
+    import agents.study.worker as worker
+    from agents.study.runner import run_study
+
+    monkeypatch.setattr(worker, "JOB_CHECKPOINT_EVERY", 2)
+    config = tmp_path / "study.yaml"
+    config.write_text(
+        yaml.safe_dump(
+            {
+                "name": "chain",
+                "protocol": "sequential",
+                "mazes": [str(ENV01), str(ROOT / "saves" / "mazes" / "paper" / "env-02.yaml")],
+                "algos": ["ddqna"],
+                "seeds": 2,
+                "episodes": 12,
+                "test_episodes": 2,
+                "settings": {"hidden": 16, "batch_size": 16, "learning_starts": 16, "max_steps": 30},
+            }
+        )
+    )
+    outcome = run_study(load_study(config), tmp_path / "out", workers=1, progress=False, log=lambda _: None)
+    assert outcome.failures == [] and outcome.done == 4
+    assert not any((tmp_path / "out" / "jobs").glob("job-*"))

@@ -72,6 +72,12 @@ class StackedReplayBuffer:
     def _aligned(self) -> bool:
         return bool(np.all(self.positions == self.positions[0]) and np.all(self.sizes == self.sizes[0]))
 
+    @property
+    def checkpointable(self) -> bool:
+        """True when :meth:`state_dict` can save this memory: every run's ring is as full and
+        at the same place (runs that started together; carried memories of other sizes are not)."""
+        return self._aligned()
+
     # Field views, shaped (K, capacity, ...), for readers of the stored memory.
     @property
     def obs(self) -> np.ndarray:
