@@ -34,24 +34,26 @@ class StopAfterFirstReport:
             os.kill(os.getpid(), signal.SIGTERM)
 
 
+def tiny_study(folder, **fields):
+    """A study file of DDQNA on env-01 with a tiny network and short episodes; ``fields`` add
+    to or replace its keys."""
+    config = folder / "study.yaml"
+    study = {
+        "name": "kept",
+        "mazes": [str(ENV01)],
+        "algos": ["ddqna"],
+        "seeds": 2,
+        "test_episodes": 3,
+        "settings": {"hidden": 16, "batch_size": 16, "learning_starts": 16, "max_steps": 30},
+    }
+    config.write_text(yaml.safe_dump({**study, **fields}))
+    return config
+
+
 @pytest.fixture
 def payload(tmp_path):
     """The one stacked job (2 runs) of a tiny study, as the driver sends it."""
-    config = tmp_path / "study.yaml"
-    config.write_text(
-        yaml.safe_dump(
-            {
-                "name": "kept",
-                "mazes": [str(ENV01)],
-                "algos": ["ddqna"],
-                "seeds": 2,
-                "episodes": 150,
-                "test_episodes": 3,
-                "settings": {"hidden": 16, "batch_size": 16, "learning_starts": 16, "max_steps": 30},
-            }
-        )
-    )
-    (job,) = pack(expand(load_study(config), tmp_path / "out"), 8)
+    (job,) = pack(expand(load_study(tiny_study(tmp_path, episodes=150)), tmp_path / "out"), 8)
     return job_payload(job)
 
 
@@ -114,20 +116,13 @@ def test_a_sequential_stage_with_carried_memories_of_different_sizes_still_train
     from agents.study.runner import run_study
 
     monkeypatch.setattr(worker, "JOB_CHECKPOINT_EVERY", 2)
-    config = tmp_path / "study.yaml"
-    config.write_text(
-        yaml.safe_dump(
-            {
-                "name": "chain",
-                "protocol": "sequential",
-                "mazes": [str(ENV01), str(ROOT / "saves" / "mazes" / "paper" / "env-02.yaml")],
-                "algos": ["ddqna"],
-                "seeds": 2,
-                "episodes": 12,
-                "test_episodes": 2,
-                "settings": {"hidden": 16, "batch_size": 16, "learning_starts": 16, "max_steps": 30},
-            }
-        )
+    config = tiny_study(
+        tmp_path,
+        name="chain",
+        protocol="sequential",
+        mazes=[str(ENV01), str(ROOT / "saves" / "mazes" / "paper" / "env-02.yaml")],
+        episodes=12,
+        test_episodes=2,
     )
     outcome = run_study(load_study(config), tmp_path / "out", workers=1, progress=False, log=lambda _: None)
     assert outcome.failures == [] and outcome.done == 4

@@ -31,8 +31,8 @@ PRESETS: dict[str, dict[str, Any]] = {
 #: and ``make seeing-agent`` use ``seeing``. Beyond the paper: the maze-independent observation
 #: (goal direction and distance, 9 x 9 windows of walls, obstacles and visits), a wider network,
 #: the move mask (also ruling out moves into an obstacle's reach), the potential-based closer
-#: term, and six times the paper's episodes; the paper's
-#: constant p (fading it cost 24 points under ``blocked_move: stay``: README, "Generalisation").
+#: term, and six times the paper's episodes; the paper's constant p (fading it cost 24 points
+#: under ``blocked_move: stay``: README, "Generalisation").
 FAMILY_PRESETS: dict[str, dict[str, Any]] = {
     "seeing": {
         "algo": "ddqna",

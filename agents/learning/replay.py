@@ -69,14 +69,11 @@ class StackedReplayBuffer:
         """The shared write position of runs that started together (checkpoints hold only those)."""
         return int(self.positions[0]) if self.n_runs else 0
 
-    def _aligned(self) -> bool:
-        return bool(np.all(self.positions == self.positions[0]) and np.all(self.sizes == self.sizes[0]))
-
     @property
     def checkpointable(self) -> bool:
         """True when :meth:`state_dict` can save this memory: every run's ring is as full and
         at the same place (runs that started together; carried memories of other sizes are not)."""
-        return self._aligned()
+        return bool(np.all(self.positions == self.positions[0]) and np.all(self.sizes == self.sizes[0]))
 
     # Field views, shaped (K, capacity, ...), for readers of the stored memory.
     @property
@@ -119,7 +116,7 @@ class StackedReplayBuffer:
         next_mask: np.ndarray | None = None,
     ) -> None:
         """Store one transition for every run (arrays shaped ``(K, ...)``; no ``next_mask``: all moves allowed)."""
-        aligned = self._aligned()
+        aligned = self.checkpointable
         # one run-major row per run: a view of the shared slot, or a scratch row scattered after
         row = self.records[:, self.position] if aligned else np.empty_like(self.records[:, 0])
         cols = self._columns
@@ -179,7 +176,7 @@ class StackedReplayBuffer:
 
     def state_dict(self) -> dict[str, np.ndarray | int]:
         """Contents for a checkpoint (only the filled part), field by field."""
-        if not self._aligned():
+        if not self.checkpointable:
             raise ValueError("a checkpoint holds runs whose replay rings are aligned (runs started together)")
         n = self.size
         return {

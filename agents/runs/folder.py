@@ -158,8 +158,9 @@ def plot_learning(
 
 def run_fingerprint(maze: Maze, config: AgentConfig, seed: int, family: str | None = None) -> str:
     """SHA-256 of what decides a run's numbers: the maze's content, every setting (less the
-    ones added later, at their earlier value: ``AgentConfig.identity``), the seed (and the family spec). Recorded in ``run.yaml`` and in checkpoints, so a study never
-    counts a run of an edited maze as finished and a resume never continues on another maze."""
+    ones added later, at their earlier value: ``AgentConfig.identity``), the seed (and the
+    family spec). Recorded in ``run.yaml`` and in checkpoints, so a study never counts a run
+    of an edited maze as finished and a resume never continues on another maze."""
     data = {"maze": maze.to_dict(), "config": config.identity(), "seed": int(seed), "family": family}
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(canonical.encode("utf-8")).hexdigest()

@@ -121,6 +121,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     import_seconds = time.perf_counter() - started  # only the first job of a worker pays it
     kept = payload.get("keep_dir") if payload["kind"] == "dqn" else None
     scratch = Path(kept) if kept else Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
+    keep = False  # a kept job folder stopped mid-training holds the checkpoint to resume from
     try:
         specs = []
         for item in payload["runs"]:
@@ -160,7 +161,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
                 train_seconds[item["name"]] = float(json.loads(files["train.json"])["wall_seconds"])
             except (KeyError, ValueError, TypeError):
                 train_seconds[item["name"]] = 0.0
-        result = {
+        return {
             "job": payload["job"],
             "kind": payload["kind"],
             "runs": runs,
@@ -172,14 +173,11 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             "host": socket.gethostname(),
         }
     except interrupts.Interrupted:
-        if not kept:  # a kept job folder holds the checkpoint the study resumes from
+        keep = bool(kept)
+        raise
+    finally:
+        if not keep:  # done (its runs are in the result) or failed
             shutil.rmtree(scratch, ignore_errors=True)
-        raise
-    except BaseException:
-        shutil.rmtree(scratch, ignore_errors=True)
-        raise
-    shutil.rmtree(scratch, ignore_errors=True)  # its runs are in the result
-    return result
 
 
 def _kept_checkpoints(folder: Path, specs: list) -> Path:

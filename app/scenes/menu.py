@@ -179,19 +179,30 @@ class MenuScene(Scene):
         def open_maze() -> None:
             self.game.open_scene("editor", maze=maze, from_autosave=True)
 
+        def both() -> None:  # the training over the editor, so Back returns to the maze
+            open_maze()
+            self._continue_training(restored)
+
+        def maze_only() -> None:
+            open_maze()
+            saver.decline("train")
+
+        def training_only() -> None:
+            saver.decline("maze")
+            self._continue_training(restored)
+
         def neither() -> None:
             saver.decline("maze")
             saver.decline("train")
 
         if maze is not None and restored is not None:
-            # One question for one interrupted piece of work (a maze painted, then trained):
-            # restoring both puts the training over the editor, so Back returns to the maze.
+            # one question for one interrupted piece of work (a maze painted, then trained)
             g.ask(
                 f"The app stopped while you were working. Restore {maze_words}, and continue {train_words}?",
                 [
-                    ("Restore both", lambda: (open_maze(), self._continue_training(restored))),
-                    ("Only the maze", lambda: (open_maze(), saver.decline("train"))),
-                    ("Only the training", lambda: (saver.decline("maze"), self._continue_training(restored))),
+                    ("Restore both", both),
+                    ("Only the maze", maze_only),
+                    ("Only the training", training_only),
                     ("Neither", neither),
                 ],
                 title="Restore your work",
