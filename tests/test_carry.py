@@ -51,6 +51,58 @@ def test_a_carried_run_learns_the_same_alone_and_in_a_stack():
         assert all(torch.equal(a[name], b[name]) for name in a)
 
 
+def test_a_stack_of_differently_carried_runs_resumes_bit_for_bit_from_a_checkpoint(tmp_path):
+    """A later stage of the sequential protocol: the runs carry replay memories of different
+    sizes and different Adam step counts; stopped halfway and resumed, they end as if never stopped."""
+    from agents.learning.checkpoint import load_checkpoint, save_checkpoint
+
+    carries = _first_stage([3, 4], [5, 9])
+    maze = Maze.load(PAPER / "env-02.yaml")
+
+    def stage():
+        return Trainer([maze, maze], [_config(), _config()], [3, 4], starts=carries)
+
+    whole = stage()
+    whole.run_to_end()
+    stopped = stage()
+    assert not stopped.replay.aligned and stopped.learner.run_steps is not None
+    while min(run.episode for run in stopped.runs) < 3:
+        stopped.step()
+    save_checkpoint(stopped, tmp_path)
+    resumed = stage()
+    load_checkpoint(resumed, tmp_path)
+    resumed.run_to_end()
+    for k in range(2):
+        assert _strip(resumed.runs[k].history) == _strip(whole.runs[k].history)
+        a, b = resumed.weights(k), whole.weights(k)
+        assert all(torch.equal(a[name], b[name]) for name in a)
+
+
+@pytest.mark.parametrize(
+    "damage, complaint",
+    [
+        (lambda d: d["replay"]["sizes"].fill_(10**9), "replay sizes"),
+        (lambda d: d["replay"]["positions"].fill_(-1), "replay position"),
+        (lambda d: d["replay"].update(positions=d["replay"]["positions"][:1]), "replay positions"),
+        (lambda d: d["learner"].update(run_steps=-d["learner"]["run_steps"] - 1), "run_steps"),
+    ],
+)
+def test_a_damaged_checkpoint_of_differently_carried_runs_is_refused(tmp_path, damage, complaint):
+    from agents.learning.checkpoint import CHECKPOINT_NAME, load_checkpoint, save_checkpoint
+
+    carries = _first_stage([3, 4], [5, 9])
+    maze = Maze.load(PAPER / "env-02.yaml")
+    trainer = Trainer([maze, maze], [_config(), _config()], [3, 4], starts=carries)
+    trainer.step()
+    save_checkpoint(trainer, tmp_path)
+    data = torch.load(tmp_path / CHECKPOINT_NAME, weights_only=True)
+    damage(data)
+    torch.save(data, tmp_path / CHECKPOINT_NAME)
+    fresh = Trainer([maze, maze], [_config(), _config()], [3, 4], starts=carries)
+    with pytest.raises(AgentError, match=complaint):
+        load_checkpoint(fresh, tmp_path)
+
+
 def test_what_is_carried_follows_the_settings():
     carry = _first_stage([0, 1], [4, 4])[0]
     maze = Maze.load(PAPER / "env-02.yaml")

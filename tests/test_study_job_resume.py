@@ -108,10 +108,10 @@ def test_a_kept_folder_made_for_other_runs_is_emptied_not_resumed(payload, tmp_p
     assert (kept / "checkpoint" / "checkpoint.pt").read_bytes() == b"this job's"
 
 
-def test_a_sequential_stage_with_carried_memories_of_different_sizes_still_trains(tmp_path, monkeypatch):
+def test_a_sequential_stage_with_carried_memories_of_different_sizes_keeps_checkpoints(tmp_path, monkeypatch):
     """The second maze of a sequential study starts each seed from its own replay memory, of its
-    own size: a checkpoint cannot hold those rings, so the kept job trains without one (it
-    failed at its first checkpoint)."""
+    own size, and its own Adam step count: the kept job's checkpoints hold each ring and count
+    (a checkpoint of one shared ring failed the job at its first one)."""
     import agents.study.worker as worker
     from agents.study.runner import run_study
 

@@ -26,13 +26,6 @@ CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
 CHECKPOINT_NAME = "checkpoint.pt"
 
 
-def can_checkpoint(trainer: Trainer) -> bool:
-    """True when :func:`trainer_state` can hold ``trainer``: its runs' replay rings are aligned
-    and they share one Adam step count (runs that started together; a stack of runs carried
-    from different earlier runs is not)."""
-    return trainer.replay.checkpointable and trainer.learner.run_steps is None
-
-
 def trainer_state(
     trainer: Trainer, fingerprints: list[str] | None = None, wall_seconds: list[float] | None = None
 ) -> dict[str, Any]:

@@ -115,6 +115,13 @@ def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
     learner = data["learner"]
     weights = {k: v for k, v in learner.items() if k != "optimizer"} if isinstance(learner, dict) else learner
     _finite(path, "the network weights or target", weights)
+    run_steps = learner.get("run_steps") if isinstance(learner, dict) else None
+    if run_steps is not None and (
+        not isinstance(run_steps, torch.Tensor)
+        or tuple(run_steps.shape) != (len(active),)
+        or bool((run_steps < 0).any())
+    ):
+        raise _fail(path, "learner run_steps", f"must be {len(active)} Adam step count(s), one per unfinished run")
     _finite(path, "the replay memory", data["replay"])
     _finite(path, "a finished run's weights", data["final_weights"])
     for i, (state, saved) in enumerate(zip(trainer.runs, runs)):
@@ -125,11 +132,13 @@ def _check_replay(path: Path, replay: dict[str, Any], trainer, n_runs: int) -> N
     """Positions and contents of the replay memory in range: an action of 99 or a position
     past the end was an IndexError mid-training, not a refusal."""
     capacity, obs_dim = trainer.replay.capacity, trainer.obs_dim
-    size, position = replay.get("size"), replay.get("position")
+    size = replay.get("size")
     if not _int(size) or not 0 <= size <= capacity:
         raise _fail(path, "replay size", f"{size!r} is outside 0..{capacity} (replay_size in run.yaml)")
-    if not _int(position) or not 0 <= position < capacity or (size < capacity and position != size):
-        raise _fail(path, "replay position", f"{position!r} does not fit a memory of {size} of {capacity}")
+    if "sizes" in replay:  # runs carried from different earlier runs: one size and position each
+        _check_run_rings(path, replay, size, capacity, n_runs)
+    else:
+        _check_ring(path, size, replay.get("position"), capacity)
     shapes = {
         "obs": (n_runs, size, obs_dim),
         "next_obs": (n_runs, size, obs_dim),
@@ -154,6 +163,29 @@ def _check_replay(path: Path, replay: dict[str, Any], trainer, n_runs: int) -> N
         tensor = replay.get(name)
         if tensor is not None and size and not bool(((tensor == 0) | (tensor == 1)).all()):
             raise _fail(path, f"replay {name}", "must hold only 0 and 1")
+
+
+def _check_ring(path: Path, size: Any, position: Any, capacity: int) -> None:
+    """One ring's write position fits its size: a position past the end was an IndexError."""
+    if not _int(position) or not 0 <= position < capacity or (size < capacity and position != size):
+        raise _fail(path, "replay position", f"{position!r} does not fit a memory of {size} of {capacity}")
+
+
+def _check_run_rings(path: Path, replay: dict[str, Any], size: int, capacity: int, n_runs: int) -> None:
+    """Per-run sizes and positions: one each, the largest size being the rows stored."""
+    sizes, positions = replay.get("sizes"), replay.get("positions")
+    for name, value in (("sizes", sizes), ("positions", positions)):
+        if (
+            not isinstance(value, torch.Tensor)
+            or tuple(value.shape) != (n_runs,)
+            or value.is_floating_point()
+            or value.dtype == torch.bool
+        ):
+            raise _fail(path, f"replay {name}", f"must be {n_runs} integer(s), one per unfinished run")
+    if n_runs and int(sizes.max()) != size or bool((sizes < 0).any()):
+        raise _fail(path, "replay sizes", f"must lie in 0..{size}, the largest being the rows stored ({size})")
+    for run_size, run_position in zip(sizes.tolist(), positions.tolist()):
+        _check_ring(path, run_size, run_position, capacity)
 
 
 def _check_history(path: Path, where: str, history: Any, episode: int) -> None:

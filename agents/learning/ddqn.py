@@ -287,17 +287,17 @@ class StackedDoubleDQN:
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:
-        """Weights, target weights and optimizer state (tensors and plain data only)."""
-        if self.run_steps is not None:
-            raise AgentError(
-                "runs with different carried Adam step counts share this stack; it cannot be checkpointed"
-            )
-        return {
+        """Weights, target weights and optimizer state (tensors and plain data only); with
+        ``run_steps``, each run's own Adam step count (runs carried from different earlier runs)."""
+        state: dict[str, Any] = {
             "params": [p.detach().clone() for p in self.params],
             "target": [t.clone() for t in self.target],
             "optimizer": self.optimizer.state_dict(),
             "updates": self.updates,
         }
+        if self.run_steps is not None:
+            state["run_steps"] = torch.stack([t.clone() for t in self.run_steps])
+        return state
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore from ``state_dict`` output."""
@@ -308,6 +308,8 @@ class StackedDoubleDQN:
         self.optimizer = self._make_optimizer()
         self.optimizer.load_state_dict(state["optimizer"])
         self.updates = int(state["updates"])
+        run_steps = state.get("run_steps")
+        self.run_steps = None if run_steps is None else [t.clone() for t in run_steps.unbind()]
 
 
 def greedy_q_network(weights: dict[str, torch.Tensor]) -> list[torch.Tensor]:

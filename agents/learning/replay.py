@@ -70,9 +70,9 @@ class StackedReplayBuffer:
         return int(self.positions[0]) if self.n_runs else 0
 
     @property
-    def checkpointable(self) -> bool:
-        """True when :meth:`state_dict` can save this memory: every run's ring is as full and
-        at the same place (runs that started together; carried memories of other sizes are not)."""
+    def aligned(self) -> bool:
+        """True when every run's ring is as full and at the same place (runs that started
+        together; carried memories of other sizes are not): one write position serves them all."""
         return bool(np.all(self.positions == self.positions[0]) and np.all(self.sizes == self.sizes[0]))
 
     # Field views, shaped (K, capacity, ...), for readers of the stored memory.
@@ -116,7 +116,7 @@ class StackedReplayBuffer:
         next_mask: np.ndarray | None = None,
     ) -> None:
         """Store one transition for every run (arrays shaped ``(K, ...)``; no ``next_mask``: all moves allowed)."""
-        aligned = self.checkpointable
+        aligned = self.aligned
         # one run-major row per run: a view of the shared slot, or a scratch row scattered after
         row = self.records[:, self.position] if aligned else np.empty_like(self.records[:, 0])
         cols = self._columns
@@ -175,20 +175,27 @@ class StackedReplayBuffer:
         self.positions[k] = int(memory["position"]) % self.capacity
 
     def state_dict(self) -> dict[str, np.ndarray | int]:
-        """Contents for a checkpoint (only the filled part), field by field."""
-        if not self.checkpointable:
-            raise ValueError("a checkpoint holds runs whose replay rings are aligned (runs started together)")
-        n = self.size
-        return {
+        """Contents for a checkpoint (only the filled part), field by field.
+
+        Runs that started together share one ``position`` and ``size``. Runs whose memories
+        were carried from different earlier runs (a later stage of the sequential protocol)
+        are saved as rows up to the fullest run's ``size`` plus each run's ``sizes`` and
+        ``positions``; the rows past a run's own size are the empty rows it has."""
+        n = int(self.sizes.max()) if self.n_runs else 0
+        state: dict[str, np.ndarray | int] = {
             "obs": self.obs[:, :n].copy(),
             "next_obs": self.next_obs[:, :n].copy(),
             "actions": self.actions[:, :n],
             "rewards": self.rewards[:, :n].copy(),
             "terminated": self.terminated[:, :n].copy(),
             "next_mask": self.next_mask[:, :n],
-            "position": self.position,
-            "size": self.size,
+            "size": n,
         }
+        if self.aligned:
+            state["position"] = self.position
+        else:
+            state["sizes"], state["positions"] = self.sizes.copy(), self.positions.copy()
+        return state
 
     def load_state_dict(self, state: dict) -> None:
         """Restore from ``state_dict`` output."""
@@ -196,5 +203,9 @@ class StackedReplayBuffer:
         for name in REPLAY_FIELDS:
             if name in state:  # checkpoints from before the action mask have no next_mask: all allowed
                 self.records[:, :n, self._columns[name]] = np.asarray(state[name])
-        self.sizes[:] = n
-        self.positions[:] = int(state["position"])
+        if "sizes" in state:
+            self.sizes[:] = np.asarray(state["sizes"], dtype=np.int64)
+            self.positions[:] = np.asarray(state["positions"], dtype=np.int64)
+        else:
+            self.sizes[:] = n
+            self.positions[:] = int(state["position"])

@@ -114,18 +114,14 @@ def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interr
     checkpoint_dir: Path | None = None,
     checkpoint_every: int = 100,
     resume: bool = False,
-    optional_checkpoints: bool = False,
 ) -> list[dict[str, Any] | None]:
     """Train K DQN-family runs in one stacked trainer, write their folders, test them.
 
     With ``checkpoint_dir``, a checkpoint is written every ``checkpoint_every`` episodes (of
-    any run) and on Ctrl+C; ``resume`` continues from the checkpoint there. With
-    ``optional_checkpoints`` (a study's kept job), a checkpoint the trainer cannot be saved in
-    (``can_checkpoint``: runs that started from different carried memories and optimizer
-    states) is skipped, not an error.
+    any run) and on Ctrl+C; ``resume`` continues from the checkpoint there.
     """
     from agents.learning.carry import save_carry
-    from agents.learning.checkpoint import can_checkpoint, load_checkpoint, save_checkpoint
+    from agents.learning.checkpoint import load_checkpoint, save_checkpoint
     from agents.runs.folder import metrics_csv_text
     from sim.fileio import atomic_write_text
 
@@ -163,8 +159,6 @@ def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interr
             evaluator.rows = read_eval_csv(specs[k].out_dir)
 
     def save() -> None:
-        if optional_checkpoints and not can_checkpoint(trainer):
-            return  # the last checkpoint (if any) stays the one to resume from
         walls = [wall(k) for k in range(len(specs))]
         save_checkpoint(trainer, checkpoint_dir, fingerprints=fingerprints, wall_seconds=walls)
 
@@ -328,7 +322,6 @@ def run_jobs(
             checkpoint_dir=checkpoint_dir,
             checkpoint_every=checkpoint_every,
             resume=resume,
-            optional_checkpoints=True,
         )
         for i, summary in zip(dqn, batch):
             out[i] = summary
