@@ -121,7 +121,9 @@ def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
         or tuple(run_steps.shape) != (len(active),)
         or bool((run_steps < 0).any())
     ):
-        raise _fail(path, "learner run_steps", f"must be {len(active)} Adam step count(s), one per unfinished run")
+        raise _fail(
+            path, "learner run_steps", f"must be {len(active)} Adam step count(s), one per unfinished run"
+        )
     _finite(path, "the replay memory", data["replay"])
     _finite(path, "a finished run's weights", data["final_weights"])
     for i, (state, saved) in enumerate(zip(trainer.runs, runs)):
@@ -183,7 +185,9 @@ def _check_run_rings(path: Path, replay: dict[str, Any], size: int, capacity: in
         ):
             raise _fail(path, f"replay {name}", f"must be {n_runs} integer(s), one per unfinished run")
     if n_runs and int(sizes.max()) != size or bool((sizes < 0).any()):
-        raise _fail(path, "replay sizes", f"must lie in 0..{size}, the largest being the rows stored ({size})")
+        raise _fail(
+            path, "replay sizes", f"must lie in 0..{size}, the largest being the rows stored ({size})"
+        )
     for run_size, run_position in zip(sizes.tolist(), positions.tolist()):
         _check_ring(path, run_size, run_position, capacity)
 
