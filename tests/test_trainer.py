@@ -189,3 +189,44 @@ def test_extending_a_finished_run_equals_training_longer():
     assert strip(parts.runs[0].history) == strip(whole.runs[0].history)
     for key, value in whole.weights(0).items():
         assert torch.equal(parts.weights(0)[key], value), key
+
+
+@pytest.mark.parametrize("planner", ["static", "replan"])
+def test_guided_moves_come_from_the_chosen_planner(make_maze, planner):
+    """Every guided step (p = 1, no exploration) takes ``guided_action``'s move: the static
+    table walks into the obstacle's reach, ``astar-replan`` keeps out of it."""
+    from agents.baselines.planners import AStarReplanPolicy
+    from agents.learning.trainer import guided_action
+
+    maze = make_maze(["S....", ".....", "..O..", ".....", "....G"])
+    cfg = AgentConfig.for_algo(
+        "ddqna",
+        guidance_p=1.0,
+        epsilon_start=0.0,
+        epsilon_end=0.0,
+        episodes=2,
+        hidden=8,
+        max_steps=40,
+        guidance_planner=planner,
+    )
+    trainer = Trainer.single(maze, cfg, seed=0)
+    env = trainer.runs[0].env
+    first = guided_action(env, planner)
+    static, replan = env.guidance.action(env.agent), AStarReplanPolicy().act(None, env)
+    assert first == (replan if planner == "replan" else static) and static != replan
+    entered_danger = False
+    while not trainer.finished:
+        expected = guided_action(env, planner)
+        danger = set(env.obstacle_cells) | set(env.obstacle_next_cells())
+        (result,) = trainer.step()
+        assert result.source == "astar" and result.action == expected
+        entered_danger |= result.cell_after in danger and result.reason != "goal"
+        env = trainer.runs[0].env
+    assert entered_danger == (planner == "static")
+
+
+def test_an_unknown_guidance_planner_is_refused():
+    from agents.errors import AgentError
+
+    with pytest.raises(AgentError, match="guidance_planner must be one of static, replan"):
+        AgentConfig.for_algo("ddqna", guidance_planner="dijkstra")

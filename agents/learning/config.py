@@ -34,7 +34,13 @@ MAX_REPLAY_BYTES = 1_500_000_000
 #: Settings added after runs were first recorded, with the value every earlier run had. At that
 #: value a setting is left out of a run's identity (its fingerprint, a study's "already finished"
 #: check), so the runs, studies and checkpoints made before it existed still match their config.
-LATER_SETTINGS: dict[str, Any] = {"obstacle_reach": False, "mask_obstacles": False}
+#: Where DDQNA's guided action comes from (``guidance_planner``).
+GUIDANCE_PLANNERS = ("static", "replan")
+LATER_SETTINGS: dict[str, Any] = {
+    "obstacle_reach": False,
+    "mask_obstacles": False,
+    "guidance_planner": "static",
+}
 
 
 def settings_identity(settings: dict[str, Any]) -> dict[str, Any]:
@@ -61,6 +67,10 @@ class AgentConfig:
     guidance_decay: float = 1.0
     """p is multiplied by this after every episode (1.0: the paper's constant p; beyond the
     paper, < 1 hands the agent its own mistakes as training goes on)."""
+    guidance_planner: str = "static"
+    """Where the guided action (probability p) comes from: 'static', the paper's A* on the
+    walls (blind to the obstacles); beyond the paper, 'replan', ``astar-replan``'s move, planned
+    every step around the obstacles' current and possible next cells."""
     obs: str = "position"
     """Observation: 'position' (the paper's row/col), 'local' (goal vector and 5x5 windows) or,
     beyond the paper, 'onehot' (the agent's cell as a one-hot vector: no Q carried over
@@ -139,6 +149,10 @@ class AgentConfig:
             raise AgentError(f"blocked_move must be 'stay' or 'collide', got {self.blocked_move!r}")
         if not 0.0 <= self.guidance_p <= 1.0:
             raise AgentError(f"guidance_p must be in [0, 1], got {self.guidance_p}")
+        if self.guidance_planner not in GUIDANCE_PLANNERS:
+            raise AgentError(
+                f"guidance_planner must be one of {', '.join(GUIDANCE_PLANNERS)}, got {self.guidance_planner!r}"
+            )
         for name, low, high in (
             ("episodes", 1, MAX_EPISODES),
             ("max_steps", 1, MAX_STEPS_LIMIT),

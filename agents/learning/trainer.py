@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from agents.baselines.planners import AStarReplanPolicy
 from agents.errors import AgentError
 from agents.learning.carry import Carry
 from agents.learning.config import DQN_ALGOS, AgentConfig
@@ -38,6 +39,16 @@ from sim.moves import masked_argmax
 from sim.observations import MAX_ONEHOT_CELLS
 
 SOURCES = ("random", "astar", "network")
+#: ``astar-replan`` keeps nothing between steps, so one instance serves every run
+_REPLAN = AStarReplanPolicy()
+
+
+def guided_action(env: MazeEnv, planner: str) -> int | None:
+    """The guided move from the agent's cell (``AgentConfig.guidance_planner``): the static A*
+    table's ('static'; None at the goal or where no path exists) or ``astar-replan``'s ('replan')."""
+    if planner == "replan":
+        return _REPLAN.act(None, env)
+    return env.guidance.action(env.agent)
 
 
 @dataclass
@@ -268,7 +279,7 @@ class Trainer:
         if state.rng.random() < state.epsilon:
             return int(state.rng.integers(N_ACTIONS)), "random"
         if state.guidance_p > 0.0 and state.rng.random() < state.guidance_p:
-            action = state.env.guidance.action(state.env.agent)
+            action = guided_action(state.env, state.config.guidance_planner)
             if action is not None:
                 return action, "astar"
         return None, "network"

@@ -148,6 +148,7 @@ SETTING_LABELS = {
     "local_view": "view size",
     "obstacle_reach": "obstacles' next cells",
     "mask_obstacles": "mask moves into an obstacle's reach",
+    "guidance_planner": "guiding planner",
     "progress_reward": "progress reward",
     "obstacle_penalty": "nearer-obstacle term",
 }
@@ -157,6 +158,7 @@ SETTING_WORDS = {
     ("action_mask", True): "move mask",
     ("mask_obstacles", True): "no moves into an obstacle's reach",
     ("obstacle_reach", True): "sees the obstacles' next cells",
+    ("guidance_planner", "replan"): "guided by A* replanned around the obstacles",
 }
 
 
