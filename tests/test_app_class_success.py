@@ -256,6 +256,23 @@ def test_readable_numbers():
     assert cell_name((6, 1)) == "row 7, column 2"
 
 
+def test_one_outlying_cell_does_not_turn_the_q_map_one_colour():
+    """A value thousands above the rest (the seeing agent in a cell it never reaches) takes the
+    top colour; the other cells still run from the bottom colour up, in order."""
+    import numpy as np
+
+    from app.ui.maze_view import MazeRenderer, heat_colour, heat_range
+
+    values = np.arange(100, dtype=float).reshape(10, 10)
+    values[3, 5] = 11_667.0
+    lo, hi = heat_range(values)
+    assert 0 <= lo < 10 and 85 < hi < 100
+    surface = MazeRenderer().heatmap_surface(10, values, None, np.ones((10, 10), bool))
+    colour = lambda r, c: tuple(surface.get_at((c * 10 + 5, r * 10 + 5)))[:3]  # noqa: E731
+    assert colour(0, 0) == heat_colour(0.0) and colour(3, 5) == heat_colour(1.0)
+    assert colour(5, 0) == heat_colour((50 - lo) / (hi - lo)) != colour(0, 0)
+
+
 def test_q_readout_says_blocked_and_never_minus_zero(game):
     train = train_scene(game)
     press(game, pygame.K_q, frames=2)

@@ -43,6 +43,22 @@ LEGEND = (("start", START), ("goal", GOAL), ("wall", WALL), ("moving obstacle", 
 MOTION_LETTERS = {"random_walk": "R", "patrol": "P", "static": "F"}
 #: Q heatmap ramp: low -> high value.
 HEAT_STOPS = ((36, 28, 58), (28, 100, 140), (70, 226, 184))
+#: The Q map's colours span these percentiles of the cells' values; the cells beyond take the end
+#: colours. A cell the agent never reaches (for the seeing agent, a view unlike any it trained on)
+#: can be worth thousands more than every other cell, and with the full range all the others
+#: were the same dark colour.
+HEAT_PERCENTILES = (5.0, 95.0)
+
+
+def heat_range(values: np.ndarray) -> tuple[float, float]:
+    """The values at the ends of the Q map's colour scale (``HEAT_PERCENTILES`` of the finite
+    ``values``; NaN, NaN when there are none)."""
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    if finite.size == 0:
+        return math.nan, math.nan
+    lo, hi = np.percentile(finite, HEAT_PERCENTILES)
+    return float(lo), float(hi)
 
 
 @dataclass(frozen=True)
@@ -191,11 +207,11 @@ class MazeRenderer:
         picked = values[mask]
         if picked.size == 0:
             return surf
-        lo, hi = float(picked.min()), float(picked.max())
+        lo, hi = heat_range(picked)
         span = hi - lo if hi > lo else 1.0
         inset = 1 if px >= 10 else 0
         for r, c in zip(*np.nonzero(mask)):
-            t = (float(values[r, c]) - lo) / span
+            t = min(1.0, max(0.0, (float(values[r, c]) - lo) / span))
             pygame.draw.rect(
                 surf, (*heat_colour(t), 235), (c * px + inset, r * px + inset, px - 2 * inset, px - 2 * inset)
             )

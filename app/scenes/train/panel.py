@@ -9,14 +9,13 @@ number the plots' headers show is the one the panel shows (the same window, the 
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
 import pygame
 
 from app.scenes.train import watching
-from app.ui.maze_view import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, WAYPOINT, draw_colour_bar
+from app.ui.maze_view import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, WAYPOINT, draw_colour_bar, heat_range
 from app.ui.panel import TextPanel, draw_panel
 from app.ui.plots import PlotPanel
 from app.ui.text import fit_text
@@ -413,8 +412,7 @@ class TrainPanel:
             t.add("Q map: computing…", small, TEXT_DIM)
             return
         values, _, every = grid
-        finite = values[np.isfinite(values)]
-        lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (math.nan, math.nan)
+        lo, hi = heat_range(values)
         t.add(
             "Q map: best value per cell",
             small,

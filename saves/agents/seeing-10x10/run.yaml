@@ -17,7 +17,7 @@ config:
   target_update_every: 10
   hidden: 128
   dropout: 0.1
-  learning_rate: 0.003
+  learning_rate: 0.001
   batch_size: 32
   replay_size: 50000
   learning_starts: 64
@@ -45,14 +45,14 @@ maze:
   - '..........'
   - '........#.'
   - G.#...#...
-fingerprint: e822af4748267b2dc419ac7b054c92ce86e7355cd3cfc20fb217c9cc9c5369e5
+fingerprint: 6e719b8589f9a44210e95907c7a6ca9104f3515d541994d54e76ea4d19c552cc
 versions:
   python: 3.11.7
   torch: 2.13.0+cpu
   numpy: 2.4.6
   gymnasium: 1.4.0
   stable_baselines3: 2.9.2
-created: '2026-12-18T14:52:37'
+created: '2026-12-18T17:11:11'
 family: random:10x10:density=0.2:dynamic=1:count=5000:seed=0
 testing:
   test_episodes: 0
