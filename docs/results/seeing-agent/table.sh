@@ -4,11 +4,14 @@
 PY=${PY:-.venv/bin/python}
 DIR=$(dirname "$0")
 $PY -m agents.study.seeing_table "$DIR" --out "$DIR/table.md" \
-    --label "cp=**the seeing recipe** (shipped until mask_obstacles: seed 0)" \
-    --label "mask=**the seeing recipe with mask_obstacles** (shipped: seed 0)" \
-    --label "cpmask=the first row's weights, mask_obstacles in the test only" \
-    --label "reach=the same, obstacle_reach (the obstacles' next cells in the view)" \
-    --label "long=the same, 24 000 episodes" \
-    --label "lr1e3=the same, learning rate 1e-3" \
-    --label "mix=the same, trained on a mix of 10×10, 15×15 and 20×20" \
-    --label "obst50=the same, obstacle term −50 (not −20)"
+    --label "replan=**the seeing recipe: mask_obstacles, guided by astar-replan** (shipped: seed 2)" \
+    --label "mask=the same with the paper's static A* guidance (shipped until guidance_planner: seed 0)" \
+    --label "masklr=the same, static A* guidance, learning rate 1e-3" \
+    --label "replanlr=the shipped recipe, learning rate 1e-3" \
+    --label "cp=the earlier recipe (no mask_obstacles; shipped before it: seed 0)" \
+    --label "cpmask=the earlier recipe's weights, mask_obstacles in the test only" \
+    --label "reach=the earlier recipe, obstacle_reach (the obstacles' next cells in the view)" \
+    --label "long=the earlier recipe, 24 000 episodes" \
+    --label "lr1e3=the earlier recipe, learning rate 1e-3" \
+    --label "mix=the earlier recipe, trained on a mix of 10×10, 15×15 and 20×20" \
+    --label "obst50=the earlier recipe, obstacle term −50 (not −20)"

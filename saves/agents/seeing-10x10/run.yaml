@@ -1,11 +1,12 @@
 format: ddqna-run/1
 algo: ddqna
-seed: 0
+seed: 2
 config:
   algo: ddqna
   reward: shaped
   guidance_p: 0.5
   guidance_decay: 1.0
+  guidance_planner: replan
   obs: local
   episodes: 12000
   max_steps: 1000
@@ -45,14 +46,14 @@ maze:
   - '..........'
   - '........#.'
   - G.#...#...
-fingerprint: 6e719b8589f9a44210e95907c7a6ca9104f3515d541994d54e76ea4d19c552cc
+fingerprint: 5546abf386bbb5ab3989fdc66dba666e25c4874c48d1559840e5bdd25de5842d
 versions:
   python: 3.11.7
   torch: 2.13.0+cpu
   numpy: 2.4.6
   gymnasium: 1.4.0
   stable_baselines3: 2.9.2
-created: '2026-12-18T17:11:11'
+created: '2026-12-18T18:15:20'
 family: random:10x10:density=0.2:dynamic=1:count=5000:seed=0
 testing:
   test_episodes: 0
