@@ -31,7 +31,7 @@ PRESETS: dict[str, dict[str, Any]] = {
 #: and ``make seeing-agent`` use ``seeing``. Beyond the paper: the maze-independent observation
 #: (goal direction and distance, 9 x 9 windows of walls, obstacles and visits), a wider network,
 #: the move mask (also ruling out moves into an obstacle's reach), guidance by ``astar-replan``,
-#: the potential-based closer term, and six times the paper's episodes; the paper's constant p
+#: a lower learning rate, the potential-based closer term, and six times the paper's episodes; the paper's constant p
 #: (fading it cost 24 points under ``blocked_move: stay``: README, "Generalisation").
 FAMILY_PRESETS: dict[str, dict[str, Any]] = {
     "seeing": {
@@ -46,10 +46,10 @@ FAMILY_PRESETS: dict[str, dict[str, Any]] = {
         # unseen 10x10 mazes (3 seeds each), and higher on 15x15 and 20x20 (README, "Generalisation")
         "mask_obstacles": True,
         # the guided move from astar-replan, around the obstacles, not the static A* that walks
-        # into them: 94.9 / 92.5 / 96.1 % on unseen 10x10 / 15x15 / 20x20 mazes against 93.0 /
-        # 88.5 / 95.2 (3 seeds each), and the best validation mean of the recipes tried with the
-        # mask (97.1 %; Adam at 1e-3 instead: 96.1, tests 93.9 / 92.3 / 97.1; README, "Generalisation")
+        # into them, and Adam at 1e-3: 94.2 / 93.0 / 96.6 % on unseen 10x10 / 15x15 / 20x20 mazes
+        # against 93.0 / 88.5 / 95.2 with neither (3 seeds each; each alone: README, "Generalisation")
         "guidance_planner": "replan",
+        "learning_rate": 1e-3,
     },
 }
 #: The preset the app starts from.

@@ -4,10 +4,10 @@
 PY=${PY:-.venv/bin/python}
 DIR=$(dirname "$0")
 $PY -m agents.study.seeing_table "$DIR" --out "$DIR/table.md" \
-    --label "replan=**the seeing recipe: mask_obstacles, guided by astar-replan** (shipped: seed 2)" \
-    --label "mask=the same with the paper's static A* guidance (shipped until guidance_planner: seed 0)" \
-    --label "masklr=the same, static A* guidance, learning rate 1e-3" \
-    --label "replanlr=the shipped recipe, learning rate 1e-3" \
+    --label "replanlr=**the seeing recipe: mask_obstacles, guided by astar-replan, learning rate 1e-3** (shipped: seed 2)" \
+    --label "replan=the same at learning rate 3e-3" \
+    --label "masklr=the same with the paper's static A* guidance (1e-3)" \
+    --label "mask=the same with static A* guidance at 3e-3 (shipped until guidance_planner: seed 0)" \
     --label "cp=the earlier recipe (no mask_obstacles; shipped before it: seed 0)" \
     --label "cpmask=the earlier recipe's weights, mask_obstacles in the test only" \
     --label "reach=the earlier recipe, obstacle_reach (the obstacles' next cells in the view)" \
