@@ -73,8 +73,10 @@ def test_agents_does_not_load_pygame():
 ROOMS = (
     ("sim",),
     ("agents.errors", "agents.threads", "agents.tensorfile", "agents.curves"),
-    ("agents.learning",),
+    # the planners and SB3 baselines need nothing of the learner; the learner may take its
+    # guided moves from a planner (``guidance_planner: replan``)
     ("agents.baselines",),
+    ("agents.learning",),
     ("agents.runs", "agents.bench"),
     ("agents.study",),
 )
