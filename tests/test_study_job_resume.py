@@ -108,6 +108,34 @@ def test_a_kept_folder_made_for_other_runs_is_emptied_not_resumed(payload, tmp_p
     assert (kept / "checkpoint" / "checkpoint.pt").read_bytes() == b"this job's"
 
 
+def test_a_kept_folder_made_for_another_start_of_the_same_runs_is_emptied(payload, tmp_path):
+    """Two sequential stages of one maze and seed have the same settings; only the carried run
+    they start from tells them apart, so its bytes are part of the kept folder's identity."""
+    from agents.learning.config import AgentConfig
+    from agents.runs.jobs import RunSpec
+    from agents.study.worker import _kept_checkpoints
+    from sim.maze import Maze
+
+    kept = tmp_path / "job-0"
+    item = payload["runs"][0]
+    spec = RunSpec(
+        maze=Maze.from_dict(item["maze"]),
+        config=AgentConfig.from_dict(item["config"]),
+        seed=item["seed"],
+        out_dir=kept / item["name"],
+        test_episodes=3,
+    )
+    first = [dict(item, start={"from": "env-01", "name": "carry.pt", "bytes": b"stage one"})]
+    _kept_checkpoints(kept, [spec], first)
+    (kept / "checkpoint").mkdir()
+    (kept / "checkpoint" / "checkpoint.pt").write_bytes(b"from stage one")
+    _kept_checkpoints(kept, [spec], first)
+    assert (kept / "checkpoint" / "checkpoint.pt").read_bytes() == b"from stage one"
+    other = [dict(item, start={"from": "env-01", "name": "carry.pt", "bytes": b"another carry"})]
+    _kept_checkpoints(kept, [spec], other)
+    assert not (kept / "checkpoint").exists()
+
+
 def test_a_sequential_stage_with_carried_memories_of_different_sizes_keeps_checkpoints(tmp_path, monkeypatch):
     """The second maze of a sequential study starts each seed from its own replay memory, of its
     own size, and its own Adam step count: the kept job's checkpoints hold each ring and count

@@ -7,6 +7,7 @@ seen finished while half-written, and workers on other machines need no shared d
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -141,7 +142,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             if progress_queue is not None
             else None
         )
-        checkpoints = _kept_checkpoints(scratch, specs) if kept else None
+        checkpoints = _kept_checkpoints(scratch, specs, payload["runs"]) if kept else None
         _starts(payload, specs, scratch)
         summaries = run_jobs(
             specs,
@@ -180,13 +181,20 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _kept_checkpoints(folder: Path, specs: list) -> Path:
+def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]] | None = None) -> Path:
     """The checkpoint folder of a kept job folder; the folder is emptied first unless it was
-    made for exactly these runs (names, settings, mazes, seeds), so a job never continues
-    another's training or keeps its files."""
+    made for exactly these runs (names, settings, mazes, seeds and, for a run that starts from
+    a carried run, the sha256 of the carried file), so a job never continues another's
+    training or keeps its files."""
     from agents.runs.folder import run_fingerprint
 
-    made_for = [[s.out_dir.name, run_fingerprint(s.maze, s.config, s.seed)] for s in specs]
+    made_for = []
+    for index, spec in enumerate(specs):
+        entry = [spec.out_dir.name, run_fingerprint(spec.maze, spec.config, spec.seed)]
+        start = (items[index].get("start") if items else None) or None
+        if start:  # two stages of one maze and seed differ only in what they start from
+            entry.append(hashlib.sha256(start["bytes"]).hexdigest())
+        made_for.append(entry)
     record = folder / KEPT_JOB_FILE
     try:
         same = json.loads(record.read_text(encoding="utf-8")) == made_for
