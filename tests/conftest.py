@@ -84,6 +84,13 @@ def make_maze() -> Callable[..., Maze]:
 
 
 @pytest.fixture(scope="session")
+def worked() -> Maze:
+    """The design contract's worked reward example (``S...`` / ``.#..`` / ``...O`` / ``...G``);
+    the obstacle at (2, 3) is static."""
+    return maze_from_rows(["S...", ".#..", "...O", "...G"], motion="static")
+
+
+@pytest.fixture(scope="session")
 def trained_run(tmp_path_factory) -> Path:
     """One tiny trained DDQNA run on env-01 (``tests/test_cli_agents.py``'s ``train_tiny_run``
     with 5 test episodes and a checkpoint every 10 episodes), trained once per test process.
