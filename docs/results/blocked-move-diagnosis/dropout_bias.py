@@ -11,7 +11,7 @@ tag = sys.argv[1]
 cases = [("env-07_s0", (6, 9)), ("env-03_s0", (3, 7)), ("env-04_s1", (3, 6)), ("env-01_s0", None), ("env-06_s0", None)]
 rng = np.random.default_rng(0)
 for case, cell in cases:
-    params = greedy_q_network(torch.load(f"diag/out/{tag}_{case}.pt"))
+    params = greedy_q_network(torch.load(f"diag/out/{tag}_{case}.pt", weights_only=True))
     if params[0].shape[1] != 2:
         print(case, "not a position network"); continue
     cells = [(r, c) for r in range(10) for c in range(10)]

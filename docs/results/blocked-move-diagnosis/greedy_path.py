@@ -9,7 +9,7 @@ from sim.moves import classify_move, move_target, BLOCKED
 NAMES = "N NE E SE S SW W NW".split()
 tag, case, obs = sys.argv[1], sys.argv[2], sys.argv[3]
 maze = Maze.load(f"saves/mazes/paper/{case.split('_')[0]}.yaml")
-params = greedy_q_network(torch.load(f"diag/out/{tag}_{case}.pt"))
+params = greedy_q_network(torch.load(f"diag/out/{tag}_{case}.pt", weights_only=True))
 R, C = maze.shape
 def ob(cell):
     if obs == "onehot":
