@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import re
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -230,3 +231,24 @@ def test_report_sections_on_synthetic_cells(tmp_path):
     assert (
         report.plot_path_panels(tmp_path / "plots" / "paths.png", "t", [panel, panel]).stat().st_size > 1000
     )
+
+
+def test_the_report_header_counts_each_cells_seeds():
+    """An entry may set its own seeds (``{algo: ddqna, seeds: 5}``): the header says so rather
+    than multiplying the common count out to a total that is not the number of runs."""
+    from agents.study.report.sections import _seed_counts
+
+    def runs(algo, seeds):
+        return [
+            SimpleNamespace(cell=algo, maze=maze, seed=s)
+            for maze in ("env-01", "env-02")
+            for s in range(seeds)
+        ]
+
+    mixed = runs("ddqn", 3) + runs("ppo", 3) + runs("ddqna", 5) + runs("ddqna obs=onehot", 5)
+    assert _seed_counts(mixed, ["ddqn", "ppo", "ddqna", "ddqna obs=onehot"], 3) == (
+        "3 seeds (5 for ddqna, ddqna obs=onehot)"
+    )
+    assert _seed_counts(runs("ddqn", 3) + runs("ppo", 3), ["ddqn", "ppo"], 3) == "3 seeds"
+    assert _seed_counts(runs("ddqna", 1), ["ddqna"], 3) == "1 seed"
+    assert _seed_counts([], ["ddqna"], 3) == "3 seeds"  # nothing finished yet: the config's count

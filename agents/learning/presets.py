@@ -20,7 +20,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"algo": "ddqna"},
     # beyond the paper: the agent's cell one-hot, so a move's value does not leak into the next
     # cell (docs/results/blocked-move-diagnosis.md), the best variant of the independent paper
-    # study (93.7 % against 83.4 % masked, 51.9 % the paper's); and the action mask, so the
+    # study (5 seeds: 93.4 % against 85.3 % masked, 60.9 % the paper's); and the action mask, so the
     # network alone never repeats a blocked move until the step limit, which is how onehot alone
     # failed two painted mazes (0 %, 53 and 72 of 100 test episodes standing still). On the 25
     # classroom mazes: 83.5 % against astar-static's 80.2 %, no episode at the step limit
