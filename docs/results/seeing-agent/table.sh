@@ -8,6 +8,9 @@ $PY -m agents.study.seeing_table "$DIR" --out "$DIR/table.md" \
     --label "replan=the same at learning rate 3e-3" \
     --label "masklr=the same with the paper's static A* guidance (1e-3)" \
     --label "mask=the same with static A* guidance at 3e-3 (shipped until guidance_planner: seed 0)" \
+    --label "multi=the seeing recipe trained on 10×10 mazes with 1–3 obstacles (not 1)" \
+    --label "multilong=the same, 24 000 episodes" \
+    --label "wide=the seeing recipe, hidden 256 (not 128)" \
     --label "cp=the earlier recipe (no mask_obstacles; shipped before it: seed 0)" \
     --label "cpmask=the earlier recipe's weights, mask_obstacles in the test only" \
     --label "reach=the earlier recipe, obstacle_reach (the obstacles' next cells in the view)" \
