@@ -23,6 +23,7 @@ from sim.observations import (
     OBSERVATIONS,
     VISIT_CAP,
     check_local_view,
+    check_visit_cap,
     local_observation,
     local_observation_size,
     observation_size,
@@ -41,6 +42,7 @@ __all__ = [
     "MazeEnv",
     "RewardConfig",
     "check_local_view",
+    "check_visit_cap",
     "guidance_for",
     "local_observation_size",
     "observation_size",
@@ -94,6 +96,7 @@ class MazeEnv(gym.Env):
         local_view: int = LOCAL_WINDOW,
         obstacle_reach: bool = False,
         mask_obstacles: bool = False,
+        visit_cap: int = VISIT_CAP,
     ):
         if reward not in ("shaped", "standard"):
             raise ValueError(f"reward must be 'shaped' or 'standard', got {reward!r}")
@@ -114,6 +117,10 @@ class MazeEnv(gym.Env):
             raise ValueError(f"mask_obstacles must be true or false, got {mask_obstacles!r}")
         #: the move mask also rules out moves onto an obstacle or into its reach (beyond the paper)
         self.mask_obstacles = mask_obstacles
+        #: the local observation's visit window counts up to this many visits (beyond the paper)
+        self.visit_cap = check_visit_cap(visit_cap)
+        if visit_cap != VISIT_CAP and obs != "local":
+            raise ValueError("visit_cap sets the local observation's visit window; obs must be 'local'")
         self.reward_mode = reward
         self.obs_mode = obs
         self.max_steps = max_steps
@@ -332,6 +339,7 @@ class MazeEnv(gym.Env):
             self.obstacle_cells,
             self.visit_counts,
             self.obstacle_next_cells() if self.obstacle_reach else (),
+            self.visit_cap,
         )
 
     def obstacle_next_cells(self) -> list[Cell]:

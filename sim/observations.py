@@ -19,8 +19,11 @@ from sim.constants import Cell
 LOCAL_WINDOW = 5
 #: the largest window side accepted (a 21x21 window sees all of a 11x11 maze from any cell)
 MAX_LOCAL_WINDOW = 21
-#: visit counts in the local observation are divided by this and capped at 1
+#: visit counts in the local observation are divided by this and capped at 1 (the default of
+#: the ``visit_cap`` setting: a cell visited 3 times and one visited 50 times look the same)
 VISIT_CAP = 3
+#: the largest ``visit_cap`` accepted
+MAX_VISIT_CAP = 1000
 #: the obstacles' window marks a cell an obstacle may enter next with this (an obstacle is 1)
 REACH_MARK = 0.5
 OBSERVATIONS = ("position", "local", "onehot")
@@ -51,6 +54,14 @@ def check_local_view(view: Any) -> int:
     ):
         raise ValueError(f"local_view must be an odd integer in [3, {MAX_LOCAL_WINDOW}], got {view!r}")
     return view
+
+
+def check_visit_cap(cap: Any) -> int:
+    """``cap`` as the local observation's visit cap, or ``ValueError``: an integer in
+    [1, MAX_VISIT_CAP]."""
+    if not isinstance(cap, int) or isinstance(cap, bool) or not 1 <= cap <= MAX_VISIT_CAP:
+        raise ValueError(f"visit_cap must be an integer in [1, {MAX_VISIT_CAP}], got {cap!r}")
+    return cap
 
 
 def position_observation(cell: Cell, shape: tuple[int, int]) -> np.ndarray:
@@ -85,10 +96,11 @@ def local_observation(
     obstacles: Sequence[Cell],
     visits: Mapping[Cell, int],
     reach: Sequence[Cell] = (),
+    visit_cap: int = VISIT_CAP,
 ) -> np.ndarray:
     """Goal direction and distance, then ``view`` x ``view`` egocentric windows of walls, of
-    obstacles and of this episode's visits (count / 3, capped at 1: the revisit penalty made
-    observable). ``padded`` is :func:`padded_walls` of the maze for this ``view``. ``reach``
+    obstacles and of this episode's visits (count / ``visit_cap``, capped at 1: the revisit
+    penalty made observable). ``padded`` is :func:`padded_walls` of the maze for this ``view``. ``reach``
     (the cells an obstacle may enter on its next move) is marked 0.5 in the obstacles' window,
     under the 1.0 of an obstacle itself."""
     r, c = cell
@@ -116,5 +128,5 @@ def local_observation(
     for (vrow, vcol), count in visits.items():
         wr, wc = vrow - r + half, vcol - c + half
         if 0 <= wr < view and 0 <= wc < view:
-            out[base + wr * view + wc] = min(count, VISIT_CAP) / VISIT_CAP
+            out[base + wr * view + wc] = min(count, visit_cap) / visit_cap
     return out

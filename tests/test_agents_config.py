@@ -93,6 +93,12 @@ def test_parse_overrides():
         ),
         ({"obs": "local", "obstacle_reach": 1}, "obstacle_reach' must be bool"),
         ({"mask_obstacles": True}, "mask_obstacles narrows the move mask; set action_mask too"),
+        (
+            {"visit_cap": 10},
+            "visit_cap sets the local observation's visit window; this run uses obs 'position'",
+        ),
+        ({"obs": "local", "visit_cap": 0}, r"visit_cap must be an integer in \[1, 1000\], got 0"),
+        ({"obs": "local", "visit_cap": 1001}, "visit_cap"),
     ],
 )
 def test_local_view_action_mask_and_blocked_move_validated(change, fragment):
@@ -113,6 +119,7 @@ def test_sb3_baselines_refuse_ddqn_only_settings():
         AgentConfig.for_algo("ddqna", obs="local", obstacle_reach=True).env_options()["obstacle_reach"]
         is True
     )
+    assert AgentConfig.for_algo("ddqna", obs="local", visit_cap=10).env_options()["visit_cap"] == 10
 
 
 def test_old_settings_names_load():

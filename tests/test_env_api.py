@@ -237,6 +237,27 @@ def test_local_observation_visits_window(make_maze):
     assert visits[2, 2] == 1.0  # capped
 
 
+def test_visit_cap_keeps_the_visit_window_counting(make_maze):
+    """With ``visit_cap`` 10 a cell visited 5 times shows 5 / 10, where the default cap of 3
+    shows 1.0 from the third visit on; other observations refuse a changed cap."""
+    maze = make_maze(["S.....", "......", "......", "......", ".....G"])
+    n = LOCAL_WINDOW * LOCAL_WINDOW
+    shown = {}
+    for cap in (3, 10):
+        env = MazeEnv(maze, obs="local", visit_cap=cap)
+        env.reset(seed=0)
+        for _ in range(4):  # back on the start 4 times: 5 visits
+            env.step(E)
+            obs, *_ = env.step(W)
+        shown[cap] = obs[3 + 2 * n :].reshape(LOCAL_WINDOW, LOCAL_WINDOW)[2, 2]
+    assert shown[3] == 1.0 and shown[10] == pytest.approx(0.5)
+    for bad in (0, 1001, 2.5, True):
+        with pytest.raises(ValueError, match="visit_cap"):
+            MazeEnv(maze, obs="local", visit_cap=bad)
+    with pytest.raises(ValueError, match="visit_cap"):
+        MazeEnv(maze, obs="position", visit_cap=10)
+
+
 @pytest.mark.parametrize("obs", ["position", "local"])
 def test_action_mask_matches_the_move_rule_on_random_mazes(obs):
     """``info["action_mask"]`` flags exactly the moves that are blocked by the static maze

@@ -19,7 +19,15 @@ from typing import Any
 import yaml
 
 from agents.errors import AgentError
-from sim.env import BLOCKED_MOVES, LOCAL_WINDOW, RewardConfig, check_local_view, observation_size
+from sim.env import (
+    BLOCKED_MOVES,
+    LOCAL_WINDOW,
+    VISIT_CAP,
+    RewardConfig,
+    check_local_view,
+    check_visit_cap,
+    observation_size,
+)
 from sim.yamlsafe import YamlFileError, read_yaml, safe_load
 
 DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
@@ -40,6 +48,7 @@ LATER_SETTINGS: dict[str, Any] = {
     "obstacle_reach": False,
     "mask_obstacles": False,
     "guidance_planner": "static",
+    "visit_cap": VISIT_CAP,
 }
 
 
@@ -123,6 +132,9 @@ class AgentConfig:
     mask_obstacles: bool = False
     """Beyond the paper, with ``action_mask``: the move mask also rules out a move onto an
     obstacle or into a cell one may enter next (while any other move is left)."""
+    visit_cap: int = VISIT_CAP
+    """Beyond the paper, ``local`` observation only: the visit window shows count / visit_cap,
+    capped at 1 (default 3: a cell visited 3 times and one visited 50 times look the same)."""
     carry_target: bool = True
     """Sequential protocol (paper Section 4.1; ``train --init-from RUN``, a study's
     ``protocol: sequential``): the run starts from the previous maze's online weights always,
@@ -171,23 +183,28 @@ class AgentConfig:
                 raise AgentError(f"{name} must be a number in [0, 1], got {value!r}")
         self._check_combinations()
 
+    def _check_local_settings(self) -> None:
+        """The settings of the ``local`` observation: valid, and left at their defaults under
+        any other observation."""
+        try:
+            check_local_view(self.local_view)
+            check_visit_cap(self.visit_cap)
+        except ValueError as exc:
+            raise AgentError(str(exc)) from None
+        for name, changed, what in (
+            ("local_view", self.local_view != LOCAL_WINDOW, "sets the local observation's windows"),
+            ("obstacle_reach", self.obstacle_reach, "marks cells in the local observation"),
+            ("visit_cap", self.visit_cap != VISIT_CAP, "sets the local observation's visit window"),
+        ):
+            if changed and self.obs != "local":
+                raise AgentError(f"{name} {what}; this run uses obs {self.obs!r}")
+
     def _check_combinations(self) -> None:
         """The settings that depend on one another: the observation, the replay memory's size,
         the DDQN family's own settings, the reward's terms."""
-        try:
-            check_local_view(self.local_view)
-        except ValueError as exc:
-            raise AgentError(str(exc)) from None
-        if self.local_view != LOCAL_WINDOW and self.obs != "local":
-            raise AgentError(
-                f"local_view sets the local observation's windows; this run uses obs {self.obs!r}"
-            )
+        self._check_local_settings()
         if self.mask_obstacles and not self.action_mask:
             raise AgentError("mask_obstacles narrows the move mask; set action_mask too")
-        if self.obstacle_reach and self.obs != "local":
-            raise AgentError(
-                f"obstacle_reach marks cells in the local observation; this run uses obs {self.obs!r}"
-            )
         replay_bytes = self.replay_size * replay_bytes_per_transition(self)
         if replay_bytes > MAX_REPLAY_BYTES:
             raise AgentError(
@@ -281,6 +298,7 @@ class AgentConfig:
             "local_view": self.local_view,
             "obstacle_reach": self.obstacle_reach,
             "mask_obstacles": self.mask_obstacles,
+            "visit_cap": self.visit_cap,
             "reward_config": RewardConfig(
                 progress_reward=self.progress_reward, obstacle_penalty=float(self.obstacle_penalty)
             ),

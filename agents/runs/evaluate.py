@@ -25,7 +25,7 @@ import numpy as np
 
 from agents.baselines.planners import PLANNER_REWARD, PLANNERS, PlannerError, make_planner
 from sim.astar import astar
-from sim.env import LOCAL_WINDOW, REASONS, MazeEnv, RewardConfig, visited_pct
+from sim.env import LOCAL_WINDOW, REASONS, VISIT_CAP, MazeEnv, RewardConfig, visited_pct
 from sim.fileio import atomic_write_all, read_input_bytes
 from sim.maze import Maze
 
@@ -110,6 +110,7 @@ def evaluate(
     local_view: int = LOCAL_WINDOW,
     obstacle_reach: bool = False,
     mask_obstacles: bool = False,
+    visit_cap: int = VISIT_CAP,
 ) -> EvaluationResult:
     """Run ``episodes`` test episodes of ``policy`` on ``maze`` and summarise them.
 
@@ -133,6 +134,7 @@ def evaluate(
         local_view=local_view,
         obstacle_reach=obstacle_reach,
         mask_obstacles=mask_obstacles,
+        visit_cap=visit_cap,
     )
     records: list[dict[str, Any]] = []
     for index in range(episodes):

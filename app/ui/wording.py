@@ -148,6 +148,7 @@ SETTING_LABELS = {
     "local_view": "view size",
     "obstacle_reach": "obstacles' next cells",
     "mask_obstacles": "mask moves into an obstacle's reach",
+    "visit_cap": "visits counted up to",
     "guidance_planner": "guiding planner",
     "progress_reward": "progress reward",
     "obstacle_penalty": "nearer-obstacle term",

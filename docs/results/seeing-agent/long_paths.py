@@ -1,7 +1,7 @@
 """Where the seeing agent's long paths come from (README, "Generalisation").
 
-For a run and a maze family: 10 test episodes per maze (test seed = the maze's index, so the
-obstacle draws are this script's own, not ``measure.sh``'s), and over the goal episodes the
+For a run and a maze family: 10 test episodes per maze (seed = the maze's index, the draws of
+``measure.sh``'s test at test seed 0, so the goal count is the test's), and over the goal episodes the
 steps beyond the shortest path, split into immediate back-and-forth moves (A B A) and steps
 onto a cell visited more than 3 times (where the visit window, count / 3 capped at 1, stops
 changing); and, over the goal episodes longer than twice the shortest path, the share of their
