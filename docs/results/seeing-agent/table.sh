@@ -11,6 +11,7 @@ $PY -m agents.study.seeing_table "$DIR" --out "$DIR/table.md" \
     --label "multi=the seeing recipe trained on 10×10 mazes with 1–3 obstacles (not 1)" \
     --label "multilong=the same, 24 000 episodes" \
     --label "wide=the seeing recipe, hidden 256 (not 128)" \
+    --label "visits20=the seeing recipe, visit_cap 20 (the visit window counts to 20, not 3)" \
     --label "cp=the earlier recipe (no mask_obstacles; shipped before it: seed 0)" \
     --label "cpmask=the earlier recipe's weights, mask_obstacles in the test only" \
     --label "reach=the earlier recipe, obstacle_reach (the obstacles' next cells in the view)" \
