@@ -33,7 +33,7 @@ bench: $(STAMP)
 # on 5000 random 10x10 mazes (about 7 min on one core here; an interrupted training resumes, a finished one is kept),
 # then only its settings and network are kept.
 SEEING_RUN := saves/runs/seeing-agent
-SEEING_SEED := 2
+SEEING_SEED := 0
 SEEING_MAZES := random:10x10:density=0.2:dynamic=1:count=5000:seed=0
 seeing-agent: $(STAMP)
 	if [ -f $(SEEING_RUN)/model.pt ]; then :; \

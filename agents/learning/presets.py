@@ -31,7 +31,8 @@ PRESETS: dict[str, dict[str, Any]] = {
 #: and ``make seeing-agent`` use ``seeing``. Beyond the paper: the maze-independent observation
 #: (goal direction and distance, 9 x 9 windows of walls, obstacles and visits), a wider network,
 #: the move mask (also ruling out moves into an obstacle's reach), guidance by ``astar-replan``,
-#: a lower learning rate, the potential-based closer term, and six times the paper's episodes; the paper's constant p
+#: a lower learning rate, a visit window that counts to 20 visits, the potential-based closer term,
+#: and six times the paper's episodes; the paper's constant p
 #: (fading it cost 24 points under ``blocked_move: stay``: README, "Generalisation").
 FAMILY_PRESETS: dict[str, dict[str, Any]] = {
     "seeing": {
@@ -50,6 +51,10 @@ FAMILY_PRESETS: dict[str, dict[str, Any]] = {
         # against 93.0 / 88.5 / 95.2 with neither (3 seeds each; each alone: README, "Generalisation")
         "guidance_planner": "replan",
         "learning_rate": 1e-3,
+        # the visit window counts to 20 visits, not 3, so a cell the agent keeps coming back to
+        # keeps changing how it looks: 97.5 / 96.7 % on the unseen 10x10 mazes (seeds 0, 1)
+        # against 93.2 / 93.8 % (README, "Generalisation")
+        "visit_cap": 20,
     },
 }
 #: The preset the app starts from.

@@ -36,9 +36,8 @@ def main(run_dir: str, spec: str) -> None:
             episodes=10,
             seed=index,
             algo=cfg.algo,
-            obs=cfg.obs,
-            local_view=cfg.local_view,
-            mask_obstacles=cfg.mask_obstacles,
+            reward=cfg.reward,
+            **cfg.env_options(),  # the run's observation, mask and visit cap, as its test uses
         )
         shortest = shortest_path_steps(maze)
         for episode in result.episodes:

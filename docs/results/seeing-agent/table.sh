@@ -4,14 +4,14 @@
 PY=${PY:-.venv/bin/python}
 DIR=$(dirname "$0")
 $PY -m agents.study.seeing_table "$DIR" --out "$DIR/table.md" \
-    --label "replanlr=**the seeing recipe: mask_obstacles, guided by astar-replan, learning rate 1e-3** (shipped: seed 2)" \
+    --label "visits20=**the seeing recipe: mask_obstacles, guided by astar-replan, learning rate 1e-3, visit_cap 20** (shipped: seed 0)" \
+    --label "replanlr=the same with the visit window capped at 3 visits (shipped until visit_cap: seed 2)" \
     --label "replan=the same at learning rate 3e-3" \
     --label "masklr=the same with the paper's static A* guidance (1e-3)" \
     --label "mask=the same with static A* guidance at 3e-3 (shipped until guidance_planner: seed 0)" \
-    --label "multi=the seeing recipe trained on 10×10 mazes with 1–3 obstacles (not 1)" \
+    --label "multi=the visit-cap-3 recipe trained on 10×10 mazes with 1–3 obstacles (not 1)" \
     --label "multilong=the same, 24 000 episodes" \
-    --label "wide=the seeing recipe, hidden 256 (not 128)" \
-    --label "visits20=the seeing recipe, visit_cap 20 (the visit window counts to 20, not 3)" \
+    --label "wide=the visit-cap-3 recipe, hidden 256 (not 128)" \
     --label "cp=the earlier recipe (no mask_obstacles; shipped before it: seed 0)" \
     --label "cpmask=the earlier recipe's weights, mask_obstacles in the test only" \
     --label "reach=the earlier recipe, obstacle_reach (the obstacles' next cells in the view)" \

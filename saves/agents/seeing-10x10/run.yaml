@@ -1,6 +1,6 @@
 format: ddqna-run/1
 algo: ddqna
-seed: 2
+seed: 0
 config:
   algo: ddqna
   reward: shaped
@@ -28,6 +28,7 @@ config:
   obstacle_penalty: -20.0
   action_mask: true
   mask_obstacles: true
+  visit_cap: 20
   carry_target: true
   carry_optimizer: true
   carry_replay: true
@@ -46,14 +47,14 @@ maze:
   - '..........'
   - '........#.'
   - G.#...#...
-fingerprint: 5546abf386bbb5ab3989fdc66dba666e25c4874c48d1559840e5bdd25de5842d
+fingerprint: b861094c417985e82db19464d6e63ea8e79065e497503f2d1cd05454112e2a4e
 versions:
   python: 3.11.7
   torch: 2.13.0+cpu
   numpy: 2.4.6
   gymnasium: 1.4.0
   stable_baselines3: 2.9.2
-created: '2026-12-18T18:15:20'
+created: '2026-12-18T22:10:10'
 family: random:10x10:density=0.2:dynamic=1:count=5000:seed=0
 testing:
   test_episodes: 0
