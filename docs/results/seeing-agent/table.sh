@@ -9,6 +9,7 @@ $PY -m agents.study.seeing_table "$DIR" --out "$DIR/table.md" \
     --label "replan=the same at learning rate 3e-3" \
     --label "masklr=the same with the paper's static A* guidance (1e-3)" \
     --label "mask=the same with static A* guidance at 3e-3 (shipped until guidance_planner: seed 0)" \
+    --label "visitsmulti=the shipped recipe (visit_cap 20) trained on 10×10 mazes with 1–3 obstacles" \
     --label "multi=the visit-cap-3 recipe trained on 10×10 mazes with 1–3 obstacles (not 1)" \
     --label "multilong=the same, 24 000 episodes" \
     --label "wide=the visit-cap-3 recipe, hidden 256 (not 128)" \
