@@ -81,16 +81,12 @@ def test_a_stopped_job_continues_from_its_kept_checkpoint(payload, tmp_path):
         assert json.loads(again["test.json"])["goal_rate"] == json.loads(files["test.json"])["goal_rate"]
 
 
-def test_a_kept_folder_made_for_other_runs_is_emptied_not_resumed(payload, tmp_path):
+def _first_run_spec(payload, kept):
+    """The payload's first run and its ``RunSpec`` writing under the kept folder ``kept``."""
     from agents.learning.config import AgentConfig
     from agents.runs.jobs import RunSpec
-    from agents.study.worker import _kept_checkpoints
     from sim.maze import Maze
 
-    kept = tmp_path / "job-0"
-    (kept / "checkpoint").mkdir(parents=True)
-    (kept / "checkpoint" / "checkpoint.pt").write_bytes(b"another job's")
-    (kept / KEPT_JOB_FILE).write_text(json.dumps([["other", "0" * 64]]))
     item = payload["runs"][0]
     spec = RunSpec(
         maze=Maze.from_dict(item["maze"]),
@@ -99,32 +95,33 @@ def test_a_kept_folder_made_for_other_runs_is_emptied_not_resumed(payload, tmp_p
         out_dir=kept / item["name"],
         test_episodes=3,
     )
-    assert _kept_checkpoints(kept, [spec]) == kept / "checkpoint"
+    return item, spec
+
+
+def test_a_kept_folder_made_for_other_runs_is_emptied_not_resumed(payload, tmp_path):
+    from agents.study.worker import _kept_checkpoints
+
+    kept = tmp_path / "job-0"
+    (kept / "checkpoint").mkdir(parents=True)
+    (kept / "checkpoint" / "checkpoint.pt").write_bytes(b"another job's")
+    (kept / KEPT_JOB_FILE).write_text(json.dumps([["other", "0" * 64]]))
+    item, spec = _first_run_spec(payload, kept)
+    assert _kept_checkpoints(kept, [spec], [item]) == kept / "checkpoint"
     assert not (kept / "checkpoint").exists()
     assert json.loads((kept / KEPT_JOB_FILE).read_text())[0][0] == item["name"]
     (kept / "checkpoint").mkdir()
     (kept / "checkpoint" / "checkpoint.pt").write_bytes(b"this job's")
-    _kept_checkpoints(kept, [spec])  # made for these runs: kept as it is
+    _kept_checkpoints(kept, [spec], [item])  # made for these runs: kept as it is
     assert (kept / "checkpoint" / "checkpoint.pt").read_bytes() == b"this job's"
 
 
 def test_a_kept_folder_made_for_another_start_of_the_same_runs_is_emptied(payload, tmp_path):
     """Two sequential stages of one maze and seed have the same settings; only the carried run
     they start from tells them apart, so its bytes are part of the kept folder's identity."""
-    from agents.learning.config import AgentConfig
-    from agents.runs.jobs import RunSpec
     from agents.study.worker import _kept_checkpoints
-    from sim.maze import Maze
 
     kept = tmp_path / "job-0"
-    item = payload["runs"][0]
-    spec = RunSpec(
-        maze=Maze.from_dict(item["maze"]),
-        config=AgentConfig.from_dict(item["config"]),
-        seed=item["seed"],
-        out_dir=kept / item["name"],
-        test_episodes=3,
-    )
+    item, spec = _first_run_spec(payload, kept)
     first = [dict(item, start={"from": "env-01", "name": "carry.pt", "bytes": b"stage one"})]
     _kept_checkpoints(kept, [spec], first)
     (kept / "checkpoint").mkdir()

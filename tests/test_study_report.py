@@ -238,12 +238,8 @@ def test_the_report_header_counts_each_cells_seeds():
     than multiplying the common count out to a total that is not the number of runs."""
     from agents.study.report.sections import _seed_counts
 
-    def runs(algo, seeds):
-        return [
-            SimpleNamespace(cell=algo, maze=maze, seed=s)
-            for maze in ("env-01", "env-02")
-            for s in range(seeds)
-        ]
+    def runs(algo, seeds):  # one cell per maze, as results.build_cells makes them
+        return [SimpleNamespace(cell=algo, maze=maze, seeds=seeds) for maze in ("env-01", "env-02")]
 
     mixed = runs("ddqn", 3) + runs("ppo", 3) + runs("ddqna", 5) + runs("ddqna obs=onehot", 5)
     assert _seed_counts(mixed, ["ddqn", "ppo", "ddqna", "ddqna obs=onehot"], 3) == (

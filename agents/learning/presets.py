@@ -52,8 +52,8 @@ FAMILY_PRESETS: dict[str, dict[str, Any]] = {
         "guidance_planner": "replan",
         "learning_rate": 1e-3,
         # the visit window counts to 20 visits, not 3, so a cell the agent keeps coming back to
-        # keeps changing how it looks: 97.5 / 96.7 % on the unseen 10x10 mazes (seeds 0, 1)
-        # against 93.2 / 93.8 % (README, "Generalisation")
+        # keeps changing how it looks: 96.8 / 95.2 / 97.7 % on unseen 10x10 / 15x15 / 20x20 mazes
+        # against 94.2 / 93.0 / 96.6 (3 seeds each; README, "Generalisation")
         "visit_cap": 20,
     },
 }

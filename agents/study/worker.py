@@ -181,7 +181,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]] | None = None) -> Path:
+def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]]) -> Path:
     """The checkpoint folder of a kept job folder; the folder is emptied first unless it was
     made for exactly these runs (names, settings, mazes, seeds and, for a run that starts from
     a carried run, the sha256 of the carried file), so a job never continues another's
@@ -189,11 +189,10 @@ def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]] | N
     from agents.runs.folder import run_fingerprint
 
     made_for = []
-    for index, spec in enumerate(specs):
+    for spec, item in zip(specs, items):  # ``items``: the payload's runs, in the specs' order
         entry = [spec.out_dir.name, run_fingerprint(spec.maze, spec.config, spec.seed)]
-        start = (items[index].get("start") if items else None) or None
-        if start:  # two stages of one maze and seed differ only in what they start from
-            entry.append(hashlib.sha256(start["bytes"]).hexdigest())
+        if item.get("start"):  # two stages of one maze and seed differ only in what they start from
+            entry.append(hashlib.sha256(item["start"]["bytes"]).hexdigest())
         made_for.append(entry)
     record = folder / KEPT_JOB_FILE
     try:

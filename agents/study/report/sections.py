@@ -66,7 +66,7 @@ def build_report(
         lines.append(description + "\n")
     lines.append(
         f"Config `{config_path}` · {len(records)} runs: {len(index.mazes)} mazes × {len(algos)} algorithm cells × "
-        f"{_seed_counts(records, algos, seeds)} · "
+        f"{_seed_counts(cells, algos, seeds)} · "
         f"{episodes} training episodes and {test_episodes} test episodes per run"
         + (" · settings " + ", ".join(f"{k}={v}" for k, v in settings.items()) if settings else "")
         + f" · written {time.strftime('%Y-%m-%d %H:%M')}.\n"
@@ -115,28 +115,18 @@ def write_report(path: Path, text: str) -> Path:
     return path
 
 
-def _seed_counts(records: list[RunRecord], algos: list[str], seeds: int) -> str:
+def _seed_counts(cells: list[CellResults], algos: list[str], seeds: int) -> str:
     """How many seeds each algorithm cell has: ``3 seeds``, or, where an entry sets its own
-    (``{algo: ddqna, seeds: 5}``), ``3 seeds (5 for ddqna, ddqna obs=onehot)``; counted from
-    the runs found (the most any maze has), ``seeds`` when there are none."""
-    per_cell: dict[str, int] = {}
-    for algo in algos:
-        by_maze: dict[str, set[int]] = {}
-        for record in records:
-            if record.cell == algo:
-                by_maze.setdefault(record.maze, set()).add(record.seed)
-        per_cell[algo] = max((len(found) for found in by_maze.values()), default=seeds)
+    (``{algo: ddqna, seeds: 5}``), ``3 seeds (5 for ddqna, ddqna obs=onehot)``; the most any
+    maze has of the runs found, ``seeds`` when there are none."""
+    per_cell = {algo: max((c.seeds for c in cells if c.cell == algo), default=seeds) for algo in algos}
     counts = list(per_cell.values())
     common = max(sorted(set(counts)), key=counts.count, default=seeds)  # the most frequent; ties: the fewest
     others: dict[int, list[str]] = {}
     for algo, count in per_cell.items():
         if count != common:
-            others.setdefault(count, []).append(printable(algo))
+            others.setdefault(count, []).append(algo)
     text = f"{common} seed{'s' if common != 1 else ''}"
     if others:
-        text += (
-            " ("
-            + "; ".join(f"{count} for {', '.join(names)}" for count, names in sorted(others.items()))
-            + ")"
-        )
+        text += " (" + "; ".join(f"{n} for {', '.join(names)}" for n, names in sorted(others.items())) + ")"
     return text
