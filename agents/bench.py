@@ -16,8 +16,9 @@ from sim.astar import astar
 from sim.constants import DELTAS
 from sim.env import MazeEnv
 from sim.maze import Maze
+from sim.paths import data_root
 
-PAPER_MAZES = Path(__file__).resolve().parent.parent / "saves" / "mazes" / "paper"
+PAPER_MAZES = data_root() / "saves" / "mazes" / "paper"
 #: the committed paper study (results.csv and study.json), whose work ``bench --only projection`` prices
 PAPER_STUDY = Path(__file__).resolve().parent.parent / "docs" / "results" / "paper"
 

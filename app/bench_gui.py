@@ -39,12 +39,12 @@ def bench_gui(frames: int = 600) -> dict:
     import torch
 
     torch.set_num_threads(1)
-    from app import project_root
+    from app import data_root
     from app.core.game import Game
     from app.scenes.train import SPEEDS, TrainScene
     from sim.maze import Maze
 
-    maze = Maze.load(project_root() / BENCH_MAZE)
+    maze = Maze.load(data_root() / BENCH_MAZE)
     game = Game(size=(1280, 800), seed=0)
     scene = TrainScene(game, maze, algo="ddqna", seed=0)
     game.push(scene)

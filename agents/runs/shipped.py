@@ -6,8 +6,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-#: Where the shipped agents live (in the project folder, next to the example mazes).
-SHIPPED_DIR = Path(__file__).resolve().parents[2] / "saves" / "agents"
+from sim.paths import data_root
+
+#: Where the shipped agents live (next to the example mazes: the checkout, or the installed data).
+SHIPPED_DIR = data_root() / "saves" / "agents"
 
 #: Name on the command line -> folder under ``SHIPPED_DIR``.
 SHIPPED_AGENTS = {"seeing-agent": "seeing-10x10"}

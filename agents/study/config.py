@@ -33,10 +33,11 @@ from typing import Any
 from agents.errors import AgentError
 from agents.learning.config import TRAINABLE_ALGOS, AgentConfig
 from sim.maze import Maze, MazeError
+from sim.paths import data_root
 from sim.yamlsafe import YamlFileError, read_yaml
 
 EXPERIMENT_FORMAT = "ddqna-experiment/1"
-ROOT = Path(__file__).resolve().parents[2]  # the project folder (agents/study/ is two below it)
+ROOT = data_root()  # the project folder, or the installed copy's data folder (assets/, saves/mazes/)
 #: the report's sections a config may ask for (``agents.study.report.sections``)
 TABLES = ("algorithms", "ablation-p", "scalability", "reward-shaping")
 #: the top-level keys of a config, in the order the docstring above explains them

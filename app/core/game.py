@@ -21,7 +21,7 @@ import pygame_gui  # noqa: E402
 from pygame_gui.elements import UITextEntryLine, UIWindow  # noqa: E402
 from pygame_gui.windows import UIFileDialog  # noqa: E402
 
-from app import project_root  # noqa: E402
+from app import data_root, project_root  # noqa: E402
 from app.autosave import Autosaver  # noqa: E402
 from app.core.events import EventRouter  # noqa: E402
 from app.core.help import draw_help, help_sections  # noqa: E402
@@ -85,7 +85,7 @@ class Game(EventRouter, SceneStack, WindowHost, ModalHost):
         self._dialog_callback: Callable[[Path], None] | None = None
         self.last_screenshot: Path | None = None
         #: Where file dialogs start and Ctrl+S writes runs (tests point these at a temporary folder).
-        self.mazes_dir = project_root() / "saves" / "mazes"
+        self.mazes_dir = data_root() / "saves" / "mazes"
         self.runs_dir = project_root() / "saves" / "runs"
         #: Autosave of the editor's maze and the training in progress (``None``: off).
         self.autosave: Autosaver | None = Autosaver(autosave_dir) if autosave_dir else None

@@ -15,7 +15,7 @@ from pathlib import Path
 import pygame
 import pygame_gui
 
-from app import project_root
+from app import data_root, project_root
 from app.autosave import AutosaveError
 from app.scenes.base import Scene
 from app.ui.forms import WideDropDown
@@ -39,7 +39,7 @@ def _saved_when(path: Path) -> str:
 
 def paper_dir() -> Path:
     """``saves/mazes/paper``."""
-    return project_root() / "saves" / "mazes" / "paper"
+    return data_root() / "saves" / "mazes" / "paper"
 
 
 def paper_mazes() -> list[str]:

@@ -13,13 +13,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
-from app import project_root
+from app import data_root
 from sim.maze import Maze, MazeError
 
 
 def shipped_dir() -> Path:
     """``saves/mazes/paper``: the mazes the program ships with (read-only to Save)."""
-    return project_root() / "saves" / "mazes" / "paper"
+    return data_root() / "saves" / "mazes" / "paper"
 
 
 def is_shipped(path: str | Path) -> bool:
