@@ -13,9 +13,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import shutil
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -35,6 +36,18 @@ class AutosaveError(Exception):
     """An autosave that cannot be restored (damaged, or from another version); one clear line."""
 
 
+#: The ``train --resume`` command's advice in checkpoint errors: the app offers to discard the
+#: autosave in its own dialog, so a teacher is never sent to find and delete a folder by hand.
+_COMMAND_ADVICE = re.compile(
+    r"\s*\(delete the checkpoint folder to train from scratch\)|;?\s*delete (it|the checkpoint folder) to train from scratch"
+)
+
+
+def _app_words(text: str) -> str:
+    """A checkpoint error as the app says it: without the command line's advice."""
+    return _COMMAND_ADVICE.sub("", text).strip()
+
+
 @dataclass
 class RestoredTraining:
     """A training autosave read back: a trainer rebuilt and loaded from its checkpoint."""
@@ -47,6 +60,8 @@ class RestoredTraining:
     family: list[Maze] | None
     trainer: object
     train_seconds: float
+    evaluation: list[dict] = field(default_factory=list)
+    """The periodic greedy tests so far (``eval.csv``'s rows), shown again after the restore."""
 
     def describe(self) -> str:
         """One line for the restore dialog."""
@@ -218,7 +233,7 @@ class Autosaver:
         except AutosaveError:
             raise
         except (AgentError, MazeError) as exc:
-            raise AutosaveError(str(exc)) from None
+            raise AutosaveError(_app_words(str(exc))) from None
         except (
             Exception
         ) as exc:  # torch and numpy raise many types for a checkpoint that does not fit the run
@@ -234,4 +249,7 @@ class Autosaver:
             )
         except (OSError, ValueError, TypeError, AttributeError):
             pass  # only the shown training time; not worth refusing the restore for
-        return RestoredTraining(folder, maze, config, seed, spec, family, trainer, seconds)
+        from agents.learning.periodic_eval import read_eval_csv
+
+        evaluation = read_eval_csv(folder)  # [] when unreadable: only the shown test history
+        return RestoredTraining(folder, maze, config, seed, spec, family, trainer, seconds, evaluation)

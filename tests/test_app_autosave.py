@@ -298,9 +298,10 @@ def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
     game = games()
     menu = open_scene(game, MenuScene(game))
     assert game.scene is menu
-    assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 1, damage
+    assert isinstance(game.modal, ChoiceDialog), damage
+    assert [b.text for b in game.modal.buttons] == ["Discard it", "Keep the files"]
     assert expect in game.modal.text_block.html_text and "cannot be restored" in game.modal.message
-    press(game, pygame.K_ESCAPE, frames=3)  # dismiss; a healthy autosave is still offered
+    press(game, pygame.K_ESCAPE, frames=3)  # keep the files; a healthy autosave is still offered
     if damage.startswith("maze"):
         assert isinstance(game.modal, ChoiceDialog) and len(game.modal.buttons) == 2
         click(game, game.modal.confirm_button, frames=4)

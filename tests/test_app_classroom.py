@@ -57,6 +57,8 @@ def test_restart_asks_and_cancel_keeps_the_run(game):
 def test_quitting_with_an_unsaved_run_asks(game):
     train = train_scene(game)
     press(game, pygame.K_n)
+    while train.run.episode < 1:  # one whole episode: a run worth saving
+        train.step_once()
     post(pygame.QUIT)
     game.run_frames(2)
     assert game.running and game.modal is not None and "not saved" in game.modal.message

@@ -17,7 +17,7 @@ import numpy as np
 import torch
 
 from agents.errors import AgentError
-from agents.learning.checkpoint_check import validate_checkpoint
+from agents.learning.checkpoint_check import stack_slots, validate_checkpoint
 from agents.learning.trainer import Trainer
 from agents.tensorfile import load_tensors, save_tensors
 from sim.fileio import NotAFileError, open_input
@@ -150,13 +150,17 @@ def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
         raise AgentError(f"{path}: not a checkpoint of this run (format or run count differs)")
     validate_checkpoint(trainer, path, data, meta)  # before anything of the trainer changes
     active = [int(i) for i in meta["active"]]
+    # A finished run of a one-run trainer is still in the stack (it may train on): load it too.
+    # The stack of a finished larger trainer holds the runs that finished last, whose indices
+    # the checkpoint does not keep; their final weights are what they are read back for.
+    stacked = bool(active) or stack_slots(meta) == len(trainer.runs)
     if active != list(range(len(trainer.runs))):
         # Finished runs left the stack: shrink the fresh trainer the same way before loading.
         if active:
             trainer.learner.keep(active)
             trainer.replay.keep(active)
         trainer.active = active
-    if active:
+    if stacked:
         # load_state_dict does not compare shapes, so another run's checkpoint failed later, mid-training
         fresh, saved = trainer.learner.state_dict(), data["learner"]
         if [tuple(t.shape) for t in saved["params"] + saved["target"]] != [
@@ -168,8 +172,8 @@ def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
         trainer.learner.load_state_dict(data["learner"])
         replay = {k: (v.numpy() if isinstance(v, torch.Tensor) else v) for k, v in data["replay"].items()}
         trainer.replay.load_state_dict(replay)
-    for rng, state in zip(trainer.learner.dropout_rngs, meta["dropout_rngs"]):
-        rng.bit_generator.state = state
+        for rng, state in zip(trainer.learner.dropout_rngs, meta["dropout_rngs"]):
+            rng.bit_generator.state = state
     trainer.total_steps = int(meta["total_steps"])
     for i, (state, saved) in enumerate(zip(trainer.runs, meta["runs"])):
         if saved["seed"] != state.seed:

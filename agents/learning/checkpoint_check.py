@@ -67,6 +67,21 @@ def _finite(path: Path, where: str, value: Any) -> None:
             raise _fail(path, where, "holds NaN or infinite values")
 
 
+def stack_slots(meta: dict[str, Any]) -> int | None:
+    """How many runs the saved network stack (weights, Adam state, replay) holds; None when
+    ``dropout_rngs`` cannot say.
+
+    The stack holds the unfinished runs; when the last runs finish they stay in it (a one-run
+    trainer trains on from there with "train more"), so a finished checkpoint holds the runs
+    that finished last: at least one, at most every run."""
+    rngs, active, runs = meta.get("dropout_rngs"), meta.get("active"), meta.get("runs")
+    if not isinstance(rngs, list) or not isinstance(active, list) or not isinstance(runs, list):
+        return None
+    if active:
+        return len(rngs) if len(rngs) == len(active) else None
+    return len(rngs) if 0 <= len(rngs) <= len(runs) else None
+
+
 def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
     """Raise ``AgentError`` unless the checkpoint fits ``trainer`` (built from ``run.yaml``)."""
     if not isinstance(data, dict) or not isinstance(meta, dict):
@@ -92,9 +107,16 @@ def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
         if not isinstance(data.get(key), dict):
             raise _fail(path, key, "is missing")
     rngs = meta.get("dropout_rngs")
-    if not isinstance(rngs, list) or len(rngs) != len(active) or not all(isinstance(r, dict) for r in rngs):
+    slots = stack_slots(meta)
+    if not isinstance(rngs, list) or not all(isinstance(r, dict) for r in rngs) or slots is None:
         # [] resumed with fresh dropout generators and diverged from the uninterrupted run
-        raise _fail(path, "dropout_rngs", f"must hold one generator state per unfinished run ({len(active)})")
+        raise _fail(
+            path,
+            "dropout_rngs",
+            f"must hold one generator state per unfinished run ({len(active)})"
+            if active
+            else f"must hold at most {len(runs)} generator state(s), one per run the network stack still holds",
+        )
     walls = meta.get("wall_seconds")
     if walls is not None and (
         not isinstance(walls, list)
@@ -109,8 +131,8 @@ def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
         or not all(isinstance(f, str) for f in fingerprints)
     ):
         raise _fail(path, "fingerprints", f"must be {len(runs)} text fingerprint(s)")
-    if active:
-        _check_replay(path, data["replay"], trainer, len(active))
+    if slots:
+        _check_replay(path, data["replay"], trainer, slots)
     # the Adam moments may overflow in a diverging run (its state, not damage): weights only
     learner = data["learner"]
     weights = {k: v for k, v in learner.items() if k != "optimizer"} if isinstance(learner, dict) else learner
@@ -118,11 +140,11 @@ def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
     run_steps = learner.get("run_steps") if isinstance(learner, dict) else None
     if run_steps is not None and (
         not isinstance(run_steps, torch.Tensor)
-        or tuple(run_steps.shape) != (len(active),)
+        or tuple(run_steps.shape) != (slots,)
         or bool((run_steps < 0).any())
     ):
         raise _fail(
-            path, "learner run_steps", f"must be {len(active)} Adam step count(s), one per unfinished run"
+            path, "learner run_steps", f"must be {slots} Adam step count(s), one per run in the network stack"
         )
     _finite(path, "the replay memory", data["replay"])
     _finite(path, "a finished run's weights", data["final_weights"])

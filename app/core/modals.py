@@ -162,11 +162,11 @@ class ModalHost:
     # ------------------------------------------------------------------ quitting
     def unsaved_scenes(self) -> list:
         """Open scenes holding work that is not on disk (a training never saved)."""
-        scenes = [scene for scene in self.scenes if getattr(scene, "unsaved_work", lambda: None)()]
+        scenes = [scene for scene in self.scenes if _holds_unsaved_work(scene)]
         kept = self.kept_training
         if (
             kept is not None
-            and kept.unsaved()
+            and kept.worth_saving()
             and not any(getattr(s, "controller", None) is kept for s in self.scenes)
         ):
             scenes.insert(0, KeptTraining(self, kept))
@@ -217,3 +217,11 @@ class ModalHost:
             except OSError as exc:
                 self.notify(f"cannot remove the training autosave: {exc.strerror or exc}", error=True)
         self.quit()
+
+
+def _holds_unsaved_work(scene) -> bool:
+    """True when quitting would lose ``scene``'s work; a training of 0 episodes is no such work."""
+    controller = getattr(scene, "controller", None)
+    if controller is not None and not controller.worth_saving():
+        return False
+    return bool(getattr(scene, "unsaved_work", lambda: None)())

@@ -154,19 +154,13 @@ class MenuScene(Scene):
             try:
                 maze = saver.load_maze()
             except AutosaveError as exc:
-                g.show_message(
-                    f"The autosaved maze cannot be restored: {exc}. The file is left as it is.",
-                    title="Damaged autosave",
-                )
+                self._offer_discard(f"The autosaved maze cannot be restored: {exc}.", saver.drop_maze)
         folder = saver.training_folder()
         if folder is not None and not saver.was_declined("train"):
             try:
                 restored = saver.load_training()
             except AutosaveError as exc:
-                g.show_message(
-                    f"The autosaved training cannot be restored: {exc}. The files are left as they are.",
-                    title="Damaged autosave",
-                )
+                self._offer_discard(f"The autosaved training cannot be restored: {exc}.", saver.drop_training)
         maze_words = (
             maze
             and f"the maze you were editing: {maze.name}, {maze.rows} x {maze.cols} ({_saved_when(saver.maze_path)})"
@@ -223,6 +217,23 @@ class MenuScene(Scene):
                 title="Restore the training",
                 action="Continue",
             )
+
+    def _offer_discard(self, text: str, drop) -> None:
+        """A damaged autosave: discard it here (no folder to find and delete by hand), or keep
+        the files as they are (Esc) and be asked again at the next start."""
+
+        def discard() -> None:
+            try:
+                drop()
+            except OSError as exc:
+                self.game.notify(f"cannot remove the autosave: {exc.strerror or exc}", error=True)
+
+        self.game.ask(
+            f"{text} Discard it, or keep the files as they are?",
+            [("Discard it", discard), ("Keep the files", None)],
+            title="Damaged autosave",
+            primary=None,
+        )
 
     def _continue_training(self, restored) -> None:
         if self.game.try_open_scene("train", "Damaged autosave", restored=restored) is not None:

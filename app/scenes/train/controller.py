@@ -165,6 +165,17 @@ class TrainController:
         """The periodic evaluations so far (``eval.csv`` rows)."""
         return self.evaluator.rows if self.evaluator else []
 
+    def restore_evaluation(self, rows: list[dict] | None) -> None:
+        """The periodic tests of a restored autosave (its ``eval.csv``), kept up to the episode
+        the training stopped at, so the panel and the plot show the test history again."""
+        if self.evaluator is not None and rows:
+            self.evaluator.rows = [dict(r) for r in rows if 0 < int(r["episode"]) <= self.episodes_done]
+
+    def worth_saving(self) -> bool:
+        """True when the unsaved training has at least one finished episode (a run of 0 episodes
+        holds nothing a saved run could show, so quitting does not offer to save it)."""
+        return self.unsaved() and self.episodes_done > 0
+
     def unsaved(self) -> bool:
         """True when the run has trained since it was last saved (or was never saved); never
         for a watched agent, which learns nothing."""
@@ -346,6 +357,7 @@ class TrainController:
 
     def save_run(self, runs_dir: Path) -> Path:
         """Write the run folder like the ``train`` command (``OSError``/``AgentError`` propagate)."""
+        self.finish_evaluation()  # a test running beside training: its point belongs in eval.csv
         state = self.run
         label = "family" if self.family else self.first_maze.name
         out = Path(runs_dir) / run_name(label, self.algo, self.seed)

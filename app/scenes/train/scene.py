@@ -96,6 +96,7 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         self._autosaved_key: tuple[int, int] | None = None
         if restored is not None:
             controller.train_seconds = restored.train_seconds
+            controller.restore_evaluation(restored.evaluation)
 
     @classmethod
     def resume(cls, game, restored) -> "TrainScene":
@@ -290,6 +291,12 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         # a watched agent is no training to restore (and must not replace the autosave of one)
         if c.watching or state.env_steps == 0 or key == self._autosaved_key:
             return None
+        if c.finished and not c.unsaved():
+            # done and saved as a run: nothing is left to continue, so no question at the next start
+            saver.drop_training()
+            self._autosaved_key = key
+            return None
+        c.finish_evaluation()  # a test running beside training: its point belongs in eval.csv
 
         def write(folder: Path) -> None:
             write_run(
