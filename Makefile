@@ -3,13 +3,20 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+DEV_STAMP := $(VENV)/.installed-dev
+PIP := $(PY) -m pip install --disable-pip-version-check -q
 
-.PHONY: run test lint bench clean seeing-agent
+.PHONY: run test test-fast lint bench clean seeing-agent
 
+# What the program needs (requirements.txt); the tests add Ray and the dev tools.
 $(STAMP): requirements.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt
+	$(PIP) -r requirements.txt
 	touch $(STAMP)
+
+$(DEV_STAMP): $(STAMP) requirements-ray.txt requirements-dev.txt
+	$(PIP) -r requirements.txt -r requirements-ray.txt -r requirements-dev.txt
+	touch $(DEV_STAMP)
 
 # Opens the app; with no display it runs the headless demo job instead (and says so).
 run: $(STAMP)
@@ -18,18 +25,29 @@ run: $(STAMP)
 # Lint first: a test run on code that does not pass ruff is not a green run. The whole suite
 # (slow tests too) on every core, one torch thread per worker (tests/conftest.py); tests that
 # share an expensive fixture carry an xdist_group and run in one worker.
-test: $(STAMP)
+test: $(DEV_STAMP)
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q -n auto --dist loadgroup
 
-lint: $(STAMP)
+# A representative lane in under a minute: the rules, the maze files, the learner, the
+# trainer, the commands (a tiny `train` through the real script among them), the app's words
+# and layers, the docs' links; no slow test. The whole suite stays `make test`.
+FAST_TESTS := tests/test_smoke.py tests/test_env_rules.py tests/test_env_api.py tests/test_maze.py \
+	tests/test_astar.py tests/test_generate.py tests/test_yaml_reader.py tests/test_agents_config.py \
+	tests/test_agents_ddqn.py tests/test_evaluate.py tests/test_cli_sim.py tests/test_app_words.py \
+	tests/test_docs.py tests/test_paths.py
+test-fast: $(DEV_STAMP)
+	$(VENV)/bin/ruff check .
+	$(PY) -m pytest -q -n auto --dist loadgroup -m "not slow" $(FAST_TESTS)
+
+lint: $(DEV_STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 
 bench: $(STAMP)
 	$(PY) main.py bench
 
-# The shipped seeing agent (saves/agents/seeing-10x10, README "Generalisation"): 12 000 episodes
+# The shipped seeing agent (saves/agents/seeing-10x10, docs/results/README.md "The seeing agent"): 12 000 episodes
 # on 5000 random 10x10 mazes (about 7 min on one core here; an interrupted training resumes, a finished one is kept),
 # then only its settings and network are kept.
 SEEING_RUN := saves/runs/seeing-agent

@@ -64,7 +64,8 @@ def threads_arg(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser for every command of DESIGN section 9 (each command adds its own)."""
+    """The argument parser for every command (each command module adds its own arguments;
+    docs/usage.md lists them)."""
     parser = OneLineParser(
         prog="main.py",
         description="DDQNA Maze Lab: build grid mazes and watch Double DQN with A* guidance learn to cross them.",
@@ -122,7 +123,10 @@ def main(argv: list[str] | None = None) -> int:
                 signal.signal(signum, handler)
 
 
-if __name__ == "__main__":
+def cli() -> None:
+    """``python main.py`` and the installed ``ddqna-maze-lab`` command: :func:`main`, then exit
+    with its code, a signal before or after it being one line too."""
+    _stop_at_once()  # the installed command's imports are done already; main() installs its own
     try:
         code = main()
     except KeyboardInterrupt as exc:  # a signal while main() printed its line or restored handlers
@@ -130,3 +134,7 @@ if __name__ == "__main__":
         code = _EXIT_INTERRUPTED
     _stop_at_once()  # main() restored them already; this also covers a main() that did not
     sys.exit(code)
+
+
+if __name__ == "__main__":
+    cli()

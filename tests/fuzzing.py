@@ -1,9 +1,9 @@
 """What the fuzz tests feed the loaders and the commands: byte mutations, random and
-maze-shaped YAML, hand-made nasty documents, and the hang limit every call runs under.
+maze-shaped YAML and hand-made nasty documents.
 
 Every loader a user can hand a file to either loads it or raises the project's own error
-with a non-empty, one-line message: never another exception type, never a hang (each call
-runs under a ``SIGALRM`` limit far above any real load time, so only a hang trips it).
+with a non-empty, one-line message: never another exception type, never a hang (a call that
+hangs runs into the test's timeout, pytest-timeout's in ``pytest.ini``, far above any real load).
 Everything is seeded (``derandomize=True`` and a fixed ``random.Random``), so a failure
 reproduces. The example counts scale with the Hypothesis profile (``tests/conftest.py``):
 50 and 12 by default, 200 and 50 under ``CI=true``.
@@ -11,9 +11,7 @@ reproduces. The example counts scale with the Hypothesis profile (``tests/confte
 
 from __future__ import annotations
 
-import contextlib
 import random
-import signal
 from typing import Any, Callable
 
 import yaml
@@ -32,8 +30,6 @@ STUDY_FILES = sorted((ROOT / "assets" / "experiments").glob("*.yaml"))
 STUDY_BYTES = [p.read_bytes() for p in STUDY_FILES]
 ENV01 = str(PAPER / "env-01.yaml")
 
-#: A loader call still running after this long hangs (SIGALRM); a real one takes milliseconds.
-CALL_SECONDS = 10.0
 #: twice the profile's example count (the loaders are cheap); a quarter of that for the slow one
 EXAMPLES = 2 * settings.default.max_examples
 FUZZ = settings(
@@ -46,32 +42,9 @@ FUZZ = settings(
 FUZZ_SLOWER = settings(FUZZ, max_examples=max(10, EXAMPLES // 4))
 
 
-class Hang(BaseException):
-    """Raised by SIGALRM inside a loader; a BaseException so no ``except Exception`` swallows it."""
-
-
-@contextlib.contextmanager
-def time_limit(seconds: float):
-    """Fail the call (AssertionError) when it runs longer than ``seconds``."""
-
-    def on_alarm(signum, frame):
-        raise Hang()
-
-    previous = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    except Hang:
-        raise AssertionError(f"the loader hung: still running after {seconds} s") from None
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-
-
 def command(*args: str):
-    """``main.py ARGS`` in this process under the hang limit of a command (a minute)."""
-    with time_limit(6 * CALL_SECONDS):
-        return main_py(*args)
+    """``main.py ARGS`` in this process."""
+    return main_py(*args)
 
 
 def loads_or_refuses(load: Callable[[], Any], error: type[Exception]) -> Any:
@@ -79,14 +52,13 @@ def loads_or_refuses(load: Callable[[], Any], error: type[Exception]) -> Any:
 
     Any other exception propagates and fails the test.
     """
-    with time_limit(CALL_SECONDS):
-        try:
-            return load()
-        except error as exc:
-            message = str(exc)
-            assert message.strip(), f"{type(exc).__name__} with an empty message"
-            assert "\n" not in message, f"the message is not one line: {message!r}"
-            return None
+    try:
+        return load()
+    except error as exc:
+        message = str(exc)
+        assert message.strip(), f"{type(exc).__name__} with an empty message"
+        assert "\n" not in message, f"the message is not one line: {message!r}"
+        return None
 
 
 # ---------------------------------------------------------------------------- strategies

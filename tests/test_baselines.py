@@ -51,7 +51,8 @@ def test_records_exact_count_and_standard_reward(maze, algo):
     for record in result.episodes:
         assert tuple(record) == RECORD_KEYS
         assert record["reward"] == pytest.approx(standard_return(record))
-        assert 0 < record["visited_pct"] <= 100 and record["seconds"] >= 0
+        # an episode's time runs from its own reset, inside the training's wall time
+        assert 0 < record["visited_pct"] <= 100 and 0 < record["seconds"] <= result.wall_seconds
         assert record["reason"] in ("goal", "wall", "corner", "dynamic", "max_steps")
     assert result.env_steps >= sum(r["steps"] for r in result.episodes)
     assert result.env_steps % 4 == 0  # whole vector steps

@@ -98,7 +98,9 @@ def test_worked_example_summary_shaped_and_standard():
     shortest = len(astar(maze.walls, maze.start, maze.goal)) - 1
     assert s["shortest_path_steps"] == shortest == shortest_path_steps(maze)
     assert s["path_ratio_mean"] == pytest.approx(7 / shortest)
-    assert s["seconds_mean"] >= 0.0
+    # the summary's time is the mean of the episodes' own (each timed, so above zero)
+    assert all(r["seconds"] > 0 for r in shaped.episodes)
+    assert s["seconds_mean"] == pytest.approx(sum(r["seconds"] for r in shaped.episodes) / 3)
 
     standard = evaluate(
         Scripted(WORKED_ACTIONS), maze, episodes=1, seed=0, algo="scripted", reward="standard"

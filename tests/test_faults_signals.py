@@ -50,12 +50,11 @@ def as_from_a_terminal() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def wait_for(condition, proc: subprocess.Popen, what: str, limit: float = 240) -> None:
-    """Poll ``condition()`` until it holds; fail if the child ends first."""
-    deadline = time.monotonic() + limit
+def wait_for(condition, proc: subprocess.Popen, what: str) -> None:
+    """Poll ``condition()`` until it holds; fail if the child ends first (a child that hangs is
+    the test's timeout, pytest-timeout's)."""
     while not condition():
         assert proc.poll() is None, f"the child ended before {what}: {proc.communicate()}"
-        assert time.monotonic() < deadline, f"no {what}"
         time.sleep(0.01)
 
 

@@ -13,8 +13,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parent.parent
 
 PROBE = r"""
@@ -57,8 +55,6 @@ def test_sim_loads_neither_pygame_nor_torch():
 
 
 def test_agents_does_not_load_pygame():
-    if not (ROOT / "agents" / "__init__.py").exists():
-        pytest.skip("no agents package yet")
     result = probe("agents", ["pygame"])
     assert not result["failures"], "every module under agents/ must import:\n" + "\n".join(
         result["failures"].values()

@@ -279,8 +279,11 @@ def test_grid_as_block_string(write):
 
 
 def test_largest_and_smallest_sizes_load():
-    Maze.from_text(_grid("S..", "...", "..G"))
-    Maze.from_text(_grid("S" + "." * 63, *["." * 64] * 62, "." * 63 + "G"))
+    small = Maze.from_text(_grid("S..", "...", "..G"))
+    assert (small.rows, small.cols, small.start, small.goal) == (3, 3, (0, 0), (2, 2))
+    large = Maze.from_text(_grid("S" + "." * 63, *["." * 64] * 62, "." * 63 + "G"))
+    assert (large.rows, large.cols, large.start, large.goal) == (64, 64, (0, 0), (63, 63))
+    assert large.grid_rows()[0] == "S" + "." * 63 and large.grid_rows()[-1] == "." * 63 + "G"
 
 
 def test_patrol_waypoints_load(write):

@@ -1,4 +1,4 @@
-"""One module per command of DESIGN section 9; ``dispatch`` runs the one asked for.
+"""One module per command of the command line (docs/usage.md); ``dispatch`` runs the one asked for.
 
 Every command raises ``UserError`` (or a layer's own error type) for bad input; ``dispatch``
 turns those into one line on stderr and exit code 2, never a traceback.
