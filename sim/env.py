@@ -15,8 +15,9 @@ import numpy as np
 
 from sim.astar import GuidanceTable
 from sim.constants import N_ACTIONS, Cell
-from sim.maze import Maze, patrol_route
-from sim.moves import BLOCKED, CORNER, FREE, OBSTACLE, action_mask_table, classify_move, move_target
+from sim.maze import Maze
+from sim.motions import Ground, motion_for
+from sim.moves import BLOCKED, CORNER, OBSTACLE, action_mask_table, classify_move, move_target
 from sim.observations import (
     LOCAL_WINDOW,
     MAX_LOCAL_WINDOW,
@@ -148,21 +149,20 @@ class MazeEnv(gym.Env):
         self.maze = maze
         self.rows, self.cols = maze.shape
         self.walls = maze.walls
-        self._walls_list = maze.walls.tolist()
         self.guidance, self._mask_table = _static_tables(maze)
-        self._patrols = [
-            patrol_route(maze.walls, o) if o.motion == "patrol" else None for o in maze.obstacles
-        ]
+        #: what the obstacles' motions read (walls, goal, the random walk's moves per cell)
+        self._ground = Ground(maze.walls, maze.goal)
+        self._walls_list = self._ground.walls_list
+        #: one motion object per obstacle (``sim.motions``), in ``maze.obstacles`` order
+        self.motions = [motion_for(self._ground, o) for o in maze.obstacles]
         self._goal = maze.goal
-        #: cell -> the random-walk moves the static rules allow from it, filled as cells are reached
-        self._walk_moves: dict[Cell, list[Cell]] = {}
         self._padded_walls = padded_walls(maze.walls, self.local_view)
 
     def _start_episode(self) -> None:
         self.agent: Cell = self.maze.start
         self.obstacle_cells: list[Cell] = [o.cell for o in self.maze.obstacles]
-        self._patrol_index = [0] * len(self.obstacle_cells)
-        self._patrol_dir = [1] * len(self.obstacle_cells)
+        for motion in self.motions:
+            motion.reset()
         self.visit_counts: dict[Cell, int] = {self.agent: 1}
         self.steps = 0
         self.done = False
@@ -270,54 +270,17 @@ class MazeEnv(gym.Env):
     def _move_obstacles(self) -> bool:
         """Move every obstacle by its model; True when one enters the agent's cell."""
         hit = False
-        for i, obstacle in enumerate(self.maze.obstacles):
-            cell = self.obstacle_cells[i]
-            if obstacle.motion == "random_walk":
-                options = self._walk_options(cell)
-                if len(self.obstacle_cells) > 1:  # a neighbour is never the obstacle's own cell
-                    options = [o for o in options if o not in self.obstacle_cells]
-                if options:
-                    cell = options[int(self.np_random.integers(len(options)))]
-            elif obstacle.motion == "patrol":
-                step = self._patrol_step(i)
-                if step is not None:
-                    self._patrol_index[i], self._patrol_dir[i] = step
-                    cell = self._patrols[i][step[0]]
-            self.obstacle_cells[i] = cell
+        cells = self.obstacle_cells  # moved in place: a later obstacle sees the earlier ones' moves
+        for i, motion in enumerate(self.motions):
+            cell = cells[i] = motion.step(cells[i], self.np_random, cells)
             if cell == self.agent:
                 hit = True
         return hit
 
-    def _walk_options(self, cell: Cell) -> list[Cell]:
-        """:meth:`random_walk_moves` of ``cell``, cached per maze."""
-        options = self._walk_moves.get(cell)
-        if options is None:
-            options = self._walk_moves[cell] = self.random_walk_moves(cell)
-        return options
-
-    def _patrol_step(self, i: int) -> tuple[int, int] | None:
-        """Patrol ``i``'s next (route index, direction): on along its route, turning at an end;
-        None for a route of fewer than two cells."""
-        route = self._patrols[i]
-        if not route or len(route) < 2:
-            return None
-        direction = self._patrol_dir[i]
-        j = self._patrol_index[i] + direction
-        if not 0 <= j < len(route):
-            direction = -direction
-            j = self._patrol_index[i] + direction
-        return j, direction
-
     def random_walk_moves(self, cell: Cell) -> list[Cell]:
         """The neighbours a random-walk obstacle on ``cell`` may enter by the static rules
         (the move rule against walls, and never the goal), in action order."""
-        out = []
-        for action in range(N_ACTIONS):
-            if classify_move(self._walls_list, cell, action) == FREE:
-                target = move_target(cell, action)
-                if target != self._goal:
-                    out.append(target)
-        return out
+        return list(self._ground.walk_moves(cell))
 
     # ------------------------------------------------------------------ observation
     def _observe(self) -> np.ndarray:
@@ -343,14 +306,11 @@ class MazeEnv(gym.Env):
         )
 
     def obstacle_next_cells(self) -> list[Cell]:
-        """The cells the obstacles may enter on their next move: a random walk's allowed
-        neighbours, a patrol's next cell on its route (what ``_move_obstacles`` draws from)."""
+        """The cells the obstacles may enter on their next move, each motion's ``next_cells``
+        (a random walk's allowed neighbours, a patrol's next cell on its route)."""
         out: list[Cell] = []
-        for i, obstacle in enumerate(self.maze.obstacles):
-            if obstacle.motion == "random_walk":
-                out.extend(self._walk_options(self.obstacle_cells[i]))
-            elif obstacle.motion == "patrol" and (step := self._patrol_step(i)) is not None:
-                out.append(self._patrols[i][step[0]])
+        for motion, cell in zip(self.motions, self.obstacle_cells):
+            out.extend(motion.next_cells(cell))
         return out
 
     # ------------------------------------------------------------------ checkpoints
@@ -359,8 +319,9 @@ class MazeEnv(gym.Env):
         return {
             "agent": list(self.agent),
             "obstacle_cells": [list(c) for c in self.obstacle_cells],
-            "patrol_index": list(self._patrol_index),
-            "patrol_dir": list(self._patrol_dir),
+            # every motion's phase under the names of the first motion that had one
+            "patrol_index": [m.index for m in self.motions],
+            "patrol_dir": [m.direction for m in self.motions],
             "visit_counts": [[r, c, n] for (r, c), n in self.visit_counts.items()],
             "steps": self.steps,
             "done": self.done,
@@ -371,8 +332,8 @@ class MazeEnv(gym.Env):
         """Restore ``get_state`` output (the caller validates it against the maze first)."""
         self.agent = (int(state["agent"][0]), int(state["agent"][1]))
         self.obstacle_cells = [(int(r), int(c)) for r, c in state["obstacle_cells"]]
-        self._patrol_index = [int(i) for i in state["patrol_index"]]
-        self._patrol_dir = [int(d) for d in state["patrol_dir"]]
+        for motion, index, direction in zip(self.motions, state["patrol_index"], state["patrol_dir"]):
+            motion.index, motion.direction = int(index), int(direction)
         self.visit_counts = {(int(r), int(c)): int(n) for r, c, n in state["visit_counts"]}
         self.steps = int(state["steps"])
         self.done = bool(state["done"])

@@ -13,7 +13,8 @@ import numpy as np
 
 from sim.astar import astar
 from sim.constants import MAX_SIZE, MIN_SIZE, Cell
-from sim.maze import MOTIONS, DynamicObstacle, Maze
+from sim.maze import DynamicObstacle, Maze
+from sim.motions import MOTIONS
 
 #: Wall density of the shipped mazes, chosen by measurement (README, "Wall density"): at 0.25
 #: the start is often boxed in (two or fewer safe moves), early exploration dies within one or
@@ -80,9 +81,10 @@ def generate_maze(
         raise ValueError(f"n_dynamic must be >= 0, got {n_dynamic}")
     if placement not in PLACEMENTS:
         raise ValueError(f"placement must be one of {PLACEMENTS}, got {placement!r}")
-    if motion not in MOTIONS or motion == "patrol":
+    drawable = [name for name, kind in MOTIONS.items() if not kind.needs_waypoints]
+    if motion not in drawable:
         # a patrol needs waypoints, which the generator does not draw: the maze could not be saved and loaded
-        raise ValueError(f"motion must be 'random_walk' or 'static', got {motion!r}")
+        raise ValueError(f"motion must be one of {', '.join(drawable)}, got {motion!r}")
     rng = np.random.default_rng(seed)
     min_distance = MIN_START_GOAL_FRACTION * math.hypot(rows - 1, cols - 1)
     for _ in range(MAX_ATTEMPTS):

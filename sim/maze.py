@@ -11,7 +11,7 @@ A file looks like::
       ...
     dynamic_obstacles:          # optional: override the motion of an ``O``
       - cell: [1, 3]
-        motion: patrol          # random_walk (default) | patrol | static
+        motion: patrol          # random_walk (default) or another of sim.motions.MOTIONS
         waypoints: [[1, 3], [1, 8]]
 
 Every problem with a file raises ``MazeError`` whose message names the file, the line or
@@ -31,15 +31,13 @@ import yaml
 from sim.astar import astar
 from sim.constants import MAX_MAZE_FILE_BYTES, MAX_SIZE, MIN_SIZE, Cell
 from sim.fileio import atomic_write_text
+from sim.motions import MAX_WAYPOINTS, MOTIONS
 from sim.yamlsafe import YamlFileError, parse_yaml, read_yaml_text, yaml_problem
 
 FORMAT = "ddqna-maze/1"
-MOTIONS = ("random_walk", "patrol", "static")
 GRID_CHARS = {".": "free", "#": "wall", "S": "start", "G": "goal", "O": "dynamic obstacle"}
 TOP_LEVEL_KEYS = ("format", "name", "seed", "grid", "dynamic_obstacles")
 OBSTACLE_KEYS = ("cell", "motion", "waypoints")
-#: A patrol visits at most this many waypoints (a 64x64 maze has 4096 cells).
-MAX_WAYPOINTS = 4096
 
 
 class MazeError(ValueError):
@@ -353,24 +351,13 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
         waypoints = tuple(
             _parse_cell(w, rows, cols, f"{where}.waypoints[{j}]") for j, w in enumerate(raw_waypoints)
         )
-        if motion == "patrol" and not waypoints:
-            raise MazeError(f"{where}.waypoints: a patrol needs at least one waypoint")
+        if MOTIONS[motion].needs_waypoints and not waypoints:
+            raise MazeError(f"{where}.waypoints: a {motion} needs at least one waypoint")
         motions[cell] = DynamicObstacle(cell, motion, waypoints)
 
     maze = Maze(walls, starts[0], goals[0], list(motions.values()), name=str(name), seed=seed)
     _validate_maze(maze, source)
     return maze
-
-
-def patrol_route(maze_walls: np.ndarray, obstacle: DynamicObstacle) -> list[Cell] | None:
-    """Cells of a patrol's loop: the shortest path through start and waypoints (``None`` if broken)."""
-    route = [obstacle.cell]
-    for target in obstacle.waypoints:
-        leg = astar(maze_walls, route[-1], target)
-        if leg is None:
-            return None
-        route.extend(leg[1:])
-    return route
 
 
 def _validate_maze(maze: Maze, source: str) -> None:  # noqa: C901 (one check a line of the maze rules, in the order the README lists them)
@@ -405,10 +392,9 @@ def _validate_maze(maze: Maze, source: str) -> None:  # noqa: C901 (one check a 
                 raise MazeError(f"{where}: waypoint {j} {list(w)} is outside the grid")
             if maze.walls[w]:
                 raise MazeError(f"{where}: waypoint {j} {list(w)} is on a wall")
-        if obstacle.motion == "patrol" and not obstacle.waypoints:
-            raise MazeError(f"{where}: a patrol needs at least one waypoint")
-        if obstacle.motion == "patrol" and patrol_route(maze.walls, obstacle) is None:
-            raise MazeError(f"{where}: its waypoints cannot be reached from each other; move them")
+        problem = MOTIONS[obstacle.motion].problem(maze.walls, obstacle)
+        if problem is not None:
+            raise MazeError(f"{where}: {problem}")
     if astar(maze.walls, maze.start, maze.goal) is None:
         raise MazeError(
             f"{source}: the goal {list(maze.goal)} cannot be reached from the start {list(maze.start)}; open a path through the walls"

@@ -288,7 +288,7 @@ MAZE_DOCS = st.fixed_dictionaries(
             st.fixed_dictionaries(
                 {"cell": CELLS | YAML_VALUES},
                 optional={
-                    "motion": st.sampled_from(MOTIONS) | YAML_VALUES,
+                    "motion": st.sampled_from(tuple(MOTIONS)) | YAML_VALUES,
                     "waypoints": st.lists(CELLS, max_size=3) | YAML_VALUES,
                 },
             ),

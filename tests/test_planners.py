@@ -155,12 +155,13 @@ dynamic_obstacles:
 """
     env = MazeEnv(Maze.from_text(text))
     env.reset(seed=0)
-    assert obstacle_next_cells(env) == {(0, 3), (2, 3)}
-    for step in range(12):  # the real next cell is always among the predicted ones
+    # the env's own rule: the patrol's next route cell only, not the one it came from
+    assert obstacle_next_cells(env) == {(0, 3)}
+    for step in range(12):  # the prediction is exactly where the patrol goes
         predicted = obstacle_next_cells(env)
         _, _, term, trunc, _ = env.step(2 if step % 2 == 0 else 6)  # E / W near the start: safe
         assert not (term or trunc)
-        assert env.obstacle_cells[0] in predicted
+        assert predicted == {env.obstacle_cells[0]}
 
 
 def test_replanner_predicts_every_real_obstacle_move():

@@ -33,7 +33,7 @@ from agents.errors import AgentError
 from sim.astar import COST_EPS, GuidanceTable, astar, move_allowed, neighbours, octile
 from sim.constants import DELTAS, MOVE_COSTS, Cell
 from sim.env import MazeEnv
-from sim.maze import Maze, patrol_route
+from sim.maze import Maze
 
 
 class PlannerError(AgentError):
@@ -42,41 +42,16 @@ class PlannerError(AgentError):
 
 # ---------------------------------------------------------------------------- helpers
 def obstacle_next_cells(env: MazeEnv) -> set[Cell]:
-    """Every cell some dynamic obstacle could occupy after the next env step (a superset).
+    """Every cell some dynamic obstacle may enter on the next env step, but the goal.
 
-    ``random_walk``: the in-grid, non-wall, non-goal neighbours that obey the corner rule on
-    the walls (other obstacles are ignored, which only adds cells). ``patrol``: the cells
-    next to the obstacle's current cell along its route. ``static``: none. Obstacles' current
-    cells are not included unless another obstacle could move there.
+    The env's own rule (``MazeEnv.obstacle_next_cells``: each motion's ``next_cells`` in
+    ``sim.motions``): a random walk's allowed neighbours (other obstacles ignored, which
+    only adds cells), a patrol's next cell along its route, none for a fixed obstacle.
+    The goal is dropped: reaching it ends the episode before the obstacles move.
     """
-    goal = env.maze.goal
-    out: set[Cell] = set()
-    for obstacle, current in zip(env.maze.obstacles, env.obstacle_cells):
-        if obstacle.motion == "random_walk":
-            out.update(env.random_walk_moves(current))
-        elif obstacle.motion == "patrol":
-            route = _patrol_route_cached(env, obstacle)
-            if route:
-                for j, cell in enumerate(route):
-                    if cell == current:
-                        for k in (j - 1, j + 1):
-                            if 0 <= k < len(route):
-                                out.add(route[k])
-    out.discard(goal)
+    out = set(env.obstacle_next_cells())
+    out.discard(env.maze.goal)
     return out
-
-
-_ROUTES: dict[tuple[Any, bytes, tuple[int, int]], list[Cell] | None] = {}
-
-
-def _patrol_route_cached(env: MazeEnv, obstacle) -> list[Cell] | None:
-    """The obstacle's patrol route on the env's walls (the env's own rule), cached."""
-    key = (obstacle, env.walls.tobytes(), env.walls.shape)
-    if key not in _ROUTES:
-        if len(_ROUTES) > 1024:
-            _ROUTES.clear()
-        _ROUTES[key] = patrol_route(env.walls, obstacle)
-    return _ROUTES[key]
 
 
 def blocked_grid(env: MazeEnv, *, include_next: bool = True) -> np.ndarray:

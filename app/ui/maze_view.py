@@ -4,8 +4,8 @@ Colours follow the paper's figures: walls blue, start green, goal red, dynamic o
 yellow, the agent a white disc (a token, not a cross: a cross reads as "crashed"), the agent's
 path purple; start and goal carry their file letters S and G. The shortest (A*) path is pink,
 not the paper's red, so it never reads as the goal, and it stops at the edge of S and G
-(``draw_ends``) so their letters stay readable. Obstacles carry their motion letter (R, P, F)
-and a patrol its route in every view (``draw_obstacle_layer``). The static
+(``draw_ends``) so their letters stay readable. Obstacles carry their motion's letter (R, P,
+F, ...: ``sim.motions``) and a patrol its route in every view (``draw_obstacle_layer``). The static
 layer (free cells, walls, start, goal) is built from cached tiles once per (maze, cell size)
 and blitted every frame; overlays (paths, obstacles, agent, arrows, Q heatmap) go on top.
 """
@@ -20,6 +20,7 @@ import numpy as np
 import pygame
 
 from sim.constants import DELTAS, Cell
+from sim.motions import MOTIONS, patrol_route
 
 FREE = (26, 29, 38)
 GRID = (48, 53, 68)
@@ -40,7 +41,7 @@ SOURCE_COLOURS = {"random": (255, 150, 30), "astar": (255, 70, 140), "network": 
 #: The cell colours a class needs explained (the panels' legend).
 LEGEND = (("start", START), ("goal", GOAL), ("wall", WALL), ("moving obstacle", OBSTACLE), ("agent", AGENT))
 #: Letters drawn on obstacles by motion (every view); none is a letter of the maze file format (.#SGO).
-MOTION_LETTERS = {"random_walk": "R", "patrol": "P", "static": "F"}
+MOTION_LETTERS = {name: kind.letter for name, kind in MOTIONS.items()}
 #: Q heatmap ramp: low -> high value.
 HEAT_STOPS = ((36, 28, 58), (28, 100, 140), (70, 226, 184))
 #: The Q map's colours span these percentiles of the cells' values; the cells beyond take the end
@@ -180,7 +181,7 @@ class MazeRenderer:
 
     def draw_obstacle_layer(self, surface: pygame.Surface, vp: Viewport, maze, cells=None) -> None:
         """Patrol routes (the cells they walk), the obstacles at ``cells`` (default: their start cells,
-        in ``maze.obstacles`` order) and each one's motion letter R, P or F."""
+        in ``maze.obstacles`` order) and each one's motion letter (``MOTION_LETTERS``)."""
         cells = [o.cell for o in maze.obstacles] if cells is None else [tuple(c) for c in cells]
         for obstacle in maze.obstacles:
             if obstacle.motion == "patrol" and obstacle.waypoints:
@@ -347,11 +348,7 @@ def render_maze_image(
 def patrol_cells(walls: np.ndarray, cell: Cell, waypoints) -> list[Cell]:
     """The cells a patrol really walks (the shortest path through its waypoints, as the env
     moves it), or the straight start-waypoint list when a leg has no path (an edit in progress)."""
-    from sim.maze import DynamicObstacle, patrol_route
-
-    route = patrol_route(
-        np.asarray(walls, dtype=bool), DynamicObstacle(tuple(cell), "patrol", [tuple(w) for w in waypoints])
-    )
+    route = patrol_route(np.asarray(walls, dtype=bool), tuple(cell), [tuple(w) for w in waypoints])
     return route if route is not None else [tuple(cell), *[tuple(w) for w in waypoints]]
 
 

@@ -7,6 +7,7 @@ import pygame
 
 from app.core.keys import KeyMap, KeyRow, Press
 from app.ui.wording import SEEING_TOOLTIP
+from sim.motions import motion_legend
 
 TOOLS = ("wall", "erase", "start", "goal", "obstacle", "waypoint")
 TOOL_LABELS = {
@@ -72,7 +73,7 @@ EDITOR_KEYS = KeyMap(
         ),
         KeyRow(
             f"{TOOL_KEY_NAMES['obstacle']}, click",
-            "Places an obstacle that moves as the menu says (R random walk, P patrol, F fixed).",
+            f"Places an obstacle that moves as the menu says ({motion_legend()}).",
         ),
         KeyRow(
             f"{TOOL_KEY_NAMES['waypoint']}, click",

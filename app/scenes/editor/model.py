@@ -13,7 +13,8 @@ import numpy as np
 
 from sim.astar import astar
 from sim.constants import MAX_SIZE, MIN_SIZE, Cell
-from sim.maze import MOTIONS, DynamicObstacle, Maze, MazeError
+from sim.maze import DynamicObstacle, Maze, MazeError
+from sim.motions import MOTIONS
 
 UNDO_LIMIT = 200
 

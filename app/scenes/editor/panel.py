@@ -13,6 +13,7 @@ from app.ui.panel import draw_panel
 from app.ui.text import fit_text
 from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
 from app.ui.wording import cell_name
+from sim.motions import motion_legend
 
 
 class EditorPanel:
@@ -80,7 +81,7 @@ class EditorPanel:
             + [(SHORTEST, "A* path"), (WAYPOINT, "patrol route")],
             small,
         )
-        t.add("letters on obstacles: R random walk, P patrol, F fixed", small, TEXT_DIM, gap_after=g.px(6))
+        t.add(f"letters on obstacles: {motion_legend()}", small, TEXT_DIM, gap_after=g.px(6))
         for text in (
             () if self.projector else EDITOR_KEYS.hints()
         ):  # on a projector the maze needs the room; F1 has them

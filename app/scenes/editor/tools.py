@@ -11,9 +11,10 @@ from app.scenes.editor.keys import TOOL_KEY_NAMES
 from app.scenes.editor.model import bresenham
 from app.ui.forms import WideDropDown
 from sim.constants import Cell
-from sim.maze import MOTIONS
+from sim.motions import MOTIONS
 
-#: The motion menu's words; each starts like its letter on the obstacle (R, P, F).
+#: The motion menu: one entry per motion of ``sim.motions.MOTIONS``, each starting like the
+#: letter drawn on its obstacles (R, P, F, ...).
 MOTION_LABELS = {"random_walk": "random walk", "patrol": "patrol", "static": "fixed (does not move)"}
 
 

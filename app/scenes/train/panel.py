@@ -39,6 +39,7 @@ from app.ui.wording import (
     training_rate_label,
 )
 from sim.constants import Action
+from sim.motions import motion_legend
 from sim.moves import classify_move
 
 TERM_LABELS = (
@@ -378,7 +379,7 @@ class TrainPanel:
             small,
             gap_after=g.px(4),
         )
-        t.add("letters on obstacles: R random walk, P patrol, F fixed", small, TEXT_DIM, gap_after=g.px(4))
+        t.add(f"letters on obstacles: {motion_legend()}", small, TEXT_DIM, gap_after=g.px(4))
 
     def _reward_terms(self, body: int, small: int) -> None:
         c, t, g = self.scene.controller, self.text, self.scene.game
