@@ -47,13 +47,22 @@ def path_cost(path: list[Cell]) -> float:
 
 
 def astar(
-    walls: np.ndarray, start: Cell, goal: Cell, on_expand: Callable[[Cell, list[Cell]], None] | None = None
+    walls: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    on_expand: Callable[[Cell, list[Cell]], None] | None = None,
+    *,
+    all_ties: bool = False,
 ) -> list[Cell] | None:
-    """Shortest path from ``start`` to ``goal`` (both inclusive) on ``walls``, or ``None``.
+    """A shortest path from ``start`` to ``goal`` (both inclusive) on ``walls``, or ``None``.
 
     Ties in f are broken by lower h, then by insertion order, so the result is deterministic.
+    This is the planners' and the generator's search; what the app and ``plan`` draw is
+    :func:`shortest_path`, which may be another path of the same cost.
     ``on_expand(cell, pushed)``, when given, hears each expansion: the cell moved to the closed
     set and the cells it put on the frontier (``search_trace`` records them for the editor).
+    With ``all_ties`` the search does not stop at the goal but goes on closing every frontier
+    cell whose f is not above the path's cost, so each cell of every shortest path is closed.
     """
     walls = np.asarray(walls, dtype=bool)
     start, goal = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
@@ -65,16 +74,24 @@ def astar(
     counter = 0
     frontier = [(octile(start, goal), octile(start, goal), counter, start)]
     closed: set[Cell] = set()
+    found: list[Cell] | None = None
+    found_cost = math.inf
     while frontier:
-        _, _, _, cell = heapq.heappop(frontier)
+        f, _, _, cell = heapq.heappop(frontier)
         if cell in closed:
             continue
+        if f > found_cost + COST_EPS:
+            break  # all_ties: every cell that could lie on a shortest path is closed
         if cell == goal:
-            path = [cell]
-            while cell in parent:
-                cell = parent[cell]
-                path.append(cell)
-            return path[::-1]
+            if found is None:
+                found, found_cost = [cell], f
+                while cell in parent:
+                    cell = parent[cell]
+                    found.append(cell)
+                found.reverse()
+            if not all_ties:
+                return found
+            continue  # the goal itself is taken, not expanded
         closed.add(cell)
         base = g_cost[cell]
         pushed: list[Cell] = []
@@ -89,13 +106,29 @@ def astar(
                 pushed.append(nxt)
         if on_expand is not None:
             on_expand(cell, pushed)
-    return None
+    return found
+
+
+def shortest_path(walls: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
+    """THE shortest path from ``start`` to ``goal`` that every view draws (the editor, its A*
+    search, the train view, replay, ``plan``, ``screenshot``), or ``None``.
+
+    A maze often has several shortest paths of one cost; a lesson needs one. This is the path
+    the agent's A* guidance follows (``GuidanceTable.path``): from each cell the move that
+    keeps the cost shortest, the lowest action index (``sim.constants``: N, NE, E, ...) among
+    moves of equal cost. The train view draws the same table's path from the agent's cell.
+    """
+    walls = np.asarray(walls, dtype=bool)
+    start = (int(start[0]), int(start[1]))
+    if not (0 <= start[0] < walls.shape[0] and 0 <= start[1] < walls.shape[1]) or walls[start]:
+        return None
+    return GuidanceTable(walls, goal).path(start)
 
 
 @dataclass(frozen=True)
 class SearchTrace:
     """An A* search step by step: ``expanded[k]`` is the cell closed at step k and ``pushed[k]``
-    the cells step k put on the frontier; ``path`` is what ``astar`` returns."""
+    the cells step k put on the frontier; ``path`` is :func:`shortest_path` (through closed cells)."""
 
     expanded: tuple[Cell, ...]
     pushed: tuple[tuple[Cell, ...], ...]
@@ -111,7 +144,10 @@ class SearchTrace:
 
 
 def search_trace(walls: np.ndarray, start: Cell, goal: Cell) -> SearchTrace:
-    """Run ``astar`` and record every expansion (the editor's "A* search" animation)."""
+    """Run ``astar`` and record every expansion (the editor's "A* search" animation).
+
+    The search closes every cell that could lie on a shortest path (``all_ties``), so the path
+    it shows, :func:`shortest_path` like every other view's, runs through closed cells only."""
     expanded: list[Cell] = []
     pushed: list[tuple[Cell, ...]] = []
 
@@ -119,8 +155,8 @@ def search_trace(walls: np.ndarray, start: Cell, goal: Cell) -> SearchTrace:
         expanded.append(cell)
         pushed.append(tuple(cells))
 
-    path = astar(walls, start, goal, on_expand=record)
-    return SearchTrace(tuple(expanded), tuple(pushed), path)
+    found = astar(walls, start, goal, on_expand=record, all_ties=True)
+    return SearchTrace(tuple(expanded), tuple(pushed), shortest_path(walls, start, goal) if found else None)
 
 
 class GuidanceTable:

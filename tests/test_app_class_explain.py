@@ -22,7 +22,7 @@ from test_app_scenes import (  # noqa: F401  (the game fixture)
 
 from agents.learning.diagnosis import greedy_walk
 from agents.learning.presets import preset_config, preset_of
-from sim.astar import astar
+from sim.astar import shortest_path
 from sim.constants import Action
 from sim.maze import Maze
 from sim.moves import classify_move
@@ -150,7 +150,7 @@ def test_the_editor_animates_the_a_star_search(game):
     texts = drawn_texts(game)
     assert any(t.startswith(f"A* search, step {search.k} of {search.steps}") for t in texts)
     game.run_frames(int(10 * search.steps / search.rate), dt=0.1)  # the rest, within the hold
-    assert search.done and search.trace.path == astar(maze.walls, maze.start, maze.goal)
+    assert search.done and search.trace.path == shortest_path(maze.walls, maze.start, maze.goal)
     assert any(t.startswith("A* search done") for t in drawn_texts(game))
     # an edit starts the search again on the new maze
     free = next(

@@ -202,15 +202,16 @@ def test_path_cost():
 
 
 def test_the_search_trace_is_the_search_that_finds_the_path():
-    from sim.astar import search_trace
+    from sim.astar import search_trace, shortest_path
     from sim.generate import generate_maze
 
     for seed in range(20):
         maze = generate_maze(12, 12, n_dynamic=0, seed=seed)
         trace = search_trace(maze.walls, maze.start, maze.goal)
-        assert trace.path == astar(maze.walls, maze.start, maze.goal)
+        assert trace.path == shortest_path(maze.walls, maze.start, maze.goal)  # the one path every view draws
+        assert path_cost(trace.path) == pytest.approx(path_cost(astar(maze.walls, maze.start, maze.goal)))
         assert trace.expanded[0] == maze.start and len(set(trace.expanded)) == len(trace.expanded)
-        assert maze.goal not in trace.expanded  # the search stops when it takes the goal
+        assert maze.goal not in trace.expanded  # the search takes the goal, it does not expand it
         closed, frontier = trace.at(len(trace.expanded))
         assert maze.goal in frontier and not (closed & frontier)
         assert all(not maze.walls[cell] for cell in closed | frontier)

@@ -10,7 +10,7 @@ import pytest
 from inprocess import run_main
 from test_maze import BAD_FILES
 
-from sim.astar import astar, path_cost
+from sim.astar import astar, path_cost, shortest_path
 from sim.generate import generate_maze
 from sim.maze import Maze
 
@@ -110,7 +110,7 @@ def test_plan_prints_the_astar_path_and_cost(name):
     proc = main("plan", path_file)
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
     maze = Maze.load(path_file)
-    path = astar(maze.walls, maze.start, maze.goal)
+    path = shortest_path(maze.walls, maze.start, maze.goal)  # the path the app draws
     lines = proc.stdout.splitlines()
     assert lines[0].startswith(f"maze {name}: {maze.rows}x{maze.cols}")
     printed = [tuple(map(int, m)) for m in re.findall(r"\((\d+),(\d+)\)", lines[1])]

@@ -17,11 +17,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     """Load the maze and print its A* path, one cell per step, and the cost."""
-    from sim.astar import astar, path_cost
+    from sim.astar import path_cost, shortest_path
     from sim.maze import Maze
 
     maze = Maze.load(args.maze)
-    path = astar(maze.walls, maze.start, maze.goal)
+    path = shortest_path(maze.walls, maze.start, maze.goal)  # the path the app draws too
     assert path is not None  # Maze.load guarantees the goal is reachable
     rows = maze.grid_rows()
     grid = [list(row) for row in rows]

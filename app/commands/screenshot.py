@@ -76,10 +76,10 @@ def run(args) -> int:
         )
     path = shortest = None
     if args.run:
-        from sim.astar import astar
+        from sim.astar import shortest_path
 
         path = run_path(args.run, maze)
-        shortest = astar(maze.walls, maze.start, maze.goal)
+        shortest = shortest_path(maze.walls, maze.start, maze.goal)
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.astar import astar
+from sim.astar import shortest_path
 from sim.constants import MAX_SIZE, MIN_SIZE, Cell
 from sim.maze import DynamicObstacle, Maze, MazeError
 from sim.motions import MOTIONS
@@ -248,8 +248,8 @@ class EditorModel:
         return None
 
     def shortest_path(self) -> list[Cell] | None:
-        """The static A* path from start to goal, or ``None``."""
-        return astar(self.walls, self.start, self.goal)
+        """The static A* path from start to goal (``sim.astar.shortest_path``, as every view draws it), or ``None``."""
+        return shortest_path(self.walls, self.start, self.goal)
 
 
 def bresenham(a: Cell, b: Cell) -> list[Cell]:

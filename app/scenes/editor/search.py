@@ -3,7 +3,8 @@
 As PathFinding.js does, the class sees the search itself, not only its answer: every step A*
 takes the frontier cell with the lowest f = g + h, closes it (its shortest distance from the
 start is now known) and puts its free neighbours on the frontier. The steps come from one
-``sim.astar.search_trace`` run, so what is animated is exactly the search that draws the path.
+``sim.astar.search_trace`` run, which closes every cell that could lie on a shortest path and
+ends on ``sim.astar.shortest_path``: the path the editor, the train view and replay all draw.
 The whole search takes about ``SEARCH_SECONDS`` whatever the maze's size; an edit restarts it.
 """
 
@@ -18,8 +19,9 @@ from sim.astar import search_trace
 SEARCH_SECONDS = 8.0
 #: Expansions per second at most, so a small maze's search is still seen one cell at a time.
 MAX_RATE = 6.0
-#: Seconds the finished search stays on screen with its path before it starts again.
-HOLD_SECONDS = 3.0
+#: Seconds the finished search stays on screen with its path before it starts again: as long
+#: as a search takes, time to point at the path and say why it is the shortest (S stops it).
+HOLD_SECONDS = 8.0
 #: Tints over the cells (not blue: the walls are blue): the frontier green, the closed set grey.
 FRONTIER = (80, 220, 120)
 CLOSED = (150, 150, 165)
@@ -88,7 +90,11 @@ class SearchAnimation:
         if self.done:
             if not self.trace.path:
                 return f"A* search: {self.steps} cells closed, and the goal cannot be reached"
-            return f"A* search done: {self.steps} cells closed; the path is the shortest"
+            again = max(1, round(self.steps / self.rate + HOLD_SECONDS - self.clock))
+            return (
+                f"A* search done: {self.steps} cells closed; the path is the shortest "
+                f"(again in {again} s, S stops it)"
+            )
         return (
             f"A* search, step {self.k} of {self.steps}: {len(self.closed)} closed (distance known), "
             f"{len(self.frontier)} on the frontier"

@@ -32,7 +32,7 @@ from app.ui.maze_view import SHORTEST, TRAIL, Viewport
 from app.ui.panel import TextPanel
 from app.ui.theme import SIZE_BODY, TEXT
 from app.ui.wording import REASONS_SHORT, fmt_number
-from sim.astar import astar
+from sim.astar import shortest_path
 from sim.maze import Maze
 
 #: The maze switch says what it does: which maze the next tests run on.
@@ -59,7 +59,7 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
         if maze is not None and maze != self.run.maze:
             self.run.policy(maze)  # AgentError: trained on another size with position observations, ...
             self.maze = maze
-        self.shortest = astar(self.maze.walls, self.maze.start, self.maze.goal) or []
+        self.shortest = shortest_path(self.maze.walls, self.maze.start, self.maze.goal) or []
         self.summary: dict | None = None
         self.episodes: list[dict] = []
         self.selected = 0
@@ -121,7 +121,7 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
                 self.game.show_message(app_wording(str(exc)), title="Cannot test this run on that maze")
                 return False
         self.maze = maze
-        self.shortest = astar(maze.walls, maze.start, maze.goal) or []
+        self.shortest = shortest_path(maze.walls, maze.start, maze.goal) or []
         self.episodes, self.summary = [], None
         self.selected, self.t, self.playing = 0, 0, False
         self.rebuild()
