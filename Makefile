@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 DEV_STAMP := $(VENV)/.installed-dev
 PIP := $(PY) -m pip install --disable-pip-version-check -q
 
-.PHONY: run test test-fast lint bench clean seeing-agent
+.PHONY: run test test-fast lint bench layout clean seeing-agent
 
 # What the program needs (requirements.txt); the tests add Ray and the dev tools.
 $(STAMP): requirements.txt
@@ -46,6 +46,10 @@ lint: $(DEV_STAMP)
 
 bench: $(STAMP)
 	$(PY) main.py bench
+
+# Every module and the first sentence of its docstring: the layout, made from the code itself.
+layout:
+	@$(PYTHON) -c 'import ast, pathlib; [print(f"{p}: {(ast.get_docstring(ast.parse(p.read_text())) or chr(45)).split(chr(10))[0]}") for p in [pathlib.Path("main.py"), *sorted(q for d in ("sim", "agents", "app") for q in pathlib.Path(d).rglob("*.py"))]]'
 
 # The shipped seeing agent (saves/agents/seeing-10x10, docs/results/README.md "The seeing agent"): 12 000 episodes
 # on 5000 random 10x10 mazes (about 7 min on one core here; an interrupted training resumes, a finished one is kept),

@@ -1,7 +1,7 @@
 """The seeing agent's table: ``python -m agents.study.seeing_table DIR [--out FILE.md]``.
 
 ``DIR`` holds one folder per agent or planner, each with one ``test.json`` per maze family
-(``docs/results/seeing-agent/measure.sh`` writes them: ``DIR/<agent>/<family>.json``). Agents
+(``docs/results/scripts/seeing-agent/measure.sh`` writes them: ``DIR/<agent>/<family>.json``). Agents
 named ``<recipe>-s<seed>`` are one recipe over seeds: the table gives its mean ± sd over the
 seeds, with each seed's goal rate in brackets."""
 

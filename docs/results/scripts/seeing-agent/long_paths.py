@@ -1,4 +1,4 @@
-"""Where the seeing agent's long paths come from (README, "Generalisation").
+"""Where the seeing agent's long paths come from (docs/results/findings/seeing-agent.md).
 
 For a run and a maze family: 10 test episodes per maze (seed = the maze's index, the draws of
 ``measure.sh``'s test at test seed 0, so the goal count is the test's), and over the goal episodes the
@@ -7,7 +7,7 @@ onto a cell visited more than 3 times (where the visit window, count / 3 capped 
 changing); and, over the goal episodes longer than twice the shortest path, the share of their
 steps within 2 cells of an obstacle.
 
-Usage: python docs/results/seeing-agent/long_paths.py RUN_DIR FAMILY_SPEC
+Usage: python docs/results/scripts/seeing-agent/long_paths.py RUN_DIR FAMILY_SPEC
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import collections
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[4]))
 
 from agents.runs.evaluate import evaluate, shortest_path_steps  # noqa: E402
 from agents.runs.folder import load_run  # noqa: E402

@@ -1,4 +1,4 @@
-"""Usage: python docs/results/speed/replay_ab.py OLD_CHECKOUT NEW_CHECKOUT
+"""Usage: python docs/results/scripts/speed/replay_ab.py OLD_CHECKOUT NEW_CHECKOUT
 
 A/B: the old and the new StackedReplayBuffer, add + sample, alternated in one process."""
 

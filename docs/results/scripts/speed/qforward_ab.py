@@ -1,4 +1,4 @@
-"""Usage: python docs/results/speed/qforward_ab.py OLD_CHECKOUT NEW_CHECKOUT
+"""Usage: python docs/results/scripts/speed/qforward_ab.py OLD_CHECKOUT NEW_CHECKOUT
 
 A/B: old and new q_forward (forward + backward of one stacked minibatch), alternated in one process."""
 

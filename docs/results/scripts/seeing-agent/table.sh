@@ -1,8 +1,8 @@
 #!/bin/sh
-# table.md from the test.json files beside this script (measure.sh writes them); the labels say
-# what each recipe folder (<recipe>-s<seed>) is.
+# docs/results/seeing-agent/table.md from the test.json files there (measure.sh writes them); the
+# labels say what each recipe folder (<recipe>-s<seed>) is. Run from the project root.
 PY=${PY:-.venv/bin/python}
-DIR=$(dirname "$0")
+DIR=${DIR:-docs/results/seeing-agent}
 $PY -m agents.study.seeing_table "$DIR" --out "$DIR/table.md" \
     --label "visits20=**the seeing recipe: mask_obstacles, guided by astar-replan, learning rate 1e-3, visit_cap 20** (shipped: seed 0)" \
     --label "replanlr=the same with the visit window capped at 3 visits (shipped until visit_cap: seed 2)" \

@@ -1,6 +1,6 @@
 #!/bin/sh
-# The seeing agent's tests against the planners, on mazes no training saw (README,
-# "Generalisation"). Usage: sh docs/results/seeing-agent/measure.sh RUN_DIR... (each a trained
+# The seeing agent's tests against the planners, on mazes no training saw
+# (docs/results/findings/seeing-agent.md). Usage: sh docs/results/scripts/seeing-agent/measure.sh RUN_DIR... (each a trained
 # local-observation run); writes OUT/<run>/<size>.json and OUT/<planner>/<size>.json, OUT being
 # $OUT or docs/results/seeing-agent. Test seed 0 for every agent and planner: the same obstacle
 # draws for all of them. val-10x10 (mazes 200 000-200 049) picks the seed that is shipped; the
