@@ -26,7 +26,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from sim.astar import astar
-from sim.constants import N_ACTIONS, Cell
+from sim.constants import DELTAS, N_ACTIONS, Cell
 from sim.moves import FREE, classify_move, move_target
 
 #: A patrol visits at most this many waypoints (a 64x64 maze has 4096 cells).
@@ -215,6 +215,43 @@ class Static(Motion):
     words = "fixed"
 
 
+@register
+class Bounce(Motion):
+    """Straight on one cell a step; where the next cell is shut (a wall, the grid's edge, the
+    goal, or a diagonal the corner rule forbids) it turns back and goes that way, and it stays
+    when both ways are shut. It heads east, or towards its first waypoint other than its own
+    cell (each coordinate's sign: one of the 8 directions); further waypoints are kept but
+    unused, as a random walk's are, so a patrol switched to a bounce stays valid. The phase is
+    its heading's action (``DELTAS``)."""
+
+    name = "bounce"
+    letter = "B"
+    words = "bounce"
+
+    def start_phase(self) -> tuple[int, int]:
+        (r, c), towards = self.obstacle.cell, (0, 1)
+        for wr, wc in self.obstacle.waypoints:
+            if (wr, wc) != (r, c):
+                towards = (int(np.sign(wr - r)), int(np.sign(wc - c)))
+                break
+        return DELTAS.index(towards), 1
+
+    def _move(self, cell: Cell) -> tuple[int, Cell]:
+        """(heading, cell) after this step: on, else back, else stay."""
+        for heading in (self.index, (self.index + N_ACTIONS // 2) % N_ACTIONS):
+            if self.ground.free_step(cell, heading):
+                return heading, move_target(cell, heading)
+        return self.index, cell
+
+    def step(self, cell: Cell, rng: np.random.Generator, occupied: Sequence[Cell]) -> Cell:
+        self.index, cell = self._move(cell)
+        return cell
+
+    def next_cells(self, cell: Cell) -> list[Cell]:
+        target = self._move(cell)[1]
+        return [] if target == cell else [target]
+
+
 def motion_for(ground: Ground, obstacle: Any) -> Motion:
     """The bound motion that moves ``obstacle`` on ``ground``."""
     return MOTIONS[obstacle.motion](ground, obstacle)
@@ -228,6 +265,7 @@ def motion_legend() -> str:
 __all__ = [
     "MAX_WAYPOINTS",
     "MOTIONS",
+    "Bounce",
     "Ground",
     "Motion",
     "Patrol",

@@ -123,3 +123,79 @@ def test_patrol_routes_are_cached_and_copied():
     assert patrol_route(maze.walls, o.cell, o.waypoints) == first[:-1]
     bound = motion_for(Ground(maze.walls, maze.goal), o)
     assert bound.route == first[:-1] and bound.next_cells(o.cell) == [first[1]]
+
+
+# ---------------------------------------------------------------------------- bounce
+BOUNCE = """\
+format: ddqna-maze/1
+name: bounce
+grid:
+  - "S........."
+  - ".........."
+  - "..O...#..."
+  - ".........."
+  - ".......O.G"
+dynamic_obstacles:
+  - cell: [2, 2]
+    motion: bounce
+"""
+
+
+def walk(motion, cell, steps):
+    """The cells ``motion`` visits from ``cell`` in ``steps`` steps (nothing else moving)."""
+    out = []
+    for _ in range(steps):
+        assert motion.next_cells(cell) == ([] if motion._move(cell)[1] == cell else [motion._move(cell)[1]])
+        cell = motion.step(cell, np.random.default_rng(0), [cell])
+        out.append(cell)
+    return out
+
+
+def test_bounce_goes_straight_on_and_turns_back_at_a_wall_and_the_edge():
+    maze = Maze.from_text(BOUNCE)
+    bounce = motion_for(Ground(maze.walls, maze.goal), maze.obstacles[0])
+    cells = walk(bounce, (2, 2), 10)
+    assert [c for _, c in cells] == [3, 4, 5, 4, 3, 2, 1, 0, 1, 2]  # wall at column 6, edge at -1
+    assert {r for r, _ in cells} == {2}
+
+
+def test_bounce_heads_towards_its_waypoint_and_turns_at_the_goal():
+    text = BOUNCE.replace("    motion: bounce\n", "    motion: bounce\n    waypoints: [[0, 2]]\n")
+    text += "  - cell: [4, 7]\n    motion: bounce\n"
+    maze = Maze.from_text(text)
+    ground = Ground(maze.walls, maze.goal)
+    up, east = (motion_for(ground, o) for o in maze.obstacles)
+    assert walk(up, (2, 2), 6) == [(1, 2), (0, 2), (1, 2), (2, 2), (3, 2), (4, 2)]
+    assert walk(east, (4, 7), 3) == [(4, 8), (4, 7), (4, 6)]  # the goal at (4, 9) is shut to it
+
+
+def test_bounce_stays_when_both_ways_are_shut():
+    walls = np.zeros((5, 10), dtype=bool)
+    walls[2, 0] = walls[2, 2] = True  # (2, 1) is shut east and west
+    maze = Maze(walls, (0, 0), (4, 9), [DynamicObstacle((2, 1), "bounce")])
+    bounce = motion_for(Ground(maze.walls, maze.goal), maze.obstacles[0])
+    assert walk(bounce, (2, 1), 2) == [(2, 1), (2, 1)] and bounce.next_cells((2, 1)) == []
+
+
+def test_bounce_in_the_env_the_file_and_the_planners():
+    maze = Maze.from_text(BOUNCE)
+    assert maze.obstacles[0].motion == "bounce" and Maze.from_text(maze.to_text()) == maze
+    env = MazeEnv(maze, obs="local", obstacle_reach=True)
+    env.reset(seed=0)
+    assert env.obstacle_next_cells()[:1] == [(2, 3)] and obstacle_next_cells(env) >= {(2, 3)}
+    seen = []
+    for _ in range(5):  # the agent stays on the start's row 0, the bounce on its row 2
+        env.step(2 if env.agent[1] < 8 else 6)
+        seen.append(env.obstacle_cells[0])
+    assert seen == [(2, 3), (2, 4), (2, 5), (2, 4), (2, 3)]
+    assert env.get_state()["patrol_index"][0] == 6  # heading west (DELTAS index)
+
+
+def test_a_patrol_switched_to_a_bounce_stays_valid():
+    # its first waypoint is its own cell (as in the classroom mazes): the next one sets the heading
+    text = BOUNCE.replace(
+        "    motion: bounce\n", "    motion: bounce\n    waypoints: [[2, 2], [4, 2], [0, 2]]\n"
+    )
+    maze = Maze.from_text(text)
+    bounce = motion_for(Ground(maze.walls, maze.goal), maze.obstacles[0])
+    assert walk(bounce, (2, 2), 3) == [(3, 2), (4, 2), (3, 2)]

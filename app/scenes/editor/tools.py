@@ -15,7 +15,12 @@ from sim.motions import MOTIONS
 
 #: The motion menu: one entry per motion of ``sim.motions.MOTIONS``, each starting like the
 #: letter drawn on its obstacles (R, P, F, ...).
-MOTION_LABELS = {"random_walk": "random walk", "patrol": "patrol", "static": "fixed (does not move)"}
+MOTION_LABELS = {
+    "random_walk": "random walk",
+    "patrol": "patrol",
+    "static": "fixed (does not move)",
+    "bounce": "bounce (straight on, back at a wall)",
+}
 
 
 class EditorTools:
