@@ -15,6 +15,11 @@ from typing import Callable
 for _name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
     os.environ[_name] = "1"
 os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+# The app's settings file (app.core.settings) of a test run is never the user's own.
+os.environ.setdefault(
+    "DDQNA_MAZE_LAB_SETTINGS",
+    os.path.join(__import__("tempfile").mkdtemp(prefix="ddqna-settings-"), "s.yaml"),
+)
 if "torch" in sys.modules:  # a plugin imported it before this file: tell it too
     sys.modules["torch"].set_num_threads(1)
 # A suite started in the background (nohup, `cmd &` in a script) inherits SIGINT ignored, and so

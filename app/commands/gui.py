@@ -77,13 +77,20 @@ def run(args) -> int:
         return run_demo_instead(args)
     from app import project_root
     from app.core.game import Game
+    from app.core.settings import Settings
     from app.scenes.menu import MenuScene
 
+    settings = Settings.load()  # --ui-scale wins over the remembered scale for this session
+    if settings.notice:
+        print(settings.notice, file=sys.stderr)
     game = Game(
         size=window_size_for(desktop_size()),
-        ui_scale=args.ui_scale or 1.0,
+        ui_scale=args.ui_scale or settings.ui_scale or 1.0,
         autosave_dir=project_root() / "saves" / "autosave",
+        settings=settings,
     )
     game.push(MenuScene(game))
+    if settings.notice:
+        game.notify(settings.notice, seconds=10, error=True)
     game.run()
     return 0

@@ -27,6 +27,7 @@ from app.core.events import EventRouter  # noqa: E402
 from app.core.help import draw_help, help_sections  # noqa: E402
 from app.core.modals import ModalHost  # noqa: E402
 from app.core.overlays import draw_message_line  # noqa: E402
+from app.core.settings import Settings  # noqa: E402
 from app.core.stack import SceneStack  # noqa: E402
 from app.core.window import UI_SCALES, WindowHost  # noqa: E402
 from app.ui.dialogs import ChoiceDialog  # noqa: E402
@@ -49,8 +50,10 @@ class Game(EventRouter, SceneStack, WindowHost, ModalHost):
         seed: int | None = None,
         screenshot_dir: str | os.PathLike | None = None,
         autosave_dir: str | os.PathLike | None = None,
+        settings: Settings | None = None,
     ):
-        """``autosave_dir`` turns autosave on (the app passes ``saves/autosave``; tests a temporary folder)."""
+        """``autosave_dir`` turns autosave on (the app passes ``saves/autosave``; tests a temporary folder);
+        ``settings`` (``app.core.settings``) are kept between starts (None: nothing is remembered)."""
         pygame.display.init()
         pygame.font.init()
         self.ui_scale = float(ui_scale) if ui_scale in UI_SCALES else 1.0
@@ -87,6 +90,10 @@ class Game(EventRouter, SceneStack, WindowHost, ModalHost):
         #: Where file dialogs start and Ctrl+S writes runs (tests point these at a temporary folder).
         self.mazes_dir = data_root() / "saves" / "mazes"
         self.runs_dir = project_root() / "saves" / "runs"
+        #: The settings file (UI scale, speed, last maze folder); None keeps nothing.
+        self.settings = settings
+        if settings is not None and settings.last_folder is not None:
+            self.mazes_dir = settings.last_folder
         #: Autosave of the editor's maze and the training in progress (``None``: off).
         self.autosave: Autosaver | None = Autosaver(autosave_dir) if autosave_dir else None
         #: The open message or question window (modal), and the ones waiting behind it.
@@ -111,6 +118,12 @@ class Game(EventRouter, SceneStack, WindowHost, ModalHost):
     def typing(self) -> bool:
         """True while a text entry has the keyboard focus (keys then belong to it)."""
         return any(isinstance(e, UITextEntryLine) for e in self.manager.get_focus_set() or ())
+
+    def remember(self, **changes) -> None:
+        """Keep settings for the next start (``app.core.settings.Settings.update``); a file that
+        cannot be written is said once in the message line, never raised."""
+        if self.settings is not None and not self.settings.update(**changes):
+            self.notify(self.settings.notice, seconds=8, error=True)
 
     def quit(self) -> None:
         """Stop the loop after this frame."""

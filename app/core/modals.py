@@ -117,7 +117,8 @@ class ModalHost:
         existing_only: bool = True,
         suffixes: set[str] | None = None,
     ) -> UIFileDialog:
-        """pygame-gui's file dialog; ``callback(path)`` when the user picks a path."""
+        """pygame-gui's file dialog; ``callback(path)`` when the user picks a path (a file's folder is
+        remembered as ``mazes_dir``, the last folder used)."""
         self.close_dialog()
         w, h = self.size[0], self.content_bottom
         rect = pygame.Rect(
@@ -148,6 +149,14 @@ class ModalHost:
         delete.enable = lambda: None
         delete.hide()
         fit_file_dialog(self.dialog, self)
+        if not directories:  # a maze file: its folder is where the next dialog starts, at every start
+            picked = callback
+
+            def callback(path: Path) -> None:
+                self.mazes_dir = Path(path).parent
+                self.remember(last_folder=self.mazes_dir.resolve())
+                picked(path)
+
         self._dialog_callback = callback
         return self.dialog
 

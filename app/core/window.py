@@ -94,6 +94,7 @@ class WindowHost:
             self.scene.rebuild()
         self._rebuild_modal()
         self.notify(f"UI scale {self.ui_scale:g}x")
+        self.remember(ui_scale=self.ui_scale)  # for the next start (its failure is the message then)
 
     def cycle_ui_scale(self) -> None:
         """1x -> 1.5x -> 2x -> 1x."""

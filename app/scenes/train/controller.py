@@ -49,6 +49,13 @@ WATCH_EPISODES = 100
 WATCH_REPLAY = 1000
 
 
+def speed_index(speed: int | None) -> int:
+    """The index in ``SPEEDS`` of ``speed`` steps a second (None: the fastest), or of the nearest one."""
+    if speed is None:
+        return len(SPEEDS) - 1
+    return min(range(len(SPEEDS) - 1), key=lambda i: (abs(SPEEDS[i] - speed), i))
+
+
 class TrainController:
     """One live training: trainer, speed, plotted series, evaluation, saving."""
 

@@ -19,7 +19,7 @@ from agents.learning.config import DQN_ALGOS, AgentConfig
 from agents.learning.presets import PRESETS, app_default, preset_config
 from app import project_root
 from app.scenes.base import Scene
-from app.scenes.train.controller import WATCH_EPISODES, TrainController
+from app.scenes.train.controller import WATCH_EPISODES, TrainController, speed_index
 from app.scenes.train.family import DEFAULT_FAMILY, TrainFamily, family_config
 from app.scenes.train.keys import TRAIN_KEYS, WATCH_KEYS
 from app.scenes.train.panel import TrainPanel
@@ -79,6 +79,9 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
             controller = TrainController(
                 maze, algo, seed, config=config, trainer=trainer, family=family, family_spec=family_spec
             )
+            settings = getattr(game, "settings", None)
+            if settings is not None and settings.has_speed:  # the speed of the last session
+                controller.set_speed(speed_index(settings.speed))
         self.controller = controller
         self.runs_dir = Path(runs_dir) if runs_dir else Path(getattr(game, "runs_dir", runs_root()))
         self.show_astar, self.show_q, self.show_trail = True, False, True
@@ -219,8 +222,10 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
             self._finished_note()
 
     def set_speed(self, index: int) -> None:
-        """Choose a speed from ``SPEEDS``."""
+        """Choose a speed from ``SPEEDS`` (kept for the next start)."""
         self.controller.set_speed(index)
+        if not self.controller.watching:
+            self.game.remember(speed=self.controller.speed)
         slider = getattr(self, "speed_slider", None)
         if (
             self.active
