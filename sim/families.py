@@ -24,17 +24,39 @@ MAX_FAMILY_CELLS = 1_000_000
 RANDOM_KEYS = {"density": float, "dynamic": str, "count": int, "seed": int, "placement": str}
 
 
+def _is_dir(spec: str) -> bool:
+    """``Path(spec).is_dir()``, False for a spec no file system takes as a name (a join of
+    specs longer than 255 characters raised "File name too long")."""
+    try:
+        return Path(spec).is_dir()
+    except (OSError, ValueError):
+        return False
+
+
 def parse_family(spec: str) -> list[Maze]:
     """The mazes a family spec names; a bad spec raises ``MazeError`` saying how to write it."""
-    if "+" in spec and not Path(spec).is_dir():
-        mazes = [maze for part in spec.split("+") for maze in parse_family(part)]
+    if "+" in spec and not _is_dir(spec):
+        parts = spec.split("+")
+        # the limits hold for the whole join, checked before any part is built: eight parts
+        # each under the cell limit generated for minutes where their sum is refused at once
+        sizes = [_random_size(part) for part in parts if part.startswith("random:")]
+        count = sum(n for n, _r, _c in sizes)
+        cells = sum(n * r * c for n, r, c in sizes)
+        if count > MAX_FAMILY_SIZE:
+            raise MazeError(f"--mazes {_short(spec)}: {count} mazes; the limit is {MAX_FAMILY_SIZE}")
+        if cells > MAX_FAMILY_CELLS:
+            raise MazeError(
+                f"--mazes {_short(spec)}: its {len(parts)} parts are {count} mazes, {cells:,} cells to generate; "
+                f"the limit is {MAX_FAMILY_CELLS:,} for the whole family, or save the mazes to a folder"
+            )
+        mazes = [maze for part in parts for maze in parse_family(part)]
         if len(mazes) > MAX_FAMILY_SIZE:
-            raise MazeError(f"--mazes {spec}: more than {MAX_FAMILY_SIZE} mazes")
+            raise MazeError(f"--mazes {_short(spec)}: more than {MAX_FAMILY_SIZE} mazes")
         return mazes
     if spec.startswith("random:"):
         return _random_family(spec)
     folder = Path(spec)
-    if not folder.is_dir():
+    if not _is_dir(spec):
         raise MazeError(
             f"--mazes {spec}: neither a folder of maze files nor random:ROWSxCOLS:density=D:dynamic=K:count=N:seed=S"
         )
@@ -46,7 +68,23 @@ def parse_family(spec: str) -> list[Maze]:
     return [Maze.load(f) for f in files]
 
 
-def _random_family(spec: str) -> list[Maze]:
+def _short(spec: str, limit: int = 120) -> str:
+    """A long join shown by its start and end (a 300-character line says nothing more)."""
+    return spec if len(spec) <= limit else f"{spec[: limit // 2]}...{spec[-limit // 2 :]}"
+
+
+def _random_size(spec: str) -> tuple[int, int, int]:
+    """(count, rows, cols) of a ``random:`` spec, checked as ``_random_family`` checks it, but
+    nothing generated; (0, 0, 0) for a size out of range (refused when the part is built)."""
+    values = _random_values(spec)
+    rows, cols, count = int(values["rows"]), int(values["cols"]), int(values["count"])
+    if not (MIN_SIZE <= rows <= MAX_SIZE and MIN_SIZE <= cols <= MAX_SIZE):
+        return 0, 0, 0
+    return count, rows, cols
+
+
+def _random_values(spec: str) -> dict[str, object]:
+    """The fields of a ``random:`` spec with their defaults; ``MazeError`` for a bad one."""
     usage = "use random:ROWSxCOLS:density=D:dynamic=K:count=N:seed=S, e.g. random:10x10:density=0.2:dynamic=1:count=500:seed=0"
     parts = spec.split(":")
     try:
@@ -73,6 +111,14 @@ def _random_family(spec: str) -> list[Maze]:
     count = int(values["count"])
     if not 1 <= count <= MAX_FAMILY_SIZE:
         raise MazeError(f"--mazes {spec}: count must be between 1 and {MAX_FAMILY_SIZE}")
+    values["rows"], values["cols"] = rows, cols
+    return values
+
+
+def _random_family(spec: str) -> list[Maze]:
+    """The mazes of one ``random:`` spec, generated (the cell limit checked first)."""
+    values = _random_values(spec)
+    rows, cols, count = int(values["rows"]), int(values["cols"]), int(values["count"])
     if (
         MIN_SIZE <= rows <= MAX_SIZE
         and MIN_SIZE <= cols <= MAX_SIZE

@@ -5,6 +5,9 @@ half-written file: a reader sees either the old file or the new one. A write tha
 full disk, a read-only file system, no permission) raises ``OSError`` whose ``filename`` is
 the destination, leaves the old file as it was and removes the temporary file.
 
+Where a file may be written at all (inside the folder a command was given, through no link,
+never into a shipped folder) is ``sim.confine``'s rule; the writers here apply it.
+
 Inputs are opened with :func:`open_input`, which refuses anything but a regular file (a
 pipe would block the reader forever, ``/dev/zero`` would never end) with an ``OSError``
 that says what the path is.
@@ -19,6 +22,8 @@ import stat
 import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable
+
+from sim.confine import check_path
 
 #: Temporary names ``atomic_write_with`` makes: ``.<name>.<8 random characters><suffix>``.
 TEMP_NAME = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp(\.[A-Za-z0-9]+)?$")
@@ -37,7 +42,9 @@ _UMASK = _umask()
 def _stage(path: Path, write: Callable[[str], None], suffix: str) -> str:
     """Produce the file with ``write(tmp)`` under a temporary name beside ``path``, fsynced and
     with the permissions ``path`` will have; returns the temporary name. On any exception
-    the temporary file is removed (an ``OSError`` then names ``path``)."""
+    the temporary file is removed (an ``OSError`` then names ``path``). A link below the
+    folder the command was given, or a shipped folder, is refused first (``sim.confine``)."""
+    check_path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)

@@ -135,9 +135,12 @@ def test_a_study_job_that_hits_a_full_disk_says_so_in_one_line(tmp_path, monkeyp
         yaml.safe_dump({"name": "full", "mazes": [str(ENV01)], "algos": ["ddqna"], "seeds": 1, "episodes": 2})
     )
     proc = run_main("experiment", str(config), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet")
-    assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr  # a disk error: 2
     failed = [line for line in proc.stderr.splitlines() if "failed" in line]
     assert (
         failed[0] == "job 0 (env-01__ddqna__s0) failed: /tmp/ddqna-job-1-x/plots/learning.png: File too large"
     )
-    assert failed[1].startswith("1 jobs failed (see above)")
+    assert (
+        failed[1]
+        == "1 jobs failed (see above); make room or fix what is named, then re-run the same command to retry them"
+    )

@@ -226,7 +226,6 @@ def write_test_json(
     It is skipped when ``episodes`` is ``None``. Returns the path of ``test.json``.
     """
     run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
     test_path = run_dir / "test.json"
     files: list[tuple[Path, bytes]] = []
     if episodes is not None:

@@ -151,7 +151,6 @@ def plot_learning(
     ax2.set_xlabel("episode")
     ax2.legend(loc="lower right")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_stream(path, lambda handle: fig.savefig(handle, format="png", dpi=90))
     plt.close(fig)
 
@@ -192,7 +191,6 @@ def write_run_yaml(
     it is tested: ``RunSpec.testing``). Written again when the run is finished; ``created``
     stays the first time."""
     run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
     meta = {
         "format": RUN_FORMAT,
         "algo": config.algo,

@@ -243,13 +243,24 @@ def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interr
 def _keep_trained_state(exc: OSError, save_checkpoint, checkpoint_dir: Path, out_dir: Path) -> OSError:
     """A run folder that could not be written after training (a full disk): checkpoint the
     finished trainer if there is room, so ``--resume`` writes the files without training
-    again; the error names the file that failed and says what to do."""
+    again; the error names the file that failed and says what to do. A write the program
+    refuses (a link, a shipped folder: ``sim.confine``) is no disk to make room on: as it is."""
+    from sim.confine import WriteRefused
+
+    if isinstance(exc, WriteRefused):
+        return exc
     try:
         save_checkpoint()
         kept = f"the trained state is saved in {checkpoint_dir}"
     except OSError:
         kept = "the last checkpoint (if any) is kept"
-    hint = f"{exc.strerror or exc}; {kept}: make room, then run python main.py train --resume {out_dir}"
+    # a study's job trains in DIR/jobs/job-N, a scratch folder: the study is what to run again
+    again = (
+        f"python main.py train --resume {out_dir}"
+        if Path(checkpoint_dir).parent == Path(out_dir)
+        else "run the same command again"
+    )
+    hint = f"{exc.strerror or exc}; {kept}: make room, then {again}"
     return OSError(exc.errno, hint, exc.filename)
 
 
@@ -329,20 +340,6 @@ def run_jobs(
         if spec.config.algo not in DQN_ALGOS:
             out[i] = train_sb3_run(spec, progress, i)
     return out
-
-
-def start_from_run(spec: RunSpec, folder: Path) -> None:
-    """Make ``spec`` start from the run in ``folder`` (``train --init-from``): what it hands on,
-    and its name in ``run.yaml``; the run hands on in turn (``carry.pt``)."""
-    from agents.runs.folder import read_run_yaml
-
-    config, _maze, _seed = read_run_yaml(folder)
-    if config.algo != spec.config.algo:
-        from agents.errors import AgentError
-
-        raise AgentError(f"{folder}: is a {config.algo} run; this run trains {spec.config.algo}")
-    start_from_folder(spec, folder, str(folder))
-    spec.keep_carry = True
 
 
 def start_from_folder(spec: RunSpec, folder: Path, name: str) -> None:

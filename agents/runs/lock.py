@@ -6,17 +6,24 @@ decide the folder is free: the second is refused with one line naming the holder
 The lock is ``fcntl.flock`` (Linux and macOS): the kernel drops it when the holder exits,
 even after SIGKILL, so a stale ``.lock`` file never blocks anyone. The file stays in the
 folder; only the lock on it matters.
+
+A locked folder is the folder a command was given: while it is held, every write below it
+follows no link (``sim.confine``), and ``.lock`` itself is opened without following one (a
+``.lock`` link in a folder someone handed over overwrote its target with a PID). A shipped
+folder is refused before anything is made.
 """
 
 from __future__ import annotations
 
+import errno
 import fcntl
 import os
 import time
 from pathlib import Path
 
 from agents.errors import AgentError
-from sim.fileio import remove_stale_temps
+from sim.confine import LinkError, WriteRefused, add_root, check_path, remove_root
+from sim.fileio import regular_file_problem, remove_stale_temps
 
 LOCK_NAME = ".lock"
 
@@ -34,12 +41,24 @@ class FolderLock:
         self.removed: list[Path] = []
 
     def acquire(self) -> "FolderLock":
-        """Take the lock or raise ``AgentError`` naming the process that holds it."""
+        """Take the lock or raise ``AgentError`` naming the process that holds it; a ``.lock``
+        that is a link (or no file) raises ``LinkError`` / ``OSError`` naming it."""
+        path = self.folder / LOCK_NAME
+        # before the folder is made (a refused command leaves nothing): a shipped folder, or
+        # a link below the folder of the command holding this one (a study's DIR/jobs)
+        check_path(path)
+        flags = os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW | os.O_NONBLOCK
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
-            fd = os.open(self.folder / LOCK_NAME, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+            fd = os.open(path, flags, 0o644)
         except OSError as exc:
-            raise OSError(exc.errno, exc.strerror, str(self.folder / LOCK_NAME)) from None
+            if exc.errno == errno.ELOOP and os.path.islink(path):
+                raise LinkError(path) from None
+            raise OSError(exc.errno, exc.strerror, str(path)) from None
+        problem = regular_file_problem(os.fstat(fd).st_mode)
+        if problem is not None:  # a pipe or a device: never truncate or write it
+            os.close(fd)
+            raise WriteRefused(errno.EINVAL, f"is {problem}, not a lock file; remove it", str(path))
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -48,8 +67,9 @@ class FolderLock:
             raise busy_error(self.folder, holder) from None
         except OSError as exc:
             os.close(fd)
-            raise OSError(exc.errno, exc.strerror, str(self.folder / LOCK_NAME)) from None
+            raise OSError(exc.errno, exc.strerror, str(path)) from None
         self._fd = fd
+        add_root(self.folder)
         try:  # the PID is only for the message of a process that is refused
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
@@ -62,6 +82,7 @@ class FolderLock:
     def release(self) -> None:
         """Drop the lock (the kernel does it anyway when the process ends)."""
         if self._fd is not None:
+            remove_root(self.folder)
             try:
                 fcntl.flock(self._fd, fcntl.LOCK_UN)
             finally:

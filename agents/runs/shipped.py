@@ -39,6 +39,7 @@ def ship(run_dir: str | Path, name: str = "seeing-agent") -> Path:
     first, so a run that would not load is refused with its one-line ``AgentError``."""
     from agents.errors import AgentError
     from agents.runs.folder import load_run
+    from sim.confine import shipping
     from sim.fileio import atomic_write_all
 
     run_dir = Path(run_dir)
@@ -46,8 +47,9 @@ def ship(run_dir: str | Path, name: str = "seeing-agent") -> Path:
         raise AgentError(f"{name}: not a shipped agent ({', '.join(SHIPPED_AGENTS)})")
     load_run(run_dir)
     target = SHIPPED_DIR / SHIPPED_AGENTS[name]
-    target.mkdir(parents=True, exist_ok=True)
-    atomic_write_all([(target / f, (run_dir / f).read_bytes()) for f in ("run.yaml", "model.pt")])
+    with shipping():  # the one writer of the shipped folders, read-only to every command
+        target.mkdir(parents=True, exist_ok=True)
+        atomic_write_all([(target / f, (run_dir / f).read_bytes()) for f in ("run.yaml", "model.pt")])
     return target
 
 

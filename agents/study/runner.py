@@ -24,6 +24,7 @@ from agents.study.packing import Job, pack
 from agents.study.plan import PlannedRun, expand
 from agents.study.resume import run_is_finished, schedule
 from agents.study.worker import KEPT_JOBS_DIR, job_payload, write_run_files
+from sim.confine import make_dirs
 from sim.fileio import read_input_bytes
 from sim.names import printable
 
@@ -251,7 +252,7 @@ def run_study(
     workers = workers or default_workers()
     log = log or (lambda message: print(message, file=sys.stderr))
     out_dir = Path(out_dir)
-    (out_dir / "runs").mkdir(parents=True, exist_ok=True)
+    make_dirs(out_dir / "runs")  # never through a link (sim.confine)
     runs = expand(study, out_dir)
     jobs = pack(runs, study.stack)
     _check_memory(study, jobs)

@@ -21,6 +21,7 @@ from agents.errors import AgentError
 from agents.learning.config import AgentConfig
 from agents.runs import interrupts
 from agents.study.packing import Job
+from sim.confine import add_root, make_dirs, remove_file, remove_root, remove_tree
 from sim.fileio import atomic_write_bytes, atomic_write_text, read_input_bytes
 from sim.maze import Maze
 
@@ -123,6 +124,9 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     kept = payload.get("keep_dir") if payload["kind"] == "dqn" else None
     scratch = Path(kept) if kept else Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
     keep = False  # a kept job folder stopped mid-training holds the checkpoint to resume from
+    # a kept job is written below the study folder (DIR/jobs/job-N): no link there is followed
+    root = Path(kept).parent.parent if kept else scratch
+    add_root(root)
     try:
         specs = []
         for item in payload["runs"]:
@@ -178,7 +182,8 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
         raise
     finally:
         if not keep:  # done (its runs are in the result) or failed
-            shutil.rmtree(scratch, ignore_errors=True)
+            remove_tree(scratch, quiet=True)
+        remove_root(root)
 
 
 def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]]) -> Path:
@@ -200,8 +205,8 @@ def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]]) ->
     except (OSError, ValueError):
         same = False
     if not same:
-        shutil.rmtree(folder, ignore_errors=True)
-        folder.mkdir(parents=True)
+        remove_tree(folder)
+        make_dirs(folder)
         atomic_write_text(record, json.dumps(made_for))
     return folder / "checkpoint"
 
@@ -215,19 +220,19 @@ def _starts(payload: dict[str, Any], specs: list, scratch: Path) -> None:
         start = item.get("start")
         if start:
             folder = scratch / "start" / str(start["from"])
-            folder.mkdir(parents=True, exist_ok=True)  # a kept job folder has it from before
+            make_dirs(folder)  # a kept job folder has it from before
             atomic_write_bytes(folder / start["name"], start["bytes"])
             start_from_folder(spec, folder, str(start["from"]))
 
 
 def write_run_files(folder: Path, files: dict[str, bytes]) -> None:
     """Write a run folder returned by a job: any old ``test.json`` goes first, the new one last."""
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "test.json").unlink(missing_ok=True)
+    make_dirs(folder)
+    remove_file(folder / "test.json")
     last = ("test_episodes.json", "test.json")
     for rel in sorted(files, key=lambda r: (r in last, last.index(r) if r in last else 0, r)):
         target = folder / rel
         if not target.resolve().is_relative_to(folder.resolve()):
             raise AgentError(f"job returned a file outside its run folder: {rel!r}")
-        target.parent.mkdir(parents=True, exist_ok=True)
+        make_dirs(target.parent)
         atomic_write_bytes(target, files[rel])

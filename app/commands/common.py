@@ -9,6 +9,7 @@ from typing import Any
 from agents.learning.config import DEFAULT_ALGO, AgentConfig, parse_overrides
 from agents.learning.presets import preset_settings
 from agents.runs.folder import RUNS_ROOT, run_name
+from app.commands import UserError
 
 
 def config_from_args(args) -> AgentConfig:
@@ -18,6 +19,13 @@ def config_from_args(args) -> AgentConfig:
     ``--algo`` says otherwise."""
     preset = preset_settings(args.preset) if getattr(args, "preset", None) else {}
     overrides: dict[str, Any] = parse_overrides(args.set)
+    flags = {"episodes": args.episodes, "obs": getattr(args, "obs", None), "algo": args.algo}
+    both = [key for key, value in flags.items() if value is not None and key in overrides]
+    if both:  # one of the two was silently dropped (even a value refused alone, episodes=abc)
+        key = both[0]
+        raise UserError(
+            f"--{key} {flags[key]} and --set {key}={overrides[key]} both set {key}: give only one of them"
+        )
     if args.episodes is not None:
         overrides["episodes"] = args.episodes
     if getattr(args, "obs", None):

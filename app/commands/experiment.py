@@ -185,26 +185,38 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {args.out}: exists and is not a folder")
+    only = _only_algos(args, study)
     with FolderLock(out, depth=3):  # one study process per folder; leftover temporary files go
-        return _run_locked(args, study, out)
+        return _run_locked(args, study, out, only)
 
 
-def _run_locked(args, study, out: Path) -> int:
-    """The study, its statistics, plots and report, with ``out`` locked."""
-    from agents.study import report as rep
-    from agents.study import results as stats
-    from agents.study.runner import run_study
-
+def _only_algos(args, study) -> set[str] | None:
+    """The algorithms ``--only`` / ``--report-only`` train now (None: all), checked before
+    the study folder is made."""
     only = None
     if getattr(args, "report_only", False):
         only = set()
-    elif getattr(args, "only", None):
+    elif getattr(args, "only", None) is not None:
         only = {name.strip() for name in args.only.split(",") if name.strip()}
+        if not only:  # "" trained every algorithm: what was meant is not known
+            raise UserError(
+                f"--only {args.only!r} names no algorithm; give some of {', '.join(study.algo_names)} "
+                "(or --report-only to train nothing)"
+            )
         unknown = sorted(only - set(study.algo_names))
         if unknown:
             raise UserError(
                 f"--only {args.only}: {', '.join(unknown)} is not an algorithm of this study ({', '.join(study.algo_names)})"
             )
+    return only
+
+
+def _run_locked(args, study, out: Path, only: set[str] | None) -> int:
+    """The study, its statistics, plots and report, with ``out`` locked."""
+    from agents.study import report as rep
+    from agents.study import results as stats
+    from agents.study.runner import run_study
+
     try:
         outcome = run_study(
             study,
@@ -269,9 +281,14 @@ def _run_locked(args, study, out: Path) -> int:
         )
     )
     if outcome.failures:
+        # a job that failed in one line met the disk or a refused file (a bug prints a
+        # traceback): that is exit 2, as the same error of any other command
+        environment = all("\n" not in text.strip() for _index, text in outcome.failures)
         print(
-            f"{len(outcome.failures)} jobs failed (see above); re-run the same command to retry them",
+            f"{len(outcome.failures)} jobs failed (see above); "
+            + ("make room or fix what is named, then " if environment else "")
+            + "re-run the same command to retry them",
             file=sys.stderr,
         )
-        return 1
+        return 2 if environment else 1
     return 0

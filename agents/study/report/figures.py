@@ -37,7 +37,6 @@ def pyplot():
 def save_figure(fig, path: Path) -> None:
     """Write ``fig`` to ``path`` as a PNG, atomically, and close it."""
     plt = pyplot()
-    path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_stream(path, lambda handle: fig.savefig(handle, format="png", dpi=100))
     plt.close(fig)
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from agents.errors import AgentError
 from agents.runs.evaluate import check_test_size, evaluate, evaluate_family, write_test_json
-from agents.runs.folder import RUNS_ROOT, load_run
+from agents.runs.folder import RUNS_ROOT, check_network_fits, load_run
 from agents.runs.lock import FolderLock, busy_error, lock_holder
 from agents.runs.shipped import SHIPPED_AGENTS, is_shipped, shipped_agent_dir
 from app.commands import UserError
@@ -37,8 +37,10 @@ def run(args) -> int:
     if args.target in PLANNER_NAMES:
         if not args.out:
             raise UserError(f"test {args.target} needs --out DIR")
-        if args.maze and not args.mazes:  # bad input is refused before the lock makes --out
-            Maze.load(args.maze)
+        _read_inputs(args)  # bad input is refused before the lock makes --out
+        if args.family is None and args.loaded_maze is None:
+            raise UserError(f"test {args.target} needs --maze MAZE (or --mazes SPEC)")
+        if args.family is None:
             check_test_size(args.episodes, 1000)
         with FolderLock(args.out, clean_temps=False):
             return _test_planner(args, 0 if args.seed is None else args.seed)
@@ -56,11 +58,29 @@ def run(args) -> int:
             raise busy_error(run_dir, holder) from None
         raise
     out = Path(args.out) if args.out else _default_out(args.target, run_dir)
-    if not args.mazes:
+    _read_inputs(args)
+    if args.family is None:
         check_test_size(args.episodes, loaded.config.max_steps)
+    if args.family is not None and loaded.config.obs != "local":
+        raise UserError(
+            f"{run_dir}: a '{loaded.config.obs}' observation run cannot be tested on other mazes; train with --obs local"
+        )
+    if args.loaded_maze is not None:
+        check_network_fits(loaded, args.loaded_maze)
     with FolderLock(out, clean_temps=False):  # a run being trained (or tested) by another process is refused
         # the run's own seed unless told otherwise: the seed its training-time test used
         return _test_run(args, loaded, out, loaded.seed if args.seed is None else args.seed)
+
+
+def _read_inputs(args) -> None:
+    """Read the mazes to test on (``args.family``, ``args.loaded_maze``; None when not given)
+    before the lock makes ``--out``: a refused test leaves no folder and no ``.lock``."""
+    if args.mazes is not None and not args.mazes.strip():  # "" tested the run's own maze
+        raise UserError(
+            "--mazes is empty: give a folder of mazes or random:ROWSxCOLS:..., or leave it out to test on the run's own maze"
+        )
+    args.family = parse_family(args.mazes) if args.mazes else None
+    args.loaded_maze = Maze.load(args.maze) if args.maze and args.family is None else None
 
 
 def _default_out(target: str, run_dir: Path) -> Path:
@@ -80,7 +100,7 @@ def _test_planner(args, seed: int) -> int:
 
         summary = evaluate_family(
             lambda m: make_planner(args.target, m),
-            parse_family(args.mazes),
+            args.family,
             episodes=args.episodes,
             seed=seed,
             algo=args.target,
@@ -109,7 +129,7 @@ def _test_run(args, loaded, out: Path, seed: int) -> int:
             )
         summary = evaluate_family(
             loaded.policy,
-            parse_family(args.mazes),
+            args.family,
             episodes=args.episodes,
             seed=seed,
             algo=cfg.algo,
@@ -121,7 +141,7 @@ def _test_run(args, loaded, out: Path, seed: int) -> int:
         print_summary(summary)
         print(f"wrote {printable(out / 'test.json')}")
         return 0
-    maze = Maze.load(args.maze) if args.maze else loaded.maze
+    maze = loaded.maze if args.loaded_maze is None else args.loaded_maze
     policy = loaded.policy(maze)
     result = evaluate(
         policy,

@@ -13,12 +13,12 @@ from agents.runs.interrupts import Interrupted
 from agents.runs.jobs import (
     RunSpec,
     run_jobs,
-    start_from_run,
     test_trained_run,
     train_dqn_batch,
     write_run_header,
 )
 from agents.runs.lock import FolderLock
+from agents.runs.start import keep_start, start_again, start_from_run
 from app.commands import UserError
 from app.commands.common import EpisodeProgress, config_from_args, default_run_dir
 from sim.families import parse_family
@@ -67,16 +67,18 @@ RUN_OUTPUTS = (
     "metrics.csv",
     "eval.csv",
     "plots/learning.png",
+    "carry.pt",
 )
 
 
 def _clear_outputs(out: Path) -> None:
-    """Remove a run's results and checkpoint, keeping its ``run.yaml`` (``--restart``)."""
-    import shutil
+    """Remove a run's results and checkpoint, keeping its ``run.yaml`` (``--restart``); a link
+    among them is refused, never followed (``sim.confine``)."""
+    from sim.confine import remove_file, remove_tree
 
     for name in RUN_OUTPUTS:
-        (out / name).unlink(missing_ok=True)
-    shutil.rmtree(out / "checkpoint", ignore_errors=True)
+        remove_file(out / name)
+    remove_tree(out / "checkpoint")
 
 
 def _resume_spec(
@@ -104,9 +106,7 @@ def _resume_spec(
         eval_episodes=eval_episodes,
     )
     source = read_run_started_from(out)
-    if source and not (out / "checkpoint" / CHECKPOINT_NAME).exists():
-        start_from_run(spec, Path(source))  # a checkpoint holds the carried state; without one, start again
-    elif source:
+    if source:  # a checkpoint holds the carried state; without one, ``start_again`` loads the kept start
         spec.started_from, spec.keep_carry = source, True
     return spec
 
@@ -247,6 +247,8 @@ def run(args) -> int:
         if args.resume and restart:
             spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes, restart=True)
             check_training_memory([spec.config], shapes=[spec.maze.shape])
+            if spec.started_from:  # from the very start it began from, kept in DIR/start/
+                start_again(spec, out)
             _clear_outputs(out)
             # its fingerprint and testing as this part trains them, should it be stopped again
             write_run_header(spec)
@@ -257,6 +259,8 @@ def run(args) -> int:
             if (out / "train.json").is_file() and (out / "model.pt").is_file():
                 return _finish_test(out, spec)
             resume = (out / "checkpoint" / CHECKPOINT_NAME).exists()
+            if not resume and spec.started_from:
+                start_again(spec, out)
             if not resume:  # stopped before its first checkpoint: start over, as its run.yaml says
                 print(f"{printable(out)}: no checkpoint yet; training again from episode 0 with its run.yaml")
         else:
@@ -265,6 +269,8 @@ def run(args) -> int:
                     f"{printable(out)}: already holds a run; choose another --out, continue it with "
                     f"--resume {printable(out)}, or train it again from the start with --resume {printable(out)} --restart"
                 )
+            if args.init_from:  # the start's copy first: run.yaml marks the run as there
+                keep_start(spec, Path(args.init_from), out)
             write_run_header(spec)
         progress = EpisodeProgress(
             spec.config.episodes, f"{spec.config.algo} {printable(spec.maze.name)}", disable=args.quiet
