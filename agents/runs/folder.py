@@ -118,7 +118,7 @@ def plot_learning(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from agents.curves import moving_average
+    from agents.curves import bulk_limits, moving_average
 
     episodes = np.array([h["episode"] for h in history]) + 1
     goals = np.array([h["reason"] == "goal" for h in history], dtype=float)
@@ -147,6 +147,19 @@ def plot_learning(
     ax1.set_title(title)
     ax2.plot(episodes, rewards, color="tab:blue", alpha=0.25, linewidth=0.6, label="episode")
     ax2.plot(episodes, moving_average(rewards, window), color="tab:blue", label=f"mean of last {window}")
+    if len(rewards):  # the bulk, as the app's live plot shows it: a few looping episodes go off the axis
+        lo, hi = bulk_limits(rewards)
+        ax2.set_ylim(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
+        beyond = int(((rewards < lo) | (rewards > hi)).sum())
+        if beyond:
+            ax2.text(
+                0.01,
+                0.03,
+                f"{beyond} episode{'' if beyond == 1 else 's'} beyond the axis (lowest {rewards.min():,.0f})",
+                transform=ax2.transAxes,
+                fontsize="small",
+                color="tab:gray",
+            )
     ax2.set_ylabel("reward")
     ax2.set_xlabel("episode")
     ax2.legend(loc="lower right")
@@ -355,38 +368,27 @@ class LoadedRun:
     maze: Maze
     weights: dict[str, torch.Tensor]
 
-    def policy(self, maze: Maze | None = None, mode: str = "greedy", seed: int | None = None):
-        """The run's test-time policy for ``maze`` in test ``mode``: ``greedy`` (argmax Q, or the
-        SB3 deterministic policy), ``dropout`` (a DQN-family network with its training dropout
-        on) or ``sampled`` (an SB3 policy's sampled actions); the last two draw from ``seed``
-        (default: the run's). ``AgentError`` for a mode the run cannot be tested in."""
+    def policy(self, maze: Maze | None = None):
+        """The run's test-time policy (greedy Q, or the SB3 deterministic policy) for ``maze``."""
         maze = maze or self.maze
         check_network_fits(self, maze)
-        loader, modes = POLICY_LOADERS[self.algo]
-        if mode not in modes:
-            raise AgentError(f"{self.path}: a {self.algo} run is tested in mode {' or '.join(modes)}, not {mode!r}")
-        if mode == "dropout" and self.config.dropout <= 0:
-            raise AgentError(f"{self.path}: trained without dropout (dropout 0): its dropout test is its greedy test")
-        return loader(self, maze, mode, self.seed if seed is None else seed)
+        return POLICY_LOADERS[self.algo](self, maze)
 
 
-def _q_policy(run: LoadedRun, _maze: Maze, mode: str, seed: int):
+def _q_policy(run: LoadedRun, _maze: Maze):
     from agents.learning.policy import QPolicy
 
-    return QPolicy.for_config(run.weights, run.config, mode=mode, seed=seed)
+    return QPolicy.for_config(run.weights, run.config)
 
 
-def _sb3_policy(run: LoadedRun, maze: Maze, mode: str, seed: int):
+def _sb3_policy(run: LoadedRun, maze: Maze):
     from agents.baselines.sb3 import load_sb3_policy  # stable-baselines3 loads only for its runs
 
-    return load_sb3_policy(run.algo, maze, run.path / "model.pt", deterministic=mode == "greedy", seed=seed)
+    return load_sb3_policy(run.algo, maze, run.path / "model.pt")
 
 
-#: how the policy of a run folder is loaded, and the test modes it has, by its algorithm
-POLICY_LOADERS = {
-    **{algo: (_q_policy, ("greedy", "dropout")) for algo in DQN_ALGOS},
-    **{algo: (_sb3_policy, ("greedy", "sampled")) for algo in SB3_ALGOS},
-}
+#: how the policy of a run folder is loaded, by its algorithm
+POLICY_LOADERS = {**{algo: _q_policy for algo in DQN_ALGOS}, **{algo: _sb3_policy for algo in SB3_ALGOS}}
 
 
 def check_network_fits(run: LoadedRun, maze: Maze) -> None:

@@ -338,8 +338,10 @@ def render_maze_image(
         renderer.draw_path(surf, vp, shortest, SHORTEST, max(2, px // 8))
     if path:
         renderer.draw_path(surf, vp, path, TRAIL, max(2, px // 6))
-    cells = obstacle_cells if obstacle_cells is not None else [o.cell for o in maze.obstacles]
-    renderer.draw_obstacles(surf, vp, cells)
+    if shortest or path:  # the paths stop at the edge of S and G, so their letters stay readable
+        renderer.draw_ends(surf, vp, maze.start, maze.goal)
+    # as every view: patrol routes, the obstacles and their motion letters (R, P, ...)
+    renderer.draw_obstacle_layer(surf, vp, maze, obstacle_cells)
     if path:
         renderer.draw_agent(surf, vp, tuple(path[-1]))
     return surf

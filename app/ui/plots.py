@@ -17,6 +17,7 @@ import time
 import numpy as np
 import pygame
 
+from agents.curves import bulk_limits
 from agents.study.stats import moving_average
 from app.ui.text import TextCache, fit_text
 from app.ui.theme import PANEL_BORDER, TEXT, TEXT_DIM
@@ -122,17 +123,14 @@ class PlotPanel:
         return text.font(font_px).get_linesize() + 3 * text.font(axis_px(font_px)).get_linesize() + 14
 
     def y_limits(self, values: np.ndarray) -> tuple[float, float]:
-        """The y axis: ``y_range`` when set; else, with ``robust``, the values within Tukey's outer
-        fences (3 interquartile ranges beyond the quartiles), so a few outliers (an agent looping
-        for 1000 steps) do not flatten the curve; else the values' whole range."""
+        """The y axis: ``y_range`` when set; else, with ``robust``, the bulk of the values
+        (``agents.curves.bulk_limits``: within Tukey's outer fences), so a few outliers (an agent
+        looping for 1000 steps) do not flatten the curve; else the values' whole range."""
         if self.y_range:
             return self.y_range
-        if self.robust and len(values) >= 20:
-            q1, q3 = (float(v) for v in np.percentile(values, [25, 75]))
-            fence = 3.0 * (q3 - q1)
-            lo, hi = max(float(values.min()), q1 - fence), min(float(values.max()), q3 + fence)
-        else:
-            lo, hi = float(values.min()), float(values.max())
+        if self.robust:  # the one rule of the saved plots/learning.png too
+            return bulk_limits(values)
+        lo, hi = float(values.min()), float(values.max())
         return (lo, hi) if hi > lo else (lo, lo + 1.0)
 
     def _render(self, size, values: np.ndarray, dots, points_colour, text, font_px) -> pygame.Surface:

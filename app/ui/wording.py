@@ -188,6 +188,11 @@ def training_rate_label(algo: str) -> str:
     return "training (with A* and ε)" if algo == "ddqna" else "training (with ε)"
 
 
+def count(n: int, word: str, plural: str | None = None) -> str:
+    """'1 obstacle', '2 obstacles', '0 obstacles': a number and its noun, singular only for one."""
+    return f"{n} {word if n == 1 else (plural or word + 's')}"
+
+
 def cell_name(cell) -> str:
     """``(6, 1)`` as "row 7, column 2" (counted from 1, as a class counts)."""
     return f"row {int(cell[0]) + 1}, column {int(cell[1]) + 1}"

@@ -12,7 +12,7 @@ from app.ui.maze_view import LEGEND, SHORTEST, WAYPOINT
 from app.ui.panel import draw_panel
 from app.ui.text import fit_text
 from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
-from app.ui.wording import cell_name
+from app.ui.wording import cell_name, count
 from sim.motions import motion_legend
 
 
@@ -38,7 +38,8 @@ class EditorPanel:
         if not self.projector:
             t.add(name, head, ACCENT, bold=True)
             t.add(
-                f"{m.rows} x {m.cols}, {int(m.walls.sum())} walls, {len(m.obstacles)} obstacles",
+                f"{m.rows} x {m.cols}, {count(int(m.walls.sum()), 'wall')}, "
+                f"{count(len(m.obstacles), 'obstacle')}",
                 body,
                 TEXT_DIM,
             )
@@ -48,7 +49,7 @@ class EditorPanel:
             t.add(self.status_problem, small, BAD, gap_after=g.px(6))
         elif self.search is None or not self.projector:  # a search runs on a valid maze only
             steps = len(self.status_path) - 1 if self.status_path else 0
-            t.add(f"Valid: shortest path {steps} steps", body, GOOD, bold=True, gap_after=g.px(6))
+            t.add(f"Valid: shortest path {count(steps, 'step')}", body, GOOD, bold=True, gap_after=g.px(6))
         if self.search is not None:
             t.add(self.search.caption(), small, TEXT, gap_after=g.px(2))
             t.add_swatches([(FRONTIER, "frontier (to look at)"), (CLOSED, "closed (done)")], small, g.px(6))
@@ -65,7 +66,7 @@ class EditorPanel:
             motion, waypoints = m.obstacles[self.selected]
             t.add(
                 f"selected obstacle at {cell_name(self.selected)}: {MOTION_LABELS[motion]}, "
-                f"{len(waypoints)} waypoints",
+                f"{count(len(waypoints), 'waypoint')}",
                 small,
                 TEXT,
             )

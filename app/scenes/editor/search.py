@@ -13,6 +13,7 @@ from __future__ import annotations
 import pygame
 
 from app.ui.maze_view import SHORTEST, Viewport
+from app.ui.wording import count
 from sim.astar import search_trace
 
 #: Seconds the animation takes for a whole search (slower steps on small mazes, at most ``MAX_RATE``).
@@ -89,10 +90,10 @@ class SearchAnimation:
         """One line for the panel: where the search is."""
         if self.done:
             if not self.trace.path:
-                return f"A* search: {self.steps} cells closed, and the goal cannot be reached"
+                return f"A* search: {count(self.steps, 'cell')} closed, and the goal cannot be reached"
             again = max(1, round(self.steps / self.rate + HOLD_SECONDS - self.clock))
             return (
-                f"A* search done: {self.steps} cells closed; the path is the shortest "
+                f"A* search done: {count(self.steps, 'cell')} closed; the path is the shortest "
                 f"(again in {again} s, S stops it)"
             )
         return (

@@ -190,10 +190,10 @@ class TrainController:
 
     def describe(self) -> str:
         """'DDQNA classroom on env-01, 340 episodes' for questions and messages."""
-        from app.ui.wording import run_title
+        from app.ui.wording import count, run_title
 
         where = f"a family of {len(self.family)} mazes" if self.family else self.first_maze.name
-        return f"{run_title(self.config, short=True)} on {where}, {self.episodes_done} episodes"
+        return f"{run_title(self.config, short=True)} on {where}, {count(self.episodes_done, 'episode')}"
 
     def extend(self, episodes: int) -> None:
         """Train ``episodes`` more (a finished run trains on, same network, replay and ε)."""
