@@ -227,6 +227,8 @@ class Sb3Policy:
         self.model = model
         self.model.policy.set_training_mode(False)
         self.deterministic = deterministic
+        self.test_mode = "greedy" if deterministic else "sampled"
+        """What ``test.json`` records as the test's ``mode``."""
         self.rng = np.random.default_rng([int(seed), 5])
 
     def reset(self, env: MazeEnv) -> None:
@@ -311,8 +313,11 @@ def load_sb3_policy(
     *,
     max_steps: int = 1000,
     obs: str = "position",
+    deterministic: bool = True,
+    seed: int = 0,
 ) -> Sb3Policy:
-    """Rebuild an ``algo`` model for ``maze`` and load ``path`` with ``weights_only=True``.
+    """Rebuild an ``algo`` model for ``maze`` and load ``path`` with ``weights_only=True``
+    (``deterministic`` and ``seed``: as :class:`Sb3Policy`).
 
     Raises :class:`BaselineError` (one line naming the file) when the file cannot be read,
     holds anything but tensors, or does not fit the network.
@@ -328,4 +333,4 @@ def load_sb3_policy(
             f"{path}: the weights do not fit the {algo} network for {maze.rows}x{maze.cols} maze {maze.name!r} ({obs} observation)"
         )
     model.policy.load_state_dict(state)
-    return Sb3Policy(model)
+    return Sb3Policy(model, deterministic=deterministic, seed=seed)

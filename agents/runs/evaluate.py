@@ -29,8 +29,10 @@ from sim.env import LOCAL_WINDOW, REASONS, VISIT_CAP, MazeEnv, RewardConfig, vis
 from sim.fileio import atomic_write_all, read_input_bytes
 from sim.maze import Maze
 
-#: Keys of ``test.json``, in the order they are written (the README's "Files").
-SUMMARY_KEYS = (
+#: Keys of ``test.json``, in the order they are written (the README's "Files"); ``mode`` (how
+#: the policy chose its actions: ``greedy``, ``dropout`` or ``sampled``) came last, later than the
+#: others, so a run folder written before it is read without it (:data:`RESULT_KEYS`).
+RESULT_KEYS = (
     "algo",
     "maze",
     "episodes",
@@ -45,6 +47,10 @@ SUMMARY_KEYS = (
     "shortest_path_steps",
     "path_ratio_mean",
 )
+SUMMARY_KEYS = (*RESULT_KEYS, "mode")
+#: The test modes: greedy (argmax, dropout off: the primary figure), ``dropout`` (a DQN-family
+#: network with its training dropout left on) and ``sampled`` (an SB3 policy's sampled actions).
+TEST_MODES = ("greedy", "dropout", "sampled")
 TEST_EPISODES_FORMAT = "ddqna-test-episodes/1"
 #: Resource bounds of one evaluation: episodes, and episodes x max_steps when paths
 #: are recorded (about 160 bytes a step are kept for test_episodes.json: 5M steps ~ 1 GB).
@@ -167,12 +173,17 @@ def evaluate(
                 "obstacle_paths": obstacle_paths,
             }
         )
-    summary = summarise(records, maze, algo=algo, seed=seed)
+    summary = {**summarise(records, maze, algo=algo, seed=seed), "mode": policy_test_mode(policy)}
     return EvaluationResult(summary=summary, episodes=records)
 
 
+def policy_test_mode(policy: Policy) -> str:
+    """The test mode ``policy`` acts in (its ``test_mode``; planners and greedy networks: ``greedy``)."""
+    return str(getattr(policy, "test_mode", "greedy"))
+
+
 def summarise(records: list[dict[str, Any]], maze: Maze, *, algo: str, seed: int) -> dict[str, Any]:
-    """The ``test.json`` summary of per-episode records (keys exactly :data:`SUMMARY_KEYS`)."""
+    """The ``test.json`` figures of per-episode records (keys exactly :data:`RESULT_KEYS`)."""
     n = len(records)
     steps = np.array([r["steps"] for r in records], dtype=float)
     reasons = {reason: 0 for reason in REASONS}
@@ -199,7 +210,7 @@ def summarise(records: list[dict[str, Any]], maze: Maze, *, algo: str, seed: int
         "shortest_path_steps": shortest,
         "path_ratio_mean": path_ratio,
     }
-    assert tuple(summary) == SUMMARY_KEYS
+    assert tuple(summary) == RESULT_KEYS
     return summary
 
 
@@ -304,9 +315,12 @@ def evaluate_family(
     records: list[dict[str, Any]] = []
     per_maze = []
     ratios: list[float] = []
+    mode = "greedy"
     for i, maze in enumerate(mazes):
+        policy = policy_for(maze)
+        mode = policy_test_mode(policy)
         result = evaluate(
-            policy_for(maze),
+            policy,
             maze,
             episodes=episodes,
             seed=int(seed) + i,
@@ -334,6 +348,7 @@ def evaluate_family(
         path_ratio_mean=float(np.mean(ratios)) if ratios else None,
         path_ratio_median=float(np.median(ratios)) if ratios else None,
         path_ratio_over_2=float(np.mean(np.asarray(ratios) > 2.0)) if ratios else None,
+        mode=mode,
     )
     summary["per_maze"] = per_maze
     return summary

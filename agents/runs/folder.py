@@ -368,27 +368,38 @@ class LoadedRun:
     maze: Maze
     weights: dict[str, torch.Tensor]
 
-    def policy(self, maze: Maze | None = None):
-        """The run's test-time policy (greedy Q, or the SB3 deterministic policy) for ``maze``."""
+    def policy(self, maze: Maze | None = None, mode: str = "greedy", seed: int | None = None):
+        """The run's test-time policy for ``maze`` in test ``mode``: ``greedy`` (argmax Q, or the
+        SB3 deterministic policy), ``dropout`` (a DQN-family network with its training dropout
+        on) or ``sampled`` (an SB3 policy's sampled actions); the last two draw from ``seed``
+        (default: the run's). ``AgentError`` for a mode the run cannot be tested in."""
         maze = maze or self.maze
         check_network_fits(self, maze)
-        return POLICY_LOADERS[self.algo](self, maze)
+        loader, modes = POLICY_LOADERS[self.algo]
+        if mode not in modes:
+            raise AgentError(f"{self.path}: a {self.algo} run is tested in mode {' or '.join(modes)}, not {mode!r}")
+        if mode == "dropout" and self.config.dropout <= 0:
+            raise AgentError(f"{self.path}: trained without dropout (dropout 0): its dropout test is its greedy test")
+        return loader(self, maze, mode, self.seed if seed is None else seed)
 
 
-def _q_policy(run: LoadedRun, _maze: Maze):
+def _q_policy(run: LoadedRun, _maze: Maze, mode: str, seed: int):
     from agents.learning.policy import QPolicy
 
-    return QPolicy.for_config(run.weights, run.config)
+    return QPolicy.for_config(run.weights, run.config, mode=mode, seed=seed)
 
 
-def _sb3_policy(run: LoadedRun, maze: Maze):
+def _sb3_policy(run: LoadedRun, maze: Maze, mode: str, seed: int):
     from agents.baselines.sb3 import load_sb3_policy  # stable-baselines3 loads only for its runs
 
-    return load_sb3_policy(run.algo, maze, run.path / "model.pt")
+    return load_sb3_policy(run.algo, maze, run.path / "model.pt", deterministic=mode == "greedy", seed=seed)
 
 
-#: how the policy of a run folder is loaded, by its algorithm
-POLICY_LOADERS = {**{algo: _q_policy for algo in DQN_ALGOS}, **{algo: _sb3_policy for algo in SB3_ALGOS}}
+#: how the policy of a run folder is loaded, and the test modes it has, by its algorithm
+POLICY_LOADERS = {
+    **{algo: (_q_policy, ("greedy", "dropout")) for algo in DQN_ALGOS},
+    **{algo: (_sb3_policy, ("greedy", "sampled")) for algo in SB3_ALGOS},
+}
 
 
 def check_network_fits(run: LoadedRun, maze: Maze) -> None:

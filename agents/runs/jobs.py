@@ -21,8 +21,11 @@ from agents.runs.evaluate import check_test_size, evaluate, write_test_json
 from agents.runs.folder import run_fingerprint, write_json, write_run
 from sim.maze import Maze
 
-#: The SB3 baselines' test with sampled actions (SB3's ``predict`` default), beside ``test.json``.
-SAMPLED_TEST_NAME = "test_sampled.json"
+#: The tests beside the greedy ``test.json``, by mode: the SB3 baselines' sampled actions
+#: (SB3's ``predict`` default; always run for them) and a DQN-family network's test with its
+#: training dropout left on (when the spec asks for it).
+EXTRA_TEST_FILES = {"sampled": "test_sampled.json", "dropout": "test_dropout.json"}
+SAMPLED_TEST_NAME = EXTRA_TEST_FILES["sampled"]
 
 
 @dataclass
@@ -50,6 +53,9 @@ class RunSpec:
     """The name of the run ``start`` came from (recorded in ``run.yaml``)."""
     keep_carry: bool = False
     """Write ``carry.pt`` (what this run hands on) beside its weights."""
+    test_modes: tuple[str, ...] = ()
+    """Tests after the greedy one, each to its ``EXTRA_TEST_FILES`` file: ``dropout`` for a
+    DQN-family run trained with dropout (the SB3 baselines' ``sampled`` test always runs)."""
 
     def __post_init__(self) -> None:
         if self.test_episodes > 0:  # refuse an oversized test before training, not after
@@ -68,11 +74,14 @@ ProgressFn = Callable[[int, dict[str, Any]], None]
 """``progress(spec_index, episode_record)`` after every training episode."""
 
 
-def test_trained_run(spec: RunSpec, policy, sampled_policy=None) -> dict[str, Any] | None:
+def test_trained_run(
+    spec: RunSpec, policy, extra_policies: dict[str, Any] | None = None
+) -> dict[str, Any] | None:
     """Run the spec's test episodes with ``policy`` and write ``test.json``; returns the summary.
 
-    ``sampled_policy`` (the SB3 baselines): the same test with sampled actions, written to
-    ``test_sampled.json`` first and returned inside the summary as ``sampled``.
+    ``extra_policies`` (mode -> policy; ``sampled`` for the SB3 baselines, ``dropout`` for a
+    DQN-family run): the same test in that mode, written first to its ``EXTRA_TEST_FILES`` file
+    and returned inside the summary under the mode's name.
     """
     if spec.test_episodes <= 0:
         return None
@@ -83,13 +92,21 @@ def test_trained_run(spec: RunSpec, policy, sampled_policy=None) -> dict[str, An
         "reward": spec.config.reward,
         **spec.config.env_options(),
     }
-    sampled = None
-    if sampled_policy is not None:
-        sampled = evaluate(sampled_policy, spec.maze, record_paths=False, **options).summary
-        write_json(spec.out_dir / SAMPLED_TEST_NAME, sampled)
+    extra = {}
+    for mode, extra_policy in (extra_policies or {}).items():
+        extra[mode] = evaluate(extra_policy, spec.maze, record_paths=False, **options).summary
+        write_json(spec.out_dir / EXTRA_TEST_FILES[mode], extra[mode])
     result = evaluate(policy, spec.maze, **options)
     write_test_json(spec.out_dir, result.summary, result.episodes)
-    return result.summary if sampled is None else {**result.summary, "sampled": sampled}
+    return {**result.summary, **extra}
+
+
+def dqn_extra_policies(spec: RunSpec, weights) -> dict[str, Any]:
+    """The extra test policies a DQN-family spec asks for: ``dropout`` when its network was
+    trained with dropout (without, that test would be the greedy one again)."""
+    if "dropout" in spec.test_modes and spec.config.dropout > 0:
+        return {"dropout": QPolicy.for_config(weights, spec.config, mode="dropout", seed=spec.seed)}
+    return {}
 
 
 def write_run_header(spec: RunSpec) -> None:
@@ -236,7 +253,9 @@ def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interr
             if checkpoint_dir is None:
                 raise
             raise _keep_trained_state(exc, save, checkpoint_dir, spec.out_dir) from None
-        summaries.append(test_trained_run(spec, QPolicy.for_config(weights, spec.config)))
+        summaries.append(
+            test_trained_run(spec, QPolicy.for_config(weights, spec.config), dqn_extra_policies(spec, weights))
+        )
     return summaries
 
 
@@ -306,7 +325,9 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
     if spec.keep_carry:
         save_sb3_carry(spec.out_dir, result.model)
     return test_trained_run(
-        spec, Sb3Policy(result.model), Sb3Policy(result.model, deterministic=False, seed=spec.seed)
+        spec,
+        Sb3Policy(result.model),
+        {"sampled": Sb3Policy(result.model, deterministic=False, seed=spec.seed)},
     )
 
 

@@ -9,6 +9,7 @@ Config (``format: ddqna-experiment/1``; unknown keys are refused)::
     seeds: 3                         # a count (0, 1, 2) or a list; default 3
     episodes: 2000                   # training episodes per run
     test_episodes: 100               # test episodes per run (>= 1)
+    test_modes: [dropout]            # tests beside the greedy one (default none): dropout left on
     settings: {max_steps: 1000}      # AgentConfig overrides for every run
     grid: {p: [0.25, 0.5, 0.75]}     # parameter grid for every algorithm (``p`` = guidance_p)
     tables: [algorithms]             # report sections: algorithms, ablation-p, scalability, reward-shaping
@@ -42,7 +43,7 @@ ROOT = data_root()  # the project folder, or the installed copy's data folder (a
 TABLES = ("algorithms", "ablation-p", "scalability", "reward-shaping")
 #: the top-level keys of a config, in the order the docstring above explains them
 KNOWN_KEYS = tuple(
-    "format name description mazes algos seeds episodes test_episodes settings grid tables stack protocol".split()
+    "format name description mazes algos seeds episodes test_episodes test_modes settings grid tables stack protocol".split()
 )
 #: ``independent``: every (maze, seed) trains from scratch; ``sequential``: the paper's Section
 #: 4.1, one agent per (algorithm cell, seed) through the study's mazes in order
@@ -88,6 +89,8 @@ class Study:
     stack: int
     sha256: str = ""
     protocol: str = "independent"
+    test_modes: list[str] = field(default_factory=list)
+    """Tests after each run's greedy test: ``dropout`` (DQN-family runs trained with dropout)."""
 
     @property
     def algo_names(self) -> list[str]:
@@ -315,6 +318,21 @@ def _tables(path: Path, data: dict[str, Any]) -> list[str]:
     return list(dict.fromkeys(tables))
 
 
+#: the tests a study may add after the greedy one (the SB3 baselines' sampled test always runs)
+STUDY_TEST_MODES = ("dropout",)
+
+
+def _test_modes(path: Path, data: dict[str, Any]) -> list[str]:
+    modes = data.get("test_modes", [])
+    if isinstance(modes, str):
+        modes = [modes]
+    if not isinstance(modes, list) or not all(m in STUDY_TEST_MODES for m in modes):
+        raise config_error(
+            path, "test_modes", f"must list test modes among {', '.join(STUDY_TEST_MODES)}, got {modes!r}"
+        )
+    return list(dict.fromkeys(modes))
+
+
 def load_study(path: str | os.PathLike) -> Study:
     """Read and validate an experiment config; every problem raises ``AgentError`` naming it."""
     path = Path(path)
@@ -347,6 +365,7 @@ def load_study(path: str | os.PathLike) -> Study:
         stack=stack,
         sha256=hashlib.sha256(raw).hexdigest(),
         protocol=protocol,
+        test_modes=_test_modes(path, data),
     )
     top_grid = _grid(path, "grid", data.get("grid"))
     for i, entry in enumerate(study.algos):

@@ -56,6 +56,8 @@ class PlannedRun:
     """Index of the maze in the study's list (the sequential protocol's order)."""
     started_from: str | None = None
     """The sequential protocol: the run (folder name) this one starts from; None: from scratch."""
+    test_modes: tuple[str, ...] = ()
+    """Tests after the greedy one (the study's ``test_modes``; ``dropout`` for DQN-family runs)."""
 
     @property
     def cell(self) -> str:
@@ -125,6 +127,7 @@ def expand(study: Study, out_dir: str | os.PathLike) -> list[PlannedRun]:
                             out_dir / "runs" / name,
                             stage=stage,
                             started_from=previous.get(chain) if study.protocol == "sequential" else None,
+                            test_modes=tuple(study.test_modes),
                         )
                     )
                     previous[chain] = name

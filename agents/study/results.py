@@ -64,6 +64,9 @@ class RunRecord:
     """The maze's (rows, cols)."""
     sampled: dict[str, Any] | None = None
     """SB3 baselines: the test summary with sampled actions (``test_sampled.json``)."""
+    dropout: dict[str, Any] | None = None
+    """DQN-family runs of a study with ``test_modes: [dropout]``: the test summary with the
+    training dropout left on (``test_dropout.json``)."""
 
     @property
     def train_goal_rate(self) -> float:
@@ -113,8 +116,7 @@ def load_record(run) -> RunRecord:
         {k: v for k, v in e.items() if k not in ("path", "obstacle_paths")}
         for e in episodes_data.get("episodes", [])
     ]
-    sampled_path = folder / "test_sampled.json"
-    sampled = json.loads(sampled_path.read_text(encoding="utf-8")) if sampled_path.is_file() else None
+    sampled, dropout = (_extra_test(folder / name) for name in ("test_sampled.json", "test_dropout.json"))
     return RunRecord(
         name=run.name,
         path=folder,
@@ -131,8 +133,15 @@ def load_record(run) -> RunRecord:
         episodes=episodes,
         config=run.config.to_dict(),
         shape=(run.maze.rows, run.maze.cols),
-        sampled=sampled if isinstance(sampled, dict) else None,
+        sampled=sampled,
+        dropout=dropout,
     )
+
+
+def _extra_test(path: Path) -> dict[str, Any] | None:
+    """A test summary beside ``test.json`` (another test mode), or None when there is none."""
+    data = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
+    return data if isinstance(data, dict) else None
 
 
 def load_records(runs: Iterable) -> tuple[list[RunRecord], list[str]]:
@@ -146,6 +155,8 @@ def load_records(runs: Iterable) -> tuple[list[RunRecord], list[str]]:
     return records, missing
 
 
+#: the figures results.csv keeps of each extra test mode (``sampled_*``, ``dropout_*``)
+EXTRA_TEST_COLUMNS = ("goal_rate", "steps_mean", "visited_pct_mean", "reward_mean", "path_ratio_mean")
 _LEAD = ("run", "maze", "family", "obstacles", "algo", "cell", "seed")
 
 
@@ -155,7 +166,7 @@ def _flat(prefix: str, summary: dict[str, Any]) -> dict[str, Any]:
     lists and the run's identity left out."""
     out: dict[str, Any] = {}
     for key, value in summary.items():
-        if key in ("algo", "maze", "seed") or isinstance(value, list):
+        if key in ("algo", "maze", "seed", "mode") or isinstance(value, list):
             continue
         if key == "end_reasons" and isinstance(value, dict):
             out.update({f"{prefix}_end_{reason}": value.get(reason, 0) for reason in REASONS})
@@ -187,9 +198,10 @@ def result_row(record: RunRecord) -> dict[str, Any]:
     for reason in REASONS:
         row[f"train_end_{reason}"] = sum(h["reason"] == reason for h in record.history)
     row.update(_flat("test", record.test))
-    if record.sampled is not None:
-        for key in ("goal_rate", "steps_mean", "visited_pct_mean", "reward_mean", "path_ratio_mean"):
-            row[f"sampled_{key}"] = record.sampled.get(key)
+    for mode, extra in (("sampled", record.sampled), ("dropout", record.dropout)):
+        if extra is not None:
+            for key in EXTRA_TEST_COLUMNS:
+                row[f"{mode}_{key}"] = extra.get(key)
     return row
 
 

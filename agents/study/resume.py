@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 
 from agents.learning.config import settings_identity
-from agents.runs.evaluate import SUMMARY_KEYS
+from agents.runs.evaluate import RESULT_KEYS
 from agents.runs.folder import RUN_YAML_LIMIT, run_fingerprint
 from agents.study.packing import Job
 from agents.study.plan import PlannedRun
@@ -46,7 +46,7 @@ def run_is_finished(run: PlannedRun) -> bool:
 
 def _test_is_of(test: object, run: PlannedRun) -> bool:
     """``test.json`` holds every summary key, for this run's algorithm, maze, seed and test size."""
-    if not isinstance(test, dict) or not all(k in test for k in SUMMARY_KEYS):
+    if not isinstance(test, dict) or not all(k in test for k in RESULT_KEYS):
         return False
     key = (test.get("algo"), test.get("maze"), test.get("seed"), test.get("episodes"))
     return key == (run.algo, run.maze.name, run.seed, run.test_episodes)

@@ -23,6 +23,7 @@ from agents.study.config import Study
 from agents.study.packing import Job, pack
 from agents.study.plan import PlannedRun, expand
 from agents.study.resume import run_is_finished, schedule
+from agents.study.retest import retest_finished
 from agents.study.worker import KEPT_JOBS_DIR, job_payload, write_run_files
 from sim.confine import make_dirs
 from sim.fileio import read_input_bytes
@@ -257,6 +258,7 @@ def run_study(
     jobs = pack(runs, study.stack)
     _check_memory(study, jobs)
     finished = {r.name for r in runs if run_is_finished(r)}
+    retest_finished(runs, finished, log)  # a test mode added to the config after they finished
     ready, waiting = schedule(jobs, finished)
     if only_algos is not None:
         ready = [job for job in ready if set(job.algos) <= only_algos]

@@ -53,6 +53,8 @@ def job_payload(job: Job, skip: set[str] | frozenset[str] = frozenset()) -> dict
             "seed": r.seed,
             "test_episodes": r.test_episodes,
         }
+        if r.test_modes:  # only when asked, so a study without them sends what it always sent
+            item["test_modes"] = list(r.test_modes)
         if r.started_from:
             before = r.out_dir.parent / r.started_from
             name = "carry.pt" if (before / "carry.pt").is_file() else "model.pt"
@@ -139,6 +141,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
                     seed=int(item["seed"]),
                     out_dir=scratch / item["name"],
                     test_episodes=int(item["test_episodes"]),
+                    test_modes=tuple(item.get("test_modes", ())),
                 )
             )
         reporter = (

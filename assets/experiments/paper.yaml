@@ -31,6 +31,9 @@ algos:
 seeds: 3
 episodes: 2000
 test_episodes: 100
+# beside the greedy test (the primary figure): every DQN-family run is also tested with its
+# training dropout left on, as code that never calls model.eval() tests it (docs/results/dropout-test/)
+test_modes: [dropout]
 tables: [algorithms, reward-shaping]
 # 8 runs share one stacked update (a run trains bit for bit as alone). A core does about as
 # many run-steps per second at K = 8 as at K = 24, and stacks of 8 give the two workers enough

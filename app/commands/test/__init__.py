@@ -27,6 +27,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--maze", default=None, help="maze file (default: the run's own maze)")
     p.add_argument("--mazes", default=None, help="test on a maze family: a folder or random:RxC:...")
     p.add_argument("--out", type=path_arg, default=None, help="output folder (planners)")
+    p.add_argument(
+        "--mode",
+        choices=("greedy", "dropout", "sampled"),
+        default="greedy",
+        help="how a run acts: greedy (default: argmax, dropout off), dropout (a DQN-family network "
+        "with its training dropout on, masks drawn from the test seed) or sampled (PPO / A2C); "
+        "without --out another mode than greedy writes DIR/test_<mode>.json beside test.json",
+    )
 
 
 def run(args) -> int:

@@ -6,7 +6,8 @@ from pathlib import Path
 
 from agents.errors import AgentError
 from agents.runs.evaluate import check_test_size, evaluate, evaluate_family, write_test_json
-from agents.runs.folder import RUNS_ROOT, check_network_fits, load_run
+from agents.runs.folder import RUNS_ROOT, check_network_fits, load_run, write_json
+from agents.runs.jobs import EXTRA_TEST_FILES
 from agents.runs.lock import FolderLock, busy_error, lock_holder
 from agents.runs.shipped import SHIPPED_AGENTS, is_shipped, shipped_agent_dir
 from app.commands import UserError
@@ -35,6 +36,8 @@ def run(args) -> int:
     if args.episodes < 1:
         raise UserError("--episodes must be at least 1")
     if args.target in PLANNER_NAMES:
+        if getattr(args, "mode", "greedy") != "greedy":
+            raise UserError(f"{args.target} is a planner: it has no test mode but greedy")
         if not args.out:
             raise UserError(f"test {args.target} needs --out DIR")
         _read_inputs(args)  # bad input is refused before the lock makes --out
@@ -122,13 +125,14 @@ def _test_run(args, loaded, out: Path, seed: int) -> int:
     """``test DIR``: the run's policy on its maze (or ``--maze`` / ``--mazes``), into ``out``."""
     run_dir = loaded.path
     cfg = loaded.config
+    mode = getattr(args, "mode", "greedy")
     if args.mazes:
         if cfg.obs != "local":
             raise UserError(
                 f"{run_dir}: a '{cfg.obs}' observation run cannot be tested on other mazes; train with --obs local"
             )
         summary = evaluate_family(
-            loaded.policy,
+            lambda m: loaded.policy(m, mode, seed),
             args.family,
             episodes=args.episodes,
             seed=seed,
@@ -142,7 +146,7 @@ def _test_run(args, loaded, out: Path, seed: int) -> int:
         print(f"wrote {printable(out / 'test.json')}")
         return 0
     maze = loaded.maze if args.loaded_maze is None else args.loaded_maze
-    policy = loaded.policy(maze)
+    policy = loaded.policy(maze, mode, seed)
     result = evaluate(
         policy,
         maze,
@@ -152,7 +156,14 @@ def _test_run(args, loaded, out: Path, seed: int) -> int:
         reward=cfg.reward,
         **cfg.env_options(),
     )
-    write_test_json(out, result.summary, result.episodes)
+    if mode != "greedy" and not args.out:
+        # the run's own test.json stays its greedy test: another mode goes beside it, in the
+        # file a study writes for that mode
+        path = out / EXTRA_TEST_FILES[mode]
+        write_json(path, result.summary)
+    else:
+        write_test_json(out, result.summary, result.episodes)
+        path = out / "test.json"
     print_summary(result.summary)
-    print(f"wrote {printable(out / 'test.json')}")
+    print(f"wrote {printable(path)}")
     return 0

@@ -113,14 +113,14 @@ def _resume_spec(
 
 def _has_test(out: Path) -> bool:
     """True when ``out/test.json`` is a readable test summary."""
-    from agents.runs.evaluate import SUMMARY_KEYS
+    from agents.runs.evaluate import RESULT_KEYS
     from sim.fileio import read_input_bytes
 
     try:
         data = json.loads(read_input_bytes(out / "test.json"))
     except (OSError, ValueError):
         return False
-    return isinstance(data, dict) and all(key in data for key in SUMMARY_KEYS)
+    return isinstance(data, dict) and all(key in data for key in RESULT_KEYS)
 
 
 def _finish_test(out: Path, spec: RunSpec) -> int:
