@@ -29,13 +29,14 @@ test: $(DEV_STAMP)
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q -n auto --dist loadgroup
 
-# A representative lane in under a minute: the rules, the maze files, the learner, the
-# trainer, the commands (a tiny `train` through the real script among them), the app's words
-# and layers, the docs' links; no slow test. The whole suite stays `make test`.
+# A representative lane in under a minute on 2 cores: the step's rules and the env, maze files,
+# A*, the generator, the learner's settings and update, evaluation, the sim commands, a tiny
+# `train` through the real script, the app's scenes and words, the layers, the docs' links; no
+# slow test. The whole suite stays `make test`.
 FAST_TESTS := tests/test_smoke.py tests/test_env_rules.py tests/test_env_api.py tests/test_maze.py \
-	tests/test_astar.py tests/test_generate.py tests/test_yaml_reader.py tests/test_agents_config.py \
-	tests/test_agents_ddqn.py tests/test_evaluate.py tests/test_cli_sim.py tests/test_app_words.py \
-	tests/test_docs.py tests/test_paths.py
+	tests/test_astar.py tests/test_generate.py tests/test_agents_config.py tests/test_agents_ddqn.py \
+	tests/test_evaluate.py tests/test_cli_sim.py tests/test_app_scenes.py tests/test_app_words.py \
+	tests/test_layers.py tests/test_docs.py tests/test_paths.py
 test-fast: $(DEV_STAMP)
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q -n auto --dist loadgroup -m "not slow" $(FAST_TESTS)

@@ -4,7 +4,9 @@ the environment's ``share/ddqna-maze-lab``."""
 
 from __future__ import annotations
 
+import subprocess
 import sysconfig
+import tomllib
 from pathlib import Path
 
 from sim import paths
@@ -50,3 +52,25 @@ def test_an_installed_copy_without_its_data_falls_back_to_the_code_folder(tmp_pa
     (data / "saves" / "mazes").rmdir()
     assert paths.installed_data_root() is None or paths.installed_data_root() != data
     assert paths.data_root() in {tmp_path / "site", paths.installed_data_root()}
+
+
+def test_the_package_installs_every_folder_of_shipped_data():
+    """``pyproject.toml``'s data files name each folder the program reads (a maze folder added
+    to ``saves/mazes/`` without its line would be missing from an installed copy)."""
+    data_files = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["data-files"]
+    listed = subprocess.run(
+        ["git", "ls-files", "saves/mazes", "saves/agents", "assets/experiments"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    folders = {str(Path(name).parent) for name in listed if not name.endswith(".keep")}
+    assert folders, "no shipped data found"
+    for folder in sorted(folders):
+        target = f"share/{paths.DATA_DIR_NAME}/{folder}"
+        assert target in data_files, f"pyproject.toml's data-files lack {target}"
+        patterns = data_files[target]
+        assert any(Path(pattern).parent.as_posix() == folder for pattern in patterns), patterns
+        installed = {p.name for pattern in patterns for p in ROOT.glob(pattern)}
+        assert {Path(n).name for n in listed if str(Path(n).parent) == folder} <= installed
