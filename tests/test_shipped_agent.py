@@ -1,6 +1,6 @@
 """The shipped seeing agent (``saves/agents/``): tensors only and small, it loads, ``test
 seeing-agent`` reaches it without writing into its folder, and it crosses a fixed set of mazes
-no training saw at the rate the README states, within a binomial tolerance."""
+no training saw at the rate its results page states, within a binomial tolerance."""
 
 from __future__ import annotations
 
@@ -18,20 +18,21 @@ from agents.runs.shipped import SEEING_AGENT, SHIPPED_DIR, is_shipped, ship
 from sim.families import parse_family
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The check set the README quotes: mazes no training or tuning used, test seed 0.
+#: The check set the results quote: mazes no training or tuning used, test seed 0.
+RESULTS = ROOT / "docs" / "results" / "findings" / "seeing-agent.md"
 CHECK_SPEC = "random:10x10:density=0.2:dynamic=1:count=20:seed=500000"
 CHECK_EPISODES = 5
 
 
-def readme_check_rate() -> int:
-    """The goal count of 100 the README states for the check set."""
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
+def stated_check_rate() -> int:
+    """The goal count of 100 the results page states for the check set."""
+    text = RESULTS.read_text(encoding="utf-8")
     found = re.search(
         r"On the check set of `tests/test_shipped_agent.py`.*?: (\d+) of 100 episodes\s+reach the goal",
         text,
         re.S,
     )
-    assert found, "the README states the shipped agent's rate on the check set"
+    assert found, f"{RESULTS.name} states the shipped agent's rate on the check set"
     return int(found.group(1))
 
 
@@ -65,7 +66,7 @@ def test_the_shipped_agent_reaches_the_goal_at_the_stated_rate():
     )
     n = summary["episodes"]
     goals = round(summary["goal_rate"] * n)
-    stated = readme_check_rate()
+    stated = stated_check_rate()
     p = stated / n
     tolerance = 3 * math.sqrt(n * p * (1 - p)) + 1  # three binomial sd: other CPUs round differently
     assert n == 100 and abs(goals - stated) <= tolerance, (goals, stated, tolerance)
