@@ -211,7 +211,7 @@ class Autosaver:
             raise AutosaveError(f"{self.train_dir}: no training autosave")
         from agents.learning.checkpoint import load_checkpoint
         from agents.learning.trainer import Trainer
-        from agents.runs.folder import read_run_family, read_run_yaml
+        from agents.runs.folder import read_run_family, read_run_started_from, read_run_yaml
         from sim.families import parse_family
 
         try:
@@ -224,6 +224,8 @@ class Autosaver:
                 trainer = Trainer.single(maze, config, seed)
             shapes = [tuple(p.shape) for p in trainer.learner.params]
             load_checkpoint(trainer, folder / "checkpoint")
+            # the saved run that this training continues, named again when it is saved
+            trainer.runs[0].started_from = read_run_started_from(folder)
             if [tuple(p.shape) for p in trainer.learner.params] != shapes:
                 # load_checkpoint takes the saved tensors as they are; a network of another size
                 # would train on, silently unlike its run.yaml.

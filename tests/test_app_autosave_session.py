@@ -225,3 +225,34 @@ def test_a_restore_after_a_crash_keeps_the_test_history(games, clock):
     restored = game.scene.controller
     assert restored.eval_rows == rows  # the panel's last test and the plot's test points
     assert any("after episode 4" in text for text in drawn_texts(game))
+
+
+def test_a_restore_keeps_the_speed_and_the_run_it_started_after(games, clock, tmp_path, monkeypatch):
+    from agents.learning.presets import app_default
+    from app.core.settings import SETTINGS_ENV, Settings
+    from app.scenes.menu import MenuScene
+    from app.scenes.train import TrainScene
+    from app.scenes.train.controller import TrainController
+
+    monkeypatch.setenv(SETTINGS_ENV, str(tmp_path / "settings.yaml"))
+    first = TrainController(
+        Maze.load(PAPER / "env-01.yaml"), config=app_default("ddqna", episodes=2), eval_every=0
+    )
+    while first.step_once():
+        pass
+    saved = first.save_run(tmp_path / "runs")
+    game = games()
+    game.settings = Settings.load()
+    after = TrainController.after(Maze.load(PAPER / "env-02.yaml"), saved, 40)
+    train = open_scene(game, TrainScene(game, controller=after))
+    train.set_speed(train.controller.speed_index + 2)  # 10 -> 60 steps a second
+    for _ in range(30):
+        train.step_once()
+    _crash(game, clock)
+    game = games()
+    game.settings = Settings.load()
+    open_scene(game, MenuScene(game))
+    click(game, game.modal.confirm_button, frames=4)
+    restored = game.scene
+    assert restored.controller.speed == 60  # not back to 10
+    assert restored.run.started_from == saved.name  # and saved again as started after it

@@ -315,6 +315,7 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
                 plot=False,
                 family=c.family_spec,
                 evaluation=list(c.eval_rows) or None,
+                started_from=state.started_from,  # what the restored run says it started from
             )
             save_checkpoint(c.trainer, folder / "checkpoint")
 
