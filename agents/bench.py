@@ -24,7 +24,7 @@ PAPER_STUDY = Path(__file__).resolve().parent.parent / "docs" / "results" / "pap
 
 
 def machine() -> str:
-    """CPU model, core count, Python and OS, for the README's figures."""
+    """CPU model, core count, Python and OS, for the results' figures."""
     model = platform.processor() or "unknown CPU"
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():

@@ -2,7 +2,7 @@
 
 The networks here are tiny (2 -> 64 -> 64 -> 64 -> 8): a second intra-op thread adds
 synchronisation and no speed, and on a busy machine OpenMP threads spinning against each
-other once made a training 6.8x slower (README, "Speed"). Every command sets the count here,
+other once made a training 6.8x slower (docs/results/findings/speed.md). Every command sets the count here,
 once, before it trains or tests; the environment variables make processes started from this
 one (experiment workers, Ray tasks, test subprocesses) start with the same count.
 """

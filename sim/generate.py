@@ -16,7 +16,7 @@ from sim.constants import MAX_SIZE, MIN_SIZE, Cell
 from sim.maze import DynamicObstacle, Maze
 from sim.motions import MOTIONS
 
-#: Wall density of the shipped mazes, chosen by measurement (README, "Wall density"): at 0.25
+#: Wall density of the shipped mazes, chosen by measurement (docs/design.md, "The rules"): at 0.25
 #: the start is often boxed in (two or fewer safe moves), early exploration dies within one or
 #: two steps and the agents' training goal rates stay far below the paper's Table 6; at 0.20
 #: DDQNA's training goal rates land in the paper's 50-80 % range.

@@ -1,4 +1,4 @@
-"""The maze model and its YAML file format (the README's "Files").
+"""The maze model and its YAML file format (docs/usage.md, "Files").
 
 A file looks like::
 
@@ -360,7 +360,7 @@ def _maze_from_data(data: Any, source: str, default_name: str, grid_lines: list[
     return maze
 
 
-def _validate_maze(maze: Maze, source: str) -> None:  # noqa: C901 (one check a line of the maze rules, in the order the README lists them)
+def _validate_maze(maze: Maze, source: str) -> None:  # noqa: C901 (one check a line of the maze rules, in the order docs/design.md lists them)
     rows, cols = maze.shape
     if not (MIN_SIZE <= rows <= MAX_SIZE and MIN_SIZE <= cols <= MAX_SIZE):
         raise MazeError(

@@ -38,7 +38,7 @@ ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "a2c": A2C}
 #: fastest measured. PPO: 8 envs of ``n_steps`` 256 each, so that a rollout is still SB3's
 #: default 2048 transitions and a run makes as many PPO updates as with one env, while the
 #: policy's forward pass serves 8 envs at once (about 1.9x the env steps per CPU second on
-#: env-01; see README "Design notes" for the effect on results).
+#: env-01; see docs/design.md, "Baselines", for the effect on results).
 DEFAULT_N_ENVS: dict[str, int] = {"ppo": 8, "a2c": 8}
 #: SB3's default rollout length of one PPO update, in transitions over all envs.
 PPO_ROLLOUT = 2048

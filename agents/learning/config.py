@@ -102,13 +102,13 @@ class AgentConfig:
     target_update_every: int = 10
     """Copy the online network to the target network every this many gradient steps (paper Table 5)."""
     hidden: int = 64
-    """Width of the three hidden layers (ours: chosen by measurement, see README)."""
+    """Width of the three hidden layers (ours: chosen by measurement, see docs/design.md)."""
     dropout: float = 0.1
     """Dropout between hidden layers during updates; off when acting and for targets."""
     learning_rate: float = 3e-3
-    """Adam learning rate (ours: chosen by measurement, see README)."""
+    """Adam learning rate (ours: chosen by measurement, see docs/design.md)."""
     batch_size: int = 32
-    """Minibatch size of each gradient step (ours: SB3 DQN's default; see README)."""
+    """Minibatch size of each gradient step (ours: SB3 DQN's default; see docs/design.md)."""
     replay_size: int = 50_000
     """Replay buffer capacity in transitions (ours)."""
     learning_starts: int = 64

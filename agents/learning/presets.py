@@ -33,7 +33,7 @@ PRESETS: dict[str, dict[str, Any]] = {
 #: the move mask (also ruling out moves into an obstacle's reach), guidance by ``astar-replan``,
 #: a lower learning rate, a visit window that counts to 20 visits, the potential-based closer term,
 #: and six times the paper's episodes; the paper's constant p
-#: (fading it cost 24 points under ``blocked_move: stay``: README, "Generalisation").
+#: (fading it cost 24 points under ``blocked_move: stay``: docs/results/findings/seeing-agent.md).
 FAMILY_PRESETS: dict[str, dict[str, Any]] = {
     "seeing": {
         "algo": "ddqna",
@@ -44,16 +44,16 @@ FAMILY_PRESETS: dict[str, dict[str, Any]] = {
         "action_mask": True,
         "progress_reward": True,
         # no move onto an obstacle or into a cell it may enter next: 93.0 % against 90.0 % on the
-        # unseen 10x10 mazes (3 seeds each), and higher on 15x15 and 20x20 (README, "Generalisation")
+        # unseen 10x10 mazes (3 seeds each), and higher on 15x15 and 20x20 (docs/results/findings/seeing-agent.md)
         "mask_obstacles": True,
         # the guided move from astar-replan, around the obstacles, not the static A* that walks
         # into them, and Adam at 1e-3: 94.2 / 93.0 / 96.6 % on unseen 10x10 / 15x15 / 20x20 mazes
-        # against 93.0 / 88.5 / 95.2 with neither (3 seeds each; each alone: README, "Generalisation")
+        # against 93.0 / 88.5 / 95.2 with neither (3 seeds each; each alone: docs/results/findings/seeing-agent.md)
         "guidance_planner": "replan",
         "learning_rate": 1e-3,
         # the visit window counts to 20 visits, not 3, so a cell the agent keeps coming back to
         # keeps changing how it looks: 96.8 / 95.2 / 97.7 % on unseen 10x10 / 15x15 / 20x20 mazes
-        # against 94.2 / 93.0 / 96.6 (3 seeds each; README, "Generalisation")
+        # against 94.2 / 93.0 / 96.6 (3 seeds each; docs/results/findings/seeing-agent.md)
         "visit_cap": 20,
     },
 }

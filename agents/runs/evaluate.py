@@ -29,7 +29,7 @@ from sim.env import LOCAL_WINDOW, REASONS, VISIT_CAP, MazeEnv, RewardConfig, vis
 from sim.fileio import atomic_write_all, read_input_bytes
 from sim.maze import Maze
 
-#: Keys of ``test.json``, in the order they are written (the README's "Files"); ``mode`` (how
+#: Keys of ``test.json``, in the order they are written (docs/design.md, "Files and commands"); ``mode`` (how
 #: the policy chose its actions: ``greedy``, ``dropout`` or ``sampled``) came last, later than the
 #: others, so a run folder written before it is read without it (:data:`RESULT_KEYS`).
 RESULT_KEYS = (

@@ -1,4 +1,4 @@
-"""Run folders (the README's "Files"): ``run.yaml``, ``model.pt``, ``metrics.csv``, ``train.json``,
+"""Run folders (docs/usage.md, "Files"): ``run.yaml``, ``model.pt``, ``metrics.csv``, ``train.json``,
 ``test.json`` and ``plots/learning.png``. Every file is written atomically.
 
 ``model.pt`` holds a flat dict of tensors and is only ever read with

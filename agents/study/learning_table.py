@@ -1,4 +1,4 @@
-"""The README's learning table: per maze, test goal rate, mean steps, path ratio and
+"""A study's learning table (``learning-table.md``): per maze, test goal rate, mean steps, path ratio and
 training wall time of every algorithm in a study folder (its ``results.csv``), beside the A*
 planners tested on the same mazes with the same test seeds.
 

@@ -23,7 +23,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--density",
         type=float,
         default=None,
-        help="wall density (default 0.20, chosen by measurement: see the README)",
+        help="wall density (default 0.20, chosen by measurement: see docs/design.md)",
     )
     p.add_argument(
         "--seed",

@@ -19,8 +19,8 @@ DEFAULT_FAMILY = "random:10x10:count=200:seed=0"
 MAX_APP_FAMILY = 5000
 
 
-#: Training on a family: the shipped seeing agent's recipe (``agents.learning.presets``, README
-#: "Generalisation"). 2000 episodes, the one-maze default, leave a family agent near 9 %.
+#: Training on a family: the shipped seeing agent's recipe (``agents.learning.presets``;
+#: docs/results/findings/seeing-agent.md). 2000 episodes, the one-maze default, leave a family agent near 9 %.
 FAMILY_SETTINGS = {k: v for k, v in preset_settings("seeing").items() if k != "algo"}
 
 
@@ -129,13 +129,13 @@ class TrainFamily:
             self.restart(config=config.replace(episodes=episodes))
             self.game.notify(
                 f"{episodes:,} episodes on {len(family)} mazes (local view {config.local_view}); "
-                f"{config.episodes:,} is the README's recipe for unseen mazes",
+                f"{config.episodes:,} is the seeing agent's recipe for unseen mazes",
                 seconds=8,
             )
 
         self.game.ask(
-            f"Training on the family ({len(family)} mazes, a new one each episode) follows the README's "
-            f"recipe: {config.episodes:,} episodes with a bigger network, {duration_text(seconds)} on this "
+            f"Training on the family ({len(family)} mazes, a new one each episode) follows the seeing "
+            f"agent's recipe: {config.episodes:,} episodes with a bigger network, {duration_text(seconds)} on this "
             f"computer (its speed measured just now, {guess}). A tenth of it shows the idea sooner.",
             [
                 (
