@@ -6,6 +6,7 @@ Driven through the real loop like ``test_app_scenes``; the autosave clock is fak
 
 from __future__ import annotations
 
+import re
 import shutil
 
 import numpy as np
@@ -290,7 +291,9 @@ def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
             (train / "run.yaml").read_text().replace("ddqna-run/1", "ddqna-run/7")
         )
     elif damage == "checkpoint-other-run":  # same seed and format, another network width
-        (train / "run.yaml").write_text((train / "run.yaml").read_text().replace("hidden: 64", "hidden: 16"))
+        text = (train / "run.yaml").read_text()
+        assert re.search(r"\bhidden: \d+", text)
+        (train / "run.yaml").write_text(re.sub(r"\bhidden: \d+", "hidden: 7", text))
     elif damage == "run-yaml-garbage":
         (train / "run.yaml").write_bytes(b"\xff\xfe{{{")
     before = {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}

@@ -131,12 +131,13 @@ def test_quit_during_a_periodic_test_keeps_its_point(games, clock, tmp_path):
     c.evaluator.every = 2
     while c.episodes_done < 2:
         c.step_once()
-    assert c.evaluator.running and not c.eval_rows  # the test after episode 2 has just begun
+    before = [row["episode"] for row in c.eval_rows]  # [0] when the start is tested too
+    assert c.evaluator.running and 2 not in before  # the test after episode 2 has just begun
     shut(game)
     game = games()
     open_scene(game, MenuScene(game))
     click(game, game.modal.confirm_button, frames=4)
-    assert [row["episode"] for row in game.scene.controller.eval_rows] == [2]
+    assert [row["episode"] for row in game.scene.controller.eval_rows] == [*before, 2]
 
 
 def test_a_damaged_finished_autosave_is_reported_and_discarded_in_the_dialog(games, clock, tmp_path):
@@ -205,6 +206,7 @@ def test_quitting_a_training_of_no_episode_asks_nothing(games, clock):
 def test_a_restore_after_a_crash_keeps_the_test_history(games, clock):
     from test_app_classroom import drawn_texts
 
+    from agents.learning.periodic_eval import EVAL_FIELDS
     from app.scenes.menu import MenuScene
     from app.scenes.train import TrainScene
 
@@ -217,13 +219,17 @@ def test_a_restore_after_a_crash_keeps_the_test_history(games, clock):
         c.step_once()
         c.finish_evaluation()
     rows = list(c.eval_rows)
-    assert [r["episode"] for r in rows] == [2, 4]
+    assert [r["episode"] for r in rows if r["episode"]] == [2, 4]  # (and 0 when the start is tested)
     _crash(game, clock)
     game = games()
     open_scene(game, MenuScene(game))
     click(game, game.modal.confirm_button, frames=4)
     restored = game.scene.controller
-    assert restored.eval_rows == rows  # the panel's last test and the plot's test points
+
+    def fields(table):  # eval.csv's columns (a live row also keeps how each test episode ended)
+        return [{k: r[k] for k in EVAL_FIELDS} for r in table]
+
+    assert fields(restored.eval_rows) == fields(rows)  # the panel's last test and the plot's test points
     assert any("after episode 4" in text for text in drawn_texts(game))
 
 

@@ -176,7 +176,7 @@ class TrainController:
         """The periodic tests of a restored autosave (its ``eval.csv``), kept up to the episode
         the training stopped at, so the panel and the plot show the test history again."""
         if self.evaluator is not None and rows:
-            self.evaluator.rows = [dict(r) for r in rows if 0 < int(r["episode"]) <= self.episodes_done]
+            self.evaluator.rows = [dict(r) for r in rows if 0 <= int(r["episode"]) <= self.episodes_done]
 
     def worth_saving(self) -> bool:
         """True when the unsaved training has at least one finished episode (a run of 0 episodes
