@@ -8,6 +8,10 @@ finds the program at that point and never after it has finished:
 - ``checkpoint``: the training loop, at the first ``Trainer.step()`` after the first
   checkpoint was written (a step boundary; the loop's own signal handling then runs).
 - ``run-files``: the study driver, right after it wrote the first finished run folder.
+- ``study-start``: the study driver, before it starts any process.
+- ``manager``: the study driver, once the progress manager's process started, before it answered.
+- ``worker``: the study driver, once the first pool worker process started.
+- ``report``: the study driver, once every job has ended, as it writes the report.
 
 A SIGINT or SIGTERM ends the wait: the program's own handler either sets the training loop's
 flag (``interrupts.deferred``) or raises ``Interrupted`` out of the wait. A SIGKILL ends it
@@ -78,7 +82,59 @@ def gate_run_files() -> None:
     runner.write_run_files = write_run_files
 
 
-GATES = {"checkpoint": gate_checkpoint, "run-files": gate_run_files}
+def gate_process(point: str, target: str) -> None:
+    """Pause right after the driver started its first process running ``target`` (the
+    progress manager's ``_run_server``: before the server answered, where an interrupt once
+    left a half-started manager; a pool worker's ``_process_worker``)."""
+    from multiprocessing.process import BaseProcess
+
+    state = {"paused": False}
+    real_start = BaseProcess.start
+
+    def start(self):
+        name = getattr(getattr(self, "_target", None), "__name__", "")  # start() deletes it
+        real_start(self)
+        if not state["paused"] and name == target:
+            state["paused"] = True
+            wait_for_signal(point)
+
+    BaseProcess.start = start
+
+
+def gate_study_start() -> None:
+    """Pause in the study driver just before it starts its backend (no process started yet)."""
+    import agents.study.runner as runner
+
+    real = runner.run_local
+
+    def run_local(*args, **kwargs):
+        wait_for_signal("study-start")
+        return real(*args, **kwargs)
+
+    runner.run_local = run_local
+
+
+def gate_report() -> None:
+    """Pause once every job has ended, as the report is being written."""
+    import agents.study.results as results
+
+    real = results.write_results_csv
+
+    def write_results_csv(*args, **kwargs):
+        wait_for_signal("report")
+        return real(*args, **kwargs)
+
+    results.write_results_csv = write_results_csv
+
+
+GATES = {
+    "checkpoint": gate_checkpoint,
+    "run-files": gate_run_files,
+    "study-start": gate_study_start,
+    "manager": lambda: gate_process("manager", "_run_server"),
+    "worker": lambda: gate_process("worker", "_process_worker"),
+    "report": gate_report,
+}
 
 
 def main() -> int:

@@ -8,6 +8,7 @@ import csv
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -150,3 +151,285 @@ def test_a_ctrl_c_that_a_library_turned_into_an_error_still_stops_a_one_worker_s
         for signum, handler in previous.items():
             signal.signal(signum, handler)
     assert calls == [0]
+
+
+# --- the interrupt path as one design: any moment, 2 workers, a sequential study -----------
+
+SEQUENTIAL = """format: ddqna-experiment/1
+name: anytime
+mazes: [{first}, {second}]
+algos: [ddqna]
+seeds: 2
+stack: 1
+protocol: sequential
+episodes: {episodes}
+test_episodes: 2
+settings: {{max_steps: 30, hidden: 16, batch_size: 16, learning_starts: 16}}
+"""
+#: where a Ctrl+C is sent (``tests/gated_main.py``): before the pool, while its manager and its
+#: first worker start, between two stages of a chain, while the report is written
+MOMENTS = ("study-start", "manager", "worker", "run-files", "report")
+
+
+def write_sequential(folder: Path, episodes: int = 12) -> Path:
+    """A sequential study of two stages, two seeds, one run per job: 4 jobs in 2 chains."""
+    mazes = ROOT / "saves" / "mazes" / "paper"
+    path = folder / f"anytime-{episodes}.yaml"
+    path.write_text(
+        SEQUENTIAL.format(first=mazes / "env-01.yaml", second=mazes / "env-02.yaml", episodes=episodes)
+    )
+    return path
+
+
+def group_alive(pgid: int) -> list[str]:
+    """The processes still in the process group (``pgrep -g``)."""
+    found = subprocess.run(["pgrep", "-a", "-g", str(pgid)], capture_output=True, text=True)
+    return found.stdout.strip().splitlines()
+
+
+def wait_group_gone(pgid: int, seconds: float) -> list[str]:
+    """Wait up to ``seconds`` for the process group to be empty; what is left then."""
+    deadline = time.monotonic() + seconds
+    while (left := group_alive(pgid)) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return left
+
+
+def kill_group(proc: subprocess.Popen) -> None:
+    """The test's own clean-up: SIGKILL to the group it started."""
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.communicate()
+
+
+def study_lines(err: str) -> list[str]:
+    """stderr without the progress bar and the study's opening line."""
+    return [
+        line
+        for line in err.replace("\r", "\n").splitlines()
+        if line.strip() and not line.startswith("anytime:") and "runs [" not in line
+    ]
+
+
+@pytest.fixture(scope="module")
+def sequential(tmp_path_factory) -> tuple[Path, Path]:
+    """(config, the study run straight through)."""
+    folder = tmp_path_factory.mktemp("anytime")
+    config = write_sequential(folder)
+    result = experiment(config, folder / "straight", 1)
+    assert result.returncode == 0, result.stderr
+    return config, folder / "straight"
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("anytime")
+@pytest.mark.parametrize("moment", MOMENTS)
+def test_ctrl_c_at_any_moment_of_a_two_worker_study(sequential, tmp_path, moment):
+    """One line, exit 130, every process of the group gone, and the same command finishes
+    the study with the numbers of one never stopped. A Ctrl+C while the progress manager
+    started left it half made: an AttributeError from its shutdown(), and the driver waited
+    for ever on the manager's server at exit."""
+    config, reference = sequential
+    out = tmp_path / "study"
+    # no --quiet: the progress bar is what the manager serves
+    proc = start_gated(
+        moment, "experiment", str(config), "--out", str(out), "--workers", "2", new_session=True
+    )
+    try:
+        wait_ready(proc)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        left = wait_group_gone(proc.pid, 10.0)
+    finally:
+        if proc.poll() is None:
+            kill_group(proc)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "Error" not in err, err
+    lines = study_lines(err)
+    assert len(lines) == 1 and lines[0].startswith("interrupted (SIGINT)"), err
+    assert left == [], left
+    rerun = experiment(config, out, 1)
+    assert rerun.returncode == 0, rerun.stderr
+    assert _numbers(out) == _numbers(reference)
+
+
+def _numbers(out: Path) -> list[dict[str, str]]:
+    """results.csv without times and the resumed flag (a job stopped mid-way resumes)."""
+    return [{k: v for k, v in row.items() if k != "train_resumed"} for row in results(out)]
+
+
+def _wait_for(predicate, seconds: float, proc: subprocess.Popen) -> None:
+    deadline = time.monotonic() + seconds
+    while not predicate():
+        assert proc.poll() is None, proc.communicate()[1]
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.02)
+
+
+def _owner(out: Path, job: int) -> int | None:
+    """The PID in a kept job folder's lock: the process that owns the job now."""
+    try:
+        text = (out / "jobs" / f"job-{job}" / ".lock").read_text().strip()
+    except OSError:
+        return None
+    return int(text) if text.isdigit() else None
+
+
+def _files(out: Path) -> dict[str, tuple[int, int]]:
+    return {
+        str(p.relative_to(out)): (p.stat().st_mtime_ns, p.stat().st_size)
+        for p in out.rglob("*")
+        if p.is_file()
+    }
+
+
+@pytest.mark.slow
+def test_workers_die_with_a_killed_driver_and_write_nothing_more(tmp_path):
+    """SIGKILL to the driver alone (a closed terminal, an out-of-memory kill): its workers
+    went on for minutes writing into jobs/, racing the next run of the study."""
+    config = write_sequential(tmp_path, episodes=400)
+    out = tmp_path / "study"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            str(ROOT / "main.py"),
+            "experiment",
+            str(config),
+            "--out",
+            str(out),
+            "--workers",
+            "2",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        _wait_for(lambda: _owner(out, 0) and _owner(out, 2), 120, proc)  # both chains' first stages train
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.communicate(timeout=10)
+        killed = _files(out)
+        left = wait_group_gone(proc.pid, 3.0)
+        time.sleep(1.0)
+    finally:
+        kill_group(proc)
+    assert left == [], left
+    assert _files(out) == killed
+
+
+@pytest.mark.slow
+def test_a_killed_worker_stops_the_study_in_one_line(tmp_path):
+    """SIGKILL to one worker: BrokenProcessPool's traceback for every job the pool had, or
+    "1 jobs failed (see above)". Now: one line naming the worker, exit 130 (stopped, go on
+    with the same command), no process left, and the same command finishes the study."""
+    config = write_sequential(tmp_path, episodes=40)
+    out = tmp_path / "study"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            str(ROOT / "main.py"),
+            "experiment",
+            str(config),
+            "--out",
+            str(out),
+            "--workers",
+            "2",
+            "--quiet",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        _wait_for(lambda: _owner(out, 1), 120, proc)  # the first chain's second stage
+        victim = _owner(out, 1)
+        os.kill(victim, signal.SIGKILL)
+        _, err = proc.communicate(timeout=60)
+        left = wait_group_gone(proc.pid, 10.0)
+    finally:
+        kill_group(proc)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err, err
+    lines = study_lines(err)
+    assert len(lines) == 1 and lines[0].startswith(
+        f"a worker process died (pid {victim}, killed by SIGKILL)"
+    ), err
+    assert "run the same command to continue" in lines[0]
+    assert left == [], left
+    rerun = experiment(config, out, 1)
+    assert rerun.returncode == 0, rerun.stderr
+
+
+def test_a_job_folder_owned_by_another_process_is_not_written(tmp_path, monkeypatch):
+    """A job's files are written only by the process holding its folder's lock: a worker of
+    a dead driver still ending holds it, and the next owner waits, then refuses in one line."""
+    import agents.study.kept as kept
+    from agents.errors import AgentError
+    from agents.runs.lock import FolderLock
+    from agents.study.config import load_study
+    from agents.study.packing import pack
+    from agents.study.plan import expand
+    from agents.study.worker import execute_job, job_payload
+
+    study = load_study(write_sequential(tmp_path))
+    out = tmp_path / "study"
+    job = pack(expand(study, out), study.stack)[0]
+    payload = {**job_payload(job), "keep_dir": str(out / "jobs" / "job-0")}
+    monkeypatch.setattr(kept, "LOCK_WAIT_SECONDS", 0.3)
+    with FolderLock(out / "jobs" / "job-0"):
+        (out / "jobs" / "job-0" / "job.json").write_text("the owner's")
+        with pytest.raises(AgentError, match=f"in use by process {os.getpid()}"):
+            execute_job(payload)
+        assert (out / "jobs" / "job-0" / "job.json").read_text() == "the owner's"
+
+
+LIFELINE_CHILD = """
+import os, sys, time
+sys.path.insert(0, {root!r})
+import agents.study.lifeline as lifeline
+if {watchdog_only}:
+    lifeline.set_parent_death_signal = lambda *args: False  # macOS: the watchdog alone
+lifeline.worker_init(os.getppid())
+print(os.getpid(), flush=True)
+time.sleep(60)
+"""
+
+
+@pytest.mark.parametrize("watchdog_only", [False, True])
+def test_a_helper_process_dies_with_its_driver(tmp_path, watchdog_only):
+    """``worker_init``: the kernel's parent-death signal (Linux), else the watchdog."""
+    child = LIFELINE_CHILD.format(root=str(ROOT), watchdog_only=watchdog_only)
+    driver = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            f"import subprocess, sys, time; subprocess.Popen([sys.executable, '-c', {child!r}]); time.sleep(60)",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        pid = int(driver.stdout.readline())
+        os.kill(driver.pid, signal.SIGKILL)
+        driver.wait(timeout=10)
+        deadline = time.monotonic() + 3.0
+        while time.monotonic() < deadline and _alive(pid):
+            time.sleep(0.02)
+        assert not _alive(pid)
+    finally:
+        kill_group(driver)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"  # a zombie has ended; only its parent (gone) would reap it

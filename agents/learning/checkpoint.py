@@ -24,6 +24,8 @@ from sim.fileio import NotAFileError, open_input
 
 CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
 CHECKPOINT_NAME = "checkpoint.pt"
+#: the key of the checkpoint's content digest (``content_digest``)
+DIGEST_KEY = "digest"
 
 
 def trainer_state(
@@ -92,16 +94,54 @@ def save_checkpoint(
     """Write ``folder/checkpoint.pt`` atomically; returns its path."""
     path = Path(folder) / CHECKPOINT_NAME
     state = trainer_state(trainer, fingerprints, wall_seconds)
+    state[DIGEST_KEY] = content_digest(state)
     save_tensors(path, state)
     return path
 
 
-def load_checkpoint(trainer: Trainer, folder: Path, fingerprints: list[str] | None = None) -> list[float]:
+def content_digest(state: dict[str, Any]) -> str:
+    """The sha256 of a checkpoint's contents (its JSON and every tensor, in a fixed order),
+    stored beside them: a study's kept job refuses a checkpoint whose digest differs, so an
+    edit that passes every range check (an epsilon of 0.0123, one bit of a generator state)
+    is not trained on as if the program had written it."""
+    import hashlib
+
+    digest = hashlib.sha256()
+
+    def feed(value: Any) -> None:
+        if isinstance(value, torch.Tensor):
+            tensor = value.detach().cpu().contiguous()
+            digest.update(f"T{tensor.dtype}{tuple(tensor.shape)}".encode())
+            digest.update(tensor.numpy().tobytes() if tensor.numel() else b"")
+        elif isinstance(value, dict):
+            digest.update(b"{")
+            for key in sorted(value, key=str):
+                if key != DIGEST_KEY:
+                    digest.update(repr(key).encode())
+                    feed(value[key])
+            digest.update(b"}")
+        elif isinstance(value, (list, tuple)):
+            digest.update(b"[")
+            for item in value:
+                feed(item)
+            digest.update(b"]")
+        else:
+            digest.update(repr(value).encode())
+
+    feed(state)
+    return digest.hexdigest()
+
+
+def load_checkpoint(
+    trainer: Trainer, folder: Path, fingerprints: list[str] | None = None, *, check_digest: bool = False
+) -> list[float]:
     """Restore ``trainer`` (built with the same mazes, configs and seeds) from ``folder``;
     returns each run's training seconds before this checkpoint (0 for older checkpoints).
 
     With ``fingerprints`` (each run's, from its ``run.yaml`` now), a checkpoint made for
-    another maze or other settings is refused: ``run.yaml`` was edited after training began."""
+    another maze or other settings is refused: ``run.yaml`` was edited after training began.
+    ``check_digest``: a checkpoint whose content digest differs from its contents is refused
+    too (one written before digests were recorded has none and is not)."""
     path = Path(folder) / CHECKPOINT_NAME
     try:
         handle = open_input(path)
@@ -121,6 +161,12 @@ def load_checkpoint(trainer: Trainer, folder: Path, fingerprints: list[str] | No
         raise AgentError(
             f"{path}: damaged or not a checkpoint ({str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__})"
         ) from None
+    if check_digest and isinstance(data, dict) and DIGEST_KEY in data:
+        if data[DIGEST_KEY] != content_digest(data):
+            raise AgentError(
+                f"{path}: its contents were changed after it was written (their digest differs); "
+                "not trained on"
+            )
     saved = meta.get("fingerprints") if isinstance(meta, dict) else None
     if fingerprints is not None and saved is not None and list(saved) != list(fingerprints):
         raise AgentError(

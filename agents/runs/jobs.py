@@ -53,6 +53,9 @@ class RunSpec:
     """The name of the run ``start`` came from (recorded in ``run.yaml``)."""
     keep_carry: bool = False
     """Write ``carry.pt`` (what this run hands on) beside its weights."""
+    start_sha256: str | None = None
+    """The sha256 of the file ``start`` was read from (a study's carried start): part of the
+    identity its checkpoints record, as two stages of one maze and seed differ in nothing else."""
     test_modes: tuple[str, ...] = ()
     """Tests after the greedy one, each to its ``EXTRA_TEST_FILES`` file: ``dropout`` for a
     DQN-family run trained with dropout (the SB3 baselines' ``sampled`` test always runs)."""
@@ -124,6 +127,16 @@ def write_run_header(spec: RunSpec) -> None:
     )
 
 
+def checkpoint_fingerprints(specs: list[RunSpec]) -> list[str]:
+    """What a checkpoint of these runs records as theirs: each run's fingerprint (maze,
+    settings, seed), with the sha256 of its carried start when it has one."""
+    fingerprints = []
+    for s in specs:
+        fingerprint = run_fingerprint(s.maze, s.config, s.seed, s.family_spec or None)
+        fingerprints.append(f"{fingerprint}+start={s.start_sha256}" if s.start_sha256 else fingerprint)
+    return fingerprints
+
+
 def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interrupt and disk-error exits side by side)
     specs: list[RunSpec],
     progress: ProgressFn | None = None,
@@ -150,7 +163,7 @@ def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interr
         starts=[s.start for s in specs],
         keep_carries=any(s.keep_carry for s in specs),
     )
-    fingerprints = [run_fingerprint(s.maze, s.config, s.seed, s.family_spec or None) for s in specs]
+    fingerprints = checkpoint_fingerprints(specs)
     #: each run's training seconds in the parts before this one (a resumed run's train.json counts them all)
     before = [0.0] * len(specs)
     finished_at: dict[int, float] = {}
@@ -254,7 +267,9 @@ def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interr
                 raise
             raise _keep_trained_state(exc, save, checkpoint_dir, spec.out_dir) from None
         summaries.append(
-            test_trained_run(spec, QPolicy.for_config(weights, spec.config), dqn_extra_policies(spec, weights))
+            test_trained_run(
+                spec, QPolicy.for_config(weights, spec.config), dqn_extra_policies(spec, weights)
+            )
         )
     return summaries
 

@@ -16,6 +16,7 @@ from typing import Any, Callable, Iterable
 
 from agents.errors import AgentError
 from agents.runs import interrupts
+from agents.study.lifeline import worker_init
 from agents.study.worker import execute_job, remove_scratch
 from sim.names import printable
 from sim.paths import CODE_ROOT as ROOT  # the folder holding the packages, for the workers' imports
@@ -108,19 +109,24 @@ def failure_text() -> str:
     ``OSError`` (a full disk or temp folder, a file-size limit, a read-only folder) in one line
     naming the file, as every command reports it; it was a page of PIL's traceback."""
     exc = sys.exc_info()[1]
+    if isinstance(exc, AgentError):  # the project's one-line refusals (a job folder in use)
+        return printable(str(exc))
     if isinstance(exc, OSError) and exc.strerror:
         return printable(f"{exc.filename}: {exc.strerror}" if exc.filename else exc.strerror)
     return traceback.format_exc()
 
 
+class WorkerDied(interrupts.Interrupted):
+    """A worker process ended without a result (SIGKILL, out of memory): the pool is broken
+    and its other workers were stopped, their jobs' checkpoints kept. The study stops as if
+    interrupted (one line, exit 130: stopped, resumable), not with a failed job's traceback
+    for every job the pool had."""
+
+
 def ignore_sigint() -> None:
     """Worker and manager processes ignore Ctrl+C: the terminal sends it to the whole process
     group, and the driver alone decides (it stops the workers and says so in one line)."""
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if hasattr(signal, "pthread_sigmask"):  # started with SIGINT blocked (interrupts.sigint_blocked)
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    worker_init(None)
 
 
 def execute_pool_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str, Any]:
@@ -186,6 +192,80 @@ def _run_inline(payloads: list[dict[str, Any]], on_result: ResultFn, on_error: E
     )
 
 
+class _DaemonContext:
+    """A multiprocessing context whose processes are daemonic: the progress manager's server
+    serves for ever, and the interpreter's exit joins every live non-daemonic child, so one
+    left behind (a manager whose start was interrupted) kept the driver alive for good."""
+
+    def __init__(self, context: Any):
+        self._context = context
+
+    def Process(self, *args: Any, **kwargs: Any) -> Any:  # noqa: N802 (multiprocessing's name)
+        """A daemonic process of the wrapped context."""
+        process = self._context.Process(*args, **kwargs)
+        process.daemon = True
+        return process
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._context, name)
+
+
+def stop_manager(manager: Any) -> None:
+    """Stop the progress manager, in whatever state an interrupt left it: ``shutdown`` exists
+    only once its server answered (it was an AttributeError), and a server started but never
+    heard from is stopped by its process."""
+    if manager is None:
+        return
+    shutdown = getattr(manager, "shutdown", None)
+    if shutdown is not None:
+        try:
+            shutdown()
+        except Exception:  # a server already gone: its process is stopped below
+            pass
+    process = getattr(manager, "_process", None)
+    if process is not None and getattr(process, "_popen", None) is not None:
+        stop_workers([process], grace_seconds=2.0)
+
+
+def _death_of(processes: list[Any]) -> str:
+    """How the worker that broke the pool ended (``pid 123, killed by SIGKILL``): the pool
+    stops the others with SIGTERM, so the one that died otherwise is the one to name."""
+    import signal
+
+    ours = (0, EXIT_SIGTERM, -signal.SIGTERM, None)
+    for process in processes:
+        code = process.exitcode
+        if code not in ours:
+            if code < 0:
+                try:
+                    how = f"killed by {signal.Signals(-code).name}"
+                except ValueError:
+                    how = f"killed by signal {-code}"
+            else:
+                how = f"exit code {code}"
+            return f"pid {process.pid}, {how}"
+    return "it ended without a word"
+
+
+def _stop_pool(pool: Any, started: dict[int, Any]) -> None:
+    """Cancel what is queued, stop every worker we started (SIGTERM, then SIGKILL), let the
+    pool's thread see them end, and remove their scratch folders."""
+    if pool is None:
+        return
+    # shutdown() sets _processes to None, so take the list first (it was an AttributeError)
+    processes = {**started, **(getattr(pool, "_processes", None) or {})}
+    pool.shutdown(wait=False, cancel_futures=True)
+    stop_workers(list(processes.values()))  # our own workers only
+    # Let the pool's manager thread see its dead workers and close its wake-up pipe now:
+    # closing it while the interpreter's exit hook writes to it printed "Exception ignored
+    # ... OSError: Bad file descriptor" after the one interrupt line (a race in
+    # concurrent.futures before Python 3.12). Bounded: a stuck thread must not hang the exit.
+    manager_thread = getattr(pool, "_executor_manager_thread", None)
+    if manager_thread is not None:
+        manager_thread.join(timeout=5.0)
+    remove_scratch(list(processes))
+
+
 def run_local(
     payloads: list[dict[str, Any]],
     workers: int,
@@ -193,64 +273,81 @@ def run_local(
     on_error: ErrorFn,
     on_progress: ProgressSink | None = None,
 ) -> None:
-    """Run the jobs in ``workers`` spawned processes (in this process when ``workers`` is 1)."""
+    """Run the jobs in ``workers`` spawned processes (in this process when ``workers`` is 1).
+
+    Interrupts: the manager and every worker start with Ctrl+C and SIGTERM deferred (a
+    signal then only sets a flag, raised once the start is whole), whatever thread the
+    kernel hands the signal to; so a signal finds the pool either not started or started,
+    never half, and one clean-up stops whatever exists. Every helper process dies with the
+    driver (``agents.study.lifeline``). A worker that dies (SIGKILL, out of memory) breaks
+    the pool: the study stops with :class:`WorkerDied`."""
     if workers <= 1:
         _run_inline(payloads, on_result, on_error, on_progress)
         return
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
     from multiprocessing.managers import SyncManager
 
     context = multiprocessing.get_context("spawn")
+    driver = os.getpid()
     manager = None
     pool = None
+    started: dict[int, Any] = {}  # every worker process started so far, by PID
     try:
-        if on_progress:
-            with interrupts.sigint_blocked():
-                manager = SyncManager(ctx=context)
-                manager.start(ignore_sigint)
-        queue = manager.Queue() if manager else None
-        # as many workers as asked: a chain's later stages arrive while the first ones run
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=ignore_sigint)
+        with interrupts.deferred(), interrupts.sigint_blocked():
+            if on_progress:
+                manager = SyncManager(ctx=_DaemonContext(context))
+                manager.start(worker_init, (driver,))
+            queue = manager.Queue() if manager else None
+            # as many workers as asked: a chain's later stages arrive while the first ones run
+            pool = ProcessPoolExecutor(
+                max_workers=workers, mp_context=context, initializer=worker_init, initargs=(driver,)
+            )
 
         def submit(payload: dict[str, Any]) -> Any:
             # the pool starts its workers on submit, each with Ctrl+C held back until it
             # ignores it: one importing torch printed a KeyboardInterrupt traceback
-            with interrupts.sigint_blocked():
-                return pool.submit(execute_pool_job, payload, queue)
+            with interrupts.deferred(), interrupts.sigint_blocked():
+                try:
+                    future = pool.submit(execute_pool_job, payload, queue)
+                except BrokenProcessPool:  # a worker died while the driver was elsewhere
+                    raise died() from None
+                started.update(pool._processes or {})
+            return future
+
+        def result_of(future: Any) -> dict[str, Any]:
+            try:
+                return future.result()
+            except BrokenProcessPool:
+                raise died() from None
+
+        def died() -> WorkerDied:
+            return WorkerDied(
+                f"a worker process died ({_death_of(list(started.values()))}); "
+                "the study stopped and its other jobs keep their checkpoints"
+            )
 
         drive(
             payloads,
             submit,
             lambda pending: wait(pending, timeout=POLL_SECONDS, return_when=FIRST_COMPLETED),
-            lambda future: future.result(),
+            result_of,
             on_result,
             on_error,
             lambda: _drain(queue, on_progress),
             slots=workers,
         )
     except BaseException:
-        if pool is None:
-            raise
-        # shutdown() sets _processes to None, so take the list first (it was an AttributeError)
-        workers_started = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        stop_workers(workers_started)  # our own workers only
-        # Let the pool's manager thread see its dead workers and close its wake-up pipe now:
-        # closing it while the interpreter's exit hook writes to it printed "Exception ignored
-        # ... OSError: Bad file descriptor" after the one interrupt line (a race in
-        # concurrent.futures before Python 3.12). Bounded: a stuck thread must not hang the exit.
-        manager_thread = getattr(pool, "_executor_manager_thread", None)
-        if manager_thread is not None:
-            manager_thread.join(timeout=5.0)
-        remove_scratch([process.pid for process in workers_started])
+        with interrupts.deferred():  # a second Ctrl+C must not leave a process behind
+            _stop_pool(pool, started)
+            stop_manager(manager)
         raise
-    finally:
-        if manager is not None:
-            manager.shutdown()
-    # the workers take a few seconds to exit; let them while the driver writes the report
-    # (the interpreter still joins them before it exits)
-    pool.shutdown(wait=False)
+    with interrupts.deferred():
+        stop_manager(manager)
+        # the workers take a few seconds to exit; let them while the driver writes the report
+        # (the interpreter still joins them before it exits)
+        pool.shutdown(wait=False)
 
 
 def ray_runtime_env(address: str | None) -> dict[str, Any]:

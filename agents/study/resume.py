@@ -96,3 +96,65 @@ def schedule(jobs: list[Job], finished: set[str] | frozenset[str]) -> tuple[list
             waiting.add(stage.index)
     ready.sort(key=lambda job: (-job.cost, job.index))
     return ready, waiting
+
+
+#: what a sequential-protocol run records of its start and carry (written by the study's worker)
+CARRIED_FILE = "carried.json"
+
+
+def _sha256(path, cache: dict) -> str | None:
+    """The sha256 of a file (None when it cannot be read), each file read once per call."""
+    import hashlib
+
+    if path not in cache:
+        try:
+            digest = hashlib.sha256()
+            with open(path, "rb") as handle:
+                for block in iter(lambda: handle.read(1 << 20), b""):
+                    digest.update(block)
+            cache[path] = digest.hexdigest()
+        except OSError:
+            cache[path] = None
+    return cache[path]
+
+
+def _carried(run: PlannedRun) -> dict:
+    """The run's ``carried.json``; {} when it has none (written before it was recorded) or a damaged one."""
+    try:
+        data = json.loads(read_input_bytes(run.out_dir / CARRIED_FILE, 1 << 16))
+    except (OSError, ValueError, RecursionError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def broken_links(runs: list[PlannedRun], finished: set[str]) -> list[tuple[str, str]]:
+    """The finished runs of a sequential study whose chain link is not whole, with why:
+    a run a later maze starts from must hold its ``carry.pt``, the one it wrote; a run that
+    started from another must have started from what that run's ``carry.pt`` holds now (both
+    by sha256, as ``carried.json`` records; a run written before it has only the first check).
+    Such a run is not finished: it is trained again, and every later stage of its chain."""
+    cache: dict = {}
+    hands_on = {r.started_from for r in runs if r.started_from}
+    if not hands_on:
+        return []
+    by_name = {r.name: r for r in runs}
+    broken: list[tuple[str, str]] = []
+    for run in runs:  # maze by maze: a stage before the runs that start from it
+        if run.name not in finished:
+            continue
+        record = _carried(run)
+        carry = run.out_dir / "carry.pt"
+        problem = None
+        if run.name in hands_on:
+            if not carry.is_file():
+                problem = "its carry.pt (what the next maze starts from) is missing"
+            elif record.get("carry_sha256") not in (None, _sha256(carry, cache)):
+                problem = "its carry.pt is not the one it wrote"
+        before = by_name.get(run.started_from) if run.started_from else None
+        whole = before is not None and before.name in finished and before.name not in dict(broken)
+        if problem is None and whole and record.get("start_sha256"):
+            if record["start_sha256"] != _sha256(before.out_dir / "carry.pt", cache):
+                problem = f"it started from another file than {before.name}/carry.pt holds now"
+        if problem is not None:
+            broken.append((run.name, problem))
+    return broken

@@ -22,7 +22,7 @@ from agents.study.backends import default_workers, run_local, run_ray
 from agents.study.config import Study
 from agents.study.packing import Job, pack
 from agents.study.plan import PlannedRun, expand
-from agents.study.resume import run_is_finished, schedule
+from agents.study.resume import broken_links, run_is_finished, schedule
 from agents.study.retest import retest_finished
 from agents.study.worker import KEPT_JOBS_DIR, job_payload, write_run_files
 from sim.confine import make_dirs
@@ -258,6 +258,9 @@ def run_study(
     jobs = pack(runs, study.stack)
     _check_memory(study, jobs)
     finished = {r.name for r in runs if run_is_finished(r)}
+    for name, why in broken_links(runs, finished):  # what a later maze starts from, by content
+        finished.discard(name)
+        log(printable(f"{out_dir / 'runs' / name}: {why}; that stage is not finished: it trains again"))
     retest_finished(runs, finished, log)  # a test mode added to the config after they finished
     ready, waiting = schedule(jobs, finished)
     if only_algos is not None:

@@ -20,6 +20,9 @@ from typing import Any
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
 from agents.runs import interrupts
+from agents.runs.lock import LOCK_NAME
+from agents.study.kept import RETRAIN, check_kept_checkpoint, empty_folder, notice, open_kept
+from agents.study.lifeline import stop_if_orphaned
 from agents.study.packing import Job
 from sim.confine import add_root, make_dirs, remove_file, remove_root, remove_tree
 from sim.fileio import atomic_write_bytes, atomic_write_text, read_input_bytes
@@ -35,6 +38,8 @@ JOB_CHECKPOINT_EVERY = 100
 KEPT_JOBS_DIR = "jobs"
 #: what a kept job folder was made for: its runs' names and fingerprints, in payload order
 KEPT_JOB_FILE = "job.json"
+#: a sequential-protocol run's record of what it started from and hands on (``_carried_record``)
+CARRIED_FILE = "carried.json"
 
 
 def job_payload(job: Job, skip: set[str] | frozenset[str] = frozenset()) -> dict[str, Any]:
@@ -126,6 +131,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     kept = payload.get("keep_dir") if payload["kind"] == "dqn" else None
     scratch = Path(kept) if kept else Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
     keep = False  # a kept job folder stopped mid-training holds the checkpoint to resume from
+    lock = None  # a kept job folder's lock: this process owns the job's files now
     # a kept job is written below the study folder (DIR/jobs/job-N): no link there is followed
     root = Path(kept).parent.parent if kept else scratch
     add_root(root)
@@ -149,11 +155,16 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             if progress_queue is not None
             else None
         )
+        if kept:
+            lock = open_kept(scratch)
         checkpoints = _kept_checkpoints(scratch, specs, payload["runs"]) if kept else None
         _starts(payload, specs, scratch)
+        if checkpoints is not None:
+            check_kept_checkpoint(checkpoints, specs)
+        stop_if_orphaned()  # the driver is gone: write nothing more
         summaries = run_jobs(
             specs,
-            reporter,
+            _owned(reporter),
             checkpoint_dir=checkpoints,
             checkpoint_every=int(payload.get("checkpoint_every", JOB_CHECKPOINT_EVERY)),
         )
@@ -164,6 +175,9 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             for file in sorted(spec.out_dir.rglob("*")):
                 if file.is_file():
                     files[file.relative_to(spec.out_dir).as_posix()] = file.read_bytes()
+            carried = _carried_record(item, files)
+            if carried:
+                files[CARRIED_FILE] = carried
             runs[item["name"]] = files
             try:
                 train_seconds[item["name"]] = float(json.loads(files["train.json"])["wall_seconds"])
@@ -184,9 +198,36 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
         keep = bool(kept)
         raise
     finally:
-        if not keep:  # done (its runs are in the result) or failed
+        if not keep and (lock is not None or not kept):  # done (its runs are in the result) or failed
             remove_tree(scratch, quiet=True)
+        if lock is not None:
+            lock.release()
         remove_root(root)
+
+
+def _carried_record(item: dict[str, Any], files: dict[str, bytes]) -> bytes | None:
+    """``carried.json`` of a sequential-protocol run: the sha256 of the file it started from
+    and of the ``carry.pt`` it hands on, so a resumed study checks both by content
+    (``agents.study.resume.broken_links``); None for a run that neither starts from nor hands on."""
+    record = {}
+    if item.get("start"):
+        record["started_from"] = str(item["start"]["from"])
+        record["start_sha256"] = hashlib.sha256(item["start"]["bytes"]).hexdigest()
+    if "carry.pt" in files:
+        record["carry_sha256"] = hashlib.sha256(files["carry.pt"]).hexdigest()
+    return json.dumps(record).encode() if record else None
+
+
+def _owned(reporter: Any) -> Any:
+    """The per-episode callback of a job: it ends a worker whose driver is gone before the
+    episode's checkpoint is written (``agents.study.lifeline``), then reports progress."""
+
+    def episode(index: int, record: dict[str, Any]) -> None:
+        stop_if_orphaned()
+        if reporter is not None:
+            reporter(index, record)
+
+    return episode
 
 
 def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]]) -> Path:
@@ -204,12 +245,17 @@ def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]]) ->
         made_for.append(entry)
     record = folder / KEPT_JOB_FILE
     try:
-        same = json.loads(record.read_text(encoding="utf-8")) == made_for
-    except (OSError, ValueError):
-        same = False
+        same = json.loads(read_input_bytes(record, 1 << 20)) == made_for
+        why = "was made for other runs or another start"
+    except FileNotFoundError:
+        same, why = False, None  # a new job folder
+    except (OSError, ValueError, RecursionError) as exc:  # nested 200 000 deep: RecursionError
+        same, why = False, f"cannot be read ({getattr(exc, 'strerror', None) or type(exc).__name__})"
     if not same:
-        remove_tree(folder)
-        make_dirs(folder)
+        make_dirs(folder)  # made by its lock already, unless called on its own
+        if why and any(entry.name != LOCK_NAME for entry in folder.iterdir()):
+            notice(f"{record}: {why}; {RETRAIN}")
+        empty_folder(folder)  # its lock stays: this process holds it
         atomic_write_text(record, json.dumps(made_for))
     return folder / "checkpoint"
 
@@ -226,6 +272,7 @@ def _starts(payload: dict[str, Any], specs: list, scratch: Path) -> None:
             make_dirs(folder)  # a kept job folder has it from before
             atomic_write_bytes(folder / start["name"], start["bytes"])
             start_from_folder(spec, folder, str(start["from"]))
+            spec.start_sha256 = hashlib.sha256(start["bytes"]).hexdigest()
 
 
 def write_run_files(folder: Path, files: dict[str, bytes]) -> None:
