@@ -94,6 +94,8 @@ def _shown(path: Path) -> str:
 
 
 def _shipped_hint(kind: str, inside: str) -> str:
+    if kind == "agents":  # a new name under saves/agents
+        return "it holds only the shipped agents: give another --out"
     if kind == "agent":
         return (
             f"to train it yourself, copy it first: cp -r {inside} my-agent, then python main.py "
@@ -111,8 +113,9 @@ def check_shipped(path: str | os.PathLike) -> None:
         if real == folder or folder in real.parents:
             # the shipped item itself (saves/agents/seeing-10x10) is what the user can copy
             inside = folder if real == folder else folder / real.relative_to(folder).parts[0]
-            shown = _shown(inside if kind == "agent" else folder)
-            raise ShippedError(shown, _shipped_hint(kind, shown))
+            agent = kind == "agent" and os.path.isfile(inside / "run.yaml")
+            shown = _shown(inside if agent else folder)
+            raise ShippedError(shown, _shipped_hint(kind if agent or kind == "maze" else "agents", shown))
 
 
 def _root_of(path: str) -> str | None:
