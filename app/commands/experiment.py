@@ -130,7 +130,7 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
     import json
 
     from agents.study.report import display, figure_path, pick_path_episode
-    from sim.astar import astar
+    from sim.astar import shortest_path
 
     by_name = {r.name: r for r in runs}
     written = []
@@ -147,7 +147,7 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
             episode = pick_path_episode(data.get("episodes", []))
             if episode is None:
                 continue
-            shortest = astar(run.maze.walls, run.maze.start, run.maze.goal)
+            shortest = shortest_path(run.maze.walls, run.maze.start, run.maze.goal)  # as the app draws it
             outcome = episode.get("reason", "?")
             panels.append(
                 {
