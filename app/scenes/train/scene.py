@@ -224,8 +224,7 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
     def set_speed(self, index: int) -> None:
         """Choose a speed from ``SPEEDS`` (kept for the next start)."""
         self.controller.set_speed(index)
-        if not self.controller.watching:
-            self.game.remember(speed=self.controller.speed)
+        self.game.remember(speed=self.controller.speed)
         slider = getattr(self, "speed_slider", None)
         if (
             self.active
