@@ -164,13 +164,12 @@ class Maze:
                 f"{source}: the file is empty; a maze file needs at least `format: {FORMAT}` and a `grid:`"
             )
         try:
-            node = yaml.compose(text, Loader=yaml.SafeLoader)  # for duplicate keys and line numbers
-            data = parse_yaml(text, source)  # refuses alias bombs and unbuildable scalars
+            node = yaml.compose(text, Loader=yaml.SafeLoader)  # for the grid rows' line numbers
+            data = parse_yaml(text, source)  # refuses alias bombs, keys given twice, unbuildable scalars
         except (yaml.YAMLError, RecursionError) as exc:
             raise MazeError(yaml_problem(source, exc, text)) from None
         except YamlFileError as exc:
             raise MazeError(str(exc)) from None
-        _reject_duplicate_keys(node, source)
         return _maze_from_data(data, source, default_name, grid_lines=_grid_line_numbers(node))
 
     @classmethod
@@ -182,29 +181,6 @@ class Maze:
         except YamlFileError as exc:
             raise MazeError(str(exc)) from None
         return cls.from_text(text, source=str(path), default_name=path.stem)
-
-
-def _reject_duplicate_keys(node: Any, source: str) -> None:
-    """YAML silently keeps the last of two equal keys; a maze file must not say a thing twice."""
-    seen_nodes: set[int] = set()
-    stack = [node]
-    while stack:
-        current = stack.pop()
-        if current is None or id(current) in seen_nodes:
-            continue
-        seen_nodes.add(id(current))
-        if isinstance(current, yaml.MappingNode):
-            keys: set[tuple[str, str]] = set()
-            for key, value in current.value:
-                if isinstance(key, yaml.ScalarNode):
-                    if (key.tag, key.value) in keys:
-                        raise MazeError(
-                            f"{source}: line {key.start_mark.line + 1}: key {key.value!r} appears twice; keep one"
-                        )
-                    keys.add((key.tag, key.value))
-                stack.append(value)
-        elif isinstance(current, yaml.SequenceNode):
-            stack.extend(current.value)
 
 
 def _grid_line_numbers(node: Any) -> list[int] | None:

@@ -12,12 +12,14 @@ with an exception that is not a YAML error, or hang it:
   stand for billions of values (the "billion laughs"), or for a list that contains itself;
   whatever walks the data next (``repr`` in an error message, ``json.dumps``) hangs, runs
   out of memory or raises ``ValueError``;
+- a key given twice in one mapping: YAML keeps the last one without a word, so a file that
+  says a thing twice would mean its second saying;
 - a scalar that YAML resolves to an int or a date but Python cannot build (an integer of
   more than 4300 digits, ``2024-13-45``) raises a plain ``ValueError``; an explicit tag on
   a value that does not fit it (``!!int`` with nothing after it, ``!!bool maybe``,
   ``!!timestamp x``) raises ``IndexError``, ``KeyError`` or ``AttributeError`` inside PyYAML.
 
-:func:`safe_load` refuses both with a ``yaml.YAMLError`` (a ``MarkedYAMLError`` carrying the
+:func:`safe_load` refuses all three with a ``yaml.YAMLError`` (a ``MarkedYAMLError`` carrying the
 line), so each loader's existing "not valid YAML" handling reports them.
 """
 
@@ -28,7 +30,7 @@ from typing import Any, NamedTuple
 
 import yaml
 from yaml.constructor import ConstructorError
-from yaml.nodes import MappingNode, Node, SequenceNode
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from sim.fileio import NotAFileError, read_input_bytes
 
@@ -124,15 +126,47 @@ def expansion_problem(root: Node | None, limit: int = MAX_YAML_VALUES) -> Constr
     return None
 
 
+class DuplicateKeyError(ConstructorError):
+    """A mapping that gives one key twice (``key`` is the key's text)."""
+
+    def __init__(self, key: str, mark: Any):
+        super().__init__(None, None, f"key {key!r} appears twice; keep one", mark)
+        self.key = key
+
+
+def duplicate_key_problem(root: Node | None) -> DuplicateKeyError | None:
+    """The first mapping key of the composed document ``root`` given twice in its mapping
+    (same tag and text: ``1`` and ``"1"`` differ), or ``None``."""
+    seen: set[int] = set()
+    stack = [root] if root is not None else []
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:  # an alias: its anchor was checked
+            continue
+        seen.add(id(node))
+        if isinstance(node, MappingNode):
+            keys: set[tuple[str, str]] = set()
+            for key, value in node.value:
+                if isinstance(key, ScalarNode):
+                    if (key.tag, key.value) in keys:
+                        return DuplicateKeyError(key.value, key.start_mark)
+                    keys.add((key.tag, key.value))
+                stack.append(value)
+        elif isinstance(node, SequenceNode):
+            stack.extend(node.value)
+    return None
+
+
 def safe_load(text: str | bytes) -> Any:
-    """``yaml.safe_load(text)``, refusing alias bombs, self-references and unbuildable scalars.
+    """``yaml.safe_load(text)``, refusing alias bombs, self-references, keys given twice and
+    unbuildable scalars.
 
     Every problem raises a ``yaml.YAMLError``.
     """
     loader = _Loader(text)
     try:
         root = loader.get_single_node()
-        problem = expansion_problem(root)
+        problem = expansion_problem(root) or duplicate_key_problem(root)
         if problem is not None:
             raise problem
         return None if root is None else loader.construct_document(root)
@@ -144,7 +178,7 @@ class YamlFileError(ValueError):
     """A YAML input that cannot be read as plain data; the message is one line for the user.
 
     ``kind`` says which check failed: ``missing``, ``unreadable``, ``size``, ``binary``,
-    ``encoding``, ``yaml`` or ``depth``."""
+    ``encoding``, ``yaml``, ``duplicate`` (a key given twice) or ``depth``."""
 
     def __init__(self, message: str, kind: str):
         super().__init__(message)
@@ -162,6 +196,8 @@ def yaml_problem(source: str, exc: BaseException, text: str | None = None) -> st
     """The one error line of a YAML document that did not parse: where it broke and what to fix."""
     if isinstance(exc, RecursionError):
         return f"{source}: nested too deeply; write the values out flat"
+    if isinstance(exc, DuplicateKeyError):  # valid YAML, so no hint about quotes and colons
+        return f"{source}: line {exc.problem_mark.line + 1}: {exc.problem}"
     mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
     if mark is not None:
         where = f"line {mark.line + 1}, column {mark.column + 1}"
@@ -186,7 +222,8 @@ def parse_yaml(text: str, source: str) -> Any:
     try:
         return safe_load(text)
     except yaml.YAMLError as exc:
-        raise YamlFileError(yaml_problem(source, exc, text), "yaml") from None
+        kind = "duplicate" if isinstance(exc, DuplicateKeyError) else "yaml"
+        raise YamlFileError(yaml_problem(source, exc, text), kind) from None
     except RecursionError as exc:
         raise YamlFileError(yaml_problem(source, exc), "depth") from None
 

@@ -156,3 +156,36 @@ def test_obstacle_penalty_reaches_the_env():
             AgentConfig.for_algo("ddqna", obstacle_penalty=bad)
     with pytest.raises(AgentError, match="standard reward"):
         AgentConfig.for_algo("ddqn", obstacle_penalty=0.0)
+
+
+@pytest.mark.parametrize(
+    "name, value",
+    [
+        ("dropout", 1.0),  # every unit dropped: 1 / (1 - p) was a ZeroDivisionError
+        ("dropout", 1),
+        ("dropout", -0.1),
+        ("gamma", 1.5),
+        ("epsilon_start", float("nan")),
+        ("epsilon_end", -0.01),
+        ("epsilon_decay", 1.01),
+        ("guidance_decay", float("inf")),
+    ],
+)
+def test_probability_settings_stay_in_their_range(name, value):
+    with pytest.raises(AgentError, match=rf"^{name} must be a number in \[0, 1[\])], got"):
+        AgentConfig.from_dict({name: value})
+    assert AgentConfig.from_dict({"dropout": 0.0, "gamma": 1.0, "epsilon_decay": 1.0}).dropout == 0.0
+
+
+def test_dropout_one_from_the_command_line_is_one_line(tmp_path):
+    from inprocess import run_main
+
+    proc = run_main(
+        "train", "saves/mazes/paper/env-01.yaml", "--out", str(tmp_path / "r"), "--set", "dropout=1.0"
+    )
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert (
+        proc.stderr.strip().splitlines() == [proc.stderr.strip()]
+        and "dropout must be a number in [0, 1)" in proc.stderr
+    )
+    assert not (tmp_path / "r").exists()

@@ -30,7 +30,10 @@ MAZE = "saves/mazes/paper/env-01.yaml"
 
 
 def write_config(tmp_path: Path, text: str, name: str = "study.yaml") -> Path:
+    """``text`` as a study file, with the format line first unless ``text`` has its own."""
     path = tmp_path / name
+    if "format:" not in text and text.lstrip().startswith(("mazes", "algos", "name")):
+        text = "format: ddqna-experiment/1\n" + text
     path.write_text(text, encoding="utf-8")
     return path
 
@@ -131,6 +134,25 @@ def test_duplicate_maze_names_are_refused(tmp_path):
     path = write_config(tmp_path, f"mazes: [{MAZE}, copy.yaml]\nalgos: [ddqna]\n")
     with pytest.raises(AgentError, match="both named 'env-01'"):
         load_study(path)
+
+
+def test_a_config_without_its_format_line_is_refused(tmp_path):
+    path = tmp_path / "study.yaml"
+    path.write_text(f"mazes: [{MAZE}]\nalgos: [ddqna]\n")
+    with pytest.raises(AgentError) as info:
+        load_study(path)
+    assert (
+        str(info.value) == f"{path}: format: is missing; add `format: ddqna-experiment/1` as the first line"
+    )
+
+
+def test_a_maze_twice_in_a_sequential_study_is_refused_by_name(tmp_path):
+    twice = f"mazes: [{MAZE}, saves/mazes/paper/env-02.yaml, {MAZE}]\nalgos: [ddqna]\n"
+    assert [m.name for _, m in load_study(write_config(tmp_path, twice)).mazes] == ["env-01", "env-02"]
+    path = write_config(tmp_path, twice + "protocol: sequential\n")
+    with pytest.raises(AgentError) as info:
+        load_study(path)
+    assert str(info.value).startswith(f"{path}: mazes: 'env-01' (") and "is listed twice" in str(info.value)
 
 
 def test_cli_bad_config_is_one_line_exit_2(tmp_path):

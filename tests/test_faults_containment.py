@@ -95,6 +95,7 @@ def test_a_study_of_hostile_maze_names_writes_only_under_out(tmp_path):
     config.write_text(
         yaml.safe_dump(
             {
+                "format": "ddqna-experiment/1",
                 "name": "evil \x1b[31m study\n",
                 "mazes": mazes,
                 "algos": ["ddqna"],
@@ -145,7 +146,7 @@ def test_an_empty_out_is_refused_with_one_line(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_generate_replaces_a_maze_file_but_not_another_file_without_force(tmp_path):
+def test_generate_replaces_no_file_without_force_and_never_a_link(tmp_path):
     precious = tmp_path / "passwd"
     precious.write_text("root:x:0:0:root:/root:/bin/bash\n")
     proc = run_main("generate", "--out", str(precious))
@@ -153,12 +154,29 @@ def test_generate_replaces_a_maze_file_but_not_another_file_without_force(tmp_pa
     assert precious.read_text().startswith("root:x:0:0")
     maze = tmp_path / "maze.yaml"
     assert run_main("generate", "--out", str(maze), "--seed", "1").returncode == 0
-    first = maze.read_text()
-    assert run_main("generate", "--out", str(maze), "--seed", "2").returncode == 0  # a maze file: replaced
-    assert maze.read_text() != first
+    # a file that starts like a maze may hold more (notes, another maze): it was replaced
+    notes = maze.read_text() + "# my notes on this maze\n"
+    maze.write_text(notes)
+    proc = run_main("generate", "--out", str(maze), "--seed", "2")
+    assert proc.returncode == 2 and "already exists" in proc.stderr and len(proc.stderr.splitlines()) == 1
+    assert maze.read_text() == notes
+    assert run_main("generate", "--out", str(maze), "--seed", "2", "--force").returncode == 0
+    assert maze.read_text() != notes
     assert run_main("generate", "--out", str(tmp_path)).returncode == 2  # a folder: never
     assert run_main("generate", "--out", str(precious), "--force").returncode == 0
     assert "format: ddqna-maze/1" in precious.read_text()
+    target = tmp_path / "target.yaml"
+    target.write_text("format: ddqna-maze/1\n# the rest of it\n")
+    link = tmp_path / "link.yaml"
+    link.symlink_to(target)
+    for force in ([], ["--force"]):  # a link: never, not even forced
+        proc = run_main("generate", "--out", str(link), *force)
+        assert proc.returncode == 2 and "is a link" in proc.stderr and len(proc.stderr.splitlines()) == 1
+    assert link.is_symlink() and target.read_text() == "format: ddqna-maze/1\n# the rest of it\n"
+    dangling = tmp_path / "dangling.yaml"
+    dangling.symlink_to(tmp_path / "nowhere.yaml")
+    assert run_main("generate", "--out", str(dangling)).returncode == 2
+    assert not (tmp_path / "nowhere.yaml").exists()
 
 
 def test_printable_shows_control_characters_as_escapes():
@@ -182,6 +200,10 @@ def test_two_mazes_whose_names_make_one_folder_name_are_refused_naming_the_mazes
         path.write_text(yaml.safe_dump({"format": "ddqna-maze/1", "name": name, "grid": grid}))
         mazes.append(str(path))
     config = tmp_path / "study.yaml"
-    config.write_text(yaml.safe_dump({"name": "clash", "mazes": mazes, "algos": ["ddqna"], "seeds": 1}))
+    config.write_text(
+        yaml.safe_dump(
+            {"format": "ddqna-experiment/1", "name": "clash", "mazes": mazes, "algos": ["ddqna"], "seeds": 1}
+        )
+    )
     with pytest.raises(AgentError, match=r"mazes: the mazes named 'a b', 'a/b' make one run folder name"):
         expand(load_study(config), tmp_path / "out")

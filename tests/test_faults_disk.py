@@ -132,7 +132,16 @@ def test_a_study_job_that_hits_a_full_disk_says_so_in_one_line(tmp_path, monkeyp
     monkeypatch.setattr(backends, "execute_job", too_large)
     config = tmp_path / "study.yaml"
     config.write_text(
-        yaml.safe_dump({"name": "full", "mazes": [str(ENV01)], "algos": ["ddqna"], "seeds": 1, "episodes": 2})
+        yaml.safe_dump(
+            {
+                "format": "ddqna-experiment/1",
+                "name": "full",
+                "mazes": [str(ENV01)],
+                "algos": ["ddqna"],
+                "seeds": 1,
+                "episodes": 2,
+            }
+        )
     )
     proc = run_main("experiment", str(config), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr  # a disk error: 2

@@ -68,6 +68,7 @@ def study(tmp_path_factory):
     config.write_text(
         yaml.safe_dump(
             {
+                "format": "ddqna-experiment/1",
                 "name": "stale",
                 "mazes": [str(maze)],
                 "algos": ["ddqna"],

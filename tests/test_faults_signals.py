@@ -33,7 +33,8 @@ atexit.register(hold)
 sys.argv = ["main.py", "plan", sys.argv[2]]
 runpy.run_path("main.py", run_name="__main__")
 """
-STUDY = """name: faults
+STUDY = """format: ddqna-experiment/1
+name: faults
 mazes: [{maze}]
 algos: [ddqna, ddqn]
 seeds: 1

@@ -116,7 +116,9 @@ def test_test_and_experiment_on_a_full_disk(small_disk, tmp_path):
     assert_names_a_file(main_py("test", str(run), "--episodes", "50"), run)
     assert (run / "test.json").read_bytes() == old and not temporaries(small_disk)
     study = tmp_path / "study.yaml"
-    study.write_text(f"mazes: [{ENV01}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 5\ntest_episodes: 2\n")
+    study.write_text(
+        f"format: ddqna-experiment/1\nmazes: [{ENV01}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 5\ntest_episodes: 2\n"
+    )
     assert_names_a_file(
         main_py("experiment", str(study), "--out", str(small_disk / "study"), "--workers", "1", "--quiet"),
         small_disk,

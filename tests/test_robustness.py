@@ -41,7 +41,9 @@ TINY = ["--algo", "ddqna", "--episodes", "12", "--seed", "1", "--quiet", "--test
 def test_a_locked_folder_is_refused_by_train_test_and_experiment(tmp_path):
     out = tmp_path / "run"
     study = tmp_path / "study.yaml"
-    study.write_text(f"mazes: [{ENV01}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 2\ntest_episodes: 1\n")
+    study.write_text(
+        f"format: ddqna-experiment/1\nmazes: [{ENV01}]\nalgos: [ddqna]\nseeds: 1\nepisodes: 2\ntest_episodes: 1\n"
+    )
     with FolderLock(out):
         for args in (
             ["train", ENV01, "--out", str(out), *TINY],

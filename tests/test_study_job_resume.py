@@ -39,6 +39,7 @@ def tiny_study(folder, **fields):
     to or replace its keys."""
     config = folder / "study.yaml"
     study = {
+        "format": "ddqna-experiment/1",
         "name": "kept",
         "mazes": [str(ENV01)],
         "algos": ["ddqna"],

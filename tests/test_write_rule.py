@@ -60,6 +60,7 @@ def tiny_study(tmp_path: Path) -> Path:
     config.write_text(
         yaml.safe_dump(
             {
+                "format": "ddqna-experiment/1",
                 "name": "links",
                 "mazes": [str(ENV01)],
                 "algos": ["ddqna"],

@@ -107,3 +107,34 @@ def test_a_deeply_nested_run_yaml_in_a_study_is_an_unfinished_run(tmp_path):
     again = run_main("experiment", str(config), "--out", str(out), "--workers", "1", "--quiet")
     assert again.returncode == 0, again.stderr
     assert run_is_finished(run)
+
+
+def test_every_loader_refuses_a_key_given_twice(tmp_path):
+    """YAML keeps the second of two equal keys without a word; every file the program reads
+    refuses it in one line naming the line and the key."""
+    maze = Path(__file__).resolve().parent.parent / "saves" / "mazes" / "paper" / "env-01.yaml"
+    twice = tmp_path / "twice.yaml"
+
+    def refused(error, loader, text, line, key):
+        twice.write_text(text)
+        with pytest.raises(error) as caught:
+            loader(twice)
+        assert str(caught.value) == f"{twice}: line {line}: key {key!r} appears twice; keep one"
+
+    refused(MazeError, Maze.load, maze.read_text().replace("name: env-01\n", "name: a\nname: b\n"), 3, "name")
+    refused(AgentError, AgentConfig.from_yaml, "hidden: 8\ngamma: 0.9\nhidden: 16\n", 3, "hidden")
+    study = TINY_STUDY.format(maze=maze).replace("seeds: 1\n", "seeds: 1\nepisodes: 5\n")
+    refused(AgentError, load_study, study, 7, "episodes")
+    nested = TINY_STUDY.format(maze=maze).replace("max_steps: 30,", "max_steps: 30, max_steps: 40,")
+    refused(AgentError, load_study, nested, 8, "max_steps")
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "run.yaml").write_text("format: ddqna-run/1\nalgo: ddqna\nalgo: ppo\n")
+    with pytest.raises(AgentError, match="line 3: key 'algo' appears twice"):
+        read_run_yaml(run)
+    twice.write_text('"1": a\n"1": b\n')
+    with pytest.raises(YamlFileError, match="line 2: key '1' appears twice") as caught:
+        read_yaml(twice, 1000, "a test file")
+    assert caught.value.kind == "duplicate"
+    twice.write_text("1: a\n'1': b\nx: &m {k: 1}\ny: *m\n")  # an int and a text key differ; aliases are fine
+    assert read_yaml(twice, 1000, "a test file").data == {1: "a", "1": "b", "x": {"k": 1}, "y": {"k": 1}}

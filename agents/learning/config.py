@@ -179,8 +179,16 @@ class AgentConfig:
                 raise AgentError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
         for name in ("epsilon_start", "epsilon_end", "epsilon_decay", "gamma", "dropout", "guidance_decay"):
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
-                raise AgentError(f"{name} must be a number in [0, 1], got {value!r}")
+            # dropout 1 drops every unit, and the kept ones' scale 1 / (1 - p) divides by zero
+            below_one = name == "dropout"
+            if (
+                not isinstance(value, (int, float))
+                or isinstance(value, bool)
+                or not (0.0 <= value < 1.0 if below_one else 0.0 <= value <= 1.0)
+            ):
+                raise AgentError(
+                    f"{name} must be a number in [0, {'1)' if below_one else '1]'}, got {value!r}"
+                )
         self._check_combinations()
 
     def _check_local_settings(self) -> None:

@@ -1,6 +1,6 @@
 """A study's config file: read, validated and parsed into a :class:`Study`.
 
-Config (``format: ddqna-experiment/1``; unknown keys are refused)::
+Config (``format: ddqna-experiment/1`` is required, as in a maze file; unknown keys are refused)::
 
     name: paper                      # defaults to the file's stem
     description: Tables 6 and 7 ...
@@ -187,7 +187,10 @@ def _maze_files(path: Path, entry: Any) -> list[Path]:
     raise config_error(path, "mazes", f"{entry!r} matches no file (looked in {path.parent} and {ROOT})")
 
 
-def _resolve_mazes(path: Path, data: Any) -> list[tuple[Path, Maze]]:
+def _resolve_mazes(path: Path, data: Any, sequential: bool = False) -> list[tuple[Path, Maze]]:
+    """The study's mazes in order; a file named twice counts once, but in a ``sequential``
+    study (one agent through the mazes in order) it is refused: its two stages would share
+    one run folder."""
     if isinstance(data, str):
         data = [data]
     if not isinstance(data, list) or not data:
@@ -203,6 +206,12 @@ def _resolve_mazes(path: Path, data: Any) -> list[tuple[Path, Maze]]:
             raise AgentError(f"{path}: mazes: {exc}") from None
         if maze.name in names:
             if names[maze.name].resolve() == maze_path.resolve():
+                if sequential:
+                    raise config_error(
+                        path,
+                        "mazes",
+                        f"{maze.name!r} ({maze_path}) is listed twice; a sequential study trains each maze once, so keep one",
+                    )
                 continue
             raise config_error(
                 path,
@@ -291,7 +300,9 @@ def _read_mapping(path: Path) -> tuple[dict[str, Any], bytes]:
     unknown = [k for k in data if k not in KNOWN_KEYS]
     if unknown:
         raise AgentError(f"{path}: unknown key {unknown[0]!r}; known keys are {', '.join(KNOWN_KEYS)}")
-    fmt = data.get("format", EXPERIMENT_FORMAT)
+    if "format" not in data:  # as in a maze file: a file that does not say what it is is not read
+        raise config_error(path, "format", f"is missing; add `format: {EXPERIMENT_FORMAT}` as the first line")
+    fmt = data["format"]
     if fmt != EXPERIMENT_FORMAT:
         raise config_error(path, "format", f"is {fmt!r}; this program reads {EXPERIMENT_FORMAT!r}")
     for key in ("mazes", "algos"):
@@ -355,7 +366,7 @@ def load_study(path: str | os.PathLike) -> Study:
         path=path,
         name=name,
         description=description,
-        mazes=_resolve_mazes(path, data["mazes"]),
+        mazes=_resolve_mazes(path, data["mazes"], protocol == "sequential"),
         algos=_algos(path, data["algos"]),
         seeds=_seeds(path, data.get("seeds")),
         episodes=episodes,

@@ -39,32 +39,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--name", default=None, help="the maze's name (default: from the size and seed)")
     p.add_argument("--out", type=path_arg, required=True, help="maze file to write (.yaml)")
-    p.add_argument("--force", action="store_true", help="replace --out even when it is not a maze file")
-
-
-def is_maze_file(path: Path) -> bool:
-    """True when ``path`` is a regular file that says it is a maze (``format: ddqna-maze/1``),
-    valid or not: the only kind of file ``generate`` replaces without ``--force``."""
-    from sim.fileio import read_input_bytes
-    from sim.maze import FORMAT
-    from sim.yamlsafe import safe_load
-
-    try:
-        raw = read_input_bytes(path, 1 << 20)
-        data = safe_load(raw.decode("utf-8")) if len(raw) <= 1 << 20 else None
-    except Exception:  # unreadable, not text, not YAML, nested too deeply: not a maze file
-        return False
-    return isinstance(data, dict) and data.get("format") == FORMAT
+    p.add_argument(
+        "--force", action="store_true", help="replace --out when it exists (never a folder or a link)"
+    )
 
 
 def check_out(out: Path, force: bool) -> None:
-    """Refuse to replace a folder, or without ``force`` a file that is not a maze file."""
+    """Refuse a folder and a link always, and without ``force`` any file already there: a
+    file that only starts like a maze may hold work the new maze would replace, and a link
+    is someone's pointer to another file, which a maze must neither reach nor replace."""
+    if os.path.islink(out):
+        raise UserError(f"--out {printable(out)}: is a link; give the path of the maze file itself")
     if os.path.isdir(out):
         raise UserError(f"--out {printable(out)}: is a folder; give the maze file to write")
-    if os.path.lexists(out) and not force and not is_maze_file(out):
+    if os.path.lexists(out) and not force:
         raise UserError(
-            f"--out {printable(out)}: exists and is not a maze file; choose another name, "
-            "or add --force to replace it"
+            f"--out {printable(out)}: already exists; choose another name, or add --force to replace it"
         )
 
 
