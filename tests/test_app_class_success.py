@@ -126,7 +126,7 @@ def test_quit_without_saving_does_not_offer_the_training_again(games, tmp_path):
     game = games()
     open_scene(game, MenuScene(game))
     train = train_scene(game)
-    for _ in range(30):
+    while train.run.episode < 1:  # a run worth the quit question: one whole episode
         train.step_once()
     game.autosave_scenes()  # an autosave from earlier in the session
     assert (tmp_path / "autosave" / "train" / "run.yaml").is_file()
@@ -184,7 +184,8 @@ def test_training_waits_behind_the_quit_question(game):
     train.set_speed(5)  # 60 steps a second: one step a frame
     train.playing = True
     game.run_frames(10)
-    assert train.run.env_steps > 0
+    while train.run.episode < 1:  # a run worth the quit question: one whole episode
+        train.step_once()
     post(pygame.QUIT)
     game.run_frames(1)
     assert game.modal is not None
@@ -304,14 +305,17 @@ def test_plots_have_axes_and_outliers_do_not_flatten_the_reward_curve():
     from app.ui.plots import PlotPanel
     from app.ui.text import TextCache
 
+    pygame.font.init()  # alone, no game has started pygame's fonts
     values = np.concatenate([np.linspace(-300, 100, 200), [-10_000_000.0, -9_000_000.0]])
     panel = PlotPanel("episode reward", (255, 255, 255), smooth=10, robust=True)
     lo, hi = panel.y_limits(values)
     assert lo > -1000 and hi >= 99  # the bulk sets the scale, not the two loops
     text = TextCache()
     text.record = []
-    panel.draw(pygame.Surface((300, 120)), pygame.Rect(0, 0, 300, 120), values, text, 14, now=0.0)
+    panel.draw(pygame.Surface((420, 120)), pygame.Rect(0, 0, 420, 120), values, text, 14, now=0.0)
     drawn = [t for t, _ in text.record]
+    rects = [r for t, r in text.record if t in ("episode 1", "202", "2 off the scale, drawn at its edge")]
+    assert len(rects) == 3 and not any(a.colliderect(b) for i, a in enumerate(rects) for b in rects[i + 1 :])
     assert "episode 1" in drawn and "202" in drawn  # the x axis: episodes 1 … n
     assert str(int(round(hi))) in drawn  # the y axis: its range
     assert "2 off the scale, drawn at its edge" in drawn

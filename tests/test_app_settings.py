@@ -184,3 +184,17 @@ def test_a_game_without_settings_writes_nothing(tmp_path, settings_file):
     game.set_ui_scale(1.5)
     game.shutdown()
     assert not settings_file.exists()
+
+
+def test_the_shipped_mazes_folder_is_never_the_last_folder(tmp_path, settings_file):
+    """Opening a paper maze must not make a later Save as… propose the read-only shipped folder."""
+    from app.scenes.editor import EditorScene
+
+    game = new_game(tmp_path, Settings.load())
+    before = game.mazes_dir
+    editor = open_scene(game, EditorScene(game))
+    editor._open_file_dialog()
+    game._dialog_callback(PAPER / "env-02.yaml")
+    assert editor.model.name == "env-02"
+    assert game.mazes_dir == before and "last_folder" not in Settings.load().values
+    game.shutdown()

@@ -153,8 +153,9 @@ class ModalHost:
             picked = callback
 
             def callback(path: Path) -> None:
-                self.mazes_dir = Path(path).parent
-                self.remember(last_folder=self.mazes_dir.resolve())
+                if _keeps_folder(Path(path).parent):
+                    self.mazes_dir = Path(path).parent
+                    self.remember(last_folder=self.mazes_dir.resolve())
                 picked(path)
 
         self._dialog_callback = callback
@@ -226,6 +227,16 @@ class ModalHost:
             except OSError as exc:
                 self.notify(f"cannot remove the training autosave: {exc.strerror or exc}", error=True)
         self.quit()
+
+
+def _keeps_folder(folder: Path) -> bool:
+    """True for a folder the next file dialog may start in: any but the shipped mazes' folder
+    (``saves/mazes/paper``, read-only to Save: a Save as… must not propose it)."""
+    from app import data_root
+
+    shipped = (data_root() / "saves" / "mazes" / "paper").resolve()
+    folder = Path(folder).resolve()
+    return folder != shipped and shipped not in folder.parents
 
 
 def _holds_unsaved_work(scene) -> bool:
