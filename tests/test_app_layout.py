@@ -384,8 +384,9 @@ def test_projector_layout_shows_the_maze_large_and_the_numbers_that_matter(tmp_p
             if name == "train":
                 panel = game.scene.panel.text
                 drawn = [t for t, _ in game.text.record]
-                if panel.hidden_above or panel.hidden_below:
-                    problems.append(f"{where}: the panel scrolls ({panel.hidden_below} lines below)")
+                # what does not fit (the explanation of a failing test) scrolls, after these
+                if panel.hidden_above:
+                    problems.append(f"{where}: the panel starts scrolled ({panel.hidden_above} lines above)")
                 for essential in ESSENTIALS:
                     if not any(t.startswith(essential) for t in drawn):
                         problems.append(f"{where}: {essential!r} is not on screen")

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import pygame
 
-from app.ui.text import TextCache
+from app.ui.text import TextCache, fit_text, wrap_text
 from app.ui.theme import ACCENT, BAD, SIZE_BODY, SIZE_HEAD, TEXT
 
 
@@ -42,22 +42,40 @@ class Canvas:
         return self.size[1] - self.status_height
 
 
+#: A long message wraps over at most this many lines (the line grows upward over the scene).
+MESSAGE_LINES = 3
+
+
+def message_lines(canvas: Canvas, text: str) -> list[str]:
+    """``text`` wrapped to the window's width in at most ``MESSAGE_LINES`` lines (an ellipsis
+    ends the last only when even they cannot hold it)."""
+    size, width = canvas.px(SIZE_BODY), canvas.size[0] - canvas.px(24)
+    lines = wrap_text(canvas.text, text, size, width)
+    if len(lines) > MESSAGE_LINES:
+        lines = lines[: MESSAGE_LINES - 1] + [
+            fit_text(canvas.text, " ".join(lines[MESSAGE_LINES - 1 :]), size, width)
+        ]
+    return [fit_text(canvas.text, line, size, width) for line in lines]
+
+
 def draw_message_line(canvas: Canvas, text: str, error: bool) -> None:
-    """The message line at the bottom of the window (a long message is shortened, never drawn off it)."""
+    """The message line at the bottom of the window; a long message (a path in an error) wraps,
+    the line growing upward over the scene for the seconds it is shown, never cut at the edge."""
     size = canvas.px(SIZE_BODY)
     cache, screen = canvas.text, canvas.screen
-    surf = cache.render(text, size, BAD if error else TEXT)
+    colour = BAD if error else TEXT
+    lines = message_lines(canvas, text)
     w, h = canvas.size
-    status_height = canvas.status_height
-    if surf.get_width() > w - canvas.px(24):  # a long message is shortened, never drawn off the window
-        while len(text) > 4 and cache.font(size).size(text + "…")[0] > w - canvas.px(24):
-            text = text[:-1]
-        surf = cache.render(text + "…", size, BAD if error else TEXT)
-    rect = surf.get_rect(center=(w // 2, h - status_height // 2))
+    line_h = cache.font(size).get_linesize()
+    status_height = max(canvas.status_height, len(lines) * line_h + canvas.px(10))
     back = pygame.Rect(0, h - status_height, w, status_height)
     pygame.draw.rect(screen, (10, 12, 16), back)
     pygame.draw.line(screen, BAD if error else ACCENT, back.topleft, back.topright, 2)
-    screen.blit(surf, rect)
+    y = back.centery - len(lines) * line_h // 2
+    for line in lines:
+        surf = cache.render(line, size, colour)
+        screen.blit(surf, surf.get_rect(midtop=(w // 2, y)))
+        y += line_h
 
 
 def draw_busy(canvas: Canvas, text: str) -> None:

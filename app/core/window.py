@@ -21,6 +21,18 @@ UI_SCALES = (1.0, 1.5, 2.0)
 #: The smallest window each UI scale lays out in (the window is held at least this big): a
 #: projector at 2x needs 1280 x 720, a laptop at 1x 800 x 560.
 MIN_WINDOW = {1.0: (800, 560), 1.5: (1024, 640), 2.0: (1280, 720)}
+#: Screen height a window leaves free for its title bar and the desktop's panels (as the first
+#: window, ``app.commands.gui.SCREEN_MARGIN_Y``).
+SCREEN_MARGIN_Y = 64
+
+
+def desktop_size() -> tuple[int, int] | None:
+    """The size of the first screen, or None when SDL cannot say."""
+    try:
+        sizes = pygame.display.get_desktop_sizes()
+    except (pygame.error, AttributeError):
+        return None
+    return tuple(sizes[0]) if sizes else None
 
 
 class WindowHost:
@@ -108,12 +120,31 @@ class WindowHost:
                 self.screen = pygame.display.set_mode((0, 0), pygame.FULLSCREEN)
                 self.fullscreen = True
             else:
-                self.screen = pygame.display.set_mode(self.windowed_size, pygame.RESIZABLE)
+                self.screen = pygame.display.set_mode(self._windowed_fit(), pygame.RESIZABLE)
                 self.fullscreen = False
+                self._centre_window()
         except pygame.error as exc:
             self.notify(f"full screen is not available: {exc}", error=True)
             return
         self.resized(self.size)
+
+    def _windowed_fit(self) -> tuple[int, int]:
+        """The window's size back from full screen: the size it had, made to fit the screen with
+        its title bar and the desktop's panels (never under the UI scale's minimum)."""
+        width, height = self.windowed_size
+        desktop = desktop_size()
+        if desktop is not None:
+            width, height = min(width, desktop[0]), min(height, desktop[1] - SCREEN_MARGIN_Y)
+        return self._at_least_minimum((width, height))
+
+    def _centre_window(self) -> None:
+        """Back from full screen the window manager may keep the full screen's corner: centre it."""
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)
+                pygame.Window.from_display_module().position = pygame.WINDOWPOS_CENTERED
+        except (pygame.error, AttributeError):  # an old pygame: the window stays where it is
+            pass
 
     def resized(self, size: tuple[int, int]) -> None:
         """The window changed size: tell the UI manager and lay the scene out again."""

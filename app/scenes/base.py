@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import pygame
 from pygame_gui.core import ObjectID
-from pygame_gui.elements import UIButton
 
+from app.ui.forms import SceneButton
 from app.ui.layout import FlowLayout
 from app.ui.text import text_width
 
@@ -22,8 +22,9 @@ class Scene:
     """Short name used in screenshot file names."""
     title = "scene"
     """What the help overlay calls the scene."""
-    projector_panel_min = 250
-    """The side panel's least width (1x px) in the projector layout (``projector``)."""
+    projector_panel_min = 320
+    """The side panel's least width (1x px) in the projector layout (``projector``): at 2x in a
+    1280 px window the toolbar then takes two rows, and the maze keeps over 90 % of the height."""
 
     def __init__(self, game):
         self.game = game
@@ -64,12 +65,14 @@ class Scene:
         self._widgets.append(widget)
         return widget
 
-    def button(self, rect, text: str, command, tooltip: str | None = None, primary: bool = False) -> UIButton:
+    def button(
+        self, rect, text: str, command, tooltip: str | None = None, primary: bool = False
+    ) -> SceneButton:
         """A pygame-gui button with a ``command=`` callback."""
         object_id = ObjectID(class_id="@scene_button", object_id="#primary" if primary else None)
         # pygame-gui passes the click data to a one-parameter callable; ours take none.
         return self.add(
-            UIButton(
+            SceneButton(
                 pygame.Rect(rect),
                 text,
                 self.game.manager,
@@ -113,9 +116,10 @@ class Scene:
 
     @property
     def button_height(self) -> int:
-        """A button tall enough for the theme font at the current UI scale."""
+        """A button tall enough for the theme font at the current UI scale (less margin on a
+        projector, where every row of the side column counts)."""
         g = self.game
-        return g.text.font(g.px(16)).get_linesize() + g.px(10)
+        return g.text.font(g.px(16)).get_linesize() + g.px(6 if self.projector else 10)
 
     def split_main(
         self, top: int, panel_pref: int, panel_min: int = 260, bottom_reserve: int = 0
@@ -141,8 +145,9 @@ class Scene:
         return maze, panel
 
     def button_width(self, text: str) -> int:
-        """A button width that fits ``text`` at the current UI scale."""
-        return text_width(self.game.text, text, self.game.px(16), self.game.px(11))
+        """A button width that fits ``text`` at the current UI scale (narrower margins on a
+        projector, where the side column holds the toolbar)."""
+        return text_width(self.game.text, text, self.game.px(16), self.game.px(8 if self.projector else 11))
 
     # ------------------------------------------------------------------ per frame
     def back(self) -> None:

@@ -17,6 +17,25 @@ from pygame_gui.elements import UIButton, UIDropDownMenu, UILabel, UITextEntryLi
 TITLE_BAR = 30
 
 
+class SceneButton(UIButton):
+    """A button whose tooltip waits until the pointer has moved once: at start the pointer
+    rests wherever the window opened under it, and a tooltip there would cover the button's
+    own label before the user did anything."""
+
+    def while_hovering(self, time_delta: float, mouse_pos) -> None:
+        """pygame-gui's hover, with the tooltip's clock held while the pointer has not moved."""
+        manager = self.ui_manager
+        if not getattr(manager, "pointer_moved", False):
+            rest = getattr(manager, "pointer_rest", None)
+            if rest is None:
+                manager.pointer_rest = (int(mouse_pos[0]), int(mouse_pos[1]))
+            elif rest != (int(mouse_pos[0]), int(mouse_pos[1])):
+                manager.pointer_moved = True
+            if not getattr(manager, "pointer_moved", False):
+                self.hover_time = 0.0
+        super().while_hovering(time_delta, mouse_pos)
+
+
 class WideDropDown(UIDropDownMenu):
     """A drop-down whose open list is as wide as its button (pygame-gui leaves out the arrow's width)."""
 

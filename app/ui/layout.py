@@ -46,3 +46,12 @@ class FlowLayout:
     def bottom(self) -> int:
         """The y just below the last row."""
         return self.y + self.height
+
+
+def rows_needed(width: int, widths: list[int], gap: int, x: int = 0) -> int:
+    """How many rows a ``FlowLayout`` of ``width`` pixels, already at ``x``, needs for ``widths``."""
+    flow = FlowLayout(pygame.Rect(0, 0, width, 1), 1, gap)
+    flow.x = x
+    for w in widths:
+        flow.next(w)
+    return (flow.y - flow.rect.y) // (1 + gap) + 1

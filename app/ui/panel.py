@@ -14,8 +14,13 @@ from typing import Callable
 
 import pygame
 
-from app.ui.text import TextCache, wrap_text
+from app.ui.text import TextCache, fit_text, wrap_text
 from app.ui.theme import PANEL_BG, PANEL_BORDER, TEXT, TEXT_DIM
+
+
+def _lines(n: int) -> str:
+    """ "1 more line", "3 more lines"."""
+    return f"{n} more line" + ("" if n == 1 else "s")
 
 
 def draw_panel(surface: pygame.Surface, rect: pygame.Rect, radius: int = 6) -> None:
@@ -149,8 +154,23 @@ class TextPanel:
         self.scroll = max(0, self.scroll - int(dy))
         return True
 
+    def _page_start(self, room: int) -> int:
+        """The first line of the last page: scrolling further would only show empty space."""
+        used, start = 0, len(self.lines)
+        while start > 0:
+            line = self.lines[start - 1]
+            h = self.line_height(line) - (line.gap_after if start == len(self.lines) else 0)
+            if used + h > room:
+                break
+            used += h
+            start -= 1
+        return min(start, max(len(self.lines) - 1, 0))
+
     def draw(self, surface: pygame.Surface, background: bool = True) -> int:
-        """Draw the lines that fit from the scroll offset; returns the y below the last drawn line."""
+        """Draw the lines that fit from the scroll offset; returns the y below the last drawn line.
+
+        A panel too short for a marker above, one line and a marker below shows one marker that
+        says both (two markers drawn over each other said nothing)."""
         if background:
             draw_panel(surface, self.rect)
         x0, y = self.rect.x + self.pad, self.rect.y + self.pad
@@ -158,33 +178,50 @@ class TextPanel:
         marker_size = self.marker_size or (self.lines[-1].size if self.lines and self.lines[-1].size else 14)
         marker_h = self.text.font(marker_size).get_linesize()
         total = len(self.lines)
-        fits_all = self.content_height() <= self.rect.height
-        self.scroll = 0 if fits_all else min(self.scroll, max(total - 1, 0))
+        if self.content_height() <= self.rect.height:
+            self.scroll = 0
+            for line in self.lines:
+                self._draw_line(surface, line, x0, y)
+                y += self.line_height(line)
+            self.hidden_above = self.hidden_below = 0
+            return y
+        first_h = min((self.line_height(line) for line in self.lines), default=marker_h)
+        two_markers = bottom - y >= 2 * marker_h + first_h
+        self.scroll = max(0, min(self.scroll, self._page_start(bottom - y - marker_h)))
         start = self.scroll
         self.hidden_above = start
-        index = start
-        limit = bottom if fits_all else bottom - marker_h
-        if start > 0:
-            self.text.draw(surface, f"{start} more lines above: scroll up", (x0, y), marker_size, TEXT_DIM)
+        if start > 0 and two_markers:
+            self._marker(surface, f"{_lines(start)} above: scroll up", (x0, y), marker_size)
             y += marker_h
+        index = start
+        limit = bottom - marker_h
         while index < total:
             line = self.lines[index]
             h = self.line_height(line)
-            if y + h - line.gap_after > limit:
+            last = index == total - 1
+            if y + h - line.gap_after > (bottom if last and two_markers else limit):
                 break
             self._draw_line(surface, line, x0, y)
             y += h
             index += 1
         self.hidden_below = total - index
-        if self.hidden_below:
-            self.text.draw(
+        if start > 0 and not two_markers:
+            below = f", {self.hidden_below} below" if self.hidden_below else ""
+            self._marker(
+                surface, f"{_lines(start)} above{below}: scroll", (x0, bottom - marker_h), marker_size
+            )
+        elif self.hidden_below:
+            self._marker(
                 surface,
-                f"{self.hidden_below} more lines below: scroll down",
+                f"{_lines(self.hidden_below)} below: scroll down",
                 (x0, bottom - marker_h),
                 marker_size,
-                TEXT_DIM,
             )
         return y
+
+    def _marker(self, surface: pygame.Surface, text: str, pos, size: int) -> None:
+        width = self.rect.width - 2 * self.pad
+        self.text.draw(surface, fit_text(self.text, text, size, width), pos, size, TEXT_DIM)
 
     def _draw_line(self, surface: pygame.Surface, line: Line, x: int, y: int) -> None:
         right_edge = self.rect.right - self.pad

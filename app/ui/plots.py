@@ -167,7 +167,13 @@ class PlotPanel:
         label("episode 1", (plot.left, plot.bottom + 1))
         label(f"{len(values):,}", (plot.right, plot.bottom + 1), "topright")
         if self.robust and off_scale:
-            label(f"{off_scale} off the scale, drawn at its edge", (plot.centerx, plot.bottom + 1), "midtop")
+            # between the axis' two labels, shorter in a narrow plot, left out when even that is too wide
+            left = plot.left + text.font(axis).size("episode 1")[0] + 2
+            right = plot.right - text.font(axis).size(f"{len(values):,}")[0] - 2
+            for words in (f"{off_scale} off the scale, drawn at its edge", f"{off_scale} off the scale"):
+                if text.font(axis).size(words)[0] <= right - left:
+                    label(words, ((left + right) // 2, plot.bottom + 1), "midtop")
+                    break
         if lo < 0 < hi:
             zero_y = plot.bottom - (0 - lo) / (hi - lo) * plot.height
             pygame.draw.line(surf, (60, 66, 82), (plot.left, zero_y), (plot.right, zero_y), 1)

@@ -35,14 +35,12 @@ class EditorPanel:
         )
         t.marker_size = small
         name = fit_text(g.text, m.name, head, self.panel_rect.width - 2 * t.pad, bold=True)
+        size = (
+            f"{m.rows} x {m.cols}, {count(int(m.walls.sum()), 'wall')}, {count(len(m.obstacles), 'obstacle')}"
+        )
         if not self.projector:
             t.add(name, head, ACCENT, bold=True)
-            t.add(
-                f"{m.rows} x {m.cols}, {count(int(m.walls.sum()), 'wall')}, "
-                f"{count(len(m.obstacles), 'obstacle')}",
-                body,
-                TEXT_DIM,
-            )
+            t.add(size, body, TEXT_DIM)
         # on a projector the palette leaves a few rows: whether the maze can be trained comes first
         if self.status_problem:
             t.add("Cannot be trained:", body, BAD, bold=True)
@@ -53,8 +51,9 @@ class EditorPanel:
         if self.search is not None:
             t.add(self.search.caption(), small, TEXT, gap_after=g.px(2))
             t.add_swatches([(FRONTIER, "frontier (to look at)"), (CLOSED, "closed (done)")], small, g.px(6))
-        if self.projector:
+        if self.projector:  # then its name and size; the palette above shows the tool and the motion
             t.add(name, body, ACCENT, bold=True)
+            t.add(size, small, TEXT_DIM, gap_after=g.px(4))
         t.add(
             f"tool: {TOOL_LABELS[self.tool]}",
             small,

@@ -21,7 +21,7 @@ from app.scenes.editor.model import EditorModel
 from app.scenes.editor.panel import EditorPanel
 from app.scenes.editor.search import EditorSearch
 from app.scenes.editor.tools import MOTION_LABELS, EditorTools
-from app.ui.layout import FlowLayout
+from app.ui.layout import FlowLayout, rows_needed
 from app.ui.maze_view import MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
 from app.ui.panel import TextPanel
 from app.ui.theme import ACCENT
@@ -85,6 +85,21 @@ class EditorScene(EditorActions, EditorTools, EditorPanel, EditorFiles, EditorSe
                 continue  # on their keys (Ctrl+Y, V): the panel says live whether the maze is valid
             button_rect = flow.next(self.button_width(label))
             self.button(button_rect, label, getattr(self, action), tooltip=keys.tooltip(action))
+        rare = (
+            ("Test run…", self.test_run_dialog, "test a saved run (a local-observation agent) on this maze"),
+            (
+                "Train after…",
+                self.train_after_dialog,
+                "train this maze after a saved run: its agent goes on from that run's network",
+            ),
+            (SEEING_BUTTON, self.seeing_agent, keys.tooltip("seeing_agent")),
+        )
+        # on a projector the toolbar keeps to two rows: the three least used buttons go behind More…
+        widths = [self.button_width(label) for label in ("Train", *(r[0] for r in rare), "A* search")]
+        row = (flow.y - flow.rect.y) // (bh + flow.gap)  # the toolbar's row so far, from 0
+        fold = (
+            self.projector and row + rows_needed(flow.rect.width, widths, flow.gap, flow.x - flow.rect.x) > 2
+        )
         self.train_button = self.button(
             flow.next(self.button_width("Train")),
             "Train",
@@ -92,30 +107,27 @@ class EditorScene(EditorActions, EditorTools, EditorPanel, EditorFiles, EditorSe
             tooltip=keys.tooltip("train"),
             primary=True,
         )
-        self.button(
-            flow.next(self.button_width("Test run…")),
-            "Test run…",
-            self.test_run_dialog,
-            tooltip="test a saved run (a local-observation agent) on this maze",
-        )
-        self.button(
-            flow.next(self.button_width("Train after…")),
-            "Train after…",
-            self.train_after_dialog,
-            tooltip="train this maze after a saved run: its agent goes on from that run's network",
-        )
-        self.button(
-            flow.next(self.button_width(SEEING_BUTTON)),
-            SEEING_BUTTON,
-            self.seeing_agent,
-            tooltip=keys.tooltip("seeing_agent"),
-        )
+        for label, action, tip in () if fold else rare:
+            self.button(flow.next(self.button_width(label)), label, action, tooltip=tip)
         self.search_button = self.button(
             flow.next(self.button_width("A* search")),
             "A* search",
             self.toggle_search,
             tooltip=keys.tooltip("toggle_search"),
         )
+        self.more_button = None
+        if fold:
+            self.more_button = self.button(
+                flow.next(self.button_width("More…")),
+                "More…",
+                lambda: self.game.ask(
+                    "More for this maze:",
+                    [(label, action) for label, action, _ in rare] + [("Cancel", None)],
+                    title="More",
+                    primary=None,
+                ),
+                tooltip=", ".join(label for label, _, _ in rare),
+            )
         if self.search is not None:
             self.search_button.select()
         top = flow.bottom + pad

@@ -9,7 +9,7 @@ from app.ui.maze_view import OBSTACLE, SHORTEST, TRAIL
 from app.ui.panel import draw_panel
 from app.ui.text import fit_text
 from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
-from app.ui.wording import REASONS, algo_name
+from app.ui.wording import REASONS, REASONS_SHORT, algo_name, algo_short
 
 PLAY_SPEEDS = (2, 5, 10, 20, 40)
 
@@ -25,19 +25,18 @@ class ReplayPanel:
         self.panel.draw(surface, background=False)
 
     def _fill_panel(self) -> None:
+        """What a class looks for first (the run, the test goal rate, how the episode shown ends),
+        then the rest, which scrolls when the column is short (``essential_height``)."""
         g, t = self.game, self.panel
         head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
         t.marker_size = small
         width = self.panel_rect.width - 2 * t.pad
-        t.add(
-            fit_text(g.text, f"{algo_name(self.run.algo)} on {self.maze.name}", head, width, bold=True),
-            head,
-            ACCENT,
-            bold=True,
-        )
+        # the title wraps, never cut; on a projector the short name, small, keeps it to one line
+        name = algo_short(self.run.algo) if self.projector else algo_name(self.run.algo)
+        t.add(f"{name} on {self.maze.name}", small if self.projector else head, ACCENT, bold=True)
         trained = f"the family {self.family_spec}" if self.family_spec else self.run.maze.name
-        sub = self.run_dir.name if self.on_own_maze else f"on the editor's maze; trained on {trained}"
-        t.add(fit_text(g.text, sub, small, width), small, TEXT_DIM if self.on_own_maze else ACCENT)
+        if not self.on_own_maze:
+            t.add(f"on the editor's maze; trained on {trained}", small, ACCENT)
         if self.testing:
             t.add("running test episodes…", body, ACCENT)
         elif self.episodes:
@@ -49,21 +48,29 @@ class ReplayPanel:
                 body,
                 colour,
                 bold=True,
-                right="" if ratio is None else f"path ratio {ratio:.2f}",
+                right="" if ratio is None or self.projector else f"path ratio {ratio:.2f}",
             )
-            t.add(self.saved_note, small, TEXT_DIM)
         else:
             t.add("no test episodes yet: Run tests", body, TEXT_DIM)
         ep = self.episode
-        t.add(
-            f"episode {self.selected + 1}: {REASONS.get(ep['reason'], ep['reason'])}, step {self.t} / {self.length - 1}"
-            if ep
-            else "",
-            body,
-            TEXT,
-        )
+        if ep:
+            reasons = REASONS_SHORT if self.projector else REASONS
+            t.add(
+                f"episode {self.selected + 1}: {reasons.get(ep['reason'], ep['reason'])}, "
+                f"step {self.t} / {self.length - 1}",
+                body,
+                GOOD if ep["reason"] == "goal" else TEXT,
+            )
+        self.essential_height = t.content_height()
+        if self.episodes and not self.testing:
+            ratio = (self.summary or {}).get("path_ratio_mean")
+            if ratio is not None and self.projector:
+                t.add(f"path ratio {ratio:.2f} (agent / shortest)", small, TEXT_DIM)
+            t.add(self.saved_note, small, TEXT_DIM)
+        if self.on_own_maze:
+            t.add(fit_text(g.text, self.run_dir.name, small, width), small, TEXT_DIM)
         steps = len(self.shortest) - 1 if self.shortest else 0
         t.add_swatches(
             [(TRAIL, "agent"), (SHORTEST, f"shortest ({steps} steps)"), (OBSTACLE, "obstacle")], small
         )
-        t.add(f"playback {PLAY_SPEEDS[self.play_speed]} steps/s", small, TEXT_DIM)
+        t.add(f"playback {PLAY_SPEEDS[self.play_speed]} steps/s (+ / −)", small, TEXT_DIM)

@@ -30,7 +30,7 @@ from app.scenes.replay.testing import ReplayTests
 from app.ui.dialogs import app_wording
 from app.ui.maze_view import SHORTEST, TRAIL, Viewport
 from app.ui.panel import TextPanel
-from app.ui.theme import SIZE_BODY, TEXT
+from app.ui.theme import SIZE_BODY, SIZE_SMALL, TEXT
 from app.ui.wording import REASONS_SHORT, fmt_number
 from sim.astar import shortest_path
 from sim.maze import Maze
@@ -38,6 +38,10 @@ from sim.maze import Maze
 #: The maze switch says what it does: which maze the next tests run on.
 MAZE_BUTTON_EDITOR = "Test on the editor's maze"
 MAZE_BUTTON_OWN = "Test on the run's maze"
+#: The same on a projector, where the side column is narrow (the tooltip says the rest).
+MAZE_BUTTON_SHORT = ("Run's maze", "Editor's maze")
+#: The episode list keeps at least this many rows in view (the text above it scrolls first).
+MIN_LIST_ROWS = 4
 
 
 class ReplayScene(ReplayTests, ReplayPanel, Scene):
@@ -204,11 +208,13 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
         self.entries = {}
         self.label_pos = {}
         font = g.text.font(g.px(SIZE_BODY))
+        # on a projector a short entry (five digits) keeps both on the first row
+        entry_w = g.px(60 if self.projector else 90)
         for key, label, value in (
             ("episodes", "episodes", self.n_episodes),
             ("seed", "seed", self.test_seed),
         ):
-            label_rect, entry_rect = flow.group([font.size(label)[0] + g.px(4), g.px(90)])
+            label_rect, entry_rect = flow.group([font.size(label)[0] + g.px(4), entry_w])
             self.label_pos[label] = label_rect.midleft
             self.entries[key] = self.add(UITextEntryLine(entry_rect, g.manager, initial_text=value))
         self.test_button = self.button(
@@ -226,23 +232,24 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
         )
         self.button(flow.next(self.button_width("< Step")), "< Step", lambda: self._step(-1), tooltip="Left")
         self.button(flow.next(self.button_width("Step >")), "Step >", lambda: self._step(1), tooltip="Right")
-        self.button(flow.next(self.button_width("Speed")), "Speed", self.cycle_speed, tooltip="+ / −")
-        label = MAZE_BUTTON_OWN if not self.on_own_maze else MAZE_BUTTON_EDITOR
-        width = max(self.button_width(MAZE_BUTTON_OWN), self.button_width(MAZE_BUTTON_EDITOR))
+        if not self.projector:  # on a projector the speed is on + and − (the panel says so)
+            self.button(flow.next(self.button_width("Speed")), "Speed", self.cycle_speed, tooltip="+ / −")
+        labels = MAZE_BUTTON_SHORT if self.projector else (MAZE_BUTTON_OWN, MAZE_BUTTON_EDITOR)
+        width = max(self.button_width(label) for label in labels)
         self.maze_button = self.button(
             flow.next(width),
-            label,
+            labels[0] if not self.on_own_maze else labels[1],
             self.toggle_maze,
-            tooltip="test on the run's own maze"
+            tooltip="test on the run's own maze (M)"
             if not self.on_own_maze
             else "test on the maze open in the editor (M)",
         )
         if self.on_own_maze and self.editor_maze() is None:
             self.maze_button.disable()
         if self.projector:  # the scrub bar heads the side column, so the maze keeps the whole height
-            if flow.x > flow.rect.x:
+            if flow.rect.right - flow.x < g.px(120):
                 flow.newline()
-            scrub_rect = flow.next(flow.rect.width)
+            scrub_rect = flow.next(flow.rect.right - flow.x)
             top = flow.bottom + pad
             self.maze_rect, self.panel_rect = self.split_main(top, 420, 280)
         else:
@@ -256,7 +263,7 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
             self.scrub.disable()
         self.panel.begin(self.panel_rect)
         self._fill_panel()
-        list_top = self.panel_rect.y + min(self.panel.content_height(), self.panel_rect.height // 2)
+        list_top = self.panel_rect.y + self._text_height()
         list_rect = pygame.Rect(
             self.panel_rect.x + g.px(10),
             list_top,
@@ -266,11 +273,47 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
         self.panel_text_rect = pygame.Rect(
             self.panel_rect.x, self.panel_rect.y, self.panel_rect.width, list_top - self.panel_rect.y
         )
-        items = [self._row(i, e) for i, e in enumerate(self.episodes)]
-        default = items[self.selected] if items else None
-        self.table = self.add(UISelectionList(list_rect, items, g.manager, default_selection=default))
+        self.table_items = self._rows(list_rect.width - g.px(36))
+        default = self.table_items[self.selected] if self.table_items else None
+        self.table = self.add(
+            UISelectionList(list_rect, self.table_items, g.manager, default_selection=default)
+        )
+        # whole rows only: the list's inside is a multiple of its row height (no row cut at the bottom)
+        edge = (
+            self.table.shadow_width * 2 + self.table.border_width["top"] + self.table.border_width["bottom"]
+        )
+        rows = max(1, (list_rect.height - edge) // self.table.list_item_height)
+        if rows * self.table.list_item_height + edge != list_rect.height:
+            self.table.set_dimensions((list_rect.width, rows * self.table.list_item_height + edge))
         if self.testing:
             self.test_button.disable()
+
+    def list_row_height(self) -> int:
+        """The height of one row of the episode list (the theme's font and its padding)."""
+        return int(round(26 * self.game.ui_scale))  # as the theme's list_item_height
+
+    def _text_height(self) -> int:
+        """Height of the text above the episode list: all of it when the list keeps
+        ``MIN_LIST_ROWS`` rows (or all its rows) below; else at least the lines a class looks for
+        (the rest scrolls with the wheel)."""
+        g, t = self.game, self.panel
+        rows = max(1, min(MIN_LIST_ROWS, len(self.episodes)))
+        room = self.panel_rect.height - rows * self.list_row_height() - g.px(10) - g.px(8)
+        full = t.content_height()
+        if full <= room:
+            return full
+        marker = g.text.font(t.marker_size or g.px(SIZE_SMALL)).get_linesize()
+        return max(min(room, full), self.essential_height + marker)
+
+    def _rows(self, width: int) -> list[str]:
+        """The episode list's rows, each as wide as ``width`` at most: the long form when every
+        row fits, else the short one (no word "reward"); a row is never cut."""
+        font = self.game.text.font(self.game.px(16))
+        for short in (False, True):
+            rows = [self._row(i, e, short) for i, e in enumerate(self.episodes)]
+            if all(font.size(row)[0] <= width for row in rows):
+                break
+        return rows
 
     @property
     def viewport(self) -> Viewport:
@@ -278,9 +321,12 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
         return Viewport.fit(self.maze_rect, self.maze.rows, self.maze.cols)
 
     @staticmethod
-    def _row(i: int, e: dict) -> str:
+    def _row(i: int, e: dict, short: bool = False) -> str:
         reason = REASONS_SHORT.get(e["reason"], e["reason"])
-        return f"#{i + 1:<3}  {reason:<10} {e['steps']:>4} steps  reward {fmt_number(e['reward'], 0)}"
+        reward = fmt_number(e["reward"], 0)
+        if short:
+            return f"#{i + 1}  {reason}  {e['steps']} steps  {reward}"
+        return f"#{i + 1:<3}  {reason:<10} {e['steps']:>4} steps  reward {reward}"
 
     def _step(self, delta: int) -> None:
         self.playing = False
@@ -309,14 +355,34 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
     def handle_event(self, event, consumed: bool) -> None:
         """Table selection, scrubbing and the replay keys."""
         if event.type == pygame_gui.UI_SELECTION_LIST_NEW_SELECTION and event.ui_element is self.table:
-            items = [self._row(i, e) for i, e in enumerate(self.episodes)]
-            if event.text in items:
-                self.select(items.index(event.text), from_table=True)
+            if event.text in self.table_items:
+                self.select(self.table_items.index(event.text), from_table=True)
         elif event.type == pygame_gui.UI_HORIZONTAL_SLIDER_MOVED and event.ui_element is self.scrub:
             self.playing = False
             self.t = int(min(max(round(event.value), 0), max(self.length - 1, 0)))
+        elif event.type == pygame.MOUSEBUTTONDOWN and event.button == 1 and self._track_click(event.pos):
+            pass
+        elif event.type == pygame.MOUSEWHEEL:
+            self.panel.on_wheel(pygame.mouse.get_pos(), event.y)
         elif event.type == pygame.KEYDOWN:
             REPLAY_KEYS.run(self, event.key, event.mod)
+
+    def _track_click(self, pos) -> bool:
+        """A click on the scrub bar's track (not its handle or arrows) jumps to that step."""
+        scrub = getattr(self, "scrub", None)
+        if scrub is None or not scrub.is_enabled or not scrub.rect.collidepoint(pos) or self.length <= 1:
+            return False
+        parts = [scrub.sliding_button, scrub.left_button, scrub.right_button]
+        if any(b is not None and b.rect.collidepoint(pos) for b in parts):
+            return False
+        left = scrub.left_button.rect.right if scrub.left_button is not None else scrub.rect.x
+        right = scrub.right_button.rect.left if scrub.right_button is not None else scrub.rect.right
+        half = scrub.sliding_button.rect.width / 2 if scrub.sliding_button is not None else 0
+        span = max(1.0, right - left - 2 * half)
+        fraction = min(max((pos[0] - left - half) / span, 0.0), 1.0)
+        self.playing = False
+        self.seek(round(fraction * (self.length - 1)))
+        return True
 
     def update(self, dt: float) -> None:
         """Collect finished tests; advance the playback with a fixed-step accumulator."""

@@ -7,6 +7,7 @@ import pygame
 from pygame_gui.elements import UIHorizontalSlider
 
 from app.scenes.train.controller import SPEEDS
+from app.scenes.train.panel import PLOT_COLUMN, TEXT_COLUMN
 from app.ui.forms import WideDropDown
 from app.ui.layout import FlowLayout
 from app.ui.theme import SIZE_BODY
@@ -54,6 +55,22 @@ def _run_buttons(scene, flow: FlowLayout) -> None:
         scene.open_settings,
         tooltip="episodes, ε decay, p, γ, learning rate, tests, maze family",
     )
+
+
+def _main_areas(scene, top: int) -> tuple[pygame.Rect, pygame.Rect]:
+    """(maze, panel) at 1x: a panel wide enough for the text and the plots' own column
+    (``TrainPanel``) when the maze keeps at least 90 % of its size for it; else the text
+    column alone, with the plots under it."""
+    g = scene.game
+    wide = g.px(TEXT_COLUMN + PLOT_COLUMN)
+    maze, panel = scene.split_main(top, TEXT_COLUMN + PLOT_COLUMN, 280)
+    if panel.width >= wide:
+        return maze, panel
+    short = wide - panel.width
+    if maze.width - short >= 0.9 * min(maze.width, maze.height):
+        panel = pygame.Rect(panel.x - short, panel.y, wide, panel.height)
+        return pygame.Rect(maze.x, maze.y, maze.width - short, maze.height), panel
+    return scene.split_main(top, TEXT_COLUMN, 280)
 
 
 def build_train_widgets(scene) -> None:
@@ -110,7 +127,7 @@ def build_train_widgets(scene) -> None:
         scene.panel_text_top = scene.panel_rect.y + g.px(4)
         return
     top = flow.bottom + pad
-    scene.maze_rect, scene.panel_rect = scene.split_main(top, 430, 280)
+    scene.maze_rect, scene.panel_rect = _main_areas(scene, top)
     # the speed and p sliders head the side panel, so the toolbar keeps to two rows at 2x
     font = g.text.font(g.px(SIZE_BODY))
     inner = scene.panel_rect.inflate(-2 * g.px(8), 0)

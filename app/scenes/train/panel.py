@@ -19,7 +19,7 @@ from app.ui.maze_view import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, WAYPOINT
 from app.ui.panel import TextPanel, draw_panel
 from app.ui.plots import PlotPanel
 from app.ui.text import fit_text
-from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
+from app.ui.theme import ACCENT, BAD, GOOD, PANEL_BORDER, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
 from app.ui.wording import (
     EPSILON_EXPLAINED,
     P_EXPLAINED,
@@ -55,6 +55,8 @@ TERM_LABELS = (
 SOURCE_LABELS = {"random": "random", "astar": "A*", "network": "network"}
 
 TEST_COLOUR = (255, 90, 90)
+#: The text's width (1x px) beside the plots' own column, and the least width of that column.
+TEXT_COLUMN, PLOT_COLUMN = 430, 190
 TRAIN_COLOUR = (90, 220, 120)
 
 
@@ -78,6 +80,8 @@ class TrainPanel:
     def __init__(self, scene):
         self.scene = scene
         self.text = TextPanel(scene.game.text, scene.game.px(12))
+        #: The plots have a column of their own beside the text (a wide panel, ``_draw_side``).
+        self.split = False
         self.plots = {
             "goal": PlotPanel("goal rate %", TRAIN_COLOUR, y_range=(0, 100)),
             "reward": PlotPanel("episode reward", (120, 170, 255), smooth=100, robust=True),
@@ -85,6 +89,10 @@ class TrainPanel:
         }
         self._heat = None
         self._heat_key = None
+
+    def on_wheel(self, pos, dy: int) -> bool:
+        """The wheel scrolls the column under the pointer."""
+        return self.text.on_wheel(pos, dy)
 
     def q_changed(self) -> None:
         """A new Q map: the heatmap surface is rebuilt at the next draw."""
@@ -154,6 +162,14 @@ class TrainPanel:
         rect = scene.panel_rect
         draw_panel(surface, rect)
         body = pygame.Rect(rect.x, scene.panel_text_top, rect.width, rect.bottom - scene.panel_text_top)
+        # a wide panel (the 1x window's room beside the square maze) puts the plots in a column
+        # of their own: the text keeps the whole height, so the numbers, the Q values and the
+        # last step's reward terms stay on screen while training runs (the explanations scroll)
+        text_w = g.px(TEXT_COLUMN)
+        self.split = not scene.projector and body.width >= text_w + g.px(PLOT_COLUMN)
+        if self.split:
+            column = pygame.Rect(body.x + text_w, body.y, body.width - text_w, body.height)
+            body = pygame.Rect(body.x, body.y, text_w, body.height)
         self.text.begin(body)
         self.text.marker_size = g.px(SIZE_SMALL)
         self._fix_placed = False
@@ -161,6 +177,16 @@ class TrainPanel:
         gap = g.px(6)
         one = PlotPanel.min_height(g.text, g.px(SIZE_SMALL))
         need = self.text.content_height()
+        if self.split:
+            self.text.draw(surface, background=False)
+            self._hide_fix_unless_placed()
+            pygame.draw.line(
+                surface, PANEL_BORDER, (column.x, column.y + g.px(4)), (column.x, column.bottom - g.px(8))
+            )
+            area = column.inflate(-2 * g.px(10), -g.px(16))
+            count = max(1, min(3, (area.height + gap) // (one + g.px(40) + gap)))
+            self._draw_plots(surface, area, count)
+            return
         if scene.projector:  # the numbers first; plots only in the room they leave
             count = min(3, max(0, (body.height - need) // (one + gap)))
             if count == 0:
@@ -199,7 +225,13 @@ class TrainPanel:
         elif scene.projector:  # no speed slider here: the heading's right end shows the speed
             speed = speed_text(c)
             room = width - g.text.font(body, True).size(speed)[0] - g.px(12)
-            title = fit_text(g.text, f"on {c.maze.name}", body, room, bold=True)  # the menu names the agent
+            # the menu names the agent; the maze's name drops "on" before it is shortened (one line:
+            # a second would push the last episode off the column)
+            font = g.text.font(body, True)
+            title = next(
+                (x for x in (f"on {c.maze.name}", c.maze.name) if font.size(x)[0] <= room),
+                fit_text(g.text, c.maze.name, body, room, bold=True),
+            )
             t.add(title, body, ACCENT, bold=True, right=speed, right_colour=TEXT)
         else:
             t.add(fit_text(g.text, run_title(c.config), head, width, bold=True), head, ACCENT, bold=True)
@@ -345,11 +377,9 @@ class TrainPanel:
         t.add(note, small, TEXT_DIM, indent=g.px(8), gap_after=self.scene.game.px(4))
 
     def _details(self, body: int, small: int) -> None:
-        """The collapsible part: what ε and p mean, moves by source, the last step's reward terms, colours."""
+        """The collapsible part: moves by source, the last step's reward terms (the live numbers
+        first), then what ε, p and the reward mean and the colours (what may scroll)."""
         g, c, t = self.scene.game, self.scene.controller, self.text
-        t.add(SEEING_EXPLAINED if c.watching else EPSILON_EXPLAINED, small, TEXT_DIM)
-        if c.algo == "ddqna" and not c.watching:
-            t.add(P_EXPLAINED, small, TEXT_DIM, right=f"p {c.run.guidance_p:.2f}")
         t.add(
             f"step {c.run.env.steps} of this episode, {c.run.env_steps:,} steps in all",
             small,
@@ -372,6 +402,9 @@ class TrainPanel:
             gap_after=g.px(4),
         )
         self._reward_terms(body, small)
+        t.add(SEEING_EXPLAINED if c.watching else EPSILON_EXPLAINED, small, TEXT_DIM)
+        if c.algo == "ddqna" and not c.watching:
+            t.add(P_EXPLAINED, small, TEXT_DIM, right=f"p {c.run.guidance_p:.2f}")
         t.add(REWARD_EXPLAINED, small, TEXT_DIM, gap_after=g.px(4))
         t.add_swatches(
             [(colour, label) for label, colour in LEGEND]
@@ -481,6 +514,8 @@ class TrainPanel:
             ),
         ][:count]
         for i, (key, series, title, value, points) in enumerate(specs):
+            if self.split:  # the plots' own narrow column: the value keeps its room, the title is short
+                title = {"goal": "goal %", "reward": "reward", "steps": "steps"}[key]
             rect = pygame.Rect(area.x, area.y + i * (h + gap), area.width, h)
             self.plots[key].draw(
                 surface,

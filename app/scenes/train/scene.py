@@ -366,7 +366,7 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
             if cell is not None and self.show_q:
                 self.q_pinned = None if cell == self.q_pinned else cell
         elif event.type == pygame.MOUSEWHEEL:
-            self.panel.text.on_wheel(pygame.mouse.get_pos(), event.y)
+            self.panel.on_wheel(pygame.mouse.get_pos(), event.y)
         elif event.type == pygame.KEYDOWN:
             self._key(event)
 
