@@ -277,6 +277,12 @@ def _owner(out: Path, job: int) -> int | None:
     return int(text) if text.isdigit() else None
 
 
+def _workers(driver: int) -> list[int]:
+    """The pool's worker processes of a study run with --quiet (no progress manager)."""
+    found = subprocess.run(["pgrep", "-P", str(driver), "-f", "spawn_main"], capture_output=True, text=True)
+    return [int(pid) for pid in found.stdout.split()]
+
+
 def _files(out: Path) -> dict[str, tuple[int, int]]:
     return {
         str(p.relative_to(out)): (p.stat().st_mtime_ns, p.stat().st_size)
@@ -309,7 +315,8 @@ def test_workers_die_with_a_killed_driver_and_write_nothing_more(tmp_path):
         start_new_session=True,
     )
     try:
-        _wait_for(lambda: _owner(out, 0) and _owner(out, 2), 120, proc)  # both chains' first stages train
+        started = [out / "jobs" / f"job-{job}" / "job.json" for job in (0, 2)]
+        _wait_for(lambda: all(p.is_file() for p in started), 120, proc)  # both chains' first stages train
         os.kill(proc.pid, signal.SIGKILL)
         proc.communicate(timeout=10)
         killed = _files(out)
@@ -326,7 +333,7 @@ def test_a_killed_worker_stops_the_study_in_one_line(tmp_path):
     """SIGKILL to one worker: BrokenProcessPool's traceback for every job the pool had, or
     "1 jobs failed (see above)". Now: one line naming the worker, exit 130 (stopped, go on
     with the same command), no process left, and the same command finishes the study."""
-    config = write_sequential(tmp_path, episodes=40)
+    config = write_sequential(tmp_path)  # killed as job 1 starts: it has every episode to go
     out = tmp_path / "study"
     proc = subprocess.Popen(
         [
@@ -347,8 +354,10 @@ def test_a_killed_worker_stops_the_study_in_one_line(tmp_path):
         start_new_session=True,
     )
     try:
-        _wait_for(lambda: _owner(out, 1), 120, proc)  # the first chain's second stage
-        victim = _owner(out, 1)
+        _wait_for(
+            lambda: (out / "jobs" / "job-1" / "job.json").is_file(), 120, proc
+        )  # chain 0's second stage
+        victim = _owner(out, 1) or _workers(proc.pid)[0]
         os.kill(victim, signal.SIGKILL)
         _, err = proc.communicate(timeout=60)
         left = wait_group_gone(proc.pid, 10.0)

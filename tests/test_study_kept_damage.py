@@ -149,7 +149,7 @@ DAMAGE = {
     "epsilon 0.0123": lambda p: _edit_meta(p, lambda m, d: m["runs"][1].update(epsilon=0.0123)),
     "a generator bit flipped": lambda p: _edit_meta(p, _flip_bit),
 }
-FAST = ("truncated", "epsilon 0.0123")
+FAST = ("truncated",)  # one of each kind runs in a quick pass; the rest are slow
 
 
 def _rerun_matches(config: Path, out: Path, straight: Path, names: str) -> str:
@@ -209,7 +209,7 @@ def test_the_same_job_of_another_study_is_not_continued(studies, tmp_path, what)
     _rerun_matches(config, out, straight, str(named))
 
 
-@pytest.mark.parametrize("damage", ["deleted", "two seeds swapped"])
+@pytest.mark.parametrize("damage", ["deleted", pytest.param("two seeds swapped", marks=pytest.mark.slow)])
 def test_a_finished_stage_whose_carry_is_gone_or_foreign_trains_again(studies, tmp_path, damage):
     config, straight, _stopped, _other = studies
     out = tmp_path / "study"

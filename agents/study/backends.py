@@ -231,20 +231,22 @@ def _death_of(processes: list[Any]) -> str:
     """How the worker that broke the pool ended (``pid 123, killed by SIGKILL``): the pool
     stops the others with SIGTERM, so the one that died otherwise is the one to name."""
     import signal
+    import time
 
     ours = (0, EXIT_SIGTERM, -signal.SIGTERM, None)
-    for process in processes:
-        code = process.exitcode
-        if code not in ours:
-            if code < 0:
-                try:
-                    how = f"killed by {signal.Signals(-code).name}"
-                except ValueError:
-                    how = f"killed by signal {-code}"
-            else:
-                how = f"exit code {code}"
-            return f"pid {process.pid}, {how}"
-    return "it ended without a word"
+    deadline = time.monotonic() + 2.0
+    # the pool's own thread may be reaping it this very moment: its exitcode reads None once then
+    while (dead := next((p for p in processes if p.exitcode not in ours), None)) is None:
+        if time.monotonic() >= deadline:
+            return "it ended without a word"
+        time.sleep(0.05)
+    code = dead.exitcode
+    if code > 0:
+        return f"pid {dead.pid}, exit code {code}"
+    try:
+        return f"pid {dead.pid}, killed by {signal.Signals(-code).name}"
+    except ValueError:
+        return f"pid {dead.pid}, killed by signal {-code}"
 
 
 def _stop_pool(pool: Any, started: dict[int, Any]) -> None:

@@ -213,9 +213,15 @@ def _only_algos(args, study) -> set[str] | None:
 
 def _run_locked(args, study, out: Path, only: set[str] | None) -> int:
     """The study, its statistics, plots and report, with ``out`` locked."""
-    from agents.study import report as rep
-    from agents.study import results as stats
-    from agents.study.runner import run_study
+    from agents.runs import interrupts
+
+    # Importing torch runs Python code from C++ (torch.distributed's init): a Ctrl+C raised in
+    # there became a C++ exception nothing caught, and the process aborted (SIGABRT) with a
+    # page of C++ and Python frames. Inside, a signal only sets a flag, raised once imported.
+    with interrupts.deferred():
+        from agents.study import report as rep
+        from agents.study import results as stats
+        from agents.study.runner import run_study
 
     try:
         outcome = run_study(
