@@ -137,18 +137,21 @@ def frame(game) -> None:
     game.run_frames(1)
 
 
-def build_scenes(game, tmp_path):
-    """The four scenes, each in a state with its longest texts (a finished run, episodes to replay)."""
+def build_scenes(game, tmp_path, quick: bool = False):
+    """The four scenes, each in a state with its longest texts (a finished run, episodes to replay);
+    ``quick``: episodes of at most 60 steps and 3 greedy test episodes (the same texts, sooner)."""
     from app.scenes.editor import EditorScene
     from app.scenes.menu import MenuScene
     from app.scenes.replay import ReplayScene
     from app.scenes.train import TrainScene
 
     maze = generate_maze(12, 12, n_dynamic=1, seed=277704)
-    config = AgentConfig.for_algo("ddqna", episodes=3, hidden=16, batch_size=8, learning_starts=16)
+    extra = {"max_steps": 60} if quick else {}
+    config = AgentConfig.for_algo("ddqna", episodes=3, hidden=16, batch_size=8, learning_starts=16, **extra)
     train = TrainScene(game, maze, config=config)
     controller = train.controller
     controller.eval_every = 1
+    controller.eval_episodes = 3 if quick else controller.eval_episodes
     controller.restart(config=config)
     while not controller.finished:
         controller.step_once()

@@ -107,7 +107,6 @@ CHECKS = {
 }
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("screen", SCREENS, ids=["1280x800", "1920x1080"])
 def test_every_scene_shows_what_its_user_came_for_at_every_scale(tmp_path, screen):
     import torch
@@ -120,7 +119,7 @@ def test_every_scene_shows_what_its_user_came_for_at_every_scale(tmp_path, scree
     game.mazes_dir = tmp_path
     problems: list[str] = []
     try:
-        scenes = build_scenes(game, tmp_path)
+        scenes = build_scenes(game, tmp_path, quick=True)
         scenes["train"].show_q = False
         scenes["train"].hover = None
         for name in ("menu", "editor", "train", "replay"):
@@ -149,7 +148,6 @@ def wheel(game, pos, dy: int, frames: int = 1) -> None:
     game.run_frames(frames)
 
 
-@pytest.mark.slow
 def test_every_scrollable_panel_scrolls_with_the_wheel_and_its_markers_never_overlap(tmp_path):
     import torch
 
@@ -159,7 +157,7 @@ def test_every_scrollable_panel_scrolls_with_the_wheel_and_its_markers_never_ove
     game = Game(size=(1280, 736), autosave_dir=None)
     game.mazes_dir = tmp_path
     try:
-        scenes = build_scenes(game, tmp_path)
+        scenes = build_scenes(game, tmp_path, quick=True)
         game.set_ui_scale(2.0)
         for name, panel_of in (
             ("editor", lambda s: s.panel),
@@ -277,7 +275,7 @@ def test_a_click_on_the_scrub_track_jumps_there(tmp_path):
     game = Game(size=(1280, 736), autosave_dir=None)
     game.mazes_dir = tmp_path
     try:
-        replay = build_scenes(game, tmp_path)["replay"]
+        replay = build_scenes(game, tmp_path, quick=True)["replay"]
         game.push(replay)
         game.run_frames(2)
         replay.playing = False
