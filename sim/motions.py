@@ -107,6 +107,11 @@ class Motion:
         """Back to the start phase (the env puts the obstacle back on its start cell)."""
         self.index, self.direction = self.start_phase()
 
+    def phase_ok(self, index: int, direction: int) -> bool:
+        """True when this motion can be in the phase ``(index, direction)`` (a checkpoint's
+        saved phase is checked before the env takes it)."""
+        return (index, direction) == self.start_phase()
+
     def step(self, cell: Cell, rng: np.random.Generator, occupied: Sequence[Cell]) -> Cell:
         """The obstacle's cell after its move from ``cell``; ``occupied`` holds every obstacle's
         cell (this one's included). Only a random motion draws from ``rng``."""
@@ -182,6 +187,11 @@ class Patrol(Motion):
             return "its waypoints cannot be reached from each other; move them"
         return missing
 
+    def phase_ok(self, index: int, direction: int) -> bool:
+        if len(self.route) < 2:
+            return super().phase_ok(index, direction)
+        return 0 <= index < len(self.route) and direction in (-1, 1)
+
     def _next_phase(self) -> tuple[int, int] | None:
         """The next (route index, direction), turning at an end; None on a route under 2 cells."""
         route = self.route
@@ -235,6 +245,9 @@ class Bounce(Motion):
                 towards = (int(np.sign(wr - r)), int(np.sign(wc - c)))
                 break
         return DELTAS.index(towards), 1
+
+    def phase_ok(self, index: int, direction: int) -> bool:
+        return 0 <= index < N_ACTIONS and direction == 1
 
     def _move(self, cell: Cell) -> tuple[int, Cell]:
         """(heading, cell) after this step: on, else back, else stay."""

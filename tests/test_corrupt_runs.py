@@ -150,6 +150,11 @@ RESUME_CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
         "other settings than",
     ),
     "run.yaml truncated": (lambda f: _half(f / "run.yaml"), "run.yaml"),
+    # a phase no motion can be in (a bounce's heading 99) was an IndexError at the first step
+    "an obstacle's phase out of range": (
+        _edit_checkpoint(lambda d, m: m["runs"][0]["env"]["patrol_index"].__setitem__(0, 99)),
+        "patrol_index: obstacle 0's phase (99, 1)",
+    ),
 }
 
 

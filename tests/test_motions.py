@@ -51,6 +51,7 @@ def test_next_cells_hold_every_real_move(motion):
         _, _, term, trunc, _ = env.step(int(rng.integers(8)))
         for after, cell, cells in zip(env.obstacle_cells, before, predicted):
             assert after in cells or after == cell  # an obstacle with nowhere to go stays
+        assert all(m.phase_ok(m.index, m.direction) for m in env.motions)
         if term or trunc:
             env.reset()
 
@@ -199,3 +200,14 @@ def test_a_patrol_switched_to_a_bounce_stays_valid():
     maze = Maze.from_text(text)
     bounce = motion_for(Ground(maze.walls, maze.goal), maze.obstacles[0])
     assert walk(bounce, (2, 2), 3) == [(3, 2), (4, 2), (3, 2)]
+
+
+def test_a_phase_no_motion_can_be_in_is_refused():
+    ground = Ground(maze_with("patrol").walls, maze_with("patrol").goal)
+    walk, patrol, bounce = (
+        motion_for(ground, maze_with(m).obstacles[0]) for m in ("random_walk", "patrol", "bounce")
+    )
+    assert walk.phase_ok(0, 1) and not walk.phase_ok(3, 1)
+    assert patrol.phase_ok(len(patrol.route) - 1, -1) and not patrol.phase_ok(len(patrol.route), 1)
+    assert not patrol.phase_ok(0, 0)
+    assert bounce.phase_ok(7, 1) and not bounce.phase_ok(8, 1) and not bounce.phase_ok(2, -1)

@@ -17,6 +17,7 @@ import torch
 
 from agents.errors import AgentError
 from sim.constants import N_ACTIONS
+from sim.motions import Ground, motion_for
 
 SOURCES = ("random", "astar", "network")
 
@@ -301,6 +302,16 @@ def _check_env(path: Path, where: str, env: Any, maze, max_steps: int, is_active
             or not all(_int(v) for v in values)
         ):
             raise _fail(path, f"{where} {key}", f"must be {len(maze.obstacles)} integer(s)")
+    ground = Ground(maze.walls, maze.goal)  # each obstacle's phase, one its motion can be in
+    for i, (obstacle, index, direction) in enumerate(
+        zip(maze.obstacles, env["patrol_index"], env["patrol_dir"])
+    ):
+        if not motion_for(ground, obstacle).phase_ok(index, direction):
+            raise _fail(
+                path,
+                f"{where} patrol_index",
+                f"obstacle {i}'s phase ({index}, {direction}) is not one its {obstacle.motion} can be in",
+            )
     visits = env.get("visit_counts")
     if not isinstance(visits, list) or not all(
         isinstance(v, list) and len(v) == 3 and _cell(v[:2], rows, cols) and _int(v[2]) and v[2] >= 0
