@@ -1,9 +1,16 @@
-"""``bench_gui()``: the frame budget of the train scene, measured headless (``bench --only gui``).
+"""``bench_gui()``: the train scene's frames and its training speed at max speed, measured headless
+(``bench --only gui``).
 
-Drives the real ``Game`` loop with the train scene on ``saves/mazes/paper/env-11-k3.yaml``,
-every overlay on (A* path, Q heatmap, trail) at the fastest speed, and times each frame.
-In the same call it times the bare ``Trainer.step()`` loop on the same maze and settings, so
-``train_steps_per_second`` can be compared with ``headless_steps_per_second`` (target >= 50 %).
+Two parts, each with its baseline timed in the same process:
+
+* frames: the real ``Game`` loop with the train scene on ``saves/mazes/paper/env-11-k3.yaml``,
+  every overlay on (A* path, Q heatmap, trail) at the fastest speed, each frame timed;
+* max speed: the app's default agent (the classroom preset, from the shipped seeing agent) on the
+  painted comb (``saves/mazes/classroom-crossing/comb.yaml``) at max speed in the real loop (the
+  60 Hz clock included), against the bare ``Trainer.step()`` loop with the same settings, start
+  and periodic greedy tests, as the ``train`` command runs it. The two alternate in blocks, so a
+  change in the machine's load hits both alike; ``max_speed.ratio`` is the app's share of the
+  headless rate (target >= 0.8).
 """
 
 from __future__ import annotations
@@ -14,7 +21,10 @@ import time
 import numpy as np
 
 BENCH_MAZE = "saves/mazes/paper/env-11-k3.yaml"
+MAX_SPEED_MAZE = "saves/mazes/classroom-crossing/comb.yaml"
 WARMUP_STEPS = 200
+#: Episodes of the max-speed runs: more than the blocks can train, so neither finishes.
+MAX_SPEED_EPISODES = 100_000
 
 
 def headless_steps_per_second(maze, config, seed: int, seconds: float) -> float:
@@ -31,14 +41,20 @@ def headless_steps_per_second(maze, config, seed: int, seconds: float) -> float:
     return n / (time.perf_counter() - start)
 
 
-def bench_gui(frames: int = 600) -> dict:
-    """p50 / p95 frame time (ms) and training steps/s of the train scene, and the headless steps/s."""
+def _dummy_drivers() -> None:
     os.environ["SDL_VIDEODRIVER"] = "dummy"
     os.environ["SDL_AUDIODRIVER"] = "dummy"
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import torch
 
     torch.set_num_threads(1)
+
+
+def bench_gui(frames: int = 600, max_speed_seconds: float | None = None) -> dict:
+    """p50 / p95 frame time (ms) and training steps/s of the train scene, the headless steps/s,
+    and ``max_speed`` (``bench_max_speed``; its blocks last ``max_speed_seconds``, by default
+    one per 100 frames)."""
+    _dummy_drivers()
     from app import data_root
     from app.core.game import Game
     from app.scenes.train import SPEEDS, TrainScene
@@ -68,11 +84,72 @@ def bench_gui(frames: int = 600) -> dict:
     config = scene.config
     game.shutdown()
     headless = headless_steps_per_second(maze, config, 0, seconds=max(2.0, min(elapsed, 6.0)))
+    seconds = max_speed_seconds if max_speed_seconds is not None else max(1.0, frames / 100)
     return {
         "frame_ms_p50": float(np.percentile(times, 50)),
         "frame_ms_p95": float(np.percentile(times, 95)),
         "train_steps_per_second": gui_steps / elapsed if elapsed > 0 else 0.0,
         "headless_steps_per_second": headless,
+        "max_speed": bench_max_speed(seconds),
+    }
+
+
+def bench_max_speed(seconds: float = 6.0, rounds: int = 2) -> dict:
+    """The app's training at max speed against the ``train`` command's loop, on the same maze
+    (the comb) with the same settings (the app's default) and start, in ``rounds`` alternating
+    blocks of ``seconds`` each: env steps/s of both, their ratio, and the frames drawn a second."""
+    _dummy_drivers()
+    from agents.learning.periodic_eval import PeriodicEvaluator
+    from agents.learning.presets import start_of
+    from app import data_root
+    from app.core.game import FPS, Game
+    from app.scenes.train import SPEEDS, TrainScene
+    from app.scenes.train.controller import preset_trainer
+    from sim.maze import Maze
+
+    maze = Maze.load(data_root() / MAX_SPEED_MAZE)
+    game = Game(size=(1280, 800), seed=0)
+    try:
+        scene = TrainScene(game, maze, algo="ddqna", seed=0, episodes=MAX_SPEED_EPISODES)
+        game.push(scene)
+        game.apply_pending()
+        c = scene.controller
+        config = c.config
+        trainer = preset_trainer(maze, config, 0, start_of(config))
+        evaluator = PeriodicEvaluator(maze, config, 0)
+        for _ in range(WARMUP_STEPS):
+            scene.step_once()
+            trainer.step()
+        scene.set_speed(len(SPEEDS) - 1)
+        scene.playing = True
+        game.run_frames(5)  # first frames build caches
+        app_steps = app_s = cli_steps = cli_s = 0.0
+        frames = 0
+        for _ in range(rounds):
+            steps0, start = c.run.env_steps, time.perf_counter()
+            game.clock.tick()
+            while time.perf_counter() - start < seconds:
+                game.tick(game.clock.tick(FPS) / 1000.0)  # as ``Game.run`` does
+                frames += 1
+            app_steps += c.run.env_steps - steps0
+            app_s += time.perf_counter() - start
+            run, start, n = trainer.runs[0], time.perf_counter(), 0
+            while time.perf_counter() - start < seconds:
+                results = trainer.step()
+                n += 1
+                if results and results[0].episode_done and evaluator.due(run.episode):
+                    evaluator.run(trainer.weights(0), run.episode)
+            cli_steps += n
+            cli_s += time.perf_counter() - start
+    finally:
+        game.shutdown()
+    app_rate, cli_rate = app_steps / app_s, cli_steps / cli_s
+    return {
+        "maze": MAX_SPEED_MAZE,
+        "app_steps_per_second": app_rate,
+        "headless_steps_per_second": cli_rate,
+        "ratio": app_rate / cli_rate if cli_rate > 0 else 0.0,
+        "frames_per_second": frames / app_s,
     }
 
 

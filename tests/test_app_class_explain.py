@@ -10,6 +10,7 @@ import pygame_gui
 from test_app_class_success import MARKED, drawn_texts
 from test_app_scenes import (  # noqa: F401  (the game fixture)
     PAPER,
+    ROOT,
     button_with_text,
     centre,
     click,
@@ -22,6 +23,8 @@ from test_app_scenes import (  # noqa: F401  (the game fixture)
 
 from agents.learning.diagnosis import greedy_walk
 from agents.learning.presets import preset_config, preset_of
+from agents.runs.shipped import SEEING_AGENT
+from app.ui.wording import CLASSROOM_BEYOND, SEEING_START
 from sim.astar import shortest_path
 from sim.constants import Action
 from sim.maze import Maze
@@ -43,9 +46,15 @@ def test_the_editor_trains_the_classroom_preset_and_the_paper_is_one_choice_away
     press(game, pygame.K_t, frames=3)
     train = game.scene
     assert train.name == "train" and preset_of(train.config) == "classroom"
+    c = train.controller  # the agent that sees, from the shipped seeing agent, learning this maze
+    assert c.run.started_from == str(SEEING_AGENT) and c.config.obs == "local"
     texts = drawn_texts(game)
-    assert "DDQNA classroom" in texts  # named on screen as beyond the paper:
-    assert "beyond the paper: one-hot position, move mask; on env-01" in " ".join(texts)  # wrapped
+    assert "DDQNA classroom" in texts  # named on screen as beyond the paper, and where it starts:
+    joined = " ".join(texts)  # wrapped
+    assert f"{CLASSROOM_BEYOND}; on env-01" in joined and SEEING_START in joined
+    c.finish_evaluation()  # the greedy test curve's first point: the agent as it starts
+    assert [r["episode"] for r in c.eval_rows] == [0]
+    assert "10 greedy episodes before it trained here, every 50" in drawn_texts(game)
     assert train.algo_menu.selected_option[0] == "DDQNA classroom"
     choose(game, train.algo_menu, "DDQNA paper")
     train = game.scene
@@ -122,8 +131,66 @@ def test_a_failing_greedy_test_is_explained_and_fixed_in_one_click(game):
     assert button.visible and button.text == "Train with the classroom setting"
     click(game, button, frames=3)
     train = game.scene
-    assert train.config == preset_config("classroom", **SMALL)
+    # the classroom's settings where SMALL's differ (its network among them): the network that
+    # sees, from the shipped seeing agent
+    assert train.config == preset_config("classroom", batch_size=8, learning_starts=16)
+    assert train.controller.run.started_from == str(SEEING_AGENT)
+    train.controller.finish_evaluation()  # its test at episode 0 passes: nothing to explain
     assert train.controller.diagnosis() is None and not train.fix_button.visible
+
+
+CORRIDOR = ROOT / "saves" / "mazes" / "classroom-crossing" / "corridor.yaml"
+
+
+def east_weights(weights):
+    """``weights`` made to prefer east in every cell: a network that walks one fixed path."""
+    out = {k: v.clone() for k, v in weights.items()}
+    last = max(k for k in out if k.endswith(".weight"))
+    out[last].zero_()
+    out[last.replace("weight", "bias")].zero_()
+    out[last.replace("weight", "bias")][0, int(Action.E)] = 10.0
+    return out
+
+
+def test_test_episodes_that_hit_the_patrol_are_explained_and_the_agent_that_sees_is_one_click(game):
+    from app.scenes.train import TrainScene
+    from app.ui.wording import SEEING_FIX
+
+    maze = Maze.load(CORRIDOR)  # a patrol walks to and fro across the corridor's shortest path
+    train = open_scene(game, TrainScene(game, maze, config=preset_config("paper", **SMALL)))
+    c = train.controller
+    east = east_weights(c.trainer.weights(0))
+    c.trainer.weights = lambda _run: east
+    c.trainer.q_values = lambda _run, obs: np.tile(np.eye(8)[int(Action.E)], (len(obs), 1))
+    c.goal_rate[:] = [23.0] * 650  # a 23-point gap: failing, under the old 30-point rule unexplained
+    c.evaluator.start(c.trainer.weights(0), 650)
+    c.finish_evaluation()  # the real greedy test episodes: east into the patrol
+    hits = c.diagnosis().collisions
+    assert hits is not None and (hits.hits, hits.at_cell, hits.motion) == (10, 10, "patrol")
+    words = (
+        f"All 10 test episodes hit the patrol at row 4, column {hits.cell[1] + 1} at step {hits.steps[0]}: "
+        "this network sees only its own cell, so it cannot wait or go round."
+    )
+    assert " ".join(drawn_texts(game)).find(words[:60]) >= 0  # on screen (wrapped)
+    button = train.fix_button
+    assert button.visible and button.text == SEEING_FIX
+    click(game, button, frames=3)
+    train = game.scene
+    assert preset_of(train.config) == "classroom" and train.controller.run.started_from == str(SEEING_AGENT)
+
+
+def test_an_agent_that_sees_and_still_hits_says_so_and_offers_to_train_on():
+    from agents.learning.diagnosis import Collisions
+    from app.ui.wording import explain_collisions
+
+    hits = Collisions(10, 7, "random_walk", (3, 4), 5, (4, 6, 12))
+    words = explain_collisions(hits, sees=True, others=2)
+    assert words == (
+        "7 of 10 test episodes hit an obstacle, 5 a random walker at row 4, column 5 at steps 4 to 12: "
+        "it sees the obstacles but has not learnt to wait or go round this one yet."
+    )
+    short = explain_collisions(Collisions(10, 10, "patrol", (6, 5), 10, (14,)), sees=False, short=True)
+    assert short == "Network alone: all 10 tests hit the patrol at row 7, column 6 at step 14."
 
 
 def test_no_explanation_while_the_test_keeps_up(game):

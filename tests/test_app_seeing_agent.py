@@ -19,6 +19,7 @@ from test_app_scenes import (  # noqa: F401  (the game fixture)
 )
 
 from agents.learning.config import AgentConfig
+from agents.learning.presets import preset_start
 from agents.runs import shipped
 from agents.runs.folder import load_run
 from app.ui.wording import SEEING_EXPLAINED
@@ -186,7 +187,9 @@ def test_back_asks_nothing_and_train_offers_no_continuation(game, shipped_here):
     assert game.scene is editor and game.modal is None and game.kept_training is None
     click(game, button_with_text(editor, "Train"), frames=3)
     assert game.modal is None and isinstance(game.scene, TrainScene)
-    assert not game.scene.controller.watching and game.scene.controller.run.started_from is None
+    c = game.scene.controller  # a new classroom run: from the shipped agent's file, not the watched one
+    assert not c.watching and c.run.episode == 0
+    assert c.run.started_from == str(preset_start("classroom"))
 
 
 def test_a_training_kept_before_stays_kept(game, shipped_here):

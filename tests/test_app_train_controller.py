@@ -41,6 +41,28 @@ def test_a_set_speed_steps_by_simulated_time():
     assert 9 <= c.run.env_steps <= 11
 
 
+def test_at_max_speed_a_frame_trains_flat_out_for_most_of_the_time():
+    import time
+
+    from app.scenes.train.controller import MAX_SPEED_FPS, MAX_SPEED_SHARE, SPEEDS
+
+    c = controller()
+    c.set_speed(SPEEDS.index(None))
+    c.playing = True
+    c._other_s = 0.012  # drawing the last frames took 12 ms each
+    start = time.perf_counter()
+    c.update(1 / 60)
+    spent = time.perf_counter() - start
+    # ... so this frame steps for 85 % of the frame, 5.7 x the drawing: 68 ms, not the 10 ms of a
+    # 60 Hz frame's share that halved the training (draws at most MAX_SPEED_FPS frames a second)
+    assert spent >= 0.012 * MAX_SPEED_SHARE / (1 - MAX_SPEED_SHARE) - 0.002 > 1 / MAX_SPEED_FPS
+    assert c.run.env_steps > 0
+    c._other_s, c._update_end = 0.001, None  # quick frames: no more than 30 a second
+    start = time.perf_counter()
+    c.update(1 / 60)
+    assert time.perf_counter() - start >= 1 / MAX_SPEED_FPS - 0.001 - 0.002
+
+
 def test_saving_and_unsaved_work(tmp_path):
     c = controller()
     assert not c.unsaved()  # nothing trained, nothing to lose

@@ -7,16 +7,44 @@ import pytest
 
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig, parse_overrides
-from agents.learning.diagnosis import GAP_POINTS, greedy_walk, needs_explaining
-from agents.learning.presets import PRESETS, app_default, beyond_paper, preset_config, preset_of
+from agents.learning.diagnosis import (
+    FAILING_RATE,
+    GAP_POINTS,
+    Collisions,
+    GreedyWalk,
+    collisions_of,
+    diagnose,
+    greedy_walk,
+    needs_explaining,
+)
+from agents.learning.presets import (
+    PRESETS,
+    app_default,
+    beyond_paper,
+    preset_config,
+    preset_of,
+    preset_start,
+    start_of,
+)
+from agents.runs.shipped import SEEING_AGENT
 from sim.constants import Action
 
 
 def test_the_paper_preset_is_the_papers_ddqna_and_classroom_goes_beyond_it():
-    assert preset_config("paper") == AgentConfig.for_algo("ddqna")
+    paper = preset_config("paper")
+    assert paper == AgentConfig.for_algo("ddqna")
     classroom = preset_config("classroom")
-    assert beyond_paper(classroom) == {k: v for k, v in PRESETS["classroom"].items() if k != "algo"}
-    assert beyond_paper(classroom)  # the classroom default is not the paper's
+    assert beyond_paper(classroom) == {
+        k: v
+        for k, v in PRESETS["classroom"].items()
+        if k not in ("algo", "episodes") and getattr(paper, k) != v
+    }
+    # the classroom default is the seeing recipe, trained on the one maze from the shipped seeing agent
+    assert classroom.obs == "local" and classroom.action_mask and classroom.mask_obstacles
+    assert classroom.episodes == 200 and classroom.epsilon_start == 0.1
+    assert preset_start("classroom") == SEEING_AGENT and preset_start("paper") is None
+    assert start_of(classroom.replace(learning_rate=1e-3, episodes=50)) == SEEING_AGENT  # same network
+    assert start_of(classroom.replace(hidden=16)) is None and start_of(paper) is None
     assert preset_of(classroom) == "classroom" and preset_of(preset_config("paper", episodes=50)) == "paper"
     assert preset_of(classroom.replace(gamma=0.9)) is None
     assert app_default("ddqna") == classroom and app_default("ddqn") == AgentConfig.for_algo("ddqn")
@@ -50,11 +78,31 @@ def test_the_greedy_walk_names_a_blocked_move_a_loop_or_the_goal():
     assert walk.kind == "goal" and walk.path[-1] == (3, 3) and len(walk.path) == 6
 
 
-def test_only_a_wide_gap_after_a_full_window_needs_explaining():
+def test_a_failing_test_or_a_wide_gap_after_a_full_window_needs_explaining():
     assert needs_explaining(98.0, 0.0, episodes=150, window=100)
+    assert needs_explaining(None, FAILING_RATE - 1, episodes=0, window=100)  # failing: at any episode
+    assert needs_explaining(23.0, 0.0, episodes=650, window=100)  # a 23-point gap, but the test fails
+    assert needs_explaining(98.0, 60.0, episodes=150, window=100)  # passing half, 38 points under
     assert not needs_explaining(98.0, 98.0 - GAP_POINTS + 1, episodes=150, window=100)
-    assert not needs_explaining(98.0, 0.0, episodes=60, window=100)  # a rate over 60 episodes
-    assert not needs_explaining(None, 0.0, episodes=150, window=100)
+    assert not needs_explaining(98.0, 60.0, episodes=60, window=100)  # a gap over 60 episodes
+    assert not needs_explaining(None, FAILING_RATE, episodes=150, window=100)
+    assert not needs_explaining(None, None, episodes=150, window=100)
+
+
+def test_collisions_are_summed_up_where_most_test_episodes_met_an_obstacle():
+    patrol = {"reason": "dynamic", "steps": 14, "cell": (6, 5), "motion": "patrol"}
+    hits = collisions_of([patrol] * 10)
+    assert hits == Collisions(10, 10, "patrol", (6, 5), 10, (14,) * 10)
+    walker = {"reason": "dynamic", "steps": 4, "cell": (2, 2), "motion": "random_walk"}
+    endings = [patrol] * 3 + [walker] + [{"reason": "goal", "steps": 30, "cell": (9, 9), "motion": None}] * 6
+    hits = collisions_of(endings)
+    assert (hits.episodes, hits.hits, hits.motion, hits.cell, hits.at_cell) == (10, 4, "patrol", (6, 5), 3)
+    assert collisions_of(endings[4:]) is None
+    walk = GreedyWalk("goal", (9, 9))
+    assert diagnose(walk, endings).kind == "obstacle"  # the 4 failed episodes all hit an obstacle
+    limit = {"reason": "max_steps", "steps": 1000, "cell": (0, 3), "motion": None}
+    found = diagnose(GreedyWalk("blocked", (0, 3), int(Action.E)), [walker] + [limit] * 9)
+    assert found.kind == "blocked" and found.collisions is None  # most failed at the step limit
 
 
 @pytest.mark.parametrize("preset", ["classroom", "paper"])
@@ -82,12 +130,13 @@ def test_a_flag_and_a_config_file_win_over_the_preset(tmp_path):
         preset="classroom", set=["gamma=0.9"], episodes=None, obs=None, algo=None, config=None
     )
     assert config_from_args(args) == preset_config("classroom", gamma=0.9)
-    args.obs = "position"  # a flag wins over the preset's obs; its other settings stay
-    assert config_from_args(args) == preset_config("classroom", gamma=0.9, obs="position")
+    args.episodes = 50  # a flag wins over the preset's episodes; its other settings stay
+    assert config_from_args(args) == preset_config("classroom", gamma=0.9, episodes=50)
     settings = tmp_path / "s.yaml"
-    settings.write_text("obs: local\n")
-    args.obs, args.config = None, str(settings)
-    assert config_from_args(args).obs == "local" and config_from_args(args).gamma == 0.9
+    settings.write_text("hidden: 64\n")
+    args.episodes, args.config = None, str(settings)
+    assert config_from_args(args).hidden == 64 and config_from_args(args).gamma == 0.9
+    assert config_from_args(args).obs == "local"  # the preset's, under the file
     args.preset = "nope"
     with pytest.raises(AgentError, match="unknown preset 'nope'; use one of paper, classroom"):
         config_from_args(args)

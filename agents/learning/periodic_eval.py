@@ -45,6 +45,7 @@ class _Progress:
     collisions: int = 0
     total_reward: float = 0.0
     total_steps: int = 0
+    endings: list[dict[str, Any]] | None = None
 
 
 class PeriodicEvaluator:
@@ -109,9 +110,12 @@ class PeriodicEvaluator:
             return None
         for _ in range(max(int(max_steps), 1)):
             action = cur.policy.act(cur.obs, self.env)
+            before = self.env.agent
             cur.obs, reward, terminated, truncated, info = self.env.step(action)
             cur.reward += float(reward)
             if terminated or truncated:
+                cur.endings = cur.endings or []
+                cur.endings.append(ending_of(self.env, info, before, action))
                 cur.goals += info["reason"] == "goal"
                 cur.collisions += info["reason"] not in ("goal", "max_steps")
                 cur.total_reward += cur.reward
@@ -131,6 +135,8 @@ class PeriodicEvaluator:
             "reward_mean": cur.total_reward / n,
             "steps_mean": cur.total_steps / n,
             "collisions": cur.collisions,
+            # how each test episode ended (the train view's explanation; not in eval.csv)
+            "endings": tuple(cur.endings or ()),
         }
         self.rows.append(row)
         self._current = None
@@ -147,6 +153,22 @@ class PeriodicEvaluator:
     def cancel(self) -> None:
         """Drop the evaluation in progress (training restarted)."""
         self._current = None
+
+
+def ending_of(env, info: dict[str, Any], before, action: int) -> dict[str, Any]:
+    """How a test episode ended: its ``reason`` and ``steps``, the agent's ``cell``, and for a
+    collision the obstacle's ``motion`` (``patrol``, ``random_walk``...) and the ``cell`` where
+    it met the agent (the agent's, or the one it moved into)."""
+    from sim.moves import move_target
+
+    ending = {"reason": info["reason"], "steps": int(info["steps"]), "cell": tuple(env.agent), "motion": None}
+    if info["reason"] == "dynamic":
+        cells = list(env.obstacle_cells)
+        for where in (tuple(env.agent), tuple(move_target(before, int(action)))):
+            if where in cells:
+                ending["cell"], ending["motion"] = where, env.motions[cells.index(where)].name
+                break
+    return ending
 
 
 def eval_csv_text(rows: list[dict[str, Any]]) -> str:

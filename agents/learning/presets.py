@@ -1,8 +1,9 @@
 """Named settings: ``paper`` (the paper's DDQNA), ``classroom`` (the app's default, beyond the
 paper) and, for a maze family, ``seeing`` (the shipped seeing agent's recipe).
 
-This is the one place that says what ``classroom`` is. The app's train view starts from it, and
-``python main.py train MAZE --preset classroom`` reaches the same settings; ``--preset paper``
+This is the one place that says what ``classroom`` is: its settings and the shipped agent its
+run starts from (``PRESET_STARTS``). The app's train view starts from it, and
+``python main.py train MAZE --preset classroom`` reaches the same run; ``--preset paper``
 gives the paper's DDQNA (Table 5, the ``position`` observation). A preset is a mapping of
 ``AgentConfig`` fields laid under everything else: a ``--config`` file, ``--set`` and the flags
 all win over it.
@@ -10,6 +11,7 @@ all win over it.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from agents.errors import AgentError
@@ -18,14 +20,9 @@ from agents.learning.config import AgentConfig
 #: The settings each preset lays under the run's own; ``paper`` is DDQNA with every default.
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"algo": "ddqna"},
-    # beyond the paper: the agent's cell one-hot, so a move's value does not leak into the next
-    # cell (docs/results/blocked-move-diagnosis.md), the best variant of the independent paper
-    # study (5 seeds: 93.4 % against 85.3 % masked, 60.9 % the paper's); and the action mask, so the
-    # network alone never repeats a blocked move until the step limit, which is how onehot alone
-    # failed two painted mazes (0 %, 53 and 72 of 100 test episodes standing still). On the 25
-    # classroom mazes: 83.5 % against astar-static's 80.2 %, no episode at the step limit
-    # (docs/results/classroom-default/; onehot alone: docs/results/classroom-onehot/, 77.2 %)
-    "classroom": {"algo": "ddqna", "obs": "onehot", "action_mask": True},
+    # filled in below from the seeing recipe: the classroom agent is the shipped seeing agent
+    # trained on the one maze (``PRESET_STARTS``)
+    "classroom": {},
 }
 #: Presets for a maze family (a new maze each episode), not one maze: the app's family training
 #: and ``make seeing-agent`` use ``seeing``. Beyond the paper: the maze-independent observation
@@ -57,8 +54,24 @@ FAMILY_PRESETS: dict[str, dict[str, Any]] = {
         "visit_cap": 20,
     },
 }
+# Beyond the paper, the app's default: the shipped seeing agent (the ``seeing`` recipe, trained on
+# 5000 random 10x10 mazes) trained on the one maze for 200 episodes, with little exploration
+# (epsilon from 0.1: from 1.0 its random moves and Adam at 1e-3 wrecked what it knew, 2 % greedy on
+# the comb after 200 episodes) and a tenth of the recipe's step size. It sees the obstacles, so it
+# can wait and go round; the one-hot cell (the default before) learnt one fixed path and ended
+# where the blind shortest path does. Measured on the 25 classroom mazes and 6 painted mazes whose
+# shortest path a patrol or a random walker crosses, 3 seeds, beside astar-replan, astar-static
+# and the seeing agent untrained: docs/results/classroom-seeing/.
+PRESETS["classroom"] = {
+    **{k: v for k, v in FAMILY_PRESETS["seeing"].items() if k != "episodes"},
+    "episodes": 200,
+    "epsilon_start": 0.1,
+    "learning_rate": 1e-4,
+}
 #: The preset the app starts from.
 APP_DEFAULT = "classroom"
+#: The shipped agent a preset's run starts from (a name of ``agents.runs.shipped.SHIPPED_AGENTS``).
+PRESET_STARTS = {"classroom": "seeing-agent"}
 #: What the screen calls each preset.
 PRESET_LABELS = {
     "paper": "the paper's DDQNA",
@@ -95,6 +108,26 @@ def beyond_paper(config: AgentConfig) -> dict[str, Any]:
     paper = AgentConfig.for_algo(config.algo)
     mine, theirs = config.to_dict(), paper.to_dict()
     return {k: v for k, v in mine.items() if k != "episodes" and theirs.get(k) != v}
+
+
+def preset_start(name: str | None) -> Path | None:
+    """The folder of the shipped agent a run of preset ``name`` starts from (None: from scratch)."""
+    from agents.runs.shipped import shipped_agent_dir
+
+    start = PRESET_STARTS.get(name or "")
+    return None if start is None else shipped_agent_dir(start)
+
+
+def start_of(config: AgentConfig) -> Path | None:
+    """The shipped agent a one-maze run with ``config`` starts from: that of the preset whose
+    network it has (algorithm, observation, view and width: the classroom preset's, whatever its
+    other settings), or None (a network of another shape trains from scratch)."""
+    network = ("algo", "obs", "local_view", "hidden")
+    for name in PRESET_STARTS:
+        preset = preset_config(name)
+        if all(getattr(config, k) == getattr(preset, k) for k in network):
+            return preset_start(name)
+    return None
 
 
 def preset_of(config: AgentConfig) -> str | None:

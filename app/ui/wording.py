@@ -82,7 +82,7 @@ PRESET_SWITCH = {
     "classroom": (
         "Classroom DDQNA",
         "Classroom",
-        "one click: the app's default DDQNA (one-hot position, move mask)",
+        "one click: the app's default DDQNA (it sees the obstacles; starts from the seeing agent)",
     ),
 }
 
@@ -163,12 +163,18 @@ SETTING_WORDS = {
 }
 
 
+#: The classroom preset's settings in words (``agents.learning.presets``: the seeing recipe).
+CLASSROOM_BEYOND = "beyond the paper: sees the walls and obstacles around it, move mask"
+
+
 def beyond_paper_text(config) -> str | None:
     """ "beyond the paper: one-hot position, move mask" for the settings that are not the paper's
     (any other as ``step limit = 12``; None when all are the paper's)."""
     changed = beyond_paper(config)
     if not changed:
         return None
+    if preset_of(config) == "classroom":  # a dozen settings: what they make of it, in one line
+        return CLASSROOM_BEYOND
     words = [
         SETTING_WORDS.get((k, v), f"{SETTING_LABELS.get(k, k.replace('_', ' '))} = {setting_text(v)}")
         for k, v in changed.items()
@@ -255,6 +261,56 @@ def explain_walk(walk, blocked_by: str | None = None, short: bool = False) -> st
         f"Without obstacles the network alone reaches the goal in {steps} moves: its tests fail "
         "on the moving obstacles."
     )
+
+
+#: What the explanation calls an obstacle by its motion (``sim.motions``).
+OBSTACLE_WORDS = {"patrol": "patrol", "random_walk": "random walker", "static": "obstacle"}
+
+
+def explain_collisions(hits, sees: bool, others: int = 1, short: bool = False) -> str:
+    """The greedy test episodes that ran into an obstacle (``agents.learning.diagnosis.Collisions``),
+    in words: which obstacle, where, at which step, and why this network could not help it
+    (``sees``: its observation shows the obstacles). ``others``: how many obstacles in the maze
+    move the same way ("the patrol" for one, "a patrol" for more)."""
+    noun = OBSTACLE_WORDS.get(hits.motion or "", "obstacle")
+    article = "the" if others <= 1 else "a"
+    steps = hits.steps
+    when = f"step {steps[0]}" if steps[0] == steps[-1] else f"steps {steps[0]} to {steps[-1]}"
+    if hits.at_cell == hits.episodes:
+        who = f"all {hits.episodes} test episodes hit"
+    elif hits.at_cell == hits.hits:
+        who = f"{hits.hits} of {hits.episodes} test episodes hit"
+    else:
+        who = f"{hits.hits} of {hits.episodes} test episodes hit an obstacle, {hits.at_cell}"
+    where = f"{article} {noun} at {cell_name(hits.cell)} at {when}"
+    if short:
+        return f"Network alone: {who.replace('test episodes', 'tests')} {where}."
+    why = (
+        "it sees the obstacles but has not learnt to wait or go round this one yet"
+        if sees
+        else "this network sees only its own cell, so it cannot wait or go round"
+    )
+    return f"{who[0].upper()}{who[1:]} {where}: {why}."
+
+
+#: Where a classroom run starts (``agents.learning.presets.PRESET_STARTS``): the screen says it,
+#: so the greedy test curve's first point (episode 0) reads as what the agent knew before.
+SEEING_START = "starts from the seeing agent, trained on 5000 random mazes; now learning this maze"
+
+
+def started_from_text(source: str, learning: bool = True) -> str:
+    """The train panel's line on where the run started: the shipped seeing agent in words
+    (``learning`` False: the maze has been learnt, the line says where it started only), or
+    "after the run NAME" (a saved run, "Train after...")."""
+    from agents.runs.shipped import is_shipped
+
+    if is_shipped(source):
+        return SEEING_START if learning else SEEING_START.split(";")[0]
+    return f"after the run {source}"
+
+
+#: The one-click fix for a network that cannot see what it runs into.
+SEEING_FIX = "Train the agent that sees"
 
 
 #: The pre-trained seeing agent (``agents.runs.shipped.SEEING_AGENT``), run without training.

@@ -38,7 +38,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--preset",
         default=None,
-        help="named settings under the rest: classroom (the app's default, beyond the paper), paper "
+        help="named settings under the rest: classroom (the app's default, beyond the paper: the "
+        "shipped seeing agent trained on this maze), paper "
         "(the paper's DDQNA) or, with --mazes, seeing (the shipped seeing agent's recipe); "
         "see agents/learning/presets.py",
     )

@@ -18,9 +18,9 @@ import numpy as np
 from agents.errors import AgentError
 from agents.learning.carry import Carry
 from agents.learning.config import DQN_ALGOS, AgentConfig
-from agents.learning.diagnosis import GreedyWalk, greedy_walk, needs_explaining
+from agents.learning.diagnosis import Diagnosis, diagnose, greedy_walk, needs_explaining
 from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
-from agents.learning.presets import app_default
+from agents.learning.presets import app_default, start_of
 from agents.learning.trainer import SOURCES, StepResult, Trainer
 from agents.runs.folder import (
     check_network_fits,
@@ -39,6 +39,14 @@ STEP_BUDGET_S = 0.6 / 60.0
 #: When drawing a frame takes longer than usual (a slow or busy machine), stepping still gets
 #: 60 % of the frame (1.5 x the rest of it), up to this many seconds.
 MAX_STEP_BUDGET_S = 0.020
+#: At max speed the screen is drawn at most this many times a second and the training runs flat
+#: out in between, so it trains nearly as fast as the ``train`` command (``bench --only gui``).
+MAX_SPEED_FPS = 30
+#: ... and never less than this share of the time, however long a frame takes to draw (a busy
+#: machine, a large maze with the Q map on): the frame rate drops instead.
+MAX_SPEED_SHARE = 0.85
+#: ... but the window still answers a click or a key within this many seconds.
+MAX_SPEED_BUDGET_S = 0.5
 #: Episodes the training goal rate and the reward mean are taken over (panel and plot headers alike).
 WINDOW = 100
 #: Greedy evaluation steps taken per call while the evaluation runs beside training.
@@ -104,11 +112,13 @@ class TrainController:
             config = AgentConfig.for_algo(algo, obs="local") if self.family else app_default(algo)
         self.config = config
         self.algo = config.algo
+        start_dir = None
         if trainer is None:
             if self.family:
                 trainer = Trainer([self.family[0]], [config], [self.seed], families=[self.family])
             else:
-                trainer = Trainer.single(self.base_maze, config, self.seed)
+                start_dir = start_of(config)
+                trainer = preset_trainer(self.base_maze, config, self.seed, start_dir)
         self.trainer = trainer
         self.last: StepResult | None = None
         self.last_record: dict | None = None
@@ -140,7 +150,10 @@ class TrainController:
         self.accumulator = 0.0
         self.to_episode_end = False
         self.q_grid = None
-        self._diagnosed: tuple[int, GreedyWalk | None] = (0, None)
+        self._diagnosed: tuple[int, Diagnosis | None] = (0, None)
+        if start_dir is not None and self.evaluator is not None:
+            # the greedy test curve's first point: the agent as it starts, before this maze
+            self.evaluator.start(self.trainer.weights(0), 0)
 
     @property
     def run(self):
@@ -161,6 +174,11 @@ class TrainController:
     def finished(self) -> bool:
         """True when the run has done all its episodes."""
         return self.trainer.finished
+
+    @property
+    def still_learning(self) -> bool:
+        """False while the run still has episodes to train (the panel's "now learning this maze")."""
+        return not self.finished
 
     @property
     def episodes_done(self) -> int:
@@ -278,7 +296,13 @@ class TrainController:
         now = time.perf_counter() if now is None else now
         if self._update_end is not None:  # the rest of the last frame: drawing, UI, events
             self._other_s = 0.8 * self._other_s + 0.2 * min(now - self._update_end, 0.1)
-        budget = min(max(STEP_BUDGET_S, 1.5 * self._other_s), MAX_STEP_BUDGET_S)
+        if self.playing and self.speed is None and not self.to_episode_end:
+            budget = max(
+                1.0 / MAX_SPEED_FPS - self._other_s, self._other_s * MAX_SPEED_SHARE / (1 - MAX_SPEED_SHARE)
+            )
+            budget = min(budget, MAX_SPEED_BUDGET_S)
+        else:
+            budget = min(max(STEP_BUDGET_S, 1.5 * self._other_s), MAX_STEP_BUDGET_S)
         deadline = now + budget
         if self.to_episode_end or (self.playing and self.speed is None):
             while (
@@ -308,22 +332,23 @@ class TrainController:
             self.evaluator.advance(10_000)
 
     # ------------------------------------------------------------------ why the test fails
-    def diagnosis(self) -> GreedyWalk | None:
-        """The network's greedy walk on the static maze when the last greedy test is far below the
-        training goal rate at the same episode (None otherwise, and for a maze family, whose
-        maze changes every episode). Worked out once per test."""
+    def diagnosis(self) -> Diagnosis | None:
+        """Why the last greedy test failed (``agents.learning.diagnosis``): what its episodes ran
+        into, or the network's greedy walk on the static maze; None while the test does not fail,
+        and for a maze family, whose maze changes every episode. Worked out once per test."""
         rows = self.eval_rows
         if not rows or self.family:
             return None
         if self._diagnosed[0] != len(rows):
-            row, walk = rows[-1], None
+            row, found = rows[-1], None
             episode = int(row["episode"])
             training = self.goal_rate[episode - 1] if 0 < episode <= len(self.goal_rate) else None
             if needs_explaining(training, 100.0 * float(row["goal_rate"]), episode, WINDOW):
                 _, greedy, _ = self._q_arrays()
                 maze = self.maze
                 walk = greedy_walk(maze.walls, maze.start, maze.goal, greedy)
-            self._diagnosed = (len(rows), walk)
+                found = diagnose(walk, row.get("endings"))
+            self._diagnosed = (len(rows), found)
         return self._diagnosed[1]
 
     # ------------------------------------------------------------------ Q values
@@ -450,6 +475,16 @@ def _after_run(maze: Maze, folder: Path, episodes: int, seed: int) -> tuple[Agen
     _require_dqn_run(folder, config.algo)
     config = config.replace(episodes=episodes)
     return config, Trainer([maze], [config], [seed], starts=[load_run_carry(folder)])
+
+
+def preset_trainer(maze: Maze, config: AgentConfig, seed: int, start_dir: Path | None) -> Trainer:
+    """The trainer of a new run on ``maze``: from the shipped agent in ``start_dir`` (a preset
+    that starts from one, ``agents.learning.presets.PRESET_STARTS``), else from scratch."""
+    if start_dir is None:
+        return Trainer.single(maze, config, seed)
+    run = load_run(start_dir)
+    check_network_fits(run, maze)
+    return Trainer([maze], [config], [seed], starts=[Carry.from_weights(str(start_dir), run.weights)])
 
 
 def _require_dqn_run(folder: Path, algo: str) -> None:

@@ -11,11 +11,11 @@ from typing import Callable
 
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
-from agents.learning.diagnosis import GreedyWalk
-from agents.learning.presets import preset_settings
+from agents.learning.diagnosis import Diagnosis
+from agents.learning.presets import preset_config, preset_settings
 from app.scenes.train.family import DEFAULT_FAMILY
 from app.ui.forms import Field, FormWindow
-from app.ui.wording import SETTING_LABELS, setting_text
+from app.ui.wording import SEEING_FIX, SETTING_LABELS, setting_text
 
 #: Episodes "Train N more" adds by default.
 MORE_EPISODES = 500
@@ -50,20 +50,23 @@ class TrainSettings:
         if self.fix_action is not None:
             self.fix_action()
 
-    def fix_offer(self, walk: GreedyWalk) -> tuple[str, Callable[[], None]] | None:
-        """The one-click fix for what the network alone does (``walk``): the classroom settings
-        when the run lacks them, else the move mask for a blocked move, else training on."""
+    def fix_offer(self, found: Diagnosis) -> tuple[str, Callable[[], None]] | None:
+        """The one-click fix for what the network alone does (``found``): the agent that sees
+        (the classroom preset) for a network that cannot see the obstacle it runs into; the
+        classroom settings for a blocked move or a loop when the run lacks them, else the move
+        mask for a blocked move; else training on."""
         classroom = {k: v for k, v in preset_settings("classroom").items() if k != "algo"}
         missing = {k: v for k, v in classroom.items() if getattr(self.config, k) != v}
-        if walk.kind in ("blocked", "loop") and missing:
-            label, changes = "Train with the classroom setting", missing
-        elif walk.kind == "blocked" and not self.config.action_mask:
-            label, changes = "Train with the move mask", {"action_mask": True}
+        if found.kind == "obstacle" and self.config.obs != "local":
+            label, config = SEEING_FIX, preset_config("classroom")
+        elif found.kind in ("blocked", "loop") and missing:
+            label, config = "Train with the classroom setting", self.config.replace(**missing)
+        elif found.kind == "blocked" and not self.config.action_mask:
+            label, config = "Train with the move mask", self.config.replace(action_mask=True)
         elif self.controller.finished:
             return self.more_label, self.train_more
         else:
             return None
-        config = self.config.replace(**changes)
         return label, lambda: self.guard(label, lambda: self.restart(config=config))
 
     @property
