@@ -29,6 +29,7 @@ from app.ui.wording import (
     SEEING_EXPLAINED,
     beyond_paper_text,
     cell_name,
+    explain_collisions,
     explain_walk,
     fmt_number,
     fmt_q,
@@ -36,6 +37,7 @@ from app.ui.wording import (
     run_title,
     seeing_finished,
     start_hint,
+    started_from_text,
     training_rate_label,
 )
 from sim.constants import Action
@@ -239,7 +241,7 @@ class TrainPanel:
             t.add((f"{beyond}; " if beyond else "") + f"on {c.maze.name}", small, TEXT_DIM)
         # as the family line (a watched agent's heading names it)
         if state.started_from and not c.watching and (scene.details_open or not scene.projector):
-            t.add(f"after the run {state.started_from}", small, TEXT_DIM)
+            t.add(started_from_text(state.started_from, c.still_learning), small, TEXT_DIM)
         if c.family and (scene.details_open or not scene.projector):
             t.add(
                 f"maze {state.maze_index + 1} of a family of {len(c.family)}, a new one each episode",
@@ -274,12 +276,18 @@ class TrainPanel:
         in the panel's flow; hidden while there is nothing to explain or it is scrolled away)."""
         scene, c, t = self.scene, self.scene.controller, self.text
         button = getattr(scene, "fix_button", None)
-        walk = c.diagnosis()
-        if walk is None:
+        found = c.diagnosis()
+        if found is None:
             return
-        into = classify_move(c.maze.walls, walk.cell, walk.action) if walk.kind == "blocked" else None
-        t.add(explain_walk(walk, into, short=scene.projector), small, BAD, bold=True)
-        offer = scene.fix_offer(walk)
+        hits, walk = found.collisions, found.walk
+        if hits is not None:  # the test episodes ran into an obstacle: which, where, when
+            others = sum(1 for o in c.maze.obstacles if o.motion == hits.motion)
+            words = explain_collisions(hits, c.config.obs == "local", others, short=scene.projector)
+        else:
+            into = classify_move(c.maze.walls, walk.cell, walk.action) if walk.kind == "blocked" else None
+            words = explain_walk(walk, into, short=scene.projector)
+        t.add(words, small, BAD, bold=True)
+        offer = scene.fix_offer(found)
         if offer is None or button is None:
             return
         label, action = offer
@@ -359,7 +367,8 @@ class TrainPanel:
                 right=f"{100 * last['goal_rate']:.0f} %",
                 right_colour=TEST_COLOUR,
             )
-            note = f"{last['test_episodes']} greedy episodes after episode {last['episode']}, every {c.eval_every}"
+            after = f"after episode {last['episode']}" if last["episode"] else "before it trained here"
+            note = f"{last['test_episodes']} greedy episodes {after}, every {c.eval_every}"
         else:
             t.add(
                 "test (the network alone)",
@@ -370,7 +379,11 @@ class TrainPanel:
                 right_colour=TEST_COLOUR,
             )
             note = (
-                f"first after episode {c.eval_every} ({c.eval_episodes} greedy episodes)"
+                (
+                    f"first after episode {c.eval_every} ({c.eval_episodes} greedy episodes)"
+                    if not c.evaluator.running
+                    else f"first now, before it trains here ({c.eval_episodes} greedy episodes)"
+                )
                 if c.evaluator is not None
                 else "tests are off (Settings…)"
             )
