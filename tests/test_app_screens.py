@@ -333,3 +333,44 @@ def test_at_2x_the_editor_keeps_its_rare_buttons_behind_more(tmp_path):
         assert game.modal is None and game.dialog is not None  # the run's folder is asked for
     finally:
         game.shutdown()
+
+
+@pytest.mark.parametrize("screen", SCREENS, ids=["1280x800", "1920x1080"])
+def test_at_1x_live_training_keeps_the_q_values_and_reward_terms_in_view(tmp_path, screen):
+    import torch
+
+    from agents.learning.config import AgentConfig
+    from app.commands.gui import window_size_for
+    from app.core.game import Game
+    from app.scenes.train import TrainScene
+    from app.scenes.train.panel import TERM_LABELS
+
+    torch.set_num_threads(1)
+    game = Game(size=window_size_for(screen), autosave_dir=None)
+    try:
+        maze = generate_maze(12, 12, n_dynamic=1, seed=277704)
+        config = AgentConfig.for_algo("ddqna", episodes=50, hidden=16, batch_size=8, learning_starts=16)
+        train = TrainScene(game, maze, config=config)
+        game.push(train)
+        game.run_frames(1)
+        while train.run.episode < 1:  # one episode ended (its reward is shown), the next one running
+            train.step_once()
+        for _ in range(3):
+            train.step_once()
+        train.show_q = True
+        train.controller.q_table()
+        train.hover = (1, 1)
+        frame(game)
+        texts = drawn(game)
+        assert train.details_open and train.panel.split
+        assert not train_problems(game, train, texts)
+        panel = train.panel.text
+        labels = [label.split("(")[0] for _, label in TERM_LABELS[:4]]  # move, closer, nearer, revisit (…)
+        for wanted in ("reward of the last step", "row 2, column 2: greedy move", *labels):
+            assert starts(texts, wanted), f"{wanted!r} is not on screen"
+        # what scrolls is what comes after the reward terms: the explanations and the colours
+        last_term = max(i for i, line in enumerate(panel.lines) if line.text.startswith(tuple(labels)))
+        assert len(panel.lines) - panel.hidden_below > last_term
+    finally:
+        game.text.record = None
+        game.shutdown()

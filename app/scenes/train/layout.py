@@ -135,6 +135,10 @@ def build_train_widgets(scene) -> None:
     labels_w = font.size(SPEED_LABEL_SAMPLE)[0] + font.size("p 0.00")[0] + g.px(12)
     # both sliders on one row when they can be at least 70 px (1x) wide; else one row each
     slider_w = min(g.px(200), (inner.width - labels_w - 3 * g.px(6)) // 2)
+    # and Details on their row too when they keep 120 px (1x) for it: a row more for the panel's text
+    beside = (inner.width - labels_w - scene.button_width("Details") - 5 * g.px(6)) // 2
+    if beside >= g.px(120):
+        slider_w = min(slider_w, beside)
     if slider_w < g.px(70):
         slider_w = max(g.px(90), min(g.px(200), inner.width - font.size(SPEED_LABEL_SAMPLE)[0] - g.px(12)))
     scene.speed_label_rect, speed_rect = sliders.group([font.size(SPEED_LABEL_SAMPLE)[0] + g.px(6), slider_w])

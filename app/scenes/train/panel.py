@@ -399,8 +399,7 @@ class TrainPanel:
             TEXT_DIM,
             gap_after=g.px(4),
         )
-        mean = c.reward_mean
-        t.add("episode reward, mean of the last 100", body, right="–" if mean is None else _fmt(mean))
+        self._reward_terms(body, small)
         last = c.last
         if last is not None:
             t.add(
@@ -414,7 +413,8 @@ class TrainPanel:
             small,
             gap_after=g.px(4),
         )
-        self._reward_terms(body, small)
+        mean = c.reward_mean
+        t.add("episode reward, mean of the last 100", body, right="–" if mean is None else _fmt(mean))
         t.add(SEEING_EXPLAINED if c.watching else EPSILON_EXPLAINED, small, TEXT_DIM)
         if c.algo == "ddqna" and not c.watching:
             t.add(P_EXPLAINED, small, TEXT_DIM, right=f"p {c.run.guidance_p:.2f}")
