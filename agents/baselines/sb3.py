@@ -159,7 +159,7 @@ def make_model(algo: str, env: DummyVecEnv, seed: int) -> BaseAlgorithm:
     """An SB3 ``algo`` model with default hyperparameters and ``MlpPolicy`` on CPU; PPO's
     ``n_steps`` is cut so that one rollout over all envs stays SB3's default 2048 transitions."""
     cls = _check_algo(algo)
-    extra = {"n_steps": max(1, PPO_ROLLOUT // env.num_envs)} if algo == "ppo" else {}
+    extra = {"n_steps": max(1, PPO_ROLLOUT // env.num_envs)} if cls is PPO else {}
     return cls("MlpPolicy", env, seed=int(seed), device="cpu", verbose=0, **extra)
 
 

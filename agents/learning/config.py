@@ -1,12 +1,6 @@
 """Agent settings as one dataclass, loaded from YAML with unknown keys rejected.
 
-``ddqna``, ``ddqn-star`` and ``ddqn`` differ only by these values (docs/algorithm.md, sections 4 and 5):
-
-| algo        | reward   | guidance_p |
-|-------------|----------|------------|
-| ddqna       | shaped   | 0.5        |
-| ddqn-star   | shaped   | 0.0        |
-| ddqn        | standard | 0.0        |
+Each algorithm's defaults (its reward and A* p) come from ``agents.learning.algorithms``.
 """
 
 from __future__ import annotations
@@ -19,6 +13,7 @@ from typing import Any
 import yaml
 
 from agents.errors import AgentError
+from agents.learning.algorithms import DEFAULT_ALGO, algorithm
 from sim.env import (
     BLOCKED_MOVES,
     LOCAL_WINDOW,
@@ -30,11 +25,6 @@ from sim.env import (
 )
 from sim.yamlsafe import YamlFileError, read_yaml, safe_load
 
-DQN_ALGOS = ("ddqna", "ddqn-star", "ddqn")
-#: The algorithm when neither a flag nor a settings file names one.
-DEFAULT_ALGO = "ddqna"
-SB3_ALGOS = ("ppo", "a2c")
-TRAINABLE_ALGOS = DQN_ALGOS + SB3_ALGOS
 #: Replay memory per run is refused above this many transitions (about 1.3 GB at 78-float local obs).
 MAX_REPLAY_SIZE = 2_000_000
 #: ... and above this many bytes, whatever the observation size (a 21x21 local view is 1326 floats).
@@ -67,8 +57,8 @@ MAX_STEPS_LIMIT = 100_000
 class AgentConfig:
     """Everything that defines a training run besides the maze and the seed."""
 
-    algo: str = "ddqna"
-    """Algorithm name: ddqna, ddqn-star, ddqn, ppo or a2c."""
+    algo: str = DEFAULT_ALGO
+    """Algorithm id, one of ``agents.learning.algorithms.ALGORITHMS``."""
     reward: str = "shaped"
     """Reward of the env: 'shaped' (paper Eq. 1) or 'standard' (-1 a step)."""
     guidance_p: float = 0.5
@@ -151,8 +141,7 @@ class AgentConfig:
 
     def validate(self) -> None:
         """Raise ``AgentError`` on an impossible or unsafe setting, naming the limit."""
-        if self.algo not in TRAINABLE_ALGOS:
-            raise AgentError(f"unknown algo {self.algo!r}; use one of {', '.join(TRAINABLE_ALGOS)}")
+        algorithm(self.algo)  # an unknown one is refused first, naming the known ones
         if self.reward not in ("shaped", "standard"):
             raise AgentError(f"reward must be 'shaped' or 'standard', got {self.reward!r}")
         if self.obs not in ("position", "local", "onehot"):
@@ -222,7 +211,7 @@ class AgentConfig:
         for name in ("action_mask", "mask_obstacles", "carry_target", "carry_optimizer", "carry_replay"):
             if not isinstance(getattr(self, name), bool):
                 raise AgentError(f"{name} must be true or false, got {getattr(self, name)!r}")
-        if self.algo in SB3_ALGOS and (
+        if algorithm(self.algo).family == "sb3" and (
             self.action_mask
             or self.local_view != LOCAL_WINDOW
             or self.progress_reward
@@ -248,17 +237,11 @@ class AgentConfig:
 
     @classmethod
     def for_algo(cls, algo: str, **overrides: Any) -> "AgentConfig":
-        """The defaults of ``algo`` (docs/algorithm.md, sections 4 and 5) with ``overrides`` applied."""
-        presets: dict[str, dict[str, Any]] = {
-            "ddqna": {"reward": "shaped", "guidance_p": 0.5},
-            "ddqn-star": {"reward": "shaped", "guidance_p": 0.0},
-            "ddqn": {"reward": "standard", "guidance_p": 0.0},
-            "ppo": {"reward": "standard", "guidance_p": 0.0},
-            "a2c": {"reward": "standard", "guidance_p": 0.0},
-        }
-        if algo not in presets:
-            raise AgentError(f"unknown algo {algo!r}; use one of {', '.join(TRAINABLE_ALGOS)}")
-        return cls.from_dict({"algo": algo, **presets[algo], **overrides})
+        """The defaults of ``algo`` (``agents.learning.algorithms``) with ``overrides`` applied."""
+        entry = algorithm(algo)
+        return cls.from_dict(
+            {"algo": algo, "reward": entry.reward, "guidance_p": entry.guidance_p, **overrides}
+        )
 
     @classmethod
     def from_dict(cls, data: Any, source: str = "config") -> "AgentConfig":

@@ -4,6 +4,9 @@ The target, for each run and each sampled transition::
 
     y = r + gamma * (1 - terminated) * Q_target(s', argmax_a Q_online(s', a))
 
+or, for an algorithm without ``double`` (``agents.learning.algorithms``), DQN's
+``max_a Q_target(s', a)`` (Mnih et al. 2015).
+
 Truncation (``max_steps``) is not ``terminated``, so it keeps the bootstrap. A masked run
 (``AgentConfig.action_mask``) takes that argmax over the moves the static maze allows from ``s'``. The loss is the
 MSE between ``Q_online(s, a)`` and ``y``; each run's loss is its own minibatch mean, and the
@@ -21,6 +24,7 @@ import torch
 from torch.optim.adam import adam as functional_adam
 
 from agents.errors import AgentError
+from agents.learning.algorithms import algorithm
 from agents.learning.config import AgentConfig
 from agents.learning.network import dropout_masks, init_run_params, layer_sizes, q_forward, stack_params
 from agents.learning.replay import ReplaySample
@@ -45,6 +49,8 @@ def check_stackable(configs: list[AgentConfig]) -> None:
     """Raise ``AgentError`` unless the configs can share one stacked network update."""
     first = configs[0]
     for cfg in configs[1:]:
+        if algorithm(cfg.algo).double != algorithm(first.algo).double:
+            raise AgentError(f"runs batched together must share one DQN target: {first.algo} vs {cfg.algo}")
         for name in SHARED_SETTINGS:
             if getattr(cfg, name) != getattr(first, name):
                 raise AgentError(
@@ -60,6 +66,8 @@ class StackedDoubleDQN:
         #: one dropout generator per run, so a run's training does not depend on its stack-mates
         self.dropout_rngs = [np.random.default_rng([int(s), 3]) for s in seeds]
         self.config = config
+        #: the Double DQN target (else DQN's), the same for every stacked run (``check_stackable``)
+        self.double = algorithm(config.algo).double
         stacked = stack_params([init_run_params(obs_dim, config.hidden, seed) for seed in seeds])
         self.params = [p.requires_grad_() for p in stacked]
         self.target = [p.detach().clone() for p in self.params]
@@ -80,7 +88,7 @@ class StackedDoubleDQN:
         return q_forward(self.params, torch.from_numpy(np.ascontiguousarray(obs, dtype=np.float32))).numpy()
 
     def update(self, batch: ReplaySample) -> np.ndarray:
-        """One Double DQN gradient step for every stacked run; returns each run's loss."""
+        """One (Double) DQN gradient step for every stacked run; returns each run's loss."""
         cfg = self.config
         obs = torch.from_numpy(batch.obs)
         next_obs = torch.from_numpy(batch.next_obs)
@@ -90,13 +98,14 @@ class StackedDoubleDQN:
         masks = dropout_masks(self.dropout_rngs, (obs.shape[1], cfg.hidden), cfg.dropout, 3)
         q_taken = q_forward(self.params, obs, masks).gather(2, actions).squeeze(2)
         with torch.no_grad():
-            q_online_next = q_forward(self.params, next_obs)
+            # Double DQN: the online network picks the next move; DQN: the target network does
+            q_picker_next = q_forward(self.params if self.double else self.target, next_obs)
             if (
                 cfg.action_mask and batch.next_mask is not None
             ):  # the masked agent never picks a blocked move: neither does its target
                 blocked = torch.from_numpy(batch.next_mask == 0)
-                q_online_next = q_online_next.masked_fill(blocked & ~blocked.all(2, keepdim=True), -math.inf)
-            best_next = q_online_next.argmax(2, keepdim=True)  # online picks
+                q_picker_next = q_picker_next.masked_fill(blocked & ~blocked.all(2, keepdim=True), -math.inf)
+            best_next = q_picker_next.argmax(2, keepdim=True)
             q_next = q_forward(self.target, next_obs).gather(2, best_next).squeeze(2)  # target rates
             y = rewards + cfg.gamma * (1.0 - terminated) * q_next
         per_run_loss = (q_taken - y).pow(2).mean(1)

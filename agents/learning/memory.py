@@ -21,7 +21,8 @@ from __future__ import annotations
 import os
 
 from agents.errors import AgentError
-from agents.learning.config import DQN_ALGOS, AgentConfig, replay_bytes_per_transition
+from agents.learning.algorithms import is_dqn
+from agents.learning.config import AgentConfig, replay_bytes_per_transition
 from sim.env import observation_size
 
 FLOAT_BYTES = 4
@@ -80,7 +81,7 @@ def check_training_memory(
     trainer; run k on a maze of ``shapes[k]``) would need more than :func:`memory_bound`;
     returns the estimate in bytes."""
     shapes = shapes or [None] * len(configs)
-    dqn = [(c, shape) for c, shape in zip(configs, shapes) if c.algo in DQN_ALGOS]
+    dqn = [(c, shape) for c, shape in zip(configs, shapes) if is_dqn(c.algo)]
     if not dqn:
         return 0
     parts = {"network": 0, "replay": 0, "batch": 0, "total": 0}

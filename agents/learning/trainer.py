@@ -26,8 +26,9 @@ import torch
 
 from agents.baselines.planners import AStarReplanPolicy
 from agents.errors import AgentError
+from agents.learning.algorithms import is_dqn, listed
 from agents.learning.carry import Carry
-from agents.learning.config import DQN_ALGOS, AgentConfig
+from agents.learning.config import AgentConfig
 from agents.learning.ddqn import StackedDoubleDQN, check_stackable
 from agents.learning.network import q_forward
 from agents.learning.policy import QPolicy
@@ -143,8 +144,8 @@ class Trainer:
         if not (len(mazes) == len(configs) == len(seeds) == len(families)) or not mazes:
             raise AgentError("a trainer needs as many mazes, configs and seeds, and at least one run")
         for cfg in configs:
-            if cfg.algo not in DQN_ALGOS:
-                raise AgentError(f"the DQN trainer runs {', '.join(DQN_ALGOS)}, not {cfg.algo!r}")
+            if not is_dqn(cfg.algo):
+                raise AgentError(f"the DQN trainer runs {listed('dqn')}, not {cfg.algo!r}")
         check_stackable(configs)
         self.config = configs[0]
         self.runs: list[RunState] = []

@@ -24,7 +24,8 @@ import torch
 import yaml
 
 from agents.errors import AgentError
-from agents.learning.config import DQN_ALGOS, SB3_ALGOS, AgentConfig
+from agents.learning.algorithms import algorithm, is_dqn
+from agents.learning.config import AgentConfig
 from agents.tensorfile import load_weights, save_weights
 from sim.env import observation_size
 from sim.fileio import atomic_write_stream, atomic_write_text
@@ -375,11 +376,15 @@ class LoadedRun:
         (default: the run's). ``AgentError`` for a mode the run cannot be tested in."""
         maze = maze or self.maze
         check_network_fits(self, maze)
-        loader, modes = POLICY_LOADERS[self.algo]
+        loader, modes = POLICY_LOADERS[algorithm(self.algo).family]
         if mode not in modes:
-            raise AgentError(f"{self.path}: a {self.algo} run is tested in mode {' or '.join(modes)}, not {mode!r}")
+            raise AgentError(
+                f"{self.path}: a {self.algo} run is tested in mode {' or '.join(modes)}, not {mode!r}"
+            )
         if mode == "dropout" and self.config.dropout <= 0:
-            raise AgentError(f"{self.path}: trained without dropout (dropout 0): its dropout test is its greedy test")
+            raise AgentError(
+                f"{self.path}: trained without dropout (dropout 0): its dropout test is its greedy test"
+            )
         return loader(self, maze, mode, self.seed if seed is None else seed)
 
 
@@ -395,11 +400,8 @@ def _sb3_policy(run: LoadedRun, maze: Maze, mode: str, seed: int):
     return load_sb3_policy(run.algo, maze, run.path / "model.pt", deterministic=mode == "greedy", seed=seed)
 
 
-#: how the policy of a run folder is loaded, and the test modes it has, by its algorithm
-POLICY_LOADERS = {
-    **{algo: (_q_policy, ("greedy", "dropout")) for algo in DQN_ALGOS},
-    **{algo: (_sb3_policy, ("greedy", "sampled")) for algo in SB3_ALGOS},
-}
+#: how the policy of a run folder is loaded, and the test modes it has, by its algorithm's family
+POLICY_LOADERS = {"dqn": (_q_policy, ("greedy", "dropout")), "sb3": (_sb3_policy, ("greedy", "sampled"))}
 
 
 def check_network_fits(run: LoadedRun, maze: Maze) -> None:
@@ -409,7 +411,7 @@ def check_network_fits(run: LoadedRun, maze: Maze) -> None:
             f"{run.path}: the run was trained on a {run.maze.rows}x{run.maze.cols} maze with position observations; "
             f"it cannot drive a {maze.rows}x{maze.cols} maze (train a run on this maze, or use --obs local)"
         )
-    if run.algo in DQN_ALGOS:
+    if is_dqn(run.algo):
         # a model.pt with a missing, extra or non-float tensor is damaged (it was a KeyError or a warning later)
         expected_keys = {f"layers.{i}.{part}" for i in range(4) for part in ("weight", "bias")}
         odd = sorted(expected_keys ^ set(run.weights)) + sorted(

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from agents.learning.config import DQN_ALGOS, AgentConfig
+from agents.learning.algorithms import is_dqn
+from agents.learning.config import AgentConfig
 from agents.learning.periodic_eval import PeriodicEvaluator, read_eval_csv, write_eval_csv
 from agents.learning.policy import QPolicy
 from agents.learning.trainer import Trainer
@@ -356,7 +357,7 @@ def run_jobs(
     """Train and test every spec; DQN-family specs share one stacked trainer, which with
     ``checkpoint_dir`` keeps a checkpoint there (every ``checkpoint_every`` episodes and when
     stopped) and continues from one it finds."""
-    dqn = [i for i, s in enumerate(specs) if s.config.algo in DQN_ALGOS]
+    dqn = [i for i, s in enumerate(specs) if is_dqn(s.config.algo)]
     out: list[dict[str, Any] | None] = [None] * len(specs)
     if dqn:
         batch_progress = (lambda k, rec: progress(dqn[k], rec)) if progress else None
@@ -373,7 +374,7 @@ def run_jobs(
         for i, summary in zip(dqn, batch):
             out[i] = summary
     for i, spec in enumerate(specs):
-        if spec.config.algo not in DQN_ALGOS:
+        if not is_dqn(spec.config.algo):
             out[i] = train_sb3_run(spec, progress, i)
     return out
 
@@ -383,7 +384,7 @@ def start_from_folder(spec: RunSpec, folder: Path, name: str) -> None:
     carry, from ``carry.pt`` or ``model.pt``); ``name`` is recorded as where it started."""
     from agents.runs.folder import load_run_carry
 
-    if spec.config.algo in DQN_ALGOS:
+    if is_dqn(spec.config.algo):
         spec.start = load_run_carry(folder)
     else:
         from agents.baselines.sb3 import load_sb3_carry

@@ -21,7 +21,7 @@ import os
 from pathlib import Path
 
 from agents.errors import AgentError
-from agents.learning.config import DQN_ALGOS
+from agents.learning.algorithms import is_dqn
 from sim.fileio import atomic_write_all, read_input_bytes
 
 #: the folder inside a run that holds the copy of its start
@@ -65,7 +65,7 @@ def check_start_fits(spec, folder: Path) -> None:
     """Refuse a DQN-family start whose network has other shapes than this run's (another
     observation, maze size or width): found here, before anything is written, and not by
     the trainer once ``--out`` holds a ``run.yaml``."""
-    if spec.config.algo not in DQN_ALGOS or spec.start is None:
+    if not is_dqn(spec.config.algo) or spec.start is None:
         return
     from agents.learning.network import layer_sizes
     from sim.env import observation_size

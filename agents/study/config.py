@@ -32,7 +32,8 @@ from pathlib import Path
 from typing import Any
 
 from agents.errors import AgentError
-from agents.learning.config import TRAINABLE_ALGOS, AgentConfig
+from agents.learning.algorithms import ALGORITHMS, algorithm
+from agents.learning.config import AgentConfig
 from sim.maze import Maze, MazeError
 from sim.paths import data_root
 from sim.yamlsafe import YamlFileError, read_yaml
@@ -227,9 +228,7 @@ def _algos(path: Path, data: Any) -> list[AlgoEntry]:
     if isinstance(data, str):
         data = [data]
     if not isinstance(data, list) or not data:
-        raise config_error(
-            path, "algos", f"must be a non-empty list of algorithms ({', '.join(TRAINABLE_ALGOS)})"
-        )
+        raise config_error(path, "algos", f"must be a non-empty list of algorithms ({', '.join(ALGORITHMS)})")
     out: list[AlgoEntry] = []
     for i, entry in enumerate(data):
         where = f"algos[{i}]"
@@ -245,10 +244,8 @@ def _algos(path: Path, data: Any) -> list[AlgoEntry]:
                 path, where, f"unknown key {unknown[0]!r}; known keys are {', '.join(ALGO_KEYS)}"
             )
         algo = entry.get("algo")
-        if algo not in TRAINABLE_ALGOS:
-            raise config_error(
-                path, where, f"unknown algorithm {algo!r}; use one of {', '.join(TRAINABLE_ALGOS)}"
-            )
+        if algo not in ALGORITHMS:
+            raise config_error(path, where, f"unknown algorithm {algo!r}; use one of {', '.join(ALGORITHMS)}")
         out.append(
             AlgoEntry(
                 algo,
@@ -394,13 +391,14 @@ def _check_entry(study: Study, i: int, entry: AlgoEntry) -> None:
         raise config_error(
             path, f"algos[{i}].settings", "episodes is a study-wide budget; set it at the top level"
         )
-    if entry.algo != "ddqna" and (
+    if not algorithm(entry.algo).guided and (
         entry.settings.get("guidance_p") or any(v for v in entry.grid.get("guidance_p", []))
     ):
         raise config_error(
             path,
             f"algos[{i}]",
-            f"p (guidance_p) applies to ddqna only; {entry.algo} never takes the A* action",
+            f"p (guidance_p) applies to {', '.join(a.name for a in ALGORITHMS.values() if a.guided)} only; "
+            f"{entry.algo} never takes the A* action",
         )
     base = {**study.settings, **entry.settings}
     for key, values in entry.grid.items():

@@ -249,9 +249,9 @@ def _cell_rate(algo: str, params: dict[str, Any], steps: int) -> float:
     """Run-steps per second of one cell: a K = 8 stack on mazes 1-8 (DQN family), or one
     vectorised SB3 training on env-01, after a warm-up."""
     from agents import bench
-    from agents.learning.config import DQN_ALGOS
+    from agents.learning.algorithms import is_dqn
 
-    if algo in DQN_ALGOS:
+    if is_dqn(algo):
         return phase_profile(algo, k=8, steps=steps, warm=100, **params)["run_steps_per_second"]
     from agents.baselines.sb3 import make_model, make_vec_env
 

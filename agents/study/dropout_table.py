@@ -31,9 +31,8 @@ from typing import Any
 import numpy as np
 from scipy import stats as scipy_stats
 
-from agents.learning.config import DQN_ALGOS
+from agents.learning.algorithms import is_dqn, report_order
 from agents.study.paper_numbers import TABLE7, lookup
-from agents.study.protocols import CELL_ORDER
 from agents.study.report.markdown import DASH, display, pm, pval, table
 from agents.study.results import read_results
 from agents.study.stats import goal_chi_square, mean_sd
@@ -54,7 +53,7 @@ def _cells(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[int, dict[s
     """(cell, maze) -> seed -> row, for DQN-family runs with a dropout test."""
     out: dict[tuple[str, str], dict[int, dict[str, Any]]] = defaultdict(dict)
     for row in rows:
-        if row["algo"] in DQN_ALGOS and row.get("dropout_goal_rate") is not None:
+        if is_dqn(row["algo"]) and row.get("dropout_goal_rate") is not None:
             out[(row["cell"], row["maze"])][int(row["seed"])] = row
     return out
 
@@ -84,7 +83,7 @@ def three_way(study_dir: Path) -> str:
     """Markdown: per cell a mean row and one row per maze, greedy / dropout on / the paper."""
     cells = _cells(read_results(study_dir))
     names = {c for c, _ in cells}
-    ordered = [c for c in CELL_ORDER if c in names] + sorted(names - set(CELL_ORDER))
+    ordered = report_order(names)
     mazes = sorted({m for _, m in cells})
     blocks = []
     for cell in ordered:

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.baselines.planners import make_planner
+from agents.learning.algorithms import report_order
 from agents.runs.evaluate import evaluate
 from agents.study.report.markdown import DASH, pm, table
 from agents.study.results import read_results
@@ -22,7 +23,6 @@ from agents.study.stats import mean_sd
 from sim.fileio import atomic_write_text
 from sim.maze import Maze
 
-ALGO_ORDER = ("ddqna", "ddqn-star", "ddqn", "ppo", "a2c")
 PLANNERS = ("astar-static", "astar-replan")
 
 
@@ -53,7 +53,7 @@ def learning_table(study: Path) -> str:
     """Markdown: one block of rows per maze, one column group per algorithm (mean ± sd over seeds)."""
     cells, mazes = _study_cells(study)
     labels = {k[1] for k in cells}
-    algos = [a for a in ALGO_ORDER if a in labels] + sorted(labels - set(ALGO_ORDER))
+    algos = report_order(labels)
     for name, maze in mazes.items():  # planners on the same mazes and test seeds
         seeds = sorted({t["seed"] for a in algos for t in cells.get((name, a), [])})
         episodes = next(t["episodes"] for a in algos for t in cells.get((name, a), []))

@@ -14,14 +14,11 @@ import math
 from dataclasses import dataclass
 
 from agents.errors import AgentError
-from agents.learning.config import DQN_ALGOS, SB3_ALGOS
+from agents.learning.algorithms import algorithm
 from agents.learning.ddqn import SHARED_SETTINGS
 from agents.study.config import DEFAULT_STACK
 from agents.study.plan import PlannedRun
 
-#: rough env steps per training episode under ``blocked_move: stay``, only to start the longest
-#: jobs first (ddqna from the committed paper study; ddqn and ppo from single runs on env-01)
-_STEPS_GUESS = {"ddqn": 115.0, "ddqn-star": 50.0, "ddqna": 20.0, "ppo": 40.0, "a2c": 80.0}
 #: rough seconds per env step of one job (a stacked batch or one SB3 run), on this machine
 _STEP_COST = {"dqn": 2.2e-3, "sb3": 3.5e-4}
 
@@ -56,7 +53,7 @@ def _stack_key(run: PlannedRun) -> tuple:
 
 
 def _estimate(kind: str, runs: list[PlannedRun]) -> float:
-    steps = max(r.config.episodes * min(_STEPS_GUESS.get(r.algo, 10.0), r.config.max_steps) for r in runs)
+    steps = max(r.config.episodes * min(algorithm(r.algo).steps_guess, r.config.max_steps) for r in runs)
     return steps * _STEP_COST[kind] * (1.0 + 0.1 * (len(runs) - 1))
 
 
@@ -72,10 +69,12 @@ def pack_chains(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]
         chains.setdefault((run.algo, run.cell, run.seed), []).append(run)
     groups: dict[tuple, list[list[PlannedRun]]] = {}
     for (algo, cell, seed), chain in chains.items():
-        groups.setdefault((algo, cell, seed) if algo not in DQN_ALGOS else (algo, cell), []).append(chain)
+        groups.setdefault((algo, cell) if algorithm(algo).family == "dqn" else (algo, cell, seed), []).append(
+            chain
+        )
     batches: list[tuple[str, list[list[PlannedRun]]]] = []
     for members in groups.values():
-        kind = "dqn" if members[0][0].algo in DQN_ALGOS else "sb3"
+        kind = algorithm(members[0][0].algo).family
         size = stack if kind == "dqn" else 1
         count = math.ceil(len(members) / size)
         for c in range(count):
@@ -115,12 +114,10 @@ def pack(runs: list[PlannedRun], stack: int = DEFAULT_STACK) -> list[Job]:
     groups: dict[tuple, list[PlannedRun]] = {}
     jobs: list[tuple[str, list[PlannedRun]]] = []
     for run in runs:
-        if run.algo in DQN_ALGOS:
+        if algorithm(run.algo).family == "dqn":
             groups.setdefault(_stack_key(run), []).append(run)
-        elif run.algo in SB3_ALGOS:
+        else:
             jobs.append(("sb3", [run]))
-        else:  # pragma: no cover - AgentConfig refuses other algorithms
-            raise AgentError(f"cannot run algorithm {run.algo!r}")
     dqn_jobs: list[tuple[str, list[PlannedRun]]] = []
     for members in groups.values():
         count = math.ceil(len(members) / stack)

@@ -19,12 +19,11 @@ from typing import Any
 
 import numpy as np
 
+from agents.learning.algorithms import report_order
 from agents.study.report.markdown import DASH, display, num, pm, pval, table
 from agents.study.results import read_results
 from agents.study.stats import goal_chi_square, mean_sd, welch_t
 from sim.fileio import atomic_write_text
-
-CELL_ORDER = ("ddqna", "ddqna action_mask=true", "ddqna obs=onehot", "ddqn-star", "ddqn", "ppo", "a2c")
 
 
 def _by_cell(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[int, tuple[int, int]]]:
@@ -49,7 +48,7 @@ def comparison(sequential_dir: Path, independent_dir: Path) -> str:
     """Markdown: per cell, one row per maze and a mean row, sequential against independent."""
     seq, ind = _by_cell(read_results(sequential_dir)), _by_cell(read_results(independent_dir))
     cells = {c for c, _ in seq} | {c for c, _ in ind}
-    ordered = [c for c in CELL_ORDER if c in cells] + sorted(cells - set(CELL_ORDER))
+    ordered = report_order(cells)
     mazes = sorted({m for _, m in seq} | {m for _, m in ind})
     rows = []
     summary = []

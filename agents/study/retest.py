@@ -12,7 +12,7 @@ import time
 from typing import Callable
 
 from agents.errors import AgentError
-from agents.learning.config import DQN_ALGOS
+from agents.learning.algorithms import is_dqn
 from agents.runs.evaluate import evaluate
 from agents.runs.folder import load_run, write_json
 from agents.runs.jobs import EXTRA_TEST_FILES
@@ -22,7 +22,7 @@ from agents.study.plan import PlannedRun
 def missing_tests(run: PlannedRun) -> list[str]:
     """The test modes ``run``'s study asks for that its folder does not hold (DQN-family runs
     trained with dropout only: without dropout the dropout test is the greedy one)."""
-    if run.algo not in DQN_ALGOS or run.config.dropout <= 0:
+    if not is_dqn(run.algo) or run.config.dropout <= 0:
         return []
     return [mode for mode in run.test_modes if not (run.out_dir / EXTRA_TEST_FILES[mode]).is_file()]
 

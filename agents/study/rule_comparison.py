@@ -14,12 +14,14 @@ import math
 import re
 from pathlib import Path
 
+from agents.learning.algorithms import label
 from agents.study import paper_numbers as paper
 from agents.study.report.markdown import num, table
 
 #: report row label -> the paper's metric key
 _METRICS = {"Reached goal (%)": "goal", "Average steps": "steps", "Visited cells (%)": "visited"}
-_ALGO_COLUMNS = {"A2C": "a2c", "PPO": "ppo", "DDQN": "ddqn", "DDQN*": "ddqn-star", "DDQNA": "ddqna"}
+#: the paper's table columns (its algorithms, under their short names) -> algorithm id
+_ALGO_COLUMNS = {label(algo): algo for algo in paper.ALGOS}
 _NUMBER = re.compile(r"^\s*(-?[\d.]+|nan)")
 
 

@@ -9,27 +9,20 @@ from __future__ import annotations
 
 import math
 
+from agents.learning.algorithms import ALGORITHMS, PAPER_METHOD, algorithm, names
 from agents.learning.presets import PRESETS, beyond_paper, preset_of
 
-#: The screen's name of each algorithm id (files and the command line keep the id).
+#: The screen's name of each algorithm id and planner (files and the command line keep the id).
 ALGO_NAMES = {
-    "ddqna": "DDQNA (DDQN + A* guidance)",
-    "ddqn-star": "DDQN* (DDQN, shaped reward, no A*)",
-    "ddqn": "DDQN (plain Double DQN)",
-    "ppo": "PPO",
-    "a2c": "A2C",
+    **{a.name: a.long_name for a in ALGORITHMS.values()},
     "astar-static": "A* (static: blind to obstacles)",
     "astar-replan": "A* replanning around obstacles",
     "dstar-lite": "D* Lite",
 }
 #: Short names where room is tight (the algorithm menu).
-ALGO_SHORT = {"ddqna": "DDQNA (+A*)", "ddqn-star": "DDQN*", "ddqn": "DDQN"}
-#: One sentence per algorithm for the panel.
-ALGO_EXPLAINED = {
-    "ddqna": "while training, some moves come from A* (probability p), some are random (ε)",
-    "ddqn-star": "while training, some moves are random (ε); no A* help",
-    "ddqn": "while training, some moves are random (ε); −1 a step, no A* help",
-}
+ALGO_SHORT = {a.name: a.menu_label for a in ALGORITHMS.values()}
+#: One sentence per algorithm for the panel (the app trains the DQN family).
+ALGO_EXPLAINED = {a.name: a.explained for a in ALGORITHMS.values() if a.family == "dqn"}
 #: How an episode ended, in words (the files keep the ``reason`` ids).
 REASONS = {
     "goal": "reached the goal",
@@ -68,12 +61,12 @@ def algo_short(algo: str) -> str:
 
 
 #: The train view's algorithm menu: (choice, label). A choice is a preset of
-#: ``agents.learning.presets`` or an algorithm id; the classroom default comes first.
+#: ``agents.learning.presets`` or an algorithm id; the classroom default comes first, then
+#: the DQN family the app trains (the paper's method is its two presets).
 MENU_CHOICES = (
     ("classroom", "DDQNA classroom"),
     ("paper", "DDQNA paper"),
-    ("ddqn-star", "DDQN*"),
-    ("ddqn", "DDQN"),
+    *((algo, ALGO_SHORT[algo]) for algo in names("dqn") if algo != PAPER_METHOD),
 )
 #: The toolbar's one-click switch between the two presets: the preset it switches to when the
 #: run is not already it -> (button label, its short form for a projector's narrow column, tooltip).
@@ -191,7 +184,7 @@ def setting_text(value) -> str:
 
 def training_rate_label(algo: str) -> str:
     """What the training goal rate counts for ``algo``: A* and random moves only where they are used."""
-    return "training (with A* and ε)" if algo == "ddqna" else "training (with ε)"
+    return "training (with A* and ε)" if algorithm(algo).guided else "training (with ε)"
 
 
 def count(n: int, word: str, plural: str | None = None) -> str:

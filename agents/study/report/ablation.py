@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from agents.learning.algorithms import PAPER_METHOD
 from agents.study import paper_numbers as paper
 from agents.study.report.index import GOAL, CellIndex, cell_value
 from agents.study.report.markdown import finite, num, pm, pval, table, with_paper
@@ -16,7 +17,7 @@ def ablation_tables(index: CellIndex) -> list[str]:
     by_p: dict[float, str] = {}
     for label in index.labels:
         cell = next(c for c in index.cells if c.cell == label)
-        if cell.algo != "ddqna" or set(cell.params) - {"guidance_p"}:
+        if cell.algo != PAPER_METHOD or set(cell.params) - {"guidance_p"}:
             continue
         p = float(cell.params.get("guidance_p", cell.runs[0].config.get("guidance_p", 0.5)))
         by_p.setdefault(p, label)

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from agents.learning.algorithms import GUIDANCE_PAIR
 from agents.study import paper_numbers as paper
 from agents.study.report.index import GOAL, METRICS, CellIndex, Metric, cell_value
 from agents.study.report.markdown import (
@@ -28,6 +29,9 @@ from agents.study.report.markdown import (
 )
 from agents.study.results import compare_cells
 from agents.study.stats import mean_sd, wilson
+
+#: the paper's A* ablation: its method with A* guidance, and without
+GUIDED, UNGUIDED = GUIDANCE_PAIR
 
 
 def _ratio(a: float | None, b: float | None, up: bool) -> float:
@@ -54,7 +58,7 @@ def _metric_row(index: CellIndex, maze: str, metric: Metric, phase: str, has_rat
         )
         row.append(with_paper(pm(mean, sd, metric.digits), theirs) if cell is not None else DASH)
     if has_ratio:
-        ratio = _ratio(means.get("ddqna"), means.get("ddqn-star"), metric.ratio_up)
+        ratio = _ratio(means.get(GUIDED), means.get(UNGUIDED), metric.ratio_up)
         row.append(with_paper(num(ratio), paper.lookup(paper_table, maze, "ratio", metric.key)))
     return row
 
@@ -63,7 +67,7 @@ def algorithm_tables(index: CellIndex) -> list[str]:
     """Tables 7 and 6: per maze and metric, every cell's test (then training) results."""
     out: list[str] = []
     labels = index.labels
-    has_ratio = "ddqna" in labels and "ddqn-star" in labels
+    has_ratio = GUIDED in labels and UNGUIDED in labels
     for phase, table_no in (("test", 7), ("train", 6)):
         what = "test episodes after training (ε = 0, no A*)" if phase == "test" else "training episodes"
         out.append(f"### Table {table_no}-like: {phase} results per maze\n")
@@ -186,7 +190,7 @@ def reference_tests(index: CellIndex, reference: str) -> list[str]:
                     pval(tests["seconds"].p),
                 ]
             )
-            if label == "ddqn-star" and reference == "ddqna":
+            if label == UNGUIDED and reference == GUIDED:
                 wins += ra > rb
                 sig += ra > rb and tests["goal"].p < ALPHA
     out.append(
@@ -197,8 +201,8 @@ def reference_tests(index: CellIndex, reference: str) -> list[str]:
         )
         + "\n"
     )
-    if reference == "ddqna" and "ddqn-star" in others:
-        n = sum(1 for m in index.mazes if index.get(m, "ddqna") and index.get(m, "ddqn-star"))
+    if reference == GUIDED and UNGUIDED in others:
+        n = sum(1 for m in index.mazes if index.get(m, GUIDED) and index.get(m, UNGUIDED))
         out.append(
             f"DDQNA's test goal rate is above DDQN*'s on {wins} of {n} mazes, significantly (χ², p < {ALPHA}) on {sig}.\n"
         )
@@ -207,7 +211,7 @@ def reference_tests(index: CellIndex, reference: str) -> list[str]:
 
 def reward_tables(index: CellIndex) -> list[str]:
     """Tables 9 and 10: DDQN* and DDQNA's mean episode return in training and in the test."""
-    if "ddqna" not in index.labels or "ddqn-star" not in index.labels:
+    if GUIDED not in index.labels or UNGUIDED not in index.labels:
         return []
     out = [
         "### Tables 9–10-like: average total reward per episode, DDQN* vs DDQNA\n",
@@ -215,15 +219,15 @@ def reward_tables(index: CellIndex) -> list[str]:
     ]
     rows = []
     for maze in index.mazes:
-        a, b = index.get(maze, "ddqn-star"), index.get(maze, "ddqna")
+        a, b = index.get(maze, UNGUIDED), index.get(maze, GUIDED)
         if a is None or b is None:
             continue
         row = [maze]
         for cell, algo, src, get in (
-            (a, "ddqn-star", paper.TABLE9, lambda r: r.train_mean("reward")),
-            (b, "ddqna", paper.TABLE9, lambda r: r.train_mean("reward")),
-            (a, "ddqn-star", paper.TABLE10, lambda r: r.test.get("reward_mean")),
-            (b, "ddqna", paper.TABLE10, lambda r: r.test.get("reward_mean")),
+            (a, UNGUIDED, paper.TABLE9, lambda r: r.train_mean("reward")),
+            (b, GUIDED, paper.TABLE9, lambda r: r.train_mean("reward")),
+            (a, UNGUIDED, paper.TABLE10, lambda r: r.test.get("reward_mean")),
+            (b, GUIDED, paper.TABLE10, lambda r: r.test.get("reward_mean")),
         ):
             row.append(with_paper(pm(*cell_value(cell, get), 1), paper.lookup(src, maze, algo)))
         rows.append(row)
@@ -237,6 +241,6 @@ def algorithms_section(index: CellIndex) -> list[str]:
         algorithm_tables(index)
         + across_mazes(index)
         + wilson_table(index)
-        + reference_tests(index, "ddqna")
+        + reference_tests(index, GUIDED)
         + reward_tables(index)
     )

@@ -8,9 +8,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from agents.learning.algorithms import label
 from sim.names import printable
 
-DISPLAY = {"a2c": "A2C", "ppo": "PPO", "ddqn": "DDQN", "ddqn-star": "DDQN*", "ddqna": "DDQNA"}
 ALPHA = 0.05
 DASH = "—"
 
@@ -18,7 +18,7 @@ DASH = "—"
 def display(cell: str) -> str:
     """``ddqna p=0.25`` -> ``DDQNA p=0.25``."""
     algo, _, rest = cell.partition(" ")
-    return DISPLAY.get(algo, algo) + (f" {rest}" if rest else "")
+    return label(algo) + (f" {rest}" if rest else "")
 
 
 def finite(value: Any) -> bool:

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from agents.learning.algorithms import SHAPING_PAIR
 from agents.study import paper_numbers as paper
 from agents.study.report.index import CellIndex
 from agents.study.report.markdown import ALPHA, DASH, pm, pval, table
 from agents.study.results import COLLISIONS, CellResults
 from agents.study.stats import chi_square, mean_sd, welch_t
+
+#: the paper's reward ablation: the shaped reward, and the standard one (both without A*)
+SHAPED, UNSHAPED = SHAPING_PAIR
 
 
 def _outcomes(cell: CellResults) -> tuple[dict[str, int], str]:
@@ -22,7 +26,7 @@ def _outcomes(cell: CellResults) -> tuple[dict[str, int], str]:
 
 def reward_shaping_tables(index: CellIndex) -> list[str]:
     """Table 13: DDQN (standard reward) against DDQN* (shaped), per maze and metric."""
-    if "ddqn" not in index.labels or "ddqn-star" not in index.labels:
+    if UNSHAPED not in index.labels or SHAPED not in index.labels:
         return ["*Table 13 needs both DDQN and DDQN* cells.*\n"]
     out = [
         "### Table 13-like: DDQN against DDQN*\n",
@@ -32,7 +36,7 @@ def reward_shaping_tables(index: CellIndex) -> list[str]:
     ]
     rows = []
     for maze in index.mazes:
-        a, b = index.get(maze, "ddqn"), index.get(maze, "ddqn-star")
+        a, b = index.get(maze, UNSHAPED), index.get(maze, SHAPED)
         if a is None or b is None:
             continue
         theirs = paper.TABLE13.get(maze, {})

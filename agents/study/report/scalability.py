@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from agents.learning.algorithms import PAPER_METHOD
 from agents.study import paper_numbers as paper
 from agents.study.report.index import CellIndex
 from agents.study.report.markdown import DASH, display, interval, num, pm, pval, table
@@ -56,7 +57,7 @@ def _table11(label: str, cells: list[CellResults], names: list[str]) -> list[str
                 ]
             )
             theirs = (
-                paper.TABLE11.get(cell.maze) if label == "ddqna" else None
+                paper.TABLE11.get(cell.maze) if label == PAPER_METHOD else None
             )  # the paper's Table 11 is DDQNA's
             if theirs:
                 rows.append(
@@ -106,7 +107,7 @@ def _table12(label: str, cells: list[CellResults], names: list[str]) -> list[str
         lo_c, hi_c = ladder[0], ladder[-1]
         theirs = (
             paper.TABLE12.get(series_name)
-            if (lo_c.obstacles, hi_c.obstacles) == (1, 3) and label == "ddqna"
+            if (lo_c.obstacles, hi_c.obstacles) == (1, 3) and label == PAPER_METHOD
             else None
         )
         for key, metric, digits in (

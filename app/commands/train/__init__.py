@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 
+from agents.learning.algorithms import DEFAULT_ALGO, listed
 from app.commands.args import path_arg, seed_arg
 
 #: What ``main.py --help`` says the command does.
@@ -20,7 +21,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--algo",
         default=None,
-        help="ddqna, ddqn-star, ddqn, ppo or a2c (default: the --config file's, else ddqna)",
+        help=f"{listed()} (default: the --config file's, else {DEFAULT_ALGO})",
     )
     p.add_argument("--episodes", type=int, default=None, help="training episodes (default 2000)")
     p.add_argument(

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from agents.learning.algorithms import is_dqn, listed
 from agents.learning.checkpoint import CHECKPOINT_NAME
-from agents.learning.config import DQN_ALGOS
 from agents.learning.memory import check_training_memory
 from agents.runs.folder import read_run_family, read_run_started_from, read_run_testing, read_run_yaml
 from agents.runs.interrupts import Interrupted
@@ -42,7 +42,7 @@ def _print_result(out: Path, summary) -> None:
 
 def _train(spec: RunSpec, progress: EpisodeProgress, resume: bool, every: int):
     """Train one run; DQN-family runs checkpoint to ``DIR/checkpoint/``."""
-    if spec.config.algo not in DQN_ALGOS:
+    if not is_dqn(spec.config.algo):
         return run_jobs([spec], progress)[0]
     try:
         return train_dqn_batch(
@@ -87,10 +87,10 @@ def _resume_spec(
     """The spec of the run in ``out`` as its ``run.yaml`` describes it."""
     config, maze, seed = read_run_yaml(out)
     family_spec = read_run_family(out)
-    if config.algo not in DQN_ALGOS and not restart:
+    if not is_dqn(config.algo) and not restart:
         raise UserError(
             f"{printable(out)}: a {config.algo} run cannot continue where it stopped (only "
-            f"{', '.join(DQN_ALGOS)} runs keep checkpoints); train it again from the start with: "
+            f"{listed('dqn')} runs keep checkpoints); train it again from the start with: "
             f"python main.py train --resume {printable(out)} --restart"
         )
     family = parse_family(family_spec) if family_spec else None
@@ -217,8 +217,8 @@ def run(args) -> int:
             )
         maze = family[0] if family else Maze.load(args.maze)
         config = config_from_args(args)
-        if family and config.algo not in DQN_ALGOS:
-            raise UserError(f"--mazes trains {', '.join(DQN_ALGOS)}, not {config.algo}")
+        if family and not is_dqn(config.algo):
+            raise UserError(f"--mazes trains {listed('dqn')}, not {config.algo}")
         if family and config.obs != "local":
             raise UserError("--mazes needs --obs local: position observations tie a policy to one maze")
         check_training_memory([config], shapes=[maze.shape])
@@ -287,7 +287,7 @@ def run(args) -> int:
                 raise
             if not (out / "run.yaml").is_file():
                 raise Interrupted(f"{exc}; nothing was trained yet: run the same command again") from None
-            if spec.config.algo not in DQN_ALGOS:  # SB3 runs keep no checkpoint: they start over
+            if not is_dqn(spec.config.algo):  # SB3 runs keep no checkpoint: they start over
                 raise Interrupted(
                     f"{exc}; train it again from the start with: python main.py train --resume {out} --restart"
                 ) from None

@@ -16,8 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from agents.errors import AgentError
+from agents.learning.algorithms import is_dqn, label, names
 from agents.learning.carry import Carry
-from agents.learning.config import DQN_ALGOS, AgentConfig
+from agents.learning.config import AgentConfig
 from agents.learning.diagnosis import Diagnosis, diagnose, greedy_walk, needs_explaining
 from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
 from agents.learning.presets import app_default, start_of
@@ -489,6 +490,9 @@ def preset_trainer(maze: Maze, config: AgentConfig, seed: int, start_dir: Path |
 
 def _require_dqn_run(folder: Path, algo: str) -> None:
     """``AgentError`` in one line when the run in ``folder`` is no DQN-family run (the app's
-    trainer steps DDQNA, DDQN* and DDQN; PPO and A2C runs are SB3's)."""
-    if algo not in DQN_ALGOS:
-        raise AgentError(f"{folder.name}: is a {algo} run; the app runs DDQNA, DDQN* and DDQN agents")
+    trainer steps the DQN family; PPO and A2C runs are SB3's)."""
+    if not is_dqn(algo):
+        dqn = [label(a) for a in names("dqn")]
+        raise AgentError(
+            f"{folder.name}: is a {algo} run; the app runs {', '.join(dqn[:-1])} and {dqn[-1]} agents"
+        )

@@ -6,6 +6,7 @@ from __future__ import annotations
 import pygame
 from pygame_gui.elements import UIHorizontalSlider
 
+from agents.learning.algorithms import algorithm
 from app.scenes.train.controller import SPEEDS
 from app.scenes.train.panel import PLOT_COLUMN, TEXT_COLUMN
 from app.ui.forms import WideDropDown
@@ -151,7 +152,7 @@ def build_train_widgets(scene) -> None:
     scene.p_slider = scene.add(
         UIHorizontalSlider(p_rect, scene.run.guidance_p, (0.0, 1.0), g.manager, click_increment=0.05)
     )
-    if scene.algo != "ddqna" or watching:  # p is 0 for a watched agent, and stays so
+    if not algorithm(scene.algo).guided or watching:  # p is 0 for a watched agent, and stays so
         scene.p_slider.disable()
     scene.details_button = scene.button(
         sliders.next(scene.button_width("Details")),

@@ -14,6 +14,7 @@ import time
 import numpy as np
 import pygame
 
+from agents.learning.algorithms import algorithm
 from app.scenes.train import watching
 from app.ui.maze_view import ASTAR_PATH, LEGEND, SOURCE_COLOURS, TRAIL, WAYPOINT, draw_colour_bar, heat_range
 from app.ui.panel import TextPanel, draw_panel
@@ -147,7 +148,7 @@ class TrainPanel:
         if scene.speed_label_rect is not None:
             g.text.draw(surface, speed_text(c), scene.speed_label_rect.midleft, size, TEXT, anchor="midleft")
         if scene.p_label_rect is not None:
-            colour = TEXT if scene.algo == "ddqna" and not c.watching else TEXT_DIM
+            colour = TEXT if algorithm(scene.algo).guided and not c.watching else TEXT_DIM
             g.text.draw(
                 surface,
                 f"p {c.run.guidance_p:.2f}",
@@ -416,7 +417,7 @@ class TrainPanel:
         mean = c.reward_mean
         t.add("episode reward, mean of the last 100", body, right="–" if mean is None else _fmt(mean))
         t.add(SEEING_EXPLAINED if c.watching else EPSILON_EXPLAINED, small, TEXT_DIM)
-        if c.algo == "ddqna" and not c.watching:
+        if algorithm(c.algo).guided and not c.watching:
             t.add(P_EXPLAINED, small, TEXT_DIM, right=f"p {c.run.guidance_p:.2f}")
         t.add(REWARD_EXPLAINED, small, TEXT_DIM, gap_after=g.px(4))
         t.add_swatches(

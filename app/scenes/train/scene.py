@@ -15,7 +15,8 @@ import pygame
 import pygame_gui
 
 from agents.errors import AgentError
-from agents.learning.config import DQN_ALGOS, AgentConfig
+from agents.learning.algorithms import is_dqn
+from agents.learning.config import AgentConfig
 from agents.learning.presets import PRESETS, app_default, preset_config
 from app import project_root
 from app.scenes.base import Scene
@@ -177,7 +178,7 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         run with its settings, after asking (Cancel shows the old one again)."""
         if choice in PRESETS:
             config = preset_config(choice)
-        elif choice in DQN_ALGOS:
+        elif is_dqn(choice):
             config = app_default(choice)
         else:
             return  # "own settings": what runs now
