@@ -90,6 +90,48 @@ def test_double_dqn_loss_matches_the_written_out_target():
     assert np.allclose(losses, expected, rtol=1e-5)
 
 
+def _manual_dqn_target(learner, batch, gamma):
+    """DQN's target (Mnih et al. 2015) written out per transition: the target network's max."""
+    out = np.zeros_like(batch.rewards)
+    with torch.no_grad():
+        target = q_forward(learner.target, torch.from_numpy(batch.next_obs)).numpy()
+    for k in range(batch.rewards.shape[0]):
+        for i in range(batch.rewards.shape[1]):
+            out[k, i] = batch.rewards[k, i] + gamma * (1 - batch.terminated[k, i]) * max(target[k, i])
+    return out
+
+
+def test_dqn_loss_matches_the_written_out_dqn_target_not_the_double_one():
+    cfg = AgentConfig.for_algo("dqn", hidden=8, dropout=0.0, batch_size=6)
+    assert (cfg.reward, cfg.guidance_p) == ("standard", 0.0)
+    learner = StackedDoubleDQN(2, cfg, [0, 1])
+    with torch.no_grad():  # a target network far from the online one: the two targets part
+        for t in learner.target:
+            t.mul_(-1.5).add_(0.3)
+    rng = np.random.default_rng(0)
+    batch = ReplaySample(
+        rng.random((2, 6, 2), dtype=np.float32),
+        rng.integers(8, size=(2, 6)),
+        rng.normal(size=(2, 6)).astype(np.float32),
+        rng.random((2, 6, 2), dtype=np.float32),
+        np.array([[1, 0, 0, 1, 0, 0], [0, 0, 0, 0, 0, 1]], dtype=np.float32),
+    )
+    y_dqn, y_double = _manual_dqn_target(learner, batch, cfg.gamma), _manual_target(learner, batch, cfg.gamma)
+    assert not np.allclose(y_dqn, y_double) and np.all(y_dqn >= y_double - 1e-6)  # max >= any pick
+    q = learner.q_values(batch.obs)
+    expected = np.array([np.mean((q[k, np.arange(6), batch.actions[k]] - y_dqn[k]) ** 2) for k in range(2)])
+    losses = learner.update(batch)
+    assert np.allclose(losses, expected, rtol=1e-5)
+
+
+def test_dqn_and_double_dqn_runs_never_share_a_stack():
+    from agents.errors import AgentError
+    from agents.learning.ddqn import check_stackable
+
+    with pytest.raises(AgentError, match="share one DQN target"):
+        check_stackable([AgentConfig.for_algo("ddqn"), AgentConfig.for_algo("dqn")])
+
+
 def test_a_truncated_step_is_stored_and_learned_as_not_terminated():
     """A ``max_steps`` step goes into the replay with ``terminated = 0``, and ``learner.update``
     on it bootstraps: its loss is the one of the target that keeps ``gamma * Q_target``."""

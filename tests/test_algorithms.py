@@ -64,3 +64,78 @@ def test_the_app_menu_and_names_follow_the_registry():
     for name, entry in ALGORITHMS.items():
         assert algo_name(name) == entry.long_name and algo_short(name) == entry.menu_label
         assert ("A*" in training_rate_label(name)) == entry.guided
+
+
+# ---------------------------------------------------------------------------- the added algorithm: plain DQN
+
+
+def test_dqn_trains_from_the_command_line(tmp_path):
+    import json
+
+    from inprocess import run_main
+
+    from conftest import ROOT
+
+    maze = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
+    small = [
+        "--set",
+        "hidden=8",
+        "--set",
+        "batch_size=8",
+        "--set",
+        "learning_starts=8",
+        "--set",
+        "max_steps=30",
+    ]
+    out = tmp_path / "dqn"
+    proc = run_main(
+        "train", str(maze), "--algo", "dqn", "--episodes", "3", "--out", str(out), "--quiet", *small
+    )
+    assert proc.returncode == 0, proc.stderr
+    from agents.runs.folder import load_run
+
+    run = load_run(out)
+    assert (run.algo, run.config.reward, run.config.guidance_p) == ("dqn", "standard", 0.0)
+    assert json.loads((out / "train.json").read_text())["updates"] > 0
+    assert (out / "test.json").is_file()
+
+
+def test_a_study_config_accepts_dqn_and_packs_it_as_a_stacked_dqn_job(tmp_path):
+    from agents.study.config import load_study
+    from agents.study.packing import pack
+    from agents.study.plan import expand
+
+    from conftest import ROOT
+
+    maze = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
+    config = tmp_path / "study.yaml"
+    config.write_text(
+        f"format: ddqna-experiment/1\nmazes: [{maze}]\nalgos: [dqn, ddqn]\nseeds: 2\nepisodes: 5\n"
+    )
+    study = load_study(config)
+    runs = expand(study, tmp_path / "out")
+    assert sorted({r.algo for r in runs}) == ["ddqn", "dqn"]
+    jobs = pack(runs)
+    assert [j.kind for j in jobs] == ["dqn", "dqn"]  # one stack each: their targets differ
+    assert {tuple(r.algo for r in j.runs) for j in jobs} == {("dqn", "dqn"), ("ddqn", "ddqn")}
+
+
+def test_the_app_offers_dqn_and_its_controller_trains_and_saves_it(tmp_path):
+    import yaml
+
+    from agents.learning.presets import app_default
+    from app.scenes.train.controller import TrainController
+    from app.ui.wording import MENU_CHOICES, algo_name
+    from sim.maze import Maze
+
+    from conftest import ROOT
+
+    assert ("dqn", "DQN") in MENU_CHOICES and "no Double" in algo_name("dqn")
+    config = app_default("dqn", episodes=1, hidden=8, batch_size=8, learning_starts=8, max_steps=30)
+    c = TrainController(
+        Maze.load(ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"), config=config, eval_every=0
+    )
+    assert not c.trainer.learner.double
+    c.finish_episode()
+    out = c.save_run(tmp_path)
+    assert yaml.safe_load((out / "run.yaml").read_text())["algo"] == "dqn"

@@ -100,7 +100,7 @@ def test_shipped_study_sizes():
     "text, fragment",
     [
         ("mazes: [{m}]\nalgos: [ddqna]\nbogus: 1\n", "unknown key 'bogus'"),
-        ("mazes: [{m}]\nalgos: [dqn]\n", "unknown algorithm 'dqn'"),
+        ("mazes: [{m}]\nalgos: [sarsa]\n", "unknown algorithm 'sarsa'"),
         ("mazes: [{m}]\nalgos: [ddqna]\nsettings: {{hiden: 64}}\n", "unknown setting 'hiden'"),
         ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: 0.5}}\n", "non-empty list"),
         ("mazes: [{m}]\nalgos: [ddqn]\ngrid: {{p: [0.25, 0.5]}}\n", "applies to ddqna only"),

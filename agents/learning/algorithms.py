@@ -12,6 +12,12 @@ The DQN family differs only by these values (docs/algorithm.md, sections 4, 5 an
 | ddqna     | shaped   | 0.5        | Double DQN |
 | ddqn-star | shaped   | 0.0        | Double DQN |
 | ddqn      | standard | 0.0        | Double DQN |
+| dqn       | standard | 0.0        | DQN        |
+
+``dqn`` is ``ddqn`` without the Double (Mnih et al. 2015: the target network both picks and
+rates the next move, ``max_a Q_target(s', a)``). It ablates the "Double" alone, so it keeps the
+plain baseline's standard reward (-1 a step) and no A*: set against ``ddqn`` it differs only in
+its target.
 """
 
 from __future__ import annotations
@@ -97,6 +103,18 @@ ALGORITHMS: dict[str, Algorithm] = {
             long_name="DDQN (plain Double DQN)",
             menu_label="DDQN",
             explained="while training, some moves are random (ε); −1 a step, no A* help",
+            steps_guess=115.0,
+        ),
+        Algorithm(
+            "dqn",
+            "dqn",
+            reward="standard",
+            guidance_p=0.0,
+            double=False,
+            label="DQN",
+            long_name="DQN (no Double: max over the target network)",
+            menu_label="DQN",
+            explained="while training, some moves are random (ε); −1 a step, no A* help, no Double",
             steps_guess=115.0,
         ),
         Algorithm("ppo", "sb3", "standard", 0.0, False, "PPO", "PPO", "PPO", "", steps_guess=40.0),
