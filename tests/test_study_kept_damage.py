@@ -4,7 +4,9 @@ start, and the study ends with exactly the numbers of one that was never stopped
 
 One small sequential study (env-01 then env-02, DDQNA, two seeds: job 0 is the first maze,
 job 1 the second) is run straight through once, and once stopped in the middle of job 1 (its
-checkpoint kept in ``jobs/job-1``); each test damages a copy and runs the same command again.
+checkpoint kept in ``jobs/job-1``); each test damages a copy and runs the study again
+(``run_study``: what ``experiment`` runs before its report, which costs seconds and checks
+nothing here; docs/results/red-team.md tried the same damage with the command itself).
 """
 
 from __future__ import annotations
@@ -18,7 +20,6 @@ from pathlib import Path
 
 import pytest
 import torch
-from inprocess import run_main
 
 from conftest import ROOT
 
@@ -44,9 +45,16 @@ def write_study(folder: Path, first: str = "env-01") -> Path:
     return path
 
 
-def experiment(config: Path, out: Path):
-    """``main.py experiment`` with one worker, in this process."""
-    return run_main("experiment", str(config), "--out", str(out), "--workers", "1", "--quiet")
+def study_run(config: Path, out: Path) -> list[str]:
+    """The study's runs and jobs (``run_study``, one worker, in this process: what
+    ``experiment`` does before its report); returns the lines it logged."""
+    from agents.study.config import load_study
+    from agents.study.runner import run_study
+
+    lines: list[str] = []
+    outcome = run_study(load_study(config), out, workers=1, progress=False, log=lines.append)
+    assert not outcome.failures, outcome.failures
+    return lines
 
 
 def stopped_in_stage_two(config: Path, out: Path, monkeypatch) -> None:
@@ -71,28 +79,26 @@ def stopped_in_stage_two(config: Path, out: Path, monkeypatch) -> None:
     with monkeypatch.context() as patch:
         patch.setattr(Trainer, "__init__", init)
         patch.setattr(Trainer, "step", step)
-        result = experiment(config, out)
-    assert result.returncode == 130, result.stderr
+        with pytest.raises(interrupts.Interrupted):
+            study_run(config, out)
     assert (out / CHECKPOINT).is_file()
 
 
-def results(out: Path) -> list[dict[str, str]]:
-    """results.csv without wall-clock columns, the resumed flag and the batch size (a
-    stage trained again for one seed trains alone: the same numbers in a batch of one)."""
-    with open(out / "results.csv", newline="") as handle:
-        return [
-            {
-                k: v
-                for k, v in row.items()
-                if "second" not in k and k not in ("train_resumed", "train_batched_runs")
-            }
-            for row in csv.DictReader(handle)
-        ]
+def numbers(out: Path) -> dict[str, tuple]:
+    """Every run's weights (bytes), metrics and test results, without wall-clock times."""
+    found = {}
+    for run in sorted((out / "runs").iterdir()):
+        with open(run / "metrics.csv", newline="") as handle:
+            metrics = [{k: v for k, v in row.items() if k != "seconds"} for row in csv.DictReader(handle)]
+        test = {k: v for k, v in json.loads((run / "test.json").read_text()).items() if "seconds" not in k}
+        found[run.name] = ((run / "model.pt").read_bytes(), metrics, test)
+    return found
 
 
-def notices(stderr: str) -> list[str]:
-    """The lines of a re-run besides its opening line."""
-    return [line for line in stderr.splitlines() if line.strip() and not line.startswith("kept: ")]
+def notices(stderr: str, logged: list[str]) -> list[str]:
+    """What a re-run said besides its opening line: the worker's lines and the driver's."""
+    said = stderr.splitlines() + logged
+    return [line for line in said if line.strip() and not line.startswith("kept: ")]
 
 
 @pytest.fixture(scope="module")
@@ -101,8 +107,7 @@ def studies(tmp_path_factory):
     folder = tmp_path_factory.mktemp("kept")
     config = write_study(folder)
     straight = folder / "straight"
-    result = experiment(config, straight)
-    assert result.returncode == 0, result.stderr
+    study_run(config, straight)
     with pytest.MonkeyPatch.context() as monkeypatch:
         stopped_in_stage_two(config, folder / "stopped", monkeypatch)
         stopped_in_stage_two(write_study(folder, "env-03"), folder / "other", monkeypatch)
@@ -152,32 +157,33 @@ DAMAGE = {
 FAST = ("truncated",)  # one of each kind runs in a quick pass; the rest are slow
 
 
-def _rerun_matches(config: Path, out: Path, straight: Path, names: str) -> str:
-    """Run the study again; it must finish with the straight run's numbers after one line naming ``names``."""
-    result = experiment(config, out)
-    assert result.returncode == 0, result.stderr
-    lines = notices(result.stderr)
-    assert len(lines) == 1 and names in lines[0], result.stderr
-    assert "Traceback" not in result.stderr and "code ran" not in result.stdout
-    assert results(out) == results(straight)
+def _rerun_matches(config: Path, out: Path, straight: Path, names: str, capsys) -> str:
+    """Run the study again; it must end with the straight run's numbers after one line naming ``names``."""
+    capsys.readouterr()
+    logged = study_run(config, out)
+    said = capsys.readouterr()
+    lines = notices(said.err, logged)
+    assert len(lines) == 1 and names in lines[0], lines
+    assert "Traceback" not in said.err and "code ran" not in said.out
+    assert numbers(out) == numbers(straight)
     return lines[0]
 
 
 @pytest.mark.parametrize(
     "damage", [pytest.param(k, marks=() if k in FAST else pytest.mark.slow) for k in DAMAGE]
 )
-def test_a_damaged_kept_checkpoint_is_one_line_and_the_job_trains_again(studies, tmp_path, damage):
+def test_a_damaged_kept_checkpoint_is_one_line_and_the_job_trains_again(studies, tmp_path, damage, capsys):
     config, straight, stopped, _other = studies
     out = tmp_path / "study"
     shutil.copytree(stopped, out)
     DAMAGE[damage](out / CHECKPOINT)
-    line = _rerun_matches(config, out, straight, str(out / CHECKPOINT))
+    line = _rerun_matches(config, out, straight, str(out / CHECKPOINT), capsys)
     assert line.endswith("the job trains again from its start")
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("damage", ["job.json nested 200000 deep", "jobs/job-1 a file"])
-def test_a_damaged_kept_job_folder_is_one_line_and_the_job_trains_again(studies, tmp_path, damage):
+def test_a_damaged_kept_job_folder_is_one_line_and_the_job_trains_again(studies, tmp_path, damage, capsys):
     config, straight, stopped, _other = studies
     out = tmp_path / "study"
     shutil.copytree(stopped, out)
@@ -188,12 +194,12 @@ def test_a_damaged_kept_job_folder_is_one_line_and_the_job_trains_again(studies,
         shutil.rmtree(out / STAGE_TWO)
         (out / STAGE_TWO).write_text("not a folder")
         named = out / STAGE_TWO
-    _rerun_matches(config, out, straight, str(named))
+    _rerun_matches(config, out, straight, str(named), capsys)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("what", ["the job folder", "its checkpoint alone"])
-def test_the_same_job_of_another_study_is_not_continued(studies, tmp_path, what):
+def test_the_same_job_of_another_study_is_not_continued(studies, tmp_path, what, capsys):
     """The other study's first maze differs: its stage-two job has the same runs, maze,
     settings and seeds, and another start (what it carried from env-03)."""
     config, straight, stopped, other = studies
@@ -206,7 +212,7 @@ def test_the_same_job_of_another_study_is_not_continued(studies, tmp_path, what)
     else:
         shutil.copyfile(other / CHECKPOINT, out / CHECKPOINT)
         named = out / CHECKPOINT
-    _rerun_matches(config, out, straight, str(named))
+    _rerun_matches(config, out, straight, str(named), capsys)
 
 
 @pytest.mark.parametrize("damage", ["deleted", pytest.param("two seeds swapped", marks=pytest.mark.slow)])
@@ -223,11 +229,9 @@ def test_a_finished_stage_whose_carry_is_gone_or_foreign_trains_again(studies, t
         first.write_bytes(second.read_bytes())
         second.write_bytes(data)
         expected = 2  # each seed's run says its own carry.pt is not the one it wrote
-    result = experiment(config, out)
-    assert result.returncode == 0, result.stderr
-    lines = notices(result.stderr)
+    lines = notices("", study_run(config, out))
     assert len(lines) == expected and all("carry.pt" in line and "trains again" in line for line in lines), (
-        result.stderr
+        lines
     )
     assert str(first.parent) in lines[0]
-    assert results(out) == results(straight)
+    assert numbers(out) == numbers(straight)
