@@ -39,7 +39,7 @@ def editor_problems(game, scene, texts) -> list[str]:
         problems.append("the validity line")
     if not starts(texts, m.name):
         problems.append(f"the name {m.name!r}")
-    if not starts(texts, f"{m.rows} x {m.cols},"):
+    if not starts(texts, f"{m.rows} x {m.cols}"):
         problems.append("the size")
     tool = scene.tool_buttons[scene.tool]
     window = pygame.Rect(0, 0, game.size[0], game.content_bottom)
@@ -371,6 +371,31 @@ def test_at_1x_live_training_keeps_the_q_values_and_reward_terms_in_view(tmp_pat
         # what scrolls is what comes after the reward terms: the explanations and the colours
         last_term = max(i for i, line in enumerate(panel.lines) if line.text.startswith(tuple(labels)))
         assert len(panel.lines) - panel.hidden_below > last_term
+    finally:
+        game.text.record = None
+        game.shutdown()
+
+
+def test_at_2x_a_maze_that_cannot_be_trained_still_shows_why_its_name_and_size():
+    from app.commands.gui import window_size_for
+    from app.core.game import Game
+    from app.scenes.editor import EditorScene
+
+    game = Game(size=window_size_for((1280, 800)), ui_scale=2.0, autosave_dir=None)
+    try:
+        editor = EditorScene(game, generate_maze(12, 12, n_dynamic=1, seed=277704))
+        game.push(editor)
+        game.run_frames(1)
+        r, c = editor.model.goal
+        for cell in [(r + dr, c + dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]:
+            if 0 <= cell[0] < 12 and 0 <= cell[1] < 12:
+                editor.model.paint_wall(cell)  # the goal walled in
+        editor._changed()
+        frame(game)
+        assert editor.status_problem
+        problems = editor_problems(game, editor, drawn(game))
+        assert not problems, problems
+        assert starts(drawn(game), "Cannot be trained: the goal")  # the maze's name is not repeated
     finally:
         game.text.record = None
         game.shutdown()

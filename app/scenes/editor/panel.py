@@ -42,7 +42,10 @@ class EditorPanel:
             t.add(name, head, ACCENT, bold=True)
             t.add(size, body, TEXT_DIM)
         # on a projector the palette leaves a few rows: whether the maze can be trained comes first
-        if self.status_problem:
+        if self.status_problem and self.projector:  # one paragraph; the name is on the next line
+            problem = self.status_problem.removeprefix(f"{m.name}: ")
+            t.add(f"Cannot be trained: {problem}", small, BAD, bold=True, gap_after=g.px(6))
+        elif self.status_problem:
             t.add("Cannot be trained:", body, BAD, bold=True)
             t.add(self.status_problem, small, BAD, gap_after=g.px(6))
         elif self.search is None or not self.projector:  # a search runs on a valid maze only
@@ -52,8 +55,8 @@ class EditorPanel:
             t.add(self.search.caption(), small, TEXT, gap_after=g.px(2))
             t.add_swatches([(FRONTIER, "frontier (to look at)"), (CLOSED, "closed (done)")], small, g.px(6))
         if self.projector:  # then its name and size; the palette above shows the tool and the motion
-            t.add(name, body, ACCENT, bold=True)
-            t.add(size, small, TEXT_DIM, gap_after=g.px(4))
+            t.add(name, body, ACCENT, bold=True, right=f"{m.rows} x {m.cols}", right_colour=TEXT)
+            t.add(size.split(", ", 1)[1], small, TEXT_DIM, gap_after=g.px(4))
         t.add(
             f"tool: {TOOL_LABELS[self.tool]}",
             small,
