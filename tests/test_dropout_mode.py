@@ -21,6 +21,7 @@ from agents.learning.network import init_run_params
 from agents.learning.policy import QPolicy
 from agents.runs.evaluate import SUMMARY_KEYS, evaluate
 from agents.study.config import load_study
+from agents.study.dropout_table import training_check
 from agents.study.plan import expand
 from agents.study.retest import missing_tests, retest_finished
 
@@ -147,6 +148,7 @@ def test_study_config_test_modes(tmp_path):
         load_study(_study(tmp_path, "greedy, sideways"))
 
 
+@pytest.mark.slow
 def test_study_runs_and_retests_in_dropout_mode(tmp_path):
     """A study asking for the dropout test writes it for the runs it trains; a study that asks
     for it only after its runs finished tests their saved networks, with the same figures."""
@@ -156,9 +158,14 @@ def test_study_runs_and_retests_in_dropout_mode(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     trained = json.loads(next(with_modes.glob("runs/*/test_dropout.json")).read_text())
+    greedy_rate = json.loads(next(with_modes.glob("runs/*/test.json")).read_text())["goal_rate"]
     assert trained["mode"] == "dropout"
     header = (with_modes / "results.csv").read_text().splitlines()[0].split(",")
     assert "dropout_goal_rate" in header and "test_mode" not in header
+    report = (with_modes / "report.md").read_text()
+    assert "## The test with dropout left on" in report
+    section = report.split("## The test with dropout left on")[1].split("\n## ")[0]
+    assert f"| env-01 | {100 * greedy_rate:.1f} | {100 * trained['goal_rate']:.1f} | 84.0 |" in section
 
     proc = main_py(
         "experiment", str(_study(tmp_path, "")), "--out", str(without), "--workers", "1", "--quiet"
@@ -173,3 +180,12 @@ def test_study_runs_and_retests_in_dropout_mode(tmp_path):
     drop_time = lambda s: {k: v for k, v in s.items() if k != "seconds_mean"}  # noqa: E731
     assert drop_time(retested) == drop_time(trained)
     assert [missing_tests(r) for r in runs] == [[]]
+    # the two folders trained the same run: the training check says so, and catches a change
+    assert "every training column is equal" in training_check(with_modes, without)
+    results = without / "results.csv"
+    lines = results.read_text().splitlines()
+    columns = lines[0].split(",")
+    row = lines[1].split(",")
+    row[columns.index("train_env_steps")] = "1"
+    results.write_text("\n".join([lines[0], ",".join(row), *lines[2:]]) + "\n")
+    assert "1 differ: " in training_check(with_modes, without)

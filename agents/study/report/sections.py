@@ -14,11 +14,12 @@ from typing import Any, Callable
 
 from agents.study.report.ablation import ablation_tables
 from agents.study.report.algorithms import algorithms_section
+from agents.study.report.dropout import dropout_section
 from agents.study.report.index import CellIndex
 from agents.study.report.reward_shaping import reward_shaping_tables
 from agents.study.report.scalability import scalability_tables
 from agents.study.report.timing import time_section
-from agents.study.results import CellResults, RunRecord
+from agents.study.results import CellResults, RunRecord, result_row
 from sim.fileio import atomic_write_text
 from sim.names import printable
 
@@ -89,6 +90,9 @@ def build_report(
         section = SECTIONS[name]
         lines.append(section.title + "\n")
         lines += section.build(index)
+    if any(r.dropout is not None for r in records):  # the config's test_modes: [dropout]
+        lines.append("## The test with dropout left on (paper Table 7 three ways)\n")
+        lines += dropout_section([result_row(r) for r in records])
     lines += time_section(study_json, records, extra_times or {})
     if figures:
         lines.append("## Figures\n")
