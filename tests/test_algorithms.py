@@ -69,6 +69,7 @@ def test_the_app_menu_and_names_follow_the_registry():
 # ---------------------------------------------------------------------------- the added algorithm: plain DQN
 
 
+@pytest.mark.slow
 def test_dqn_trains_from_the_command_line(tmp_path):
     import json
 
@@ -89,8 +90,9 @@ def test_dqn_trains_from_the_command_line(tmp_path):
     ]
     out = tmp_path / "dqn"
     proc = run_main(
-        "train", str(maze), "--algo", "dqn", "--episodes", "3", "--out", str(out), "--quiet", *small
-    )
+        "train", str(maze), "--algo", "dqn", "--episodes", "3", "--out", str(out), "--quiet",
+        "--test-episodes", "2", "--eval-every", "0", *small,
+    )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     from agents.runs.folder import load_run
 
