@@ -23,7 +23,7 @@ import numpy as np
 BENCH_MAZE = "saves/mazes/paper/env-11-k3.yaml"
 MAX_SPEED_MAZE = "saves/mazes/classroom-crossing/comb.yaml"
 WARMUP_STEPS = 200
-#: Episodes of the max-speed runs: more than the blocks can train, so neither finishes.
+#: Episodes of the benchmark runs: more than they can train, so none finishes while timed.
 MAX_SPEED_EPISODES = 100_000
 
 
@@ -62,7 +62,7 @@ def bench_gui(frames: int = 600, max_speed_seconds: float | None = None) -> dict
 
     maze = Maze.load(data_root() / BENCH_MAZE)
     game = Game(size=(1280, 800), seed=0)
-    scene = TrainScene(game, maze, algo="ddqna", seed=0)
+    scene = TrainScene(game, maze, algo="ddqna", seed=0, episodes=MAX_SPEED_EPISODES)
     game.push(scene)
     game.apply_pending()
     scene.show_astar = scene.show_q = scene.show_trail = True

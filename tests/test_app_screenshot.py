@@ -129,7 +129,8 @@ def test_layers_app_commands_does_not_import_pygame():
 def test_bench_gui_reports_its_figures():
     from app.bench_gui import bench_gui
 
-    figures = bench_gui(frames=60)
+    figures = bench_gui(frames=60, max_speed_seconds=0.5)
+    max_speed = figures.pop("max_speed")
     assert set(figures) == {
         "frame_ms_p50",
         "frame_ms_p95",
@@ -137,3 +138,7 @@ def test_bench_gui_reports_its_figures():
         "headless_steps_per_second",
     }
     assert all(v > 0 for v in figures.values())
+    # the app at max speed against the headless loop on the same maze, settings and start
+    assert max_speed["maze"].endswith("comb.yaml") and max_speed["ratio"] > 0
+    assert max_speed["app_steps_per_second"] > 0 and max_speed["headless_steps_per_second"] > 0
+    assert 0 < max_speed["frames_per_second"] <= 61

@@ -121,6 +121,23 @@ def test_train_reaches_a_preset_by_name(tmp_path, preset):
     assert saved == preset_config(preset, episodes=2, **parse_overrides(SMALL[1::2]))
 
 
+@pytest.mark.slow
+def test_train_preset_classroom_starts_from_the_shipped_seeing_agent(tmp_path):
+    import yaml
+    from inprocess import run_main
+    from test_cli_agents import ENV01
+
+    out = tmp_path / "classroom"
+    result = run_main(
+        "train", str(ENV01), "--preset", "classroom", "--episodes", "1", "--test-episodes", "0",
+        "--eval-every", "0", "--out", str(out), "--quiet",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    header = yaml.safe_load((out / "run.yaml").read_text())
+    assert header["started_from"] == str(SEEING_AGENT)
+    assert AgentConfig.from_dict(header["config"]) == preset_config("classroom", episodes=1)
+
+
 def test_a_flag_and_a_config_file_win_over_the_preset(tmp_path):
     from types import SimpleNamespace
 
