@@ -8,6 +8,8 @@ the episode's state and the order of the rules. All randomness (obstacle motion)
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -36,6 +38,8 @@ from sim.rewards import RewardConfig, final_terms, step_terms
 
 __all__ = [
     "BLOCKED_MOVES",
+    "ENV_DEFAULTS",
+    "EnvOptions",
     "LOCAL_WINDOW",
     "MAX_LOCAL_WINDOW",
     "REASONS",
@@ -55,6 +59,62 @@ REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
 #: What a blocked move (edge, wall, corner rule) does: ``stay`` keeps the agent in place (the
 #: paper's tables, the default), ``collide`` ends the episode (the paper's sentence).
 BLOCKED_MOVES = ("stay", "collide")
+
+
+@dataclass(frozen=True)
+class EnvOptions:
+    """Everything a ``MazeEnv`` is built with besides its maze, checked once here: a run's
+    settings carry one of these (``AgentConfig.env``) to its training, test and evaluation envs
+    and to the SB3 baselines' envs. Each default is written here and nowhere else."""
+
+    reward: str = "shaped"
+    """'shaped' (paper Eq. 1) or 'standard' (-1 a step)."""
+    obs: str = "position"
+    """The observation: 'position', 'local' or 'onehot' (``sim.observations``)."""
+    max_steps: int = 1000
+    """An episode ends (truncated, not terminated) after this many steps."""
+    blocked_move: str = "stay"
+    """What a blocked move does (``BLOCKED_MOVES``)."""
+    reward_config: RewardConfig | None = None
+    """The reward's coefficients; None: the paper's (``RewardConfig()``)."""
+    local_view: int = LOCAL_WINDOW
+    """The local observation's window side."""
+    obstacle_reach: bool = False
+    """The local observation also marks where each obstacle may move next (beyond the paper)."""
+    mask_obstacles: bool = False
+    """The move mask also rules out moves onto an obstacle or into its reach (beyond the paper)."""
+    visit_cap: int = VISIT_CAP
+    """The local observation's visit window counts up to this many visits (beyond the paper)."""
+
+    def __post_init__(self) -> None:
+        if self.reward_config is None:
+            object.__setattr__(self, "reward_config", RewardConfig())
+        if self.reward not in ("shaped", "standard"):
+            raise ValueError(f"reward must be 'shaped' or 'standard', got {self.reward!r}")
+        if self.obs not in OBSERVATIONS:
+            raise ValueError(f"obs must be one of {', '.join(OBSERVATIONS)}, got {self.obs!r}")
+        if self.blocked_move not in BLOCKED_MOVES:
+            raise ValueError(f"blocked_move must be 'stay' or 'collide', got {self.blocked_move!r}")
+        if not isinstance(self.max_steps, int) or self.max_steps < 1:
+            raise ValueError(f"max_steps must be a positive integer, got {self.max_steps!r}")
+        check_local_view(self.local_view)
+        if not isinstance(self.obstacle_reach, bool):
+            raise ValueError(f"obstacle_reach must be true or false, got {self.obstacle_reach!r}")
+        if self.obstacle_reach and self.obs != "local":
+            raise ValueError("obstacle_reach marks cells in the local observation; obs must be 'local'")
+        if not isinstance(self.mask_obstacles, bool):
+            raise ValueError(f"mask_obstacles must be true or false, got {self.mask_obstacles!r}")
+        check_visit_cap(self.visit_cap)
+        if self.visit_cap != VISIT_CAP and self.obs != "local":
+            raise ValueError("visit_cap sets the local observation's visit window; obs must be 'local'")
+
+    def with_(self, **changes: Any) -> "EnvOptions":
+        """A copy with ``changes`` (checked); ``self`` when there are none."""
+        return dataclasses.replace(self, **changes) if changes else self
+
+
+#: The options of an env nobody set anything for.
+ENV_DEFAULTS = EnvOptions()
 
 _MAZE_CACHE: dict[tuple[bytes, tuple[int, int], Cell], tuple[GuidanceTable, np.ndarray]] = {}
 
@@ -89,44 +149,22 @@ class MazeEnv(gym.Env):
         self,
         maze: Maze,
         *,
-        reward: str = "shaped",
-        obs: str = "position",
-        max_steps: int = 1000,
-        blocked_move: str = "stay",
-        reward_config: RewardConfig | None = None,
-        local_view: int = LOCAL_WINDOW,
-        obstacle_reach: bool = False,
-        mask_obstacles: bool = False,
-        visit_cap: int = VISIT_CAP,
+        options: EnvOptions = ENV_DEFAULTS,
+        **settings: Any,
     ):
-        if reward not in ("shaped", "standard"):
-            raise ValueError(f"reward must be 'shaped' or 'standard', got {reward!r}")
-        if obs not in OBSERVATIONS:
-            raise ValueError(f"obs must be one of {', '.join(OBSERVATIONS)}, got {obs!r}")
-        if blocked_move not in BLOCKED_MOVES:
-            raise ValueError(f"blocked_move must be 'stay' or 'collide', got {blocked_move!r}")
-        if not isinstance(max_steps, int) or max_steps < 1:
-            raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
-        self.local_view = check_local_view(local_view)
-        if not isinstance(obstacle_reach, bool):
-            raise ValueError(f"obstacle_reach must be true or false, got {obstacle_reach!r}")
-        if obstacle_reach and obs != "local":
-            raise ValueError("obstacle_reach marks cells in the local observation; obs must be 'local'")
-        #: the local observation also marks where each obstacle may move next (beyond the paper)
-        self.obstacle_reach = obstacle_reach
-        if not isinstance(mask_obstacles, bool):
-            raise ValueError(f"mask_obstacles must be true or false, got {mask_obstacles!r}")
-        #: the move mask also rules out moves onto an obstacle or into its reach (beyond the paper)
-        self.mask_obstacles = mask_obstacles
-        #: the local observation's visit window counts up to this many visits (beyond the paper)
-        self.visit_cap = check_visit_cap(visit_cap)
-        if visit_cap != VISIT_CAP and obs != "local":
-            raise ValueError("visit_cap sets the local observation's visit window; obs must be 'local'")
-        self.reward_mode = reward
+        """``options`` (``EnvOptions``), with any of its fields given as ``settings`` on top."""
+        #: what this env was built with (checked by ``EnvOptions``)
+        self.options = options = options.with_(**settings)
+        obs = options.obs
+        self.local_view = options.local_view
+        self.obstacle_reach = options.obstacle_reach
+        self.mask_obstacles = options.mask_obstacles
+        self.visit_cap = options.visit_cap
+        self.reward_mode = options.reward
         self.obs_mode = obs
-        self.max_steps = max_steps
-        self.blocked_move = blocked_move
-        self.rewards = reward_config or RewardConfig()
+        self.max_steps = options.max_steps
+        self.blocked_move = options.blocked_move
+        self.rewards = options.reward_config
         self.action_space = gym.spaces.Discrete(N_ACTIONS)
         if obs == "position":
             self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(2,), dtype=np.float32)

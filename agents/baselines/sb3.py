@@ -28,7 +28,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from agents.errors import AgentError
 from agents.tensorfile import load_tensors, load_weights, save_tensors
-from sim.env import MazeEnv, visited_pct
+from sim.env import ENV_DEFAULTS, EnvOptions, MazeEnv, visited_pct
 from sim.fileio import open_input
 from sim.maze import Maze
 
@@ -145,12 +145,14 @@ def _check_algo(algo: str) -> type[BaseAlgorithm]:
 
 
 def make_vec_env(
-    maze: Maze, n_envs: int, *, max_steps: int = 1000, obs: str = "position", blocked_move: str = "stay"
+    maze: Maze, n_envs: int, *, options: EnvOptions = ENV_DEFAULTS, **settings: Any
 ) -> DummyVecEnv:
-    """``n_envs`` copies of ``MazeEnv`` with the standard reward, in one ``DummyVecEnv``."""
+    """``n_envs`` copies of ``MazeEnv`` with ``options`` (and ``settings`` on top), in one
+    ``DummyVecEnv``; the baselines always learn the standard reward."""
+    options = options.with_(**settings).with_(reward="standard")
 
     def make() -> MazeEnv:
-        return MazeEnv(maze, reward="standard", obs=obs, max_steps=max_steps, blocked_move=blocked_move)
+        return MazeEnv(maze, options=options)
 
     return DummyVecEnv([make for _ in range(n_envs)])
 
@@ -169,29 +171,31 @@ def train_sb3(
     *,
     episodes: int,
     seed: int,
-    max_steps: int = 1000,
+    options: EnvOptions = ENV_DEFAULTS,
     n_envs: int | None = None,
     progress: Callable[[dict[str, Any]], None] | None = None,
-    obs: str = "position",
-    blocked_move: str = "stay",
     threads: int | None = 1,
     start: dict[str, Any] | None = None,
     carry_optimizer: bool = True,
+    **settings: Any,
 ) -> Sb3Result:
     """Train ``ppo`` or ``a2c`` on ``maze`` for exactly ``episodes`` recorded training episodes.
 
     Deterministic for a given ``seed`` and ``n_envs`` (SB3 seeds Python, NumPy, torch and
     env ``i`` with ``seed + i``). ``progress(record)`` is called after every recorded
     episode. See :class:`EpisodeLimitCallback` for how the episode count is enforced.
-    ``threads`` is the torch thread count while training (see :func:`torch_threads`).
+    ``threads`` is the torch thread count while training (see :func:`torch_threads`). The envs
+    are built from ``options`` with ``settings`` (``max_steps``, ``obs``, ...) on top.
     """
     _check_algo(algo)
+    options = options.with_(**settings)
+    max_steps = options.max_steps
     if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
         raise BaselineError(f"episodes must be a positive integer, got {episodes!r}")
     n_envs = int(n_envs or DEFAULT_N_ENVS[algo])
     if n_envs < 1:
         raise BaselineError(f"n_envs must be at least 1, got {n_envs}")
-    env = make_vec_env(maze, n_envs, max_steps=max_steps, obs=obs, blocked_move=blocked_move)
+    env = make_vec_env(maze, n_envs, options=options)
     model = make_model(algo, env, seed)
     if start is not None:  # the sequential protocol: the previous maze's model goes on
         continue_model(model, start, carry_optimizer=carry_optimizer)
@@ -311,10 +315,10 @@ def load_sb3_policy(
     maze: Maze,
     path: str | os.PathLike,
     *,
-    max_steps: int = 1000,
-    obs: str = "position",
+    options: EnvOptions = ENV_DEFAULTS,
     deterministic: bool = True,
     seed: int = 0,
+    **settings: Any,
 ) -> Sb3Policy:
     """Rebuild an ``algo`` model for ``maze`` and load ``path`` with ``weights_only=True``
     (``deterministic`` and ``seed``: as :class:`Sb3Policy`).
@@ -322,7 +326,9 @@ def load_sb3_policy(
     Raises :class:`BaselineError` (one line naming the file) when the file cannot be read,
     holds anything but tensors, or does not fit the network.
     """
-    model = make_model(algo, make_vec_env(maze, 1, max_steps=max_steps, obs=obs), seed=0)
+    options = options.with_(**settings)
+    obs = options.obs
+    model = make_model(algo, make_vec_env(maze, 1, options=options), seed=0)
     try:
         state = load_weights(Path(path))
     except AgentError as exc:

@@ -16,8 +16,10 @@ from agents.errors import AgentError
 from agents.learning.algorithms import DEFAULT_ALGO, algorithm
 from sim.env import (
     BLOCKED_MOVES,
+    ENV_DEFAULTS,
     LOCAL_WINDOW,
     VISIT_CAP,
+    EnvOptions,
     RewardConfig,
     check_local_view,
     check_visit_cap,
@@ -59,7 +61,7 @@ class AgentConfig:
 
     algo: str = DEFAULT_ALGO
     """Algorithm id, one of ``agents.learning.algorithms.ALGORITHMS``."""
-    reward: str = "shaped"
+    reward: str = ENV_DEFAULTS.reward
     """Reward of the env: 'shaped' (paper Eq. 1) or 'standard' (-1 a step)."""
     guidance_p: float = 0.5
     """Probability of taking the A* action when not exploring (paper Eq. 5 p); 0 = no A*."""
@@ -70,15 +72,15 @@ class AgentConfig:
     """Where the guided action (probability p) comes from: 'static', the paper's A* on the
     walls (blind to the obstacles); beyond the paper, 'replan', ``astar-replan``'s move, planned
     every step around the obstacles' current and possible next cells."""
-    obs: str = "position"
+    obs: str = ENV_DEFAULTS.obs
     """Observation: 'position' (the paper's row/col), 'local' (goal vector and 5x5 windows) or,
     beyond the paper, 'onehot' (the agent's cell as a one-hot vector: no Q carried over
     between neighbouring cells; a policy is tied to one maze, like 'position')."""
     episodes: int = 2000
     """Training episodes per maze (paper Table 5)."""
-    max_steps: int = 1000
+    max_steps: int = ENV_DEFAULTS.max_steps
     """Step limit of an episode (paper Table 5)."""
-    blocked_move: str = "stay"
+    blocked_move: str = ENV_DEFAULTS.blocked_move
     """What a blocked move (grid edge, wall, corner rule) does: 'stay' keeps the agent in
     place and the episode goes on (the paper's tables), 'collide' ends it (docs/algorithm.md, section 1)."""
     epsilon_start: float = 1.0
@@ -280,20 +282,27 @@ class AgentConfig:
         data = {**(under or {}), **data, **overrides}
         return cls.for_algo(data.pop("algo", DEFAULT_ALGO), **data)
 
-    def env_options(self) -> dict[str, Any]:
-        """The ``MazeEnv`` keyword arguments this config trains and tests with (reward aside)."""
-        return {
-            "obs": self.obs,
-            "max_steps": self.max_steps,
-            "blocked_move": self.blocked_move,
-            "local_view": self.local_view,
-            "obstacle_reach": self.obstacle_reach,
-            "mask_obstacles": self.mask_obstacles,
-            "visit_cap": self.visit_cap,
-            "reward_config": RewardConfig(
+    def env(self) -> EnvOptions:
+        """The options of every env this run trains, tests and is evaluated in."""
+        return EnvOptions(
+            reward=self.reward,
+            obs=self.obs,
+            max_steps=self.max_steps,
+            blocked_move=self.blocked_move,
+            reward_config=RewardConfig(
                 progress_reward=self.progress_reward, obstacle_penalty=float(self.obstacle_penalty)
             ),
-        }
+            local_view=self.local_view,
+            obstacle_reach=self.obstacle_reach,
+            mask_obstacles=self.mask_obstacles,
+            visit_cap=self.visit_cap,
+        )
+
+    def env_options(self) -> dict[str, Any]:
+        """:meth:`env` as ``MazeEnv`` / ``evaluate`` keyword arguments, reward aside (for a call
+        that sets the reward itself)."""
+        options = self.env()
+        return {f.name: getattr(options, f.name) for f in fields(options) if f.name != "reward"}
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data, for ``run.yaml``."""

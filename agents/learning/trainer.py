@@ -121,7 +121,7 @@ class RunState:
 
 def make_env(maze: Maze, config: AgentConfig) -> MazeEnv:
     """The env a config trains and tests on."""
-    return MazeEnv(maze, reward=config.reward, **config.env_options())
+    return MazeEnv(maze, options=config.env())
 
 
 class Trainer:

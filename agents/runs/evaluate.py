@@ -25,7 +25,7 @@ import numpy as np
 
 from agents.baselines.planners import PLANNER_REWARD, PLANNERS, PlannerError, make_planner
 from sim.astar import astar
-from sim.env import LOCAL_WINDOW, REASONS, VISIT_CAP, MazeEnv, RewardConfig, visited_pct
+from sim.env import ENV_DEFAULTS, REASONS, EnvOptions, MazeEnv, visited_pct
 from sim.fileio import atomic_write_all, read_input_bytes
 from sim.maze import Maze
 
@@ -107,16 +107,9 @@ def evaluate(
     episodes: int,
     seed: int,
     algo: str,
-    reward: str = "shaped",
-    obs: str = "position",
-    max_steps: int = 1000,
-    blocked_move: str = "stay",
+    options: EnvOptions = ENV_DEFAULTS,
     record_paths: bool = True,
-    reward_config: RewardConfig | None = None,
-    local_view: int = LOCAL_WINDOW,
-    obstacle_reach: bool = False,
-    mask_obstacles: bool = False,
-    visit_cap: int = VISIT_CAP,
+    **settings: Any,
 ) -> EvaluationResult:
     """Run ``episodes`` test episodes of ``policy`` on ``maze`` and summarise them.
 
@@ -125,23 +118,14 @@ def evaluate(
     single episode). ``path_ratio_mean`` averages steps / ``shortest_path_steps`` over the
     goal-reaching episodes and is ``None`` when no episode reached the goal. With
     ``record_paths=False`` the per-episode ``path`` and ``obstacle_paths`` are ``None``.
-    ``reward_config`` passes a run's reward coefficients to the env (default: the paper's Eq. 1 coefficients).
+    The env is built from ``options`` (a run's ``AgentConfig.env()``) with any of its fields
+    given as ``settings`` on top (``reward``, ``max_steps``, ...).
     """
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
-    check_test_size(episodes, max_steps, record_paths)  # refuse up front, before memory runs out
-    env = MazeEnv(
-        maze,
-        reward=reward,
-        obs=obs,
-        max_steps=max_steps,
-        blocked_move=blocked_move,
-        reward_config=reward_config,
-        local_view=local_view,
-        obstacle_reach=obstacle_reach,
-        mask_obstacles=mask_obstacles,
-        visit_cap=visit_cap,
-    )
+    options = options.with_(**settings)
+    check_test_size(episodes, options.max_steps, record_paths)  # refuse up front, before memory runs out
+    env = MazeEnv(maze, options=options)
     records: list[dict[str, Any]] = []
     for index in range(episodes):
         observation, info = env.reset(seed=int(seed) if index == 0 else None)
@@ -361,8 +345,8 @@ def run_planner_test(
     seed: int,
     out_dir: str | os.PathLike,
     *,
-    max_steps: int = 1000,
-    blocked_move: str = "stay",
+    max_steps: int = ENV_DEFAULTS.max_steps,
+    blocked_move: str = ENV_DEFAULTS.blocked_move,
     reward: str = PLANNER_REWARD,
 ) -> dict[str, Any]:
     """Load the maze, test planner ``name`` on it, write ``out_dir/test.json`` and return the summary.

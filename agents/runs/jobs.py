@@ -93,8 +93,7 @@ def test_trained_run(
         "episodes": spec.test_episodes,
         "seed": spec.seed,
         "algo": spec.config.algo,
-        "reward": spec.config.reward,
-        **spec.config.env_options(),
+        "options": spec.config.env(),
     }
     extra = {}
     for mode, extra_policy in (extra_policies or {}).items():
@@ -309,9 +308,7 @@ def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int 
         spec.maze,
         episodes=cfg.episodes,
         seed=spec.seed,
-        max_steps=cfg.max_steps,
-        obs=cfg.obs,
-        blocked_move=cfg.blocked_move,
+        options=cfg.env(),
         progress=(lambda rec: progress(index, rec)) if progress else None,
         start=spec.start,
         carry_optimizer=cfg.carry_optimizer,

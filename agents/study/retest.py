@@ -54,9 +54,8 @@ def retest_finished(
                 episodes=run.test_episodes,
                 seed=run.seed,
                 algo=run.algo,
-                reward=run.config.reward,
+                options=run.config.env(),
                 record_paths=False,
-                **run.config.env_options(),
             )
             write_json(run.out_dir / EXTRA_TEST_FILES[mode], result.summary)
         done.append(run.name)

@@ -1,0 +1,80 @@
+"""EnvOptions: one object carries a run's env settings to every env it builds, each default
+written once and each check made once."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from agents.learning.config import AgentConfig
+from sim.env import ENV_DEFAULTS, EnvOptions, MazeEnv
+
+from conftest import ROOT
+
+ENV01 = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
+
+
+def test_the_settings_defaults_are_the_envs():
+    cfg = AgentConfig()
+    for name in ("obs", "max_steps", "blocked_move"):
+        assert getattr(cfg, name) == getattr(ENV_DEFAULTS, name)
+    assert AgentConfig.for_algo("ddqna").env() == dataclasses.replace(ENV_DEFAULTS)
+
+
+def test_a_bad_option_is_refused_by_the_options_themselves():
+    from sim.maze import Maze
+
+    maze = Maze.load(ENV01)
+    for bad, fragment in (
+        ({"obs": "pixels"}, "obs must be one of"),
+        ({"max_steps": 0}, "max_steps must be a positive integer"),
+        ({"blocked_move": "bounce"}, "blocked_move must be"),
+        ({"visit_cap": 5}, "visit_cap sets the local observation"),
+    ):
+        with pytest.raises(ValueError, match=fragment):
+            EnvOptions(**bad)
+        with pytest.raises(ValueError, match=fragment):  # the env checks nothing itself
+            MazeEnv(maze, **bad)
+
+
+def test_a_runs_options_reach_its_training_and_test_envs():
+    from agents.learning.trainer import Trainer
+    from agents.runs.evaluate import evaluate
+    from sim.maze import Maze
+
+    maze = Maze.load(ENV01)
+    cfg = AgentConfig.for_algo(
+        "ddqna", obs="local", visit_cap=5, max_steps=7, hidden=8, blocked_move="collide"
+    )
+    options = cfg.env()
+    assert (options.obs, options.visit_cap, options.max_steps, options.blocked_move) == (
+        "local",
+        5,
+        7,
+        "collide",
+    )
+    trainer = Trainer.single(maze, cfg, seed=0)
+    assert trainer.runs[0].env.options == options
+
+    seen = []
+
+    class Still:
+        def reset(self, env):
+            seen.append(env.options)
+
+        def act(self, obs, env):
+            return 0
+
+    result = evaluate(Still(), maze, episodes=1, seed=0, algo="ddqna", options=options)
+    assert seen == [options] and result.episodes[0]["steps"] <= 7
+
+
+@pytest.mark.slow
+def test_a_baselines_options_reach_its_envs_with_the_standard_reward():
+    from agents.baselines.sb3 import make_vec_env
+    from sim.maze import Maze
+
+    maze = Maze.load(ENV01)
+    vec = make_vec_env(maze, 1, options=AgentConfig.for_algo("ppo", max_steps=9).env())
+    assert vec.envs[0].options == dataclasses.replace(ENV_DEFAULTS, reward="standard", max_steps=9)
