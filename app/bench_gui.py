@@ -94,7 +94,7 @@ def bench_gui(frames: int = 600, max_speed_seconds: float | None = None) -> dict
     }
 
 
-def bench_max_speed(seconds: float = 6.0, rounds: int = 2) -> dict:
+def bench_max_speed(seconds: float = 6.0, rounds: int = 3) -> dict:
     """The app's training at max speed against the ``train`` command's loop, on the same maze
     (the comb) with the same settings (the app's default) and start, in ``rounds`` alternating
     blocks of ``seconds`` each: env steps/s of both, their ratio, and the frames drawn a second."""

@@ -53,8 +53,8 @@ def test_at_max_speed_a_frame_trains_flat_out_for_most_of_the_time():
     start = time.perf_counter()
     c.update(1 / 60)
     spent = time.perf_counter() - start
-    # ... so this frame steps for 85 % of the frame, 5.7 x the drawing: 68 ms, not the 10 ms of a
-    # 60 Hz frame's share that halved the training (draws at most MAX_SPEED_FPS frames a second)
+    # ... so this frame steps for MAX_SPEED_SHARE of the frame (9 x the drawing: 108 ms), not the
+    # 10 ms of a 60 Hz frame's share that halved the training
     assert spent >= 0.012 * MAX_SPEED_SHARE / (1 - MAX_SPEED_SHARE) - 0.002 > 1 / MAX_SPEED_FPS
     assert c.run.env_steps > 0
     c._other_s, c._update_end = 0.001, None  # quick frames: no more than 30 a second

@@ -1,4 +1,6 @@
-# The app's default agent (the "classroom" preset: DDQNA with the one-hot observation and the
+# The app's former default agent (the "classroom" preset until it became the shipped seeing agent
+# trained on the one maze: docs/results/classroom-seeing/, measured by its measure.py, as a study
+# cannot start its runs from a given agent; DDQNA with the one-hot observation and the
 # action mask, beyond the paper) on the 25 mazes the paper never saw (saves/mazes/classroom/: 20 generated 10x10
 # mazes with one obstacle, generate seeds 9101-9120, and 5 painted by hand). One training seed,
 # 2000 episodes, 100 greedy test episodes; the learning table puts astar-static (the blind

@@ -44,8 +44,9 @@ MAX_STEP_BUDGET_S = 0.020
 #: out in between, so it trains nearly as fast as the ``train`` command (``bench --only gui``).
 MAX_SPEED_FPS = 30
 #: ... and never less than this share of the time, however long a frame takes to draw (a busy
-#: machine, a large maze with the Q map on): the frame rate drops instead.
-MAX_SPEED_SHARE = 0.85
+#: machine, a large maze with the Q map on): the frame rate drops instead (0.85 measured 82 to 88 %
+#: of the headless rate, 0.9 86 % over longer blocks: ``bench --only gui``).
+MAX_SPEED_SHARE = 0.9
 #: ... but the window still answers a click or a key within this many seconds.
 MAX_SPEED_BUDGET_S = 0.5
 #: Episodes the training goal rate and the reward mean are taken over (panel and plot headers alike).
