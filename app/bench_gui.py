@@ -100,7 +100,7 @@ def bench_max_speed(seconds: float = 6.0, rounds: int = 3) -> dict:
     blocks of ``seconds`` each: env steps/s of both, their ratio, and the frames drawn a second."""
     _dummy_drivers()
     from agents.learning.periodic_eval import PeriodicEvaluator
-    from agents.learning.presets import start_of
+    from agents.runs.shipped import start_of
     from app import data_root
     from app.core.game import FPS, Game
     from app.scenes.train import SPEEDS, TrainScene

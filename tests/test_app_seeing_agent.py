@@ -19,9 +19,9 @@ from test_app_scenes import (  # noqa: F401  (the game fixture)
 )
 
 from agents.learning.config import AgentConfig
-from agents.learning.presets import preset_start
 from agents.runs import shipped
 from agents.runs.folder import load_run
+from agents.runs.shipped import preset_start
 from app.ui.wording import SEEING_EXPLAINED
 from sim.generate import generate_maze
 from sim.maze import Maze

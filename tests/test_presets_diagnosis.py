@@ -23,10 +23,8 @@ from agents.learning.presets import (
     beyond_paper,
     preset_config,
     preset_of,
-    preset_start,
-    start_of,
 )
-from agents.runs.shipped import SEEING_AGENT
+from agents.runs.shipped import SEEING_AGENT, preset_start, start_of
 from sim.constants import Action
 
 

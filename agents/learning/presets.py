@@ -11,7 +11,6 @@ all win over it.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 from agents.errors import AgentError
@@ -108,26 +107,6 @@ def beyond_paper(config: AgentConfig) -> dict[str, Any]:
     paper = AgentConfig.for_algo(config.algo)
     mine, theirs = config.to_dict(), paper.to_dict()
     return {k: v for k, v in mine.items() if k != "episodes" and theirs.get(k) != v}
-
-
-def preset_start(name: str | None) -> Path | None:
-    """The folder of the shipped agent a run of preset ``name`` starts from (None: from scratch)."""
-    from agents.runs.shipped import shipped_agent_dir
-
-    start = PRESET_STARTS.get(name or "")
-    return None if start is None else shipped_agent_dir(start)
-
-
-def start_of(config: AgentConfig) -> Path | None:
-    """The shipped agent a one-maze run with ``config`` starts from: that of the preset whose
-    network it has (algorithm, observation, view and width: the classroom preset's, whatever its
-    other settings), or None (a network of another shape trains from scratch)."""
-    network = ("algo", "obs", "local_view", "hidden")
-    for name in PRESET_STARTS:
-        preset = preset_config(name)
-        if all(getattr(config, k) == getattr(preset, k) for k in network):
-            return preset_start(name)
-    return None
 
 
 def preset_of(config: AgentConfig) -> str | None:

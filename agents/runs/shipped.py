@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from agents.learning.config import AgentConfig
+from agents.learning.presets import PRESET_STARTS, preset_config
 from sim.paths import data_root
 
 #: Where the shipped agents live (next to the example mazes: the checkout, or the installed data).
@@ -51,6 +53,24 @@ def ship(run_dir: str | Path, name: str = "seeing-agent") -> Path:
         target.mkdir(parents=True, exist_ok=True)
         atomic_write_all([(target / f, (run_dir / f).read_bytes()) for f in ("run.yaml", "model.pt")])
     return target
+
+
+def preset_start(name: str | None) -> Path | None:
+    """The folder of the shipped agent a run of preset ``name`` starts from (None: from scratch)."""
+    start = PRESET_STARTS.get(name or "")
+    return None if start is None else shipped_agent_dir(start)
+
+
+def start_of(config: AgentConfig) -> Path | None:
+    """The shipped agent a one-maze run with ``config`` starts from: that of the preset whose
+    network it has (algorithm, observation, view and width: the classroom preset's, whatever its
+    other settings), or None (a network of another shape trains from scratch)."""
+    network = ("algo", "obs", "local_view", "hidden")
+    for name in PRESET_STARTS:
+        preset = preset_config(name)
+        if all(getattr(config, k) == getattr(preset, k) for k in network):
+            return preset_start(name)
+    return None
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -240,7 +240,7 @@ def run(args) -> int:
             eval_episodes=args.eval_episodes,
         )
         if not args.init_from and not family and getattr(args, "preset", None):
-            from agents.learning.presets import preset_start, start_of
+            from agents.runs.shipped import preset_start, start_of
 
             start = preset_start(args.preset)  # the classroom agent starts from the seeing agent
             args.init_from = str(start) if start is not None and start_of(config) == start else None

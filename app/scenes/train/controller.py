@@ -21,7 +21,7 @@ from agents.learning.carry import Carry
 from agents.learning.config import AgentConfig
 from agents.learning.diagnosis import Diagnosis, diagnose, greedy_walk, needs_explaining
 from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
-from agents.learning.presets import app_default, start_of
+from agents.learning.presets import app_default
 from agents.learning.trainer import SOURCES, StepResult, Trainer
 from agents.runs.folder import (
     check_network_fits,
@@ -31,6 +31,7 @@ from agents.runs.folder import (
     run_name,
     write_run,
 )
+from agents.runs.shipped import start_of
 from sim.maze import Maze
 
 #: Speed settings in env steps per second; ``None`` is "as fast as the frame budget allows".
