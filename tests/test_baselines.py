@@ -105,7 +105,9 @@ def test_same_seed_same_training(maze, algo, episodes, n_envs):
     assert a.env_steps == b.env_steps and a.updates == b.updates
     for (ka, ta), (kb, tb) in zip(a.model.policy.state_dict().items(), b.model.policy.state_dict().items()):
         assert ka == kb and torch.equal(ta, tb)
-    c = train_sb3(algo, maze, episodes=episodes, seed=12, n_envs=n_envs, max_steps=30)
+    # another seed: other weights from the first update on (half the episodes reach it)
+    c = train_sb3(algo, maze, episodes=max(episodes // 2, 30), seed=12, n_envs=n_envs, max_steps=30)
+    assert c.updates > 0
     assert not all(
         torch.equal(x, y)
         for x, y in zip(a.model.policy.state_dict().values(), c.model.policy.state_dict().values())

@@ -85,8 +85,9 @@ def straight(tmp_path_factory) -> tuple[Path, Path]:
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("ctrlc")  # one worker computes ``straight`` once for both
-@pytest.mark.parametrize("workers", [1, 2])
+# one worker here; two workers, and the moments around the pool's start, are
+# test_ctrl_c_at_any_moment_of_a_two_worker_study's
+@pytest.mark.parametrize("workers", [1])
 def test_ctrl_c_in_a_study_is_one_line_and_the_rerun_matches(straight, tmp_path, workers):
     config, reference = straight
     out = tmp_path / "study"
@@ -169,6 +170,11 @@ settings: {{max_steps: 30, hidden: 16, batch_size: 16, learning_starts: 16}}
 #: where a Ctrl+C is sent (``tests/gated_main.py``): before the pool, while its manager and its
 #: first worker start, between two stages of a chain, while the report is written
 MOMENTS = ("study-start", "manager", "worker", "run-files", "report")
+#: the moments whose rerun is run and compared: the half-started manager (which hung), a stop
+#: between stages (a chain resumes mid-way) and during the report (every run kept). Before the
+#: pool or while a worker starts nothing is trained yet: that rerun is the study from scratch,
+#: which the other tests here run already.
+RERUN_MOMENTS = ("manager", "run-files", "report")
 
 
 def write_sequential(folder: Path, episodes: int = 12) -> Path:
@@ -250,9 +256,10 @@ def test_ctrl_c_at_any_moment_of_a_two_worker_study(sequential, tmp_path, moment
     lines = study_lines(err)
     assert len(lines) == 1 and lines[0].startswith("interrupted (SIGINT)"), err
     assert left == [], left
-    rerun = experiment(config, out, 1)
-    assert rerun.returncode == 0, rerun.stderr
-    assert _numbers(out) == _numbers(reference)
+    if moment in RERUN_MOMENTS:
+        rerun = experiment(config, out, 1)
+        assert rerun.returncode == 0, rerun.stderr
+        assert _numbers(out) == _numbers(reference)
 
 
 def _numbers(out: Path) -> list[dict[str, str]]:

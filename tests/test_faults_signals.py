@@ -157,11 +157,16 @@ def test_ctrl_c_while_the_workers_train_leaves_no_scratch_folder(tmp_path):
     with what it was made for, to be resumed (``tests/test_study_job_resume.py``)."""
     proc, scratch = _study(tmp_path, "[ddqna, ppo]")
     kept = tmp_path / "out" / "jobs"
-    wait_for(lambda: any(scratch.glob("ddqna-job-*")) and any(kept.glob("job-*")), proc, "job folders")
+    wait_for(
+        lambda: any(scratch.glob("ddqna-job-*")) and any(kept.glob("job-*/job.json")), proc, "job folders"
+    )
     os.killpg(proc.pid, signal.SIGINT)
     _assert_one_interrupt_line(proc)
     assert not list(scratch.glob("ddqna-job-*"))
-    assert all((folder / "job.json").is_file() for folder in kept.glob("job-*"))
+    # a kept job says what it was made for; one stopped before it began (its folder holds only
+    # the owner's lock) has nothing to resume, and the rerun starts it afresh
+    for folder in kept.glob("job-*"):
+        assert (folder / "job.json").is_file() or {p.name for p in folder.iterdir()} <= {".lock"}, folder
 
 
 def test_a_libraries_own_keyboard_interrupt_in_a_study_says_what_was_kept(tmp_path, monkeypatch):

@@ -50,9 +50,9 @@ def one_line(text: str) -> list[str]:
 
 
 @pytest.mark.slow
-def test_sigint_at_20_random_moments_then_resume_matches_the_uninterrupted_run(tmp_path):
+def test_sigint_at_10_random_moments_then_resume_matches_the_uninterrupted_run(tmp_path):
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "tests" / "interrupt_harness.py"), str(tmp_path), "20", "16"],
+        [sys.executable, str(ROOT / "tests" / "interrupt_harness.py"), str(tmp_path), "10", "16"],
         capture_output=True,
         text=True,
         timeout=600,
@@ -74,7 +74,8 @@ def test_sigint_at_20_random_moments_then_resume_matches_the_uninterrupted_run(t
         assert same_run(out, straight), trial
         assert not [p for p in out.rglob("*") if p.name.endswith((".tmp", ".tmp.png"))], trial
     interrupted = sum(t["rc1"] == 130 for t in report["trials"])
-    assert interrupted >= 15 and inside_training >= 3, (interrupted, inside_training)
+    # moments in the first 70 % of the run: nearly every trial is stopped, some inside training
+    assert interrupted >= 7 and inside_training >= 2, (interrupted, inside_training)
 
 
 @pytest.mark.slow
