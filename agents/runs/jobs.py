@@ -127,6 +127,18 @@ def write_run_header(spec: RunSpec) -> None:
     )
 
 
+def trainer_for(specs: list[RunSpec]) -> Trainer:
+    """A fresh stacked trainer for these runs (their mazes, settings, seeds, families and starts)."""
+    return Trainer(
+        [s.maze for s in specs],
+        [s.config for s in specs],
+        [s.seed for s in specs],
+        families=[s.family for s in specs],
+        starts=[s.start for s in specs],
+        keep_carries=any(s.keep_carry for s in specs),
+    )
+
+
 def checkpoint_fingerprints(specs: list[RunSpec]) -> list[str]:
     """What a checkpoint of these runs records as theirs: each run's fingerprint (maze,
     settings, seed), with the sha256 of its carried start when it has one."""
@@ -155,14 +167,7 @@ def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interr
     from agents.runs.folder import metrics_csv_text
     from sim.fileio import atomic_write_text
 
-    trainer = Trainer(
-        [s.maze for s in specs],
-        [s.config for s in specs],
-        [s.seed for s in specs],
-        families=[s.family for s in specs],
-        starts=[s.start for s in specs],
-        keep_carries=any(s.keep_carry for s in specs),
-    )
+    trainer = trainer_for(specs)
     fingerprints = checkpoint_fingerprints(specs)
     #: each run's training seconds in the parts before this one (a resumed run's train.json counts them all)
     before = [0.0] * len(specs)

@@ -315,15 +315,20 @@ def _text(path: Path, data: dict[str, Any], key: str, default: str, *, empty: bo
     return value.strip()
 
 
+def _choices(
+    path: Path, data: dict[str, Any], key: str, default: list[str], allowed: tuple[str, ...], what: str
+) -> list[str]:
+    """A key listing names among ``allowed`` (one name alone is a list of one), each once."""
+    chosen = data.get(key, default)
+    if isinstance(chosen, str):
+        chosen = [chosen]
+    if not isinstance(chosen, list) or not all(c in allowed for c in chosen):
+        raise config_error(path, key, f"must list {what} among {', '.join(allowed)}, got {chosen!r}")
+    return list(dict.fromkeys(chosen))
+
+
 def _tables(path: Path, data: dict[str, Any]) -> list[str]:
-    tables = data.get("tables", ["algorithms"])
-    if isinstance(tables, str):
-        tables = [tables]
-    if not isinstance(tables, list) or not all(t in TABLES for t in tables):
-        raise config_error(
-            path, "tables", f"must list report sections among {', '.join(TABLES)}, got {tables!r}"
-        )
-    return list(dict.fromkeys(tables))
+    return _choices(path, data, "tables", ["algorithms"], TABLES, "report sections")
 
 
 #: the tests a study may add after the greedy one (the SB3 baselines' sampled test always runs)
@@ -331,14 +336,7 @@ STUDY_TEST_MODES = ("dropout",)
 
 
 def _test_modes(path: Path, data: dict[str, Any]) -> list[str]:
-    modes = data.get("test_modes", [])
-    if isinstance(modes, str):
-        modes = [modes]
-    if not isinstance(modes, list) or not all(m in STUDY_TEST_MODES for m in modes):
-        raise config_error(
-            path, "test_modes", f"must list test modes among {', '.join(STUDY_TEST_MODES)}, got {modes!r}"
-        )
-    return list(dict.fromkeys(modes))
+    return _choices(path, data, "test_modes", [], STUDY_TEST_MODES, "test modes")
 
 
 def load_study(path: str | os.PathLike) -> Study:

@@ -76,8 +76,7 @@ def check_kept_checkpoint(checkpoints: Path, specs: list) -> None:
     runs and starts (``specs``, their carried starts already set); otherwise say so in one
     line and remove it, so the job trains from its start."""
     from agents.learning.checkpoint import CHECKPOINT_NAME, load_checkpoint
-    from agents.learning.trainer import Trainer
-    from agents.runs.jobs import checkpoint_fingerprints
+    from agents.runs.jobs import checkpoint_fingerprints, trainer_for
 
     path = checkpoints / CHECKPOINT_NAME
     if not os.path.lexists(path):
@@ -85,14 +84,7 @@ def check_kept_checkpoint(checkpoints: Path, specs: list) -> None:
     if checkpoints.is_symlink() or not checkpoints.is_dir():
         problem = f"{checkpoints}: is not a checkpoint folder"
     else:
-        trainer = Trainer(
-            [s.maze for s in specs],
-            [s.config for s in specs],
-            [s.seed for s in specs],
-            families=[s.family for s in specs],
-            starts=[s.start for s in specs],
-            keep_carries=any(s.keep_carry for s in specs),
-        )
+        trainer = trainer_for(specs)
         problem = _load_problem(trainer, checkpoints, specs, load_checkpoint, checkpoint_fingerprints)
         del trainer
     if problem is None:
