@@ -141,3 +141,20 @@ def test_the_app_offers_dqn_and_its_controller_trains_and_saves_it(tmp_path):
     c.finish_episode()
     out = c.save_run(tmp_path)
     assert yaml.safe_load((out / "run.yaml").read_text())["algo"] == "dqn"
+
+
+def test_a_name_that_is_not_text_is_no_algorithm(tmp_path):
+    """A study config's ``algo: []`` (any YAML value) is refused in one line, not a TypeError of
+    the registry's dict (found by the loader fuzzer)."""
+    from agents.errors import AgentError
+    from agents.learning.algorithms import is_dqn, known, label
+    from agents.study.config import load_study
+
+    from conftest import ROOT
+
+    assert not known([]) and not is_dqn({"a": 1}) and label(3) == 3
+    config = tmp_path / "study.yaml"
+    maze = ROOT / "saves" / "mazes" / "paper" / "env-01.yaml"
+    config.write_text(f"format: ddqna-experiment/1\nmazes: [{maze}]\nalgos: [{{algo: []}}]\n")
+    with pytest.raises(AgentError, match=r"algos\[0\]: unknown algorithm \[\]"):
+        load_study(config)

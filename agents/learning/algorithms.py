@@ -136,21 +136,26 @@ def names(family: str | None = None) -> tuple[str, ...]:
     return tuple(a.name for a in ALGORITHMS.values() if family is None or a.family == family)
 
 
+def known(name: object) -> bool:
+    """Whether ``name`` is an algorithm's name (a value read from a file may be any YAML value)."""
+    return isinstance(name, str) and name in ALGORITHMS
+
+
 def algorithm(name: str) -> Algorithm:
     """The entry of ``name``; ``AgentError`` naming the known ones for any other."""
-    if name not in ALGORITHMS:
+    if not known(name):
         raise AgentError(f"unknown algo {name!r}; use one of {', '.join(ALGORITHMS)}")
     return ALGORITHMS[name]
 
 
 def is_dqn(name: str) -> bool:
     """Whether ``name`` is a DQN-family algorithm (trained by this program's trainer)."""
-    return name in ALGORITHMS and ALGORITHMS[name].family == "dqn"
+    return known(name) and ALGORITHMS[name].family == "dqn"
 
 
 def label(name: str) -> str:
     """The short name of ``name`` ("DDQN*"), or ``name`` itself when it is no algorithm."""
-    return ALGORITHMS[name].label if name in ALGORITHMS else name
+    return ALGORITHMS[name].label if known(name) else name
 
 
 def report_order(cells) -> list[str]:

@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from agents.errors import AgentError
-from agents.learning.algorithms import ALGORITHMS, algorithm
+from agents.learning.algorithms import ALGORITHMS, algorithm, known
 from agents.learning.config import AgentConfig
 from sim.maze import Maze, MazeError
 from sim.paths import data_root
@@ -244,7 +244,7 @@ def _algos(path: Path, data: Any) -> list[AlgoEntry]:
                 path, where, f"unknown key {unknown[0]!r}; known keys are {', '.join(ALGO_KEYS)}"
             )
         algo = entry.get("algo")
-        if algo not in ALGORITHMS:
+        if not known(algo):
             raise config_error(path, where, f"unknown algorithm {algo!r}; use one of {', '.join(ALGORITHMS)}")
         out.append(
             AlgoEntry(
