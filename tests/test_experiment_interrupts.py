@@ -298,13 +298,9 @@ def _files(out: Path) -> dict[str, tuple[int, int]]:
     }
 
 
-@pytest.mark.slow
-def test_workers_die_with_a_killed_driver_and_write_nothing_more(tmp_path):
-    """SIGKILL to the driver alone (a closed terminal, an out-of-memory kill): its workers
-    went on for minutes writing into jobs/, racing the next run of the study."""
-    config = write_sequential(tmp_path, episodes=400)
-    out = tmp_path / "study"
-    proc = subprocess.Popen(
+def _start_two_worker_study(config: Path, out: Path, *extra: str) -> subprocess.Popen:
+    """``main.py experiment CONFIG --out OUT --workers 2`` as a real process in its own session."""
+    return subprocess.Popen(
         [
             sys.executable,
             str(ROOT / "main.py"),
@@ -314,6 +310,7 @@ def test_workers_die_with_a_killed_driver_and_write_nothing_more(tmp_path):
             str(out),
             "--workers",
             "2",
+            *extra,
         ],
         cwd=ROOT,
         stdout=subprocess.PIPE,
@@ -321,6 +318,15 @@ def test_workers_die_with_a_killed_driver_and_write_nothing_more(tmp_path):
         text=True,
         start_new_session=True,
     )
+
+
+@pytest.mark.slow
+def test_workers_die_with_a_killed_driver_and_write_nothing_more(tmp_path):
+    """SIGKILL to the driver alone (a closed terminal, an out-of-memory kill): its workers
+    went on for minutes writing into jobs/, racing the next run of the study."""
+    config = write_sequential(tmp_path, episodes=400)
+    out = tmp_path / "study"
+    proc = _start_two_worker_study(config, out)
     try:
         started = [out / "jobs" / f"job-{job}" / "job.json" for job in (0, 2)]
         _wait_for(lambda: all(p.is_file() for p in started), 120, proc)  # both chains' first stages train
@@ -342,24 +348,7 @@ def test_a_killed_worker_stops_the_study_in_one_line(tmp_path):
     with the same command), no process left, and the same command finishes the study."""
     config = write_sequential(tmp_path)  # killed as job 1 starts: it has every episode to go
     out = tmp_path / "study"
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            str(ROOT / "main.py"),
-            "experiment",
-            str(config),
-            "--out",
-            str(out),
-            "--workers",
-            "2",
-            "--quiet",
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
+    proc = _start_two_worker_study(config, out, "--quiet")
     try:
         _wait_for(
             lambda: (out / "jobs" / "job-1" / "job.json").is_file(), 120, proc
