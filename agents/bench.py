@@ -12,11 +12,11 @@ from pathlib import Path
 
 import numpy as np
 
+from infra.paths import data_root
 from sim.astar import astar
 from sim.constants import DELTAS
 from sim.env import MazeEnv
 from sim.maze import Maze
-from sim.paths import data_root
 
 PAPER_MAZES = data_root() / "saves" / "mazes" / "paper"
 #: the committed paper study (results.csv and study.json), whose work ``bench --only projection`` prices

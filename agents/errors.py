@@ -1,5 +1,7 @@
-"""The agents layer's error type for bad user input (configs, run folders, weights)."""
+"""The agents layer's error type for bad user input (configs, run folders, weights): defined on
+the floor (``infra.errors``), where the tensor-file reader raises it, and named here for the
+agents layer's callers."""
 
+from infra.errors import AgentError
 
-class AgentError(ValueError):
-    """A bad config, run folder or weights file; the message says what and how to fix it."""
+__all__ = ["AgentError"]

@@ -7,16 +7,16 @@ that know no scene), ``scenes``, ``commands``; ``autosave`` and ``bench_gui`` se
 
 from pathlib import Path
 
-from sim import paths
+from infra import paths
 
 
 def project_root() -> Path:
     """Where the app writes runs, autosaves and screenshots: the checkout holding main.py, or the
-    current folder when the program is installed (``sim.paths.work_root``)."""
+    current folder when the program is installed (``infra.paths.work_root``)."""
     return paths.work_root()
 
 
 def data_root() -> Path:
     """Where the shipped mazes and agents are read from: the checkout, or the installed copy's
-    data folder (``sim.paths.data_root``)."""
+    data folder (``infra.paths.data_root``)."""
     return paths.data_root()

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Callable
 
 from agents.errors import AgentError
-from sim.fileio import atomic_write_text
+from infra.fileio import atomic_write_text
 from sim.maze import Maze, MazeError
 
 #: Seconds between autosaves (tests shrink it, or drive ``Autosaver.clock``).

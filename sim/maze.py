@@ -28,11 +28,11 @@ from typing import Any
 import numpy as np
 import yaml
 
+from infra.fileio import atomic_write_text
+from infra.yamlsafe import YamlFileError, parse_yaml, read_yaml_text, yaml_problem
 from sim.astar import astar
 from sim.constants import MAX_MAZE_FILE_BYTES, MAX_SIZE, MIN_SIZE, Cell
-from sim.fileio import atomic_write_text
 from sim.motions import MAX_WAYPOINTS, MOTIONS
-from sim.yamlsafe import YamlFileError, parse_yaml, read_yaml_text, yaml_problem
 
 FORMAT = "ddqna-maze/1"
 GRID_CHARS = {".": "free", "#": "wall", "S": "start", "G": "goal", "O": "dynamic obstacle"}

@@ -165,9 +165,9 @@ def test_the_checkpoint_check_names_no_folder_to_delete_in_the_app(games, clock,
     """A checkpoint the check refuses (an unfinished run's generators missing) reads as the app says it."""
     import json
 
-    from agents.tensorfile import load_tensors, save_tensors
     from app.scenes.menu import MenuScene
     from app.scenes.train import TrainScene
+    from infra.tensorfile import load_tensors, save_tensors
 
     game = games()
     train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-01.yaml")))

@@ -1,6 +1,6 @@
 """Atomic writes everywhere (issue 7 item 5).
 
-``sim.fileio`` writes to a temporary name in the destination folder, fsyncs and renames.
+``infra.fileio`` writes to a temporary name in the destination folder, fsyncs and renames.
 These tests interrupt writers between the write and the rename — an exception from
 ``os.replace``, Ctrl+C inside the writer, and a real ``SIGKILL`` of a process that is
 writing — and check that the old file is intact and (when the process survives) that no
@@ -22,8 +22,8 @@ from pathlib import Path
 import pytest
 import torch
 
-import sim.fileio
-from sim.fileio import atomic_write_bytes, atomic_write_text, atomic_write_with
+import infra.fileio
+from infra.fileio import atomic_write_bytes, atomic_write_text, atomic_write_with
 
 from conftest import ROOT
 
@@ -44,7 +44,7 @@ def no_rename(monkeypatch):
         assert Path(src).is_file() and Path(src).stat().st_size > 0  # the new contents were written
         raise SimulatedCrash("simulated crash before the rename")
 
-    monkeypatch.setattr(sim.fileio.os, "replace", replace)
+    monkeypatch.setattr(infra.fileio.os, "replace", replace)
     return calls
 
 
@@ -55,7 +55,7 @@ def _writers(tmp_path: Path):
     from agents.runs.folder import write_json, write_run_yaml
     from agents.study.report import write_report
     from agents.study.results import write_results_csv
-    from agents.tensorfile import save_weights
+    from infra.tensorfile import save_weights
     from sim.maze import Maze
 
     maze = Maze.from_text('format: ddqna-maze/1\nname: m\ngrid: ["S..", ".#.", "..G"]\n')
@@ -96,7 +96,7 @@ def test_a_writer_interrupted_before_the_rename_leaves_the_old_file(tmp_path, no
     before = sorted(p.name for p in tmp_path.iterdir())
     with pytest.raises(SimulatedCrash):
         write(target)
-    assert no_rename, f"{name} did not go through sim.fileio"
+    assert no_rename, f"{name} did not go through infra.fileio"
     assert target.read_bytes() == OLD, f"{name} damaged the old file"
     assert sorted(p.name for p in tmp_path.iterdir()) == before, f"{name} left a temporary file behind"
 
@@ -131,14 +131,14 @@ def test_no_old_file_means_no_file_after_a_crash(tmp_path, no_rename):
 _PAUSED_WRITER = """
 import os, sys, time
 sys.path.insert(0, {root!r})
-import sim.fileio
+import infra.fileio
 real = os.replace
 def paused_replace(src, dst):
     print("READY " + src, flush=True)
     time.sleep(60)  # the parent SIGKILLs us here: written, fsynced, not renamed
     real(src, dst)
-sim.fileio.os.replace = paused_replace
-sim.fileio.atomic_write_bytes({target!r}, b"new contents " * 100000)
+infra.fileio.os.replace = paused_replace
+infra.fileio.atomic_write_bytes({target!r}, b"new contents " * 100000)
 """
 
 
@@ -173,7 +173,7 @@ def test_sigkill_between_write_and_rename(tmp_path):
 _LOOPING_WRITER = """
 import sys
 sys.path.insert(0, {root!r})
-from sim.fileio import atomic_write_bytes
+from infra.fileio import atomic_write_bytes
 big = {{b"A": b"A" * 3_000_000, b"B": b"B" * 3_000_000}}
 print("go", flush=True)
 i = 0
@@ -327,7 +327,7 @@ def _is_writer(call: ast.Call) -> str | None:
 
 
 def audit_source(source: str, filename: str = "<src>") -> list[str]:
-    """Writer calls in ``source`` that do not go through ``sim.fileio.atomic_write_with``.
+    """Writer calls in ``source`` that do not go through ``infra.fileio.atomic_write_with``.
 
     A writer is accepted only inside a function handed to ``atomic_write_with`` (a lambda in
     the call, or a nested ``def`` whose name is passed to it) and writing to that function's
@@ -370,7 +370,7 @@ def audit_source(source: str, filename: str = "<src>") -> list[str]:
         if isinstance(node, ast.Call):
             what = _is_writer(node)
             if what and not inside_atomic_writer(node) and (filename, _dotted(node.func)[1]) not in ALLOWED:
-                problems.append(f"{filename}:{node.lineno}: {what} bypasses sim.fileio")
+                problems.append(f"{filename}:{node.lineno}: {what} bypasses infra.fileio")
     return problems
 
 
@@ -378,7 +378,7 @@ def _source_files() -> list[Path]:
     files = []
     for folder in ("sim", "agents", "app"):
         files += sorted((ROOT / folder).rglob("*.py"))
-    return [f for f in files if f.relative_to(ROOT).as_posix() != "sim/fileio.py"]
+    return [f for f in files if f.relative_to(ROOT).as_posix() != "infra/fileio.py"]
 
 
 def test_audit_finds_planted_writers():
@@ -422,7 +422,7 @@ def test_every_writer_goes_through_sim_fileio():
     problems = []
     for path in _source_files():
         problems += audit_source(path.read_text(encoding="utf-8"), path.relative_to(ROOT).as_posix())
-    assert not problems, "write through sim.fileio (atomic_write_text / _bytes / _with):\n" + "\n".join(
+    assert not problems, "write through infra.fileio (atomic_write_text / _bytes / _with):\n" + "\n".join(
         problems
     )
     assert len(_source_files()) > 30  # the audit did read the tree

@@ -18,7 +18,7 @@ from agents.baselines.sb3 import (
     train_sb3,
 )
 from agents.runs.evaluate import evaluate
-from agents.tensorfile import save_weights
+from infra.tensorfile import save_weights
 from sim.maze import Maze
 
 ROOT = Path(__file__).resolve().parents[1]

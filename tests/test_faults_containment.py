@@ -1,5 +1,5 @@
 """Nothing is written where it should not be: file names built from user data (maze names,
-grid values) go through one rule (``sim.names.safe_component``), every file of a study stays
+grid values) go through one rule (``infra.names.safe_component``), every file of a study stays
 under ``--out``, ``--out ""`` is refused, and ``generate`` replaces only maze files without
 ``--force``.
 """
@@ -22,7 +22,7 @@ from agents.errors import AgentError
 from agents.study.config import load_study
 from agents.study.plan import RUN_NAME_LIMIT, expand, run_folder_name
 from agents.study.report import figure_path
-from sim.names import MAX_COMPONENT, MAX_LABEL, label, printable, safe_component
+from infra.names import MAX_COMPONENT, MAX_LABEL, label, printable, safe_component
 
 from conftest import ROOT
 

@@ -19,8 +19,8 @@ import torch
 from inprocess import run_main
 from test_cli_agents import ENV01, SMALL
 
-import sim.fileio
-from agents.tensorfile import load_weights, save_tensors, save_weights
+import infra.fileio
+from infra.tensorfile import load_weights, save_tensors, save_weights
 
 _real_open = open
 
@@ -49,13 +49,13 @@ class FullDisk:
 
 
 def fill_up(monkeypatch, fragment: str, room: int = 200) -> None:
-    """Writes through ``sim.fileio`` to files whose name holds ``fragment`` hit a full disk."""
+    """Writes through ``infra.fileio`` to files whose name holds ``fragment`` hit a full disk."""
 
     def fake_open(path, mode="r", *args, **kwargs):
         handle = _real_open(path, mode, *args, **kwargs)
         return FullDisk(handle, room) if fragment in str(path) and "w" in mode else handle
 
-    monkeypatch.setattr(sim.fileio, "open", fake_open, raising=False)
+    monkeypatch.setattr(infra.fileio, "open", fake_open, raising=False)
 
 
 def temporaries(folder: Path) -> list[Path]:

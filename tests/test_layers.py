@@ -1,5 +1,6 @@
-"""The layers: sim never loads pygame or torch, agents never loads pygame; the rooms of sim/
-and agents/ import one way, without circles; in app/, core/ and ui/ never import a scene or a
+"""The layers: infra (the floor) imports nothing of the program, sim never loads pygame or
+torch, agents never loads pygame; the rooms of infra/, sim/ and agents/ import one way, without
+circles; in app/, core/ and ui/ never import a scene or a
 command, ui/ never imports core/, and app/ has no circles either.
 
 Each check imports every module of the package (found with pkgutil, so it grows with the
@@ -45,12 +46,20 @@ def probe(package: str, banned: list[str]) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+def test_the_floor_imports_nothing_of_the_program():
+    """infra/ stands under every layer: only the tensor reader may load torch, nothing pygame."""
+    result = probe("infra", ["pygame", "sim", "agents", "app"])
+    assert not result["failures"], result["failures"]
+    assert {"infra.fileio", "infra.yamlsafe", "infra.names", "infra.confine", "infra.paths"} <= set(
+        result["modules"]
+    )
+    assert result["loaded"] == [], f"infra must not import {result['loaded']}"
+
+
 def test_sim_loads_neither_pygame_nor_torch():
     result = probe("sim", ["pygame", "torch"])
     assert not result["failures"], result["failures"]
-    assert {"sim.constants", "sim.maze", "sim.astar", "sim.env", "sim.generate", "sim.fileio"} <= set(
-        result["modules"]
-    )
+    assert {"sim.constants", "sim.maze", "sim.astar", "sim.env", "sim.generate"} <= set(result["modules"])
     assert result["loaded"] == [], f"sim must not import {result['loaded']}"
 
 
@@ -67,8 +76,9 @@ def test_agents_does_not_load_pygame():
 #: The rooms of sim/ and agents/, lowest first: a module may import its own room and the rooms
 #: below it, never one above (a function-level import counts: it is a dependency all the same).
 ROOMS = (
+    ("infra",),
     ("sim",),
-    ("agents.errors", "agents.threads", "agents.tensorfile", "agents.curves"),
+    ("agents.errors", "agents.threads", "agents.curves"),
     # the planners and SB3 baselines need nothing of the learner; the learner may take its
     # guided moves from a planner (``guidance_planner: replan``)
     ("agents.baselines",),
@@ -78,7 +88,7 @@ ROOMS = (
 )
 
 
-def import_graph(packages: tuple[str, ...] = ("sim", "agents")) -> dict[str, set[str]]:
+def import_graph(packages: tuple[str, ...] = ("infra", "sim", "agents")) -> dict[str, set[str]]:
     """Every module of ``packages`` and the modules of them it imports, read from the source
     (``import x.y`` and ``from x import y`` at any depth, ``x.y`` counted when it is a module)."""
     import ast

@@ -9,7 +9,7 @@ import sysconfig
 import tomllib
 from pathlib import Path
 
-from sim import paths
+from infra import paths
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -25,10 +25,10 @@ from agents.learning.memory import check_training_memory, training_bytes
 from agents.learning.trainer import Trainer
 from agents.runs.folder import run_name
 from agents.runs.lock import FolderLock
-from agents.tensorfile import load_weights
-from sim.fileio import remove_stale_temps
+from infra.fileio import remove_stale_temps
+from infra.names import printable, safe_component
+from infra.tensorfile import load_weights
 from sim.maze import Maze, MazeError
-from sim.names import printable, safe_component
 
 from conftest import ROOT
 
@@ -366,7 +366,7 @@ def test_a_long_waypoint_list_gets_the_right_message():
     """A plainly long list is not an alias bomb (a limit of 100 keeps the test fast)."""
     import yaml
 
-    from sim.yamlsafe import expansion_problem
+    from infra.yamlsafe import expansion_problem
 
     long_list = "waypoints: [" + ", ".join(["[0, 1]"] * 40) + "]\n"
     problem = expansion_problem(yaml.compose(long_list, Loader=yaml.SafeLoader), limit=100)

@@ -18,7 +18,7 @@ from inprocess import run_main
 from test_cli_agents import ENV01
 
 from agents.runs.shipped import SEEING_AGENT
-from sim import confine
+from infra import confine
 
 from conftest import ROOT
 

@@ -1,4 +1,4 @@
-"""Every write stays inside the folder a command was given, through no link (``sim.confine``).
+"""Every write stays inside the folder a command was given, through no link (``infra.confine``).
 
 A run or study folder someone hands over can hold links (tar and zip keep them; ``.lock`` is
 hidden). Before, ``DIR/.lock`` pointing at a user's file had its content replaced by a PID
@@ -18,7 +18,7 @@ import yaml
 from inprocess import run_main
 from test_cli_agents import ENV01
 
-from sim import confine
+from infra import confine
 
 TINY = "--set hidden=16 --set batch_size=16 --set learning_starts=16 --set max_steps=30".split()
 TINY_SETTINGS = {"hidden": 16, "batch_size": 16, "learning_starts": 16, "max_steps": 30}

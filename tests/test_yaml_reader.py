@@ -1,4 +1,4 @@
-"""sim.yamlsafe.read_yaml: the one reader of every YAML file a user hands the program.
+"""infra.yamlsafe.read_yaml: the one reader of every YAML file a user hands the program.
 
 Each refusal is one line that names the file and what to fix, and every loader built on it
 (maze files, settings files, study configs, ``run.yaml``) turns it into its own error type:
@@ -19,8 +19,8 @@ from agents.runs.folder import read_run_family, read_run_started_from, read_run_
 from agents.study.config import load_study
 from agents.study.plan import expand
 from agents.study.resume import run_is_finished
+from infra.yamlsafe import YamlFileError, read_yaml
 from sim.maze import Maze, MazeError
-from sim.yamlsafe import YamlFileError, read_yaml
 
 #: deeper than the interpreter's recursion limit: PyYAML's composer recursed into a traceback
 DEEP = "format: ddqna-run/1\nconfig: " + "[" * 5000 + "]" * 5000 + "\n"

@@ -27,9 +27,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from agents.errors import AgentError
-from agents.tensorfile import load_tensors, load_weights, save_tensors
+from infra.fileio import open_input
+from infra.tensorfile import load_tensors, load_weights, save_tensors
 from sim.env import ENV_DEFAULTS, EnvOptions, MazeEnv, visited_pct
-from sim.fileio import open_input
 from sim.maze import Maze
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "a2c": A2C}

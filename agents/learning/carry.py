@@ -25,8 +25,8 @@ import numpy as np
 import torch
 
 from agents.errors import AgentError
-from agents.tensorfile import load_tensors, save_tensors
-from sim.fileio import open_input
+from infra.fileio import open_input
+from infra.tensorfile import load_tensors, save_tensors
 
 CARRY_NAME = "carry.pt"
 CARRY_FORMAT = "ddqna-carry/1"

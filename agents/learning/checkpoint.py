@@ -19,8 +19,8 @@ import torch
 from agents.errors import AgentError
 from agents.learning.checkpoint_check import stack_slots, validate_checkpoint
 from agents.learning.trainer import Trainer
-from agents.tensorfile import load_tensors, save_tensors
-from sim.fileio import NotAFileError, open_input
+from infra.fileio import NotAFileError, open_input
+from infra.tensorfile import load_tensors, save_tensors
 
 CHECKPOINT_FORMAT = "ddqna-checkpoint/1"
 CHECKPOINT_NAME = "checkpoint.pt"

@@ -14,6 +14,7 @@ import yaml
 
 from agents.errors import AgentError
 from agents.learning.algorithms import DEFAULT_ALGO, algorithm
+from infra.yamlsafe import YamlFileError, read_yaml, safe_load
 from sim.env import (
     BLOCKED_MOVES,
     ENV_DEFAULTS,
@@ -25,7 +26,6 @@ from sim.env import (
     check_visit_cap,
     observation_size,
 )
-from sim.yamlsafe import YamlFileError, read_yaml, safe_load
 
 #: Replay memory per run is refused above this many transitions (about 1.3 GB at 78-float local obs).
 MAX_REPLAY_SIZE = 2_000_000
@@ -271,7 +271,7 @@ class AgentConfig:
     def from_yaml(
         cls, path: str | Path, under: dict[str, Any] | None = None, **overrides: Any
     ) -> "AgentConfig":
-        """Load a YAML settings file (``sim.yamlsafe.read_yaml``); the algorithm's defaults apply first, then
+        """Load a YAML settings file (``infra.yamlsafe.read_yaml``); the algorithm's defaults apply first, then
         ``under`` (a named preset's settings), then the file, then ``overrides``."""
         try:
             data = read_yaml(path, MAX_CONFIG_BYTES, "a settings file").data or {}

@@ -183,7 +183,7 @@ def eval_csv_text(rows: list[dict[str, Any]]) -> str:
 
 def write_eval_csv(run_dir: str | Path, rows: list[dict[str, Any]]) -> Path | None:
     """Write ``run_dir/eval.csv`` atomically (nothing when there are no rows)."""
-    from sim.fileio import atomic_write_text
+    from infra.fileio import atomic_write_text
 
     if not rows:
         return None

@@ -24,9 +24,9 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from agents.baselines.planners import PLANNER_REWARD, PLANNERS, PlannerError, make_planner
+from infra.fileio import atomic_write_all, read_input_bytes
 from sim.astar import astar
 from sim.env import ENV_DEFAULTS, REASONS, EnvOptions, MazeEnv, visited_pct
-from sim.fileio import atomic_write_all, read_input_bytes
 from sim.maze import Maze
 
 #: Keys of ``test.json``, in the order they are written (docs/design.md, "Files and commands"); ``mode`` (how

@@ -26,12 +26,12 @@ import yaml
 from agents.errors import AgentError
 from agents.learning.algorithms import algorithm, is_dqn
 from agents.learning.config import AgentConfig
-from agents.tensorfile import load_weights, save_weights
+from infra.fileio import atomic_write_stream, atomic_write_text
+from infra.names import label, safe_component
+from infra.tensorfile import load_weights, save_weights
+from infra.yamlsafe import YamlFileError, read_yaml
 from sim.env import observation_size
-from sim.fileio import atomic_write_stream, atomic_write_text
 from sim.maze import Maze, MazeError
-from sim.names import label, safe_component
-from sim.yamlsafe import YamlFileError, read_yaml
 
 RUN_FORMAT = "ddqna-run/1"
 #: the largest ``run.yaml`` read back (a 64 x 64 maze and every setting take a few KiB)

@@ -165,7 +165,7 @@ def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interr
     from agents.learning.carry import save_carry
     from agents.learning.checkpoint import load_checkpoint, save_checkpoint
     from agents.runs.folder import metrics_csv_text
-    from sim.fileio import atomic_write_text
+    from infra.fileio import atomic_write_text
 
     trainer = trainer_for(specs)
     fingerprints = checkpoint_fingerprints(specs)
@@ -283,8 +283,8 @@ def _keep_trained_state(exc: OSError, save_checkpoint, checkpoint_dir: Path, out
     """A run folder that could not be written after training (a full disk): checkpoint the
     finished trainer if there is room, so ``--resume`` writes the files without training
     again; the error names the file that failed and says what to do. A write the program
-    refuses (a link, a shipped folder: ``sim.confine``) is no disk to make room on: as it is."""
-    from sim.confine import WriteRefused
+    refuses (a link, a shipped folder: ``infra.confine``) is no disk to make room on: as it is."""
+    from infra.confine import WriteRefused
 
     if isinstance(exc, WriteRefused):
         return exc

@@ -8,7 +8,7 @@ even after SIGKILL, so a stale ``.lock`` file never blocks anyone. The file stay
 folder; only the lock on it matters.
 
 A locked folder is the folder a command was given: while it is held, every write below it
-follows no link (``sim.confine``), and ``.lock`` itself is opened without following one (a
+follows no link (``infra.confine``), and ``.lock`` itself is opened without following one (a
 ``.lock`` link in a folder someone handed over overwrote its target with a PID). A shipped
 folder is refused before anything is made.
 """
@@ -22,8 +22,8 @@ import time
 from pathlib import Path
 
 from agents.errors import AgentError
-from sim.confine import LinkError, WriteRefused, add_root, check_path, remove_root
-from sim.fileio import regular_file_problem, remove_stale_temps
+from infra.confine import LinkError, WriteRefused, add_root, check_path, remove_root
+from infra.fileio import regular_file_problem, remove_stale_temps
 
 LOCK_NAME = ".lock"
 

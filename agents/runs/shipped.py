@@ -8,7 +8,7 @@ from pathlib import Path
 
 from agents.learning.config import AgentConfig
 from agents.learning.presets import PRESET_STARTS, preset_config
-from sim.paths import data_root
+from infra.paths import data_root
 
 #: Where the shipped agents live (next to the example mazes: the checkout, or the installed data).
 SHIPPED_DIR = data_root() / "saves" / "agents"
@@ -41,8 +41,8 @@ def ship(run_dir: str | Path, name: str = "seeing-agent") -> Path:
     first, so a run that would not load is refused with its one-line ``AgentError``."""
     from agents.errors import AgentError
     from agents.runs.folder import load_run
-    from sim.confine import shipping
-    from sim.fileio import atomic_write_all
+    from infra.confine import shipping
+    from infra.fileio import atomic_write_all
 
     run_dir = Path(run_dir)
     if name not in SHIPPED_AGENTS:

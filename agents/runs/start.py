@@ -22,7 +22,7 @@ from pathlib import Path
 
 from agents.errors import AgentError
 from agents.learning.algorithms import is_dqn
-from sim.fileio import atomic_write_all, read_input_bytes
+from infra.fileio import atomic_write_all, read_input_bytes
 
 #: the folder inside a run that holds the copy of its start
 START_DIR = "start"

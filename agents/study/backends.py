@@ -18,8 +18,8 @@ from agents.errors import AgentError
 from agents.runs import interrupts
 from agents.study.lifeline import worker_init
 from agents.study.worker import execute_job, remove_scratch
-from sim.names import printable
-from sim.paths import CODE_ROOT as ROOT  # the folder holding the packages, for the workers' imports
+from infra.names import printable
+from infra.paths import CODE_ROOT as ROOT  # the folder holding the packages, for the workers' imports
 
 ResultFn = Callable[[dict[str, Any]], list[dict[str, Any]]]
 """Called with each finished job's result; returns the payloads of the jobs it unblocks."""

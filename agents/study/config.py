@@ -34,9 +34,9 @@ from typing import Any
 from agents.errors import AgentError
 from agents.learning.algorithms import ALGORITHMS, algorithm, known
 from agents.learning.config import AgentConfig
+from infra.paths import data_root
+from infra.yamlsafe import YamlFileError, read_yaml
 from sim.maze import Maze, MazeError
-from sim.paths import data_root
-from sim.yamlsafe import YamlFileError, read_yaml
 
 EXPERIMENT_FORMAT = "ddqna-experiment/1"
 ROOT = data_root()  # the project folder, or the installed copy's data folder (assets/, saves/mazes/)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from agents.study.report.dropout import dropout_section
 from agents.study.results import read_results
-from sim.fileio import atomic_write_text
+from infra.fileio import atomic_write_text
 
 #: results.csv training columns that measure time, not what was trained
 TIMING_COLUMNS = (

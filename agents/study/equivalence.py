@@ -14,7 +14,7 @@ from pathlib import Path
 from agents.study.report.markdown import interval, table
 from agents.study.results import RESULTS_NAME, read_results
 from agents.study.stats import wilson
-from sim.fileio import atomic_write_text
+from infra.fileio import atomic_write_text
 
 
 def _tests(study: Path) -> dict[str, dict]:

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from agents.errors import AgentError
 from agents.runs.lock import LOCK_NAME, FolderLock
-from sim.names import printable
+from infra.names import printable
 
 #: how long a job waits for the lock of its kept folder (a dying orphan may hold it)
 LOCK_WAIT_SECONDS = 10.0

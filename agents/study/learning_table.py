@@ -20,7 +20,7 @@ from agents.runs.evaluate import evaluate
 from agents.study.report.markdown import DASH, pm, table
 from agents.study.results import read_results
 from agents.study.stats import mean_sd
-from sim.fileio import atomic_write_text
+from infra.fileio import atomic_write_text
 from sim.maze import Maze
 
 PLANNERS = ("astar-static", "astar-replan")

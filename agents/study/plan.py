@@ -15,8 +15,8 @@ from typing import Any
 
 from agents.learning.config import AgentConfig
 from agents.study.config import Study, config_error, make_config
+from infra.names import printable, safe_component
 from sim.maze import Maze
-from sim.names import printable, safe_component
 
 #: how a grid parameter appears in a run folder's name
 PARAM_TAGS = {"guidance_p": "p"}
@@ -67,7 +67,7 @@ class PlannedRun:
 
 def run_folder_name(maze_name: str, algo: str, params: dict[str, Any], seed: int) -> str:
     """``<maze>__<algo>[__p=0.25]__s<seed>``: each part, and the whole, one safe bounded
-    file name (``sim.names.safe_component``), whatever the maze file or the grid holds."""
+    file name (``infra.names.safe_component``), whatever the maze file or the grid holds."""
     parts = [maze_name, algo] + param_tags(params) + [f"s{seed}"]
     return safe_component("__".join(safe_component(part, "_") for part in parts), limit=RUN_NAME_LIMIT)
 

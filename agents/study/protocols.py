@@ -23,7 +23,7 @@ from agents.learning.algorithms import report_order
 from agents.study.report.markdown import DASH, display, num, pm, pval, table
 from agents.study.results import read_results
 from agents.study.stats import goal_chi_square, mean_sd, welch_t
-from sim.fileio import atomic_write_text
+from infra.fileio import atomic_write_text
 
 
 def _by_cell(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[int, tuple[int, int]]]:

@@ -22,8 +22,8 @@ import numpy as np
 
 from agents.curves import moving_average
 from agents.study.stats import Significance, chi_square, goal_chi_square, welch_t
+from infra.fileio import atomic_write_text
 from sim.env import REASONS
-from sim.fileio import atomic_write_text
 
 RESULTS_NAME = "results.csv"
 COLLISIONS = ("wall", "corner", "dynamic")

@@ -16,9 +16,9 @@ from agents.runs.evaluate import RESULT_KEYS
 from agents.runs.folder import RUN_YAML_LIMIT, run_fingerprint
 from agents.study.packing import Job
 from agents.study.plan import PlannedRun
-from sim.fileio import read_input_bytes
+from infra.fileio import read_input_bytes
+from infra.yamlsafe import read_yaml
 from sim.maze import Maze, MazeError
-from sim.yamlsafe import read_yaml
 
 #: the files of a finished run beside ``test.json`` and ``run.yaml``
 RUN_FILES = ("model.pt", "metrics.csv", "train.json", "test_episodes.json")

@@ -25,9 +25,9 @@ from agents.study.plan import PlannedRun, expand
 from agents.study.resume import broken_links, run_is_finished, schedule
 from agents.study.retest import retest_finished
 from agents.study.worker import KEPT_JOBS_DIR, job_payload, write_run_files
-from sim.confine import make_dirs
-from sim.fileio import read_input_bytes
-from sim.names import printable
+from infra.confine import make_dirs
+from infra.fileio import read_input_bytes
+from infra.names import printable
 
 STUDY_FORMAT = "ddqna-study/1"
 #: a run's share of its progress bar that training fills; its test and files fill the rest
@@ -253,7 +253,7 @@ def run_study(
     workers = workers or default_workers()
     log = log or (lambda message: print(message, file=sys.stderr))
     out_dir = Path(out_dir)
-    make_dirs(out_dir / "runs")  # never through a link (sim.confine)
+    make_dirs(out_dir / "runs")  # never through a link (infra.confine)
     runs = expand(study, out_dir)
     jobs = pack(runs, study.stack)
     _check_memory(study, jobs)

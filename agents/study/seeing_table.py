@@ -13,7 +13,7 @@ import re
 import statistics
 from pathlib import Path
 
-from sim.fileio import atomic_write_text
+from infra.fileio import atomic_write_text
 
 #: The families in the order the table shows them (others follow, sorted).
 FAMILY_ORDER = ("10x10", "15x15", "20x20", "val-10x10")

@@ -24,8 +24,8 @@ from agents.runs.lock import LOCK_NAME
 from agents.study.kept import RETRAIN, check_kept_checkpoint, empty_folder, notice, open_kept
 from agents.study.lifeline import stop_if_orphaned
 from agents.study.packing import Job
-from sim.confine import add_root, make_dirs, remove_file, remove_root, remove_tree
-from sim.fileio import atomic_write_bytes, atomic_write_text, read_input_bytes
+from infra.confine import add_root, make_dirs, remove_file, remove_root, remove_tree
+from infra.fileio import atomic_write_bytes, atomic_write_text, read_input_bytes
 from sim.maze import Maze
 
 #: a job's scratch folder in the temp folder: ``ddqna-job-<worker pid>-<random>``

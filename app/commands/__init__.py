@@ -12,7 +12,7 @@ import os
 import sys
 
 from agents.runs.interrupts import EXIT_INTERRUPTED
-from sim.names import printable
+from infra.names import printable
 
 #: command name -> module under app.commands with ``run(args) -> int``
 COMMANDS = {

@@ -21,8 +21,8 @@ from agents.runs.interrupts import Interrupted
 from agents.runs.lock import FolderLock
 from app.commands import UserError
 from app.commands.args import path_arg
-from sim.names import label as shown_name
-from sim.names import printable
+from infra.names import label as shown_name
+from infra.names import printable
 
 #: What ``main.py --help`` says the command does.
 HELP = "a whole study: runs, statistics, report, plots"

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from app.commands import UserError
 from app.commands.args import path_arg, seed_arg
-from sim.names import printable
+from infra.names import printable
 
 #: What ``main.py --help`` says the command does.
 HELP = "write a random solvable maze"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from sim.names import printable
+from infra.names import printable
 
 #: What ``main.py --help`` says the command does.
 HELP = "print the A* path and its cost"

@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING
 
 from app.commands import UserError
 from app.commands.args import path_arg
-from sim.fileio import atomic_write_bytes
-from sim.names import printable
+from infra.fileio import atomic_write_bytes
+from infra.names import printable
 
 if TYPE_CHECKING:
     from sim.maze import Maze

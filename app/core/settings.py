@@ -84,7 +84,7 @@ class Settings:
     @classmethod
     def load(cls, path: str | os.PathLike | None = None) -> "Settings":
         """Read the file (a missing one is no settings yet; a damaged one is ignored with ``notice``)."""
-        from sim.yamlsafe import YamlFileError, read_yaml
+        from infra.yamlsafe import YamlFileError, read_yaml
 
         path = Path(path) if path is not None else settings_path()
         if not path.exists() and not path.is_symlink():
@@ -133,7 +133,7 @@ class Settings:
         """Change settings (``ui_scale``, ``speed``, ``last_folder``) and write the file atomically
         when they differ; False when it cannot be written (``OSError`` is not raised: a setting
         not kept is no reason to stop a lesson)."""
-        from sim.fileio import atomic_write_text
+        from infra.fileio import atomic_write_text
 
         changes = {k: (str(v) if k == "last_folder" else v) for k, v in changes.items()}
         if all(k in self.values and self.values[k] == v for k, v in changes.items()):

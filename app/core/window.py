@@ -15,7 +15,7 @@ import pygame
 
 from app.core.overlays import Canvas
 from app.ui.theme import build_theme, theme_fonts
-from sim.fileio import atomic_write_with
+from infra.fileio import atomic_write_with
 
 UI_SCALES = (1.0, 1.5, 2.0)
 #: The smallest window each UI scale lays out in (the window is held at least this big): a

@@ -19,9 +19,9 @@ from agents.study import paper_numbers as paper
 from agents.study.report.index import GOAL, cell_value
 from agents.study.report.markdown import display, finite
 from agents.study.results import CellResults
-from sim.fileio import atomic_write_stream
-from sim.names import label as shown_name
-from sim.names import safe_component
+from infra.fileio import atomic_write_stream
+from infra.names import label as shown_name
+from infra.names import safe_component
 
 
 def pyplot():

@@ -9,7 +9,7 @@ import math
 from typing import Any
 
 from agents.learning.algorithms import label
-from sim.names import printable
+from infra.names import printable
 
 ALPHA = 0.05
 DASH = "—"

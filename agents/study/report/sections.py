@@ -20,8 +20,8 @@ from agents.study.report.reward_shaping import reward_shaping_tables
 from agents.study.report.scalability import scalability_tables
 from agents.study.report.timing import time_section
 from agents.study.results import CellResults, RunRecord, result_row
-from sim.fileio import atomic_write_text
-from sim.names import printable
+from infra.fileio import atomic_write_text
+from infra.names import printable
 
 
 @dataclass(frozen=True)
@@ -113,7 +113,7 @@ def build_report(
 
 
 def write_report(path: Path, text: str) -> Path:
-    """Write report.md atomically, every line :func:`~sim.names.printable`: the names it quotes
+    """Write report.md atomically, every line :func:`~infra.names.printable`: the names it quotes
     come from files, and an escape code in one reached the terminal of whoever ran ``cat``."""
     atomic_write_text(path, "\n".join(printable(line) for line in text.split("\n")))
     return path

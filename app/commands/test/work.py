@@ -11,9 +11,9 @@ from agents.runs.jobs import EXTRA_TEST_FILES
 from agents.runs.lock import FolderLock, busy_error, lock_holder
 from agents.runs.shipped import SHIPPED_AGENTS, is_shipped, shipped_agent_dir
 from app.commands import UserError
+from infra.names import printable
 from sim.families import parse_family
 from sim.maze import Maze
-from sim.names import printable
 
 PLANNER_NAMES = ("astar-static", "astar-replan", "dstar-lite")
 

@@ -21,9 +21,9 @@ from agents.runs.lock import FolderLock
 from agents.runs.start import keep_start, start_again, start_from_run
 from app.commands import UserError
 from app.commands.common import EpisodeProgress, config_from_args, default_run_dir
+from infra.names import printable
 from sim.families import parse_family
 from sim.maze import Maze
-from sim.names import printable
 
 
 def _print_result(out: Path, summary) -> None:
@@ -73,8 +73,8 @@ RUN_OUTPUTS = (
 
 def _clear_outputs(out: Path) -> None:
     """Remove a run's results and checkpoint, keeping its ``run.yaml`` (``--restart``); a link
-    among them is refused, never followed (``sim.confine``)."""
-    from sim.confine import remove_file, remove_tree
+    among them is refused, never followed (``infra.confine``)."""
+    from infra.confine import remove_file, remove_tree
 
     for name in RUN_OUTPUTS:
         remove_file(out / name)
@@ -114,7 +114,7 @@ def _resume_spec(
 def _has_test(out: Path) -> bool:
     """True when ``out/test.json`` is a readable test summary."""
     from agents.runs.evaluate import RESULT_KEYS
-    from sim.fileio import read_input_bytes
+    from infra.fileio import read_input_bytes
 
     try:
         data = json.loads(read_input_bytes(out / "test.json"))
@@ -127,7 +127,7 @@ def _finish_test(out: Path, spec: RunSpec) -> int:
     """A run trained but stopped during its test: run the test now, as many episodes as
     ``train.json`` says were asked for, with the run's seed."""
     from agents.runs.folder import load_run
-    from sim.fileio import read_input_bytes
+    from infra.fileio import read_input_bytes
 
     try:
         asked = json.loads(read_input_bytes(out / "train.json")).get("test_episodes", 0)

@@ -23,8 +23,8 @@ from typing import Any, BinaryIO
 
 import torch
 
-from agents.errors import AgentError
-from sim.fileio import NotAFileError, atomic_write_stream, open_input
+from infra.errors import AgentError
+from infra.fileio import NotAFileError, atomic_write_stream, open_input
 
 
 class _Recorder:

@@ -32,7 +32,7 @@ import yaml
 from yaml.constructor import ConstructorError
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from sim.fileio import NotAFileError, read_input_bytes
+from infra.fileio import NotAFileError, read_input_bytes
 
 #: A document may hold at most this many values once its aliases are expanded.
 MAX_YAML_VALUES = 100_000

@@ -6,7 +6,7 @@ full disk, a read-only file system, no permission) raises ``OSError`` whose ``fi
 the destination, leaves the old file as it was and removes the temporary file.
 
 Where a file may be written at all (inside the folder a command was given, through no link,
-never into a shipped folder) is ``sim.confine``'s rule; the writers here apply it.
+never into a shipped folder) is ``infra.confine``'s rule; the writers here apply it.
 
 Inputs are opened with :func:`open_input`, which refuses anything but a regular file (a
 pipe would block the reader forever, ``/dev/zero`` would never end) with an ``OSError``
@@ -23,7 +23,7 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable
 
-from sim.confine import check_path
+from infra.confine import check_path
 
 #: Temporary names ``atomic_write_with`` makes: ``.<name>.<8 random characters><suffix>``.
 TEMP_NAME = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp(\.[A-Za-z0-9]+)?$")
@@ -43,7 +43,7 @@ def _stage(path: Path, write: Callable[[str], None], suffix: str) -> str:
     """Produce the file with ``write(tmp)`` under a temporary name beside ``path``, fsynced and
     with the permissions ``path`` will have; returns the temporary name. On any exception
     the temporary file is removed (an ``OSError`` then names ``path``). A link below the
-    folder the command was given, or a shipped folder, is refused first (``sim.confine``)."""
+    folder the command was given, or a shipped folder, is refused first (``infra.confine``)."""
     check_path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -137,7 +137,7 @@ def atomic_write_stream(
 ) -> None:
     """Like :func:`atomic_write_with`, but ``write`` gets an open binary file: every write
     goes through Python, so a full disk is an ``OSError`` here (``torch.save`` still hides
-    it behind a ``RuntimeError`` of its own: ``agents.tensorfile.save_tensors`` undoes that)."""
+    it behind a ``RuntimeError`` of its own: ``infra.tensorfile.save_tensors`` undoes that)."""
 
     def to_file(tmp: str) -> None:
         with open(tmp, "wb") as handle:

@@ -3,7 +3,7 @@ command was given, reached without following a link, and never inside a shipped 
 
 A command registers the folder it was given as a *root* (``FolderLock`` does it for every
 folder a command locks; a study worker for the study folder of its kept job). Every write
-and removal then goes through :func:`check_path` (the atomic writers of ``sim.fileio`` call
+and removal then goes through :func:`check_path` (the atomic writers of ``infra.fileio`` call
 it, and :func:`make_dirs`, :func:`remove_file`, :func:`remove_tree` here), which looks at each
 component of the path below its root with ``lstat``: a symbolic link there is refused with
 one line naming it (:class:`LinkError`), so a run or study folder someone hands over (tar and
@@ -27,6 +27,8 @@ import shutil
 import stat
 from pathlib import Path
 from typing import Iterator
+
+from infra.paths import data_root
 
 #: the folders the running commands were given (absolute, not resolved: a link at a root is the user's)
 _ROOTS: list[str] = []
@@ -62,10 +64,6 @@ class ShippedError(WriteRefused):
 def _project_roots() -> list[Path]:
     """Where the shipped data is: this checkout, and the installed data folder if there is one."""
     roots = [Path(__file__).resolve().parent.parent]
-    try:
-        from sim.paths import data_root  # the installed layout, where it exists
-    except ImportError:
-        return roots
     try:
         root = data_root()
     except Exception:  # a broken installation must not stop a command that writes elsewhere
