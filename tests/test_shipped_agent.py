@@ -106,7 +106,7 @@ def test_ship_copies_only_the_settings_and_the_network(tmp_path, monkeypatch):
 
 def test_without_out_a_shipped_agent_is_tested_into_saves_runs_tests(tmp_path):
     from agents.runs.folder import RUNS_ROOT
-    from app.commands.test.work import _default_out
+    from app.commands.evaluate.work import _default_out
 
     assert _default_out("seeing-agent", SEEING_AGENT) == RUNS_ROOT / "tests" / "seeing-agent"
     assert _default_out(str(SEEING_AGENT), SEEING_AGENT) == RUNS_ROOT / "tests" / SEEING_AGENT.name

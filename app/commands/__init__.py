@@ -19,7 +19,7 @@ COMMANDS = {
     "generate": "generate",
     "plan": "plan",
     "train": "train",
-    "test": "test",
+    "test": "evaluate",
     "screenshot": "screenshot",
     "experiment": "experiment",
     "bench": "bench",

@@ -12,7 +12,7 @@ from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY
 from agents.runs.folder import RUNS_ROOT, run_name
 from agents.runs.jobs import RunSpec, run_jobs
 from app.commands.common import EpisodeProgress
-from app.commands.test.work import print_summary
+from app.commands.evaluate.work import print_summary
 from sim.generate import DEFAULT_DENSITY, generate_maze
 
 DEMO_EPISODES = 2000

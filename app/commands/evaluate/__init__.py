@@ -1,6 +1,7 @@
 """``test DIR ...`` (a trained run) or ``test PLANNER --maze M ... --out DIR``: write test.json.
 
-The command's arguments are here; the work is in ``work`` (it imports torch, so it loads
+The ``test`` command lives in a package named ``evaluate`` so that test tools do not take it for
+tests. Its arguments are here; the work is in ``work`` (it imports torch, so it loads
 only when the command runs, never while the command line is parsed).
 """
 
@@ -39,6 +40,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     """Run the command (``work.run``)."""
-    from app.commands.test.work import run
+    from app.commands.evaluate.work import run
 
     return run(args)
