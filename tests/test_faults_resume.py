@@ -18,8 +18,8 @@ from inprocess import run_main
 from test_cli_agents import ENV01, SMALL
 from test_faults_disk import fill_up
 
+import agents.runs.hooks as hooks
 import agents.runs.interrupts as interrupts
-import agents.runs.jobs as jobs
 from agents.errors import AgentError
 from agents.learning.checkpoint import load_checkpoint, save_checkpoint, trainer_state
 from agents.learning.config import AgentConfig
@@ -171,7 +171,7 @@ def stopped(tmp_path, monkeypatch):
         clock[0] += 1000.0
         return clock[0]
 
-    monkeypatch.setattr(jobs, "time", types.SimpleNamespace(perf_counter=fast))
+    monkeypatch.setattr(hooks, "time", types.SimpleNamespace(perf_counter=fast))
     interrupt_after(monkeypatch, 300)
     out = tmp_path / "run"
     proc = run_main("train", ENV01, "--out", str(out), "--episodes", "30", "--test-episodes", "3", *TRAIN)

@@ -161,10 +161,10 @@ def test_an_empty_only_is_refused_before_the_study_folder_is_made(tmp_path):
 
 
 def test_a_full_disk_in_a_study_job_advises_the_study_not_a_scratch_run():
-    from agents.runs.jobs import _keep_trained_state
+    from agents.runs.hooks import keep_trained_state
 
     full = OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), "s/jobs/job-0/run/model.pt")
-    study = _keep_trained_state(full, lambda: None, Path("s/jobs/job-0/checkpoint"), Path("s/jobs/job-0/run"))
+    study = keep_trained_state(full, lambda: None, Path("s/jobs/job-0/checkpoint"), Path("s/jobs/job-0/run"))
     assert "run the same command again" in study.strerror and "--resume" not in study.strerror
-    alone = _keep_trained_state(full, lambda: None, Path("r/checkpoint"), Path("r"))
+    alone = keep_trained_state(full, lambda: None, Path("r/checkpoint"), Path("r"))
     assert "python main.py train --resume r" in alone.strerror

@@ -7,19 +7,26 @@ one by one, writes every run folder and then tests each run, writing ``test.json
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
 from agents.learning.algorithms import is_dqn
 from agents.learning.config import AgentConfig
-from agents.learning.periodic_eval import PeriodicEvaluator, read_eval_csv, write_eval_csv
+from agents.learning.periodic_eval import PeriodicEvaluator, read_eval_csv
 from agents.learning.policy import QPolicy
 from agents.learning.trainer import Trainer
-from agents.runs import interrupts
 from agents.runs.evaluate import check_test_size, evaluate, write_test_json
 from agents.runs.folder import run_fingerprint, write_json, write_run
+from agents.runs.hooks import (
+    CheckpointHook,
+    EvaluationHook,
+    InterruptHook,
+    ProgressHook,
+    RunClock,
+    evaluator_for,
+    run_loop,
+)
 from sim.maze import Maze
 
 #: The tests beside the greedy ``test.json``, by mode: the SB3 baselines' sampled actions
@@ -149,7 +156,7 @@ def checkpoint_fingerprints(specs: list[RunSpec]) -> list[str]:
     return fingerprints
 
 
-def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interrupt and disk-error exits side by side)
+def train_dqn_batch(
     specs: list[RunSpec],
     progress: ProgressFn | None = None,
     *,
@@ -160,147 +167,106 @@ def train_dqn_batch(  # noqa: C901 (one stepped loop with its checkpoint, interr
     """Train K DQN-family runs in one stacked trainer, write their folders, test them.
 
     With ``checkpoint_dir``, a checkpoint is written every ``checkpoint_every`` episodes (of
-    any run) and on Ctrl+C; ``resume`` continues from the checkpoint there.
+    any run) and on Ctrl+C; ``resume`` continues from the checkpoint there. What the loop does
+    beside training is its episode hooks (``agents.runs.hooks``): progress, periodic
+    evaluation, checkpoints, the clock and interrupts.
     """
-    from agents.learning.carry import save_carry
-    from agents.learning.checkpoint import load_checkpoint, save_checkpoint
-    from agents.runs.folder import metrics_csv_text
-    from infra.fileio import atomic_write_text
-
     trainer = trainer_for(specs)
     fingerprints = checkpoint_fingerprints(specs)
-    #: each run's training seconds in the parts before this one (a resumed run's train.json counts them all)
-    before = [0.0] * len(specs)
-    finished_at: dict[int, float] = {}
-    if resume:
-        if checkpoint_dir is None:
-            raise ValueError("resume needs a checkpoint_dir")
-        before = load_checkpoint(trainer, checkpoint_dir, fingerprints)
-        finished_at = {k: before[k] for k, state in enumerate(trainer.runs) if state.finished}
-    start = time.perf_counter()
-
-    def wall(k: int) -> float:
-        return finished_at.get(k, before[k] + time.perf_counter() - start)
-
-    evaluators = {
-        k: PeriodicEvaluator(
-            s.maze, s.config, s.seed, every=s.eval_every, episodes=s.eval_episodes, family=s.family
+    clock = _start_clock(trainer, fingerprints, checkpoint_dir, resume)
+    evaluation = EvaluationHook(_evaluators(specs, resume))
+    checkpoint = None
+    if checkpoint_dir is not None:
+        checkpoint = CheckpointHook(
+            checkpoint_dir,
+            checkpoint_every,
+            fingerprints,
+            clock,
+            run_dir=specs[0].out_dir if len(specs) == 1 else None,
+            evaluation=evaluation,
         )
-        for k, s in enumerate(specs)
-        if s.eval_every > 0
-    }
-    if resume:
-        for k, evaluator in evaluators.items():
-            evaluator.rows = read_eval_csv(specs[k].out_dir)
-
-    def save() -> None:
-        walls = [wall(k) for k in range(len(specs))]
-        save_checkpoint(trainer, checkpoint_dir, fingerprints=fingerprints, wall_seconds=walls)
-
-    def checkpoint() -> None:
-        save()
-        if len(specs) == 1:  # keep the finished episodes on disk as we go
-            atomic_write_text(specs[0].out_dir / "metrics.csv", metrics_csv_text(trainer.runs[0].history))
-            if 0 in evaluators:
-                write_eval_csv(specs[0].out_dir, evaluators[0].rows)
-
-    # Ctrl+C and SIGTERM only set a flag in here: a step always completes, so a checkpoint
-    # never holds an env or a replay one step ahead of the trainer's counters.
-    with interrupts.deferred():
-        while not trainer.finished:
-            if interrupts.requested():
-                name = interrupts.take()
-                if checkpoint_dir is None:
-                    raise interrupts.Interrupted(f"interrupted ({name})")
-                checkpoint()
-                done = min(s.episode for s in trainer.runs)
-                raise interrupts.Interrupted(
-                    f"interrupted ({name}) after episode {done}; checkpoint saved. "
-                    f"Continue with: python main.py train --resume {specs[0].out_dir}"
-                    if len(specs) == 1
-                    else f"interrupted ({name}); checkpoint saved in {checkpoint_dir}"
-                )
-            for result in trainer.step():
-                if result.episode_done:
-                    if progress is not None:
-                        progress(result.run, result.record)
-                    evaluator = evaluators.get(result.run)
-                    if evaluator is not None and evaluator.due(result.episode + 1):
-                        evaluator.run(trainer.weights(result.run), result.episode + 1)
-                    if (
-                        checkpoint_dir is not None
-                        and (result.episode + 1) % checkpoint_every == 0
-                        and not trainer.finished
-                    ):
-                        checkpoint()
-                if result.run_finished:
-                    finished_at[result.run] = wall(result.run)
+    hooks = [InterruptHook(checkpoint)] + ([ProgressHook(progress)] if progress is not None else [])
+    run_loop(trainer, [*hooks, evaluation, *([checkpoint] if checkpoint else []), clock])
     summaries = []
     for k, spec in enumerate(specs):
-        state = trainer.runs[k]
-        seconds = wall(k)
-        stats = {
-            "env_steps": state.env_steps,
-            "updates": state.updates,
-            "wall_seconds": seconds,
-            "steps_per_second": state.env_steps / seconds if seconds > 0 else 0.0,
-            "batched_runs": len(specs),
-            "resumed": resume,
-            "test_episodes": spec.test_episodes,
-        }
+        stats = _dqn_train_stats(trainer.runs[k], clock.wall(k), len(specs), resume, spec)
         weights = trainer.weights(k)
         try:
-            write_run(
-                spec.out_dir,
-                maze=spec.maze,
-                config=spec.config,
-                seed=spec.seed,
-                weights=weights,
-                history=state.history,
-                train_stats=stats,
-                family=spec.family_spec,
-                evaluation=evaluators[k].rows if k in evaluators else None,
-                started_from=spec.started_from,
-                testing=spec.testing(),
-            )
-            if spec.keep_carry:
-                carry = trainer.carry(k)
-                carry.source = spec.out_dir.name
-                save_carry(spec.out_dir, carry)
+            _write_dqn_run(trainer, k, spec, weights, stats, evaluation.rows(k))
         except OSError as exc:
-            if checkpoint_dir is None:
+            if checkpoint is None:
                 raise
-            raise _keep_trained_state(exc, save, checkpoint_dir, spec.out_dir) from None
-        summaries.append(
-            test_trained_run(
-                spec, QPolicy.for_config(weights, spec.config), dqn_extra_policies(spec, weights)
-            )
-        )
+            raise checkpoint.keep_after_write_error(exc, trainer, spec.out_dir) from None
+        policy = QPolicy.for_config(weights, spec.config)
+        summaries.append(test_trained_run(spec, policy, dqn_extra_policies(spec, weights)))
     return summaries
 
 
-def _keep_trained_state(exc: OSError, save_checkpoint, checkpoint_dir: Path, out_dir: Path) -> OSError:
-    """A run folder that could not be written after training (a full disk): checkpoint the
-    finished trainer if there is room, so ``--resume`` writes the files without training
-    again; the error names the file that failed and says what to do. A write the program
-    refuses (a link, a shipped folder: ``infra.confine``) is no disk to make room on: as it is."""
-    from infra.confine import WriteRefused
+def _start_clock(
+    trainer: Trainer, fingerprints: list[str], checkpoint_dir: Path | None, resume: bool
+) -> RunClock:
+    """The runs' clock; ``resume`` continues the trainer from the checkpoint in
+    ``checkpoint_dir``, and the clock from the seconds it records (a resumed run's
+    ``train.json`` counts every part)."""
+    if not resume:
+        return RunClock([0.0] * len(trainer.runs))
+    if checkpoint_dir is None:
+        raise ValueError("resume needs a checkpoint_dir")
+    from agents.learning.checkpoint import load_checkpoint
 
-    if isinstance(exc, WriteRefused):
-        return exc
-    try:
-        save_checkpoint()
-        kept = f"the trained state is saved in {checkpoint_dir}"
-    except OSError:
-        kept = "the last checkpoint (if any) is kept"
-    # a study's job trains in DIR/jobs/job-N, a scratch folder: the study is what to run again
-    again = (
-        f"python main.py train --resume {out_dir}"
-        if Path(checkpoint_dir).parent == Path(out_dir)
-        else "run the same command again"
+    before = load_checkpoint(trainer, checkpoint_dir, fingerprints)
+    return RunClock(before, {k: before[k] for k, state in enumerate(trainer.runs) if state.finished})
+
+
+def _evaluators(specs: list[RunSpec], resume: bool) -> dict[int, PeriodicEvaluator]:
+    """The periodic evaluation of each spec that asks for one; a resumed run's goes on from
+    its ``eval.csv``."""
+    evaluators = {}
+    for k, s in enumerate(specs):
+        evaluator = evaluator_for(s.maze, s.config, s.seed, s.eval_every, s.eval_episodes, s.family)
+        if evaluator is not None:
+            evaluators[k] = evaluator
+    if resume:
+        for k, evaluator in evaluators.items():
+            evaluator.rows = read_eval_csv(specs[k].out_dir)
+    return evaluators
+
+
+def _dqn_train_stats(state, seconds: float, batched: int, resume: bool, spec: RunSpec) -> dict[str, Any]:
+    """``train.json`` of one run of a stacked batch."""
+    return {
+        "env_steps": state.env_steps,
+        "updates": state.updates,
+        "wall_seconds": seconds,
+        "steps_per_second": state.env_steps / seconds if seconds > 0 else 0.0,
+        "batched_runs": batched,
+        "resumed": resume,
+        "test_episodes": spec.test_episodes,
+    }
+
+
+def _write_dqn_run(trainer: Trainer, k: int, spec: RunSpec, weights, stats: dict, rows) -> None:
+    """Write run ``k``'s folder (and ``carry.pt`` when the spec hands its state on)."""
+    from agents.learning.carry import save_carry
+
+    state = trainer.runs[k]
+    write_run(
+        spec.out_dir,
+        maze=spec.maze,
+        config=spec.config,
+        seed=spec.seed,
+        weights=weights,
+        history=state.history,
+        train_stats=stats,
+        family=spec.family_spec,
+        evaluation=rows,
+        started_from=spec.started_from,
+        testing=spec.testing(),
     )
-    hint = f"{exc.strerror or exc}; {kept}: make room, then {again}"
-    return OSError(exc.errno, hint, exc.filename)
+    if spec.keep_carry:
+        carry = trainer.carry(k)
+        carry.source = spec.out_dir.name
+        save_carry(spec.out_dir, carry)
 
 
 def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int = 0) -> dict[str, Any] | None:

@@ -1,10 +1,10 @@
 """``TrainController``: the state of a training in the app, without pygame.
 
 It owns the ``Trainer`` (the same ``Trainer.step()`` as the ``train`` command), the stepping
-budget and speed, the series the panel plots, the periodic greedy evaluation
-(``agents.learning.periodic_eval``), whether the run is saved, and writing the run folder. The scene
-only turns events into calls and draws what this holds, so everything here is tested
-without a window.
+budget and speed, the series the panel plots, the periodic greedy evaluation (the ``train``
+command's evaluation hook, ``agents.runs.hooks``), whether the run is saved, and writing the
+run folder. The scene only turns events into calls and draws what this holds, so everything
+here is tested without a window.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from agents.learning.algorithms import is_dqn, label, names
 from agents.learning.carry import Carry
 from agents.learning.config import AgentConfig
 from agents.learning.diagnosis import Diagnosis, diagnose, greedy_walk, needs_explaining
-from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY, PeriodicEvaluator
+from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY
 from agents.learning.presets import app_default
 from agents.learning.trainer import SOURCES, StepResult, Trainer
 from agents.runs.folder import (
@@ -31,6 +31,7 @@ from agents.runs.folder import (
     run_name,
     write_run,
 )
+from agents.runs.hooks import EvaluationHook, end_of_step, evaluator_for
 from agents.runs.shipped import start_of
 from sim.maze import Maze
 
@@ -136,18 +137,11 @@ class TrainController:
             self._record(record)
             steps = int(record["steps"])
             self.sources_total["astar"] += round(float(record.get("astar_share") or 0.0) * steps)
-        self.evaluator = (
-            PeriodicEvaluator(
-                self.first_maze,
-                config,
-                self.seed,
-                every=self.eval_every,
-                episodes=self.eval_episodes,
-                family=self.family,
-            )
-            if self.eval_every > 0
-            else None
+        self.evaluator = evaluator_for(
+            self.first_maze, config, self.seed, self.eval_every, self.eval_episodes, self.family
         )
+        #: what runs beside training, the ``train`` command's hooks (``agents.runs.hooks``)
+        self.hooks = [EvaluationHook({0: self.evaluator}, background=True)] if self.evaluator else []
         self.saved_dir = None
         self._saved_steps = 0
         self.accumulator = 0.0
@@ -270,12 +264,9 @@ class TrainController:
         self.sources_total[result.source] += 1
         if result.episode_done:
             self._record(result.record)
-            if self.evaluator is not None and self.evaluator.due(self.episodes_done):
-                self.finish_evaluation()  # the previous one, if the frames have not finished it yet
-                self.evaluator.start(self.trainer.weights(0), self.episodes_done)
-            if self.to_episode_end:
-                self.to_episode_end = False
-                self.playing = False
+        # a hook that asks to stop pauses, as E does at the end of the episode
+        if end_of_step(self.hooks, self.trainer, results) or (result.episode_done and self.to_episode_end):
+            self.to_episode_end = self.playing = False
         if self.finished:
             self.playing = False
         return True
