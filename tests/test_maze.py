@@ -104,7 +104,7 @@ BAD_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
             "...G",
             tail="dynamic_obstacles:\n  - cell: [1, 2]\n    motion: patrol\n    waypoints: [[1, 0]]\n",
         ).encode(),
-        ("waypoint 0", "[1, 0]", "wall"),
+        ("dynamic_obstacles[0].waypoints[0]", "[1, 0]", "wall"),
     ),
     "waypoint_unreachable": (  # (3, 4) is a free pocket cut off by walls
         _grid(
@@ -114,7 +114,7 @@ BAD_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
             "...#.",
             tail="dynamic_obstacles:\n  - cell: [1, 1]\n    motion: patrol\n    waypoints: [[3, 4]]\n",
         ).encode(),
-        ("dynamic obstacle 0", "waypoints cannot be reached"),
+        ("dynamic_obstacles[0].waypoints", "waypoints cannot be reached"),
     ),
     "yaml_syntax_error": (
         _grid("S...", "....", "...G").replace('  - "...."', ' - "...."').encode(),

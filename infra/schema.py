@@ -1,0 +1,90 @@
+"""Plain data read through a pydantic model, refused in one line.
+
+The three file formats a user writes (maze files, agent settings, study configs) state their
+shape as pydantic models: types, ranges, required and unknown keys. pydantic's
+``ValidationError`` lists every problem over several lines with its own words; a user sees
+one line instead. ``checked`` validates, takes the first error as a :class:`Problem` (where
+and what) and hands it to the format's ``word`` function, which returns the format's own error
+(``MazeError``, ``AgentError``) in the format's own phrasing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Literal, TypeVar, get_args, get_origin
+
+from pydantic import BaseModel, ValidationError
+from pydantic.fields import FieldInfo
+
+M = TypeVar("M", bound=BaseModel)
+
+#: the errors that say the value itself is missing or extra, not what it should be
+SHAPE_KINDS = ("missing", "extra_forbidden", "model_type", "dict_type")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """The first thing wrong with some data, as pydantic found it."""
+
+    loc: tuple[str | int, ...]
+    """Where, from the top: field names and list indexes (``("algos", 2, "grid")``)."""
+    kind: str
+    """pydantic's error type: ``missing``, ``extra_forbidden``, ``value_error``, ``int_type``..."""
+    value: Any
+    """The value found there (for ``missing``, the mapping it is missing from)."""
+    text: str
+    """A validator's own sentence for ``value_error``; pydantic's words otherwise."""
+    ctx: dict[str, Any]
+    """pydantic's details (``max_length``, ``actual_length``...)."""
+
+    @property
+    def where(self) -> str:
+        """The place as the messages spell it: ``dynamic_obstacles[2].waypoints[0]``."""
+        return spell(self.loc)
+
+    @property
+    def field(self) -> str:
+        """The last field name of :attr:`loc` (``waypoints`` for ``obstacles[2].waypoints[0]``)."""
+        return next((str(p) for p in reversed(self.loc) if isinstance(p, str)), "")
+
+
+def spell(loc: tuple[str | int, ...]) -> str:
+    """``("algos", 2, "grid")`` -> ``algos[2].grid``."""
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else f".{part}" if out else str(part)
+    return out
+
+
+def checked(model: type[M], data: Any, word: Callable[[Problem], Exception]) -> M:
+    """``data`` validated by ``model``, or ``word(problem)`` raised for its first problem."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        error = exc.errors(include_url=False)[0]
+        ctx = error.get("ctx") or {}
+        text = str(ctx["error"]) if error["type"] == "value_error" else error["msg"]
+        raise word(Problem(tuple(error["loc"]), error["type"], error.get("input"), text, ctx)) from None
+
+
+def allowed(field: FieldInfo) -> str:
+    """What a field accepts, in words: its description, else from its type and bounds
+    ("an integer in [1, 4096]", "a number in [0, 1)", "true or false", "one of a, b")."""
+    kind = field.annotation
+    if field.description or kind is bool or get_origin(kind) is Literal:
+        return field.description or (
+            "true or false" if kind is bool else f"one of {', '.join(get_args(kind))}"
+        )
+    bound = {k: getattr(m, k) for m in field.metadata for k in ("ge", "gt", "le", "lt") if hasattr(m, k)}
+    noun = {int: "an integer", float: "a number", str: "text"}.get(kind, "a value")
+    if not bound:
+        return noun
+    low, high = bound.get("ge", bound.get("gt")), bound.get("le", bound.get("lt"))
+    return (
+        f"{noun} in {'[' if 'ge' in bound else '('}{_num(low)}, {_num(high)}{']' if 'le' in bound else ')'}"
+    )
+
+
+def _num(value: float) -> str:
+    return str(int(value)) if float(value).is_integer() else str(value)
