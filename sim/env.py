@@ -42,6 +42,7 @@ __all__ = [
     "EnvOptions",
     "LOCAL_WINDOW",
     "MAX_LOCAL_WINDOW",
+    "MAX_STEPS",
     "REASONS",
     "VISIT_CAP",
     "MazeEnv",
@@ -59,6 +60,8 @@ REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
 #: What a blocked move (edge, wall, corner rule) does: ``stay`` keeps the agent in place (the
 #: paper's tables, the default), ``collide`` ends the episode (the paper's sentence).
 BLOCKED_MOVES = ("stay", "collide")
+#: The longest episode an env (and so a run's settings) may ask for.
+MAX_STEPS = 100_000
 
 
 @dataclass(frozen=True)
@@ -95,18 +98,20 @@ class EnvOptions:
             raise ValueError(f"obs must be one of {', '.join(OBSERVATIONS)}, got {self.obs!r}")
         if self.blocked_move not in BLOCKED_MOVES:
             raise ValueError(f"blocked_move must be 'stay' or 'collide', got {self.blocked_move!r}")
-        if not isinstance(self.max_steps, int) or self.max_steps < 1:
-            raise ValueError(f"max_steps must be a positive integer, got {self.max_steps!r}")
+        if type(self.max_steps) is not int or not 1 <= self.max_steps <= MAX_STEPS:
+            raise ValueError(f"max_steps must be an integer in [1, {MAX_STEPS}], got {self.max_steps!r}")
         check_local_view(self.local_view)
-        if not isinstance(self.obstacle_reach, bool):
-            raise ValueError(f"obstacle_reach must be true or false, got {self.obstacle_reach!r}")
-        if self.obstacle_reach and self.obs != "local":
-            raise ValueError("obstacle_reach marks cells in the local observation; obs must be 'local'")
-        if not isinstance(self.mask_obstacles, bool):
-            raise ValueError(f"mask_obstacles must be true or false, got {self.mask_obstacles!r}")
         check_visit_cap(self.visit_cap)
-        if self.visit_cap != VISIT_CAP and self.obs != "local":
-            raise ValueError("visit_cap sets the local observation's visit window; obs must be 'local'")
+        for name in ("obstacle_reach", "mask_obstacles"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
+        for name, changed, what in (
+            ("local_view", self.local_view != LOCAL_WINDOW, "sets the local observation's windows"),
+            ("obstacle_reach", self.obstacle_reach, "marks cells in the local observation"),
+            ("visit_cap", self.visit_cap != VISIT_CAP, "sets the local observation's visit window"),
+        ):
+            if changed and self.obs != "local":
+                raise ValueError(f"{name} {what}; this run uses obs {self.obs!r}")
 
     def with_(self, **changes: Any) -> "EnvOptions":
         """A copy with ``changes`` (checked); ``self`` when there are none."""

@@ -91,7 +91,7 @@ def test_parse_overrides():
             {"obstacle_reach": True},
             "obstacle_reach marks cells in the local observation; this run uses obs 'position'",
         ),
-        ({"obs": "local", "obstacle_reach": 1}, "obstacle_reach' must be bool"),
+        ({"obs": "local", "obstacle_reach": 1}, "obstacle_reach must be true or false, got 1"),
         ({"mask_obstacles": True}, "mask_obstacles narrows the move mask; set action_mask too"),
         (
             {"visit_cap": 10},

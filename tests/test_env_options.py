@@ -28,7 +28,8 @@ def test_a_bad_option_is_refused_by_the_options_themselves():
     maze = Maze.load(ENV01)
     for bad, fragment in (
         ({"obs": "pixels"}, "obs must be one of"),
-        ({"max_steps": 0}, "max_steps must be a positive integer"),
+        ({"max_steps": 0}, r"max_steps must be an integer in \[1, 100000\]"),
+        ({"obs": "position", "local_view": 7}, "local_view sets the local observation's windows"),
         ({"blocked_move": "bounce"}, "blocked_move must be"),
         ({"visit_cap": 5}, "visit_cap sets the local observation"),
     ):

@@ -1,6 +1,11 @@
 """Agent settings as one dataclass, loaded from YAML with unknown keys rejected.
 
 Each algorithm's defaults (its reward and A* p) come from ``agents.learning.algorithms``.
+Each setting's type and range is written on its field (``Annotated[int, Field(ge=1, le=4096)]``);
+pydantic checks them through ``SETTINGS``, a model built from the fields. The env's settings
+(reward, observation, step limit, blocked move, the local view's) are checked by
+``sim.env.EnvOptions`` alone and the algorithm's name by the registry; what depends on several
+settings is code (``AgentConfig._check_combinations``).
 """
 
 from __future__ import annotations
@@ -8,22 +13,22 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal, get_args, get_type_hints
 
 import yaml
+from pydantic import BaseModel, ConfigDict, Field, create_model
 
 from agents.errors import AgentError
 from agents.learning.algorithms import DEFAULT_ALGO, algorithm
+from infra.schema import Problem, allowed, checked
 from infra.yamlsafe import YamlFileError, read_yaml, safe_load
 from sim.env import (
-    BLOCKED_MOVES,
     ENV_DEFAULTS,
     LOCAL_WINDOW,
+    MAX_STEPS,
     VISIT_CAP,
     EnvOptions,
     RewardConfig,
-    check_local_view,
-    check_visit_cap,
     observation_size,
 )
 
@@ -35,7 +40,8 @@ MAX_REPLAY_BYTES = 1_500_000_000
 #: value a setting is left out of a run's identity (its fingerprint, a study's "already finished"
 #: check), so the runs, studies and checkpoints made before it existed still match their config.
 #: Where DDQNA's guided action comes from (``guidance_planner``).
-GUIDANCE_PLANNERS = ("static", "replan")
+GuidancePlanner = Literal["static", "replan"]
+GUIDANCE_PLANNERS = get_args(GuidancePlanner)
 LATER_SETTINGS: dict[str, Any] = {
     "obstacle_reach": False,
     "mask_obstacles": False,
@@ -52,7 +58,9 @@ def settings_identity(settings: dict[str, Any]) -> dict[str, Any]:
 
 MAX_EPISODES = 1_000_000
 MAX_CONFIG_BYTES = 1 << 20
-MAX_STEPS_LIMIT = 100_000
+MAX_STEPS_LIMIT = MAX_STEPS
+#: a setting between 0 and 1 (rates, decays, the discount)
+Probability = Annotated[float, Field(ge=0.0, le=1.0)]
 
 
 @dataclass
@@ -63,12 +71,12 @@ class AgentConfig:
     """Algorithm id, one of ``agents.learning.algorithms.ALGORITHMS``."""
     reward: str = ENV_DEFAULTS.reward
     """Reward of the env: 'shaped' (paper Eq. 1) or 'standard' (-1 a step)."""
-    guidance_p: float = 0.5
+    guidance_p: Probability = 0.5
     """Probability of taking the A* action when not exploring (paper Eq. 5 p); 0 = no A*."""
-    guidance_decay: float = 1.0
+    guidance_decay: Probability = 1.0
     """p is multiplied by this after every episode (1.0: the paper's constant p; beyond the
     paper, < 1 hands the agent its own mistakes as training goes on)."""
-    guidance_planner: str = "static"
+    guidance_planner: GuidancePlanner = "static"
     """Where the guided action (probability p) comes from: 'static', the paper's A* on the
     walls (blind to the obstacles); beyond the paper, 'replan', ``astar-replan``'s move, planned
     every step around the obstacles' current and possible next cells."""
@@ -76,34 +84,34 @@ class AgentConfig:
     """Observation: 'position' (the paper's row/col), 'local' (goal vector and 5x5 windows) or,
     beyond the paper, 'onehot' (the agent's cell as a one-hot vector: no Q carried over
     between neighbouring cells; a policy is tied to one maze, like 'position')."""
-    episodes: int = 2000
+    episodes: Annotated[int, Field(ge=1, le=MAX_EPISODES)] = 2000
     """Training episodes per maze (paper Table 5)."""
     max_steps: int = ENV_DEFAULTS.max_steps
     """Step limit of an episode (paper Table 5)."""
     blocked_move: str = ENV_DEFAULTS.blocked_move
     """What a blocked move (grid edge, wall, corner rule) does: 'stay' keeps the agent in
     place and the episode goes on (the paper's tables), 'collide' ends it (docs/algorithm.md, section 1)."""
-    epsilon_start: float = 1.0
+    epsilon_start: Probability = 1.0
     """Initial exploration rate (paper Table 5)."""
-    epsilon_end: float = 0.01
+    epsilon_end: Probability = 0.01
     """Lowest exploration rate (paper Table 5)."""
-    epsilon_decay: float = 0.9977
+    epsilon_decay: Probability = 0.9977
     """Epsilon is multiplied by this after every episode (paper Table 5, Eq. 3)."""
-    gamma: float = 0.99
+    gamma: Probability = 0.99
     """Discount factor (paper Table 5)."""
-    target_update_every: int = 10
+    target_update_every: Annotated[int, Field(ge=1, le=10**9)] = 10
     """Copy the online network to the target network every this many gradient steps (paper Table 5)."""
-    hidden: int = 64
+    hidden: Annotated[int, Field(ge=1, le=4096)] = 64
     """Width of the three hidden layers (ours: chosen by measurement, see docs/design.md)."""
-    dropout: float = 0.1
+    dropout: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.1  # 1 would scale the kept units by 1 / 0
     """Dropout between hidden layers during updates; off when acting and for targets."""
-    learning_rate: float = 3e-3
+    learning_rate: Annotated[float, Field(gt=0.0, lt=1.0)] = 3e-3
     """Adam learning rate (ours: chosen by measurement, see docs/design.md)."""
-    batch_size: int = 32
+    batch_size: Annotated[int, Field(ge=1, le=65_536)] = 32
     """Minibatch size of each gradient step (ours: SB3 DQN's default; see docs/design.md)."""
-    replay_size: int = 50_000
+    replay_size: Annotated[int, Field(ge=1, le=MAX_REPLAY_SIZE)] = 50_000
     """Replay buffer capacity in transitions (ours)."""
-    learning_starts: int = 64
+    learning_starts: Annotated[int, Field(ge=0, le=10**9)] = 64
     """Transitions stored before the first gradient step."""
     local_view: int = LOCAL_WINDOW
     """Side of the ``local`` observation's egocentric windows (odd, 3..21; beyond the paper)."""
@@ -113,7 +121,7 @@ class AgentConfig:
     progress_reward: bool = False
     """Shaped reward only: pay ``closer`` x the distance gained instead of a fixed +10 per
     closer move (potential-based shaping; beyond the paper, see ``RewardConfig.progress_reward``)."""
-    obstacle_penalty: float = -20.0
+    obstacle_penalty: Annotated[float, Field(ge=-1000.0, le=0.0)] = -20.0
     """Shaped reward only: the term for a move that lowers the distance to the nearest obstacle
     (paper Eq. 1: -20). 0 leaves obstacle avoidance to the collision penalty alone."""
     action_mask: bool = False
@@ -144,64 +152,16 @@ class AgentConfig:
     def validate(self) -> None:
         """Raise ``AgentError`` on an impossible or unsafe setting, naming the limit."""
         algorithm(self.algo)  # an unknown one is refused first, naming the known ones
-        if self.reward not in ("shaped", "standard"):
-            raise AgentError(f"reward must be 'shaped' or 'standard', got {self.reward!r}")
-        if self.obs not in ("position", "local", "onehot"):
-            raise AgentError(f"obs must be 'position', 'local' or 'onehot', got {self.obs!r}")
-        if self.blocked_move not in BLOCKED_MOVES:
-            raise AgentError(f"blocked_move must be 'stay' or 'collide', got {self.blocked_move!r}")
-        if not 0.0 <= self.guidance_p <= 1.0:
-            raise AgentError(f"guidance_p must be in [0, 1], got {self.guidance_p}")
-        if self.guidance_planner not in GUIDANCE_PLANNERS:
-            raise AgentError(
-                f"guidance_planner must be one of {', '.join(GUIDANCE_PLANNERS)}, got {self.guidance_planner!r}"
-            )
-        for name, low, high in (
-            ("episodes", 1, MAX_EPISODES),
-            ("max_steps", 1, MAX_STEPS_LIMIT),
-            ("replay_size", 1, MAX_REPLAY_SIZE),
-            ("hidden", 1, 4096),
-            ("batch_size", 1, 65_536),
-            ("target_update_every", 1, 10**9),
-            ("learning_starts", 0, 10**9),
-        ):
-            value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
-                raise AgentError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
-        for name in ("epsilon_start", "epsilon_end", "epsilon_decay", "gamma", "dropout", "guidance_decay"):
-            value = getattr(self, name)
-            # dropout 1 drops every unit, and the kept ones' scale 1 / (1 - p) divides by zero
-            below_one = name == "dropout"
-            if (
-                not isinstance(value, (int, float))
-                or isinstance(value, bool)
-                or not (0.0 <= value < 1.0 if below_one else 0.0 <= value <= 1.0)
-            ):
-                raise AgentError(
-                    f"{name} must be a number in [0, {'1)' if below_one else '1]'}, got {value!r}"
-                )
+        checked(SETTINGS, {f.name: getattr(self, f.name) for f in fields(self)}, _refusal)
+        try:
+            self.env()
+        except ValueError as exc:  # the env's options check their own settings
+            raise AgentError(str(exc)) from None
         self._check_combinations()
 
-    def _check_local_settings(self) -> None:
-        """The settings of the ``local`` observation: valid, and left at their defaults under
-        any other observation."""
-        try:
-            check_local_view(self.local_view)
-            check_visit_cap(self.visit_cap)
-        except ValueError as exc:
-            raise AgentError(str(exc)) from None
-        for name, changed, what in (
-            ("local_view", self.local_view != LOCAL_WINDOW, "sets the local observation's windows"),
-            ("obstacle_reach", self.obstacle_reach, "marks cells in the local observation"),
-            ("visit_cap", self.visit_cap != VISIT_CAP, "sets the local observation's visit window"),
-        ):
-            if changed and self.obs != "local":
-                raise AgentError(f"{name} {what}; this run uses obs {self.obs!r}")
-
     def _check_combinations(self) -> None:
-        """The settings that depend on one another: the observation, the replay memory's size,
+        """The settings that depend on one another: the move mask, the replay memory's size,
         the DDQN family's own settings, the reward's terms."""
-        self._check_local_settings()
         if self.mask_obstacles and not self.action_mask:
             raise AgentError("mask_obstacles narrows the move mask; set action_mask too")
         replay_bytes = self.replay_size * replay_bytes_per_transition(self)
@@ -210,32 +170,22 @@ class AgentConfig:
                 f"replay_size {self.replay_size} at this observation ({replay_bytes_per_transition(self)} bytes a transition) "
                 f"is {replay_bytes / 1e9:.1f} GB; the limit is {MAX_REPLAY_BYTES / 1e9:.1f} GB a run"
             )
-        for name in ("action_mask", "mask_obstacles", "carry_target", "carry_optimizer", "carry_replay"):
-            if not isinstance(getattr(self, name), bool):
-                raise AgentError(f"{name} must be true or false, got {getattr(self, name)!r}")
-        if algorithm(self.algo).family == "sb3" and (
-            self.action_mask
-            or self.local_view != LOCAL_WINDOW
-            or self.progress_reward
-            or self.obstacle_penalty != -20.0
-        ):
+        ddqn_only = {
+            "action_mask": False,
+            "local_view": LOCAL_WINDOW,
+            "progress_reward": False,
+            "obstacle_penalty": -20.0,
+        }
+        if algorithm(self.algo).family == "sb3" and any(getattr(self, k) != v for k, v in ddqn_only.items()):
             raise AgentError(
                 f"action_mask, local_view, progress_reward and obstacle_penalty are settings of the DDQN family; {self.algo} uses the defaults"
             )
-        if not isinstance(self.progress_reward, bool):
-            raise AgentError(f"progress_reward must be true or false, got {self.progress_reward!r}")
-        if self.progress_reward and self.reward != "shaped":
-            raise AgentError("progress_reward changes the shaped reward; this run uses the standard reward")
-        if not isinstance(self.obstacle_penalty, (int, float)) or not -1000.0 <= self.obstacle_penalty <= 0.0:
-            raise AgentError(
-                f"obstacle_penalty must be a number in [-1000, 0], got {self.obstacle_penalty!r}"
-            )
-        if self.obstacle_penalty != -20.0 and self.reward != "shaped":
-            raise AgentError(
-                "obstacle_penalty is a term of the shaped reward; this run uses the standard reward"
-            )
-        if not isinstance(self.learning_rate, (int, float)) or not 0 < self.learning_rate < 1:
-            raise AgentError(f"learning_rate must be in (0, 1), got {self.learning_rate!r}")
+        for name, changed in (
+            ("progress_reward", self.progress_reward),
+            ("obstacle_penalty", self.obstacle_penalty != -20.0),
+        ):
+            if changed and self.reward != "shaped":
+                raise AgentError(f"{name} changes the shaped reward; this run uses the standard reward")
 
     @classmethod
     def for_algo(cls, algo: str, **overrides: Any) -> "AgentConfig":
@@ -246,26 +196,15 @@ class AgentConfig:
         )
 
     @classmethod
-    def from_dict(cls, data: Any, source: str = "config") -> "AgentConfig":
-        """Build from plain data; unknown keys and wrong types raise ``AgentError``."""
-        if not isinstance(data, dict):
-            raise AgentError(f"{source}: must be a mapping of settings")
-        data = upgrade_settings(data)
-        known = {f.name: f for f in fields(cls)}
-        unknown = [k for k in data if k not in known]
-        if unknown:
-            raise AgentError(
-                f"{source}: unknown setting {unknown[0]!r}; known settings are {', '.join(known)}"
-            )
-        clean = {}
-        for key, value in data.items():
-            default = known[key].default
-            if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
-                value = float(value)
-            if type(default) is not type(value):
-                raise AgentError(f"{source}: setting {key!r} must be {type(default).__name__}, got {value!r}")
-            clean[key] = value
-        return cls(**clean)
+    def from_dict(cls, data: Any, source: str | None = None) -> "AgentConfig":
+        """Build from plain data (a number for a float setting becomes a float); unknown keys and
+        wrong types raise ``AgentError``, prefixed with ``source`` (e.g. the ``run.yaml``) when given."""
+        try:
+            if not isinstance(data, dict):
+                raise AgentError("must be a mapping of settings")
+            return cls(**dict(checked(SETTINGS, upgrade_settings(data), _refusal)))
+        except AgentError as exc:
+            raise (AgentError(f"{source}: {exc}") if source else exc) from None
 
     @classmethod
     def from_yaml(
@@ -315,6 +254,30 @@ class AgentConfig:
     def replace(self, **changes: Any) -> "AgentConfig":
         """A copy with ``changes`` applied (validated)."""
         return dataclasses.replace(self, **changes)
+
+
+def _settings_schema() -> type[BaseModel]:
+    """``AgentConfig``'s fields as a pydantic model: each field's type and range, strictly (no
+    text for a number, no 1 for true) and no unknown key. The algorithm and the env's settings
+    are left to the registry and to ``EnvOptions``, which check them."""
+    hints = get_type_hints(AgentConfig, include_extras=True)
+    elsewhere = {"algo"} | {f.name for f in fields(EnvOptions)}
+    return create_model(
+        "AgentSettings",
+        __config__=ConfigDict(strict=True, extra="forbid"),
+        **{f.name: (Any if f.name in elsewhere else hints[f.name], f.default) for f in fields(AgentConfig)},
+    )
+
+
+SETTINGS = _settings_schema()
+
+
+def _refusal(problem: Problem) -> AgentError:
+    """A settings problem as one line: ``hidden must be an integer in [1, 4096], got 0``."""
+    name = problem.loc[0] if problem.loc else ""
+    if problem.kind == "extra_forbidden":
+        return AgentError(f"unknown setting {name!r}; known settings are {', '.join(SETTINGS.model_fields)}")
+    return AgentError(f"{name} must be {allowed(SETTINGS.model_fields[name])}, got {problem.value!r}")
 
 
 def upgrade_settings(data: dict[str, Any]) -> dict[str, Any]:
