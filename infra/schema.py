@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal, TypeVar, get_args, get_origin
+from types import UnionType
+from typing import Any, Literal, TypeVar, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
 from pydantic.fields import FieldInfo
@@ -72,6 +73,8 @@ def allowed(field: FieldInfo) -> str:
     """What a field accepts, in words: its description, else from its type and bounds
     ("an integer in [1, 4096]", "a number in [0, 1)", "true or false", "one of a, b")."""
     kind = field.annotation
+    if get_origin(kind) in (Union, UnionType):  # ``int | None``: the int's words
+        kind = next(k for k in get_args(kind) if k is not type(None))
     if field.description or kind is bool or get_origin(kind) is Literal:
         return field.description or (
             "true or false" if kind is bool else f"one of {', '.join(get_args(kind))}"

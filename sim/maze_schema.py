@@ -171,10 +171,7 @@ def _read_grid(
     grid: list[str], source: str, line_of: Callable[[int], str]
 ) -> tuple[np.ndarray, Cell, Cell, list[Cell]]:
     """The grid rows as (walls, start, goal, obstacle cells)."""
-    rows, cols = len(grid), len(grid[0]) if grid else 0
-    size = f"{source}: field 'grid': the grid is {rows}x{cols}; rows and cols must each be between {MIN_SIZE} and {MAX_SIZE}"
-    if not MIN_SIZE <= rows <= MAX_SIZE:
-        raise MazeError(size)
+    cols = len(grid[0]) if grid else 0  # the size is check_maze's
     for r, row in enumerate(grid):
         if len(row) != cols:
             raise MazeError(
@@ -184,8 +181,6 @@ def _read_grid(
             raise MazeError(
                 f"{source}: {line_of(r)}: unknown character {bad.group()!r} at column {bad.start()}; use . free, # wall, S start, G goal, O obstacle"
             )
-    if not MIN_SIZE <= cols <= MAX_SIZE:
-        raise MazeError(size)
     chars = np.array([list(row) for row in grid])
     found = {ch: [(int(r), int(c)) for r, c in zip(*np.nonzero(chars == ch))] for ch in "SGO"}
     for label, char in (("start", "S"), ("goal", "G")):

@@ -105,7 +105,7 @@ def test_shipped_study_sizes():
         ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: 0.5}}\n", "non-empty list"),
         ("mazes: [{m}]\nalgos: [ddqn]\ngrid: {{p: [0.25, 0.5]}}\n", "applies to ddqna only"),
         ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: [0.5, 0.5]}}\n", "lists a value twice"),
-        ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: [1.5]}}\n", "guidance_p must be in [0, 1]"),
+        ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: [1.5]}}\n", "guidance_p must be a number in [0, 1]"),
         ("algos: [ddqna]\n", "'mazes' is missing"),
         ("mazes: [nowhere/none.yaml]\nalgos: [ddqna]\n", "matches no file"),
         ("mazes: [{m}]\nalgos: [ddqna]\nseeds: -1\n", "seed count must be in"),

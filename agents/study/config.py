@@ -10,14 +10,16 @@ Config (``format: ddqna-experiment/1`` is required, as in a maze file; unknown k
     episodes: 2000                   # training episodes per run
     test_episodes: 100               # test episodes per run (>= 1)
     test_modes: [dropout]            # tests beside the greedy one (default none): dropout left on
-    settings: {max_steps: 1000}      # AgentConfig overrides for every run
+    settings: {max_steps: 500}       # AgentConfig overrides for every run
     grid: {p: [0.25, 0.5, 0.75]}     # parameter grid for every algorithm (``p`` = guidance_p)
     tables: [algorithms]             # report sections: algorithms, ablation-p, scalability, reward-shaping
     stack: 8                         # most DQN-family runs trained together in one stacked trainer
     protocol: independent            # or sequential (docs/algorithm.md, section 6)
 
-Maze paths are resolved against the config's folder first, then the project root. Every
-problem raises ``AgentError`` naming the file, the field and what to write instead.
+Maze paths are resolved against the config's folder first, then the project root. The
+config's shape is checked by the pydantic schema in ``agents.study.config_schema``; what it
+cannot state (the maze files, the algorithms, the seeds, the settings and the grid) is checked
+here. Every problem raises ``AgentError`` naming the file, the field and what to write instead.
 """
 
 from __future__ import annotations
@@ -34,26 +36,27 @@ from typing import Any
 from agents.errors import AgentError
 from agents.learning.algorithms import ALGORITHMS, algorithm, known
 from agents.learning.config import AgentConfig
+from agents.study.config_schema import (
+    DEFAULT_STACK,
+    EXPERIMENT_FORMAT,
+    MAX_STACK,
+    PROTOCOLS,
+    STUDY_TEST_MODES,
+    TABLES,
+    AlgoSpec,
+    StudyFile,
+    refusal,
+)
 from infra.paths import data_root
+from infra.schema import checked
 from infra.yamlsafe import YamlFileError, read_yaml
 from sim.maze import Maze, MazeError
 
-EXPERIMENT_FORMAT = "ddqna-experiment/1"
+__all__ = ["DEFAULT_STACK", "EXPERIMENT_FORMAT", "MAX_STACK", "PROTOCOLS", "STUDY_TEST_MODES", "TABLES"]
+__all__ += ["AlgoEntry", "Study", "config_error", "load_study", "make_config"]
+
 ROOT = data_root()  # the project folder, or the installed copy's data folder (assets/, saves/mazes/)
-#: the report's sections a config may ask for (``agents.study.report.sections``)
-TABLES = ("algorithms", "ablation-p", "scalability", "reward-shaping")
-#: the top-level keys of a config, in the order the docstring above explains them
-KNOWN_KEYS = tuple(
-    "format name description mazes algos seeds episodes test_episodes test_modes settings grid tables stack protocol".split()
-)
-#: ``independent``: every (maze, seed) trains from scratch; ``sequential``: the paper's Section
-#: 4.1, one agent per (algorithm cell, seed) through the study's mazes in order
-PROTOCOLS = ("independent", "sequential")
-ALGO_KEYS = ("algo", "grid", "settings", "seeds")
 DEFAULT_SEEDS = 3
-#: K = 8 is the stacked trainer's throughput sweet spot on this machine.
-DEFAULT_STACK = 8
-MAX_STACK = 64
 MAX_RUNS = 100_000
 MAX_CONFIG_BYTES = 1 << 20
 #: short names accepted in ``grid`` and ``settings``
@@ -109,10 +112,7 @@ def make_config(path: Path, where: str, algo: str, settings: dict[str, Any], epi
     try:
         return AgentConfig.for_algo(algo, **{**settings, "episodes": episodes})
     except AgentError as exc:
-        message = str(exc)
-        if message.startswith("config: "):
-            message = message[len("config: ") :]
-        raise config_error(path, where, message) from None
+        raise config_error(path, where, str(exc)) from None
 
 
 def _canonical_param(path: Path, where: str, key: Any) -> str:
@@ -133,17 +133,28 @@ def _canonical_param(path: Path, where: str, key: Any) -> str:
     return name
 
 
-def _settings(path: Path, where: str, data: Any) -> dict[str, Any]:
+def _params(path: Path, where: str, data: Any, grid: bool = False) -> dict[str, Any]:
+    """A ``settings`` mapping (``grid``: a ``grid`` one) by setting name, ``p`` as ``guidance_p``."""
     if data is None:
         return {}
     if not isinstance(data, dict):
-        raise config_error(path, where, "must be a mapping of agent settings, e.g. {max_steps: 500}")
+        example = (
+            "map settings to lists of values, e.g. {p: [0.25, 0.5, 0.75]}"
+            if grid
+            else "be a mapping of agent settings, e.g. {max_steps: 500}"
+        )
+        raise config_error(path, where, f"must {example}")
     out: dict[str, Any] = {}
-    for key, value in data.items():
+    for key, values in data.items():
         name = _canonical_param(path, where, key)
-        if name in out:
-            raise config_error(path, where, f"{name!r} is given twice (p is guidance_p)")
-        out[name] = value
+        if name in out or (grid and name == "episodes"):
+            twice = f"{name!r} is given twice (p is guidance_p)"
+            raise config_error(
+                path,
+                where,
+                twice if name in out else "episodes cannot be a grid parameter; write one study per budget",
+            )
+        out[name] = _grid_values(path, where, key, values) if grid else values
     return out
 
 
@@ -157,25 +168,9 @@ def _grid_values(path: Path, where: str, key: str, values: Any) -> list[Any]:
     return list(values)
 
 
-def _grid(path: Path, where: str, data: Any) -> dict[str, list[Any]]:
-    if data is None:
-        return {}
-    if not isinstance(data, dict):
-        raise config_error(path, where, "must map settings to lists of values, e.g. {p: [0.25, 0.5, 0.75]}")
-    out: dict[str, list[Any]] = {}
-    for key, values in data.items():
-        name = _canonical_param(path, where, key)
-        if name in out:
-            raise config_error(path, where, f"{name!r} is given twice (p is guidance_p)")
-        if name == "episodes":
-            raise config_error(path, where, "episodes cannot be a grid parameter; write one study per budget")
-        out[name] = _grid_values(path, where, key, values)
-    return out
-
-
-def _maze_files(path: Path, entry: Any) -> list[Path]:
+def _maze_files(path: Path, entry: str) -> list[Path]:
     """The files one ``mazes`` entry names: a path or a glob, against the config's folder first."""
-    if not isinstance(entry, str) or not entry.strip():
+    if not entry.strip():
         raise config_error(path, "mazes", f"entries must be file paths, got {entry!r}")
     for base in (path.parent, ROOT):
         pattern = entry if os.path.isabs(entry) else str(base / entry)
@@ -188,16 +183,10 @@ def _maze_files(path: Path, entry: Any) -> list[Path]:
     raise config_error(path, "mazes", f"{entry!r} matches no file (looked in {path.parent} and {ROOT})")
 
 
-def _resolve_mazes(path: Path, data: Any, sequential: bool = False) -> list[tuple[Path, Maze]]:
+def _resolve_mazes(path: Path, data: list[str], sequential: bool = False) -> list[tuple[Path, Maze]]:
     """The study's mazes in order; a file named twice counts once, but in a ``sequential``
     study (one agent through the mazes in order) it is refused: its two stages would share
     one run folder."""
-    if isinstance(data, str):
-        data = [data]
-    if not isinstance(data, list) or not data:
-        raise config_error(
-            path, "mazes", "must be a non-empty list of maze files, e.g. [saves/mazes/paper/env-01.yaml]"
-        )
     mazes: list[tuple[Path, Maze]] = []
     names: dict[str, Path] = {}
     for maze_path in [found for entry in data for found in _maze_files(path, entry)]:
@@ -224,34 +213,20 @@ def _resolve_mazes(path: Path, data: Any, sequential: bool = False) -> list[tupl
     return mazes
 
 
-def _algos(path: Path, data: Any) -> list[AlgoEntry]:
-    if isinstance(data, str):
-        data = [data]
-    if not isinstance(data, list) or not data:
-        raise config_error(path, "algos", f"must be a non-empty list of algorithms ({', '.join(ALGORITHMS)})")
+def _algos(path: Path, specs: list[AlgoSpec]) -> list[AlgoEntry]:
     out: list[AlgoEntry] = []
-    for i, entry in enumerate(data):
+    for i, spec in enumerate(specs):
         where = f"algos[{i}]"
-        if isinstance(entry, str):
-            entry = {"algo": entry}
-        if not isinstance(entry, dict):
+        if not known(spec.algo):
             raise config_error(
-                path, where, "must be an algorithm name or a mapping {algo: NAME, grid: ..., settings: ...}"
+                path, where, f"unknown algorithm {spec.algo!r}; use one of {', '.join(ALGORITHMS)}"
             )
-        unknown = [k for k in entry if k not in ALGO_KEYS]
-        if unknown:
-            raise config_error(
-                path, where, f"unknown key {unknown[0]!r}; known keys are {', '.join(ALGO_KEYS)}"
-            )
-        algo = entry.get("algo")
-        if not known(algo):
-            raise config_error(path, where, f"unknown algorithm {algo!r}; use one of {', '.join(ALGORITHMS)}")
         out.append(
             AlgoEntry(
-                algo,
-                _settings(path, f"{where}.settings", entry.get("settings")),
-                _grid(path, f"{where}.grid", entry.get("grid")),
-                _seeds(path, entry["seeds"], f"{where}.seeds") if "seeds" in entry else None,
+                spec.algo,
+                _params(path, f"{where}.settings", spec.settings),
+                _params(path, f"{where}.grid", spec.grid, grid=True),
+                None if spec.seeds is None else _seeds(path, spec.seeds, f"{where}.seeds"),
             )
         )
     return out
@@ -277,103 +252,37 @@ def _seeds(path: Path, data: Any, where: str = "seeds") -> list[int]:
     )
 
 
-def _int(path: Path, key: str, value: Any, default: int, low: int, high: int) -> int:
-    if value is None:
-        return default
-    if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
-        raise config_error(path, key, f"must be an integer in [{low}, {high}], got {value!r}")
-    return value
-
-
-def _read_mapping(path: Path) -> tuple[dict[str, Any], bytes]:
-    """The config file as a mapping with only known keys, and its bytes (for the fingerprint)."""
+def load_study(path: str | os.PathLike) -> Study:
+    """Read and validate an experiment config; every problem raises ``AgentError`` naming it."""
+    path = Path(path)
     try:
         data, raw = read_yaml(path, MAX_CONFIG_BYTES, "an experiment config")
     except YamlFileError as exc:
         hint = "; quote values holding [ ] or { }, e.g. globs" if exc.kind == "yaml" else ""
         raise AgentError(f"{exc}{hint}") from None
-    if not isinstance(data, dict):
-        raise AgentError(f"{path}: must be a mapping with at least 'mazes' and 'algos'")
-    unknown = [k for k in data if k not in KNOWN_KEYS]
-    if unknown:
-        raise AgentError(f"{path}: unknown key {unknown[0]!r}; known keys are {', '.join(KNOWN_KEYS)}")
-    if "format" not in data:  # as in a maze file: a file that does not say what it is is not read
-        raise config_error(path, "format", f"is missing; add `format: {EXPERIMENT_FORMAT}` as the first line")
-    fmt = data["format"]
-    if fmt != EXPERIMENT_FORMAT:
-        raise config_error(path, "format", f"is {fmt!r}; this program reads {EXPERIMENT_FORMAT!r}")
-    for key in ("mazes", "algos"):
-        if key not in data:
-            raise config_error(path, "", f"{key!r} is missing")
-    return data, raw
-
-
-def _text(path: Path, data: dict[str, Any], key: str, default: str, *, empty: bool) -> str:
-    value = data.get(key, default)
-    if not isinstance(value, str) or (not empty and not value.strip()):
-        raise config_error(path, key, f"must be text, got {value!r}" if not empty else "must be text")
-    return value.strip()
-
-
-def _choices(
-    path: Path, data: dict[str, Any], key: str, default: list[str], allowed: tuple[str, ...], what: str
-) -> list[str]:
-    """A key listing names among ``allowed`` (one name alone is a list of one), each once."""
-    chosen = data.get(key, default)
-    if isinstance(chosen, str):
-        chosen = [chosen]
-    if not isinstance(chosen, list) or not all(c in allowed for c in chosen):
-        raise config_error(path, key, f"must list {what} among {', '.join(allowed)}, got {chosen!r}")
-    return list(dict.fromkeys(chosen))
-
-
-def _tables(path: Path, data: dict[str, Any]) -> list[str]:
-    return _choices(path, data, "tables", ["algorithms"], TABLES, "report sections")
-
-
-#: the tests a study may add after the greedy one (the SB3 baselines' sampled test always runs)
-STUDY_TEST_MODES = ("dropout",)
-
-
-def _test_modes(path: Path, data: dict[str, Any]) -> list[str]:
-    return _choices(path, data, "test_modes", [], STUDY_TEST_MODES, "test modes")
-
-
-def load_study(path: str | os.PathLike) -> Study:
-    """Read and validate an experiment config; every problem raises ``AgentError`` naming it."""
-    path = Path(path)
-    data, raw = _read_mapping(path)
-    name = _text(path, data, "name", path.stem, empty=False)
-    description = _text(path, data, "description", "", empty=True)
-    tables = _tables(path, data)
-    settings = _settings(path, "settings", data.get("settings"))
-    if "episodes" in settings and "episodes" in data:
-        raise config_error(path, "settings", "episodes is set both here and at the top level; keep one")
-    episodes = _int(
-        path, "episodes", data.get("episodes", settings.pop("episodes", None)), 2000, 1, 1_000_000
-    )
-    test_episodes = _int(path, "test_episodes", data.get("test_episodes"), 100, 1, 100_000)
-    stack = _int(path, "stack", data.get("stack"), DEFAULT_STACK, 1, MAX_STACK)
-    protocol = data.get("protocol", "independent")
-    if protocol not in PROTOCOLS:
-        raise config_error(path, "protocol", f"must be one of {', '.join(PROTOCOLS)}, got {protocol!r}")
+    file = checked(StudyFile, data, lambda problem: refusal(path, problem))
+    settings = _params(path, "settings", file.settings)
+    if "episodes" in settings:  # held to the top level's range
+        if "episodes" in data:
+            raise config_error(path, "settings", "episodes is set both here and at the top level; keep one")
+        file = checked(StudyFile, {**data, "episodes": settings.pop("episodes")}, lambda p: refusal(path, p))
     study = Study(
         path=path,
-        name=name,
-        description=description,
-        mazes=_resolve_mazes(path, data["mazes"], protocol == "sequential"),
-        algos=_algos(path, data["algos"]),
-        seeds=_seeds(path, data.get("seeds")),
-        episodes=episodes,
-        test_episodes=test_episodes,
+        name=path.stem if file.name is None else file.name.strip(),
+        description=file.description.strip(),
+        mazes=_resolve_mazes(path, file.mazes, file.protocol == "sequential"),
+        algos=_algos(path, file.algos),
+        seeds=_seeds(path, file.seeds),
+        episodes=2000 if file.episodes is None else file.episodes,
+        test_episodes=file.test_episodes,
         settings=settings,
-        tables=tables,
-        stack=stack,
+        tables=list(dict.fromkeys(file.tables)),
+        stack=file.stack,
         sha256=hashlib.sha256(raw).hexdigest(),
-        protocol=protocol,
-        test_modes=_test_modes(path, data),
+        protocol=file.protocol,
+        test_modes=list(dict.fromkeys(file.test_modes)),
     )
-    top_grid = _grid(path, "grid", data.get("grid"))
+    top_grid = _params(path, "grid", file.grid, grid=True)
     for i, entry in enumerate(study.algos):
         for key, values in top_grid.items():
             entry.grid.setdefault(key, values)
