@@ -3,18 +3,24 @@
 In order: the window's own events (close, resize), the keys that work everywhere
 (``GLOBAL_KEYS``), the F1 help while it is open, the UI manager, then the answers of the file
 dialog, the open question and a form; input is kept from the scene while any of those is
-open, and keys while a text entry has the focus. What is left goes to the scene.
+open, and keys while a text entry has the focus. What is left goes to the scene. What
+``EventRouter`` needs of the game is ``EventRouterNeeds``.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any, Callable, Protocol
 
 import pygame
 import pygame_gui
+from pygame_gui.elements import UIWindow
+from pygame_gui.windows import UIFileDialog
 
 from app.core.help import help_sections, turn_page
 from app.core.keys import GLOBAL_KEYS
+from app.core.overlays import Canvas
+from app.ui.dialogs import ChoiceDialog
 
 #: The input a modal window (message, question) or the file dialog keeps from the scene.
 INPUT_EVENTS = (
@@ -29,11 +35,48 @@ INPUT_EVENTS = (
 FORM_INPUT_EVENTS = tuple(t for t in INPUT_EVENTS if t != pygame.MOUSEMOTION)
 
 
-class EventRouter:
-    """The events of ``Game`` (it needs ``manager``, ``scene``, ``dialog``, ``modal``, ``windows``,
-    ``help_visible``, ``help_page``, ``canvas`` and the window and modal methods)."""
+class EventRouterNeeds(Protocol):
+    """What ``EventRouter`` needs of the class it is mixed into (``Game``; the app's host test checks
+    that a game has all of it and that the mixin uses nothing else)."""
 
-    def handle_event(self, event: pygame.event.Event) -> None:
+    manager: pygame_gui.UIManager
+    fullscreen: bool
+    #: the open file dialog and what it calls with the path picked
+    dialog: UIFileDialog | None
+    _dialog_callback: Callable[[Path], None] | None
+    #: the open message or question, a scene's extra windows (forms)
+    modal: ChoiceDialog | None
+    windows: list[UIWindow]
+    #: the F1 help: open or not, and its page
+    help_visible: bool
+    help_page: int
+    _pending: list[Callable[[], None]]
+    #: Ctrl+S / F12 asked for a screenshot of this frame
+    _shot_requested: bool
+
+    @property
+    def scene(self) -> Any: ...
+
+    @property
+    def canvas(self) -> Canvas: ...
+
+    def typing(self) -> bool: ...
+
+    def resized(self, size: tuple[int, int]) -> None: ...
+
+    def close_dialog(self) -> None: ...
+
+    def request_quit(self) -> None: ...
+
+    def _modal_done(self, action: Callable[[], None] | None) -> None: ...
+
+    def _press_form(self, window, button) -> None: ...
+
+
+class EventRouter:
+    """The events of ``Game``."""
+
+    def handle_event(self: EventRouterNeeds, event: pygame.event.Event) -> None:
         """Global keys, then the UI manager, then the scene."""
         if self._window_event(event) or self._help_event(event):
             return
@@ -45,7 +88,7 @@ class EventRouter:
         if self.scene is not None:
             self.scene.handle_event(event, consumed)
 
-    def _window_event(self, event) -> bool:
+    def _window_event(self: EventRouterNeeds, event) -> bool:
         """Closing, resizing and the global keys; True when ``event`` was one."""
         if event.type == pygame.QUIT:
             self.request_quit()
@@ -56,7 +99,7 @@ class EventRouter:
             return True
         return event.type == pygame.KEYDOWN and GLOBAL_KEYS.run(self, event.key, event.mod)
 
-    def _help_event(self, event) -> bool:
+    def _help_event(self: EventRouterNeeds, event) -> bool:
         """While the help is open a key turns its page or closes it, and so does a click."""
         if not (self.help_visible and event.type in (pygame.KEYDOWN, pygame.MOUSEBUTTONDOWN)):
             return False
@@ -69,7 +112,7 @@ class EventRouter:
             self.help_page = page
         return True
 
-    def _process_ui(self, event) -> bool:
+    def _process_ui(self: EventRouterNeeds, event) -> bool:
         """The UI manager's turn; True when a widget used ``event``."""
         try:
             return self.manager.process_events(event)
@@ -81,7 +124,7 @@ class EventRouter:
                 raise
             return True
 
-    def _dialog_answer(self, event) -> bool:
+    def _dialog_answer(self: EventRouterNeeds, event) -> bool:
         """The file dialog picked a path or was closed."""
         if event.type == pygame_gui.UI_FILE_DIALOG_PATH_PICKED and event.ui_element is self.dialog:
             callback = self._dialog_callback
@@ -94,7 +137,7 @@ class EventRouter:
             return True
         return False
 
-    def _modal_answer(self, event) -> bool:
+    def _modal_answer(self: EventRouterNeeds, event) -> bool:
         """A button of the open question was pressed, or it was closed (its last answer)."""
         if self.modal is None:
             return False
@@ -109,7 +152,7 @@ class EventRouter:
             return True
         return False
 
-    def _form_answer(self, event) -> bool:
+    def _form_answer(self: EventRouterNeeds, event) -> bool:
         """A form's button was pressed, or a form was closed."""
         if event.type == pygame_gui.UI_BUTTON_PRESSED:
             for window in list(self.windows):
@@ -123,7 +166,7 @@ class EventRouter:
             return True
         return False
 
-    def _kept_from_scene(self, event) -> bool:
+    def _kept_from_scene(self: EventRouterNeeds, event) -> bool:
         """True when an open window keeps ``event`` from the scene, or a text entry has the keys."""
         if (self.modal is not None or self.dialog is not None) and event.type in INPUT_EVENTS:
             return True  # message, confirmation and file windows are modal
@@ -132,18 +175,18 @@ class EventRouter:
         return event.type == pygame.KEYDOWN and self.typing()
 
     # ------------------------------------------------------------------ the global keys' actions
-    def toggle_help(self) -> None:
+    def toggle_help(self: EventRouterNeeds) -> None:
         """F1: show the help from its first page, or hide it."""
         self.help_visible, self.help_page = not self.help_visible, 0
 
-    def request_screenshot(self) -> None:
+    def request_screenshot(self: EventRouterNeeds) -> None:
         """F12: a screenshot of the next frame, once it is drawn."""
         self._pending.append(self._screenshot_after_draw)
 
-    def _screenshot_after_draw(self) -> None:
+    def _screenshot_after_draw(self: EventRouterNeeds) -> None:
         self._shot_requested = True
 
-    def escape(self) -> None:
+    def escape(self: EventRouterNeeds) -> None:
         """Esc: close what is open, innermost first (dialog, question, form, help, text focus);
         with nothing open, the scene goes back."""
         if self.dialog is not None:

@@ -3,18 +3,21 @@ dialog and a scene's extra windows (forms), and quitting.
 
 Messages and questions queue; each opens when the one before is answered. Esc and the close
 box give a question's last answer (Cancel). Quitting asks first when a training is unsaved.
+What ``ModalHost`` needs of the game is ``ModalHostNeeds``.
 """
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable, Protocol
 
 import pygame
+import pygame_gui
 from pygame_gui.elements import UIWindow
 from pygame_gui.windows import UIFileDialog
 
+from app.autosave import Autosaver
 from app.ui.dialogs import Choice, ChoiceDialog, fit_file_dialog
 
 
@@ -33,16 +36,51 @@ class KeptTraining:
         return self.game.save_training(self.controller)
 
 
-class ModalHost:
-    """The modal-window half of ``Game`` (it needs ``modal``, ``_modal_queue``, ``dialog``,
-    ``_dialog_callback``, ``windows``, ``scenes``, ``runs_dir``, ``manager``)."""
+class ModalHostNeeds(Protocol):
+    """What ``ModalHost`` needs of the class it is mixed into (``Game``; the app's host test checks
+    that a game has all of it and that the mixin uses nothing else)."""
 
-    def show_message(self, text: str, title: str = "Problem", error: bool = True) -> None:
+    manager: pygame_gui.UIManager
+    #: the open message or question, the ones waiting behind it
+    modal: ChoiceDialog | None
+    _modal_queue: list[Callable[[], ChoiceDialog]]
+    #: the open file dialog and what it calls with the path picked
+    dialog: UIFileDialog | None
+    _dialog_callback: Callable[[Path], None] | None
+    #: a scene's extra windows (forms)
+    windows: list[UIWindow]
+    scenes: list
+    mazes_dir: Path
+    runs_dir: Path
+    autosave: Autosaver | None
+    #: a training kept after its scene closed (a train controller), and "Quit without saving"
+    kept_training: Any
+    discard_training: bool
+
+    @property
+    def size(self) -> tuple[int, int]: ...
+
+    @property
+    def content_bottom(self) -> int: ...
+
+    def px(self, value: float) -> int: ...
+
+    def notify(self, text: str, seconds: float = 5.0, error: bool = False) -> None: ...
+
+    def remember(self, **changes) -> None: ...
+
+    def quit(self) -> None: ...
+
+
+class ModalHost:
+    """The modal-window half of ``Game``."""
+
+    def show_message(self: ModalHostNeeds, text: str, title: str = "Problem", error: bool = True) -> None:
         """A message window (modal; Dismiss or Esc closes it)."""
         self._queue_modal(lambda: ChoiceDialog(self, text, [("Dismiss", None)], title))
 
     def confirm(
-        self,
+        self: ModalHostNeeds,
         text: str,
         on_yes: Callable[[], None],
         on_no: Callable[[], None] | None = None,
@@ -55,25 +93,31 @@ class ModalHost:
             lambda: ChoiceDialog(self, text, [(action, on_yes), ("Cancel", on_no)], title, primary=0)
         )
 
-    def ask(self, text: str, choices: list[Choice], title: str = "Question", primary: int | None = 0) -> None:
+    def ask(
+        self: ModalHostNeeds,
+        text: str,
+        choices: list[Choice],
+        title: str = "Question",
+        primary: int | None = 0,
+    ) -> None:
         """A window with one button per (label, action); the last choice is what Esc and the close box answer."""
         self._queue_modal(lambda: ChoiceDialog(self, text, choices, title, primary=primary))
 
-    def _queue_modal(self, make: Callable[[], ChoiceDialog]) -> None:
+    def _queue_modal(self: ModalHostNeeds, make: Callable[[], ChoiceDialog]) -> None:
         self._modal_queue.append(make)
         self._show_next_modal()
 
-    def _show_next_modal(self) -> None:
+    def _show_next_modal(self: ModalHostNeeds) -> None:
         if self.modal is None and self._modal_queue:
             self.modal = self._modal_queue.pop(0)()
 
-    def _modal_done(self, action: Callable[[], None] | None) -> None:
+    def _modal_done(self: ModalHostNeeds, action: Callable[[], None] | None) -> None:
         self.modal = None
         if action is not None:
             action()
         self._show_next_modal()
 
-    def _rebuild_modal(self) -> None:
+    def _rebuild_modal(self: ModalHostNeeds) -> None:
         """Lay the open modal out again (new window size or UI scale): same text, same choices."""
         modal = self.modal
         if modal is None:
@@ -85,13 +129,13 @@ class ModalHost:
         self.modal = ChoiceDialog(self, text, choices, title, primary=primary)
 
     # ------------------------------------------------------------------ extra windows
-    def open_window(self, window: UIWindow) -> UIWindow:
+    def open_window(self: ModalHostNeeds, window: UIWindow) -> UIWindow:
         """Track a scene's extra window (closed with Esc, on a resize and on a scene change)."""
         self.close_windows()
         self.windows.append(window)
         return window
 
-    def _press_form(self, window, button) -> None:
+    def _press_form(self: ModalHostNeeds, window, button) -> None:
         if window not in self.windows:
             return
         values = window.values()
@@ -100,7 +144,7 @@ class ModalHost:
         if window.actions[button](values) is False:  # a bad value: the form opens again as it was
             self.open_window(window.reopen(values))
 
-    def close_windows(self) -> None:
+    def close_windows(self: ModalHostNeeds) -> None:
         """Close the scene's extra windows (settings, forms)."""
         for window in self.windows:
             window.kill()
@@ -108,7 +152,7 @@ class ModalHost:
 
     # ------------------------------------------------------------------ the file dialog
     def open_file_dialog(
-        self,
+        self: ModalHostNeeds,
         title: str,
         callback: Callable[[Path], None],
         *,
@@ -161,7 +205,7 @@ class ModalHost:
         self._dialog_callback = callback
         return self.dialog
 
-    def close_dialog(self) -> None:
+    def close_dialog(self: ModalHostNeeds) -> None:
         """Close the open file dialog and the scene's extra windows, if any."""
         self.close_windows()
         if self.dialog is not None:
@@ -170,7 +214,7 @@ class ModalHost:
         self._dialog_callback = None
 
     # ------------------------------------------------------------------ quitting
-    def unsaved_scenes(self) -> list:
+    def unsaved_scenes(self: ModalHostNeeds) -> list:
         """Open scenes holding work that is not on disk (a training never saved)."""
         scenes = [scene for scene in self.scenes if _holds_unsaved_work(scene)]
         kept = self.kept_training
@@ -182,7 +226,7 @@ class ModalHost:
             scenes.insert(0, KeptTraining(self, kept))
         return scenes
 
-    def save_training(self, controller):
+    def save_training(self: ModalHostNeeds, controller):
         """Write a ``TrainController``'s run to ``runs_dir``; None (and a message) when that fails."""
         from agents.errors import AgentError
 
@@ -194,7 +238,7 @@ class ModalHost:
         self.notify(f"run saved to {out}")
         return out
 
-    def request_quit(self) -> None:
+    def request_quit(self: ModalHostNeeds) -> None:
         """Quit, but first ask about an unsaved training (Save / Discard / Cancel)."""
         unsaved = self.unsaved_scenes()
         if not unsaved:
@@ -218,7 +262,7 @@ class ModalHost:
             title="Unsaved training",
         )
 
-    def quit_discarding_training(self) -> None:
+    def quit_discarding_training(self: ModalHostNeeds) -> None:
         """Quit without saving: the training is dropped, so the next start does not offer to continue it."""
         self.discard_training = True
         if self.autosave is not None:

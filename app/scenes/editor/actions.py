@@ -1,17 +1,22 @@
 """What the editor's buttons and keys do besides painting: undo, validate, generate, train, test a run,
-run the pre-trained seeing agent
-(``EditorActions`` is a mixin of ``EditorScene``: it needs ``game``, ``model``, ``path``,
-``selected``, ``form_values``, ``status_problem``, ``status_path`` and ``_revalidate``)."""
+run the pre-trained seeing agent (``EditorActions``, a mixin of ``EditorScene``; what it needs of
+the scene is ``EditorActionsHost``)."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
 
 from app.ui.dialogs import app_wording
 from app.ui.forms import Field, FormWindow
 from app.ui.wording import SEEING_FAILED, SEEING_LOADING, seeing_missing
 from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import MazeError
+
+if TYPE_CHECKING:
+    from app.core.game import Game
+    from app.scenes.editor.model import EditorModel
+    from sim.constants import Cell
 
 GENERATE_FIELDS = (
     ("rows", "Rows", "12"),
@@ -39,29 +44,47 @@ def _shown_path(folder: Path) -> str:
         return str(folder)
 
 
+class EditorActionsHost(Protocol):
+    """What ``EditorActions`` needs of the scene it is mixed into (``EditorScene``; the app's
+    host test checks that the scene has all of it and that the mixin uses nothing else)."""
+
+    game: Game
+    model: EditorModel
+    path: Path | None
+    selected: Cell | None
+    form_values: dict[str, str]
+    status_problem: str | None
+    status_path: list[Cell] | None
+    show_path: bool
+
+    def _revalidate(self) -> None: ...
+
+    def _changed(self) -> None: ...
+
+
 class EditorActions:
     """Undo / redo, Validate, the Generate window, Train, Test run… and the seeing agent."""
 
-    def undo(self) -> None:
+    def undo(self: EditorActionsHost) -> None:
         """Ctrl+Z."""
         if self.model.undo():
             self._after_restore()
         else:
             self.game.notify("nothing to undo")
 
-    def redo(self) -> None:
+    def redo(self: EditorActionsHost) -> None:
         """Ctrl+Y."""
         if self.model.redo():
             self._after_restore()
         else:
             self.game.notify("nothing to redo")
 
-    def _after_restore(self) -> None:
+    def _after_restore(self: EditorActionsHost) -> None:
         if self.selected not in self.model.obstacles:
             self.selected = None
         self._revalidate()
 
-    def validate(self) -> None:
+    def validate(self: EditorActionsHost) -> None:
         """Check the maze: draw its A* path, or say why there is none."""
         self._revalidate()
         self.show_path = True
@@ -70,11 +93,11 @@ class EditorActions:
         else:
             self.game.notify(f"valid: the shortest path has {len(self.status_path) - 1} steps")
 
-    def toggle_path(self) -> None:
+    def toggle_path(self: EditorActionsHost) -> None:
         """A: show or hide the shortest path."""
         self.show_path = not self.show_path
 
-    def clear_waypoints(self) -> None:
+    def clear_waypoints(self: EditorActionsHost) -> None:
         """C: the selected obstacle's waypoints go (one undo step); nothing without a selection."""
         if self.selected is None:
             return
@@ -84,7 +107,7 @@ class EditorActions:
         self._changed()
 
     # ------------------------------------------------------------------ generate
-    def open_generate(self) -> None:
+    def open_generate(self: EditorActionsHost) -> None:
         """The Generate window: rows, cols, density, obstacles, seed; Generate or a blank grid."""
         if self.model.seed is not None:
             self.form_values["seed"] = str(
@@ -105,17 +128,17 @@ class EditorActions:
             )
         )
 
-    def generate_from(self, values: dict[str, str]):
+    def generate_from(self: EditorActionsHost, values: dict[str, str]):
         """Generate with the form's ``values``; a bad value keeps the window open."""
         self.form_values.update({k: v.strip() for k, v in values.items()})
         return None if self.generate() else False
 
-    def blank_from(self, values: dict[str, str]):
+    def blank_from(self: EditorActionsHost, values: dict[str, str]):
         """A blank grid of the form's rows and cols; a bad value keeps the window open."""
         self.form_values.update({k: v.strip() for k, v in values.items()})
         return None if self.blank_from_form() else False
 
-    def _read_form(self) -> dict:
+    def _read_form(self: EditorActionsHost) -> dict:
         values = self.form_values
         try:
             out = {
@@ -131,7 +154,7 @@ class EditorActions:
             ) from None
         return out
 
-    def generate(self) -> bool:
+    def generate(self: EditorActionsHost) -> bool:
         """Generate a random solvable maze from the form's settings (undoable); False when they are bad."""
         try:
             form = self._read_form()
@@ -152,7 +175,7 @@ class EditorActions:
         self.game.notify(f"generated {maze.name}")
         return True
 
-    def blank_from_form(self) -> bool:
+    def blank_from_form(self: EditorActionsHost) -> bool:
         """An empty grid of the form's rows and cols (undoable); False when they are bad."""
         try:
             form = self._read_form()
@@ -166,7 +189,7 @@ class EditorActions:
         return True
 
     # ------------------------------------------------------------------ leaving for another scene
-    def train(self, after: Path | None = None) -> None:
+    def train(self: EditorActionsHost, after: Path | None = None) -> None:
         """Open the train scene on this maze (``after``: starting from that saved run); an invalid
         maze is refused with the reason."""
         problem = self.model.problem()
@@ -204,7 +227,7 @@ class EditorActions:
             title="Train again",
         )
 
-    def _pick_run(self, title: str, refusal: str, then) -> None:
+    def _pick_run(self: EditorActionsHost, title: str, refusal: str, then) -> None:
         """The file dialog for a run folder (a file picked in it stands for its folder), on a
         valid maze only: ``then(folder)``; else ``refusal`` with the maze's problem."""
         if self.status_problem:
@@ -218,7 +241,7 @@ class EditorActions:
             directories=True,
         )
 
-    def train_after_dialog(self) -> None:
+    def train_after_dialog(self: EditorActionsHost) -> None:
         """Pick a saved run folder to train this maze after it (the paper's maze-after-maze training)."""
         self._pick_run(
             "Train this maze after a saved run: pick its folder",
@@ -226,7 +249,7 @@ class EditorActions:
             lambda folder: self.train(after=folder),
         )
 
-    def _train_after(self, maze, folder: Path) -> None:
+    def _train_after(self: EditorActionsHost, maze, folder: Path) -> None:
         """The train view on ``maze``, its agent starting from the run in ``folder``; a run it
         cannot start from is a message, and the editor stays."""
         from agents.errors import AgentError
@@ -242,7 +265,7 @@ class EditorActions:
         g.kept_training = None
         g.open_scene("train", controller=controller)
 
-    def seeing_agent(self) -> None:
+    def seeing_agent(self: EditorActionsHost) -> None:
         """The train view running the pre-trained seeing agent on this maze, without training it;
         an invalid maze is refused as Test run… refuses it, and a seeing agent that is not
         installed (or cannot be read) is a message: the editor stays. A training kept from an
@@ -270,13 +293,13 @@ class EditorActions:
             return
         g.open_scene("train", controller=controller)
 
-    def test_run_dialog(self) -> None:
+    def test_run_dialog(self: EditorActionsHost) -> None:
         """Pick a run folder to test on this maze."""
         self._pick_run(
             "Test a run on this maze: pick its folder", "cannot test on an invalid maze", self.test_run_path
         )
 
-    def test_run_path(self, path: Path) -> None:
+    def test_run_path(self: EditorActionsHost, path: Path) -> None:
         """Open the run folder ``path`` in the replay scene, testing on this maze; problems get a dialog."""
         path = Path(path)
         if path.is_file():

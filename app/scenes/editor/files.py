@@ -1,6 +1,6 @@
 """The editor's maze files: nothing unsaved is dropped without a question, shipped mazes stay as shipped.
 
-``EditorFiles`` is a mixin of ``EditorScene``. Open… over unsaved edits asks Save / Discard /
+``EditorFiles`` is a mixin of ``EditorScene`` (what it needs of the scene is ``EditorFilesHost``). Open… over unsaved edits asks Save / Discard /
 Cancel, as Restart and Quit do in the train view. The paper's mazes under
 ``saves/mazes/paper/`` ship with the program and are read-only to Save: saving onto one offers
 Save as… a new file in the user's mazes folder instead. A maze that is on disk as it is on
@@ -11,10 +11,15 @@ at the next start).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable, Protocol
 
 from app import data_root
 from sim.maze import Maze, MazeError
+
+if TYPE_CHECKING:
+    from app.core.game import Game
+    from app.scenes.editor.model import EditorModel
+    from sim.constants import Cell
 
 
 def shipped_dir() -> Path:
@@ -31,23 +36,38 @@ def is_shipped(path: str | Path) -> bool:
     return True
 
 
+class EditorFilesHost(Protocol):
+    """What ``EditorFiles`` needs of the scene it is mixed into (``EditorScene``; the app's host
+    test checks that the scene has all of it and that the mixin uses nothing else)."""
+
+    game: Game
+    model: EditorModel
+    path: Path | None
+    selected: Cell | None
+    status_problem: str | None
+    #: the maze the last autosave wrote (the scene sets it when it opens)
+    _autosaved: Maze | None
+
+    def _revalidate(self) -> None: ...
+
+
 class EditorFiles:
-    """Open… / Save… of ``EditorScene`` (needs ``game``, ``model``, ``path``, ``status_problem``)."""
+    """Open… / Save… of ``EditorScene``."""
 
     #: The editor's state when it last matched a file (opened, saved, or a fresh blank grid);
     #: ``None`` when the maze on screen was never on disk (a generated or restored maze).
     _saved_snapshot = None
 
-    def mark_saved(self) -> None:
+    def mark_saved(self: EditorFilesHost) -> None:
         """The maze on screen is now on disk as it is (or is a fresh blank grid)."""
         self._saved_snapshot = self.model.snapshot()
 
-    def has_unsaved_edits(self) -> bool:
+    def has_unsaved_edits(self: EditorFilesHost) -> bool:
         """True when the maze on screen differs from the file it came from (or was never saved)."""
         return self.model.snapshot() != self._saved_snapshot
 
     # ------------------------------------------------------------------ open
-    def open_dialog(self) -> None:
+    def open_dialog(self: EditorFilesHost) -> None:
         """Open…: pick a maze file; over unsaved edits, ask Save / Discard / Cancel first."""
         if not self.has_unsaved_edits():
             self._open_file_dialog()
@@ -64,13 +84,13 @@ class EditorFiles:
             title="Unsaved maze",
         )
 
-    def _open_file_dialog(self) -> None:
+    def _open_file_dialog(self: EditorFilesHost) -> None:
         initial = self.path if (self.path and self.path.exists()) else self.game.mazes_dir
         self.game.open_file_dialog(
             "Open a maze (.yaml)", self.open_path, initial=initial, suffixes={".yaml", ".yml"}
         )
 
-    def open_path(self, path: Path) -> None:
+    def open_path(self: EditorFilesHost, path: Path) -> None:
         """Load ``path`` into the editor (undoable); errors are shown, not raised."""
         try:
             maze = Maze.load(path)
@@ -86,14 +106,16 @@ class EditorFiles:
         self.game.notify(f"opened {path}{shipped}")
 
     # ------------------------------------------------------------------ save
-    def save_dialog(self, then: Callable[[], None] | None = None) -> None:
+    def save_dialog(self: EditorFilesHost, then: Callable[[], None] | None = None) -> None:
         """Save…: choose where to write the maze; ``then()`` runs after a successful save."""
         if self.status_problem:
             self.game.notify(f"cannot save an invalid maze: {self.status_problem}", seconds=8, error=True)
             return
         self._save_as_dialog(then, initial=self.path if self.path and not is_shipped(self.path) else None)
 
-    def _save_as_dialog(self, then: Callable[[], None] | None, initial: Path | None = None) -> None:
+    def _save_as_dialog(
+        self: EditorFilesHost, then: Callable[[], None] | None, initial: Path | None = None
+    ) -> None:
         if initial is None:
             initial = self.game.mazes_dir / f"{self.model.name}.yaml"
         self.game.open_file_dialog(
@@ -103,7 +125,7 @@ class EditorFiles:
             existing_only=False,
         )
 
-    def save_path(self, path: Path, then: Callable[[], None] | None = None) -> None:
+    def save_path(self: EditorFilesHost, path: Path, then: Callable[[], None] | None = None) -> None:
         """Write the maze to ``path`` (``.yaml`` added when missing); a shipped maze is never overwritten."""
         path = Path(path)
         if path.suffix.lower() not in (".yaml", ".yml"):
@@ -134,7 +156,7 @@ class EditorFiles:
             then()
 
     # ------------------------------------------------------------------ autosave
-    def autosave(self, saver) -> Path | None:
+    def autosave(self: EditorFilesHost, saver) -> Path | None:
         """Write the maze to ``saver``'s folder if it has unsaved edits and changed since the last autosave.
 
         An invalid maze (say, a walled-in goal half-way through an edit) could not be loaded
@@ -153,7 +175,7 @@ class EditorFiles:
     #: True when the maze autosave on disk is this editor's (written by it, or restored from it).
     owns_autosave = False
 
-    def _drop_maze_autosave(self) -> None:
+    def _drop_maze_autosave(self: EditorFilesHost) -> None:
         """The maze is on disk now: its autosave would only ask a needless question at the next start."""
         saver = self.game.autosave
         if saver is not None and self.owns_autosave:

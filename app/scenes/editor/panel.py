@@ -1,7 +1,10 @@
 """The editor's side panel: whether the maze can be trained, the tool, the selection, the colours
-and the hints (``EditorPanel`` is a mixin of ``EditorScene``)."""
+and the hints (``EditorPanel``, a mixin of ``EditorScene``; what it needs of the scene is
+``EditorPanelHost``)."""
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING, Protocol
 
 import pygame
 
@@ -15,13 +18,40 @@ from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TE
 from app.ui.wording import cell_name, count
 from sim.motions import motion_legend
 
+if TYPE_CHECKING:
+    from app.core.game import Game
+    from app.scenes.editor.model import EditorModel
+    from app.scenes.editor.search import SearchAnimation
+    from app.ui.panel import TextPanel
+    from sim.constants import Cell
+
+
+class EditorPanelHost(Protocol):
+    """What ``EditorPanel`` needs of the scene it is mixed into (``EditorScene``; the app's host
+    test checks that the scene has all of it and that the mixin uses nothing else)."""
+
+    game: Game
+    model: EditorModel
+    panel: TextPanel
+    panel_rect: pygame.Rect
+    #: where the panel's text starts, below the tool palette
+    panel_text_top: int
+    status_problem: str | None
+    status_path: list[Cell] | None
+    search: SearchAnimation | None
+    tool: str
+    motion: str
+    selected: Cell | None
+    hover: Cell | None
+
+    @property
+    def projector(self) -> bool: ...
+
 
 class EditorPanel:
-    """Draws the panel below the tool palette (needs ``game``, ``model``, ``panel``, ``panel_rect``,
-    ``panel_text_top``, ``status_problem``, ``status_path``, ``search``, ``tool``, ``motion``,
-    ``selected``, ``hover``)."""
+    """Draws the panel below the tool palette."""
 
-    def _draw_panel(self, surface: pygame.Surface) -> None:
+    def _draw_panel(self: EditorPanelHost, surface: pygame.Surface) -> None:
         g, m, t = self.game, self.model, self.panel
         head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
         draw_panel(surface, self.panel_rect)

@@ -10,11 +10,17 @@ The whole search takes about ``SEARCH_SECONDS`` whatever the maze's size; an edi
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Protocol
+
 import pygame
 
 from app.ui.maze_view import SHORTEST, Viewport
 from app.ui.wording import count
 from sim.astar import search_trace
+
+if TYPE_CHECKING:
+    from app.core.game import Game
+    from app.scenes.editor.model import EditorModel
 
 #: Seconds the animation takes for a whole search (slower steps on small mazes, at most ``MAX_RATE``).
 SEARCH_SECONDS = 8.0
@@ -102,13 +108,22 @@ class SearchAnimation:
         )
 
 
+class EditorSearchHost(Protocol):
+    """What ``EditorSearch`` needs of the scene it is mixed into (``EditorScene``; the app's host
+    test checks that the scene has all of it and that the mixin uses nothing else)."""
+
+    game: Game
+    model: EditorModel
+    status_problem: str | None
+
+
 class EditorSearch:
-    """The editor's side of the animation (a mixin of ``EditorScene``: needs ``game``, ``model``,
-    ``status_problem``): the toggle, and the search kept in step with the maze being edited."""
+    """The editor's side of the animation (a mixin of ``EditorScene``, whose needs are
+    ``EditorSearchHost``): the toggle, and the search kept in step with the maze being edited."""
 
     search: SearchAnimation | None = None
 
-    def toggle_search(self) -> None:
+    def toggle_search(self: EditorSearchHost) -> None:
         """S / the "A* search" button: start or stop the animation (an invalid maze says why not)."""
         if self.search is not None:
             self.search = None
@@ -121,7 +136,7 @@ class EditorSearch:
         if button is not None:
             button.select() if self.search is not None else button.unselect()
 
-    def update_search(self, dt: float) -> None:
+    def update_search(self: EditorSearchHost, dt: float) -> None:
         """Advance the animation; an edit starts it again on the new maze, an invalid one stops it."""
         if self.search is None:
             return

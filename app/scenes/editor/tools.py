@@ -1,8 +1,10 @@
 """The editor's mouse: painting with the tool, dragging the start, the goal and obstacles, and
-the motion menu (``EditorTools`` is a mixin of ``EditorScene``: it needs ``game``, ``model``,
-``maze_rect``, ``viewport``, ``motion_menu`` and ``_changed``)."""
+the motion menu (``EditorTools``, a mixin of ``EditorScene``; what it needs of the scene is
+``EditorToolsHost``)."""
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING, Protocol, TypeVar
 
 import pygame
 import pygame_gui
@@ -12,6 +14,14 @@ from app.scenes.editor.model import bresenham
 from app.ui.forms import WideDropDown
 from sim.constants import Cell
 from sim.motions import MOTIONS
+
+if TYPE_CHECKING:
+    from app.core.game import Game
+    from app.scenes.editor.model import EditorModel
+    from app.ui.maze_view import Viewport
+    from app.ui.panel import TextPanel
+
+_Widget = TypeVar("_Widget")
 
 #: The motion menu: one entry per motion of ``sim.motions.MOTIONS``, each starting like the
 #: letter drawn on its obstacles (R, P, F, ...).
@@ -23,17 +33,45 @@ MOTION_LABELS = {
 }
 
 
-class EditorTools:
-    """Left-drag paints with the current tool, right-drag erases; S, G and obstacles are dragged
-    (the state is the scene's: ``tool``, ``motion``, ``selected``, ``stroke``, ``last_cell``,
-    ``hover``, ``drag``)."""
+class EditorToolsHost(Protocol):
+    """What ``EditorTools`` needs of the scene it is mixed into (``EditorScene``; the app's host
+    test checks that the scene has all of it and that the mixin uses nothing else). The tools'
+    state is the scene's: the panel and the keys read it too."""
 
-    def set_tool(self, tool: str) -> None:
+    game: Game
+    model: EditorModel
+    panel: TextPanel
+    maze_rect: pygame.Rect
+    motion_menu: WideDropDown
+    tool: str
+    motion: str
+    selected: Cell | None
+    #: the mouse button of the stroke in progress, and the cell it last painted
+    stroke: int | None
+    last_cell: Cell | None
+    hover: Cell | None
+    #: what is being dragged: 'start', 'goal' or an obstacle's cell
+    drag: str | Cell | None
+    active: bool
+    _widgets: list
+
+    @property
+    def viewport(self) -> Viewport: ...
+
+    def add(self, widget: _Widget) -> _Widget: ...
+
+    def _changed(self) -> None: ...
+
+
+class EditorTools:
+    """Left-drag paints with the current tool, right-drag erases; S, G and obstacles are dragged."""
+
+    def set_tool(self: EditorToolsHost, tool: str) -> None:
         """Choose the left-button tool."""
         self.tool = tool
         self.update_tool_buttons()
 
-    def update_tool_buttons(self) -> None:
+    def update_tool_buttons(self: EditorToolsHost) -> None:
         """Show the current tool as pressed."""
         for tool, button in getattr(self, "tool_buttons", {}).items():
             if tool == self.tool:
@@ -41,12 +79,12 @@ class EditorTools:
             else:
                 button.unselect()
 
-    def motion_widget(self, motion: str, rect) -> WideDropDown:
+    def motion_widget(self: EditorToolsHost, motion: str, rect) -> WideDropDown:
         """The motion menu showing ``motion``, in ``rect``."""
         labels = [MOTION_LABELS[m] for m in MOTIONS]
         return self.add(WideDropDown(labels, MOTION_LABELS[motion], rect, self.game.manager))
 
-    def apply_tool(self, cell: Cell, button: int) -> bool:
+    def apply_tool(self: EditorToolsHost, cell: Cell, button: int) -> bool:
         """Apply the tool of ``button`` (1 left, 3 right) to ``cell``; True if the maze changed."""
         m = self.model
         if button == 3:
@@ -83,7 +121,7 @@ class EditorTools:
             return changed
         return False
 
-    def _start_drag(self, cell: Cell) -> bool:
+    def _start_drag(self: EditorToolsHost, cell: Cell) -> bool:
         """A left press on the start, the goal or an obstacle picks it up (not with Erase or Waypoint)."""
         m = self.model
         if self.tool in ("erase", "waypoint"):
@@ -101,7 +139,7 @@ class EditorTools:
         m.begin()  # the whole drag is one undo step
         return True
 
-    def _drag_to(self, cell: Cell) -> None:
+    def _drag_to(self: EditorToolsHost, cell: Cell) -> None:
         """Move what is dragged onto ``cell`` when it is free (walls are never erased by a drag)."""
         m = self.model
         if not m.free(cell):
@@ -114,7 +152,7 @@ class EditorTools:
             self.drag = self.selected = cell
         self._changed()
 
-    def choose_motion(self, motion: str) -> None:
+    def choose_motion(self: EditorToolsHost, motion: str) -> None:
         """The motion menu: what new obstacles get; the selected obstacle follows only when it stays
         valid (a patrol needs waypoints: it becomes one with the Waypoint tool, never without them)."""
         self.motion = motion
@@ -135,7 +173,7 @@ class EditorTools:
         self._changed()
         self.game.notify(f"the selected obstacle is now {MOTION_LABELS[motion]}")
 
-    def _show_motion(self, motion: str) -> None:
+    def _show_motion(self: EditorToolsHost, motion: str) -> None:
         self.motion = motion
         if self.active:
             self.motion_menu.kill()
@@ -143,7 +181,7 @@ class EditorTools:
             self._widgets.remove(self.motion_menu)
             self.motion_menu = self.motion_widget(motion, rect)
 
-    def _stroke_to(self, cell: Cell) -> None:
+    def _stroke_to(self: EditorToolsHost, cell: Cell) -> None:
         cells = [cell] if self.last_cell is None else bresenham(self.last_cell, cell)
         painting = self.stroke == 3 or self.tool in ("wall", "erase")
         changed = False
@@ -153,7 +191,7 @@ class EditorTools:
         if changed:
             self._changed()
 
-    def mouse_event(self, event, consumed: bool) -> bool:
+    def mouse_event(self: EditorToolsHost, event, consumed: bool) -> bool:
         """The motion menu, painting, dragging and the panel's wheel; True when ``event`` was one."""
         if event.type == pygame_gui.UI_DROP_DOWN_MENU_CHANGED and event.ui_element is self.motion_menu:
             self.choose_motion({v: k for k, v in MOTION_LABELS.items()}.get(event.text, "random_walk"))
@@ -183,7 +221,7 @@ class EditorTools:
             return False
         return True
 
-    def _press(self, event) -> None:
+    def _press(self: EditorToolsHost, event) -> None:
         """A press on the maze starts a drag (left, on S, G or an obstacle) or a stroke."""
         if self.stroke is None and self.drag is None and self.maze_rect.collidepoint(event.pos):
             cell = self.viewport.cell_at(event.pos)

@@ -1,7 +1,10 @@
-"""The replay scene's side panel above the episode table (``ReplayPanel`` is a mixin of
-``ReplayScene``)."""
+"""The replay scene's side panel above the episode table (``ReplayPanel``, a mixin of
+``ReplayScene``; what it needs of the scene is ``ReplayPanelHost``)."""
 
 from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
 
 import pygame
 
@@ -11,20 +14,66 @@ from app.ui.text import fit_text
 from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
 from app.ui.wording import REASONS, REASONS_SHORT, algo_name, algo_short
 
+if TYPE_CHECKING:
+    from agents.runs.folder import LoadedRun
+    from app.core.game import Game
+    from app.ui.panel import TextPanel
+    from sim.constants import Cell
+    from sim.maze import Maze
+
 PLAY_SPEEDS = (2, 5, 10, 20, 40)
 
 
-class ReplayPanel:
-    """The run's name, the test summary, the episode being replayed and the legend (needs ``game``,
-    ``panel``, ``panel_rect``, ``panel_text_rect``, ``run``, ``maze``, ``episodes``, ``summary``...)."""
+class ReplayPanelHost(Protocol):
+    """What ``ReplayPanel`` needs of the scene it is mixed into (``ReplayScene``; the app's host
+    test checks that the scene has all of it and that the mixin uses nothing else)."""
 
-    def _draw_panel(self, surface: pygame.Surface) -> None:
+    game: Game
+    panel: TextPanel
+    panel_rect: pygame.Rect
+    panel_text_rect: pygame.Rect
+    run: LoadedRun
+    run_dir: Path
+    #: the maze the tests run on, and its shortest path
+    maze: Maze
+    shortest: list[Cell]
+    #: the family a multi-maze run was trained on (None: one maze)
+    family_spec: str | None
+    episodes: list[dict]
+    summary: dict | None
+    goal_rate: float
+    saved_note: str
+    #: the episode replayed (an index into ``episodes``), the step shown, the playback speed's index
+    selected: int
+    t: int
+    play_speed: int
+
+    @property
+    def projector(self) -> bool: ...
+
+    @property
+    def on_own_maze(self) -> bool: ...
+
+    @property
+    def testing(self) -> bool: ...
+
+    @property
+    def episode(self) -> dict | None: ...
+
+    @property
+    def length(self) -> int: ...
+
+
+class ReplayPanel:
+    """The run's name, the test summary, the episode being replayed and the legend."""
+
+    def _draw_panel(self: ReplayPanelHost, surface: pygame.Surface) -> None:
         draw_panel(surface, self.panel_rect)
         self.panel.begin(self.panel_text_rect)
         self._fill_panel()
         self.panel.draw(surface, background=False)
 
-    def _fill_panel(self) -> None:
+    def _fill_panel(self: ReplayPanelHost) -> None:
         """What a class looks for first (the run, the test goal rate, how the episode shown ends),
         then the rest, which scrolls when the column is short (``essential_height``)."""
         g, t = self.game, self.panel

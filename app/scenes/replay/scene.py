@@ -78,6 +78,7 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
         self._error: str | None = None
         self.panel = TextPanel(game.text, game.px(12))
         self.saved_note = "from test.json in the run folder"
+        self.goal_rate = 0.0  # ReplayTests._summarise sets it with the episodes
         try:
             recorded = read_test_episodes(self.run_dir) if self.maze is self.run.maze else []
             if recorded and all(e.get("path") for e in recorded):

@@ -1,27 +1,67 @@
 """The replay scene's test episodes: run on a worker thread so the window stays live, then kept
-in the run folder (``ReplayTests`` is a mixin of ``ReplayScene``: it needs ``game``, ``run``,
-``run_dir``, ``maze``, ``entries``, ``n_episodes``, ``test_seed``, ``on_own_maze`` and ``select``)."""
+in the run folder (``ReplayTests``, a mixin of ``ReplayScene``; what it needs of the scene is
+``ReplayTestsHost``)."""
 
 from __future__ import annotations
 
 import threading
+from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
 
 from agents.errors import AgentError
 from agents.runs.evaluate import evaluate, write_test_json
 from app.ui.dialogs import app_wording
 
+if TYPE_CHECKING:
+    from pygame_gui.elements import UITextEntryLine
+
+    from agents.runs.evaluate import EvaluationResult
+    from agents.runs.folder import LoadedRun
+    from app.core.game import Game
+    from sim.maze import Maze
+
 MAX_TEST_EPISODES = 1000
+
+
+class ReplayTestsHost(Protocol):
+    """What ``ReplayTests`` needs of the scene it is mixed into (``ReplayScene``; the app's host
+    test checks that the scene has all of it and that the mixin uses nothing else)."""
+
+    game: Game
+    active: bool
+    run: LoadedRun
+    run_dir: Path
+    #: the maze the tests run on
+    maze: Maze
+    #: the Episodes and Seed entries, and their values while the scene is not on screen
+    entries: dict[str, UITextEntryLine]
+    n_episodes: str
+    test_seed: str
+    #: the results, what the panel says of where they were kept
+    episodes: list[dict]
+    summary: dict | None
+    goal_rate: float
+    saved_note: str
+    #: the worker thread and what it leaves (the scene starts them empty)
+    _thread: threading.Thread | None
+    _result: EvaluationResult | None
+    _error: str | None
+
+    @property
+    def on_own_maze(self) -> bool: ...
+
+    def select(self, index: int, from_table: bool = False) -> None: ...
 
 
 class ReplayTests:
     """Run tests: N episodes with epsilon 0 and no A*, the results saved as test.json."""
 
     @property
-    def testing(self) -> bool:
+    def testing(self: ReplayTestsHost) -> bool:
         """True while test episodes run."""
         return self._thread is not None
 
-    def run_tests(self) -> None:
+    def run_tests(self: ReplayTestsHost) -> None:
         """Run N test episodes (epsilon 0, no A*) on a worker thread."""
         if self.testing:
             return
@@ -60,13 +100,13 @@ class ReplayTests:
         self._thread = threading.Thread(target=work, name="replay-tests", daemon=True)
         self._thread.start()
 
-    def wait_for_tests(self, timeout: float = 60.0) -> None:
+    def wait_for_tests(self: ReplayTestsHost, timeout: float = 60.0) -> None:
         """Block until the test thread is done (tests, the benchmark)."""
         if self._thread is not None:
             self._thread.join(timeout)
         self._collect()
 
-    def _collect(self) -> None:
+    def _collect(self: ReplayTestsHost) -> None:
         if self._thread is None or self._thread.is_alive():
             return
         self._thread = None
@@ -79,7 +119,7 @@ class ReplayTests:
         self._save_results()
         self.select(0)
 
-    def _save_results(self) -> None:
+    def _save_results(self: ReplayTestsHost) -> None:
         """Keep the tests: ``test.json`` and ``test_episodes.json`` in the run folder (atomic writes).
 
         Tests on another maze (the editor's) are not the run's own results and are not written."""
@@ -95,6 +135,6 @@ class ReplayTests:
         self.saved_note = "saved to test.json and test_episodes.json"
         self.game.notify(f"test results saved in {self.run_dir}")
 
-    def _summarise(self) -> None:
+    def _summarise(self: ReplayTestsHost) -> None:
         goals = sum(e["reason"] == "goal" for e in self.episodes)
         self.goal_rate = goals / len(self.episodes) if self.episodes else 0.0

@@ -1,9 +1,11 @@
 """Maze families for the train scene: a spec or a folder (within the app's size limit), the
-measured recipe for unseen mazes, and the switch to a family after saying how long it takes here."""
+measured recipe for unseen mazes, and the switch to a family after saying how long it takes here
+(``TrainFamily``, a mixin of ``TrainScene``; what it needs of the scene is ``TrainFamilyHost``)."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Callable, Protocol
 
 import numpy as np
 
@@ -11,6 +13,10 @@ from agents.learning.config import AgentConfig
 from agents.learning.presets import preset_settings
 from app.scenes.train.controller import WINDOW
 from sim.maze import Maze, MazeError
+
+if TYPE_CHECKING:
+    from app.core.game import Game
+    from app.scenes.train.controller import TrainController
 
 #: The family spec the settings start with.
 DEFAULT_FAMILY = "random:10x10:count=200:seed=0"
@@ -89,11 +95,30 @@ def duration_text(seconds: float) -> str:
     return f"about {hours} h {minutes} min" if hours else f"about {minutes} min"
 
 
-class TrainFamily:
-    """The train scene's maze family (a mixin of ``TrainScene``: needs ``controller``, ``guard``,
-    ``restart``, ``family_text``): switch to it after saying how long it takes here, or back."""
+class TrainFamilyHost(Protocol):
+    """What ``TrainFamily`` needs of the scene it is mixed into (``TrainScene``; the app's host
+    test checks that the scene has all of it and that the mixin uses nothing else)."""
 
-    def use_family(self, spec: str | None) -> bool:
+    game: Game
+    controller: TrainController
+    #: the family spec in the settings (the one to switch to)
+    family_text: str
+
+    @property
+    def algo(self) -> str: ...
+
+    @property
+    def family(self) -> list[Maze] | None: ...
+
+    def guard(self, what: str, action: Callable[[], None]) -> None: ...
+
+    def restart(self, algo: str | None = None, config: AgentConfig | None = None) -> None: ...
+
+
+class TrainFamily:
+    """The train scene's maze family: switch to it after saying how long it takes here, or back."""
+
+    def use_family(self: TrainFamilyHost, spec: str | None) -> bool:
         """Train on the maze family ``spec`` (``None``: on the one maze again), after asking; a bad spec is shown."""
         c = self.controller
         if spec is None:
@@ -112,7 +137,7 @@ class TrainFamily:
         self._ask_family_length(family, spec)
         return True
 
-    def _ask_family_length(self, family: list[Maze], spec: str) -> None:
+    def _ask_family_length(self: TrainFamilyHost, family: list[Maze], spec: str) -> None:
         """The family's recipe takes hours: say how many here (measured), and offer a tenth of it."""
         c, config = self.controller, family_config(self.algo)
         per_episode = float(np.mean(c.steps[-WINDOW:])) if c.steps else None
@@ -151,6 +176,6 @@ class TrainFamily:
             title="Train on the family",
         )
 
-    def toggle_family(self) -> None:
+    def toggle_family(self: TrainFamilyHost) -> None:
         """Train on the family in the settings, or back on the one maze."""
         self.use_family(None if self.family else self.family_text)

@@ -1,4 +1,5 @@
-"""The train scene's Settings… window and the one-click fix (a mixin of ``TrainScene``).
+"""The train scene's Settings… window and the one-click fix (``TrainSettings``, a mixin of
+``TrainScene``; what it needs of the scene is ``TrainSettingsHost``).
 
 Settings… has two pages, every setting a teacher changes with its default; "Train with these
 settings" applies both pages after asking. The form shows p as the slider set it, so the
@@ -7,7 +8,7 @@ change that addresses what the network alone does (``agents.learning.diagnosis``
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import TYPE_CHECKING, Callable, Protocol
 
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
@@ -16,6 +17,12 @@ from agents.learning.presets import preset_config, preset_settings
 from app.scenes.train.family import DEFAULT_FAMILY
 from app.ui.forms import Field, FormWindow
 from app.ui.wording import SEEING_FIX, SETTING_LABELS, setting_text
+
+if TYPE_CHECKING:
+    from agents.learning.trainer import RunState
+    from app.core.game import Game
+    from app.scenes.train.controller import TrainController
+    from sim.maze import Maze
 
 #: Episodes "Train N more" adds by default.
 MORE_EPISODES = 500
@@ -42,15 +49,52 @@ def teacher_settings() -> list[tuple[str, str]]:
     return list(TEACHER_SETTINGS)
 
 
-class TrainSettings:
-    """``open_settings`` and the form's actions (needs the scene's ``controller``, ``config``, ``run``)."""
+class TrainSettingsHost(Protocol):
+    """What ``TrainSettings`` needs of the scene it is mixed into (``TrainScene``; the app's host
+    test checks that the scene has all of it and that the mixin uses nothing else)."""
 
-    def apply_fix(self) -> None:
+    game: Game
+    controller: TrainController
+    #: the family spec in the settings, what "Train N more" adds, the other page's edits
+    family_text: str
+    more_episodes: int
+    settings_draft: dict[str, str]
+    #: what the fix button does (set where the panel places it)
+    fix_action: Callable[[], None] | None
+
+    @property
+    def algo(self) -> str: ...
+
+    @property
+    def config(self) -> AgentConfig: ...
+
+    @property
+    def run(self) -> RunState: ...
+
+    @property
+    def family(self) -> list[Maze] | None: ...
+
+    @property
+    def more_label(self) -> str: ...
+
+    def guard(self, what: str, action: Callable[[], None]) -> None: ...
+
+    def restart(self, algo: str | None = None, config: AgentConfig | None = None) -> None: ...
+
+    def toggle_family(self) -> None: ...
+
+    def train_more(self) -> None: ...
+
+
+class TrainSettings:
+    """``open_settings`` and the form's actions."""
+
+    def apply_fix(self: TrainSettingsHost) -> None:
         """The fix button: what ``fix_offer`` offered when the panel last placed it."""
         if self.fix_action is not None:
             self.fix_action()
 
-    def fix_offer(self, found: Diagnosis) -> tuple[str, Callable[[], None]] | None:
+    def fix_offer(self: TrainSettingsHost, found: Diagnosis) -> tuple[str, Callable[[], None]] | None:
         """The one-click fix for what the network alone does (``found``): the agent that sees
         (the classroom preset) for a network that cannot see the obstacle it runs into; the
         classroom settings for a blocked move or a loop when the run lacks them, else the move
@@ -70,12 +114,12 @@ class TrainSettings:
         return label, lambda: self.guard(label, lambda: self.restart(config=config))
 
     @property
-    def live_config(self) -> AgentConfig:
+    def live_config(self: TrainSettingsHost) -> AgentConfig:
         """The run's settings as they are now: p as the slider set it (one place for p)."""
         p = self.run.guidance_p
         return self.config if p == self.config.guidance_p else self.config.replace(guidance_p=p)
 
-    def open_settings(self, page: str = "agent") -> None:
+    def open_settings(self: TrainSettingsHost, page: str = "agent") -> None:
         """The settings window, two pages: the agent's settings with their defaults, and the tests and
         mazes; "Train with these settings" applies both pages."""
         defaults = AgentConfig.for_algo(self.algo)
@@ -124,18 +168,18 @@ class TrainSettings:
             )
         )
 
-    def _switch_page(self, values: dict[str, str], page: str) -> None:
+    def _switch_page(self: TrainSettingsHost, values: dict[str, str], page: str) -> None:
         self.settings_draft.update(values)
         self.open_settings(page)
 
-    def _drop_draft(self, values: dict[str, str]) -> None:
+    def _drop_draft(self: TrainSettingsHost, values: dict[str, str]) -> None:
         self.settings_draft = {}
 
-    def _family_from_form(self, values: dict[str, str]) -> None:
+    def _family_from_form(self: TrainSettingsHost, values: dict[str, str]) -> None:
         self.family_text = values.get("family", self.family_text).strip() or DEFAULT_FAMILY
         self.toggle_family()
 
-    def settings_from(self, values: dict[str, str]) -> tuple[AgentConfig, int, int, int]:
+    def settings_from(self: TrainSettingsHost, values: dict[str, str]) -> tuple[AgentConfig, int, int, int]:
         """(config, eval every, eval episodes, more) from the form's text; ``AgentError`` / ``ValueError`` when bad."""
         changes = {}
         for key, _ in teacher_settings():
@@ -156,7 +200,7 @@ class TrainSettings:
             )
         return self.config.replace(**changes), every, episodes, more
 
-    def apply_settings(self, values: dict[str, str]):
+    def apply_settings(self: TrainSettingsHost, values: dict[str, str]):
         """Train: check the settings, then (after asking) a new run with them; a bad value keeps the window open."""
         c, config = self.controller, self.live_config
         values = (
