@@ -343,7 +343,7 @@ def test_at_1x_live_training_keeps_the_q_values_and_reward_terms_in_view(tmp_pat
     from app.commands.gui import window_size_for
     from app.core.game import Game
     from app.scenes.train import TrainScene
-    from app.scenes.train.panel import TERM_LABELS
+    from app.scenes.train.readout import TERM_LABELS
 
     torch.set_num_threads(1)
     game = Game(size=window_size_for(screen), autosave_dir=None)
