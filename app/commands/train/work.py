@@ -1,8 +1,14 @@
-"""``train MAZE --algo NAME --episodes N --seed S --out DIR`` and ``train --resume DIR``."""
+"""``train MAZE --algo NAME --episodes N --seed S --out DIR`` and ``train --resume DIR``.
+
+``run`` checks the options, lets one builder plan the run (a new one on a maze, from scratch
+or ``--init-from`` another run; a new one on a maze family; ``--resume``; ``--restart``) and
+executes the plan: train, test, print the summary.
+"""
 
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 from agents.learning.algorithms import is_dqn, listed
@@ -183,8 +189,37 @@ def _refuse_run_settings(args) -> None:
         )
 
 
+@dataclass
+class Plan:
+    """What one ``train`` command does: the run to train, whether it continues from the
+    checkpoint in ``DIR/checkpoint/``, and for a new run the folder it starts from."""
+
+    spec: RunSpec
+    resume: bool = False
+    init_from: Path | None = None
+    """A new run's ``--init-from`` (or its preset's start): copied into ``DIR/start/`` first."""
+    test_only: bool = False
+    """The run trained but stopped during its test: only the test is left to run."""
+
+
 def run(args) -> int:
     """Train one run on one maze with a progress bar, then test it and print the summary."""
+    _check_options(args)
+    if args.resume:
+        out = Path(args.resume)
+        with FolderLock(out):  # before looking inside: a second process on this folder is refused here
+            plan = _restart_plan(args, out) if getattr(args, "restart", False) else _resume_plan(args, out)
+            return _finish_test(out, plan.spec) if plan.test_only else _execute(args, plan)
+    plan = _family_plan(args) if args.mazes else _maze_plan(args)
+    with FolderLock(plan.spec.out_dir):
+        _begin_new_run(plan)
+        return _execute(args, plan)
+
+
+def _check_options(args) -> None:
+    """The refusals every kind of run shares, before anything is read or written: settings
+    given with ``--resume``, a folder that holds no run, the test and checkpoint options,
+    ``--restart`` without ``--resume``. Fills in the seed and the test options left out."""
     if args.resume:
         _refuse_run_settings(args)
         read_run_yaml(Path(args.resume))  # not a run: refused before the lock leaves a .lock in it
@@ -197,103 +232,152 @@ def run(args) -> int:
         raise UserError("--checkpoint-every must be at least 1")
     if args.eval_every < 0 or not 1 <= args.eval_episodes <= 1000:
         raise UserError("--eval-every must be 0 (off) or more, --eval-episodes between 1 and 1000")
-    resume = False
-    restart = getattr(args, "restart", False)
-    if restart and not args.resume:
+    if getattr(args, "restart", False) and not args.resume:
         raise UserError("--restart goes with --resume DIR: it trains the run in DIR again from episode 0")
-    if args.resume:
-        out = Path(args.resume)
-    else:
-        family = None
-        if args.mazes:
-            if args.maze:
-                raise UserError("give either a maze file or --mazes SPEC, not both")
-            family = parse_family(args.mazes)
-            if args.obs is None:
-                args.obs = "local"  # a family needs the maze-independent observation
-        elif not args.maze:
-            raise UserError(
-                "train needs a maze file (python main.py train MAZE --algo ddqna) or --mazes SPEC"
-            )
-        maze = family[0] if family else Maze.load(args.maze)
-        config = config_from_args(args)
-        if family and not is_dqn(config.algo):
-            raise UserError(f"--mazes trains {listed('dqn')}, not {config.algo}")
-        if family and config.obs != "local":
-            raise UserError("--mazes needs --obs local: position observations tie a policy to one maze")
-        check_training_memory([config], shapes=[maze.shape])
-        out = (
-            Path(args.out)
-            if args.out
-            else default_run_dir("family" if family else maze.name, config.algo, args.seed)
-        )
-        # A family run tests on its own mazes only if asked: generalisation is `test --mazes`.
-        spec = RunSpec(
-            maze=maze,
-            config=config,
-            seed=args.seed,
-            out_dir=out,
-            test_episodes=0 if family else args.test_episodes,
-            family=family,
-            family_spec=args.mazes,
-            eval_every=args.eval_every,
-            eval_episodes=args.eval_episodes,
-        )
-        if not args.init_from and not family and getattr(args, "preset", None):
-            from agents.runs.shipped import preset_start, start_of
 
-            start = preset_start(args.preset)  # the classroom agent starts from the seeing agent
-            args.init_from = str(start) if start is not None and start_of(config) == start else None
-        if args.init_from:
-            if family:
-                raise UserError("--init-from starts one maze's run from another's; it does not take --mazes")
-            start_from_run(spec, Path(args.init_from))
-    with FolderLock(out):  # before looking inside: a second process on this folder is refused here
-        if args.resume and restart:
-            spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes, restart=True)
-            check_training_memory([spec.config], shapes=[spec.maze.shape])
-            if spec.started_from:  # from the very start it began from, kept in DIR/start/
-                start_again(spec, out)
-            _clear_outputs(out)
-            # its fingerprint and testing as this part trains them, should it be stopped again
-            write_run_header(spec)
-            print(f"{printable(out)}: training again from episode 0 with its run.yaml")
-        elif args.resume:
-            spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes)
-            check_training_memory([spec.config], shapes=[spec.maze.shape])
-            if (out / "train.json").is_file() and (out / "model.pt").is_file():
-                return _finish_test(out, spec)
-            resume = (out / "checkpoint" / CHECKPOINT_NAME).exists()
-            if not resume and spec.started_from:
-                start_again(spec, out)
-            if not resume:  # stopped before its first checkpoint: start over, as its run.yaml says
-                print(f"{printable(out)}: no checkpoint yet; training again from episode 0 with its run.yaml")
-        else:
-            if (out / "run.yaml").exists():
-                raise UserError(
-                    f"{printable(out)}: already holds a run; choose another --out, continue it with "
-                    f"--resume {printable(out)}, or train it again from the start with --resume {printable(out)} --restart"
-                )
-            if args.init_from:  # the start's copy first: run.yaml marks the run as there
-                keep_start(spec, Path(args.init_from), out)
-            write_run_header(spec)
-        progress = EpisodeProgress(
-            spec.config.episodes, f"{spec.config.algo} {printable(spec.maze.name)}", disable=args.quiet
+
+def _new_spec(args, maze: Maze, config, family: list[Maze] | None = None) -> RunSpec:
+    """A new run's spec: in ``--out``, else in a fresh folder under ``saves/runs/``."""
+    out = (
+        Path(args.out)
+        if args.out
+        else default_run_dir("family" if family else maze.name, config.algo, args.seed)
+    )
+    # A family run tests on its own mazes only if asked: generalisation is `test --mazes`.
+    return RunSpec(
+        maze=maze,
+        config=config,
+        seed=args.seed,
+        out_dir=out,
+        test_episodes=0 if family else args.test_episodes,
+        family=family,
+        family_spec=args.mazes,
+        eval_every=args.eval_every,
+        eval_episodes=args.eval_episodes,
+    )
+
+
+def _family_plan(args) -> Plan:
+    """``--mazes SPEC``: a new DQN-family run on a maze family, from scratch."""
+    if args.maze:
+        raise UserError("give either a maze file or --mazes SPEC, not both")
+    family = parse_family(args.mazes)
+    if args.obs is None:
+        args.obs = "local"  # a family needs the maze-independent observation
+    config = config_from_args(args)
+    if not is_dqn(config.algo):
+        raise UserError(f"--mazes trains {listed('dqn')}, not {config.algo}")
+    if config.obs != "local":
+        raise UserError("--mazes needs --obs local: position observations tie a policy to one maze")
+    check_training_memory([config], shapes=[family[0].shape])
+    spec = _new_spec(args, family[0], config, family)
+    if args.init_from:
+        raise UserError("--init-from starts one maze's run from another's; it does not take --mazes")
+    return Plan(spec)
+
+
+def _maze_plan(args) -> Plan:
+    """``MAZE``: a new run on one maze, from scratch or, with ``--init-from`` (or a preset that
+    starts from a shipped agent), from another run."""
+    if not args.maze:
+        raise UserError("train needs a maze file (python main.py train MAZE --algo ddqna) or --mazes SPEC")
+    maze = Maze.load(args.maze)
+    config = config_from_args(args)
+    check_training_memory([config], shapes=[maze.shape])
+    spec = _new_spec(args, maze, config)
+    start = args.init_from or _preset_start(args, config)
+    return _init_from_plan(spec, Path(start)) if start else Plan(spec)
+
+
+def _preset_start(args, config) -> str | None:
+    """The shipped run a ``--preset`` starts from (the classroom agent starts from the seeing
+    agent), when these settings are still that preset's; else None."""
+    if not getattr(args, "preset", None):
+        return None
+    from agents.runs.shipped import preset_start, start_of
+
+    start = preset_start(args.preset)
+    return str(start) if start is not None and start_of(config) == start else None
+
+
+def _init_from_plan(spec: RunSpec, source: Path) -> Plan:
+    """The paper's sequential protocol: ``spec`` starts from the run in ``source`` (checked
+    here, before the run's folder is made)."""
+    start_from_run(spec, source)
+    return Plan(spec, init_from=source)
+
+
+def _begin_new_run(plan: Plan) -> None:
+    """Inside the new run's folder lock: refuse a folder that holds a run, keep the copy of the
+    start, write ``run.yaml``."""
+    out = plan.spec.out_dir
+    if (out / "run.yaml").exists():
+        raise UserError(
+            f"{printable(out)}: already holds a run; choose another --out, continue it with "
+            f"--resume {printable(out)}, or train it again from the start with --resume {printable(out)} --restart"
         )
-        try:
-            summary = _train(spec, progress, resume, args.checkpoint_every)
-        except Interrupted as exc:
-            if "--resume" in str(exc):
-                raise
-            if not (out / "run.yaml").is_file():
-                raise Interrupted(f"{exc}; nothing was trained yet: run the same command again") from None
-            if not is_dqn(spec.config.algo):  # SB3 runs keep no checkpoint: they start over
-                raise Interrupted(
-                    f"{exc}; train it again from the start with: python main.py train --resume {out} --restart"
-                ) from None
-            # stopped while writing or testing: whatever is on disk is whole, and --resume finishes it
-            raise Interrupted(f"{exc}; continue with: python main.py train --resume {out}") from None
-        finally:
-            progress.close()
-        _print_result(out, summary)
+    if plan.init_from:  # the start's copy first: run.yaml marks the run as there
+        keep_start(plan.spec, plan.init_from, out)
+    write_run_header(plan.spec)
+
+
+def _resume_plan(args, out: Path) -> Plan:
+    """``--resume DIR``: continue the run in ``out`` from its checkpoint; without one, train it
+    again from episode 0 as its ``run.yaml`` says; a run that trained but was stopped during
+    its test has only its test left."""
+    spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes)
+    check_training_memory([spec.config], shapes=[spec.maze.shape])
+    if (out / "train.json").is_file() and (out / "model.pt").is_file():
+        return Plan(spec, test_only=True)
+    if (out / "checkpoint" / CHECKPOINT_NAME).exists():
+        return Plan(spec, resume=True)
+    if spec.started_from:
+        start_again(spec, out)
+    print(f"{printable(out)}: no checkpoint yet; training again from episode 0 with its run.yaml")
+    return Plan(spec)
+
+
+def _restart_plan(args, out: Path) -> Plan:
+    """``--resume DIR --restart``: train the run in ``out`` again from episode 0 with its
+    ``run.yaml`` (any algorithm), its results and checkpoint removed first."""
+    spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes, restart=True)
+    check_training_memory([spec.config], shapes=[spec.maze.shape])
+    if spec.started_from:  # from the very start it began from, kept in DIR/start/
+        start_again(spec, out)
+    _clear_outputs(out)
+    # its fingerprint and testing as this part trains them, should it be stopped again
+    write_run_header(spec)
+    print(f"{printable(out)}: training again from episode 0 with its run.yaml")
+    return Plan(spec)
+
+
+def _execute(args, plan: Plan) -> int:
+    """Train the planned run with a progress bar, then print its summary; an interrupt says
+    in one line how to go on."""
+    spec = plan.spec
+    progress = EpisodeProgress(
+        spec.config.episodes, f"{spec.config.algo} {printable(spec.maze.name)}", disable=args.quiet
+    )
+    try:
+        summary = _train(spec, progress, plan.resume, args.checkpoint_every)
+    except Interrupted as exc:
+        if "--resume" in str(exc):
+            raise
+        raise _interrupt_advice(exc, spec) from None
+    finally:
+        progress.close()
+    _print_result(spec.out_dir, summary)
     return 0
+
+
+def _interrupt_advice(exc: Interrupted, spec: RunSpec) -> Interrupted:
+    """The interrupt's line with what to run next."""
+    out = spec.out_dir
+    if not (out / "run.yaml").is_file():
+        return Interrupted(f"{exc}; nothing was trained yet: run the same command again")
+    if not is_dqn(spec.config.algo):  # SB3 runs keep no checkpoint: they start over
+        return Interrupted(
+            f"{exc}; train it again from the start with: python main.py train --resume {out} --restart"
+        )
+    # stopped while writing or testing: whatever is on disk is whole, and --resume finishes it
+    return Interrupted(f"{exc}; continue with: python main.py train --resume {out}")
