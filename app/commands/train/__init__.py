@@ -13,6 +13,14 @@ from app.commands.args import path_arg, seed_arg
 
 #: What ``main.py --help`` says the command does.
 HELP = "train an agent on a maze, with a progress bar"
+#: how a new run is tested unless the command line says otherwise (``RunSpec.testing``'s keys);
+#: the evaluation's are ``agents.learning.periodic_eval``'s, which loads numpy, so they are
+#: written here again for the parser (``tests/test_cli_train_flags.py`` holds them equal)
+TESTING_DEFAULTS = {"test_episodes": 100, "eval_every": 50, "eval_episodes": 10}
+#: the observations ``--obs`` takes (``sim.observations.OBSERVATIONS``, equal by the same test)
+OBSERVATIONS = ("position", "local", "onehot")
+#: ``AgentConfig.episodes``'s default (equal by the same test)
+EPISODES = 2000
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -23,7 +31,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=None,
         help=f"{listed()} (default: the --config file's, else {DEFAULT_ALGO})",
     )
-    p.add_argument("--episodes", type=int, default=None, help="training episodes (default 2000)")
+    p.add_argument("--episodes", type=int, default=None, help=f"training episodes (default {EPISODES})")
     p.add_argument(
         "--seed",
         type=seed_arg,
@@ -50,7 +58,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--obs",
-        choices=("position", "local", "onehot"),
+        choices=OBSERVATIONS,
         default=None,
         help="observation: position (the paper's), local, or onehot (default: position; local with --mazes)",
     )
@@ -59,7 +67,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--test-episodes",
         type=int,
         default=None,
-        help="test episodes after training (default 100; 0: none; with --resume, the run's own)",
+        help=f"test episodes after training (default {TESTING_DEFAULTS['test_episodes']}; 0: none; "
+        "with --resume, the run's own)",
     )
     p.add_argument(
         "--resume", default=None, metavar="DIR", help="continue the run in DIR from its checkpoint"
@@ -89,14 +98,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=None,
         metavar="K",
         help="every K episodes, greedy test episodes (no A*, epsilon 0) to eval.csv "
-        "(default 50; 0: off; with --resume, the run's own)",
+        f"(default {TESTING_DEFAULTS['eval_every']}; 0: off; with --resume, the run's own)",
     )
     p.add_argument(
         "--eval-episodes",
         type=int,
         default=None,
         metavar="N",
-        help="test episodes of each periodic evaluation (default 10; with --resume, the run's own)",
+        help=f"test episodes of each periodic evaluation (default {TESTING_DEFAULTS['eval_episodes']}; "
+        "with --resume, the run's own)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 

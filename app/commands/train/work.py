@@ -27,6 +27,7 @@ from agents.runs.lock import FolderLock
 from agents.runs.start import keep_start, start_again, start_from_run
 from app.commands import UserError
 from app.commands.common import EpisodeProgress, config_from_args, default_run_dir
+from app.commands.train import TESTING_DEFAULTS
 from infra.names import printable
 from sim.families import parse_family
 from sim.maze import Maze
@@ -146,10 +147,6 @@ def _finish_test(out: Path, spec: RunSpec) -> int:
     summary = test_trained_run(spec, loaded.policy(spec.maze))
     _print_result(out, summary)
     return 0
-
-
-#: how a new run is tested unless the command line says otherwise (``RunSpec.testing``'s keys)
-TESTING_DEFAULTS = {"test_episodes": 100, "eval_every": 50, "eval_episodes": 10}
 
 
 def _testing_options(args) -> None:
