@@ -20,9 +20,6 @@ from pydantic.fields import FieldInfo
 
 M = TypeVar("M", bound=BaseModel)
 
-#: the errors that say the value itself is missing or extra, not what it should be
-SHAPE_KINDS = ("missing", "extra_forbidden", "model_type", "dict_type")
-
 
 @dataclass(frozen=True)
 class Problem:
@@ -65,8 +62,10 @@ def checked(model: type[M], data: Any, word: Callable[[Problem], Exception]) -> 
     except ValidationError as exc:
         error = exc.errors(include_url=False)[0]
         ctx = error.get("ctx") or {}
-        text = str(ctx["error"]) if error["type"] == "value_error" else error["msg"]
-        raise word(Problem(tuple(error["loc"]), error["type"], error.get("input"), text, ctx)) from None
+        # a key that is not text (`1: x`) is no known key
+        kind = "extra_forbidden" if error["type"] == "invalid_key" else error["type"]
+        text = str(ctx["error"]) if kind == "value_error" else error["msg"]
+        raise word(Problem(tuple(error["loc"]), kind, error.get("input"), text, ctx)) from None
 
 
 def allowed(field: FieldInfo) -> str:

@@ -189,3 +189,53 @@ def test_dropout_one_from_the_command_line_is_one_line(tmp_path):
         and "dropout must be a number in [0, 1)" in proc.stderr
     )
     assert not (tmp_path / "r").exists()
+
+
+def test_a_settings_refusal_is_one_line_naming_the_field_and_what_is_allowed():
+    for data, message in (
+        ({"hidden": "wide"}, "hidden must be an integer in [1, 4096], got 'wide'"),
+        ({"learning_rate": 0}, "learning_rate must be a number in (0, 1), got 0"),
+        ({"action_mask": 1}, "action_mask must be true or false, got 1"),
+        ({"guidance_planner": "astar"}, "guidance_planner must be one of static, replan, got 'astar'"),
+        (
+            {0: 1},
+            "unknown setting 0; known settings are "
+            + ", ".join(f.name for f in dataclasses.fields(AgentConfig)),
+        ),
+    ):
+        with pytest.raises(AgentError) as caught:
+            AgentConfig.from_dict(data)
+        assert str(caught.value) == message
+    with pytest.raises(AgentError, match=r"^run\.yaml: config: hidden must be"):
+        AgentConfig.from_dict({"hidden": 0}, source="run.yaml: config")
+    assert AgentConfig.from_dict({"obstacle_penalty": 0, "gamma": 1}).obstacle_penalty == 0.0
+    assert type(AgentConfig.from_dict({"gamma": 1}).gamma) is float  # as run.yaml has always written it
+
+
+def test_the_env_settings_are_refused_by_the_envs_options_alone():
+    """AgentConfig builds its EnvOptions and passes its refusal on, word for word."""
+    from sim.env import EnvOptions
+
+    for bad in (
+        {"obs": "pixels"},
+        {"blocked_move": "slide"},
+        {"max_steps": 0},
+        {"max_steps": True},
+        {"local_view": 7},
+    ):
+        with pytest.raises(ValueError) as env_refusal:
+            EnvOptions(**bad)
+        with pytest.raises(AgentError) as settings_refusal:
+            AgentConfig.from_dict(bad)
+        assert str(settings_refusal.value) == str(env_refusal.value)
+
+
+def test_a_settings_file_names_itself_for_its_own_bad_values(tmp_path):
+    path = tmp_path / "agent.yaml"
+    path.write_text("hidden: 0\nlearning_rat: 0.1\n")
+    with pytest.raises(AgentError, match=rf"^{path}: hidden must be an integer in \[1, 4096\], got 0$"):
+        AgentConfig.from_yaml(path)
+    path.write_text("hidden: 0\n")
+    assert AgentConfig.from_yaml(path, hidden=8).hidden == 8  # an override replaces the file's value
+    with pytest.raises(AgentError, match=r"^hidden must be"):  # the override's own value is not the file's
+        AgentConfig.from_yaml(tmp_path / "agent.yaml", hidden=-1)

@@ -18,6 +18,7 @@ from inprocess import run_main, start_gated, wait_ready
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
 from agents.study.config import load_study
+from agents.study.config_schema import StudyFile
 from agents.study.packing import pack
 from agents.study.plan import PlannedRun, expand, run_folder_name
 from agents.study.resume import run_is_finished
@@ -127,6 +128,45 @@ def test_config_errors_name_the_problem(tmp_path, text, fragment):
     message = str(info.value)
     assert fragment in message
     assert str(path) in message
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("0: 1\n", "unknown key 0; known keys are " + ", ".join(StudyFile.model_fields)),
+        ("episodes: 0\n", "episodes: must be an integer in [1, 1000000], got 0"),
+        ("settings: {{episodes: true}}\n", "episodes: must be an integer in [1, 1000000], got True"),
+        ("stack: 65\n", "stack: must be an integer in [1, 64], got 65"),
+        ("protocol: sideways\n", "protocol: must be one of independent, sequential, got 'sideways'"),
+        (
+            "tables: algorithm\n",
+            "tables: must be a list of report sections among algorithms, ablation-p, scalability, reward-shaping, got 'algorithm'",
+        ),
+        ("name: '  '\n", "name: must be text, got '  '"),
+        (
+            "algos: [[ddqna]]\n",
+            "algos[0]: must be an algorithm name or a mapping {{algo: NAME, grid: ..., settings: ...}}",
+        ),
+        (
+            "algos: [{{algo: ddqna, 1: x}}]\n",
+            "algos[0]: unknown key 1; known keys are algo, grid, settings, seeds",
+        ),
+        (
+            "mazes: []\n",
+            "mazes: must be a non-empty list of maze files, e.g. [saves/mazes/paper/env-01.yaml], got []",
+        ),
+    ],
+)
+def test_the_schemas_refusals_are_the_configs_one_line(tmp_path, text, message):
+    """pydantic finds these; the message is the config's own line, never a ValidationError."""
+    body = f"format: ddqna-experiment/1\nmazes: [{MAZE}]\nalgos: [ddqna]\n"
+    for key in ("mazes", "algos"):
+        if text.startswith(key):
+            body = body.replace(next(line for line in body.splitlines(True) if line.startswith(key)), "")
+    path = write_config(tmp_path, body + text.format())
+    with pytest.raises(AgentError) as info:
+        load_study(path)
+    assert str(info.value) == f"{path}: {message.format()}"
 
 
 def test_duplicate_maze_names_are_refused(tmp_path):

@@ -397,3 +397,53 @@ def test_generated_mazes_round_trip(rows, cols, density, n_dynamic, seed, placem
     assert Maze.from_text(maze.to_text()) == maze
     with tempfile.TemporaryDirectory() as folder:
         assert _round_trip_file(maze, Path(folder)) == maze
+
+
+# ---------------------------------------------------------------------------- the schema's words
+HEAD = 'format: ddqna-maze/1\ngrid: ["S..", ".O.", "..G"]\n'
+
+
+@pytest.mark.parametrize(
+    "tail, message",
+    [
+        ("0: 1\n", "unknown key 0; allowed keys are format, name, seed, grid, dynamic_obstacles"),
+        ("name: null\n", "field 'name' must be text, got None"),
+        ("seed: 1.5\n", "field 'seed' must be an integer, got 1.5"),
+        (
+            "dynamic_obstacles: {cell: [1, 1]}\n",
+            "field 'dynamic_obstacles' must be a list of {cell, motion, waypoints}, got {'cell': [1, 1]}",
+        ),
+        (
+            "dynamic_obstacles: [[1, 1]]\n",
+            "dynamic_obstacles[0]: must be a mapping with cell, motion and optional waypoints",
+        ),
+        (
+            "dynamic_obstacles: [{cell: [1, true]}]\n",
+            "dynamic_obstacles[0].cell: must be a cell [row, col] of two integers, got [1, True]",
+        ),
+        (
+            "dynamic_obstacles: [{cell: [1, 1], motion: [patrol]}]\n",
+            "dynamic_obstacles[0].motion: unknown motion ['patrol']; use one of random_walk, patrol, static, bounce",
+        ),
+        (
+            "dynamic_obstacles: [{cell: [1, 1], waypoints: [[0, 1], [2]]}]\n",
+            "dynamic_obstacles[0].waypoints[1]: must be a cell [row, col] of two integers, got [2]",
+        ),
+        (
+            "dynamic_obstacles: [{cell: [1, 1], waypoints: [[0, 5]]}]\n",
+            "dynamic_obstacles[0].waypoints[0]: cell [0, 5] is outside the 3x3 grid",
+        ),
+    ],
+)
+def test_the_schemas_refusals_are_the_files_one_line(tail, message):
+    """pydantic finds these; the message is the maze file's own line, never a ValidationError."""
+    with pytest.raises(MazeError) as caught:
+        Maze.from_text(HEAD + tail, source="m.yaml")
+    assert str(caught.value) == f"m.yaml: {message}"
+
+
+def test_a_number_is_a_name_and_null_lists_are_none():
+    maze = Maze.from_text(HEAD + "name: 7\nseed: null\ndynamic_obstacles: null\n")
+    assert (maze.name, maze.seed, maze.obstacles) == ("7", None, [DynamicObstacle((1, 1))])
+    again = Maze.from_text(HEAD + "dynamic_obstacles: [{cell: [1, 1], motion: static, waypoints: null}]\n")
+    assert again.obstacles == [DynamicObstacle((1, 1), "static")]

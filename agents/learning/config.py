@@ -218,6 +218,9 @@ class AgentConfig:
             raise AgentError(str(exc)) from None
         if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):  # `1: 2` was a TypeError
             raise AgentError(f"{path}: must be a mapping of settings")
+        # the file's own keys and values first (those not overridden), so that their refusal names the file
+        own = upgrade_settings({k: v for k, v in data.items() if k not in overrides})
+        checked(SETTINGS, own, lambda problem: AgentError(f"{path}: {_refusal(problem)}"))
         data = {**(under or {}), **data, **overrides}
         return cls.for_algo(data.pop("algo", DEFAULT_ALGO), **data)
 

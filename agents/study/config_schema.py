@@ -89,7 +89,7 @@ class StudyFile(BaseModel):
 def refusal(path: Path, problem: Problem) -> AgentError:
     """The config's first problem as its one line."""
     loc, kind, value = problem.loc, problem.kind, problem.value
-    if kind != "model_type":  # a list entry's own problem is its list's
+    if kind not in ("model_type", "missing", "extra_forbidden"):  # a list entry's own problem is its list's
         while loc and isinstance(loc[-1], int):
             loc = loc[:-1]
     where, name = spell(loc), loc[-1] if loc else ""
