@@ -169,9 +169,9 @@ class Maze:
     def _from_data(cls, data: Any, source: str, default_name: str, grid_lines: list[int] | None) -> "Maze":
         """The checked maze of a file's parsed YAML (``sim.maze_schema``)."""
         parts = parse_maze(data, source, default_name, grid_lines)
-        parts["obstacles"] = [DynamicObstacle(*o) for o in parts["obstacles"]]
-        maze = cls(**parts)
-        check_maze(maze, source)
+        names = parts.pop("names")
+        maze = cls(**{**parts, "obstacles": [DynamicObstacle(*o) for o in parts["obstacles"]]})
+        check_maze(maze, source, names)
         return maze
 
     @classmethod

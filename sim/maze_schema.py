@@ -130,32 +130,26 @@ def parse_maze(data: Any, source: str, default_name: str, grid_lines: list[int] 
 
     file = checked(MazeFile, data, lambda p: _word(p, source, line_of))
     walls, start, goal, o_cells = _read_grid([row.strip() for row in file.grid], source, line_of)
+    rows, cols = walls.shape
     entries: dict[Cell, tuple[int, ObstacleEntry]] = {}
     for i, entry in enumerate(file.dynamic_obstacles or []):
-        where = f"{source}: dynamic_obstacles[{i}]"
-        for j, cell in [("cell", entry.cell)] + [
-            (f"waypoints[{j}]", w) for j, w in enumerate(entry.waypoints or ())
-        ]:
-            if not (0 <= cell[0] < walls.shape[0] and 0 <= cell[1] < walls.shape[1]):
-                raise MazeError(
-                    f"{where}.{j}: cell {list(cell)} is outside the {walls.shape[0]}x{walls.shape[1]} grid"
-                )
-            if walls[cell]:
-                raise MazeError(f"{where}.{j}: {list(cell)} is a wall; it must be a free cell")
+        (r, c), where = entry.cell, f"{source}: dynamic_obstacles[{i}].cell: {list(entry.cell)}"
         if entry.cell not in o_cells:
-            raise MazeError(
-                f"{where}.cell: {list(entry.cell)} has no O in the grid; put an O there or fix the cell"
+            outside = not (0 <= r < rows and 0 <= c < cols)
+            why = (
+                "is a wall; an obstacle must start on an O cell"
+                if not outside and walls[r, c]
+                else "has no O in the grid; put an O there or fix the cell"
             )
+            raise MazeError(f"{where} {f'is outside the {rows}x{cols} grid' if outside else why}")
         if entry.cell in entries:
             raise MazeError(
-                f"{where}.cell: {list(entry.cell)} is already described by dynamic_obstacles[{entries[entry.cell][0]}]; keep one entry per obstacle"
+                f"{where} is already described by dynamic_obstacles[{entries[entry.cell][0]}]; keep one entry per obstacle"
             )
         entries[entry.cell] = (i, entry)
-        problem = MOTIONS[entry.motion].problem(walls, entry)
-        if problem is not None:  # the motion's file rule: the cell is the schema's, so its waypoints
-            raise MazeError(f"{where}.waypoints: {problem}")
     motions = {cell: (entry.motion, tuple(entry.waypoints or ())) for cell, (_, entry) in entries.items()}
     obstacles = [(cell, *motions.get(cell, ("random_walk", ()))) for cell in o_cells]
+    names = {cell: f"dynamic_obstacles[{i}]" for cell, (i, _) in entries.items()}
     name = default_name if file.name is None else file.name
     return {
         "walls": walls,
@@ -164,6 +158,7 @@ def parse_maze(data: Any, source: str, default_name: str, grid_lines: list[int] 
         "obstacles": obstacles,
         "name": name,
         "seed": file.seed,
+        "names": names,
     }
 
 
@@ -197,9 +192,10 @@ def _read_grid(
     return chars == "#", found["S"][0], found["G"][0], found["O"]
 
 
-def check_maze(maze: Any, source: str) -> None:
+def check_maze(maze: Any, source: str, names: dict[Cell, str] | None = None) -> None:
     """``MazeError`` if ``maze`` (a ``Maze``) cannot be used: its size, start and goal, each
-    obstacle's cell, waypoints and motion rule, and a path from the start to the goal."""
+    obstacle's cell, waypoints and motion rule, and a path from the start to the goal. An
+    obstacle is named by ``names`` (a file's ``dynamic_obstacles[i]``), else by its cell."""
     rows, cols = maze.shape
 
     def outside(cell: Cell) -> bool:
@@ -218,7 +214,10 @@ def check_maze(maze: Any, source: str) -> None:
         raise MazeError(f"{source}: start and goal are the same cell; move one of them")
     cells = [o.cell for o in maze.obstacles]
     for i, obstacle in enumerate(maze.obstacles):
-        where = f"{source}: dynamic obstacle {i} at {list(obstacle.cell)}"
+        named = obstacle.cell in (names or {})
+        where = (
+            f"{source}: {names[obstacle.cell] if named else f'dynamic obstacle {i} at {list(obstacle.cell)}'}"
+        )
         if obstacle.motion not in MOTIONS:
             raise MazeError(f"{where}: unknown motion {obstacle.motion!r}; use one of {', '.join(MOTIONS)}")
         for j, cell in [(None, obstacle.cell)] + list(enumerate(obstacle.waypoints)):
@@ -230,8 +229,8 @@ def check_maze(maze: Any, source: str) -> None:
         if cells.count(obstacle.cell) > 1:
             raise MazeError(f"{where}: two obstacles share this cell")
         problem = MOTIONS[obstacle.motion].problem(maze.walls, obstacle)
-        if problem is not None:
-            raise MazeError(f"{where}: {problem}")
+        if problem is not None:  # the motion's own rule; in a file, a rule of its waypoints
+            raise MazeError(f"{where}{'.waypoints' if named else ''}: {problem}")
     if astar(maze.walls, maze.start, maze.goal) is None:
         raise MazeError(
             f"{source}: the goal {list(maze.goal)} cannot be reached from the start {list(maze.start)}; open a path through the walls"

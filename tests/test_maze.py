@@ -104,7 +104,7 @@ BAD_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
             "...G",
             tail="dynamic_obstacles:\n  - cell: [1, 2]\n    motion: patrol\n    waypoints: [[1, 0]]\n",
         ).encode(),
-        ("dynamic_obstacles[0].waypoints[0]", "[1, 0]", "wall"),
+        ("dynamic_obstacles[0]: waypoint 0", "[1, 0]", "wall"),
     ),
     "waypoint_unreachable": (  # (3, 4) is a free pocket cut off by walls
         _grid(
@@ -431,7 +431,7 @@ HEAD = 'format: ddqna-maze/1\ngrid: ["S..", ".O.", "..G"]\n'
         ),
         (
             "dynamic_obstacles: [{cell: [1, 1], waypoints: [[0, 5]]}]\n",
-            "dynamic_obstacles[0].waypoints[0]: cell [0, 5] is outside the 3x3 grid",
+            "dynamic_obstacles[0]: waypoint 0 [0, 5] is outside the grid",
         ),
     ],
 )

@@ -121,7 +121,7 @@ class AgentConfig:
     progress_reward: bool = False
     """Shaped reward only: pay ``closer`` x the distance gained instead of a fixed +10 per
     closer move (potential-based shaping; beyond the paper, see ``RewardConfig.progress_reward``)."""
-    obstacle_penalty: Annotated[float, Field(ge=-1000.0, le=0.0)] = -20.0
+    obstacle_penalty: Annotated[float, Field(ge=-1000.0, le=0.0)] = RewardConfig.obstacle_penalty
     """Shaped reward only: the term for a move that lowers the distance to the nearest obstacle
     (paper Eq. 1: -20). 0 leaves obstacle avoidance to the collision penalty alone."""
     action_mask: bool = False
@@ -170,21 +170,13 @@ class AgentConfig:
                 f"replay_size {self.replay_size} at this observation ({replay_bytes_per_transition(self)} bytes a transition) "
                 f"is {replay_bytes / 1e9:.1f} GB; the limit is {MAX_REPLAY_BYTES / 1e9:.1f} GB a run"
             )
-        ddqn_only = {
-            "action_mask": False,
-            "local_view": LOCAL_WINDOW,
-            "progress_reward": False,
-            "obstacle_penalty": -20.0,
-        }
-        if algorithm(self.algo).family == "sb3" and any(getattr(self, k) != v for k, v in ddqn_only.items()):
+        changed = [name for name in DDQN_ONLY if getattr(self, name) != DEFAULTS[name]]
+        if changed and algorithm(self.algo).family == "sb3":
             raise AgentError(
-                f"action_mask, local_view, progress_reward and obstacle_penalty are settings of the DDQN family; {self.algo} uses the defaults"
+                f"{', '.join(DDQN_ONLY[:-1])} and {DDQN_ONLY[-1]} are settings of the DDQN family; {self.algo} uses the defaults"
             )
-        for name, changed in (
-            ("progress_reward", self.progress_reward),
-            ("obstacle_penalty", self.obstacle_penalty != -20.0),
-        ):
-            if changed and self.reward != "shaped":
+        for name in ("progress_reward", "obstacle_penalty"):
+            if name in changed and self.reward != "shaped":
                 raise AgentError(f"{name} changes the shaped reward; this run uses the standard reward")
 
     @classmethod
@@ -273,6 +265,9 @@ def _settings_schema() -> type[BaseModel]:
 
 
 SETTINGS = _settings_schema()
+#: every setting's default, and those only the DDQN family may change
+DEFAULTS = {f.name: f.default for f in fields(AgentConfig)}
+DDQN_ONLY = ("action_mask", "local_view", "progress_reward", "obstacle_penalty")
 
 
 def _refusal(problem: Problem) -> AgentError:

@@ -67,7 +67,11 @@ class StudyFile(BaseModel):
     name: str | None = Field(None, description="text")
     description: str = Field("", description="text")
     mazes: Listed(str, "a non-empty list of maze files, e.g. [saves/mazes/paper/env-01.yaml]", min_length=1)
-    algos: Annotated[list[AlgoSpec], BeforeValidator(_listed), Field(min_length=1)]
+    algos: Annotated[
+        list[AlgoSpec],
+        BeforeValidator(_listed),
+        Field(min_length=1, description=f"a non-empty list of algorithms ({', '.join(ALGORITHMS)})"),
+    ]
     seeds: Any = None
     episodes: int | None = Field(None, ge=1, le=1_000_000)
     test_episodes: Annotated[int, Field(ge=1, le=100_000)] = 100
@@ -112,8 +116,4 @@ def refusal(path: Path, problem: Problem) -> AgentError:
         )
     if kind == "value_error":
         return AgentError(f"{path}: {where}: {problem.text}")
-    if name == "algos":
-        return AgentError(
-            f"{path}: algos: must be a non-empty list of algorithms ({', '.join(ALGORITHMS)}), got {value!r}"
-        )
     return AgentError(f"{path}: {where}: must be {allowed(StudyFile.model_fields[name])}, got {value!r}")
