@@ -38,8 +38,39 @@ from infra.fileio import NotAFileError, read_input_bytes
 MAX_YAML_VALUES = 100_000
 
 
+#: No file of the program nests its values deeper than this. Deeper is refused as it is read:
+#: PyYAML's scanner looks ahead over every open ``[`` or ``{`` (a 5000-deep ``[[[…`` took
+#: seconds, quadratic in the depth) and its composer recurses once per level.
+MAX_YAML_DEPTH = 100
+
+
+class TooDeepError(RecursionError):
+    """A document nested deeper than :data:`MAX_YAML_DEPTH`: handled wherever the interpreter's
+    own recursion limit is (one message, "nested too deeply")."""
+
+
 class _Loader(yaml.SafeLoader):
-    """The safe loader, with scalar constructors that fail as YAML errors."""
+    """The safe loader, with scalar constructors that fail as YAML errors and a nesting limit."""
+
+    def __init__(self, stream: Any):
+        super().__init__(stream)
+        self._depth = 0
+
+    def fetch_flow_collection_start(self, TokenClass: Any) -> None:  # noqa: N803 (PyYAML's name)
+        if self.flow_level >= MAX_YAML_DEPTH:
+            raise TooDeepError(f"more than {MAX_YAML_DEPTH} levels of [ or {{")
+        super().fetch_flow_collection_start(TokenClass)
+
+    def compose_node(self, parent: Node | None, index: Any) -> Node:
+        if not self.check_event(yaml.MappingStartEvent, yaml.SequenceStartEvent):
+            return super().compose_node(parent, index)  # a scalar or an alias: no new level
+        self._depth += 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                raise TooDeepError(f"more than {MAX_YAML_DEPTH} levels")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
 
 def _guarded(tag: str):

@@ -138,3 +138,21 @@ def test_every_loader_refuses_a_key_given_twice(tmp_path):
     assert caught.value.kind == "duplicate"
     twice.write_text("1: a\n'1': b\nx: &m {k: 1}\ny: *m\n")  # an int and a text key differ; aliases are fine
     assert read_yaml(twice, 1000, "a test file").data == {1: "a", "1": "b", "x": {"k": 1}, "y": {"k": 1}}
+
+
+def test_nesting_is_refused_past_the_limit_and_read_up_to_it():
+    """The limit, not the interpreter's stack, decides: exactly MAX_YAML_DEPTH levels of
+    collections read; one more is "nested too deeply" (flow and block nesting alike)."""
+    from infra.yamlsafe import MAX_YAML_DEPTH, parse_yaml
+
+    def block(levels: int) -> str:  # ``levels`` mappings, each the value of the one above
+        return "".join(f"{'  ' * i}k{i}:\n" for i in range(levels)) + "  " * levels + "v\n"
+
+    flow = "[" * (MAX_YAML_DEPTH - 1) + "1" + "]" * (MAX_YAML_DEPTH - 1)  # in a mapping: the limit
+    assert parse_yaml(f"a: {flow}\n", "x.yaml")["a"] is not None
+    with pytest.raises(YamlFileError, match="nested too deeply") as caught:
+        parse_yaml(f"a: [{flow}]\n", "x.yaml")
+    assert caught.value.kind == "depth"
+    assert parse_yaml(block(MAX_YAML_DEPTH), "x.yaml")["k0"] is not None
+    with pytest.raises(YamlFileError, match="nested too deeply"):
+        parse_yaml(block(MAX_YAML_DEPTH + 1), "x.yaml")
