@@ -11,6 +11,7 @@ import importlib
 import os
 import sys
 
+from agents.errors import AgentError
 from agents.runs.interrupts import EXIT_INTERRUPTED
 from infra.names import printable
 
@@ -32,16 +33,9 @@ class UserError(Exception):
 
 def user_error_types() -> tuple[type[BaseException], ...]:
     """Every exception type that means 'bad input' rather than a bug."""
-    from sim.maze import MazeError
+    from sim.maze import MazeError  # numpy and yaml: not loaded while the command line is parsed
 
-    types: list[type[BaseException]] = [UserError, MazeError]
-    try:
-        from agents.errors import AgentError
-
-        types.append(AgentError)
-    except ImportError:
-        pass
-    return tuple(types)
+    return (UserError, MazeError, AgentError)
 
 
 def use_dummy_drivers() -> None:

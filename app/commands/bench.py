@@ -22,7 +22,7 @@ SECTIONS = ("env", "guidance", "train", "study", "projection", "gui")
 
 def run(args) -> int:
     """Run the chosen benchmark sections and print their figures as JSON."""
-    from agents import bench
+    from agents import bench  # numpy and yaml: not loaded while the command line is parsed
 
     chosen = SECTIONS if not args.only else tuple(s.strip() for s in args.only.split(",") if s.strip())
     unknown = [s for s in chosen if s not in SECTIONS]
@@ -40,11 +40,11 @@ def run(args) -> int:
         elif section == "study":
             out["study"] = bench.bench_study(100 if quick else 1500)
         elif section == "projection":  # the committed paper study's work at today's rates
-            from agents.study.cost import projection
+            from agents.study.cost import projection  # scipy: this section only
 
             out["projection"] = projection(bench.PAPER_STUDY, steps=60 if quick else 300)
         elif section == "gui":
-            from app.bench_gui import bench_gui
+            from app.bench_gui import bench_gui  # pygame: this section only
 
             out["gui"] = bench_gui(60 if quick else 600)
     out["machine"] = bench.machine()

@@ -11,6 +11,7 @@ from agents.learning.config import AgentConfig
 from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY
 from agents.runs.folder import RUNS_ROOT, run_name
 from agents.runs.jobs import RunSpec, run_jobs
+from app.commands import screenshot
 from app.commands.common import EpisodeProgress
 from app.commands.evaluate.work import print_summary
 from sim.generate import DEFAULT_DENSITY, generate_maze
@@ -49,8 +50,6 @@ def run(args) -> int:
         )[0]
     finally:
         progress.close()
-    from app.commands import screenshot
-
     shot = out / "plots" / "maze.png"
     screenshot.run(argparse.Namespace(maze=str(out / "maze.yaml"), run=str(out), out=str(shot), cell=48))
     print(f"screenshot: {shot}")

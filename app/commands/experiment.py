@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from agents.runs import interrupts
 from agents.runs.interrupts import Interrupted
 from agents.runs.lock import FolderLock
 from app.commands import UserError
@@ -75,7 +76,7 @@ def _renderer_panels(panels: list[dict[str, Any]]):
     try:
         import pygame
 
-        from app.ui.maze_view import MazeRenderer, render_maze_image
+        from app.ui.maze_view import MazeRenderer, render_maze_image  # pygame: the path figures only
     except ImportError:
         return None
     renderer = MazeRenderer()
@@ -92,6 +93,7 @@ def _renderer_panels(panels: list[dict[str, Any]]):
 
 def draw_path_figure(out: Path, title: str, panels: list[dict[str, Any]]) -> Path:
     """One figure: a panel per maze with the test path, drawn by the renderer when possible."""
+    # matplotlib and scipy: only when a figure is drawn
     from agents.study.report.figures import plot_path_panels
     from agents.study.report.figures import pyplot as _plt
     from agents.study.report.figures import save_figure as _save
@@ -129,6 +131,7 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
     cell's first seed (its first goal-reaching episode, else its first)."""
     import json
 
+    # scipy and numpy: not loaded while the command line is parsed
     from agents.study.report import display, figure_path, pick_path_episode
     from sim.astar import shortest_path
 
@@ -173,7 +176,7 @@ def path_figures(study_dir: Path, runs, cells) -> list[Path]:
 
 def run(args) -> int:
     """Run the study, then write results.csv, the plots and report.md."""
-    from agents.study.config import load_study
+    from agents.study.config import load_study  # numpy and yaml: not loaded while the command line is parsed
 
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers {args.workers}: use 1 or more")
@@ -213,8 +216,6 @@ def _only_algos(args, study) -> set[str] | None:
 
 def _run_locked(args, study, out: Path, only: set[str] | None) -> int:
     """The study, its statistics, plots and report, with ``out`` locked."""
-    from agents.runs import interrupts
-
     # Importing torch runs Python code from C++ (torch.distributed's init): a Ctrl+C raised in
     # there became a C++ exception nothing caught, and the process aborted (SIGABRT) with a
     # page of C++ and Python frames. Inside, a signal only sets a flag, raised once imported.
@@ -277,7 +278,7 @@ def _run_locked(args, study, out: Path, only: set[str] | None) -> int:
     )
     rep.write_report(out / "report.md", text)
     study_json["report_seconds"] = time.perf_counter() - started
-    from agents.runs.folder import write_json
+    from agents.runs.folder import write_json  # torch comes with it: not at parse time
 
     write_json(outcome.study_json, study_json)
     print(

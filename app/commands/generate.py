@@ -61,7 +61,10 @@ def check_out(out: Path, force: bool) -> None:
 def run(args) -> int:
     """Generate the maze described by ``args`` and write it to ``args.out``."""
     check_out(Path(args.out), getattr(args, "force", False))
-    from sim.generate import DEFAULT_DENSITY, generate_maze
+    from sim.generate import (
+        DEFAULT_DENSITY,
+        generate_maze,
+    )  # numpy and yaml: not loaded while the command line is parsed
 
     density = DEFAULT_DENSITY if args.density is None else args.density
     try:

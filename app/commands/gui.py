@@ -6,6 +6,9 @@ import importlib
 import os
 import sys
 
+from app import project_root
+from app.core.settings import Settings
+
 
 def display_available() -> bool:
     """False when there is no screen to open a window on (no X11 / Wayland on Linux, or SDL fails)."""
@@ -75,9 +78,8 @@ def run(args) -> int:
     """Open the app window (menu first); with no display, run the demo job."""
     if not display_available():
         return run_demo_instead(args)
-    from app import project_root
+    # pygame: only once a display is known to be there
     from app.core.game import Game
-    from app.core.settings import Settings
     from app.scenes.menu import MenuScene
 
     settings = Settings.load()  # --ui-scale wins over the remembered scale for this session

@@ -17,6 +17,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     """Load the maze and print its A* path, one cell per step, and the cost."""
+    # numpy and yaml: not loaded while the command line is parsed
     from sim.astar import path_cost, shortest_path
     from sim.maze import Maze
 

@@ -39,6 +39,7 @@ MAX_IMAGE_SIDE = 16384
 
 def run_path(run_dir: str, maze: Maze) -> list[tuple[int, int]]:
     """The agent's path in the run's first test episode on ``maze``."""
+    # torch with the run's network: only with --run
     from agents.runs.evaluate import evaluate, read_test_episodes
     from agents.runs.folder import load_run
 
@@ -67,7 +68,7 @@ def run(args) -> int:
     out = Path(args.out)
     if out.suffix.lower() != ".png":
         raise UserError(f"--out {args.out}: the screenshot is a PNG; give a file name ending in .png")
-    from sim.maze import Maze
+    from sim.maze import Maze  # numpy and yaml: not loaded while the command line is parsed
 
     maze = Maze.load(args.maze)
     if max(maze.rows, maze.cols) * args.cell > MAX_IMAGE_SIDE:
@@ -76,7 +77,7 @@ def run(args) -> int:
         )
     path = shortest = None
     if args.run:
-        from sim.astar import shortest_path
+        from sim.astar import shortest_path  # numpy: as the maze
 
         path = run_path(args.run, maze)
         shortest = shortest_path(maze.walls, maze.start, maze.goal)
@@ -85,7 +86,7 @@ def run(args) -> int:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
 
-    from app.ui.maze_view import render_maze_image
+    from app.ui.maze_view import render_maze_image  # pygame: after the SDL settings above
 
     surface = render_maze_image(maze, args.cell, path=path, shortest=shortest)
     # Encoded in memory first: pygame writing a file on a full disk reports success and

@@ -17,6 +17,8 @@ import pygame_gui
 from pygame_gui.elements import UIWindow
 from pygame_gui.windows import UIFileDialog
 
+from agents.errors import AgentError
+from app import data_root
 from app.autosave import Autosaver
 from app.ui.dialogs import Choice, ChoiceDialog, fit_file_dialog
 
@@ -228,8 +230,6 @@ class ModalHost:
 
     def save_training(self: ModalHostNeeds, controller):
         """Write a ``TrainController``'s run to ``runs_dir``; None (and a message) when that fails."""
-        from agents.errors import AgentError
-
         try:
             out = controller.save_run(self.runs_dir)
         except (OSError, AgentError) as exc:
@@ -276,8 +276,6 @@ class ModalHost:
 def _keeps_folder(folder: Path) -> bool:
     """True for a folder the next file dialog may start in: any but the shipped mazes' folder
     (``saves/mazes/paper``, read-only to Save: a Save as… must not propose it)."""
-    from app import data_root
-
     shipped = (data_root() / "saves" / "mazes" / "paper").resolve()
     folder = Path(folder).resolve()
     return folder != shipped and shipped not in folder.parents

@@ -16,6 +16,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from infra.fileio import atomic_write_text
+from infra.yamlsafe import YamlFileError, read_yaml
+
 #: The environment variable naming the settings file itself.
 SETTINGS_ENV = "DDQNA_MAZE_LAB_SETTINGS"
 APP_FOLDER = "ddqna-maze-lab"
@@ -84,8 +87,6 @@ class Settings:
     @classmethod
     def load(cls, path: str | os.PathLike | None = None) -> "Settings":
         """Read the file (a missing one is no settings yet; a damaged one is ignored with ``notice``)."""
-        from infra.yamlsafe import YamlFileError, read_yaml
-
         path = Path(path) if path is not None else settings_path()
         if not path.exists() and not path.is_symlink():
             return cls(path)
@@ -133,8 +134,6 @@ class Settings:
         """Change settings (``ui_scale``, ``speed``, ``last_folder``) and write the file atomically
         when they differ; False when it cannot be written (``OSError`` is not raised: a setting
         not kept is no reason to stop a lesson)."""
-        from infra.fileio import atomic_write_text
-
         changes = {k: (str(v) if k == "last_folder" else v) for k, v in changes.items()}
         if all(k in self.values and self.values[k] == v for k, v in changes.items()):
             return True

@@ -15,9 +15,11 @@ from typing import Callable, Protocol
 
 import pygame
 
+from agents.errors import AgentError
 from app.autosave import Autosaver
 from app.core.overlays import Canvas, draw_busy
 from app.ui.dialogs import app_wording
+from sim.maze import MazeError
 
 #: Where each scene lives; scenes ask for one another by name (``Game.open_scene``), so no
 #: scene module imports another.
@@ -93,9 +95,6 @@ class SceneStack:
 
     def try_open_scene(self: SceneStackNeeds, name: str, problem_title: str, **kwargs):
         """``open_scene``, but a run or maze that cannot be opened is shown in a message (returns None)."""
-        from agents.errors import AgentError
-        from sim.maze import MazeError
-
         try:
             return self.open_scene(name, **kwargs)
         except (AgentError, MazeError) as exc:

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pygame
 
+from app.ui.text import TextCache
 from sim.constants import DELTAS, Cell
 from sim.motions import MOTIONS, patrol_route
 
@@ -137,8 +138,6 @@ class MazeRenderer:
             else:
                 pygame.draw.rect(tile, GRID, (0, 0, px, px), width=1)
         if kind in ("start", "goal") and px >= 16:
-            from app.ui.text import TextCache
-
             if self._text is None:
                 if not pygame.font.get_init():  # the headless screenshot command draws without the app
                     pygame.font.init()
@@ -304,8 +303,6 @@ class MazeRenderer:
 
     def draw_letter(self, surface: pygame.Surface, vp: Viewport, cell: Cell, letter: str, colour) -> None:
         """A bold letter centred on ``cell`` (the motion of an obstacle in the editor)."""
-        from app.ui.text import TextCache
-
         if self._text is None:
             self._text = TextCache(capacity=16)
         surf = self._text.render(letter, max(8, vp.cell // 2), colour, bold=True)

@@ -11,6 +11,7 @@ import math
 
 from agents.learning.algorithms import ALGORITHMS, PAPER_METHOD, algorithm, names
 from agents.learning.presets import PRESETS, beyond_paper, preset_of
+from agents.runs.shipped import is_shipped
 
 #: The screen's name of each algorithm id and planner (files and the command line keep the id).
 ALGO_NAMES = {
@@ -295,8 +296,6 @@ def started_from_text(source: str, learning: bool = True) -> str:
     """The train panel's line on where the run started: the shipped seeing agent in words
     (``learning`` False: the maze has been learnt, the line says where it started only), or
     "after the run NAME" (a saved run, "Train after...")."""
-    from agents.runs.shipped import is_shipped
-
     if is_shipped(source):
         return SEEING_START if learning else SEEING_START.split(";")[0]
     return f"after the run {source}"

@@ -40,6 +40,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     """Run the command (``work.run``)."""
-    from app.commands.evaluate.work import run
+    from app.commands.evaluate.work import run  # torch: only when the command runs
 
     return run(args)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from agents.baselines.planners import make_planner
 from agents.errors import AgentError
-from agents.runs.evaluate import check_test_size, evaluate, evaluate_family, write_test_json
+from agents.runs.evaluate import check_test_size, evaluate, evaluate_family, run_planner_test, write_test_json
 from agents.runs.folder import RUNS_ROOT, check_network_fits, load_run, write_json
 from agents.runs.jobs import EXTRA_TEST_FILES
 from agents.runs.lock import FolderLock, busy_error, lock_holder
@@ -96,11 +97,7 @@ def _default_out(target: str, run_dir: Path) -> Path:
 
 def _test_planner(args, seed: int) -> int:
     """``test PLANNER --maze M`` or ``--mazes SPEC``, into ``args.out``."""
-    from agents.runs.evaluate import run_planner_test
-
     if args.mazes:
-        from agents.baselines.planners import make_planner
-
         summary = evaluate_family(
             lambda m: make_planner(args.target, m),
             args.family,

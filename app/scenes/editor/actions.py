@@ -7,16 +7,21 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
+from agents.errors import AgentError
+from agents.learning.presets import app_default
+from agents.runs import shipped
+from app import project_root
+from app.core.overlays import draw_busy
+from app.scenes.editor.model import EditorModel
 from app.ui.dialogs import app_wording
 from app.ui.forms import Field, FormWindow
 from app.ui.wording import SEEING_FAILED, SEEING_LOADING, seeing_missing
+from sim.constants import Cell
 from sim.generate import DEFAULT_DENSITY, generate_maze
 from sim.maze import MazeError
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
     from app.core.game import Game
-    from app.scenes.editor.model import EditorModel
-    from sim.constants import Cell
 
 GENERATE_FIELDS = (
     ("rows", "Rows", "12"),
@@ -29,15 +34,11 @@ GENERATE_FIELDS = (
 
 def seeing_agent_dir() -> Path:
     """The shipped seeing agent's run folder, looked up when asked (tests point it elsewhere)."""
-    from agents.runs import shipped
-
     return shipped.SEEING_AGENT
 
 
 def _shown_path(folder: Path) -> str:
     """``folder`` as the project names it (``saves/agents/...``) when it is inside the project."""
-    from app import project_root
-
     try:
         return Path(folder).resolve().relative_to(project_root()).as_posix()
     except ValueError:
@@ -252,9 +253,7 @@ class EditorActions:
     def _train_after(self: EditorActionsHost, maze, folder: Path) -> None:
         """The train view on ``maze``, its agent starting from the run in ``folder``; a run it
         cannot start from is a message, and the editor stays."""
-        from agents.errors import AgentError
-        from agents.learning.presets import app_default
-        from app.scenes.train.controller import TrainController
+        from app.scenes.train.controller import TrainController  # torch: when a training starts
 
         g = self.game
         try:
@@ -270,8 +269,7 @@ class EditorActions:
         an invalid maze is refused as Test run… refuses it, and a seeing agent that is not
         installed (or cannot be read) is a message: the editor stays. A training kept from an
         earlier visit stays kept (nothing here replaces it)."""
-        from agents.errors import AgentError
-        from app.scenes.train.controller import TrainController
+        from app.scenes.train.controller import TrainController  # torch: when a training starts
 
         g = self.game
         problem = self.model.problem()
@@ -283,8 +281,6 @@ class EditorActions:
             g.show_message(seeing_missing(_shown_path(folder)), title=SEEING_FAILED)
             return
         if g.screen is not None:  # torch and the network load in seconds the first time
-            from app.core.overlays import draw_busy
-
             draw_busy(g.canvas, SEEING_LOADING)
         try:
             controller = TrainController.watch(self.model.to_maze(), folder)

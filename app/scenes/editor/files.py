@@ -14,12 +14,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Callable, Protocol
 
 from app import data_root
+from app.scenes.editor.model import EditorModel
+from sim.constants import Cell
 from sim.maze import Maze, MazeError
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
     from app.core.game import Game
-    from app.scenes.editor.model import EditorModel
-    from sim.constants import Cell
 
 
 def shipped_dir() -> Path:

@@ -9,21 +9,19 @@ from typing import TYPE_CHECKING, Protocol
 import pygame
 
 from app.scenes.editor.keys import EDITOR_KEYS, TOOL_LABELS
-from app.scenes.editor.search import CLOSED, FRONTIER
+from app.scenes.editor.model import EditorModel
+from app.scenes.editor.search import CLOSED, FRONTIER, SearchAnimation
 from app.scenes.editor.tools import MOTION_LABELS
 from app.ui.maze_view import LEGEND, SHORTEST, WAYPOINT
-from app.ui.panel import draw_panel
+from app.ui.panel import TextPanel, draw_panel
 from app.ui.text import fit_text
 from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
 from app.ui.wording import cell_name, count
+from sim.constants import Cell
 from sim.motions import motion_legend
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
     from app.core.game import Game
-    from app.scenes.editor.model import EditorModel
-    from app.scenes.editor.search import SearchAnimation
-    from app.ui.panel import TextPanel
-    from sim.constants import Cell
 
 
 class EditorPanelHost(Protocol):

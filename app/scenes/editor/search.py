@@ -14,13 +14,13 @@ from typing import TYPE_CHECKING, Protocol
 
 import pygame
 
+from app.scenes.editor.model import EditorModel
 from app.ui.maze_view import SHORTEST, Viewport
 from app.ui.wording import count
 from sim.astar import search_trace
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
     from app.core.game import Game
-    from app.scenes.editor.model import EditorModel
 
 #: Seconds the animation takes for a whole search (slower steps on small mazes, at most ``MAX_RATE``).
 SEARCH_SECONDS = 8.0

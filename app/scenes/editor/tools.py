@@ -10,16 +10,15 @@ import pygame
 import pygame_gui
 
 from app.scenes.editor.keys import TOOL_KEY_NAMES
-from app.scenes.editor.model import bresenham
+from app.scenes.editor.model import EditorModel, bresenham
 from app.ui.forms import WideDropDown
+from app.ui.maze_view import Viewport
+from app.ui.panel import TextPanel
 from sim.constants import Cell
 from sim.motions import MOTIONS
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
     from app.core.game import Game
-    from app.scenes.editor.model import EditorModel
-    from app.ui.maze_view import Viewport
-    from app.ui.panel import TextPanel
 
 _Widget = TypeVar("_Widget")
 

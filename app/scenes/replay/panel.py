@@ -8,18 +8,17 @@ from typing import TYPE_CHECKING, Protocol
 
 import pygame
 
+from agents.runs.folder import LoadedRun
 from app.ui.maze_view import OBSTACLE, SHORTEST, TRAIL
-from app.ui.panel import draw_panel
+from app.ui.panel import TextPanel, draw_panel
 from app.ui.text import fit_text
 from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
 from app.ui.wording import REASONS, REASONS_SHORT, algo_name, algo_short
+from sim.constants import Cell
+from sim.maze import Maze
 
-if TYPE_CHECKING:
-    from agents.runs.folder import LoadedRun
+if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
     from app.core.game import Game
-    from app.ui.panel import TextPanel
-    from sim.constants import Cell
-    from sim.maze import Maze
 
 PLAY_SPEEDS = (2, 5, 10, 20, 40)
 

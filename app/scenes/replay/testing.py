@@ -8,17 +8,16 @@ import threading
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
+from pygame_gui.elements import UITextEntryLine
+
 from agents.errors import AgentError
-from agents.runs.evaluate import evaluate, write_test_json
+from agents.runs.evaluate import EvaluationResult, evaluate, write_test_json
+from agents.runs.folder import LoadedRun
 from app.ui.dialogs import app_wording
+from sim.maze import Maze
 
-if TYPE_CHECKING:
-    from pygame_gui.elements import UITextEntryLine
-
-    from agents.runs.evaluate import EvaluationResult
-    from agents.runs.folder import LoadedRun
+if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
     from app.core.game import Game
-    from sim.maze import Maze
 
 MAX_TEST_EPISODES = 1000
 

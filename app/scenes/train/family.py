@@ -11,12 +11,13 @@ import numpy as np
 
 from agents.learning.config import AgentConfig
 from agents.learning.presets import preset_settings
-from app.scenes.train.controller import WINDOW
+from agents.learning.trainer import Trainer
+from app.scenes.train.controller import WINDOW, TrainController
+from sim.families import parse_family
 from sim.maze import Maze, MazeError
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
     from app.core.game import Game
-    from app.scenes.train.controller import TrainController
 
 #: The family spec the settings start with.
 DEFAULT_FAMILY = "random:10x10:count=200:seed=0"
@@ -40,8 +41,6 @@ def family_config(algo: str) -> AgentConfig:
 
 def load_family(spec: str) -> tuple[list[Maze], str]:
     """The mazes of ``spec`` and the spec to store (a folder made absolute); ``MazeError`` when bad or too big."""
-    from sim.families import parse_family
-
     spec = spec.strip()
     if not spec:
         raise MazeError(f"give a maze family: a folder of maze files or a spec like {DEFAULT_FAMILY}")
@@ -71,8 +70,6 @@ def estimate_seconds(config, family: list[Maze], seed: int, steps_per_episode: f
     stepping a throwaway trainer with these settings for ``PROBE_SECONDS``, times the episodes,
     times ``steps_per_episode`` (the caller's best guess; the step limit when None)."""
     import time
-
-    from agents.learning.trainer import Trainer
 
     trainer = Trainer([family[0]], [config], [seed], families=[family])
     for _ in range(config.learning_starts):  # no gradient steps yet: not the speed of training

@@ -16,13 +16,16 @@ import pygame_gui
 
 from agents.errors import AgentError
 from agents.learning.algorithms import is_dqn
+from agents.learning.checkpoint import save_checkpoint
 from agents.learning.config import AgentConfig
 from agents.learning.presets import PRESETS, app_default, preset_config
+from agents.runs.folder import write_run
 from app import project_root
 from app.scenes.base import Scene
 from app.scenes.train.controller import WATCH_EPISODES, TrainController, speed_index
 from app.scenes.train.family import DEFAULT_FAMILY, TrainFamily, family_config
 from app.scenes.train.keys import TRAIN_KEYS, WATCH_KEYS
+from app.scenes.train.layout import build_train_widgets
 from app.scenes.train.panel import TrainPanel
 from app.scenes.train.settings import MORE_EPISODES, TrainSettings
 from app.ui.maze_view import Viewport
@@ -288,9 +291,6 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
     # ------------------------------------------------------------------ saving and life cycle
     def autosave(self, saver) -> Path | None:
         """Write the training to ``saver``'s folder (a run folder and a checkpoint) if it moved on."""
-        from agents.learning.checkpoint import save_checkpoint
-        from agents.runs.folder import write_run
-
         c, state = self.controller, self.run
         key = (id(c.trainer), state.env_steps)
         # a watched agent is no training to restore (and must not replace the autosave of one)
@@ -333,8 +333,6 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
     # ------------------------------------------------------------------ widgets
     def build(self) -> None:
         """Toolbar, sliders and side panel for the window size and UI scale (``layout.build_train_widgets``)."""
-        from app.scenes.train.layout import build_train_widgets
-
         build_train_widgets(self)
         self._update_toggle_buttons()
 

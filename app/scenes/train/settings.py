@@ -14,15 +14,15 @@ from agents.errors import AgentError
 from agents.learning.config import AgentConfig
 from agents.learning.diagnosis import Diagnosis
 from agents.learning.presets import preset_config, preset_settings
+from agents.learning.trainer import RunState
+from app.scenes.train.controller import TrainController
 from app.scenes.train.family import DEFAULT_FAMILY
 from app.ui.forms import Field, FormWindow
 from app.ui.wording import SEEING_FIX, SETTING_LABELS, setting_text
+from sim.maze import Maze
 
-if TYPE_CHECKING:
-    from agents.learning.trainer import RunState
+if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
     from app.core.game import Game
-    from app.scenes.train.controller import TrainController
-    from sim.maze import Maze
 
 #: Episodes "Train N more" adds by default.
 MORE_EPISODES = 500
