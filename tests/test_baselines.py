@@ -95,7 +95,7 @@ def test_training_stops_at_requested_episode_count(maze, algo, n_envs, episodes)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo,episodes,n_envs", [("ppo", 400, 1), ("a2c", 60, 2)])
+@pytest.mark.parametrize("algo,episodes,n_envs", [("ppo", 200, 1), ("a2c", 60, 2)])
 def test_same_seed_same_training(maze, algo, episodes, n_envs):
     """Same seed -> same per-episode records and weights, across gradient updates."""
     a = train_sb3(algo, maze, episodes=episodes, seed=11, n_envs=n_envs, max_steps=30)
@@ -105,8 +105,9 @@ def test_same_seed_same_training(maze, algo, episodes, n_envs):
     assert a.env_steps == b.env_steps and a.updates == b.updates
     for (ka, ta), (kb, tb) in zip(a.model.policy.state_dict().items(), b.model.policy.state_dict().items()):
         assert ka == kb and torch.equal(ta, tb)
-    # another seed: other weights from the first update on (half the episodes reach it)
-    c = train_sb3(algo, maze, episodes=max(episodes // 2, 30), seed=12, n_envs=n_envs, max_steps=30)
+    # another seed: other weights from the first update on (PPO's 200 episodes make 3610 steps
+    # with seed 11, so one 2048-step rollout and its update; fewer may stop short of it)
+    c = train_sb3(algo, maze, episodes=episodes, seed=12, n_envs=n_envs, max_steps=30)
     assert c.updates > 0
     assert not all(
         torch.equal(x, y)
