@@ -47,13 +47,13 @@ def probe(package: str, banned: list[str]) -> dict:
 
 
 def test_the_floor_imports_nothing_of_the_program():
-    """infra/ stands under every layer: only the tensor reader may load torch, nothing pygame."""
-    result = probe("infra", ["pygame", "sim", "agents", "app"])
-    assert not result["failures"], result["failures"]
-    assert {"infra.fileio", "infra.yamlsafe", "infra.names", "infra.confine", "infra.paths"} <= set(
-        result["modules"]
-    )
-    assert result["loaded"] == [], f"infra must not import {result['loaded']}"
+    """infra/ stands under every layer: its modules import only each other of the program (read
+    from the source, function-level imports included; no interpreter needed)."""
+    graph = import_graph(("infra", "sim", "agents", "app"))
+    floor = {name for name in graph if name == "infra" or name.startswith("infra.")}
+    assert {"infra.fileio", "infra.yamlsafe", "infra.names", "infra.confine", "infra.paths"} <= floor
+    above = {name: sorted(graph[name] - floor) for name in sorted(floor) if graph[name] - floor}
+    assert above == {}
 
 
 def test_sim_loads_neither_pygame_nor_torch():
