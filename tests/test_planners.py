@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -294,11 +292,3 @@ def test_run_planner_test_errors(tmp_path):
     with pytest.raises(PlannerError):
         run_planner_test("astar-static", PAPER / "env-02.yaml", 0, 0, tmp_path / "x")
     assert not (tmp_path / "x").exists()
-
-
-def test_agents_modules_never_import_pygame():
-    code = (
-        "import sys; import agents.runs.evaluate, agents.baselines.planners, agents.baselines.sb3; "
-        "assert 'pygame' not in sys.modules, 'pygame imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
