@@ -85,20 +85,20 @@ def test_sigterm_to_a_real_train_process_checkpoints_and_resumes_exactly(tmp_pat
         "--algo",
         "ddqna",
         "--episodes",
-        "30",
+        "20",
         "--seed",
         "2",
         "--test-episodes",
         "0",
         "--quiet",
         "--checkpoint-every",
-        "10",
+        "7",
         *SMALL,
     ]
     out = tmp_path / "stopped"
     proc = start_gated("checkpoint", "train", ENV01, "--out", str(out), *args)
     try:
-        wait_ready(proc)  # the checkpoint at episode 10 is written; training waits at the next step
+        wait_ready(proc)  # the checkpoint at episode 7 is written; training waits at the next step
         proc.send_signal(signum)
         _, err = proc.communicate(timeout=120)
     finally:
