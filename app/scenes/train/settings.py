@@ -19,6 +19,7 @@ from app.scenes.train.controller import TrainController
 from app.scenes.train.family import DEFAULT_FAMILY
 from app.ui.forms import Field, FormWindow
 from app.ui.wording import SEEING_FIX, SETTING_LABELS, setting_text
+from sim.env import BLOCKED_MOVES
 from sim.maze import Maze
 
 if TYPE_CHECKING:  # the game is handed to a scene; a scene never imports it
@@ -41,7 +42,7 @@ TEACHER_SETTINGS = tuple(
 )
 #: The settings window's first page (the learning itself); the move rules go on the second.
 FIRST_PAGE = ("episodes", "epsilon_decay", "guidance_p", "gamma", "learning_rate")
-CHOICES = {"blocked_move": ("stay", "collide"), "action_mask": ("false", "true")}
+CHOICES = {"blocked_move": BLOCKED_MOVES, "action_mask": ("false", "true")}
 
 
 def teacher_settings() -> list[tuple[str, str]]:
