@@ -148,49 +148,93 @@ NUMBERS = [
 ]
 
 
-def mutate(data: bytes, ops: list[tuple[int, float, int]]) -> bytes:  # noqa: C901 (one branch per mutation kind)
+def _flip_bit(out: bytearray, pos: int, where: float, payload: int) -> bytearray:
+    out[pos] ^= 1 << (payload % 8)
+    return out
+
+
+def _insert_byte(out: bytearray, pos: int, where: float, payload: int) -> bytearray:
+    out.insert(pos, payload % 256)
+    return out
+
+
+def _delete_bytes(out: bytearray, pos: int, where: float, payload: int) -> bytearray:
+    del out[pos : pos + 1 + payload % 16]
+    return out
+
+
+def _insert_token(out: bytearray, pos: int, where: float, payload: int) -> bytearray:
+    out[pos:pos] = TOKENS[payload % len(TOKENS)]
+    return out
+
+
+def _on_lines(change):
+    """A mutation of the line at ``where`` (the lines of ``out``, changed in place by ``change``)."""
+
+    def mutation(out: bytearray, pos: int, where: float, payload: int) -> bytearray:
+        lines = bytes(out).split(b"\n")
+        change(lines, min(int(where * len(lines)), len(lines) - 1), payload)
+        return bytearray(b"\n".join(lines))
+
+    return mutation
+
+
+def _swap_with_next(lines: list[bytes], i: int, payload: int) -> None:
+    if i + 1 < len(lines):
+        lines[i], lines[i + 1] = lines[i + 1], lines[i]
+
+
+def _truncate(out: bytearray, pos: int, where: float, payload: int) -> bytearray:
+    del out[pos:]
+    return out
+
+
+def _change_number(out: bytearray, pos: int, where: float, payload: int) -> bytearray:
+    """The number at or after ``pos`` becomes one of ``NUMBERS``."""
+    start = next((j for j in range(pos, len(out)) if chr(out[j]).isdigit()), None)
+    if start is not None:
+        end = start
+        while end < len(out) and chr(out[end]).isdigit():
+            end += 1
+        out[start:end] = NUMBERS[payload % len(NUMBERS)]
+    return out
+
+
+def _change_grid_cell(out: bytearray, pos: int, where: float, payload: int) -> bytearray:
+    """The grid character at or after ``pos`` becomes another (or a stray one)."""
+    j = next((j for j in range(pos, len(out)) if out[j] in b".#SGO"), None)
+    if j is not None:
+        out[j] = b".#SGOx "[payload % 7]
+    return out
+
+
+#: the mutation kinds, by ``kind % 10``
+MUTATIONS = (
+    _flip_bit,
+    _insert_byte,
+    _delete_bytes,
+    _insert_token,
+    _on_lines(lambda lines, i, payload: lines.__delitem__(i)),
+    _on_lines(lambda lines, i, payload: lines.insert(i, lines[payload % len(lines)])),
+    _on_lines(_swap_with_next),
+    _truncate,
+    _change_number,
+    _change_grid_cell,
+)
+
+
+def mutate(data: bytes, ops: list[tuple[int, float, int]]) -> bytes:
     """Apply mutation ``ops`` (kind, position in 0..1, payload) to ``data``.
 
-    Kinds: flip a bit, insert a byte, delete bytes, insert a token, delete / duplicate /
-    swap lines, truncate, change a number, change a grid cell.
+    Kinds (``MUTATIONS``): flip a bit, insert a byte, delete bytes, insert a token, delete /
+    duplicate / swap lines, truncate, change a number, change a grid cell.
     """
     out = bytearray(data)
     for kind, where, payload in ops:
         if not out:
             out = bytearray(b"\n")
         pos = min(int(where * len(out)), len(out) - 1)
-        kind %= 10
-        if kind == 0:
-            out[pos] ^= 1 << (payload % 8)
-        elif kind == 1:
-            out.insert(pos, payload % 256)
-        elif kind == 2:
-            del out[pos : pos + 1 + payload % 16]
-        elif kind == 3:
-            out[pos:pos] = TOKENS[payload % len(TOKENS)]
-        elif kind in (4, 5, 6):
-            lines = bytes(out).split(b"\n")
-            i = min(int(where * len(lines)), len(lines) - 1)
-            if kind == 4:
-                del lines[i]
-            elif kind == 5:
-                lines.insert(i, lines[payload % len(lines)])
-            elif i + 1 < len(lines):
-                lines[i], lines[i + 1] = lines[i + 1], lines[i]
-            out = bytearray(b"\n".join(lines))
-        elif kind == 7:
-            del out[pos:]
-        elif kind == 8:  # change the number at or after pos
-            start = next((j for j in range(pos, len(out)) if chr(out[j]).isdigit()), None)
-            if start is not None:
-                end = start
-                while end < len(out) and chr(out[end]).isdigit():
-                    end += 1
-                out[start:end] = NUMBERS[payload % len(NUMBERS)]
-        else:  # change a grid character at or after pos
-            j = next((j for j in range(pos, len(out)) if out[j] in b".#SGO"), None)
-            if j is not None:
-                out[j] = b".#SGOx "[payload % 7]
+        out = MUTATIONS[kind % 10](out, pos, where, payload)
     return bytes(out)
 
 
