@@ -61,12 +61,9 @@ def check_element(game, element, bounds: pygame.Rect, where: str, problems: list
         )
 
 
-def check_scene(game, where: str) -> list[str]:  # noqa: C901 (every layout rule of a scene in one place)
-    """Every problem of the frame just drawn: widgets, drawn text, the maze area."""
-    scene = game.scene
-    window = pygame.Rect((0, 0), game.size)
+def _widget_problems(game, widgets, window, where: str) -> list[str]:
+    """Each widget inside the window and off the message line, none over another."""
     problems: list[str] = []
-    widgets = [w for w in scene._widgets if w.visible and w.alive()]
     for widget in widgets:
         check_element(game, widget, window, where, problems)
         if widget.rect.bottom > game.content_bottom:
@@ -75,7 +72,12 @@ def check_scene(game, where: str) -> list[str]:  # noqa: C901 (every layout rule
         for b in widgets[i + 1 :]:
             if a.rect.colliderect(b.rect):
                 problems.append(f"{where}: {text_of(a)!r} {a.rect} overlaps {text_of(b)!r} {b.rect}")
-    texts = [(t, r) for t, r in game.text.record if t.strip() and r.width > 0]
+    return problems
+
+
+def _text_problems(game, texts, widgets, window, where: str) -> list[str]:
+    """Each drawn text inside the window, off the message line, under no widget and no other text."""
+    problems: list[str] = []
     for text, rect in texts:
         if not window.contains(rect) or rect.bottom > game.content_bottom:
             problems.append(f"{where}: text {text!r} {rect} outside the window or on the message line")
@@ -86,22 +88,39 @@ def check_scene(game, where: str) -> list[str]:  # noqa: C901 (every layout rule
         for tb, rb in texts[i + 1 :]:
             if ra.colliderect(rb):
                 problems.append(f"{where}: text {ta!r} {ra} overlaps {tb!r} {rb}")
-    panel = getattr(scene, "panel_rect", None)
-    if panel is not None:
-        if not window.contains(panel) or panel.bottom > game.content_bottom:
-            problems.append(f"{where}: panel {panel} outside the window or over the message line")
-        maze = scene.maze_rect
-        if (
-            maze.colliderect(panel)
-            or any(maze.colliderect(w.rect) for w in widgets)
-            or maze.bottom > game.content_bottom
-        ):
-            problems.append(f"{where}: maze area {maze} overlaps the panel, a widget or the message line")
-        if not maze.contains(scene.viewport.rect):
-            problems.append(f"{where}: the grid {scene.viewport.rect} leaves its area {maze}")
-        for text, rect in texts:
-            if rect.colliderect(maze):
-                problems.append(f"{where}: text {text!r} over the maze")
+    return problems
+
+
+def _maze_area_problems(game, scene, texts, widgets, window, where: str) -> list[str]:
+    """The panel inside the window; the maze area clear of the panel, the widgets, the message
+    line and every text, and the grid inside its area."""
+    panel = scene.panel_rect
+    problems: list[str] = []
+    if not window.contains(panel) or panel.bottom > game.content_bottom:
+        problems.append(f"{where}: panel {panel} outside the window or over the message line")
+    maze = scene.maze_rect
+    if (
+        maze.colliderect(panel)
+        or any(maze.colliderect(w.rect) for w in widgets)
+        or maze.bottom > game.content_bottom
+    ):
+        problems.append(f"{where}: maze area {maze} overlaps the panel, a widget or the message line")
+    if not maze.contains(scene.viewport.rect):
+        problems.append(f"{where}: the grid {scene.viewport.rect} leaves its area {maze}")
+    problems.extend(f"{where}: text {text!r} over the maze" for text, rect in texts if rect.colliderect(maze))
+    return problems
+
+
+def check_scene(game, where: str) -> list[str]:
+    """Every problem of the frame just drawn: widgets, drawn text, the maze area."""
+    scene = game.scene
+    window = pygame.Rect((0, 0), game.size)
+    widgets = [w for w in scene._widgets if w.visible and w.alive()]
+    texts = [(t, r) for t, r in game.text.record if t.strip() and r.width > 0]
+    problems = _widget_problems(game, widgets, window, where)
+    problems += _text_problems(game, texts, widgets, window, where)
+    if getattr(scene, "panel_rect", None) is not None:
+        problems += _maze_area_problems(game, scene, texts, widgets, window, where)
     return problems
 
 
