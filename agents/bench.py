@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.learning.config import AgentConfig
 from infra.paths import data_root
 from sim.astar import astar
 from sim.constants import DELTAS
@@ -105,8 +106,6 @@ def bench_guidance(seconds: float = 1.0) -> dict:
 
 
 def _dqn_config(**overrides):
-    from agents.learning.config import AgentConfig
-
     return AgentConfig.for_algo("ddqna", episodes=1_000_000, **overrides)
 
 
@@ -119,7 +118,7 @@ def bench_train(steps: int = 3000) -> dict:
     import torch
     from stable_baselines3 import DQN
 
-    from agents.learning.trainer import Trainer
+    from agents.learning.trainer import Trainer  # torch: the training benchmarks only
 
     cfg = _dqn_config()
     maze = paper_maze("env-01")
@@ -173,7 +172,7 @@ def bench_study(steps: int = 1500, k: int = 8, rounds: int = 10) -> dict:
     The two are timed in alternating blocks (``rounds`` of ``steps / rounds`` steps each), so a
     change in the machine's load during the measurement hits both alike.
     """
-    from agents.learning.trainer import Trainer
+    from agents.learning.trainer import Trainer  # torch: the training benchmarks only
 
     cfg = _dqn_config()
     maze = paper_maze("env-01")

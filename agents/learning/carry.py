@@ -25,6 +25,7 @@ import numpy as np
 import torch
 
 from agents.errors import AgentError
+from agents.learning.ddqn import greedy_q_network
 from infra.fileio import open_input
 from infra.tensorfile import load_tensors, save_tensors
 
@@ -46,8 +47,6 @@ class Carry:
     @classmethod
     def from_weights(cls, source: str, weights: dict[str, torch.Tensor]) -> "Carry":
         """A carry of the online weights alone (a ``model.pt``): target = online, fresh Adam and replay."""
-        from agents.learning.ddqn import greedy_q_network
-
         params = [p[0] for p in greedy_q_network(weights)]
         network = {"params": params, "target": params, "exp_avg": None, "exp_avg_sq": None, "adam_step": None}
         return cls(source=source, network=network, replay=None)

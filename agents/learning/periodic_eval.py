@@ -20,7 +20,10 @@ import numpy as np
 
 from agents.learning.config import AgentConfig
 from agents.learning.policy import QPolicy
+from agents.learning.trainer import make_env
+from infra.fileio import atomic_write_text
 from sim.maze import Maze
+from sim.moves import move_target
 
 #: Defaults: every 50 training episodes, 10 test episodes.
 EVAL_EVERY = 50
@@ -62,8 +65,6 @@ class PeriodicEvaluator:
         family: list[Maze] | None = None,
     ):
         """``family``: test episode i runs on ``family[i % len(family)]`` (a multi-maze run)."""
-        from agents.learning.trainer import make_env
-
         if every < 1 or episodes < 1:
             raise ValueError("evaluation needs every >= 1 and episodes >= 1")
         self.config = config
@@ -159,8 +160,6 @@ def ending_of(env, info: dict[str, Any], before, action: int) -> dict[str, Any]:
     """How a test episode ended: its ``reason`` and ``steps``, the agent's ``cell``, and for a
     collision the obstacle's ``motion`` (``patrol``, ``random_walk``...) and the ``cell`` where
     it met the agent (the agent's, or the one it moved into)."""
-    from sim.moves import move_target
-
     ending = {"reason": info["reason"], "steps": int(info["steps"]), "cell": tuple(env.agent), "motion": None}
     if info["reason"] == "dynamic":
         cells = list(env.obstacle_cells)
@@ -183,8 +182,6 @@ def eval_csv_text(rows: list[dict[str, Any]]) -> str:
 
 def write_eval_csv(run_dir: str | Path, rows: list[dict[str, Any]]) -> Path | None:
     """Write ``run_dir/eval.csv`` atomically (nothing when there are no rows)."""
-    from infra.fileio import atomic_write_text
-
     if not rows:
         return None
     path = Path(run_dir) / EVAL_FILE

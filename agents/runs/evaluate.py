@@ -24,6 +24,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from agents.baselines.planners import PLANNER_REWARD, PLANNERS, PlannerError, make_planner
+from agents.errors import AgentError
 from infra.fileio import atomic_write_all, read_input_bytes
 from sim.astar import astar
 from sim.env import ENV_DEFAULTS, REASONS, EnvOptions, MazeEnv, visited_pct
@@ -60,8 +61,6 @@ MAX_TEST_STEPS = 5_000_000
 
 def check_test_size(episodes: int, max_steps: int, record_paths: bool = True) -> None:
     """Raise ``AgentError`` naming the limit when a test of ``episodes`` episodes would not fit in memory."""
-    from agents.errors import AgentError
-
     if episodes > MAX_TEST_EPISODES:
         raise AgentError(f"{episodes} test episodes: the limit is {MAX_TEST_EPISODES}")
     if record_paths and episodes * max_steps > MAX_TEST_STEPS:

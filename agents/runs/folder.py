@@ -23,9 +23,13 @@ import numpy as np
 import torch
 import yaml
 
+from agents.curves import bulk_limits, moving_average
 from agents.errors import AgentError
 from agents.learning.algorithms import algorithm, is_dqn
+from agents.learning.carry import CARRY_NAME, Carry, read_carry_file
 from agents.learning.config import AgentConfig
+from agents.learning.periodic_eval import write_eval_csv
+from agents.learning.policy import QPolicy
 from infra.fileio import atomic_write_stream, atomic_write_text
 from infra.names import label, safe_component
 from infra.tensorfile import load_weights, save_weights
@@ -118,8 +122,6 @@ def plot_learning(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from agents.curves import bulk_limits, moving_average
 
     episodes = np.array([h["episode"] for h in history]) + 1
     goals = np.array([h["reason"] == "goal" for h in history], dtype=float)
@@ -343,8 +345,6 @@ def write_run(
         **train_stats,
     }
     if evaluation:
-        from agents.learning.periodic_eval import write_eval_csv
-
         write_eval_csv(run_dir, evaluation)
     if plot and history:
         plot_learning(
@@ -389,8 +389,6 @@ class LoadedRun:
 
 
 def _q_policy(run: LoadedRun, _maze: Maze, mode: str, seed: int):
-    from agents.learning.policy import QPolicy
-
     return QPolicy.for_config(run.weights, run.config, mode=mode, seed=seed)
 
 
@@ -446,8 +444,6 @@ def load_run(run_dir: str | Path) -> LoadedRun:
 def load_run_carry(folder: Path):
     """What a run folder hands on to a run that starts from it (the sequential protocol): its
     ``carry.pt`` (weights, target, Adam, replay), else its ``model.pt`` (the weights alone)."""
-    from agents.learning.carry import CARRY_NAME, Carry, read_carry_file
-
     folder = Path(folder)
     if (folder / CARRY_NAME).exists():
         carry = read_carry_file(folder / CARRY_NAME)

@@ -17,9 +17,13 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
+from agents.learning.checkpoint import save_checkpoint
 from agents.learning.periodic_eval import PeriodicEvaluator, write_eval_csv
 from agents.learning.trainer import StepResult, Trainer
 from agents.runs import interrupts
+from agents.runs.folder import metrics_csv_text
+from infra.confine import WriteRefused
+from infra.fileio import atomic_write_text
 
 
 class EpisodeHook:
@@ -159,15 +163,10 @@ class CheckpointHook(EpisodeHook):
 
     def save(self, trainer: Trainer) -> None:
         """Write the checkpoint (the trainer with each run's training seconds)."""
-        from agents.learning.checkpoint import save_checkpoint
-
         save_checkpoint(trainer, self.folder, fingerprints=self.fingerprints, wall_seconds=self.clock.walls())
 
     def write(self, trainer: Trainer) -> None:
         """The checkpoint, and a one-run trainer's episodes and evaluations so far."""
-        from agents.runs.folder import metrics_csv_text
-        from infra.fileio import atomic_write_text
-
         self.save(trainer)
         if self.run_dir is not None:  # keep the finished episodes on disk as we go
             atomic_write_text(self.run_dir / "metrics.csv", metrics_csv_text(trainer.runs[0].history))
@@ -195,8 +194,6 @@ def keep_trained_state(
     training again; the error returned names the file that failed and says what to do. A write
     the program refuses (a link, a shipped folder: ``infra.confine``) is no disk to make room
     on: it is returned as it is."""
-    from infra.confine import WriteRefused
-
     if isinstance(exc, WriteRefused):
         return exc
     try:

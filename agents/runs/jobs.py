@@ -12,12 +12,14 @@ from pathlib import Path
 from typing import Any, Callable
 
 from agents.learning.algorithms import is_dqn
+from agents.learning.carry import save_carry
+from agents.learning.checkpoint import CHECKPOINT_NAME, load_checkpoint
 from agents.learning.config import AgentConfig
 from agents.learning.periodic_eval import PeriodicEvaluator, read_eval_csv
 from agents.learning.policy import QPolicy
 from agents.learning.trainer import Trainer
 from agents.runs.evaluate import check_test_size, evaluate, write_test_json
-from agents.runs.folder import run_fingerprint, write_json, write_run
+from agents.runs.folder import load_run_carry, run_fingerprint, write_json, write_run, write_run_yaml
 from agents.runs.hooks import (
     CheckpointHook,
     EvaluationHook,
@@ -121,8 +123,6 @@ def dqn_extra_policies(spec: RunSpec, weights) -> dict[str, Any]:
 
 def write_run_header(spec: RunSpec) -> None:
     """Write ``run.yaml`` before training starts, so ``train --resume DIR`` knows the run."""
-    from agents.runs.folder import write_run_yaml
-
     write_run_yaml(
         spec.out_dir,
         maze=spec.maze,
@@ -212,8 +212,6 @@ def _start_clock(
         return RunClock([0.0] * len(trainer.runs))
     if checkpoint_dir is None:
         raise ValueError("resume needs a checkpoint_dir")
-    from agents.learning.checkpoint import load_checkpoint
-
     before = load_checkpoint(trainer, checkpoint_dir, fingerprints)
     return RunClock(before, {k: before[k] for k, state in enumerate(trainer.runs) if state.finished})
 
@@ -247,8 +245,6 @@ def _dqn_train_stats(state, seconds: float, batched: int, resume: bool, spec: Ru
 
 def _write_dqn_run(trainer: Trainer, k: int, spec: RunSpec, weights, stats: dict, rows) -> None:
     """Write run ``k``'s folder (and ``carry.pt`` when the spec hands its state on)."""
-    from agents.learning.carry import save_carry
-
     state = trainer.runs[k]
     write_run(
         spec.out_dir,
@@ -271,6 +267,7 @@ def _write_dqn_run(trainer: Trainer, k: int, spec: RunSpec, weights, stats: dict
 
 def train_sb3_run(spec: RunSpec, progress: ProgressFn | None = None, index: int = 0) -> dict[str, Any] | None:
     """Train one PPO / A2C run, write its folder, test it."""
+    # stable-baselines3: only when an SB3 run trains (a DQN study never loads it)
     from agents.baselines.sb3 import Sb3Policy, policy_state, save_sb3_carry, train_sb3
 
     cfg = spec.config
@@ -329,8 +326,6 @@ def run_jobs(
     out: list[dict[str, Any] | None] = [None] * len(specs)
     if dqn:
         batch_progress = (lambda k, rec: progress(dqn[k], rec)) if progress else None
-        from agents.learning.checkpoint import CHECKPOINT_NAME
-
         resume = checkpoint_dir is not None and (checkpoint_dir / CHECKPOINT_NAME).is_file()
         batch = train_dqn_batch(
             [specs[i] for i in dqn],
@@ -350,12 +345,10 @@ def run_jobs(
 def start_from_folder(spec: RunSpec, folder: Path, name: str) -> None:
     """``spec`` starts from what the run files in ``folder`` hand on (a DQN ``Carry`` or an SB3
     carry, from ``carry.pt`` or ``model.pt``); ``name`` is recorded as where it started."""
-    from agents.runs.folder import load_run_carry
-
     if is_dqn(spec.config.algo):
         spec.start = load_run_carry(folder)
     else:
-        from agents.baselines.sb3 import load_sb3_carry
+        from agents.baselines.sb3 import load_sb3_carry  # stable-baselines3: SB3 runs only
 
         spec.start = load_sb3_carry(folder)
     spec.started_from = name

@@ -6,8 +6,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from agents.errors import AgentError
 from agents.learning.config import AgentConfig
 from agents.learning.presets import PRESET_STARTS, preset_config
+from infra.confine import shipping
+from infra.fileio import atomic_write_all
 from infra.paths import data_root
 
 #: Where the shipped agents live (next to the example mazes: the checkout, or the installed data).
@@ -39,10 +42,7 @@ def ship(run_dir: str | Path, name: str = "seeing-agent") -> Path:
     """Copy a finished run's ``run.yaml`` and ``model.pt`` (nothing else: no checkpoint, replay or
     metrics) into the shipped agent ``name``'s folder, both files or neither; the run is loaded
     first, so a run that would not load is refused with its one-line ``AgentError``."""
-    from agents.errors import AgentError
-    from agents.runs.folder import load_run
-    from infra.confine import shipping
-    from infra.fileio import atomic_write_all
+    from agents.runs.folder import load_run  # torch: the app's wording imports this module without it
 
     run_dir = Path(run_dir)
     if name not in SHIPPED_AGENTS:
@@ -77,8 +77,6 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m agents.runs.shipped RUN_DIR [--name seeing-agent]``: ship a trained run."""
     import argparse
     import sys
-
-    from agents.errors import AgentError
 
     parser = argparse.ArgumentParser(prog="python -m agents.runs.shipped", description=main.__doc__)
     parser.add_argument("run_dir", help="a finished run folder (run.yaml and model.pt)")

@@ -22,7 +22,12 @@ from pathlib import Path
 
 from agents.errors import AgentError
 from agents.learning.algorithms import is_dqn
+from agents.learning.network import layer_sizes
+from agents.runs.folder import read_run_yaml
+from agents.runs.jobs import start_from_folder
+from agents.runs.lock import busy_error, lock_holder
 from infra.fileio import atomic_write_all, read_input_bytes
+from sim.env import observation_size
 
 #: the folder inside a run that holds the copy of its start
 START_DIR = "start"
@@ -42,10 +47,6 @@ def start_from_run(spec, folder: Path) -> None:
     on, its name in ``run.yaml``, and it hands on in turn (``carry.pt``). Refused with one
     line when ``folder`` is no run of this algorithm, is still being trained (naming the
     process) or holds a network that does not fit this run's."""
-    from agents.runs.folder import read_run_yaml
-    from agents.runs.jobs import start_from_folder
-    from agents.runs.lock import busy_error, lock_holder
-
     folder = Path(folder)
     try:
         config, _maze, _seed = read_run_yaml(folder)
@@ -67,9 +68,6 @@ def check_start_fits(spec, folder: Path) -> None:
     the trainer once ``--out`` holds a ``run.yaml``."""
     if not is_dqn(spec.config.algo) or spec.start is None:
         return
-    from agents.learning.network import layer_sizes
-    from sim.env import observation_size
-
     obs_dim = observation_size(spec.config.obs, spec.config.local_view, spec.maze.shape)
     expected = [
         s
@@ -89,8 +87,6 @@ def keep_start(spec, source: Path, out: Path) -> None:
     """Copy what ``spec`` starts from (``source``'s start file) into ``out/start/`` with its
     record, and start ``spec`` from the copy: the run and any resume of it start from the
     same bytes."""
-    from agents.runs.jobs import start_from_folder
-
     name = start_file(source)
     data = read_input_bytes(Path(source) / name, START_LIMIT)
     if len(data) > START_LIMIT:
@@ -109,8 +105,6 @@ def keep_start(spec, source: Path, out: Path) -> None:
 def start_again(spec, out: Path) -> None:
     """``spec`` (a resumed run that recorded ``started_from``) starts from the copy kept in
     ``out/start/``, refused in one line when the copy is missing or not the file it was."""
-    from agents.runs.jobs import start_from_folder
-
     folder = Path(out) / START_DIR
     again = "train a new run with --init-from and another --out"
     try:

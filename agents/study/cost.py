@@ -24,8 +24,13 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any, Iterator
 
+from agents import bench
+from agents.learning.algorithms import is_dqn
+from agents.learning.config import AgentConfig
+from agents.study.config import load_study
 from agents.study.report.markdown import table
 from agents.study.results import read_results
+from agents.threads import use_threads
 
 PHASES = ("env step", "action choice", "forward", "backward", "optimizer", "replay", "dropout masks", "rest")
 
@@ -91,9 +96,8 @@ def phase_profile(
     1-8 (run k on maze k mod 8, seed k), after ``warm`` steps."""
     import torch
 
-    from agents import bench
+    # torch: only the measurements load it (the cost table of a finished study needs none)
     from agents.learning import ddqn as ddqn_module
-    from agents.learning.config import AgentConfig
     from agents.learning.trainer import Trainer
 
     mazes = [bench.paper_maze(f"env-0{i}") for i in range(1, 9)]
@@ -229,8 +233,6 @@ def cost_report(study_dir: Path, profiles: list[dict[str, Any]], limit: dict[str
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m agents.study.cost STUDY_DIR``: print the cost table as markdown."""
-    from agents.threads import use_threads
-
     use_threads(1)
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 1:
@@ -248,12 +250,9 @@ if __name__ == "__main__":
 def _cell_rate(algo: str, params: dict[str, Any], steps: int) -> float:
     """Run-steps per second of one cell: a K = 8 stack on mazes 1-8 (DQN family), or one
     vectorised SB3 training on env-01, after a warm-up."""
-    from agents import bench
-    from agents.learning.algorithms import is_dqn
-
     if is_dqn(algo):
         return phase_profile(algo, k=8, steps=steps, warm=100, **params)["run_steps_per_second"]
-    from agents.baselines.sb3 import make_model, make_vec_env
+    from agents.baselines.sb3 import make_model, make_vec_env  # stable-baselines3: the SB3 cells only
 
     model = make_model(algo, make_vec_env(bench.paper_maze("env-01"), 8), seed=0)
     model.learn(total_timesteps=512)
@@ -266,8 +265,6 @@ def projection(study_dir: Path, workers: int = 2, steps: int = 300) -> dict[str,
     """Projected time of a study like the one in ``study_dir`` on this machine: each cell's env
     steps there, divided by its rate measured now, summed and spread over ``workers`` cores,
     beside the wall time that study took."""
-    from agents.study.config import load_study
-
     if not (study_dir / "study.json").is_file() or not (study_dir / "results.csv").is_file():
         return {"error": f"no finished study in {study_dir} (study.json and results.csv) to project"}
     study = json.loads((study_dir / "study.json").read_text())

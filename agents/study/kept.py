@@ -75,6 +75,8 @@ def check_kept_checkpoint(checkpoints: Path, specs: list) -> None:
     """Keep ``checkpoints/checkpoint.pt`` only if it is a whole checkpoint of exactly these
     runs and starts (``specs``, their carried starts already set); otherwise say so in one
     line and remove it, so the job trains from its start."""
+    # torch and agents.runs: the worker imports this module at its top and times their import
+    # as its start-up in execute_job
     from agents.learning.checkpoint import CHECKPOINT_NAME, load_checkpoint
     from agents.runs.jobs import checkpoint_fingerprints, trainer_for
 

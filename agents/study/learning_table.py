@@ -17,6 +17,7 @@ import numpy as np
 from agents.baselines.planners import make_planner
 from agents.learning.algorithms import report_order
 from agents.runs.evaluate import evaluate
+from agents.runs.folder import read_run_yaml
 from agents.study.report.markdown import DASH, pm, table
 from agents.study.results import read_results
 from agents.study.stats import mean_sd
@@ -28,8 +29,6 @@ PLANNERS = ("astar-static", "astar-replan")
 
 def _study_cells(study: Path) -> tuple[dict[tuple[str, str], list[dict]], dict[str, Maze]]:
     """Each (maze, cell)'s runs from the study's results.csv, and each maze (from a run's run.yaml)."""
-    from agents.runs.folder import read_run_yaml
-
     cells: dict[tuple[str, str], list[dict]] = defaultdict(list)
     mazes: dict[str, Maze] = {}
     for row in read_results(study):

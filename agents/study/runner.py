@@ -18,6 +18,8 @@ from pathlib import Path
 from typing import Any, Callable
 
 from agents.errors import AgentError
+from agents.learning.memory import check_training_memory
+from agents.runs.folder import write_json
 from agents.study.backends import default_workers, run_local, run_ray
 from agents.study.config import Study
 from agents.study.packing import Job, pack
@@ -148,8 +150,6 @@ class StudyJournal:
             "sessions": self.sessions,
             "jobs": self.job_records,
         }
-        from agents.runs.folder import write_json
-
         write_json(self.path, data)
 
 
@@ -220,8 +220,6 @@ def _check_backend(backend: str, workers: int | None, ray_address: str | None) -
 
 def _check_memory(study: Study, jobs: list[Job]) -> None:
     """Refuse settings that cannot fit before any job starts."""
-    from agents.learning.memory import check_training_memory
-
     for job in jobs:
         check_training_memory(
             [r.config for r in job.runs],

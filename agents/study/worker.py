@@ -24,6 +24,7 @@ from agents.runs.lock import LOCK_NAME
 from agents.study.kept import RETRAIN, check_kept_checkpoint, empty_folder, notice, open_kept
 from agents.study.lifeline import stop_if_orphaned
 from agents.study.packing import Job
+from agents.threads import inherited_threads, use_threads
 from infra.confine import add_root, make_dirs, remove_file, remove_root, remove_tree
 from infra.fileio import atomic_write_bytes, atomic_write_text, read_input_bytes
 from sim.maze import Maze
@@ -116,8 +117,8 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     """
     started = time.perf_counter()
 
+    # imported here, not at the top, so a spawned worker's start-up is timed (import_seconds)
     from agents.runs.jobs import RunSpec, run_jobs
-    from agents.threads import inherited_threads, use_threads
 
     use_threads(inherited_threads())
     import matplotlib
@@ -126,7 +127,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     import matplotlib.pyplot  # noqa: F401  (the run plots need it; time it as start-up)
 
     if payload["kind"] == "sb3":
-        import agents.baselines.sb3  # noqa: F401
+        import agents.baselines.sb3  # noqa: F401  (stable-baselines3: SB3 jobs only; timed as start-up)
     import_seconds = time.perf_counter() - started  # only the first job of a worker pays it
     kept = payload.get("keep_dir") if payload["kind"] == "dqn" else None
     scratch = Path(kept) if kept else Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
@@ -235,7 +236,7 @@ def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]]) ->
     made for exactly these runs (names, settings, mazes, seeds and, for a run that starts from
     a carried run, the sha256 of the carried file), so a job never continues another's
     training or keeps its files."""
-    from agents.runs.folder import run_fingerprint
+    from agents.runs.folder import run_fingerprint  # loaded and timed as start-up in execute_job
 
     made_for = []
     for spec, item in zip(specs, items):  # ``items``: the payload's runs, in the specs' order
@@ -262,7 +263,7 @@ def _kept_checkpoints(folder: Path, specs: list, items: list[dict[str, Any]]) ->
 
 def _starts(payload: dict[str, Any], specs: list, scratch: Path) -> None:
     """Sequential-protocol runs of a payload start from the files it carries (``job_payload``)."""
-    from agents.runs.jobs import start_from_folder
+    from agents.runs.jobs import start_from_folder  # loaded and timed as start-up in execute_job
 
     for spec, item in zip(specs, payload["runs"]):
         spec.keep_carry = bool(item.get("keep_carry"))
