@@ -144,7 +144,7 @@ def _study(tmp_path: Path, modes: str) -> Path:
 def test_study_config_test_modes(tmp_path):
     assert load_study(_study(tmp_path, "")).test_modes == []
     assert load_study(_study(tmp_path, "dropout")).test_modes == ["dropout"]
-    with pytest.raises(Exception, match="test_modes: must list test modes among dropout"):
+    with pytest.raises(Exception, match="test_modes: must be a list of test modes among dropout"):
         load_study(_study(tmp_path, "greedy, sideways"))
 
 
