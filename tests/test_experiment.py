@@ -388,7 +388,8 @@ def test_results_csv_has_one_row_per_run_with_every_metric(smoke_dir):
         assert float(row["test_steps_mean"]) == pytest.approx(test["steps_mean"], rel=1e-5)
         assert int(row["test_end_wall"]) == test["end_reasons"]["wall"]
         assert (
-            sum(int(row[f"train_end_{r}"]) for r in ("goal", "wall", "corner", "dynamic", "max_steps")) == 40
+            sum(int(row[f"train_end_{r}"]) for r in ("goal", "wall", "corner", "dynamic", "max_steps"))
+            == load_study(SMOKE).episodes
         )
 
 

@@ -3,13 +3,13 @@
 # in well under two minutes on a 2-core machine. Its numbers mean nothing.
 format: ddqna-experiment/1
 name: smoke
-description: Pipeline check — env-01 and env-02, DDQNA and PPO, 2 seeds, 40 episodes.
+description: Pipeline check — env-01 and env-02, DDQNA and PPO, 2 seeds, 20 episodes.
 mazes:
   - saves/mazes/paper/env-01.yaml
   - saves/mazes/paper/env-02.yaml
 algos: [ddqna, ppo]
 seeds: 2
-episodes: 40
+episodes: 20
 test_episodes: 10
 settings:
   max_steps: 200
