@@ -283,7 +283,7 @@ def test_nasty_run_yaml(run_copy, old, new):
         ("seeds: 2", f"seeds: {BOMB}"),
         ("tables: [algorithms]", f"tables: {BOMB}"),
         ("  max_steps: 200", f"  max_steps: {BOMB}"),
-        ("episodes: 40", f"episodes: {BOMB}"),
+        ("episodes: 20", f"episodes: {BOMB}"),
         ("tables: [algorithms]", f"tables: [algorithms]\ngrid: {{p: {BOMB}}}"),
         ("tables: [algorithms]", f"tables: [algorithms]\ngrid: {{p: {SELF}}}"),
         ("tables: [algorithms]", f"tables: [algorithms]\ngrid: {{hidden: [{SELF}]}}"),
