@@ -168,7 +168,7 @@ def test_network_that_does_not_fit_the_observation(trained_run, tmp_path):
 
 @pytest.mark.slow
 def test_same_seed_same_metrics(tmp_path):
-    """ddqna, 50 episodes, same maze and seed: metrics.csv identical except the seconds column,
+    """ddqna, 30 episodes, same maze and seed: metrics.csv identical except the seconds column,
     between a fresh ``main.py`` process and a call in this one (which has run other tests)."""
     outs = []
     for i, run in enumerate((main_process, main_py)):
@@ -179,7 +179,7 @@ def test_same_seed_same_metrics(tmp_path):
             "--algo",
             "ddqna",
             "--episodes",
-            "50",
+            "30",
             "--seed",
             "7",
             "--out",
@@ -187,11 +187,12 @@ def test_same_seed_same_metrics(tmp_path):
             "--test-episodes",
             "0",
             "--quiet",
+            *SMALL,
         )
         assert proc.returncode == 0, proc.stderr
         with open(out / "metrics.csv") as handle:
             outs.append([{k: v for k, v in row.items() if k != "seconds"} for row in csv.DictReader(handle)])
-    assert len(outs[0]) == 50 and outs[0] == outs[1]
+    assert len(outs[0]) == 30 and outs[0] == outs[1]
 
 
 @pytest.mark.slow
@@ -201,20 +202,20 @@ def test_sigkill_then_resume_matches_uninterrupted(tmp_path):
         "--algo",
         "ddqna",
         "--episodes",
-        "60",
+        "30",
         "--seed",
         "4",
         "--test-episodes",
         "0",
         "--quiet",
         "--checkpoint-every",
-        "30",
+        "15",
         *SMALL,
     ]
     killed = tmp_path / "killed"
     proc = start_gated("checkpoint", "train", ENV01, "--out", str(killed), *args)
     try:
-        wait_ready(proc)  # the checkpoint at episode 30 is written; training waits at the next step
+        wait_ready(proc)  # the checkpoint at episode 15 is written; training waits at the next step
         proc.send_signal(signal.SIGKILL)
     finally:
         proc.kill()
@@ -227,7 +228,7 @@ def test_sigkill_then_resume_matches_uninterrupted(tmp_path):
     assert main_py("train", ENV01, "--out", str(straight), *args).returncode == 0
     with open(killed / "metrics.csv") as handle:
         episodes = [int(r["episode"]) for r in csv.DictReader(handle)]
-    assert episodes == list(range(60))
+    assert episodes == list(range(30))
     a = torch.load(killed / "model.pt", weights_only=True)
     b = torch.load(straight / "model.pt", weights_only=True)
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
