@@ -86,7 +86,7 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
     # the Q map (local observations) is recomputed for, and drawn on, the maze of the moment
     press(game, pygame.K_q)
     shapes = set()
-    while state.episode < 16:
+    while len(shapes) < 2 and state.episode < 16:  # until it has drawn on both mazes
         train.step_once()
         train._q_at = -1e9  # recompute now, not after Q_REFRESH_S
         game.run_frames(1)
