@@ -78,6 +78,51 @@ def test_a_stack_of_differently_carried_runs_resumes_bit_for_bit_from_a_checkpoi
         assert all(torch.equal(a[name], b[name]) for name in a)
 
 
+def _same_carry(a, b):
+    assert a.source == b.source
+    for key in ("params", "target", "exp_avg", "exp_avg_sq"):
+        assert all(torch.equal(x, y) for x, y in zip(a.network[key], b.network[key]))
+    assert a.network["adam_step"] == b.network["adam_step"]
+    assert np.array_equal(a.replay["records"], b.replay["records"])
+    assert (a.replay["position"], a.replay["size"]) == (b.replay["position"], b.replay["size"])
+
+
+def test_a_run_that_finished_before_the_checkpoint_still_hands_on_after_resuming(tmp_path):
+    """A stacked sequential stage stopped after one run finished: that run has left the
+    stack, so what it hands on to its next maze must come back from the checkpoint (a
+    study's job failed here, after training, with "a finished run's carry is kept only ...")."""
+    from agents.learning.checkpoint import CHECKPOINT_NAME, load_checkpoint, save_checkpoint
+
+    mazes = [Maze.load(PAPER / "env-01.yaml"), Maze.load(PAPER / "env-03.yaml")]
+
+    def stage():
+        return Trainer(mazes, [_config(episodes=3), _config(episodes=7)], [3, 4], keep_carries=True)
+
+    whole = stage()
+    whole.run_to_end()
+    stopped = stage()
+    while len(stopped.active) == 2:
+        stopped.step()
+    (training,) = stopped.active
+    done = 1 - training  # finished and left the stack
+    save_checkpoint(stopped, tmp_path)
+    resumed = stage()
+    load_checkpoint(resumed, tmp_path)
+    resumed.run_to_end()
+    for k in range(2):
+        _same_carry(resumed.carry(k), whole.carry(k))
+
+    data = torch.load(tmp_path / CHECKPOINT_NAME, weights_only=True)
+    del data["carries"]  # as a checkpoint written before finished runs' carries were kept
+    torch.save(data, tmp_path / CHECKPOINT_NAME)
+    with pytest.raises(AgentError, match=f"holds no carry of run {done}, which had finished"):
+        load_checkpoint(stage(), tmp_path)
+    data["carries"] = {str(training): whole.carry(done).to_data()}
+    torch.save(data, tmp_path / CHECKPOINT_NAME)
+    with pytest.raises(AgentError, match="carries: must map finished runs"):
+        load_checkpoint(stage(), tmp_path)
+
+
 @pytest.mark.parametrize(
     "damage, complaint",
     [

@@ -82,6 +82,32 @@ def test_a_stopped_job_continues_from_its_kept_checkpoint(payload, tmp_path):
         assert json.loads(again["test.json"])["goal_rate"] == json.loads(files["test.json"])["goal_rate"]
 
 
+def test_a_job_that_fails_after_training_keeps_its_checkpoint_for_the_re_run(tmp_path, monkeypatch):
+    """A job that fails late (here its test, as on a full disk) keeps its kept folder: the
+    re-run the failure line asks for continues from the checkpoint instead of training again."""
+    import agents.runs.jobs as jobs
+
+    (job,) = pack(expand(load_study(tiny_study(tmp_path, episodes=20)), tmp_path / "out"), 8)
+    reference = execute_job(job_payload(job))
+    kept = tmp_path / "jobs" / "job-0"
+    payload = dict(job_payload(job), keep_dir=str(kept), checkpoint_every=5)
+
+    def full_disk(*_args, **_kwargs):
+        raise OSError(28, "No space left on device")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(jobs, "test_trained_run", full_disk)
+        with pytest.raises(OSError, match="No space left"):
+            execute_job(payload)
+    assert (kept / "checkpoint" / "checkpoint.pt").is_file()
+    resumed = execute_job(payload)
+    assert not kept.exists()
+    for name, files in reference["runs"].items():
+        again = resumed["runs"][name]
+        assert json.loads(again["train.json"])["resumed"] is True
+        assert again["model.pt"] == files["model.pt"], name
+
+
 def _first_run_spec(payload, kept):
     """The payload's first run and its ``RunSpec`` writing under the kept folder ``kept``."""
     from agents.learning.config import AgentConfig

@@ -17,6 +17,7 @@ import numpy as np
 import torch
 
 from agents.errors import AgentError
+from agents.learning.carry import Carry
 from agents.learning.checkpoint_check import stack_slots, validate_checkpoint
 from agents.learning.trainer import Trainer
 from infra.fileio import NotAFileError, open_input
@@ -80,6 +81,8 @@ def trainer_state(
         "final_weights": {
             str(i): s.final_weights for i, s in enumerate(trainer.runs) if s.final_weights is not None
         },
+        # a finished run has left the stack: what it hands on to its next maze is kept only here
+        "carries": {str(i): s.carry.to_data() for i, s in enumerate(trainer.runs) if s.carry is not None},
     }
     return tensors
 
@@ -246,3 +249,10 @@ def _restore(trainer: Trainer, path: Path, data: Any, meta: Any) -> None:
         state.env.set_state(saved["env"])
         final = data["final_weights"].get(str(i))
         state.final_weights = final
+        carry = data.get("carries", {}).get(str(i))
+        state.carry = Carry.from_data(carry, path) if carry is not None else None
+        if trainer.keep_carries and state.finished and state.carry is None:
+            raise AgentError(
+                f"{path}: holds no carry of run {i}, which had finished (a checkpoint written before "
+                "finished runs' carries were kept); the run cannot hand on to its next maze from it"
+            )

@@ -149,6 +149,10 @@ def validate_checkpoint(trainer, path: Path, data: Any, meta: Any) -> None:
         )
     _finite(path, "the replay memory", data["replay"])
     _finite(path, "a finished run's weights", data["final_weights"])
+    carries = data.get("carries", {})  # absent in checkpoints written before carries were kept
+    finished = {str(i) for i in range(len(runs)) if i not in active}
+    if not isinstance(carries, dict) or not set(carries) <= finished:
+        raise _fail(path, "carries", "must map finished runs' indices to what each hands on")
     for i, (state, saved) in enumerate(zip(trainer.runs, runs)):
         _check_run(path, f"run {i}", state, saved, i in active, trainer.obs_dim)
 

@@ -247,7 +247,7 @@ class Trainer:
             raise AgentError("only a one-run trainer can train on after its run finished")
         state.config = state.config.replace(episodes=state.config.episodes + int(episodes))
         if state.finished:
-            state.finished, state.final_weights = False, None
+            state.finished, state.final_weights, state.carry = False, None, None
             self.active = [run]
             if state.family:  # the draw the episode's end skipped because the run was done
                 state.maze_index = int(state.family_rng.integers(len(state.family)))

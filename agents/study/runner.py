@@ -314,6 +314,12 @@ def run_study(
         text = text.rstrip()
         names = ", ".join(r.name for r in by_index[index].runs)
         log(f"job {index} ({names}) failed:" + (f"\n{text}" if "\n" in text else f" {text}"))
+        kept = out_dir / KEPT_JOBS_DIR / f"job-{index}" / "checkpoint"
+        if kept.is_dir():
+            log(
+                f"job {index}: its checkpoint is kept in {kept.parent}; the same command continues "
+                "from it (delete that folder to train the job from its start)"
+            )
 
     payloads = [payload_for(job, finished) for job in ready]
     try:

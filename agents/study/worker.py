@@ -19,7 +19,6 @@ from typing import Any
 
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
-from agents.runs import interrupts
 from agents.runs.lock import LOCK_NAME
 from agents.study.kept import RETRAIN, check_kept_checkpoint, empty_folder, notice, open_kept
 from agents.study.lifeline import stop_if_orphaned
@@ -131,7 +130,7 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
     import_seconds = time.perf_counter() - started  # only the first job of a worker pays it
     kept = payload.get("keep_dir") if payload["kind"] == "dqn" else None
     scratch = Path(kept) if kept else Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
-    keep = False  # a kept job folder stopped mid-training holds the checkpoint to resume from
+    keep = False  # a kept job folder stopped or failed mid-training holds the checkpoint to resume from
     lock = None  # a kept job folder's lock: this process owns the job's files now
     # a kept job is written below the study folder (DIR/jobs/job-N): no link there is followed
     root = Path(kept).parent.parent if kept else scratch
@@ -195,11 +194,13 @@ def execute_job(payload: dict[str, Any], progress_queue: Any = None) -> dict[str
             "pid": os.getpid(),
             "host": socket.gethostname(),
         }
-    except interrupts.Interrupted:
+    except BaseException:
+        # stopped, or failed after training for a while: its last checkpoint is what a re-run
+        # continues from (the next owner checks it before trusting it)
         keep = bool(kept)
         raise
     finally:
-        if not keep and (lock is not None or not kept):  # done (its runs are in the result) or failed
+        if not keep and (lock is not None or not kept):  # done: its runs are in the result
             remove_tree(scratch, quiet=True)
         if lock is not None:
             lock.release()
