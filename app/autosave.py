@@ -40,6 +40,7 @@ class AutosaveError(Exception):
 #: autosave in its own dialog, so a teacher is never sent to find and delete a folder by hand.
 _COMMAND_ADVICE = re.compile(
     r"\s*\(delete the checkpoint folder to train from scratch\)|;?\s*delete (it|the checkpoint folder) to train from scratch"
+    r"|, or train from the start with python main\.py train --resume \S+ --restart"
 )
 
 
@@ -211,7 +212,7 @@ class Autosaver:
             raise AutosaveError(f"{self.train_dir}: no training autosave")
         from agents.learning.checkpoint import load_checkpoint
         from agents.learning.trainer import Trainer
-        from agents.runs.folder import read_run_family, read_run_started_from, read_run_yaml
+        from agents.runs.folder import read_run_family, read_run_started_from, read_run_yaml, run_fingerprint
         from sim.families import parse_family
 
         try:
@@ -223,7 +224,10 @@ class Autosaver:
             else:
                 trainer = Trainer.single(maze, config, seed)
             shapes = [tuple(p.shape) for p in trainer.learner.params]
-            load_checkpoint(trainer, folder / "checkpoint")
+            # the autosave records the run's fingerprint: a run.yaml edited since is refused
+            load_checkpoint(
+                trainer, folder / "checkpoint", [run_fingerprint(maze, config, seed, spec or None)]
+            )
             # the saved run that this training continues, named again when it is saved
             trainer.runs[0].started_from = read_run_started_from(folder)
             if [tuple(p.shape) for p in trainer.learner.params] != shapes:

@@ -1,4 +1,4 @@
-"""Autosave (issue 7 item 2): the editor's maze and the training in progress, restored on start.
+"""Autosave: the editor's maze and the training in progress, restored on start.
 
 Driven through the real loop like ``test_app_scenes``; the autosave clock is faked, so the
 60 s interval passes in one frame.
@@ -6,13 +6,16 @@ Driven through the real loop like ``test_app_scenes``; the autosave clock is fak
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 
 import numpy as np
 import pytest
+import torch
 from test_app_scenes import PAPER, centre, click, drag, open_scene, press, pygame  # noqa: F401  (helpers)
 
+from agents.runs.folder import read_run_yaml, run_fingerprint  # noqa: E402
 from sim.maze import Maze  # noqa: E402
 
 
@@ -149,6 +152,10 @@ def test_training_is_restored_and_continues_exactly(games, clock, tmp_path):
         not (tmp_path / "autosave" / "train.partial").exists()
         and not (tmp_path / "autosave" / "train.old").exists()
     )
+    meta = json.loads(torch.load(folder / "checkpoint" / "checkpoint.pt", weights_only=True)["meta"])
+    config, maze, seed = read_run_yaml(folder)  # checked against run.yaml, as train --resume checks
+    assert meta["fingerprints"] == [run_fingerprint(maze, config, seed)]
+    assert meta["wall_seconds"] == [train.controller.train_seconds] and meta["wall_seconds"][0] > 0
     for _ in range(37):  # the exit autosave must hold these too (mid-episode)
         train.step_once()
     episode, epsilon, steps, history = state.episode, state.epsilon, state.env_steps, list(state.history)
@@ -275,7 +282,7 @@ def test_damaged_autosave_gives_a_message(games, clock, tmp_path, damage):
         "checkpoint-truncated": "checkpoint.pt: damaged",
         "checkpoint-missing": "no checkpoint",
         "run-format": "format",
-        "checkpoint-other-run": "hidden",
+        "checkpoint-other-run": "run.yaml holds now (edited after training began); restore run.yaml",
         "run-yaml-garbage": "run.yaml",
     }[damage]
     if damage == "maze-garbage":

@@ -1,4 +1,4 @@
-"""Issue 22 ("A class that succeeds"), the GUI half, by posted events under SDL's dummy driver:
+"""A class that succeeds, the GUI half, by posted events under SDL's dummy driver:
 no silent loss (Open…, Save… over a shipped maze, quitting), an obstacle menu that keeps mazes
 valid, one letter per meaning."""
 

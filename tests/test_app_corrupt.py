@@ -1,4 +1,4 @@
-"""Corrupt runs in the app (issue 7 item 4): a dialog with the problem, never a crash.
+"""Corrupt runs in the app: a dialog with the problem, never a crash.
 
 Each run folder is opened the way a user does it, with the menu's "Open run…" file dialog;
 the app must stay on the menu and show a message window naming the problem.

@@ -1,4 +1,4 @@
-"""Maze families in the app (issue 8 item 5): train on a new maze each episode, test a local agent on the editor's maze."""
+"""Maze families in the app: train on a new maze each episode, test a local agent on the editor's maze."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Atomic writes everywhere (issue 7 item 5).
+"""Atomic writes everywhere.
 
 ``infra.fileio`` writes to a temporary name in the destination folder, fsyncs and renames.
 These tests interrupt writers between the write and the rename — an exception from

@@ -1,4 +1,4 @@
-"""Corrupt run folders from the command line (issue 7 item 4).
+"""Corrupt run folders from the command line.
 
 ``tests/test_cli_agents.py`` already covers a truncated ``model.pt``, a missing ``model.pt``,
 a wrong ``run.yaml`` format version, a missing folder, a run for another maze size, an

@@ -1,4 +1,4 @@
-"""Maze families (issue 8): spec parsing, multi-maze training, family tests."""
+"""Maze families: spec parsing, multi-maze training, family tests."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Resource bounds (issue 7 item 6): refused up front, with the limit named.
+"""Resource bounds: refused up front, with the limit named.
 
 Maze sizes outside 3..64 rows and columns, maze files over 1 MiB, episode counts, step
 limits, replay sizes, network sizes and test sizes that would not fit in memory: each is

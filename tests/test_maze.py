@@ -40,7 +40,7 @@ def _big_file() -> bytes:
     return text.encode()
 
 
-#: Every invalid maze file of issue 2 item 2 (and a few more): name -> (file content, the
+#: Every invalid maze file the maze format refuses: name -> (file content, the
 #: fragments its error message must contain besides the file name). Also used by test_cli_sim.
 BAD_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
     "two_starts": (_grid("S..S", "....", "...G").encode(), ("2 starts", "[0, 0]", "[0, 3]", "grid")),

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable, Protocol, Sequence
 
 from agents.learning.checkpoint import save_checkpoint
 from agents.learning.periodic_eval import PeriodicEvaluator, write_eval_csv
@@ -139,17 +139,25 @@ class EvaluationHook(EpisodeHook):
         return False
 
 
+class TrainingClock(Protocol):
+    """What a checkpoint reads its runs' training seconds from (``RunClock``, the app's controller)."""
+
+    def walls(self) -> list[float]:
+        """Every run's training seconds so far."""
+
+
 class CheckpointHook(EpisodeHook):
-    """A checkpoint in ``folder`` every ``every`` episodes (of any run) while training goes on;
-    with ``run_dir`` (a one-run trainer) each also writes the finished episodes to its
-    ``metrics.csv`` and its evaluations to ``eval.csv``."""
+    """A checkpoint in ``folder`` every ``every`` episodes (of any run) while training goes on
+    (0: only when asked, as the app's timed autosave does); with ``run_dir`` (a one-run
+    trainer) each also writes the finished episodes to its ``metrics.csv`` and its
+    evaluations to ``eval.csv``."""
 
     def __init__(
         self,
         folder: Path,
         every: int,
         fingerprints: list[str],
-        clock: RunClock,
+        clock: TrainingClock,
         *,
         run_dir: Path | None = None,
         evaluation: EvaluationHook | None = None,
@@ -176,7 +184,7 @@ class CheckpointHook(EpisodeHook):
 
     def on_episode_end(self, trainer: Trainer, result: StepResult) -> bool:
         """Checkpoint every ``every`` episodes, unless training has just finished."""
-        if (result.episode + 1) % self.every == 0 and not trainer.finished:
+        if self.every and (result.episode + 1) % self.every == 0 and not trainer.finished:
             self.write(trainer)
         return False
 

@@ -28,10 +28,11 @@ from agents.runs.folder import (
     load_run,
     load_run_carry,
     read_run_yaml,
+    run_fingerprint,
     run_name,
     write_run,
 )
-from agents.runs.hooks import EvaluationHook, end_of_step, evaluator_for
+from agents.runs.hooks import CheckpointHook, EvaluationHook, end_of_step, evaluator_for
 from agents.runs.shipped import start_of
 from sim.maze import Maze
 
@@ -371,6 +372,17 @@ class TrainController:
         return values, greedy, every
 
     # ------------------------------------------------------------------ saving
+    def walls(self) -> list[float]:
+        """The run's training seconds so far (a checkpoint's clock, ``TrainingClock``)."""
+        return [self.train_seconds]
+
+    def checkpoint_hook(self, folder: Path) -> CheckpointHook:
+        """How this training writes its checkpoint in ``folder`` when asked (the autosave):
+        like the ``train`` command's, with the run's fingerprint and training seconds, so
+        ``train --resume`` and the next start check it against ``run.yaml``."""
+        fingerprint = run_fingerprint(self.first_maze, self.config, self.seed, self.family_spec)
+        return CheckpointHook(folder, 0, [fingerprint], self)
+
     def train_stats(self) -> dict:
         """``train.json``'s timing figures."""
         state, wall = self.run, self.train_seconds

@@ -16,7 +16,6 @@ import pygame_gui
 
 from agents.errors import AgentError
 from agents.learning.algorithms import is_dqn
-from agents.learning.checkpoint import save_checkpoint
 from agents.learning.config import AgentConfig
 from agents.learning.presets import PRESETS, app_default, preset_config
 from agents.runs.folder import write_run
@@ -317,7 +316,7 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
                 evaluation=list(c.eval_rows) or None,
                 started_from=state.started_from,  # what the restored run says it started from
             )
-            save_checkpoint(c.trainer, folder / "checkpoint")
+            c.checkpoint_hook(folder / "checkpoint").save(c.trainer)
 
         path = saver.save_training(write)
         self._autosaved_key = key
