@@ -8,8 +8,6 @@ the episode's state and the order of the rules. All randomness (obstacle motion)
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -20,19 +18,19 @@ from sim.constants import N_ACTIONS, Cell
 from sim.maze import Maze
 from sim.motions import Ground, motion_for
 from sim.moves import BLOCKED, CORNER, OBSTACLE, action_mask_table, classify_move, move_target
-from sim.observations import (
+from sim.observations import local_observation, onehot_observation, padded_walls, position_observation
+from sim.options import (
+    BLOCKED_MOVES,
+    ENV_DEFAULTS,
     LOCAL_WINDOW,
     MAX_LOCAL_WINDOW,
-    OBSERVATIONS,
+    MAX_STEPS,
     VISIT_CAP,
+    EnvOptions,
     check_local_view,
     check_visit_cap,
-    local_observation,
     local_observation_size,
     observation_size,
-    onehot_observation,
-    padded_walls,
-    position_observation,
 )
 from sim.rewards import RewardConfig, final_terms, step_terms
 
@@ -57,70 +55,6 @@ __all__ = [
 ]
 
 REASONS = ("goal", "wall", "corner", "dynamic", "max_steps")
-#: What a blocked move (edge, wall, corner rule) does: ``stay`` keeps the agent in place (the
-#: paper's tables, the default), ``collide`` ends the episode (the paper's sentence).
-BLOCKED_MOVES = ("stay", "collide")
-#: The longest episode an env (and so a run's settings) may ask for.
-MAX_STEPS = 100_000
-
-
-@dataclass(frozen=True)
-class EnvOptions:
-    """Everything a ``MazeEnv`` is built with besides its maze, checked once here: a run's
-    settings carry one of these (``AgentConfig.env``) to its training, test and evaluation envs
-    and to the SB3 baselines' envs. Each default is written here and nowhere else."""
-
-    reward: str = "shaped"
-    """'shaped' (paper Eq. 1) or 'standard' (-1 a step)."""
-    obs: str = "position"
-    """The observation: 'position', 'local' or 'onehot' (``sim.observations``)."""
-    max_steps: int = 1000
-    """An episode ends (truncated, not terminated) after this many steps."""
-    blocked_move: str = "stay"
-    """What a blocked move does (``BLOCKED_MOVES``)."""
-    reward_config: RewardConfig | None = None
-    """The reward's coefficients; None: the paper's (``RewardConfig()``)."""
-    local_view: int = LOCAL_WINDOW
-    """The local observation's window side."""
-    obstacle_reach: bool = False
-    """The local observation also marks where each obstacle may move next (beyond the paper)."""
-    mask_obstacles: bool = False
-    """The move mask also rules out moves onto an obstacle or into its reach (beyond the paper)."""
-    visit_cap: int = VISIT_CAP
-    """The local observation's visit window counts up to this many visits (beyond the paper)."""
-
-    def __post_init__(self) -> None:
-        if self.reward_config is None:
-            object.__setattr__(self, "reward_config", RewardConfig())
-        if self.reward not in ("shaped", "standard"):
-            raise ValueError(f"reward must be 'shaped' or 'standard', got {self.reward!r}")
-        if self.obs not in OBSERVATIONS:
-            raise ValueError(f"obs must be one of {', '.join(OBSERVATIONS)}, got {self.obs!r}")
-        if self.blocked_move not in BLOCKED_MOVES:
-            raise ValueError(f"blocked_move must be 'stay' or 'collide', got {self.blocked_move!r}")
-        if type(self.max_steps) is not int or not 1 <= self.max_steps <= MAX_STEPS:
-            raise ValueError(f"max_steps must be an integer in [1, {MAX_STEPS}], got {self.max_steps!r}")
-        check_local_view(self.local_view)
-        check_visit_cap(self.visit_cap)
-        for name in ("obstacle_reach", "mask_obstacles"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
-        for name, changed, what in (
-            ("local_view", self.local_view != LOCAL_WINDOW, "sets the local observation's windows"),
-            ("obstacle_reach", self.obstacle_reach, "marks cells in the local observation"),
-            ("visit_cap", self.visit_cap != VISIT_CAP, "sets the local observation's visit window"),
-        ):
-            if changed and self.obs != "local":
-                raise ValueError(f"{name} {what}; this run uses obs {self.obs!r}")
-
-    def with_(self, **changes: Any) -> "EnvOptions":
-        """A copy with ``changes`` (checked); ``self`` when there are none."""
-        return dataclasses.replace(self, **changes) if changes else self
-
-
-#: The options of an env nobody set anything for.
-ENV_DEFAULTS = EnvOptions()
-
 _MAZE_CACHE: dict[tuple[bytes, tuple[int, int], Cell], tuple[GuidanceTable, np.ndarray]] = {}
 
 

@@ -9,59 +9,39 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any
 
 import numpy as np
 
 from sim.constants import Cell
+from sim.options import (  # the sizes and checks, numpy-free for the command line's parser
+    LOCAL_WINDOW,
+    MAX_LOCAL_WINDOW,
+    MAX_ONEHOT_CELLS,
+    MAX_VISIT_CAP,
+    OBSERVATIONS,
+    VISIT_CAP,
+    check_local_view,
+    check_visit_cap,
+    local_observation_size,
+    observation_size,
+)
 
-#: default side of the local observation's egocentric windows (at least 5x5)
-LOCAL_WINDOW = 5
-#: the largest window side accepted (a 21x21 window sees all of a 11x11 maze from any cell)
-MAX_LOCAL_WINDOW = 21
-#: visit counts in the local observation are divided by this and capped at 1 (the default of
-#: the ``visit_cap`` setting: a cell visited 3 times and one visited 50 times look the same)
-VISIT_CAP = 3
-#: the largest ``visit_cap`` accepted
-MAX_VISIT_CAP = 1000
+__all__ = [
+    "LOCAL_WINDOW",
+    "MAX_LOCAL_WINDOW",
+    "MAX_ONEHOT_CELLS",
+    "MAX_VISIT_CAP",
+    "OBSERVATIONS",
+    "REACH_MARK",
+    "VISIT_CAP",
+    "check_local_view",
+    "check_visit_cap",
+    "local_observation_size",
+    "observation_size",
+]
+
 #: the obstacles' window marks a cell an obstacle may enter next with this (an obstacle is 1)
 REACH_MARK = 0.5
-OBSERVATIONS = ("position", "local", "onehot")
-#: a one-hot observation of a maze larger than this many cells is refused (config check bound)
-MAX_ONEHOT_CELLS = 1024
-
-
-def local_observation_size(view: int = LOCAL_WINDOW) -> int:
-    """Length of the ``local`` observation vector with ``view`` x ``view`` windows."""
-    return 3 + 3 * view * view
-
-
-def observation_size(obs: str, view: int = LOCAL_WINDOW, shape: tuple[int, int] | None = None) -> int:
-    """Length of an observation vector of kind ``obs``; ``onehot`` needs the maze ``shape``
-    (without it: the bound ``MAX_ONEHOT_CELLS``, for size checks made before a maze is known)."""
-    if obs == "onehot":
-        return shape[0] * shape[1] if shape else MAX_ONEHOT_CELLS
-    return 2 if obs == "position" else local_observation_size(view)
-
-
-def check_local_view(view: Any) -> int:
-    """``view`` as a window side, or ``ValueError``: an odd integer in [3, MAX_LOCAL_WINDOW]."""
-    if (
-        not isinstance(view, int)
-        or isinstance(view, bool)
-        or view % 2 == 0
-        or not 3 <= view <= MAX_LOCAL_WINDOW
-    ):
-        raise ValueError(f"local_view must be an odd integer in [3, {MAX_LOCAL_WINDOW}], got {view!r}")
-    return view
-
-
-def check_visit_cap(cap: Any) -> int:
-    """``cap`` as the local observation's visit cap, or ``ValueError``: an integer in
-    [1, MAX_VISIT_CAP]."""
-    if not isinstance(cap, int) or isinstance(cap, bool) or not 1 <= cap <= MAX_VISIT_CAP:
-        raise ValueError(f"visit_cap must be an integer in [1, {MAX_VISIT_CAP}], got {cap!r}")
-    return cap
 
 
 def position_observation(cell: Cell, shape: tuple[int, int]) -> np.ndarray:

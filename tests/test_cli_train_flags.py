@@ -1,16 +1,20 @@
-"""The ``train`` command's flags: what the parser (which must not load numpy) states about the
-agent settings and the run's tests is what the code that trains uses."""
+"""The ``train`` command's flags take their defaults and choices from where the trainer takes
+them (``AgentConfig``, ``sim.options``), and the parser still loads no numpy to do so."""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import subprocess
+import sys
 
-from agents.learning.config import AgentConfig
-from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY
+from agents.learning.config import EVAL_EPISODES, EVAL_EVERY, AgentConfig
+from agents.learning.periodic_eval import PeriodicEvaluator
 from agents.runs.jobs import RunSpec
 from app.commands import train
 from sim.observations import OBSERVATIONS
+
+from conftest import ROOT
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -23,13 +27,18 @@ def _action(dest: str) -> argparse.Action:
     return next(a for a in _parser()._actions if a.dest == dest)
 
 
-def test_the_parsers_copies_of_the_defaults_are_the_trainers():
-    spec_default = next(f.default for f in dataclasses.fields(RunSpec) if f.name == "test_episodes")
+def _default(cls, name: str):
+    return next(f.default for f in dataclasses.fields(cls) if f.name == name)
+
+
+def test_the_parsers_defaults_are_the_trainers():
     assert train.TESTING_DEFAULTS == {
-        "test_episodes": spec_default,
+        "test_episodes": _default(RunSpec, "test_episodes"),
         "eval_every": EVAL_EVERY,
         "eval_episodes": EVAL_EPISODES,
     }
+    evaluator = PeriodicEvaluator.__init__.__kwdefaults__
+    assert (evaluator["every"], evaluator["episodes"]) == (EVAL_EVERY, EVAL_EPISODES)
     assert train.EPISODES == AgentConfig().episodes
     assert tuple(_action("obs").choices) == OBSERVATIONS
 
@@ -38,4 +47,17 @@ def test_the_help_states_those_defaults():
     assert f"default {AgentConfig().episodes})" in _action("episodes").help
     assert f"default {EVAL_EVERY};" in _action("eval_every").help
     assert f"default {EVAL_EPISODES};" in _action("eval_episodes").help
-    assert "(default 100; 0: none;" in _action("test_episodes").help
+    assert f"(default {_default(RunSpec, 'test_episodes')}; 0: none;" in _action("test_episodes").help
+    assert f"(default: {AgentConfig().obs};" in _action("obs").help
+
+
+def test_agent_settings_load_without_numpy():
+    """What lets the parser read the settings' defaults: ``AgentConfig`` and the env's options
+    are plain Python (numpy would start its thread pools before ``--threads`` is applied)."""
+    code = (
+        "import sys, agents.learning.config, sim.options; "
+        "print(sorted({m.split('.')[0] for m in sys.modules} & {'torch', 'numpy', 'gymnasium'}))"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"

@@ -4,7 +4,7 @@ Each algorithm's defaults (its reward and A* p) come from ``agents.learning.algo
 Each setting's type and range is written on its field (``Annotated[int, Field(ge=1, le=4096)]``);
 pydantic checks them through ``SETTINGS``, a model built from the fields. The env's settings
 (reward, observation, step limit, blocked move, the local view's) are checked by
-``sim.env.EnvOptions`` alone and the algorithm's name by the registry; what depends on several
+``sim.options.EnvOptions`` alone and the algorithm's name by the registry; what depends on several
 settings is code (``AgentConfig._check_combinations``).
 """
 
@@ -22,15 +22,8 @@ from agents.errors import AgentError
 from agents.learning.algorithms import DEFAULT_ALGO, algorithm
 from infra.schema import Problem, allowed, checked
 from infra.yamlsafe import YamlFileError, read_yaml, safe_load
-from sim.env import (
-    ENV_DEFAULTS,
-    LOCAL_WINDOW,
-    MAX_STEPS,
-    VISIT_CAP,
-    EnvOptions,
-    RewardConfig,
-    observation_size,
-)
+from sim.options import ENV_DEFAULTS, LOCAL_WINDOW, MAX_STEPS, VISIT_CAP, EnvOptions, observation_size
+from sim.rewards import RewardConfig
 
 #: Replay memory per run is refused above this many transitions (about 1.3 GB at 78-float local obs).
 MAX_REPLAY_SIZE = 2_000_000
@@ -56,6 +49,12 @@ def settings_identity(settings: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in settings.items() if not (k in LATER_SETTINGS and v == LATER_SETTINGS[k])}
 
 
+#: How a run is tested unless it says otherwise: greedy test episodes after training, and a
+#: periodic greedy evaluation every ``EVAL_EVERY`` episodes of ``EVAL_EPISODES`` episodes
+#: (``RunSpec``, ``agents.learning.periodic_eval``, the ``train`` command's flags).
+TEST_EPISODES = 100
+EVAL_EVERY = 50
+EVAL_EPISODES = 10
 MAX_EPISODES = 1_000_000
 MAX_CONFIG_BYTES = 1 << 20
 MAX_STEPS_LIMIT = MAX_STEPS

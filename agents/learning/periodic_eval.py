@@ -18,16 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from agents.learning.config import AgentConfig
+from agents.learning.config import EVAL_EPISODES, EVAL_EVERY, AgentConfig
 from agents.learning.policy import QPolicy
 from agents.learning.trainer import make_env
 from infra.fileio import atomic_write_text
 from sim.maze import Maze
 from sim.moves import move_target
 
-#: Defaults: every 50 training episodes, 10 test episodes.
-EVAL_EVERY = 50
-EVAL_EPISODES = 10
 #: The evaluation env's seed is the run's seed plus this, so its obstacle draws are its own
 #: and differ from the final test's (which uses the run's seed).
 EVAL_SEED_OFFSET = 100_003

@@ -14,7 +14,7 @@ from typing import Any, Callable
 from agents.learning.algorithms import is_dqn
 from agents.learning.carry import save_carry
 from agents.learning.checkpoint import CHECKPOINT_NAME, load_checkpoint
-from agents.learning.config import AgentConfig
+from agents.learning.config import TEST_EPISODES, AgentConfig
 from agents.learning.periodic_eval import PeriodicEvaluator, read_eval_csv
 from agents.learning.policy import QPolicy
 from agents.learning.trainer import Trainer
@@ -46,7 +46,7 @@ class RunSpec:
     config: AgentConfig
     seed: int
     out_dir: Path
-    test_episodes: int = 100
+    test_episodes: int = TEST_EPISODES
     """Test episodes after training (0 skips the test); tested with seed ``seed``."""
     family: list[Maze] | None = None
     """Multi-maze training: every episode draws its maze from here."""

@@ -7,8 +7,7 @@ from __future__ import annotations
 
 import argparse
 
-from agents.learning.config import AgentConfig
-from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY
+from agents.learning.config import EVAL_EPISODES, EVAL_EVERY, AgentConfig
 from agents.runs.folder import RUNS_ROOT, run_name
 from agents.runs.jobs import RunSpec, run_jobs
 from app.commands import screenshot

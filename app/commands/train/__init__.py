@@ -7,20 +7,19 @@ only when the command runs, never while the command line is parsed).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 from agents.learning.algorithms import DEFAULT_ALGO, listed
+from agents.learning.config import EVAL_EPISODES, EVAL_EVERY, TEST_EPISODES, AgentConfig
 from app.commands.args import path_arg, seed_arg
+from sim.options import ENV_DEFAULTS, OBSERVATIONS
 
 #: What ``main.py --help`` says the command does.
 HELP = "train an agent on a maze, with a progress bar"
-#: how a new run is tested unless the command line says otherwise (``RunSpec.testing``'s keys);
-#: the evaluation's are ``agents.learning.periodic_eval``'s, which loads numpy, so they are
-#: written here again for the parser (``tests/test_cli_train_flags.py`` holds them equal)
-TESTING_DEFAULTS = {"test_episodes": 100, "eval_every": 50, "eval_episodes": 10}
-#: the observations ``--obs`` takes (``sim.observations.OBSERVATIONS``, equal by the same test)
-OBSERVATIONS = ("position", "local", "onehot")
-#: ``AgentConfig.episodes``'s default (equal by the same test)
-EPISODES = 2000
+#: how a new run is tested unless the command line says otherwise (``RunSpec.testing``'s keys)
+TESTING_DEFAULTS = {"test_episodes": TEST_EPISODES, "eval_every": EVAL_EVERY, "eval_episodes": EVAL_EPISODES}
+#: the training budget a run has unless its settings say otherwise
+EPISODES = next(f.default for f in dataclasses.fields(AgentConfig) if f.name == "episodes")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -60,7 +59,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--obs",
         choices=OBSERVATIONS,
         default=None,
-        help="observation: position (the paper's), local, or onehot (default: position; local with --mazes)",
+        help=f"observation: position (the paper's), local, or onehot (default: {ENV_DEFAULTS.obs}; local with --mazes)",
     )
     p.add_argument("--mazes", default=None, help="train on a maze family: a folder or random:RxC:...")
     p.add_argument(

@@ -18,9 +18,8 @@ import numpy as np
 from agents.errors import AgentError
 from agents.learning.algorithms import is_dqn, label, names
 from agents.learning.carry import Carry
-from agents.learning.config import AgentConfig
+from agents.learning.config import EVAL_EPISODES, EVAL_EVERY, AgentConfig
 from agents.learning.diagnosis import Diagnosis, diagnose, greedy_walk, needs_explaining
-from agents.learning.periodic_eval import EVAL_EPISODES, EVAL_EVERY
 from agents.learning.presets import app_default
 from agents.learning.trainer import SOURCES, StepResult, Trainer
 from agents.runs.folder import (
