@@ -376,9 +376,8 @@ class TrainController:
         return [self.train_seconds]
 
     def checkpoint_hook(self, folder: Path) -> CheckpointHook:
-        """How this training writes its checkpoint in ``folder`` when asked (the autosave):
-        like the ``train`` command's, with the run's fingerprint and training seconds, so
-        ``train --resume`` and the next start check it against ``run.yaml``."""
+        """The autosave's checkpoint in ``folder``, as the ``train`` command's: with the run's
+        fingerprint and seconds, so a resume checks it against ``run.yaml``."""
         fingerprint = run_fingerprint(self.first_maze, self.config, self.seed, self.family_spec)
         return CheckpointHook(folder, 0, [fingerprint], self)
 
