@@ -285,9 +285,14 @@ def _owner(out: Path, job: int) -> int | None:
 
 
 def _workers(driver: int) -> list[int]:
-    """The pool's worker processes of a study run with --quiet (no progress manager)."""
-    found = subprocess.run(["pgrep", "-P", str(driver), "-f", "spawn_main"], capture_output=True, text=True)
-    return [int(pid) for pid in found.stdout.split()]
+    """The pool's worker processes of a study run with --quiet (no progress manager): the
+    children of the driver's fork server."""
+
+    def children(pid: int, pattern: str) -> list[int]:
+        found = subprocess.run(["pgrep", "-P", str(pid), "-f", pattern], capture_output=True, text=True)
+        return [int(child) for child in found.stdout.split()]
+
+    return [worker for server in children(driver, "forkserver") for worker in children(server, "forkserver")]
 
 
 def _files(out: Path) -> dict[str, tuple[int, int]]:
@@ -415,6 +420,39 @@ def test_a_helper_process_dies_with_its_driver(tmp_path, watchdog_only):
             sys.executable,
             "-c",
             f"import subprocess, sys, time; subprocess.Popen([sys.executable, '-c', {child!r}]); time.sleep(60)",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        pid = int(driver.stdout.readline())
+        os.kill(driver.pid, signal.SIGKILL)
+        driver.wait(timeout=10)
+        deadline = time.monotonic() + 3.0
+        while time.monotonic() < deadline and _alive(pid):
+            time.sleep(0.02)
+        assert not _alive(pid)
+    finally:
+        kill_group(driver)
+
+
+def test_a_helper_forked_by_a_server_that_outlives_the_driver_dies_with_the_driver(tmp_path):
+    """A fork server's children keep it alive (they hold its pipe from the driver), so a
+    worker whose parent is the server must watch the driver itself, not its parent."""
+    helper = LIFELINE_CHILD.format(root=str(ROOT), watchdog_only=True).replace(
+        "lifeline.worker_init(os.getppid())", "lifeline.worker_init(int(sys.argv[1]))"
+    )
+    server = (  # stands for the fork server: starts the helper for the driver, then stays
+        "import subprocess, sys, time; "
+        f"subprocess.Popen([sys.executable, '-c', {helper!r}, sys.argv[1]]); time.sleep(60)"
+    )
+    driver = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import os, subprocess, sys, time; "
+            f"subprocess.Popen([sys.executable, '-c', {server!r}, str(os.getpid())]); time.sleep(60)",
         ],
         stdout=subprocess.PIPE,
         text=True,

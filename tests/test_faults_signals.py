@@ -3,7 +3,7 @@
 The moments the red team found: after the last output line, while the interpreter runs its
 exit callbacks (F2: "Exception ignored in atexit callback ... KeyboardInterrupt" and exit
 0); an ``experiment --workers 2`` whose workers are still importing torch (a traceback from
-each); and one whose workers are training (F11: their ``ddqna-job-*`` scratch folders were
+each; the fork server imports it for them now); and one whose workers are training (F11: their ``ddqna-job-*`` scratch folders were
 left in the temp folder). Each test waits for a ready file or process in the child before
 it signals.
 """
@@ -83,7 +83,8 @@ def test_a_signal_during_the_exit_callbacks_is_one_line_and_a_failure_exit(tmp_p
 
 
 def _workers(pid: int) -> list[int]:
-    """The spawned multiprocessing workers among ``pid``'s children."""
+    """The multiprocessing helpers among ``pid``'s children: spawned workers, or the fork
+    server, which imports torch for the workers it forks."""
     try:
         children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
     except OSError:
@@ -91,7 +92,8 @@ def _workers(pid: int) -> list[int]:
     found = []
     for child in children:
         try:
-            if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
+            command = Path(f"/proc/{child}/cmdline").read_bytes()
+            if b"spawn_main" in command or b"forkserver" in command:
                 found.append(int(child))
         except OSError:
             continue

@@ -55,3 +55,17 @@ def test_a_worker_that_outlives_sigterm_is_killed():
 def test_a_job_that_finishes_is_returned_as_it_is(monkeypatch):
     monkeypatch.setattr(backends, "execute_job", lambda payload, queue: {"job": payload["job"], "runs": []})
     assert backends.execute_pool_job({"job": 3}) == {"job": 3, "runs": []}
+
+
+def test_workers_start_from_a_preloaded_fork_server_unless_the_temp_folder_is_too_long(monkeypatch):
+    """The fork server's socket lives in the temp folder: a TMPDIR too long for a socket path
+    gets spawned workers (a study there failed with "AF_UNIX path too long")."""
+    import tempfile
+
+    from agents.study.backends import PRELOAD, worker_context
+
+    monkeypatch.setattr(tempfile, "gettempdir", lambda: "/tmp")
+    context = worker_context()
+    assert context.get_start_method() == "forkserver" and "agents.runs.jobs" in PRELOAD
+    monkeypatch.setattr(tempfile, "gettempdir", lambda: "/tmp/" + "x" * 80)
+    assert worker_context().get_start_method() == "spawn"

@@ -1,4 +1,4 @@
-"""Where a study's jobs run: in this process, in spawned worker processes, or as Ray tasks.
+"""Where a study's jobs run: in this process, in worker processes, or as Ray tasks.
 
 Every backend hands its jobs to one driver loop (:func:`drive`): submit the ready jobs, wait
 for any to end, pass its result on (which may unblock a chain's next stage, submitted at once)
@@ -268,6 +268,31 @@ def _stop_pool(pool: Any, started: dict[int, Any]) -> None:
     remove_scratch(list(processes))
 
 
+#: what the fork server imports once, so each worker it forks starts with torch and the
+#: trainer loaded (a spawned worker spent about 2.5 s of CPU importing them)
+PRELOAD = ["agents.study.backends", "agents.runs.jobs"]
+#: the longest path a Unix socket may have (``sun_path`` less its closing NUL, Linux)
+MAX_SOCKET_PATH = 107
+
+
+def worker_context() -> Any:
+    """The multiprocessing context of a study's workers: a fork server that has imported
+    ``PRELOAD`` (one per driver process, started with the first pool), where the platform has
+    one; else spawn. Either way a worker is a fresh interpreter's child, never a fork of the
+    driver with its threads and locks."""
+    import multiprocessing
+    import tempfile
+
+    # the fork server listens on a socket in the temp folder, and a socket's path has at most
+    # 107 bytes: a long TMPDIR ("AF_UNIX path too long") gets spawned workers instead
+    socket_path = len(os.fsencode(tempfile.gettempdir())) + len("/pymp-xxxxxxxx/listener-xxxxxxxx")
+    if "forkserver" not in multiprocessing.get_all_start_methods() or socket_path > MAX_SOCKET_PATH:
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(PRELOAD)
+    return context
+
+
 def run_local(
     payloads: list[dict[str, Any]],
     workers: int,
@@ -275,7 +300,8 @@ def run_local(
     on_error: ErrorFn,
     on_progress: ProgressSink | None = None,
 ) -> None:
-    """Run the jobs in ``workers`` spawned processes (in this process when ``workers`` is 1).
+    """Run the jobs in ``workers`` worker processes (``worker_context``; in this process when
+    ``workers`` is 1).
 
     Interrupts: the manager and every worker start with Ctrl+C and SIGTERM deferred (a
     signal then only sets a flag, raised once the start is whole), whatever thread the
@@ -286,12 +312,11 @@ def run_local(
     if workers <= 1:
         _run_inline(payloads, on_result, on_error, on_progress)
         return
-    import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
     from multiprocessing.managers import SyncManager
 
-    context = multiprocessing.get_context("spawn")
+    context = worker_context()
     driver = os.getpid()
     manager = None
     pool = None
