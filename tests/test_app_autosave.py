@@ -351,3 +351,27 @@ def test_autosave_failure_is_a_message_not_a_crash(games, clock, tmp_path):
     clock.now += AUTOSAVE_INTERVAL_S + 1
     game.run_frames(1)
     assert np.array_equal(Maze.load(tmp_path / "autosave" / "maze.yaml").walls, scene.model.walls)
+
+
+def test_a_training_autosave_resumes_from_the_command_line(games, clock, tmp_path):
+    """The autosave is a run folder with a checkpoint: ``train --resume`` continues it from the
+    checkpoint (its model.pt and train.json, written mid-training, made it look finished)."""
+    from inprocess import run_main
+
+    from app.scenes.train import TrainScene
+
+    game = games()
+    train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-01.yaml"), episodes=12))
+    for _ in range(50):
+        train.step_once()
+    shut(game)
+    folder = tmp_path / "copy"
+    shutil.copytree(tmp_path / "autosave" / "train", folder)
+    saved = json.loads((folder / "train.json").read_text())
+    assert 0 < saved["episodes"] < 12
+    done = run_main("train", "--resume", str(folder), "--quiet", "--test-episodes", "2")
+    assert done.returncode == 0, done.stderr
+    trained = json.loads((folder / "train.json").read_text())
+    assert trained["episodes"] == 12 and trained["resumed"] is True
+    assert trained["wall_seconds"] > saved["wall_seconds"]  # the app's seconds count too
+    assert (folder / "test.json").is_file()

@@ -130,6 +130,17 @@ def _has_test(out: Path) -> bool:
     return isinstance(data, dict) and all(key in data for key in RESULT_KEYS)
 
 
+def _episodes_trained(out: Path) -> int | float:
+    """The episodes ``out/train.json`` says were trained (infinity when it does not say)."""
+    from infra.fileio import read_input_bytes
+
+    try:
+        episodes = json.loads(read_input_bytes(out / "train.json")).get("episodes")
+    except (OSError, ValueError, AttributeError):
+        return float("inf")
+    return episodes if isinstance(episodes, int) and not isinstance(episodes, bool) else float("inf")
+
+
 def _finish_test(out: Path, spec: RunSpec) -> int:
     """A run trained but stopped during its test: run the test now, as many episodes as
     ``train.json`` says were asked for, with the run's seed."""
@@ -324,9 +335,12 @@ def _resume_plan(args, out: Path) -> Plan:
     its test has only its test left."""
     spec = _resume_spec(out, args.test_episodes, args.eval_every, args.eval_episodes)
     check_training_memory([spec.config], shapes=[spec.maze.shape])
+    checkpoint = (out / "checkpoint" / CHECKPOINT_NAME).exists()
     if (out / "train.json").is_file() and (out / "model.pt").is_file():
-        return Plan(spec, test_only=True)
-    if (out / "checkpoint" / CHECKPOINT_NAME).exists():
+        # the app's autosave writes these mid-training too, beside its checkpoint
+        if not (checkpoint and _episodes_trained(out) < spec.config.episodes):
+            return Plan(spec, test_only=True)
+    if checkpoint:
         return Plan(spec, resume=True)
     if spec.started_from:
         start_again(spec, out)
