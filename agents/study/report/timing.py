@@ -59,7 +59,8 @@ def time_section(study_json: dict[str, Any], records: list[RunRecord], extra: di
             )
         out.append(
             "Worker time per algorithm (every job executed, in every session). A stacked batch trains its runs together, so its "
-            "training time counts once for all of them; *start-up* is a worker's first imports; *test + files* covers the test "
+            "training time counts once for all of them; *start-up* is a worker's first imports (torch and the trainer are imported once, by the fork server the workers "
+            "start from, where there is one); *test + files* covers the test "
             "episodes, plots and run files. *Env steps/s* is training env steps of all the algorithm's runs over its training time.\n"
         )
         out.append(
