@@ -58,7 +58,7 @@ def accept_the_recipe(game) -> None:
         click(game, game.modal.button_labelled(f"Train {FAMILY_SETTINGS['episodes']:,} episodes"), frames=3)
 
 
-def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
+def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes, tmp_path):
     from app.scenes.train import TrainScene
 
     train = open_scene(game, TrainScene(game, Maze.load(PAPER / "env-09-k1.yaml")))
@@ -100,6 +100,14 @@ def test_train_on_a_family_follows_the_maze_of_each_episode(game, two_sizes):
     from agents.runs.folder import load_run, read_run_family
 
     assert read_run_family(out) == str(two_sizes.resolve()) and load_run(out).config.obs == "local"
+    # its autosave restores: the checkpoint's fingerprint is the family run's (first maze and spec)
+    from app.autosave import Autosaver
+
+    saver = Autosaver(tmp_path / "autosave")
+    assert train.autosave(saver) is not None
+    restored = saver.load_training()
+    assert restored.family_spec == str(two_sizes.resolve())
+    assert restored.trainer.runs[0].env_steps == state.env_steps
     click(game, button_with_text(train, "Settings…"), frames=2)
     click(game, game.windows[-1].button("Tests and mazes…"), frames=3)
     click(game, game.windows[-1].button("Train on one maze"), frames=3)
