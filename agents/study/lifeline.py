@@ -27,7 +27,7 @@ import signal
 import sys
 import threading
 
-#: seconds between two looks of the watchdog at the parent's PID
+#: seconds between two looks of the watchdog at the driver (``driver_gone``)
 WATCH_SECONDS = 0.25
 #: ``prctl`` option: the signal the kernel sends this process when its parent dies
 PR_SET_PDEATHSIG = 1
