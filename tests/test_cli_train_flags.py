@@ -1,20 +1,17 @@
 """The ``train`` command's flags take their defaults and choices from where the trainer takes
-them (``AgentConfig``, ``sim.options``), and the parser still loads no numpy to do so."""
+them (``AgentConfig``, ``sim.options``); that the parser loads no numpy to do so is
+``tests/test_layers.py``'s."""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import subprocess
-import sys
 
 from agents.learning.config import EVAL_EPISODES, EVAL_EVERY, AgentConfig
 from agents.learning.periodic_eval import PeriodicEvaluator
 from agents.runs.jobs import RunSpec
 from app.commands import train
 from sim.observations import OBSERVATIONS
-
-from conftest import ROOT
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -49,15 +46,3 @@ def test_the_help_states_those_defaults():
     assert f"default {EVAL_EPISODES};" in _action("eval_episodes").help
     assert f"(default {_default(RunSpec, 'test_episodes')}; 0: none;" in _action("test_episodes").help
     assert f"(default: {AgentConfig().obs};" in _action("obs").help
-
-
-def test_agent_settings_load_without_numpy():
-    """What lets the parser read the settings' defaults: ``AgentConfig`` and the env's options
-    are plain Python (numpy would start its thread pools before ``--threads`` is applied)."""
-    code = (
-        "import sys, agents.learning.config, sim.options; "
-        "print(sorted({m.split('.')[0] for m in sys.modules} & {'torch', 'numpy', 'gymnasium'}))"
-    )
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == "[]"

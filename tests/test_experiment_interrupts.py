@@ -415,26 +415,9 @@ time.sleep(60)
 def test_a_helper_process_dies_with_its_driver(tmp_path, watchdog_only):
     """``worker_init``: the kernel's parent-death signal (Linux), else the watchdog."""
     child = LIFELINE_CHILD.format(root=str(ROOT), watchdog_only=watchdog_only)
-    driver = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            f"import subprocess, sys, time; subprocess.Popen([sys.executable, '-c', {child!r}]); time.sleep(60)",
-        ],
-        stdout=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
+    _assert_helper_dies_with(
+        f"import subprocess, sys, time; subprocess.Popen([sys.executable, '-c', {child!r}]); time.sleep(60)"
     )
-    try:
-        pid = int(driver.stdout.readline())
-        os.kill(driver.pid, signal.SIGKILL)
-        driver.wait(timeout=10)
-        deadline = time.monotonic() + 3.0
-        while time.monotonic() < deadline and _alive(pid):
-            time.sleep(0.02)
-        assert not _alive(pid)
-    finally:
-        kill_group(driver)
 
 
 def test_a_helper_forked_by_a_server_that_outlives_the_driver_dies_with_the_driver(tmp_path):
@@ -447,16 +430,17 @@ def test_a_helper_forked_by_a_server_that_outlives_the_driver_dies_with_the_driv
         "import subprocess, sys, time; "
         f"subprocess.Popen([sys.executable, '-c', {helper!r}, sys.argv[1]]); time.sleep(60)"
     )
+    _assert_helper_dies_with(
+        "import os, subprocess, sys, time; "
+        f"subprocess.Popen([sys.executable, '-c', {server!r}, str(os.getpid())]); time.sleep(60)"
+    )
+
+
+def _assert_helper_dies_with(driver_code: str) -> None:
+    """Run ``driver_code`` as a driver whose helper prints its PID, SIGKILL the driver, and
+    assert the helper is gone within 3 s."""
     driver = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            "import os, subprocess, sys, time; "
-            f"subprocess.Popen([sys.executable, '-c', {server!r}, str(os.getpid())]); time.sleep(60)",
-        ],
-        stdout=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
+        [sys.executable, "-c", driver_code], stdout=subprocess.PIPE, text=True, start_new_session=True
     )
     try:
         pid = int(driver.stdout.readline())

@@ -200,13 +200,24 @@ def test_core_and_ui_import_no_scene_and_ui_no_core():
     assert "app.ui.theme" in graph["app.ui.text"] and "app.core.keys" in graph["app.core.events"]
 
 
-def test_building_the_parser_loads_neither_torch_nor_numpy_nor_pygame():
-    """Every command adds its own arguments (``add_arguments``): importing them must stay cheap, so
-    ``--help`` and a bad argument answer at once and ``--threads`` is set before torch loads."""
+def _heavy_modules_loaded_by(statement: str) -> str:
+    """Which of torch, numpy, gymnasium and pygame a fresh interpreter has loaded after ``statement``."""
     code = (
-        "import sys, main; main.build_parser(); "
-        "print(sorted({m.split('.')[0] for m in sys.modules} & {'torch', 'numpy', 'pygame'}))"
+        f"import sys; {statement}; "
+        "print(sorted({m.split('.')[0] for m in sys.modules} & {'torch', 'numpy', 'gymnasium', 'pygame'}))"
     )
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == "[]"
+    return proc.stdout.strip()
+
+
+def test_building_the_parser_loads_neither_torch_nor_numpy_nor_pygame():
+    """Every command adds its own arguments (``add_arguments``): importing them must stay cheap, so
+    ``--help`` and a bad argument answer at once and ``--threads`` is set before torch loads."""
+    assert _heavy_modules_loaded_by("import main; main.build_parser()") == "[]"
+
+
+def test_agent_settings_load_without_numpy():
+    """What lets the ``train`` parser read the settings' defaults: ``AgentConfig`` and the env's
+    options are plain Python (numpy would start its thread pools before ``--threads`` applies)."""
+    assert _heavy_modules_loaded_by("import agents.learning.config, sim.options") == "[]"

@@ -130,28 +130,24 @@ def _has_test(out: Path) -> bool:
     return isinstance(data, dict) and all(key in data for key in RESULT_KEYS)
 
 
-def _episodes_trained(out: Path) -> int | float:
-    """The episodes ``out/train.json`` says were trained (infinity when it does not say)."""
+def _train_json_count(out: Path, key: str) -> int | None:
+    """The whole number ``out/train.json`` records under ``key``; None when it records none."""
     from infra.fileio import read_input_bytes
 
     try:
-        episodes = json.loads(read_input_bytes(out / "train.json")).get("episodes")
+        value = json.loads(read_input_bytes(out / "train.json")).get(key)
     except (OSError, ValueError, AttributeError):
-        return float("inf")
-    return episodes if isinstance(episodes, int) and not isinstance(episodes, bool) else float("inf")
+        return None
+    return value if isinstance(value, int) and not isinstance(value, bool) else None
 
 
 def _finish_test(out: Path, spec: RunSpec) -> int:
     """A run trained but stopped during its test: run the test now, as many episodes as
     ``train.json`` says were asked for, with the run's seed."""
     from agents.runs.folder import load_run
-    from infra.fileio import read_input_bytes
 
-    try:
-        asked = json.loads(read_input_bytes(out / "train.json")).get("test_episodes", 0)
-    except (OSError, ValueError, AttributeError):
-        asked = 0
-    if not isinstance(asked, int) or asked <= 0 or _has_test(out):
+    asked = _train_json_count(out, "test_episodes") or 0
+    if asked <= 0 or _has_test(out):
         raise UserError(f"{out}: this run has already finished; nothing to resume")
     spec.test_episodes = asked
     loaded = load_run(out)
@@ -338,7 +334,8 @@ def _resume_plan(args, out: Path) -> Plan:
     checkpoint = (out / "checkpoint" / CHECKPOINT_NAME).exists()
     if (out / "train.json").is_file() and (out / "model.pt").is_file():
         # the app's autosave writes these mid-training too, beside its checkpoint
-        if not (checkpoint and _episodes_trained(out) < spec.config.episodes):
+        trained = _train_json_count(out, "episodes")
+        if not (checkpoint and trained is not None and trained < spec.config.episodes):
             return Plan(spec, test_only=True)
     if checkpoint:
         return Plan(spec, resume=True)
