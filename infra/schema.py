@@ -35,6 +35,8 @@ class Problem:
     """A validator's own sentence for ``value_error``; pydantic's words otherwise."""
     ctx: dict[str, Any]
     """pydantic's details (``max_length``, ``actual_length``...)."""
+    root: Any = None
+    """All the data validated (for :meth:`at`)."""
 
     @property
     def where(self) -> str:
@@ -45,6 +47,17 @@ class Problem:
     def field(self) -> str:
         """The last field name of :attr:`loc` (``waypoints`` for ``obstacles[2].waypoints[0]``)."""
         return next((str(p) for p in reversed(self.loc) if isinstance(p, str)), "")
+
+    def at(self, depth: int) -> Any:
+        """The input at ``loc[:depth]``: the keys and indexes that lead through the data are
+        followed, pydantic's own labels (a union member's name, ``[key]``) skipped."""
+        node = self.root
+        for part in self.loc[:depth]:
+            if (isinstance(node, dict) and part in node) or (
+                isinstance(node, list) and isinstance(part, int)
+            ):
+                node = node[part]
+        return node
 
 
 def spell(loc: tuple[str | int, ...]) -> str:
@@ -65,7 +78,7 @@ def checked(model: type[M], data: Any, word: Callable[[Problem], Exception]) -> 
         # a key that is not text (`1: x`) is no known key
         kind = "extra_forbidden" if error["type"] == "invalid_key" else error["type"]
         text = str(ctx["error"]) if kind == "value_error" else error["msg"]
-        raise word(Problem(tuple(error["loc"]), kind, error.get("input"), text, ctx)) from None
+        raise word(Problem(tuple(error["loc"]), kind, error.get("input"), text, ctx, data)) from None
 
 
 def allowed(field: FieldInfo) -> str:

@@ -56,3 +56,16 @@ def test_a_fields_words_come_from_its_type_and_bounds():
     assert allowed(fields["step"]) == "a number in (0, 2.5]"
     assert allowed(fields["flag"]) == "true or false"
     assert allowed(fields["mode"]) == "one of a, b"
+
+
+def test_a_problem_finds_the_input_it_is_in_past_pydantics_own_labels():
+    # a union's member names ("int", "list[...]") are pydantic's places, not the data's
+    class Union_(BaseModel):
+        model_config = ConfigDict(strict=True)
+        seeds: int | list[Annotated[int, Field(ge=0)]]
+
+    with pytest.raises(Refused) as caught:
+        checked(Union_, {"seeds": [3, -1]}, lambda problem: Refused(problem))
+    problem = caught.value.args[0]
+    assert problem.loc[0] == "seeds" and problem.at(1) == [3, -1] and problem.at(len(problem.loc)) == [3, -1]
+    assert first({"items": [{}, {"cells": [1, "x"]}]}).at(3) == [1, "x"]

@@ -40,6 +40,7 @@ from agents.study.config_schema import (
     DEFAULT_STACK,
     EXPERIMENT_FORMAT,
     MAX_STACK,
+    PARAM_ALIASES,
     PROTOCOLS,
     STUDY_TEST_MODES,
     TABLES,
@@ -59,10 +60,6 @@ ROOT = data_root()  # the project folder, or the installed copy's data folder (a
 DEFAULT_SEEDS = 3
 MAX_RUNS = 100_000
 MAX_CONFIG_BYTES = 1 << 20
-#: short names accepted in ``grid`` and ``settings``
-PARAM_ALIASES = {"p": "guidance_p"}
-#: settings a study may not vary per run (they define the algorithm)
-FORBIDDEN_PARAMS = ("algo", "reward")
 
 
 @dataclass
@@ -115,57 +112,16 @@ def make_config(path: Path, where: str, algo: str, settings: dict[str, Any], epi
         raise config_error(path, where, str(exc)) from None
 
 
-def _canonical_param(path: Path, where: str, key: Any) -> str:
-    if not isinstance(key, str):
-        raise config_error(path, where, f"setting names must be text, got {key!r}")
-    name = PARAM_ALIASES.get(key, key)
-    known = [f for f in AgentConfig.__dataclass_fields__]
-    if name not in known:
-        raise config_error(
-            path, where, f"unknown setting {key!r}; known settings are p (= guidance_p), {', '.join(known)}"
-        )
-    if name in FORBIDDEN_PARAMS:
-        raise config_error(
-            path,
-            where,
-            f"{key!r} cannot be set here: it is fixed by the algorithm (list the algorithms under 'algos')",
-        )
-    return name
-
-
-def _params(path: Path, where: str, data: Any, grid: bool = False) -> dict[str, Any]:
-    """A ``settings`` mapping (``grid``: a ``grid`` one) by setting name, ``p`` as ``guidance_p``."""
-    if data is None:
-        return {}
-    if not isinstance(data, dict):
-        example = (
-            "map settings to lists of values, e.g. {p: [0.25, 0.5, 0.75]}"
-            if grid
-            else "be a mapping of agent settings, e.g. {max_steps: 500}"
-        )
-        raise config_error(path, where, f"must {example}")
+def _params(path: Path, where: str, data: dict[str, Any] | None, grid: bool = False) -> dict[str, Any]:
+    """A ``settings`` mapping (``grid``: a ``grid`` one; their keys and values are the schema's)
+    by setting name, ``p`` as ``guidance_p``."""
     out: dict[str, Any] = {}
-    for key, values in data.items():
-        name = _canonical_param(path, where, key)
-        if name in out or (grid and name == "episodes"):
-            twice = f"{name!r} is given twice (p is guidance_p)"
-            raise config_error(
-                path,
-                where,
-                twice if name in out else "episodes cannot be a grid parameter; write one study per budget",
-            )
-        out[name] = _grid_values(path, where, key, values) if grid else values
+    for key, values in (data or {}).items():
+        name = PARAM_ALIASES.get(key, key)
+        if name in out:
+            raise config_error(path, where, f"{name!r} is given twice (p is guidance_p)")
+        out[name] = list(values) if grid else values
     return out
-
-
-def _grid_values(path: Path, where: str, key: str, values: Any) -> list[Any]:
-    if not isinstance(values, list) or not values:
-        raise config_error(path, where, f"{key!r} must be a non-empty list of values, got {values!r}")
-    if not all(v is None or isinstance(v, (str, int, float)) for v in values):  # {0: 1} hashes badly below
-        raise config_error(path, where, f"{key!r} values must be numbers, text or true/false, got {values!r}")
-    if len({json.dumps(v, sort_keys=True, default=str) for v in values}) != len(values):
-        raise config_error(path, where, f"{key!r} lists a value twice")
-    return list(values)
 
 
 def _maze_files(path: Path, entry: str) -> list[Path]:
@@ -226,30 +182,16 @@ def _algos(path: Path, specs: list[AlgoSpec]) -> list[AlgoEntry]:
                 spec.algo,
                 _params(path, f"{where}.settings", spec.settings),
                 _params(path, f"{where}.grid", spec.grid, grid=True),
-                None if spec.seeds is None else _seeds(path, spec.seeds, f"{where}.seeds"),
+                None if spec.seeds is None else _seeds(spec.seeds),
             )
         )
     return out
 
 
-def _seeds(path: Path, data: Any, where: str = "seeds") -> list[int]:
-    if data is None:
-        return list(range(DEFAULT_SEEDS))
-    if isinstance(data, int) and not isinstance(data, bool):
-        if not 1 <= data <= 1000:
-            raise config_error(path, where, f"a seed count must be in [1, 1000], got {data}")
-        return list(range(data))
-    if (
-        isinstance(data, list)
-        and data
-        and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in data)
-    ):
-        if len(set(data)) != len(data):
-            raise config_error(path, where, "lists a seed twice")
-        return list(data)
-    raise config_error(
-        path, where, f"must be a count (e.g. 3) or a list of non-negative integers, got {data!r}"
-    )
+def _seeds(seeds: int | list[int] | None) -> list[int]:
+    """The seeds of a (schema-checked) ``seeds``: a count, a list, or the default count."""
+    seeds = DEFAULT_SEEDS if seeds is None else seeds
+    return list(range(seeds)) if isinstance(seeds, int) else list(seeds)
 
 
 def load_study(path: str | os.PathLike) -> Study:
@@ -272,7 +214,7 @@ def load_study(path: str | os.PathLike) -> Study:
         description=file.description.strip(),
         mazes=_resolve_mazes(path, file.mazes, file.protocol == "sequential"),
         algos=_algos(path, file.algos),
-        seeds=_seeds(path, file.seeds),
+        seeds=_seeds(file.seeds),
         episodes=2000 if file.episodes is None else file.episodes,
         test_episodes=file.test_episodes,
         settings=settings,

@@ -2,21 +2,36 @@
 
 ``StudyFile`` and ``AlgoSpec`` state the config's shape for pydantic: the keys (unknown ones
 refused), the format line, the ranges of the counts, the report sections, test modes and
-protocols; a single name where a list is expected is a list of one. What needs the rest of the
-program stays code in ``agents.study.config``: the maze files and globs, the algorithm
-registry, the seeds, the agent settings and the grid (each value made into an ``AgentConfig``).
-Every problem is one ``AgentError`` line, ``FILE: FIELD: what is wrong and what to write``.
+protocols, the seeds (a count or a list, no seed twice), the settings and grid mappings (text
+keys; a grid lists scalars, each once); a single name where a list is expected is a list of
+one. What needs the rest of the program stays code in ``agents.study.config``: the maze files
+and globs, the algorithm registry, the setting names and each grid value made into an
+``AgentConfig``. Every problem is one ``AgentError`` line, ``FILE: FIELD: what is wrong and
+what to write``: pydantic's kind of problem worded by ``WORDS``, else by the field's description.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    Field,
+    StringConstraints,
+    Tag,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
 
 from agents.errors import AgentError
 from agents.learning.algorithms import ALGORITHMS
+from agents.learning.config import AgentConfig
 from infra.schema import Problem, allowed, spell
 
 EXPERIMENT_FORMAT = "ddqna-experiment/1"
@@ -39,6 +54,58 @@ def _listed(value: Any) -> Any:
     return [value] if isinstance(value, str) else value
 
 
+def _once_each(values: list[Any]) -> list[Any]:
+    # by the value as written: 1, 1.0 and true are three values (a set would see one)
+    if len({json.dumps(v, sort_keys=True, default=str) for v in values}) != len(values):
+        raise PydanticCustomError("not_unique", "lists a value twice")
+    return values
+
+
+#: ``seeds``: a count (seeds 0 .. count - 1) or the seeds themselves, each once
+Seeds = Annotated[
+    Annotated[int, Field(ge=1, le=1000), Tag("count")]
+    | Annotated[
+        list[Annotated[int, Field(ge=0)]], Field(min_length=1), AfterValidator(_once_each), Tag("list")
+    ],
+    Discriminator(lambda value: "list" if isinstance(value, list) else "count"),
+    Field(description="a count (e.g. 3) or a list of non-negative integers"),
+]
+#: short names accepted in ``grid`` and ``settings``
+PARAM_ALIASES = {"p": "guidance_p"}
+#: settings a study may not vary per run (they define the algorithm)
+FORBIDDEN_PARAMS = ("algo", "reward")
+SETTING_NAMES = tuple(AgentConfig.__dataclass_fields__)
+
+
+def _setting(key: str) -> str:
+    name = PARAM_ALIASES.get(key, key)
+    if name not in SETTING_NAMES:
+        raise ValueError(
+            f"unknown setting {key!r}; known settings are p (= guidance_p), {', '.join(SETTING_NAMES)}"
+        )
+    if name in FORBIDDEN_PARAMS:
+        raise ValueError(
+            f"{key!r} cannot be set here: it is fixed by the algorithm (list the algorithms under 'algos')"
+        )
+    return key
+
+
+def _not_episodes(key: str) -> str:
+    if key == "episodes":
+        raise ValueError("episodes cannot be a grid parameter; write one study per budget")
+    return key
+
+
+#: ``settings``: agent settings by name (a key's problems come before its value's, as pydantic
+#: checks each key before its value); ``p`` and ``guidance_p`` both is ``agents.study.config``'s
+Settings = dict[Annotated[str, AfterValidator(_setting)], Any]
+#: ``grid``: each setting's values, numbers, text or true/false, each once
+Grid = dict[
+    Annotated[str, AfterValidator(_setting), AfterValidator(_not_episodes)],
+    Annotated[list[bool | int | float | str | None], Field(min_length=1), AfterValidator(_once_each)],
+]
+
+
 def Listed(kind: Any, what: str, **limits: Any) -> Any:
     """A list of ``kind``, or one ``kind`` alone; refused as "must be {what}"."""
     return Annotated[list[kind], BeforeValidator(_listed), Field(description=what, **limits)]
@@ -49,9 +116,9 @@ class AlgoSpec(BaseModel):
 
     model_config = ConfigDict(strict=True, extra="forbid")
     algo: Any = None
-    grid: Any = None
-    settings: Any = None
-    seeds: Any = None
+    grid: Grid | None = None
+    settings: Settings | None = None
+    seeds: Seeds | None = None
 
     @model_validator(mode="before")
     @classmethod
@@ -62,9 +129,10 @@ class AlgoSpec(BaseModel):
 class StudyFile(BaseModel):
     """A study config's top level (the keys in the order ``agents.study.config`` explains them)."""
 
-    model_config = ConfigDict(strict=True, extra="forbid")
+    # python-re: ``\\S`` is then what str.strip() keeps
+    model_config = ConfigDict(strict=True, extra="forbid", regex_engine="python-re")
     format: Literal["ddqna-experiment/1"]
-    name: str | None = Field(None, description="text")
+    name: Annotated[str, StringConstraints(pattern=r"\S")] | None = Field(None, description="text")
     description: str = Field("", description="text")
     mazes: Listed(str, "a non-empty list of maze files, e.g. [saves/mazes/paper/env-01.yaml]", min_length=1)
     algos: Annotated[
@@ -72,31 +140,49 @@ class StudyFile(BaseModel):
         BeforeValidator(_listed),
         Field(min_length=1, description=f"a non-empty list of algorithms ({', '.join(ALGORITHMS)})"),
     ]
-    seeds: Any = None
+    seeds: Seeds | None = None
     episodes: int | None = Field(None, ge=1, le=1_000_000)
     test_episodes: Annotated[int, Field(ge=1, le=100_000)] = 100
     test_modes: Listed(TestMode, f"a list of test modes among {', '.join(STUDY_TEST_MODES)}") = []
-    settings: Any = None
-    grid: Any = None
+    settings: Settings | None = None
+    grid: Grid | None = None
     tables: Listed(Table, f"a list of report sections among {', '.join(TABLES)}") = ["algorithms"]
     stack: Annotated[int, Field(ge=1, le=MAX_STACK)] = DEFAULT_STACK
     protocol: Protocol = "independent"
 
-    @field_validator("name")
-    @classmethod
-    def _not_blank(cls, value: str | None) -> str | None:
-        if value is not None and not value.strip():
-            raise ValueError(f"must be text, got {value!r}")
-        return value
+
+_SEEDS = "must be a count (e.g. 3) or a list of non-negative integers, got {whole!r}"
+_NAMES = "setting names must be text, got {value!r}"
+_VALUES = "{key!r} must be a non-empty list of values, got {value!r}"
+#: The words of a problem below a field, by (field, pydantic's kind, depth below the field as
+#: pydantic's place counts it: a union's member is a level, a mapping's key is its value's and
+#: ``[key]``). ``{value}``: what was found; ``{key}``: the grid setting; ``{whole}``: the field's
+#: value; ``{values}``: the grid setting's. A problem not listed is "must be" the field's description.
+WORDS = {
+    ("seeds", "greater_than_equal", 1): "a seed count must be in [1, 1000], got {value}",
+    ("seeds", "less_than_equal", 1): "a seed count must be in [1, 1000], got {value}",
+    ("seeds", "not_unique", 1): "lists a seed twice",
+    ("seeds", "int_type", 1): _SEEDS,  # neither a count nor a list
+    ("seeds", "too_short", 1): _SEEDS,
+    ("seeds", "int_type", 2): _SEEDS,
+    ("seeds", "greater_than_equal", 2): _SEEDS,
+    ("settings", "dict_type", 0): "must be a mapping of agent settings, e.g. {{max_steps: 500}}",
+    ("settings", "string_type", 2): _NAMES,
+    ("settings", "value_error", 2): "{text}",
+    ("grid", "dict_type", 0): "must map settings to lists of values, e.g. {{p: [0.25, 0.5, 0.75]}}",
+    ("grid", "string_type", 2): _NAMES,
+    ("grid", "value_error", 2): "{text}",
+    ("grid", "list_type", 1): _VALUES,
+    ("grid", "too_short", 1): _VALUES,
+    ("grid", "not_unique", 1): "{key!r} lists a value twice",
+    ("grid", "bool_type", 3): "{key!r} values must be numbers, text or true/false, got {values!r}",
+}
 
 
 def refusal(path: Path, problem: Problem) -> AgentError:
     """The config's first problem as its one line."""
     loc, kind, value = problem.loc, problem.kind, problem.value
-    if kind not in ("model_type", "missing", "extra_forbidden"):  # a list entry's own problem is its list's
-        while loc and isinstance(loc[-1], int):
-            loc = loc[:-1]
-    where, name = spell(loc), loc[-1] if loc else ""
+    name = loc[-1] if loc else ""
     if not loc:
         return AgentError(f"{path}: must be a mapping with at least 'mazes' and 'algos'")
     if kind == "missing":
@@ -108,12 +194,22 @@ def refusal(path: Path, problem: Problem) -> AgentError:
         return AgentError(
             f"{path}: {parent + ': ' if parent else ''}unknown key {name!r}; known keys are {keys}"
         )
-    if where == "format":
+    if loc == ("format",):
         return AgentError(f"{path}: format: is {value!r}; this program reads {EXPERIMENT_FORMAT!r}")
-    if isinstance(name, int):
+    if loc[0] == "algos" and len(loc) == 2:
         return AgentError(
-            f"{path}: {where}: must be an algorithm name or a mapping {{algo: NAME, grid: ..., settings: ...}}"
+            f"{path}: {spell(loc)}: must be an algorithm name or a mapping {{algo: NAME, grid: ..., settings: ...}}"
         )
-    if kind == "value_error":
-        return AgentError(f"{path}: {where}: {problem.text}")
-    return AgentError(f"{path}: {where}: must be {allowed(StudyFile.model_fields[name])}, got {value!r}")
+    cut = 3 if loc[0] == "algos" and len(loc) > 2 else 1  # the field: the top level's, or an algos entry's
+    rest, fields = loc[cut:], (AlgoSpec if cut == 3 else StudyFile).model_fields
+    words = WORDS.get((loc[cut - 1], kind, len(rest)), "must be {allowed}, got {value!r}")
+    key, whole, values = rest[:1] and rest[0], problem.at(cut), problem.at(cut + 1)
+    text = words.format(
+        value=value,
+        key=key,
+        whole=whole,
+        values=values,
+        text=problem.text,
+        allowed=allowed(fields[loc[cut - 1]]),
+    )
+    return AgentError(f"{path}: {spell(loc[:cut])}: {text}")
