@@ -1,17 +1,22 @@
 """The env's options (``EnvOptions``) and the observation sizes and checks: plain Python.
 
-Everything here is what a run's settings say about its env, written once. It imports no numpy,
-so the command line's parser can state the same defaults and choices (``--obs``, the step
-limit) without loading numpy before ``--threads`` is applied; ``sim.env`` and
-``sim.observations`` build the env and its observations from it.
+Everything here is what a run's settings say about its env, written once: each option's type
+and range is its field's annotation, checked by pydantic (``CHECKED``); what depends on two
+options is code. It imports no numpy, so the command line's parser can state the same defaults
+and choices (``--obs``, the step limit) without loading numpy before ``--threads`` is applied;
+``sim.env`` and ``sim.observations`` build the env and its observations from it.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import Annotated, Any, Literal, get_type_hints
 
+from annotated_types import Predicate
+from pydantic import BaseModel, ConfigDict, Field, create_model
+
+from infra.schema import Problem, allowed, checked
 from sim.rewards import RewardConfig
 
 #: default side of the local observation's egocentric windows (at least 5x5)
@@ -43,22 +48,13 @@ def observation_size(obs: str, view: int = LOCAL_WINDOW, shape: tuple[int, int] 
 
 def check_local_view(view: Any) -> int:
     """``view`` as a window side, or ``ValueError``: an odd integer in [3, MAX_LOCAL_WINDOW]."""
-    if (
-        not isinstance(view, int)
-        or isinstance(view, bool)
-        or view % 2 == 0
-        or not 3 <= view <= MAX_LOCAL_WINDOW
-    ):
-        raise ValueError(f"local_view must be an odd integer in [3, {MAX_LOCAL_WINDOW}], got {view!r}")
-    return view
+    return EnvOptions(obs="local", local_view=view).local_view
 
 
 def check_visit_cap(cap: Any) -> int:
     """``cap`` as the local observation's visit cap, or ``ValueError``: an integer in
     [1, MAX_VISIT_CAP]."""
-    if not isinstance(cap, int) or isinstance(cap, bool) or not 1 <= cap <= MAX_VISIT_CAP:
-        raise ValueError(f"visit_cap must be an integer in [1, {MAX_VISIT_CAP}], got {cap!r}")
-    return cap
+    return EnvOptions(obs="local", visit_cap=cap).visit_cap
 
 
 #: What a blocked move (edge, wall, corner rule) does: ``stay`` keeps the agent in place (the
@@ -68,47 +64,49 @@ BLOCKED_MOVES = ("stay", "collide")
 MAX_STEPS = 100_000
 
 
+def _odd(value: int) -> bool:
+    return value % 2 == 1
+
+
+Reward = Annotated[Literal["shaped", "standard"], Field(description="'shaped' or 'standard'")]
+Observation = Literal[OBSERVATIONS]
+BlockedMove = Annotated[Literal[BLOCKED_MOVES], Field(description="'stay' or 'collide'")]
+LocalView = Annotated[
+    int,
+    Field(ge=3, le=MAX_LOCAL_WINDOW, description=f"an odd integer in [3, {MAX_LOCAL_WINDOW}]"),
+    Predicate(_odd),
+]
+
+
 @dataclass(frozen=True)
 class EnvOptions:
     """Everything a ``MazeEnv`` is built with besides its maze, checked once here: a run's
     settings carry one of these (``AgentConfig.env``) to its training, test and evaluation envs
     and to the SB3 baselines' envs. Each default is written here and nowhere else."""
 
-    reward: str = "shaped"
+    reward: Reward = "shaped"
     """'shaped' (paper Eq. 1) or 'standard' (-1 a step)."""
-    obs: str = "position"
+    obs: Observation = "position"
     """The observation: 'position', 'local' or 'onehot' (``sim.observations``)."""
-    max_steps: int = 1000
+    max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 1000
     """An episode ends (truncated, not terminated) after this many steps."""
-    blocked_move: str = "stay"
+    blocked_move: BlockedMove = "stay"
     """What a blocked move does (``BLOCKED_MOVES``)."""
     reward_config: RewardConfig | None = None
     """The reward's coefficients; None: the paper's (``RewardConfig()``)."""
-    local_view: int = LOCAL_WINDOW
+    local_view: LocalView = LOCAL_WINDOW
     """The local observation's window side."""
     obstacle_reach: bool = False
     """The local observation also marks where each obstacle may move next (beyond the paper)."""
     mask_obstacles: bool = False
     """The move mask also rules out moves onto an obstacle or into its reach (beyond the paper)."""
-    visit_cap: int = VISIT_CAP
+    visit_cap: Annotated[int, Field(ge=1, le=MAX_VISIT_CAP)] = VISIT_CAP
     """The local observation's visit window counts up to this many visits (beyond the paper)."""
 
     def __post_init__(self) -> None:
         if self.reward_config is None:
             object.__setattr__(self, "reward_config", RewardConfig())
-        if self.reward not in ("shaped", "standard"):
-            raise ValueError(f"reward must be 'shaped' or 'standard', got {self.reward!r}")
-        if self.obs not in OBSERVATIONS:
-            raise ValueError(f"obs must be one of {', '.join(OBSERVATIONS)}, got {self.obs!r}")
-        if self.blocked_move not in BLOCKED_MOVES:
-            raise ValueError(f"blocked_move must be 'stay' or 'collide', got {self.blocked_move!r}")
-        if type(self.max_steps) is not int or not 1 <= self.max_steps <= MAX_STEPS:
-            raise ValueError(f"max_steps must be an integer in [1, {MAX_STEPS}], got {self.max_steps!r}")
-        check_local_view(self.local_view)
-        check_visit_cap(self.visit_cap)
-        for name in ("obstacle_reach", "mask_obstacles"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
+        checked(CHECKED, {name: getattr(self, name) for name in CHECKED.model_fields}, _refusal)
         for name, changed, what in (
             ("local_view", self.local_view != LOCAL_WINDOW, "sets the local observation's windows"),
             ("obstacle_reach", self.obstacle_reach, "marks cells in the local observation"),
@@ -120,6 +118,34 @@ class EnvOptions:
     def with_(self, **changes: Any) -> "EnvOptions":
         """A copy with ``changes`` (checked); ``self`` when there are none."""
         return dataclasses.replace(self, **changes) if changes else self
+
+
+def _schema() -> type[BaseModel]:
+    """The options' types and ranges (their fields' annotations) as a strict pydantic model, in
+    the order their problems are reported."""
+    hints = get_type_hints(EnvOptions, include_extras=True)
+    order = (
+        "reward",
+        "obs",
+        "blocked_move",
+        "max_steps",
+        "local_view",
+        "visit_cap",
+        "obstacle_reach",
+        "mask_obstacles",
+    )
+    return create_model(
+        "EnvSettings", __config__=ConfigDict(strict=True), **{n: (hints[n], ...) for n in order}
+    )
+
+
+CHECKED = _schema()
+
+
+def _refusal(problem: Problem) -> ValueError:
+    """An option's problem as one line: ``max_steps must be an integer in [1, 100000], got 0``."""
+    name = problem.loc[0]
+    return ValueError(f"{name} must be {allowed(CHECKED.model_fields[name])}, got {problem.value!r}")
 
 
 #: The options of an env nobody set anything for.

@@ -79,3 +79,24 @@ def test_a_baselines_options_reach_its_envs_with_the_standard_reward():
     maze = Maze.load(ENV01)
     vec = make_vec_env(maze, 1, options=AgentConfig.for_algo("ppo", max_steps=9).env())
     assert vec.envs[0].options == dataclasses.replace(ENV_DEFAULTS, reward="standard", max_steps=9)
+
+
+def test_each_options_type_and_range_is_its_annotation():
+    from sim.options import check_local_view, check_visit_cap
+
+    for bad, message in (
+        ({"reward": ["shaped"]}, "reward must be 'shaped' or 'standard', got ['shaped']"),
+        ({"local_view": 4}, "local_view must be an odd integer in [3, 21], got 4"),
+        ({"local_view": 5.0}, "local_view must be an odd integer in [3, 21], got 5.0"),
+        ({"max_steps": True}, "max_steps must be an integer in [1, 100000], got True"),
+        ({"visit_cap": 1001}, "visit_cap must be an integer in [1, 1000], got 1001"),
+        ({"obstacle_reach": 1}, "obstacle_reach must be true or false, got 1"),
+        # two problems: the reward's is told first, as the options are listed in EnvOptions' check
+        ({"mask_obstacles": 0, "reward": "x"}, "reward must be 'shaped' or 'standard', got 'x'"),
+    ):
+        with pytest.raises(ValueError) as info:
+            EnvOptions(**bad)
+        assert str(info.value) == message
+    assert check_local_view(21) == 21 and check_visit_cap(1000) == 1000
+    with pytest.raises(ValueError, match=r"local_view must be an odd integer in \[3, 21\], got 23"):
+        check_local_view(23)
