@@ -13,9 +13,11 @@ HEAD = f"format: ddqna-experiment/1\nmazes: [{MAZE}]\nalgos: [ddqna]\n"
 
 
 def refusal(tmp_path, text: str) -> str:
-    """The config's one line for ``HEAD`` with ``text`` (an ``algos:`` line replaces the head's)."""
+    """The config's one line for ``HEAD`` with ``text`` (a ``mazes:`` or ``algos:`` line
+    replaces the head's)."""
     path = tmp_path / "study.yaml"
-    path.write_text((HEAD.replace("algos: [ddqna]\n", "") if text.startswith("algos") else HEAD) + text)
+    head = "".join(line for line in HEAD.splitlines(True) if line.split(":")[0] != text.split(":")[0])
+    path.write_text(head + text)
     with pytest.raises(AgentError) as info:
         load_study(path)
     message = str(info.value)
@@ -67,6 +69,15 @@ def refusal(tmp_path, text: str) -> str:
             "algos: [{algo: ddqna, grid: {p: 0.5}}]\n",
             "algos[0].grid: 'p' must be a non-empty list of values, got 0.5",
         ),
+        ("algos: [ddqna, sarsa]\n", "algos[1]: unknown algorithm 'sarsa'; use one of ddqna,"),
+        ("algos: [{algo: [], grid: 3}]\n", "algos[0]: unknown algorithm []; use one of ddqna,"),
+        ("algos: [{grid: {p: [0.5]}}]\n", "algos[0]: unknown algorithm None; use one of ddqna,"),
+        # a mistyped key is told as such, not as the algorithm it hides
+        (
+            "algos: [{algoo: ddqna}]\n",
+            "algos[0]: unknown key 'algoo'; known keys are algo, grid, settings, seeds",
+        ),
+        ("mazes: [' ']\n", "mazes: entries must be file paths, got ' '"),
     ],
 )
 def test_the_schema_refuses_in_the_configs_words(tmp_path, text, message):

@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from agents.errors import AgentError
-from agents.learning.algorithms import ALGORITHMS, algorithm, known
+from agents.learning.algorithms import ALGORITHMS, algorithm
 from agents.learning.config import AgentConfig
 from agents.study.config_schema import (
     DEFAULT_STACK,
@@ -126,8 +126,6 @@ def _params(path: Path, where: str, data: dict[str, Any] | None, grid: bool = Fa
 
 def _maze_files(path: Path, entry: str) -> list[Path]:
     """The files one ``mazes`` entry names: a path or a glob, against the config's folder first."""
-    if not entry.strip():
-        raise config_error(path, "mazes", f"entries must be file paths, got {entry!r}")
     for base in (path.parent, ROOT):
         pattern = entry if os.path.isabs(entry) else str(base / entry)
         if glob.has_magic(entry):
@@ -170,22 +168,15 @@ def _resolve_mazes(path: Path, data: list[str], sequential: bool = False) -> lis
 
 
 def _algos(path: Path, specs: list[AlgoSpec]) -> list[AlgoEntry]:
-    out: list[AlgoEntry] = []
-    for i, spec in enumerate(specs):
-        where = f"algos[{i}]"
-        if not known(spec.algo):
-            raise config_error(
-                path, where, f"unknown algorithm {spec.algo!r}; use one of {', '.join(ALGORITHMS)}"
-            )
-        out.append(
-            AlgoEntry(
-                spec.algo,
-                _params(path, f"{where}.settings", spec.settings),
-                _params(path, f"{where}.grid", spec.grid, grid=True),
-                None if spec.seeds is None else _seeds(spec.seeds),
-            )
+    return [
+        AlgoEntry(
+            spec.algo,
+            _params(path, f"algos[{i}].settings", spec.settings),
+            _params(path, f"algos[{i}].grid", spec.grid, grid=True),
+            None if spec.seeds is None else _seeds(spec.seeds),
         )
-    return out
+        for i, spec in enumerate(specs)
+    ]
 
 
 def _seeds(seeds: int | list[int] | None) -> list[int]:

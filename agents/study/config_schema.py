@@ -115,7 +115,7 @@ class AlgoSpec(BaseModel):
     """One entry of ``algos``: a name alone, or ``{algo: NAME, grid: ..., settings: ..., seeds: ...}``."""
 
     model_config = ConfigDict(strict=True, extra="forbid")
-    algo: Any = None
+    algo: Literal[tuple(ALGORITHMS)] | None = None
     grid: Grid | None = None
     settings: Settings | None = None
     seeds: Seeds | None = None
@@ -124,6 +124,12 @@ class AlgoSpec(BaseModel):
     @classmethod
     def _a_name_alone(cls, value: Any) -> Any:
         return {"algo": value} if isinstance(value, str) else value
+
+    @model_validator(mode="after")
+    def _named(self) -> "AlgoSpec":
+        if self.algo is None:  # after the keys: `{algoo: ddqna}` is told as its unknown key
+            raise ValueError(f"unknown algorithm None; use one of {', '.join(ALGORITHMS)}")
+        return self
 
 
 class StudyFile(BaseModel):
@@ -134,7 +140,11 @@ class StudyFile(BaseModel):
     format: Literal["ddqna-experiment/1"]
     name: Annotated[str, StringConstraints(pattern=r"\S")] | None = Field(None, description="text")
     description: str = Field("", description="text")
-    mazes: Listed(str, "a non-empty list of maze files, e.g. [saves/mazes/paper/env-01.yaml]", min_length=1)
+    mazes: Listed(
+        Annotated[str, StringConstraints(pattern=r"\S")],
+        "a non-empty list of maze files, e.g. [saves/mazes/paper/env-01.yaml]",
+        min_length=1,
+    )
     algos: Annotated[
         list[AlgoSpec],
         BeforeValidator(_listed),
@@ -154,11 +164,18 @@ class StudyFile(BaseModel):
 _SEEDS = "must be a count (e.g. 3) or a list of non-negative integers, got {whole!r}"
 _NAMES = "setting names must be text, got {value!r}"
 _VALUES = "{key!r} must be a non-empty list of values, got {value!r}"
+#: What a missing key says (any other: "'mazes' is missing")
+MISSING = {"format": f"format: is missing; add `format: {EXPERIMENT_FORMAT}` as the first line"}
+ENTRY = "{algo: NAME, grid: ..., settings: ...}"
 #: The words of a problem below a field, by (field, pydantic's kind, depth below the field as
 #: pydantic's place counts it: a union's member is a level, a mapping's key is its value's and
 #: ``[key]``). ``{value}``: what was found; ``{key}``: the grid setting; ``{whole}``: the field's
 #: value; ``{values}``: the grid setting's. A problem not listed is "must be" the field's description.
 WORDS = {
+    ("format", "literal_error", 0): f"is {{value!r}}; this program reads {EXPERIMENT_FORMAT!r}",
+    ("mazes", "string_pattern_mismatch", 1): "entries must be file paths, got {value!r}",
+    # an algos entry's algorithm is named by the entry: ``algos[2]: unknown algorithm 'x'``
+    ("algo", "literal_error", 0): f"unknown algorithm {{value!r}}; use one of {', '.join(ALGORITHMS)}",
     ("seeds", "greater_than_equal", 1): "a seed count must be in [1, 1000], got {value}",
     ("seeds", "less_than_equal", 1): "a seed count must be in [1, 1000], got {value}",
     ("seeds", "not_unique", 1): "lists a seed twice",
@@ -182,34 +199,25 @@ WORDS = {
 def refusal(path: Path, problem: Problem) -> AgentError:
     """The config's first problem as its one line."""
     loc, kind, value = problem.loc, problem.kind, problem.value
-    name = loc[-1] if loc else ""
     if not loc:
         return AgentError(f"{path}: must be a mapping with at least 'mazes' and 'algos'")
-    if kind == "missing":
-        hint = f"is missing; add `format: {EXPERIMENT_FORMAT}` as the first line"
-        return AgentError(f"{path}: format: {hint}" if name == "format" else f"{path}: {name!r} is missing")
-    if kind == "extra_forbidden":
-        keys = ", ".join(AlgoSpec.model_fields if len(loc) > 1 else StudyFile.model_fields)
-        parent = spell(loc[:-1])
-        return AgentError(
-            f"{path}: {parent + ': ' if parent else ''}unknown key {name!r}; known keys are {keys}"
-        )
-    if loc == ("format",):
-        return AgentError(f"{path}: format: is {value!r}; this program reads {EXPERIMENT_FORMAT!r}")
+    if kind in ("missing", "extra_forbidden"):  # a key of the top level or of an algos entry
+        name, parent = loc[-1], spell(loc[:-1])
+        keys = ", ".join(AlgoSpec.model_fields if parent else StudyFile.model_fields)
+        missing = MISSING.get(name, f"{name!r} is missing")
+        text = missing if kind == "missing" else f"unknown key {name!r}; known keys are {keys}"
+        return AgentError(f"{path}: {parent + ': ' if parent else ''}{text}")
     if loc[0] == "algos" and len(loc) == 2:
-        return AgentError(
-            f"{path}: {spell(loc)}: must be an algorithm name or a mapping {{algo: NAME, grid: ..., settings: ...}}"
-        )
+        text = problem.text if kind == "value_error" else f"must be an algorithm name or a mapping {ENTRY}"
+        return AgentError(f"{path}: {spell(loc)}: {text}")
     cut = 3 if loc[0] == "algos" and len(loc) > 2 else 1  # the field: the top level's, or an algos entry's
-    rest, fields = loc[cut:], (AlgoSpec if cut == 3 else StudyFile).model_fields
-    words = WORDS.get((loc[cut - 1], kind, len(rest)), "must be {allowed}, got {value!r}")
-    key, whole, values = rest[:1] and rest[0], problem.at(cut), problem.at(cut + 1)
-    text = words.format(
+    field, rest, model = loc[cut - 1], loc[cut:], AlgoSpec if cut == 3 else StudyFile
+    text = WORDS.get((field, kind, len(rest)), "must be {allowed}, got {value!r}").format(
         value=value,
-        key=key,
-        whole=whole,
-        values=values,
+        key=rest[:1] and rest[0],
+        whole=problem.at(cut),
+        values=problem.at(cut + 1),
         text=problem.text,
-        allowed=allowed(fields[loc[cut - 1]]),
+        allowed=allowed(model.model_fields[field]),
     )
-    return AgentError(f"{path}: {spell(loc[:cut])}: {text}")
+    return AgentError(f"{path}: {spell(loc[:2] if field == 'algo' else loc[:cut])}: {text}")
