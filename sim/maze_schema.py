@@ -49,6 +49,17 @@ MISSING = {
 }
 
 
+#: What a problem of a kind says (``{text}``: a validator's own sentence), after the field's name or
+#: place; any other kind: "must be" the field's description
+WORDS = {
+    "literal_error": f"is {{value!r}}; this program reads {FORMAT!r}",  # the format line, the one Literal
+    # each waypoint costs an A* search when the route is built
+    "too_long": "{actual_length} waypoints; a patrol has at most {max_length}",
+    "value_error": "{text}",
+    "model_type": "must be a mapping with cell, motion and optional waypoints",  # a dynamic_obstacles entry
+}
+
+
 class ObstacleEntry(BaseModel):
     """One entry of ``dynamic_obstacles``: the motion of the ``O`` on ``cell``."""
 
@@ -104,16 +115,10 @@ def _word(p: Problem, source: str, line_of: Callable[[int], str]) -> MazeError:
         return MazeError(
             f'{source}: {line_of(p.loc[1])}: must be a quoted text row like "S..#", got {p.value!r}'
         )
-    if p.loc == ("format",):
-        return MazeError(f"{source}: field 'format' is {p.value!r}; this program reads {FORMAT!r}")
-    if p.kind == "too_long":  # each waypoint costs an A* search when the route is built
-        text = f"{p.ctx['actual_length']} waypoints; a patrol has at most {p.ctx['max_length']}"
-    elif p.kind == "value_error":
-        text = p.text
-    elif isinstance(name, int):  # an entry of dynamic_obstacles
-        text = "must be a mapping with cell, motion and optional waypoints"
-    else:
-        text = f"must be {(MazeFile.model_fields | ObstacleEntry.model_fields)[name].description}, got {p.value!r}"
+    described = (MazeFile.model_fields | ObstacleEntry.model_fields).get(name)
+    text = WORDS.get(p.kind, "must be {allowed}, got {value!r}").format(
+        text=p.text, value=p.value, allowed=described and described.description, **p.ctx
+    )
     return MazeError(f"{source}: {p.where}: {text}" if parent else f"{source}: field {name!r} {text}")
 
 
@@ -121,7 +126,9 @@ def parse_maze(data: Any, source: str, default_name: str, grid_lines: list[int] 
     """A maze file's parsed YAML as ``Maze`` keyword arguments (obstacles as ``(cell, motion,
     waypoints)``), or ``MazeError``; ``grid_lines`` are the grid rows' file lines, for the messages."""
     if data is None:
-        raise MazeError(f"{source}: the file is empty; a maze file needs `format: {FORMAT}` and a `grid:`")
+        raise MazeError(
+            f"{source}: the file is empty; a maze file needs at least `format: {FORMAT}` and a `grid:`"
+        )
 
     def line_of(i: int) -> str:
         return (

@@ -447,3 +447,14 @@ def test_a_number_is_a_name_and_null_lists_are_none():
     assert (maze.name, maze.seed, maze.obstacles) == ("7", None, [DynamicObstacle((1, 1))])
     again = Maze.from_text(HEAD + "dynamic_obstacles: [{cell: [1, 1], motion: static, waypoints: null}]\n")
     assert again.obstacles == [DynamicObstacle((1, 1), "static")]
+
+
+def test_a_blank_file_and_one_of_comments_are_empty_in_the_same_words():
+    messages = set()
+    for text in ("", "  \n\t\n", "# nothing here\n", "~\n"):  # a tab alone is no YAML, but blank
+        with pytest.raises(MazeError) as info:
+            Maze.from_text(text, source="m.yaml")
+        messages.add(str(info.value))
+    assert messages == {
+        "m.yaml: the file is empty; a maze file needs at least `format: ddqna-maze/1` and a `grid:`"
+    }
