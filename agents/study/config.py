@@ -17,9 +17,11 @@ Config (``format: ddqna-experiment/1`` is required, as in a maze file; unknown k
     protocol: independent            # or sequential (docs/algorithm.md, section 6)
 
 Maze paths are resolved against the config's folder first, then the project root. The
-config's shape is checked by the pydantic schema in ``agents.study.config_schema``; what it
-cannot state (the maze files, the algorithms, the seeds, the settings and the grid) is checked
-here. Every problem raises ``AgentError`` naming the file, the field and what to write instead.
+config's shape is checked by the pydantic schema in ``agents.study.config_schema`` (the
+algorithm names, the seeds, the settings' and the grid's names and values among it); what it
+cannot state is checked here: the maze files, a setting given twice (``p`` and ``guidance_p``),
+each grid value made into an ``AgentConfig``, the number of runs. Every problem raises
+``AgentError`` naming the file, the field and what to write instead.
 """
 
 from __future__ import annotations

@@ -135,7 +135,7 @@ class AlgoSpec(BaseModel):
 class StudyFile(BaseModel):
     """A study config's top level (the keys in the order ``agents.study.config`` explains them)."""
 
-    # python-re: ``\\S`` is then what str.strip() keeps
+    # python-re: a pattern's \S is then what str.strip() keeps (Rust's regex has other whitespace)
     model_config = ConfigDict(strict=True, extra="forbid", regex_engine="python-re")
     format: Literal["ddqna-experiment/1"]
     name: Annotated[str, StringConstraints(pattern=r"\S")] | None = Field(None, description="text")
