@@ -1,4 +1,4 @@
-"""The env's options (``EnvOptions``) and the observation sizes and checks: plain Python.
+"""The env's options (``EnvOptions``) and the observation sizes and checks (no numpy).
 
 Everything here is what a run's settings say about its env, written once: each option's type
 and range is its field's annotation, checked by pydantic (``CHECKED``); what depends on two
