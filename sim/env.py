@@ -98,6 +98,7 @@ class MazeEnv(gym.Env):
         self.local_view = options.local_view
         self.obstacle_reach = options.obstacle_reach
         self.mask_obstacles = options.mask_obstacles
+        self.mask_patience = options.mask_patience
         self.visit_cap = options.visit_cap
         self.reward_mode = options.reward
         self.obs_mode = obs
@@ -230,10 +231,12 @@ class MazeEnv(gym.Env):
         """int8 of length 8: 1 where the static maze allows the move from ``cell`` (default: the
         agent's) — grid edge, walls and the corner rule against walls (Gymnasium's convention).
         With ``mask_obstacles`` also 0 for a move onto an obstacle or into a cell one may enter
-        next (:meth:`obstacle_next_cells`), unless that leaves no move at all."""
+        next (:meth:`obstacle_next_cells`), unless that leaves no move at all or the agent has
+        been on ``cell`` ``mask_patience`` times this episode (it is pacing: it may take the risk)."""
         r, c = self.agent if cell is None else cell
         mask = self._mask_table[r, c].copy()  # a fresh array per call (Gymnasium: infos share no data)
-        if self.mask_obstacles and self.obstacle_cells:
+        patient = self.mask_patience and self.visit_counts.get((r, c), 0) >= self.mask_patience
+        if self.mask_obstacles and self.obstacle_cells and not patient:
             danger = set(self.obstacle_cells).union(self.obstacle_next_cells())
             safe = mask.copy()
             for action in np.flatnonzero(mask):

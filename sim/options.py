@@ -102,6 +102,11 @@ class EnvOptions:
     """The move mask also rules out moves onto an obstacle or into its reach (beyond the paper)."""
     visit_cap: Annotated[int, Field(ge=1, le=MAX_VISIT_CAP)] = VISIT_CAP
     """The local observation's visit window counts up to this many visits (beyond the paper)."""
+    mask_patience: Annotated[int, Field(ge=0, le=MAX_STEPS)] = 0
+    """With ``mask_obstacles``: on a cell the agent has been on this many times this episode the
+    mask no longer rules out moves near an obstacle (0: it always does; beyond the paper). The
+    paper's 8 moves have no wait, so an agent the mask keeps from an obstacle in its way paces
+    back and forth; with patience it takes the risk instead of pacing to the step limit."""
 
     def __post_init__(self) -> None:
         if self.reward_config is None:
@@ -133,6 +138,7 @@ def _schema() -> type[BaseModel]:
         "visit_cap",
         "obstacle_reach",
         "mask_obstacles",
+        "mask_patience",
     )
     return create_model(
         "EnvSettings", __config__=ConfigDict(strict=True), **{n: (hints[n], ...) for n in order}

@@ -94,6 +94,10 @@ def test_parse_overrides():
         ({"obs": "local", "obstacle_reach": 1}, "obstacle_reach must be true or false, got 1"),
         ({"mask_obstacles": True}, "mask_obstacles narrows the move mask; set action_mask too"),
         (
+            {"obs": "local", "action_mask": True, "mask_patience": 3},
+            "mask_patience loosens mask_obstacles; set mask_obstacles too",
+        ),
+        (
             {"visit_cap": 10},
             "visit_cap sets the local observation's visit window; this run uses obs 'position'",
         ),

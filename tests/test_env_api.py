@@ -375,6 +375,33 @@ def test_mask_obstacles_rules_out_moves_onto_an_obstacle_or_into_its_reach(make_
     assert safe_steps > 2000 and hits == 0
 
 
+def test_mask_patience_lets_a_pacing_agent_near_an_obstacle_again(make_maze):
+    """``mask_patience``: on a cell the agent has been on that many times this episode the mask
+    is the static one again (it may take the risk rather than pace); before, and with patience
+    0, moves into an obstacle's reach stay ruled out."""
+    maze = make_maze(["S....", ".....", "..O..", ".....", "....G"], motion="static")
+    static = MazeEnv(maze).action_mask((1, 1)).tolist()
+    for patience in (0, 2):
+        env = MazeEnv(maze, mask_obstacles=True, mask_patience=patience)
+        env.reset(seed=0)
+        guarded = env.action_mask((1, 1)).tolist()
+        assert guarded != static  # the diagonal onto the obstacle at (2, 2) is ruled out
+        env.visit_counts[(1, 1)] = 1
+        assert env.action_mask((1, 1)).tolist() == guarded  # one visit: still patient
+        env.visit_counts[(1, 1)] = 2
+        assert env.action_mask((1, 1)).tolist() == (static if patience else guarded)
+    # walked for real: the agent's own visits release it (the start counts as its first visit)
+    near = make_maze([".....", ".S...", "..O..", ".....", "....G"], motion="static")
+    env = MazeEnv(near, mask_obstacles=True, mask_patience=2)
+    _, info = env.reset(seed=0)
+    assert info["action_mask"][3] == 0  # south-east, onto the obstacle: ruled out
+    env.step(2)  # east to (1, 2)
+    _, _, _, _, info = env.step(6)  # back west to the start: its second visit
+    assert env.agent == (1, 1) and info["action_mask"].tolist() == MazeEnv(near).action_mask((1, 1)).tolist()
+    with pytest.raises(ValueError, match=r"mask_patience must be an integer in \[0, 100000\], got -1"):
+        MazeEnv(maze, mask_obstacles=True, mask_patience=-1)
+
+
 def test_env_checker_with_a_wide_local_view():
     from gymnasium.utils.env_checker import check_env
 

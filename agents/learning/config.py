@@ -40,6 +40,7 @@ LATER_SETTINGS: dict[str, Any] = {
     "mask_obstacles": False,
     "guidance_planner": "static",
     "visit_cap": VISIT_CAP,
+    "mask_patience": 0,
 }
 
 
@@ -131,6 +132,10 @@ class AgentConfig:
     mask_obstacles: bool = False
     """Beyond the paper, with ``action_mask``: the move mask also rules out a move onto an
     obstacle or into a cell one may enter next (while any other move is left)."""
+    mask_patience: int = 0
+    """Beyond the paper, with ``mask_obstacles``: on a cell the agent has been on this many times
+    this episode the mask lets it move near an obstacle again (0: never): it takes the risk
+    rather than pace to the step limit (``EnvOptions.mask_patience``)."""
     visit_cap: int = VISIT_CAP
     """Beyond the paper, ``local`` observation only: the visit window shows count / visit_cap,
     capped at 1 (default 3: a cell visited 3 times and one visited 50 times look the same)."""
@@ -163,6 +168,8 @@ class AgentConfig:
         the DDQN family's own settings, the reward's terms."""
         if self.mask_obstacles and not self.action_mask:
             raise AgentError("mask_obstacles narrows the move mask; set action_mask too")
+        if self.mask_patience and not self.mask_obstacles:
+            raise AgentError("mask_patience loosens mask_obstacles; set mask_obstacles too")
         replay_bytes = self.replay_size * replay_bytes_per_transition(self)
         if replay_bytes > MAX_REPLAY_BYTES:
             raise AgentError(
@@ -229,6 +236,7 @@ class AgentConfig:
             obstacle_reach=self.obstacle_reach,
             mask_obstacles=self.mask_obstacles,
             visit_cap=self.visit_cap,
+            mask_patience=self.mask_patience,
         )
 
     def env_options(self) -> dict[str, Any]:

@@ -143,6 +143,7 @@ SETTING_LABELS = {
     "obstacle_reach": "obstacles' next cells",
     "mask_obstacles": "mask moves into an obstacle's reach",
     "visit_cap": "visits counted up to",
+    "mask_patience": "mask lets go after visits",
     "guidance_planner": "guiding planner",
     "progress_reward": "progress reward",
     "obstacle_penalty": "nearer-obstacle term",

@@ -42,6 +42,9 @@ TARGETS: dict[str, tuple[list[str] | None, list[Path], tuple[int, ...]]] = {
         MAZES,
         SEEDS,
     ),
+    # (a'') the classroom preset: (a) with the mask's patience (3 visits) and no penalty for
+    # moving towards an obstacle
+    "classroom-patient": (["--preset", "classroom"], MAZES, SEEDS),
     # (b) the seeing recipe from scratch on the one maze, with a budget near a class's 3 minutes
     "seeing-scratch-400": (
         ["--preset", "seeing", "--episodes", "400"],
