@@ -66,12 +66,6 @@ PRESETS["classroom"] = {
     "episodes": 200,
     "epsilon_start": 0.1,
     "learning_rate": 1e-4,
-    # the mask lets the agent near an obstacle again on its third visit to a cell, and moving
-    # towards an obstacle costs nothing beyond the risk of the collision: without either, in a
-    # one-lane spiral with a random walker in the lane it paced to the step limit (4 % against the
-    # blind shortest path's 28 %; docs/results/classroom-seeing/)
-    "mask_patience": 3,
-    "obstacle_penalty": 0.0,
 }
 #: The preset the app starts from.
 APP_DEFAULT = "classroom"

@@ -42,9 +42,15 @@ TARGETS: dict[str, tuple[list[str] | None, list[Path], tuple[int, ...]]] = {
         MAZES,
         SEEDS,
     ),
-    # (a'') the classroom preset: (a) with the mask's patience (3 visits) and no penalty for
-    # moving towards an obstacle
-    "classroom-patient": (["--preset", "classroom"], MAZES, SEEDS),
+    # (a'') (a) with the mask's patience (on its third visit to a cell the agent may move near
+    # an obstacle again) and no term for moving towards an obstacle
+    "classroom-patient": (
+        ["--preset", "classroom", "--set", "mask_patience=3", "--set", "obstacle_penalty=0"],
+        MAZES,
+        SEEDS,
+    ),
+    # (a''') patience after 10 visits, with the paper's -20 for moving towards an obstacle
+    "classroom-patient10": (["--preset", "classroom", "--set", "mask_patience=10"], MAZES, (0,)),
     # (b) the seeing recipe from scratch on the one maze, with a budget near a class's 3 minutes
     "seeing-scratch-400": (
         ["--preset", "seeing", "--episodes", "400"],
