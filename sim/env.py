@@ -235,8 +235,8 @@ class MazeEnv(gym.Env):
         been on ``cell`` ``mask_patience`` times this episode (it is pacing: it may take the risk)."""
         r, c = self.agent if cell is None else cell
         mask = self._mask_table[r, c].copy()  # a fresh array per call (Gymnasium: infos share no data)
-        patient = self.mask_patience and self.visit_counts.get((r, c), 0) >= self.mask_patience
-        if self.mask_obstacles and self.obstacle_cells and not patient:
+        out_of_patience = self.mask_patience and self.visit_counts.get((r, c), 0) >= self.mask_patience
+        if self.mask_obstacles and self.obstacle_cells and not out_of_patience:
             danger = set(self.obstacle_cells).union(self.obstacle_next_cells())
             safe = mask.copy()
             for action in np.flatnonzero(mask):
