@@ -119,6 +119,8 @@ class EnvOptions:
         ):
             if changed and self.obs != "local":
                 raise ValueError(f"{name} {what}; this run uses obs {self.obs!r}")
+        if self.mask_patience and not self.mask_obstacles:
+            raise ValueError("mask_patience loosens mask_obstacles; set mask_obstacles too")
 
     def with_(self, **changes: Any) -> "EnvOptions":
         """A copy with ``changes`` (checked); ``self`` when there are none."""
@@ -126,22 +128,13 @@ class EnvOptions:
 
 
 def _schema() -> type[BaseModel]:
-    """The options' types and ranges (their fields' annotations) as a strict pydantic model, in
-    the order their problems are reported."""
+    """The options' types and ranges (their fields' annotations) as a strict pydantic model; a
+    problem is reported for the first field in declaration order. The reward's coefficients are
+    a ``RewardConfig`` built in code, not a setting from a file."""
     hints = get_type_hints(EnvOptions, include_extras=True)
-    order = (
-        "reward",
-        "obs",
-        "blocked_move",
-        "max_steps",
-        "local_view",
-        "visit_cap",
-        "obstacle_reach",
-        "mask_obstacles",
-        "mask_patience",
-    )
+    names = [f.name for f in dataclasses.fields(EnvOptions) if f.name != "reward_config"]
     return create_model(
-        "EnvSettings", __config__=ConfigDict(strict=True), **{n: (hints[n], ...) for n in order}
+        "EnvSettings", __config__=ConfigDict(strict=True), **{n: (hints[n], ...) for n in names}
     )
 
 

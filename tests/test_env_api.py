@@ -400,6 +400,8 @@ def test_mask_patience_lets_a_pacing_agent_near_an_obstacle_again(make_maze):
     assert env.agent == (1, 1) and info["action_mask"].tolist() == MazeEnv(near).action_mask((1, 1)).tolist()
     with pytest.raises(ValueError, match=r"mask_patience must be an integer in \[0, 100000\], got -1"):
         MazeEnv(maze, mask_obstacles=True, mask_patience=-1)
+    with pytest.raises(ValueError, match="mask_patience loosens mask_obstacles; set mask_obstacles too"):
+        MazeEnv(maze, mask_patience=2)  # without the obstacles' mask there is nothing to let go of
 
 
 def test_env_checker_with_a_wide_local_view():

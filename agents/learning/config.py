@@ -168,8 +168,6 @@ class AgentConfig:
         the DDQN family's own settings, the reward's terms."""
         if self.mask_obstacles and not self.action_mask:
             raise AgentError("mask_obstacles narrows the move mask; set action_mask too")
-        if self.mask_patience and not self.mask_obstacles:
-            raise AgentError("mask_patience loosens mask_obstacles; set mask_obstacles too")
         replay_bytes = self.replay_size * replay_bytes_per_transition(self)
         if replay_bytes > MAX_REPLAY_BYTES:
             raise AgentError(
