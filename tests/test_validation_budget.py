@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import ast
 import io
-import sys
 import tokenize
 from pathlib import Path
 
@@ -136,8 +135,7 @@ def test_counter_sees_raises_guards_and_validators() -> None:
 
 
 def test_the_three_formats_keep_to_the_budget() -> None:
-    per_module = count()
-    assert all((ROOT / name).is_file() for name in FORMAT_MODULES)
+    per_module = count()  # a module moved away fails here, reading it
     assert sum(per_module.values()) <= BUDGET, per_module
 
 
@@ -148,4 +146,3 @@ if __name__ == "__main__":
     for module, lines in counts.items():
         print(f"{lines:6d}  {wide[module]:9d}  {module}")
     print(f"{sum(counts.values()):6d}  {sum(wide.values()):9d}  in all (budget {BUDGET} for the checks)")
-    sys.exit(0)
