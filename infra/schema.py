@@ -68,6 +68,20 @@ def spell(loc: tuple[str | int, ...]) -> str:
     return out
 
 
+def key_problem(problem: Problem, keys: list[str], missing: dict[str, str]) -> str | None:
+    """A missing or unknown key in the words every format uses, after its parent's place
+    (``algos[0]: unknown key 'x'; known keys are algo, grid``), or None for another problem.
+    ``keys``: the keys allowed where it is; ``missing``: what to write for a missing key, by key."""
+    if problem.kind not in ("missing", "extra_forbidden"):
+        return None
+    name, parent = problem.loc[-1], spell(problem.loc[:-1])
+    if problem.kind == "missing":
+        text = f"field {name!r} is missing" + (f"; {missing[name]}" if name in missing else "")
+    else:
+        text = f"unknown key {name!r}; known keys are {', '.join(keys)}"
+    return f"{parent}: {text}" if parent else text
+
+
 def checked(model: type[M], data: Any, word: Callable[[Problem], Exception]) -> M:
     """``data`` validated by ``model``, or ``word(problem)`` raised for its first problem."""
     try:

@@ -20,7 +20,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PlainValidator, field_validator
 
-from infra.schema import Problem, checked, spell
+from infra.schema import Problem, checked, key_problem, spell
 from sim.astar import astar
 from sim.constants import MAX_SIZE, MIN_SIZE, Cell
 from sim.motions import MAX_WAYPOINTS, MOTIONS
@@ -99,14 +99,9 @@ class MazeFile(BaseModel):
 def _word(p: Problem, source: str, line_of: Callable[[int], str]) -> MazeError:
     """The problem as the maze files' one line."""
     parent, name = spell(p.loc[:-1]), p.loc[-1] if p.loc else ""
-    if p.kind in ("missing", "extra_forbidden"):
-        keys = ObstacleEntry.model_fields if parent else MazeFile.model_fields
-        text = (
-            f"field {name!r} is missing; {MISSING[name]}"
-            if p.kind == "missing"
-            else f"unknown key {name!r}; allowed keys are {', '.join(keys)}"
-        )
-        return MazeError(f"{source}: {parent + ': ' if parent else ''}{text}")
+    keys = list(ObstacleEntry.model_fields if parent else MazeFile.model_fields)
+    if (text := key_problem(p, keys, MISSING)) is not None:
+        return MazeError(f"{source}: {text}")
     if not p.loc:
         return MazeError(
             f"{source}: the top level must be a mapping with `format:` and `grid:`, not a {type(p.value).__name__}"

@@ -107,7 +107,7 @@ def test_shipped_study_sizes():
         ("mazes: [{m}]\nalgos: [ddqn]\ngrid: {{p: [0.25, 0.5]}}\n", "applies to ddqna only"),
         ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: [0.5, 0.5]}}\n", "lists a value twice"),
         ("mazes: [{m}]\nalgos: [ddqna]\ngrid: {{p: [1.5]}}\n", "guidance_p must be a number in [0, 1]"),
-        ("algos: [ddqna]\n", "'mazes' is missing"),
+        ("algos: [ddqna]\n", "field 'mazes' is missing; list the maze files"),
         ("mazes: [nowhere/none.yaml]\nalgos: [ddqna]\n", "matches no file"),
         ("mazes: [{m}]\nalgos: [ddqna]\nseeds: -1\n", "seed count must be in"),
         ("mazes: [{m}]\nalgos: [ddqna]\nseeds: [1, 1]\n", "lists a seed twice"),
@@ -182,7 +182,8 @@ def test_a_config_without_its_format_line_is_refused(tmp_path):
     with pytest.raises(AgentError) as info:
         load_study(path)
     assert (
-        str(info.value) == f"{path}: format: is missing; add `format: ddqna-experiment/1` as the first line"
+        str(info.value)
+        == f"{path}: field 'format' is missing; add `format: ddqna-experiment/1` as the first line"
     )
 
 

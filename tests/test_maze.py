@@ -53,7 +53,7 @@ BAD_FILES: dict[str, tuple[bytes, tuple[str, ...]]] = {
     "unknown_character": (_grid("S...", "..X.", "...G").encode(), ("line 5", "'X'", "column 2")),
     "unknown_key": (
         _grid("S...", "....", "...G", tail="colour: red\n").encode(),
-        ("'colour'", "allowed keys"),
+        ("'colour'", "known keys"),
     ),
     "unknown_obstacle_key": (
         _grid("S...", "..O.", "...G", tail="dynamic_obstacles:\n  - cell: [1, 2]\n    speed: 3\n").encode(),
@@ -406,7 +406,7 @@ HEAD = 'format: ddqna-maze/1\ngrid: ["S..", ".O.", "..G"]\n'
 @pytest.mark.parametrize(
     "tail, message",
     [
-        ("0: 1\n", "unknown key 0; allowed keys are format, name, seed, grid, dynamic_obstacles"),
+        ("0: 1\n", "unknown key 0; known keys are format, name, seed, grid, dynamic_obstacles"),
         ("name: null\n", "field 'name' must be text, got None"),
         ("seed: 1.5\n", "field 'seed' must be an integer, got 1.5"),
         (

@@ -32,7 +32,7 @@ from pydantic_core import PydanticCustomError
 from agents.errors import AgentError
 from agents.learning.algorithms import ALGORITHMS
 from agents.learning.config import AgentConfig
-from infra.schema import Problem, allowed, spell
+from infra.schema import Problem, allowed, key_problem, spell
 
 EXPERIMENT_FORMAT = "ddqna-experiment/1"
 #: the report's sections a config may ask for (``agents.study.report.sections``)
@@ -164,8 +164,12 @@ class StudyFile(BaseModel):
 _SEEDS = "must be a count (e.g. 3) or a list of non-negative integers, got {whole!r}"
 _NAMES = "setting names must be text, got {value!r}"
 _VALUES = "{key!r} must be a non-empty list of values, got {value!r}"
-#: What a missing key says (any other: "'mazes' is missing")
-MISSING = {"format": f"format: is missing; add `format: {EXPERIMENT_FORMAT}` as the first line"}
+#: What to write for a missing key ("field 'mazes' is missing; ...")
+MISSING = {
+    "format": f"add `format: {EXPERIMENT_FORMAT}` as the first line",
+    "mazes": "list the maze files, e.g. mazes: [saves/mazes/paper/env-01.yaml]",
+    "algos": "list the algorithms, e.g. algos: [ddqna, ddqn]",
+}
 ENTRY = "{algo: NAME, grid: ..., settings: ...}"
 #: The words of a problem below a field, by (field, pydantic's kind, depth below the field as
 #: pydantic's place counts it: a union's member is a level, a mapping's key is its value's and
@@ -201,12 +205,11 @@ def refusal(path: Path, problem: Problem) -> AgentError:
     loc, kind, value = problem.loc, problem.kind, problem.value
     if not loc:
         return AgentError(f"{path}: must be a mapping with at least 'mazes' and 'algos'")
-    if kind in ("missing", "extra_forbidden"):  # a key of the top level or of an algos entry
-        name, parent = loc[-1], spell(loc[:-1])
-        keys = ", ".join(AlgoSpec.model_fields if parent else StudyFile.model_fields)
-        missing = MISSING.get(name, f"{name!r} is missing")
-        text = missing if kind == "missing" else f"unknown key {name!r}; known keys are {keys}"
-        return AgentError(f"{path}: {parent + ': ' if parent else ''}{text}")
+    keys = list(
+        AlgoSpec.model_fields if loc[:-1] else StudyFile.model_fields
+    )  # an algos entry's or the top's
+    if (text := key_problem(problem, keys, MISSING)) is not None:
+        return AgentError(f"{path}: {text}")
     if loc[0] == "algos" and len(loc) == 2:
         text = problem.text if kind == "value_error" else f"must be an algorithm name or a mapping {ENTRY}"
         return AgentError(f"{path}: {spell(loc)}: {text}")
