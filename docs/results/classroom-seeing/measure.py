@@ -82,8 +82,13 @@ def main_py(*args: str) -> None:
 
 def measure(target: str, maze: Path, seed: int) -> None:
     """Train (a learner) and test ``target`` on ``maze``; write its result file."""
-    train, _, _ = TARGETS[target]
-    out = HERE / "tests" / target / f"{maze.stem}__s{seed}.json"
+    measure_into(HERE / "tests", target, TARGETS[target][0], maze, seed)
+
+
+def measure_into(results: Path, target: str, train: list[str] | None, maze: Path, seed: int) -> None:
+    """Train with ``train`` (``None``: ``target`` is a planner or the shipped agent) and test on
+    ``maze``; write ``results/<target>/<maze>__s<seed>.json`` unless it is there already."""
+    out = results / target / f"{maze.stem}__s{seed}.json"
     if out.exists():
         return
     run = RUNS / target / f"{maze.stem}__s{seed}"
