@@ -61,11 +61,18 @@ FAMILY_PRESETS: dict[str, dict[str, Any]] = {
 # where the blind shortest path does. Measured on the 25 classroom mazes and 6 painted mazes whose
 # shortest path a patrol or a random walker crosses, 3 seeds, beside astar-replan, astar-static
 # and the seeing agent untrained: docs/results/classroom-seeing/.
+# The paper's 8 moves have no wait, so an agent the mask keeps out of a walker's way paces, and
+# the -20 for a move towards an obstacle keeps it pacing to the step limit. On the third visit to
+# a cell the mask lets it take the risk, without that term: on 4 mazes painted for this choice
+# (not among the measured ones) no test episode at the step limit against 148 of 800, 55.6 %
+# against 53.2 % (docs/results/classroom-seeing/, "Choosing on other mazes").
 PRESETS["classroom"] = {
     **{k: v for k, v in FAMILY_PRESETS["seeing"].items() if k != "episodes"},
     "episodes": 200,
     "epsilon_start": 0.1,
     "learning_rate": 1e-4,
+    "mask_patience": 3,
+    "obstacle_penalty": 0.0,
 }
 #: The preset the app starts from.
 APP_DEFAULT = "classroom"
