@@ -205,9 +205,8 @@ def refusal(path: Path, problem: Problem) -> AgentError:
     loc, kind, value = problem.loc, problem.kind, problem.value
     if not loc:
         return AgentError(f"{path}: must be a mapping with at least 'mazes' and 'algos'")
-    keys = list(
-        AlgoSpec.model_fields if loc[:-1] else StudyFile.model_fields
-    )  # an algos entry's or the top's
+    # a key below the top level is an algos entry's
+    keys = list(AlgoSpec.model_fields if loc[:-1] else StudyFile.model_fields)
     if (text := key_problem(problem, keys, MISSING)) is not None:
         return AgentError(f"{path}: {text}")
     if loc[0] == "algos" and len(loc) == 2:
