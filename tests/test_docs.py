@@ -25,8 +25,9 @@ RUNTIME = ("saves/runs", "saves/autosave", "saves/screenshots")
 PLACEHOLDER = re.compile(r"[<>…*{}$]|\bDIR\b|\bRUN\b|-N\b|\bNAME\b|\bFILE\b|XXXX")
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
 PATH = re.compile(r"(?<![\w./-])((?:\.\./)*(?:%s)/[\w./=*<>…{}-]*[\w/*>}])" % "|".join(TOP))
-#: What once pointed outside: the design contract and the paper kept beside the repository.
-OUTSIDE = re.compile(r"DESIGN\.md|DESIGN section|DESIGN §|\.\./shared|/work/shared|shared/paper")
+#: What once pointed outside: the design contract and the paper kept beside the repository, and
+#: the development machine's own folders (``/work/...``), which a clone does not have.
+OUTSIDE = re.compile(r"DESIGN\.md|DESIGN section|DESIGN §|\.\./shared|/work/|shared/paper")
 
 
 def doc_files() -> list[Path]:

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from test_env_rules import run
 
+from agents.learning.presets import preset_config
 from sim.constants import Action
 from sim.env import LOCAL_WINDOW, MazeEnv, RewardConfig, local_observation_size
 from sim.generate import generate_maze
@@ -449,3 +450,23 @@ def test_onehot_observation_marks_exactly_the_agents_cell(worked):
     obs, *_ = env.step(E)
     assert obs[1] == 1.0 and obs.sum() == 1.0
     assert np.array_equal(env.observation_at((3, 2)), np.eye(16, dtype=np.float32)[3 * 4 + 2])
+
+
+def test_the_classroom_agent_takes_the_risk_after_pacing(make_maze):
+    """The app's default agent (``--preset classroom``) reaches the env with the mask's patience
+    and without the term for moving towards an obstacle: on its third visit to a cell beside an
+    obstacle the mask is the static one, and a move towards the obstacle costs only the step."""
+    options = preset_config("classroom").env()
+    near = make_maze([".....", ".S...", "..O..", ".....", "....G"], motion="static")
+    env = MazeEnv(near, options=options)
+    _, info = env.reset(seed=0)
+    static = MazeEnv(near).action_mask((1, 1)).tolist()
+    assert info["action_mask"].tolist() != static  # first visit: kept out of the obstacle's reach
+    env.step(2)  # east to (1, 2), beside the obstacle
+    env.step(6)  # back west: the start's second visit
+    env.step(2)
+    _, _, _, _, info = env.step(6)  # the third
+    assert env.agent == (1, 1) and info["action_mask"].tolist() == static
+    _, _, _, _, info = env.step(0)  # north, away from the goal, not towards the obstacle
+    _, _, _, _, info = env.step(4)  # south, towards the obstacle
+    assert env.agent == (1, 1) and info["reward_terms"]["near_obstacle"] == 0  # the paper's: -20
