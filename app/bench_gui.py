@@ -27,12 +27,13 @@ WARMUP_STEPS = 200
 MAX_SPEED_EPISODES = 100_000
 
 
-def headless_steps_per_second(maze, config, seed: int, seconds: float) -> float:
-    """Steps per second of the bare trainer loop after a warm-up (as the ``train`` command runs it)."""
+def headless_steps_per_second(maze, config, seed: int, seconds: float, warmup: int = WARMUP_STEPS) -> float:
+    """Steps per second of the bare trainer loop after ``warmup`` steps (as the ``train`` command
+    runs it)."""
     from agents.learning.trainer import Trainer
 
     trainer = Trainer.single(maze, config, seed)
-    for _ in range(WARMUP_STEPS):
+    for _ in range(warmup):
         trainer.step()
     n, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds and not trainer.finished:
@@ -50,10 +51,11 @@ def _dummy_drivers() -> None:
     torch.set_num_threads(1)
 
 
-def bench_gui(frames: int = 600, max_speed_seconds: float | None = None) -> dict:
+def bench_gui(frames: int = 600, max_speed_seconds: float | None = None, warmup: int = WARMUP_STEPS) -> dict:
     """p50 / p95 frame time (ms) and training steps/s of the train scene, the headless steps/s,
     and ``max_speed`` (``bench_max_speed``; its blocks last ``max_speed_seconds``, by default
-    one per 100 frames)."""
+    one per 100 frames). Each trainer first takes ``warmup`` steps (fewer: a quicker, rougher
+    figure, as the tests want)."""
     _dummy_drivers()
     from app import data_root
     from app.core.game import Game
@@ -66,7 +68,7 @@ def bench_gui(frames: int = 600, max_speed_seconds: float | None = None) -> dict
     game.push(scene)
     game.apply_pending()
     scene.show_astar = scene.show_q = scene.show_trail = True
-    for _ in range(WARMUP_STEPS):
+    for _ in range(warmup):
         scene.step_once()
     scene.set_speed(len(SPEEDS) - 1)
     scene.playing = True
@@ -83,18 +85,20 @@ def bench_gui(frames: int = 600, max_speed_seconds: float | None = None) -> dict
     gui_steps = scene.run.env_steps - steps0
     config = scene.config
     game.shutdown()
-    headless = headless_steps_per_second(maze, config, 0, seconds=max(2.0, min(elapsed, 6.0)))
     seconds = max_speed_seconds if max_speed_seconds is not None else max(1.0, frames / 100)
+    headless = headless_steps_per_second(
+        maze, config, 0, max(min(2.0, 2 * seconds), min(elapsed, 6.0)), warmup
+    )
     return {
         "frame_ms_p50": float(np.percentile(times, 50)),
         "frame_ms_p95": float(np.percentile(times, 95)),
         "train_steps_per_second": gui_steps / elapsed if elapsed > 0 else 0.0,
         "headless_steps_per_second": headless,
-        "max_speed": bench_max_speed(seconds),
+        "max_speed": bench_max_speed(seconds, warmup=warmup),
     }
 
 
-def bench_max_speed(seconds: float = 6.0, rounds: int = 3) -> dict:
+def bench_max_speed(seconds: float = 6.0, rounds: int = 3, warmup: int = WARMUP_STEPS) -> dict:
     """The app's training at max speed against the ``train`` command's loop, on the same maze
     (the comb) with the same settings (the app's default) and start, in ``rounds`` alternating
     blocks of ``seconds`` each: env steps/s of both, their ratio, and the frames drawn a second."""
@@ -117,7 +121,7 @@ def bench_max_speed(seconds: float = 6.0, rounds: int = 3) -> dict:
         config = c.config
         trainer = preset_trainer(maze, config, 0, start_of(config))
         evaluator = PeriodicEvaluator(maze, config, 0)
-        for _ in range(WARMUP_STEPS):
+        for _ in range(warmup):
             scene.step_once()
             trainer.step()
         scene.set_speed(len(SPEEDS) - 1)

@@ -113,6 +113,22 @@ def trained_run(tmp_path_factory) -> Path:
 SMOKE = ROOT / "assets" / "experiments" / "smoke.yaml"
 
 
+def smoke_on_env_01(folder: Path) -> Path:
+    """The smoke study cut to its first maze (env-01: its 2 DDQNA and 2 PPO runs), written in
+    ``folder``. A run's numbers do not depend on the runs beside it (its stack, its workers), so
+    each of its runs must equal the same run of ``smoke_dir``: the tests that stop or move a
+    study run this half and compare it with the whole."""
+    import yaml
+
+    study = yaml.safe_load(SMOKE.read_text())
+    first = study["mazes"][0]
+    assert first.endswith("env-01.yaml"), first
+    study.update(name="smoke-env-01", mazes=[str(ROOT / first)])
+    path = folder / "smoke-env-01.yaml"
+    path.write_text(yaml.safe_dump(study, sort_keys=False))
+    return path
+
+
 @pytest.fixture(scope="session")
 def smoke_dir(tmp_path_factory) -> Path:
     """The smoke study run once, uninterrupted, on the local backend with 2 workers: the

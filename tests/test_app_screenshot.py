@@ -129,7 +129,7 @@ def test_layers_app_commands_does_not_import_pygame():
 def test_bench_gui_reports_its_figures():
     from app.bench_gui import bench_gui
 
-    figures = bench_gui(frames=60, max_speed_seconds=0.5)
+    figures = bench_gui(frames=10, max_speed_seconds=0.3, warmup=20)  # quick: its shape, not its figures
     max_speed = figures.pop("max_speed")
     assert set(figures) == {
         "frame_ms_p50",

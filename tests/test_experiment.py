@@ -24,7 +24,7 @@ from agents.study.plan import PlannedRun, expand, run_folder_name
 from agents.study.resume import run_is_finished
 from agents.study.runner import time_split
 
-from conftest import ROOT, SMOKE
+from conftest import ROOT, SMOKE, smoke_on_env_01
 
 SHIPPED = ["paper", "ablation-p", "scalability", "reward-shaping", "smoke", "budget-6000", "replay-size"]
 MAZE = "saves/mazes/paper/env-01.yaml"
@@ -451,10 +451,11 @@ def test_rerun_redoes_only_the_run_whose_test_json_was_deleted(smoke_dir, tmp_pa
 @SMOKE_GROUP
 def test_killed_study_resumes_without_redoing_finished_runs(smoke_dir, tmp_path):
     out = tmp_path / "killed"
+    config = smoke_on_env_01(tmp_path)  # its runs are smoke_dir's env-01 runs
     proc = start_gated(
         "run-files",
         "experiment",
-        str(SMOKE),
+        str(config),
         "--out",
         str(out),
         "--workers",
@@ -472,13 +473,15 @@ def test_killed_study_resumes_without_redoing_finished_runs(smoke_dir, tmp_path)
     finished = sorted(p.parent.name for p in out.glob("runs/*/test.json"))
     assert len(finished) == 1
     before = {name: mtimes(out / "runs" / name) for name in finished}
-    result = cli("experiment", str(SMOKE), "--out", str(out), "--workers", "2")
+    result = cli("experiment", str(config), "--out", str(out), "--workers", "2")
     assert result.returncode == 0, result.stderr[-3000:]
     assert f"{len(finished)} already finished" in result.stderr
     for name, files in before.items():
         assert mtimes(out / "runs" / name) == files, f"{name} was redone"
     # and the resumed study has the numbers of the uninterrupted one
-    for run in expand(load_study(SMOKE), out):
+    runs = expand(load_study(config), out)
+    assert len(runs) == 4
+    for run in runs:
         assert run_is_finished(run)
         assert summary_fields(run.out_dir / "test.json") == summary_fields(
             smoke_dir / "runs" / run.name / "test.json"

@@ -1,4 +1,4 @@
-"""The ray backend: the smoke study on a local Ray instance gives the local backend's numbers.
+"""The ray backend: a study on a local Ray instance gives the local backend's numbers.
 
 ``main.py experiment --backend ray`` runs as a real process: Ray starts its own processes and
 services, which should not outlive one test in the test process."""
@@ -19,15 +19,15 @@ from agents.study.config import load_study
 from agents.study.plan import expand
 from agents.study.resume import run_is_finished
 
-from conftest import ROOT, SMOKE
+from conftest import ROOT, SMOKE, smoke_on_env_01
 
 pytest.importorskip("ray")
 
 
-def run_smoke(out: Path, *extra: str) -> subprocess.CompletedProcess:
+def run_study(config: Path, out: Path, *extra: str) -> subprocess.CompletedProcess:
     env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
     return subprocess.run(
-        [sys.executable, "main.py", "experiment", str(SMOKE), "--out", str(out), "--workers", "2", *extra],
+        [sys.executable, "main.py", "experiment", str(config), "--out", str(out), "--workers", "2", *extra],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -46,12 +46,15 @@ def metrics_without_seconds(path: Path) -> list[list[str]]:
 @pytest.mark.slow
 @pytest.mark.xdist_group("smoke")
 def test_ray_backend_matches_local_backend(smoke_dir, tmp_path):
-    local, ray_out = smoke_dir, tmp_path / "ray"  # smoke_dir: the local backend's run (conftest)
-    result = run_smoke(ray_out, "--backend", "ray")
+    # the smoke study's env-01 half on Ray (a DDQNA stack and two PPO jobs), against the same
+    # runs of the whole study on the local backend (smoke_dir, conftest)
+    local, ray_out = smoke_dir, tmp_path / "ray"
+    config = smoke_on_env_01(tmp_path)
+    result = run_study(config, ray_out, "--backend", "ray")
     assert result.returncode == 0, result.stderr[-3000:]
     assert "on ray with 2 workers" in result.stderr
-    runs = expand(load_study(SMOKE), ray_out)
-    assert len(runs) == 8
+    runs = expand(load_study(config), ray_out)
+    assert len(runs) == 4
     for run in runs:
         assert run_is_finished(run), run.name
         ours = json.loads((ray_out / "runs" / run.name / "test.json").read_text())

@@ -79,7 +79,7 @@ def test_batched_runs_match_separate_runs_exactly():
     mazes = [Maze.load(ROOT / "saves" / "mazes" / "paper" / f"env-0{i}.yaml") for i in (1, 2, 4)]
     configs = [
         AgentConfig.for_algo(algo, episodes=n, hidden=16, batch_size=8, learning_starts=8, max_steps=80)
-        for algo, n in (("ddqna", 30), ("ddqn-star", 20), ("ddqna", 25))
+        for algo, n in (("ddqna", 15), ("ddqn-star", 10), ("ddqna", 12))  # runs that leave the stack in turn
     ]
     stacked = Trainer(mazes, configs, [5, 6, 7])
     stacked.run_to_end()
