@@ -159,6 +159,28 @@ def search_trace(walls: np.ndarray, start: Cell, goal: Cell) -> SearchTrace:
     return SearchTrace(tuple(expanded), tuple(pushed), shortest_path(walls, start, goal) if found else None)
 
 
+def costs_to_goal(walls: np.ndarray, goal: Cell) -> np.ndarray:
+    """The shortest path cost from every cell to ``goal`` on ``walls`` (``inf`` where it cannot be
+    reached, and everywhere when the goal is a wall): one Dijkstra run from the goal."""
+    blocked = np.asarray(walls, dtype=bool)
+    rows, cols = blocked.shape
+    costs = [[math.inf] * cols for _ in range(rows)]  # lists: numpy's scalar indexing is slow here
+    goal = (int(goal[0]), int(goal[1]))
+    if not blocked[goal]:
+        walls_list = blocked.tolist()
+        costs[goal[0]][goal[1]] = 0.0
+        frontier = [(0.0, goal)]
+        while frontier:
+            cost, cell = heapq.heappop(frontier)
+            if cost > costs[cell[0]][cell[1]] + COST_EPS:
+                continue
+            for _, nxt, step in neighbours(walls_list, cell):
+                if cost + step < costs[nxt[0]][nxt[1]] - COST_EPS:
+                    costs[nxt[0]][nxt[1]] = cost + step
+                    heapq.heappush(frontier, (cost + step, nxt))
+    return np.array(costs, dtype=float).reshape(rows, cols)
+
+
 class GuidanceTable:
     """The A* next action and cost-to-goal for every cell, from one Dijkstra run from the goal.
 
@@ -171,22 +193,12 @@ class GuidanceTable:
         self.walls = np.asarray(walls, dtype=bool)
         self.goal = (int(goal[0]), int(goal[1]))
         rows, cols = self.walls.shape
-        self.costs = np.full((rows, cols), np.inf)
+        self.costs = costs_to_goal(self.walls, self.goal)
         #: next action per cell, -1 where the goal is unreachable or at the goal itself
         self.actions = np.full((rows, cols), -1, dtype=np.int8)
         if self.walls[self.goal]:
             return
         walls_list = self.walls.tolist()
-        self.costs[self.goal] = 0.0
-        frontier = [(0.0, self.goal)]
-        while frontier:
-            cost, cell = heapq.heappop(frontier)
-            if cost > self.costs[cell] + COST_EPS:
-                continue
-            for _, nxt, step in neighbours(walls_list, cell):
-                if cost + step < self.costs[nxt] - COST_EPS:
-                    self.costs[nxt] = cost + step
-                    heapq.heappush(frontier, (cost + step, nxt))
         for r in range(rows):
             for c in range(cols):
                 if (r, c) == self.goal or not np.isfinite(self.costs[r, c]):

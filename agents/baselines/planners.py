@@ -30,7 +30,7 @@ from typing import Any, Callable
 import numpy as np
 
 from agents.errors import AgentError
-from sim.astar import COST_EPS, GuidanceTable, astar, move_allowed, neighbours, octile
+from sim.astar import COST_EPS, astar, costs_to_goal, move_allowed, neighbours, octile
 from sim.constants import DELTAS, MOVE_COSTS, Cell
 from sim.env import MazeEnv
 from sim.maze import Maze
@@ -91,10 +91,10 @@ def _fallback(env: MazeEnv, safe_moves: bool = True) -> tuple[int, str]:
     current = blocked_grid(env, include_next=False)
     if safe_moves:
         conservative = blocked_grid(env)
-        table = GuidanceTable(current, goal)
+        to_goal = costs_to_goal(current, goal)
         best, best_action = math.inf, None
         for action, nxt, cost in neighbours(conservative, agent):
-            total = cost + table.cost(nxt)
+            total = cost + float(to_goal[nxt])
             if total < best - COST_EPS:
                 best, best_action = total, action
         if best_action is not None and best < math.inf:
