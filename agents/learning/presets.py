@@ -11,6 +11,7 @@ all win over it.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 from agents.errors import AgentError
@@ -108,17 +109,22 @@ def app_default(algo: str, **overrides: Any) -> AgentConfig:
     return AgentConfig.for_algo(algo, **overrides)
 
 
+@functools.cache
+def _settings_of(name: str) -> dict[str, Any]:
+    """The settings of preset ``name``, or of the paper's algorithm ``name``, as ``to_dict`` gives
+    them, episodes aside (built once: the train screen asks every frame; never changed)."""
+    config = preset_config(name) if name in PRESETS else AgentConfig.for_algo(name)
+    return {k: v for k, v in config.to_dict().items() if k != "episodes"}
+
+
 def beyond_paper(config: AgentConfig) -> dict[str, Any]:
     """The settings of ``config`` that differ from the paper's for its algorithm (what makes a run
     "beyond the paper"), episodes aside: those are the teacher's to choose."""
-    paper = AgentConfig.for_algo(config.algo)
-    mine, theirs = config.to_dict(), paper.to_dict()
-    return {k: v for k, v in mine.items() if k != "episodes" and theirs.get(k) != v}
+    theirs = _settings_of(config.algo)
+    return {k: v for k, v in config.to_dict().items() if k != "episodes" and theirs.get(k) != v}
 
 
 def preset_of(config: AgentConfig) -> str | None:
     """The preset ``config`` is (whatever its episode count), or None when its settings are the user's own."""
-    for name in PRESETS:
-        if config == preset_config(name, episodes=config.episodes):
-            return name
-    return None
+    mine = {k: v for k, v in config.to_dict().items() if k != "episodes"}
+    return next((name for name in PRESETS if mine == _settings_of(name)), None)

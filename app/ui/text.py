@@ -26,6 +26,8 @@ class TextCache:
         self.capacity = capacity
         self._fonts: dict[tuple[int, bool], pygame.font.Font] = {}
         self._surfaces: OrderedDict[tuple, pygame.Surface] = OrderedDict()
+        #: ``wrap_text``'s answers by (text, size, width, bold), oldest first
+        self.wraps: dict[tuple, list[str]] = {}
         #: When a list, every ``draw`` appends (text, rect) to it: the layout test reads what a frame drew.
         self.record: list[tuple[str, pygame.Rect]] | None = None
 
@@ -75,8 +77,18 @@ def text_width(cache: TextCache, text: str, size: int, pad: int) -> int:
 
 
 def wrap_text(cache: TextCache, text: str, size: int, width: int, bold: bool = False) -> list[str]:
-    """Split ``text`` into lines no wider than ``width`` pixels (breaking at spaces)."""
-    font = cache.font(size, bold)
+    """Split ``text`` into lines no wider than ``width`` pixels (breaking at spaces). The panels
+    lay out the same lines every frame, so each answer is kept (``TextCache.wraps``)."""
+    key = (text, int(size), int(width), bool(bold))
+    lines = cache.wraps.get(key)
+    if lines is None:
+        lines = cache.wraps[key] = _wrap(cache.font(size, bold), text, width)
+        if len(cache.wraps) > cache.capacity:
+            cache.wraps.pop(next(iter(cache.wraps)))  # the oldest
+    return list(lines)
+
+
+def _wrap(font: pygame.font.Font, text: str, width: int) -> list[str]:
     lines: list[str] = []
     for paragraph in text.split("\n"):
         line = ""
