@@ -13,7 +13,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from sim.astar import GuidanceTable
+from sim.astar import COST_EPS, SQRT2, GuidanceTable
 from sim.constants import N_ACTIONS, Cell
 from sim.maze import Maze
 from sim.motions import Ground, motion_for
@@ -99,6 +99,7 @@ class MazeEnv(gym.Env):
         self.obstacle_reach = options.obstacle_reach
         self.mask_obstacles = options.mask_obstacles
         self.mask_patience = options.mask_patience
+        self.mask_risk = options.mask_risk
         self.visit_cap = options.visit_cap
         self.reward_mode = options.reward
         self.obs_mode = obs
@@ -128,6 +129,7 @@ class MazeEnv(gym.Env):
         self.rows, self.cols = maze.shape
         self.walls = maze.walls
         self.guidance, self._mask_table = _static_tables(maze)
+        self._shortest_table: np.ndarray | None = None  # built when ``reach-shortest`` first needs it
         #: what the obstacles' motions read (walls, goal, the random walk's moves per cell)
         self._ground = Ground(maze.walls, maze.goal)
         self._walls_list = self._ground.walls_list
@@ -232,11 +234,14 @@ class MazeEnv(gym.Env):
         agent's) — grid edge, walls and the corner rule against walls (Gymnasium's convention).
         With ``mask_obstacles`` also 0 for a move onto an obstacle or into a cell one may enter
         next (:meth:`obstacle_next_cells`), unless that leaves no move at all or the agent has
-        been on ``cell`` ``mask_patience`` times this episode (it is pacing: it may take the risk)."""
+        been on ``cell`` ``mask_patience`` times this episode (it is pacing: it may take the risk).
+        What is left then is ``mask_risk``'s (:meth:`_risk_mask`)."""
         r, c = self.agent if cell is None else cell
         mask = self._mask_table[r, c].copy()  # a fresh array per call (Gymnasium: infos share no data)
+        if not (self.mask_obstacles and self.obstacle_cells):
+            return mask
         out_of_patience = self.mask_patience and self.visit_counts.get((r, c), 0) >= self.mask_patience
-        if self.mask_obstacles and self.obstacle_cells and not out_of_patience:
+        if not out_of_patience:
             danger = set(self.obstacle_cells).union(self.obstacle_next_cells())
             safe = mask.copy()
             for action in np.flatnonzero(mask):
@@ -244,7 +249,46 @@ class MazeEnv(gym.Env):
                     safe[action] = 0
             if safe.any():
                 return safe
-        return mask
+        if self.mask_risk == "any":
+            return mask
+        return self._risk_mask((r, c), mask, bool(out_of_patience))
+
+    def _risk_mask(self, cell: Cell, mask: np.ndarray, out_of_patience: bool) -> np.ndarray:
+        """The static ``mask`` narrowed by ``mask_risk`` once the obstacles' reach is let go of;
+        each narrowing is skipped when it would leave no move."""
+        risky = mask.copy()
+        for action in np.flatnonzero(mask):
+            # onto an obstacle's own cell the env ends the episode before it moves: never a gamble
+            if move_target(cell, int(action)) in self.obstacle_cells:
+                risky[action] = 0
+        if not risky.any():
+            return mask
+        if not out_of_patience or self.mask_risk == "reach":
+            return risky
+        if self.mask_risk == "reach-shortest":
+            # the blind planner's moves: every such step is nearer the goal, so no loop can be
+            # made of cells the agent is out of patience on
+            narrowed = risky & self._shortest_moves()[cell]
+        else:  # reach-fresh: the least-visited cells left, so a loop wears itself out
+            counts = {a: self.visit_counts.get(move_target(cell, int(a)), 0) for a in np.flatnonzero(risky)}
+            fewest = min(counts.values())
+            narrowed = np.zeros_like(risky)
+            narrowed[[a for a, n in counts.items() if n == fewest]] = 1
+        return narrowed if narrowed.any() else risky
+
+    def _shortest_moves(self) -> np.ndarray:
+        """``(rows, cols, 8)`` int8: 1 for a static move along a shortest path to the goal (its
+        step plus the target's cost-to-goal is the cell's, by the guidance table's costs)."""
+        if self._shortest_table is None:
+            costs = self.guidance.costs
+            table = np.zeros_like(self._mask_table)
+            for r, c, action in zip(*np.nonzero(self._mask_table)):
+                tr, tc = move_target((int(r), int(c)), int(action))
+                step = SQRT2 if r != tr and c != tc else 1.0
+                if np.isfinite(costs[r, c]) and abs(step + costs[tr, tc] - costs[r, c]) < COST_EPS:
+                    table[r, c, action] = 1
+            self._shortest_table = table
+        return self._shortest_table
 
     # ------------------------------------------------------------------ obstacles
     def _move_obstacles(self) -> bool:

@@ -71,6 +71,11 @@ def _odd(value: int) -> bool:
 Reward = Annotated[Literal["shaped", "standard"], Field(description="'shaped' or 'standard'")]
 Observation = Literal[OBSERVATIONS]
 BlockedMove = Annotated[Literal[BLOCKED_MOVES], Field(description="'stay' or 'collide'")]
+#: What the move mask keeps when it lets go of the obstacles' reach (``EnvOptions.mask_risk``).
+MASK_RISKS = ("any", "reach", "reach-shortest", "reach-fresh")
+MaskRisk = Annotated[
+    Literal[MASK_RISKS], Field(description="'any', 'reach', 'reach-shortest' or 'reach-fresh'")
+]
 LocalView = Annotated[
     int,
     Field(ge=3, le=MAX_LOCAL_WINDOW, description=f"an odd integer in [3, {MAX_LOCAL_WINDOW}]"),
@@ -107,6 +112,13 @@ class EnvOptions:
     mask no longer rules out moves near an obstacle (0: it always does; beyond the paper). The
     paper's 8 moves have no wait, so an agent the mask keeps from an obstacle in its way paces
     back and forth; with patience it takes the risk instead of pacing to the step limit."""
+    mask_risk: MaskRisk = "any"
+    """With ``mask_obstacles``: what the mask keeps when it lets go of the obstacles' reach (out
+    of patience, or no safe move left). 'any': every move the static maze allows. 'reach': not a
+    move onto an obstacle's own cell while another is left (a sure collision, where a move into
+    its reach is a gamble). 'reach-shortest' and 'reach-fresh' (with ``mask_patience``): 'reach',
+    and out of patience only the moves along a static shortest path to the goal, or into the
+    least-visited cells, while one is left (beyond the paper)."""
 
     def __post_init__(self) -> None:
         if self.reward_config is None:
@@ -121,6 +133,12 @@ class EnvOptions:
                 raise ValueError(f"{name} {what}; this run uses obs {self.obs!r}")
         if self.mask_patience and not self.mask_obstacles:
             raise ValueError("mask_patience loosens mask_obstacles; set mask_obstacles too")
+        if self.mask_risk != "any" and not self.mask_obstacles:
+            raise ValueError("mask_risk narrows what mask_obstacles lets go of; set mask_obstacles too")
+        if self.mask_risk in ("reach-shortest", "reach-fresh") and not self.mask_patience:
+            raise ValueError(
+                f"mask_risk {self.mask_risk!r} chooses moves out of patience; set mask_patience too"
+            )
 
     def with_(self, **changes: Any) -> "EnvOptions":
         """A copy with ``changes`` (checked); ``self`` when there are none."""

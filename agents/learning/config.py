@@ -41,6 +41,7 @@ LATER_SETTINGS: dict[str, Any] = {
     "guidance_planner": "static",
     "visit_cap": VISIT_CAP,
     "mask_patience": 0,
+    "mask_risk": "any",
 }
 
 
@@ -136,6 +137,11 @@ class AgentConfig:
     """Beyond the paper, with ``mask_obstacles``: on a cell the agent has been on this many times
     this episode the mask lets it move near an obstacle again (0: never): it takes the risk
     rather than pace to the step limit (``EnvOptions.mask_patience``)."""
+    mask_risk: str = "any"
+    """Beyond the paper, with ``mask_obstacles``: what the mask keeps when it lets go of the
+    obstacles' reach: 'any' move, 'reach' (never onto an obstacle's own cell), 'reach-shortest'
+    or 'reach-fresh' (and out of patience only the shortest-path or least-visited moves;
+    ``EnvOptions.mask_risk``)."""
     visit_cap: int = VISIT_CAP
     """Beyond the paper, ``local`` observation only: the visit window shows count / visit_cap,
     capped at 1 (default 3: a cell visited 3 times and one visited 50 times look the same)."""
@@ -235,6 +241,7 @@ class AgentConfig:
             mask_obstacles=self.mask_obstacles,
             visit_cap=self.visit_cap,
             mask_patience=self.mask_patience,
+            mask_risk=self.mask_risk,
         )
 
     def env_options(self) -> dict[str, Any]:

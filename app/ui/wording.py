@@ -144,6 +144,7 @@ SETTING_LABELS = {
     "mask_obstacles": "mask moves into an obstacle's reach",
     "visit_cap": "visits counted up to",
     "mask_patience": "mask lets go after visits",
+    "mask_risk": "mask keeps when letting go",
     "guidance_planner": "guiding planner",
     "progress_reward": "progress reward",
     "obstacle_penalty": "nearer-obstacle term",

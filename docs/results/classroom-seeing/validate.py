@@ -41,6 +41,10 @@ CANDIDATES: dict[str, tuple[list[str] | None, tuple[int, ...]]] = {
     "patient2": (PATIENT + ["--set", "mask_patience=2"], SEEDS),
     "patient5": (PATIENT + ["--set", "mask_patience=5"], SEEDS),
     "patient3-400": (PATIENT + ["--set", "mask_patience=3", "--episodes", "400"], SEEDS),
+    # what the mask keeps once it lets go ("Taking the risk better"), on the default's settings
+    "risk-reach": (["--preset", "classroom", "--set", "mask_risk=reach"], SEEDS),
+    "risk-shortest": (["--preset", "classroom", "--set", "mask_risk=reach-shortest"], SEEDS),
+    "risk-fresh": (["--preset", "classroom", "--set", "mask_risk=reach-fresh"], SEEDS),
 }
 
 
