@@ -49,6 +49,14 @@ TARGETS: dict[str, tuple[list[str] | None, list[Path], tuple[int, ...]]] = {
         MAZES,
         SEEDS,
     ),
+    # (a'') with mask_risk=reach-shortest, chosen on the validation mazes ("Taking the risk
+    # better"): the mask never lets a move onto an obstacle through, and out of patience keeps
+    # only the moves along a static shortest path
+    "classroom-risk-shortest": (
+        ["--preset", "classroom", "--set", "mask_risk=reach-shortest"],
+        MAZES,
+        SEEDS,
+    ),
     # (a''') patience after 10 visits, with the paper's -20 for moving towards an obstacle
     "classroom-patient10": (["--preset", "classroom", "--set", "mask_patience=10"], MAZES, (0,)),
     # (b) the seeing recipe from scratch on the one maze, with a budget near a class's 3 minutes
