@@ -453,9 +453,10 @@ def test_onehot_observation_marks_exactly_the_agents_cell(worked):
 
 
 def test_the_classroom_agent_takes_the_risk_after_pacing(make_maze):
-    """The app's default agent (``--preset classroom``) reaches the env with the mask's patience
-    and without the term for moving towards an obstacle: on its third visit to a cell beside an
-    obstacle the mask is the static one, and a move towards the obstacle costs only the step."""
+    """The app's default agent (``--preset classroom``) reaches the env with the mask's patience,
+    its ``mask_risk`` and without the term for moving towards an obstacle: on its third visit to a
+    cell beside an obstacle the mask lets go of the obstacle's reach but not of its own cell, and
+    a move towards the obstacle costs only the step."""
     options = preset_config("classroom").env()
     near = make_maze([".....", ".S...", "..O..", ".....", "....G"], motion="static")
     env = MazeEnv(near, options=options)
@@ -466,7 +467,10 @@ def test_the_classroom_agent_takes_the_risk_after_pacing(make_maze):
     env.step(6)  # back west: the start's second visit
     env.step(2)
     _, _, _, _, info = env.step(6)  # the third
-    assert env.agent == (1, 1) and info["action_mask"].tolist() == static
+    onto = 3  # south-east, onto the obstacle: the shortest move, ruled out (a sure collision)
+    assert env.agent == (1, 1) and info["action_mask"].tolist() == [
+        int(a != onto and m) for a, m in enumerate(static)
+    ]
     _, _, _, _, info = env.step(0)  # north, away from the goal, not towards the obstacle
     _, _, _, _, info = env.step(4)  # south, towards the obstacle
     assert env.agent == (1, 1) and info["reward_terms"]["near_obstacle"] == 0  # the paper's: -20

@@ -39,6 +39,7 @@ def test_the_paper_preset_is_the_papers_ddqna_and_classroom_goes_beyond_it():
     }
     # the classroom default is the seeing recipe, trained on the one maze from the shipped seeing agent
     assert classroom.obs == "local" and classroom.action_mask and classroom.mask_obstacles
+    assert classroom.mask_risk == "reach-shortest"
     assert classroom.episodes == 200 and classroom.epsilon_start == 0.1
     assert preset_start("classroom") == SEEING_AGENT and preset_start("paper") is None
     assert start_of(classroom.replace(learning_rate=1e-3, episodes=50)) == SEEING_AGENT  # same network

@@ -66,12 +66,20 @@ FAMILY_PRESETS: dict[str, dict[str, Any]] = {
 # a cell the mask lets it take the risk, without that term: on 4 mazes painted for this choice
 # (not among the measured ones) no test episode at the step limit against 148 of 800, 55.6 %
 # against 53.2 % (docs/results/classroom-seeing/, "Choosing on other mazes").
+# When the mask lets go it used to let go of everything: the agent then stepped onto the walker
+# itself (43 of 73 deaths on the painted spiral, one seed) and, out of patience, could pace by the
+# start to the step limit. ``reach-shortest`` keeps it off an obstacle's own cell and, out of
+# patience, to the blind planner's moves: chosen on the same 4 mazes (60.0 % against 55.6 %, no
+# episode at the step limit), then on the 31 measured ones 94.7 % against 94.0 %, no episode at
+# the step limit against 8, no maze under astar-static (docs/results/classroom-seeing/,
+# "Taking the risk better").
 PRESETS["classroom"] = {
     **{k: v for k, v in FAMILY_PRESETS["seeing"].items() if k != "episodes"},
     "episodes": 200,
     "epsilon_start": 0.1,
     "learning_rate": 1e-4,
     "mask_patience": 3,
+    "mask_risk": "reach-shortest",
     "obstacle_penalty": 0.0,
 }
 #: The preset the app starts from.
