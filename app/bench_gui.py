@@ -9,8 +9,10 @@ Two parts, each with its baseline timed in the same process:
   painted comb (``saves/mazes/classroom-crossing/comb.yaml``) at max speed in the real loop (the
   60 Hz clock included), against the bare ``Trainer.step()`` loop with the same settings, start
   and periodic greedy tests, as the ``train`` command runs it. The two alternate in blocks, so a
-  change in the machine's load hits both alike; ``max_speed.ratio`` is the app's share of the
-  headless rate (target >= 0.8).
+  change in the machine's load hits both alike, and the headless loop takes exactly the steps the
+  app took in the block before (the same episodes: same seed, settings and start;
+  ``max_speed.same_episodes`` checks it), so a stretch of costly steps weighs on both alike;
+  ``max_speed.ratio`` is the app's share of the headless rate (target >= 0.8).
 """
 
 from __future__ import annotations
@@ -101,7 +103,8 @@ def bench_gui(frames: int = 600, max_speed_seconds: float | None = None, warmup:
 def bench_max_speed(seconds: float = 6.0, rounds: int = 3, warmup: int = WARMUP_STEPS) -> dict:
     """The app's training at max speed against the ``train`` command's loop, on the same maze
     (the comb) with the same settings (the app's default) and start, in ``rounds`` alternating
-    blocks of ``seconds`` each: env steps/s of both, their ratio, and the frames drawn a second."""
+    blocks of ``seconds`` each, over the same steps: env steps/s of both, their ratio, the frames
+    drawn a second, and whether both trained the same episodes."""
     _dummy_drivers()
     from agents.learning.periodic_eval import PeriodicEvaluator
     from agents.runs.shipped import start_of
@@ -127,7 +130,16 @@ def bench_max_speed(seconds: float = 6.0, rounds: int = 3, warmup: int = WARMUP_
         scene.set_speed(len(SPEEDS) - 1)
         scene.playing = True
         game.run_frames(5)  # first frames build caches
-        app_steps = app_s = cli_steps = cli_s = 0.0
+        run = trainer.runs[0]
+
+        def headless_to(target: int) -> None:  # the bare loop, as the ``train`` command runs it
+            while run.env_steps < target:
+                results = trainer.step()
+                if results and results[0].episode_done and evaluator.due(run.episode):
+                    evaluator.run(trainer.weights(0), run.episode)
+
+        headless_to(c.run.env_steps)
+        app_steps = app_s = cli_s = 0.0
         frames = 0
         for _ in range(rounds):
             steps0, start = c.run.env_steps, time.perf_counter()
@@ -137,19 +149,22 @@ def bench_max_speed(seconds: float = 6.0, rounds: int = 3, warmup: int = WARMUP_
                 frames += 1
             app_steps += c.run.env_steps - steps0
             app_s += time.perf_counter() - start
-            run, start, n = trainer.runs[0], time.perf_counter(), 0
-            while time.perf_counter() - start < seconds:
-                results = trainer.step()
-                n += 1
-                if results and results[0].episode_done and evaluator.due(run.episode):
-                    evaluator.run(trainer.weights(0), run.episode)
-            cli_steps += n
+            # the same steps headless: both train with the same seed, settings and start, so they
+            # walk the same episodes, and the comparison does not hang on which stretch each timed
+            start = time.perf_counter()
+            headless_to(c.run.env_steps)
             cli_s += time.perf_counter() - start
+
+        def episodes(state) -> list[dict]:
+            return [{k: v for k, v in row.items() if k != "seconds"} for row in state.history]
+
+        same = run.env_steps == c.run.env_steps and episodes(run) == episodes(c.run)
     finally:
         game.shutdown()
-    app_rate, cli_rate = app_steps / app_s, cli_steps / cli_s
+    app_rate, cli_rate = app_steps / app_s, app_steps / cli_s
     return {
         "maze": MAX_SPEED_MAZE,
+        "same_episodes": same,
         "app_steps_per_second": app_rate,
         "headless_steps_per_second": cli_rate,
         "ratio": app_rate / cli_rate if cli_rate > 0 else 0.0,

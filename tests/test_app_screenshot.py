@@ -142,3 +142,4 @@ def test_bench_gui_reports_its_figures():
     assert max_speed["maze"].endswith("comb.yaml") and max_speed["ratio"] > 0
     assert max_speed["app_steps_per_second"] > 0 and max_speed["headless_steps_per_second"] > 0
     assert 0 < max_speed["frames_per_second"] <= 61
+    assert max_speed["same_episodes"] is True  # the headless loop timed the steps the app took
