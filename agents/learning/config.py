@@ -22,7 +22,7 @@ from agents.errors import AgentError
 from agents.learning.algorithms import DEFAULT_ALGO, algorithm
 from infra.schema import Problem, allowed, checked
 from infra.yamlsafe import YamlFileError, read_yaml, safe_load
-from sim.options import ENV_DEFAULTS, LOCAL_WINDOW, MAX_STEPS, VISIT_CAP, EnvOptions, observation_size
+from sim.options import ENV_DEFAULTS, MAX_STEPS, VISIT_CAP, EnvOptions, observation_size
 from sim.rewards import RewardConfig
 
 #: Replay memory per run is refused above this many transitions (about 1.3 GB at 78-float local obs).
@@ -114,9 +114,9 @@ class AgentConfig:
     """Replay buffer capacity in transitions (ours)."""
     learning_starts: Annotated[int, Field(ge=0, le=10**9)] = 64
     """Transitions stored before the first gradient step."""
-    local_view: int = LOCAL_WINDOW
+    local_view: int = ENV_DEFAULTS.local_view
     """Side of the ``local`` observation's egocentric windows (odd, 3..21; beyond the paper)."""
-    obstacle_reach: bool = False
+    obstacle_reach: bool = ENV_DEFAULTS.obstacle_reach
     """Beyond the paper, ``local`` observation only: the obstacles' window also marks (at 0.5)
     the cells an obstacle may enter on its next move, what ``astar-replan`` plans around."""
     progress_reward: bool = False
@@ -130,19 +130,19 @@ class AgentConfig:
     agent's cell (the env's ``info["action_mask"]``: grid edge, walls, corner rule against
     walls), in acting, in testing and in the online argmax of the Double DQN target. Random
     and A* actions are unchanged. Works with both observations."""
-    mask_obstacles: bool = False
+    mask_obstacles: bool = ENV_DEFAULTS.mask_obstacles
     """Beyond the paper, with ``action_mask``: the move mask also rules out a move onto an
     obstacle or into a cell one may enter next (while any other move is left)."""
-    mask_patience: int = 0
+    mask_patience: int = ENV_DEFAULTS.mask_patience
     """Beyond the paper, with ``mask_obstacles``: on a cell the agent has been on this many times
     this episode the mask lets it move near an obstacle again (0: never): it takes the risk
     rather than pace to the step limit (``EnvOptions.mask_patience``)."""
-    mask_risk: str = "any"
+    mask_risk: str = ENV_DEFAULTS.mask_risk
     """Beyond the paper, with ``mask_obstacles``: what the mask keeps when it lets go of the
     obstacles' reach: 'any' move, 'reach' (never onto an obstacle's own cell), 'reach-shortest'
     or 'reach-fresh' (and out of patience only the shortest-path or least-visited moves;
     ``EnvOptions.mask_risk``)."""
-    visit_cap: int = VISIT_CAP
+    visit_cap: int = ENV_DEFAULTS.visit_cap
     """Beyond the paper, ``local`` observation only: the visit window shows count / visit_cap,
     capped at 1 (default 3: a cell visited 3 times and one visited 50 times look the same)."""
     carry_target: bool = True
@@ -227,22 +227,14 @@ class AgentConfig:
         return cls.for_algo(data.pop("algo", DEFAULT_ALGO), **data)
 
     def env(self) -> EnvOptions:
-        """The options of every env this run trains, tests and is evaluated in."""
-        return EnvOptions(
-            reward=self.reward,
-            obs=self.obs,
-            max_steps=self.max_steps,
-            blocked_move=self.blocked_move,
-            reward_config=RewardConfig(
-                progress_reward=self.progress_reward, obstacle_penalty=float(self.obstacle_penalty)
-            ),
-            local_view=self.local_view,
-            obstacle_reach=self.obstacle_reach,
-            mask_obstacles=self.mask_obstacles,
-            visit_cap=self.visit_cap,
-            mask_patience=self.mask_patience,
-            mask_risk=self.mask_risk,
+        """The options of every env this run trains, tests and is evaluated in: each
+        ``EnvOptions`` field is the setting of the same name (the reward's coefficients aside,
+        which two reward settings make), so a new env option needs only its field here."""
+        shared = {f.name: getattr(self, f.name) for f in fields(EnvOptions) if f.name != "reward_config"}
+        reward_config = RewardConfig(
+            progress_reward=self.progress_reward, obstacle_penalty=float(self.obstacle_penalty)
         )
+        return EnvOptions(**shared, reward_config=reward_config)
 
     def env_options(self) -> dict[str, Any]:
         """:meth:`env` as ``MazeEnv`` / ``evaluate`` keyword arguments, reward aside (for a call
