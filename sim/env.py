@@ -13,8 +13,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from sim.astar import COST_EPS, SQRT2, GuidanceTable
-from sim.constants import N_ACTIONS, Cell
+from sim.astar import COST_EPS, GuidanceTable
+from sim.constants import MOVE_COSTS, N_ACTIONS, Cell
 from sim.maze import Maze
 from sim.motions import Ground, motion_for
 from sim.moves import BLOCKED, CORNER, OBSTACLE, action_mask_table, classify_move, move_target
@@ -284,7 +284,7 @@ class MazeEnv(gym.Env):
             table = np.zeros_like(self._mask_table)
             for r, c, action in zip(*np.nonzero(self._mask_table)):
                 tr, tc = move_target((int(r), int(c)), int(action))
-                step = SQRT2 if r != tr and c != tc else 1.0
+                step = MOVE_COSTS[action]
                 if np.isfinite(costs[r, c]) and abs(step + costs[tr, tc] - costs[r, c]) < COST_EPS:
                     table[r, c, action] = 1
             self._shortest_table = table
