@@ -100,6 +100,7 @@ class MazeEnv(gym.Env):
         self.mask_obstacles = options.mask_obstacles
         self.mask_patience = options.mask_patience
         self.mask_risk = options.mask_risk
+        self.mask_corner_stay = options.mask_corner_stay
         self.visit_cap = options.visit_cap
         self.reward_mode = options.reward
         self.obs_mode = obs
@@ -245,13 +246,24 @@ class MazeEnv(gym.Env):
             danger = set(self.obstacle_cells).union(self.obstacle_next_cells())
             safe = mask.copy()
             for action in np.flatnonzero(mask):
-                if move_target((r, c), int(action)) in danger:
+                if self._mask_outcome((r, c), int(action)) in danger:
                     safe[action] = 0
             if safe.any():
                 return safe
         if self.mask_risk == "any":
             return mask
         return self._risk_mask((r, c), mask, bool(out_of_patience))
+
+    def _mask_outcome(self, cell: Cell, action: int) -> Cell:
+        """Where the mask takes a statically allowed move from ``cell`` to end: its target, or
+        with ``mask_corner_stay`` the agent's own cell when an obstacle blocks the diagonal at
+        its corner (the env then keeps the agent in place, and an obstacle may step onto it)."""
+        if (
+            self.mask_corner_stay
+            and classify_move(self._walls_list, cell, action, self.obstacle_cells) == CORNER
+        ):
+            return cell
+        return move_target(cell, action)
 
     def _risk_mask(self, cell: Cell, mask: np.ndarray, out_of_patience: bool) -> np.ndarray:
         """The static ``mask`` narrowed by ``mask_risk`` once the obstacles' reach is let go of;

@@ -119,6 +119,11 @@ class EnvOptions:
     its reach is a gamble). 'reach-shortest' and 'reach-fresh' (with ``mask_patience``): 'reach',
     and out of patience only the moves along a static shortest path to the goal, or into the
     least-visited cells, while one is left (beyond the paper)."""
+    mask_corner_stay: bool = False
+    """With ``mask_obstacles``: a diagonal that an obstacle blocks at its corner keeps the agent
+    where it is (the corner rule), so the mask judges that move by the agent's own cell, not by
+    the diagonal's target: it rules it out when an obstacle may step onto the agent (beyond the
+    paper). Without it such a diagonal looked like a way past the obstacle."""
 
     def __post_init__(self) -> None:
         if self.reward_config is None:
@@ -133,6 +138,8 @@ class EnvOptions:
                 raise ValueError(f"{name} {what}; this run uses obs {self.obs!r}")
         if self.mask_patience and not self.mask_obstacles:
             raise ValueError("mask_patience loosens mask_obstacles; set mask_obstacles too")
+        if self.mask_corner_stay and not self.mask_obstacles:
+            raise ValueError("mask_corner_stay changes what mask_obstacles rules out; set mask_obstacles too")
         if self.mask_risk != "any" and not self.mask_obstacles:
             raise ValueError("mask_risk narrows what mask_obstacles lets go of; set mask_obstacles too")
         if self.mask_risk in ("reach-shortest", "reach-fresh") and not self.mask_patience:

@@ -86,3 +86,31 @@ def test_mask_risk_is_checked():
     ):
         EnvOptions(mask_obstacles=True, mask_risk="reach-shortest")
     assert EnvOptions().mask_risk == "any"
+
+
+def test_mask_corner_stay_rules_out_a_diagonal_that_leaves_the_agent_in_the_patrols_way(make_maze):
+    """A diagonal whose corner cell holds an obstacle keeps the agent in place (the corner
+    rule). Judged by its target it looked like a way past a patrol that walks onto the agent
+    next; ``mask_corner_stay`` judges it by the agent's own cell, so the mask rules it out."""
+    rows = ["......", ".SO...", "......", ".....G"]
+    patrol = [{"cell": [1, 2], "motion": "patrol", "waypoints": [[1, 2], [1, 0]]}]
+    maze = make_maze(rows, obstacles=patrol)
+    for stay in (False, True):
+        env = MazeEnv(maze, mask_obstacles=True, mask_corner_stay=stay)
+        _, info = env.reset(seed=0)
+        # the patrol at (1, 2) is next on (1, 1), the agent's cell: E walks into it, and the
+        # two diagonals past its corner (NE, SE) leave the agent where the patrol steps next
+        expected = {N, S, SW, W, NW} if stay else {N, NE, SE, S, SW, W, NW}
+        assert allowed(info["action_mask"]) == expected, stay
+    # what the old judgement let through: the diagonal stays put and the patrol walks onto it
+    env = MazeEnv(maze, mask_obstacles=True)
+    env.reset(seed=0)
+    *_, info = env.step(NE)
+    assert info["blocked"] and info["reason"] == "dynamic"
+
+
+def test_mask_corner_stay_needs_the_obstacle_mask():
+    from sim.options import EnvOptions
+
+    with pytest.raises(ValueError, match="mask_corner_stay changes what mask_obstacles rules out"):
+        EnvOptions(mask_corner_stay=True)

@@ -42,6 +42,7 @@ LATER_SETTINGS: dict[str, Any] = {
     "visit_cap": VISIT_CAP,
     "mask_patience": 0,
     "mask_risk": "any",
+    "mask_corner_stay": False,
 }
 
 
@@ -142,6 +143,10 @@ class AgentConfig:
     obstacles' reach: 'any' move, 'reach' (never onto an obstacle's own cell), 'reach-shortest'
     or 'reach-fresh' (and out of patience only the shortest-path or least-visited moves;
     ``EnvOptions.mask_risk``)."""
+    mask_corner_stay: bool = ENV_DEFAULTS.mask_corner_stay
+    """Beyond the paper, with ``mask_obstacles``: a diagonal an obstacle blocks at its corner
+    keeps the agent in place, so the mask rules it out when an obstacle may step onto the
+    agent's own cell (``EnvOptions.mask_corner_stay``)."""
     visit_cap: int = ENV_DEFAULTS.visit_cap
     """Beyond the paper, ``local`` observation only: the visit window shows count / visit_cap,
     capped at 1 (default 3: a cell visited 3 times and one visited 50 times look the same)."""

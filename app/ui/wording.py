@@ -145,6 +145,7 @@ SETTING_LABELS = {
     "visit_cap": "visits counted up to",
     "mask_patience": "mask lets go after visits",
     "mask_risk": "mask keeps when letting go",
+    "mask_corner_stay": "mask counts a blocked diagonal as staying",
     "guidance_planner": "guiding planner",
     "progress_reward": "progress reward",
     "obstacle_penalty": "nearer-obstacle term",
