@@ -32,6 +32,8 @@ TARGETS: dict[str, tuple[list[str] | None, tuple[int, ...]]] = {
     "classroom": (["--preset", "classroom"], SEEDS),  # the default, as the app trains it
     # the default before mask_risk, for the difference the last choice made
     "classroom-patient": (["--preset", "classroom", "--set", "mask_risk=any"], SEEDS),
+    # the mask's corner rule, measured here after it was written ("A diagonal that stays")
+    "classroom-corner-stay": (["--preset", "classroom", "--set", "mask_corner_stay=true"], SEEDS),
 }
 
 
@@ -49,18 +51,19 @@ def mazes() -> list:
     return sorted(MAZE_FOLDER.glob("held-*.yaml"))
 
 
-def summary(found_mazes: list) -> None:
-    """One line per target measured so far."""
+def summary(found_mazes: list, folder=FOLDER, targets=None) -> None:
+    """One line per target measured so far (of ``targets`` in ``folder``; default: this script's)."""
+    targets = TARGETS if targets is None else targets
     results = {
         name: {
             m.stem: [
                 json.loads(p.read_text())
                 for s in seeds
-                if (p := FOLDER / name / f"{m.stem}__s{s}.json").exists()
+                if (p := folder / name / f"{m.stem}__s{s}.json").exists()
             ]
             for m in found_mazes
         }
-        for name, (_, seeds) in TARGETS.items()
+        for name, (_, seeds) in targets.items()
     }
     static = {m: 100 * rs[0]["goal_rate"] for m, rs in results["astar-static"].items() if rs}
     for name, found in results.items():
@@ -71,7 +74,7 @@ def summary(found_mazes: list) -> None:
         under = [m for m, v in rate.items() if m in static and v < static[m]]
         ratios = [r["path_ratio_mean"] for rs in found.values() for r in rs if r.get("path_ratio_mean")]
         ratio = f"{mean(ratios):.2f}" if ratios else "-"
-        per = " ".join(f"{m[5:]} {v:.0f}" for m, v in rate.items())
+        per = " ".join(f"{m.split('-')[-1]} {v:.0f}" for m, v in rate.items())
         print(
             f"{name:18s} mean {mean(rate.values()):5.1f} %  path ratio {ratio}  step limit {limit}  "
             f"under astar-static: {under or 'none'}  ({per})"

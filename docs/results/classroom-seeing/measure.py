@@ -57,6 +57,13 @@ TARGETS: dict[str, tuple[list[str] | None, list[Path], tuple[int, ...]]] = {
         MAZES,
         SEEDS,
     ),
+    # the default with the mask judging a diagonal that an obstacle blocks at its corner by the
+    # cell it leaves the agent on, the zigzag seed's failure ("A diagonal that stays")
+    "classroom-corner-stay": (
+        ["--preset", "classroom", "--set", "mask_corner_stay=true"],
+        MAZES,
+        SEEDS,
+    ),
     # (a''') patience after 10 visits, with the paper's -20 for moving towards an obstacle
     "classroom-patient10": (["--preset", "classroom", "--set", "mask_patience=10"], MAZES, (0,)),
     # (b) the seeing recipe from scratch on the one maze, with a budget near a class's 3 minutes

@@ -45,6 +45,9 @@ CANDIDATES: dict[str, tuple[list[str] | None, tuple[int, ...]]] = {
     "risk-reach": (["--preset", "classroom", "--set", "mask_risk=reach"], SEEDS),
     "risk-shortest": (["--preset", "classroom", "--set", "mask_risk=reach-shortest"], SEEDS),
     "risk-fresh": (["--preset", "classroom", "--set", "mask_risk=reach-fresh"], SEEDS),
+    # the default (risk-shortest) with the mask judging a diagonal an obstacle blocks at its
+    # corner by the cell it leaves the agent on ("A diagonal that stays")
+    "corner-stay": (["--preset", "classroom", "--set", "mask_corner_stay=true"], SEEDS),
 }
 
 
