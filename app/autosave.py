@@ -71,7 +71,7 @@ class RestoredTraining:
         from app.ui.wording import run_title
 
         return (
-            f"{run_title(self.config, short=True)} on {where}: episode {state.episode} of {self.config.episodes}, "
+            f"{run_title(self.config, short=True)} on {where}: {state.episode} of {self.config.episodes} episodes done, "
             f"ε {state.epsilon:.3f}, {state.env_steps} steps"
         )
 

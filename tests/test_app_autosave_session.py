@@ -93,7 +93,7 @@ def test_a_finished_run_killed_before_saving_is_restored_and_trains_on(games, cl
     assert game.modal is not None and game.modal.window_display_title == "Restore the training", (
         game.modal and game.modal.message
     )
-    assert f"episode {EPISODES} of {EPISODES}" in game.modal.message
+    assert f"{EPISODES} of {EPISODES} episodes done" in game.modal.message
     click(game, game.modal.confirm_button, frames=4)
     restored = game.scene
     assert restored.name == "train" and restored.controller.finished

@@ -121,9 +121,10 @@ def test_settings_show_defaults_and_train_applies_them(game):
     click(game, button_with_text(train, "Settings…"), frames=2)
     form = game.windows[-1]
     labels = [label.text for label in form.labels]
-    assert "ε decay (default 0.9977)" in labels and "episodes (default 2000)" in labels
+    # the defaults are the classroom agent's, the values the window opens with
+    assert "ε decay (default 0.9977)" in labels and "episodes (default 200)" in labels
     assert any(label.startswith("discount γ (default 0.99)") for label in labels)
-    assert any(label.startswith("learning rate") for label in labels)
+    assert "learning rate (default 0.0001)" in labels
     form.inputs["episodes"].set_text("7")
     form.inputs["gamma"].set_text("0.9")
     click(game, form.button("Tests and mazes…"), frames=3)  # the second page keeps the first one's values
@@ -250,3 +251,20 @@ def test_errors_use_the_apps_words():
         "(train a run on this maze, or use --obs local)"
     )
     assert "--obs" not in text and "Settings…" in text
+
+
+def test_the_settings_defaults_are_the_presets_the_run_is():
+    """A run of the paper's DDQNA shows the paper's values as defaults (2000 episodes, Adam at
+    0.003), the classroom agent its own; a run whose settings were edited shows what the app
+    starts its algorithm with, so a student can type the default back."""
+    from agents.learning.presets import preset_config
+    from app.scenes.train.settings import settings_defaults
+
+    paper, classroom = preset_config("paper"), preset_config("classroom")
+    assert (
+        settings_defaults(paper, "ddqna", False).episodes,
+        settings_defaults(paper, "ddqna", False).learning_rate,
+    ) == (2000, 0.003)
+    assert settings_defaults(classroom, "ddqna", False) == classroom
+    edited = classroom.replace(learning_rate=0.01)
+    assert settings_defaults(edited, "ddqna", False) == classroom

@@ -214,7 +214,7 @@ def modals(game):
             lambda: game.ask(
                 "The app stopped while you were working. Restore the maze you were editing: "
                 "random-12x12-s277704, 12 x 12 (autosaved 2026-12-18 14:32), and continue the training in "
-                "progress: DDQNA classroom on random-12x12-s277704: episode 1480 of 2000, ε 0.033, 35172 steps "
+                "progress: DDQNA classroom on random-12x12-s277704: 1480 of 2000 episodes done, ε 0.033, 35172 steps "
                 "(autosaved 2026-12-18 14:32)?",
                 [
                     ("Restore both", None),

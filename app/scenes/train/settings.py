@@ -13,10 +13,10 @@ from typing import TYPE_CHECKING, Callable, Protocol
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
 from agents.learning.diagnosis import Diagnosis
-from agents.learning.presets import preset_config, preset_settings
+from agents.learning.presets import app_default, preset_config, preset_of, preset_settings
 from agents.learning.trainer import RunState
 from app.scenes.train.controller import TrainController
-from app.scenes.train.family import DEFAULT_FAMILY
+from app.scenes.train.family import DEFAULT_FAMILY, family_config
 from app.ui.forms import Field, FormWindow
 from app.ui.wording import SEEING_FIX, SETTING_LABELS, setting_text
 from sim.env import BLOCKED_MOVES
@@ -123,10 +123,9 @@ class TrainSettings:
     def open_settings(self: TrainSettingsHost, page: str = "agent") -> None:
         """The settings window, two pages: the agent's settings with their defaults, and the tests and
         mazes; "Train with these settings" applies both pages."""
-        defaults = AgentConfig.for_algo(self.algo)
         c = self.controller
-
         config = self.live_config
+        defaults = settings_defaults(config, self.algo, bool(self.family))
         values = {key: setting_text(getattr(config, key)) for key, _ in teacher_settings()}
         values.update(
             eval_every=str(c.eval_every),
@@ -235,3 +234,14 @@ class TrainSettings:
 
         self.guard("Train with the new settings", apply)
         return None
+
+
+def settings_defaults(config: AgentConfig, algo: str, family: bool) -> AgentConfig:
+    """What the settings window calls each setting's default: the value of the preset the run's
+    settings are (the classroom agent's 200 episodes, the paper's 2000), else the value the app
+    starts ``algo`` with (on a maze family, the family's); a student who edited a value sees
+    what to type to get it back."""
+    name = preset_of(config)
+    if name is not None:
+        return preset_config(name)
+    return family_config(algo) if family else app_default(algo)
