@@ -412,6 +412,9 @@ def test_projector_layout_shows_the_maze_large_and_the_numbers_that_matter(tmp_p
                 for essential in ESSENTIALS:
                     if not any(t.startswith(essential) for t in drawn):
                         problems.append(f"{where}: {essential!r} is not on screen")
+                # the Play button's short "Train on" alone did not tell a class the run had ended
+                if game.scene.controller.finished and "finished" not in drawn:
+                    problems.append(f"{where}: a finished run does not say so")
             game.help_visible = True
             game.run_frames(1)
             problems += check_help(game, where)

@@ -84,7 +84,8 @@ def fill(panel, rect: pygame.Rect) -> None:
     if c.watching:  # a pre-trained agent: no menu names it, and it does not train
         watching.heading(panel, width, speed_text(c), head, body, small)
     elif scene.projector:  # no speed slider here: the heading's right end shows the speed
-        speed = speed_text(c)
+        # once finished, that it is (the Play button says only "Train on")
+        speed = "finished" if c.finished else speed_text(c)
         room = width - g.text.font(body, True).size(speed)[0] - g.px(12)
         # the menu names the agent; the maze's name drops "on" before it is shortened (one line:
         # a second would push the last episode off the column)
@@ -93,7 +94,7 @@ def fill(panel, rect: pygame.Rect) -> None:
             (x for x in (f"on {c.maze.name}", c.maze.name) if font.size(x)[0] <= room),
             fit_text(g.text, c.maze.name, body, room, bold=True),
         )
-        t.add(title, body, ACCENT, bold=True, right=speed, right_colour=TEXT)
+        t.add(title, body, ACCENT, bold=True, right=speed, right_colour=ACCENT if c.finished else TEXT)
     else:
         t.add(fit_text(g.text, run_title(c.config), head, width, bold=True), head, ACCENT, bold=True)
         beyond = beyond_paper_text(c.config)  # the heading's own line: names are long
@@ -115,7 +116,7 @@ def fill(panel, rect: pygame.Rect) -> None:
         _goal_rates(panel, body, small)
         _last_episode(panel, body, small)
     _diagnosis(panel, small)
-    if c.finished and not scene.projector:  # on a projector the Play button says it
+    if c.finished and not scene.projector:
         done = f"Training finished. Train {scene.more_episodes} more, or Save run."
         done = seeing_finished(c.episodes_done, scene.more_episodes) if c.watching else done
         t.add(done, body, ACCENT, bold=True)
