@@ -51,3 +51,19 @@ def test_the_train_and_replay_views_speak_plain_words(game):
         )
     assert "step limit" in seen["train ddqna"]
     assert "DDQN*" in seen["train ddqn-star"]
+
+
+def test_the_reward_is_explained_as_this_run_earns_it():
+    """The panel's sentence on the reward follows the run's settings: the classroom agent's
+    progress term and no obstacle term, the paper's Eq. 1, the standard reward's −1 a step."""
+    from agents.learning.config import AgentConfig
+    from agents.learning.presets import preset_config
+    from app.ui.wording import reward_explained
+
+    classroom = reward_explained(preset_config("classroom"))
+    assert "distance gained towards the goal" in classroom and "nearer an obstacle" not in classroom
+    paper = reward_explained(preset_config("paper"))
+    assert "−5 a step, +10 closer to the goal, −20 nearer an obstacle" in paper
+    assert "−20 × n for a cell visited n times" in paper and "goal +100, collision −100" in paper
+    standard = reward_explained(AgentConfig.for_algo("ddqn", max_steps=300))
+    assert standard.startswith("Each step earns −1;") and "loops for 300 steps" in standard

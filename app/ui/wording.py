@@ -12,6 +12,7 @@ import math
 from agents.learning.algorithms import ALGORITHMS, PAPER_METHOD, algorithm, names
 from agents.learning.presets import PRESETS, beyond_paper, preset_of
 from agents.runs.shipped import is_shipped
+from sim.rewards import RewardConfig
 
 #: The screen's name of each algorithm id and planner (files and the command line keep the id).
 ALGO_NAMES = {
@@ -43,12 +44,38 @@ REASONS_SHORT = {
 #: What p and ε mean, on screen.
 P_EXPLAINED = "p: chance that a training move is A*'s shortest-path move (DDQNA only)"
 EPSILON_EXPLAINED = "ε: chance of a random move; it shrinks each episode as the network learns"
-#: How the shaped reward adds up (paper Eq. 1).
-REWARD_EXPLAINED = (
-    "Each step earns points: −5 a step, +10 closer to the goal, −20 nearer an obstacle, and −20 × n "
-    "for a cell visited n times before (the revisit term); goal +100, collision −100. An episode's "
-    "reward is the sum over its steps, so an agent that loops for 1000 steps sinks to large negatives."
-)
+
+
+def _points(value: float) -> str:
+    """A reward term as the screen writes it: "+10", "−5" (a true minus sign), "−0.5"."""
+    text = f"{abs(value):g}"
+    return ("+" if value > 0 else "\u2212") + text
+
+
+def reward_explained(config) -> str:
+    """How the reward of ``config``'s run (an ``AgentConfig``) adds up, in words: the paper's
+    Eq. 1 with this run's own terms (the progress term, no obstacle term), or the standard
+    reward. The numbers are ``sim.rewards.RewardConfig``'s."""
+    terms = RewardConfig()
+    if config.reward == "standard":
+        steps = f"Each step earns {_points(terms.standard_step)}"
+    else:
+        closer = (
+            f"{_points(terms.closer)} × the distance gained towards the goal (minus for a move away)"
+            if config.progress_reward
+            else f"{_points(terms.closer)} closer to the goal"
+        )
+        obstacle = (
+            f", {_points(config.obstacle_penalty)} nearer an obstacle" if config.obstacle_penalty else ""
+        )
+        steps = (
+            f"Each step earns points: {_points(terms.move)} a step, {closer}{obstacle}, and "
+            f"{_points(terms.revisit)} × n for a cell visited n times before (the revisit term)"
+        )
+    return (
+        f"{steps}; goal {_points(terms.goal)}, collision {_points(terms.collision)}. An episode's reward "
+        f"is the sum over its steps, so an agent that loops for {config.max_steps} steps sinks to large negatives."
+    )
 
 
 def algo_name(algo: str) -> str:

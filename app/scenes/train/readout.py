@@ -23,7 +23,6 @@ from app.ui.wording import (
     P_EXPLAINED,
     REASONS,
     REASONS_SHORT,
-    REWARD_EXPLAINED,
     SEEING_EXPLAINED,
     beyond_paper_text,
     cell_name,
@@ -32,6 +31,7 @@ from app.ui.wording import (
     fmt_number,
     fmt_q,
     q_range_text,
+    reward_explained,
     run_title,
     seeing_finished,
     start_hint,
@@ -281,7 +281,7 @@ def _details(panel, body: int, small: int) -> None:
     t.add(SEEING_EXPLAINED if c.watching else EPSILON_EXPLAINED, small, TEXT_DIM)
     if algorithm(c.algo).guided and not c.watching:
         t.add(P_EXPLAINED, small, TEXT_DIM, right=f"p {c.run.guidance_p:.2f}")
-    t.add(REWARD_EXPLAINED, small, TEXT_DIM, gap_after=g.px(4))
+    t.add(reward_explained(c.config), small, TEXT_DIM, gap_after=g.px(4))
     t.add_swatches(
         [(colour, label) for label, colour in LEGEND]
         + [(TRAIL, "agent's path"), (ASTAR_PATH, "A* path"), (WAYPOINT, "patrol route")],
