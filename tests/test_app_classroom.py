@@ -268,3 +268,19 @@ def test_the_settings_defaults_are_the_presets_the_run_is():
     assert settings_defaults(classroom, "ddqna", False) == classroom
     edited = classroom.replace(learning_rate=0.01)
     assert settings_defaults(edited, "ddqna", False) == classroom
+
+
+def test_replay_from_the_train_view_tests_the_run_at_once(game):
+    """The Replay button says "save and test the run": the replay opens with its test episodes
+    running, not on an empty list that waits for Run tests."""
+    train = train_scene(game, episodes=3)
+    while not train.controller.finished:
+        train.step_once()
+    click(game, button_with_text(train, "Replay"), frames=2)
+    replay = game.scene
+    assert replay.name == "replay"
+    replay.wait_for_tests()
+    game.run_frames(2)
+    assert (
+        len(replay.episodes) == int(replay.n_episodes) and (replay.run_dir / "test_episodes.json").is_file()
+    )

@@ -317,10 +317,14 @@ def test_menu_paper_train_save_replay(game):
     stats = json.loads((out / "train.json").read_text())
     assert stats["env_steps"] == train.run.env_steps and stats["episodes"] == len(train.run.history)
     assert (out / "metrics.csv").read_text().count("\n") == len(train.run.history) + 1
-    # replay the saved run: 3 test episodes, pick one, step, scrub, play
+    # replay the saved run: it tests itself on opening (20 episodes), then 3 test episodes on
+    # request, pick one, step, scrub, play
     click(game, button_with_text(train, "Replay"), frames=3)
     replay = game.scene
     assert isinstance(replay, ReplayScene)
+    replay.wait_for_tests()
+    game.run_frames(2)
+    assert len(replay.episodes) == 20
     replay.entries["episodes"].set_text("3")
     click(game, button_with_text(replay, "Run tests"))
     replay.wait_for_tests()

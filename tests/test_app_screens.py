@@ -15,6 +15,7 @@ import pytest  # noqa: E402
 from test_app_layout import build_scenes, check_scene, frame  # noqa: E402
 from test_app_scenes import click_at, post  # noqa: E402
 
+from app.ui.theme import SIZE_HEAD, SIZE_SMALL  # noqa: E402
 from sim.generate import generate_maze  # noqa: E402
 
 SCREENS = ((1280, 800), (1920, 1080))
@@ -68,16 +69,19 @@ def train_problems(game, scene, texts) -> list[str]:
 
 
 def replay_problems(game, scene, texts) -> list[str]:
-    from app.ui.wording import algo_name, algo_short
-
     problems = []
     if not starts(texts, "test goal rate"):
         problems.append("the test goal rate")
     if not starts(texts, f"episode {scene.selected + 1}: "):
         problems.append("the selected episode's end")
     panel = " ".join(t for t, r in texts if scene.panel_rect.contains(r))
-    name = algo_short(scene.run.algo) if scene.projector else algo_name(scene.run.algo)
-    if f"{name} on {scene.maze.name}" not in panel:
+    if (
+        scene.heading_text(
+            scene.game.px(SIZE_SMALL if scene.projector else SIZE_HEAD),
+            scene.panel_rect.width - 2 * scene.panel.pad,
+        )
+        not in panel
+    ):
         problems.append("the whole title")
     table = scene.table
     inner = table.rect.height - 2 * table.shadow_width - 2

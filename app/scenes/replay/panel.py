@@ -13,7 +13,7 @@ from app.ui.maze_view import OBSTACLE, SHORTEST, TRAIL
 from app.ui.panel import TextPanel, draw_panel
 from app.ui.text import fit_text
 from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
-from app.ui.wording import REASONS, REASONS_SHORT, algo_name, algo_short
+from app.ui.wording import REASONS, REASONS_SHORT, algo_short, run_title
 from sim.constants import Cell
 from sim.maze import Maze
 
@@ -72,6 +72,14 @@ class ReplayPanel:
         self._fill_panel()
         self.panel.draw(surface, background=False)
 
+    def heading_text(self: ReplayPanelHost, size: int, width: int) -> str:
+        """The panel's heading: the train view's name for the run ("DDQNA classroom on comb"); on a
+        projector, where it must stay one line, the algorithm's short name when that is too long."""
+        title = f"{run_title(self.run.config, short=self.projector)} on {self.maze.name}"
+        if self.projector and self.game.text.font(size, True).size(title)[0] > width:
+            title = f"{algo_short(self.run.algo)} on {self.maze.name}"
+        return title
+
     def _fill_panel(self: ReplayPanelHost) -> None:
         """What a class looks for first (the run, the test goal rate, how the episode shown ends),
         then the rest, which scrolls when the column is short (``essential_height``)."""
@@ -80,8 +88,12 @@ class ReplayPanel:
         t.marker_size = small
         width = self.panel_rect.width - 2 * t.pad
         # the title wraps, never cut; on a projector the short name, small, keeps it to one line
-        name = algo_short(self.run.algo) if self.projector else algo_name(self.run.algo)
-        t.add(f"{name} on {self.maze.name}", small if self.projector else head, ACCENT, bold=True)
+        t.add(
+            self.heading_text(small if self.projector else head, width),
+            small if self.projector else head,
+            ACCENT,
+            bold=True,
+        )
         trained = f"the family {self.family_spec}" if self.family_spec else self.run.maze.name
         if not self.on_own_maze:
             t.add(f"on the editor's maze; trained on {trained}", small, ACCENT)

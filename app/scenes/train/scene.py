@@ -280,11 +280,14 @@ class TrainScene(TrainSettings, TrainFamily, Scene):
         return out
 
     def open_replay(self) -> None:
-        """Open the run in the replay scene (saving it first when it changed)."""
+        """Open the run in the replay scene (saving it first when it changed) and, when it has no
+        test episodes yet, start them: the button says "save and test the run"."""
         out = self.saved_dir if (self.saved_dir and not self.controller.unsaved()) else self.save_run()
         if out is None:
             return
-        self.game.try_open_scene("replay", "Cannot open the run", run_dir=out)
+        replay = self.game.try_open_scene("replay", "Cannot open the run", run_dir=out)
+        if replay is not None and not replay.episodes:
+            replay.run_tests()
 
     # ------------------------------------------------------------------ family and settings
     # ------------------------------------------------------------------ saving and life cycle
