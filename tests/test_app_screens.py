@@ -333,6 +333,9 @@ def test_at_2x_the_editor_keeps_its_rare_buttons_behind_more(tmp_path):
         assert len(rows) == 2  # the toolbar's two rows above the panel
         click(game, button_with_text(editor, "More…"), frames=2)
         assert [b.text for b in game.modal.buttons] == ["Test run…", "Train after…", "Seeing agent", "Cancel"]
+        # behind More… no tooltip can be hovered: the question says what each button does
+        assert "Seeing agent (W): run the pre-trained seeing agent" in game.modal.message
+        assert "Train after…: train this maze after a saved run" in game.modal.message
         click(game, game.modal.button_labelled("Test run…"), frames=2)
         assert game.modal is None and game.dialog is not None  # the run's folder is asked for
     finally:

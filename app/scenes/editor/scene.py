@@ -25,7 +25,7 @@ from app.ui.layout import FlowLayout, rows_needed
 from app.ui.maze_view import MOTION_LETTERS, SELECTED, SHORTEST, WAYPOINT, Viewport, patrol_cells
 from app.ui.panel import TextPanel
 from app.ui.theme import ACCENT
-from app.ui.wording import SEEING_BUTTON
+from app.ui.wording import SEEING_BUTTON, SEEING_TOOLTIP
 from sim.constants import Cell
 from sim.maze import Maze
 
@@ -85,14 +85,21 @@ class EditorScene(EditorActions, EditorTools, EditorPanel, EditorFiles, EditorSe
                 continue  # on their keys (Ctrl+Y, V): the panel says live whether the maze is valid
             button_rect = flow.next(self.button_width(label))
             self.button(button_rect, label, getattr(self, action), tooltip=keys.tooltip(action))
+        # (label, action, its key or "", what it does)
         rare = (
-            ("Test run…", self.test_run_dialog, "test a saved run (a local-observation agent) on this maze"),
+            (
+                "Test run…",
+                self.test_run_dialog,
+                "",
+                "test a saved run (a local-observation agent) on this maze",
+            ),
             (
                 "Train after…",
                 self.train_after_dialog,
+                "",
                 "train this maze after a saved run: its agent goes on from that run's network",
             ),
-            (SEEING_BUTTON, self.seeing_agent, keys.tooltip("seeing_agent")),
+            (SEEING_BUTTON, self.seeing_agent, keys.key_name("seeing_agent"), SEEING_TOOLTIP),
         )
         # on a projector the toolbar keeps to two rows: the three least used buttons go behind More…
         widths = [self.button_width(label) for label in ("Train", *(r[0] for r in rare), "A* search")]
@@ -107,8 +114,10 @@ class EditorScene(EditorActions, EditorTools, EditorPanel, EditorFiles, EditorSe
             tooltip=keys.tooltip("train"),
             primary=True,
         )
-        for label, action, tip in () if fold else rare:
-            self.button(flow.next(self.button_width(label)), label, action, tooltip=tip)
+        for label, action, key, what in () if fold else rare:
+            self.button(
+                flow.next(self.button_width(label)), label, action, tooltip=f"{key}: {what}" if key else what
+            )
         self.search_button = self.button(
             flow.next(self.button_width("A* search")),
             "A* search",
@@ -120,13 +129,17 @@ class EditorScene(EditorActions, EditorTools, EditorPanel, EditorFiles, EditorSe
             self.more_button = self.button(
                 flow.next(self.button_width("More…")),
                 "More…",
+                # each button says here what it does: behind More… there is no tooltip to hover
                 lambda: self.game.ask(
-                    "More for this maze:",
-                    [(label, action) for label, action, _ in rare] + [("Cancel", None)],
+                    "More for this maze:\n"
+                    + "\n".join(
+                        f"{label}{f' ({key})' if key else ''}: {what}" for label, _, key, what in rare
+                    ),
+                    [(label, action) for label, action, _, _ in rare] + [("Cancel", None)],
                     title="More",
                     primary=None,
                 ),
-                tooltip=", ".join(label for label, _, _ in rare),
+                tooltip=", ".join(label for label, _, _, _ in rare),
             )
         if self.search is not None:
             self.search_button.select()
