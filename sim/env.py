@@ -257,7 +257,8 @@ class MazeEnv(gym.Env):
     def _mask_outcome(self, cell: Cell, action: int) -> Cell:
         """Where the mask takes a statically allowed move from ``cell`` to end: its target, or
         with ``mask_corner_stay`` the agent's own cell when an obstacle blocks the diagonal at
-        its corner (the env then keeps the agent in place, and an obstacle may step onto it)."""
+        its corner (the env then keeps the agent in place, and an obstacle may step onto it).
+        Every rule of the mask (its danger, ``mask_risk``'s narrowings) asks this."""
         if (
             self.mask_corner_stay
             and classify_move(self._walls_list, cell, action, self.obstacle_cells) == CORNER
@@ -269,9 +270,10 @@ class MazeEnv(gym.Env):
         """The static ``mask`` narrowed by ``mask_risk`` once the obstacles' reach is let go of;
         each narrowing is skipped when it would leave no move."""
         risky = mask.copy()
-        for action in np.flatnonzero(mask):
+        outcome = {int(a): self._mask_outcome(cell, int(a)) for a in np.flatnonzero(mask)}
+        for action, lands in outcome.items():
             # onto an obstacle's own cell the env ends the episode before it moves: never a gamble
-            if move_target(cell, int(action)) in self.obstacle_cells:
+            if lands in self.obstacle_cells:
                 risky[action] = 0
         if not risky.any():
             return mask
@@ -279,10 +281,11 @@ class MazeEnv(gym.Env):
             return risky
         if self.mask_risk == "reach-shortest":
             # the blind planner's moves: every such step is nearer the goal, so no loop can be
-            # made of cells the agent is out of patience on
+            # made of cells the agent is out of patience on (a move that stays is no such step)
             narrowed = risky & self._shortest_moves()[cell]
+            narrowed[[a for a, lands in outcome.items() if lands == cell]] = 0
         else:  # reach-fresh: the least-visited cells left, so a loop wears itself out
-            counts = {a: self.visit_counts.get(move_target(cell, int(a)), 0) for a in np.flatnonzero(risky)}
+            counts = {a: self.visit_counts.get(outcome[int(a)], 0) for a in np.flatnonzero(risky)}
             fewest = min(counts.values())
             narrowed = np.zeros_like(risky)
             narrowed[[a for a, n in counts.items() if n == fewest]] = 1

@@ -123,7 +123,8 @@ class EnvOptions:
     """With ``mask_obstacles``: a diagonal that an obstacle blocks at its corner keeps the agent
     where it is (the corner rule), so the mask judges that move by the agent's own cell, not by
     the diagonal's target: it rules it out when an obstacle may step onto the agent (beyond the
-    paper). Without it such a diagonal looked like a way past the obstacle."""
+    paper). Without it such a diagonal looked like a way past the obstacle. Only with
+    ``blocked_move`` 'stay', which keeps the agent in place."""
 
     def __post_init__(self) -> None:
         if self.reward_config is None:
@@ -140,6 +141,11 @@ class EnvOptions:
             raise ValueError("mask_patience loosens mask_obstacles; set mask_obstacles too")
         if self.mask_corner_stay and not self.mask_obstacles:
             raise ValueError("mask_corner_stay changes what mask_obstacles rules out; set mask_obstacles too")
+        if self.mask_corner_stay and self.blocked_move != "stay":
+            raise ValueError(
+                "mask_corner_stay judges a diagonal the corner rule keeps in place; under blocked_move "
+                f"{self.blocked_move!r} that move ends the episode"
+            )
         if self.mask_risk != "any" and not self.mask_obstacles:
             raise ValueError("mask_risk narrows what mask_obstacles lets go of; set mask_obstacles too")
         if self.mask_risk in ("reach-shortest", "reach-fresh") and not self.mask_patience:

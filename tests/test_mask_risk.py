@@ -109,8 +109,24 @@ def test_mask_corner_stay_rules_out_a_diagonal_that_leaves_the_agent_in_the_patr
     assert info["blocked"] and info["reason"] == "dynamic"
 
 
-def test_mask_corner_stay_needs_the_obstacle_mask():
+def test_mask_corner_stay_judges_mask_risks_moves_by_where_they_leave_the_agent(make_maze):
+    """Out of patience ``reach-shortest`` keeps the shortest-path moves; the diagonal an obstacle
+    blocks at its corner is one on the walls but leaves the agent where it is, so with
+    ``mask_corner_stay`` it is no step along the path and the other moves are let through."""
+    maze = make_maze(["SO..", "....", "....", "...G"], motion="static")
+    for stay, expected in ((False, {SE}), (True, {S, SE})):
+        env = MazeEnv(
+            maze, mask_obstacles=True, mask_patience=1, mask_risk="reach-shortest", mask_corner_stay=stay
+        )
+        _, info = env.reset(seed=0)  # out of patience at once; E is onto the obstacle
+        assert allowed(info["action_mask"]) == expected, stay
+
+
+def test_mask_corner_stay_is_checked():
+    """It narrows the obstacle mask, and only a blocked move that stays is what it judges."""
     from sim.options import EnvOptions
 
     with pytest.raises(ValueError, match="mask_corner_stay changes what mask_obstacles rules out"):
         EnvOptions(mask_corner_stay=True)
+    with pytest.raises(ValueError, match="under blocked_move 'collide' that move ends the episode"):
+        EnvOptions(mask_obstacles=True, mask_corner_stay=True, blocked_move="collide")
