@@ -261,6 +261,9 @@ def test_the_settings_defaults_are_the_presets_the_run_is():
     from app.scenes.train.settings import settings_defaults
 
     paper, classroom = preset_config("paper"), preset_config("classroom")
+    # the paper's run stays the paper's after the p slider or the window changed a value
+    for changed in (paper, paper.replace(guidance_p=0.8), paper.replace(gamma=0.9, episodes=50)):
+        assert settings_defaults(changed, "ddqna", False) == paper
     assert (
         settings_defaults(paper, "ddqna", False).episodes,
         settings_defaults(paper, "ddqna", False).learning_rate,
@@ -284,3 +287,30 @@ def test_replay_from_the_train_view_tests_the_run_at_once(game):
     assert (
         len(replay.episodes) == int(replay.n_episodes) and (replay.run_dir / "test_episodes.json").is_file()
     )
+
+
+def test_the_replay_names_the_shipped_agent_as_the_editor_does(game):
+    """Test run… with the shipped seeing agent: its replay is headed "Seeing agent on <maze>",
+    not by the settings of a run that is not the user's."""
+    from agents.runs.shipped import SEEING_AGENT
+    from app.scenes.replay import ReplayScene
+    from app.ui.wording import SEEING_BUTTON
+
+    replay = ReplayScene(game, SEEING_AGENT)
+    assert replay.heading_text(game.px(20), 10_000) == f"{SEEING_BUTTON} on {replay.maze.name}"
+
+
+def test_a_replay_left_while_its_tests_run_still_keeps_them(game):
+    """Replay opened from the train view starts its tests; Back before they end used to lose
+    them (only the open scene collected them): the worker now writes them to the run folder."""
+    train = train_scene(game, episodes=3)
+    while not train.controller.finished:
+        train.step_once()
+    click(game, button_with_text(train, "Replay"), frames=1)
+    replay = game.scene
+    assert replay.name == "replay" and replay.testing
+    press(game, pygame.K_ESCAPE)  # back to the train view at once
+    assert game.scene is train
+    replay._thread.join(60)
+    summary = json.loads((replay.run_dir / "test.json").read_text())
+    assert summary["episodes"] == int(replay.n_episodes) and (replay.run_dir / "test_episodes.json").is_file()

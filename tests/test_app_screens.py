@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 from test_app_layout import build_scenes, check_scene, frame  # noqa: E402
 from test_app_scenes import click_at, post  # noqa: E402
 
-from app.ui.theme import SIZE_HEAD, SIZE_SMALL  # noqa: E402
+from app.ui.wording import algo_short, run_title  # noqa: E402
 from sim.generate import generate_maze  # noqa: E402
 
 SCREENS = ((1280, 800), (1920, 1080))
@@ -75,13 +75,11 @@ def replay_problems(game, scene, texts) -> list[str]:
     if not starts(texts, f"episode {scene.selected + 1}: "):
         problems.append("the selected episode's end")
     panel = " ".join(t for t, r in texts if scene.panel_rect.contains(r))
-    if (
-        scene.heading_text(
-            scene.game.px(SIZE_SMALL if scene.projector else SIZE_HEAD),
-            scene.panel_rect.width - 2 * scene.panel.pad,
-        )
-        not in panel
-    ):
+    # the train view's name for the run; on a projector, when that is too long for one line, the
+    # algorithm's short name
+    full = f"{run_title(scene.run.config, short=scene.projector)} on {scene.maze.name}"
+    short = f"{algo_short(scene.run.algo)} on {scene.maze.name}"
+    if full not in panel and not (scene.projector and short in panel):
         problems.append("the whole title")
     table = scene.table
     inner = table.rect.height - 2 * table.shadow_width - 2

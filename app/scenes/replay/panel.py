@@ -9,11 +9,12 @@ from typing import TYPE_CHECKING, Protocol
 import pygame
 
 from agents.runs.folder import LoadedRun
+from agents.runs.shipped import is_shipped
 from app.ui.maze_view import OBSTACLE, SHORTEST, TRAIL
 from app.ui.panel import TextPanel, draw_panel
 from app.ui.text import fit_text
 from app.ui.theme import ACCENT, BAD, GOOD, SIZE_BODY, SIZE_HEAD, SIZE_SMALL, TEXT, TEXT_DIM
-from app.ui.wording import REASONS, REASONS_SHORT, algo_short, run_title
+from app.ui.wording import REASONS, REASONS_SHORT, SEEING_BUTTON, algo_short, run_title
 from sim.constants import Cell
 from sim.maze import Maze
 
@@ -73,10 +74,14 @@ class ReplayPanel:
         self.panel.draw(surface, background=False)
 
     def heading_text(self: ReplayPanelHost, size: int, width: int) -> str:
-        """The panel's heading: the train view's name for the run ("DDQNA classroom on comb"); on a
-        projector, where it must stay one line, the algorithm's short name when that is too long."""
-        title = f"{run_title(self.run.config, short=self.projector)} on {self.maze.name}"
-        if self.projector and self.game.text.font(size, True).size(title)[0] > width:
+        """The panel's heading: the train view's name for the run ("DDQNA classroom on comb", the
+        shipped agent's "Seeing agent on comb"); on a projector, where it must stay one line, the
+        algorithm's short name when that is too long."""
+        # the shipped agent is no run of the user's: the name the editor's button gives it
+        shipped = is_shipped(self.run_dir)
+        name = SEEING_BUTTON if shipped else run_title(self.run.config, short=self.projector)
+        title = f"{name} on {self.maze.name}"
+        if not shipped and self.projector and self.game.text.font(size, True).size(title)[0] > width:
             title = f"{algo_short(self.run.algo)} on {self.maze.name}"
         return title
 

@@ -76,6 +76,8 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
         self._thread: threading.Thread | None = None
         self._result = None
         self._error: str | None = None
+        self._handoff = threading.Lock()
+        self._done = self._closed = False
         self.panel = TextPanel(game.text, game.px(12))
         self.saved_note = "from test.json in the run folder"
         self.goal_rate = 0.0  # ReplayTests._summarise sets it with the episodes
@@ -384,6 +386,10 @@ class ReplayScene(ReplayTests, ReplayPanel, Scene):
         self.playing = False
         self.seek(round(fraction * (self.length - 1)))
         return True
+
+    def close(self) -> None:
+        """Left for good: tests still running are kept in the run folder when they end."""
+        self.close_tests()
 
     def update(self, dt: float) -> None:
         """Collect finished tests; advance the playback with a fixed-step accumulator."""

@@ -45,6 +45,11 @@ class ReplayTestsHost(Protocol):
     _thread: threading.Thread | None
     _result: EvaluationResult | None
     _error: str | None
+    #: guards the hand-over between the worker and a scene closed while it runs: whether the
+    #: worker is done, and whether the scene is gone (then the worker keeps the results itself)
+    _handoff: threading.Lock
+    _done: bool
+    _closed: bool
 
     @property
     def on_own_maze(self) -> bool: ...
@@ -94,8 +99,13 @@ class ReplayTests:
                 )
             except Exception as exc:  # shown in the window; the thread must not die silently
                 self._error = f"{type(exc).__name__}: {exc}"
+            with self._handoff:
+                self._done, closed = True, self._closed
+            if closed:  # the replay was left before its tests ended: keep them all the same
+                self._keep_quietly()
 
         self._result = self._error = None
+        self._done = False
         self._thread = threading.Thread(target=work, name="replay-tests", daemon=True)
         self._thread.start()
 
@@ -104,6 +114,24 @@ class ReplayTests:
         if self._thread is not None:
             self._thread.join(timeout)
         self._collect()
+
+    def close_tests(self: ReplayTestsHost) -> None:
+        """The scene is closed: tests still running are kept in the run folder when they end
+        (by their worker), tests that ended but were not collected yet are kept now."""
+        with self._handoff:
+            self._closed = True
+            uncollected = self._thread is not None and self._done
+        if uncollected:
+            self._keep_quietly()
+
+    def _keep_quietly(self: ReplayTestsHost) -> None:
+        """Write the finished tests to the run folder with no window to speak in (a closed scene)."""
+        if self._error or self._result is None or not self.on_own_maze:
+            return
+        try:
+            write_test_json(self.run_dir, self._result.summary, self._result.episodes)
+        except OSError:
+            pass  # the run folder went away or the disk is full; nobody is left to tell
 
     def _collect(self: ReplayTestsHost) -> None:
         if self._thread is None or self._thread.is_alive():

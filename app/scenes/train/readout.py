@@ -81,11 +81,12 @@ def fill(panel, rect: pygame.Rect) -> None:
     head, body, small = g.px(SIZE_HEAD), g.px(SIZE_BODY), g.px(SIZE_SMALL)
     state = c.run
     width = rect.width - 2 * t.pad
+    # once finished, the heading's right end says so instead of the speed (on a projector the
+    # Play button says only "Train on", and the longer line below is past the fold)
+    speed = "finished" if c.finished and scene.projector else speed_text(c)
     if c.watching:  # a pre-trained agent: no menu names it, and it does not train
-        watching.heading(panel, width, speed_text(c), head, body, small)
+        watching.heading(panel, width, speed, head, body, small)
     elif scene.projector:  # no speed slider here: the heading's right end shows the speed
-        # once finished, that it is (the Play button says only "Train on")
-        speed = "finished" if c.finished else speed_text(c)
         room = width - g.text.font(body, True).size(speed)[0] - g.px(12)
         # the menu names the agent; the maze's name drops "on" before it is shortened (one line:
         # a second would push the last episode off the column)

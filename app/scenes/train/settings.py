@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Callable, Protocol
 from agents.errors import AgentError
 from agents.learning.config import AgentConfig
 from agents.learning.diagnosis import Diagnosis
-from agents.learning.presets import app_default, preset_config, preset_of, preset_settings
+from agents.learning.presets import PRESETS, app_default, preset_config, preset_settings
 from agents.learning.trainer import RunState
 from app.scenes.train.controller import TrainController
 from app.scenes.train.family import DEFAULT_FAMILY, family_config
@@ -237,11 +237,17 @@ class TrainSettings:
 
 
 def settings_defaults(config: AgentConfig, algo: str, family: bool) -> AgentConfig:
-    """What the settings window calls each setting's default: the value of the preset the run's
-    settings are (the classroom agent's 200 episodes, the paper's 2000), else the value the app
-    starts ``algo`` with (on a maze family, the family's); a student who edited a value sees
-    what to type to get it back."""
-    name = preset_of(config)
-    if name is not None:
-        return preset_config(name)
+    """What the settings window calls each setting's default: the value of the preset the run
+    was started from (the classroom agent's 200 episodes, the paper's 2000), whatever the window
+    or the p slider changed since, else the value the app starts ``algo`` with (on a maze
+    family, the family's); a student who edited a value sees what to type to get it back."""
+    edited = {key for key, _ in teacher_settings()} | {"guidance_p", "episodes"}
+
+    def kept(c: AgentConfig) -> dict:
+        return {k: v for k, v in c.to_dict().items() if k not in edited}
+
+    for name in PRESETS:
+        preset = preset_config(name)
+        if kept(preset) == kept(config):
+            return preset
     return family_config(algo) if family else app_default(algo)
