@@ -32,7 +32,7 @@ TARGETS: dict[str, tuple[list[str] | None, tuple[int, ...]]] = {
     "classroom": (["--preset", "classroom"], SEEDS),  # the default, as the app trains it
     # the default before mask_risk, for the difference the last choice made
     "classroom-patient": (["--preset", "classroom", "--set", "mask_risk=any"], SEEDS),
-    # the mask's corner rule, measured here after it was written ("A diagonal that stays")
+    # the mask's corner rule, measured here after it was written ("Held out with patrols, and a diagonal that stays")
     "classroom-corner-stay": (["--preset", "classroom", "--set", "mask_corner_stay=true"], SEEDS),
 }
 

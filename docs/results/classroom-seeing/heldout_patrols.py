@@ -1,12 +1,13 @@
 """The mask's corner rule (``mask_corner_stay``) on mazes made after it was written (``README.md``
-here, "A diagonal that stays").
+here, "Held out with patrols, and a diagonal that stays").
 
 The four validation mazes and the ten held-out ones (``heldout.py``) have random walkers, which
 seldom stand on the corner of the agent's diagonal, so neither tells the rule from the default.
 These are generated after the rule, with patrols, in two sets of ten (``SETS``): ``main.py
 generate`` (12 x 12, obstacles on the middle third of the shortest path), then each obstacle made
 a patrol to a free cell a few steps away (the first such cell in a shuffled order, by the
-maze's seed; one that gives no valid patrol is tried after another). ``heldout-patrols`` (a fifth
+maze's seed; one that gives no valid patrol is tried after another). "Steps" are 4-neighbour
+steps, and two patrols may share a waypoint: the mazes were made so, and are kept as made. ``heldout-patrols`` (a fifth
 walls, two patrols to a cell 3 to 6 steps away, seeds 9401 to 9410) turned out easy: every
 learner reached the goal in every test. ``heldout-patrols-dense`` was made after that, to be
 harder (three tenths walls, three patrols to a cell 2 to 4 steps away, seeds 9501 to 9510).

@@ -58,7 +58,7 @@ TARGETS: dict[str, tuple[list[str] | None, list[Path], tuple[int, ...]]] = {
         SEEDS,
     ),
     # the default with the mask judging a diagonal that an obstacle blocks at its corner by the
-    # cell it leaves the agent on, the zigzag seed's failure ("A diagonal that stays")
+    # cell it leaves the agent on, the zigzag seed's failure ("Held out with patrols, and a diagonal that stays")
     "classroom-corner-stay": (
         ["--preset", "classroom", "--set", "mask_corner_stay=true"],
         MAZES,

@@ -46,7 +46,7 @@ CANDIDATES: dict[str, tuple[list[str] | None, tuple[int, ...]]] = {
     "risk-shortest": (["--preset", "classroom", "--set", "mask_risk=reach-shortest"], SEEDS),
     "risk-fresh": (["--preset", "classroom", "--set", "mask_risk=reach-fresh"], SEEDS),
     # the default (risk-shortest) with the mask judging a diagonal an obstacle blocks at its
-    # corner by the cell it leaves the agent on ("A diagonal that stays")
+    # corner by the cell it leaves the agent on ("Held out with patrols, and a diagonal that stays")
     "corner-stay": (["--preset", "classroom", "--set", "mask_corner_stay=true"], SEEDS),
 }
 
