@@ -37,17 +37,23 @@ TARGETS: dict[str, tuple[list[str] | None, tuple[int, ...]]] = {
 }
 
 
+def generate_once(path, *args: str) -> bool:
+    """``main.py generate ARGS --out PATH`` unless ``path`` is there (a held-out maze is never
+    made again); True when it was made now."""
+    if path.exists():
+        return False
+    path.parent.mkdir(parents=True, exist_ok=True)
+    main_py("generate", *args, "--out", str(path))
+    return True
+
+
 def mazes() -> list:
     """The held-out mazes, generated the first time (never overwritten)."""
-    MAZE_FOLDER.mkdir(parents=True, exist_ok=True)
     for seed in MAZE_SEEDS:
-        path = MAZE_FOLDER / f"held-{seed}.yaml"
-        if not path.exists():
-            main_py(
-                "generate",
-                *("--rows", "12", "--cols", "12", "--dynamic", "3", "--density", "0.25"),
-                *("--seed", str(seed), "--out", str(path)),
-            )
+        generate_once(
+            MAZE_FOLDER / f"held-{seed}.yaml",
+            *("--rows", "12", "--cols", "12", "--dynamic", "3", "--density", "0.25", "--seed", str(seed)),
+        )
     return sorted(MAZE_FOLDER.glob("held-*.yaml"))
 
 

@@ -23,8 +23,8 @@ import sys
 
 import numpy as np
 import yaml
-from heldout import summary
-from measure import HERE, ROOT, main_py, measure_into
+from heldout import generate_once, summary
+from measure import HERE, ROOT, measure_into
 
 #: set folder -> (maze seeds, wall density, patrols, their waypoint's steps away (least, most))
 SETS = {
@@ -91,15 +91,14 @@ def _with_patrols(path, seed: int, steps_away: tuple[int, int]) -> None:
 def mazes(folder, seeds, density: float, patrols: int, steps_away: tuple[int, int]) -> list:
     """A set's patrol mazes, made the first time (never overwritten)."""
     maze_folder = folder / "mazes"
-    maze_folder.mkdir(parents=True, exist_ok=True)
     for seed in seeds:
         path = maze_folder / f"patrol-{seed}.yaml"
-        if not path.exists():
-            main_py(
-                "generate",
-                *("--rows", "12", "--cols", "12", "--dynamic", str(patrols), "--density", str(density)),
-                *("--placement", "on_path", "--seed", str(seed), "--out", str(path)),
-            )
+        made = generate_once(
+            path,
+            *("--rows", "12", "--cols", "12", "--dynamic", str(patrols), "--density", str(density)),
+            *("--placement", "on_path", "--seed", str(seed)),
+        )
+        if made:
             _with_patrols(path, seed, steps_away)
     return sorted(maze_folder.glob("patrol-*.yaml"))
 
